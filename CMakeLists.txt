@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+project(dmpfield VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(DMPFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DMPFIELD_BUILD_NODES "Build the LCM processes (needs LCM, ODE, urdfdom)" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+
+# Warnings as errors on the project's own code only (interface target linked privately).
+add_library(dmpfield_warnings INTERFACE)
+target_compile_options(dmpfield_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+if(DMPFIELD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(DMPFIELD_BUILD_NODES)
+  add_subdirectory(lcmtypes)
+endif()
+add_subdirectory(src)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,57 @@
+// 6-DOF DMP: a 3-D position DMP and a quaternion DMP on one phase (report 2.3).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dmpfield/dmp/discrete_dmp.hpp"
+#include "dmpfield/dmp/quaternion_dmp.hpp"
+
+namespace dmpfield {
+
+class PoseDmp {
+ public:
+  // Learns both parts with the same parameters. The demonstrations must have 3 position dimensions
+  // and equal durations (to 1e-9 s); otherwise std::invalid_argument.
+  PoseDmp(const DmpParameters& parameters, const Trajectory& position_demo,
+          const OrientationTrajectory& orientation_demo);
+
+  const DiscreteDmp& position() const { return position_; }
+  const QuaternionDmp& orientation() const { return orientation_; }
+  double demo_duration() const { return position_.demo_duration(); }
+
+ private:
+  DiscreteDmp position_;
+  QuaternionDmp orientation_;
+};
+
+// One rollout of a PoseDmp: both transformation systems are integrated at this rollout's phase.
+class PoseDmpRollout {
+ public:
+  explicit PoseDmpRollout(const PoseDmp& dmp, double time_scale = 1.0);
+
+  Status reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Quaterniond& q0,
+               const Eigen::Vector3d& omega0);
+  Status set_goal(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
+  Status set_time_scale(double time_scale);
+
+  // Advances both parts by dt; coupling_position (m/s^2 scaled as C in eq. 3.2) acts on the
+  // position DMP, coupling_orientation on the quaternion DMP.
+  Status step(double dt, const Eigen::Vector3d& coupling_position = Eigen::Vector3d::Zero(),
+              const Eigen::Vector3d& coupling_orientation = Eigen::Vector3d::Zero());
+
+  const DiscreteDmpRollout& position() const { return position_; }
+  const QuaternionDmpRollout& orientation() const { return orientation_; }
+  double phase() const { return x_; }
+  double time() const { return t_; }
+  double tau() const { return position_.tau(); }
+
+ private:
+  const PoseDmp& dmp_;
+  DiscreteDmpRollout position_;
+  QuaternionDmpRollout orientation_;
+  double x_ = 1.0;
+  double t_ = 0.0;
+};
+
+}  // namespace dmpfield

@@ -1,0 +1,86 @@
+// Orientation DMP with unit quaternions (report eq. 2.4-2.7 as fixed in EQUATIONS.md; Ude 2014):
+//   tau d(eta)/dt = alpha_z (beta_z 2 log(g * conj(q)) - eta) + f_q(x) + C,  eta(0) = tau omega0
+//   tau dq/dt     = 1/2 eta * q                                           q(0) = q0
+// eta is the scaled world-frame angular velocity (omega = eta / tau, rad/s); 2 log(g * conj(q)) is
+// the shortest rotation vector to the goal (rotation_error). f_q carries the factor x like f.
+// q is integrated on the sphere, q <- exp(h / (2 tau) eta) * q, and stays unit to 1e-12.
+// ForcingScaling does not apply to orientation: f_q is used as learned.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dmpfield/demo/trajectory.hpp"
+#include "dmpfield/dmp/forcing_term.hpp"
+#include "dmpfield/dmp/parameters.hpp"
+#include "dmpfield/dmp/status.hpp"
+
+namespace dmpfield {
+
+class QuaternionDmp {
+ public:
+  // Learns with tau = T and g = q_T (the demonstration normalised and made sign-continuous):
+  //   f_q,target = T^2 domega_j - alpha_z (beta_z 2 log(g * conj(q_j)) - T omega_j).
+  // Throws std::invalid_argument on bad parameters or demonstration.
+  QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo);
+
+  const DmpParameters& parameters() const { return parameters_; }
+  const ForcingTerm& forcing() const { return forcing_; }
+  double demo_duration() const { return demo_duration_; }
+  const Eigen::Quaterniond& demo_start() const { return demo_start_; }
+  const Eigen::Quaterniond& demo_goal() const { return demo_goal_; }
+  const Eigen::Vector3d& demo_start_velocity() const { return demo_start_velocity_; }  // rad/s
+
+ private:
+  struct Prepared;
+  static Prepared prepare(const DmpParameters& parameters, const OrientationTrajectory& demo);
+  explicit QuaternionDmp(Prepared prepared);
+
+  DmpParameters parameters_;
+  double demo_duration_;
+  Eigen::Quaterniond demo_start_;
+  Eigen::Quaterniond demo_goal_;
+  Eigen::Vector3d demo_start_velocity_;
+  ForcingTerm forcing_;
+};
+
+// One rollout of a QuaternionDmp; step() allocates nothing and never throws.
+class QuaternionDmpRollout {
+ public:
+  explicit QuaternionDmpRollout(const QuaternionDmp& dmp, double time_scale = 1.0);
+
+  // Restarts at phase 1 from q0 (normalised) with angular velocity omega0 (rad/s, world frame).
+  // kInvalidArgument for a non-finite value or |q0| not within 1e-5 of 1.
+  Status reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
+  Status set_goal(const Eigen::Quaterniond& goal);
+  Status set_time_scale(double time_scale);
+
+  // As DiscreteDmpRollout::step; the coupling is an angular acceleration term (3 values).
+  Status step(double dt, const Eigen::Vector3d& coupling = Eigen::Vector3d::Zero());
+  // One sub-step at a shared phase x (see DiscreteDmpRollout::integrate).
+  void integrate(double x, double h, const Eigen::Vector3d& coupling);
+
+  const QuaternionDmp& model() const { return dmp_; }
+  const Eigen::Quaterniond& orientation() const { return q_; }
+  const Eigen::Vector3d& angular_velocity() const { return omega_; }  // rad/s, world frame
+  const Eigen::Vector3d& angular_acceleration() const { return domega_; }
+  const Eigen::Quaterniond& goal() const { return goal_; }
+  double phase() const { return x_; }
+  double time() const { return t_; }
+  double tau() const { return tau_; }
+
+ private:
+  const QuaternionDmp& dmp_;
+  double alpha_z_;
+  double beta_z_;
+  double tau_;
+  double x_ = 1.0;
+  double t_ = 0.0;
+  Eigen::Quaterniond q_;
+  Eigen::Vector3d eta_;
+  Eigen::Vector3d omega_;
+  Eigen::Vector3d domega_;
+  Eigen::Quaterniond goal_;
+};
+
+}  // namespace dmpfield

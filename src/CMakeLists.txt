@@ -1,0 +1,27 @@
+# Core library: DMPs, demonstrations, potential fields. Eigen only: no LCM, ODE or YAML.
+add_library(dmpfield
+  dmp/basis_functions.cpp
+  dmp/parameters.cpp
+  dmp/forcing_term.cpp
+  dmp/discrete_dmp.cpp
+  dmp/quaternion.cpp
+  dmp/quaternion_dmp.cpp
+  dmp/pose_dmp.cpp
+  demo/trajectory.cpp
+  demo/generators.cpp
+  demo/csv.cpp
+  coupling/obstacle_field.cpp
+)
+add_library(dmpfield::dmpfield ALIAS dmpfield)
+target_include_directories(dmpfield PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(dmpfield PUBLIC Eigen3::Eigen PRIVATE dmpfield_warnings)
+target_compile_features(dmpfield PUBLIC cxx_std_17)
+
+# Further modules each own a CMakeLists.txt in their folder.
+foreach(module config kinematics nodes)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

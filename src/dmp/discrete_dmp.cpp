@@ -1,0 +1,197 @@
+#include "dmpfield/dmp/discrete_dmp.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dmpfield {
+
+bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
+
+namespace {
+
+// Per-dimension amplitude factor of ForcingScaling::kGoalMinusStart: (g - y0) of the rollout over
+// (g - y0) of the demonstration; 1 where the demonstration does not move.
+constexpr double kMinAmplitude = 1e-10;
+
+}  // namespace
+
+struct DiscreteDmp::Prepared {
+  DmpParameters parameters;
+  Trajectory demo;
+  ForcingTerm forcing;
+};
+
+DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, const Trajectory& raw) {
+  parameters.validate();
+  Trajectory demo = with_derivatives(raw);
+  const int n = demo.size();
+  const double T = demo.duration();
+  const double alpha_z = parameters.alpha_z;
+  const double beta_z = parameters.beta();
+  const Eigen::RowVectorXd goal = demo.y.row(n - 1);
+  const Eigen::RowVectorXd amplitude = goal - demo.y.row(0);
+
+  Eigen::VectorXd x(n);
+  Eigen::MatrixXd F(n, demo.dimensions());
+  for (int j = 0; j < n; ++j) {
+    x[j] = std::exp(-parameters.alpha_x * (demo.t[j] - demo.t[0]) / T);
+    F.row(j) =
+        T * T * demo.ddy.row(j) - alpha_z * (beta_z * (goal - demo.y.row(j)) - T * demo.dy.row(j));
+  }
+  if (parameters.forcing_scaling == ForcingScaling::kGoalMinusStart) {
+    for (int d = 0; d < demo.dimensions(); ++d) {
+      if (std::fabs(amplitude[d]) > kMinAmplitude) F.col(d) /= amplitude[d];
+    }
+  }
+  BasisFunctions basis(parameters.n_basis, parameters.alpha_x);
+  Eigen::MatrixXd weights =
+      fit_forcing_weights(basis, x, F, parameters.regression, parameters.regularization);
+  ForcingTerm forcing(basis, weights, parameters.forcing_gate, parameters.gate_window);
+  return Prepared{parameters, std::move(demo), std::move(forcing)};
+}
+
+DiscreteDmp::DiscreteDmp(const DmpParameters& parameters, const Trajectory& demo)
+    : DiscreteDmp(prepare(parameters, demo)) {}
+
+namespace {
+
+const DmpParameters& validated(const DmpParameters& parameters) {
+  parameters.validate();
+  return parameters;
+}
+
+void require_dimensions(const Eigen::VectorXd& v, Eigen::Index dims, const char* name) {
+  if (v.size() != dims || !v.allFinite()) {
+    std::ostringstream message;
+    message << "DMP " << name << ": " << v.size() << " values, expected " << dims
+            << " finite values (one per weight column)";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+}  // namespace
+
+DiscreteDmp::DiscreteDmp(const DmpParameters& parameters, const Eigen::MatrixXd& weights,
+                         const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                         const Eigen::VectorXd& start_velocity, double duration)
+    : parameters_(validated(parameters)),
+      demo_duration_(duration),
+      demo_start_(start),
+      demo_goal_(goal),
+      demo_start_velocity_(start_velocity),
+      forcing_(BasisFunctions(parameters.n_basis, parameters.alpha_x), weights,
+               parameters.forcing_gate, parameters.gate_window) {
+  require_dimensions(start, weights.cols(), "start");
+  require_dimensions(goal, weights.cols(), "goal");
+  require_dimensions(start_velocity, weights.cols(), "start velocity");
+  if (!(std::isfinite(duration) && duration > 0.0)) {
+    std::ostringstream message;
+    message << "DMP duration = " << duration << ": expected a finite value > 0 (s)";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+DiscreteDmp::DiscreteDmp(Prepared prepared)
+    : parameters_(prepared.parameters),
+      demo_duration_(prepared.demo.duration()),
+      demo_start_(prepared.demo.y.row(0).transpose()),
+      demo_goal_(prepared.demo.y.row(prepared.demo.size() - 1).transpose()),
+      demo_start_velocity_(prepared.demo.dy.row(0).transpose()),
+      forcing_(std::move(prepared.forcing)) {}
+
+DiscreteDmpRollout::DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale)
+    : dmp_(dmp),
+      alpha_z_(dmp.parameters().alpha_z),
+      beta_z_(dmp.parameters().beta()),
+      tau_(time_scale * dmp.demo_duration()),
+      y_(dmp.demo_start()),
+      z_(dmp.dimensions()),
+      dy_(dmp.demo_start_velocity()),
+      ddy_(Eigen::VectorXd::Zero(dmp.dimensions())),
+      goal_(dmp.demo_goal()),
+      start_(dmp.demo_start()),
+      amplitude_(Eigen::VectorXd::Ones(dmp.dimensions())),
+      f_(dmp.dimensions()),
+      no_coupling_(Eigen::VectorXd::Zero(dmp.dimensions())) {
+  if (!(std::isfinite(time_scale) && time_scale > 0.0)) {
+    std::ostringstream message;
+    message << "time_scale = " << time_scale << ": expected a finite value > 0";
+    throw std::invalid_argument(message.str());
+  }
+  reset(dmp.demo_start(), dmp.demo_start_velocity());
+}
+
+Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
+                                 const Eigen::Ref<const Eigen::VectorXd>& dy0) {
+  if (y0.size() != dimensions() || dy0.size() != dimensions() || !y0.allFinite() ||
+      !dy0.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  x_ = 1.0;
+  t_ = 0.0;
+  y_ = y0;
+  start_ = y0;
+  dy_ = dy0;
+  z_ = tau_ * dy0;
+  ddy_.setZero();
+  update_amplitude();
+  return Status::kOk;
+}
+
+Status DiscreteDmpRollout::set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal) {
+  if (goal.size() != dimensions() || !goal.allFinite()) return Status::kInvalidArgument;
+  goal_ = goal;
+  update_amplitude();
+  return Status::kOk;
+}
+
+Status DiscreteDmpRollout::set_time_scale(double time_scale) {
+  if (!(std::isfinite(time_scale) && time_scale > 0.0)) return Status::kInvalidArgument;
+  tau_ = time_scale * dmp_.demo_duration();
+  z_ = tau_ * dy_;
+  return Status::kOk;
+}
+
+void DiscreteDmpRollout::update_amplitude() {
+  if (dmp_.parameters().forcing_scaling != ForcingScaling::kGoalMinusStart) return;
+  for (int d = 0; d < dimensions(); ++d) {
+    const double demo_amplitude = dmp_.demo_goal()[d] - dmp_.demo_start()[d];
+    amplitude_[d] =
+        std::fabs(demo_amplitude) > kMinAmplitude ? (goal_[d] - start_[d]) / demo_amplitude : 1.0;
+  }
+}
+
+void DiscreteDmpRollout::integrate(double x, double h,
+                                   const Eigen::Ref<const Eigen::VectorXd>& coupling) {
+  dmp_.forcing().evaluate(x, f_);
+  for (int d = 0; d < dimensions(); ++d) {
+    const double dz =
+        (alpha_z_ * (beta_z_ * (goal_[d] - y_[d]) - z_[d]) + amplitude_[d] * f_[d] + coupling[d]) /
+        tau_;
+    z_[d] += h * dz;
+    y_[d] += h * z_[d] / tau_;
+    dy_[d] = z_[d] / tau_;
+    ddy_[d] = dz / tau_;
+  }
+}
+
+Status DiscreteDmpRollout::step(double dt, const Eigen::Ref<const Eigen::VectorXd>& coupling) {
+  if (!(std::isfinite(dt) && dt > 0.0) || coupling.size() != dimensions() ||
+      !coupling.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  const int substeps = dmp_.parameters().substeps;
+  const double h = dt / substeps;
+  const double decay = std::exp(-dmp_.parameters().alpha_x * h / tau_);
+  for (int s = 0; s < substeps; ++s) {
+    integrate(x_, h, coupling);
+    x_ *= decay;
+  }
+  t_ += dt;
+  return Status::kOk;
+}
+
+Status DiscreteDmpRollout::step(double dt) { return step(dt, no_coupling_); }
+
+}  // namespace dmpfield

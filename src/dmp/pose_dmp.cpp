@@ -1,0 +1,83 @@
+#include "dmpfield/dmp/pose_dmp.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dmpfield {
+namespace {
+
+const Trajectory& checked(const Trajectory& position, const OrientationTrajectory& orientation) {
+  if (position.dimensions() != 3) {
+    std::ostringstream message;
+    message << "6-DOF DMP: position demonstration has " << position.dimensions()
+            << " dimensions, expected 3";
+    throw std::invalid_argument(message.str());
+  }
+  if (position.size() >= 2 && orientation.size() >= 2 &&
+      std::fabs(position.duration() - orientation.duration()) > 1e-9) {
+    std::ostringstream message;
+    message << "6-DOF DMP: position demonstration lasts " << position.duration()
+            << " s, orientation demonstration " << orientation.duration()
+            << " s, expected equal durations";
+    throw std::invalid_argument(message.str());
+  }
+  return position;
+}
+
+}  // namespace
+
+PoseDmp::PoseDmp(const DmpParameters& parameters, const Trajectory& position_demo,
+                 const OrientationTrajectory& orientation_demo)
+    : position_(parameters, checked(position_demo, orientation_demo)),
+      orientation_(parameters, orientation_demo) {}
+
+PoseDmpRollout::PoseDmpRollout(const PoseDmp& dmp, double time_scale)
+    : dmp_(dmp),
+      position_(dmp.position(), time_scale),
+      orientation_(dmp.orientation(), time_scale) {}
+
+Status PoseDmpRollout::reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
+                             const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) {
+  if (position_.reset(p0, v0) != Status::kOk) return Status::kInvalidArgument;
+  if (orientation_.reset(q0, omega0) != Status::kOk) return Status::kInvalidArgument;
+  x_ = 1.0;
+  t_ = 0.0;
+  return Status::kOk;
+}
+
+Status PoseDmpRollout::set_goal(const Eigen::Vector3d& position,
+                                const Eigen::Quaterniond& orientation) {
+  const Eigen::Vector3d old_position = position_.goal();
+  if (position_.set_goal(position) != Status::kOk) return Status::kInvalidArgument;
+  if (orientation_.set_goal(orientation) != Status::kOk) {
+    position_.set_goal(old_position);
+    return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+
+Status PoseDmpRollout::set_time_scale(double time_scale) {
+  if (position_.set_time_scale(time_scale) != Status::kOk) return Status::kInvalidArgument;
+  return orientation_.set_time_scale(time_scale);
+}
+
+Status PoseDmpRollout::step(double dt, const Eigen::Vector3d& coupling_position,
+                            const Eigen::Vector3d& coupling_orientation) {
+  if (!(std::isfinite(dt) && dt > 0.0) || !coupling_position.allFinite() ||
+      !coupling_orientation.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  const DmpParameters& parameters = dmp_.position().parameters();
+  const double h = dt / parameters.substeps;
+  const double decay = std::exp(-parameters.alpha_x * h / position_.tau());
+  for (int s = 0; s < parameters.substeps; ++s) {
+    position_.integrate(x_, h, coupling_position);
+    orientation_.integrate(x_, h, coupling_orientation);
+    x_ *= decay;
+  }
+  t_ += dt;
+  return Status::kOk;
+}
+
+}  // namespace dmpfield

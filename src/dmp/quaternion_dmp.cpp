@@ -1,0 +1,129 @@
+#include "dmpfield/dmp/quaternion_dmp.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "dmpfield/dmp/quaternion.hpp"
+
+namespace dmpfield {
+
+struct QuaternionDmp::Prepared {
+  DmpParameters parameters;
+  OrientationTrajectory demo;
+  ForcingTerm forcing;
+};
+
+QuaternionDmp::Prepared QuaternionDmp::prepare(const DmpParameters& parameters,
+                                               const OrientationTrajectory& raw) {
+  parameters.validate();
+  OrientationTrajectory demo = with_derivatives(raw);
+  const int n = demo.size();
+  const double T = demo.duration();
+  const double alpha_z = parameters.alpha_z;
+  const double beta_z = parameters.beta();
+  const Eigen::Quaterniond goal = demo.q[n - 1];
+
+  Eigen::VectorXd x(n);
+  Eigen::MatrixXd F(n, 3);
+  for (int j = 0; j < n; ++j) {
+    x[j] = std::exp(-parameters.alpha_x * (demo.t[j] - demo.t[0]) / T);
+    const Eigen::Vector3d error = rotation_error(goal, demo.q[j]);
+    F.row(j) =
+        T * T * demo.domega.row(j) - alpha_z * (beta_z * error.transpose() - T * demo.omega.row(j));
+  }
+  BasisFunctions basis(parameters.n_basis, parameters.alpha_x);
+  Eigen::MatrixXd weights =
+      fit_forcing_weights(basis, x, F, parameters.regression, parameters.regularization);
+  ForcingTerm forcing(basis, weights, parameters.forcing_gate, parameters.gate_window);
+  return Prepared{parameters, std::move(demo), std::move(forcing)};
+}
+
+QuaternionDmp::QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo)
+    : QuaternionDmp(prepare(parameters, demo)) {}
+
+QuaternionDmp::QuaternionDmp(Prepared prepared)
+    : parameters_(prepared.parameters),
+      demo_duration_(prepared.demo.duration()),
+      demo_start_(prepared.demo.q.front()),
+      demo_goal_(prepared.demo.q.back()),
+      demo_start_velocity_(prepared.demo.omega.row(0).transpose()),
+      forcing_(std::move(prepared.forcing)) {}
+
+QuaternionDmpRollout::QuaternionDmpRollout(const QuaternionDmp& dmp, double time_scale)
+    : dmp_(dmp),
+      alpha_z_(dmp.parameters().alpha_z),
+      beta_z_(dmp.parameters().beta()),
+      tau_(time_scale * dmp.demo_duration()),
+      q_(dmp.demo_start()),
+      eta_(Eigen::Vector3d::Zero()),
+      omega_(Eigen::Vector3d::Zero()),
+      domega_(Eigen::Vector3d::Zero()),
+      goal_(dmp.demo_goal()) {
+  if (!(std::isfinite(time_scale) && time_scale > 0.0)) {
+    std::ostringstream message;
+    message << "time_scale = " << time_scale << ": expected a finite value > 0";
+    throw std::invalid_argument(message.str());
+  }
+  reset(dmp.demo_start(), dmp.demo_start_velocity());
+}
+
+namespace {
+
+bool is_unit(const Eigen::Quaterniond& q) {
+  const double norm = q.coeffs().norm();
+  return std::isfinite(norm) && std::fabs(norm - 1.0) <= 1e-5;
+}
+
+}  // namespace
+
+Status QuaternionDmpRollout::reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) {
+  if (!is_unit(q0) || !omega0.allFinite()) return Status::kInvalidArgument;
+  x_ = 1.0;
+  t_ = 0.0;
+  q_ = q0.normalized();
+  omega_ = omega0;
+  eta_ = tau_ * omega0;
+  domega_.setZero();
+  return Status::kOk;
+}
+
+Status QuaternionDmpRollout::set_goal(const Eigen::Quaterniond& goal) {
+  if (!is_unit(goal)) return Status::kInvalidArgument;
+  goal_ = goal.normalized();
+  return Status::kOk;
+}
+
+Status QuaternionDmpRollout::set_time_scale(double time_scale) {
+  if (!(std::isfinite(time_scale) && time_scale > 0.0)) return Status::kInvalidArgument;
+  tau_ = time_scale * dmp_.demo_duration();
+  eta_ = tau_ * omega_;
+  return Status::kOk;
+}
+
+void QuaternionDmpRollout::integrate(double x, double h, const Eigen::Vector3d& coupling) {
+  Eigen::Vector3d f;
+  dmp_.forcing().evaluate(x, f);
+  const Eigen::Vector3d deta =
+      (alpha_z_ * (beta_z_ * rotation_error(goal_, q_) - eta_) + f + coupling) / tau_;
+  eta_ += h * deta;
+  q_ = quaternion_exp((0.5 * h / tau_) * eta_) * q_;
+  q_.normalize();
+  omega_ = eta_ / tau_;
+  domega_ = deta / tau_;
+}
+
+Status QuaternionDmpRollout::step(double dt, const Eigen::Vector3d& coupling) {
+  if (!(std::isfinite(dt) && dt > 0.0) || !coupling.allFinite()) return Status::kInvalidArgument;
+  const int substeps = dmp_.parameters().substeps;
+  const double h = dt / substeps;
+  const double decay = std::exp(-dmp_.parameters().alpha_x * h / tau_);
+  for (int s = 0; s < substeps; ++s) {
+    integrate(x_, h, coupling);
+    x_ *= decay;
+  }
+  t_ += dt;
+  return Status::kOk;
+}
+
+}  // namespace dmpfield

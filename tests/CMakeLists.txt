@@ -1,0 +1,33 @@
+find_package(cmocka REQUIRED)
+
+# dmpfield_add_test(NAME SOURCE [LIBS ...] [LABELS ...])
+# SOURCE is relative to the project root (tests/<area>/file.cpp). Builds it into test_NAME and registers every `cmocka_unit_test(case)` in it as the ctest
+# test NAME.case, so ctest lists, runs and reports each case on its own.
+function(dmpfield_add_test name source)
+  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
+  get_filename_component(source ${source} ABSOLUTE BASE_DIR ${PROJECT_SOURCE_DIR})
+  add_executable(test_${name} ${source})
+  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMOCKA_INCLUDE_DIR})
+  target_link_libraries(test_${name} PRIVATE ${ARG_LIBS} ${CMOCKA_LIBRARIES} dmpfield_warnings)
+  set_target_properties(test_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
+  file(STRINGS ${source} lines REGEX "cmocka_unit_test\\(([a-z0-9_]+)\\)")
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  foreach(line ${lines})
+    string(REGEX MATCHALL "cmocka_unit_test\\(([a-z0-9_]+)\\)" calls "${line}")
+    foreach(call ${calls})
+      string(REGEX REPLACE "cmocka_unit_test\\(([a-z0-9_]+)\\)" "\\1" case "${call}")
+      add_test(NAME ${name}.${case} COMMAND test_${name} ${case})
+      set_tests_properties(${name}.${case} PROPERTIES LABELS "${labels}"
+                           ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR};DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin")
+    endforeach()
+  endforeach()
+endfunction()
+
+# One fragment per area, each calling dmpfield_add_test for its files.
+foreach(area dmp coupling demo rollout kinematics nodes)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
+endforeach()

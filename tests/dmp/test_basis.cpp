@@ -1,0 +1,162 @@
+// Basis functions, forcing term and parameter validation (report eq. 1.3-1.6).
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "dmpfield/dmp/basis_functions.hpp"
+#include "dmpfield/dmp/forcing_term.hpp"
+#include "dmpfield/dmp/parameters.hpp"
+#include "test_support.hpp"
+
+using namespace dmpfield;
+
+static void centers_and_widths_follow_eq_1_5_and_1_6(void**) {
+  const int n = 10;
+  const double alpha_x = 2.0;
+  const BasisFunctions basis(n, alpha_x);
+  ASSERT_NEAR(basis.centers()[0], 1.0, 1e-15);
+  ASSERT_NEAR(basis.centers()[n - 1], std::exp(-alpha_x), 1e-15);
+  for (int i = 0; i < n; ++i) {
+    ASSERT_NEAR(basis.centers()[i], std::exp(-alpha_x * i / (n - 1.0)), 1e-15);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    const double spacing = basis.centers()[i + 1] - basis.centers()[i];
+    ASSERT_NEAR(basis.widths()[i] * spacing * spacing, 1.0, 1e-12);
+  }
+  ASSERT_NEAR(basis.widths()[n - 1], basis.widths()[n - 2], 0.0);
+  // With tau = T the centres are the phases at evenly spaced times t_i = (i - 1) T / (N - 1).
+  for (int i = 0; i < n; ++i) {
+    const double t_over_tau = -std::log(basis.centers()[i]) / alpha_x;
+    ASSERT_NEAR(t_over_tau, i / (n - 1.0), 1e-12);
+  }
+}
+
+static void windowed_activations_match_dense(void**) {
+  for (int n : {2, 5, 100, 1000}) {
+    const BasisFunctions basis(n, 1.0);
+    Eigen::VectorXd dense(n);
+    BasisFunctions::Active active;
+    for (double x : {1.2, 1.0, 0.9, 0.5, 0.3679, 0.2, 1e-3, 0.0}) {
+      basis.activations(x, dense);
+      basis.activations(x, active);
+      ASSERT_BELOW(active.count, BasisFunctions::kMaxActive);
+      double sum = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const int k = i - active.first;
+        const double windowed = (k >= 0 && k < active.count) ? active.phi[k] : 0.0;
+        ASSERT_NEAR(windowed, dense[i], 1e-15);
+        sum += windowed;
+      }
+      ASSERT_NEAR(sum, 1.0, 1e-14);
+    }
+  }
+}
+
+static void no_nan_past_the_last_center(void**) {
+  // N = 100, alpha_x = 1: h ~ 2.4e4, so every psi_i underflows for x well below c_N = e^-1.
+  const BasisFunctions basis(100, 1.0);
+  ASSERT_BELOW(basis.psi(99, 0.0), 1e-300);
+  Eigen::VectorXd phi(100);
+  for (double x : {0.3, 0.1, 1e-6, 0.0}) {
+    basis.activations(x, phi);
+    assert_true(phi.allFinite());
+    ASSERT_NEAR(phi.sum(), 1.0, 1e-14);
+    ASSERT_NEAR(phi[99], 1.0, 1e-12);  // the last centre takes all the weight
+  }
+  ForcingTerm forcing(basis, Eigen::MatrixXd::Constant(100, 2, 3.0), ForcingGate::kNone, 0.1);
+  Eigen::VectorXd f(2);
+  forcing.evaluate(1e-3, f);
+  ASSERT_NEAR(f[0], 3.0 * 1e-3, 1e-15);  // x * sum(w phi) with all w = 3
+}
+
+static void forcing_gate_leaves_t_below_tau_untouched(void**) {
+  const double alpha_x = 0.5;
+  const BasisFunctions basis(20, alpha_x);
+  const ForcingTerm gated(basis, Eigen::MatrixXd::Ones(20, 1), ForcingGate::kAfterTau, 0.1);
+  const ForcingTerm plain(basis, Eigen::MatrixXd::Ones(20, 1), ForcingGate::kNone, 0.1);
+  Eigen::VectorXd a(1), b(1);
+  for (double s = 0.0; s <= 1.0; s += 0.01) {  // s = t / tau
+    const double x = std::exp(-alpha_x * s);
+    gated.evaluate(x, a);
+    plain.evaluate(x, b);
+    ASSERT_NEAR(a[0], b[0], 0.0);
+  }
+  double previous = 1.0;
+  for (double s = 1.0; s <= 1.2; s += 0.001) {  // closes monotonically over 0.1 tau
+    const double g = gated.gate(std::exp(-alpha_x * s));
+    ASSERT_BELOW(g, previous + 1e-15);
+    previous = g;
+  }
+  ASSERT_NEAR(gated.gate(std::exp(-alpha_x * 1.1)), 0.0, 1e-12);
+  ASSERT_NEAR(gated.gate(std::exp(-alpha_x * 1.05)), 0.5, 0.05);  // smoothstep in x, near-even in t
+}
+
+static void expect_message(const DmpParameters& p, const char* needle) {
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    if (std::string(e.what()).find(needle) == std::string::npos) {
+      std::fprintf(stderr, "message \"%s\" lacks \"%s\"\n", e.what(), needle);
+      fail();
+    }
+    return;
+  }
+  std::fprintf(stderr, "no error for %s\n", needle);
+  fail();
+}
+
+static void invalid_parameters_are_named(void**) {
+  DmpParameters p;
+  p.n_basis = 1;
+  expect_message(p, "n_basis = 1: expected an integer >= 2");
+  p = DmpParameters();
+  p.alpha_z = 0.0;
+  expect_message(p, "alpha_z = 0");
+  p = DmpParameters();
+  p.alpha_x = -1.0;
+  expect_message(p, "alpha_x = -1");
+  p = DmpParameters();
+  p.beta_z = -2.0;
+  expect_message(p, "beta_z = -2");
+  p = DmpParameters();
+  p.substeps = 0;
+  expect_message(p, "substeps = 0");
+  p = DmpParameters();
+  p.gate_window = 0.0;
+  expect_message(p, "gate_window = 0");
+  p = DmpParameters();
+  p.alpha_z = NAN;
+  expect_message(p, "alpha_z = nan");
+  ASSERT_NEAR(DmpParameters().beta(), DmpParameters().alpha_z / 4.0, 0.0);
+}
+
+static void least_squares_fits_a_smooth_target(void**) {
+  const BasisFunctions basis(30, 1.0);
+  const int T = 2000;
+  Eigen::VectorXd x(T);
+  Eigen::MatrixXd F(T, 2);
+  for (int j = 0; j < T; ++j) {
+    x[j] = std::exp(-1.0 * j / (T - 1.0));
+    F(j, 0) = x[j] * std::sin(6.0 * x[j]);
+    F(j, 1) = x[j] * (x[j] - 0.5);
+  }
+  for (Regression regression : {Regression::kLeastSquares, Regression::kLocallyWeighted}) {
+    const Eigen::MatrixXd w = fit_forcing_weights(basis, x, F, regression, 1e-12);
+    const ForcingTerm forcing(basis, w, ForcingGate::kNone, 0.1);
+    Eigen::VectorXd f(2);
+    double worst = 0.0;
+    for (int j = 0; j < T; ++j) {
+      forcing.evaluate(x[j], f);
+      worst = std::max(worst, (f.transpose() - F.row(j)).cwiseAbs().maxCoeff());
+    }
+    // Normalised RBFs form a partition of unity: the error scales with the centre spacing (~0.02).
+    ASSERT_BELOW(worst, regression == Regression::kLeastSquares ? 2e-2 : 0.2);
+  }
+}
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(centers_and_widths_follow_eq_1_5_and_1_6),
+                   cmocka_unit_test(windowed_activations_match_dense),
+                   cmocka_unit_test(no_nan_past_the_last_center),
+                   cmocka_unit_test(forcing_gate_leaves_t_below_tau_untouched),
+                   cmocka_unit_test(invalid_parameters_are_named),
+                   cmocka_unit_test(least_squares_fits_a_smooth_target))

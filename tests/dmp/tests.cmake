@@ -1,0 +1,4 @@
+dmpfield_add_test(basis tests/dmp/test_basis.cpp LIBS dmpfield)
+dmpfield_add_test(discrete_dmp tests/dmp/test_discrete_dmp.cpp LIBS dmpfield)
+dmpfield_add_test(quaternion_dmp tests/dmp/test_quaternion_dmp.cpp LIBS dmpfield)
+dmpfield_add_test(dmp_allocation tests/dmp/test_allocation.cpp LIBS dmpfield)

@@ -1,0 +1,56 @@
+// Test support: cmocka from C++, double-precision near-equality, and a main() that runs one
+// named case (as registered with ctest by dmpfield_add_test) or all of them.
+#pragma once
+
+#include <cmath>
+#include <csetjmp>
+#include <cstdarg>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+extern "C" {
+#include <cmocka.h>
+}
+
+namespace dmpfield::test {
+
+// Fails the current test (with both values and the tolerance) unless |actual - expected| <= tol.
+inline void near(double actual, double expected, double tol, const char* what, const char* file,
+                 int line) {
+  if (!(std::fabs(actual - expected) <= tol)) {
+    std::fprintf(stderr, "%s:%d: %s = %.17g, expected %.17g within %.3g (off by %.3g)\n", file,
+                 line, what, actual, expected, tol, std::fabs(actual - expected));
+    _fail(file, line);
+  }
+}
+
+// Fails unless value < bound (or <= when inclusive), printing both.
+inline void below(double value, double bound, const char* what, const char* file, int line) {
+  if (!(value < bound)) {
+    std::fprintf(stderr, "%s:%d: %s = %.17g, expected below %.17g\n", file, line, what, value,
+                 bound);
+    _fail(file, line);
+  }
+}
+
+inline int run(const CMUnitTest* tests, std::size_t count, const char* group, int argc,
+               char** argv) {
+  if (argc > 1) cmocka_set_test_filter(argv[1]);
+  return _cmocka_run_group_tests(group, tests, count, nullptr, nullptr);
+}
+
+}  // namespace dmpfield::test
+
+#define ASSERT_NEAR(actual, expected, tol) \
+  ::dmpfield::test::near((actual), (expected), (tol), #actual, __FILE__, __LINE__)
+#define ASSERT_BELOW(value, bound) \
+  ::dmpfield::test::below((value), (bound), #value, __FILE__, __LINE__)
+
+// Defines main() for a test file: DMPFIELD_TEST_MAIN(cmocka_unit_test(a), cmocka_unit_test(b))
+#define DMPFIELD_TEST_MAIN(...)                                                                  \
+  int main(int argc, char** argv) {                                                              \
+    const CMUnitTest tests[] = {__VA_ARGS__};                                                    \
+    return ::dmpfield::test::run(tests, sizeof(tests) / sizeof(tests[0]), __FILE__, argc, argv); \
+  }
