@@ -1,0 +1,118 @@
+// The DMP planner's control tick: integrates the DMP with the obstacle coupling and turns the
+// desired motion of the control point into joint velocities (report 2.3, 3.2; dmp.md
+// "6-DOF DMP and Cartesian velocity control"). No LCM here: the dmp-planner process feeds it
+// measured joint states and publishes what it returns.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dmpfield/dmp/discrete_dmp.hpp"
+#include "dmpfield/dmp/pose_dmp.hpp"
+#include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/damped_pinv.hpp"
+#include "dmpfield/kinematics/serial_chain.hpp"
+#include "dmpfield/planner/obstacle_table.hpp"
+#include "dmpfield/planner/planner_config.hpp"
+
+namespace dmpfield {
+
+enum class PlannerState { kWaiting, kApproaching, kRunning, kDone, kFault };
+const char* to_string(PlannerState state);
+
+// What one tick computed. Vectors are sized at construction.
+struct PlannerOutput {
+  PlannerState state = PlannerState::kWaiting;
+  const char* fault = "";          // static text, set with kFault
+  Eigen::VectorXd joint_velocity;  // rad/s, N: the command (zero unless approaching/running)
+  double phase = 1.0;
+  double time = 0.0;                                           // s since the DMP started
+  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  // m, control point, world
+  Eigen::Quaterniond desired_orientation = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 1> desired_velocity = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Vector3d measured_position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond measured_orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d coupling = Eigen::Vector3d::Zero();  // C added to the position DMP
+  double min_clearance = INFINITY;      // m, control point to the nearest obstacle surface
+  double goal_position_error = 0.0;     // m
+  double goal_orientation_error = 0.0;  // rad
+  int num_obstacles = 0;
+  bool velocity_scaled = false;  // the command was scaled down to the velocity limits
+  bool limit_guarded = false;    // a component pushing into a joint limit was zeroed
+};
+
+class Planner {
+ public:
+  // Learns the DMP, reads the chain and prepares every buffer. Throws std::invalid_argument (or
+  // std::runtime_error for the URDF) when the configuration does not fit the chain.
+  explicit Planner(const PlannerConfig& config);
+  Planner(const PlannerConfig& config, SerialChain chain);
+
+  // One control tick at the fixed period 1 / rate: q and dq are the measured joint positions
+  // and velocities (N, rad and rad/s, finite: the caller validates messages). The first tick
+  // leaves kWaiting. No allocation, no exception, no I/O.
+  const PlannerOutput& tick(const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& dq);
+
+  // A new goal for the control point during the motion (report 1.3): position (m, world) and,
+  // in pose mode, optionally an orientation. kInvalidArgument in joint mode, for a non-finite
+  // position or a non-unit orientation; nothing changes then.
+  Status set_goal(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& q);
+
+  ObstacleTable& obstacles() { return obstacles_; }
+  const Obstacle& obstacle_defaults() const { return settings_.obstacle_defaults; }
+  const PlannerOutput& output() const { return out_; }
+  const SerialChain& chain() const { return chain_; }
+  double period() const { return dt_; }
+  double clock() const { return clock_; }  // s since the first tick
+  double tau() const;
+  double timeout() const { return timeout_; }
+  // The joint configuration the approach moves to (N, rad).
+  const Eigen::VectorXd& start_configuration() const { return q_start_; }
+
+ private:
+  void start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void approach(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void run(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& dq);
+  void measure(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void limit_command(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void fault(const char* reason);
+  void compute_start_configuration(const Eigen::VectorXd& seed);
+
+  PlannerSettings settings_;
+  SerialChain chain_;
+  ChainData data_;
+  DampedPinvWorkspace pinv_;
+  int frame_;
+  int n_;
+  double dt_;
+  double clock_ = 0.0;
+  double timeout_;
+  ObstacleTable obstacles_;
+
+  std::unique_ptr<PoseDmp> pose_dmp_;
+  std::unique_ptr<DiscreteDmp> dmp_;  // position (3) or joint (N) mode
+  std::unique_ptr<PoseDmpRollout> pose_rollout_;
+  std::unique_ptr<DiscreteDmpRollout> rollout_;
+  double time_scale_;
+
+  Eigen::VectorXd q_start_;  // approach target
+  Eigen::VectorXd q_from_;   // approach start
+  double approach_duration_ = 0.0;
+  double approach_time_ = 0.0;
+  Eigen::Vector3d goal_position_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond goal_orientation_ = Eigen::Quaterniond::Identity();
+
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J_;
+  Eigen::Matrix<double, 6, 1> twist_;
+  Eigen::VectorXd null_motion_;
+  Eigen::VectorXd joint_error_;
+  Eigen::Vector3d velocity_3d_;
+  PlannerOutput out_;
+};
+
+}  // namespace dmpfield

@@ -1,0 +1,70 @@
+// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
+// (config/README.md documents every key).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/demo_config.hpp"
+#include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/coupling/obstacle_field.hpp"
+
+namespace dmpfield {
+
+// What the DMP describes and how its motion becomes joint velocities.
+enum class ControlMode {
+  kPose,      // 6-DOF DMP of the control point; Cartesian velocity control (dmp.md, report 2.9)
+  kPosition,  // 3-D position DMP of the control point; orientation left to the null space
+  kJoint,     // N-D joint-space DMP; q_dot = y_dot + kp_joint (y - q) (report 2.1.3)
+};
+
+// How the planner starts the DMP once the arm's state is known.
+enum class StartMode {
+  kApproach,  // move in joint space to the start configuration, then run the demonstration
+  kMeasured,  // run the DMP at once from the measured pose (spatial scaling of its start)
+};
+
+struct PlannerSettings {
+  ControlMode mode = ControlMode::kPose;
+  StartMode start = StartMode::kApproach;
+  double rate = 1000.0;  // Hz, control ticks
+  std::string urdf;      // absolute path
+  std::string base_link = "iiwa_link_0";
+  std::string frame = "iiwa_link_ee";                     // control frame (the flange)
+  Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // m, control point in `frame`
+  Eigen::Matrix<double, 6, 1> kp = (Eigen::Matrix<double, 6, 1>() << 55, 55, 55, 44, 44, 44)
+                                       .finished();  // 1/s, position and orientation gains
+  double kp_joint = 10.0;                            // 1/s, joint-space tracking gain
+  double damping = 0.02;                             // damped pseudo-inverse (m, rad scale)
+  double null_space_gain = 1.0;                      // 1/s, joint-centring gain in the null space
+  double velocity_limit_fraction = 0.95;             // commands scaled to this share of the limits
+  double joint_limit_margin = 0.0175;                // rad: no command pushes closer to a limit
+  Eigen::VectorXd start_configuration;               // rad, IK seed of the start pose (empty: q)
+  double approach_speed_fraction = 0.25;             // of the velocity limits, peak of the approach
+  double approach_tolerance = 2e-3;                  // rad, |q - q_start|_inf to start the DMP
+  double goal_tolerance_position = 2e-3;             // m
+  double goal_tolerance_orientation = 1e-2;          // rad
+  double rest_tolerance = 1e-2;                      // rad/s, |q_dot|_inf counted as at rest
+  double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
+  double clearance_radius = 0.0;                     // m added to every obstacle's radius
+  Obstacle obstacle_defaults;                        // field and gains for live obstacles
+};
+
+struct PlannerConfig {
+  DmpConfig dmp;
+  Demonstration demo;
+  std::vector<Obstacle> obstacles;  // permanent, 3-D (world frame, m)
+  PlannerSettings planner;
+};
+
+// Reads a planner configuration file: top-level keys dmp, demo, obstacles, planner and
+// simulator (the latter for tools/launch, not read here). Checks that the demonstration fits the
+// mode (pose: 3-D position and orientation; position: 3-D; joint: one dimension per joint is
+// checked by the Planner). Throws ConfigError naming file, key, value and expectation.
+PlannerConfig load_planner_config(const std::string& path);
+PlannerConfig parse_planner_config(const ConfigNode& root);
+
+}  // namespace dmpfield

@@ -1,0 +1,57 @@
+#include "common/lcm_loop.hpp"
+
+#include <time.h>
+
+#include <csignal>
+
+namespace dmpfield::nodes {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+void on_stop_signal(int) { g_stop = 1; }
+
+}  // namespace
+
+double monotonic_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+StopSignals::StopSignals() {
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, &wait_mask_);
+  sigdelset(&wait_mask_, SIGINT);
+  sigdelset(&wait_mask_, SIGTERM);
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool StopSignals::requested() { return g_stop != 0; }
+
+LcmLoop::LcmLoop(lcm::LCM& lcm, const StopSignals& signals)
+    : lcm_(lcm), fd_(lcm.good() ? lcm.getFileno() : -1), wait_mask_(signals.wait_mask()) {
+  if (!lcm.good()) throw std::runtime_error("LCM is not available (check --lcm-url and the route)");
+}
+
+void LcmLoop::wait_and_handle(double seconds) {
+  timespec timeout{};
+  timeout.tv_sec = static_cast<time_t>(seconds);
+  timeout.tv_nsec = static_cast<long>((seconds - static_cast<double>(timeout.tv_sec)) * 1e9);
+  pollfd descriptor{fd_, POLLIN, 0};
+  const int ready = ppoll(&descriptor, 1, &timeout, &wait_mask_);
+  if (ready < 0 && errno != EINTR) {
+    throw std::runtime_error(std::string("ppoll on the LCM socket failed: ") +
+                             std::strerror(errno));
+  }
+  if (ready > 0 && lcm_.handle() != 0) throw std::runtime_error("LCM handle() failed");
+}
+
+}  // namespace dmpfield::nodes

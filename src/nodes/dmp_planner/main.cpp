@@ -1,0 +1,58 @@
+// dmp-planner: the 1 kHz DMP planner over LCM (see planner_node.hpp).
+#include <cstdio>
+#include <stdexcept>
+
+#include "common/command_line.hpp"
+#include "dmp_planner/planner_node.hpp"
+
+namespace {
+
+constexpr char kUsage[] =
+    "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep]\n"
+    "  --config FILE   planner configuration (dmp, demo, obstacles, planner sections)\n"
+    "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
+    "  --lockstep      one tick per IIWA_STATUS instead of a fixed-rate clock\n"
+    "Subscribes IIWA_STATUS, OBSTACLES, PLANNER_GOAL; publishes IIWA_COMMAND, PLANNER_STATE.\n"
+    "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line or configuration, 1 for\n"
+    "other errors.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dmpfield;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  planner_node::Options options;
+  try {
+    const nodes::CommandLine command_line(argc, argv, {"--config", "--lcm-url"},
+                                          {"--lockstep", "--help"});
+    if (command_line.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (!command_line.has("--config")) {
+      throw std::invalid_argument("--config: missing, expected the planner configuration file");
+    }
+    options.config_path = command_line.text("--config", "");
+    options.lcm_url = nodes::lcm_url(command_line);
+    options.lockstep = command_line.has("--lockstep");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "dmp-planner: %s\n", e.what());
+    return 2;
+  }
+  PlannerConfig config;
+  try {
+    config = load_planner_config(options.config_path);
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "dmp-planner: %s\n", e.what());
+    return 2;
+  }
+  try {
+    return planner_node::run(config, options);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "dmp-planner: %s: %s\n", options.config_path.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dmp-planner: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,372 @@
+#include "dmpfield/planner/planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "dmpfield/dmp/quaternion.hpp"
+#include "dmpfield/kinematics/forward_kinematics.hpp"
+#include "dmpfield/kinematics/inverse_kinematics.hpp"
+#include "dmpfield/kinematics/jacobian.hpp"
+
+namespace dmpfield {
+
+const char* to_string(PlannerState state) {
+  switch (state) {
+    case PlannerState::kWaiting:
+      return "waiting";
+    case PlannerState::kApproaching:
+      return "approaching";
+    case PlannerState::kRunning:
+      return "running";
+    case PlannerState::kDone:
+      return "done";
+    case PlannerState::kFault:
+      return "fault";
+  }
+  return "?";
+}
+
+namespace {
+
+[[noreturn]] void reject(const std::string& what) { throw std::invalid_argument(what); }
+
+SerialChain load_chain(const PlannerSettings& settings) {
+  return SerialChain::from_urdf_file(settings.urdf, settings.base_link, settings.frame);
+}
+
+}  // namespace
+
+Planner::Planner(const PlannerConfig& config) : Planner(config, load_chain(config.planner)) {}
+
+Planner::Planner(const PlannerConfig& config, SerialChain chain)
+    : settings_(config.planner),
+      chain_(std::move(chain)),
+      data_(chain_),
+      pinv_(chain_.num_joints()),
+      frame_(chain_.tip_frame()),
+      n_(chain_.num_joints()),
+      dt_(1.0 / config.planner.rate),
+      obstacles_(3, config.planner.clearance_radius),
+      time_scale_(config.dmp.time_scale),
+      q_start_(Eigen::VectorXd::Zero(chain_.num_joints())),
+      q_from_(Eigen::VectorXd::Zero(chain_.num_joints())),
+      J_(6, chain_.num_joints()),
+      null_motion_(chain_.num_joints()),
+      joint_error_(chain_.num_joints()) {
+  const Demonstration& demo = config.demo;
+  const DmpParameters& parameters = config.dmp.parameters;
+  switch (settings_.mode) {
+    case ControlMode::kPose:
+      if (!demo.position || demo.dimensions() != 3 || !demo.orientation) {
+        reject("planner.mode pose needs a demonstration with a 3-D position and an orientation");
+      }
+      pose_dmp_ = std::make_unique<PoseDmp>(parameters, *demo.position, *demo.orientation);
+      pose_rollout_ = std::make_unique<PoseDmpRollout>(*pose_dmp_, time_scale_);
+      goal_position_ = pose_dmp_->position().demo_goal();
+      goal_orientation_ = pose_dmp_->orientation().demo_goal();
+      break;
+    case ControlMode::kPosition:
+      if (!demo.position || demo.dimensions() != 3 || demo.orientation) {
+        reject("planner.mode position needs a demonstration with a 3-D position only");
+      }
+      dmp_ = std::make_unique<DiscreteDmp>(parameters, *demo.position);
+      rollout_ = std::make_unique<DiscreteDmpRollout>(*dmp_, time_scale_);
+      goal_position_ = dmp_->demo_goal();
+      break;
+    case ControlMode::kJoint: {
+      if (!demo.position || demo.dimensions() != n_ || demo.orientation) {
+        std::ostringstream message;
+        message << "planner.mode joint needs a demonstration of " << n_ << " joint positions, got "
+                << demo.dimensions() << " dimensions";
+        reject(message.str());
+      }
+      if (!config.obstacles.empty()) {
+        reject("planner.mode joint: obstacles act on a Cartesian point, not on joints");
+      }
+      dmp_ = std::make_unique<DiscreteDmp>(parameters, *demo.position);
+      rollout_ = std::make_unique<DiscreteDmpRollout>(*dmp_, time_scale_);
+      forward_kinematics(chain_, data_, dmp_->demo_goal());
+      const Eigen::Isometry3d& X = frame_pose(data_, frame_);
+      goal_position_ = X * settings_.tool_offset;
+      goal_orientation_ = Eigen::Quaterniond(X.linear());
+      q_start_ = dmp_->demo_start();
+      for (int i = 0; i < n_; ++i) {
+        const double q0 = q_start_[i], qg = dmp_->demo_goal()[i];
+        for (double value : {q0, qg}) {
+          if (value < chain_.lower_limits()[i] || value > chain_.upper_limits()[i]) {
+            std::ostringstream message;
+            message << "demo: joint " << i + 1 << " starts or ends at " << value
+                    << " rad, outside its limits [" << chain_.lower_limits()[i] << ", "
+                    << chain_.upper_limits()[i] << "]";
+            reject(message.str());
+          }
+        }
+      }
+      break;
+    }
+  }
+  for (const Obstacle& obstacle : config.obstacles) obstacles_.add_permanent(obstacle);
+  timeout_ = settings_.timeout > 0.0 ? settings_.timeout : 3.0 * tau() + 10.0;
+  if (settings_.start_configuration.size() != 0) {
+    if (settings_.start_configuration.size() != n_) {
+      std::ostringstream message;
+      message << "planner.start_configuration has " << settings_.start_configuration.size()
+              << " values, expected " << n_;
+      reject(message.str());
+    }
+    compute_start_configuration(settings_.start_configuration);
+    if (out_.state == PlannerState::kFault) reject(out_.fault);
+  }
+  out_.joint_velocity = Eigen::VectorXd::Zero(n_);
+}
+
+double Planner::tau() const { return pose_rollout_ ? pose_rollout_->tau() : rollout_->tau(); }
+
+void Planner::compute_start_configuration(const Eigen::VectorXd& seed) {
+  if (settings_.mode == ControlMode::kJoint) return;  // the demonstration's first sample
+  Eigen::Isometry3d X_target = Eigen::Isometry3d::Identity();
+  if (pose_dmp_) {
+    X_target.translation() = pose_dmp_->position().demo_start();
+    X_target.linear() = pose_dmp_->orientation().demo_start().toRotationMatrix();
+  } else {
+    forward_kinematics(chain_, data_, seed);
+    X_target.linear() = frame_pose(data_, frame_).linear();
+    X_target.translation() = dmp_->demo_start();
+  }
+  q_start_ = seed;
+  IkOptions options;
+  options.max_iterations = 500;
+  const IkResult result =
+      inverse_kinematics(chain_, data_, frame_, settings_.tool_offset, X_target, options, q_start_);
+  if (!result.converged || !result.within_limits) {
+    fault("the DMP's start pose has no inverse kinematics solution inside the joint limits");
+  }
+}
+
+Status Planner::set_goal(const Eigen::Vector3d& position,
+                         const std::optional<Eigen::Quaterniond>& orientation) {
+  if (settings_.mode == ControlMode::kJoint || !position.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  if (pose_rollout_) {
+    const Eigen::Quaterniond q = orientation ? *orientation : goal_orientation_;
+    if (pose_rollout_->set_goal(position, q) != Status::kOk) return Status::kInvalidArgument;
+    goal_orientation_ = q.normalized();
+  } else {
+    if (orientation || rollout_->set_goal(position) != Status::kOk) {
+      return Status::kInvalidArgument;
+    }
+  }
+  goal_position_ = position;
+  return Status::kOk;
+}
+
+void Planner::fault(const char* reason) {
+  out_.state = PlannerState::kFault;
+  out_.fault = reason;
+  out_.joint_velocity.setZero();
+}
+
+void Planner::measure(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  forward_kinematics(chain_, data_, q);
+  const Eigen::Isometry3d& X = frame_pose(data_, frame_);
+  out_.measured_position = X * settings_.tool_offset;
+  out_.measured_orientation = Eigen::Quaterniond(X.linear());
+  out_.num_obstacles = obstacles_.size();
+  out_.min_clearance =
+      min_surface_distance(obstacles_.obstacles(), obstacles_.size(), out_.measured_position);
+  out_.goal_position_error = (goal_position_ - out_.measured_position).norm();
+  out_.goal_orientation_error = settings_.mode == ControlMode::kPosition
+                                    ? 0.0
+                                    : angle_between(goal_orientation_, out_.measured_orientation);
+}
+
+const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   const Eigen::Ref<const Eigen::VectorXd>& dq) {
+  obstacles_.advance_to(clock_);
+  measure(q);
+  out_.velocity_scaled = false;
+  out_.limit_guarded = false;
+  if (out_.state == PlannerState::kWaiting) {
+    if (settings_.start == StartMode::kMeasured) {
+      start_dmp(q);
+    } else {
+      if (settings_.start_configuration.size() == 0) compute_start_configuration(q);
+      if (out_.state != PlannerState::kFault) {
+        q_from_ = q;
+        double duration = 0.5;
+        for (int i = 0; i < n_; ++i) {
+          const double peak = settings_.approach_speed_fraction * chain_.velocity_limits()[i];
+          duration = std::max(duration, 1.875 * std::fabs(q_start_[i] - q[i]) / peak);
+        }
+        approach_duration_ = duration;
+        approach_time_ = 0.0;
+        out_.state = PlannerState::kApproaching;
+      }
+    }
+  }
+  switch (out_.state) {
+    case PlannerState::kApproaching:
+      approach(q);
+      break;
+    case PlannerState::kRunning:
+    case PlannerState::kDone:
+      run(q, dq);
+      break;
+    case PlannerState::kWaiting:
+    case PlannerState::kFault:
+      out_.joint_velocity.setZero();
+      break;
+  }
+  if (out_.state == PlannerState::kApproaching || out_.state == PlannerState::kRunning ||
+      out_.state == PlannerState::kDone) {
+    limit_command(q);
+  }
+  clock_ += dt_;
+  return out_;
+}
+
+void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  approach_time_ += dt_;
+  const double u = std::min(approach_time_ / approach_duration_, 1.0);
+  const double s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+  const double ds = 30.0 * u * u * (1.0 - u) * (1.0 - u) / approach_duration_;
+  joint_error_ = q_from_ + s * (q_start_ - q_from_) - q;
+  out_.joint_velocity = ds * (q_start_ - q_from_) + settings_.kp_joint * joint_error_;
+  if (u >= 1.0 && (q_start_ - q).cwiseAbs().maxCoeff() < settings_.approach_tolerance) {
+    start_dmp(q);
+    run(q, Eigen::VectorXd::Zero(0));
+  } else if (approach_time_ > approach_duration_ + 10.0) {
+    fault("the approach to the start configuration did not converge");
+  }
+}
+
+void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  const bool measured = settings_.start == StartMode::kMeasured;
+  if (pose_rollout_) {
+    const PoseDmp& dmp = *pose_dmp_;
+    if (measured) {
+      pose_rollout_->reset(out_.measured_position, Eigen::Vector3d::Zero(),
+                           out_.measured_orientation, Eigen::Vector3d::Zero());
+    } else {
+      pose_rollout_->reset(dmp.position().demo_start(), dmp.position().demo_start_velocity(),
+                           dmp.orientation().demo_start(), dmp.orientation().demo_start_velocity());
+    }
+  } else if (settings_.mode == ControlMode::kPosition) {
+    if (measured) {
+      rollout_->reset(out_.measured_position, Eigen::Vector3d::Zero());
+    } else {
+      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity());
+    }
+  } else {
+    if (measured) {
+      rollout_->reset(q, Eigen::VectorXd::Zero(n_));
+    } else {
+      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity());
+    }
+  }
+  out_.state = PlannerState::kRunning;
+}
+
+void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
+                  const Eigen::Ref<const Eigen::VectorXd>& dq) {
+  if (settings_.mode == ControlMode::kJoint) {
+    rollout_->step(dt_);
+    out_.phase = rollout_->phase();
+    out_.time = rollout_->time();
+    joint_error_ = rollout_->position() - q;
+    out_.joint_velocity = rollout_->velocity() + settings_.kp_joint * joint_error_;
+    forward_kinematics(chain_, data_, rollout_->position());
+    const Eigen::Isometry3d& X = frame_pose(data_, frame_);
+    out_.desired_position = X * settings_.tool_offset;
+    out_.desired_orientation = Eigen::Quaterniond(X.linear());
+    out_.desired_velocity.setZero();
+  } else {
+    const DiscreteDmpRollout& position = pose_rollout_ ? pose_rollout_->position() : *rollout_;
+    obstacle_coupling(obstacles_.field_obstacles(), obstacles_.size(), position.position(),
+                      position.velocity(), out_.coupling);
+    if (pose_rollout_) {
+      pose_rollout_->step(dt_, out_.coupling);
+      out_.phase = pose_rollout_->phase();
+      out_.time = pose_rollout_->time();
+      out_.desired_orientation = pose_rollout_->orientation().orientation();
+      out_.desired_velocity.tail<3>() = pose_rollout_->orientation().angular_velocity();
+    } else {
+      rollout_->step(dt_, out_.coupling);
+      out_.phase = rollout_->phase();
+      out_.time = rollout_->time();
+      out_.desired_orientation = out_.measured_orientation;
+      out_.desired_velocity.tail<3>().setZero();
+    }
+    out_.desired_position = position.position();
+    out_.desired_velocity.head<3>() = position.velocity();
+    cartesian_command(q);
+  }
+  if (out_.state == PlannerState::kFault) return;
+  const bool at_goal = out_.goal_position_error < settings_.goal_tolerance_position &&
+                       out_.goal_orientation_error < settings_.goal_tolerance_orientation;
+  const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance;
+  if (out_.state == PlannerState::kRunning && out_.time >= tau() && at_goal && at_rest) {
+    out_.state = PlannerState::kDone;
+  } else if (out_.state == PlannerState::kRunning && out_.time > timeout_) {
+    fault("timeout: the goal was not reached at rest");
+  }
+}
+
+void Planner::cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  frame_jacobian(chain_, data_, frame_, settings_.tool_offset, J_);
+  twist_.head<3>() =
+      out_.desired_velocity.head<3>() +
+      settings_.kp.head<3>().cwiseProduct(out_.desired_position - out_.measured_position);
+  // e_o = sign(w) 2 vec(q_d * conj(q)) (dmp.md, report eq. 2.10).
+  const Eigen::Quaterniond delta = out_.desired_orientation * out_.measured_orientation.conjugate();
+  const double sign = delta.w() < 0.0 ? -1.0 : 1.0;
+  twist_.tail<3>() = out_.desired_velocity.tail<3>() +
+                     settings_.kp.tail<3>().cwiseProduct(2.0 * sign * delta.vec());
+  if (settings_.mode == ControlMode::kPosition) {
+    J_.bottomRows<3>().setZero();
+    twist_.tail<3>().setZero();
+  }
+  if (damped_pinv_compute(J_, settings_.damping, pinv_) != PinvStatus::kOk ||
+      damped_pinv_apply(pinv_, twist_, out_.joint_velocity) != PinvStatus::kOk) {
+    fault("the Jacobian's damped pseudo-inverse failed");
+    return;
+  }
+  // Secondary task: move the joints toward the middle of their ranges, in the null space.
+  for (int i = 0; i < n_; ++i) {
+    const double middle = 0.5 * (chain_.upper_limits()[i] + chain_.lower_limits()[i]);
+    const double half_range = 0.5 * (chain_.upper_limits()[i] - chain_.lower_limits()[i]);
+    joint_error_[i] = -settings_.null_space_gain * (q[i] - middle) / half_range;
+  }
+  damped_pinv_null_space(pinv_, joint_error_, null_motion_);
+  out_.joint_velocity += null_motion_;
+}
+
+void Planner::limit_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  Eigen::VectorXd& v = out_.joint_velocity;
+  if (!v.allFinite()) {
+    fault("a non-finite joint velocity was computed");
+    return;
+  }
+  for (int i = 0; i < n_; ++i) {
+    const bool at_upper = q[i] >= chain_.upper_limits()[i] - settings_.joint_limit_margin;
+    const bool at_lower = q[i] <= chain_.lower_limits()[i] + settings_.joint_limit_margin;
+    if ((at_upper && v[i] > 0.0) || (at_lower && v[i] < 0.0)) {
+      v[i] = 0.0;
+      out_.limit_guarded = true;
+    }
+  }
+  double scale = 1.0;
+  for (int i = 0; i < n_; ++i) {
+    scale = std::max(
+        scale, std::fabs(v[i]) / (settings_.velocity_limit_fraction * chain_.velocity_limits()[i]));
+  }
+  if (scale > 1.0) {
+    v /= scale;
+    out_.velocity_scaled = true;
+  }
+}
+
+}  // namespace dmpfield
