@@ -119,7 +119,7 @@ DiscreteDmpRollout::DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale
     message << "time_scale = " << time_scale << ": expected a finite value > 0";
     throw std::invalid_argument(message.str());
   }
-  reset(dmp.demo_start(), dmp.demo_start_velocity());
+  reset(dmp.demo_start(), dmp.demo_start_velocity() / time_scale);
 }
 
 Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,

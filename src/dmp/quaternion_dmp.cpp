@@ -65,7 +65,7 @@ QuaternionDmpRollout::QuaternionDmpRollout(const QuaternionDmp& dmp, double time
     message << "time_scale = " << time_scale << ": expected a finite value > 0";
     throw std::invalid_argument(message.str());
   }
-  reset(dmp.demo_start(), dmp.demo_start_velocity());
+  reset(dmp.demo_start(), dmp.demo_start_velocity() / time_scale);
 }
 
 namespace {

@@ -54,7 +54,8 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
       q_from_(Eigen::VectorXd::Zero(chain_.num_joints())),
       J_(6, chain_.num_joints()),
       null_motion_(chain_.num_joints()),
-      joint_error_(chain_.num_joints()) {
+      joint_error_(chain_.num_joints()),
+      blocked_(chain_.num_joints(), false) {
   const Demonstration& demo = config.demo;
   const DmpParameters& parameters = config.dmp.parameters;
   switch (settings_.mode) {
@@ -251,20 +252,21 @@ void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
       pose_rollout_->reset(out_.measured_position, Eigen::Vector3d::Zero(),
                            out_.measured_orientation, Eigen::Vector3d::Zero());
     } else {
-      pose_rollout_->reset(dmp.position().demo_start(), dmp.position().demo_start_velocity(),
-                           dmp.orientation().demo_start(), dmp.orientation().demo_start_velocity());
+      pose_rollout_->reset(
+          dmp.position().demo_start(), dmp.position().demo_start_velocity() / time_scale_,
+          dmp.orientation().demo_start(), dmp.orientation().demo_start_velocity() / time_scale_);
     }
   } else if (settings_.mode == ControlMode::kPosition) {
     if (measured) {
       rollout_->reset(out_.measured_position, Eigen::Vector3d::Zero());
     } else {
-      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity());
+      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity() / time_scale_);
     }
   } else {
     if (measured) {
       rollout_->reset(q, Eigen::VectorXd::Zero(n_));
     } else {
-      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity());
+      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity() / time_scale_);
     }
   }
   out_.state = PlannerState::kRunning;
@@ -282,7 +284,8 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
     const Eigen::Isometry3d& X = frame_pose(data_, frame_);
     out_.desired_position = X * settings_.tool_offset;
     out_.desired_orientation = Eigen::Quaterniond(X.linear());
-    out_.desired_velocity.setZero();
+    frame_jacobian(chain_, data_, frame_, settings_.tool_offset, J_);
+    out_.desired_velocity.noalias() = J_ * rollout_->velocity();
   } else {
     const DiscreteDmpRollout& position = pose_rollout_ ? pose_rollout_->position() : *rollout_;
     obstacle_coupling(obstacles_.field_obstacles(), obstacles_.size(), position.position(),
@@ -307,8 +310,11 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
   if (out_.state == PlannerState::kFault) return;
   const bool at_goal = out_.goal_position_error < settings_.goal_tolerance_position &&
                        out_.goal_orientation_error < settings_.goal_tolerance_orientation;
-  const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance;
-  if (out_.state == PlannerState::kRunning && out_.time >= tau() && at_goal && at_rest) {
+  // At rest: the arm, and the DMP itself (so that it does not leave the goal afterwards).
+  const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance &&
+                       out_.desired_velocity.cwiseAbs().maxCoeff() < settings_.rest_tolerance;
+  settled_ticks_ = out_.time >= tau() && at_goal && at_rest ? settled_ticks_ + 1 : 0;
+  if (out_.state == PlannerState::kRunning && settled_ticks_ * dt_ >= settings_.settle_time) {
     out_.state = PlannerState::kDone;
   } else if (out_.state == PlannerState::kRunning && out_.time > timeout_) {
     fault("timeout: the goal was not reached at rest");
@@ -329,19 +335,46 @@ void Planner::cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
     J_.bottomRows<3>().setZero();
     twist_.tail<3>().setZero();
   }
-  if (damped_pinv_compute(J_, settings_.damping, pinv_) != PinvStatus::kOk ||
-      damped_pinv_apply(pinv_, twist_, out_.joint_velocity) != PinvStatus::kOk) {
-    fault("the Jacobian's damped pseudo-inverse failed");
-    return;
-  }
   // Secondary task: move the joints toward the middle of their ranges, in the null space.
   for (int i = 0; i < n_; ++i) {
     const double middle = 0.5 * (chain_.upper_limits()[i] + chain_.lower_limits()[i]);
     const double half_range = 0.5 * (chain_.upper_limits()[i] - chain_.lower_limits()[i]);
     joint_error_[i] = -settings_.null_space_gain * (q[i] - middle) / half_range;
   }
-  damped_pinv_null_space(pinv_, joint_error_, null_motion_);
-  out_.joint_velocity += null_motion_;
+  // A joint at its limit margin that the solution would push further is removed from the task
+  // (its Jacobian column zeroed, its velocity 0) and the rest solve again, so the remaining joints
+  // keep tracking the twist instead of the command being cut.
+  for (int i = 0; i < n_; ++i) blocked_[i] = false;
+  for (int pass = 0; pass <= n_; ++pass) {
+    if (damped_pinv_compute(J_, settings_.damping, pinv_) != PinvStatus::kOk ||
+        damped_pinv_apply(pinv_, twist_, out_.joint_velocity) != PinvStatus::kOk) {
+      fault("the Jacobian's damped pseudo-inverse failed");
+      return;
+    }
+    damped_pinv_null_space(pinv_, joint_error_, null_motion_);
+    out_.joint_velocity += null_motion_;
+    bool changed = false;
+    for (int i = 0; i < n_; ++i) {
+      if (blocked_[i]) {
+        out_.joint_velocity[i] = 0.0;
+      } else if (pushes_into_limit(q, i, out_.joint_velocity[i])) {
+        blocked_[i] = true;
+        J_.col(i).setZero();
+        joint_error_[i] = 0.0;
+        changed = true;
+      }
+    }
+    if (!changed) return;
+    out_.limit_guarded = true;
+  }
+}
+
+bool Planner::pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,
+                                double velocity) const {
+  return (velocity > 0.0 &&
+          q[joint] >= chain_.upper_limits()[joint] - settings_.joint_limit_margin) ||
+         (velocity < 0.0 &&
+          q[joint] <= chain_.lower_limits()[joint] + settings_.joint_limit_margin);
 }
 
 void Planner::limit_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
@@ -351,9 +384,7 @@ void Planner::limit_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
     return;
   }
   for (int i = 0; i < n_; ++i) {
-    const bool at_upper = q[i] >= chain_.upper_limits()[i] - settings_.joint_limit_margin;
-    const bool at_lower = q[i] <= chain_.lower_limits()[i] + settings_.joint_limit_margin;
-    if ((at_upper && v[i] > 0.0) || (at_lower && v[i] < 0.0)) {
+    if (pushes_into_limit(q, i, v[i])) {
       v[i] = 0.0;
       out_.limit_guarded = true;
     }

@@ -83,6 +83,7 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.goal_tolerance_orientation =
       section.number("goal_tolerance_orientation", s.goal_tolerance_orientation, Range::positive());
   s.rest_tolerance = section.number("rest_tolerance", s.rest_tolerance, Range::positive());
+  s.settle_time = section.number("settle_time", s.settle_time, Range::non_negative());
   s.timeout = section.number("timeout", s.timeout, Range::non_negative());
   s.clearance_radius =
       section.number("clearance_radius", s.clearance_radius, Range::non_negative());
@@ -93,7 +94,7 @@ PlannerSettings parse_settings(const ConfigNode& section) {
 }  // namespace
 
 PlannerConfig parse_planner_config(const ConfigNode& root) {
-  root.reject_unknown_keys({"dmp", "demo", "obstacles", "planner", "simulator"});
+  root.reject_unknown_keys({"dmp", "demo", "obstacles", "planner"});
   PlannerConfig config;
   config.dmp = parse_dmp(root["dmp"]);
   config.demo = parse_demonstration(root["demo"]);

@@ -135,8 +135,8 @@ static void goal_changed_during_the_rollout_is_reached(void**) {
 static void time_scale_two_takes_twice_as_long_on_the_same_path(void**) {
   const DiscreteDmp dmp(report_2d(), demo_2d());
   DiscreteDmpRollout normal(dmp, 1.0);
-  DiscreteDmpRollout slow(dmp, 2.0);
-  assert_true(slow.reset(dmp.demo_start(), 0.5 * dmp.demo_start_velocity()) == Status::kOk);
+  DiscreteDmpRollout slow(dmp, 2.0);  // starts at half the demonstration's start velocity
+  ASSERT_NEAR((slow.velocity() - 0.5 * dmp.demo_start_velocity()).norm(), 0.0, 1e-15);
   double worst = 0.0;
   const double dt = 0.0005;
   for (int k = 1; k <= 10000; ++k) {

@@ -57,7 +57,8 @@ class DiscreteDmp {
 // outlive the rollout.
 class DiscreteDmpRollout {
  public:
-  // Starts at the demonstration's start, start velocity and goal with tau = time_scale * T.
+  // Starts at the demonstration's start and goal with tau = time_scale * T and the start velocity
+  // of the demonstration divided by time_scale, so that the rollout follows its path.
   // Throws std::invalid_argument when time_scale is not finite and > 0.
   explicit DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale = 1.0);
 

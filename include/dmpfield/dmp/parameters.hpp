@@ -32,7 +32,7 @@ struct DmpParameters {
   int n_basis = 50;                                          // N >= 2 Gaussian basis functions
   ForcingScaling forcing_scaling = ForcingScaling::kNone;
   ForcingGate forcing_gate = ForcingGate::kNone;
-  double gate_window = 0.02;  // fraction of tau over which the gate closes, > 0
+  double gate_window = 0.005;  // fraction of tau over which the gate closes, > 0
   Regression regression = Regression::kLeastSquares;
   double regularization =
       1e-9;          // ridge on the normal equations, relative to their largest diagonal

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -80,6 +81,9 @@ class Planner {
   void measure(const Eigen::Ref<const Eigen::VectorXd>& q);
   void cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q);
   void limit_command(const Eigen::Ref<const Eigen::VectorXd>& q);
+  // True when `velocity` moves joint `joint` further into its limit margin.
+  bool pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,
+                         double velocity) const;
   void fault(const char* reason);
   void compute_start_configuration(const Eigen::VectorXd& seed);
 
@@ -104,6 +108,7 @@ class Planner {
   Eigen::VectorXd q_from_;   // approach start
   double approach_duration_ = 0.0;
   double approach_time_ = 0.0;
+  long long settled_ticks_ = 0;  // consecutive ticks at the goal and at rest after tau
   Eigen::Vector3d goal_position_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond goal_orientation_ = Eigen::Quaterniond::Identity();
 
@@ -111,6 +116,7 @@ class Planner {
   Eigen::Matrix<double, 6, 1> twist_;
   Eigen::VectorXd null_motion_;
   Eigen::VectorXd joint_error_;
+  std::vector<bool> blocked_;  // joints removed from the task at their limit (this tick)
   Eigen::Vector3d velocity_3d_;
   PlannerOutput out_;
 };

@@ -48,6 +48,7 @@ struct PlannerSettings {
   double goal_tolerance_position = 2e-3;             // m
   double goal_tolerance_orientation = 1e-2;          // rad
   double rest_tolerance = 1e-2;                      // rad/s, |q_dot|_inf counted as at rest
+  double settle_time = 0.5;                          // s at the goal and at rest before done
   double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
   double clearance_radius = 0.0;                     // m added to every obstacle's radius
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
@@ -60,10 +61,10 @@ struct PlannerConfig {
   PlannerSettings planner;
 };
 
-// Reads a planner configuration file: top-level keys dmp, demo, obstacles, planner and
-// simulator (the latter for tools/launch, not read here). Checks that the demonstration fits the
-// mode (pose: 3-D position and orientation; position: 3-D; joint: one dimension per joint is
-// checked by the Planner). Throws ConfigError naming file, key, value and expectation.
+// Reads a planner configuration file: top-level keys dmp, demo, obstacles and planner. Checks that
+// the demonstration fits the mode (pose: 3-D position and orientation; position: 3-D; joint: one
+// dimension per joint is checked by the Planner). Throws ConfigError naming file, key, value and
+// expectation.
 PlannerConfig load_planner_config(const std::string& path);
 PlannerConfig parse_planner_config(const ConfigNode& root);
 

@@ -1,0 +1,40 @@
+// The `demo` section of a configuration: the demonstration a DMP learns from (report 1.2, 2.2;
+// config/README.md documents every key).
+#pragma once
+
+#include <optional>
+
+#include "dmpfield/config/config_node.hpp"
+#include "dmpfield/demo/trajectory.hpp"
+
+namespace dmpfield {
+
+enum class DemoType {
+  kMinAccel,  // cubic per dimension (report eq. 2.2), optionally with a SLERP orientation
+  kSine,      // offset + amplitude sin(2 pi frequency t + phase) per dimension
+  kSlerp,     // orientation only: SLERP between two quaternions (report eq. 2.8)
+  kCsv,       // files: `t, y1..yD` (path) and/or `t, qw, qx, qy, qz` (orientation_path)
+};
+
+// A position part (D >= 1 dimensions), an orientation part, or both (then D == 3 and both span
+// the same duration): one DiscreteDmp, QuaternionDmp or PoseDmp learns it.
+struct Demonstration {
+  DemoType type = DemoType::kMinAccel;
+  std::optional<Trajectory> position;
+  std::optional<OrientationTrajectory> orientation;
+
+  // D of the position part, 0 without one.
+  int dimensions() const { return position ? position->dimensions() : 0; }
+  // T (s): the duration of either part.
+  double duration() const { return position ? position->duration() : orientation->duration(); }
+  // The time of the first sample (s): 0 for generated demonstrations.
+  double start_time() const { return position ? position->t[0] : orientation->t[0]; }
+};
+
+// Reads the `demo` map (key `type` and the keys of that type) and generates or loads the
+// demonstration; csv paths are relative to the configuration file. Every part is validated
+// (Trajectory::validate); errors of the generators and csv readers become ConfigError naming the
+// file and the key.
+Demonstration parse_demonstration(const ConfigNode& section);
+
+}  // namespace dmpfield

@@ -1,0 +1,22 @@
+// The `obstacles` section of a configuration: a list of spherical obstacles and their potential
+// fields (report 3.1-3.9; config/README.md documents every key).
+#pragma once
+
+#include <vector>
+
+#include "dmpfield/config/config_node.hpp"
+#include "dmpfield/coupling/obstacle_field.hpp"
+
+namespace dmpfield {
+
+// Reads one obstacle map: position (required), velocity, radius, min_distance, field (dynamic or
+// static), and the keys of that field only (dynamic: lambda, beta; static: eta, influence).
+// position and velocity must have `dimensions` entries (the position DMP's D). Validated with
+// Obstacle::validate. Throws ConfigError.
+Obstacle parse_obstacle(const ConfigNode& entry, int dimensions);
+
+// Reads the list (absent or null: none). dimensions = 0 (no position part) with obstacles listed
+// is an error: obstacles act on the position part.
+std::vector<Obstacle> parse_obstacles(const ConfigNode& section, int dimensions);
+
+}  // namespace dmpfield

@@ -1,0 +1,11 @@
+# Configuration files: a checked YAML reader and the shared sections (dmp, demo, rollout,
+# obstacles). yaml-cpp stays private: the headers do not include it.
+add_library(dmpfield_config
+  config_node.cpp
+  dmp_config.cpp
+  demo_config.cpp
+  rollout_config.cpp
+  obstacle_config.cpp
+)
+add_library(dmpfield::config ALIAS dmpfield_config)
+target_link_libraries(dmpfield_config PUBLIC dmpfield PRIVATE yaml-cpp dmpfield_warnings)

@@ -1,0 +1,167 @@
+#include "dmpfield/config/demo_config.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "dmpfield/demo/csv.hpp"
+#include "dmpfield/demo/generators.hpp"
+
+namespace dmpfield {
+namespace {
+
+constexpr double kDefaultDemoDt = 0.001;
+constexpr double kDurationTolerance = 1e-9;
+
+std::string seconds(double value) {
+  std::ostringstream text;
+  text << value << " s";
+  return text.str();
+}
+
+double demo_dt(const ConfigNode& section) {
+  return section.number("dt", kDefaultDemoDt, Range::positive());
+}
+
+// At least two steps of dt: the three samples a DMP needs.
+double demo_duration(const ConfigNode& section, double dt) {
+  const double duration = section.number("duration", Range::positive());
+  if (duration < 2.0 * dt) {
+    std::ostringstream expected;
+    expected << "a number >= 2 dt = " << 2.0 * dt << " (at least three samples)";
+    section["duration"].fail(expected.str());
+  }
+  return duration;
+}
+
+OrientationTrajectory slerp_part(const ConfigNode& section, double duration, double dt) {
+  const Eigen::Quaterniond q0 = section.quaternion("start_orientation");
+  const Eigen::Quaterniond q1 = section.quaternion("goal_orientation");
+  const SlerpTimeLaw law =
+      section.choice("time_law", SlerpTimeLaw::kLinear,
+                     {{"linear", SlerpTimeLaw::kLinear}, {"cubic", SlerpTimeLaw::kCubic}});
+  return section.checked([&] { return slerp_trajectory(q0, q1, duration, dt, law); });
+}
+
+Demonstration min_accel(const ConfigNode& section) {
+  section.reject_unknown_keys({"type", "start", "goal", "start_velocity", "goal_velocity",
+                               "duration", "dt", "start_orientation", "goal_orientation",
+                               "time_law"});
+  const bool with_orientation = section.has("start_orientation") ||
+                                section.has("goal_orientation") || section.has("time_law");
+  const Eigen::VectorXd start = section.vector("start");
+  const int dims = static_cast<int>(start.size());
+  if (with_orientation && dims != 3) {
+    section["start"].fail("a list of 3 numbers (a position with an orientation is a 3-D pose)");
+  }
+  const std::string start_key = section["start"].path();
+  const Eigen::VectorXd goal = section.vector("goal", dims, start_key);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dims);
+  const Eigen::VectorXd v0 =
+      section.has("start_velocity") ? section.vector("start_velocity", dims, start_key) : zero;
+  const Eigen::VectorXd v1 =
+      section.has("goal_velocity") ? section.vector("goal_velocity", dims, start_key) : zero;
+  const double dt = demo_dt(section);
+  const double duration = demo_duration(section, dt);
+  Demonstration demo;
+  demo.type = DemoType::kMinAccel;
+  demo.position =
+      section.checked([&] { return min_accel_trajectory(start, goal, v0, v1, duration, dt); });
+  if (with_orientation) demo.orientation = slerp_part(section, duration, dt);
+  return demo;
+}
+
+Demonstration sine(const ConfigNode& section) {
+  section.reject_unknown_keys(
+      {"type", "amplitude", "frequency", "phase", "offset", "duration", "dt"});
+  const Eigen::VectorXd amplitude = section.vector("amplitude");
+  const int dims = static_cast<int>(amplitude.size());
+  const std::string amplitude_key = section["amplitude"].path();
+  const Eigen::VectorXd frequency = section.vector("frequency", dims, amplitude_key);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dims);
+  const Eigen::VectorXd phase =
+      section.has("phase") ? section.vector("phase", dims, amplitude_key) : zero;
+  const Eigen::VectorXd offset =
+      section.has("offset") ? section.vector("offset", dims, amplitude_key) : zero;
+  const double dt = demo_dt(section);
+  const double duration = demo_duration(section, dt);
+  Demonstration demo;
+  demo.type = DemoType::kSine;
+  demo.position = section.checked(
+      [&] { return sine_trajectory(amplitude, frequency, phase, offset, duration, dt); });
+  return demo;
+}
+
+Demonstration slerp(const ConfigNode& section) {
+  section.reject_unknown_keys(
+      {"type", "start_orientation", "goal_orientation", "time_law", "duration", "dt"});
+  const double dt = demo_dt(section);
+  const double duration = demo_duration(section, dt);
+  Demonstration demo;
+  demo.type = DemoType::kSlerp;
+  demo.orientation = slerp_part(section, duration, dt);
+  return demo;
+}
+
+Demonstration csv(const ConfigNode& section) {
+  section.reject_unknown_keys({"type", "path", "orientation_path"});
+  if (!section.has("path") && !section.has("orientation_path")) {
+    section["path"].fail("a csv file of t, y1..yD (or orientation_path, or both)");
+  }
+  Demonstration demo;
+  demo.type = DemoType::kCsv;
+  if (section.has("path")) {
+    const ConfigNode key = section["path"];
+    const std::string path = section.file_path("path");
+    demo.position = key.checked([&] {
+      Trajectory trajectory = load_trajectory_csv(path);
+      trajectory.validate();
+      return trajectory;
+    });
+  }
+  if (section.has("orientation_path")) {
+    const ConfigNode key = section["orientation_path"];
+    const std::string path = section.file_path("orientation_path");
+    demo.orientation = key.checked([&] {
+      OrientationTrajectory trajectory = load_orientation_csv(path);
+      trajectory.validate();
+      return trajectory;
+    });
+    if (demo.position) {
+      if (demo.position->dimensions() != 3) {
+        section["path"].fail_with("has " + std::to_string(demo.position->dimensions()) +
+                                  " position columns, expected 3 (a position with an "
+                                  "orientation is a 3-D pose)");
+      }
+      if (std::fabs(demo.position->duration() - demo.orientation->duration()) >
+          kDurationTolerance) {
+        key.fail_with("the orientation lasts " + seconds(demo.orientation->duration()) +
+                      ", expected the " + seconds(demo.position->duration()) + " of " +
+                      section["path"].path());
+      }
+    }
+  }
+  return demo;
+}
+
+}  // namespace
+
+Demonstration parse_demonstration(const ConfigNode& section) {
+  if (!section.defined()) section.fail("a map describing the demonstration (type: ..., ...)");
+  const DemoType type = section.choice<DemoType>("type", {{"min_accel", DemoType::kMinAccel},
+                                                          {"sine", DemoType::kSine},
+                                                          {"slerp", DemoType::kSlerp},
+                                                          {"csv", DemoType::kCsv}});
+  switch (type) {
+    case DemoType::kMinAccel:
+      return min_accel(section);
+    case DemoType::kSine:
+      return sine(section);
+    case DemoType::kSlerp:
+      return slerp(section);
+    case DemoType::kCsv:
+      return csv(section);
+  }
+  section["type"].fail("one of: min_accel, sine, slerp, csv");
+}
+
+}  // namespace dmpfield

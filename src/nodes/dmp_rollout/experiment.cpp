@@ -1,0 +1,36 @@
+#include "dmp_rollout/experiment.hpp"
+
+#include "dmpfield/config/obstacle_config.hpp"
+
+namespace dmpfield::rollout {
+
+Experiment load_experiment(const std::string& path) {
+  return parse_experiment(ConfigNode::load(path));
+}
+
+Experiment parse_experiment(const ConfigNode& root) {
+  root.reject_unknown_keys({"dmp", "demo", "rollout", "obstacles"});
+  const DmpConfig dmp = parse_dmp(root["dmp"]);
+  Demonstration demo = parse_demonstration(root["demo"]);
+  const RolloutConfig rollout = parse_rollout(root["rollout"], demo, dmp.time_scale);
+  std::vector<Obstacle> obstacles = parse_obstacles(root["obstacles"], demo.dimensions());
+  return Experiment{root, dmp, std::move(demo), rollout, std::move(obstacles)};
+}
+
+LearnedDmp learn(const Experiment& experiment) {
+  const DmpParameters& parameters = experiment.dmp.parameters;
+  const Demonstration& demo = experiment.demo;
+  LearnedDmp learned;
+  experiment.root["demo"].checked([&] {
+    if (demo.position && demo.orientation) {
+      learned.pose.emplace(parameters, *demo.position, *demo.orientation);
+    } else if (demo.position) {
+      learned.position.emplace(parameters, *demo.position);
+    } else {
+      learned.orientation.emplace(parameters, *demo.orientation);
+    }
+  });
+  return learned;
+}
+
+}  // namespace dmpfield::rollout

@@ -1,0 +1,169 @@
+// Helpers of the dmp-rollout tests: a scratch folder, running $DMPFIELD_BIN/dmp-rollout with its
+// stdout and stderr captured, reading the JSON summary and the CSV it writes.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+
+#include "test_support.hpp"
+
+namespace dmpfield::test {
+
+// $name, or fails the test when it is not set (ctest sets DMPFIELD_ROOT and DMPFIELD_BIN).
+inline std::string environment(const char* name) {
+  const char* value = std::getenv(name);
+  if (value == nullptr || *value == '\0') {
+    std::fprintf(stderr, "%s is not set (run the test through ctest)\n", name);
+    fail();
+  }
+  return value;
+}
+
+inline std::string repo_path(const std::string& relative) {
+  return environment("DMPFIELD_ROOT") + "/" + relative;
+}
+
+// A fresh folder under the system's temporary folder, removed with the object.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "dmpfield_rollout_XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) fail();
+    path_ = pattern;
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  // Writes text to the file name in this folder and returns its path.
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(file(name)) << text;
+    return file(name);
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream file(path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+inline std::string shell_quote(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+struct Run {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Runs dmp-rollout with args in the folder cwd (the scratch folder holds the captured output).
+inline Run run_rollout(const ScratchDir& scratch, const std::vector<std::string>& args,
+                       const std::string& cwd = ".") {
+  std::string command =
+      "cd " + shell_quote(cwd) + " && " + shell_quote(environment("DMPFIELD_BIN") + "/dmp-rollout");
+  for (const std::string& arg : args) command += " " + shell_quote(arg);
+  command +=
+      " > " + shell_quote(scratch.file("stdout")) + " 2> " + shell_quote(scratch.file("stderr"));
+  const int status = std::system(command.c_str());
+  Run run;
+  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.out = read_text(scratch.file("stdout"));
+  run.err = read_text(scratch.file("stderr"));
+  return run;
+}
+
+inline std::string last_line(const std::string& text) {
+  std::string trimmed = text;
+  while (!trimmed.empty() && trimmed.back() == '\n') trimmed.pop_back();
+  const std::size_t newline = trimmed.rfind('\n');
+  return newline == std::string::npos ? trimmed : trimmed.substr(newline + 1);
+}
+
+// The raw value of "key" in a one-line flat JSON object ("" when absent).
+inline std::string json_raw(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\": ";
+  const std::size_t at = json.find(tag);
+  if (at == std::string::npos) return "";
+  const std::size_t begin = at + tag.size();
+  if (json[begin] == '"') return json.substr(begin + 1, json.find('"', begin + 1) - begin - 1);
+  return json.substr(begin, json.find_first_of(",}", begin) - begin);
+}
+
+// A number of the JSON summary: NaN for null; fails the test when the key is absent.
+inline double json_number(const std::string& json, const std::string& key) {
+  const std::string raw = json_raw(json, key);
+  if (raw.empty()) {
+    std::fprintf(stderr, "key %s missing from the JSON summary: %s\n", key.c_str(), json.c_str());
+    fail();
+  }
+  if (raw == "null") return std::numeric_limits<double>::quiet_NaN();
+  return std::strtod(raw.c_str(), nullptr);
+}
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+};
+
+inline Csv read_csv(const std::string& path) {
+  Csv csv;
+  std::ifstream file(path);
+  std::string line;
+  bool first = true;
+  while (std::getline(file, line)) {
+    std::stringstream fields(line);
+    std::string field;
+    std::vector<double> row;
+    while (std::getline(fields, field, ',')) {
+      if (first) {
+        csv.header.push_back(field);
+      } else {
+        row.push_back(std::strtod(field.c_str(), nullptr));
+      }
+    }
+    if (!first) csv.rows.push_back(row);
+    first = false;
+  }
+  return csv;
+}
+
+inline std::string joined(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ",") + name;
+  return text;
+}
+
+// Fails unless text contains part, printing both.
+inline void contains(const std::string& text, const std::string& part, const char* file, int line) {
+  if (text.find(part) == std::string::npos) {
+    std::fprintf(stderr, "%s:%d: expected \"%s\" in \"%s\"\n", file, line, part.c_str(),
+                 text.c_str());
+    _fail(file, line);
+  }
+}
+
+}  // namespace dmpfield::test
+
+#define ASSERT_CONTAINS(text, part) ::dmpfield::test::contains((text), (part), __FILE__, __LINE__)

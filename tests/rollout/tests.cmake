@@ -1,0 +1,12 @@
+# Configuration loading (dmpfield_config) and the dmp-rollout process with the experiments of
+# config/ (tests named rollout_*).
+if(TARGET dmpfield_config)
+  dmpfield_add_test(rollout_config_node tests/rollout/config_node_test.cpp LIBS dmpfield::config)
+endif()
+if(TARGET dmp-rollout)
+  dmpfield_add_test(rollout_sections tests/rollout/sections_test.cpp LIBS dmpfield_rollout)
+  dmpfield_add_test(rollout_experiments tests/rollout/experiments_test.cpp)
+  dmpfield_add_test(rollout_errors tests/rollout/errors_test.cpp)
+  add_dependencies(test_rollout_experiments dmp-rollout)
+  add_dependencies(test_rollout_errors dmp-rollout)
+endif()
