@@ -139,6 +139,7 @@ void Planner::compute_start_configuration(const Eigen::VectorXd& seed) {
   q_start_ = seed;
   IkOptions options;
   options.max_iterations = 500;
+  options.position_only = settings_.mode == ControlMode::kPosition;
   const IkResult result =
       inverse_kinematics(chain_, data_, frame_, settings_.tool_offset, X_target, options, q_start_);
   if (!result.converged || !result.within_limits) {

@@ -1,0 +1,22 @@
+// Forward kinematics of a SerialChain: world pose of every frame of the chain.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/serial_chain.hpp"
+
+namespace dmpfield {
+
+// Fills data.X_WF with X_WF(f) = X_WF(f - 1) * X_PF(f) * R(a_j, q_j) for every frame, X_WF(0) = I.
+// q: joint positions (rad), size chain.num_joints(); data built from chain. No allocation.
+void forward_kinematics(const SerialChain& chain, ChainData& data,
+                        const Eigen::Ref<const Eigen::VectorXd>& q);
+
+// X_WF of frame `frame` (0 <= frame < num_frames()) after forward_kinematics.
+inline const Eigen::Isometry3d& frame_pose(const ChainData& data, int frame) {
+  return data.X_WF[frame];
+}
+
+}  // namespace dmpfield

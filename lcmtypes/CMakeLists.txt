@@ -1,0 +1,35 @@
+# LCM message types of package dmpfield: C++ headers for the nodes (target dmpfield_lcmtypes,
+# #include "dmpfield/<type>.hpp") and Python modules in ${CMAKE_BINARY_DIR}/python/dmpfield,
+# so that tools can `import dmpfield` with PYTHONPATH=${CMAKE_BINARY_DIR}/python.
+find_package(lcm REQUIRED)
+include(${LCM_USE_FILE})
+# The nodes and tests in other directories link the imported LCM targets too.
+set_target_properties(lcm lcm-coretypes PROPERTIES IMPORTED_GLOBAL TRUE)
+# UBSan's vptr check misfires in lcm-cpp-impl.hpp's subscription callbacks (GCC 12: a bogus
+# "member access within address ... which does not point to an object of type
+# LCMMHUntypedSubscription", then a crash in __dynamic_cast, with a 10-line subscriber); the other
+# checks stay on.
+if(DMPFIELD_SANITIZE)
+  set_property(TARGET lcm APPEND PROPERTY INTERFACE_COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
+
+set(dmpfield_lcm_files
+  iiwa_command_t.lcm
+  iiwa_status_t.lcm
+  obstacle_t.lcm
+  obstacles_t.lcm
+  planner_goal_t.lcm
+  planner_state_t.lcm
+)
+
+lcm_wrap_types(CPP_HEADERS dmpfield_lcm_cpp_headers
+               DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cpp
+               ${dmpfield_lcm_files})
+lcm_add_library(dmpfield_lcmtypes CPP ${dmpfield_lcm_cpp_headers})
+add_library(dmpfield::lcmtypes ALIAS dmpfield_lcmtypes)
+target_include_directories(dmpfield_lcmtypes INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/cpp)
+
+lcm_wrap_types(PYTHON_SOURCES dmpfield_lcm_python_sources
+               DESTINATION ${CMAKE_BINARY_DIR}/python
+               ${dmpfield_lcm_files})
+add_custom_target(dmpfield_lcmtypes_python ALL DEPENDS ${dmpfield_lcm_python_sources})

@@ -1,0 +1,16 @@
+# Helpers shared by the LCM nodes: command lines, message checks, the simulator's configuration.
+if(NOT DMPFIELD_BUILD_NODES)
+  return()
+endif()
+
+add_library(dmpfield_nodes_common STATIC
+  command_line.cpp
+  lcm_loop.cpp
+  message_checks.cpp
+  sim_config.cpp
+)
+add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)
+target_include_directories(dmpfield_nodes_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(dmpfield_nodes_common
+  PUBLIC dmpfield_lcmtypes lcm
+  PRIVATE yaml-cpp dmpfield_warnings)

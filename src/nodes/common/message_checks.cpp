@@ -1,0 +1,158 @@
+#include "common/message_checks.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+namespace dmpfield::nodes {
+namespace {
+
+constexpr double kMinQuaternionNorm = 1e-6;
+
+MessageCheck fault(MessageFault kind, const char* field, int index, double value,
+                   double bound = 0.0) {
+  return MessageCheck{kind, field, index, value, bound};
+}
+
+MessageCheck check_count(const char* field, int count, int expected) {
+  if (count != expected) return fault(MessageFault::kCountMismatch, field, -1, count, expected);
+  return {};
+}
+
+MessageCheck check_size(const char* field, std::size_t size, int count) {
+  if (count < 0 || size != static_cast<std::size_t>(count)) {
+    return fault(MessageFault::kSizeMismatch, field, -1, static_cast<double>(size), count);
+  }
+  return {};
+}
+
+MessageCheck check_finite(const char* field, const double* values, int count) {
+  for (int i = 0; i < count; ++i) {
+    if (!std::isfinite(values[i])) return fault(MessageFault::kNonFinite, field, i, values[i]);
+  }
+  return {};
+}
+
+MessageCheck check_joint_array(const char* field, const std::vector<double>& values,
+                               int num_joints) {
+  MessageCheck check = check_size(field, values.size(), num_joints);
+  if (!check.ok()) return check;
+  return check_finite(field, values.data(), num_joints);
+}
+
+MessageCheck check_non_negative(const char* field, double value) {
+  if (!std::isfinite(value)) return fault(MessageFault::kNonFinite, field, -1, value);
+  if (value < 0.0) return fault(MessageFault::kNegative, field, -1, value);
+  return {};
+}
+
+MessageCheck check_gain(const char* field, double value) {
+  if (value == INFINITY) return fault(MessageFault::kInfiniteGain, field, -1, value);
+  return {};
+}
+
+MessageCheck check_enum(const char* field, int value, int max) {
+  if (value < 0 || value > max) return fault(MessageFault::kBadEnum, field, -1, value, max);
+  return {};
+}
+
+}  // namespace
+
+std::string describe(const MessageCheck& check) {
+  char name[96];
+  if (check.index >= 0) {
+    std::snprintf(name, sizeof(name), "%s[%d]", check.field, check.index);
+  } else {
+    std::snprintf(name, sizeof(name), "%s", check.field);
+  }
+  char text[256];
+  switch (check.fault) {
+    case MessageFault::kNone:
+      return "ok";
+    case MessageFault::kCountMismatch:
+      std::snprintf(text, sizeof(text), "%s = %g, expected %g", name, check.value, check.bound);
+      break;
+    case MessageFault::kSizeMismatch:
+      std::snprintf(text, sizeof(text), "%s has %g entries, expected %g (its count field)", name,
+                    check.value, check.bound);
+      break;
+    case MessageFault::kNonFinite:
+      std::snprintf(text, sizeof(text), "%s = %g, expected a finite number", name, check.value);
+      break;
+    case MessageFault::kInfiniteGain:
+      std::snprintf(text, sizeof(text),
+                    "%s = %g, expected a finite gain (<= 0 or NaN for the planner default)", name,
+                    check.value);
+      break;
+    case MessageFault::kNegative:
+      std::snprintf(text, sizeof(text), "%s = %g, expected >= 0", name, check.value);
+      break;
+    case MessageFault::kBadEnum:
+      std::snprintf(text, sizeof(text), "%s = %g, expected one of the constants 0..%g", name,
+                    check.value, check.bound);
+      break;
+    case MessageFault::kZeroNorm:
+      std::snprintf(text, sizeof(text), "%s has norm %g, expected a quaternion of norm >= %g", name,
+                    check.value, check.bound);
+      break;
+  }
+  return text;
+}
+
+MessageCheck check_iiwa_command(const iiwa_command_t& msg, int num_joints) {
+  MessageCheck check = check_count("num_joints", msg.num_joints, num_joints);
+  if (!check.ok()) return check;
+  return check_joint_array("joint_velocity", msg.joint_velocity, num_joints);
+}
+
+MessageCheck check_iiwa_status(const iiwa_status_t& msg, int num_joints) {
+  MessageCheck check = check_count("num_joints", msg.num_joints, num_joints);
+  if (check.ok()) {
+    check = check_joint_array("joint_position_measured", msg.joint_position_measured, num_joints);
+  }
+  if (check.ok()) {
+    check = check_joint_array("joint_velocity_estimated", msg.joint_velocity_estimated, num_joints);
+  }
+  if (check.ok()) {
+    check = check_joint_array("joint_velocity_commanded", msg.joint_velocity_commanded, num_joints);
+  }
+  if (check.ok()) {
+    check = check_joint_array("joint_torque_measured", msg.joint_torque_measured, num_joints);
+  }
+  return check;
+}
+
+MessageCheck check_obstacles(const obstacles_t& msg) {
+  return check_size("obstacles", msg.obstacles.size(), msg.num_obstacles);
+}
+
+MessageCheck check_obstacle(const obstacle_t& obstacle) {
+  MessageCheck check = check_enum("action", obstacle.action, obstacle_t::REMOVE_ALL);
+  if (!check.ok() || obstacle.action != obstacle_t::ADD_OR_UPDATE) return check;
+  check = check_enum("field", obstacle.field, obstacle_t::FIELD_STATIC);
+  if (check.ok()) check = check_finite("position", obstacle.position, 3);
+  if (check.ok()) check = check_finite("velocity", obstacle.velocity, 3);
+  if (check.ok()) check = check_non_negative("radius", obstacle.radius);
+  if (check.ok()) check = check_non_negative("lifetime", obstacle.lifetime);
+  if (check.ok()) check = check_gain("lambda_", obstacle.lambda_);
+  if (check.ok()) check = check_gain("beta", obstacle.beta);
+  if (check.ok()) check = check_gain("eta", obstacle.eta);
+  if (check.ok()) check = check_gain("influence", obstacle.influence);
+  return check;
+}
+
+MessageCheck check_planner_goal(const planner_goal_t& msg) {
+  MessageCheck check = check_finite("position", msg.position, 3);
+  if (!check.ok() || !msg.has_orientation) return check;
+  check = check_finite("orientation", msg.orientation, 4);
+  if (!check.ok()) return check;
+  const double norm =
+      std::sqrt(msg.orientation[0] * msg.orientation[0] + msg.orientation[1] * msg.orientation[1] +
+                msg.orientation[2] * msg.orientation[2] + msg.orientation[3] * msg.orientation[3]);
+  if (norm < kMinQuaternionNorm) {
+    return fault(MessageFault::kZeroNorm, "orientation", -1, norm, kMinQuaternionNorm);
+  }
+  return {};
+}
+
+}  // namespace dmpfield::nodes

@@ -1,0 +1,61 @@
+// Validation of incoming LCM messages at a node's boundary. Each check returns the first problem
+// found as a MessageCheck (no allocation, no exception, so handlers may call it on every message);
+// describe() turns it into a one-line reason for the log.
+#pragma once
+
+#include <string>
+
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacle_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner_goal_t.hpp"
+
+namespace dmpfield::nodes {
+
+enum class MessageFault {
+  kNone,
+  kCountMismatch,  // a num_* count differs from what the receiver expects (bound)
+  kSizeMismatch,   // an array's length (value) differs from its num_* count (bound)
+  kNonFinite,      // NaN or infinite where a finite number is required
+  kInfiniteGain,   // +inf gain (NaN or <= 0 select the planner default, +inf is an error)
+  kNegative,       // below 0 where >= 0 is required
+  kBadEnum,        // an enumeration constant outside [0, bound]
+  kZeroNorm,       // a quaternion with a norm (value) too small to normalise
+};
+
+// field: name of the offending field as in the .lcm file; index: array index, -1 for a scalar.
+struct MessageCheck {
+  MessageFault fault = MessageFault::kNone;
+  const char* field = "";
+  int index = -1;
+  double value = 0.0;
+  double bound = 0.0;
+
+  bool ok() const { return fault == MessageFault::kNone; }
+};
+
+// "joint_velocity[2] = nan, expected a finite number"; "ok" when check.ok().
+std::string describe(const MessageCheck& check);
+
+// IIWA_COMMAND for an arm of num_joints joints: num_joints matches, the array has num_joints
+// entries, every velocity (rad/s) is finite. Limits are not checked here (the receiver clamps).
+MessageCheck check_iiwa_command(const iiwa_command_t& msg, int num_joints);
+
+// IIWA_STATUS from an arm of num_joints joints: counts match, positions, velocities and torques
+// are finite.
+MessageCheck check_iiwa_status(const iiwa_status_t& msg, int num_joints);
+
+// Framing of an OBSTACLES message: obstacles has num_obstacles entries (>= 0). The entries are
+// checked one by one with check_obstacle, so that one bad entry does not discard the others.
+MessageCheck check_obstacles(const obstacles_t& msg);
+
+// One obstacle entry: action and field are known constants. For ADD_OR_UPDATE also: position and
+// velocity finite, radius finite and >= 0, lifetime finite and >= 0, gains (lambda_, beta, eta,
+// influence) not +inf. REMOVE and REMOVE_ALL entries need only a valid action.
+MessageCheck check_obstacle(const obstacle_t& obstacle);
+
+// PLANNER_GOAL: position finite; when has_orientation, orientation finite with norm >= 1e-6.
+MessageCheck check_planner_goal(const planner_goal_t& msg);
+
+}  // namespace dmpfield::nodes

@@ -1,0 +1,347 @@
+#include "iiwa_sim/arm_simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "dmpfield/kinematics/forward_kinematics.hpp"
+
+namespace dmpfield::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kSurfaceLayer = 1e-3;  // m, ODE's allowed contact penetration
+constexpr int kQuickStepIterations = 50;
+
+void to_ode(const Eigen::Matrix3d& R, dMatrix3 out) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out[i * 4 + j] = R(i, j);
+    out[i * 4 + 3] = 0.0;
+  }
+}
+
+Eigen::Vector3d to_eigen(const dReal* v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+std::string number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
+dGeomID create_geom(dSpaceID space, const CollisionShape& shape) {
+  switch (shape.type) {
+    case ShapeType::kSphere:
+      return dCreateSphere(space, shape.radius);
+    case ShapeType::kBox:
+      return dCreateBox(space, shape.size.x(), shape.size.y(), shape.size.z());
+    case ShapeType::kCylinder:
+      return dCreateCylinder(space, shape.radius, shape.length);
+  }
+  return nullptr;
+}
+
+void validate(const ArmModel& model, const SimParameters& p) {
+  const SerialChain& chain = model.chain;
+  if (!(p.dt > 0.0)) throw std::invalid_argument("dt = " + number(p.dt) + ", expected > 0");
+  if (!(p.watchdog_timeout > 0.0)) {
+    throw std::invalid_argument("watchdog_timeout = " + number(p.watchdog_timeout) +
+                                ", expected > 0");
+  }
+  if (!(p.contact_stiffness > 0.0)) {
+    throw std::invalid_argument("contact_stiffness = " + number(p.contact_stiffness) +
+                                ", expected > 0");
+  }
+  if (!(p.contact_damping >= 0.0)) {
+    throw std::invalid_argument("contact_damping = " + number(p.contact_damping) +
+                                ", expected >= 0");
+  }
+  if (!(p.contact_friction >= 0.0)) {
+    throw std::invalid_argument("contact_friction = " + number(p.contact_friction) +
+                                ", expected >= 0");
+  }
+  if (p.initial_q.size() != chain.num_joints()) {
+    throw std::invalid_argument("initial_q has " + std::to_string(p.initial_q.size()) +
+                                " entries, expected " + std::to_string(chain.num_joints()) +
+                                " (the joints of " + model.source + ")");
+  }
+  for (int j = 0; j < chain.num_joints(); ++j) {
+    const JointLimits& limits = chain.limits(j);
+    if (!(limits.lower > -kPi && limits.upper < kPi)) {
+      throw std::invalid_argument(model.source + ": joint " + chain.joint_names()[j] + " limits [" +
+                                  number(limits.lower) + ", " + number(limits.upper) +
+                                  "], expected inside (-pi, pi) for the ODE hinge stops");
+    }
+    const double q = p.initial_q(j);
+    if (!(q >= limits.lower && q <= limits.upper)) {
+      throw std::invalid_argument("initial_q[" + std::to_string(j) + "] = " + number(q) +
+                                  ", expected within the limits [" + number(limits.lower) + ", " +
+                                  number(limits.upper) + "] of " + chain.joint_names()[j]);
+    }
+  }
+}
+
+}  // namespace
+
+double guard_velocity(double v, double q, double lower, double upper, double dt, double a) {
+  const auto allowed = [dt, a](double distance) {
+    return distance > 0.0 ? std::min(distance / dt, std::sqrt(2.0 * a * distance)) : 0.0;
+  };
+  if (v > 0.0) return std::min(v, allowed(upper - q));
+  if (v < 0.0) return std::max(v, -allowed(q - lower));
+  return v;
+}
+
+ArmSimulator::ArmSimulator(const ArmModel& model, const SimParameters& parameters)
+    : model_(model),
+      parameters_(parameters),
+      num_joints_(model.chain.num_joints()),
+      chain_data_(model.chain),
+      qd_command_(Eigen::VectorXd::Zero(model.chain.num_joints())) {
+  validate(model, parameters);
+  const double h = parameters.dt;
+  const double kp = parameters.contact_stiffness;
+  const double kd = parameters.contact_damping;
+  contact_erp_ = h * kp / (h * kp + kd);
+  contact_cfm_ = 1.0 / (h * kp + kd);
+  const SerialChain& chain = model.chain;
+  const int n = num_joints_;
+  state_.q = parameters.initial_q;
+  state_.qd = Eigen::VectorXd::Zero(n);
+  state_.qd_target = Eigen::VectorXd::Zero(n);
+  state_.tau = Eigen::VectorXd::Zero(n);
+
+  dInitODE2(0);
+  dAllocateODEDataForThread(dAllocateMaskAll);
+  world_ = dWorldCreate();
+  dWorldSetGravity(world_, 0.0, 0.0, -kGravity);
+  dWorldSetContactSurfaceLayer(world_, kSurfaceLayer);
+  dWorldSetQuickStepNumIterations(world_, kQuickStepIterations);
+  arm_space_ = dSimpleSpaceCreate(nullptr);
+  obstacle_space_ = dSimpleSpaceCreate(nullptr);
+  contact_group_ = dJointGroupCreate(0);
+
+  // Bodies and hinges are built at q = 0, which makes q = 0 the hinges' zero angle.
+  forward_kinematics(chain, chain_data_, Eigen::VectorXd::Zero(n));
+  dMatrix3 R;
+  for (const CollisionShape& shape : model.bodies[0].shapes) {
+    const Eigen::Isometry3d X_WS = frame_pose(chain_data_, model.bodies[0].frame) * shape.X_LS;
+    const dGeomID geom = create_geom(arm_space_, shape);
+    dGeomSetPosition(geom, X_WS.translation().x(), X_WS.translation().y(), X_WS.translation().z());
+    to_ode(X_WS.linear(), R);
+    dGeomSetRotation(geom, R);
+  }
+  bodies_.resize(n);
+  joints_.resize(n);
+  feedback_.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const ArmBody& arm_body = model.bodies[j + 1];
+    const dBodyID body = dBodyCreate(world_);
+    dMass mass;
+    const Eigen::Matrix3d& I = arm_body.I_Cm;
+    dMassSetParameters(&mass, arm_body.mass, 0.0, 0.0, 0.0, I(0, 0), I(1, 1), I(2, 2), I(0, 1),
+                       I(0, 2), I(1, 2));
+    dBodySetMass(body, &mass);
+    for (const CollisionShape& shape : arm_body.shapes) {
+      const dGeomID geom = create_geom(arm_space_, shape);
+      dGeomSetBody(geom, body);
+      const Eigen::Vector3d p_CmS = shape.X_LS.translation() - arm_body.p_LCm;
+      dGeomSetOffsetPosition(geom, p_CmS.x(), p_CmS.y(), p_CmS.z());
+      to_ode(shape.X_LS.linear(), R);
+      dGeomSetOffsetRotation(geom, R);
+    }
+    bodies_[j] = body;
+  }
+  place_bodies(Eigen::VectorXd::Zero(n));
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Isometry3d& X_WF = frame_pose(chain_data_, chain.joint_frame(j));
+    const Eigen::Vector3d axis_W = X_WF.linear() * chain.joint_axis(j);
+    const dJointID hinge = dJointCreateHinge(world_, nullptr);
+    dJointAttach(hinge, bodies_[j], j > 0 ? bodies_[j - 1] : nullptr);
+    dJointSetHingeAnchor(hinge, X_WF.translation().x(), X_WF.translation().y(),
+                         X_WF.translation().z());
+    dJointSetHingeAxis(hinge, axis_W.x(), axis_W.y(), axis_W.z());
+    dJointSetHingeParam(hinge, dParamLoStop, chain.limits(j).lower);
+    dJointSetHingeParam(hinge, dParamHiStop, chain.limits(j).upper);
+    dJointSetHingeParam(hinge, dParamFMax, chain.limits(j).effort);
+    dJointSetHingeParam(hinge, dParamVel, 0.0);
+    feedback_[j] = dJointFeedback{};
+    dJointSetFeedback(hinge, &feedback_[j]);
+    joints_[j] = hinge;
+  }
+  place_bodies(parameters.initial_q);
+
+  for (dGeomID& geom : obstacle_geoms_) {
+    geom = dCreateSphere(obstacle_space_, 1.0);
+    dGeomDisable(geom);
+  }
+  update_state();
+}
+
+ArmSimulator::~ArmSimulator() {
+  dJointGroupDestroy(contact_group_);
+  dSpaceDestroy(obstacle_space_);
+  dSpaceDestroy(arm_space_);
+  dWorldDestroy(world_);
+  dCloseODE();
+}
+
+void ArmSimulator::place_bodies(const Eigen::VectorXd& q) {
+  forward_kinematics(model_.chain, chain_data_, q);
+  dMatrix3 R;
+  for (int j = 0; j < num_joints_; ++j) {
+    const ArmBody& arm_body = model_.bodies[j + 1];
+    const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, arm_body.frame);
+    const Eigen::Vector3d p_WCm = X_WL * arm_body.p_LCm;
+    dBodySetPosition(bodies_[j], p_WCm.x(), p_WCm.y(), p_WCm.z());
+    to_ode(X_WL.linear(), R);
+    dBodySetRotation(bodies_[j], R);
+    dBodySetLinearVel(bodies_[j], 0.0, 0.0, 0.0);
+    dBodySetAngularVel(bodies_[j], 0.0, 0.0, 0.0);
+  }
+}
+
+CommandOutcome ArmSimulator::command_velocities(const double* v, std::int64_t status_utime,
+                                                double now) {
+  CommandOutcome outcome;
+  for (int j = 0; j < num_joints_; ++j) {
+    const double limit = model_.chain.limits(j).velocity;
+    qd_command_(j) = std::clamp(v[j], -limit, limit);
+    if (qd_command_(j) != v[j]) ++outcome.clamped_joints;
+  }
+  last_command_time_ = now;
+  state_.command_utime = status_utime;
+  outcome.resumed = state_.watchdog_engaged;
+  state_.watchdog_engaged = false;
+  return outcome;
+}
+
+ObstacleUpdate ArmSimulator::add_or_update_obstacle(const Obstacle& obstacle, double now) {
+  int slot = -1;
+  const ObstacleUpdate update = obstacles_.upsert(obstacle, now, slot);
+  if (update != ObstacleUpdate::kTableFull) {
+    const dGeomID geom = obstacle_geoms_[slot];
+    dGeomSphereSetRadius(geom, obstacle.radius);
+    dGeomSetPosition(geom, obstacle.position.x(), obstacle.position.y(), obstacle.position.z());
+    dGeomEnable(geom);
+  }
+  state_.num_obstacles = obstacles_.size();
+  return update;
+}
+
+bool ArmSimulator::remove_obstacle(int id) {
+  const int slot = obstacles_.remove(id);
+  if (slot >= 0) dGeomDisable(obstacle_geoms_[slot]);
+  state_.num_obstacles = obstacles_.size();
+  return slot >= 0;
+}
+
+void ArmSimulator::remove_all_obstacles() {
+  obstacles_.clear();
+  for (dGeomID geom : obstacle_geoms_) dGeomDisable(geom);
+  state_.num_obstacles = 0;
+}
+
+StepEvents ArmSimulator::step(double now) {
+  StepEvents events;
+  const double dt = parameters_.dt;
+  if (!state_.watchdog_engaged && now - last_command_time_ > parameters_.watchdog_timeout) {
+    state_.watchdog_engaged = true;
+    events.watchdog_engaged = true;
+  }
+  for (int j = 0; j < num_joints_; ++j) {
+    const JointLimits& limits = model_.chain.limits(j);
+    const double v = state_.watchdog_engaged ? 0.0 : qd_command_(j);
+    state_.qd_target(j) =
+        guard_velocity(v, state_.q(j), limits.lower, limits.upper, dt, kLimitDeceleration);
+    dJointSetHingeParam(joints_[j], dParamVel, state_.qd_target(j));
+  }
+
+  events.obstacles_expired =
+      obstacles_.expire(now, [this](int slot, int) { dGeomDisable(obstacle_geoms_[slot]); });
+  state_.num_obstacles = obstacles_.size();
+
+  state_.num_contacts = 0;
+  dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
+                 this, &ArmSimulator::near_callback);
+  state_.contacts_total += state_.num_contacts;
+
+  if (parameters_.stepper == nodes::Stepper::kQuickStep) {
+    dWorldQuickStep(world_, dt);
+  } else {
+    dWorldStep(world_, dt);
+  }
+  dJointGroupEmpty(contact_group_);
+
+  obstacles_.advance(dt);
+  for (int slot = 0; slot < ObstacleTable::kCapacity; ++slot) {
+    if (!obstacles_.active(slot)) continue;
+    const Eigen::Vector3d& p = obstacles_.obstacle(slot).position;
+    dGeomSetPosition(obstacle_geoms_[slot], p.x(), p.y(), p.z());
+  }
+
+  ++state_.steps;
+  state_.sim_time = static_cast<double>(state_.steps) * dt;
+  update_state();
+  return events;
+}
+
+void ArmSimulator::near_callback(void* data, dGeomID o1, dGeomID o2) {
+  auto* self = static_cast<ArmSimulator*>(data);
+  if (dGeomGetSpace(o1) == self->arm_space_) {
+    self->collide(o1, o2);
+  } else {
+    self->collide(o2, o1);
+  }
+}
+
+void ArmSimulator::collide(dGeomID arm_geom, dGeomID obstacle_geom) {
+  const int count =
+      dCollide(arm_geom, obstacle_geom, kMaxContactPoints, &contacts_[0].geom, sizeof(dContact));
+  if (count == 0) return;
+  ++state_.num_contacts;
+  const dBodyID body = dGeomGetBody(arm_geom);
+  if (!parameters_.collision_response || body == nullptr) return;
+  for (int i = 0; i < count; ++i) {
+    dContactGeom& geom = contacts_[i].geom;
+    if (!std::isfinite(geom.normal[0] + geom.normal[1] + geom.normal[2] + geom.depth)) {
+      // ODE's cylinder-sphere test gives a NaN normal when the sphere's centre lies on the
+      // cylinder's axis: push along the line from the obstacle's centre to the shape's centre.
+      Eigen::Vector3d n =
+          to_eigen(dGeomGetPosition(arm_geom)) - to_eigen(dGeomGetPosition(obstacle_geom));
+      n = n.norm() > 1e-9 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
+      for (int k = 0; k < 3; ++k) geom.normal[k] = n(k);
+      if (!std::isfinite(geom.depth)) geom.depth = 0.0;
+    }
+    contacts_[i].surface = dSurfaceParameters{};
+    contacts_[i].surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+    contacts_[i].surface.mu = parameters_.contact_friction;
+    contacts_[i].surface.soft_erp = contact_erp_;
+    contacts_[i].surface.soft_cfm = contact_cfm_;
+    const dJointID contact = dJointCreateContact(world_, contact_group_, &contacts_[i]);
+    dJointAttach(contact, body, nullptr);
+  }
+}
+
+void ArmSimulator::update_state() {
+  state_.joints_at_limit = 0;
+  for (int j = 0; j < num_joints_; ++j) {
+    const JointLimits& limits = model_.chain.limits(j);
+    state_.q(j) = dJointGetHingeAngle(joints_[j]);
+    state_.qd(j) = dJointGetHingeAngleRate(joints_[j]);
+    if (state_.q(j) >= limits.upper - kLimitTolerance ||
+        state_.q(j) <= limits.lower + kLimitTolerance) {
+      state_.joints_at_limit |= std::int32_t{1} << j;
+    }
+    dVector3 anchor;
+    dVector3 axis;
+    dJointGetHingeAnchor(joints_[j], anchor);
+    dJointGetHingeAxis(joints_[j], axis);
+    const Eigen::Vector3d r = to_eigen(anchor) - to_eigen(dBodyGetPosition(bodies_[j]));
+    const dJointFeedback& feedback = feedback_[j];
+    state_.tau(j) = (to_eigen(feedback.t1) - r.cross(to_eigen(feedback.f1))).dot(to_eigen(axis));
+  }
+}
+
+}  // namespace dmpfield::sim

@@ -1,0 +1,148 @@
+// ODE simulation of a fixed-base serial arm under joint velocity control, with kinematic
+// spherical obstacles.
+//
+// Model: one ODE body per moving joint (the links it moves, merged; body origin at their centre of
+// mass, axes of the link frame), hinge joints (the first one to the static world, which also holds
+// the base's collision shapes), gravity (0, 0, -9.81) m/s^2, fixed step dt. Hinge zero angle is
+// q = 0: the bodies are jointed at the q = 0 pose and then moved to initial_q, so the measured
+// joint position is the hinge angle and the joint stops (dParamLoStop/HiStop) are the URDF limits,
+// which must lie inside (-pi, pi). Each hinge has a velocity motor: dParamVel = target velocity,
+// dParamFMax = the joint's effort limit.
+//
+// Targets: a command sets per-joint velocities, clamped to +-velocity limit. Each step then applies
+// the limit guard (guard_velocity, deceleration kLimitDeceleration): near a position limit the
+// target towards it is reduced so that the joint brakes to a stop at the limit (0 when at or beyond
+// it), since the torque-limited motor cannot stop a fast joint within one step. Watchdog: when no
+// command arrived for longer than watchdog_timeout (on the caller's clock `now`), or before the
+// first command, the targets are zero (hold).
+//
+// Obstacles are sphere geoms without a body: they move by velocity * dt each step and are not
+// pushed. Arm-obstacle contacts are counted per geometry pair each step; with collision_response
+// they become ODE contact joints that push the arm: spring-dampers (soft ERP/CFM from
+// contact_stiffness kp and contact_damping kd, ERP = dt kp / (dt kp + kd), CFM = 1 / (dt kp + kd)),
+// so that an obstacle placed deep inside a link pushes with a bounded force (about kp * depth)
+// instead of a rigid constraint's unbounded one, with Coulomb friction (dContactApprox1). Where
+// ODE gives no contact normal (a sphere centred on a cylinder's axis), the push is along the line
+// between the two centres. Collisions between arm links are ignored.
+//
+// Real-time use: after construction nothing here allocates (ODE's step arena is reused after the
+// first steps; contact joints come from a joint group emptied every step), throws or does I/O.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <ode/ode.h>
+#include <Eigen/Core>
+
+#include "common/sim_config.hpp"
+#include "dmpfield/kinematics/chain_data.hpp"
+#include "iiwa_sim/arm_model.hpp"
+#include "iiwa_sim/obstacle_table.hpp"
+
+namespace dmpfield::sim {
+
+struct SimParameters {
+  double dt = 1e-3;                // s, physics step
+  Eigen::VectorXd initial_q;       // rad, size N, within the joint limits
+  double watchdog_timeout = 0.05;  // s
+  bool collision_response = true;
+  double contact_friction = 0.5;   // Coulomb friction coefficient
+  double contact_stiffness = 1e5;  // N/m, contact spring (ODE soft ERP and CFM)
+  double contact_damping = 1e3;    // N s/m, contact damper
+  nodes::Stepper stepper = nodes::Stepper::kStep;
+};
+
+// State after the latest step (or the initial state). Vectors have size N.
+struct SimState {
+  double sim_time = 0.0;  // s, steps * dt
+  std::int64_t steps = 0;
+  Eigen::VectorXd q;          // rad, measured joint positions
+  Eigen::VectorXd qd;         // rad/s, hinge angle rates
+  Eigen::VectorXd qd_target;  // rad/s, motor targets of the latest step
+  Eigen::VectorXd tau;        // N m, motor and stop torque on each joint's child, about its axis
+  std::int64_t command_utime = 0;  // status_utime of the latest applied command, 0 before any
+  bool watchdog_engaged = true;
+  std::int32_t joints_at_limit = 0;  // bit j: q_j within kLimitTolerance of or beyond a limit
+  int num_contacts = 0;              // geometry pairs in contact during the latest step
+  std::int64_t contacts_total = 0;
+  int num_obstacles = 0;
+};
+
+struct CommandOutcome {
+  int clamped_joints = 0;  // joints whose velocity was clamped to its limit
+  bool resumed = false;    // this command released the watchdog
+};
+
+struct StepEvents {
+  bool watchdog_engaged = false;  // the watchdog engaged during this step
+  int obstacles_expired = 0;
+};
+
+// The limit guard for one joint: v (rad/s) limited so that the joint can brake to a stop at the
+// nearer position limit with deceleration a (rad/s^2) and does not pass it within the step,
+// |v| <= min(sqrt(2 a d), d / dt) with d the distance (rad) to the limit v points at; so a joint
+// at or beyond a limit gets 0 for a v pushing further out. v pointing away is unchanged.
+double guard_velocity(double v, double q, double lower, double upper, double dt, double a);
+
+class ArmSimulator {
+ public:
+  static constexpr double kGravity = 9.81;            // m/s^2, along -z
+  static constexpr double kLimitTolerance = 1e-4;     // rad, "at the limit"
+  static constexpr double kLimitDeceleration = 10.0;  // rad/s^2, braking before a limit
+  static constexpr int kMaxContactPoints = 8;         // per geometry pair and step
+
+  // Throws std::invalid_argument naming the parameter: dt <= 0, watchdog_timeout <= 0,
+  // contact_stiffness <= 0, contact_damping < 0, contact_friction < 0, initial_q of the wrong size
+  // or outside the joint limits, joint limits outside (-pi, pi).
+  ArmSimulator(const ArmModel& model, const SimParameters& parameters);
+  ~ArmSimulator();
+  ArmSimulator(const ArmSimulator&) = delete;
+  ArmSimulator& operator=(const ArmSimulator&) = delete;
+
+  int num_joints() const { return num_joints_; }
+  double dt() const { return parameters_.dt; }
+  const SimState& state() const { return state_; }
+
+  // Sets the target velocities v (rad/s, N finite values: validate messages before) answering
+  // the status of utime status_utime; now is the watchdog clock (s).
+  CommandOutcome command_velocities(const double* v, std::int64_t status_utime, double now);
+
+  // Obstacles (validated before: finite, radius >= 0). now: the clock of the lifetimes (s).
+  ObstacleUpdate add_or_update_obstacle(const Obstacle& obstacle, double now);
+  bool remove_obstacle(int id);  // false when no obstacle has that id
+  void remove_all_obstacles();
+
+  // Advances the simulation by dt; now is the watchdog and lifetime clock (s).
+  StepEvents step(double now);
+
+ private:
+  static void near_callback(void* data, dGeomID o1, dGeomID o2);
+  void collide(dGeomID arm_geom, dGeomID obstacle_geom);
+  void place_bodies(const Eigen::VectorXd& q);
+  void update_state();
+
+  const ArmModel& model_;
+  SimParameters parameters_;
+  int num_joints_;
+  ChainData chain_data_;
+  Eigen::VectorXd qd_command_;  // rad/s, the latest command after clamping
+  double last_command_time_ = 0.0;
+
+  dWorldID world_ = nullptr;
+  dSpaceID arm_space_ = nullptr;
+  dSpaceID obstacle_space_ = nullptr;
+  dJointGroupID contact_group_ = nullptr;
+  std::vector<dBodyID> bodies_;           // N, body of joint j's child
+  std::vector<dJointID> joints_;          // N hinges
+  std::vector<dJointFeedback> feedback_;  // N
+  std::array<dGeomID, ObstacleTable::kCapacity> obstacle_geoms_{};
+  std::array<dContact, kMaxContactPoints> contacts_{};
+  ObstacleTable obstacles_;
+  SimState state_;
+  double contact_erp_ = 0.0;  // ERP and CFM of a spring-damper contact (ODE manual, "Soft ERP")
+  double contact_cfm_ = 0.0;
+};
+
+}  // namespace dmpfield::sim

@@ -1,0 +1,49 @@
+// iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
+#include <cstdio>
+#include <stdexcept>
+
+#include "common/command_line.hpp"
+#include "common/sim_config.hpp"
+#include "iiwa_sim/sim_node.hpp"
+
+namespace {
+
+constexpr char kUsage[] =
+    "usage: iiwa-sim [--config FILE] [--lcm-url URL] [--lockstep]\n"
+    "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
+    "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
+    "  --lockstep      step only when the command answering the last status arrived\n"
+    "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
+    "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dmpfield;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  try {
+    const nodes::CommandLine command_line(argc, argv, {"--config", "--lcm-url"},
+                                          {"--lockstep", "--help"});
+    if (command_line.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    const std::string root = nodes::find_repo_root();
+    const std::string path =
+        command_line.text("--config", (root.empty() ? "." : root) + "/config/sim.yaml");
+    sim::SimNodeOptions options;
+    options.lcm_url = nodes::lcm_url(command_line);
+    options.lockstep = command_line.has("--lockstep");
+    const nodes::SimConfig config = nodes::load_sim_config(path, root);
+    return sim::run_sim_node(config, options);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
+    return 2;
+  } catch (const nodes::ConfigError& e) {
+    std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "iiwa-sim: error: %s\n", e.what());
+    return 1;
+  }
+}

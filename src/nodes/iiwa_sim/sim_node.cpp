@@ -1,0 +1,336 @@
+#include "iiwa_sim/sim_node.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/bounded_decode.hpp"
+#include "common/channels.hpp"
+#include "common/lcm_loop.hpp"
+#include "common/log_rate.hpp"
+#include "common/message_checks.hpp"
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "iiwa_sim/arm_model.hpp"
+#include "iiwa_sim/arm_simulator.hpp"
+
+namespace dmpfield::sim {
+namespace {
+
+constexpr double kMaxLag = 0.1;  // s behind schedule before realtime mode restarts its schedule
+
+std::string entry_name(int index, const obstacle_t& entry) {
+  return "entry " + std::to_string(index) + " (id " + std::to_string(entry.id) + "): ";
+}
+
+std::int32_t saturate32(std::int64_t value) {
+  return value > INT32_MAX ? INT32_MAX : static_cast<std::int32_t>(value);
+}
+
+ArmModel load_model(const nodes::SimConfig& config) {
+  try {
+    return load_arm_model(config.urdf, config.base_link, config.tip_link);
+  } catch (const std::exception& e) {
+    throw nodes::config_error(
+        config.source, "urdf", config.urdf,
+        std::string("a robot model the simulator can use (") + e.what() + ")");
+  }
+}
+
+std::unique_ptr<ArmSimulator> make_simulator(const nodes::SimConfig& config,
+                                             const ArmModel& model) {
+  SimParameters parameters;
+  parameters.dt = 1.0 / config.physics_rate;
+  parameters.initial_q =
+      Eigen::Map<const Eigen::VectorXd>(config.initial_q.data(), config.initial_q.size());
+  parameters.watchdog_timeout = config.watchdog_timeout;
+  parameters.collision_response = config.collision_response;
+  parameters.contact_friction = config.contact_friction;
+  parameters.contact_stiffness = config.contact_stiffness;
+  parameters.contact_damping = config.contact_damping;
+  parameters.stepper = config.stepper;
+  try {
+    return std::make_unique<ArmSimulator>(model, parameters);
+  } catch (const std::invalid_argument& e) {
+    throw nodes::ConfigError(config.source + ": " + e.what());
+  }
+}
+
+class SimNode {
+ public:
+  SimNode(const nodes::SimConfig& config, const SimNodeOptions& options,
+          const nodes::StopSignals& signals)
+      : config_(config),
+        options_(options),
+        model_(load_model(config)),
+        sim_(make_simulator(config, model_)),
+        lcm_(options.lcm_url),
+        loop_(lcm_, signals) {
+    const int n = sim_->num_joints();
+    status_.num_joints = n;
+    status_.joint_position_measured.resize(n);
+    status_.joint_velocity_estimated.resize(n);
+    status_.joint_velocity_commanded.resize(n);
+    status_.joint_torque_measured.resize(n);
+    status_buffer_.resize(status_.getEncodedSize());
+    command_.joint_velocity.reserve(n);
+    obstacles_.obstacles.reserve(ObstacleTable::kCapacity);
+    obstacle_bytes_ = obstacle_t{}._getEncodedSizeNoHash();
+    lcm_.subscribe(nodes::kIiwaCommandChannel, &SimNode::on_command, this);
+    lcm_.subscribe(nodes::kObstaclesChannel, &SimNode::on_obstacles, this);
+  }
+
+  void run() {
+    std::printf("iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode\n", config_.source.c_str(),
+                sim_->num_joints(), config_.urdf.c_str(), config_.physics_rate,
+                options_.lockstep ? "lockstep" : "realtime");
+    start_wall_ = nodes::monotonic_seconds();
+    if (options_.lockstep) {
+      run_lockstep();
+    } else {
+      run_realtime();
+    }
+    std::printf("iiwa-sim: stopped at t = %.3f s after %lld steps\n", sim_->state().sim_time,
+                static_cast<long long>(sim_->state().steps));
+  }
+
+ private:
+  // The clock of the watchdog and of obstacle lifetimes (s).
+  double now() const {
+    return options_.lockstep ? sim_->state().sim_time : nodes::monotonic_seconds() - start_wall_;
+  }
+
+  void run_realtime() {
+    publish_status();
+    double deadline = start_wall_ + sim_->dt();
+    while (!nodes::StopSignals::requested()) {
+      loop_.handle_until(deadline);
+      if (nodes::StopSignals::requested()) break;
+      step();
+      if (sim_->state().steps % config_.status_every_n_steps == 0) publish_status();
+      deadline += sim_->dt();
+      const double wall = nodes::monotonic_seconds();
+      if (wall - deadline > kMaxLag) {
+        if (nodes::should_log(++lag_restarts_)) {
+          std::fprintf(stderr,
+                       "iiwa-sim: %.3f s behind real time at t = %.3f s, restarting the "
+                       "schedule (%lld times)\n",
+                       wall - deadline, sim_->state().sim_time, lag_restarts_);
+        }
+        deadline = wall;
+      }
+    }
+  }
+
+  void run_lockstep() {
+    while (!nodes::StopSignals::requested()) {
+      if (sim_->state().steps % config_.status_every_n_steps == 0) {
+        publish_status();
+        awaited_utime_ = status_.utime;
+        answered_ = false;
+        loop_.handle_until(nodes::monotonic_seconds() + config_.lockstep_timeout,
+                           [this] { return answered_; });
+        if (nodes::StopSignals::requested()) break;
+        if (!answered_ && nodes::should_log(++lockstep_timeouts_)) {
+          std::fprintf(stderr,
+                       "iiwa-sim: lockstep: no command for status utime %lld within %g s, "
+                       "stepping without one (%lld times)\n",
+                       static_cast<long long>(awaited_utime_), config_.lockstep_timeout,
+                       lockstep_timeouts_);
+        }
+      }
+      step();
+    }
+  }
+
+  void step() {
+    const StepEvents events = sim_->step(now());
+    const SimState& state = sim_->state();
+    if (events.watchdog_engaged) {
+      std::fprintf(stderr,
+                   "iiwa-sim: watchdog: no valid command for %g s at t = %.3f s, holding the "
+                   "arm\n",
+                   config_.watchdog_timeout, state.sim_time);
+    }
+    if (events.obstacles_expired > 0) {
+      std::fprintf(stderr, "iiwa-sim: %d obstacle(s) expired at t = %.3f s\n",
+                   events.obstacles_expired, state.sim_time);
+    }
+    const auto second = static_cast<long long>(std::floor(state.sim_time + 1e-9));
+    if (second > last_progress_second_) {
+      last_progress_second_ = second;
+      std::printf(
+          "iiwa-sim: t = %.3f s, %lld steps, contacts %d (total %lld), commands rejected %lld, "
+          "obstacles %d (rejected %lld), watchdog %s\n",
+          state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
+          static_cast<long long>(state.contacts_total), commands_rejected_, state.num_obstacles,
+          obstacles_rejected_, state.watchdog_engaged ? "engaged" : "off");
+    }
+  }
+
+  void publish_status() {
+    const SimState& state = sim_->state();
+    status_.utime = std::llround(state.sim_time * 1e6);
+    for (int j = 0; j < sim_->num_joints(); ++j) {
+      status_.joint_position_measured[j] = state.q(j);
+      status_.joint_velocity_estimated[j] = state.qd(j);
+      status_.joint_velocity_commanded[j] = state.qd_target(j);
+      status_.joint_torque_measured[j] = state.tau(j);
+    }
+    status_.command_utime = state.command_utime;
+    status_.watchdog_engaged = state.watchdog_engaged;
+    status_.joints_at_limit = state.joints_at_limit;
+    status_.num_contacts = state.num_contacts;
+    status_.contacts_total = saturate32(state.contacts_total);
+    status_.commands_rejected = saturate32(commands_rejected_);
+    status_.num_obstacles = state.num_obstacles;
+    status_.obstacles_rejected = saturate32(obstacles_rejected_);
+    status_.sim_time = state.sim_time;
+    const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
+    if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
+      if (nodes::should_log(++publish_failures_)) {
+        std::fprintf(stderr, "iiwa-sim: publishing %s failed (%lld times)\n",
+                     status_channel_.c_str(), publish_failures_);
+      }
+    }
+  }
+
+  // reason() gives the log text; it is only called (and allocates) when the line is logged.
+  template <class Reason>
+  void reject_command(Reason reason) {
+    if (nodes::should_log(++commands_rejected_)) {
+      std::fprintf(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n",
+                   nodes::kIiwaCommandChannel, reason().c_str(), commands_rejected_);
+    }
+  }
+
+  template <class Reason>
+  void reject_obstacle(Reason reason) {
+    if (nodes::should_log(++obstacles_rejected_)) {
+      std::fprintf(stderr, "iiwa-sim: rejected %s entry: %s (%lld rejected so far)\n",
+                   nodes::kObstaclesChannel, reason().c_str(), obstacles_rejected_);
+    }
+  }
+
+  void on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    const int n = sim_->num_joints();
+    if (!nodes::decode_bounded(command_, buffer->data, static_cast<int>(buffer->data_size),
+                               static_cast<int>(sizeof(double)))) {
+      reject_command([] { return std::string("not a decodable iiwa_command_t"); });
+      return;
+    }
+    const nodes::MessageCheck check = nodes::check_iiwa_command(command_, n);
+    if (!check.ok()) {
+      reject_command([&check] { return nodes::describe(check); });
+      return;
+    }
+    if (options_.lockstep && command_.status_utime != awaited_utime_) {
+      if (nodes::should_log(++stale_commands_)) {
+        std::fprintf(stderr,
+                     "iiwa-sim: lockstep: ignored a command for status utime %lld while "
+                     "waiting for %lld (%lld ignored so far)\n",
+                     static_cast<long long>(command_.status_utime),
+                     static_cast<long long>(awaited_utime_), stale_commands_);
+      }
+      return;
+    }
+    const CommandOutcome outcome =
+        sim_->command_velocities(command_.joint_velocity.data(), command_.status_utime, now());
+    answered_ = true;
+    if (outcome.clamped_joints > 0 && nodes::should_log(++commands_clamped_)) {
+      std::fprintf(stderr,
+                   "iiwa-sim: clamped %d joint velocities of a command to their limits (%lld "
+                   "commands clamped so far)\n",
+                   outcome.clamped_joints, commands_clamped_);
+    }
+    if (outcome.resumed) {
+      std::fprintf(stderr, "iiwa-sim: watchdog: commands resumed at t = %.3f s\n",
+                   sim_->state().sim_time);
+    }
+  }
+
+  void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    if (!nodes::decode_bounded(obstacles_, buffer->data, static_cast<int>(buffer->data_size),
+                               obstacle_bytes_)) {
+      reject_obstacle([] { return std::string("not a decodable obstacles_t"); });
+      return;
+    }
+    const nodes::MessageCheck framing = nodes::check_obstacles(obstacles_);
+    if (!framing.ok()) {
+      reject_obstacle([&framing] { return nodes::describe(framing); });
+      return;
+    }
+    for (int i = 0; i < obstacles_.num_obstacles; ++i) {
+      const obstacle_t& entry = obstacles_.obstacles[i];
+      const nodes::MessageCheck check = nodes::check_obstacle(entry);
+      if (!check.ok()) {
+        reject_obstacle([&] { return entry_name(i, entry) + nodes::describe(check); });
+        continue;
+      }
+      if (entry.action == obstacle_t::REMOVE_ALL) {
+        sim_->remove_all_obstacles();
+      } else if (entry.action == obstacle_t::REMOVE) {
+        sim_->remove_obstacle(entry.id);
+      } else {
+        Obstacle obstacle;
+        obstacle.id = entry.id;
+        obstacle.position =
+            Eigen::Vector3d(entry.position[0], entry.position[1], entry.position[2]);
+        obstacle.velocity =
+            Eigen::Vector3d(entry.velocity[0], entry.velocity[1], entry.velocity[2]);
+        obstacle.radius = entry.radius;
+        obstacle.lifetime = entry.lifetime;
+        if (sim_->add_or_update_obstacle(obstacle, now()) == ObstacleUpdate::kTableFull) {
+          reject_obstacle([&] {
+            return entry_name(i, entry) + "the simulator holds at most " +
+                   std::to_string(ObstacleTable::kCapacity) + " obstacles";
+          });
+        }
+      }
+    }
+  }
+
+  const nodes::SimConfig& config_;
+  const SimNodeOptions options_;
+  const ArmModel model_;
+  const std::unique_ptr<ArmSimulator> sim_;
+  lcm::LCM lcm_;
+  nodes::LcmLoop loop_;
+  const std::string status_channel_ = nodes::kIiwaStatusChannel;
+
+  iiwa_status_t status_{};
+  std::vector<std::uint8_t> status_buffer_;
+  iiwa_command_t command_{};
+  obstacles_t obstacles_{};
+  int obstacle_bytes_ = 1;
+
+  double start_wall_ = 0.0;
+  std::int64_t awaited_utime_ = 0;
+  bool answered_ = false;
+  long long last_progress_second_ = 0;
+  long long commands_rejected_ = 0;
+  long long commands_clamped_ = 0;
+  long long stale_commands_ = 0;
+  long long obstacles_rejected_ = 0;
+  long long lockstep_timeouts_ = 0;
+  long long lag_restarts_ = 0;
+  long long publish_failures_ = 0;
+};
+
+}  // namespace
+
+int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options) {
+  const nodes::StopSignals signals;
+  SimNode node(config, options, signals);
+  node.run();
+  return 0;
+}
+
+}  // namespace dmpfield::sim

@@ -1,0 +1,34 @@
+// iiwa-sim's LCM process: ArmSimulator driven by IIWA_COMMAND and OBSTACLES, publishing
+// IIWA_STATUS.
+//
+// Realtime mode: steps of dt are paced on CLOCK_MONOTONIC absolute deadlines; between steps the
+// LCM file descriptor is polled up to the next deadline (a step is never blocked by messages).
+// The watchdog and obstacle lifetimes run on wall time since start. When more than 0.1 s behind,
+// the schedule restarts from now (logged).
+// Lockstep mode: after each IIWA_STATUS, the next step waits for the command whose status_utime
+// equals that status's utime (other commands are ignored as stale) for at most lockstep_timeout
+// of wall time, then steps (logged when it timed out). Watchdog and lifetimes run on sim time, so
+// a run is deterministic and as fast as the commanding process.
+// In both modes a status's utime is the sim time in microseconds, and a status is published at
+// start (sim time 0) and after every status_every_n_steps steps.
+//
+// Invalid messages are rejected, counted in the status and logged to stderr (the first 5, then
+// every 1000th); so are clamped commands. A status line goes to stdout every second of sim time.
+#pragma once
+
+#include <string>
+
+#include "common/sim_config.hpp"
+
+namespace dmpfield::sim {
+
+struct SimNodeOptions {
+  std::string lcm_url;  // empty: LCM's default
+  bool lockstep = false;
+};
+
+// Runs until SIGINT or SIGTERM; returns the exit code 0. Throws nodes::ConfigError when the
+// URDF or initial_q do not fit (naming the file and the key), std::runtime_error when LCM fails.
+int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options);
+
+}  // namespace dmpfield::sim

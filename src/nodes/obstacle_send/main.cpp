@@ -1,0 +1,82 @@
+// obstacle-send: publishes an obstacle on OBSTACLES (see obstacle_sender.hpp).
+#include <time.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/channels.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "obstacle_send/obstacle_sender.hpp"
+
+namespace {
+
+constexpr char kUsage[] =
+    "usage: obstacle-send --id N --position x,y,z [--velocity vx,vy,vz] [--radius r]\n"
+    "                     [--field dynamic|static] [--lambda L --beta B --eta E --influence P]\n"
+    "                     [--lifetime S] [--rate HZ --duration S] [--remove | --remove-all]\n"
+    "                     [--lcm-url URL]\n"
+    "Publishes one obstacles_t on OBSTACLES, or one every 1/HZ s for S s with the position moved\n"
+    "by velocity * elapsed time. Units: m, m/s, s. Unset gains mean the planner's defaults.\n"
+    "Exit codes: 0 sent, 2 bad command line, 1 LCM failure.\n";
+
+double seconds(clockid_t clock) {
+  timespec now{};
+  clock_gettime(clock, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+void sleep_until(double deadline) {
+  timespec target{};
+  target.tv_sec = static_cast<time_t>(deadline);
+  target.tv_nsec = static_cast<long>((deadline - static_cast<double>(target.tv_sec)) * 1e9);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &target, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dmpfield;
+  nodes::ObstacleSendOptions options;
+  try {
+    const nodes::CommandLine command_line(argc, argv, nodes::obstacle_send_options(),
+                                          nodes::obstacle_send_switches());
+    if (command_line.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    options = nodes::parse_obstacle_send(command_line);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "obstacle-send: %s\n", e.what());
+    return 2;
+  }
+
+  lcm::LCM lcm(options.lcm_url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "obstacle-send: LCM failed to start with URL '%s'\n",
+                 options.lcm_url.c_str());
+    return 1;
+  }
+  obstacles_t message{};
+  message.num_obstacles = 1;
+  message.obstacles.resize(1);
+  const double start = seconds(CLOCK_MONOTONIC);
+  const long long count =
+      options.rate > 0.0 ? static_cast<long long>(std::floor(options.duration * options.rate)) + 1
+                         : 1;
+  for (long long i = 0; i < count; ++i) {
+    const double elapsed = options.rate > 0.0 ? static_cast<double>(i) / options.rate : 0.0;
+    sleep_until(start + elapsed);
+    message.utime = static_cast<std::int64_t>(std::llround(seconds(CLOCK_REALTIME) * 1e6));
+    message.obstacles[0] = nodes::obstacle_at(options.obstacle, elapsed);
+    if (lcm.publish(nodes::kObstaclesChannel, &message) != 0) {
+      std::fprintf(stderr, "obstacle-send: publishing %s failed\n", nodes::kObstaclesChannel);
+      return 1;
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,217 @@
+// Node helpers without processes: command lines, the log rate limit and the simulator's YAML
+// configuration (defaults, every key, errors naming file, key, value and expectation).
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/command_line.hpp"
+#include "common/log_rate.hpp"
+#include "common/sim_config.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::nodes::CommandLine;
+using dmpfield::nodes::ConfigError;
+using dmpfield::nodes::SimConfig;
+
+std::string root() {
+  const char* root = std::getenv("DMPFIELD_ROOT");
+  assert_non_null(root);
+  return root;
+}
+
+CommandLine parse(std::vector<const char*> args) {
+  args.insert(args.begin(), "node");
+  return CommandLine(static_cast<int>(args.size()), args.data(), {"--rate", "--at", "--lcm-url"},
+                     {"--once"});
+}
+
+// Runs f, which must throw E whose message contains every one of `parts`.
+template <class E, class F>
+void expect_throw(F f, const std::vector<std::string>& parts) {
+  try {
+    f();
+  } catch (const E& e) {
+    const std::string message = e.what();
+    for (const std::string& part : parts) {
+      if (message.find(part) == std::string::npos) {
+        std::fprintf(stderr, "message '%s' lacks '%s'\n", message.c_str(), part.c_str());
+        fail();
+      }
+    }
+    return;
+  }
+  std::fprintf(stderr, "expected an exception naming %s\n", parts.front().c_str());
+  fail();
+}
+
+void command_line_values(void**) {
+  const CommandLine line = parse({"--rate", "250", "--once", "--at", "1,-2.5,3e-1"});
+  assert_true(line.has("--once"));
+  assert_false(line.has("--lcm-url"));
+  ASSERT_NEAR(line.number("--rate", 0.0, 1.0, 1000.0), 250.0, 0.0);
+  ASSERT_NEAR(line.number("--missing", 7.5, 0.0, 1.0), 7.5, 0.0);
+  const std::array<double, 3> at = line.vector3("--at", {0.0, 0.0, 0.0});
+  ASSERT_NEAR(at[0], 1.0, 0.0);
+  ASSERT_NEAR(at[1], -2.5, 0.0);
+  ASSERT_NEAR(at[2], 0.3, 1e-15);
+  assert_int_equal(line.integer("--rate", 0, 0, 1000), 250);
+  assert_string_equal(dmpfield::nodes::lcm_url(line).c_str(), "");
+}
+
+void command_line_errors(void**) {
+  expect_throw<std::invalid_argument>([] { parse({"--bogus", "1"}); }, {"--bogus"});
+  expect_throw<std::invalid_argument>([] { parse({"--rate"}); }, {"--rate", "value"});
+  expect_throw<std::invalid_argument>([] { parse({"--once", "--once"}); }, {"--once", "twice"});
+  expect_throw<std::invalid_argument>([] { parse({"stray"}); }, {"stray"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--rate", "2000"}).number("--rate", 0.0, 1.0, 1000.0);
+      },
+      {"--rate", "2000"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--rate", "12abc"}).number("--rate", 0.0, 1.0, 1000.0);
+      },
+      {"--rate", "12abc"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--rate", "nan"}).number("--rate", 0.0, -1e300, 1e300);
+      },
+      {"--rate", "nan"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--rate", "2.5"}).integer("--rate", 0, 0, 10);
+      },
+      {"--rate", "integer"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--at", "1,2"}).vector3("--at", {0.0, 0.0, 0.0});
+      },
+      {"--at", "1,2"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--at", "1,,3"}).vector3("--at", {0.0, 0.0, 0.0});
+      },
+      {"--at", "1,,3"});
+  expect_throw<std::invalid_argument>(
+      [] {
+        parse({"--at", "1,2,inf"}).vector3("--at", {0.0, 0.0, 0.0});
+      },
+      {"--at"});
+}
+
+void lcm_url_providers(void**) {
+  assert_string_equal(dmpfield::nodes::lcm_url(parse({"--lcm-url", "memq://"})).c_str(), "memq://");
+  assert_string_equal(
+      dmpfield::nodes::lcm_url(parse({"--lcm-url", "udpm://239.255.76.67:7667?ttl=0"})).c_str(),
+      "udpm://239.255.76.67:7667?ttl=0");
+  expect_throw<std::invalid_argument>(
+      [] {
+        dmpfield::nodes::lcm_url(parse({"--lcm-url", "http://x"}));
+      },
+      {"--lcm-url", "http"});
+}
+
+void log_rate_first_then_every_thousandth(void**) {
+  int logged = 0;
+  for (long long occurrence = 1; occurrence <= 5000; ++occurrence) {
+    if (dmpfield::nodes::should_log(occurrence)) ++logged;
+  }
+  assert_int_equal(logged, 5 + 5);
+  assert_true(dmpfield::nodes::should_log(1));
+  assert_true(dmpfield::nodes::should_log(5));
+  assert_false(dmpfield::nodes::should_log(6));
+  assert_true(dmpfield::nodes::should_log(2000));
+}
+
+SimConfig parse_config(const std::string& yaml) {
+  return dmpfield::nodes::parse_sim_config(yaml, "test.yaml", root() + "/config", root());
+}
+
+void sim_config_defaults(void**) {
+  const SimConfig config = parse_config("urdf: robots/iiwa14.urdf\n");
+  assert_string_equal(config.urdf.c_str(), (root() + "/config/robots/iiwa14.urdf").c_str());
+  assert_string_equal(config.base_link.c_str(), "iiwa_link_0");
+  assert_string_equal(config.tip_link.c_str(), "iiwa_link_ee");
+  assert_int_equal(config.initial_q.size(), 7);
+  ASSERT_NEAR(config.initial_q[0], -1.379052, 0.0);
+  ASSERT_NEAR(config.initial_q[6], 1.168875, 0.0);
+  ASSERT_NEAR(config.physics_rate, 1000.0, 0.0);
+  assert_int_equal(config.status_every_n_steps, 1);
+  ASSERT_NEAR(config.watchdog_timeout, 0.05, 0.0);
+  assert_true(config.collision_response);
+  assert_true(config.stepper == dmpfield::nodes::Stepper::kStep);
+}
+
+void sim_config_every_key(void**) {
+  const SimConfig config = parse_config(
+      "urdf: config/robots/iiwa14.urdf\n"  // found relative to the repository root
+      "base_link: iiwa_link_0\ntip_link: iiwa_link_7\n"
+      "initial_q: [0, 0.1, 0, -0.2, 0, 0.3, 0]\n"
+      "physics_rate: 500\nstatus_every_n_steps: 5\nwatchdog_timeout: 0.1\n"
+      "lockstep_timeout: 0.01\ncollision_response: false\ncontact_friction: 0.8\n"
+      "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n");
+  assert_string_equal(config.urdf.c_str(), (root() + "/config/robots/iiwa14.urdf").c_str());
+  assert_string_equal(config.tip_link.c_str(), "iiwa_link_7");
+  ASSERT_NEAR(config.initial_q[5], 0.3, 0.0);
+  ASSERT_NEAR(config.physics_rate, 500.0, 0.0);
+  assert_int_equal(config.status_every_n_steps, 5);
+  ASSERT_NEAR(config.watchdog_timeout, 0.1, 0.0);
+  ASSERT_NEAR(config.lockstep_timeout, 0.01, 0.0);
+  assert_false(config.collision_response);
+  ASSERT_NEAR(config.contact_friction, 0.8, 0.0);
+  ASSERT_NEAR(config.contact_stiffness, 2e4, 0.0);
+  ASSERT_NEAR(config.contact_damping, 50.0, 0.0);
+  assert_true(config.stepper == dmpfield::nodes::Stepper::kQuickStep);
+}
+
+void sim_config_errors_name_key_and_value(void**) {
+  const std::string urdf = "urdf: robots/iiwa14.urdf\n";
+  expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rate: -5\n"); },
+                            {"test.yaml", "physics_rate", "-5", "[10, 100000]"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rate: fast\n"); },
+                            {"test.yaml", "physics_rate", "fast"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "status_every_n_steps: 1.5\n"); },
+                            {"status_every_n_steps", "1.5", "integer"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "watchdog_timeout: .nan\n"); },
+                            {"watchdog_timeout"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "collision_response: maybe\n"); },
+                            {"collision_response", "maybe", "true or false"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "initial_q: [0, x]\n"); },
+                            {"initial_q", "[0, x]"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: euler\n"); },
+                            {"stepper", "euler", "step or quickstep"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rat: 1000\n"); },
+                            {"test.yaml", "physics_rat", "known key"});
+  expect_throw<ConfigError>([&] { parse_config("urdf: robots/none.urdf\n"); },
+                            {"urdf", "robots/none.urdf", "existing file"});
+  expect_throw<ConfigError>([&] { parse_config("physics_rate: 1000\n"); }, {"urdf", "missing"});
+  expect_throw<ConfigError>([&] { parse_config("[1, 2]\n"); }, {"test.yaml", "mapping"});
+  expect_throw<ConfigError>([&] { parse_config("urdf: [unclosed\n"); }, {"test.yaml", "YAML"});
+}
+
+void sim_config_file_of_the_repository(void**) {
+  const SimConfig config = dmpfield::nodes::load_sim_config(root() + "/config/sim.yaml", root());
+  assert_string_equal(config.urdf.c_str(), (root() + "/config/robots/iiwa14.urdf").c_str());
+  assert_int_equal(config.initial_q.size(), 7);
+  ASSERT_NEAR(config.initial_q[3], -1.653402, 0.0);
+  expect_throw<ConfigError>([] { dmpfield::nodes::load_sim_config("/nonexistent/sim.yaml", ""); },
+                            {"/nonexistent/sim.yaml", "cannot read"});
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(command_line_values),
+    cmocka_unit_test(command_line_errors),
+    cmocka_unit_test(lcm_url_providers),
+    cmocka_unit_test(log_rate_first_then_every_thousandth),
+    cmocka_unit_test(sim_config_defaults),
+    cmocka_unit_test(sim_config_every_key),
+    cmocka_unit_test(sim_config_errors_name_key_and_value),
+    cmocka_unit_test(sim_config_file_of_the_repository))
+// clang-format on

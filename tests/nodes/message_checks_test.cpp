@@ -1,0 +1,245 @@
+// Message validation of the nodes (src/nodes/common/message_checks.hpp) and bounded decoding:
+// every field a check covers is broken once, and the reason names it.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "common/bounded_decode.hpp"
+#include "common/message_checks.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::iiwa_command_t;
+using dmpfield::iiwa_status_t;
+using dmpfield::obstacle_t;
+using dmpfield::obstacles_t;
+using dmpfield::planner_goal_t;
+using dmpfield::nodes::MessageCheck;
+using dmpfield::nodes::MessageFault;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void expect_fault(const MessageCheck& check, MessageFault fault, const std::string& field,
+                  int index) {
+  const std::string text = dmpfield::nodes::describe(check);
+  if (check.fault != fault || field != check.field || check.index != index) {
+    std::fprintf(stderr, "unexpected check result: %s (field %s, index %d)\n", text.c_str(),
+                 check.field, check.index);
+    fail();
+  }
+  assert_true(text.find(field) != std::string::npos);
+}
+
+iiwa_command_t valid_command() {
+  iiwa_command_t msg{};
+  msg.num_joints = 7;
+  msg.joint_velocity.assign(7, 0.1);
+  return msg;
+}
+
+obstacle_t valid_obstacle() {
+  obstacle_t o{};
+  o.id = 4;
+  o.action = obstacle_t::ADD_OR_UPDATE;
+  o.position[0] = 0.5;
+  o.radius = 0.1;
+  o.field = obstacle_t::FIELD_DYNAMIC;
+  o.lambda_ = kNaN;
+  o.beta = -1.0;
+  o.eta = 0.0;
+  o.influence = -kInf;
+  return o;
+}
+
+void command_valid_passes(void**) {
+  const MessageCheck check = dmpfield::nodes::check_iiwa_command(valid_command(), 7);
+  assert_true(check.ok());
+  assert_string_equal(dmpfield::nodes::describe(check).c_str(), "ok");
+}
+
+void command_wrong_num_joints(void**) {
+  iiwa_command_t msg = valid_command();
+  msg.num_joints = 6;
+  msg.joint_velocity.resize(6);
+  const MessageCheck check = dmpfield::nodes::check_iiwa_command(msg, 7);
+  expect_fault(check, MessageFault::kCountMismatch, "num_joints", -1);
+  ASSERT_NEAR(check.value, 6.0, 0.0);
+  ASSERT_NEAR(check.bound, 7.0, 0.0);
+  assert_true(dmpfield::nodes::describe(check).find("num_joints = 6, expected 7") !=
+              std::string::npos);
+}
+
+void command_array_size_mismatch(void**) {
+  iiwa_command_t msg = valid_command();
+  msg.joint_velocity.resize(5);
+  expect_fault(dmpfield::nodes::check_iiwa_command(msg, 7), MessageFault::kSizeMismatch,
+               "joint_velocity", -1);
+}
+
+void command_nan_and_inf(void**) {
+  for (const double bad : {kNaN, kInf, -kInf}) {
+    iiwa_command_t msg = valid_command();
+    msg.joint_velocity[3] = bad;
+    expect_fault(dmpfield::nodes::check_iiwa_command(msg, 7), MessageFault::kNonFinite,
+                 "joint_velocity", 3);
+  }
+}
+
+void status_checks_every_array(void**) {
+  iiwa_status_t msg{};
+  msg.num_joints = 2;
+  msg.joint_position_measured = {0.0, 0.0};
+  msg.joint_velocity_estimated = {0.0, 0.0};
+  msg.joint_velocity_commanded = {0.0, 0.0};
+  msg.joint_torque_measured = {0.0, 0.0};
+  assert_true(dmpfield::nodes::check_iiwa_status(msg, 2).ok());
+  expect_fault(dmpfield::nodes::check_iiwa_status(msg, 3), MessageFault::kCountMismatch,
+               "num_joints", -1);
+  std::vector<double> iiwa_status_t::*arrays[] = {
+      &iiwa_status_t::joint_position_measured, &iiwa_status_t::joint_velocity_estimated,
+      &iiwa_status_t::joint_velocity_commanded, &iiwa_status_t::joint_torque_measured};
+  const char* names[] = {"joint_position_measured", "joint_velocity_estimated",
+                         "joint_velocity_commanded", "joint_torque_measured"};
+  for (int a = 0; a < 4; ++a) {
+    iiwa_status_t broken = msg;
+    (broken.*arrays[a])[1] = kNaN;
+    expect_fault(dmpfield::nodes::check_iiwa_status(broken, 2), MessageFault::kNonFinite, names[a],
+                 1);
+  }
+}
+
+void obstacles_framing(void**) {
+  obstacles_t msg{};
+  msg.num_obstacles = 2;
+  msg.obstacles.resize(2);
+  assert_true(dmpfield::nodes::check_obstacles(msg).ok());
+  msg.obstacles.resize(1);
+  expect_fault(dmpfield::nodes::check_obstacles(msg), MessageFault::kSizeMismatch, "obstacles", -1);
+  msg.num_obstacles = -1;
+  msg.obstacles.clear();
+  expect_fault(dmpfield::nodes::check_obstacles(msg), MessageFault::kSizeMismatch, "obstacles", -1);
+}
+
+void obstacle_valid_with_default_gains(void**) {
+  assert_true(dmpfield::nodes::check_obstacle(valid_obstacle()).ok());
+}
+
+void obstacle_bad_fields(void**) {
+  obstacle_t o = valid_obstacle();
+  o.position[1] = kNaN;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "position", 1);
+  o = valid_obstacle();
+  o.velocity[2] = kInf;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "velocity", 2);
+  o = valid_obstacle();
+  o.radius = -0.01;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNegative, "radius", -1);
+  o = valid_obstacle();
+  o.radius = kNaN;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "radius", -1);
+  o = valid_obstacle();
+  o.lifetime = -1.0;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNegative, "lifetime", -1);
+  o = valid_obstacle();
+  o.action = 3;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "action", -1);
+  o = valid_obstacle();
+  o.action = -1;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "action", -1);
+  o = valid_obstacle();
+  o.field = 7;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "field", -1);
+  o = valid_obstacle();
+  o.eta = kInf;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kInfiniteGain, "eta", -1);
+  o = valid_obstacle();
+  o.lambda_ = kInf;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kInfiniteGain, "lambda_", -1);
+}
+
+void obstacle_removal_ignores_payload(void**) {
+  obstacle_t o = valid_obstacle();
+  o.position[0] = kNaN;
+  o.radius = -1.0;
+  o.action = obstacle_t::REMOVE;
+  assert_true(dmpfield::nodes::check_obstacle(o).ok());
+  o.action = obstacle_t::REMOVE_ALL;
+  assert_true(dmpfield::nodes::check_obstacle(o).ok());
+}
+
+void goal_checks(void**) {
+  planner_goal_t goal{};
+  goal.position[0] = 0.4;
+  goal.has_orientation = false;
+  assert_true(dmpfield::nodes::check_planner_goal(goal).ok());
+  goal.has_orientation = true;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kZeroNorm, "orientation",
+               -1);
+  goal.orientation[0] = 0.9;
+  goal.orientation[2] = 0.1;
+  assert_true(dmpfield::nodes::check_planner_goal(goal).ok());
+  goal.orientation[3] = kNaN;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kNonFinite, "orientation",
+               3);
+  goal.position[2] = kInf;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kNonFinite, "position", 2);
+}
+
+std::vector<std::uint8_t> encode(const iiwa_command_t& msg) {
+  std::vector<std::uint8_t> bytes(msg.getEncodedSize());
+  assert_true(msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())) ==
+              static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+// Overwrites the big-endian num_joints at byte 16 of an encoded command.
+void set_count(std::vector<std::uint8_t>& bytes, std::int32_t count) {
+  const auto value = static_cast<std::uint32_t>(count);
+  for (int i = 0; i < 4; ++i) bytes[16 + i] = static_cast<std::uint8_t>(value >> (24 - 8 * i));
+}
+
+void bounded_decode_accepts_valid(void**) {
+  iiwa_command_t sent = valid_command();
+  sent.status_utime = 123456;
+  sent.joint_velocity[6] = -0.7;
+  const std::vector<std::uint8_t> bytes = encode(sent);
+  iiwa_command_t received{};
+  assert_true(
+      dmpfield::nodes::decode_bounded(received, bytes.data(), static_cast<int>(bytes.size()), 8));
+  assert_int_equal(received.num_joints, 7);
+  assert_int_equal(received.status_utime, 123456);
+  ASSERT_NEAR(received.joint_velocity[6], -0.7, 0.0);
+}
+
+void bounded_decode_refuses_bad_counts(void**) {
+  std::vector<std::uint8_t> bytes = encode(valid_command());
+  iiwa_command_t received{};
+  for (const std::int32_t count : {-1, -2147483647, 8, 1 << 30}) {
+    set_count(bytes, count);
+    assert_false(
+        dmpfield::nodes::decode_bounded(received, bytes.data(), static_cast<int>(bytes.size()), 8));
+  }
+  assert_false(dmpfield::nodes::decode_bounded(received, bytes.data(), 10, 8));
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(command_valid_passes),
+    cmocka_unit_test(command_wrong_num_joints),
+    cmocka_unit_test(command_array_size_mismatch),
+    cmocka_unit_test(command_nan_and_inf),
+    cmocka_unit_test(status_checks_every_array),
+    cmocka_unit_test(obstacles_framing),
+    cmocka_unit_test(obstacle_valid_with_default_gains),
+    cmocka_unit_test(obstacle_bad_fields),
+    cmocka_unit_test(obstacle_removal_ignores_payload),
+    cmocka_unit_test(goal_checks),
+    cmocka_unit_test(bounded_decode_accepts_valid),
+    cmocka_unit_test(bounded_decode_refuses_bad_counts))
+// clang-format on

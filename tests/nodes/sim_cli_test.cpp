@@ -1,0 +1,72 @@
+// iiwa-sim's command line and configuration errors as a process: exit code 2 with one line on
+// stderr naming the file, key and value. These runs fail before LCM starts (no network); the
+// clean-exit case uses the in-process memq:// provider.
+#include <string>
+#include <vector>
+
+#include "nodes/process.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::test::run_to_exit;
+using dmpfield::test::sim_config;
+
+void expect_exit_2(const std::vector<std::string>& args, const std::vector<std::string>& parts) {
+  const dmpfield::test::Run run = run_to_exit("iiwa-sim", args);
+  assert_int_equal(run.exit_code, 2);
+  for (const std::string& part : parts) {
+    if (run.error_output.find(part) == std::string::npos) {
+      std::fprintf(stderr, "stderr '%s' lacks '%s'\n", run.error_output.c_str(), part.c_str());
+      fail();
+    }
+  }
+  int lines = 0;
+  for (const char c : run.error_output) lines += c == '\n' ? 1 : 0;
+  assert_int_equal(lines, 1);
+}
+
+void bad_flags_exit_2(void**) {
+  expect_exit_2({"--bogus"}, {"--bogus"});
+  expect_exit_2({"--config"}, {"--config", "value"});
+  expect_exit_2({"--lcm-url", "nowhere"}, {"--lcm-url", "nowhere"});
+}
+
+void config_errors_exit_2(void**) {
+  const std::string unknown = sim_config("physics_rat: 1000\n");
+  expect_exit_2({"--config", unknown}, {unknown, "physics_rat", "known key"});
+  const std::string bad_value = sim_config("watchdog_timeout: -1\n");
+  expect_exit_2({"--config", bad_value}, {bad_value, "watchdog_timeout", "-1"});
+  expect_exit_2({"--config", "/nonexistent.yaml"}, {"/nonexistent.yaml"});
+}
+
+void initial_q_outside_limits_exit_2(void**) {
+  const std::string config = sim_config("initial_q: [0, 0, 0, 2.5, 0, 0, 0]\n");
+  expect_exit_2({"--config", config}, {config, "initial_q[3] = 2.5", "limits"});
+  const std::string short_q = sim_config("initial_q: [0, 0, 0]\n");
+  expect_exit_2({"--config", short_q}, {short_q, "initial_q has 3 entries"});
+}
+
+void help_exits_0(void**) {
+  const dmpfield::test::Run run = run_to_exit("iiwa-sim", {"--help"});
+  assert_int_equal(run.exit_code, 0);
+}
+
+void sigterm_exits_0(void**) {
+  dmpfield::test::ChildProcess sim("iiwa-sim", {"--config", sim_config(""), "--lcm-url", "memq://"},
+                                   false);
+  assert_true(sim.catches(SIGTERM, 20.0));
+  assert_true(sim.catches(SIGINT, 1.0));
+  assert_int_equal(sim.stop(), 0);
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(bad_flags_exit_2),
+    cmocka_unit_test(config_errors_exit_2),
+    cmocka_unit_test(initial_q_outside_limits_exit_2),
+    cmocka_unit_test(help_exits_0),
+    cmocka_unit_test(sigterm_exits_0))
+// clang-format on

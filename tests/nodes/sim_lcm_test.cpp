@@ -1,0 +1,315 @@
+// iiwa-sim as a real process over UDP multicast LCM (LCM's default URL). Run by ctest inside a
+// private network namespace (tools/netns-run), so the multicast stays on that namespace's
+// loopback. Most cases use --lockstep: each status is answered by one command and the sim steps
+// once it arrives, which makes them deterministic in sim time.
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "nodes/process.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::iiwa_command_t;
+using dmpfield::iiwa_status_t;
+using dmpfield::obstacle_t;
+using dmpfield::obstacles_t;
+using dmpfield::test::ChildProcess;
+using dmpfield::test::sim_config;
+
+constexpr int kJoints = 7;
+constexpr double kDt = 1e-3;  // s, physics_rate 1000 Hz
+// config/sim.yaml's initial_q (rad).
+const std::vector<double> kInitialQ = {-1.379052, -0.184313, 0.617667, -1.653402,
+                                       -1.535101, -0.764581, 1.168875};
+// iiwa 14 limits (iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
+constexpr double kJoint1Speed = 1.48353;
+constexpr double kJoint7Upper = 3.05433;
+// The origin of iiwa_link_4 at kInitialQ (m, world), a point on the arm.
+const double kOnTheArm[3] = {-0.014669, 0.075563, 0.772886};
+
+// The test's side of the LCM link: statuses in, commands and obstacles out.
+class SimClient {
+ public:
+  SimClient() {
+    assert_true(lcm_.good());
+    lcm_.subscribe("IIWA_STATUS", &SimClient::on_status, this);
+  }
+
+  // Handles messages until one status arrived (true) or timeout_s passed (false).
+  bool next_status(double timeout_s = 10.0) {
+    received_ = false;
+    const int timeout_ms = static_cast<int>(timeout_s * 1000.0);
+    for (int waited = 0; !received_ && waited < timeout_ms; waited += 10) lcm_.handleTimeout(10);
+    return received_;
+  }
+
+  const iiwa_status_t& status() const { return status_; }
+
+  void command(const std::vector<double>& v, std::int64_t status_utime) {
+    iiwa_command_t msg{};
+    msg.num_joints = static_cast<std::int32_t>(v.size());
+    msg.joint_velocity = v;
+    msg.status_utime = status_utime;
+    assert_int_equal(lcm_.publish("IIWA_COMMAND", &msg), 0);
+  }
+
+  // Answers the current status with v, n times; log gets every status received.
+  void drive(const std::vector<double>& v, int n, std::vector<iiwa_status_t>* log = nullptr) {
+    for (int i = 0; i < n; ++i) {
+      command(v, status_.utime);
+      assert_true(next_status());
+      if (log != nullptr) log->push_back(status_);
+    }
+  }
+
+  void obstacles(const std::vector<obstacle_t>& entries) {
+    obstacles_t msg{};
+    msg.num_obstacles = static_cast<std::int32_t>(entries.size());
+    msg.obstacles = entries;
+    assert_int_equal(lcm_.publish("OBSTACLES", &msg), 0);
+  }
+
+ private:
+  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    assert_true(status_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
+    received_ = true;
+  }
+
+  lcm::LCM lcm_;
+  iiwa_status_t status_{};
+  bool received_ = false;
+};
+
+std::vector<double> zeros() { return std::vector<double>(kJoints, 0.0); }
+
+obstacle_t sphere(int id, const double position[3], double radius) {
+  obstacle_t o{};
+  o.id = id;
+  o.action = obstacle_t::ADD_OR_UPDATE;
+  for (int i = 0; i < 3; ++i) o.position[i] = position[i];
+  o.radius = radius;
+  return o;
+}
+
+// Starts iiwa-sim in lockstep with extra config lines; the client subscribed before, so the
+// first status (sim time 0) is not missed.
+ChildProcess start_sim(const std::string& extra_config, bool lockstep = true) {
+  std::vector<std::string> args = {"--config", sim_config(extra_config)};
+  if (lockstep) args.push_back("--lockstep");
+  return ChildProcess("iiwa-sim", args, false);
+}
+
+void status_reports_initial_q(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  const iiwa_status_t& s = client.status();
+  assert_int_equal(s.num_joints, kJoints);
+  assert_int_equal(s.utime, 0);
+  ASSERT_NEAR(s.sim_time, 0.0, 0.0);
+  for (int j = 0; j < kJoints; ++j) {
+    ASSERT_NEAR(s.joint_position_measured[j], kInitialQ[j], 1e-9);
+    ASSERT_NEAR(s.joint_velocity_estimated[j], 0.0, 1e-9);
+  }
+  assert_true(s.watchdog_engaged);
+  assert_int_equal(s.command_utime, 0);
+  assert_int_equal(s.commands_rejected, 0);
+  client.drive(zeros(), 10);
+  assert_int_equal(client.status().utime, 10000);
+  ASSERT_NEAR(client.status().sim_time, 10 * kDt, 1e-12);
+  assert_int_equal(client.status().command_utime, 9000);
+  assert_false(client.status().watchdog_engaged);
+  assert_int_equal(sim.stop(), 0);
+}
+
+void realtime_mode_publishes_status(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("", false);
+  std::int64_t last_utime = -1;
+  for (int i = 0; i < 100; ++i) {
+    assert_true(client.next_status());
+    const iiwa_status_t& s = client.status();
+    assert_true(s.utime > last_utime);
+    assert_int_equal(s.utime, std::llround(s.sim_time * 1e6));
+    last_utime = s.utime;
+    for (int j = 0; j < kJoints; ++j) ASSERT_NEAR(s.joint_position_measured[j], kInitialQ[j], 1e-6);
+  }
+  assert_int_equal(sim.stop(), 0);
+}
+
+void velocity_command_moves_joint_by_v_t(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  std::vector<double> v = zeros();
+  v[3] = 0.5;
+  v[5] = -0.3;
+  client.drive(v, 300);
+  const iiwa_status_t& s = client.status();
+  const double t = s.sim_time;
+  ASSERT_NEAR(t, 0.3, 1e-12);
+  for (int j = 0; j < kJoints; ++j) {
+    // The torque-limited motors need a few steps to reach v: allow 5 steps of lag.
+    ASSERT_NEAR(s.joint_position_measured[j] - kInitialQ[j], v[j] * t,
+                5.0 * kDt * std::fabs(v[j]) + 1e-9);
+    ASSERT_NEAR(s.joint_velocity_estimated[j], v[j], 1e-6);
+  }
+  assert_int_equal(sim.stop(), 0);
+}
+
+// The last command is the one answering status command_utime; 50 ms of sim time later the
+// watchdog holds the arm. lockstep_timeout is short so that the sim steps on without commands.
+void watchdog_stops_arm_after_last_command(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("lockstep_timeout: 0.002\n");
+  assert_true(client.next_status());
+  std::vector<double> v = zeros();
+  v[3] = 0.5;
+  client.drive(v, 100);
+  std::vector<iiwa_status_t> after;
+  while (after.empty() || after.back().sim_time < after.front().sim_time + 0.15) {
+    assert_true(client.next_status());
+    after.push_back(client.status());
+  }
+  const double last_command = static_cast<double>(after.back().command_utime) * 1e-6;
+  assert_true(last_command > 0.09);
+  int held = 0;
+  for (const iiwa_status_t& s : after) {
+    assert_int_equal(s.command_utime, after.back().command_utime);
+    if (s.sim_time <= last_command + 0.049) {
+      ASSERT_NEAR(s.joint_velocity_estimated[3], 0.5, 1e-4);
+      assert_false(s.watchdog_engaged);
+    } else if (s.sim_time >= last_command + 0.060) {
+      assert_true(s.watchdog_engaged);
+      for (int j = 0; j < kJoints; ++j) ASSERT_NEAR(s.joint_velocity_estimated[j], 0.0, 1e-6);
+      ++held;
+    }
+  }
+  assert_true(held >= 50);
+  assert_int_equal(sim.stop(), 0);
+}
+
+void invalid_commands_are_rejected(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("lockstep_timeout: 0.05\n");
+  assert_true(client.next_status());
+  const std::int64_t utime = client.status().utime;
+  std::vector<double> nan_command(kJoints, 0.5);
+  nan_command[1] = std::nan("");
+  std::vector<double> inf_command(kJoints, 0.5);
+  inf_command[6] = INFINITY;
+  client.command(nan_command, utime);
+  client.command(std::vector<double>(kJoints - 1, 1.0), utime);
+  client.command(inf_command, utime);
+  client.command(std::vector<double>(kJoints + 1, 1.0), utime);
+  client.command(zeros(), utime);
+  assert_true(client.next_status());
+  assert_int_equal(client.status().commands_rejected, 4);
+  assert_int_equal(client.status().command_utime, utime);
+  for (int i = 0; i < 5; ++i) {  // nothing valid: the sim steps on after lockstep_timeout
+    client.command(nan_command, client.status().utime);
+    assert_true(client.next_status());
+  }
+  const iiwa_status_t& s = client.status();
+  assert_int_equal(s.commands_rejected, 9);
+  for (int j = 0; j < kJoints; ++j) {
+    ASSERT_NEAR(s.joint_position_measured[j], kInitialQ[j], 1e-6);
+    ASSERT_NEAR(s.joint_velocity_commanded[j], 0.0, 0.0);
+  }
+  assert_int_equal(sim.stop(), 0);
+}
+
+void velocity_beyond_limit_is_clamped(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  std::vector<double> v = zeros();
+  v[0] = 10.0;
+  std::vector<iiwa_status_t> log;
+  client.drive(v, 100, &log);
+  for (const iiwa_status_t& s : log) {
+    ASSERT_BELOW(std::fabs(s.joint_velocity_estimated[0]), kJoint1Speed + 1e-6);
+    ASSERT_NEAR(s.joint_velocity_commanded[0], kJoint1Speed, 1e-12);
+  }
+  ASSERT_NEAR(log.back().joint_position_measured[0] - kInitialQ[0], kJoint1Speed * 0.1, 1e-4);
+  assert_int_equal(log.back().commands_rejected, 0);
+  assert_int_equal(sim.stop(), 0);
+}
+
+void joint_stays_within_its_limit(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  std::vector<double> v = zeros();
+  v[6] = 2.3;  // reaches the limit after about 0.82 s
+  std::vector<iiwa_status_t> log;
+  client.drive(v, 1200, &log);
+  double max_q = -10.0;
+  for (const iiwa_status_t& s : log) max_q = std::max(max_q, s.joint_position_measured[6]);
+  ASSERT_BELOW(max_q, kJoint7Upper + 1e-6);
+  ASSERT_NEAR(log.back().joint_position_measured[6], kJoint7Upper, 1e-4);
+  assert_int_equal(log.back().joints_at_limit, 1 << 6);
+  assert_int_equal(log[100].joints_at_limit, 0);
+  assert_int_equal(sim.stop(), 0);
+}
+
+void obstacle_on_the_arm_produces_contacts(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  client.obstacles({sphere(5, kOnTheArm, 0.1)});
+  std::vector<iiwa_status_t> log;
+  client.drive(zeros(), 20, &log);
+  assert_true(log.front().num_contacts > 0);
+  assert_int_equal(log.front().num_obstacles, 1);
+  assert_true(log.back().contacts_total >= 20);
+  obstacle_t removal{};
+  removal.id = 5;
+  removal.action = obstacle_t::REMOVE;
+  client.obstacles({removal});
+  client.drive(zeros(), 2);
+  assert_int_equal(client.status().num_obstacles, 0);
+  assert_int_equal(client.status().num_contacts, 0);
+  assert_int_equal(client.status().obstacles_rejected, 0);
+  assert_int_equal(sim.stop(), 0);
+}
+
+void invalid_obstacles_are_rejected(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  const double far[3] = {2.0, 2.0, 2.0};
+  const double nan_position[3] = {std::nan(""), 0.0, 1.0};
+  obstacle_t negative = sphere(2, far, -0.1);
+  obstacle_t bad_action = sphere(3, far, 0.1);
+  bad_action.action = 9;
+  client.obstacles({sphere(1, nan_position, 0.1), negative, bad_action, sphere(4, far, 0.1)});
+  client.drive(zeros(), 2);
+  assert_int_equal(client.status().obstacles_rejected, 3);
+  assert_int_equal(client.status().num_obstacles, 1);
+  assert_int_equal(client.status().num_contacts, 0);
+  assert_int_equal(sim.stop(), 0);
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(status_reports_initial_q),
+    cmocka_unit_test(realtime_mode_publishes_status),
+    cmocka_unit_test(velocity_command_moves_joint_by_v_t),
+    cmocka_unit_test(watchdog_stops_arm_after_last_command),
+    cmocka_unit_test(invalid_commands_are_rejected),
+    cmocka_unit_test(velocity_beyond_limit_is_clamped),
+    cmocka_unit_test(joint_stays_within_its_limit),
+    cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
+    cmocka_unit_test(invalid_obstacles_are_rejected))
+// clang-format on

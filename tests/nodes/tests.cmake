@@ -1,0 +1,40 @@
+# The LCM nodes: message checks, command lines and the simulator's configuration (no processes),
+# the ODE simulator core in-process, obstacle-send, and iiwa-sim as a real process over UDP
+# multicast LCM (label integration).
+#
+# Integration tests: each ctest case runs its test binary inside a private network namespace
+# through tools/netns-run (set as the target's CROSSCOMPILING_EMULATOR, which CMake puts in front
+# of the test command). Inside, the test forks iiwa-sim ($DMPFIELD_BIN) and talks to it with LCM's
+# default multicast URL, which the namespace routes to its own loopback. netns-run exits 77 when
+# namespaces are unavailable, which ctest reports as skipped.
+if(NOT TARGET dmpfield_nodes_common)
+  return()
+endif()
+
+dmpfield_add_test(nodes_checks tests/nodes/message_checks_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(nodes_common tests/nodes/common_test.cpp LIBS dmpfield::nodes_common)
+
+if(TARGET dmpfield_iiwa_sim)
+  dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::iiwa_sim)
+  dmpfield_add_test(sim_alloc tests/nodes/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
+endif()
+
+if(TARGET dmpfield_obstacle_send)
+  dmpfield_add_test(obstacle_send tests/nodes/obstacle_send_test.cpp
+                    LIBS dmpfield_obstacle_send)
+  add_dependencies(test_obstacle_send obstacle-send)
+endif()
+
+if(TARGET iiwa-sim)
+  dmpfield_add_test(sim_cli tests/nodes/sim_cli_test.cpp)
+  add_dependencies(test_sim_cli iiwa-sim)
+
+  dmpfield_add_test(sim_lcm tests/nodes/sim_lcm_test.cpp
+                    LIBS dmpfield_lcmtypes lcm LABELS integration)
+  add_dependencies(test_sim_lcm iiwa-sim)
+  set_target_properties(test_sim_lcm PROPERTIES
+                        CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
+  get_property(node_tests DIRECTORY PROPERTY TESTS)
+  list(FILTER node_tests INCLUDE REGEX "^sim_lcm\\.")
+  set_tests_properties(${node_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+endif()
