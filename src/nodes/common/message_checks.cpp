@@ -128,6 +128,9 @@ MessageCheck check_obstacles(const obstacles_t& msg) {
 
 MessageCheck check_obstacle(const obstacle_t& obstacle) {
   MessageCheck check = check_enum("action", obstacle.action, obstacle_t::REMOVE_ALL);
+  if (check.ok() && obstacle.action != obstacle_t::REMOVE_ALL) {
+    check = check_non_negative("id", obstacle.id);  // negative ids: the configured obstacles
+  }
   if (!check.ok() || obstacle.action != obstacle_t::ADD_OR_UPDATE) return check;
   check = check_enum("field", obstacle.field, obstacle_t::FIELD_STATIC);
   if (check.ok()) check = check_finite("position", obstacle.position, 3);

@@ -50,9 +50,10 @@ MessageCheck check_iiwa_status(const iiwa_status_t& msg, int num_joints);
 // checked one by one with check_obstacle, so that one bad entry does not discard the others.
 MessageCheck check_obstacles(const obstacles_t& msg);
 
-// One obstacle entry: action and field are known constants. For ADD_OR_UPDATE also: position and
-// velocity finite, radius finite and >= 0, lifetime finite and >= 0, gains (lambda_, beta, eta,
-// influence) not +inf. REMOVE and REMOVE_ALL entries need only a valid action.
+// One obstacle entry: action and field are known constants, id >= 0 unless REMOVE_ALL (negative
+// ids belong to the obstacles a process read from its configuration). For ADD_OR_UPDATE also:
+// position and velocity finite, radius finite and >= 0, lifetime finite and >= 0, gains (lambda_,
+// beta, eta, influence) not +inf. REMOVE and REMOVE_ALL entries need only a valid action.
 MessageCheck check_obstacle(const obstacle_t& obstacle);
 
 // PLANNER_GOAL: position finite; when has_orientation, orientation finite with norm >= 1e-6.

@@ -18,7 +18,7 @@ add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)
 target_include_directories(dmpfield_iiwa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_include_directories(dmpfield_iiwa_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(dmpfield_iiwa_sim
-  PUBLIC dmpfield::kinematics dmpfield::nodes_common PkgConfig::ODE lcm
+  PUBLIC dmpfield::kinematics dmpfield::config dmpfield::nodes_common PkgConfig::ODE lcm
   PRIVATE ${urdfdom_LIBRARIES} dmpfield_warnings)
 
 add_executable(iiwa-sim main.cpp)

@@ -238,9 +238,11 @@ bool ArmSimulator::remove_obstacle(int id) {
 }
 
 void ArmSimulator::remove_all_obstacles() {
-  obstacles_.clear();
-  for (dGeomID geom : obstacle_geoms_) dGeomDisable(geom);
-  state_.num_obstacles = 0;
+  for (int slot = 0; slot < ObstacleTable::kCapacity; ++slot) {
+    if (obstacles_.active(slot) && obstacles_.obstacle(slot).id >= 0) {
+      remove_obstacle(obstacles_.obstacle(slot).id);
+    }
+  }
 }
 
 StepEvents ArmSimulator::step(double now) {
@@ -341,6 +343,60 @@ void ArmSimulator::update_state() {
     const Eigen::Vector3d r = to_eigen(anchor) - to_eigen(dBodyGetPosition(bodies_[j]));
     const dJointFeedback& feedback = feedback_[j];
     state_.tau(j) = (to_eigen(feedback.t1) - r.cross(to_eigen(feedback.f1))).dot(to_eigen(axis));
+  }
+  update_clearances();
+}
+
+namespace {
+
+// Distance from p to the segment a-b.
+double segment_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& p) {
+  const Eigen::Vector3d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  const double t = length2 > 0.0 ? std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+// Distance from p to the surface of a shape posed at X_WS (capsule for a cylinder, bounding
+// sphere for a box), negative inside.
+double shape_distance(const CollisionShape& shape, const Eigen::Isometry3d& X_WS,
+                      const Eigen::Vector3d& p) {
+  switch (shape.type) {
+    case ShapeType::kCylinder: {
+      const Eigen::Vector3d half = 0.5 * shape.length * X_WS.linear().col(2);
+      return segment_distance(X_WS.translation() - half, X_WS.translation() + half, p) -
+             shape.radius;
+    }
+    case ShapeType::kSphere:
+      return (X_WS.translation() - p).norm() - shape.radius;
+    case ShapeType::kBox:
+      return (X_WS.translation() - p).norm() - 0.5 * shape.size.norm();
+  }
+  return INFINITY;
+}
+
+}  // namespace
+
+void ArmSimulator::update_clearances() {
+  state_.tip_clearance = INFINITY;
+  state_.arm_clearance = INFINITY;
+  if (obstacles_.size() == 0) return;
+  forward_kinematics(model_.chain, chain_data_, state_.q);
+  const Eigen::Vector3d p_tip = frame_pose(chain_data_, model_.chain.tip_frame()).translation();
+  for (int slot = 0; slot < ObstacleTable::kCapacity; ++slot) {
+    if (!obstacles_.active(slot)) continue;
+    const Obstacle& obstacle = obstacles_.obstacle(slot);
+    state_.tip_clearance =
+        std::min(state_.tip_clearance, (p_tip - obstacle.position).norm() - obstacle.radius);
+    for (const ArmBody& body : model_.bodies) {
+      const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, body.frame);
+      for (const CollisionShape& shape : body.shapes) {
+        state_.arm_clearance =
+            std::min(state_.arm_clearance,
+                     shape_distance(shape, X_WL * shape.X_LS, obstacle.position) - obstacle.radius);
+      }
+    }
   }
 }
 

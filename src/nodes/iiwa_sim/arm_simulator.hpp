@@ -68,6 +68,12 @@ struct SimState {
   int num_contacts = 0;              // geometry pairs in contact during the latest step
   std::int64_t contacts_total = 0;
   int num_obstacles = 0;
+  // m, from the measured q: the tip frame's origin to the nearest obstacle surface, and the
+  // nearest distance between an arm collision shape (cylinders taken as capsules, boxes as their
+  // bounding spheres: never more than the true distance) and an obstacle surface; negative when
+  // they overlap, +infinity without obstacles.
+  double tip_clearance = INFINITY;
+  double arm_clearance = INFINITY;
 };
 
 struct CommandOutcome {
@@ -112,7 +118,7 @@ class ArmSimulator {
   // Obstacles (validated before: finite, radius >= 0). now: the clock of the lifetimes (s).
   ObstacleUpdate add_or_update_obstacle(const Obstacle& obstacle, double now);
   bool remove_obstacle(int id);  // false when no obstacle has that id
-  void remove_all_obstacles();
+  void remove_all_obstacles();   // every obstacle with an id >= 0 (configured ones stay)
 
   // Advances the simulation by dt; now is the watchdog and lifetime clock (s).
   StepEvents step(double now);
@@ -122,6 +128,7 @@ class ArmSimulator {
   void collide(dGeomID arm_geom, dGeomID obstacle_geom);
   void place_bodies(const Eigen::VectorXd& q);
   void update_state();
+  void update_clearances();
 
   const ArmModel& model_;
   SimParameters parameters_;

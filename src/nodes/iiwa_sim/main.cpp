@@ -4,13 +4,15 @@
 
 #include "common/command_line.hpp"
 #include "common/sim_config.hpp"
+#include "dmpfield/config/config_node.hpp"
 #include "iiwa_sim/sim_node.hpp"
 
 namespace {
 
 constexpr char kUsage[] =
-    "usage: iiwa-sim [--config FILE] [--lcm-url URL] [--lockstep]\n"
+    "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
     "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
+    "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      step only when the command answering the last status arrived\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
@@ -22,7 +24,7 @@ int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   try {
-    const nodes::CommandLine command_line(argc, argv, {"--config", "--lcm-url"},
+    const nodes::CommandLine command_line(argc, argv, {"--config", "--obstacles", "--lcm-url"},
                                           {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -35,8 +37,14 @@ int main(int argc, char** argv) {
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
     const nodes::SimConfig config = nodes::load_sim_config(path, root);
+    if (command_line.has("--obstacles")) {
+      options.obstacles = sim::load_configured_obstacles(command_line.text("--obstacles", ""));
+    }
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
+    return 2;
+  } catch (const dmpfield::ConfigError& e) {
     std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
     return 2;
   } catch (const nodes::ConfigError& e) {

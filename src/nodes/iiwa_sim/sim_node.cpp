@@ -10,6 +10,9 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/obstacle_config.hpp"
+
 #include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
@@ -91,6 +94,14 @@ class SimNode {
     std::printf("iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode\n", config_.source.c_str(),
                 sim_->num_joints(), config_.urdf.c_str(), config_.physics_rate,
                 options_.lockstep ? "lockstep" : "realtime");
+    for (const Obstacle& obstacle : options_.obstacles) {
+      if (sim_->add_or_update_obstacle(obstacle, 0.0) == ObstacleUpdate::kTableFull) {
+        throw std::runtime_error("more configured obstacles than the simulator holds");
+      }
+    }
+    if (!options_.obstacles.empty()) {
+      std::printf("iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
+    }
     start_wall_ = nodes::monotonic_seconds();
     if (options_.lockstep) {
       run_lockstep();
@@ -193,6 +204,8 @@ class SimNode {
     status_.num_obstacles = state.num_obstacles;
     status_.obstacles_rejected = saturate32(obstacles_rejected_);
     status_.sim_time = state.sim_time;
+    status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
+    status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
@@ -325,6 +338,21 @@ class SimNode {
 };
 
 }  // namespace
+
+std::vector<Obstacle> load_configured_obstacles(const std::string& path) {
+  std::vector<Obstacle> obstacles;
+  const std::vector<dmpfield::Obstacle> configured =
+      parse_obstacles(ConfigNode::load(path)["obstacles"], 3);
+  for (size_t i = 0; i < configured.size(); ++i) {
+    Obstacle obstacle;
+    obstacle.id = -1 - static_cast<int>(i);
+    obstacle.position = configured[i].position;
+    obstacle.velocity = configured[i].velocity;
+    obstacle.radius = configured[i].radius;
+    obstacles.push_back(obstacle);
+  }
+  return obstacles;
+}
 
 int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options) {
   const nodes::StopSignals signals;

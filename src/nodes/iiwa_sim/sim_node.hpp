@@ -17,15 +17,23 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "common/sim_config.hpp"
+#include "iiwa_sim/obstacle_table.hpp"
 
 namespace dmpfield::sim {
 
 struct SimNodeOptions {
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
+  // Permanent obstacles (an experiment file's `obstacles` list), ids -1, -2, ... in order.
+  std::vector<Obstacle> obstacles;
 };
+
+// The `obstacles` list of an experiment file (config/README.md) as simulator obstacles with ids
+// -1, -2, ... and no lifetime. Throws dmpfield::ConfigError naming the file and the key.
+std::vector<Obstacle> load_configured_obstacles(const std::string& path);
 
 // Runs until SIGINT or SIGTERM; returns the exit code 0. Throws nodes::ConfigError when the
 // URDF or initial_q do not fit (naming the file and the key), std::runtime_error when LCM fails.
