@@ -22,6 +22,23 @@ void require_size(const Eigen::VectorXd& v, Eigen::Index size, const char* what)
   }
 }
 
+// Samples a closed-form trajectory: value(d, t, y, dy, ddy) sets dimension d at time t.
+template <class Value>
+Trajectory sampled(double duration, double dt, Eigen::Index dims, Value value) {
+  Trajectory demo;
+  demo.t = sample_times(duration, dt);
+  const Eigen::Index n = demo.t.size();
+  demo.y.resize(n, dims);
+  demo.dy.resize(n, dims);
+  demo.ddy.resize(n, dims);
+  for (Eigen::Index d = 0; d < dims; ++d) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      value(d, demo.t[j], demo.y(j, d), demo.dy(j, d), demo.ddy(j, d));
+    }
+  }
+  return demo;
+}
+
 }  // namespace
 
 Eigen::VectorXd sample_times(double duration, double dt) {
@@ -48,29 +65,21 @@ Trajectory min_accel_trajectory(const Eigen::VectorXd& start, const Eigen::Vecto
   require_size(goal, dims, "goal");
   require_size(start_velocity, dims, "start_velocity");
   require_size(goal_velocity, dims, "goal_velocity");
-  Trajectory demo;
-  demo.t = sample_times(duration, dt);
-  const Eigen::Index n = demo.t.size();
-  demo.y.resize(n, dims);
-  demo.dy.resize(n, dims);
-  demo.ddy.resize(n, dims);
   const double T = duration;
-  for (Eigen::Index d = 0; d < dims; ++d) {
-    // y = a0 + a1 t + a2 t^2 + a3 t^3 with y(0), y'(0), y(T), y'(T) given.
-    const double a0 = start[d];
-    const double a1 = start_velocity[d];
-    const double a2 =
-        (3.0 * (goal[d] - start[d]) - (2.0 * start_velocity[d] + goal_velocity[d]) * T) / (T * T);
-    const double a3 =
-        (2.0 * (start[d] - goal[d]) + (start_velocity[d] + goal_velocity[d]) * T) / (T * T * T);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double t = demo.t[j];
-      demo.y(j, d) = a0 + t * (a1 + t * (a2 + t * a3));
-      demo.dy(j, d) = a1 + t * (2.0 * a2 + 3.0 * a3 * t);
-      demo.ddy(j, d) = 2.0 * a2 + 6.0 * a3 * t;
-    }
-  }
-  return demo;
+  // y = a0 + a1 t + a2 t^2 + a3 t^3 with y(0), y'(0), y(T), y'(T) given.
+  return sampled(
+      duration, dt, dims, [&](Eigen::Index d, double t, double& y, double& dy, double& ddy) {
+        const double a0 = start[d];
+        const double a1 = start_velocity[d];
+        const double a2 =
+            (3.0 * (goal[d] - start[d]) - (2.0 * start_velocity[d] + goal_velocity[d]) * T) /
+            (T * T);
+        const double a3 =
+            (2.0 * (start[d] - goal[d]) + (start_velocity[d] + goal_velocity[d]) * T) / (T * T * T);
+        y = a0 + t * (a1 + t * (a2 + t * a3));
+        dy = a1 + t * (2.0 * a2 + 3.0 * a3 * t);
+        ddy = 2.0 * a2 + 6.0 * a3 * t;
+      });
 }
 
 Trajectory sine_trajectory(const Eigen::VectorXd& amplitude, const Eigen::VectorXd& frequency,
@@ -82,22 +91,14 @@ Trajectory sine_trajectory(const Eigen::VectorXd& amplitude, const Eigen::Vector
   require_size(frequency, dims, "frequency");
   require_size(phase, dims, "phase");
   require_size(offset, dims, "offset");
-  Trajectory demo;
-  demo.t = sample_times(duration, dt);
-  const Eigen::Index n = demo.t.size();
-  demo.y.resize(n, dims);
-  demo.dy.resize(n, dims);
-  demo.ddy.resize(n, dims);
-  for (Eigen::Index d = 0; d < dims; ++d) {
-    const double w = 2.0 * M_PI * frequency[d];
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double angle = w * demo.t[j] + phase[d];
-      demo.y(j, d) = offset[d] + amplitude[d] * std::sin(angle);
-      demo.dy(j, d) = amplitude[d] * w * std::cos(angle);
-      demo.ddy(j, d) = -amplitude[d] * w * w * std::sin(angle);
-    }
-  }
-  return demo;
+  return sampled(duration, dt, dims,
+                 [&](Eigen::Index d, double t, double& y, double& dy, double& ddy) {
+                   const double w = 2.0 * M_PI * frequency[d];
+                   const double angle = w * t + phase[d];
+                   y = offset[d] + amplitude[d] * std::sin(angle);
+                   dy = amplitude[d] * w * std::cos(angle);
+                   ddy = -amplitude[d] * w * w * std::sin(angle);
+                 });
 }
 
 OrientationTrajectory slerp_trajectory(const Eigen::Quaterniond& q0, const Eigen::Quaterniond& q1,

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dmpfield/dmp/canonical_system.hpp"
+
 namespace dmpfield {
 
 bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
@@ -32,10 +34,9 @@ DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, cons
   const Eigen::RowVectorXd goal = demo.y.row(n - 1);
   const Eigen::RowVectorXd amplitude = goal - demo.y.row(0);
 
-  Eigen::VectorXd x(n);
+  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
   Eigen::MatrixXd F(n, demo.dimensions());
   for (int j = 0; j < n; ++j) {
-    x[j] = std::exp(-parameters.alpha_x * (demo.t[j] - demo.t[0]) / T);
     F.row(j) =
         T * T * demo.ddy.row(j) - alpha_z * (beta_z * (goal - demo.y.row(j)) - T * demo.dy.row(j));
   }
@@ -44,10 +45,7 @@ DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, cons
       if (std::fabs(amplitude[d]) > kMinAmplitude) F.col(d) /= amplitude[d];
     }
   }
-  BasisFunctions basis(parameters.n_basis, parameters.alpha_x);
-  Eigen::MatrixXd weights =
-      fit_forcing_weights(basis, x, F, parameters.regression, parameters.regularization);
-  ForcingTerm forcing(basis, weights, parameters.forcing_gate, parameters.gate_window);
+  ForcingTerm forcing = learn_forcing_term(parameters, x, F);
   return Prepared{parameters, std::move(demo), std::move(forcing)};
 }
 
@@ -181,13 +179,8 @@ Status DiscreteDmpRollout::step(double dt, const Eigen::Ref<const Eigen::VectorX
       !coupling.allFinite()) {
     return Status::kInvalidArgument;
   }
-  const int substeps = dmp_.parameters().substeps;
-  const double h = dt / substeps;
-  const double decay = std::exp(-dmp_.parameters().alpha_x * h / tau_);
-  for (int s = 0; s < substeps; ++s) {
-    integrate(x_, h, coupling);
-    x_ *= decay;
-  }
+  x_ = advance_phase(dmp_.parameters(), x_, dt, tau_,
+                     [&](double x, double h) { integrate(x, h, coupling); });
   t_ += dt;
   return Status::kOk;
 }

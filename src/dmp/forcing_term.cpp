@@ -97,4 +97,17 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   return weights;
 }
 
+Eigen::VectorXd demonstration_phases(const Eigen::VectorXd& t, double alpha_x) {
+  const double T = t[t.size() - 1] - t[0];
+  return (-alpha_x / T * (t.array() - t[0])).exp().matrix();
+}
+
+ForcingTerm learn_forcing_term(const DmpParameters& parameters, const Eigen::VectorXd& x,
+                               const Eigen::MatrixXd& F) {
+  const BasisFunctions basis(parameters.n_basis, parameters.alpha_x);
+  return ForcingTerm(
+      basis, fit_forcing_weights(basis, x, F, parameters.regression, parameters.regularization),
+      parameters.forcing_gate, parameters.gate_window);
+}
+
 }  // namespace dmpfield

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dmpfield/dmp/canonical_system.hpp"
+
 namespace dmpfield {
 namespace {
 
@@ -68,14 +70,11 @@ Status PoseDmpRollout::step(double dt, const Eigen::Vector3d& coupling_position,
       !coupling_orientation.allFinite()) {
     return Status::kInvalidArgument;
   }
-  const DmpParameters& parameters = dmp_.position().parameters();
-  const double h = dt / parameters.substeps;
-  const double decay = std::exp(-parameters.alpha_x * h / position_.tau());
-  for (int s = 0; s < parameters.substeps; ++s) {
-    position_.integrate(x_, h, coupling_position);
-    orientation_.integrate(x_, h, coupling_orientation);
-    x_ *= decay;
-  }
+  x_ =
+      advance_phase(dmp_.position().parameters(), x_, dt, position_.tau(), [&](double x, double h) {
+        position_.integrate(x, h, coupling_position);
+        orientation_.integrate(x, h, coupling_orientation);
+      });
   t_ += dt;
   return Status::kOk;
 }

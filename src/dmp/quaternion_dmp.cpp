@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dmpfield/dmp/canonical_system.hpp"
+
 #include "dmpfield/dmp/quaternion.hpp"
 
 namespace dmpfield {
@@ -24,18 +26,14 @@ QuaternionDmp::Prepared QuaternionDmp::prepare(const DmpParameters& parameters,
   const double beta_z = parameters.beta();
   const Eigen::Quaterniond goal = demo.q[n - 1];
 
-  Eigen::VectorXd x(n);
+  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
   Eigen::MatrixXd F(n, 3);
   for (int j = 0; j < n; ++j) {
-    x[j] = std::exp(-parameters.alpha_x * (demo.t[j] - demo.t[0]) / T);
     const Eigen::Vector3d error = rotation_error(goal, demo.q[j]);
     F.row(j) =
         T * T * demo.domega.row(j) - alpha_z * (beta_z * error.transpose() - T * demo.omega.row(j));
   }
-  BasisFunctions basis(parameters.n_basis, parameters.alpha_x);
-  Eigen::MatrixXd weights =
-      fit_forcing_weights(basis, x, F, parameters.regression, parameters.regularization);
-  ForcingTerm forcing(basis, weights, parameters.forcing_gate, parameters.gate_window);
+  ForcingTerm forcing = learn_forcing_term(parameters, x, F);
   return Prepared{parameters, std::move(demo), std::move(forcing)};
 }
 
@@ -115,13 +113,8 @@ void QuaternionDmpRollout::integrate(double x, double h, const Eigen::Vector3d& 
 
 Status QuaternionDmpRollout::step(double dt, const Eigen::Vector3d& coupling) {
   if (!(std::isfinite(dt) && dt > 0.0) || !coupling.allFinite()) return Status::kInvalidArgument;
-  const int substeps = dmp_.parameters().substeps;
-  const double h = dt / substeps;
-  const double decay = std::exp(-dmp_.parameters().alpha_x * h / tau_);
-  for (int s = 0; s < substeps; ++s) {
-    integrate(x_, h, coupling);
-    x_ *= decay;
-  }
+  x_ = advance_phase(dmp_.parameters(), x_, dt, tau_,
+                     [&](double x, double h) { integrate(x, h, coupling); });
   t_ += dt;
   return Status::kOk;
 }

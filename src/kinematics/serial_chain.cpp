@@ -7,22 +7,13 @@
 #include <stdexcept>
 
 #include <urdf_parser/urdf_parser.h>
+#include "dmpfield/kinematics/urdf_pose.hpp"
 
 namespace dmpfield {
 namespace {
 
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
   throw std::runtime_error("URDF " + source + ": " + what);
-}
-
-Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  X.linear() =
-      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-          .normalized()
-          .toRotationMatrix();
-  return X;
 }
 
 const char* joint_type_name(int type) {

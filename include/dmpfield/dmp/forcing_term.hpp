@@ -46,4 +46,13 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
                                     const Eigen::MatrixXd& F, Regression regression,
                                     double regularization);
 
+// The phases x_j = exp(-alpha_x (t_j - t_0) / T) of a demonstration's sample times t, T its
+// duration (tau = T while learning).
+Eigen::VectorXd demonstration_phases(const Eigen::VectorXd& t, double alpha_x);
+
+// The forcing term of a DMP with these (validated) parameters fitted to the targets F (T x D)
+// at the phases x (eq. 1.8-1.9): basis, regression, gate.
+ForcingTerm learn_forcing_term(const DmpParameters& parameters, const Eigen::VectorXd& x,
+                               const Eigen::MatrixXd& F);
+
 }  // namespace dmpfield

@@ -5,19 +5,10 @@
 
 #include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
+#include "dmpfield/kinematics/urdf_pose.hpp"
 
 namespace dmpfield::sim {
 namespace {
-
-Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  X.linear() =
-      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
-          .normalized()
-          .toRotationMatrix();
-  return X;
-}
 
 CollisionShape to_shape(const urdf::Collision& collision, const Eigen::Isometry3d& X_LF,
                         const std::string& where) {
