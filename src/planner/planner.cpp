@@ -121,11 +121,15 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
     if (out_.state == PlannerState::kFault) reject(out_.fault);
   }
   out_.joint_velocity = Eigen::VectorXd::Zero(n_);
+  if (dmp_) {
+    initial_position_ = Eigen::VectorXd::Zero(dmp_->dimensions());
+    initial_velocity_ = Eigen::VectorXd::Zero(dmp_->dimensions());
+  }
 }
 
 double Planner::tau() const { return pose_rollout_ ? pose_rollout_->tau() : rollout_->tau(); }
 
-void Planner::compute_start_configuration(const Eigen::VectorXd& seed) {
+void Planner::compute_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed) {
   if (settings_.mode == ControlMode::kJoint) return;  // the demonstration's first sample
   Eigen::Isometry3d X_target = Eigen::Isometry3d::Identity();
   if (pose_dmp_) {
@@ -211,7 +215,7 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
   switch (out_.state) {
     case PlannerState::kApproaching:
-      approach(q);
+      approach(q, dq);
       break;
     case PlannerState::kRunning:
     case PlannerState::kDone:
@@ -230,7 +234,8 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
   return out_;
 }
 
-void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q) {
+void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq) {
   approach_time_ += dt_;
   const double u = std::min(approach_time_ / approach_duration_, 1.0);
   const double s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
@@ -239,7 +244,7 @@ void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q) {
   out_.joint_velocity = ds * (q_start_ - q_from_) + settings_.kp_joint * joint_error_;
   if (u >= 1.0 && (q_start_ - q).cwiseAbs().maxCoeff() < settings_.approach_tolerance) {
     start_dmp(q);
-    run(q, Eigen::VectorXd::Zero(0));
+    run(q, dq);
   } else if (approach_time_ > approach_duration_ + 10.0) {
     fault("the approach to the start configuration did not converge");
   }
@@ -257,18 +262,19 @@ void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
           dmp.position().demo_start(), dmp.position().demo_start_velocity() / time_scale_,
           dmp.orientation().demo_start(), dmp.orientation().demo_start_velocity() / time_scale_);
     }
-  } else if (settings_.mode == ControlMode::kPosition) {
-    if (measured) {
-      rollout_->reset(out_.measured_position, Eigen::Vector3d::Zero());
-    } else {
-      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity() / time_scale_);
-    }
   } else {
-    if (measured) {
-      rollout_->reset(q, Eigen::VectorXd::Zero(n_));
+    // Buffers for the initial state: an expression passed as an Eigen::Ref would allocate.
+    if (!measured) {
+      initial_position_ = dmp_->demo_start();
+      initial_velocity_ = dmp_->demo_start_velocity() / time_scale_;
+    } else if (settings_.mode == ControlMode::kPosition) {
+      initial_position_ = out_.measured_position;
+      initial_velocity_.setZero();
     } else {
-      rollout_->reset(dmp_->demo_start(), dmp_->demo_start_velocity() / time_scale_);
+      initial_position_ = q;
+      initial_velocity_.setZero();
     }
+    rollout_->reset(initial_position_, initial_velocity_);
   }
   out_.state = PlannerState::kRunning;
 }

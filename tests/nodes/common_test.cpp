@@ -12,8 +12,9 @@
 
 namespace {
 
+using dmpfield::ConfigError;
+using dmpfield::ConfigNode;
 using dmpfield::nodes::CommandLine;
-using dmpfield::nodes::ConfigError;
 using dmpfield::nodes::SimConfig;
 
 std::string root() {
@@ -127,8 +128,10 @@ void log_rate_first_then_every_thousandth(void**) {
   assert_true(dmpfield::nodes::should_log(2000));
 }
 
+// YAML text as if read from config/test.yaml of the repository.
 SimConfig parse_config(const std::string& yaml) {
-  return dmpfield::nodes::parse_sim_config(yaml, "test.yaml", root() + "/config", root());
+  return dmpfield::nodes::parse_sim_config(ConfigNode::parse(yaml, root() + "/config/test.yaml"),
+                                           root());
 }
 
 void sim_config_defaults(void**) {
@@ -171,26 +174,37 @@ void sim_config_every_key(void**) {
 void sim_config_errors_name_key_and_value(void**) {
   const std::string urdf = "urdf: robots/iiwa14.urdf\n";
   expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rate: -5\n"); },
-                            {"test.yaml", "physics_rate", "-5", "[10, 100000]"});
+                            {"test.yaml: physics_rate = -5: expected a number in [10, 100000]"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rate: fast\n"); },
-                            {"test.yaml", "physics_rate", "fast"});
-  expect_throw<ConfigError>([&] { parse_config(urdf + "status_every_n_steps: 1.5\n"); },
-                            {"status_every_n_steps", "1.5", "integer"});
-  expect_throw<ConfigError>([&] { parse_config(urdf + "watchdog_timeout: .nan\n"); },
-                            {"watchdog_timeout"});
+                            {"test.yaml: physics_rate = fast: expected a number in [10, 100000]"});
+  expect_throw<ConfigError>(
+      [&] { parse_config(urdf + "status_every_n_steps: 1.5\n"); },
+      {"test.yaml: status_every_n_steps = 1.5: expected an integer in [1, 1000000]"});
+  expect_throw<ConfigError>(
+      [&] { parse_config(urdf + "watchdog_timeout: .nan\n"); },
+      {"test.yaml: watchdog_timeout = .nan: expected a number in [0.0001, 60]"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "collision_response: maybe\n"); },
-                            {"collision_response", "maybe", "true or false"});
+                            {"test.yaml: collision_response = maybe: expected true or false"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "initial_q: [0, x]\n"); },
-                            {"initial_q", "[0, x]"});
+                            {"test.yaml: initial_q = [0, x]: expected a list of numbers"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: euler\n"); },
-                            {"stepper", "euler", "step or quickstep"});
-  expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rat: 1000\n"); },
-                            {"test.yaml", "physics_rat", "known key"});
-  expect_throw<ConfigError>([&] { parse_config("urdf: robots/none.urdf\n"); },
-                            {"urdf", "robots/none.urdf", "existing file"});
-  expect_throw<ConfigError>([&] { parse_config("physics_rate: 1000\n"); }, {"urdf", "missing"});
-  expect_throw<ConfigError>([&] { parse_config("[1, 2]\n"); }, {"test.yaml", "mapping"});
-  expect_throw<ConfigError>([&] { parse_config("urdf: [unclosed\n"); }, {"test.yaml", "YAML"});
+                            {"test.yaml: stepper = euler: expected one of: step, quickstep"});
+  expect_throw<ConfigError>(
+      [&] { parse_config(urdf + "physics_rat: 1000\n"); },
+      {"test.yaml: physics_rat: unknown key (expected one of: urdf,", "physics_rate", "stepper)"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: step\nstepper: quickstep\n"); },
+                            {"test.yaml: stepper: key given twice"});
+  expect_throw<ConfigError>(
+      [&] { parse_config("urdf: robots/none.urdf\n"); },
+      {"test.yaml: urdf = robots/none.urdf: expected an existing file (tried " + root() +
+       "/config/robots/none.urdf, " + root() + "/robots/none.urdf)"});
+  expect_throw<ConfigError>(
+      [&] { parse_config("physics_rate: 1000\n"); },
+      {"test.yaml: urdf: missing key (expected the path of the robot's URDF)"});
+  expect_throw<ConfigError>([&] { parse_config("[1, 2]\n"); },
+                            {"test.yaml: top level = [1, 2]: expected a map"});
+  expect_throw<ConfigError>([&] { parse_config("urdf: [unclosed\n"); },
+                            {"test.yaml:", "YAML syntax error"});
 }
 
 void sim_config_file_of_the_repository(void**) {
@@ -199,7 +213,7 @@ void sim_config_file_of_the_repository(void**) {
   assert_int_equal(config.initial_q.size(), 7);
   ASSERT_NEAR(config.initial_q[3], -1.653402, 0.0);
   expect_throw<ConfigError>([] { dmpfield::nodes::load_sim_config("/nonexistent/sim.yaml", ""); },
-                            {"/nonexistent/sim.yaml", "cannot read"});
+                            {"/nonexistent/sim.yaml: cannot open the configuration file"});
 }
 
 }  // namespace

@@ -34,10 +34,16 @@ void bad_flags_exit_2(void**) {
 
 void config_errors_exit_2(void**) {
   const std::string unknown = sim_config("physics_rat: 1000\n");
-  expect_exit_2({"--config", unknown}, {unknown, "physics_rat", "known key"});
+  expect_exit_2({"--config", unknown}, {unknown + ": physics_rat: unknown key (expected one of:"});
   const std::string bad_value = sim_config("watchdog_timeout: -1\n");
-  expect_exit_2({"--config", bad_value}, {bad_value, "watchdog_timeout", "-1"});
-  expect_exit_2({"--config", "/nonexistent.yaml"}, {"/nonexistent.yaml"});
+  expect_exit_2({"--config", bad_value},
+                {bad_value + ": watchdog_timeout = -1: expected a number in [0.0001, 60]"});
+  expect_exit_2({"--config", "/nonexistent.yaml"},
+                {"/nonexistent.yaml: cannot open the configuration file"});
+  const std::string bad_tip = sim_config("tip_link: iiwa_link_99\n");
+  expect_exit_2({"--config", bad_tip},
+                {bad_tip + ": urdf = ",
+                 "iiwa14.urdf: expected a robot model the simulator can use (", "iiwa_link_99"});
 }
 
 void initial_q_outside_limits_exit_2(void**) {

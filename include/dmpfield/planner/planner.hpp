@@ -76,7 +76,8 @@ class Planner {
 
  private:
   void start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q);
-  void approach(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void approach(const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& dq);
   void run(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& dq);
   void measure(const Eigen::Ref<const Eigen::VectorXd>& q);
   void cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q);
@@ -85,7 +86,7 @@ class Planner {
   bool pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,
                          double velocity) const;
   void fault(const char* reason);
-  void compute_start_configuration(const Eigen::VectorXd& seed);
+  void compute_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed);
 
   PlannerSettings settings_;
   SerialChain chain_;
@@ -116,6 +117,8 @@ class Planner {
   Eigen::Matrix<double, 6, 1> twist_;
   Eigen::VectorXd null_motion_;
   Eigen::VectorXd joint_error_;
+  Eigen::VectorXd initial_position_;  // DMP start state (position or joint mode)
+  Eigen::VectorXd initial_velocity_;
   std::vector<bool> blocked_;  // joints removed from the task at their limit (this tick)
   Eigen::Vector3d velocity_3d_;
   PlannerOutput out_;

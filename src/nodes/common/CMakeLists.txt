@@ -12,5 +12,5 @@ add_library(dmpfield_nodes_common STATIC
 add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)
 target_include_directories(dmpfield_nodes_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_nodes_common
-  PUBLIC dmpfield_lcmtypes lcm
-  PRIVATE yaml-cpp dmpfield_warnings)
+  PUBLIC dmpfield_lcmtypes lcm dmpfield_config
+  PRIVATE dmpfield_warnings)

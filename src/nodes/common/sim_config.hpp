@@ -1,22 +1,14 @@
-// Configuration of iiwa-sim, read from a YAML file (config/sim.yaml documents every key). Unknown
-// keys, missing files and bad values throw ConfigError with one line naming the file, the key, the
-// value and what was expected.
+// Configuration of iiwa-sim, read from a YAML file with ConfigNode (config/sim.yaml documents every
+// key). Unknown keys, missing files and bad values throw dmpfield::ConfigError, one line naming the
+// file, the key, the value and what was expected.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dmpfield/config/config_node.hpp"
+
 namespace dmpfield::nodes {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// "<source>: key '<key>' = '<value>': expected <expected>"
-ConfigError config_error(const std::string& source, const std::string& key,
-                         const std::string& value, const std::string& expected);
 
 enum class Stepper { kStep, kQuickStep };  // ODE's dWorldStep or dWorldQuickStep
 
@@ -38,13 +30,12 @@ struct SimConfig {
   Stepper stepper = Stepper::kStep;
 };
 
-// Parses YAML text. source names it in messages; a relative `urdf` path is looked up first in
-// config_dir, then in repo_root (skipped when empty). The sizes of initial_q and the joint limits
-// are checked against the URDF by the simulator, not here.
-SimConfig parse_sim_config(const std::string& yaml, const std::string& source,
-                           const std::string& config_dir, const std::string& repo_root);
+// Reads the top level of a simulator configuration. A relative `urdf` path is looked up first in
+// the folder of root's file, then in repo_root (skipped when empty). The sizes of initial_q and
+// the joint limits are checked against the URDF by the simulator, not here.
+SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root);
 
-// Reads and parses the file at path (config_dir = the file's folder).
+// Reads and parses the file at path.
 SimConfig load_sim_config(const std::string& path, const std::string& repo_root);
 
 // The repository root: $DMPFIELD_ROOT when set, else two folders above the running executable

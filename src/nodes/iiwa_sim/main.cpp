@@ -44,10 +44,7 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
     return 2;
-  } catch (const dmpfield::ConfigError& e) {
-    std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
-    return 2;
-  } catch (const nodes::ConfigError& e) {
+  } catch (const ConfigError& e) {
     std::fprintf(stderr, "iiwa-sim: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

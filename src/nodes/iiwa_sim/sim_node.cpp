@@ -41,9 +41,8 @@ ArmModel load_model(const nodes::SimConfig& config) {
   try {
     return load_arm_model(config.urdf, config.base_link, config.tip_link);
   } catch (const std::exception& e) {
-    throw nodes::config_error(
-        config.source, "urdf", config.urdf,
-        std::string("a robot model the simulator can use (") + e.what() + ")");
+    throw ConfigError(config.source + ": urdf = " + config.urdf +
+                      ": expected a robot model the simulator can use (" + e.what() + ")");
   }
 }
 
@@ -62,7 +61,7 @@ std::unique_ptr<ArmSimulator> make_simulator(const nodes::SimConfig& config,
   try {
     return std::make_unique<ArmSimulator>(model, parameters);
   } catch (const std::invalid_argument& e) {
-    throw nodes::ConfigError(config.source + ": " + e.what());
+    throw ConfigError(config.source + ": " + e.what());
   }
 }
 

@@ -35,7 +35,7 @@ struct SimNodeOptions {
 // -1, -2, ... and no lifetime. Throws dmpfield::ConfigError naming the file and the key.
 std::vector<Obstacle> load_configured_obstacles(const std::string& path);
 
-// Runs until SIGINT or SIGTERM; returns the exit code 0. Throws nodes::ConfigError when the
+// Runs until SIGINT or SIGTERM; returns the exit code 0. Throws ConfigError when the
 // URDF or initial_q do not fit (naming the file and the key), std::runtime_error when LCM fails.
 int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options);
 

@@ -1,0 +1,41 @@
+// The planner's control tick allocates nothing, in every mode and with obstacles changing.
+#include "allocation_counter.hpp"
+#include "dmpfield/planner/planner.hpp"
+#include "planner_support.hpp"
+#include "test_support.hpp"
+
+using namespace dmpfield;
+using dmpfield::test::allocations;
+
+static void tick_allocates_nothing(void**) {
+  for (const char* name : {"config/iiwa_6dof_obstacle.yaml", "config/iiwa_cartesian.yaml",
+                           "config/iiwa_joint_space.yaml"}) {
+    const PlannerConfig config = load_planner_config(dmpfield::test::repo_file(name));
+    Planner planner(config);
+    Eigen::VectorXd q(7);
+    q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+    Obstacle live = planner.obstacle_defaults();
+    live.position = Eigen::Vector3d(0.3, 0.3, 0.3);
+    live.velocity = Eigen::Vector3d(0.0, 0.01, 0.0);
+    const std::size_t before = allocations();
+    for (int k = 0; k < 30000; ++k) {
+      const PlannerOutput& out = planner.tick(q, dq);
+      dq = out.joint_velocity;
+      q += dq * planner.period();
+      if (k % 1000 == 0 && config.planner.mode != ControlMode::kJoint) {
+        planner.obstacles().update(k / 1000, live, 0.5, planner.clock());
+      }
+      if (k == 20000 && config.planner.mode == ControlMode::kPose) {
+        planner.set_goal(Eigen::Vector3d(-0.15, 0.4, 1.0), std::nullopt);
+      }
+    }
+    ASSERT_NEAR(static_cast<double>(allocations() - before), 0.0, 0.0);
+    // The ticks ran the DMP (not a fault or a wait).
+    assert_true(planner.output().state == PlannerState::kRunning ||
+                planner.output().state == PlannerState::kDone);
+    ASSERT_BELOW(1.0, planner.output().time);
+  }
+}
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(tick_allocates_nothing))

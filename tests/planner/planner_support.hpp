@@ -1,0 +1,58 @@
+// Shared by the planner tests: configurations from config/ and a kinematic closed loop.
+#pragma once
+
+#include <cstdlib>
+#include <string>
+
+#include "dmpfield/planner/planner.hpp"
+
+namespace dmpfield::test {
+
+inline std::string repo_file(const std::string& relative) {
+  const char* root = std::getenv("DMPFIELD_ROOT");
+  return std::string(root ? root : ".") + "/" + relative;
+}
+
+// The arm as a perfect velocity source: q += q_dot dt after every tick.
+struct KinematicRun {
+  double max_velocity_ratio = 0.0;  // max |q_dot_i| / velocity limit_i
+  double min_limit_margin = 1e9;    // rad, min distance of q to a position limit
+  double min_clearance = 1e9;       // m, planner's measured clearance
+  double max_tracking_error = 0.0;  // m, |p_desired - p| while running
+  double time_done = -1.0;          // s on the planner clock, -1 if never done
+  bool scaled = false;
+  PlannerOutput last;
+  Eigen::VectorXd q;  // rad, the joints at the end
+};
+
+inline KinematicRun run_kinematically(Planner& planner, Eigen::VectorXd q, double seconds) {
+  KinematicRun run;
+  const SerialChain& chain = planner.chain();
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(chain.num_joints());
+  const int ticks = static_cast<int>(seconds / planner.period());
+  for (int k = 0; k < ticks; ++k) {
+    const PlannerOutput& out = planner.tick(q, dq);
+    dq = out.joint_velocity;
+    q += dq * planner.period();
+    for (int i = 0; i < chain.num_joints(); ++i) {
+      run.max_velocity_ratio =
+          std::max(run.max_velocity_ratio, std::fabs(dq[i]) / chain.velocity_limits()[i]);
+      run.min_limit_margin =
+          std::min(run.min_limit_margin,
+                   std::min(q[i] - chain.lower_limits()[i], chain.upper_limits()[i] - q[i]));
+    }
+    run.min_clearance = std::min(run.min_clearance, out.min_clearance);
+    run.scaled = run.scaled || out.velocity_scaled;
+    if (out.state == PlannerState::kRunning) {
+      run.max_tracking_error =
+          std::max(run.max_tracking_error, (out.desired_position - out.measured_position).norm());
+    }
+    run.last = out;
+    if (out.state == PlannerState::kDone && run.time_done < 0.0) run.time_done = planner.clock();
+    if (out.state == PlannerState::kDone || out.state == PlannerState::kFault) break;
+  }
+  run.q = q;
+  return run;
+}
+
+}  // namespace dmpfield::test

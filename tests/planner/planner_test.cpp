@@ -1,0 +1,169 @@
+// The planner's tick in kinematic closed loops: it reaches the report's goals, keeps the
+// velocity and position limits, goes around obstacles, follows a new goal, and rejects
+// configurations that do not fit.
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "dmpfield/planner/planner.hpp"
+#include "planner_support.hpp"
+#include "test_support.hpp"
+
+using namespace dmpfield;
+using dmpfield::test::repo_file;
+using dmpfield::test::run_kinematically;
+
+namespace {
+
+PlannerConfig load(const char* name) { return load_planner_config(repo_file(name)); }
+
+// The sim's default start: the first start configuration of iiwa.md.
+Eigen::VectorXd home() {
+  Eigen::VectorXd q(7);
+  q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;
+  return q;
+}
+
+}  // namespace
+
+static void pose_mode_reaches_the_6dof_goal_within_the_limits(void**) {
+  const PlannerConfig config = load("config/iiwa_6dof.yaml");
+  Planner planner(config);
+  const auto run = run_kinematically(planner, home(), 40.0);
+  assert_true(run.last.state == PlannerState::kDone);
+  ASSERT_BELOW(run.last.goal_position_error, config.planner.goal_tolerance_position);
+  ASSERT_BELOW(run.last.goal_orientation_error, config.planner.goal_tolerance_orientation);
+  ASSERT_BELOW(run.max_velocity_ratio, config.planner.velocity_limit_fraction + 1e-12);
+  ASSERT_BELOW(0.0, run.min_limit_margin);
+  ASSERT_BELOW(run.max_tracking_error, 1e-3);
+  ASSERT_BELOW(planner.tau() * 1.0, run.time_done);  // not before the DMP's own end
+}
+
+static void position_and_joint_modes_reach_their_goals(void**) {
+  for (const char* name : {"config/iiwa_cartesian.yaml", "config/iiwa_joint_space.yaml",
+                           "config/iiwa_obstacle_3d.yaml"}) {
+    const PlannerConfig config = load(name);
+    Planner planner(config);
+    const auto run = run_kinematically(planner, home(), 60.0);
+    if (run.last.state != PlannerState::kDone) {
+      std::fprintf(stderr, "%s: %s %s\n", name, to_string(run.last.state), run.last.fault);
+      fail();
+    }
+    ASSERT_BELOW(run.last.goal_position_error, 5e-3);
+    ASSERT_BELOW(run.max_velocity_ratio, config.planner.velocity_limit_fraction + 1e-12);
+    ASSERT_BELOW(0.0, run.min_limit_margin);
+  }
+}
+
+static void the_coupling_keeps_the_flange_out_of_the_sphere(void**) {
+  PlannerConfig config = load("config/iiwa_6dof_obstacle.yaml");
+  const Obstacle sphere = config.obstacles.at(0);
+  {
+    Planner planner(config);
+    const auto run = run_kinematically(planner, home(), 40.0);
+    assert_true(run.last.state == PlannerState::kDone);
+    ASSERT_BELOW(0.1, run.min_clearance);  // the field acts on a sphere inflated by 8 cm
+    ASSERT_BELOW(run.last.goal_position_error, 5e-3);
+  }
+  // The same run with the field switched off (lambda 0): the flange passes through the sphere.
+  config.obstacles.at(0).lambda = 0.0;
+  Planner planner(config);
+  const auto run = run_kinematically(planner, home(), 40.0);
+  ASSERT_BELOW(run.min_clearance, 0.0);
+  ASSERT_NEAR(sphere.radius, 0.05, 0.0);
+}
+
+static void live_obstacles_move_and_expire(void**) {
+  PlannerConfig config = load("config/iiwa_6dof.yaml");
+  Planner planner(config);
+  Obstacle moving = planner.obstacle_defaults();
+  moving.position = Eigen::Vector3d(0.4, -0.2, 0.5);  // 30 cm below the start, moving up
+  moving.velocity = Eigen::Vector3d(0.0, 0.0, 0.1);
+  moving.radius = 0.05;
+  assert_true(planner.obstacles().update(7, moving, 1.0, 0.0) == ObstacleUpdate::kAdded);
+  const Eigen::VectorXd q = home();
+  const Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+  const PlannerOutput& first = planner.tick(q, dq);
+  ASSERT_NEAR(first.min_clearance, 0.3 - 0.05, 1e-6);
+  for (int k = 0; k < 500; ++k) planner.tick(q, dq);
+  // The 501st tick is 0.5 s after the first: the centre is 5 cm higher.
+  ASSERT_NEAR(planner.output().min_clearance, 0.3 - 0.05 - 0.1 * 0.5, 1e-6);
+  for (int k = 0; k < 600; ++k) planner.tick(q, dq);
+  ASSERT_NEAR(static_cast<double>(planner.output().num_obstacles), 0.0, 0.0);  // expired
+}
+
+static void a_new_goal_during_the_motion_is_reached(void**) {
+  const PlannerConfig config = load("config/iiwa_6dof.yaml");
+  Planner planner(config);
+  const auto first = run_kinematically(planner, home(), 5.0);  // approach, half the motion
+  assert_true(first.last.state == PlannerState::kRunning);
+  const Eigen::Vector3d goal(-0.1, 0.45, 0.95);
+  assert_true(planner.set_goal(Eigen::Vector3d(NAN, 0, 0), std::nullopt) ==
+              Status::kInvalidArgument);
+  assert_true(planner.set_goal(goal, std::nullopt) == Status::kOk);
+  const auto second = run_kinematically(planner, first.q, 40.0);
+  assert_true(second.last.state == PlannerState::kDone);
+  ASSERT_BELOW((second.last.measured_position - goal).norm(), 2e-3);
+  ASSERT_BELOW(second.max_velocity_ratio, config.planner.velocity_limit_fraction + 1e-12);
+}
+
+static void expect_config_error(const std::string& text, const char* needle) {
+  const std::string path = "/tmp/dmpfield_planner_test.yaml";
+  FILE* file = std::fopen(path.c_str(), "w");
+  std::fputs(text.c_str(), file);
+  std::fclose(file);
+  try {
+    const PlannerConfig config = load_planner_config(path);
+    Planner planner(config);
+  } catch (const std::exception& e) {
+    if (std::strstr(e.what(), needle) == nullptr) {
+      std::fprintf(stderr, "message \"%s\" lacks \"%s\"\n", e.what(), needle);
+      fail();
+    }
+    return;
+  }
+  std::fprintf(stderr, "no error for \"%s\"\n", needle);
+  fail();
+}
+
+static void configurations_that_do_not_fit_are_rejected(void**) {
+  const std::string urdf = "  urdf: " + repo_file("config/robots/iiwa14.urdf") + "\n";
+  const std::string demo3 =
+      "demo: {type: min_accel, start: [0.4, -0.2, 0.8], goal: [-0.2, 0.4, 1.0], duration: 2}\n";
+  expect_config_error(demo3 + "planner:\n" + urdf + "  colour: red\n",
+                      "planner.colour: unknown key");
+  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: pose\n",
+                      "needs an orientation in the demonstration");
+  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: position\n  kp: [1, 2, 3]\n",
+                      "planner.kp");
+  expect_config_error(
+      demo3 + "planner:\n" + urdf + "  mode: position\n  start_configuration: [0, 0, 0]\n",
+      "start_configuration has 3 values, expected 7");
+  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: joint\n",
+                      "needs a demonstration of 7 joint positions");
+  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: position\n  rate: 0\n",
+                      "planner.rate = 0");
+  expect_config_error(
+      demo3 + "obstacles:\n  - {position: [0, 0]}\nplanner:\n" + urdf + "  mode: position\n",
+      "obstacles[0].position");
+  // A start the arm cannot reach.
+  expect_config_error(
+      "demo: {type: min_accel, start: [3, 0, 0.8], goal: [0.4, 0, 0.8], duration: 2}\n"
+      "planner:\n" +
+          urdf + "  mode: position\n  start_configuration: [0, 0, 0, 0, 0, 0, 0]\n",
+      "no inverse kinematics solution");
+  expect_config_error(
+      "demo: {type: sine, amplitude: [3, 3, 3, 3, 3, 3, 3], frequency: [1, 1, 1, 1, 1, 1, 1],"
+      " phase: [1.6, 1.6, 1.6, 1.6, 1.6, 1.6, 1.6], duration: 1}\n"
+      "planner:\n" +
+          urdf + "  mode: joint\n",
+      "outside its limits");
+}
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(pose_mode_reaches_the_6dof_goal_within_the_limits),
+                   cmocka_unit_test(position_and_joint_modes_reach_their_goals),
+                   cmocka_unit_test(the_coupling_keeps_the_flange_out_of_the_sphere),
+                   cmocka_unit_test(live_obstacles_move_and_expire),
+                   cmocka_unit_test(a_new_goal_during_the_motion_is_reached),
+                   cmocka_unit_test(configurations_that_do_not_fit_are_rejected))

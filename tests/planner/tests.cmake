@@ -1,0 +1,7 @@
+# The planner's control tick without processes: kinematic closed loops (perfect velocity
+# tracking) on the iiwa model, limits, obstacles, allocation, configuration errors.
+if(TARGET dmpfield_planner)
+  dmpfield_add_test(planner tests/planner/planner_test.cpp LIBS dmpfield_planner)
+  dmpfield_add_test(planner_alloc tests/planner/planner_allocation_test.cpp LIBS dmpfield_planner)
+  dmpfield_add_test(obstacle_table tests/planner/obstacle_table_test.cpp LIBS dmpfield_planner)
+endif()
