@@ -33,3 +33,17 @@ lcm_wrap_types(PYTHON_SOURCES dmpfield_lcm_python_sources
                DESTINATION ${CMAKE_BINARY_DIR}/python
                ${dmpfield_lcm_files})
 add_custom_target(dmpfield_lcmtypes_python ALL DEPENDS ${dmpfield_lcm_python_sources})
+
+# Java classes for lcm-spy (decodes the messages by their type): build/lcmtypes/dmpfield_lcmtypes.jar,
+# built when a JDK is found. tools/spy puts it on lcm-spy's CLASSPATH.
+find_package(Java 1.8 COMPONENTS Development QUIET)
+if(Java_FOUND AND TARGET lcm-java)
+  include(UseJava)
+  lcm_wrap_types(JAVA_SOURCES dmpfield_lcm_java_sources
+                 DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/java
+                 ${dmpfield_lcm_files})
+  get_target_property(lcm_jar lcm-java JAR_FILE)
+  add_jar(dmpfield_lcmtypes_jar ${dmpfield_lcm_java_sources}
+          INCLUDE_JARS ${lcm_jar}
+          OUTPUT_NAME dmpfield_lcmtypes)
+endif()
