@@ -31,3 +31,15 @@ endfunction()
 foreach(area dmp coupling demo rollout kinematics planner nodes)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
 endforeach()
+
+# Every C/C++ file of the project follows .clang-format.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE formatted_sources CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.hpp
+       ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
+       ${PROJECT_SOURCE_DIR}/tests/*.cpp)
+  add_test(NAME style.clang_format
+           COMMAND ${CLANG_FORMAT} --dry-run -Werror ${formatted_sources})
+  set_tests_properties(style.clang_format PROPERTIES LABELS "unit")
+endif()
