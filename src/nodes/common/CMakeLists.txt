@@ -4,6 +4,7 @@ if(NOT DMPFIELD_BUILD_NODES)
 endif()
 
 add_library(dmpfield_nodes_common STATIC
+  async_log.cpp
   command_line.cpp
   lcm_loop.cpp
   message_checks.cpp
@@ -11,6 +12,7 @@ add_library(dmpfield_nodes_common STATIC
 )
 add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)
 target_include_directories(dmpfield_nodes_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+find_package(Threads REQUIRED)
 target_link_libraries(dmpfield_nodes_common
-  PUBLIC dmpfield_lcmtypes lcm dmpfield_config
+  PUBLIC dmpfield_lcmtypes lcm Threads::Threads dmpfield_config
   PRIVATE dmpfield_warnings)

@@ -8,6 +8,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/async_log.hpp"
 #include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
@@ -82,7 +83,8 @@ class PlannerNode {
   }
 
   void run() {
-    std::printf(
+    log_.print(
+        stdout,
         "dmp-planner: %s, %d joints, %g Hz, tau %.3f s, %s mode, %d obstacle(s) configured\n",
         options_.config_path.c_str(), n_, 1.0 / planner_.period(), planner_.tau(),
         options_.lockstep ? "lockstep" : "realtime", planner_.obstacles().size());
@@ -93,10 +95,10 @@ class PlannerNode {
       run_realtime();
     }
     send_zero_command();
-    std::printf(
-        "dmp-planner: stopped in state %s after %lld commands (%lld overruns, %lld "
-        "messages rejected)\n",
-        to_string(planner_.output().state), commands_sent_, overruns_, rejected_);
+    log_.print(stdout,
+               "dmp-planner: stopped in state %s after %lld commands (%lld overruns, %lld "
+               "messages rejected)\n",
+               to_string(planner_.output().state), commands_sent_, overruns_, rejected_);
   }
 
  private:
@@ -161,20 +163,21 @@ class PlannerNode {
     worst_period_error_ = std::max(worst_period_error_, std::fabs(period_error));
     worst_compute_ = std::max(worst_compute_, compute);
     if (out.state != last_state_) {
-      std::printf("dmp-planner: t = %.3f s: %s -> %s%s%s\n", planner_.clock(),
-                  to_string(last_state_), to_string(out.state),
-                  out.state == PlannerState::kFault ? ": " : "", out.fault);
+      log_.print(stdout, "dmp-planner: t = %.3f s: %s -> %s%s%s\n", planner_.clock(),
+                 to_string(last_state_), to_string(out.state),
+                 out.state == PlannerState::kFault ? ": " : "", out.fault);
       last_state_ = out.state;
     }
     const auto second = static_cast<long long>(std::floor(planner_.clock()));
     if (second > last_report_second_) {
       last_report_second_ = second;
-      std::printf(
-          "dmp-planner: t = %.1f s %s phase %.3f, goal %.4f m %.4f rad, clearance %.3f m, "
-          "tick %.1f us (max %.1f), |period error| max %.1f us, overruns %lld\n",
-          planner_.clock(), to_string(out.state), out.phase, out.goal_position_error,
-          out.goal_orientation_error, std::isfinite(out.min_clearance) ? out.min_clearance : -1.0,
-          compute * 1e6, worst_compute_ * 1e6, worst_period_error_ * 1e6, overruns_);
+      log_.print(stdout,
+                 "dmp-planner: t = %.1f s %s phase %.3f, goal %.4f m %.4f rad, clearance %.3f m, "
+                 "tick %.1f us (max %.1f), |period error| max %.1f us, overruns %lld\n",
+                 planner_.clock(), to_string(out.state), out.phase, out.goal_position_error,
+                 out.goal_orientation_error,
+                 std::isfinite(out.min_clearance) ? out.min_clearance : -1.0, compute * 1e6,
+                 worst_compute_ * 1e6, worst_period_error_ * 1e6, overruns_);
       worst_period_error_ = 0.0;
       worst_compute_ = 0.0;
     }
@@ -212,8 +215,8 @@ class PlannerNode {
     const int size = message.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
     if (size < 0 || lcm_.publish(channel, buffer.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
-        std::fprintf(stderr, "dmp-planner: publishing %s failed (%lld times)\n", channel,
-                     publish_failures_);
+        log_.print(stderr, "dmp-planner: publishing %s failed (%lld times)\n", channel,
+                   publish_failures_);
       }
     }
   }
@@ -230,8 +233,8 @@ class PlannerNode {
   template <class Reason>
   void reject(const char* channel, Reason reason) {
     if (nodes::should_log(++rejected_)) {
-      std::fprintf(stderr, "dmp-planner: rejected %s: %s (%lld rejected so far)\n", channel,
-                   reason().c_str(), rejected_);
+      log_.print(stderr, "dmp-planner: rejected %s: %s (%lld rejected so far)\n", channel,
+                 reason().c_str(), rejected_);
     }
   }
 
@@ -328,11 +331,12 @@ class PlannerNode {
              [] { return std::string("the planner's mode does not take this goal"); });
       return;
     }
-    std::printf("dmp-planner: t = %.3f s: new goal [%.4f, %.4f, %.4f]%s\n", planner_.clock(),
-                position.x(), position.y(), position.z(), orientation ? " with orientation" : "");
+    log_.print(stdout, "dmp-planner: t = %.3f s: new goal [%.4f, %.4f, %.4f]%s\n", planner_.clock(),
+               position.x(), position.y(), position.z(), orientation ? " with orientation" : "");
   }
 
   const Options options_;
+  nodes::AsyncLog log_;  // the loop never blocks on a slow reader of its output
   Planner planner_;
   const int n_;
   lcm::LCM lcm_;

@@ -13,6 +13,7 @@
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
 
+#include "common/async_log.hpp"
 #include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
@@ -90,16 +91,16 @@ class SimNode {
   }
 
   void run() {
-    std::printf("iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode\n", config_.source.c_str(),
-                sim_->num_joints(), config_.urdf.c_str(), config_.physics_rate,
-                options_.lockstep ? "lockstep" : "realtime");
+    log_.print(stdout, "iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode\n",
+               config_.source.c_str(), sim_->num_joints(), config_.urdf.c_str(),
+               config_.physics_rate, options_.lockstep ? "lockstep" : "realtime");
     for (const Obstacle& obstacle : options_.obstacles) {
       if (sim_->add_or_update_obstacle(obstacle, 0.0) == ObstacleUpdate::kTableFull) {
         throw std::runtime_error("more configured obstacles than the simulator holds");
       }
     }
     if (!options_.obstacles.empty()) {
-      std::printf("iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
+      log_.print(stdout, "iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
     }
     start_wall_ = nodes::monotonic_seconds();
     if (options_.lockstep) {
@@ -107,8 +108,8 @@ class SimNode {
     } else {
       run_realtime();
     }
-    std::printf("iiwa-sim: stopped at t = %.3f s after %lld steps\n", sim_->state().sim_time,
-                static_cast<long long>(sim_->state().steps));
+    log_.print(stdout, "iiwa-sim: stopped at t = %.3f s after %lld steps\n", sim_->state().sim_time,
+               static_cast<long long>(sim_->state().steps));
   }
 
  private:
@@ -170,13 +171,14 @@ class SimNode {
                    config_.watchdog_timeout, state.sim_time);
     }
     if (events.obstacles_expired > 0) {
-      std::fprintf(stderr, "iiwa-sim: %d obstacle(s) expired at t = %.3f s\n",
-                   events.obstacles_expired, state.sim_time);
+      log_.print(stderr, "iiwa-sim: %d obstacle(s) expired at t = %.3f s\n",
+                 events.obstacles_expired, state.sim_time);
     }
     const auto second = static_cast<long long>(std::floor(state.sim_time + 1e-9));
     if (second > last_progress_second_) {
       last_progress_second_ = second;
-      std::printf(
+      log_.print(
+          stdout,
           "iiwa-sim: t = %.3f s, %lld steps, contacts %d (total %lld), commands rejected %lld, "
           "obstacles %d (rejected %lld), watchdog %s\n",
           state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
@@ -208,8 +210,8 @@ class SimNode {
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
-        std::fprintf(stderr, "iiwa-sim: publishing %s failed (%lld times)\n",
-                     status_channel_.c_str(), publish_failures_);
+        log_.print(stderr, "iiwa-sim: publishing %s failed (%lld times)\n", status_channel_.c_str(),
+                   publish_failures_);
       }
     }
   }
@@ -218,16 +220,16 @@ class SimNode {
   template <class Reason>
   void reject_command(Reason reason) {
     if (nodes::should_log(++commands_rejected_)) {
-      std::fprintf(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n",
-                   nodes::kIiwaCommandChannel, reason().c_str(), commands_rejected_);
+      log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n",
+                 nodes::kIiwaCommandChannel, reason().c_str(), commands_rejected_);
     }
   }
 
   template <class Reason>
   void reject_obstacle(Reason reason) {
     if (nodes::should_log(++obstacles_rejected_)) {
-      std::fprintf(stderr, "iiwa-sim: rejected %s entry: %s (%lld rejected so far)\n",
-                   nodes::kObstaclesChannel, reason().c_str(), obstacles_rejected_);
+      log_.print(stderr, "iiwa-sim: rejected %s entry: %s (%lld rejected so far)\n",
+                 nodes::kObstaclesChannel, reason().c_str(), obstacles_rejected_);
     }
   }
 
@@ -263,8 +265,8 @@ class SimNode {
                    outcome.clamped_joints, commands_clamped_);
     }
     if (outcome.resumed) {
-      std::fprintf(stderr, "iiwa-sim: watchdog: commands resumed at t = %.3f s\n",
-                   sim_->state().sim_time);
+      log_.print(stderr, "iiwa-sim: watchdog: commands resumed at t = %.3f s\n",
+                 sim_->state().sim_time);
     }
   }
 
@@ -309,6 +311,7 @@ class SimNode {
     }
   }
 
+  nodes::AsyncLog log_;  // the step loop never blocks on a slow reader of its output
   const nodes::SimConfig& config_;
   const SimNodeOptions options_;
   const ArmModel model_;
