@@ -33,3 +33,28 @@ add_subdirectory(src)
 
 enable_testing()
 add_subdirectory(tests)
+
+# Installation: the core library (Eigen only) with its headers and a CMake package, so that
+# another project can find_package(dmpfield) and link dmpfield::dmpfield; the processes.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS dmpfield dmpfield_warnings EXPORT dmpfieldTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/dmpfield/dmp include/dmpfield/demo include/dmpfield/coupling
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dmpfield)
+install(FILES include/dmpfield/EQUATIONS.md DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dmpfield)
+install(EXPORT dmpfieldTargets NAMESPACE dmpfield::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake
+     "include(CMakeFindDependencyMacro)\nfind_dependency(Eigen3 3.4 NO_MODULE)\n"
+     "include(\${CMAKE_CURRENT_LIST_DIR}/dmpfieldTargets.cmake)\n")
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
+foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout obstacle-send iiwa-kin)
+  if(TARGET ${program})
+    install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
