@@ -325,7 +325,15 @@ Eigen::Quaterniond ConfigNode::quaternion(const std::string& key) const {
 }
 
 std::string ConfigNode::file_path(const std::string& key) const {
-  const std::filesystem::path given = string(key);
+  return resolve_path(string(key));
+}
+
+std::string ConfigNode::file_path(const std::string& key, const std::string& fallback) const {
+  return resolve_path(has(key) ? string(key) : fallback);
+}
+
+std::string ConfigNode::resolve_path(const std::string& path) const {
+  const std::filesystem::path given = path;
   if (given.is_absolute()) return given.string();
   return (std::filesystem::path(source_).parent_path() / given).lexically_normal().string();
 }

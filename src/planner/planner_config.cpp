@@ -55,9 +55,7 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.start = section.choice(
       "start", s.start, {{"approach", StartMode::kApproach}, {"measured", StartMode::kMeasured}});
   s.rate = section.number("rate", s.rate, Range::between(1.0, 10000.0));
-  s.urdf = section.has("urdf")
-               ? section.file_path("urdf")
-               : ConfigNode::parse("urdf: robots/iiwa14.urdf", section.source()).file_path("urdf");
+  s.urdf = section.file_path("urdf", "robots/iiwa14.urdf");
   s.base_link = section.string("base_link", s.base_link);
   s.frame = section.string("frame", s.frame);
   if (section.has("tool_offset")) s.tool_offset = section.vector("tool_offset", 3);

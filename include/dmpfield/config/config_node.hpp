@@ -129,6 +129,10 @@ class ConfigNode {
 
   // A path given under key, resolved against the folder of the configuration file when relative.
   std::string file_path(const std::string& key) const;
+  // As file_path, with `fallback` (resolved the same way) when the key is absent.
+  std::string file_path(const std::string& key, const std::string& fallback) const;
+  // A path resolved against the folder of the configuration file when relative.
+  std::string resolve_path(const std::string& path) const;
 
   // Throws ConfigError "<source>: <path> = <value>: expected <expected>" (or "missing key").
   [[noreturn]] void fail(const std::string& expected) const;
