@@ -1,0 +1,20 @@
+# tools/plot, the Python plotting tool (run with the .venv's Python): a dmp-rollout CSV and a
+# synthetic LCM log into PNGs, and exit code 2 with one line on bad input. Each case of
+# tests/plot/plot_test.sh is one ctest test; it exits 77 (skipped) when the .venv is missing.
+set(plot_cases errors)
+if(TARGET dmp-rollout)
+  list(APPEND plot_cases rollout)
+endif()
+if(TARGET dmpfield_lcmtypes_python)
+  list(APPEND plot_cases log)
+endif()
+set(plot_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
+                     DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
+foreach(case ${plot_cases})
+  add_test(NAME plot.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/plot_test.sh ${case})
+  set_tests_properties(plot.${case} PROPERTIES
+    LABELS unit
+    SKIP_RETURN_CODE 77
+    TIMEOUT 120
+    ENVIRONMENT "${plot_environment}")
+endforeach()

@@ -1,0 +1,531 @@
+"""`tools/plot rollout`: the CSV that dmp-rollout writes (config/README.md "What dmp-rollout
+writes") as one PNG. Columns: t; y1..yD (v1..vD are not plotted); qw qx qy qz (wx wy wz are not
+plotted); demo_y1..demo_yD, demo_qw..demo_qz; o<i>_x1..o<i>_xD for each moving obstacle i.
+
+Panels: for D = 2 the x-y path of the rollout and the demonstration with start and end markers
+and the obstacles, for D = 3 the same in 3-D, for other D each dimension over time; the deviation
+|y - y_demo| over time; the clearance to the nearest obstacle surface over time (when obstacles
+are known); the quaternion components and the angle to the demonstration over time.
+"""
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+import re
+
+import matplotlib.pyplot as plt
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Rectangle
+import numpy as np
+
+from plotting.common import PlotError, require_file, save_png
+from plotting.config_obstacles import ConfigObstacle
+
+_ROLLOUT = "tab:blue"
+_DEMO = "0.35"
+_OBSTACLE = "tab:red"
+_QUATERNION = ("qw", "qx", "qy", "qz")
+_MOVING_COLUMN = re.compile(r"^o(\d+)_x(\d+)$")
+
+
+@dataclass
+class RolloutCsv:
+    """The columns of a dmp-rollout CSV; n rows, D position dimensions."""
+
+    path: Path
+    t: np.ndarray  # (n,) s
+    y: np.ndarray | None  # (n, D), None without a position part
+    demo_y: np.ndarray | None  # (n, D), the demonstration at the same phase
+    q: np.ndarray | None  # (n, 4) [w, x, y, z], None without an orientation part
+    demo_q: np.ndarray | None  # (n, 4)
+    moving: dict[int, np.ndarray]  # obstacle number (1-based, as in the config) -> (n, D) centre
+
+
+@dataclass
+class _Track:
+    """An obstacle's centre over the rollout's times and its radius (None: unknown)."""
+
+    number: int
+    centre: np.ndarray  # (n, D)
+    radius: float | None
+    moving: bool
+
+
+def read_rollout_csv(path: Path) -> RolloutCsv:
+    """Reads and checks the CSV `path`; raises PlotError naming the file, line and column."""
+    require_file(path, "CSV")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise PlotError(f"CSV {path}: cannot read it: {error}") from error
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = [field.strip() for field in line.split(",")]
+        if header is None:
+            header = fields
+            continue
+        rows.append(_parse_row(path, number, header, fields))
+    if header is None:
+        raise PlotError(f"CSV {path}: empty (expected dmp-rollout's header row t, y1, ...)")
+    columns = _column_index(path, header)
+    if len(rows) < 2:
+        raise PlotError(f"CSV {path}: {len(rows)} data row(s): expected at least 2")
+    data = np.array(rows)
+    t = data[:, columns["t"]]
+    if np.any(np.diff(t) <= 0.0):
+        row = int(np.argmax(np.diff(t) <= 0.0)) + 1
+        raise PlotError(
+            f"CSV {path}: t = {t[row]:g} in data row {row + 1}: expected increasing times"
+        )
+
+    y_columns = _numbered(path, columns, "y")
+    dimensions = len(y_columns)
+    demo_y_columns = _numbered(path, columns, "demo_y")
+    if demo_y_columns and len(demo_y_columns) != dimensions:
+        raise PlotError(
+            f"CSV {path}: {len(demo_y_columns)} demo_y columns: expected {dimensions} (as y1..yD)"
+        )
+    q_columns = _quaternion(path, columns, "")
+    if not y_columns and q_columns is None:
+        raise PlotError(f"CSV {path}: no position (y1, ...) or orientation (qw, ...) columns")
+    demo_q_columns = _quaternion(path, columns, "demo_")
+    moving = _moving_columns(path, columns, dimensions)
+
+    def take(indices: list[int] | None) -> np.ndarray | None:
+        return data[:, indices] if indices else None
+
+    return RolloutCsv(
+        path=path,
+        t=t,
+        y=take(y_columns),
+        demo_y=take(demo_y_columns),
+        q=take(q_columns),
+        demo_q=take(demo_q_columns),
+        moving={n: data[:, indices] for n, indices in moving.items()},
+    )
+
+
+def _parse_row(path: Path, number: int, header: list[str], fields: list[str]) -> list[float]:
+    """The numbers of line `number`; PlotError on a wrong count, a non-number or a non-finite."""
+    if len(fields) != len(header):
+        raise PlotError(
+            f"{path}:{number}: {len(fields)} values: expected {len(header)} (as the header row)"
+        )
+    values = []
+    for name, field in zip(header, fields):
+        try:
+            value = float(field)
+        except ValueError:
+            raise PlotError(f"{path}:{number}: {name} = '{field}': expected a number") from None
+        if not math.isfinite(value):
+            raise PlotError(f"{path}:{number}: {name} = {field}: expected a finite number")
+        values.append(value)
+    return values
+
+
+def _column_index(path: Path, header: list[str]) -> dict[str, int]:
+    """Column name -> index; PlotError on a repeated name or without `t`."""
+    columns: dict[str, int] = {}
+    for index, name in enumerate(header):
+        if name in columns:
+            raise PlotError(f"CSV {path}: column '{name}' appears twice in the header")
+        columns[name] = index
+    if "t" not in columns:
+        raise PlotError(
+            f"CSV {path}: no column 't' in the header row '{','.join(header)[:60]}' "
+            "(expected dmp-rollout's t, y1, ...)"
+        )
+    return columns
+
+
+def _numbered(path: Path, columns: dict[str, int], prefix: str) -> list[int]:
+    """Indices of the columns prefix1, prefix2, ... (consecutive from 1), empty when absent."""
+    indices = []
+    while f"{prefix}{len(indices) + 1}" in columns:
+        indices.append(columns[f"{prefix}{len(indices) + 1}"])
+    pattern = re.compile(rf"^{re.escape(prefix)}\d+$")
+    extra = sorted(name for name in columns if pattern.match(name) and columns[name] not in indices)
+    if extra:
+        raise PlotError(
+            f"CSV {path}: column '{extra[0]}' without the ones before it: expected "
+            f"{prefix}1, {prefix}2, ... numbered from 1 without gaps"
+        )
+    return indices
+
+
+def _quaternion(path: Path, columns: dict[str, int], prefix: str) -> list[int] | None:
+    """Indices of prefix+qw, qx, qy, qz; None when none is there, PlotError when only some are."""
+    names = [prefix + name for name in _QUATERNION]
+    present = [name in columns for name in names]
+    if not any(present):
+        return None
+    if not all(present):
+        missing = [name for name, there in zip(names, present) if not there]
+        raise PlotError(
+            f"CSV {path}: column '{missing[0]}' missing (expected all of {', '.join(names)})"
+        )
+    return [columns[name] for name in names]
+
+
+def _moving_columns(path: Path, columns: dict[str, int], dimensions: int) -> dict[int, list[int]]:
+    """Obstacle number -> indices of its o<i>_x1..o<i>_xD columns; PlotError on a partial set."""
+    found: dict[int, dict[int, int]] = {}
+    for name, index in columns.items():
+        match = _MOVING_COLUMN.match(name)
+        if match:
+            found.setdefault(int(match.group(1)), {})[int(match.group(2))] = index
+    moving = {}
+    for number, by_axis in sorted(found.items()):
+        if sorted(by_axis) != list(range(1, dimensions + 1)):
+            raise PlotError(
+                f"CSV {path}: obstacle {number}: columns o{number}_x{sorted(by_axis)}: expected "
+                f"o{number}_x1..o{number}_x{dimensions} (D = {dimensions} position columns)"
+            )
+        moving[number] = [by_axis[axis] for axis in range(1, dimensions + 1)]
+    return moving
+
+
+def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, out: Path) -> str:
+    """Writes the PNG `out`; returns a one-line summary (deviation, clearance, orientation).
+
+    `obstacles` is the config's list (None without --config): static obstacles are only known
+    from it; moving ones come from the CSV's o<i> columns, with the config's radius when given.
+    """
+    tracks = _obstacle_tracks(rollout, obstacles)
+    summary = _summary(rollout, tracks)
+    zoom = _zoom_window(rollout, tracks)
+    columns = 3 if zoom is not None else 2
+    position_rows = 0
+    if rollout.y is not None:
+        dimensions = rollout.y.shape[1]
+        panels = dimensions + (rollout.demo_y is not None)
+        position_rows = 2 if dimensions in (2, 3) else math.ceil(panels / 2)
+    rows = position_rows + (rollout.q is not None)
+    fig = plt.figure(figsize=(6.5 * columns, 3.7 * rows + 1.1), layout="constrained")
+    grid = fig.add_gridspec(rows, columns)
+    if rollout.y is not None:
+        if rollout.y.shape[1] in (2, 3):
+            _plot_path_panels(fig, grid, rollout, tracks, zoom)
+        else:
+            _plot_dimension_panels(fig, grid, rollout)
+    if rollout.q is not None:
+        _plot_orientation_panels(fig, grid, rows - 1, rollout)
+    units = ["t in s"]
+    if rollout.y is not None:
+        units.insert(0, "positions in the demonstration's units (m for the robot experiments)")
+    if rollout.q is not None:
+        units.append("angles in rad")
+    units = ", ".join(units)
+    fig.suptitle(f"dmp-rollout: {rollout.path.name}\n{summary}\n{units}", fontsize=11)
+    save_png(fig, out)
+    return summary
+
+
+def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None) -> list[_Track]:
+    """The config's obstacles and the CSV's moving ones, as centres over the rollout's times."""
+    if rollout.y is None:
+        return []
+    dimensions = rollout.y.shape[1]
+    tracks = []
+    for number, obstacle in enumerate(obstacles or [], start=1):
+        if len(obstacle.position) != dimensions:
+            raise PlotError(
+                f"config obstacles[{number - 1}].position has {len(obstacle.position)} numbers: "
+                f"expected {dimensions}, as the CSV's y1..y{dimensions}"
+            )
+        centre = rollout.moving.get(number)
+        if centre is None:
+            centre = np.asarray(obstacle.position) + np.outer(rollout.t, obstacle.velocity)
+        tracks.append(_Track(number, centre, obstacle.radius, any(obstacle.velocity)))
+    known = len(tracks)
+    for number, centre in sorted(rollout.moving.items()):
+        if number > known:
+            tracks.append(_Track(number, centre, None, True))
+    return tracks
+
+
+def _clearance(points: np.ndarray, tracks: list[_Track]) -> np.ndarray:
+    """(n,) distance of each point to the nearest obstacle surface (centre when radius unknown)."""
+    return np.min(
+        [np.linalg.norm(points - track.centre, axis=1) - (track.radius or 0.0) for track in tracks],
+        axis=0,
+    )
+
+
+def _closest_approach(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[int, _Track] | None:
+    """The row of the smallest clearance and the obstacle nearest then; None without obstacles."""
+    if not tracks:
+        return None
+    row = int(np.argmin(_clearance(rollout.y, tracks)))
+    return row, _nearest_track(rollout.y, tracks, row)
+
+
+def _nearest_track(points: np.ndarray, tracks: list[_Track], row: int) -> _Track:
+    """The obstacle whose surface is nearest to points[row]."""
+    return min(
+        tracks,
+        key=lambda tr: np.linalg.norm(points[row] - tr.centre[row]) - (tr.radius or 0.0),
+    )
+
+
+def _zoom_window(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[np.ndarray, float] | None:
+    """Centre and half-width of a 2-D close-up of the closest approach, None when there is no
+    obstacle or it would show most of the path anyway."""
+    if rollout.y is None or rollout.y.shape[1] != 2:
+        return None
+    closest = _closest_approach(rollout, tracks)
+    if closest is None:
+        return None
+    row, track = closest
+    y, centre = rollout.y[row], track.centre[row]
+    half = 2.5 * max(np.linalg.norm(y - centre), track.radius or 0.0)
+    if rollout.demo_y is not None:
+        half = max(half, 2.0 * np.max(np.linalg.norm(rollout.y - rollout.demo_y, axis=1)))
+    extent = np.max(np.ptp(np.vstack([rollout.y, centre]), axis=0))
+    if half <= 0.0 or half > 0.3 * extent:
+        return None
+    return 0.5 * (y + centre), half
+
+
+def _angle_to(q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
+    """(n,) rotation angle (rad) of conj(q_ref) q, by atan2 so that tiny angles stay accurate."""
+    w = q[:, 0] * q_ref[:, 0] + np.sum(q[:, 1:] * q_ref[:, 1:], axis=1)
+    vector = q_ref[:, :1] * q[:, 1:] - q[:, :1] * q_ref[:, 1:] - np.cross(q_ref[:, 1:], q[:, 1:])
+    return 2.0 * np.arctan2(np.linalg.norm(vector, axis=1), np.abs(w))
+
+
+def _summary(rollout: RolloutCsv, tracks: list[_Track]) -> str:
+    """One line: the largest deviation, the smallest clearance and the largest angle to the demo."""
+    parts = [f"{len(rollout.t)} rows, t = {rollout.t[0]:g}..{rollout.t[-1]:g} s"]
+    if rollout.y is not None and rollout.demo_y is not None:
+        deviation = np.linalg.norm(rollout.y - rollout.demo_y, axis=1)
+        k = int(np.argmax(deviation))
+        parts.append(f"max |y - y_demo| {deviation[k]:.4g} at t = {rollout.t[k]:.3f} s")
+    if tracks:
+        clearance = _clearance(rollout.y, tracks)
+        k = int(np.argmin(clearance))
+        text = f"min clearance {clearance[k]:.4g} at t = {rollout.t[k]:.3f} s"
+        if rollout.demo_y is not None:
+            text += f" (demonstration {np.min(_clearance(rollout.demo_y, tracks)):.4g})"
+        parts.append(text)
+    if rollout.q is not None and rollout.demo_q is not None:
+        parts.append(f"max angle to demo {np.max(_angle_to(rollout.q, rollout.demo_q)):.3g} rad")
+    return "; ".join(parts)
+
+
+def _plot_path_panels(
+    fig: plt.Figure, grid, rollout: RolloutCsv, tracks: list[_Track],
+    zoom: tuple[np.ndarray, float] | None,
+) -> None:
+    """The 2-D or 3-D path (two rows), its close-up (2-D, optional), then deviation and clearance
+    over time in the last column."""
+    t = rollout.t
+    right = [kind for kind, shown in (("deviation", rollout.demo_y is not None),
+                                      ("clearance", bool(tracks))) if shown]
+    three_d = rollout.y.shape[1] == 3
+    ax = fig.add_subplot(grid[0:2, 0] if right else grid[0:2, :],
+                         projection="3d" if three_d else None)
+    closest = _closest_approach(rollout, tracks)
+    _draw_path(ax, rollout, tracks, closest, three_d)
+    ax.legend(fontsize=8, loc="best")
+    if three_d:
+        ax.set_title("Path in 3-D: rollout vs demonstration")
+    else:
+        ax.set_title("Path: rollout vs demonstration")
+    if zoom is not None:
+        centre, half = zoom
+        ax.add_patch(Rectangle(centre - half, 2 * half, 2 * half, fill=False, ls=":", color="0.3"))
+        close_up = fig.add_subplot(grid[0:2, 1])
+        _draw_path(close_up, rollout, tracks, closest, three_d)
+        close_up.set_xlim(centre[0] - half, centre[0] + half)
+        close_up.set_ylim(centre[1] - half, centre[1] + half)
+        close_up.set_aspect("equal", adjustable="box")
+        close_up.set_title("Close-up of the closest approach (dotted box)")
+
+    cells = [grid[0:2, -1]] if len(right) == 1 else [grid[0, -1], grid[1, -1]]
+    for kind, cell in zip(right, cells):
+        axis = fig.add_subplot(cell)
+        if kind == "deviation":
+            _plot_deviation(axis, rollout)
+        else:
+            _plot_clearance(axis, rollout, tracks)
+        if closest is not None:
+            axis.axvline(t[closest[0]], color="black", lw=0.8, ls=":", label="closest approach")
+        axis.legend(fontsize=8)
+
+
+def _draw_path(ax, rollout: RolloutCsv, tracks: list[_Track],
+               closest: tuple[int, _Track] | None, three_d: bool) -> None:
+    """Rollout, demonstration, start and end, obstacles and the closest approach on `ax`."""
+    y, t = rollout.y, rollout.t
+    if rollout.demo_y is not None:
+        ax.plot(*rollout.demo_y.T, "--", color=_DEMO, lw=1.5, label="demonstration")
+    ax.plot(*y.T, color=_ROLLOUT, lw=2, label="rollout")
+    ax.plot(*y[:1].T, "o", color="tab:green", ms=9, label="start y(0)", zorder=5)
+    ax.plot(*y[-1:].T, "*", color="black", ms=13, label=f"end y({t[-1]:g} s)", zorder=5)
+    for track in tracks:
+        _draw_obstacle(ax, track, closest[0] if closest else None, three_d)
+    if closest is not None:
+        row, track = closest
+        segment = np.stack([y[row], track.centre[row]])
+        clearance = _clearance(y, tracks)[row]
+        ax.plot(*segment.T, "-", color="black", lw=1.2,
+                label=f"closest approach: clearance {clearance:.3g} at t = {t[row]:.2f} s")
+        ax.plot(*y[row:row + 1].T, ".", color="black", ms=8)
+        if rollout.demo_y is not None:
+            demo_clearance = _clearance(rollout.demo_y, tracks)
+            row = int(np.argmin(demo_clearance))
+            nearest = _nearest_track(rollout.demo_y, tracks, row)
+            segment = np.stack([rollout.demo_y[row], nearest.centre[row]])
+            ax.plot(*segment.T, ":", color=_DEMO, lw=1.2,
+                    label=f"demonstration's closest: {demo_clearance[row]:.3g} "
+                    f"at t = {t[row]:.2f} s")
+    ax.set_xlabel("y1")
+    ax.set_ylabel("y2")
+    if three_d:
+        ax.set_zlabel("y3")
+        _frame_3d(ax, [y] + ([rollout.demo_y] if rollout.demo_y is not None else [])
+                  + [track.centre for track in tracks])
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+
+
+def _frame_3d(ax, point_sets: list[np.ndarray]) -> None:
+    """Limits around the points with equal scales on the axes (an axis thinner than a quarter of
+    the widest is widened to it), zoomed out so the tick labels fit the panel."""
+    points = np.vstack(point_sets)
+    low, high = points.min(axis=0), points.max(axis=0)
+    span = np.maximum(high - low, 0.25 * np.max(high - low))
+    middle = 0.5 * (low + high)
+    ax.set_xlim(middle[0] - 0.55 * span[0], middle[0] + 0.55 * span[0])
+    ax.set_ylim(middle[1] - 0.55 * span[1], middle[1] + 0.55 * span[1])
+    ax.set_zlim(middle[2] - 0.55 * span[2], middle[2] + 0.55 * span[2])
+    ax.set_box_aspect(span, zoom=0.85)
+
+
+def _draw_obstacle(ax, track: _Track, closest: int | None, three_d: bool) -> None:
+    """A static obstacle as a circle/sphere (a cross for a point); a moving one as its centre's
+    path, drawn at its position at the closest approach."""
+    radius = track.radius or 0.0
+    if track.radius is None:
+        size = "radius unknown"
+    else:
+        size = "point" if radius == 0.0 else f"r = {radius:g}"
+    if track.moving:
+        ax.plot(*track.centre.T, ":", color=_OBSTACLE, lw=1.5,
+                label=f"obstacle {track.number} centre path ({size})")
+        ax.plot(*track.centre[:1].T, "s", color=_OBSTACLE, mfc="none", ms=7,
+                label=f"obstacle {track.number} at t = 0")
+        at = track.centre[closest if closest is not None else -1]
+        ax.plot(*at[:, None], "x", color=_OBSTACLE, ms=9, mew=2,
+                label=f"obstacle {track.number} at the closest approach")
+    else:
+        at = track.centre[0]
+        ax.plot(*at[:, None], "x", color=_OBSTACLE, ms=9, mew=2,
+                label=f"obstacle {track.number} ({size})")
+    if radius > 0.0:
+        _draw_ball(ax, at, radius, three_d)
+
+
+def _draw_ball(ax, centre: np.ndarray, radius: float, three_d: bool) -> None:
+    """A filled circle (2-D) or a wireframe sphere (3-D) of `radius` around `centre`."""
+    if not three_d:
+        ax.add_patch(Circle(centre, radius, facecolor=_OBSTACLE, alpha=0.25, edgecolor=_OBSTACLE))
+        return
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
+    ax.plot_wireframe(
+        centre[0] + radius * np.cos(u) * np.sin(v),
+        centre[1] + radius * np.sin(u) * np.sin(v),
+        centre[2] + radius * np.cos(v),
+        color=_OBSTACLE, lw=0.5, alpha=0.6,
+    )
+
+
+def _plot_deviation(ax, rollout: RolloutCsv) -> None:
+    """|y - y_demo| over time, its maximum marked."""
+    deviation = np.linalg.norm(rollout.y - rollout.demo_y, axis=1)
+    k = int(np.argmax(deviation))
+    ax.plot(rollout.t, deviation, color=_ROLLOUT, label="|y − y_demo|")
+    ax.plot(rollout.t[k], deviation[k], "o", color=_ROLLOUT,
+            label=f"max {deviation[k]:.3g} at {rollout.t[k]:.2f} s")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("|y − y_demo|")
+    ax.set_title("Deviation from the demonstration (at the same phase)")
+    ax.grid(alpha=0.3)
+
+
+def _plot_clearance(ax, rollout: RolloutCsv, tracks: list[_Track]) -> None:
+    """Distance to the nearest obstacle surface over time, for the rollout and the demonstration."""
+    clearance = _clearance(rollout.y, tracks)
+    k = int(np.argmin(clearance))
+    if rollout.demo_y is not None:
+        ax.plot(rollout.t, _clearance(rollout.demo_y, tracks), "--", color=_DEMO,
+                label="demonstration")
+    ax.plot(rollout.t, clearance, color=_ROLLOUT, label="rollout")
+    ax.plot(rollout.t[k], clearance[k], "o", color=_ROLLOUT,
+            label=f"min {clearance[k]:.3g} at {rollout.t[k]:.2f} s")
+    ax.axhline(0.0, color=_OBSTACLE, lw=1, label="surface (contact)")
+    unknown = any(track.radius is None for track in tracks)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("|y − o| − r" if not unknown else "|y − o| (radius unknown)")
+    if unknown:
+        ax.set_title("Distance to the nearest obstacle centre (radius unknown: pass --config)")
+    else:
+        ax.set_title("Clearance to the nearest obstacle surface")
+    ax.grid(alpha=0.3)
+
+
+def _plot_dimension_panels(fig: plt.Figure, grid, rollout: RolloutCsv) -> None:
+    """Each position dimension over time vs the demonstration, then the deviation."""
+    dimensions = rollout.y.shape[1]
+    for i in range(dimensions):
+        ax = fig.add_subplot(grid[i // 2, i % 2])
+        if rollout.demo_y is not None:
+            ax.plot(rollout.t, rollout.demo_y[:, i], "--", color=_DEMO, label="demonstration")
+        ax.plot(rollout.t, rollout.y[:, i], color=_ROLLOUT, label="rollout")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(f"y{i + 1}")
+        ax.set_title(f"Dimension {i + 1} over time")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    if rollout.demo_y is not None:
+        ax = fig.add_subplot(grid[dimensions // 2, dimensions % 2])
+        _plot_deviation(ax, rollout)
+        ax.legend(fontsize=8)
+
+
+def _plot_orientation_panels(fig: plt.Figure, grid, row: int, rollout: RolloutCsv) -> None:
+    """Quaternion components over time vs the demonstration, and the angle between them."""
+    ax = fig.add_subplot(grid[row, :-1] if rollout.demo_q is not None else grid[row, :])
+    colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
+    for i, (name, colour) in enumerate(zip(_QUATERNION, colours)):
+        if rollout.demo_q is not None:
+            ax.plot(rollout.t, rollout.demo_q[:, i], "--", color=colour, lw=1.2, alpha=0.7)
+        ax.plot(rollout.t, rollout.q[:, i], color=colour, lw=1.8)
+    handles = [Line2D([], [], color=c, lw=2, label=n) for n, c in zip(_QUATERNION, colours)]
+    handles.append(Line2D([], [], color="black", lw=1.8, label="rollout"))
+    if rollout.demo_q is not None:
+        handles.append(Line2D([], [], color="black", ls="--", lw=1.2, label="demonstration"))
+    ax.legend(handles=handles, fontsize=8, ncol=2)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("quaternion component")
+    ax.set_title("Orientation [w, x, y, z] over time")
+    ax.grid(alpha=0.3)
+    if rollout.demo_q is None:
+        return
+    ax = fig.add_subplot(grid[row, -1])
+    angle = _angle_to(rollout.q, rollout.demo_q)
+    k = int(np.argmax(angle))
+    ax.plot(rollout.t, angle, color=_ROLLOUT, label="angle(q_demo⁻¹ q)")
+    ax.plot(rollout.t[k], angle[k], "o", color=_ROLLOUT,
+            label=f"max {angle[k]:.3g} rad at {rollout.t[k]:.2f} s")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("angle (rad)")
+    ax.set_title("Orientation deviation from the demonstration")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
