@@ -11,6 +11,7 @@ add_library(dmpfield
   demo/generators.cpp
   demo/csv.cpp
   coupling/obstacle_field.cpp
+  coupling/obstacle_set.cpp
 )
 add_library(dmpfield::dmpfield ALIAS dmpfield)
 target_include_directories(dmpfield PUBLIC

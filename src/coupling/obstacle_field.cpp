@@ -11,18 +11,57 @@
 namespace dmpfield {
 namespace {
 
-void check(bool ok, const std::string& member, double value, const char* expected) {
-  if (ok) return;
+std::string value_message(const std::string& member, double value, const char* expected) {
   char value_text[32];
   std::snprintf(value_text, sizeof(value_text), "%.17g", value);
-  throw std::invalid_argument("Obstacle." + member + " = " + value_text + ", expected " + expected);
+  return "Obstacle." + member + " = " + value_text + ", expected " + expected;
 }
 
-void check_finite_entries(const FieldVector& a, const char* member) {
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    check(std::isfinite(a[i]), std::string(member) + "[" + std::to_string(i) + "]", a[i],
-          "a finite value");
+// The checks of Obstacle::validate, in order. At the first violated one returns
+// fail(message), message() building the text; true when all hold. Allocates nothing unless
+// message() is called.
+template <typename Fail>
+bool check_obstacle(const Obstacle& o, Fail&& fail) {
+  const Eigen::Index dimension = o.position.size();
+  if (dimension < 1 || dimension > kMaxFieldDimension) {
+    return fail([dimension] {
+      return "Obstacle.position has " + std::to_string(dimension) + " entries, expected 1.." +
+             std::to_string(kMaxFieldDimension);
+    });
   }
+  if (o.velocity.size() != dimension) {
+    return fail([&o, dimension] {
+      return "Obstacle.velocity has " + std::to_string(o.velocity.size()) + " entries, expected " +
+             std::to_string(dimension) + " (the size of Obstacle.position)";
+    });
+  }
+  const auto finite_entries = [&fail](const FieldVector& a, const char* member) {
+    for (Eigen::Index i = 0; i < a.size(); ++i) {
+      if (!std::isfinite(a[i])) {
+        return fail([&a, member, i] {
+          return value_message(std::string(member) + "[" + std::to_string(i) + "]", a[i],
+                               "a finite value");
+        });
+      }
+    }
+    return true;
+  };
+  const auto holds = [&fail](bool ok, const char* member, double value, const char* expected) {
+    return ok || fail([=] { return value_message(member, value, expected); });
+  };
+  return finite_entries(o.position, "position") && finite_entries(o.velocity, "velocity") &&
+         holds(o.field == FieldType::kStatic || o.field == FieldType::kDynamic, "field",
+               static_cast<int>(o.field), "FieldType::kStatic (0) or FieldType::kDynamic (1)") &&
+         holds(std::isfinite(o.radius) && o.radius >= 0.0, "radius", o.radius,
+               "a finite value >= 0") &&
+         holds(std::isfinite(o.lambda) && o.lambda >= 0.0, "lambda", o.lambda,
+               "a finite value >= 0") &&
+         holds(std::isfinite(o.beta) && o.beta >= 1.0, "beta", o.beta, "a finite value >= 1") &&
+         holds(std::isfinite(o.eta) && o.eta >= 0.0, "eta", o.eta, "a finite value >= 0") &&
+         holds(std::isfinite(o.min_distance) && o.min_distance > 0.0, "min_distance",
+               o.min_distance, "a finite value > 0") &&
+         holds(std::isfinite(o.influence) && o.influence > o.min_distance, "influence", o.influence,
+               "a finite value > min_distance");
 }
 
 // Norm and direction of a, computed on a scaled copy (largest entry 1) so that squaring neither
@@ -75,28 +114,12 @@ Approach approach(const Obstacle& obstacle, const Eigen::Ref<const Eigen::Vector
 }  // namespace
 
 void Obstacle::validate() const {
-  const Eigen::Index dimension = position.size();
-  if (dimension < 1 || dimension > kMaxFieldDimension) {
-    throw std::invalid_argument("Obstacle.position has " + std::to_string(dimension) +
-                                " entries, expected 1.." + std::to_string(kMaxFieldDimension));
-  }
-  if (velocity.size() != dimension) {
-    throw std::invalid_argument("Obstacle.velocity has " + std::to_string(velocity.size()) +
-                                " entries, expected " + std::to_string(dimension) +
-                                " (the size of Obstacle.position)");
-  }
-  check_finite_entries(position, "position");
-  check_finite_entries(velocity, "velocity");
-  check(field == FieldType::kStatic || field == FieldType::kDynamic, "field",
-        static_cast<int>(field), "FieldType::kStatic (0) or FieldType::kDynamic (1)");
-  check(std::isfinite(radius) && radius >= 0.0, "radius", radius, "a finite value >= 0");
-  check(std::isfinite(lambda) && lambda >= 0.0, "lambda", lambda, "a finite value >= 0");
-  check(std::isfinite(beta) && beta >= 1.0, "beta", beta, "a finite value >= 1");
-  check(std::isfinite(eta) && eta >= 0.0, "eta", eta, "a finite value >= 0");
-  check(std::isfinite(min_distance) && min_distance > 0.0, "min_distance", min_distance,
-        "a finite value > 0");
-  check(std::isfinite(influence) && influence > min_distance, "influence", influence,
-        "a finite value > min_distance");
+  check_obstacle(*this,
+                 [](const auto& message) -> bool { throw std::invalid_argument(message()); });
+}
+
+bool Obstacle::is_valid() const {
+  return check_obstacle(*this, [](const auto&) { return false; });
 }
 
 void Obstacle::advance(double dt) {

@@ -1,7 +1,6 @@
 # The planner's control tick (DMP + obstacle coupling + resolved-rate control) and its
 # configuration. No LCM: the dmp-planner process wraps it.
 add_library(dmpfield_planner
-  obstacle_table.cpp
   planner_config.cpp
   planner.cpp
 )

@@ -182,7 +182,7 @@ void Planner::measure(const Eigen::Ref<const Eigen::VectorXd>& q) {
   out_.measured_orientation = Eigen::Quaterniond(X.linear());
   out_.num_obstacles = obstacles_.size();
   out_.min_clearance =
-      min_surface_distance(obstacles_.obstacles(), obstacles_.size(), out_.measured_position);
+      min_surface_distance(obstacles_.obstacles(), obstacles_.gathered(), out_.measured_position);
   out_.goal_position_error = (goal_position_ - out_.measured_position).norm();
   out_.goal_orientation_error = settings_.mode == ControlMode::kPosition
                                     ? 0.0
@@ -191,7 +191,8 @@ void Planner::measure(const Eigen::Ref<const Eigen::VectorXd>& q) {
 
 const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
                                    const Eigen::Ref<const Eigen::VectorXd>& dq) {
-  obstacles_.advance_to(clock_);
+  obstacles_.expire(clock_);
+  obstacles_.gather(clock_);
   measure(q);
   out_.velocity_scaled = false;
   out_.limit_guarded = false;
@@ -295,7 +296,7 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
     out_.desired_velocity.noalias() = J_ * rollout_->velocity();
   } else {
     const DiscreteDmpRollout& position = pose_rollout_ ? pose_rollout_->position() : *rollout_;
-    obstacle_coupling(obstacles_.field_obstacles(), obstacles_.size(), position.position(),
+    obstacle_coupling(obstacles_.field_obstacles(), obstacles_.gathered(), position.position(),
                       position.velocity(), out_.coupling);
     if (pose_rollout_) {
       pose_rollout_->step(dt_, out_.coupling);

@@ -360,6 +360,7 @@ std::string rejection(const Obstacle& o) {
 
 // Fails unless validate() throws std::invalid_argument with a message containing both parts.
 void expect_rejected(const Obstacle& o, const char* member, const char* value) {
+  assert_false(o.is_valid());
   const std::string message = rejection(o);
   if (message.find(member) == std::string::npos || message.find(value) == std::string::npos) {
     std::fprintf(stderr, "validate(): \"%s\" should name \"%s\" and \"%s\"\n", message.c_str(),
@@ -371,6 +372,7 @@ void expect_rejected(const Obstacle& o, const char* member, const char* value) {
 void validate_rejects_bad_parameters(void**) {
   const Obstacle good = point_obstacle(VectorXd::Zero(3), FieldType::kDynamic);
   assert_true(rejection(good) == "accepted");
+  assert_true(good.is_valid());
   Obstacle o = good;
   o.beta = 0.5;
   expect_rejected(o, "Obstacle.beta", "0.5");

@@ -1,22 +1,20 @@
 // The ODE simulator core in-process (no LCM): pose and torques at start against kinematics and
 // statics, velocity tracking, clamping, the limit guard, the watchdog, obstacle contacts and
-// motion, and the obstacle table.
+// motion (the obstacle set itself: tests/coupling/obstacle_set_test.cpp).
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
-#include "iiwa_sim/obstacle_table.hpp"
 #include "nodes/sim_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace {
 
+using dmpfield::Obstacle;
+using dmpfield::ObstacleUpdate;
 using dmpfield::sim::ArmSimulator;
-using dmpfield::sim::Obstacle;
-using dmpfield::sim::ObstacleTable;
-using dmpfield::sim::ObstacleUpdate;
 using dmpfield::test::default_parameters;
 using dmpfield::test::iiwa_model;
 using dmpfield::test::start_q;
@@ -33,10 +31,10 @@ void idle(ArmSimulator& sim, int n) {
   for (int i = 0; i < n; ++i) sim.step(sim.state().sim_time);
 }
 
-Obstacle sphere(int id, const Eigen::Vector3d& position, double radius) {
+Obstacle sphere(const Eigen::Vector3d& position, double radius) {
   Obstacle obstacle;
-  obstacle.id = id;
   obstacle.position = position;
+  obstacle.velocity = Eigen::Vector3d::Zero();
   obstacle.radius = radius;
   return obstacle;
 }
@@ -223,8 +221,8 @@ void watchdog_holds_after_timeout(void**) {
 
 void obstacle_on_the_arm_pushes_it(void**) {
   ArmSimulator sim(iiwa_model(), default_parameters());
-  assert_true(sim.add_or_update_obstacle(sphere(1, dmpfield::test::link4_origin(), 0.1), 0.0) ==
-              ObstacleUpdate::kAdded);
+  assert_true(sim.add_or_update_obstacle(1, sphere(dmpfield::test::link4_origin(), 0.1), 0.0,
+                                         0.0) == ObstacleUpdate::kAdded);
   sim.step(0.0);
   assert_true(sim.state().num_contacts > 0);
   idle(sim, 200);
@@ -243,7 +241,7 @@ void sensing_only_contacts_do_not_push(void**) {
   dmpfield::sim::SimParameters parameters = default_parameters();
   parameters.collision_response = false;
   ArmSimulator sim(iiwa_model(), parameters);
-  sim.add_or_update_obstacle(sphere(1, dmpfield::test::link4_origin(), 0.1), 0.0);
+  sim.add_or_update_obstacle(1, sphere(dmpfield::test::link4_origin(), 0.1), 0.0, 0.0);
   idle(sim, 200);
   assert_true(sim.state().num_contacts > 0);
   assert_true(sim.state().contacts_total >= 200 * sim.state().num_contacts);
@@ -254,9 +252,9 @@ void sensing_only_contacts_do_not_push(void**) {
 // cylinder (r = 0.08 m) when its centre reaches x = 0.13 m, at t = 1.87 s.
 void moving_obstacle_arrives_on_time(void**) {
   ArmSimulator sim(iiwa_model(), default_parameters());
-  Obstacle obstacle = sphere(9, Eigen::Vector3d(2.0, 0.0, 0.08), 0.05);
+  Obstacle obstacle = sphere(Eigen::Vector3d(2.0, 0.0, 0.08), 0.05);
   obstacle.velocity = Eigen::Vector3d(-1.0, 0.0, 0.0);
-  sim.add_or_update_obstacle(obstacle, 0.0);
+  sim.add_or_update_obstacle(9, obstacle, 0.0, 0.0);
   double first_contact = -1.0;
   while (sim.state().sim_time < 2.0 && first_contact < 0.0) {
     const double before = sim.state().sim_time;
@@ -268,15 +266,14 @@ void moving_obstacle_arrives_on_time(void**) {
 
 void obstacle_lifetime_expires(void**) {
   ArmSimulator sim(iiwa_model(), default_parameters());
-  Obstacle obstacle = sphere(2, Eigen::Vector3d(1.0, 1.0, 1.0), 0.1);
-  obstacle.lifetime = 0.1;
-  sim.add_or_update_obstacle(obstacle, 0.0);
-  sim.add_or_update_obstacle(sphere(3, Eigen::Vector3d(-1.0, 1.0, 1.0), 0.1), 0.0);
+  const Obstacle obstacle = sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.1);
+  sim.add_or_update_obstacle(2, obstacle, 0.1, 0.0);
+  sim.add_or_update_obstacle(3, sphere(Eigen::Vector3d(-1.0, 1.0, 1.0), 0.1), 0.0, 0.0);
   int expired = 0;
   double expired_at = -1.0;
   while (sim.state().sim_time < 0.3) {
     const double now = sim.state().sim_time;
-    if (now < 0.05) sim.add_or_update_obstacle(obstacle, now);  // refreshed until 0.05 s
+    if (now < 0.05) sim.add_or_update_obstacle(2, obstacle, 0.1, now);  // refreshed until 0.05 s
     const int count = sim.step(now).obstacles_expired;
     if (count > 0 && expired_at < 0.0) expired_at = now;
     expired += count;
@@ -288,38 +285,27 @@ void obstacle_lifetime_expires(void**) {
   assert_int_equal(sim.state().num_obstacles, 0);
 }
 
-void obstacle_table_capacity_and_ids(void**) {
-  ObstacleTable table;
-  int slot = -1;
-  for (int id = 0; id < ObstacleTable::kCapacity; ++id) {
-    assert_true(table.upsert(sphere(id, Eigen::Vector3d::Zero(), 0.1), 0.0, slot) ==
-                ObstacleUpdate::kAdded);
-  }
-  assert_true(table.upsert(sphere(1000, Eigen::Vector3d::Zero(), 0.1), 0.0, slot) ==
-              ObstacleUpdate::kTableFull);
-  assert_true(table.upsert(sphere(5, Eigen::Vector3d::Ones(), 0.2), 0.0, slot) ==
-              ObstacleUpdate::kUpdated);
-  assert_int_equal(table.obstacle(slot).id, 5);
-  ASSERT_NEAR(table.obstacle(slot).radius, 0.2, 0.0);
-  assert_int_equal(table.size(), ObstacleTable::kCapacity);
-  assert_true(table.remove(5) == slot);
-  assert_int_equal(table.remove(5), -1);
-  assert_true(table.upsert(sphere(1000, Eigen::Vector3d::Zero(), 0.1), 0.0, slot) ==
-              ObstacleUpdate::kAdded);
-  table.clear();
-  assert_int_equal(table.size(), 0);
-}
-
-void obstacle_table_advances(void**) {
-  ObstacleTable table;
-  int slot = -1;
-  Obstacle moving = sphere(1, Eigen::Vector3d(1.0, 2.0, 3.0), 0.1);
-  moving.velocity = Eigen::Vector3d(0.5, -1.0, 0.0);
-  table.upsert(moving, 0.0, slot);
-  for (int i = 0; i < 100; ++i) table.advance(0.01);
-  ASSERT_NEAR(table.obstacle(slot).position.x(), 1.5, 1e-12);
-  ASSERT_NEAR(table.obstacle(slot).position.y(), 1.0, 1e-12);
-  ASSERT_NEAR(table.obstacle(slot).position.z(), 3.0, 0.0);
+// A permanent obstacle moves as o + v t (the tip clearance is measured from there) and stays when
+// the live ones are removed.
+void permanent_obstacles_move_and_stay(void**) {
+  ArmSimulator sim(iiwa_model(), default_parameters());
+  Obstacle moving = sphere(Eigen::Vector3d(1.0, -1.0, 0.5), 0.1);
+  moving.velocity = Eigen::Vector3d(0.0, 0.5, 0.0);
+  sim.add_permanent_obstacle(moving);
+  sim.add_or_update_obstacle(4, sphere(Eigen::Vector3d(-5.0, 5.0, 5.0), 0.1), 0.0, 0.0);
+  idle(sim, 100);
+  dmpfield::ChainData data(iiwa_model().chain);
+  dmpfield::forward_kinematics(iiwa_model().chain, data, sim.state().q);
+  const Eigen::Vector3d p_tip =
+      dmpfield::frame_pose(data, iiwa_model().chain.tip_frame()).translation();
+  const Eigen::Vector3d o = moving.position + sim.state().sim_time * Eigen::Vector3d(0, 0.5, 0);
+  ASSERT_NEAR(sim.state().tip_clearance, (p_tip - o).norm() - 0.1, 1e-9);
+  assert_int_equal(sim.state().num_obstacles, 2);
+  sim.remove_all_obstacles();
+  assert_int_equal(sim.state().num_obstacles, 1);
+  assert_false(sim.remove_obstacle(-1));
+  idle(sim, 1);
+  assert_int_equal(sim.state().num_obstacles, 1);
 }
 
 template <class F>
@@ -369,7 +355,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(sensing_only_contacts_do_not_push),
     cmocka_unit_test(moving_obstacle_arrives_on_time),
     cmocka_unit_test(obstacle_lifetime_expires),
-    cmocka_unit_test(obstacle_table_capacity_and_ids),
-    cmocka_unit_test(obstacle_table_advances),
+    cmocka_unit_test(permanent_obstacles_move_and_stay),
     cmocka_unit_test(bad_parameters_are_rejected))
 // clang-format on

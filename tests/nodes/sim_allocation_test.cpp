@@ -9,8 +9,7 @@ namespace {
 void step_allocates_nothing(void**) {
   dmpfield::sim::ArmSimulator sim(dmpfield::test::iiwa_model(),
                                   dmpfield::test::default_parameters());
-  dmpfield::sim::Obstacle obstacle;
-  obstacle.id = 1;
+  dmpfield::Obstacle obstacle;
   obstacle.position = dmpfield::test::link4_origin();
   obstacle.radius = 0.1;
   obstacle.velocity = Eigen::Vector3d(0.0, 0.0, 0.05);
@@ -19,7 +18,7 @@ void step_allocates_nothing(void**) {
   const auto tick = [&] {
     const double now = sim.state().sim_time;
     sim.command_velocities(v.data(), sim.state().steps, now);
-    sim.add_or_update_obstacle(obstacle, now);
+    sim.add_or_update_obstacle(1, obstacle, 0.0, now);
     sim.step(now);
   };
   for (int i = 0; i < 200; ++i) tick();  // ODE sizes its step arena in the first steps

@@ -3,5 +3,4 @@
 if(TARGET dmpfield_planner)
   dmpfield_add_test(planner tests/planner/planner_test.cpp LIBS dmpfield_planner)
   dmpfield_add_test(planner_alloc tests/planner/planner_allocation_test.cpp LIBS dmpfield_planner)
-  dmpfield_add_test(obstacle_table tests/planner/obstacle_table_test.cpp LIBS dmpfield_planner)
 endif()

@@ -56,6 +56,9 @@ struct Obstacle {
   // whatever the field type. beta < 1 is rejected because (-cos theta)^(beta-1) in eq. 3.6
   // is unbounded as theta -> 90 degrees.
   void validate() const;
+  // The same checks without the exception: true when validate() would not throw. Allocates
+  // nothing, for the checks on real-time paths.
+  bool is_valid() const;
 
   // Moves a constant-velocity obstacle: position += velocity * dt (dt in s).
   void advance(double dt);

@@ -11,12 +11,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "dmpfield/coupling/obstacle_set.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/damped_pinv.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
-#include "dmpfield/planner/obstacle_table.hpp"
 #include "dmpfield/planner/planner_config.hpp"
 
 namespace dmpfield {
@@ -63,7 +63,7 @@ class Planner {
   // position or a non-unit orientation; nothing changes then.
   Status set_goal(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& q);
 
-  ObstacleTable& obstacles() { return obstacles_; }
+  ObstacleSet& obstacles() { return obstacles_; }
   const Obstacle& obstacle_defaults() const { return settings_.obstacle_defaults; }
   const PlannerOutput& output() const { return out_; }
   const SerialChain& chain() const { return chain_; }
@@ -97,7 +97,7 @@ class Planner {
   double dt_;
   double clock_ = 0.0;
   double timeout_;
-  ObstacleTable obstacles_;
+  ObstacleSet obstacles_;
 
   std::unique_ptr<PoseDmp> pose_dmp_;
   std::unique_ptr<DiscreteDmp> dmp_;  // position (3) or joint (N) mode

@@ -75,7 +75,7 @@ class PlannerNode {
     status_.joint_velocity_estimated.reserve(n_);
     status_.joint_velocity_commanded.reserve(n_);
     status_.joint_torque_measured.reserve(n_);
-    obstacles_.obstacles.reserve(ObstacleTable::kCapacity);
+    obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
     obstacle_bytes_ = obstacle_t{}._getEncodedSizeNoHash();
     lcm_.subscribe(nodes::kIiwaStatusChannel, &PlannerNode::on_status, this);
     lcm_.subscribe(nodes::kObstaclesChannel, &PlannerNode::on_obstacles, this);
@@ -271,7 +271,7 @@ class PlannerNode {
       reject(nodes::kObstaclesChannel, [&framing] { return nodes::describe(framing); });
       return;
     }
-    ObstacleTable& table = planner_.obstacles();
+    ObstacleSet& set = planner_.obstacles();
     for (int i = 0; i < obstacles_.num_obstacles; ++i) {
       const obstacle_t& entry = obstacles_.obstacles[i];
       const nodes::MessageCheck check = nodes::check_obstacle(entry);
@@ -283,11 +283,11 @@ class PlannerNode {
         continue;
       }
       if (entry.action == obstacle_t::REMOVE_ALL) {
-        table.remove_all_live();
+        set.remove_all_live();
         continue;
       }
       if (entry.action == obstacle_t::REMOVE) {
-        table.remove(entry.id);
+        set.remove(entry.id);
         continue;
       }
       Obstacle obstacle = planner_.obstacle_defaults();
@@ -301,7 +301,7 @@ class PlannerNode {
       obstacle.eta = gain_or(entry.eta, obstacle.eta);
       obstacle.influence = gain_or(entry.influence, obstacle.influence);
       const ObstacleUpdate result =
-          table.update(entry.id, obstacle, entry.lifetime, planner_.clock());
+          set.update(entry.id, obstacle, entry.lifetime, planner_.clock());
       if (result == ObstacleUpdate::kInvalid || result == ObstacleUpdate::kFull) {
         reject(nodes::kObstaclesChannel, [&] { return where() + to_string(result); });
       }

@@ -11,7 +11,6 @@ find_package(urdfdom REQUIRED)
 add_library(dmpfield_iiwa_sim STATIC
   arm_model.cpp
   arm_simulator.cpp
-  obstacle_table.cpp
   sim_node.cpp
 )
 add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)

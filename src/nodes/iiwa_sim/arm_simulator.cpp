@@ -176,7 +176,7 @@ ArmSimulator::ArmSimulator(const ArmModel& model, const SimParameters& parameter
     geom = dCreateSphere(obstacle_space_, 1.0);
     dGeomDisable(geom);
   }
-  update_state();
+  update_state(0.0);
 }
 
 ArmSimulator::~ArmSimulator() {
@@ -217,31 +217,40 @@ CommandOutcome ArmSimulator::command_velocities(const double* v, std::int64_t st
   return outcome;
 }
 
-ObstacleUpdate ArmSimulator::add_or_update_obstacle(const Obstacle& obstacle, double now) {
-  int slot = -1;
-  const ObstacleUpdate update = obstacles_.upsert(obstacle, now, slot);
-  if (update != ObstacleUpdate::kTableFull) {
-    const dGeomID geom = obstacle_geoms_[slot];
-    dGeomSphereSetRadius(geom, obstacle.radius);
-    dGeomSetPosition(geom, obstacle.position.x(), obstacle.position.y(), obstacle.position.z());
-    dGeomEnable(geom);
-  }
+void ArmSimulator::add_permanent_obstacle(const Obstacle& obstacle) {
+  obstacles_.add_permanent(obstacle);
+  state_.num_obstacles = obstacles_.size();
+}
+
+ObstacleUpdate ArmSimulator::add_or_update_obstacle(int id, const Obstacle& obstacle,
+                                                    double lifetime, double now) {
+  const ObstacleUpdate update = obstacles_.update(id, obstacle, lifetime, now);
   state_.num_obstacles = obstacles_.size();
   return update;
 }
 
 bool ArmSimulator::remove_obstacle(int id) {
-  const int slot = obstacles_.remove(id);
-  if (slot >= 0) dGeomDisable(obstacle_geoms_[slot]);
+  const bool removed = obstacles_.remove(id) == ObstacleUpdate::kRemoved;
   state_.num_obstacles = obstacles_.size();
-  return slot >= 0;
+  return removed;
 }
 
 void ArmSimulator::remove_all_obstacles() {
-  for (int slot = 0; slot < ObstacleTable::kCapacity; ++slot) {
-    if (obstacles_.active(slot) && obstacles_.obstacle(slot).id >= 0) {
-      remove_obstacle(obstacles_.obstacle(slot).id);
+  obstacles_.remove_all_live();
+  state_.num_obstacles = obstacles_.size();
+}
+
+void ArmSimulator::place_obstacles(double now) {
+  for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
+    const dGeomID geom = obstacle_geoms_[slot];
+    if (!obstacles_.active(slot)) {
+      dGeomDisable(geom);
+      continue;
     }
+    const Obstacle obstacle = obstacles_.at(slot, now);
+    dGeomSphereSetRadius(geom, obstacle.radius);
+    dGeomSetPosition(geom, obstacle.position[0], obstacle.position[1], obstacle.position[2]);
+    dGeomEnable(geom);
   }
 }
 
@@ -260,9 +269,9 @@ StepEvents ArmSimulator::step(double now) {
     dJointSetHingeParam(joints_[j], dParamVel, state_.qd_target(j));
   }
 
-  events.obstacles_expired =
-      obstacles_.expire(now, [this](int slot, int) { dGeomDisable(obstacle_geoms_[slot]); });
+  events.obstacles_expired = obstacles_.expire(now);
   state_.num_obstacles = obstacles_.size();
+  place_obstacles(now);
 
   state_.num_contacts = 0;
   dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
@@ -276,16 +285,9 @@ StepEvents ArmSimulator::step(double now) {
   }
   dJointGroupEmpty(contact_group_);
 
-  obstacles_.advance(dt);
-  for (int slot = 0; slot < ObstacleTable::kCapacity; ++slot) {
-    if (!obstacles_.active(slot)) continue;
-    const Eigen::Vector3d& p = obstacles_.obstacle(slot).position;
-    dGeomSetPosition(obstacle_geoms_[slot], p.x(), p.y(), p.z());
-  }
-
   ++state_.steps;
   state_.sim_time = static_cast<double>(state_.steps) * dt;
-  update_state();
+  update_state(now + dt);
   return events;
 }
 
@@ -326,7 +328,7 @@ void ArmSimulator::collide(dGeomID arm_geom, dGeomID obstacle_geom) {
   }
 }
 
-void ArmSimulator::update_state() {
+void ArmSimulator::update_state(double t) {
   state_.joints_at_limit = 0;
   for (int j = 0; j < num_joints_; ++j) {
     const JointLimits& limits = model_.chain.limits(j);
@@ -344,7 +346,7 @@ void ArmSimulator::update_state() {
     const dJointFeedback& feedback = feedback_[j];
     state_.tau(j) = (to_eigen(feedback.t1) - r.cross(to_eigen(feedback.f1))).dot(to_eigen(axis));
   }
-  update_clearances();
+  update_clearances(t);
 }
 
 namespace {
@@ -378,23 +380,22 @@ double shape_distance(const CollisionShape& shape, const Eigen::Isometry3d& X_WS
 
 }  // namespace
 
-void ArmSimulator::update_clearances() {
+void ArmSimulator::update_clearances(double t) {
   state_.tip_clearance = INFINITY;
   state_.arm_clearance = INFINITY;
   if (obstacles_.size() == 0) return;
   forward_kinematics(model_.chain, chain_data_, state_.q);
   const Eigen::Vector3d p_tip = frame_pose(chain_data_, model_.chain.tip_frame()).translation();
-  for (int slot = 0; slot < ObstacleTable::kCapacity; ++slot) {
+  for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
     if (!obstacles_.active(slot)) continue;
-    const Obstacle& obstacle = obstacles_.obstacle(slot);
-    state_.tip_clearance =
-        std::min(state_.tip_clearance, (p_tip - obstacle.position).norm() - obstacle.radius);
+    const Obstacle obstacle = obstacles_.at(slot, t);
+    const Eigen::Vector3d p_WO = obstacle.position;
+    state_.tip_clearance = std::min(state_.tip_clearance, (p_tip - p_WO).norm() - obstacle.radius);
     for (const ArmBody& body : model_.bodies) {
       const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, body.frame);
       for (const CollisionShape& shape : body.shapes) {
-        state_.arm_clearance =
-            std::min(state_.arm_clearance,
-                     shape_distance(shape, X_WL * shape.X_LS, obstacle.position) - obstacle.radius);
+        state_.arm_clearance = std::min(
+            state_.arm_clearance, shape_distance(shape, X_WL * shape.X_LS, p_WO) - obstacle.radius);
       }
     }
   }

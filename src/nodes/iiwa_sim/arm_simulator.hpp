@@ -16,14 +16,15 @@
 // command arrived for longer than watchdog_timeout (on the caller's clock `now`), or before the
 // first command, the targets are zero (hold).
 //
-// Obstacles are sphere geoms without a body: they move by velocity * dt each step and are not
-// pushed. Arm-obstacle contacts are counted per geometry pair each step; with collision_response
-// they become ODE contact joints that push the arm: spring-dampers (soft ERP/CFM from
-// contact_stiffness kp and contact_damping kd, ERP = dt kp / (dt kp + kd), CFM = 1 / (dt kp + kd)),
-// so that an obstacle placed deep inside a link pushes with a bounded force (about kp * depth)
-// instead of a rigid constraint's unbounded one, with Coulomb friction (dContactApprox1). Where
-// ODE gives no contact normal (a sphere centred on a cylinder's axis), the push is along the line
-// between the two centres. Collisions between arm links are ignored.
+// Obstacles (an ObstacleSet of 3-D obstacles) are sphere geoms without a body, one per slot of the
+// set: each step places them at their positions o + v (now - stamp) and they are not pushed.
+// Arm-obstacle contacts are counted per geometry pair each step; with collision_response they
+// become ODE contact joints that push the arm: spring-dampers (soft ERP/CFM from contact_stiffness
+// kp and contact_damping kd, ERP = dt kp / (dt kp + kd), CFM = 1 / (dt kp + kd)), so that an
+// obstacle placed deep inside a link pushes with a bounded force (about kp * depth) instead of a
+// rigid constraint's unbounded one, with Coulomb friction (dContactApprox1). Where ODE gives no
+// contact normal (a sphere centred on a cylinder's axis), the push is along the line between the
+// two centres. Collisions between arm links are ignored.
 //
 // Real-time use: after construction nothing here allocates (ODE's step arena is reused after the
 // first steps; contact joints come from a joint group emptied every step), throws or does I/O.
@@ -37,9 +38,9 @@
 #include <Eigen/Core>
 
 #include "common/sim_config.hpp"
+#include "dmpfield/coupling/obstacle_set.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "iiwa_sim/arm_model.hpp"
-#include "iiwa_sim/obstacle_table.hpp"
 
 namespace dmpfield::sim {
 
@@ -115,10 +116,16 @@ class ArmSimulator {
   // the status of utime status_utime; now is the watchdog clock (s).
   CommandOutcome command_velocities(const double* v, std::int64_t status_utime, double now);
 
-  // Obstacles (validated before: finite, radius >= 0). now: the clock of the lifetimes (s).
-  ObstacleUpdate add_or_update_obstacle(const Obstacle& obstacle, double now);
-  bool remove_obstacle(int id);  // false when no obstacle has that id
-  void remove_all_obstacles();   // every obstacle with an id >= 0 (configured ones stay)
+  // Obstacles: only their position (m, world), velocity (m/s) and radius (m) matter here.
+  // A permanent (configured) obstacle at obstacle.position at t = 0: ObstacleSet::add_permanent,
+  // throws std::invalid_argument when invalid or when the simulator holds ObstacleSet::kCapacity.
+  void add_permanent_obstacle(const Obstacle& obstacle);
+  // ObstacleSet::update: the live obstacle `id` at obstacle.position at `now` (s, the clock of the
+  // lifetimes), expiring when not refreshed for more than `lifetime` s (0: never).
+  ObstacleUpdate add_or_update_obstacle(int id, const Obstacle& obstacle, double lifetime,
+                                        double now);
+  bool remove_obstacle(int id);  // false when no live obstacle has that id
+  void remove_all_obstacles();   // the live ones: permanent obstacles stay
 
   // Advances the simulation by dt; now is the watchdog and lifetime clock (s).
   StepEvents step(double now);
@@ -127,8 +134,10 @@ class ArmSimulator {
   static void near_callback(void* data, dGeomID o1, dGeomID o2);
   void collide(dGeomID arm_geom, dGeomID obstacle_geom);
   void place_bodies(const Eigen::VectorXd& q);
-  void update_state();
-  void update_clearances();
+  void place_obstacles(double now);
+  // From the bodies after a step, with the obstacles at time t (s, the lifetime clock).
+  void update_state(double t);
+  void update_clearances(double t);
 
   const ArmModel& model_;
   SimParameters parameters_;
@@ -144,9 +153,10 @@ class ArmSimulator {
   std::vector<dBodyID> bodies_;           // N, body of joint j's child
   std::vector<dJointID> joints_;          // N hinges
   std::vector<dJointFeedback> feedback_;  // N
-  std::array<dGeomID, ObstacleTable::kCapacity> obstacle_geoms_{};
+  // One per slot of obstacles_.
+  std::array<dGeomID, ObstacleSet::kCapacity> obstacle_geoms_{};
   std::array<dContact, kMaxContactPoints> contacts_{};
-  ObstacleTable obstacles_;
+  ObstacleSet obstacles_{3};
   SimState state_;
   double contact_erp_ = 0.0;  // ERP and CFM of a spring-damper contact (ODE manual, "Soft ERP")
   double contact_cfm_ = 0.0;

@@ -84,7 +84,7 @@ class SimNode {
     status_.joint_torque_measured.resize(n);
     status_buffer_.resize(status_.getEncodedSize());
     command_.joint_velocity.reserve(n);
-    obstacles_.obstacles.reserve(ObstacleTable::kCapacity);
+    obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
     obstacle_bytes_ = obstacle_t{}._getEncodedSizeNoHash();
     lcm_.subscribe(nodes::kIiwaCommandChannel, &SimNode::on_command, this);
     lcm_.subscribe(nodes::kObstaclesChannel, &SimNode::on_obstacles, this);
@@ -94,11 +94,7 @@ class SimNode {
     log_.print(stdout, "iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode\n",
                config_.source.c_str(), sim_->num_joints(), config_.urdf.c_str(),
                config_.physics_rate, options_.lockstep ? "lockstep" : "realtime");
-    for (const Obstacle& obstacle : options_.obstacles) {
-      if (sim_->add_or_update_obstacle(obstacle, 0.0) == ObstacleUpdate::kTableFull) {
-        throw std::runtime_error("more configured obstacles than the simulator holds");
-      }
-    }
+    for (const Obstacle& obstacle : options_.obstacles) sim_->add_permanent_obstacle(obstacle);
     if (!options_.obstacles.empty()) {
       log_.print(stdout, "iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
     }
@@ -294,18 +290,20 @@ class SimNode {
         sim_->remove_obstacle(entry.id);
       } else {
         Obstacle obstacle;
-        obstacle.id = entry.id;
         obstacle.position =
             Eigen::Vector3d(entry.position[0], entry.position[1], entry.position[2]);
         obstacle.velocity =
             Eigen::Vector3d(entry.velocity[0], entry.velocity[1], entry.velocity[2]);
         obstacle.radius = entry.radius;
-        obstacle.lifetime = entry.lifetime;
-        if (sim_->add_or_update_obstacle(obstacle, now()) == ObstacleUpdate::kTableFull) {
+        const ObstacleUpdate result =
+            sim_->add_or_update_obstacle(entry.id, obstacle, entry.lifetime, now());
+        if (result == ObstacleUpdate::kFull) {
           reject_obstacle([&] {
             return entry_name(i, entry) + "the simulator holds at most " +
-                   std::to_string(ObstacleTable::kCapacity) + " obstacles";
+                   std::to_string(ObstacleSet::kCapacity) + " obstacles";
           });
+        } else if (result == ObstacleUpdate::kInvalid) {
+          reject_obstacle([&] { return entry_name(i, entry) + to_string(result); });
         }
       }
     }
@@ -342,18 +340,7 @@ class SimNode {
 }  // namespace
 
 std::vector<Obstacle> load_configured_obstacles(const std::string& path) {
-  std::vector<Obstacle> obstacles;
-  const std::vector<dmpfield::Obstacle> configured =
-      parse_obstacles(ConfigNode::load(path)["obstacles"], 3);
-  for (size_t i = 0; i < configured.size(); ++i) {
-    Obstacle obstacle;
-    obstacle.id = -1 - static_cast<int>(i);
-    obstacle.position = configured[i].position;
-    obstacle.velocity = configured[i].velocity;
-    obstacle.radius = configured[i].radius;
-    obstacles.push_back(obstacle);
-  }
-  return obstacles;
+  return parse_obstacles(ConfigNode::load(path)["obstacles"], 3);
 }
 
 int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options) {

@@ -20,19 +20,20 @@
 #include <vector>
 
 #include "common/sim_config.hpp"
-#include "iiwa_sim/obstacle_table.hpp"
+#include "dmpfield/coupling/obstacle_field.hpp"
 
 namespace dmpfield::sim {
 
 struct SimNodeOptions {
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
-  // Permanent obstacles (an experiment file's `obstacles` list), ids -1, -2, ... in order.
+  // Permanent obstacles (an experiment file's `obstacles` list): they never expire and neither
+  // REMOVE nor REMOVE_ALL touches them (negative ids are theirs: messages carry ids >= 0).
   std::vector<Obstacle> obstacles;
 };
 
-// The `obstacles` list of an experiment file (config/README.md) as simulator obstacles with ids
-// -1, -2, ... and no lifetime. Throws dmpfield::ConfigError naming the file and the key.
+// The `obstacles` list of an experiment file (config/README.md), 3-D, in file order. Throws
+// dmpfield::ConfigError naming the file and the key.
 std::vector<Obstacle> load_configured_obstacles(const std::string& path);
 
 // Runs until SIGINT or SIGTERM; returns the exit code 0. Throws ConfigError when the

@@ -1,0 +1,94 @@
+// The obstacles a process knows, over which the fields are summed (report eq. 3.9): permanent
+// ones from a configuration and live ones received at run time, keyed by an int id, moving with
+// their constant velocity and expiring when not refreshed within their lifetime.
+//
+// Motion: an obstacle stored at time `stamp` (s, the caller's clock) with centre o and velocity v
+// is at o + v (t - stamp) at time t. Permanent obstacles have stamp 0.
+// Slots: an obstacle keeps its slot (0..kCapacity-1) from insertion until it is removed or
+// expires, so that a caller can hold one resource per slot (the simulator's ODE geoms); a new
+// obstacle takes the lowest free slot.
+// Real-time use: fixed capacity, nothing allocates after construction, and only the constructor
+// and add_permanent (configuration time) throw.
+#pragma once
+
+#include <array>
+
+#include "dmpfield/coupling/obstacle_field.hpp"
+
+namespace dmpfield {
+
+enum class ObstacleUpdate {
+  kAdded,
+  kUpdated,
+  kRemoved,
+  kUnknownId,  // remove of an id that no live obstacle has
+  kFull,       // no free slot for a new id: nothing changed
+  kInvalid,    // the obstacle, its dimension, the lifetime or the time is invalid: nothing changed
+};
+
+const char* to_string(ObstacleUpdate update);
+
+class ObstacleSet {
+ public:
+  static constexpr int kCapacity = 64;
+
+  // Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
+  // `clearance_radius` (m, finite, >= 0) is added to every radius in field_obstacles() so that
+  // the field keeps a point that much further away. Throws std::invalid_argument naming the
+  // parameter and its value.
+  explicit ObstacleSet(int dimension, double clearance_radius = 0.0);
+
+  // A permanent obstacle (configuration time): at obstacle.position at t = 0, never expires, not
+  // addressed by update, remove or remove_all_live. Throws std::invalid_argument when it fails
+  // Obstacle::validate, has another dimension or no slot is free.
+  void add_permanent(const Obstacle& obstacle);
+
+  // Adds the live obstacle `id`, or replaces the one with that id in its slot: at
+  // obstacle.position at time `now` (s) and removed by expire once not refreshed for more than
+  // `lifetime` s (0: never). kInvalid unless obstacle.is_valid(), it has `dimension` entries,
+  // lifetime is finite and >= 0 and now is finite; kFull for a new id without a free slot.
+  ObstacleUpdate update(int id, const Obstacle& obstacle, double lifetime, double now);
+  ObstacleUpdate remove(int id);  // kRemoved or kUnknownId
+  void remove_all_live();
+
+  // Removes the live obstacles with lifetime > 0 and now - stamp > lifetime; returns how many.
+  int expire(double now);
+
+  bool active(int slot) const { return entries_[slot].active; }  // 0 <= slot < kCapacity
+  // The obstacle in `slot` at time `now` (s): position o + v (now - stamp), its true radius.
+  // Precondition: active(slot).
+  Obstacle at(int slot, double now) const;
+
+  // Copies every obstacle at(slot, now), in slot order, into the contiguous arrays below, which
+  // then hold gathered() obstacles until the next gather.
+  void gather(double now);
+  // True radii, for clearances (min_surface_distance).
+  const Obstacle* obstacles() const { return current_.data(); }
+  // Radii + clearance_radius, for obstacle_coupling.
+  const Obstacle* field_obstacles() const { return field_.data(); }
+  int gathered() const { return gathered_; }
+
+  int size() const { return size_; }  // permanent and live obstacles
+
+ private:
+  struct Entry {
+    Obstacle obstacle;  // at obstacle.position at `stamp`
+    double stamp = 0.0;
+    double lifetime = 0.0;
+    int id = 0;
+    bool permanent = false;
+    bool active = false;
+  };
+  int find_live(int id) const;  // its slot, -1 when no live obstacle has that id
+  int free_slot() const;        // the lowest, -1 when full
+
+  int dimension_;
+  double clearance_radius_;
+  int size_ = 0;
+  int gathered_ = 0;
+  std::array<Entry, kCapacity> entries_;
+  std::array<Obstacle, kCapacity> current_;
+  std::array<Obstacle, kCapacity> field_;
+};
+
+}  // namespace dmpfield

@@ -1,0 +1,52 @@
+// dmp-monitor: watches one closed-loop run over LCM and reports it as JSON (see monitor_node.hpp).
+#include <cstdio>
+#include <stdexcept>
+
+#include "common/command_line.hpp"
+#include "common/sim_config.hpp"
+#include "dmp_monitor/monitor_node.hpp"
+
+namespace {
+
+constexpr char kUsage[] =
+    "usage: dmp-monitor [--lcm-url URL] [--timeout S] [--quiet] [--urdf FILE]\n"
+    "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
+    "  --timeout S     wall time (s, > 0) to wait for the planner's DONE or FAULT (default 120)\n"
+    "  --quiet         no progress lines, only the final JSON line\n"
+    "  --urdf FILE     the arm's URDF, for the joint limits (default\n"
+    "                  <repo>/config/robots/iiwa14.urdf)\n"
+    "Subscribes IIWA_STATUS, PLANNER_STATE, IIWA_COMMAND. Prints a progress line every second\n"
+    "and, as its last line, one JSON object summarising the run. Exit codes: 0 when the planner\n"
+    "reported DONE and the arm had no contact, 1 otherwise (fault, timeout, contacts, errors), 2\n"
+    "for a bad command line.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dmpfield;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  monitor::MonitorOptions options;
+  try {
+    const nodes::CommandLine command_line(argc, argv, {"--lcm-url", "--timeout", "--urdf"},
+                                          {"--quiet", "--help"});
+    if (command_line.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    const std::string root = nodes::find_repo_root();
+    options.lcm_url = nodes::lcm_url(command_line);
+    options.timeout = command_line.number("--timeout", options.timeout, 1e-3, 1e6);
+    options.quiet = command_line.has("--quiet");
+    options.urdf =
+        command_line.text("--urdf", (root.empty() ? "." : root) + "/config/robots/iiwa14.urdf");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "dmp-monitor: %s\n", e.what());
+    return 2;
+  }
+  try {
+    return monitor::run_monitor(options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dmp-monitor: error: %s\n", e.what());
+    return 1;
+  }
+}

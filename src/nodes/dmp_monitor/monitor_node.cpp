@@ -1,0 +1,116 @@
+#include "dmp_monitor/monitor_node.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/bounded_decode.hpp"
+#include "common/channels.hpp"
+#include "common/lcm_loop.hpp"
+#include "common/log_rate.hpp"
+#include "common/message_checks.hpp"
+#include "dmp_monitor/run_monitor.hpp"
+
+namespace dmpfield::monitor {
+namespace {
+
+constexpr double kProgressPeriod = 1.0;  // s of wall time between progress lines
+
+class MonitorNode {
+ public:
+  MonitorNode(const MonitorOptions& options, const nodes::StopSignals& signals)
+      : options_(options),
+        monitor_(SerialChain::from_urdf_file(options.urdf)),
+        lcm_(options.lcm_url),
+        loop_(lcm_, signals) {
+    const int n = monitor_.num_joints();
+    status_.joint_position_measured.reserve(n);
+    status_.joint_velocity_estimated.reserve(n);
+    status_.joint_velocity_commanded.reserve(n);
+    status_.joint_torque_measured.reserve(n);
+    lcm_.subscribe(nodes::kIiwaStatusChannel, &MonitorNode::on_status, this);
+    lcm_.subscribe(nodes::kPlannerStateChannel, &MonitorNode::on_planner_state, this);
+    lcm_.subscribe(nodes::kIiwaCommandChannel, &MonitorNode::on_command, this);
+  }
+
+  int run() {
+    if (!options_.quiet) {
+      std::printf("dmp-monitor: listening on %s, %s, %s (timeout %g s)\n",
+                  nodes::kIiwaStatusChannel, nodes::kPlannerStateChannel,
+                  nodes::kIiwaCommandChannel, options_.timeout);
+    }
+    const double start = nodes::monotonic_seconds();
+    const double deadline = start + options_.timeout;
+    double next_progress = start + kProgressPeriod;
+    while (!monitor_.finished() && !nodes::StopSignals::requested()) {
+      const double now = nodes::monotonic_seconds();
+      if (now >= deadline) break;
+      if (now >= next_progress) {
+        if (!options_.quiet) std::printf("%s\n", monitor_.progress_line().c_str());
+        next_progress += kProgressPeriod;
+      }
+      loop_.handle_until(std::min(deadline, next_progress), [this] { return monitor_.finished(); });
+    }
+    monitor_.finish(nodes::StopSignals::requested() ? RunEnd::kInterrupted : RunEnd::kTimeout);
+    const RunSummary summary = monitor_.summary();
+    if (!options_.quiet) std::printf("%s\n", monitor_.progress_line().c_str());
+    std::printf("%s\n", to_json(summary).c_str());
+    return exit_code(summary);
+  }
+
+ private:
+  template <class Reason>
+  void reject(const char* channel, Reason reason) {
+    monitor_.on_rejected();
+    ++rejected_;
+    if (nodes::should_log(rejected_)) {
+      std::fprintf(stderr, "dmp-monitor: ignored %s: %s (%lld ignored so far)\n", channel,
+                   reason().c_str(), rejected_);
+    }
+  }
+
+  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    if (!nodes::decode_bounded(status_, buffer->data, static_cast<int>(buffer->data_size),
+                               4 * static_cast<int>(sizeof(double)))) {
+      reject(nodes::kIiwaStatusChannel,
+             [] { return std::string("not a decodable iiwa_status_t"); });
+      return;
+    }
+    const nodes::MessageCheck check = nodes::check_iiwa_status(status_, monitor_.num_joints());
+    if (!check.ok()) {
+      reject(nodes::kIiwaStatusChannel, [&check] { return nodes::describe(check); });
+      return;
+    }
+    monitor_.on_status(status_);
+  }
+
+  void on_planner_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    if (state_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) < 0) {
+      reject(nodes::kPlannerStateChannel,
+             [] { return std::string("not a decodable planner_state_t"); });
+      return;
+    }
+    monitor_.on_planner_state(state_);
+  }
+
+  void on_command(const lcm::ReceiveBuffer*, const std::string&) { monitor_.on_command(); }
+
+  const MonitorOptions options_;
+  RunMonitor monitor_;
+  lcm::LCM lcm_;
+  nodes::LcmLoop loop_;
+  iiwa_status_t status_{};
+  planner_state_t state_{};
+  long long rejected_ = 0;
+};
+
+}  // namespace
+
+int run_monitor(const MonitorOptions& options) {
+  const nodes::StopSignals signals;
+  MonitorNode node(options, signals);
+  return node.run();
+}
+
+}  // namespace dmpfield::monitor

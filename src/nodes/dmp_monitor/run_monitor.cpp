@@ -1,0 +1,220 @@
+#include "dmp_monitor/run_monitor.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace dmpfield::monitor {
+namespace {
+
+const char* planner_state_name(std::int8_t state) {
+  switch (state) {
+    case planner_state_t::WAITING:
+      return "waiting";
+    case planner_state_t::APPROACHING:
+      return "approaching";
+    case planner_state_t::RUNNING:
+      return "running";
+    case planner_state_t::DONE:
+      return "done";
+    case planner_state_t::FAULT:
+      return "fault";
+  }
+  return "unknown";
+}
+
+// min(current, value), treating a NaN current as "none yet".
+double min_of(double current, double value) {
+  return std::isnan(current) ? value : std::min(current, value);
+}
+
+double max_of(double current, double value) {
+  return std::isnan(current) ? value : std::max(current, value);
+}
+
+class JsonWriter {
+ public:
+  JsonWriter() { text_ = "{"; }
+
+  void field(const char* name, const std::string& value) {
+    key(name);
+    text_ += '"';
+    for (const char c : value) {
+      if (c == '"' || c == '\\') {
+        text_ += '\\';
+        text_ += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        char escaped[8];
+        std::snprintf(escaped, sizeof(escaped), "\\u%04x", static_cast<unsigned>(c));
+        text_ += escaped;
+      } else {
+        text_ += c;
+      }
+    }
+    text_ += '"';
+  }
+
+  void field(const char* name, double value) {
+    key(name);
+    if (!std::isfinite(value)) {
+      text_ += "null";
+      return;
+    }
+    char number[32];
+    std::snprintf(number, sizeof(number), "%.9g", value);
+    text_ += number;
+  }
+
+  void field(const char* name, long long value) {
+    key(name);
+    text_ += std::to_string(value);
+  }
+
+  std::string finish() { return text_ + "}"; }
+
+ private:
+  void key(const char* name) {
+    if (text_.size() > 1) text_ += ", ";
+    text_ += '"';
+    text_ += name;
+    text_ += "\": ";
+  }
+
+  std::string text_;
+};
+
+}  // namespace
+
+const char* to_string(RunEnd end) {
+  switch (end) {
+    case RunEnd::kRunning:
+      return "running";
+    case RunEnd::kDone:
+      return "done";
+    case RunEnd::kFault:
+      return "fault";
+    case RunEnd::kTimeout:
+      return "timeout";
+    case RunEnd::kInterrupted:
+      return "interrupted";
+  }
+  return "running";
+}
+
+RunMonitor::RunMonitor(const SerialChain& chain)
+    : lower_(chain.lower_limits()),
+      upper_(chain.upper_limits()),
+      velocity_(chain.velocity_limits()),
+      period_error_us_(kTimingBins),
+      tick_compute_us_(kTimingBins) {}
+
+void RunMonitor::on_status(const iiwa_status_t& status) {
+  if (finished()) return;
+  ++summary_.statuses;
+  if (std::isnan(first_sim_time_)) first_sim_time_ = status.sim_time;
+  last_sim_time_ = status.sim_time;
+  for (int j = 0; j < num_joints(); ++j) {
+    const double q = status.joint_position_measured[j];
+    summary_.min_limit_margin_rad =
+        min_of(summary_.min_limit_margin_rad, std::min(q - lower_[j], upper_[j] - q));
+    summary_.max_velocity_ratio = max_of(
+        summary_.max_velocity_ratio, std::fabs(status.joint_velocity_estimated[j]) / velocity_[j]);
+  }
+  if (status.flange_clearance < kNoObstacleClearance) {
+    summary_.min_clearance_m = min_of(summary_.min_clearance_m, status.flange_clearance);
+  }
+  if (status.arm_clearance < kNoObstacleClearance) {
+    summary_.min_arm_clearance_m = min_of(summary_.min_arm_clearance_m, status.arm_clearance);
+  }
+  if (status.watchdog_engaged && !watchdog_was_engaged_) ++summary_.watchdog_engaged_count;
+  watchdog_was_engaged_ = status.watchdog_engaged;
+  summary_.contacts = status.contacts_total;
+  summary_.commands_rejected = status.commands_rejected;
+  summary_.obstacles_rejected = status.obstacles_rejected;
+}
+
+void RunMonitor::on_planner_state(const planner_state_t& state) {
+  if (finished()) return;
+  ++summary_.planner_states;
+  summary_.planner_state = planner_state_name(state.state);
+  summary_.phase = state.phase;
+  summary_.goal_position_error_m = state.goal_position_error;
+  summary_.goal_orientation_error_rad = state.goal_orientation_error;
+  summary_.commands_sent = state.commands_sent;
+  summary_.messages_rejected = state.messages_rejected;
+  summary_.overruns = state.overruns;
+  if (state.state != planner_state_t::WAITING) tick_compute_us_.add(state.tick_compute_us);
+  if (state.state == planner_state_t::RUNNING) {
+    period_error_us_.add(std::fabs(state.period_error_us));
+  }
+  if (state.state == planner_state_t::DONE) summary_.state = RunEnd::kDone;
+  if (state.state == planner_state_t::FAULT) {
+    summary_.state = RunEnd::kFault;
+    summary_.fault = state.fault;
+  }
+}
+
+void RunMonitor::finish(RunEnd end) {
+  if (!finished()) summary_.state = end;
+}
+
+RunSummary RunMonitor::summary() const {
+  RunSummary summary = summary_;
+  summary.period_error_p99_us = period_error_us_.percentile(0.99);
+  summary.tick_compute_p99_us = tick_compute_us_.percentile(0.99);
+  summary.tick_compute_max_us = tick_compute_us_.max();
+  summary.duration_s = std::isnan(first_sim_time_) ? 0.0 : last_sim_time_ - first_sim_time_;
+  return summary;
+}
+
+std::string RunMonitor::progress_line() const {
+  const auto or_minus_one = [](double value) { return std::isnan(value) ? -1.0 : value; };
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "dmp-monitor: sim t = %.1f s, planner %s phase %.3f, goal %.4f m %.4f rad, "
+                "clearance flange %.3f m arm %.3f m, contacts %lld, commands %lld sent %lld seen "
+                "%lld rejected",
+                std::isnan(last_sim_time_) ? 0.0 : last_sim_time_ - first_sim_time_,
+                summary_.planner_state.c_str(), or_minus_one(summary_.phase),
+                or_minus_one(summary_.goal_position_error_m),
+                or_minus_one(summary_.goal_orientation_error_rad),
+                or_minus_one(summary_.min_clearance_m), or_minus_one(summary_.min_arm_clearance_m),
+                summary_.contacts, summary_.commands_sent, summary_.commands_received,
+                summary_.commands_rejected);
+  return line;
+}
+
+std::string to_json(const RunSummary& s) {
+  JsonWriter json;
+  json.field("state", std::string(to_string(s.state)));
+  json.field("fault", s.fault);
+  json.field("planner_state", s.planner_state);
+  json.field("phase", s.phase);
+  json.field("goal_position_error_m", s.goal_position_error_m);
+  json.field("goal_orientation_error_rad", s.goal_orientation_error_rad);
+  json.field("min_clearance_m", s.min_clearance_m);
+  json.field("min_arm_clearance_m", s.min_arm_clearance_m);
+  json.field("contacts", s.contacts);
+  json.field("commands_sent", s.commands_sent);
+  json.field("commands_received", s.commands_received);
+  json.field("commands_rejected", s.commands_rejected);
+  json.field("obstacles_rejected", s.obstacles_rejected);
+  json.field("messages_rejected", s.messages_rejected);
+  json.field("monitor_rejected", s.monitor_rejected);
+  json.field("overruns", s.overruns);
+  json.field("watchdog_engaged_count", s.watchdog_engaged_count);
+  json.field("period_error_p99_us", s.period_error_p99_us);
+  json.field("tick_compute_p99_us", s.tick_compute_p99_us);
+  json.field("tick_compute_max_us", s.tick_compute_max_us);
+  json.field("duration_s", s.duration_s);
+  json.field("max_velocity_ratio", s.max_velocity_ratio);
+  json.field("min_limit_margin_rad", s.min_limit_margin_rad);
+  json.field("statuses", s.statuses);
+  json.field("planner_states", s.planner_states);
+  return json.finish();
+}
+
+int exit_code(const RunSummary& summary) {
+  return summary.state == RunEnd::kDone && summary.contacts == 0 ? 0 : 1;
+}
+
+}  // namespace dmpfield::monitor

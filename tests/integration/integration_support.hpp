@@ -1,0 +1,310 @@
+// Support for the closed-loop integration tests, which run inside a private network namespace
+// (ctest starts each case under tools/netns-run) and talk LCM over its loopback multicast:
+// - a temporary folder for generated configs, LCM logs and launch's run folders;
+// - Script: tools/launch (or any program) in the background with its stdout in a file;
+// - launch(): one tools/launch run to its end, its last line read as JSON;
+// - Bus: the test's own LCM endpoint (statuses and planner states in, invalid messages out).
+// The node binaries come from $DMPFIELD_BIN (bin_path, ChildProcess of nodes/process.hpp), the
+// repository from $DMPFIELD_ROOT (both set by ctest).
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner_state_t.hpp"
+#include "integration/json.hpp"
+#include "nodes/process.hpp"
+#include "test_support.hpp"
+
+namespace dmpfield::test {
+
+inline double wall_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+inline std::string repo_path(const std::string& relative) {
+  const char* root = std::getenv("DMPFIELD_ROOT");
+  assert_non_null(root);
+  return std::string(root) + "/" + relative;
+}
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream file(path);
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+// Stops the test process's children that are still running at exit: a failed cmocka assertion
+// jumps out of the test (skipping the destructors of Script and ChildProcess), and a leftover
+// simulator would keep ctest waiting on its output. SIGTERM first (tools/launch then stops its
+// own processes), SIGKILL to each child's process group after 10 s.
+inline void stop_leftover_children() {
+  std::vector<pid_t> children;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = read_text(entry.path().string() + "/stat");
+    const std::size_t end_of_name = stat.rfind(')');
+    if (end_of_name == std::string::npos) continue;
+    char state = 0;
+    int parent = 0;
+    if (std::sscanf(stat.c_str() + end_of_name + 1, " %c %d", &state, &parent) == 2 &&
+        parent == getpid()) {
+      children.push_back(static_cast<pid_t>(std::stoi(name)));
+    }
+  }
+  for (const pid_t child : children) kill(child, SIGTERM);
+  const double deadline = wall_seconds() + 10.0;
+  for (const pid_t child : children) {
+    while (waitpid(child, nullptr, WNOHANG) == 0 && wall_seconds() < deadline) {
+      const timespec pause{0, 10000000};
+      nanosleep(&pause, nullptr);
+    }
+    kill(-child, SIGKILL);
+    kill(child, SIGKILL);
+    waitpid(child, nullptr, WNOHANG);
+  }
+}
+
+inline const bool g_stop_leftover_children_at_exit = std::atexit(stop_leftover_children) == 0;
+
+// The test process's temporary folder (created on first use, removed at exit); launch's run
+// folders go under it too ($DMPFIELD_RUN_DIR is set per run).
+inline const std::string& temp_dir() {
+  static std::string dir;
+  if (dir.empty()) {
+    char pattern[] = "/tmp/dmpfield_integration_XXXXXX";
+    assert_non_null(mkdtemp(pattern));
+    dir = pattern;
+    std::atexit([] {
+      stop_leftover_children();
+      std::filesystem::remove_all(dir);
+    });
+  }
+  return dir;
+}
+
+// Writes text to temp_dir()/name; returns the path.
+inline std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = temp_dir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// A program in the background, in a process group of its own, stdout into a file, stderr
+// inherited (ctest shows it on failure). The destructor stops a program still running: SIGTERM
+// (tools/launch then stops its processes), SIGKILL to its group after 10 s.
+class Script {
+ public:
+  Script(const std::string& path, const std::vector<std::string>& args) {
+    static int runs = 0;
+    stdout_path_ = temp_dir() + "/stdout_" + std::to_string(++runs) + ".txt";
+    std::vector<std::string> strings = {path};
+    strings.insert(strings.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& s : strings) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path_.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attributes, 0);
+    const int error = posix_spawn(&pid_, argv[0], &actions, &attributes, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    posix_spawnattr_destroy(&attributes);
+    if (error != 0) {
+      std::fprintf(stderr, "cannot start %s\n", path.c_str());
+      fail();
+    }
+  }
+
+  ~Script() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    if (wait(10.0) == kTimedOut) {
+      kill(-pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+
+  Script(const Script&) = delete;
+  Script& operator=(const Script&) = delete;
+
+  static constexpr int kTimedOut = -2;
+
+  // Waits up to timeout_s: the exit code, -1 after a signal, kTimedOut (still running).
+  int wait(double timeout_s) {
+    const double deadline = wall_seconds() + timeout_s;
+    int status = 0;
+    while (waitpid(pid_, &status, WNOHANG) == 0) {
+      if (wall_seconds() > deadline) return kTimedOut;
+      const timespec pause{0, 5000000};
+      nanosleep(&pause, nullptr);
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  std::string output() const { return read_text(stdout_path_); }
+
+ private:
+  pid_t pid_ = -1;
+  std::string stdout_path_;
+};
+
+// The last non-empty line of text.
+inline std::string last_line(const std::string& text) {
+  std::size_t end = text.find_last_not_of('\n');
+  if (end == std::string::npos) return "";
+  const std::size_t start = text.rfind('\n', end);
+  return text.substr(start == std::string::npos ? 0 : start + 1,
+                     end - (start == std::string::npos ? 0 : start + 1) + 1);
+}
+
+struct LaunchResult {
+  int exit_code;
+  FlatJson summary;  // launch's last line
+};
+
+// Starts tools/launch CONFIG args... with a run folder under temp_dir().
+inline Script start_launch(const std::string& config, const std::vector<std::string>& args) {
+  static int runs = 0;
+  setenv("DMPFIELD_RUN_DIR", (temp_dir() + "/run_" + std::to_string(++runs)).c_str(), 1);
+  std::vector<std::string> all = {config};
+  all.insert(all.end(), args.begin(), args.end());
+  return Script(repo_path("tools/launch"), all);
+}
+
+// Waits for a launch started with start_launch (at most timeout_s) and reads its summary; the
+// whole output goes to stderr for the test log.
+inline LaunchResult finish_launch(Script& script, double timeout_s = 120.0) {
+  const int code = script.wait(timeout_s);
+  const std::string output = script.output();
+  std::fprintf(stderr, "--- tools/launch output (exit code %d):\n%s---\n", code, output.c_str());
+  assert_true(code != Script::kTimedOut);
+  return LaunchResult{code, FlatJson(last_line(output))};
+}
+
+inline LaunchResult launch(const std::string& config, const std::vector<std::string>& args) {
+  Script script = start_launch(config, args);
+  return finish_launch(script);
+}
+
+// The test's LCM endpoint on the namespace's default multicast URL.
+class Bus {
+ public:
+  Bus() {
+    assert_true(lcm_.good());
+    lcm_.subscribe("IIWA_STATUS", &Bus::on_status, this);
+    lcm_.subscribe("PLANNER_STATE", &Bus::on_state, this);
+  }
+
+  // Handles messages until done() holds (true) or timeout_s of wall time passed (false).
+  bool wait_until(const std::function<bool()>& done, double timeout_s) {
+    const double deadline = wall_seconds() + timeout_s;
+    while (!done()) {
+      if (wall_seconds() > deadline) return false;
+      lcm_.handleTimeout(10);
+    }
+    return true;
+  }
+
+  const iiwa_status_t& status() const { return status_; }
+  const planner_state_t& state() const { return state_; }
+  bool has_status() const { return statuses_ > 0; }
+  bool has_state() const { return states_ > 0; }
+  // Every status received from now on is appended to log (nullptr: none).
+  void record(std::vector<iiwa_status_t>* log) { log_ = log; }
+
+  // Waits until the planner is RUNNING with at least dmp_time s of DMP time.
+  void wait_running(double dmp_time, double timeout_s = 60.0) {
+    const bool running = wait_until(
+        [this, dmp_time] {
+          return has_state() && state_.state == planner_state_t::RUNNING && state_.time >= dmp_time;
+        },
+        timeout_s);
+    if (!running) {
+      std::fprintf(stderr, "the planner was not running at DMP time %g s within %g s\n", dmp_time,
+                   timeout_s);
+      fail();
+    }
+  }
+
+  void command(const iiwa_command_t& msg) {
+    assert_int_equal(lcm_.publish("IIWA_COMMAND", &msg), 0);
+  }
+
+  void obstacles(const std::vector<obstacle_t>& entries) {
+    obstacles_t msg{};
+    msg.num_obstacles = static_cast<std::int32_t>(entries.size());
+    msg.obstacles = entries;
+    assert_int_equal(lcm_.publish("OBSTACLES", &msg), 0);
+  }
+
+ private:
+  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    assert_true(status_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
+    ++statuses_;
+    if (log_ != nullptr) log_->push_back(status_);
+  }
+
+  void on_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    assert_true(state_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
+    ++states_;
+  }
+
+  lcm::LCM lcm_;
+  iiwa_status_t status_{};
+  planner_state_t state_{};
+  long long statuses_ = 0;
+  long long states_ = 0;
+  std::vector<iiwa_status_t>* log_ = nullptr;
+};
+
+// A planner configuration: config/<name> with extra lines appended to its `planner` section
+// (which must be the file's last section) and the URDF by absolute path, written to temp_dir().
+inline std::string planner_variant(const std::string& name, const std::string& file,
+                                   const std::string& planner_lines) {
+  std::string text = read_text(repo_path("config/" + name));
+  const std::size_t planner = text.find("\nplanner:\n");
+  bool last = planner != std::string::npos;
+  for (std::size_t at = planner + 1; last && (at = text.find('\n', at)) != std::string::npos;
+       ++at) {
+    const char next = at + 1 < text.size() ? text[at + 1] : ' ';
+    last = next == ' ' || next == '#' || next == '\n';
+  }
+  if (!last) {
+    std::fprintf(stderr, "config/%s: 'planner:' is not its last (block) section\n", name.c_str());
+    fail();
+  }
+  if (text.back() != '\n') text += '\n';
+  text += "  urdf: " + repo_path("config/robots/iiwa14.urdf") + "\n" + planner_lines;
+  return write_temp(file, text);
+}
+
+}  // namespace dmpfield::test

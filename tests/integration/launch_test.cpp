@@ -1,0 +1,181 @@
+// tools/launch end to end: every closed-loop experiment config/iiwa_*.yaml runs in lockstep
+// (deterministic) to its goal with no contact, within the velocity and position limits;
+// iiwa_6dof_obstacle.yaml also in real time. Plus the command lines of tools/launch and
+// dmp-monitor. Each case runs in a private network namespace (ctest runs the binary under
+// tools/netns-run), where the processes talk over LCM's default multicast URL.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "integration/integration_support.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::test::FlatJson;
+using dmpfield::test::launch;
+using dmpfield::test::LaunchResult;
+using dmpfield::test::repo_path;
+using dmpfield::test::temp_dir;
+
+constexpr double kGoalPosition = 5e-3;     // m
+constexpr double kGoalOrientation = 0.02;  // rad
+
+struct Experiment {
+  const char* file;          // under config/
+  bool orientation_control;  // the mode controls the flange's orientation (pose, joint)
+  bool obstacles;            // the file lists obstacles
+};
+
+// Every config/iiwa_*.yaml (every_iiwa_config_has_a_case checks that none is missing).
+const Experiment kExperiments[] = {
+    {"iiwa_6dof.yaml", true, false},        {"iiwa_6dof_obstacle.yaml", true, true},
+    {"iiwa_cartesian.yaml", false, false},  {"iiwa_joint_space.yaml", true, false},
+    {"iiwa_obstacle_3d.yaml", false, true},
+};
+
+const Experiment& experiment(const std::string& file) {
+  for (const Experiment& e : kExperiments) {
+    if (file == e.file) return e;
+  }
+  std::fprintf(stderr, "no experiment %s\n", file.c_str());
+  fail();
+  return kExperiments[0];
+}
+
+// The checks every successful run passes.
+void expect_goal_reached(const LaunchResult& run, const Experiment& e) {
+  const FlatJson& s = run.summary;
+  assert_int_equal(run.exit_code, 0);
+  assert_string_equal(s.text("state").c_str(), "done");
+  ASSERT_BELOW(s.number("goal_position_error_m"), kGoalPosition);
+  if (e.orientation_control) ASSERT_BELOW(s.number("goal_orientation_error_rad"), kGoalOrientation);
+  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
+  assert_true(s.number("max_velocity_ratio") > 0.05);  // it moved
+  assert_true(s.number("min_limit_margin_rad") > 0.0);
+  if (e.obstacles) {
+    assert_true(s.number("min_clearance_m") > 0.0);
+    assert_true(s.number("min_arm_clearance_m") > 0.0);
+  } else {
+    assert_true(s.is_null("min_clearance_m"));
+    assert_true(s.is_null("min_arm_clearance_m"));
+  }
+  assert_int_equal(static_cast<long long>(s.number("commands_rejected")), 0);
+  assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+  assert_int_equal(static_cast<long long>(s.number("watchdog_engaged_count")), 0);
+  assert_true(s.number("commands_sent") > 1000.0);
+  assert_true(s.number("duration_s") > 1.0);
+}
+
+LaunchResult expect_lockstep_run(const std::string& file,
+                                 const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {"--lockstep"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const LaunchResult run = launch(repo_path("config/" + file), args);
+  expect_goal_reached(run, experiment(file));
+  // Lockstep: one command per status and no clock, so no period error.
+  ASSERT_NEAR(run.summary.number("period_error_p99_us"), 0.0, 0.0);
+  assert_int_equal(static_cast<long long>(run.summary.number("overruns")), 0);
+  return run;
+}
+
+// Also with --log: the LCM log is written and named in the summary; the run folder holds each
+// process's output.
+void lockstep_iiwa_6dof(void**) {
+  const std::string log = temp_dir() + "/iiwa_6dof.lcmlog";
+  const LaunchResult run = expect_lockstep_run("iiwa_6dof.yaml", {"--log", log});
+  assert_string_equal(run.summary.text("log").c_str(), log.c_str());
+  assert_true(std::filesystem::file_size(log) > 100000);
+  const std::string run_dir = run.summary.text("run_dir");
+  for (const char* name : {"dmp-monitor", "dmp-planner", "iiwa-sim", "lcm-logger"}) {
+    assert_true(std::filesystem::exists(run_dir + "/" + name + ".log"));
+  }
+  const std::string sim_log = dmpfield::test::read_text(run_dir + "/iiwa-sim.log");
+  assert_true(sim_log.find("iiwa-sim: t = 10.000 s") != std::string::npos);
+}
+
+void lockstep_iiwa_6dof_obstacle(void**) { expect_lockstep_run("iiwa_6dof_obstacle.yaml"); }
+
+void lockstep_iiwa_cartesian(void**) { expect_lockstep_run("iiwa_cartesian.yaml"); }
+
+// Also through --isolated: a namespace of its own inside the test's.
+void lockstep_iiwa_joint_space(void**) {
+  expect_lockstep_run("iiwa_joint_space.yaml", {"--isolated"});
+}
+
+void lockstep_iiwa_obstacle_3d(void**) { expect_lockstep_run("iiwa_obstacle_3d.yaml"); }
+
+void realtime_iiwa_6dof_obstacle(void**) {
+  const LaunchResult run = launch(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
+  expect_goal_reached(run, experiment("iiwa_6dof_obstacle.yaml"));
+  // In real time the planner's clock ticks: the statistics are measured, not zero.
+  assert_true(run.summary.number("tick_compute_max_us") > 0.0);
+  assert_true(run.summary.number("duration_s") > 10.0);
+}
+
+void every_iiwa_config_has_a_case(void**) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(repo_path("config"))) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("iiwa_", 0) != 0 || entry.path().extension() != ".yaml") continue;
+    experiment(name);
+    ++count;
+  }
+  assert_int_equal(count, sizeof(kExperiments) / sizeof(kExperiments[0]));
+}
+
+void launch_bad_command_line_exits_2(void**) {
+  const std::string config = repo_path("config/iiwa_6dof.yaml");
+  const std::vector<std::vector<std::string>> bad = {
+      {},
+      {config, "--bogus"},
+      {config, "--timeout"},
+      {config, "--timeout", "-3"},
+      {"/nonexistent.yaml"},
+      {config, "--sim-config", "/nonexistent.yaml"},
+      {config, config},
+  };
+  for (const std::vector<std::string>& args : bad) {
+    dmpfield::test::Script script(repo_path("tools/launch"), args);
+    assert_int_equal(script.wait(30.0), 2);
+  }
+}
+
+void monitor_bad_command_line_exits_2(void**) {
+  const std::string monitor = dmpfield::test::bin_path("dmp-monitor");
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"--bogus"}, {"--timeout", "0"}, {"--timeout"}}) {
+    dmpfield::test::Script script(monitor, args);
+    assert_int_equal(script.wait(30.0), 2);
+  }
+}
+
+// Without a planner the monitor gives up after --timeout and reports it.
+void monitor_times_out_without_planner(void**) {
+  dmpfield::test::Script script(dmpfield::test::bin_path("dmp-monitor"),
+                                {"--timeout", "0.3", "--quiet"});
+  assert_int_equal(script.wait(30.0), 1);
+  const std::string output = script.output();
+  const FlatJson summary(dmpfield::test::last_line(output));
+  assert_string_equal(summary.text("state").c_str(), "timeout");
+  assert_true(summary.is_null("goal_position_error_m"));
+  assert_int_equal(static_cast<long long>(summary.number("statuses")), 0);
+  assert_int_equal(output.find('\n'), output.size() - 1);  // --quiet: the JSON line only
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(lockstep_iiwa_6dof),
+    cmocka_unit_test(lockstep_iiwa_6dof_obstacle),
+    cmocka_unit_test(lockstep_iiwa_cartesian),
+    cmocka_unit_test(lockstep_iiwa_joint_space),
+    cmocka_unit_test(lockstep_iiwa_obstacle_3d),
+    cmocka_unit_test(realtime_iiwa_6dof_obstacle),
+    cmocka_unit_test(every_iiwa_config_has_a_case),
+    cmocka_unit_test(launch_bad_command_line_exits_2),
+    cmocka_unit_test(monitor_bad_command_line_exits_2),
+    cmocka_unit_test(monitor_times_out_without_planner))
+// clang-format on

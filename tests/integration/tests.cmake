@@ -1,0 +1,34 @@
+# The closed loop as real processes: dmp-monitor's statistics in-process (label unit), then
+# tools/launch, dmp-planner, iiwa-sim, obstacle-send and dmp-monitor over UDP multicast LCM
+# (label integration).
+#
+# Integration tests: each ctest case runs its test binary inside a private network namespace
+# through tools/netns-run (the target's CROSSCOMPILING_EMULATOR, which CMake puts in front of the
+# test command), so that the processes of one case talk over that namespace's loopback and
+# nothing else hears them. netns-run exits 77 when namespaces are unavailable: ctest reports the
+# case as skipped. The binaries come from $DMPFIELD_BIN (this build's bin/).
+if(NOT TARGET dmpfield_dmp_monitor)
+  return()
+endif()
+
+dmpfield_add_test(monitor tests/integration/monitor_test.cpp LIBS dmpfield::dmp_monitor)
+
+set(integration_processes iiwa-sim dmp-planner obstacle-send dmp-monitor)
+foreach(process ${integration_processes})
+  if(NOT TARGET ${process})
+    return()
+  endif()
+endforeach()
+
+dmpfield_add_test(integration_launch tests/integration/launch_test.cpp
+                  LIBS dmpfield_lcmtypes lcm LABELS integration)
+dmpfield_add_test(integration_loop tests/integration/closed_loop_test.cpp
+                  LIBS dmpfield_lcmtypes lcm LABELS integration)
+foreach(name integration_launch integration_loop)
+  add_dependencies(test_${name} ${integration_processes})
+  set_target_properties(test_${name} PROPERTIES
+                        CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
+endforeach()
+get_property(integration_tests DIRECTORY PROPERTY TESTS)
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop)\\.")
+set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
