@@ -1,5 +1,7 @@
 #include "common/message_checks.hpp"
 
+#include "common/bounded_decode.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -91,6 +93,9 @@ std::string describe(const MessageCheck& check) {
       std::snprintf(text, sizeof(text), "%s = %g, expected one of the constants 0..%g", name,
                     check.value, check.bound);
       break;
+    case MessageFault::kUndecodable:
+      std::snprintf(text, sizeof(text), "not a decodable %s", check.field);
+      break;
     case MessageFault::kZeroNorm:
       std::snprintf(text, sizeof(text), "%s has norm %g, expected a quaternion of norm >= %g", name,
                     check.value, check.bound);
@@ -156,6 +161,42 @@ MessageCheck check_planner_goal(const planner_goal_t& msg) {
     return fault(MessageFault::kZeroNorm, "orientation", -1, norm, kMinQuaternionNorm);
   }
   return {};
+}
+
+namespace {
+
+MessageCheck undecodable(const char* type) {
+  MessageCheck check;
+  check.fault = MessageFault::kUndecodable;
+  check.field = type;
+  return check;
+}
+
+}  // namespace
+
+MessageCheck receive_iiwa_status(const void* data, int size, int num_joints, iiwa_status_t& msg) {
+  if (!decode_bounded(msg, data, size, 4 * static_cast<int>(sizeof(double)))) {
+    return undecodable("iiwa_status_t");
+  }
+  return check_iiwa_status(msg, num_joints);
+}
+
+MessageCheck receive_iiwa_command(const void* data, int size, int num_joints, iiwa_command_t& msg) {
+  if (!decode_bounded(msg, data, size, static_cast<int>(sizeof(double)))) {
+    return undecodable("iiwa_command_t");
+  }
+  return check_iiwa_command(msg, num_joints);
+}
+
+MessageCheck receive_obstacles(const void* data, int size, obstacles_t& msg) {
+  static const int entry_bytes = obstacle_t{}._getEncodedSizeNoHash();
+  if (!decode_bounded(msg, data, size, entry_bytes)) return undecodable("obstacles_t");
+  return check_obstacles(msg);
+}
+
+MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& msg) {
+  if (msg.decode(data, 0, size) < 0) return undecodable("planner_goal_t");
+  return check_planner_goal(msg);
 }
 
 }  // namespace dmpfield::nodes

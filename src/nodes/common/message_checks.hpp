@@ -22,6 +22,7 @@ enum class MessageFault {
   kNegative,       // below 0 where >= 0 is required
   kBadEnum,        // an enumeration constant outside [0, bound]
   kZeroNorm,       // a quaternion with a norm (value) too small to normalise
+  kUndecodable,    // the bytes are not a message of the type named by `field`
 };
 
 // field: name of the offending field as in the .lcm file; index: array index, -1 for a scalar.
@@ -55,6 +56,15 @@ MessageCheck check_obstacles(const obstacles_t& msg);
 // position and velocity finite, radius finite and >= 0, lifetime finite and >= 0, gains (lambda_,
 // beta, eta, influence) not +inf. REMOVE and REMOVE_ALL entries need only a valid action.
 MessageCheck check_obstacle(const obstacle_t& obstacle);
+
+// A received message: decoded with decode_bounded (no unbounded allocation for a corrupt count)
+// and checked with the check_* function of its type; kUndecodable when the bytes are not a
+// message of that type. msg is left unspecified unless the result is ok.
+MessageCheck receive_iiwa_status(const void* data, int size, int num_joints, iiwa_status_t& msg);
+MessageCheck receive_iiwa_command(const void* data, int size, int num_joints, iiwa_command_t& msg);
+// The framing only: check each entry with check_obstacle.
+MessageCheck receive_obstacles(const void* data, int size, obstacles_t& msg);
+MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& msg);
 
 // PLANNER_GOAL: position finite; when has_orientation, orientation finite with norm >= 1e-6.
 MessageCheck check_planner_goal(const planner_goal_t& msg);

@@ -5,7 +5,6 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
@@ -71,13 +70,8 @@ class MonitorNode {
   }
 
   void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (!nodes::decode_bounded(status_, buffer->data, static_cast<int>(buffer->data_size),
-                               4 * static_cast<int>(sizeof(double)))) {
-      reject(nodes::kIiwaStatusChannel,
-             [] { return std::string("not a decodable iiwa_status_t"); });
-      return;
-    }
-    const nodes::MessageCheck check = nodes::check_iiwa_status(status_, monitor_.num_joints());
+    const nodes::MessageCheck check = nodes::receive_iiwa_status(
+        buffer->data, static_cast<int>(buffer->data_size), monitor_.num_joints(), status_);
     if (!check.ok()) {
       reject(nodes::kIiwaStatusChannel, [&check] { return nodes::describe(check); });
       return;

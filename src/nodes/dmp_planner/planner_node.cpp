@@ -9,7 +9,6 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
-#include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
@@ -76,7 +75,6 @@ class PlannerNode {
     status_.joint_velocity_commanded.reserve(n_);
     status_.joint_torque_measured.reserve(n_);
     obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
-    obstacle_bytes_ = obstacle_t{}._getEncodedSizeNoHash();
     lcm_.subscribe(nodes::kIiwaStatusChannel, &PlannerNode::on_status, this);
     lcm_.subscribe(nodes::kObstaclesChannel, &PlannerNode::on_obstacles, this);
     lcm_.subscribe(nodes::kPlannerGoalChannel, &PlannerNode::on_goal, this);
@@ -239,13 +237,8 @@ class PlannerNode {
   }
 
   void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (!nodes::decode_bounded(status_, buffer->data, static_cast<int>(buffer->data_size),
-                               4 * static_cast<int>(sizeof(double)))) {
-      reject(nodes::kIiwaStatusChannel,
-             [] { return std::string("not a decodable iiwa_status_t"); });
-      return;
-    }
-    const nodes::MessageCheck check = nodes::check_iiwa_status(status_, n_);
+    const nodes::MessageCheck check =
+        nodes::receive_iiwa_status(buffer->data, static_cast<int>(buffer->data_size), n_, status_);
     if (!check.ok()) {
       reject(nodes::kIiwaStatusChannel, [&check] { return nodes::describe(check); });
       return;
@@ -261,12 +254,8 @@ class PlannerNode {
   }
 
   void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (!nodes::decode_bounded(obstacles_, buffer->data, static_cast<int>(buffer->data_size),
-                               obstacle_bytes_)) {
-      reject(nodes::kObstaclesChannel, [] { return std::string("not a decodable obstacles_t"); });
-      return;
-    }
-    const nodes::MessageCheck framing = nodes::check_obstacles(obstacles_);
+    const nodes::MessageCheck framing =
+        nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
     if (!framing.ok()) {
       reject(nodes::kObstaclesChannel, [&framing] { return nodes::describe(framing); });
       return;
@@ -309,12 +298,8 @@ class PlannerNode {
   }
 
   void on_goal(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (goal_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) < 0) {
-      reject(nodes::kPlannerGoalChannel,
-             [] { return std::string("not a decodable planner_goal_t"); });
-      return;
-    }
-    const nodes::MessageCheck check = nodes::check_planner_goal(goal_);
+    const nodes::MessageCheck check =
+        nodes::receive_planner_goal(buffer->data, static_cast<int>(buffer->data_size), goal_);
     if (!check.ok()) {
       reject(nodes::kPlannerGoalChannel, [&check] { return nodes::describe(check); });
       return;
@@ -353,7 +338,6 @@ class PlannerNode {
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};
-  int obstacle_bytes_ = 1;
   planner_goal_t goal_{};
   iiwa_command_t command_{};
   std::vector<std::uint8_t> command_buffer_;

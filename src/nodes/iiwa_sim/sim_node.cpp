@@ -14,7 +14,6 @@
 #include "dmpfield/config/obstacle_config.hpp"
 
 #include "common/async_log.hpp"
-#include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
@@ -85,7 +84,6 @@ class SimNode {
     status_buffer_.resize(status_.getEncodedSize());
     command_.joint_velocity.reserve(n);
     obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
-    obstacle_bytes_ = obstacle_t{}._getEncodedSizeNoHash();
     lcm_.subscribe(nodes::kIiwaCommandChannel, &SimNode::on_command, this);
     lcm_.subscribe(nodes::kObstaclesChannel, &SimNode::on_obstacles, this);
   }
@@ -230,13 +228,8 @@ class SimNode {
   }
 
   void on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    const int n = sim_->num_joints();
-    if (!nodes::decode_bounded(command_, buffer->data, static_cast<int>(buffer->data_size),
-                               static_cast<int>(sizeof(double)))) {
-      reject_command([] { return std::string("not a decodable iiwa_command_t"); });
-      return;
-    }
-    const nodes::MessageCheck check = nodes::check_iiwa_command(command_, n);
+    const nodes::MessageCheck check = nodes::receive_iiwa_command(
+        buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
     if (!check.ok()) {
       reject_command([&check] { return nodes::describe(check); });
       return;
@@ -267,12 +260,8 @@ class SimNode {
   }
 
   void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (!nodes::decode_bounded(obstacles_, buffer->data, static_cast<int>(buffer->data_size),
-                               obstacle_bytes_)) {
-      reject_obstacle([] { return std::string("not a decodable obstacles_t"); });
-      return;
-    }
-    const nodes::MessageCheck framing = nodes::check_obstacles(obstacles_);
+    const nodes::MessageCheck framing =
+        nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
     if (!framing.ok()) {
       reject_obstacle([&framing] { return nodes::describe(framing); });
       return;
@@ -322,7 +311,6 @@ class SimNode {
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};
-  int obstacle_bytes_ = 1;
 
   double start_wall_ = 0.0;
   std::int64_t awaited_utime_ = 0;
