@@ -1,5 +1,8 @@
 #include "common/lcm_loop.hpp"
 
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <csignal>
@@ -12,6 +15,14 @@ volatile std::sig_atomic_t g_stop = 0;
 void on_stop_signal(int) { g_stop = 1; }
 
 }  // namespace
+
+bool use_realtime_priority(int priority) {
+  sched_param parameters{};
+  parameters.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &parameters) != 0) return false;
+  mlockall(MCL_CURRENT | MCL_FUTURE);
+  return true;
+}
 
 double monotonic_seconds() {
   timespec now{};
@@ -39,6 +50,8 @@ bool StopSignals::requested() { return g_stop != 0; }
 LcmLoop::LcmLoop(lcm::LCM& lcm, const StopSignals& signals)
     : lcm_(lcm), fd_(lcm.good() ? lcm.getFileno() : -1), wait_mask_(signals.wait_mask()) {
   if (!lcm.good()) throw std::runtime_error("LCM is not available (check --lcm-url and the route)");
+  // Wake at the deadline, not up to 50 us after it (Linux's default timer slack).
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
 }
 
 void LcmLoop::wait_and_handle(double seconds) {

@@ -18,6 +18,11 @@ namespace dmpfield::nodes {
 // CLOCK_MONOTONIC in seconds.
 double monotonic_seconds();
 
+// Runs this thread (and the threads it starts later, such as LCM's receive thread) under
+// SCHED_FIFO at `priority` (1..99) with all memory locked, so that a loaded machine does not
+// delay its ticks. Needs root or CAP_SYS_NICE; returns false (and changes nothing) when refused.
+bool use_realtime_priority(int priority);
+
 // Blocks SIGINT and SIGTERM in this thread (and the threads it starts later, such as LCM's)
 // except inside LcmLoop's waits, so a stop request always ends a wait at once.
 // Install once, first thing in main().

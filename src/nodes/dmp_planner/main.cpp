@@ -12,6 +12,7 @@ constexpr char kUsage[] =
     "  --config FILE   planner configuration (dmp, demo, obstacles, planner sections)\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      one tick per IIWA_STATUS instead of a fixed-rate clock\n"
+    "  --rt-priority N run under SCHED_FIFO priority N (1..99; needs root or CAP_SYS_NICE)\n"
     "Subscribes IIWA_STATUS, OBSTACLES, PLANNER_GOAL; publishes IIWA_COMMAND, PLANNER_STATE.\n"
     "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line or configuration, 1 for\n"
     "other errors.\n";
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   planner_node::Options options;
   try {
-    const nodes::CommandLine command_line(argc, argv, {"--config", "--lcm-url"},
+    const nodes::CommandLine command_line(argc, argv, {"--config", "--lcm-url", "--rt-priority"},
                                           {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     options.config_path = command_line.text("--config", "");
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
+    options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "dmp-planner: %s\n", e.what());
     return 2;

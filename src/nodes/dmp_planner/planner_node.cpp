@@ -358,6 +358,11 @@ class PlannerNode {
 
 int run(const PlannerConfig& config, const Options& options) {
   const nodes::StopSignals signals;
+  if (options.realtime_priority > 0 && !nodes::use_realtime_priority(options.realtime_priority)) {
+    std::fprintf(stderr,
+                 "dmp-planner: SCHED_FIFO priority %d refused, using the default scheduler\n",
+                 options.realtime_priority);
+  }
   PlannerNode node(config, options, signals);
   node.run();
   return 0;

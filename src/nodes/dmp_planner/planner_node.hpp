@@ -21,6 +21,7 @@ struct Options {
   std::string config_path;
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
+  int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
 };
 
 // Runs until a stop signal; returns the exit code (0). Throws std::runtime_error when LCM fails,

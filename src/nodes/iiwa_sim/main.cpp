@@ -11,10 +11,12 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
+    "                [--rt-priority N]\n"
     "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      step only when the command answering the last status arrived\n"
+    "  --rt-priority N run under SCHED_FIFO priority N (1..99; needs root or CAP_SYS_NICE)\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
 
@@ -24,7 +26,8 @@ int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   try {
-    const nodes::CommandLine command_line(argc, argv, {"--config", "--obstacles", "--lcm-url"},
+    const nodes::CommandLine command_line(argc, argv,
+                                          {"--config", "--obstacles", "--lcm-url", "--rt-priority"},
                                           {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -36,6 +39,7 @@ int main(int argc, char** argv) {
     sim::SimNodeOptions options;
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
+    options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
     const nodes::SimConfig config = nodes::load_sim_config(path, root);
     if (command_line.has("--obstacles")) {
       options.obstacles = sim::load_configured_obstacles(command_line.text("--obstacles", ""));

@@ -333,6 +333,10 @@ std::vector<Obstacle> load_configured_obstacles(const std::string& path) {
 
 int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options) {
   const nodes::StopSignals signals;
+  if (options.realtime_priority > 0 && !nodes::use_realtime_priority(options.realtime_priority)) {
+    std::fprintf(stderr, "iiwa-sim: SCHED_FIFO priority %d refused, using the default scheduler\n",
+                 options.realtime_priority);
+  }
   SimNode node(config, options, signals);
   node.run();
   return 0;

@@ -27,6 +27,7 @@ namespace dmpfield::sim {
 struct SimNodeOptions {
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
+  int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
   // Permanent obstacles (an experiment file's `obstacles` list): they never expire and neither
   // REMOVE nor REMOVE_ALL touches them (negative ids are theirs: messages carry ids >= 0).
   std::vector<Obstacle> obstacles;
