@@ -1,5 +1,5 @@
-// Test support: cmocka from C++, double-precision near-equality, and a main() that runs one
-// named case (as registered with ctest by dmpfield_add_test) or all of them.
+// Test support: cmocka from C++, double-precision near-equality, expected exceptions, and a main()
+// that runs one named case (as registered with ctest by dmpfield_add_test) or all of them.
 #pragma once
 
 #include <cmath>
@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 extern "C" {
 #include <cmocka.h>
@@ -33,6 +34,25 @@ inline void below(double value, double bound, const char* what, const char* file
                  bound);
     _fail(file, line);
   }
+}
+
+// Runs f, which must throw Error whose message contains every one of `parts`.
+template <class Error, class F>
+void expect_throw(F&& f, const std::vector<std::string>& parts) {
+  try {
+    f();
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    for (const std::string& part : parts) {
+      if (message.find(part) == std::string::npos) {
+        std::fprintf(stderr, "message '%s' lacks '%s'\n", message.c_str(), part.c_str());
+        fail();
+      }
+    }
+    return;
+  }
+  std::fprintf(stderr, "expected an exception naming %s\n", parts.front().c_str());
+  fail();
 }
 
 inline int run(const CMUnitTest* tests, std::size_t count, const char* group, int argc,

@@ -18,28 +18,39 @@ std::string seconds(double value) {
   return text.str();
 }
 
-double demo_dt(const ConfigNode& section) {
-  return section.number("dt", kDefaultDemoDt, Range::positive());
+// The list under key with `size` numbers (as many as the list at size_of), zeros when absent.
+Eigen::VectorXd vector_or_zeros(const ConfigNode& section, const std::string& key, int size,
+                                const std::string& size_of) {
+  if (!section.has(key)) return Eigen::VectorXd::Zero(size);
+  return section.vector(key, size, size_of);
 }
 
-// At least two steps of dt: the three samples a DMP needs.
-double demo_duration(const ConfigNode& section, double dt) {
+// The time step and the duration (s) of a generated demonstration.
+struct Sampling {
+  double dt;
+  double duration;
+};
+
+// dt, then the duration: at least two steps of dt, the three samples a DMP needs.
+Sampling demo_sampling(const ConfigNode& section) {
+  const double dt = section.number("dt", kDefaultDemoDt, Range::positive());
   const double duration = section.number("duration", Range::positive());
   if (duration < 2.0 * dt) {
     std::ostringstream expected;
     expected << "a number >= 2 dt = " << 2.0 * dt << " (at least three samples)";
     section["duration"].fail(expected.str());
   }
-  return duration;
+  return {dt, duration};
 }
 
-OrientationTrajectory slerp_part(const ConfigNode& section, double duration, double dt) {
+OrientationTrajectory slerp_part(const ConfigNode& section, const Sampling& sampling) {
   const Eigen::Quaterniond q0 = section.quaternion("start_orientation");
   const Eigen::Quaterniond q1 = section.quaternion("goal_orientation");
   const SlerpTimeLaw law =
       section.choice("time_law", SlerpTimeLaw::kLinear,
                      {{"linear", SlerpTimeLaw::kLinear}, {"cubic", SlerpTimeLaw::kCubic}});
-  return section.checked([&] { return slerp_trajectory(q0, q1, duration, dt, law); });
+  return section.checked(
+      [&] { return slerp_trajectory(q0, q1, sampling.duration, sampling.dt, law); });
 }
 
 Demonstration min_accel(const ConfigNode& section) {
@@ -55,18 +66,14 @@ Demonstration min_accel(const ConfigNode& section) {
   }
   const std::string start_key = section["start"].path();
   const Eigen::VectorXd goal = section.vector("goal", dims, start_key);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dims);
-  const Eigen::VectorXd v0 =
-      section.has("start_velocity") ? section.vector("start_velocity", dims, start_key) : zero;
-  const Eigen::VectorXd v1 =
-      section.has("goal_velocity") ? section.vector("goal_velocity", dims, start_key) : zero;
-  const double dt = demo_dt(section);
-  const double duration = demo_duration(section, dt);
+  const Eigen::VectorXd v0 = vector_or_zeros(section, "start_velocity", dims, start_key);
+  const Eigen::VectorXd v1 = vector_or_zeros(section, "goal_velocity", dims, start_key);
+  const Sampling sampling = demo_sampling(section);
   Demonstration demo;
   demo.type = DemoType::kMinAccel;
-  demo.position =
-      section.checked([&] { return min_accel_trajectory(start, goal, v0, v1, duration, dt); });
-  if (with_orientation) demo.orientation = slerp_part(section, duration, dt);
+  demo.position = section.checked(
+      [&] { return min_accel_trajectory(start, goal, v0, v1, sampling.duration, sampling.dt); });
+  if (with_orientation) demo.orientation = slerp_part(section, sampling);
   return demo;
 }
 
@@ -77,28 +84,23 @@ Demonstration sine(const ConfigNode& section) {
   const int dims = static_cast<int>(amplitude.size());
   const std::string amplitude_key = section["amplitude"].path();
   const Eigen::VectorXd frequency = section.vector("frequency", dims, amplitude_key);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dims);
-  const Eigen::VectorXd phase =
-      section.has("phase") ? section.vector("phase", dims, amplitude_key) : zero;
-  const Eigen::VectorXd offset =
-      section.has("offset") ? section.vector("offset", dims, amplitude_key) : zero;
-  const double dt = demo_dt(section);
-  const double duration = demo_duration(section, dt);
+  const Eigen::VectorXd phase = vector_or_zeros(section, "phase", dims, amplitude_key);
+  const Eigen::VectorXd offset = vector_or_zeros(section, "offset", dims, amplitude_key);
+  const Sampling sampling = demo_sampling(section);
   Demonstration demo;
   demo.type = DemoType::kSine;
-  demo.position = section.checked(
-      [&] { return sine_trajectory(amplitude, frequency, phase, offset, duration, dt); });
+  demo.position = section.checked([&] {
+    return sine_trajectory(amplitude, frequency, phase, offset, sampling.duration, sampling.dt);
+  });
   return demo;
 }
 
 Demonstration slerp(const ConfigNode& section) {
   section.reject_unknown_keys(
       {"type", "start_orientation", "goal_orientation", "time_law", "duration", "dt"});
-  const double dt = demo_dt(section);
-  const double duration = demo_duration(section, dt);
   Demonstration demo;
   demo.type = DemoType::kSlerp;
-  demo.orientation = slerp_part(section, duration, dt);
+  demo.orientation = slerp_part(section, demo_sampling(section));
   return demo;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -184,8 +185,9 @@ void Planner::measure(const Eigen::Ref<const Eigen::VectorXd>& q) {
   out_.min_clearance =
       min_surface_distance(obstacles_.obstacles(), obstacles_.gathered(), out_.measured_position);
   out_.goal_position_error = (goal_position_ - out_.measured_position).norm();
+  // Position mode has no orientation goal: NaN, "not controlled".
   out_.goal_orientation_error = settings_.mode == ControlMode::kPosition
-                                    ? 0.0
+                                    ? std::numeric_limits<double>::quiet_NaN()
                                     : angle_between(goal_orientation_, out_.measured_orientation);
 }
 
@@ -317,7 +319,8 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
   if (out_.state == PlannerState::kFault) return;
   const bool at_goal = out_.goal_position_error < settings_.goal_tolerance_position &&
-                       out_.goal_orientation_error < settings_.goal_tolerance_orientation;
+                       (settings_.mode == ControlMode::kPosition ||
+                        out_.goal_orientation_error < settings_.goal_tolerance_orientation);
   // At rest: the arm, and the DMP itself (so that it does not leave the goal afterwards).
   const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance &&
                        out_.desired_velocity.cwiseAbs().maxCoeff() < settings_.rest_tolerance;

@@ -1,7 +1,5 @@
 // Demonstration generators, finite differences and the CSV loader.
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -55,23 +53,17 @@ std::string write_file(const char* name, const std::string& text) {
   return path;
 }
 
+// The csv loader must throw std::runtime_error naming needle and the path.
 void expect_csv_error(const std::string& path, const char* needle, bool orientation = false) {
-  try {
-    if (orientation) {
-      load_orientation_csv(path);
-    } else {
-      load_trajectory_csv(path);
-    }
-  } catch (const std::runtime_error& e) {
-    if (std::strstr(e.what(), needle) == nullptr ||
-        std::strstr(e.what(), path.c_str()) == nullptr) {
-      std::fprintf(stderr, "message \"%s\" lacks \"%s\" or the path\n", e.what(), needle);
-      fail();
-    }
-    return;
-  }
-  std::fprintf(stderr, "no error for %s\n", needle);
-  fail();
+  dmpfield::test::expect_throw<std::runtime_error>(
+      [&] {
+        if (orientation) {
+          load_orientation_csv(path);
+        } else {
+          load_trajectory_csv(path);
+        }
+      },
+      {needle, path});
 }
 
 }  // namespace

@@ -92,17 +92,7 @@ static void forcing_gate_leaves_t_below_tau_untouched(void**) {
 }
 
 static void expect_message(const DmpParameters& p, const char* needle) {
-  try {
-    p.validate();
-  } catch (const std::invalid_argument& e) {
-    if (std::string(e.what()).find(needle) == std::string::npos) {
-      std::fprintf(stderr, "message \"%s\" lacks \"%s\"\n", e.what(), needle);
-      fail();
-    }
-    return;
-  }
-  std::fprintf(stderr, "no error for %s\n", needle);
-  fail();
+  dmpfield::test::expect_throw<std::invalid_argument>([&] { p.validate(); }, {needle});
 }
 
 static void invalid_parameters_are_named(void**) {

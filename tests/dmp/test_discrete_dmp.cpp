@@ -247,17 +247,7 @@ static void invalid_inputs_are_rejected_without_change(void**) {
 }
 
 static void expect_invalid(const DmpParameters& p, const Trajectory& demo, const char* needle) {
-  try {
-    DiscreteDmp dmp(p, demo);
-  } catch (const std::invalid_argument& e) {
-    if (std::string(e.what()).find(needle) == std::string::npos) {
-      std::fprintf(stderr, "message \"%s\" lacks \"%s\"\n", e.what(), needle);
-      fail();
-    }
-    return;
-  }
-  std::fprintf(stderr, "no error for %s\n", needle);
-  fail();
+  dmpfield::test::expect_throw<std::invalid_argument>([&] { DiscreteDmp dmp(p, demo); }, {needle});
 }
 
 static void bad_demonstrations_are_rejected_with_a_message(void**) {

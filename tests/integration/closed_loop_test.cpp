@@ -14,20 +14,20 @@
 #include <vector>
 
 #include "integration/integration_support.hpp"
+#include "lcm_test_support.hpp"
 #include "nodes/process.hpp"
 #include "test_support.hpp"
 
 namespace {
 
-using dmpfield::iiwa_command_t;
 using dmpfield::iiwa_status_t;
-using dmpfield::obstacle_t;
 using dmpfield::planner_state_t;
-using dmpfield::test::Bus;
 using dmpfield::test::ChildProcess;
 using dmpfield::test::FlatJson;
 using dmpfield::test::LaunchResult;
+using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
+using dmpfield::test::sphere_obstacle;
 
 constexpr int kJoints = 7;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -50,7 +50,7 @@ std::string live_obstacle_config(const std::string& file, double lambda) {
 
 // A lockstep run of config in which the sphere is sent with obstacle-send at kSendAt.
 LaunchResult run_with_live_sphere(const std::string& config) {
-  Bus bus;
+  LcmTestBus bus;
   dmpfield::test::Script run = dmpfield::test::start_launch(config, {"--lockstep"});
   bus.wait_running(kSendAt);
   assert_true(bus.state().num_obstacles == 0);
@@ -84,7 +84,7 @@ void uncoupled_live_obstacle_is_hit(void**) {
 }
 
 void watchdog_stops_arm_when_planner_killed(void**) {
-  Bus bus;
+  LcmTestBus bus;
   // A short lockstep timeout: without commands the simulator steps every 5 ms of wall time.
   ChildProcess sim(
       "iiwa-sim",
@@ -167,22 +167,15 @@ void expect_same_end(const LaunchResult& run, const LaunchResult& reference) {
 
 void invalid_commands_are_rejected(void**) {
   const LaunchResult reference = reference_run();
-  Bus bus;
+  LcmTestBus bus;
   dmpfield::test::Script run =
       dmpfield::test::start_launch(repo_path("config/iiwa_6dof.yaml"), {"--lockstep"});
   bus.wait_running(2.0);
-  iiwa_command_t nan_command{};
-  nan_command.num_joints = kJoints;
-  nan_command.joint_velocity.assign(kJoints, 0.5);
-  nan_command.joint_velocity[3] = kNaN;
-  nan_command.status_utime = bus.status().utime;
-  bus.command(nan_command);
+  std::vector<double> nan_velocity(kJoints, 0.5);
+  nan_velocity[3] = kNaN;
+  bus.command(nan_velocity, bus.status().utime);
   assert_true(bus.wait_until([&bus] { return bus.status().commands_rejected == 1; }, 10.0));
-  iiwa_command_t short_command{};
-  short_command.num_joints = kJoints - 1;
-  short_command.joint_velocity.assign(kJoints - 1, 0.5);
-  short_command.status_utime = bus.status().utime;
-  bus.command(short_command);
+  bus.command(std::vector<double>(kJoints - 1, 0.5), bus.status().utime);
   assert_true(bus.wait_until([&bus] { return bus.status().commands_rejected == 2; }, 10.0));
   assert_true(bus.state().state == planner_state_t::RUNNING);
 
@@ -194,29 +187,18 @@ void invalid_commands_are_rejected(void**) {
                disturbed.summary.number("commands_received"));
 }
 
-obstacle_t sphere_entry(int id, double x, double y, double z, double radius) {
-  obstacle_t o{};
-  o.id = id;
-  o.action = obstacle_t::ADD_OR_UPDATE;
-  o.position[0] = x;
-  o.position[1] = y;
-  o.position[2] = z;
-  o.radius = radius;
-  return o;
-}
-
 void invalid_obstacles_are_rejected(void**) {
   const LaunchResult reference = reference_run();
-  Bus bus;
+  LcmTestBus bus;
   dmpfield::test::Script run =
       dmpfield::test::start_launch(repo_path("config/iiwa_6dof.yaml"), {"--lockstep"});
   bus.wait_running(2.0);
   // On the path: either, if taken, would deflect the arm or collide with it.
-  bus.obstacles({sphere_entry(1, kNaN, 0.234, 0.94, 0.05)});
+  bus.obstacles({sphere_obstacle(1, {kNaN, 0.234, 0.94}, 0.05)});
   assert_true(bus.wait_until(
       [&bus] { return bus.status().obstacles_rejected == 1 && bus.state().messages_rejected == 1; },
       10.0));
-  bus.obstacles({sphere_entry(2, -0.006, 0.234, 0.94, -0.05)});
+  bus.obstacles({sphere_obstacle(2, {-0.006, 0.234, 0.94}, -0.05)});
   assert_true(bus.wait_until(
       [&bus] { return bus.status().obstacles_rejected == 2 && bus.state().messages_rejected == 2; },
       10.0));

@@ -3,51 +3,32 @@
 // - a temporary folder for generated configs, LCM logs and launch's run folders;
 // - Script: tools/launch (or any program) in the background with its stdout in a file;
 // - launch(): one tools/launch run to its end, its last line read as JSON;
-// - Bus: the test's own LCM endpoint (statuses and planner states in, invalid messages out).
-// The node binaries come from $DMPFIELD_BIN (bin_path, ChildProcess of nodes/process.hpp), the
-// repository from $DMPFIELD_ROOT (both set by ctest).
+// - planner_variant(): a config/ file with extra planner lines.
+// The test's own LCM endpoint is LcmTestBus (lcm_test_support.hpp). The node binaries come from
+// $DMPFIELD_BIN (bin_path, ChildProcess of nodes/process.hpp), the repository from $DMPFIELD_ROOT
+// (repo_path; both set by ctest).
 #pragma once
 
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
-#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
-
-#include "dmpfield/iiwa_command_t.hpp"
-#include "dmpfield/iiwa_status_t.hpp"
-#include "dmpfield/obstacles_t.hpp"
-#include "dmpfield/planner_state_t.hpp"
 #include "integration/json.hpp"
 #include "nodes/process.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield::test {
-
-inline double wall_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-inline std::string repo_path(const std::string& relative) {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  assert_non_null(root);
-  return std::string(root) + "/" + relative;
-}
 
 inline std::string read_text(const std::string& path) {
   std::ifstream file(path);
@@ -78,10 +59,7 @@ inline void stop_leftover_children() {
   for (const pid_t child : children) kill(child, SIGTERM);
   const double deadline = wall_seconds() + 10.0;
   for (const pid_t child : children) {
-    while (waitpid(child, nullptr, WNOHANG) == 0 && wall_seconds() < deadline) {
-      const timespec pause{0, 10000000};
-      nanosleep(&pause, nullptr);
-    }
+    wait_exit(child, deadline - wall_seconds(), 10000000);
     kill(-child, SIGKILL);
     kill(child, SIGKILL);
     waitpid(child, nullptr, WNOHANG);
@@ -159,15 +137,10 @@ class Script {
 
   // Waits up to timeout_s: the exit code, -1 after a signal, kTimedOut (still running).
   int wait(double timeout_s) {
-    const double deadline = wall_seconds() + timeout_s;
-    int status = 0;
-    while (waitpid(pid_, &status, WNOHANG) == 0) {
-      if (wall_seconds() > deadline) return kTimedOut;
-      const timespec pause{0, 5000000};
-      nanosleep(&pause, nullptr);
-    }
+    const std::optional<int> code = wait_exit(pid_, timeout_s, 5000000);
+    if (!code) return kTimedOut;
     pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return *code;
   }
 
   std::string output() const { return read_text(stdout_path_); }
@@ -214,77 +187,6 @@ inline LaunchResult launch(const std::string& config, const std::vector<std::str
   Script script = start_launch(config, args);
   return finish_launch(script);
 }
-
-// The test's LCM endpoint on the namespace's default multicast URL.
-class Bus {
- public:
-  Bus() {
-    assert_true(lcm_.good());
-    lcm_.subscribe("IIWA_STATUS", &Bus::on_status, this);
-    lcm_.subscribe("PLANNER_STATE", &Bus::on_state, this);
-  }
-
-  // Handles messages until done() holds (true) or timeout_s of wall time passed (false).
-  bool wait_until(const std::function<bool()>& done, double timeout_s) {
-    const double deadline = wall_seconds() + timeout_s;
-    while (!done()) {
-      if (wall_seconds() > deadline) return false;
-      lcm_.handleTimeout(10);
-    }
-    return true;
-  }
-
-  const iiwa_status_t& status() const { return status_; }
-  const planner_state_t& state() const { return state_; }
-  bool has_status() const { return statuses_ > 0; }
-  bool has_state() const { return states_ > 0; }
-  // Every status received from now on is appended to log (nullptr: none).
-  void record(std::vector<iiwa_status_t>* log) { log_ = log; }
-
-  // Waits until the planner is RUNNING with at least dmp_time s of DMP time.
-  void wait_running(double dmp_time, double timeout_s = 60.0) {
-    const bool running = wait_until(
-        [this, dmp_time] {
-          return has_state() && state_.state == planner_state_t::RUNNING && state_.time >= dmp_time;
-        },
-        timeout_s);
-    if (!running) {
-      std::fprintf(stderr, "the planner was not running at DMP time %g s within %g s\n", dmp_time,
-                   timeout_s);
-      fail();
-    }
-  }
-
-  void command(const iiwa_command_t& msg) {
-    assert_int_equal(lcm_.publish("IIWA_COMMAND", &msg), 0);
-  }
-
-  void obstacles(const std::vector<obstacle_t>& entries) {
-    obstacles_t msg{};
-    msg.num_obstacles = static_cast<std::int32_t>(entries.size());
-    msg.obstacles = entries;
-    assert_int_equal(lcm_.publish("OBSTACLES", &msg), 0);
-  }
-
- private:
-  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    assert_true(status_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
-    ++statuses_;
-    if (log_ != nullptr) log_->push_back(status_);
-  }
-
-  void on_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    assert_true(state_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
-    ++states_;
-  }
-
-  lcm::LCM lcm_;
-  iiwa_status_t status_{};
-  planner_state_t state_{};
-  long long statuses_ = 0;
-  long long states_ = 0;
-  std::vector<iiwa_status_t>* log_ = nullptr;
-};
 
 // A planner configuration: config/<name> with extra lines appended to its `planner` section
 // (which must be the file's last section) and the URDF by absolute path, written to temp_dir().

@@ -20,8 +20,7 @@ foreach(process ${integration_processes})
   endif()
 endforeach()
 
-dmpfield_add_test(integration_launch tests/integration/launch_test.cpp
-                  LIBS dmpfield_lcmtypes lcm LABELS integration)
+dmpfield_add_test(integration_launch tests/integration/launch_test.cpp LABELS integration)
 dmpfield_add_test(integration_loop tests/integration/closed_loop_test.cpp
                   LIBS dmpfield_lcmtypes lcm LABELS integration)
 foreach(name integration_launch integration_loop)

@@ -310,16 +310,7 @@ void permanent_obstacles_move_and_stay(void**) {
 
 template <class F>
 void expect_invalid(F f, const std::string& part) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    if (std::string(e.what()).find(part) == std::string::npos) {
-      std::fprintf(stderr, "message '%s' lacks '%s'\n", e.what(), part.c_str());
-      fail();
-    }
-    return;
-  }
-  fail();
+  dmpfield::test::expect_throw<std::invalid_argument>(f, {part});
 }
 
 void bad_parameters_are_rejected(void**) {

@@ -16,6 +16,7 @@ using dmpfield::ConfigError;
 using dmpfield::ConfigNode;
 using dmpfield::nodes::CommandLine;
 using dmpfield::nodes::SimConfig;
+using dmpfield::test::expect_throw;
 
 std::string root() {
   const char* root = std::getenv("DMPFIELD_ROOT");
@@ -27,25 +28,6 @@ CommandLine parse(std::vector<const char*> args) {
   args.insert(args.begin(), "node");
   return CommandLine(static_cast<int>(args.size()), args.data(), {"--rate", "--at", "--lcm-url"},
                      {"--once"});
-}
-
-// Runs f, which must throw E whose message contains every one of `parts`.
-template <class E, class F>
-void expect_throw(F f, const std::vector<std::string>& parts) {
-  try {
-    f();
-  } catch (const E& e) {
-    const std::string message = e.what();
-    for (const std::string& part : parts) {
-      if (message.find(part) == std::string::npos) {
-        std::fprintf(stderr, "message '%s' lacks '%s'\n", message.c_str(), part.c_str());
-        fail();
-      }
-    }
-    return;
-  }
-  std::fprintf(stderr, "expected an exception naming %s\n", parts.front().c_str());
-  fail();
 }
 
 void command_line_values(void**) {

@@ -1,5 +1,6 @@
-// Child processes for the node tests: run a binary of $DMPFIELD_BIN to completion (capturing its
-// stderr), or start one in the background and stop it with SIGTERM. Temporary config files.
+// Child processes for the node and integration tests: run a binary of $DMPFIELD_BIN to completion
+// (capturing its stderr), or start one in the background and stop it with SIGTERM; wait for a
+// child's exit with a timeout. Paths in the repository ($DMPFIELD_ROOT), temporary config files.
 #pragma once
 
 #include <fcntl.h>
@@ -11,12 +12,39 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "test_support.hpp"
 
 namespace dmpfield::test {
+
+// Monotonic wall time (s).
+inline double wall_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Polls the child pid every pause_ns until it exits: its exit code (-1 after a signal), or nullopt
+// when it still runs after timeout_s.
+inline std::optional<int> wait_exit(pid_t pid, double timeout_s, long pause_ns) {
+  const double deadline = wall_seconds() + timeout_s;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (wall_seconds() > deadline) return std::nullopt;
+    const timespec pause{0, pause_ns};
+    nanosleep(&pause, nullptr);
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+inline std::string repo_path(const std::string& relative) {
+  const char* root = std::getenv("DMPFIELD_ROOT");
+  assert_non_null(root);
+  return std::string(root) + "/" + relative;
+}
 
 inline std::string bin_path(const std::string& name) {
   const char* bin = std::getenv("DMPFIELD_BIN");
@@ -71,26 +99,21 @@ class ChildProcess {
   // Waits up to timeout_s for the exit; returns the exit code, -1 after a signal or a timeout
   // (the child is then killed).
   int wait(double timeout_s) {
-    const double deadline = now() + timeout_s;
-    int status = 0;
-    while (waitpid(pid_, &status, WNOHANG) == 0) {
-      if (now() > deadline) {
-        std::fprintf(stderr, "child %d did not exit within %g s\n", static_cast<int>(pid_),
-                     timeout_s);
-        return -1;
-      }
-      const timespec pause{0, 2000000};
-      nanosleep(&pause, nullptr);
+    const std::optional<int> code = wait_exit(pid_, timeout_s, 2000000);
+    if (!code) {
+      std::fprintf(stderr, "child %d did not exit within %g s\n", static_cast<int>(pid_),
+                   timeout_s);
+      return -1;
     }
     pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return *code;
   }
 
   // Waits up to timeout_s until the child catches signal (its /proc status lists it in SigCgt).
   bool catches(int signal, double timeout_s) {
-    const double deadline = now() + timeout_s;
+    const double deadline = wall_seconds() + timeout_s;
     const std::string path = "/proc/" + std::to_string(pid_) + "/status";
-    while (now() < deadline) {
+    while (wall_seconds() < deadline) {
       std::FILE* file = std::fopen(path.c_str(), "r");
       if (file == nullptr) return false;
       char line[256];
@@ -124,12 +147,6 @@ class ChildProcess {
   }
 
  private:
-  static double now() {
-    timespec t{};
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-  }
-
   pid_t pid_ = -1;
   int stderr_fd_ = -1;
 };
@@ -165,9 +182,7 @@ inline std::string temporary_file(const std::string& text) {
 
 // A simulator config: the repository's URDF by absolute path plus extra YAML lines.
 inline std::string sim_config(const std::string& extra) {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  assert_non_null(root);
-  return temporary_file("urdf: " + std::string(root) + "/config/robots/iiwa14.urdf\n" + extra);
+  return temporary_file("urdf: " + repo_path("config/robots/iiwa14.urdf") + "\n" + extra);
 }
 
 }  // namespace dmpfield::test

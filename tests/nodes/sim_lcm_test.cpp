@@ -2,27 +2,24 @@
 // private network namespace (tools/netns-run), so the multicast stays on that namespace's
 // loopback. Most cases use --lockstep: each status is answered by one command and the sim steps
 // once it arrives, which makes them deterministic in sim time.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
-
-#include "dmpfield/iiwa_command_t.hpp"
-#include "dmpfield/iiwa_status_t.hpp"
-#include "dmpfield/obstacles_t.hpp"
+#include "lcm_test_support.hpp"
 #include "nodes/process.hpp"
 #include "test_support.hpp"
 
 namespace {
 
-using dmpfield::iiwa_command_t;
 using dmpfield::iiwa_status_t;
 using dmpfield::obstacle_t;
-using dmpfield::obstacles_t;
 using dmpfield::test::ChildProcess;
+using dmpfield::test::LcmTestBus;
 using dmpfield::test::sim_config;
+using dmpfield::test::sphere_obstacle;
 
 constexpr int kJoints = 7;
 constexpr double kDt = 1e-3;  // s, physics_rate 1000 Hz
@@ -33,71 +30,22 @@ const std::vector<double> kInitialQ = {-1.379052, -0.184313, 0.617667, -1.653402
 constexpr double kJoint1Speed = 1.48353;
 constexpr double kJoint7Upper = 3.05433;
 // The origin of iiwa_link_4 at kInitialQ (m, world), a point on the arm.
-const double kOnTheArm[3] = {-0.014669, 0.075563, 0.772886};
+const std::array<double, 3> kOnTheArm = {-0.014669, 0.075563, 0.772886};
 
-// The test's side of the LCM link: statuses in, commands and obstacles out.
-class SimClient {
+// The test's side of the LCM link, plus driving the lockstep simulator.
+class SimClient : public LcmTestBus {
  public:
-  SimClient() {
-    assert_true(lcm_.good());
-    lcm_.subscribe("IIWA_STATUS", &SimClient::on_status, this);
-  }
-
-  // Handles messages until one status arrived (true) or timeout_s passed (false).
-  bool next_status(double timeout_s = 10.0) {
-    received_ = false;
-    const int timeout_ms = static_cast<int>(timeout_s * 1000.0);
-    for (int waited = 0; !received_ && waited < timeout_ms; waited += 10) lcm_.handleTimeout(10);
-    return received_;
-  }
-
-  const iiwa_status_t& status() const { return status_; }
-
-  void command(const std::vector<double>& v, std::int64_t status_utime) {
-    iiwa_command_t msg{};
-    msg.num_joints = static_cast<std::int32_t>(v.size());
-    msg.joint_velocity = v;
-    msg.status_utime = status_utime;
-    assert_int_equal(lcm_.publish("IIWA_COMMAND", &msg), 0);
-  }
-
   // Answers the current status with v, n times; log gets every status received.
   void drive(const std::vector<double>& v, int n, std::vector<iiwa_status_t>* log = nullptr) {
     for (int i = 0; i < n; ++i) {
-      command(v, status_.utime);
+      command(v, status().utime);
       assert_true(next_status());
-      if (log != nullptr) log->push_back(status_);
+      if (log != nullptr) log->push_back(status());
     }
   }
-
-  void obstacles(const std::vector<obstacle_t>& entries) {
-    obstacles_t msg{};
-    msg.num_obstacles = static_cast<std::int32_t>(entries.size());
-    msg.obstacles = entries;
-    assert_int_equal(lcm_.publish("OBSTACLES", &msg), 0);
-  }
-
- private:
-  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    assert_true(status_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
-    received_ = true;
-  }
-
-  lcm::LCM lcm_;
-  iiwa_status_t status_{};
-  bool received_ = false;
 };
 
 std::vector<double> zeros() { return std::vector<double>(kJoints, 0.0); }
-
-obstacle_t sphere(int id, const double position[3], double radius) {
-  obstacle_t o{};
-  o.id = id;
-  o.action = obstacle_t::ADD_OR_UPDATE;
-  for (int i = 0; i < 3; ++i) o.position[i] = position[i];
-  o.radius = radius;
-  return o;
-}
 
 // Starts iiwa-sim in lockstep with extra config lines; the client subscribed before, so the
 // first status (sim time 0) is not missed.
@@ -265,7 +213,7 @@ void obstacle_on_the_arm_produces_contacts(void**) {
   SimClient client;
   ChildProcess sim = start_sim("");
   assert_true(client.next_status());
-  client.obstacles({sphere(5, kOnTheArm, 0.1)});
+  client.obstacles({sphere_obstacle(5, kOnTheArm, 0.1)});
   std::vector<iiwa_status_t> log;
   client.drive(zeros(), 20, &log);
   assert_true(log.front().num_contacts > 0);
@@ -286,12 +234,13 @@ void invalid_obstacles_are_rejected(void**) {
   SimClient client;
   ChildProcess sim = start_sim("");
   assert_true(client.next_status());
-  const double far[3] = {2.0, 2.0, 2.0};
-  const double nan_position[3] = {std::nan(""), 0.0, 1.0};
-  obstacle_t negative = sphere(2, far, -0.1);
-  obstacle_t bad_action = sphere(3, far, 0.1);
+  const std::array<double, 3> far = {2.0, 2.0, 2.0};
+  const std::array<double, 3> nan_position = {std::nan(""), 0.0, 1.0};
+  obstacle_t negative = sphere_obstacle(2, far, -0.1);
+  obstacle_t bad_action = sphere_obstacle(3, far, 0.1);
   bad_action.action = 9;
-  client.obstacles({sphere(1, nan_position, 0.1), negative, bad_action, sphere(4, far, 0.1)});
+  client.obstacles(
+      {sphere_obstacle(1, nan_position, 0.1), negative, bad_action, sphere_obstacle(4, far, 0.1)});
   client.drive(zeros(), 2);
   assert_int_equal(client.status().obstacles_rejected, 3);
   assert_int_equal(client.status().num_obstacles, 1);

@@ -2,7 +2,6 @@
 // velocity and position limits, goes around obstacles, follows a new goal, and rejects
 // configurations that do not fit.
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -113,37 +112,30 @@ static void expect_config_error(const std::string& text, const char* needle) {
   FILE* file = std::fopen(path.c_str(), "w");
   std::fputs(text.c_str(), file);
   std::fclose(file);
-  try {
-    const PlannerConfig config = load_planner_config(path);
-    Planner planner(config);
-  } catch (const std::exception& e) {
-    if (std::strstr(e.what(), needle) == nullptr) {
-      std::fprintf(stderr, "message \"%s\" lacks \"%s\"\n", e.what(), needle);
-      fail();
-    }
-    return;
-  }
-  std::fprintf(stderr, "no error for \"%s\"\n", needle);
-  fail();
+  dmpfield::test::expect_throw<std::exception>(
+      [&] {
+        const PlannerConfig config = load_planner_config(path);
+        Planner planner(config);
+      },
+      {needle});
 }
 
 static void configurations_that_do_not_fit_are_rejected(void**) {
   const std::string urdf = "  urdf: " + repo_file("config/robots/iiwa14.urdf") + "\n";
   const std::string demo3 =
       "demo: {type: min_accel, start: [0.4, -0.2, 0.8], goal: [-0.2, 0.4, 1.0], duration: 2}\n";
-  expect_config_error(demo3 + "planner:\n" + urdf + "  colour: red\n",
-                      "planner.colour: unknown key");
-  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: pose\n",
-                      "needs an orientation in the demonstration");
-  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: position\n  kp: [1, 2, 3]\n",
-                      "planner.kp");
-  expect_config_error(
-      demo3 + "planner:\n" + urdf + "  mode: position\n  start_configuration: [0, 0, 0]\n",
-      "start_configuration has 3 values, expected 7");
-  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: joint\n",
+  // demo3 with a planner section of the URDF and these lines.
+  const auto demo3_planner = [&](const std::string& lines) {
+    return demo3 + "planner:\n" + urdf + lines;
+  };
+  expect_config_error(demo3_planner("  colour: red\n"), "planner.colour: unknown key");
+  expect_config_error(demo3_planner("  mode: pose\n"), "needs an orientation in the demonstration");
+  expect_config_error(demo3_planner("  mode: position\n  kp: [1, 2, 3]\n"), "planner.kp");
+  expect_config_error(demo3_planner("  mode: position\n  start_configuration: [0, 0, 0]\n"),
+                      "start_configuration has 3 values, expected 7");
+  expect_config_error(demo3_planner("  mode: joint\n"),
                       "needs a demonstration of 7 joint positions");
-  expect_config_error(demo3 + "planner:\n" + urdf + "  mode: position\n  rate: 0\n",
-                      "planner.rate = 0");
+  expect_config_error(demo3_planner("  mode: position\n  rate: 0\n"), "planner.rate = 0");
   expect_config_error(
       demo3 + "obstacles:\n  - {position: [0, 0]}\nplanner:\n" + urdf + "  mode: position\n",
       "obstacles[0].position");

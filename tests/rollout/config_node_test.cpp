@@ -14,22 +14,9 @@ namespace {
 using dmpfield::ConfigError;
 using dmpfield::ConfigNode;
 using dmpfield::Range;
+using dmpfield::test::expect_error;
 
 ConfigNode parse(const std::string& text) { return ConfigNode::parse(text, "dir/x.yaml"); }
-
-// Runs f, which must throw ConfigError with exactly this message.
-template <class F>
-void expect_error(F&& f, const std::string& message) {
-  try {
-    f();
-  } catch (const ConfigError& error) {
-    if (message != error.what()) std::fprintf(stderr, "message: %s\n", error.what());
-    assert_string_equal(error.what(), message.c_str());
-    return;
-  }
-  std::fprintf(stderr, "expected ConfigError: %s\n", message.c_str());
-  fail();
-}
 
 void numbers_and_ranges(void**) {
   const ConfigNode root = parse("a: 1.5\nb: -2e-3\nc: 0\nd: abc\ne: 1.5x\n");

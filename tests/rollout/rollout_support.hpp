@@ -16,6 +16,10 @@
 
 #include "test_support.hpp"
 
+namespace dmpfield {
+class ConfigError;  // dmpfield/config/config_node.hpp, included by the tests that use it
+}  // namespace dmpfield
+
 namespace dmpfield::test {
 
 // $name, or fails the test when it is not set (ctest sets DMPFIELD_ROOT and DMPFIELD_BIN).
@@ -153,6 +157,20 @@ inline std::string joined(const std::vector<std::string>& names) {
   std::string text;
   for (const std::string& name : names) text += (text.empty() ? "" : ",") + name;
   return text;
+}
+
+// Runs f, which must throw Error (by default ConfigError) with exactly this message.
+template <class Error = ConfigError, class F>
+void expect_error(F&& f, const std::string& message) {
+  try {
+    f();
+  } catch (const Error& error) {
+    if (message != error.what()) std::fprintf(stderr, "message: %s\n", error.what());
+    assert_string_equal(error.what(), message.c_str());
+    return;
+  }
+  std::fprintf(stderr, "expected ConfigError: %s\n", message.c_str());
+  fail();
 }
 
 // Fails unless text contains part, printing both.

@@ -11,24 +11,11 @@
 
 namespace {
 
-using dmpfield::ConfigError;
 using dmpfield::ConfigNode;
 using dmpfield::Demonstration;
+using dmpfield::test::expect_error;
 
 ConfigNode parse(const std::string& text) { return ConfigNode::parse(text, "x.yaml"); }
-
-template <class F>
-void expect_error(F&& f, const std::string& message) {
-  try {
-    f();
-  } catch (const ConfigError& error) {
-    if (message != error.what()) std::fprintf(stderr, "message: %s\n", error.what());
-    assert_string_equal(error.what(), message.c_str());
-    return;
-  }
-  std::fprintf(stderr, "expected ConfigError: %s\n", message.c_str());
-  fail();
-}
 
 void dmp_defaults_and_values(void**) {
   const dmpfield::DmpConfig defaults = dmpfield::parse_dmp(parse("{}")["dmp"]);

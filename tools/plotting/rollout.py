@@ -446,17 +446,24 @@ def _draw_ball(ax, centre: np.ndarray, radius: float, three_d: bool) -> None:
     )
 
 
+def _plot_with_maximum(ax, t: np.ndarray, values: np.ndarray, label: str, unit: str,
+                       ylabel: str, title: str) -> None:
+    """`values` over time `t` with their maximum marked ("max <value><unit> at <t> s")."""
+    k = int(np.argmax(values))
+    ax.plot(t, values, color=_ROLLOUT, label=label)
+    ax.plot(t[k], values[k], "o", color=_ROLLOUT,
+            label=f"max {values[k]:.3g}{unit} at {t[k]:.2f} s")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+
+
 def _plot_deviation(ax, rollout: RolloutCsv) -> None:
     """|y - y_demo| over time, its maximum marked."""
     deviation = np.linalg.norm(rollout.y - rollout.demo_y, axis=1)
-    k = int(np.argmax(deviation))
-    ax.plot(rollout.t, deviation, color=_ROLLOUT, label="|y − y_demo|")
-    ax.plot(rollout.t[k], deviation[k], "o", color=_ROLLOUT,
-            label=f"max {deviation[k]:.3g} at {rollout.t[k]:.2f} s")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("|y − y_demo|")
-    ax.set_title("Deviation from the demonstration (at the same phase)")
-    ax.grid(alpha=0.3)
+    _plot_with_maximum(ax, rollout.t, deviation, "|y − y_demo|", "", "|y − y_demo|",
+                       "Deviation from the demonstration (at the same phase)")
 
 
 def _plot_clearance(ax, rollout: RolloutCsv, tracks: list[_Track]) -> None:
@@ -519,13 +526,6 @@ def _plot_orientation_panels(fig: plt.Figure, grid, row: int, rollout: RolloutCs
     if rollout.demo_q is None:
         return
     ax = fig.add_subplot(grid[row, -1])
-    angle = _angle_to(rollout.q, rollout.demo_q)
-    k = int(np.argmax(angle))
-    ax.plot(rollout.t, angle, color=_ROLLOUT, label="angle(q_demo⁻¹ q)")
-    ax.plot(rollout.t[k], angle[k], "o", color=_ROLLOUT,
-            label=f"max {angle[k]:.3g} rad at {rollout.t[k]:.2f} s")
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("angle (rad)")
-    ax.set_title("Orientation deviation from the demonstration")
-    ax.grid(alpha=0.3)
+    _plot_with_maximum(ax, rollout.t, _angle_to(rollout.q, rollout.demo_q), "angle(q_demo⁻¹ q)",
+                       " rad", "angle (rad)", "Orientation deviation from the demonstration")
     ax.legend(fontsize=8)

@@ -39,7 +39,7 @@ struct PlannerOutput {
   Eigen::Vector3d coupling = Eigen::Vector3d::Zero();  // C added to the position DMP
   double min_clearance = INFINITY;      // m, control point to the nearest obstacle surface
   double goal_position_error = 0.0;     // m
-  double goal_orientation_error = 0.0;  // rad
+  double goal_orientation_error = 0.0;  // rad; NaN in position mode (orientation not controlled)
   int num_obstacles = 0;
   bool velocity_scaled = false;  // the command was scaled down to the velocity limits
   bool limit_guarded = false;    // a component pushing into a joint limit was zeroed

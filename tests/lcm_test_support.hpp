@@ -1,0 +1,122 @@
+// The test's own LCM endpoint, for the tests that run the nodes as real processes inside a private
+// network namespace (ctest starts each case under tools/netns-run) and talk LCM over its loopback
+// multicast with LCM's default URL: iiwa statuses and planner states in, commands and obstacles
+// out. Link dmpfield_lcmtypes and lcm.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner_state_t.hpp"
+#include "nodes/process.hpp"
+#include "test_support.hpp"
+
+namespace dmpfield::test {
+
+// Subscribes IIWA_STATUS and PLANNER_STATE on construction (before the nodes start, so that the
+// first status is not missed); publishes IIWA_COMMAND and OBSTACLES.
+class LcmTestBus {
+ public:
+  LcmTestBus() {
+    assert_true(lcm_.good());
+    lcm_.subscribe("IIWA_STATUS", &LcmTestBus::on_status, this);
+    lcm_.subscribe("PLANNER_STATE", &LcmTestBus::on_state, this);
+  }
+
+  // Handles messages until done() holds (true) or timeout_s of wall time passed (false).
+  bool wait_until(const std::function<bool()>& done, double timeout_s) {
+    const double deadline = wall_seconds() + timeout_s;
+    while (!done()) {
+      if (wall_seconds() > deadline) return false;
+      lcm_.handleTimeout(10);
+    }
+    return true;
+  }
+
+  // Handles messages until the next status arrived (true) or timeout_s passed (false).
+  bool next_status(double timeout_s = 10.0) {
+    const long long before = statuses_;
+    return wait_until([this, before] { return statuses_ > before; }, timeout_s);
+  }
+
+  const iiwa_status_t& status() const { return status_; }
+  const planner_state_t& state() const { return state_; }
+  bool has_status() const { return statuses_ > 0; }
+  bool has_state() const { return states_ > 0; }
+  // Every status received from now on is appended to log (nullptr: none).
+  void record(std::vector<iiwa_status_t>* log) { log_ = log; }
+
+  // Waits until the planner is RUNNING with at least dmp_time s of DMP time.
+  void wait_running(double dmp_time, double timeout_s = 60.0) {
+    const bool running = wait_until(
+        [this, dmp_time] {
+          return has_state() && state_.state == planner_state_t::RUNNING && state_.time >= dmp_time;
+        },
+        timeout_s);
+    if (!running) {
+      std::fprintf(stderr, "the planner was not running at DMP time %g s within %g s\n", dmp_time,
+                   timeout_s);
+      fail();
+    }
+  }
+
+  void command(const iiwa_command_t& msg) {
+    assert_int_equal(lcm_.publish("IIWA_COMMAND", &msg), 0);
+  }
+
+  // The joint velocities v (rad/s, any count) answering the status of status_utime.
+  void command(const std::vector<double>& v, std::int64_t status_utime) {
+    iiwa_command_t msg{};
+    msg.num_joints = static_cast<std::int32_t>(v.size());
+    msg.joint_velocity = v;
+    msg.status_utime = status_utime;
+    command(msg);
+  }
+
+  void obstacles(const std::vector<obstacle_t>& entries) {
+    obstacles_t msg{};
+    msg.num_obstacles = static_cast<std::int32_t>(entries.size());
+    msg.obstacles = entries;
+    assert_int_equal(lcm_.publish("OBSTACLES", &msg), 0);
+  }
+
+ private:
+  void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    assert_true(status_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
+    ++statuses_;
+    if (log_ != nullptr) log_->push_back(status_);
+  }
+
+  void on_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    assert_true(state_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
+    ++states_;
+  }
+
+  lcm::LCM lcm_;
+  iiwa_status_t status_{};
+  planner_state_t state_{};
+  long long statuses_ = 0;
+  long long states_ = 0;
+  std::vector<iiwa_status_t>* log_ = nullptr;
+};
+
+// An ADD_OR_UPDATE sphere of radius (m) at position (m, world).
+inline obstacle_t sphere_obstacle(int id, const std::array<double, 3>& position, double radius) {
+  obstacle_t o{};
+  o.id = id;
+  o.action = obstacle_t::ADD_OR_UPDATE;
+  for (int i = 0; i < 3; ++i) o.position[i] = position[i];
+  o.radius = radius;
+  return o;
+}
+
+}  // namespace dmpfield::test
