@@ -54,7 +54,8 @@ class Planner {
 
   // One control tick at the fixed period 1 / rate: q and dq are the measured joint positions
   // and velocities (N, rad and rad/s, finite: the caller validates messages). The first tick
-  // leaves kWaiting. No allocation, no exception, no I/O.
+  // leaves kWaiting; without planner.start_configuration it also solves the start pose's inverse
+  // kinematics seeded by q (at most 500 iterations). No allocation, no exception, no I/O.
   const PlannerOutput& tick(const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& dq);
 
