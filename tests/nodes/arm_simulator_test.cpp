@@ -225,6 +225,9 @@ void obstacle_on_the_arm_pushes_it(void**) {
                                          0.0) == ObstacleUpdate::kAdded);
   sim.step(0.0);
   assert_true(sim.state().num_contacts > 0);
+  // The sphere on link 4's origin touches link 4 (body 4: moved by joint index 3), not the base.
+  assert_true((sim.state().contact_links & (1 << 4)) != 0);
+  assert_int_equal(sim.state().contact_links & 1, 0);
   idle(sim, 200);
   assert_true(sim.state().contacts_total > 0);
   assert_int_equal(sim.state().num_obstacles, 1);
@@ -234,6 +237,7 @@ void obstacle_on_the_arm_pushes_it(void**) {
   assert_false(sim.remove_obstacle(1));
   idle(sim, 1);
   assert_int_equal(sim.state().num_contacts, 0);
+  assert_int_equal(sim.state().contact_links, 0);
   assert_int_equal(sim.state().num_obstacles, 0);
 }
 
@@ -262,6 +266,7 @@ void moving_obstacle_arrives_on_time(void**) {
     if (sim.state().num_contacts > 0) first_contact = before;
   }
   ASSERT_NEAR(first_contact, 1.87, 2e-3);
+  assert_int_equal(sim.state().contact_links, 1);  // the base only
 }
 
 void obstacle_lifetime_expires(void**) {

@@ -217,6 +217,7 @@ void obstacle_on_the_arm_produces_contacts(void**) {
   std::vector<iiwa_status_t> log;
   client.drive(zeros(), 20, &log);
   assert_true(log.front().num_contacts > 0);
+  assert_true(log.front().contact_links != 0);
   assert_int_equal(log.front().num_obstacles, 1);
   assert_true(log.back().contacts_total >= 20);
   obstacle_t removal{};
@@ -226,6 +227,7 @@ void obstacle_on_the_arm_produces_contacts(void**) {
   client.drive(zeros(), 2);
   assert_int_equal(client.status().num_obstacles, 0);
   assert_int_equal(client.status().num_contacts, 0);
+  assert_int_equal(client.status().contact_links, 0);
   assert_int_equal(client.status().obstacles_rejected, 0);
   assert_int_equal(sim.stop(), 0);
 }

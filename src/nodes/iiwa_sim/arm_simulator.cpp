@@ -274,6 +274,7 @@ StepEvents ArmSimulator::step(double now) {
   place_obstacles(now);
 
   state_.num_contacts = 0;
+  state_.contact_links = 0;
   dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
                  this, &ArmSimulator::near_callback);
   state_.contacts_total += state_.num_contacts;
@@ -306,6 +307,11 @@ void ArmSimulator::collide(dGeomID arm_geom, dGeomID obstacle_geom) {
   if (count == 0) return;
   ++state_.num_contacts;
   const dBodyID body = dGeomGetBody(arm_geom);
+  int link = 0;  // the base's geometries have no body
+  for (int j = 0; j < num_joints_; ++j) {
+    if (bodies_[j] == body) link = j + 1;
+  }
+  state_.contact_links |= std::int32_t{1} << link;
   if (!parameters_.collision_response || body == nullptr) return;
   for (int i = 0; i < count; ++i) {
     dContactGeom& geom = contacts_[i].geom;

@@ -67,6 +67,7 @@ struct SimState {
   bool watchdog_engaged = true;
   std::int32_t joints_at_limit = 0;  // bit j: q_j within kLimitTolerance of or beyond a limit
   int num_contacts = 0;              // geometry pairs in contact during the latest step
+  std::int32_t contact_links = 0;    // bit b: body b (0 the base, j + 1 joint j's links) touches
   std::int64_t contacts_total = 0;
   int num_obstacles = 0;
   // m, from the measured q: the tip frame's origin to the nearest obstacle surface, and the

@@ -201,6 +201,7 @@ class SimNode {
     status_.sim_time = state.sim_time;
     status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
     status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
+    status_.contact_links = state.contact_links;
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
