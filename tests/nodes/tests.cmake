@@ -38,3 +38,9 @@ if(TARGET iiwa-sim)
   list(FILTER node_tests INCLUDE REGEX "^sim_lcm\\.")
   set_tests_properties(${node_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 endif()
+
+# dmp-planner's node logic in process over memq:// (no network).
+if(TARGET dmpfield_planner_node)
+  dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
+                    LIBS dmpfield::planner_node)
+endif()

@@ -65,6 +65,7 @@ class Planner {
   Status set_goal(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& q);
 
   ObstacleSet& obstacles() { return obstacles_; }
+  const ObstacleSet& obstacles() const { return obstacles_; }
   const Obstacle& obstacle_defaults() const { return settings_.obstacle_defaults; }
   const PlannerOutput& output() const { return out_; }
   const SerialChain& chain() const { return chain_; }

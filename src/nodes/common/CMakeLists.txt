@@ -8,6 +8,7 @@ add_library(dmpfield_nodes_common STATIC
   command_line.cpp
   lcm_loop.cpp
   message_checks.cpp
+  obstacle_messages.cpp
   sim_config.cpp
 )
 add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)

@@ -96,6 +96,15 @@ std::string describe(const MessageCheck& check) {
     case MessageFault::kUndecodable:
       std::snprintf(text, sizeof(text), "not a decodable %s", check.field);
       break;
+    case MessageFault::kStale:
+      std::snprintf(text, sizeof(text), "%s is %g s old at receipt, expected at most %g s", name,
+                    check.value, check.bound);
+      break;
+    case MessageFault::kFuture:
+      std::snprintf(text, sizeof(text),
+                    "%s is %g s ahead of the receiver's clock, expected at most %g s", name,
+                    -check.value, check.bound);
+      break;
     case MessageFault::kZeroNorm:
       std::snprintf(text, sizeof(text), "%s has norm %g, expected a quaternion of norm >= %g", name,
                     check.value, check.bound);

@@ -23,6 +23,8 @@ enum class MessageFault {
   kBadEnum,        // an enumeration constant outside [0, bound]
   kZeroNorm,       // a quaternion with a norm (value) too small to normalise
   kUndecodable,    // the bytes are not a message of the type named by `field`
+  kStale,          // a timestamp older than the receiver accepts: age (value) > bound, s
+  kFuture,         // a timestamp ahead of the receiver's clock by more than bound (s)
 };
 
 // field: name of the offending field as in the .lcm file; index: array index, -1 for a scalar.

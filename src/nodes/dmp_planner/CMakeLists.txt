@@ -1,8 +1,16 @@
-# dmp-planner: the fixed-rate DMP planner process over LCM.
+# dmp-planner: the fixed-rate DMP planner process over LCM. Its logic is the library
+# dmpfield_planner_node (PlannerNode: handlers and tick on any lcm::LCM, memq:// in tests); the
+# executable adds the process loops and the command line.
 if(NOT DMPFIELD_BUILD_NODES)
   return()
 endif()
 
-add_executable(dmp-planner main.cpp planner_node.cpp)
-target_include_directories(dmp-planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(dmp-planner PRIVATE dmpfield_planner dmpfield::nodes_common dmpfield_warnings)
+add_library(dmpfield_planner_node STATIC planner_node.cpp planner_loop.cpp)
+add_library(dmpfield::planner_node ALIAS dmpfield_planner_node)
+target_include_directories(dmpfield_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(dmpfield_planner_node
+  PUBLIC dmpfield_planner dmpfield::nodes_common
+  PRIVATE dmpfield_warnings)
+
+add_executable(dmp-planner main.cpp)
+target_link_libraries(dmp-planner PRIVATE dmpfield_planner_node dmpfield_warnings)

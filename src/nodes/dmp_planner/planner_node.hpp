@@ -1,19 +1,34 @@
-// dmp-planner's LCM process: the Planner's control tick at a fixed rate, fed by IIWA_STATUS,
-// OBSTACLES and PLANNER_GOAL, publishing IIWA_COMMAND and PLANNER_STATE every tick.
+// dmp-planner's node: the Planner's control tick fed by IIWA_STATUS, OBSTACLES and PLANNER_GOAL,
+// publishing IIWA_COMMAND and PLANNER_STATE.
 //
-// Realtime mode: ticks on absolute CLOCK_MONOTONIC deadlines (1 / planner.rate apart), each
-// answering the latest IIWA_STATUS; between ticks LCM is handled by polling its file descriptor
-// up to the next deadline. A tick that starts late counts as an overrun and the schedule
-// continues from now: missed ticks are never caught up in a burst.
+// PlannerNode is the node's logic without a loop or a clock of its own: handlers take the bytes
+// of a received message and its receipt time, tick() answers the latest status, and every
+// message goes out on the lcm::LCM it was given. The process (run(), planner_loop.cpp) drives it
+// over UDP multicast; tests drive it over LCM's memq:// provider, and tools/replay from a log.
+//
+// Realtime mode (run): ticks on absolute CLOCK_MONOTONIC deadlines (1 / planner.rate apart),
+// each answering the latest IIWA_STATUS; between ticks LCM is handled by polling its file
+// descriptor up to the next deadline. A tick that starts late counts as an overrun and the
+// schedule continues from now: missed ticks are never caught up in a burst.
 // Lockstep mode: one tick per IIWA_STATUS, answering it (deterministic with iiwa-sim
 // --lockstep).
 // Before the first status the planner waits and sends no command. On SIGINT or SIGTERM it sends
 // a zero-velocity command and returns.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
-#include "dmpfield/planner/planner_config.hpp"
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/async_log.hpp"
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner/planner.hpp"
+#include "dmpfield/planner_goal_t.hpp"
+#include "dmpfield/planner_state_t.hpp"
 
 namespace dmpfield::planner_node {
 
@@ -24,8 +39,93 @@ struct Options {
   int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
 };
 
-// Runs until a stop signal; returns the exit code (0). Throws std::runtime_error when LCM fails,
-// std::invalid_argument when the configuration does not fit the robot.
+// The PLANNER_STATE code of a state.
+std::int8_t state_code(PlannerState state);
+
+class PlannerNode {
+ public:
+  // Builds the Planner (throws std::invalid_argument when the configuration does not fit the
+  // robot, std::runtime_error for the URDF). Publishes on `lcm` and logs to `log`; both must
+  // outlive the node. Subscribes nothing: subscribe() or the caller's own dispatch does.
+  PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log);
+  PlannerNode(const PlannerNode&) = delete;
+  PlannerNode& operator=(const PlannerNode&) = delete;
+
+  // Subscribes the handlers below to IIWA_STATUS, OBSTACLES and PLANNER_GOAL on the node's LCM,
+  // with the receipt times of the process clocks (nodes::monotonic_seconds, Unix time).
+  void subscribe();
+
+  // A received message: its bytes and receipt time. `now`: s on the caller's monotonic clock
+  // (the one tick() is given); `unix_utime`: us since the Unix epoch (obstacle message ages).
+  // Invalid messages are rejected, counted and logged, and change nothing.
+  void handle_status(const void* data, int size, double now);
+  void handle_obstacles(const void* data, int size, std::int64_t unix_utime);
+  void handle_goal(const void* data, int size);
+
+  // One control tick answering the latest status, at `now` (s, the handlers' monotonic clock):
+  // publishes IIWA_COMMAND and PLANNER_STATE. period_error: s, actual minus nominal period.
+  // Allocates nothing.
+  void tick(double now, double period_error);
+  // PLANNER_STATE without a tick (while waiting for a status).
+  void publish_state(double compute, double period_error);
+  // A zero-velocity IIWA_COMMAND answering the latest status (on stop).
+  void send_zero_command(double now);
+
+  bool has_status() const { return have_status_; }
+  bool status_pending() const { return pending_status_; }  // received and not yet answered
+  double last_status_time() const { return last_status_time_; }
+  void count_overrun() { ++overruns_; }
+  // Command utimes count from this time (s, the handlers' clock; default 0).
+  void set_clock_origin(double origin) { clock_origin_ = origin; }
+
+  const Planner& planner() const { return planner_; }
+  const iiwa_command_t& command() const { return command_; }  // the last one published
+  const planner_state_t& state() const { return state_; }     // the last one published
+  long long commands_sent() const { return commands_sent_; }
+  long long overruns() const { return overruns_; }
+  long long rejected() const { return rejected_; }
+
+ private:
+  template <class Message>
+  void publish(const char* channel, const Message& message, std::vector<std::uint8_t>& buffer);
+  template <class Reason>
+  void reject(const char* channel, Reason reason);
+  void report(const PlannerOutput& out, double compute, double period_error);
+
+  nodes::AsyncLog& log_;
+  Planner planner_;
+  const int n_;
+  lcm::LCM& lcm_;
+
+  Eigen::VectorXd q_;
+  Eigen::VectorXd dq_;
+  bool have_status_ = false;
+  bool pending_status_ = false;
+  std::int64_t status_utime_ = 0;
+  double last_status_time_ = 0.0;
+  double clock_origin_ = 0.0;
+
+  iiwa_status_t status_{};
+  obstacles_t obstacles_{};
+  planner_goal_t goal_{};
+  iiwa_command_t command_{};
+  std::vector<std::uint8_t> command_buffer_;
+  planner_state_t state_{};
+  std::vector<std::uint8_t> state_buffer_;
+
+  long long commands_sent_ = 0;
+  long long overruns_ = 0;
+  long long rejected_ = 0;
+  long long publish_failures_ = 0;
+  long long last_report_second_ = -1;
+  double worst_period_error_ = 0.0;
+  double worst_compute_ = 0.0;
+  PlannerState last_state_ = PlannerState::kWaiting;
+};
+
+// The process: builds the node on options.lcm_url and runs it until a stop signal; returns the
+// exit code (0). Throws std::runtime_error when LCM fails, std::invalid_argument when the
+// configuration does not fit the robot.
 int run(const PlannerConfig& config, const Options& options);
 
 }  // namespace dmpfield::planner_node

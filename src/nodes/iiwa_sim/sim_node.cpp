@@ -18,6 +18,7 @@
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
+#include "common/obstacle_messages.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
@@ -28,10 +29,6 @@ namespace dmpfield::sim {
 namespace {
 
 constexpr double kMaxLag = 0.1;  // s behind schedule before realtime mode restarts its schedule
-
-std::string entry_name(int index, const obstacle_t& entry) {
-  return "entry " + std::to_string(index) + " (id " + std::to_string(entry.id) + "): ";
-}
 
 std::int32_t saturate32(std::int64_t value) {
   return value > INT32_MAX ? INT32_MAX : static_cast<std::int32_t>(value);
@@ -259,43 +256,28 @@ class SimNode {
     }
   }
 
+  // The simulator's obstacles as the table apply_obstacles updates (geometry only: the field
+  // gains do not matter here).
+  struct ObstacleTable {
+    ArmSimulator& sim;
+    ObstacleUpdate update(int id, const Obstacle& obstacle, double lifetime, double now) {
+      return sim.add_or_update_obstacle(id, obstacle, lifetime, now);
+    }
+    void remove(int id) { sim.remove_obstacle(id); }
+    void remove_all_live() { sim.remove_all_obstacles(); }
+  };
+
   void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    const std::int64_t receipt = nodes::unix_utime_now();
     const nodes::MessageCheck framing =
         nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
     if (!framing.ok()) {
       reject_obstacle([&framing] { return nodes::describe(framing); });
       return;
     }
-    for (int i = 0; i < obstacles_.num_obstacles; ++i) {
-      const obstacle_t& entry = obstacles_.obstacles[i];
-      const nodes::MessageCheck check = nodes::check_obstacle(entry);
-      if (!check.ok()) {
-        reject_obstacle([&] { return entry_name(i, entry) + nodes::describe(check); });
-        continue;
-      }
-      if (entry.action == obstacle_t::REMOVE_ALL) {
-        sim_->remove_all_obstacles();
-      } else if (entry.action == obstacle_t::REMOVE) {
-        sim_->remove_obstacle(entry.id);
-      } else {
-        Obstacle obstacle;
-        obstacle.position =
-            Eigen::Vector3d(entry.position[0], entry.position[1], entry.position[2]);
-        obstacle.velocity =
-            Eigen::Vector3d(entry.velocity[0], entry.velocity[1], entry.velocity[2]);
-        obstacle.radius = entry.radius;
-        const ObstacleUpdate result =
-            sim_->add_or_update_obstacle(entry.id, obstacle, entry.lifetime, now());
-        if (result == ObstacleUpdate::kFull) {
-          reject_obstacle([&] {
-            return entry_name(i, entry) + "the simulator holds at most " +
-                   std::to_string(ObstacleSet::kCapacity) + " obstacles";
-          });
-        } else if (result == ObstacleUpdate::kInvalid) {
-          reject_obstacle([&] { return entry_name(i, entry) + to_string(result); });
-        }
-      }
-    }
+    ObstacleTable table{*sim_};
+    nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, table,
+                           [this](auto reason) { reject_obstacle(reason); });
   }
 
   nodes::AsyncLog log_;  // the step loop never blocks on a slow reader of its output

@@ -1,0 +1,63 @@
+#include "common/obstacle_messages.hpp"
+
+#include <time.h>
+
+#include <cmath>
+
+namespace dmpfield::nodes {
+namespace {
+
+// A positive finite gain from a message, or the default (NaN or <= 0 select it).
+double gain_or(double value, double fallback) {
+  return std::isfinite(value) && value > 0.0 ? value : fallback;
+}
+
+}  // namespace
+
+std::int64_t unix_utime_now() {
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000 + now.tv_nsec / 1000;
+}
+
+MessageCheck obstacles_age(const obstacles_t& msg, std::int64_t receipt_utime, double& age) {
+  age = 0.0;
+  if (msg.utime == 0) return {};
+  const double seconds = static_cast<double>(receipt_utime - msg.utime) * 1e-6;
+  MessageCheck check;
+  check.field = "utime";
+  check.value = seconds;
+  if (seconds > kMaxObstacleAge) {
+    check.fault = MessageFault::kStale;
+    check.bound = kMaxObstacleAge;
+    return check;
+  }
+  if (seconds < -kMaxObstacleClockSkew) {
+    check.fault = MessageFault::kFuture;
+    check.bound = kMaxObstacleClockSkew;
+    return check;
+  }
+  age = std::max(seconds, 0.0);
+  return {};
+}
+
+Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, double age) {
+  Obstacle obstacle = defaults;
+  obstacle.velocity = Eigen::Vector3d(entry.velocity[0], entry.velocity[1], entry.velocity[2]);
+  obstacle.position = Eigen::Vector3d(entry.position[0], entry.position[1], entry.position[2]) +
+                      age * obstacle.velocity;
+  obstacle.radius = entry.radius;
+  if (entry.field == obstacle_t::FIELD_DYNAMIC) obstacle.field = FieldType::kDynamic;
+  if (entry.field == obstacle_t::FIELD_STATIC) obstacle.field = FieldType::kStatic;
+  obstacle.lambda = gain_or(entry.lambda_, obstacle.lambda);
+  obstacle.beta = gain_or(entry.beta, obstacle.beta);
+  obstacle.eta = gain_or(entry.eta, obstacle.eta);
+  obstacle.influence = gain_or(entry.influence, obstacle.influence);
+  return obstacle;
+}
+
+std::string entry_name(int index, const obstacle_t& entry) {
+  return "entry " + std::to_string(index) + " (id " + std::to_string(entry.id) + "): ";
+}
+
+}  // namespace dmpfield::nodes

@@ -1,0 +1,85 @@
+// The one handler of OBSTACLES messages, shared by every node that holds obstacles (dmp-planner,
+// iiwa-sim): checks each entry, turns it into an Obstacle and applies it to the node's table.
+//
+// Time: obstacles_t.utime is the sender's Unix time (us) at which every entry's `position` holds.
+// A moving obstacle's centre is carried forward by velocity * age, age = (receipt - utime), so that
+// a message that arrives late places the obstacle where it is at receipt. utime 0 means "at
+// receipt". A message older than kMaxObstacleAge or more than kMaxObstacleClockSkew in the future
+// is rejected whole (its positions cannot be trusted), with the reason.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/message_checks.hpp"
+#include "dmpfield/coupling/obstacle_set.hpp"
+#include "dmpfield/obstacles_t.hpp"
+
+namespace dmpfield::nodes {
+
+inline constexpr double kMaxObstacleAge = 1.0;         // s
+inline constexpr double kMaxObstacleClockSkew = 0.05;  // s a message may be stamped ahead
+
+// CLOCK_REALTIME in microseconds since the Unix epoch.
+std::int64_t unix_utime_now();
+
+// The age (s) of an OBSTACLES message received at `receipt_utime` (us, Unix time), 0 for utime 0,
+// clamped at 0 from below for a stamp up to kMaxObstacleClockSkew ahead. A check naming `utime`
+// when the age is outside the bounds.
+MessageCheck obstacles_age(const obstacles_t& msg, std::int64_t receipt_utime, double& age);
+
+// The obstacle an ADD_OR_UPDATE entry describes, `age` s after its stamp: `defaults` for the field
+// type and the gains the entry leaves at their default (NaN or <= 0), the entry's radius, velocity
+// and its position moved by velocity * age. Precondition: check_obstacle(entry).ok().
+Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, double age);
+
+// "entry 2 (id 7): " for log lines about one entry.
+std::string entry_name(int index, const obstacle_t& entry);
+
+// Applies every valid entry of a decoded OBSTACLES message, in order, to `table` at `now` (s, the
+// table's clock). Table provides update(id, obstacle, lifetime, now) -> ObstacleUpdate,
+// remove(id) and remove_all_live() (ObstacleSet does). reject(reason) is called once per refused
+// entry (or once for a stale message) with a callable returning the reason text, so that text is
+// only built when the caller logs it. Returns the number of entries applied.
+template <class Table, class Reject>
+int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double now,
+                    const Obstacle& defaults, Table& table, Reject&& reject) {
+  double age = 0.0;
+  const MessageCheck timing = obstacles_age(msg, receipt_utime, age);
+  if (!timing.ok()) {
+    reject([&timing] { return describe(timing); });
+    return 0;
+  }
+  int applied = 0;
+  for (int i = 0; i < msg.num_obstacles; ++i) {
+    const obstacle_t& entry = msg.obstacles[i];
+    const MessageCheck check = check_obstacle(entry);
+    if (!check.ok()) {
+      reject([&] { return entry_name(i, entry) + describe(check); });
+      continue;
+    }
+    if (entry.action == obstacle_t::REMOVE_ALL) {
+      table.remove_all_live();
+    } else if (entry.action == obstacle_t::REMOVE) {
+      table.remove(entry.id);
+    } else {
+      const ObstacleUpdate result =
+          table.update(entry.id, obstacle_from_entry(entry, defaults, age), entry.lifetime, now);
+      if (result == ObstacleUpdate::kFull) {
+        reject([&] {
+          return entry_name(i, entry) + "no free slot: at most " +
+                 std::to_string(ObstacleSet::kCapacity) + " obstacles";
+        });
+        continue;
+      }
+      if (result == ObstacleUpdate::kInvalid) {
+        reject([&] { return entry_name(i, entry) + to_string(result); });
+        continue;
+      }
+    }
+    ++applied;
+  }
+  return applied;
+}
+
+}  // namespace dmpfield::nodes

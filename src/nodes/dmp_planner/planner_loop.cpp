@@ -1,0 +1,92 @@
+// The dmp-planner process's loops around PlannerNode: realtime (fixed-rate deadlines) and
+// lockstep (one tick per status). See planner_node.hpp.
+#include <cstdio>
+
+#include "common/lcm_loop.hpp"
+#include "dmp_planner/planner_node.hpp"
+
+namespace dmpfield::planner_node {
+namespace {
+
+constexpr double kStatusTimeout = 0.1;       // s without IIWA_STATUS before ticks pause (realtime)
+constexpr double kWaitingStatePeriod = 0.1;  // s between PLANNER_STATE messages while waiting
+
+void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
+  const double period = node.planner().period();
+  double deadline = nodes::monotonic_seconds() + period;
+  double last_waiting_state = 0.0;
+  double last_tick = 0.0;
+  while (!nodes::StopSignals::requested()) {
+    loop.handle_until(deadline);
+    if (nodes::StopSignals::requested()) break;
+    const double start = nodes::monotonic_seconds();
+    if (node.has_status() && start - node.last_status_time() < kStatusTimeout) {
+      const double period_error = last_tick > 0.0 ? start - last_tick - period : 0.0;
+      last_tick = start;
+      node.tick(start, period_error);
+    } else {
+      last_tick = 0.0;
+      if (start - last_waiting_state > kWaitingStatePeriod) {
+        last_waiting_state = start;
+        node.publish_state(0.0, 0.0);
+      }
+    }
+    deadline += period;
+    const double end = nodes::monotonic_seconds();
+    if (end > deadline) {
+      node.count_overrun();
+      deadline = end + period;
+    }
+  }
+}
+
+void run_lockstep(PlannerNode& node, nodes::LcmLoop& loop) {
+  double last_waiting_state = 0.0;
+  while (!nodes::StopSignals::requested()) {
+    loop.handle_until(nodes::monotonic_seconds() + kWaitingStatePeriod,
+                      [&node] { return node.status_pending(); });
+    const double now = nodes::monotonic_seconds();
+    if (node.status_pending()) {
+      node.tick(now, 0.0);
+    } else if (now - last_waiting_state > kWaitingStatePeriod) {
+      last_waiting_state = now;
+      node.publish_state(0.0, 0.0);
+    }
+  }
+}
+
+}  // namespace
+
+int run(const PlannerConfig& config, const Options& options) {
+  const nodes::StopSignals signals;
+  if (options.realtime_priority > 0 && !nodes::use_realtime_priority(options.realtime_priority)) {
+    std::fprintf(stderr,
+                 "dmp-planner: SCHED_FIFO priority %d refused, using the default scheduler\n",
+                 options.realtime_priority);
+  }
+  nodes::AsyncLog log;  // the loop never blocks on a slow reader of its output
+  lcm::LCM lcm(options.lcm_url);
+  nodes::LcmLoop loop(lcm, signals);
+  PlannerNode node(config, lcm, log);
+  node.subscribe();
+  log.print(stdout,
+            "dmp-planner: %s, %d joints, %g Hz, tau %.3f s, %s mode, %d obstacle(s) configured\n",
+            options.config_path.c_str(), node.planner().chain().num_joints(),
+            1.0 / node.planner().period(), node.planner().tau(),
+            options.lockstep ? "lockstep" : "realtime", static_cast<int>(config.obstacles.size()));
+  node.set_clock_origin(nodes::monotonic_seconds());
+  if (options.lockstep) {
+    run_lockstep(node, loop);
+  } else {
+    run_realtime(node, loop);
+  }
+  node.send_zero_command(nodes::monotonic_seconds());
+  log.print(stdout,
+            "dmp-planner: stopped in state %s after %lld commands (%lld overruns, %lld "
+            "messages rejected)\n",
+            to_string(node.planner().output().state), node.commands_sent(), node.overruns(),
+            node.rejected());
+  return 0;
+}
+
+}  // namespace dmpfield::planner_node

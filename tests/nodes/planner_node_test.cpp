@@ -1,0 +1,194 @@
+// dmp-planner's node logic in process, over LCM's memq:// provider (no network, no process):
+// the node's own subscriptions dispatch the statuses a kinematic arm publishes, its commands
+// drive that arm; invalid messages are rejected and counted; a late OBSTACLES message puts a
+// moving obstacle where it is at receipt; a stale one is refused.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/obstacle_messages.hpp"
+#include "dmp_planner/planner_node.hpp"
+#include "planner/planner_support.hpp"
+#include "test_support.hpp"
+
+namespace dmpfield::test {
+namespace {
+
+using planner_node::PlannerNode;
+
+constexpr double kDt = 0.001;
+
+// The arm as a perfect velocity source behind memq://: publishes IIWA_STATUS, takes IIWA_COMMAND.
+class KinematicArm {
+ public:
+  KinematicArm(lcm::LCM& lcm, const Eigen::VectorXd& q) : lcm_(lcm), q_(q) {
+    lcm_.subscribe("IIWA_COMMAND", &KinematicArm::on_command, this);
+    status_.num_joints = static_cast<int>(q.size());
+    status_.joint_position_measured.resize(q.size());
+    status_.joint_velocity_estimated.assign(q.size(), 0.0);
+    status_.joint_velocity_commanded.assign(q.size(), 0.0);
+    status_.joint_torque_measured.assign(q.size(), 0.0);
+  }
+
+  void publish_status() {
+    status_.utime = std::llround(time_ * 1e6);
+    for (int j = 0; j < q_.size(); ++j) status_.joint_position_measured[j] = q_[j];
+    lcm_.publish("IIWA_STATUS", &status_);
+  }
+
+  // Applies the command that answered the last status for one step of kDt.
+  void step() {
+    q_ += dq_ * kDt;
+    time_ += kDt;
+  }
+
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& dq() const { return dq_; }
+  long long commands() const { return commands_; }
+  long long mismatched() const { return mismatched_; }
+  bool all_finite() const { return all_finite_; }
+
+ private:
+  void on_command(const lcm::ReceiveBuffer*, const std::string&, const iiwa_command_t* command) {
+    ++commands_;
+    if (command->status_utime != status_.utime) ++mismatched_;
+    dq_ = Eigen::Map<const Eigen::VectorXd>(command->joint_velocity.data(), command->num_joints);
+    all_finite_ = all_finite_ && dq_.allFinite();
+  }
+
+  lcm::LCM& lcm_;
+  Eigen::VectorXd q_;
+  Eigen::VectorXd dq_ = Eigen::VectorXd::Zero(7);
+  double time_ = 0.0;
+  iiwa_status_t status_{};
+  long long commands_ = 0;
+  long long mismatched_ = 0;
+  bool all_finite_ = true;
+};
+
+std::vector<std::uint8_t> encode(const obstacles_t& message) {
+  std::vector<std::uint8_t> bytes(message.getEncodedSize());
+  message.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+obstacles_t one_moving_obstacle(std::int64_t utime) {
+  obstacles_t message{};
+  message.utime = utime;
+  message.num_obstacles = 1;
+  message.obstacles.resize(1);
+  obstacle_t& o = message.obstacles[0];
+  o.id = 3;
+  o.action = obstacle_t::ADD_OR_UPDATE;
+  o.position[0] = 0.5;
+  o.position[1] = 0.0;
+  o.position[2] = 0.9;
+  o.velocity[0] = 0.2;
+  o.radius = 0.05;
+  return message;
+}
+
+void node_drives_a_kinematic_arm_to_done_over_memq(void**) {
+  lcm::LCM lcm("memq://");
+  assert_true(lcm.good());
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  node.subscribe();
+  const SerialChain& chain = node.planner().chain();
+  KinematicArm arm(lcm, Eigen::VectorXd::Zero(7));
+  double max_ratio = 0.0;
+  for (int k = 0; k < 40000 && node.planner().output().state != PlannerState::kDone; ++k) {
+    arm.publish_status();
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    assert_true(node.status_pending());
+    node.tick(k * kDt, 0.0);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    assert_int_not_equal(node.planner().output().state, PlannerState::kFault);
+    for (int j = 0; j < 7; ++j) {
+      max_ratio = std::max(max_ratio, std::fabs(arm.dq()[j]) / chain.velocity_limits()[j]);
+    }
+    arm.step();
+  }
+  assert_int_equal(node.planner().output().state, PlannerState::kDone);
+  assert_true(arm.all_finite());
+  assert_int_equal(arm.mismatched(), 0);  // each command answers the status it followed
+  assert_int_equal(arm.commands(), node.commands_sent());
+  ASSERT_BELOW(max_ratio, 1.0);
+  ASSERT_BELOW(node.planner().output().goal_position_error, 2e-3);
+  assert_int_equal(node.rejected(), 0);
+}
+
+void invalid_status_is_rejected_counted_and_not_applied(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  iiwa_status_t status{};
+  status.num_joints = 7;
+  status.joint_position_measured.assign(7, 0.0);
+  status.joint_position_measured[3] = NAN;
+  status.joint_velocity_estimated.assign(7, 0.0);
+  status.joint_velocity_commanded.assign(7, 0.0);
+  status.joint_torque_measured.assign(7, 0.0);
+  std::vector<std::uint8_t> bytes(status.getEncodedSize());
+  status.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  node.handle_status(bytes.data(), static_cast<int>(bytes.size()), 0.0);
+  node.handle_status(bytes.data(), 5, 0.0);  // truncated
+  assert_int_equal(node.rejected(), 2);
+  assert_false(node.has_status());
+  assert_false(node.status_pending());
+}
+
+void late_obstacle_message_places_the_obstacle_where_it_is_now(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  const std::int64_t receipt = 1700000000000000;
+  const std::vector<std::uint8_t> late = encode(one_moving_obstacle(receipt - 500000));  // 0.5 s
+  node.handle_obstacles(late.data(), static_cast<int>(late.size()), receipt);
+  assert_int_equal(node.rejected(), 0);
+  const ObstacleSet& set = node.planner().obstacles();
+  int slot = -1;
+  for (int s = 0; s < ObstacleSet::kCapacity; ++s) {
+    if (set.active(s)) slot = s;
+  }
+  assert_true(slot >= 0);
+  const Obstacle now = set.at(slot, node.planner().clock());
+  ASSERT_NEAR(now.position[0], 0.5 + 0.2 * 0.5, 1e-12);
+  ASSERT_NEAR(now.position[2], 0.9, 1e-12);
+  // Stamped "at receipt" (utime 0): no correction.
+  const std::vector<std::uint8_t> unstamped = encode(one_moving_obstacle(0));
+  node.handle_obstacles(unstamped.data(), static_cast<int>(unstamped.size()), receipt);
+  ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 0.5, 1e-12);
+}
+
+void stale_or_future_obstacle_messages_are_refused(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  const std::int64_t receipt = 1700000000000000;
+  const int before = node.planner().obstacles().size();
+  const auto stale = encode(one_moving_obstacle(receipt - 2000000));   // 2 s old
+  const auto future = encode(one_moving_obstacle(receipt + 1000000));  // 1 s ahead
+  node.handle_obstacles(stale.data(), static_cast<int>(stale.size()), receipt);
+  node.handle_obstacles(future.data(), static_cast<int>(future.size()), receipt);
+  assert_int_equal(node.rejected(), 2);
+  assert_int_equal(node.planner().obstacles().size(), before);
+  double age = 0.0;
+  assert_false(nodes::obstacles_age(one_moving_obstacle(receipt - 2000000), receipt, age).ok());
+  // A stamp slightly ahead (clock skew within the bound) counts as age 0.
+  assert_true(nodes::obstacles_age(one_moving_obstacle(receipt + 10000), receipt, age).ok());
+  ASSERT_NEAR(age, 0.0, 0.0);
+}
+
+}  // namespace
+}  // namespace dmpfield::test
+
+using namespace dmpfield::test;
+DMPFIELD_TEST_MAIN(cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
+                   cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
+                   cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
+                   cmocka_unit_test(stale_or_future_obstacle_messages_are_refused))
