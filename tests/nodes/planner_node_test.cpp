@@ -1,7 +1,8 @@
 // dmp-planner's node logic in process, over LCM's memq:// provider (no network, no process):
 // the node's own subscriptions dispatch the statuses a kinematic arm publishes, its commands
 // drive that arm; invalid messages are rejected and counted; a late OBSTACLES message puts a
-// moving obstacle where it is at receipt; a stale one is refused.
+// moving obstacle where it is at receipt; a stale one is refused; PLANNER_OBSTACLES lists the
+// configured and the live obstacles the planner acts on.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -184,6 +185,45 @@ void stale_or_future_obstacle_messages_are_refused(void**) {
   ASSERT_NEAR(age, 0.0, 0.0);
 }
 
+// Collects PLANNER_OBSTACLES messages.
+struct ObstaclesListener {
+  std::vector<obstacles_t> received;
+  void on_message(const lcm::ReceiveBuffer*, const std::string&, const obstacles_t* message) {
+    received.push_back(*message);
+  }
+};
+
+void planner_obstacles_lists_configured_and_live_obstacles(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  ObstaclesListener listener;
+  lcm.subscribe("PLANNER_OBSTACLES", &ObstaclesListener::on_message, &listener);
+  // config/iiwa_6dof_obstacle.yaml configures one sphere: r 0.05 m at [-0.006, 0.234, 0.94].
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof_obstacle.yaml")), lcm, log);
+  const std::int64_t now = 1700000000000000;
+  node.publish_obstacles(now);
+  assert_int_equal(lcm.handleTimeout(0), 1);
+  assert_int_equal(listener.received.size(), 1);
+  const obstacles_t& configured = listener.received.back();
+  assert_int_equal(configured.utime, now);
+  assert_int_equal(configured.num_obstacles, 1);
+  assert_true(configured.obstacles[0].id < 0);  // configured obstacles have negative ids
+  assert_int_equal(configured.obstacles[0].action, obstacle_t::ADD_OR_UPDATE);
+  ASSERT_NEAR(configured.obstacles[0].position[1], 0.234, 1e-12);
+  ASSERT_NEAR(configured.obstacles[0].radius, 0.05, 1e-12);  // the true radius, not inflated
+
+  const std::vector<std::uint8_t> live = encode(one_moving_obstacle(now));
+  node.handle_obstacles(live.data(), static_cast<int>(live.size()), now);
+  node.publish_obstacles(now + 100000);
+  assert_int_equal(lcm.handleTimeout(0), 1);
+  const obstacles_t& both = listener.received.back();
+  assert_int_equal(both.num_obstacles, 2);
+  assert_int_equal(both.obstacles[1].id, 3);
+  ASSERT_NEAR(both.obstacles[1].position[0], 0.5, 1e-12);
+  ASSERT_NEAR(both.obstacles[1].velocity[0], 0.2, 1e-12);
+  ASSERT_NEAR(both.obstacles[1].radius, 0.05, 1e-12);
+}
+
 }  // namespace
 }  // namespace dmpfield::test
 
@@ -191,4 +231,5 @@ using namespace dmpfield::test;
 DMPFIELD_TEST_MAIN(cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
                    cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
                    cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
-                   cmocka_unit_test(stale_or_future_obstacle_messages_are_refused))
+                   cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
+                   cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles))

@@ -83,8 +83,9 @@ class LcmLog:
     status: StatusSeries | None
 
 
-def _message_types():
-    """planner_state_t and iiwa_status_t from <build>/python (see the module comment)."""
+def lcm_types():
+    """The package `dmpfield` of LCM Python types from <build>/python (see the module comment);
+    tools/view reads logs with it too."""
     build = Path(os.environ.get("DMPFIELD_BUILD") or Path(__file__).resolve().parents[2] / "build")
     python_dir = build / "python"
     if not (python_dir / "dmpfield" / "planner_state_t.py").is_file():
@@ -92,10 +93,20 @@ def _message_types():
             f"no LCM Python types in {python_dir}/dmpfield (build the project, or set "
             "DMPFIELD_BUILD to a build folder)"
         )
-    sys.path.insert(0, str(python_dir))
-    from dmpfield import iiwa_status_t, planner_state_t
+    if str(python_dir) not in sys.path:
+        sys.path.insert(0, str(python_dir))
+    import dmpfield
 
-    return planner_state_t, iiwa_status_t
+    return dmpfield
+
+
+def open_lcm_log(path: Path) -> lcm.EventLog:
+    """The LCM log `path` opened for reading; PlotError when it is missing or cannot be opened."""
+    require_file(path, "LCM log")
+    try:
+        return lcm.EventLog(str(path), "r")
+    except OSError as error:
+        raise PlotError(f"LCM log {path}: cannot open it: {error.strerror or error}") from error
 
 
 def _without_none(clearance: list[float]) -> np.ndarray:
@@ -107,16 +118,13 @@ def _without_none(clearance: list[float]) -> np.ndarray:
 
 def read_lcm_log(path: Path) -> LcmLog:
     """Reads PLANNER_STATE and IIWA_STATUS from the log `path`; PlotError when it holds neither."""
-    require_file(path, "LCM log")
-    planner_state_t, iiwa_status_t = _message_types()
+    types = lcm_types()
+    planner_state_t, iiwa_status_t = types.planner_state_t, types.iiwa_status_t
     counts: Counter = Counter()
     skipped: Counter = Counter()
     planner_messages = []
     status_messages = []
-    try:
-        log = lcm.EventLog(str(path), "r")
-    except OSError as error:
-        raise PlotError(f"LCM log {path}: cannot open it: {error.strerror or error}") from error
+    log = open_lcm_log(path)
     for event in log:
         counts[event.channel] += 1
         if event.channel == "PLANNER_STATE":

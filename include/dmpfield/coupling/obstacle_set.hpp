@@ -55,6 +55,9 @@ class ObstacleSet {
   int expire(double now);
 
   bool active(int slot) const { return entries_[slot].active; }  // 0 <= slot < kCapacity
+  // The id of the obstacle in `slot`: a live obstacle's own, -(slot + 1) for a permanent one
+  // (negative ids are reserved for configured obstacles). Precondition: active(slot).
+  int id(int slot) const { return entries_[slot].permanent ? -(slot + 1) : entries_[slot].id; }
   // The obstacle in `slot` at time `now` (s): position o + v (now - stamp), its true radius.
   // Precondition: active(slot).
   Obstacle at(int slot, double now) const;

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "common/lcm_loop.hpp"
+#include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
 
 namespace dmpfield::planner_node {
@@ -11,11 +12,19 @@ namespace {
 constexpr double kStatusTimeout = 0.1;       // s without IIWA_STATUS before ticks pause (realtime)
 constexpr double kWaitingStatePeriod = 0.1;  // s between PLANNER_STATE messages while waiting
 
+// PLANNER_OBSTACLES every PlannerNode::kObstaclesPeriod, after a tick (never inside one).
+void publish_obstacles_when_due(PlannerNode& node, double now, double& last) {
+  if (now - last < PlannerNode::kObstaclesPeriod) return;
+  last = now;
+  node.publish_obstacles(nodes::unix_utime_now());
+}
+
 void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
   const double period = node.planner().period();
   double deadline = nodes::monotonic_seconds() + period;
   double last_waiting_state = 0.0;
   double last_tick = 0.0;
+  double last_obstacles = -PlannerNode::kObstaclesPeriod;
   while (!nodes::StopSignals::requested()) {
     loop.handle_until(deadline);
     if (nodes::StopSignals::requested()) break;
@@ -31,6 +40,7 @@ void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
         node.publish_state(0.0, 0.0);
       }
     }
+    publish_obstacles_when_due(node, start, last_obstacles);
     deadline += period;
     const double end = nodes::monotonic_seconds();
     if (end > deadline) {
@@ -42,6 +52,7 @@ void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
 
 void run_lockstep(PlannerNode& node, nodes::LcmLoop& loop) {
   double last_waiting_state = 0.0;
+  double last_obstacles = -PlannerNode::kObstaclesPeriod;
   while (!nodes::StopSignals::requested()) {
     loop.handle_until(nodes::monotonic_seconds() + kWaitingStatePeriod,
                       [&node] { return node.status_pending(); });
@@ -52,6 +63,7 @@ void run_lockstep(PlannerNode& node, nodes::LcmLoop& loop) {
       last_waiting_state = now;
       node.publish_state(0.0, 0.0);
     }
+    publish_obstacles_when_due(node, now, last_obstacles);
   }
 }
 

@@ -55,6 +55,9 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   status_.joint_velocity_commanded.reserve(n_);
   status_.joint_torque_measured.reserve(n_);
   obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
+  planner_obstacles_.num_obstacles = ObstacleSet::kCapacity;
+  planner_obstacles_.obstacles.assign(ObstacleSet::kCapacity, obstacle_t{});
+  planner_obstacles_buffer_.resize(planner_obstacles_.getEncodedSize());
 }
 
 void PlannerNode::subscribe() {
@@ -163,6 +166,33 @@ void PlannerNode::send_zero_command(double now) {
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
   publish(nodes::kIiwaCommandChannel, command_, command_buffer_);
+}
+
+void PlannerNode::publish_obstacles(std::int64_t unix_utime) {
+  const ObstacleSet& set = planner_.obstacles();
+  int count = 0;
+  for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
+    if (!set.active(slot)) continue;
+    const Obstacle o = set.at(slot, planner_.clock());
+    obstacle_t& entry = planner_obstacles_.obstacles[count++];
+    entry.id = set.id(slot);
+    entry.action = obstacle_t::ADD_OR_UPDATE;
+    for (int i = 0; i < 3; ++i) {
+      entry.position[i] = i < o.position.size() ? o.position[i] : 0.0;
+      entry.velocity[i] = i < o.velocity.size() ? o.velocity[i] : 0.0;
+    }
+    entry.radius = o.radius;
+    entry.field =
+        o.field == FieldType::kStatic ? obstacle_t::FIELD_STATIC : obstacle_t::FIELD_DYNAMIC;
+    entry.lambda_ = o.lambda;
+    entry.beta = o.beta;
+    entry.eta = o.eta;
+    entry.influence = o.influence;
+    entry.lifetime = 0.0;
+  }
+  planner_obstacles_.num_obstacles = count;
+  planner_obstacles_.utime = unix_utime;
+  publish(nodes::kPlannerObstaclesChannel, planner_obstacles_, planner_obstacles_buffer_);
 }
 
 template <class Reason>

@@ -70,6 +70,12 @@ class PlannerNode {
   void publish_state(double compute, double period_error);
   // A zero-velocity IIWA_COMMAND answering the latest status (on stop).
   void send_zero_command(double now);
+  // PLANNER_OBSTACLES: every obstacle the planner holds (configured ones with negative ids) at
+  // its clock, as ADD_OR_UPDATE entries with the true radius, stamped `unix_utime` (us). The
+  // loops call it every kObstaclesPeriod, outside the tick; its message and buffer are sized at
+  // construction.
+  void publish_obstacles(std::int64_t unix_utime);
+  static constexpr double kObstaclesPeriod = 0.1;  // s
 
   bool has_status() const { return have_status_; }
   bool status_pending() const { return pending_status_; }  // received and not yet answered
@@ -107,6 +113,8 @@ class PlannerNode {
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};
+  obstacles_t planner_obstacles_{};  // PLANNER_OBSTACLES, kCapacity entries reserved
+  std::vector<std::uint8_t> planner_obstacles_buffer_;
   planner_goal_t goal_{};
   iiwa_command_t command_{};
   std::vector<std::uint8_t> command_buffer_;

@@ -1,0 +1,14 @@
+# tools/view, tools/replay and playback with lcm-logplayer on recorded lockstep runs
+# (tests/view/view_test.sh, label integration: real processes in private network namespaces) and
+# in a real browser (tests/view/browser_test.py: Debian's chromium through Playwright; skipped with
+# the reason when chromium or Playwright is missing). Exit code 77 means skipped.
+if(NOT TARGET dmp-replay OR NOT TARGET dmpfield_lcmtypes_python)
+  return()
+endif()
+set(view_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
+                     DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
+foreach(case replay logplayer html)
+  add_test(NAME view.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/view_test.sh ${case})
+  set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                       TIMEOUT 300 ENVIRONMENT "${view_environment}")
+endforeach()

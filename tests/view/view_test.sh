@@ -1,0 +1,144 @@
+#!/usr/bin/env bash
+# Tests of log playback and replay on a recorded lockstep run of config/iiwa_6dof_obstacle.yaml
+# (tools/launch --isolated --lockstep --log), one case per ctest test:
+#   view_test.sh replay|logplayer|html
+#   replay:    tools/replay --check replays the log with no difference (up to a loss of the logger,
+#              if it had one); the same log with one
+#              recorded command changed fails, naming that command; a log of another configuration
+#              fails with a clear message;
+#   logplayer: lcm-logplayer plays the log into a private namespace with dmp-monitor listening:
+#              the same goal errors, clearances, contacts and final state as the live run;
+#   html:      tools/view --html writes one self-contained page (meshcat and the run inside, no
+#              reference to another host).
+# Exits 77 (skipped) when network namespaces are unavailable (tools/netns-run says why).
+set -euo pipefail
+root="${DMPFIELD_ROOT:?DMPFIELD_ROOT must name the repository}"
+export DMPFIELD_BIN="${DMPFIELD_BIN:-$root/build/bin}"
+python="$root/.venv/bin/python"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+config="$root/config/iiwa_6dof_obstacle.yaml"
+
+fail() {
+  echo "view_test: FAIL: $*" >&2
+  exit 1
+}
+
+# record LOG CONFIG: a lockstep closed-loop run with its LCM log; the launch's JSON summary in
+# LOG.json.
+record() {
+  local code=0
+  DMPFIELD_RUN_DIR="$work/run-$(basename "$1")" "$root/tools/launch" "$2" --isolated --lockstep \
+    --log "$1" >"$1.out" 2>&1 || code=$?
+  [ "$code" -ne 77 ] || { cat "$1.out"; exit 77; }
+  [ "$code" -eq 0 ] || fail "tools/launch $2 exited $code:$(printf '\n'; tail -n 20 "$1.out")"
+  tail -n 1 "$1.out" >"$1.json"
+  echo "ok: recorded $1: $(wc -c <"$1") bytes"
+}
+
+json_value() {  # KEY FILE: the value of "KEY" in a one-line JSON object
+  "$python" -c 'import json, sys; print(json.load(open(sys.argv[2]))[sys.argv[1]])' "$1" "$2"
+}
+
+case_replay() {
+  record "$work/run.lcmlog" "$config"
+  local out="$work/replay.out" code=0
+  "$root/tools/replay" "$work/run.lcmlog" --config "$config" --check >"$out" || code=$?
+  cat "$out"
+  # lcm-logger can lose messages under load (UDP); then --check fails for that reason alone and
+  # the replay compares the commands before the first loss, which must match exactly.
+  if [ "$code" -ne 0 ]; then
+    grep -q "the log lost" "$out" || fail "replay --check of the recorded run exited $code"
+    echo "note: the log is incomplete, the commands before its first loss are compared"
+  fi
+  grep -q "largest difference 0 rad/s" "$out" || fail "expected no difference"
+  grep -q "no command differs" "$out" || fail "expected no differing command"
+  local compared
+  compared="$(sed -n 's/.*compared \([0-9]*\) commands.*/\1/p' "$out")"
+  [ "$compared" -gt 1000 ] || fail "only $compared commands compared"
+  echo "ok: $compared commands replayed with no difference"
+
+  # One recorded command changed by 1e-6 rad/s: --check fails and names it.
+  "$python" - "$work/run.lcmlog" "$work/changed.lcmlog" "$root/build/python" <<'PY' >"$work/changed.txt"
+import sys
+sys.path.insert(0, sys.argv[3])
+import lcm
+from dmpfield import iiwa_command_t
+source, target = lcm.EventLog(sys.argv[1], "r"), lcm.EventLog(sys.argv[2], "w", overwrite=True)
+seen = 0
+for event in source:
+    data = event.data
+    if event.channel == "IIWA_COMMAND":
+        seen += 1
+        if seen == 800:  # early: before any loss the logger may have had
+            command = iiwa_command_t.decode(data)
+            velocities = list(command.joint_velocity)
+            velocities[2] += 1e-6
+            command.joint_velocity = velocities
+            data = command.encode()
+            print(command.status_utime)
+    target.write_event(event.timestamp, event.channel, data)
+target.close()
+PY
+  local changed
+  changed="$(cat "$work/changed.txt")"
+  code=0
+  "$root/tools/replay" "$work/changed.lcmlog" --config "$config" --check >"$out" || code=$?
+  cat "$out"
+  [ "$code" -eq 1 ] || fail "replay --check of the changed log exited $code, expected 1"
+  grep -q "first differing command: .*(status_utime $changed), joint 3" "$out" ||
+    fail "the changed command (status_utime $changed, joint 3) is not named"
+  echo "ok: the changed command (status_utime $changed) is named"
+
+  # The same log against another configuration (no obstacle): a clear failure.
+  code=0
+  "$root/tools/replay" "$work/run.lcmlog" --config "$root/config/iiwa_6dof.yaml" --check >"$out" ||
+    code=$?
+  cat "$out"
+  [ "$code" -eq 1 ] || fail "replay with another configuration exited $code, expected 1"
+  grep -q "recorded with another configuration" "$out" || fail "no clear message"
+  echo "ok: another configuration fails clearly"
+}
+
+case_logplayer() {
+  record "$work/run.lcmlog" "$config"
+  local player=("$root"/.venv/lib/python3*/site-packages/bin/lcm-logplayer)
+  # dmp-monitor listens in a fresh namespace while lcm-logplayer plays the log into it.
+  "$root/tools/netns-run" bash -c '
+    "$1/dmp-monitor" --timeout 120 >"$2/monitor.out" 2>"$2/monitor.err" &
+    sleep 0.5
+    "$3" --speed 1.0 "$4"
+    wait' view-logplayer "$DMPFIELD_BIN" "$work" "${player[0]}" "$work/run.lcmlog" ||
+    fail "lcm-logplayer into dmp-monitor failed:$(cat "$work/monitor.err")"
+  tail -n 1 "$work/monitor.out" >"$work/played.json"
+  cat "$work/played.json"
+  local key live played
+  for key in planner_state contacts; do
+    live="$(json_value "$key" "$work/run.lcmlog.json")"
+    played="$(json_value "$key" "$work/played.json")"
+    [ "$live" = "$played" ] || fail "$key: live $live, played back $played"
+    echo "ok: $key $played"
+  done
+  for key in goal_position_error_m goal_orientation_error_rad min_clearance_m min_arm_clearance_m; do
+    live="$(json_value "$key" "$work/run.lcmlog.json")"
+    played="$(json_value "$key" "$work/played.json")"
+    "$python" -c 'import sys; a, b = map(float, sys.argv[1:]); sys.exit(abs(a - b) > 1e-9 * max(1, abs(a)))' \
+      "$live" "$played" || fail "$key: live $live, played back $played"
+    echo "ok: $key $played"
+  done
+}
+
+case_html() {
+  record "$work/run.lcmlog" "$config"
+  "$root/tools/view" --log "$work/run.lcmlog" --html "$work/run.html" --config "$config" |
+    tee "$work/view.out"
+  [ -s "$work/run.html" ] || fail "no HTML written"
+  grep -q "MeshCat.Viewer" "$work/run.html" || fail "the page lacks meshcat's viewer"
+  grep -q "set_animation\|handle_command_bytearray" "$work/run.html" || fail "no scene commands"
+  if grep -oE "(src|href)=\"(https?:)?//[^\"]*" "$work/run.html" | head -n 3 | grep -q .; then
+    fail "the page loads something from another host"
+  fi
+  echo "ok: $(wc -c <"$work/run.html") bytes, self-contained"
+}
+
+"case_${1:?expected a case: replay, logplayer or html}"

@@ -1,0 +1,1 @@
+"""tools/view: the arm, its obstacles and paths in 3-D with meshcat, live or from LCM logs."""

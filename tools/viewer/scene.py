@@ -1,0 +1,284 @@
+"""What tools/view draws, as meshcat commands: the arm (its collision shapes, orange, a link red
+while it touches an obstacle), the obstacles the planner acts on (translucent spheres), the
+demonstrated path (white), the DMP's desired path so far (cyan), the measured flange path
+(yellow), the goal frame and one text line (state, phase, goal errors, clearance, contacts).
+
+Scene paths, under /meshcat: arm/<link>/ok/<k> and arm/<link>/touch/<k> (the k-th collision shape
+in the arm's and in the contact colour; one of the two groups is visible), obstacles/<id> (a unit
+sphere scaled to the radius), paths/{demo,desired,measured}, goal, status_text. Every frame also
+sets arm.userData = {"utime": status utime}, so that a page (or a test) knows which IIWA_STATUS the
+drawn pose is.
+"""
+
+from dataclasses import dataclass, field
+import io
+
+import meshcat.geometry as g
+from meshcat.animation import Animation
+from meshcat.commands import Delete, SetAnimation, SetObject, SetProperty, SetTransform
+from meshcat.path import Path
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from viewer.arm import Arm, pose
+
+ARM_COLOUR = 0xFF7000  # orange
+CONTACT_COLOUR = 0xFF0000  # red
+OBSTACLE_COLOUR = 0x3070FF
+DEMO_COLOUR = 0xFFFFFF
+DESIRED_COLOUR = 0x00FFFF
+MEASURED_COLOUR = 0xFFD000
+STATE_NAMES = ("waiting", "approaching", "running", "done", "fault")
+NO_OBSTACLE = 1e8  # m: clearances at or above this mean "no obstacle" (the messages send 1e9)
+_ROOT = ("meshcat",)
+_TEXT_SIZE = (1600, 64)  # pixels of the text line's texture
+_TEXT_WIDTH = 1.6  # m, its width in the scene
+
+
+def scene_path(*parts) -> Path:
+    return Path(_ROOT + tuple(str(p) for p in parts))
+
+
+@dataclass
+class ObstacleView:
+    id: int
+    position: np.ndarray  # m, world
+    radius: float  # m
+
+
+@dataclass
+class Frame:
+    """What one drawn instant shows, from the latest messages."""
+
+    utime: int  # us, IIWA_STATUS.utime of the pose
+    q: np.ndarray  # rad
+    contact_links: int  # bitmask, IIWA_STATUS.contact_links
+    num_contacts: int
+    contacts_total: int
+    arm_clearance: float  # m, 1e9: no obstacle
+    obstacles: list = field(default_factory=list)  # ObstacleView
+    state: int | None = None  # planner_state_t.state, None before any PLANNER_STATE
+    phase: float = float("nan")
+    time: float = float("nan")
+    goal_position_error: float = float("nan")
+    goal_orientation_error: float = float("nan")
+    min_clearance: float = float("nan")
+    desired_position: np.ndarray | None = None  # m, while running
+    measured_position: np.ndarray | None = None
+    fault: str = ""
+
+
+def status_line(frame: Frame) -> str:
+    """The text line: state, phase, goal errors, clearances and contacts."""
+    if frame.state is None:
+        state = "no PLANNER_STATE"
+    else:
+        state = STATE_NAMES[frame.state] if 0 <= frame.state < len(STATE_NAMES) else str(frame.state)
+    parts = [f"t {frame.utime / 1e6:.2f} s", state]
+    if frame.fault:
+        parts[-1] += f" ({frame.fault})"
+    if frame.state is not None:
+        parts.append(f"phase {frame.phase:.3f}")
+        parts.append(f"goal {frame.goal_position_error:.4f} m {frame.goal_orientation_error:.4f} rad")
+    clearance = "clearance "
+    clearance += "-" if not frame.min_clearance < NO_OBSTACLE else f"{frame.min_clearance:.3f} m"
+    if frame.arm_clearance < NO_OBSTACLE:
+        clearance += f" (arm {frame.arm_clearance:.3f} m)"
+    parts.append(clearance)
+    parts.append(f"contacts {frame.num_contacts} (total {frame.contacts_total})")
+    return "  ".join(parts)
+
+
+def _text_png(text: str) -> bytes:
+    image = Image.new("RGB", _TEXT_SIZE, (20, 20, 30))
+    draw = ImageDraw.Draw(image)
+    font = ImageFont.load_default(size=36)
+    draw.text((16, 10), text, fill=(255, 255, 255), font=font)
+    out = io.BytesIO()
+    image.save(out, format="PNG")
+    return out.getvalue()
+
+
+def _shape_object(shape, colour: int, opacity: float = 1.0):
+    material = g.MeshLambertMaterial(color=colour, opacity=opacity, transparent=opacity < 1.0)
+    if shape.kind == "cylinder":
+        geometry = g.Cylinder(shape.length, shape.radius)
+    elif shape.kind == "sphere":
+        geometry = g.Sphere(shape.radius)
+    else:
+        geometry = g.Box(list(shape.size))
+    return g.Mesh(geometry, material)
+
+
+def _shape_transform(shape) -> np.ndarray:
+    """meshcat's cylinders lie along y, the URDF's along z: rotate y onto z."""
+    if shape.kind != "cylinder":
+        return shape.X_LS
+    y_to_z = pose(np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]), np.zeros(3))
+    return shape.X_LS @ y_to_z
+
+
+def _line(points: np.ndarray, colour: int):
+    return g.Line(g.PointsGeometry(np.asarray(points, dtype=float).T), g.LineBasicMaterial(color=colour))
+
+
+class Scene:
+    """Draws frames into a sender (SceneServer) for live viewing, or into an animation."""
+
+    PATH_REDRAW_S = 0.25  # s of status time between redraws of the growing paths
+
+    def __init__(self, sender, arm: Arm, demo_path: np.ndarray | None, goal: np.ndarray | None):
+        self.sender = sender
+        self.arm = arm
+        self.demo_path = demo_path  # (n, 3) m, or None
+        self.goal = goal  # 4x4 goal frame, or None
+        self._touching = {}  # link -> drawn as touching
+        self._obstacles = set()  # ids drawn
+        self._desired = []
+        self._measured = []
+        self._last_path_utime = None
+        self._text = None
+
+    def send(self, command) -> None:
+        self.sender.send(command)
+
+    def draw_static(self) -> None:
+        """The arm's shapes, the demonstrated path, the goal frame and the camera."""
+        for link in self.arm.links:
+            for variant, colour in (("ok", ARM_COLOUR), ("touch", CONTACT_COLOUR)):
+                for k, shape in enumerate(link.shapes):
+                    path = scene_path("arm", link.name, variant, k)
+                    self.send(SetObject(_shape_object(shape, colour), path=path))
+                    self.send(SetTransform(_shape_transform(shape), path))
+            self.send(SetProperty("visible", False, scene_path("arm", link.name, "touch")))
+            self._touching[link.name] = False
+        if self.demo_path is not None and len(self.demo_path) > 1:
+            self.send(SetObject(_line(self.demo_path, DEMO_COLOUR), path=scene_path("paths", "demo")))
+        if self.goal is not None:
+            self._draw_goal(self.goal)
+        # The camera at (1.5, -1.3, 1.0) m in the world, looking at the base (meshcat's camera
+        # frame is y up: its position is [x, z, -y]).
+        camera = Path(("Cameras", "default", "rotated", "<object>"))
+        self.send(SetProperty("position", [1.5, 1.0, 1.3], camera))
+
+    def _draw_goal(self, X_WG: np.ndarray) -> None:
+        for axis, colour in enumerate((0xFF0000, 0x00C000, 0x0000FF)):
+            direction = np.zeros(3)
+            direction[axis] = 1.0
+            # A cylinder (along its y) from the goal's origin along the axis, 0.12 m long.
+            R = np.eye(3)
+            if axis == 0:
+                R = np.array([[0.0, 1, 0], [-1, 0, 0], [0, 0, 1]])
+            elif axis == 2:
+                R = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+            path = scene_path("goal", "xyz"[axis])
+            self.send(SetObject(g.Mesh(g.Cylinder(0.12, 0.006), g.MeshLambertMaterial(color=colour)), path=path))
+            self.send(SetTransform(pose(R, 0.06 * direction), path))
+        self.send(SetTransform(X_WG, scene_path("goal")))
+
+    def set_goal(self, X_WG: np.ndarray) -> None:
+        self.goal = X_WG
+        self._draw_goal(X_WG)
+
+    def draw(self, frame: Frame, paths: bool = True) -> None:
+        """One live frame: pose, contact colours, obstacles, paths (every PATH_REDRAW_S), text."""
+        for link, X in self.arm.link_poses(frame.q).items():
+            self.send(SetTransform(X, scene_path("arm", link)))
+        for link in self.arm.links:
+            touching = bool(frame.contact_links >> link.body & 1)
+            if touching != self._touching[link.name]:
+                self._touching[link.name] = touching
+                self.send(SetProperty("visible", not touching, scene_path("arm", link.name, "ok")))
+                self.send(SetProperty("visible", touching, scene_path("arm", link.name, "touch")))
+        self._draw_obstacles(frame.obstacles)
+        if frame.desired_position is not None:
+            self._desired.append(frame.desired_position)
+        if frame.measured_position is not None:
+            self._measured.append(frame.measured_position)
+        if paths and (
+            self._last_path_utime is None
+            or frame.utime - self._last_path_utime >= self.PATH_REDRAW_S * 1e6
+            or frame.utime < self._last_path_utime
+        ):
+            self._last_path_utime = frame.utime
+            self.draw_paths()
+        text = status_line(frame)
+        if text != self._text:
+            self._text = text
+            self.draw_text(text)
+        self.send(SetProperty("userData", {"utime": int(frame.utime)}, scene_path("arm")))
+
+    def draw_paths(self) -> None:
+        for name, points, colour in (
+            ("desired", self._desired, DESIRED_COLOUR),
+            ("measured", self._measured, MEASURED_COLOUR),
+        ):
+            if len(points) > 1:
+                self.send(SetObject(_line(np.array(points), colour), path=scene_path("paths", name)))
+
+    def _draw_obstacles(self, obstacles: list) -> None:
+        seen = set()
+        for obstacle in obstacles:
+            seen.add(obstacle.id)
+            path = scene_path("obstacles", obstacle.id)
+            if obstacle.id not in self._obstacles:
+                self._obstacles.add(obstacle.id)
+                material = g.MeshLambertMaterial(color=OBSTACLE_COLOUR, opacity=0.35, transparent=True)
+                self.send(SetObject(g.Mesh(g.Sphere(1.0), material), path=path))
+            X = pose(np.eye(3) * max(obstacle.radius, 1e-4), obstacle.position)
+            self.send(SetTransform(X, path))
+        for gone in self._obstacles - seen:
+            self.send(Delete(scene_path("obstacles", gone)))
+        self._obstacles = seen
+
+    def draw_text(self, text: str) -> None:
+        """The text line as a textured plate above the workspace, facing the camera's side."""
+        texture = g.ImageTexture(image=g.PngImage(_text_png(text)))
+        height = _TEXT_WIDTH * _TEXT_SIZE[1] / _TEXT_SIZE[0]
+        plate = g.Mesh(g.Box([0.002, _TEXT_WIDTH, height]), g.MeshBasicMaterial(map=texture))
+        self.send(SetObject(plate, path=scene_path("status_text")))
+        # Below the base, in the empty lower half of the view, its +x face (upright text) turned
+        # toward the camera.
+        yaw = np.arctan2(-1.3, 1.5)
+        R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+        self.send(SetTransform(pose(R, [0.35, -0.3, -0.3]), scene_path("status_text")))
+
+    def animate(self, frames: list, t0_utime: int) -> None:
+        """The whole run as one meshcat animation (time in s of status time from t0_utime):
+        link poses, contact colours and obstacles per frame; the full paths and the final text."""
+        animation = Animation(default_framerate=1)  # frame numbers are seconds
+        obstacle_ids = sorted({o.id for f in frames for o in f.obstacles})
+        for i in obstacle_ids:
+            material = g.MeshLambertMaterial(color=OBSTACLE_COLOUR, opacity=0.35, transparent=True)
+            self.send(SetObject(g.Mesh(g.Sphere(1.0), material), path=scene_path("obstacles", i)))
+        for frame in frames:
+            t = (frame.utime - t0_utime) / 1e6
+            with animation.at_frame(_Root(), t) as at:
+                for link, X in self.arm.link_poses(frame.q).items():
+                    at["arm"][link].set_transform(X)
+                for link in self.arm.links:
+                    touching = bool(frame.contact_links >> link.body & 1)
+                    at["arm"][link.name]["ok"].set_property("visible", "boolean", not touching)
+                    at["arm"][link.name]["touch"].set_property("visible", "boolean", touching)
+                present = {o.id: o for o in frame.obstacles}
+                for i in obstacle_ids:
+                    node = at["obstacles"][str(i)]
+                    if i in present:
+                        o = present[i]
+                        node.set_transform(pose(np.eye(3) * max(o.radius, 1e-4), o.position))
+                    node.set_property("visible", "boolean", i in present)
+            if frame.desired_position is not None:
+                self._desired.append(frame.desired_position)
+            if frame.measured_position is not None:
+                self._measured.append(frame.measured_position)
+        self.draw_paths()
+        if frames:
+            self.draw_text(status_line(frames[-1]))
+            self.send(SetProperty("userData", {"utime": int(frames[-1].utime)}, scene_path("arm")))
+        self.send(SetAnimation(animation, play=True, repetitions=1))
+
+
+class _Root:
+    """The path root for meshcat's Animation.at_frame (it needs only `.path`)."""
+
+    path = Path(_ROOT)
