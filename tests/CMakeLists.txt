@@ -1,8 +1,11 @@
 find_package(cmocka REQUIRED)
 
 # dmpfield_add_test(NAME SOURCE [LIBS ...] [LABELS ...])
-# SOURCE is relative to the project root (tests/<area>/file.cpp). Builds it into test_NAME and registers every `cmocka_unit_test(case)` in it as the ctest
-# test NAME.case, so ctest lists, runs and reports each case on its own.
+# SOURCE is relative to the project root (tests/<area>/file.cpp). Builds it into test_NAME and
+# registers every `cmocka_unit_test(case)` in it as the ctest test NAME.case, so ctest lists, runs
+# and reports each case on its own. A case name the binary does not hold fails (test_support.hpp),
+# so a case commented out of the binary's main stays registered and fails; after the link, the
+# build fails when the binary holds a case that is not registered (check_cases.cmake).
 function(dmpfield_add_test name source)
   cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
   get_filename_component(source ${source} ABSOLUTE BASE_DIR ${PROJECT_SOURCE_DIR})
@@ -16,6 +19,7 @@ function(dmpfield_add_test name source)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
+  set(registered "")
   foreach(line ${lines})
     string(REGEX MATCHALL "cmocka_unit_test\\(([a-z0-9_]+)\\)" calls "${line}")
     foreach(call ${calls})
@@ -23,9 +27,17 @@ function(dmpfield_add_test name source)
       add_test(NAME ${name}.${case} COMMAND test_${name} ${case})
       set_tests_properties(${name}.${case} PROPERTIES LABELS "${labels}"
                            ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR};DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin")
+      string(APPEND registered ",${case}")
     endforeach()
   endforeach()
+  add_custom_command(TARGET test_${name} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:test_${name}> -DREGISTERED=${registered}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cases.cmake
+    VERBATIM)
 endfunction()
+
+# The test binaries' main(): an unknown case name fails, --list names the cases.
+dmpfield_add_test(registration tests/registration_test.cpp)
 
 # One fragment per area, each calling dmpfield_add_test for its files.
 foreach(area dmp coupling demo rollout kinematics planner nodes bench plot integration)

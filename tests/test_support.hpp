@@ -1,5 +1,6 @@
 // Test support: cmocka from C++, double-precision near-equality, expected exceptions, and a main()
-// that runs one named case (as registered with ctest by dmpfield_add_test) or all of them.
+// that runs one named case (as registered with ctest by dmpfield_add_test) or all of them, and
+// fails for a name it does not hold.
 #pragma once
 
 #include <cmath>
@@ -55,10 +56,27 @@ void expect_throw(F&& f, const std::vector<std::string>& parts) {
   fail();
 }
 
+// The main() of a test binary. No argument: runs every case. `--list`: prints the name of every
+// case, one a line. A case name: runs that case only. Anything else, and a name that is not one of
+// the cases (e.g. a case registered with ctest but taken out of the binary), fails with exit code
+// 1 and a message on stderr: a test that ran nothing never passes.
 inline int run(const CMUnitTest* tests, std::size_t count, const char* group, int argc,
                char** argv) {
-  if (argc > 1) cmocka_set_test_filter(argv[1]);
-  return _cmocka_run_group_tests(group, tests, count, nullptr, nullptr);
+  if (argc == 1) return _cmocka_run_group_tests(group, tests, count, nullptr, nullptr);
+  const std::string name = argv[1];
+  if (argc == 2 && name == "--list") {
+    for (std::size_t i = 0; i < count; ++i) std::printf("%s\n", tests[i].name);
+    return 0;
+  }
+  for (std::size_t i = 0; argc == 2 && i < count; ++i) {
+    if (name == tests[i].name)
+      return _cmocka_run_group_tests(group, &tests[i], 1, nullptr, nullptr);
+  }
+  std::string names;
+  for (std::size_t i = 0; i < count; ++i) names += std::string(i == 0 ? "" : ", ") + tests[i].name;
+  std::fprintf(stderr, "%s: unknown case '%s' (expected no argument, --list or one of: %s)\n",
+               argv[0], name.c_str(), names.c_str());
+  return 1;
 }
 
 }  // namespace dmpfield::test
