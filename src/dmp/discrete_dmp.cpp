@@ -122,10 +122,7 @@ DiscreteDmpRollout::DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale
 
 Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
                                  const Eigen::Ref<const Eigen::VectorXd>& dy0) {
-  if (y0.size() != dimensions() || dy0.size() != dimensions() || !y0.allFinite() ||
-      !dy0.allFinite()) {
-    return Status::kInvalidArgument;
-  }
+  if (!valid_start(y0, dy0)) return Status::kInvalidArgument;
   x_ = 1.0;
   t_ = 0.0;
   y_ = y0;
@@ -135,6 +132,12 @@ Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
   ddy_.setZero();
   update_amplitude();
   return Status::kOk;
+}
+
+bool DiscreteDmpRollout::valid_start(const Eigen::Ref<const Eigen::VectorXd>& y0,
+                                     const Eigen::Ref<const Eigen::VectorXd>& dy0) const {
+  return y0.size() == dimensions() && dy0.size() == dimensions() && y0.allFinite() &&
+         dy0.allFinite();
 }
 
 Status DiscreteDmpRollout::set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal) {

@@ -41,8 +41,12 @@ PoseDmpRollout::PoseDmpRollout(const PoseDmp& dmp, double time_scale)
 
 Status PoseDmpRollout::reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
                              const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) {
-  if (position_.reset(p0, v0) != Status::kOk) return Status::kInvalidArgument;
-  if (orientation_.reset(q0, omega0) != Status::kOk) return Status::kInvalidArgument;
+  // Both parts are checked before either changes: on kInvalidArgument nothing was changed.
+  if (!position_.valid_start(p0, v0) || !orientation_.valid_start(q0, omega0)) {
+    return Status::kInvalidArgument;
+  }
+  position_.reset(p0, v0);
+  orientation_.reset(q0, omega0);
   x_ = 1.0;
   t_ = 0.0;
   return Status::kOk;

@@ -76,7 +76,7 @@ bool is_unit(const Eigen::Quaterniond& q) {
 }  // namespace
 
 Status QuaternionDmpRollout::reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) {
-  if (!is_unit(q0) || !omega0.allFinite()) return Status::kInvalidArgument;
+  if (!valid_start(q0, omega0)) return Status::kInvalidArgument;
   x_ = 1.0;
   t_ = 0.0;
   q_ = q0.normalized();
@@ -84,6 +84,11 @@ Status QuaternionDmpRollout::reset(const Eigen::Quaterniond& q0, const Eigen::Ve
   eta_ = tau_ * omega0;
   domega_.setZero();
   return Status::kOk;
+}
+
+bool QuaternionDmpRollout::valid_start(const Eigen::Quaterniond& q0,
+                                       const Eigen::Vector3d& omega0) const {
+  return is_unit(q0) && omega0.allFinite();
 }
 
 Status QuaternionDmpRollout::set_goal(const Eigen::Quaterniond& goal) {

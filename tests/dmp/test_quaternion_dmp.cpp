@@ -184,10 +184,45 @@ static void pose_dmp_reproduces_the_6dof_motion(void**) {
   }
 }
 
+static void pose_dmp_rejected_reset_changes_nothing(void**) {
+  // Status::kInvalidArgument means nothing was changed: a valid position start with a bad
+  // orientation start leaves the position part (and the phase and time) where they were.
+  DmpParameters p;
+  p.n_basis = 20;
+  const Trajectory position =
+      min_accel_trajectory(Eigen::Vector3d(0.4, -0.2, 0.8), Eigen::Vector3d(-0.2, 0.4, 1.0),
+                           Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 2.0, 0.001);
+  const Eigen::Quaterniond q0 = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond q1(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  const PoseDmp dmp(p, position, slerp_trajectory(q0, q1, 2.0, 0.001, SlerpTimeLaw::kCubic));
+  PoseDmpRollout rollout(dmp);
+  for (int k = 0; k < 500; ++k) rollout.step(0.001);
+  const Eigen::Vector3d y = rollout.position().position();
+  const Eigen::Vector3d v = rollout.position().velocity();
+  const Eigen::Quaterniond q = rollout.orientation().orientation();
+  const double phase = rollout.phase();
+  const Eigen::Quaterniond not_unit(2.0, 0.0, 0.0, 0.0);
+  assert_true(rollout.reset(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Zero(), not_unit,
+                            Eigen::Vector3d::Zero()) == Status::kInvalidArgument);
+  assert_true(rollout.reset(Eigen::Vector3d(1, 2, NAN), Eigen::Vector3d::Zero(), q0,
+                            Eigen::Vector3d::Zero()) == Status::kInvalidArgument);
+  ASSERT_NEAR((rollout.position().position() - y).norm(), 0.0, 0.0);
+  ASSERT_NEAR((rollout.position().velocity() - v).norm(), 0.0, 0.0);
+  ASSERT_NEAR(angle_between(rollout.orientation().orientation(), q), 0.0, 0.0);
+  ASSERT_NEAR(rollout.phase(), phase, 0.0);
+  ASSERT_NEAR(rollout.time(), 0.5, 1e-12);
+  // A valid reset still works.
+  assert_true(rollout.reset(Eigen::Vector3d(1, 2, 3), Eigen::Vector3d::Zero(), q1,
+                            Eigen::Vector3d::Zero()) == Status::kOk);
+  ASSERT_NEAR((rollout.position().position() - Eigen::Vector3d(1, 2, 3)).norm(), 0.0, 0.0);
+  ASSERT_NEAR(rollout.time(), 0.0, 0.0);
+}
+
 DMPFIELD_TEST_MAIN(cmocka_unit_test(log_and_exp_are_inverse_and_exact_near_identity),
                    cmocka_unit_test(rotation_error_takes_the_shortest_rotation),
                    cmocka_unit_test(slerp_demo_has_consistent_angular_velocity),
                    cmocka_unit_test(reproduces_the_reports_180_degree_example),
                    cmocka_unit_test(quaternion_stays_unit_and_converges_to_a_new_goal),
                    cmocka_unit_test(bad_orientation_inputs_are_rejected),
-                   cmocka_unit_test(pose_dmp_reproduces_the_6dof_motion))
+                   cmocka_unit_test(pose_dmp_reproduces_the_6dof_motion),
+                   cmocka_unit_test(pose_dmp_rejected_reset_changes_nothing))

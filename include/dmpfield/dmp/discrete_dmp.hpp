@@ -65,6 +65,9 @@ class DiscreteDmpRollout {
   // Restarts at phase 1, t = 0, from y0 with velocity dy0 (spatial scaling: a new start).
   Status reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
                const Eigen::Ref<const Eigen::VectorXd>& dy0);
+  // True when reset(y0, dy0) would succeed: D values each, every one finite.
+  bool valid_start(const Eigen::Ref<const Eigen::VectorXd>& y0,
+                   const Eigen::Ref<const Eigen::VectorXd>& dy0) const;
   // A new goal, also during a rollout (report 1.3); updates the amplitude factor.
   Status set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal);
   // tau = time_scale * T from now on; the physical velocity dy/dt is kept.

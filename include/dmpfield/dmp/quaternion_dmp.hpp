@@ -53,6 +53,8 @@ class QuaternionDmpRollout {
   // Restarts at phase 1 from q0 (normalised) with angular velocity omega0 (rad/s, world frame).
   // kInvalidArgument for a non-finite value or |q0| not within 1e-5 of 1.
   Status reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
+  // True when reset(q0, omega0) would succeed.
+  bool valid_start(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) const;
   Status set_goal(const Eigen::Quaterniond& goal);
   Status set_time_scale(double time_scale);
 
