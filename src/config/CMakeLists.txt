@@ -2,6 +2,7 @@
 # obstacles). yaml-cpp stays private: the headers do not include it.
 add_library(dmpfield_config
   config_node.cpp
+  data_dir.cpp
   dmp_config.cpp
   demo_config.cpp
   rollout_config.cpp

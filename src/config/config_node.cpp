@@ -101,10 +101,28 @@ std::string Range::describe() const {
 ConfigNode::ConfigNode(std::shared_ptr<const YAML::Node> node, std::string source, std::string path)
     : node_(std::move(node)), source_(std::move(source)), path_(std::move(path)) {}
 
-ConfigNode ConfigNode::load(const std::string& path) {
+namespace {
+
+// Why path cannot be read as an input file of at most max_bytes: "" when it can (or does not
+// exist), else "is a directory", "is not a regular file" or "has N bytes".
+std::string input_file_problem(const std::string& path, std::uintmax_t max_bytes) {
   std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw ConfigError(path + ": is a directory, expected a YAML configuration file");
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  if (error || !std::filesystem::exists(status)) return "";
+  if (std::filesystem::is_directory(status)) return "is a directory";
+  if (!std::filesystem::is_regular_file(status)) return "is not a regular file";
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error && size > max_bytes) return "has " + std::to_string(size) + " bytes";
+  return "";
+}
+
+}  // namespace
+
+ConfigNode ConfigNode::load(const std::string& path) {
+  const std::string problem = input_file_problem(path, kMaxConfigFileBytes);
+  if (!problem.empty()) {
+    throw ConfigError(path + ": " + problem + ", expected a YAML configuration file of at most " +
+                      std::to_string(kMaxConfigFileBytes) + " bytes");
   }
   std::ifstream file(path);
   if (!file) {
@@ -336,6 +354,16 @@ std::string ConfigNode::resolve_path(const std::string& path) const {
   const std::filesystem::path given = path;
   if (given.is_absolute()) return given.string();
   return (std::filesystem::path(source_).parent_path() / given).lexically_normal().string();
+}
+
+std::string ConfigNode::input_file(const std::string& key, std::uintmax_t max_bytes) const {
+  const std::string path = file_path(key);
+  const std::string problem = input_file_problem(path, max_bytes);
+  if (!problem.empty()) {
+    (*this)[key].fail("a regular file of at most " + std::to_string(max_bytes) + " bytes (" + path +
+                      " " + problem + ")");
+  }
+  return path;
 }
 
 void ConfigNode::fail(const std::string& expected) const {

@@ -31,16 +31,47 @@ struct Sampling {
   double duration;
 };
 
-// dt, then the duration: at least two steps of dt, the three samples a DMP needs.
+// dt, then the duration: at least two steps of dt, the three samples a DMP needs, and at most
+// kMaxDemoSamples samples.
 Sampling demo_sampling(const ConfigNode& section) {
   const double dt = section.number("dt", kDefaultDemoDt, Range::positive());
   const double duration = section.number("duration", Range::positive());
-  if (duration < 2.0 * dt) {
+  const double max_duration = static_cast<double>(kMaxDemoSamples - 1) * dt;
+  if (duration < 2.0 * dt || duration > max_duration) {
     std::ostringstream expected;
-    expected << "a number >= 2 dt = " << 2.0 * dt << " (at least three samples)";
+    expected << "a number in [2 dt, " << kMaxDemoSamples - 1 << " dt] = [" << 2.0 * dt << ", "
+             << max_duration << "] (at least 3 and at most " << kMaxDemoSamples << " samples)";
     section["duration"].fail(expected.str());
   }
   return {dt, duration};
+}
+
+// The list under key that fixes D: at most kMaxDemoDimensions numbers.
+Eigen::VectorXd dimensions_list(const ConfigNode& section, const std::string& key) {
+  const ConfigNode list = section[key];
+  if (list.is_sequence() && !list.is_null() &&
+      static_cast<int>(list.elements().size()) > kMaxDemoDimensions) {
+    list.fail("a list of at most " + std::to_string(kMaxDemoDimensions) + " numbers");
+  }
+  return list.as_vector();
+}
+
+// The csv file under key: a regular file within kMaxDemoFileBytes, read by load; the result has at
+// most kMaxDemoSamples samples.
+template <class Load>
+auto csv_part(const ConfigNode& section, const std::string& key, Load&& load) {
+  const ConfigNode node = section[key];
+  const std::string path = section.input_file(key, kMaxDemoFileBytes);
+  auto trajectory = node.checked([&] {
+    auto part = load(path);
+    part.validate();
+    return part;
+  });
+  if (trajectory.size() > kMaxDemoSamples) {
+    node.fail_with(path + " has " + std::to_string(trajectory.size()) +
+                   " samples, expected at most " + std::to_string(kMaxDemoSamples));
+  }
+  return trajectory;
 }
 
 OrientationTrajectory slerp_part(const ConfigNode& section, const Sampling& sampling) {
@@ -59,7 +90,7 @@ Demonstration min_accel(const ConfigNode& section) {
                                "time_law"});
   const bool with_orientation = section.has("start_orientation") ||
                                 section.has("goal_orientation") || section.has("time_law");
-  const Eigen::VectorXd start = section.vector("start");
+  const Eigen::VectorXd start = dimensions_list(section, "start");
   const int dims = static_cast<int>(start.size());
   if (with_orientation && dims != 3) {
     section["start"].fail("a list of 3 numbers (a position with an orientation is a 3-D pose)");
@@ -80,7 +111,7 @@ Demonstration min_accel(const ConfigNode& section) {
 Demonstration sine(const ConfigNode& section) {
   section.reject_unknown_keys(
       {"type", "amplitude", "frequency", "phase", "offset", "duration", "dt"});
-  const Eigen::VectorXd amplitude = section.vector("amplitude");
+  const Eigen::VectorXd amplitude = dimensions_list(section, "amplitude");
   const int dims = static_cast<int>(amplitude.size());
   const std::string amplitude_key = section["amplitude"].path();
   const Eigen::VectorXd frequency = section.vector("frequency", dims, amplitude_key);
@@ -112,22 +143,16 @@ Demonstration csv(const ConfigNode& section) {
   Demonstration demo;
   demo.type = DemoType::kCsv;
   if (section.has("path")) {
-    const ConfigNode key = section["path"];
-    const std::string path = section.file_path("path");
-    demo.position = key.checked([&] {
-      Trajectory trajectory = load_trajectory_csv(path);
-      trajectory.validate();
-      return trajectory;
-    });
+    demo.position = csv_part(section, "path", load_trajectory_csv);
+    if (demo.position->dimensions() > kMaxDemoDimensions) {
+      section["path"].fail_with("has " + std::to_string(demo.position->dimensions()) +
+                                " position columns, expected at most " +
+                                std::to_string(kMaxDemoDimensions));
+    }
   }
   if (section.has("orientation_path")) {
     const ConfigNode key = section["orientation_path"];
-    const std::string path = section.file_path("orientation_path");
-    demo.orientation = key.checked([&] {
-      OrientationTrajectory trajectory = load_orientation_csv(path);
-      trajectory.validate();
-      return trajectory;
-    });
+    demo.orientation = csv_part(section, "orientation_path", load_orientation_csv);
     if (demo.position) {
       if (demo.position->dimensions() != 3) {
         section["path"].fail_with("has " + std::to_string(demo.position->dimensions()) +

@@ -12,7 +12,7 @@ DmpConfig parse_dmp(const ConfigNode& section) {
   p.alpha_z = section.number("alpha_z", p.alpha_z, Range::positive());
   p.beta_z = section.number("beta_z", p.beta_z, Range::positive());
   p.alpha_x = section.number("alpha_x", p.alpha_x, Range::positive());
-  p.n_basis = section.integer("n_basis", p.n_basis, Range::at_least(2));
+  p.n_basis = section.integer("n_basis", p.n_basis, Range::between(2, kMaxBasisFunctions));
   p.forcing_scaling = section.choice(
       "forcing_scaling", p.forcing_scaling,
       {{"none", ForcingScaling::kNone}, {"goal_minus_start", ForcingScaling::kGoalMinusStart}});

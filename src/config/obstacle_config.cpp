@@ -2,28 +2,34 @@
 
 namespace dmpfield {
 
+void parse_field(const ConfigNode& map, const std::vector<std::string>& others,
+                 Obstacle& obstacle) {
+  obstacle.field = map.choice("field", obstacle.field,
+                              {{"dynamic", FieldType::kDynamic}, {"static", FieldType::kStatic}});
+  std::vector<std::string> allowed = others;
+  allowed.insert(allowed.end(), {"min_distance", "field"});
+  if (obstacle.field == FieldType::kDynamic) {
+    allowed.insert(allowed.end(), {"lambda", "beta"});
+  } else {
+    allowed.insert(allowed.end(), {"eta", "influence"});
+  }
+  map.reject_unknown_keys(allowed);
+  obstacle.min_distance = map.number("min_distance", obstacle.min_distance, Range::positive());
+  obstacle.lambda = map.number("lambda", obstacle.lambda, Range::non_negative());
+  obstacle.beta = map.number("beta", obstacle.beta, Range::at_least(1.0));
+  obstacle.eta = map.number("eta", obstacle.eta, Range::non_negative());
+  obstacle.influence =
+      map.number("influence", obstacle.influence, Range::above(obstacle.min_distance));
+}
+
 Obstacle parse_obstacle(const ConfigNode& entry, int dimensions) {
   Obstacle obstacle;
-  obstacle.field = entry.choice("field", FieldType::kDynamic,
-                                {{"dynamic", FieldType::kDynamic}, {"static", FieldType::kStatic}});
-  if (obstacle.field == FieldType::kDynamic) {
-    entry.reject_unknown_keys(
-        {"position", "velocity", "radius", "min_distance", "field", "lambda", "beta"});
-  } else {
-    entry.reject_unknown_keys(
-        {"position", "velocity", "radius", "min_distance", "field", "eta", "influence"});
-  }
+  parse_field(entry, {"position", "velocity", "radius"}, obstacle);
   const std::string why = "the position part of the demonstration";
   obstacle.position = entry.vector("position", dimensions, why);
   obstacle.velocity = entry.has("velocity") ? FieldVector(entry.vector("velocity", dimensions, why))
                                             : FieldVector(FieldVector::Zero(dimensions));
   obstacle.radius = entry.number("radius", obstacle.radius, Range::non_negative());
-  obstacle.min_distance = entry.number("min_distance", obstacle.min_distance, Range::positive());
-  obstacle.lambda = entry.number("lambda", obstacle.lambda, Range::non_negative());
-  obstacle.beta = entry.number("beta", obstacle.beta, Range::at_least(1.0));
-  obstacle.eta = entry.number("eta", obstacle.eta, Range::non_negative());
-  obstacle.influence =
-      entry.number("influence", obstacle.influence, Range::above(obstacle.min_distance));
   entry.checked([&] { obstacle.validate(); });
   return obstacle;
 }

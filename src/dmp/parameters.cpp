@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace dmpfield {
 namespace {
@@ -23,7 +24,10 @@ void DmpParameters::validate() const {
     reject("beta_z", beta_z, "a finite value > 0 (or unset for alpha_z / 4)");
   }
   if (!(std::isfinite(alpha_x) && alpha_x > 0.0)) reject("alpha_x", alpha_x, "a finite value > 0");
-  if (n_basis < 2) reject("n_basis", n_basis, "an integer >= 2");
+  if (n_basis < 2 || n_basis > kMaxBasisFunctions) {
+    const std::string expected = "an integer in [2, " + std::to_string(kMaxBasisFunctions) + "]";
+    reject("n_basis", n_basis, expected.c_str());
+  }
   if (!(std::isfinite(gate_window) && gate_window > 0.0)) {
     reject("gate_window", gate_window, "a finite value > 0 (fraction of tau)");
   }

@@ -1,91 +1,124 @@
 #include "dmpfield/planner/planner_config.hpp"
 
+#include <stdexcept>
+
+#include "dmpfield/config/data_dir.hpp"
+#include "dmpfield/config/key_table.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
+#include "dmpfield/kinematics/serial_chain.hpp"
 
 namespace dmpfield {
 namespace {
+
+using Key = KeyReader<PlannerSettings>;
 
 Obstacle parse_obstacle_defaults(const ConfigNode& section) {
   Obstacle defaults;
   defaults.position = FieldVector::Zero(3);
   defaults.velocity = FieldVector::Zero(3);
-  if (!section.defined()) return defaults;
-  section.reject_unknown_keys({"field", "lambda", "beta", "eta", "influence", "min_distance"});
-  defaults.field =
-      section.choice("field", FieldType::kDynamic,
-                     {{"dynamic", FieldType::kDynamic}, {"static", FieldType::kStatic}});
-  defaults.lambda = section.number("lambda", defaults.lambda, Range::non_negative());
-  defaults.beta = section.number("beta", defaults.beta, Range::at_least(1.0));
-  defaults.eta = section.number("eta", defaults.eta, Range::non_negative());
-  defaults.min_distance = section.number("min_distance", defaults.min_distance, Range::positive());
-  defaults.influence =
-      section.number("influence", defaults.influence, Range::above(defaults.min_distance));
+  parse_field(section, {}, defaults);
   section.checked([&] { defaults.validate(); });
   return defaults;
 }
 
+// The keys of the `planner` section (config/README.md documents each): the allowed-key check and
+// the parsing both come from this list.
+const Key kPlannerKeys[] = {
+    {"mode",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.mode = v.as_choice<ControlMode>({{"pose", ControlMode::kPose},
+                                          {"position", ControlMode::kPosition},
+                                          {"joint", ControlMode::kJoint}});
+     }},
+    {"start",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.start = v.as_choice<StartMode>(
+           {{"approach", StartMode::kApproach}, {"measured", StartMode::kMeasured}});
+     }},
+    {"rate", [](const ConfigNode& v,
+                PlannerSettings& s) { s.rate = v.as_number(Range::between(1.0, 10000.0)); }},
+    {"urdf",
+     [](const ConfigNode& v, PlannerSettings& s) { s.urdf = v.resolve_path(v.as_string()); }},
+    {"base_link", [](const ConfigNode& v, PlannerSettings& s) { s.base_link = v.as_string(); }},
+    {"frame", [](const ConfigNode& v, PlannerSettings& s) { s.frame = v.as_string(); }},
+    {"tool_offset",
+     [](const ConfigNode& v, PlannerSettings& s) { s.tool_offset = v.as_vector(3); }},
+    {"kp", [](const ConfigNode& v,
+              PlannerSettings& s) { s.kp = v.as_vector(6, "", Range::non_negative()); }},
+    {"kp_joint", [](const ConfigNode& v,
+                    PlannerSettings& s) { s.kp_joint = v.as_number(Range::non_negative()); }},
+    {"damping", [](const ConfigNode& v,
+                   PlannerSettings& s) { s.damping = v.as_number(Range::non_negative()); }},
+    {"null_space_gain",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.null_space_gain = v.as_number(Range::non_negative());
+     }},
+    {"velocity_limit_fraction",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.velocity_limit_fraction = v.as_number(Range::between(0.01, 1.0));
+     }},
+    {"joint_limit_margin",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.joint_limit_margin = v.as_number(Range::between(0.0, 0.5));
+     }},
+    {"start_configuration",
+     [](const ConfigNode& v, PlannerSettings& s) { s.start_configuration = v.as_vector(); }},
+    {"approach_speed_fraction",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.approach_speed_fraction = v.as_number(Range::between(0.01, 1.0));
+     }},
+    {"approach_tolerance",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.approach_tolerance = v.as_number(Range::positive());
+     }},
+    {"goal_tolerance_position",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.goal_tolerance_position = v.as_number(Range::positive());
+     }},
+    {"goal_tolerance_orientation",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.goal_tolerance_orientation = v.as_number(Range::positive());
+     }},
+    {"rest_tolerance",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.rest_tolerance = v.as_number(Range::positive());
+     }},
+    {"settle_time", [](const ConfigNode& v,
+                       PlannerSettings& s) { s.settle_time = v.as_number(Range::non_negative()); }},
+    {"timeout", [](const ConfigNode& v,
+                   PlannerSettings& s) { s.timeout = v.as_number(Range::non_negative()); }},
+    {"clearance_radius",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.clearance_radius = v.as_number(Range::non_negative());
+     }},
+    {"obstacle_defaults",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.obstacle_defaults = parse_obstacle_defaults(v);
+     }},
+};
+
+// Reads the URDF once here, so that a missing, oversized or invalid robot description is a
+// configuration error naming planner.urdf (exit code 2), not a failure of the running planner.
+void check_chain(const ConfigNode& section, const PlannerSettings& s) {
+  if (section.has("urdf")) section.input_file("urdf", kMaxUrdfFileBytes);
+  try {
+    SerialChain::from_urdf_file(s.urdf, s.base_link, s.frame);
+  } catch (const std::runtime_error& error) {
+    const std::string expected =
+        "a URDF holding the chain " + s.base_link + " -> " + s.frame + " (" + error.what() + ")";
+    if (section.has("urdf")) section["urdf"].fail(expected);
+    throw ConfigError(section.source() + ": " + section.path() + ".urdf (default " + s.urdf +
+                      "): expected " + expected);
+  }
+}
+
 PlannerSettings parse_settings(const ConfigNode& section) {
   PlannerSettings s;
-  section.reject_unknown_keys({"mode",
-                               "start",
-                               "rate",
-                               "urdf",
-                               "base_link",
-                               "frame",
-                               "tool_offset",
-                               "kp",
-                               "kp_joint",
-                               "damping",
-                               "null_space_gain",
-                               "velocity_limit_fraction",
-                               "joint_limit_margin",
-                               "start_configuration",
-                               "approach_speed_fraction",
-                               "approach_tolerance",
-                               "goal_tolerance_position",
-                               "goal_tolerance_orientation",
-                               "rest_tolerance",
-                               "timeout",
-                               "clearance_radius",
-                               "obstacle_defaults"});
-  s.mode = section.choice("mode", s.mode,
-                          {{"pose", ControlMode::kPose},
-                           {"position", ControlMode::kPosition},
-                           {"joint", ControlMode::kJoint}});
-  s.start = section.choice(
-      "start", s.start, {{"approach", StartMode::kApproach}, {"measured", StartMode::kMeasured}});
-  s.rate = section.number("rate", s.rate, Range::between(1.0, 10000.0));
-  s.urdf = section.file_path("urdf", "robots/iiwa14.urdf");
-  s.base_link = section.string("base_link", s.base_link);
-  s.frame = section.string("frame", s.frame);
-  if (section.has("tool_offset")) s.tool_offset = section.vector("tool_offset", 3);
-  if (section.has("kp")) {
-    s.kp = section["kp"].as_vector(6, "", Range::non_negative());
-  }
-  s.kp_joint = section.number("kp_joint", s.kp_joint, Range::non_negative());
-  s.damping = section.number("damping", s.damping, Range::non_negative());
-  s.null_space_gain = section.number("null_space_gain", s.null_space_gain, Range::non_negative());
-  s.velocity_limit_fraction = section.number("velocity_limit_fraction", s.velocity_limit_fraction,
-                                             Range::between(0.01, 1.0));
-  s.joint_limit_margin =
-      section.number("joint_limit_margin", s.joint_limit_margin, Range::between(0.0, 0.5));
-  if (section.has("start_configuration")) {
-    s.start_configuration = section.vector("start_configuration");
-  }
-  s.approach_speed_fraction = section.number("approach_speed_fraction", s.approach_speed_fraction,
-                                             Range::between(0.01, 1.0));
-  s.approach_tolerance =
-      section.number("approach_tolerance", s.approach_tolerance, Range::positive());
-  s.goal_tolerance_position =
-      section.number("goal_tolerance_position", s.goal_tolerance_position, Range::positive());
-  s.goal_tolerance_orientation =
-      section.number("goal_tolerance_orientation", s.goal_tolerance_orientation, Range::positive());
-  s.rest_tolerance = section.number("rest_tolerance", s.rest_tolerance, Range::positive());
-  s.settle_time = section.number("settle_time", s.settle_time, Range::non_negative());
-  s.timeout = section.number("timeout", s.timeout, Range::non_negative());
-  s.clearance_radius =
-      section.number("clearance_radius", s.clearance_radius, Range::non_negative());
-  s.obstacle_defaults = parse_obstacle_defaults(section["obstacle_defaults"]);
+  s.urdf = data_dir() + "/robots/iiwa14.urdf";
+  s.obstacle_defaults.position = FieldVector::Zero(3);
+  s.obstacle_defaults.velocity = FieldVector::Zero(3);
+  read_keys(section, kPlannerKeys, s);
+  check_chain(section, s);
   return s;
 }
 
@@ -117,6 +150,8 @@ PlannerConfig parse_planner_config(const ConfigNode& root) {
   config.obstacles = parse_obstacles(root["obstacles"], dimensions);
   return config;
 }
+
+std::vector<std::string> planner_keys() { return key_names(kPlannerKeys); }
 
 PlannerConfig load_planner_config(const std::string& path) {
   return parse_planner_config(ConfigNode::load(path));

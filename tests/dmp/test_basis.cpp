@@ -98,7 +98,9 @@ static void expect_message(const DmpParameters& p, const char* needle) {
 static void invalid_parameters_are_named(void**) {
   DmpParameters p;
   p.n_basis = 1;
-  expect_message(p, "n_basis = 1: expected an integer >= 2");
+  expect_message(p, "n_basis = 1: expected an integer in [2, 1000]");
+  p.n_basis = 100000000;  // learning would need an N x N matrix of 80 PB
+  expect_message(p, "expected an integer in [2, 1000]");
   p = DmpParameters();
   p.alpha_z = 0.0;
   expect_message(p, "alpha_z = 0");

@@ -194,7 +194,8 @@ void files(void**) {
                scratch.file("none.yaml") +
                    ": cannot open the configuration file (No such file or directory)");
   expect_error([&] { ConfigNode::load(scratch.file("")); },
-               scratch.file("") + ": is a directory, expected a YAML configuration file");
+               scratch.file("") +
+                   ": is a directory, expected a YAML configuration file of at most 1048576 bytes");
 }
 
 // checked(): library exceptions become ConfigError naming the file and the section.

@@ -72,12 +72,12 @@ void key_given_twice(void**) {
 
 void n_basis_below_two(void**) {
   expect_config_error(std::string(kDemo) + "dmp: {n_basis: 1}\n",
-                      "dmp.n_basis = 1: expected an integer >= 2");
+                      "dmp.n_basis = 1: expected an integer in [2, 1000]");
 }
 
 void n_basis_not_an_integer(void**) {
   expect_config_error(std::string(kDemo) + "dmp: {n_basis: 2.5}\n",
-                      "dmp.n_basis = 2.5: expected an integer >= 2");
+                      "dmp.n_basis = 2.5: expected an integer in [2, 1000]");
 }
 
 void alpha_z_not_positive(void**) {
@@ -131,6 +131,59 @@ void nan_in_demonstration_csv(void**) {
   expect_failure(scratch, run, 2);
   assert_string_equal(run.err.c_str(),
                       (config + ": demo.path: " + csv + ":3: value nan is not finite\n").c_str());
+}
+
+// Sizes are bounded (config/README.md): a huge n_basis was a std::bad_alloc with exit code 1.
+void n_basis_above_its_bound(void**) {
+  expect_config_error(std::string(kDemo) + "dmp: {n_basis: 100000000}\n",
+                      "dmp.n_basis = 100000000: expected an integer in [2, 1000]");
+}
+
+void demonstration_with_too_many_samples(void**) {
+  expect_config_error(
+      "demo: {type: min_accel, start: [0], goal: [1], duration: 1, dt: 1.0e-9}\n",
+      "demo.duration = 1: expected a number in [2 dt, 1000000 dt] = [2e-09, 0.001] (at least 3 "
+      "and at most 1000001 samples)");
+}
+
+void demonstration_with_too_many_dimensions(void**) {
+  expect_config_error(
+      "demo: {type: sine, amplitude: [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1], "
+      "frequency: [1], duration: 1}\n",
+      "demo.amplitude = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]: expected a list of at "
+      "most 16 numbers");
+}
+
+// A demonstration file that is not a regular file, or is larger than the stated bound, is refused
+// before it is read (/dev/zero was read forever).
+void demonstration_file_not_regular(void**) {
+  expect_config_error("demo: {type: csv, path: /dev/zero}\n",
+                      "demo.path = /dev/zero: expected a regular file of at most 67108864 bytes "
+                      "(/dev/zero is not a regular file)");
+}
+
+void demonstration_file_too_large(void**) {
+  ScratchDir scratch;
+  const std::string csv = scratch.file("big.csv");
+  std::filesystem::resize_file(scratch.write("big.csv", ""), (64u << 20) + 1);  // sparse
+  const std::string config = scratch.write("x.yaml", "demo: {type: csv, path: big.csv}\n");
+  const Run run =
+      dmpfield::test::run_rollout(scratch, {config, "--csv", scratch.file("trace.csv")});
+  expect_failure(scratch, run, 2);
+  assert_string_equal(run.err.c_str(),
+                      (config + ": demo.path = big.csv: expected a regular file of at most " +
+                       "67108864 bytes (" + csv + " has 67108865 bytes)\n")
+                          .c_str());
+}
+
+void configuration_file_not_regular(void**) {
+  ScratchDir scratch;
+  const Run run =
+      dmpfield::test::run_rollout(scratch, {"/dev/zero", "--csv", scratch.file("trace.csv")});
+  expect_failure(scratch, run, 2);
+  assert_string_equal(run.err.c_str(),
+                      "/dev/zero: is not a regular file, expected a YAML configuration file of "
+                      "at most 1048576 bytes\n");
 }
 
 void non_unit_quaternion(void**) {
@@ -218,6 +271,12 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(unknown_top_level_key),
                    cmocka_unit_test(obstacle_dimension_differs_from_demo),
                    cmocka_unit_test(obstacles_without_a_position_part),
                    cmocka_unit_test(nan_in_demonstration_csv),
+                   cmocka_unit_test(n_basis_above_its_bound),
+                   cmocka_unit_test(demonstration_with_too_many_samples),
+                   cmocka_unit_test(demonstration_with_too_many_dimensions),
+                   cmocka_unit_test(demonstration_file_not_regular),
+                   cmocka_unit_test(demonstration_file_too_large),
+                   cmocka_unit_test(configuration_file_not_regular),
                    cmocka_unit_test(non_unit_quaternion),
                    cmocka_unit_test(unknown_demo_type),
                    cmocka_unit_test(missing_required_key),

@@ -82,11 +82,11 @@ struct Run {
   std::string err;
 };
 
-// Runs dmp-rollout with args in the folder cwd (the scratch folder holds the captured output).
-inline Run run_rollout(const ScratchDir& scratch, const std::vector<std::string>& args,
-                       const std::string& cwd = ".") {
-  std::string command =
-      "cd " + shell_quote(cwd) + " && " + shell_quote(environment("DMPFIELD_BIN") + "/dmp-rollout");
+// Runs the program (a path) with args in the folder cwd (the scratch folder holds the captured
+// output), for at most 120 s (then the exit code is 124).
+inline Run run_program(const ScratchDir& scratch, const std::string& program,
+                       const std::vector<std::string>& args, const std::string& cwd = ".") {
+  std::string command = "cd " + shell_quote(cwd) + " && timeout 120 " + shell_quote(program);
   for (const std::string& arg : args) command += " " + shell_quote(arg);
   command +=
       " > " + shell_quote(scratch.file("stdout")) + " 2> " + shell_quote(scratch.file("stderr"));
@@ -96,6 +96,12 @@ inline Run run_rollout(const ScratchDir& scratch, const std::vector<std::string>
   run.out = read_text(scratch.file("stdout"));
   run.err = read_text(scratch.file("stderr"));
   return run;
+}
+
+// Runs $DMPFIELD_BIN/dmp-rollout as run_program does.
+inline Run run_rollout(const ScratchDir& scratch, const std::vector<std::string>& args,
+                       const std::string& cwd = ".") {
+  return run_program(scratch, environment("DMPFIELD_BIN") + "/dmp-rollout", args, cwd);
 }
 
 inline std::string last_line(const std::string& text) {

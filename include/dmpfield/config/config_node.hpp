@@ -11,6 +11,7 @@
 // where one is expected and as a bad value where a scalar is expected.
 #pragma once
 
+#include <cstdint>
 #include <initializer_list>
 #include <memory>
 #include <stdexcept>
@@ -54,13 +55,17 @@ class Range {
   double max_;
 };
 
+// The largest configuration file ConfigNode::load reads (bytes).
+inline constexpr std::uintmax_t kMaxConfigFileBytes = std::uintmax_t{1} << 20;
+
 class ConfigNode {
  public:
   // Passed as `size` to the vector getters: any number of entries >= 1.
   static constexpr int kAnySize = -1;
 
   // Reads the file at path; `path` as given names it in every message. ConfigError when the file
-  // cannot be read or is not valid YAML.
+  // cannot be read, is not a regular file, is larger than kMaxConfigFileBytes or is not valid
+  // YAML.
   static ConfigNode load(const std::string& path);
   // Parses YAML text; source names it in messages and its folder resolves relative paths.
   static ConfigNode parse(const std::string& text, const std::string& source);
@@ -104,6 +109,10 @@ class ConfigNode {
   Eigen::Quaterniond as_quaternion() const;
   // The index in names of this node's string value; ConfigError listing names otherwise.
   int as_choice_index(const std::vector<std::string>& names) const;
+  // An enum from this node's name: options are {"name", value} pairs (name the type,
+  // as_choice<Mode>({...})).
+  template <class Enum>
+  Enum as_choice(std::initializer_list<std::pair<const char*, Enum>> options) const;
 
   // The value under key: required (first form) or `fallback` when the key is absent.
   double number(const std::string& key, const Range& range = Range::any()) const;
@@ -133,6 +142,10 @@ class ConfigNode {
   std::string file_path(const std::string& key, const std::string& fallback) const;
   // A path resolved against the folder of the configuration file when relative.
   std::string resolve_path(const std::string& path) const;
+  // As file_path, for a file the program will read: when it exists, it must be a regular file
+  // (not a device, pipe or folder) of at most max_bytes, else ConfigError. A missing file is left
+  // to the reader to report.
+  std::string input_file(const std::string& key, std::uintmax_t max_bytes) const;
 
   // Throws ConfigError "<source>: <path> = <value>: expected <expected>" (or "missing key").
   [[noreturn]] void fail(const std::string& expected) const;
@@ -155,11 +168,16 @@ class ConfigNode {
 };
 
 template <class Enum>
-Enum ConfigNode::choice(const std::string& key,
-                        std::initializer_list<std::pair<const char*, Enum>> options) const {
+Enum ConfigNode::as_choice(std::initializer_list<std::pair<const char*, Enum>> options) const {
   std::vector<std::string> names;
   for (const auto& option : options) names.emplace_back(option.first);
-  return (options.begin() + (*this)[key].as_choice_index(names))->second;
+  return (options.begin() + as_choice_index(names))->second;
+}
+
+template <class Enum>
+Enum ConfigNode::choice(const std::string& key,
+                        std::initializer_list<std::pair<const char*, Enum>> options) const {
+  return (*this)[key].as_choice(options);
 }
 
 template <class Enum>

@@ -2,6 +2,7 @@
 // config/README.md documents every key).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 
 #include "dmpfield/config/config_node.hpp"
@@ -15,6 +16,13 @@ enum class DemoType {
   kSlerp,     // orientation only: SLERP between two quaternions (report eq. 2.8)
   kCsv,       // files: `t, y1..yD` (path) and/or `t, qw, qx, qy, qz` (orientation_path)
 };
+
+// Bounds on what a demonstration may ask for, so that a typo cannot exhaust memory or time: the
+// position part's dimensions D, the samples (round(T / dt) + 1 generated, rows of a csv file) and
+// the size of a csv file (bytes).
+inline constexpr int kMaxDemoDimensions = 16;
+inline constexpr long long kMaxDemoSamples = 1000001;  // 1000 s at 1 kHz
+inline constexpr std::uintmax_t kMaxDemoFileBytes = std::uintmax_t{64} << 20;
 
 // A position part (D >= 1 dimensions), an orientation part, or both (then D == 3 and both span
 // the same duration): one DiscreteDmp, QuaternionDmp or PoseDmp learns it.
@@ -32,9 +40,10 @@ struct Demonstration {
 };
 
 // Reads the `demo` map (key `type` and the keys of that type) and generates or loads the
-// demonstration; csv paths are relative to the configuration file. Every part is validated
-// (Trajectory::validate); errors of the generators and csv readers become ConfigError naming the
-// file and the key.
+// demonstration; csv paths are relative to the configuration file, and name regular files of at
+// most kMaxDemoFileBytes. D, the number of samples are checked against the bounds above. Every part
+// is validated (Trajectory::validate); errors of the generators and csv readers become ConfigError
+// naming the file and the key.
 Demonstration parse_demonstration(const ConfigNode& section);
 
 }  // namespace dmpfield

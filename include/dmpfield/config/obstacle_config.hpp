@@ -2,12 +2,20 @@
 // fields (report 3.1-3.9; config/README.md documents every key).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 
 namespace dmpfield {
+
+// Reads the potential-field keys of an obstacle map into obstacle: field (dynamic or static,
+// default dynamic), min_distance and the keys of that field only (dynamic: lambda, beta; static:
+// eta, influence); absent keys keep obstacle's values. The keys in `others` are allowed too (the
+// caller reads them); any other key, such as the other field's gains, is an error. The one rule
+// for obstacles[] entries and planner.obstacle_defaults.
+void parse_field(const ConfigNode& map, const std::vector<std::string>& others, Obstacle& obstacle);
 
 // Reads one obstacle map: position (required), velocity, radius, min_distance, field (dynamic or
 // static), and the keys of that field only (dynamic: lambda, beta; static: eta, influence).

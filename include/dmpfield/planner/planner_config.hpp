@@ -2,6 +2,7 @@
 // (config/README.md documents every key).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,7 @@ struct PlannerSettings {
   ControlMode mode = ControlMode::kPose;
   StartMode start = StartMode::kApproach;
   double rate = 1000.0;  // Hz, control ticks
-  std::string urdf;      // absolute path
+  std::string urdf;      // path (default: robots/iiwa14.urdf of the data folder, data_dir.hpp)
   std::string base_link = "iiwa_link_0";
   std::string frame = "iiwa_link_ee";                     // control frame (the flange)
   Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // m, control point in `frame`
@@ -54,6 +55,9 @@ struct PlannerSettings {
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
 };
 
+// The largest URDF file the planner reads (bytes).
+inline constexpr std::uintmax_t kMaxUrdfFileBytes = std::uintmax_t{16} << 20;
+
 struct PlannerConfig {
   DmpConfig dmp;
   Demonstration demo;
@@ -61,11 +65,15 @@ struct PlannerConfig {
   PlannerSettings planner;
 };
 
-// Reads a planner configuration file: top-level keys dmp, demo, obstacles and planner. Checks that
-// the demonstration fits the mode (pose: 3-D position and orientation; position: 3-D; joint: one
+// Reads a planner configuration file: top-level keys dmp, demo, obstacles and planner. Reads the
+// URDF to check that it holds the chain planner.base_link -> planner.frame. Checks that the
+// demonstration fits the mode (pose: 3-D position and orientation; position: 3-D; joint: one
 // dimension per joint is checked by the Planner). Throws ConfigError naming file, key, value and
 // expectation.
 PlannerConfig load_planner_config(const std::string& path);
 PlannerConfig parse_planner_config(const ConfigNode& root);
+
+// The keys the `planner` section accepts, in the order they are read.
+std::vector<std::string> planner_keys();
 
 }  // namespace dmpfield

@@ -1,0 +1,147 @@
+// The `planner` section: every key config/README.md documents is accepted (and none that it does
+// not), and obstacle_defaults follows the same key rule as the obstacles[] entries.
+#include <algorithm>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "dmpfield/planner/planner_config.hpp"
+#include "rollout/rollout_support.hpp"
+
+namespace {
+
+using dmpfield::ConfigNode;
+using dmpfield::PlannerConfig;
+using dmpfield::test::expect_error;
+
+const char kDemo[] =
+    "demo: {type: min_accel, start: [0.5, 0, 0.5], goal: [0.4, 0.1, 0.5], duration: 2,\n"
+    "       start_orientation: [1, 0, 0, 0], goal_orientation: [1, 0, 0, 0]}\n";
+
+PlannerConfig parse(const std::string& planner) {
+  return dmpfield::parse_planner_config(
+      ConfigNode::parse(std::string(kDemo) + "planner: " + planner + "\n", "x.yaml"));
+}
+
+// The keys of the table under "## `planner`" in config/README.md, in their order.
+std::vector<std::string> documented_planner_keys() {
+  std::istringstream readme(
+      dmpfield::test::read_text(dmpfield::test::repo_path("config/README.md")));
+  std::vector<std::string> keys;
+  std::string line;
+  bool in_section = false;
+  while (std::getline(readme, line)) {
+    if (line.rfind("## ", 0) == 0) in_section = line.rfind("## `planner`", 0) == 0;
+    if (in_section && line.rfind("| `", 0) == 0) {
+      keys.push_back(line.substr(3, line.find('`', 3) - 3));
+    }
+  }
+  return keys;
+}
+
+void every_documented_key_is_accepted(void**) {
+  const std::vector<std::string> documented = documented_planner_keys();
+  assert_true(documented.size() >= 20);
+  // A valid value for every key the README documents (add one here with each new key).
+  const std::map<std::string, std::string> valid = {
+      {"mode", "pose"},
+      {"start", "measured"},
+      {"rate", "500"},
+      {"urdf", dmpfield::test::repo_path("config/robots/iiwa14.urdf")},
+      {"base_link", "iiwa_link_0"},
+      {"frame", "iiwa_link_7"},
+      {"tool_offset", "[0, 0, 0.1]"},
+      {"kp", "[50, 50, 50, 40, 40, 40]"},
+      {"kp_joint", "5"},
+      {"damping", "0.05"},
+      {"null_space_gain", "0.5"},
+      {"velocity_limit_fraction", "0.9"},
+      {"joint_limit_margin", "0.02"},
+      {"start_configuration", "[0, 0.5, 0, -1.2, 0, 0.8, 0]"},
+      {"approach_speed_fraction", "0.3"},
+      {"approach_tolerance", "0.003"},
+      {"goal_tolerance_position", "0.004"},
+      {"goal_tolerance_orientation", "0.02"},
+      {"rest_tolerance", "0.02"},
+      {"settle_time", "0.25"},
+      {"timeout", "30"},
+      {"clearance_radius", "0.01"},
+      {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
+  };
+  std::string planner = "\n";
+  for (const std::string& key : documented) {
+    const auto value = valid.find(key);
+    if (value == valid.end()) {
+      std::fprintf(stderr, "config/README.md documents planner.%s: give it a valid value here\n",
+                   key.c_str());
+      fail();
+    }
+    planner += "  " + key + ": " + value->second + "\n";
+  }
+  const PlannerConfig config = parse(planner);
+  ASSERT_NEAR(config.planner.settle_time, 0.25, 0.0);
+  ASSERT_NEAR(config.planner.rate, 500.0, 0.0);
+  ASSERT_NEAR(config.planner.obstacle_defaults.eta, 2.0, 0.0);
+  assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
+  assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
+  // And the section accepts no key that the README does not document.
+  std::vector<std::string> accepted = dmpfield::planner_keys();
+  std::vector<std::string> sorted_documented = documented;
+  std::sort(accepted.begin(), accepted.end());
+  std::sort(sorted_documented.begin(), sorted_documented.end());
+  assert_true(accepted == sorted_documented);
+}
+
+void settle_time_is_read(void**) {
+  ASSERT_NEAR(parse("{settle_time: 1.5}").planner.settle_time, 1.5, 0.0);
+  expect_error([] { parse("{settle_time: -1}"); },
+               "x.yaml: planner.settle_time = -1: expected a number >= 0");
+}
+
+void obstacle_defaults_reject_the_other_fields_keys(void**) {
+  // The same rule as obstacles[] entries: only the keys of the chosen field.
+  expect_error([] { parse("{obstacle_defaults: {field: dynamic, eta: 1}}"); },
+               "x.yaml: planner.obstacle_defaults.eta: unknown key (expected one of: "
+               "min_distance, field, lambda, beta)");
+  expect_error([] { parse("{obstacle_defaults: {field: static, lambda: 1}}"); },
+               "x.yaml: planner.obstacle_defaults.lambda: unknown key (expected one of: "
+               "min_distance, field, eta, influence)");
+  expect_error(
+      [] {
+        dmpfield::parse_planner_config(ConfigNode::parse(
+            std::string(kDemo) + "obstacles: [{position: [0, 0, 0], field: static, lambda: 1}]\n",
+            "x.yaml"));
+      },
+      "x.yaml: obstacles[0].lambda: unknown key (expected one of: position, velocity, radius, "
+      "min_distance, field, eta, influence)");
+}
+
+// dmp-planner exits with code 2 and one line naming planner.urdf, its value and what was expected
+// for a URDF it cannot use (it exited with 1).
+void planner_exits_2_for_a_bad_urdf(void**) {
+  const dmpfield::test::ScratchDir scratch;
+  const std::string broken = scratch.write("broken.urdf", "<robot name=\"x\"><link name=\"a\"/>");
+  const std::string no_chain =
+      scratch.write("one_link.urdf", "<robot name=\"x\"><link name=\"a\"/></robot>");
+  for (const std::string& urdf :
+       {scratch.file("absent.urdf"), broken, no_chain, std::string("/dev/zero")}) {
+    const std::string config =
+        scratch.write("p.yaml", std::string(kDemo) + "planner: {urdf: " + urdf + "}\n");
+    const dmpfield::test::Run run = dmpfield::test::run_program(
+        scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+        {"--config", config, "--lcm-url", "memq://"});
+    if (run.code != 2) std::fprintf(stderr, "exit %d, stderr: %s", run.code, run.err.c_str());
+    assert_int_equal(run.code, 2);
+    // The last line (urdfdom prints its own parse errors before it).
+    const std::string line = dmpfield::test::last_line(run.err);
+    ASSERT_CONTAINS(line, "dmp-planner: " + config + ": planner.urdf = " + urdf + ": expected ");
+  }
+}
+
+}  // namespace
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(every_documented_key_is_accepted),
+                   cmocka_unit_test(settle_time_is_read),
+                   cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
+                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf))
