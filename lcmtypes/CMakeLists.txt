@@ -1,6 +1,10 @@
 # LCM message types of package dmpfield: C++ headers for the nodes (target dmpfield_lcmtypes,
 # #include "dmpfield/<type>.hpp") and Python modules in ${CMAKE_BINARY_DIR}/python/dmpfield,
 # so that tools can `import dmpfield` with PYTHONPATH=${CMAKE_BINARY_DIR}/python.
+# Drake's iiwa messages (package drake, lcmt_iiwa_*.lcm): C++ headers in the same target
+# (#include "drake/<type>.hpp"); their Python modules go to ${CMAKE_BINARY_DIR}/python-drake
+# instead, so that they never shadow the drake wheel's own `drake` package on PYTHONPATH (the
+# fingerprint test loads both).
 find_package(lcm REQUIRED)
 include(${LCM_USE_FILE})
 # The nodes and tests in other directories link the imported LCM targets too.
@@ -21,10 +25,14 @@ set(dmpfield_lcm_files
   planner_goal_t.lcm
   planner_state_t.lcm
 )
+set(drake_lcm_files
+  lcmt_iiwa_command.lcm
+  lcmt_iiwa_status.lcm
+)
 
 lcm_wrap_types(CPP_HEADERS dmpfield_lcm_cpp_headers
                DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cpp
-               ${dmpfield_lcm_files})
+               ${dmpfield_lcm_files} ${drake_lcm_files})
 lcm_add_library(dmpfield_lcmtypes CPP ${dmpfield_lcm_cpp_headers})
 add_library(dmpfield::lcmtypes ALIAS dmpfield_lcmtypes)
 target_include_directories(dmpfield_lcmtypes INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/cpp)
@@ -33,6 +41,10 @@ lcm_wrap_types(PYTHON_SOURCES dmpfield_lcm_python_sources
                DESTINATION ${CMAKE_BINARY_DIR}/python
                ${dmpfield_lcm_files})
 add_custom_target(dmpfield_lcmtypes_python ALL DEPENDS ${dmpfield_lcm_python_sources})
+lcm_wrap_types(PYTHON_SOURCES drake_lcm_python_sources
+               DESTINATION ${CMAKE_BINARY_DIR}/python-drake
+               ${drake_lcm_files})
+add_custom_target(drake_lcmtypes_python ALL DEPENDS ${drake_lcm_python_sources})
 
 # Java classes for lcm-spy (decodes the messages by their type): build/lcmtypes/dmpfield_lcmtypes.jar,
 # built when a JDK is found. tools/spy puts it on lcm-spy's CLASSPATH.
@@ -41,7 +53,7 @@ if(Java_FOUND AND TARGET lcm-java)
   include(UseJava)
   lcm_wrap_types(JAVA_SOURCES dmpfield_lcm_java_sources
                  DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/java
-                 ${dmpfield_lcm_files})
+                 ${dmpfield_lcm_files} ${drake_lcm_files})
   get_target_property(lcm_jar lcm-java JAR_FILE)
   add_jar(dmpfield_lcmtypes_jar ${dmpfield_lcm_java_sources}
           INCLUDE_JARS ${lcm_jar}

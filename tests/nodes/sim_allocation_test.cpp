@@ -1,6 +1,8 @@
 // The simulator's step allocates nothing once running: commands, obstacle updates, contacts
 // (with contact joints) and ODE's world step, counted at the malloc level.
 #include "allocation_counter.hpp"
+#include "common/drake_iiwa.hpp"
+#include "iiwa_sim/drake_driver.hpp"
 #include "nodes/sim_fixtures.hpp"
 #include "test_support.hpp"
 
@@ -29,9 +31,42 @@ void step_allocates_nothing(void**) {
   assert_int_equal(during, 0);
 }
 
+// iiwa-sim --protocol drake's per-step work: a command, the servo's targets, the status.
+void drake_driver_allocates_nothing(void**) {
+  const dmpfield::sim::ArmModel& model = dmpfield::test::iiwa_model();
+  dmpfield::sim::ArmSimulator sim(model, dmpfield::test::default_parameters());
+  dmpfield::sim::DrakeDriver driver(model.chain.lower_limits(), model.chain.upper_limits(),
+                                    sim.state().q, sim.dt(), dmpfield::nodes::kDrakeStatusPeriod);
+  ::drake::lcmt_iiwa_status status{};
+  status.num_joints = 7;
+  for (std::vector<double>* array :
+       {&status.joint_position_measured, &status.joint_velocity_estimated,
+        &status.joint_position_commanded, &status.joint_position_ipo, &status.joint_torque_measured,
+        &status.joint_torque_commanded, &status.joint_torque_external}) {
+    array->resize(7);
+  }
+  Eigen::VectorXd command = dmpfield::test::start_q();
+  const auto tick = [&] {
+    if (sim.state().steps % 5 == 0) {
+      command[0] += 1e-3;
+      driver.accept(command.data());
+      driver.fill_status(sim.state(), status);
+    }
+    const double now = sim.state().sim_time;
+    sim.command_velocities(driver.velocity_targets(sim.state().q).data(), 0, now);
+    sim.step(now);
+  };
+  for (int i = 0; i < 200; ++i) tick();
+  const std::size_t before = dmpfield::test::allocations();
+  for (int i = 0; i < 1000; ++i) tick();
+  assert_int_equal(dmpfield::test::allocations() - before, 0);
+  assert_true(std::fabs(sim.state().q[0] - command[0]) < 2e-3);  // it followed
+}
+
 }  // namespace
 
 // clang-format off
 DMPFIELD_TEST_MAIN(
-    cmocka_unit_test(step_allocates_nothing))
+    cmocka_unit_test(step_allocates_nothing),
+    cmocka_unit_test(drake_driver_allocates_nothing))
 // clang-format on

@@ -17,6 +17,7 @@ dmpfield_add_test(nodes_common tests/nodes/common_test.cpp LIBS dmpfield::nodes_
 if(TARGET dmpfield_iiwa_sim)
   dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::iiwa_sim)
   dmpfield_add_test(sim_alloc tests/nodes/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
+  dmpfield_add_test(drake_protocol tests/nodes/drake_protocol_test.cpp LIBS dmpfield::iiwa_sim)
 endif()
 
 if(TARGET dmpfield_obstacle_send)

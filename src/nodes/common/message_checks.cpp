@@ -3,8 +3,11 @@
 #include "common/bounded_decode.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <vector>
+
+#include "dmpfield/planner_state_t.hpp"
 
 namespace dmpfield::nodes {
 namespace {
@@ -197,6 +200,102 @@ MessageCheck receive_obstacles(const void* data, int size, obstacles_t& msg) {
 MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& msg) {
   if (msg.decode(data, 0, size) < 0) return undecodable("planner_goal_t");
   return check_planner_goal(msg);
+}
+
+MessageCheck check_drake_iiwa_status(const ::drake::lcmt_iiwa_status& msg, int num_joints) {
+  MessageCheck check = check_count("num_joints", msg.num_joints, num_joints);
+  if (check.ok()) {
+    check = check_joint_array("joint_position_measured", msg.joint_position_measured, num_joints);
+  }
+  if (check.ok()) {
+    check = check_joint_array("joint_velocity_estimated", msg.joint_velocity_estimated, num_joints);
+  }
+  const struct {
+    const char* field;
+    const std::vector<double>& values;
+  } others[] = {{"joint_position_commanded", msg.joint_position_commanded},
+                {"joint_position_ipo", msg.joint_position_ipo},
+                {"joint_torque_measured", msg.joint_torque_measured},
+                {"joint_torque_commanded", msg.joint_torque_commanded},
+                {"joint_torque_external", msg.joint_torque_external}};
+  for (const auto& other : others) {
+    if (check.ok()) check = check_size(other.field, other.values.size(), num_joints);
+  }
+  return check;
+}
+
+MessageCheck check_drake_iiwa_command(const ::drake::lcmt_iiwa_command& msg, int num_joints) {
+  MessageCheck check = check_count("num_joints", msg.num_joints, num_joints);
+  if (check.ok()) check = check_joint_array("joint_position", msg.joint_position, num_joints);
+  if (!check.ok() || msg.num_torques == 0) return check;
+  check = check_count("num_torques", msg.num_torques, num_joints);
+  if (check.ok()) check = check_joint_array("joint_torque", msg.joint_torque, num_joints);
+  return check;
+}
+
+MessageCheck receive_drake_iiwa_status(const void* data, int size, int num_joints,
+                                       ::drake::lcmt_iiwa_status& msg) {
+  if (!decode_bounded(msg, data, size, 7 * static_cast<int>(sizeof(double)))) {
+    return undecodable("drake.lcmt_iiwa_status");
+  }
+  return check_drake_iiwa_status(msg, num_joints);
+}
+
+MessageCheck receive_drake_iiwa_command(const void* data, int size, int num_joints,
+                                        ::drake::lcmt_iiwa_command& msg) {
+  constexpr int kDouble = static_cast<int>(sizeof(double));
+  constexpr int kJointsOffset = 16;  // fingerprint, utime
+  const std::int32_t joints = bounded_count(data, size, kJointsOffset, kDouble);
+  if (joints < 0 || bounded_count(data, size, kJointsOffset + 4 + joints * kDouble, kDouble) < 0 ||
+      msg.decode(data, 0, size) < 0) {
+    return undecodable("drake.lcmt_iiwa_command");
+  }
+  return check_drake_iiwa_command(msg, num_joints);
+}
+
+namespace {
+
+template <class Message>
+bool has_fingerprint(const void* data, int size) {
+  if (size < 8) return false;
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  std::uint64_t hash = 0;
+  for (int i = 0; i < 8; ++i) hash = (hash << 8) | bytes[i];
+  return hash == static_cast<std::uint64_t>(Message::getHash());
+}
+
+}  // namespace
+
+const char* lcm_type_by_fingerprint(const void* data, int size) {
+  if (has_fingerprint<iiwa_status_t>(data, size)) return "dmpfield.iiwa_status_t";
+  if (has_fingerprint<iiwa_command_t>(data, size)) return "dmpfield.iiwa_command_t";
+  if (has_fingerprint<obstacles_t>(data, size)) return "dmpfield.obstacles_t";
+  if (has_fingerprint<planner_goal_t>(data, size)) return "dmpfield.planner_goal_t";
+  if (has_fingerprint<planner_state_t>(data, size)) return "dmpfield.planner_state_t";
+  if (has_fingerprint<::drake::lcmt_iiwa_status>(data, size)) return "drake.lcmt_iiwa_status";
+  if (has_fingerprint<::drake::lcmt_iiwa_command>(data, size)) return "drake.lcmt_iiwa_command";
+  return nullptr;
+}
+
+std::string describe_received(const MessageCheck& check, const void* data, int size) {
+  std::string text = describe(check);
+  if (check.fault != MessageFault::kUndecodable) return text;
+  const char* type = lcm_type_by_fingerprint(data, size);
+  if (type == nullptr) return text + ": its fingerprint is of no known type";
+  const std::string found = type;
+  const std::string expected = check.field;
+  if (found.size() >= expected.size() &&
+      found.compare(found.size() - expected.size(), expected.size(), expected) == 0) {
+    return text + ": a malformed " + found + " message";
+  }
+  text += ": it is a " + found + " message (by its fingerprint)";
+  const bool expected_drake = expected.rfind("drake.", 0) == 0;
+  const bool found_drake = found.rfind("drake.", 0) == 0;
+  if (expected_drake != found_drake) {
+    text += "; a process speaking the other protocol (" +
+            std::string(found_drake ? "drake" : "dmpfield") + ") publishes on this channel";
+  }
+  return text;
 }
 
 }  // namespace dmpfield::nodes

@@ -10,6 +10,8 @@
 #include "dmpfield/obstacle_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner_goal_t.hpp"
+#include "drake/lcmt_iiwa_command.hpp"
+#include "drake/lcmt_iiwa_status.hpp"
 
 namespace dmpfield::nodes {
 
@@ -68,5 +70,29 @@ MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& ms
 
 // PLANNER_GOAL: position finite; when has_orientation, orientation finite with norm >= 1e-6.
 MessageCheck check_planner_goal(const planner_goal_t& msg);
+
+// Drake's iiwa messages (planner and simulator with --protocol drake).
+// lcmt_iiwa_status: num_joints matches, every array has num_joints entries, measured positions and
+// estimated velocities finite (the other arrays are not used).
+MessageCheck check_drake_iiwa_status(const ::drake::lcmt_iiwa_status& msg, int num_joints);
+// lcmt_iiwa_command in position control: num_joints matches, joint_position has num_joints finite
+// entries; num_torques is 0, or num_joints with finite torques (accepted and ignored).
+MessageCheck check_drake_iiwa_command(const ::drake::lcmt_iiwa_command& msg, int num_joints);
+MessageCheck receive_drake_iiwa_status(const void* data, int size, int num_joints,
+                                       ::drake::lcmt_iiwa_status& msg);
+// Both counts (num_joints, num_torques) are bounded by the data before decoding.
+MessageCheck receive_drake_iiwa_command(const void* data, int size, int num_joints,
+                                        ::drake::lcmt_iiwa_command& msg);
+
+// The LCM type of a message found by its fingerprint (the first 8 bytes of every LCM message):
+// "dmpfield.iiwa_status_t", "drake.lcmt_iiwa_command", ... for the project's and Drake's iiwa
+// types, nullptr for any other.
+const char* lcm_type_by_fingerprint(const void* data, int size);
+
+// describe(check) for a received message; when the message was undecodable because it is another
+// known type (by fingerprint), says which, e.g. "not a decodable iiwa_status_t: it is a
+// drake.lcmt_iiwa_status message (by its fingerprint); a process of the other protocol publishes
+// on this channel". Allocates: call it only for a line that is logged.
+std::string describe_received(const MessageCheck& check, const void* data, int size);
 
 }  // namespace dmpfield::nodes

@@ -11,6 +11,7 @@ find_package(urdfdom REQUIRED)
 add_library(dmpfield_iiwa_sim STATIC
   arm_model.cpp
   arm_simulator.cpp
+  drake_driver.cpp
   sim_node.cpp
 )
 add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)

@@ -11,12 +11,18 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
-    "                [--rt-priority N]\n"
+    "                [--rt-priority N] [--protocol dmpfield|drake] [--status-channel C]\n"
+    "                [--command-channel C]\n"
     "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      step only when the command answering the last status arrived\n"
     "  --rt-priority N run under SCHED_FIFO priority N (1..99; needs root or CAP_SYS_NICE)\n"
+    "  --protocol P    dmpfield (default: iiwa_status_t every status_every_n_steps, velocity\n"
+    "                  commands) or drake (drake.lcmt_iiwa_status every 5 ms, position commands,\n"
+    "                  as drake-iiwa-driver)\n"
+    "  --status-channel C   channel of the status (default IIWA_STATUS)\n"
+    "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
 
@@ -27,7 +33,8 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   try {
     const nodes::CommandLine command_line(argc, argv,
-                                          {"--config", "--obstacles", "--lcm-url", "--rt-priority"},
+                                          {"--config", "--obstacles", "--lcm-url", "--rt-priority",
+                                           "--protocol", "--status-channel", "--command-channel"},
                                           {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -40,6 +47,10 @@ int main(int argc, char** argv) {
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
+    options.protocol =
+        nodes::parse_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
+    options.status_channel = command_line.text("--status-channel", options.status_channel);
+    options.command_channel = command_line.text("--command-channel", options.command_channel);
     const nodes::SimConfig config = nodes::load_sim_config(path, root);
     if (command_line.has("--obstacles")) {
       options.obstacles = sim::load_configured_obstacles(command_line.text("--obstacles", ""));

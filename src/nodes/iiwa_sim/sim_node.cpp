@@ -15,14 +15,18 @@
 
 #include "common/async_log.hpp"
 #include "common/channels.hpp"
+#include "common/drake_iiwa.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
+#include "drake/lcmt_iiwa_command.hpp"
+#include "drake/lcmt_iiwa_status.hpp"
 #include "iiwa_sim/arm_model.hpp"
 #include "iiwa_sim/arm_simulator.hpp"
+#include "iiwa_sim/drake_driver.hpp"
 
 namespace dmpfield::sim {
 namespace {
@@ -65,6 +69,25 @@ std::unique_ptr<ArmSimulator> make_simulator(const nodes::SimConfig& config,
   }
 }
 
+// Physics steps between status messages: status_every_n_steps, or one Drake status period.
+int status_every(const nodes::SimConfig& config, const SimNodeOptions& options) {
+  if (options.protocol != nodes::Protocol::kDrake) return config.status_every_n_steps;
+  const double steps = nodes::kDrakeStatusPeriod * config.physics_rate;
+  if (std::fabs(steps - std::round(steps)) > 1e-9 || steps < 1.0) {
+    throw ConfigError(config.source + ": physics_rate = " + std::to_string(config.physics_rate) +
+                      ": expected a multiple of 200 Hz with --protocol drake (a status every " +
+                      "5 ms)");
+  }
+  return static_cast<int>(std::lround(steps));
+}
+
+std::unique_ptr<DrakeDriver> make_drake_driver(const SimNodeOptions& options, const ArmModel& model,
+                                               const ArmSimulator& sim) {
+  if (options.protocol != nodes::Protocol::kDrake) return nullptr;
+  return std::make_unique<DrakeDriver>(model.chain.lower_limits(), model.chain.upper_limits(),
+                                       sim.state().q, sim.dt(), nodes::kDrakeStatusPeriod);
+}
+
 class SimNode {
  public:
   SimNode(const nodes::SimConfig& config, const SimNodeOptions& options,
@@ -74,7 +97,9 @@ class SimNode {
         model_(load_model(config)),
         sim_(make_simulator(config, model_)),
         lcm_(options.lcm_url),
-        loop_(lcm_, signals) {
+        loop_(lcm_, signals),
+        status_every_(status_every(config, options)),
+        drake_(make_drake_driver(options, model_, *sim_)) {
     const int n = sim_->num_joints();
     status_.num_joints = n;
     status_.joint_position_measured.resize(n);
@@ -84,14 +109,22 @@ class SimNode {
     status_buffer_.resize(status_.getEncodedSize());
     command_.joint_velocity.reserve(n);
     obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
-    lcm_.subscribe(nodes::kIiwaCommandChannel, &SimNode::on_command, this);
+    if (drake_) {
+      subscribe_drake(n);
+    } else {
+      lcm_.subscribe(options.command_channel, &SimNode::on_command, this);
+    }
     lcm_.subscribe(nodes::kObstaclesChannel, &SimNode::on_obstacles, this);
   }
 
   void run() {
-    log_.print(stdout, "iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode\n",
+    log_.print(stdout,
+               "iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode, %s protocol (status on "
+               "%s every %d steps, commands on %s)\n",
                config_.source.c_str(), sim_->num_joints(), config_.urdf.c_str(),
-               config_.physics_rate, options_.lockstep ? "lockstep" : "realtime");
+               config_.physics_rate, options_.lockstep ? "lockstep" : "realtime",
+               nodes::to_string(options_.protocol), status_channel_.c_str(), status_every_,
+               options_.command_channel.c_str());
     for (const Obstacle& obstacle : options_.obstacles) sim_->add_permanent_obstacle(obstacle);
     if (!options_.obstacles.empty()) {
       log_.print(stdout, "iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
@@ -102,8 +135,9 @@ class SimNode {
     } else {
       run_realtime();
     }
-    log_.print(stdout, "iiwa-sim: stopped at t = %.3f s after %lld steps\n", sim_->state().sim_time,
-               static_cast<long long>(sim_->state().steps));
+    log_.print(stdout, "iiwa-sim: stopped at t = %.3f s after %lld steps, commands rejected %lld\n",
+               sim_->state().sim_time, static_cast<long long>(sim_->state().steps),
+               commands_rejected_);
   }
 
  private:
@@ -119,7 +153,7 @@ class SimNode {
       loop_.handle_until(deadline);
       if (nodes::StopSignals::requested()) break;
       step();
-      if (sim_->state().steps % config_.status_every_n_steps == 0) publish_status();
+      if (sim_->state().steps % status_every_ == 0) publish_status();
       deadline += sim_->dt();
       const double wall = nodes::monotonic_seconds();
       if (wall - deadline > kMaxLag) {
@@ -136,7 +170,7 @@ class SimNode {
 
   void run_lockstep() {
     while (!nodes::StopSignals::requested()) {
-      if (sim_->state().steps % config_.status_every_n_steps == 0) {
+      if (sim_->state().steps % status_every_ == 0) {
         publish_status();
         awaited_utime_ = status_.utime;
         answered_ = false;
@@ -156,6 +190,7 @@ class SimNode {
   }
 
   void step() {
+    if (drake_) drive_drake();
     const StepEvents events = sim_->step(now());
     const SimState& state = sim_->state();
     if (events.watchdog_engaged) {
@@ -182,6 +217,10 @@ class SimNode {
   }
 
   void publish_status() {
+    if (drake_) {
+      publish_drake_status();
+      return;
+    }
     const SimState& state = sim_->state();
     status_.utime = std::llround(state.sim_time * 1e6);
     for (int j = 0; j < sim_->num_joints(); ++j) {
@@ -215,7 +254,7 @@ class SimNode {
   void reject_command(Reason reason) {
     if (nodes::should_log(++commands_rejected_)) {
       log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n",
-                 nodes::kIiwaCommandChannel, reason().c_str(), commands_rejected_);
+                 options_.command_channel.c_str(), reason().c_str(), commands_rejected_);
     }
   }
 
@@ -231,7 +270,9 @@ class SimNode {
     const nodes::MessageCheck check = nodes::receive_iiwa_command(
         buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
     if (!check.ok()) {
-      reject_command([&check] { return nodes::describe(check); });
+      reject_command([&] {
+        return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
+      });
       return;
     }
     if (options_.lockstep && command_.status_utime != awaited_utime_) {
@@ -256,6 +297,72 @@ class SimNode {
     if (outcome.resumed) {
       log_.print(stderr, "iiwa-sim: watchdog: commands resumed at t = %.3f s\n",
                  sim_->state().sim_time);
+    }
+  }
+
+  // Drake's iiwa protocol (drake_driver.hpp).
+  void subscribe_drake(int n) {
+    drake_status_.num_joints = n;
+    for (std::vector<double>* array :
+         {&drake_status_.joint_position_measured, &drake_status_.joint_velocity_estimated,
+          &drake_status_.joint_position_commanded, &drake_status_.joint_position_ipo,
+          &drake_status_.joint_torque_measured, &drake_status_.joint_torque_commanded,
+          &drake_status_.joint_torque_external}) {
+      array->resize(n);
+    }
+    drake_status_buffer_.resize(drake_status_.getEncodedSize());
+    drake_command_.joint_position.reserve(n);
+    drake_command_.joint_torque.reserve(n);
+    lcm_.subscribe(options_.command_channel, &SimNode::on_drake_command, this);
+  }
+
+  void drive_drake() {
+    const Eigen::VectorXd& v = drake_->velocity_targets(sim_->state().q);
+    sim_->command_velocities(v.data(), drake_command_utime_, now());
+  }
+
+  void publish_drake_status() {
+    const SimState& state = sim_->state();
+    drake_status_.utime = std::llround(state.sim_time * 1e6);
+    status_.utime = drake_status_.utime;  // the lockstep loop awaits the answer to this utime
+    drake_->fill_status(state, drake_status_);
+    const int size =
+        drake_status_.encode(drake_status_buffer_.data(), 0, drake_status_buffer_.size());
+    if (size < 0 || lcm_.publish(status_channel_, drake_status_buffer_.data(), size) != 0) {
+      if (nodes::should_log(++publish_failures_)) {
+        log_.print(stderr, "iiwa-sim: publishing %s failed (%lld times)\n", status_channel_.c_str(),
+                   publish_failures_);
+      }
+    }
+  }
+
+  void on_drake_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    const nodes::MessageCheck check = nodes::receive_drake_iiwa_command(
+        buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), drake_command_);
+    if (!check.ok()) {
+      reject_command([&] {
+        return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
+      });
+      return;
+    }
+    if (options_.lockstep && drake_command_.utime != awaited_utime_) {
+      if (nodes::should_log(++stale_commands_)) {
+        std::fprintf(stderr,
+                     "iiwa-sim: lockstep: ignored a command of utime %lld while waiting for %lld "
+                     "(%lld ignored so far)\n",
+                     static_cast<long long>(drake_command_.utime),
+                     static_cast<long long>(awaited_utime_), stale_commands_);
+      }
+      return;
+    }
+    const int clamped = drake_->accept(drake_command_.joint_position.data());
+    drake_command_utime_ = drake_command_.utime;
+    answered_ = true;
+    if (clamped > 0 && nodes::should_log(++commands_clamped_)) {
+      std::fprintf(stderr,
+                   "iiwa-sim: clamped %d joint positions of a command to the joint limits minus "
+                   "1 degree (%lld commands clamped so far)\n",
+                   clamped, commands_clamped_);
     }
   }
 
@@ -305,12 +412,18 @@ class SimNode {
   const std::unique_ptr<ArmSimulator> sim_;
   lcm::LCM lcm_;
   nodes::LcmLoop loop_;
-  const std::string status_channel_ = nodes::kIiwaStatusChannel;
+  const std::string status_channel_ = options_.status_channel;
+  const int status_every_;
+  const std::unique_ptr<DrakeDriver> drake_;  // null with the dmpfield protocol
 
   iiwa_status_t status_{};
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};
+  ::drake::lcmt_iiwa_status drake_status_{};
+  std::vector<std::uint8_t> drake_status_buffer_;
+  ::drake::lcmt_iiwa_command drake_command_{};
+  std::int64_t drake_command_utime_ = 0;
 
   double start_wall_ = 0.0;
   std::int64_t awaited_utime_ = 0;

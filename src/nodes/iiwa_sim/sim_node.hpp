@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "common/channels.hpp"
+#include "common/protocol.hpp"
 #include "common/sim_config.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 
@@ -31,6 +33,12 @@ struct SimNodeOptions {
   // Permanent obstacles (an experiment file's `obstacles` list): they never expire and neither
   // REMOVE nor REMOVE_ALL touches them (negative ids are theirs: messages carry ids >= 0).
   std::vector<Obstacle> obstacles;
+  // kDrake: Drake's iiwa protocol (drake_driver.hpp): drake.lcmt_iiwa_status every 5 ms (the
+  // physics rate must be a multiple of 200 Hz; status_every_n_steps is not used), position
+  // commands; in lockstep the awaited command is the one whose utime equals the status's.
+  nodes::Protocol protocol = nodes::Protocol::kDmpfield;
+  std::string status_channel = nodes::kIiwaStatusChannel;
+  std::string command_channel = nodes::kIiwaCommandChannel;
 };
 
 // The `obstacles` list of an experiment file (config/README.md), 3-D, in file order. Throws

@@ -1,0 +1,30 @@
+# Tests against Drake itself (tests/drake/drake_test.py, run with the .venv's Python; each case is
+# one ctest test, skipped with exit code 77 when the drake wheel is missing):
+#   drake.fingerprints      (unit): the project's drake.lcmt_iiwa_* equal the classes of the wheel;
+#   drake.sim_client        (integration): iiwa-sim --protocol drake driven with Drake's classes;
+#   drake.drake_sim_client  (integration): tools/drake-sim driven by the same client.
+# Integration cases run inside a private network namespace (tools/netns-run).
+if(NOT TARGET drake_lcmtypes_python)
+  return()
+endif()
+set(drake_test_python ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+set(drake_test_script ${CMAKE_CURRENT_LIST_DIR}/drake_test.py)
+set(drake_test_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
+                           DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
+add_test(NAME drake.fingerprints COMMAND ${drake_test_python} ${drake_test_script} fingerprints)
+set_tests_properties(drake.fingerprints PROPERTIES LABELS unit)
+set(drake_integration_cases drake_sim_client)
+if(TARGET iiwa-sim)
+  list(APPEND drake_integration_cases sim_client)
+endif()
+foreach(case ${drake_integration_cases})
+  add_test(NAME drake.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${drake_test_python} ${drake_test_script}
+                   ${case})
+  set_tests_properties(drake.${case} PROPERTIES LABELS integration TIMEOUT 180)
+endforeach()
+foreach(case fingerprints ${drake_integration_cases})
+  set_tests_properties(drake.${case} PROPERTIES
+    SKIP_RETURN_CODE 77
+    ENVIRONMENT "${drake_test_environment}")
+endforeach()
