@@ -1,10 +1,14 @@
 // The test's own LCM endpoint, for the tests that run the nodes as real processes inside a private
 // network namespace (ctest starts each case under tools/netns-run) and talk LCM over its loopback
 // multicast with LCM's default URL: iiwa statuses and planner states in, commands and obstacles
-// out. Link dmpfield_lcmtypes and lcm.
+// out. Every status it receives is checked against the arm's limits (config/robots/iiwa14.urdf):
+// no joint past its position limit, no joint faster than its velocity limit; a status that breaks
+// one fails the test. Link dmpfield_lcmtypes, lcm and dmpfield::kinematics.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <functional>
@@ -15,12 +19,61 @@
 
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
 #include "nodes/process.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield::test {
+
+// The limits of the arm every status must respect, and the worst values seen.
+class LimitCheck {
+ public:
+  // Tolerances: what the simulator's joint stops and motors may overshoot by numerically.
+  static constexpr double kPositionTolerance = 1e-6;  // rad
+  static constexpr double kVelocityTolerance = 1e-9;  // share of the limit
+
+  LimitCheck()
+      : chain_(SerialChain::from_urdf_file(repo_path("config/robots/iiwa14.urdf"), "iiwa_link_0",
+                                           "iiwa_link_ee")) {}
+
+  // Fails the test (printing the joint and the values) when status breaks a limit.
+  void check(const iiwa_status_t& status) {
+    assert_int_equal(status.num_joints, chain_.num_joints());
+    for (int j = 0; j < chain_.num_joints(); ++j) {
+      const double q = status.joint_position_measured[j];
+      const double margin = std::min(q - chain_.lower_limits()[j], chain_.upper_limits()[j] - q);
+      const double ratio =
+          std::fabs(status.joint_velocity_estimated[j]) / chain_.velocity_limits()[j];
+      min_margin_ = std::min(min_margin_, margin);
+      max_ratio_ = std::max(max_ratio_, ratio);
+      if (!(margin >= -kPositionTolerance) ||
+          (check_velocity_ && !(ratio <= 1.0 + kVelocityTolerance))) {
+        std::fprintf(stderr,
+                     "status utime %lld: joint %d at %.9f rad (limits [%g, %g]), %.9f rad/s (limit "
+                     "%g): past a limit\n",
+                     static_cast<long long>(status.utime), j + 1, q, chain_.lower_limits()[j],
+                     chain_.upper_limits()[j], status.joint_velocity_estimated[j],
+                     chain_.velocity_limits()[j]);
+        fail();
+      }
+    }
+  }
+
+  // For a test that pushes the arm with an obstacle on purpose: an external force may move a
+  // joint faster than its motor's limit, so only positions are checked from now on.
+  void allow_pushed_arm() { check_velocity_ = false; }
+
+  double min_margin() const { return min_margin_; }  // rad, over every status checked
+  double max_ratio() const { return max_ratio_; }    // |velocity| / limit, over the same
+
+ private:
+  SerialChain chain_;
+  double min_margin_ = INFINITY;
+  double max_ratio_ = 0.0;
+  bool check_velocity_ = true;
+};
 
 // Subscribes IIWA_STATUS and PLANNER_STATE on construction (before the nodes start, so that the
 // first status is not missed); publishes IIWA_COMMAND and OBSTACLES.
@@ -49,6 +102,7 @@ class LcmTestBus {
   }
 
   const iiwa_status_t& status() const { return status_; }
+  LimitCheck& limits() { return limits_; }
   const planner_state_t& state() const { return state_; }
   bool has_status() const { return statuses_ > 0; }
   bool has_state() const { return states_ > 0; }
@@ -93,6 +147,7 @@ class LcmTestBus {
   void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
     assert_true(status_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
     ++statuses_;
+    limits_.check(status_);
     if (log_ != nullptr) log_->push_back(status_);
   }
 
@@ -102,6 +157,7 @@ class LcmTestBus {
   }
 
   lcm::LCM lcm_;
+  LimitCheck limits_;
   iiwa_status_t status_{};
   planner_state_t state_{};
   long long statuses_ = 0;

@@ -2,7 +2,8 @@
 // (ctest starts each case under tools/netns-run) and talk LCM over its loopback multicast:
 // - a temporary folder for generated configs, LCM logs and launch's run folders;
 // - Script: tools/launch (or any program) in the background with its stdout in a file;
-// - launch(): one tools/launch run to its end, its last line read as JSON;
+// - launch(): one tools/launch run to its end, its last line read as JSON, the arm's limits
+//   checked (expect_within_limits);
 // - planner_variant(): a config/ file with extra planner lines.
 // The test's own LCM endpoint is LcmTestBus (lcm_test_support.hpp). The node binaries come from
 // $DMPFIELD_BIN (bin_path, ChildProcess of nodes/process.hpp), the repository from $DMPFIELD_ROOT
@@ -144,6 +145,7 @@ class Script {
   }
 
   std::string output() const { return read_text(stdout_path_); }
+  pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = -1;
@@ -173,14 +175,27 @@ inline Script start_launch(const std::string& config, const std::vector<std::str
   return Script(repo_path("tools/launch"), all);
 }
 
+// The limits every run respects, whatever else it tests: in every status the monitor saw, no
+// joint past its position limit (min_limit_margin_rad >= 0) and none faster than its velocity
+// limit (max_velocity_ratio <= 1; dmp-monitor computes both with the URDF's limits).
+inline void expect_within_limits(const FlatJson& summary) {
+  if (summary.number("statuses") == 0.0) return;
+  assert_false(summary.is_null("min_limit_margin_rad"));
+  assert_false(summary.is_null("max_velocity_ratio"));
+  ASSERT_BELOW(-1e-6, summary.number("min_limit_margin_rad"));
+  ASSERT_BELOW(summary.number("max_velocity_ratio"), 1.0 + 1e-9);
+}
+
 // Waits for a launch started with start_launch (at most timeout_s) and reads its summary; the
-// whole output goes to stderr for the test log.
+// whole output goes to stderr for the test log. Every run is checked with expect_within_limits.
 inline LaunchResult finish_launch(Script& script, double timeout_s = 120.0) {
   const int code = script.wait(timeout_s);
   const std::string output = script.output();
   std::fprintf(stderr, "--- tools/launch output (exit code %d):\n%s---\n", code, output.c_str());
   assert_true(code != Script::kTimedOut);
-  return LaunchResult{code, FlatJson(last_line(output))};
+  const LaunchResult result{code, FlatJson(last_line(output))};
+  expect_within_limits(result.summary);
+  return result;
 }
 
 inline LaunchResult launch(const std::string& config, const std::vector<std::string>& args) {

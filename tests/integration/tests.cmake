@@ -22,12 +22,14 @@ endforeach()
 
 dmpfield_add_test(integration_launch tests/integration/launch_test.cpp LABELS integration)
 dmpfield_add_test(integration_loop tests/integration/closed_loop_test.cpp
-                  LIBS dmpfield_lcmtypes lcm LABELS integration)
-foreach(name integration_launch integration_loop)
+                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+dmpfield_add_test(integration_faults tests/integration/faults_test.cpp
+                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+foreach(name integration_launch integration_loop integration_faults)
   add_dependencies(test_${name} ${integration_processes})
   set_target_properties(test_${name} PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
-list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop)\\.")
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -211,6 +211,7 @@ void joint_stays_within_its_limit(void**) {
 
 void obstacle_on_the_arm_produces_contacts(void**) {
   SimClient client;
+  client.limits().allow_pushed_arm();  // the sphere appears inside the arm and pushes it
   ChildProcess sim = start_sim("");
   assert_true(client.next_status());
   client.obstacles({sphere_obstacle(5, kOnTheArm, 0.1)});

@@ -11,12 +11,14 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
-    "                [--rt-priority N]\n"
+    "                [--rt-priority N] [--drop-status FRACTION]\n"
     "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      step only when the command answering the last status arrived\n"
     "  --rt-priority N run under SCHED_FIFO priority N (1..99; needs root or CAP_SYS_NICE)\n"
+    "  --drop-status FRACTION  do not send this share (0..1) of the statuses, drawn at random\n"
+    "                  with a fixed seed (a lossy channel, for tests)\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
 
@@ -26,9 +28,9 @@ int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   try {
-    const nodes::CommandLine command_line(argc, argv,
-                                          {"--config", "--obstacles", "--lcm-url", "--rt-priority"},
-                                          {"--lockstep", "--help"});
+    const nodes::CommandLine command_line(
+        argc, argv, {"--config", "--obstacles", "--lcm-url", "--rt-priority", "--drop-status"},
+        {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
+    options.drop_status = command_line.number("--drop-status", 0.0, 0.0, 1.0);
     const nodes::SimConfig config = nodes::load_sim_config(path, root);
     if (command_line.has("--obstacles")) {
       options.obstacles = sim::load_configured_obstacles(command_line.text("--obstacles", ""));

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -102,8 +103,9 @@ class SimNode {
     } else {
       run_realtime();
     }
-    log_.print(stdout, "iiwa-sim: stopped at t = %.3f s after %lld steps\n", sim_->state().sim_time,
-               static_cast<long long>(sim_->state().steps));
+    log_.print(stdout, "iiwa-sim: stopped at t = %.3f s after %lld steps (%lld statuses dropped)\n",
+               sim_->state().sim_time, static_cast<long long>(sim_->state().steps),
+               statuses_dropped_);
   }
 
  private:
@@ -137,9 +139,8 @@ class SimNode {
   void run_lockstep() {
     while (!nodes::StopSignals::requested()) {
       if (sim_->state().steps % config_.status_every_n_steps == 0) {
-        publish_status();
+        answered_ = !publish_status();  // a dropped status gets no answer
         awaited_utime_ = status_.utime;
-        answered_ = false;
         loop_.handle_until(nodes::monotonic_seconds() + config_.lockstep_timeout,
                            [this] { return answered_; });
         if (nodes::StopSignals::requested()) break;
@@ -181,7 +182,8 @@ class SimNode {
     }
   }
 
-  void publish_status() {
+  // Publishes the status; false when --drop-status dropped it.
+  bool publish_status() {
     const SimState& state = sim_->state();
     status_.utime = std::llround(state.sim_time * 1e6);
     for (int j = 0; j < sim_->num_joints(); ++j) {
@@ -201,6 +203,10 @@ class SimNode {
     status_.sim_time = state.sim_time;
     status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
     status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
+    if (options_.drop_status > 0.0 && uniform_(random_) < options_.drop_status) {
+      ++statuses_dropped_;
+      return false;
+    }
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
@@ -208,6 +214,7 @@ class SimNode {
                    publish_failures_);
       }
     }
+    return true;
   }
 
   // reason() gives the log text; it is only called (and allocates) when the line is logged.
@@ -323,6 +330,9 @@ class SimNode {
   long long lockstep_timeouts_ = 0;
   long long lag_restarts_ = 0;
   long long publish_failures_ = 0;
+  long long statuses_dropped_ = 0;
+  std::mt19937_64 random_{20261215};  // --drop-status draws: a fixed seed
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 };
 
 }  // namespace

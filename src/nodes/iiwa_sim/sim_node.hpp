@@ -28,6 +28,10 @@ struct SimNodeOptions {
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
   int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
+  // Share of IIWA_STATUS messages not sent, drawn at random (a lossy channel, for tests); the
+  // seed is fixed, so a lockstep run is repeatable. In lockstep a dropped status is not waited
+  // for: the arm steps on with the last command, as on a channel that lost the message.
+  double drop_status = 0.0;
   // Permanent obstacles (an experiment file's `obstacles` list): they never expire and neither
   // REMOVE nor REMOVE_ALL touches them (negative ids are theirs: messages carry ids >= 0).
   std::vector<Obstacle> obstacles;
