@@ -11,13 +11,15 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
-    "                [--rt-priority N] [--protocol dmpfield|drake] [--status-channel C]\n"
-    "                [--command-channel C]\n"
+    "                [--rt-priority N] [--drop-status FRACTION] [--protocol dmpfield|drake]\n"
+    "                [--status-channel C] [--command-channel C]\n"
     "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      step only when the command answering the last status arrived\n"
     "  --rt-priority N run under SCHED_FIFO priority N (1..99; needs root or CAP_SYS_NICE)\n"
+    "  --drop-status FRACTION  do not send this share (0..1) of the statuses, drawn at random\n"
+    "                  with a fixed seed (a lossy channel, for tests)\n"
     "  --protocol P    dmpfield (default: iiwa_status_t every status_every_n_steps, velocity\n"
     "                  commands) or drake (drake.lcmt_iiwa_status every 5 ms, position commands,\n"
     "                  as drake-iiwa-driver)\n"
@@ -32,10 +34,11 @@ int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   try {
-    const nodes::CommandLine command_line(argc, argv,
-                                          {"--config", "--obstacles", "--lcm-url", "--rt-priority",
-                                           "--protocol", "--status-channel", "--command-channel"},
-                                          {"--lockstep", "--help"});
+    const nodes::CommandLine command_line(
+        argc, argv,
+        {"--config", "--obstacles", "--lcm-url", "--rt-priority", "--drop-status", "--protocol",
+         "--status-channel", "--command-channel"},
+        {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
+    options.drop_status = command_line.number("--drop-status", 0.0, 0.0, 1.0);
     options.protocol =
         nodes::parse_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
     options.status_channel = command_line.text("--status-channel", options.status_channel);

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -132,9 +133,11 @@ class SimNode {
     } else {
       run_realtime();
     }
-    log_.print(stdout, "iiwa-sim: stopped at t = %.3f s after %lld steps, commands rejected %lld\n",
+    log_.print(stdout,
+               "iiwa-sim: stopped at t = %.3f s after %lld steps (%lld statuses dropped), commands "
+               "rejected %lld\n",
                sim_->state().sim_time, static_cast<long long>(sim_->state().steps),
-               commands_rejected_);
+               statuses_dropped_, commands_rejected_);
   }
 
  private:
@@ -168,9 +171,8 @@ class SimNode {
   void run_lockstep() {
     while (!nodes::StopSignals::requested()) {
       if (sim_->state().steps % status_every_ == 0) {
-        publish_status();
+        answered_ = !publish_status();  // a dropped status gets no answer
         awaited_utime_ = status_.utime;
-        answered_ = false;
         loop_.handle_until(nodes::monotonic_seconds() + config_.lockstep_timeout,
                            [this] { return answered_; });
         if (nodes::StopSignals::requested()) break;
@@ -213,11 +215,18 @@ class SimNode {
     }
   }
 
-  void publish_status() {
-    if (drake_) {
-      publish_drake_status();
-      return;
+  // --drop-status: true when this status is to be dropped (counted).
+  bool drop_this_status() {
+    if (options_.drop_status > 0.0 && uniform_(random_) < options_.drop_status) {
+      ++statuses_dropped_;
+      return true;
     }
+    return false;
+  }
+
+  // Publishes the status; false when --drop-status dropped it.
+  bool publish_status() {
+    if (drake_) return publish_drake_status();
     const SimState& state = sim_->state();
     status_.utime = std::llround(state.sim_time * 1e6);
     for (int j = 0; j < sim_->num_joints(); ++j) {
@@ -237,6 +246,7 @@ class SimNode {
     status_.sim_time = state.sim_time;
     status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
     status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
+    if (drop_this_status()) return false;
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
@@ -244,6 +254,7 @@ class SimNode {
                    publish_failures_);
       }
     }
+    return true;
   }
 
   // reason() gives the log text; it is only called (and allocates) when the line is logged.
@@ -318,11 +329,12 @@ class SimNode {
     sim_->command_velocities(v.data(), drake_command_utime_, now());
   }
 
-  void publish_drake_status() {
+  bool publish_drake_status() {
     const SimState& state = sim_->state();
     drake_status_.utime = std::llround(state.sim_time * 1e6);
     status_.utime = drake_status_.utime;  // the lockstep loop awaits the answer to this utime
     drake_->fill_status(state, drake_status_);
+    if (drop_this_status()) return false;
     const int size =
         drake_status_.encode(drake_status_buffer_.data(), 0, drake_status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, drake_status_buffer_.data(), size) != 0) {
@@ -331,6 +343,7 @@ class SimNode {
                    publish_failures_);
       }
     }
+    return true;
   }
 
   void on_drake_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
@@ -418,6 +431,9 @@ class SimNode {
   long long lockstep_timeouts_ = 0;
   long long lag_restarts_ = 0;
   long long publish_failures_ = 0;
+  long long statuses_dropped_ = 0;
+  std::mt19937_64 random_{20261215};  // --drop-status draws: a fixed seed
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 };
 
 }  // namespace
