@@ -19,7 +19,7 @@ demo:
   dt: 0.001
 planner:
   mode: pose
-  # The start configuration (iiwa.md, last section): an IK solution of the start pose from
+  # The start configuration (docs/iiwa.md, "The start configuration"): an IK solution of the start pose from
   # which the whole motion stays inside the joint limits. The approach phase moves there.
   start_configuration: [-1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875]
   kp: [55, 55, 55, 44, 44, 44]

@@ -7,7 +7,7 @@ base_link: iiwa_link_0
 tip_link: iiwa_link_ee
 
 # Joint positions at start (rad), one per joint, within the URDF limits. This is the first of the
-# two start configurations in /work/shared/reference/iiwa.md (flange at the report's 6-DOF start
+# two start configurations in docs/iiwa.md (flange at the report's 6-DOF start
 # pose, inside the joint limits along the straight motion).
 initial_q: [-1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875]
 

@@ -337,7 +337,7 @@ void Planner::cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
   twist_.head<3>() =
       out_.desired_velocity.head<3>() +
       settings_.kp.head<3>().cwiseProduct(out_.desired_position - out_.measured_position);
-  // e_o = sign(w) 2 vec(q_d * conj(q)) (dmp.md, report eq. 2.10).
+  // e_o = sign(w) 2 vec(q_d * conj(q)) (EQUATIONS.md, report eq. 2.10).
   const Eigen::Quaterniond delta = out_.desired_orientation * out_.measured_orientation.conjugate();
   const double sign = delta.w() < 0.0 ? -1.0 : 1.0;
   twist_.tail<3>() = out_.desired_velocity.tail<3>() +

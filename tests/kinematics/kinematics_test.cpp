@@ -1,4 +1,4 @@
-// SerialChain from the project's iiwa 14 URDF: FK and Jacobian against iiwa.md's sanity values
+// SerialChain from the project's iiwa 14 URDF: FK and Jacobian against docs/iiwa.md's sanity values
 // and finite differences, the damped pseudo-inverse identities, IK round trips, URDF validation.
 #include <cstdio>
 #include <random>
@@ -22,7 +22,7 @@ Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
   return angle_axis.angle() * angle_axis.axis();
 }
 
-// The report's 6-DOF start pose (iiwa.md, last section) for the flange.
+// The report's 6-DOF start pose (docs/iiwa.md) for the flange.
 Eigen::Isometry3d start_pose() {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = Eigen::Vector3d(0.4, -0.2, 0.8);

@@ -24,7 +24,7 @@ inline const sim::ArmModel& iiwa_model() {
   return model;
 }
 
-// The first start configuration of iiwa.md (config/sim.yaml's initial_q), rad.
+// The first start configuration of docs/iiwa.md (config/sim.yaml's initial_q), rad.
 inline Eigen::VectorXd start_q() {
   Eigen::VectorXd q(7);
   q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;

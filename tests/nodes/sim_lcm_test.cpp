@@ -26,7 +26,7 @@ constexpr double kDt = 1e-3;  // s, physics_rate 1000 Hz
 // config/sim.yaml's initial_q (rad).
 const std::vector<double> kInitialQ = {-1.379052, -0.184313, 0.617667, -1.653402,
                                        -1.535101, -0.764581, 1.168875};
-// iiwa 14 limits (iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
+// iiwa 14 limits (docs/iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
 constexpr double kJoint1Speed = 1.48353;
 constexpr double kJoint7Upper = 3.05433;
 // The origin of iiwa_link_4 at kInitialQ (m, world), a point on the arm.

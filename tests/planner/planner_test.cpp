@@ -17,7 +17,7 @@ namespace {
 
 PlannerConfig load(const char* name) { return load_planner_config(repo_file(name)); }
 
-// The sim's default start: the first start configuration of iiwa.md.
+// The sim's default start: the first start configuration of docs/iiwa.md.
 Eigen::VectorXd home() {
   Eigen::VectorXd q(7);
   q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;

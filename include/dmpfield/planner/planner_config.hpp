@@ -16,7 +16,7 @@ namespace dmpfield {
 
 // What the DMP describes and how its motion becomes joint velocities.
 enum class ControlMode {
-  kPose,      // 6-DOF DMP of the control point; Cartesian velocity control (dmp.md, report 2.9)
+  kPose,      // 6-DOF DMP of the control point; Cartesian velocity control (report 2.9)
   kPosition,  // 3-D position DMP of the control point; orientation left to the null space
   kJoint,     // N-D joint-space DMP; q_dot = y_dot + kp_joint (y - q) (report 2.1.3)
 };
