@@ -26,7 +26,7 @@ constexpr double kDt = 1e-3;  // s, physics_rate 1000 Hz
 // config/sim.yaml's initial_q (rad).
 const std::vector<double> kInitialQ = {-1.379052, -0.184313, 0.617667, -1.653402,
                                        -1.535101, -0.764581, 1.168875};
-// iiwa 14 limits (iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
+// iiwa 14 limits (docs/iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
 constexpr double kJoint1Speed = 1.48353;
 constexpr double kJoint7Upper = 3.05433;
 // The origin of iiwa_link_4 at kInitialQ (m, world), a point on the arm.
@@ -211,6 +211,7 @@ void joint_stays_within_its_limit(void**) {
 
 void obstacle_on_the_arm_produces_contacts(void**) {
   SimClient client;
+  client.limits().allow_pushed_arm();  // the sphere appears inside the arm and pushes it
   ChildProcess sim = start_sim("");
   assert_true(client.next_status());
   client.obstacles({sphere_obstacle(5, kOnTheArm, 0.1)});

@@ -17,6 +17,7 @@ dmpfield_add_test(nodes_common tests/nodes/common_test.cpp LIBS dmpfield::nodes_
 if(TARGET dmpfield_iiwa_sim)
   dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::iiwa_sim)
   dmpfield_add_test(sim_alloc tests/nodes/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
+  dmpfield_add_test(drake_protocol tests/nodes/drake_protocol_test.cpp LIBS dmpfield::iiwa_sim)
 endif()
 
 if(TARGET dmpfield_obstacle_send)
@@ -30,11 +31,17 @@ if(TARGET iiwa-sim)
   add_dependencies(test_sim_cli iiwa-sim)
 
   dmpfield_add_test(sim_lcm tests/nodes/sim_lcm_test.cpp
-                    LIBS dmpfield_lcmtypes lcm LABELS integration)
+                    LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
   add_dependencies(test_sim_lcm iiwa-sim)
   set_target_properties(test_sim_lcm PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
   get_property(node_tests DIRECTORY PROPERTY TESTS)
   list(FILTER node_tests INCLUDE REGEX "^sim_lcm\\.")
   set_tests_properties(${node_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+endif()
+
+# dmp-planner's node logic in process over memq:// (no network).
+if(TARGET dmpfield_planner_node)
+  dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
+                    LIBS dmpfield::planner_node)
 endif()

@@ -1,5 +1,5 @@
 // The DMP planner's control tick: integrates the DMP with the obstacle coupling and turns the
-// desired motion of the control point into joint velocities (report 2.3, 3.2; dmp.md
+// desired motion of the control point into joint velocities (report 2.3, 3.2; EQUATIONS.md
 // "6-DOF DMP and Cartesian velocity control"). No LCM here: the dmp-planner process feeds it
 // measured joint states and publishes what it returns.
 #pragma once
@@ -65,6 +65,7 @@ class Planner {
   Status set_goal(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& q);
 
   ObstacleSet& obstacles() { return obstacles_; }
+  const ObstacleSet& obstacles() const { return obstacles_; }
   const Obstacle& obstacle_defaults() const { return settings_.obstacle_defaults; }
   const PlannerOutput& output() const { return out_; }
   const SerialChain& chain() const { return chain_; }
