@@ -12,3 +12,10 @@ foreach(case replay logplayer html)
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT 300 ENVIRONMENT "${view_environment}")
 endforeach()
+foreach(case live html playback)
+  add_test(NAME view.browser_${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${PROJECT_SOURCE_DIR}/.venv/bin/python
+                   ${CMAKE_CURRENT_LIST_DIR}/browser_test.py ${case})
+  set_tests_properties(view.browser_${case} PROPERTIES LABELS "integration;browser"
+                       SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "${view_environment}")
+endforeach()

@@ -4,7 +4,7 @@ through plotting.lcm_log.lcm_types), and log playback (plotting.lcm_log.open_lcm
 
 Time of a frame: the utime of its IIWA_STATUS (simulated time, the same in realtime and lockstep
 runs). A log's frames are its statuses thinned to `fps` per second of status time, each with the
-planner's state and obstacles received before it in the log.
+planner's state and obstacles received before it in the log; the last status ends them.
 """
 
 from dataclasses import dataclass
@@ -137,6 +137,8 @@ def read_recording(path: Path, fps: float) -> Recording:
             frames.append(tracker.frame())
             next_utime = utime + 1e6 / fps
     log.close()
+    if frames and tracker.status.utime != frames[-1].utime:
+        frames.append(tracker.frame())  # the run's last status ends the playback
     if not counts:
         raise PlotError(f"LCM log {path}: no events (not an LCM log file?)")
     if not frames:

@@ -31,8 +31,9 @@ MEASURED_COLOUR = 0xFFD000
 STATE_NAMES = ("waiting", "approaching", "running", "done", "fault")
 NO_OBSTACLE = 1e8  # m: clearances at or above this mean "no obstacle" (the messages send 1e9)
 _ROOT = ("meshcat",)
-_TEXT_SIZE = (1600, 64)  # pixels of the text line's texture
-_TEXT_WIDTH = 1.6  # m, its width in the scene
+_TEXT_SIZE = (2048, 64)  # pixels of the text line's texture
+_TEXT_WIDTH = 1.8  # m, its width in the scene
+SCENE_DROP = 0.55  # m: the scene is drawn this much lower, so that the view centres on the arm
 
 
 def scene_path(*parts) -> Path:
@@ -92,7 +93,7 @@ def status_line(frame: Frame) -> str:
 def _text_png(text: str) -> bytes:
     image = Image.new("RGB", _TEXT_SIZE, (20, 20, 30))
     draw = ImageDraw.Draw(image)
-    font = ImageFont.load_default(size=36)
+    font = ImageFont.load_default(size=34)
     draw.text((16, 10), text, fill=(255, 255, 255), font=font)
     out = io.BytesIO()
     image.save(out, format="PNG")
@@ -156,10 +157,15 @@ class Scene:
             self.send(SetObject(_line(self.demo_path, DEMO_COLOUR), path=scene_path("paths", "demo")))
         if self.goal is not None:
             self._draw_goal(self.goal)
-        # The camera at (1.5, -1.3, 1.0) m in the world, looking at the base (meshcat's camera
-        # frame is y up: its position is [x, z, -y]).
+        # The camera looks at the origin: the scene (under /meshcat) is lowered by SCENE_DROP so
+        # that the middle of the arm is there, and meshcat's grid and axes (at the origin) are
+        # hidden. The camera at (1.5, -1.3, 1.0) m (its frame is y up: position [x, z, -y]).
+        self.send(SetTransform(pose(np.eye(3), [0.0, 0.0, -SCENE_DROP]), Path(_ROOT)))
+        for helper in ("Grid", "Axes"):
+            self.send(SetProperty("visible", False, Path((helper,))))
         camera = Path(("Cameras", "default", "rotated", "<object>"))
         self.send(SetProperty("position", [1.5, 1.0, 1.3], camera))
+        self.send(SetProperty("zoom", 1.3, camera))
 
     def _draw_goal(self, X_WG: np.ndarray) -> None:
         for axis, colour in enumerate((0xFF0000, 0x00C000, 0x0000FF)):
@@ -232,16 +238,17 @@ class Scene:
         self._obstacles = seen
 
     def draw_text(self, text: str) -> None:
-        """The text line as a textured plate above the workspace, facing the camera's side."""
+        """The text line as a textured plate below the arm, turned toward the camera."""
         texture = g.ImageTexture(image=g.PngImage(_text_png(text)))
         height = _TEXT_WIDTH * _TEXT_SIZE[1] / _TEXT_SIZE[0]
-        plate = g.Mesh(g.Box([0.002, _TEXT_WIDTH, height]), g.MeshBasicMaterial(map=texture))
+        # A box's +x face shows its texture with u along -z and v along y (three.js), so the
+        # plate is long along its z, then stood up: its z along the world's -y, its y up.
+        plate = g.Mesh(g.Box([0.002, height, _TEXT_WIDTH]), g.MeshBasicMaterial(map=texture))
         self.send(SetObject(plate, path=scene_path("status_text")))
-        # Below the base, in the empty lower half of the view, its +x face (upright text) turned
-        # toward the camera.
         yaw = np.arctan2(-1.3, 1.5)
-        R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
-        self.send(SetTransform(pose(R, [0.35, -0.3, -0.3]), scene_path("status_text")))
+        Rz = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+        Rx = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
+        self.send(SetTransform(pose(Rz @ Rx, [0.2, -0.2, -0.25]), scene_path("status_text")))
 
     def animate(self, frames: list, t0_utime: int) -> None:
         """The whole run as one meshcat animation (time in s of status time from t0_utime):
@@ -265,7 +272,10 @@ class Scene:
                     node = at["obstacles"][str(i)]
                     if i in present:
                         o = present[i]
-                        node.set_transform(pose(np.eye(3) * max(o.radius, 1e-4), o.position))
+                        node.set_transform(pose(np.eye(3), o.position))
+                        # meshcat's animated transforms carry no scale: a track of its own.
+                        r = max(o.radius, 1e-4)
+                        node.set_property("scale", "vector3", [r, r, r])
                     node.set_property("visible", "boolean", i in present)
             if frame.desired_position is not None:
                 self._desired.append(frame.desired_position)
