@@ -9,6 +9,7 @@ add_library(dmpfield_kinematics
   jacobian.cpp
   damped_pinv.cpp
   inverse_kinematics.cpp
+  link_capsule.cpp
 )
 add_library(dmpfield::kinematics ALIAS dmpfield_kinematics)
 target_include_directories(dmpfield_kinematics

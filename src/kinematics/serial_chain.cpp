@@ -35,6 +35,41 @@ const char* joint_type_name(int type) {
   }
 }
 
+// The capsule of a <collision> element of the link in frame `frame`; false for a mesh.
+bool to_capsule(const urdf::Collision& collision, int frame, const std::string& where,
+                LinkCapsule& capsule) {
+  const urdf::Geometry* geometry = collision.geometry.get();
+  if (geometry == nullptr) return false;
+  const Eigen::Isometry3d X_LS = to_isometry(collision.origin);
+  capsule.frame = frame;
+  capsule.a = capsule.b = X_LS.translation();
+  switch (geometry->type) {
+    case urdf::Geometry::SPHERE:
+      capsule.radius = static_cast<const urdf::Sphere*>(geometry)->radius;
+      break;
+    case urdf::Geometry::BOX: {
+      const urdf::Vector3& dim = static_cast<const urdf::Box*>(geometry)->dim;
+      if (!(dim.x >= 0.0 && dim.y >= 0.0 && dim.z >= 0.0))
+        capsule.radius = -1.0;
+      else
+        capsule.radius = 0.5 * Eigen::Vector3d(dim.x, dim.y, dim.z).norm();
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto* cylinder = static_cast<const urdf::Cylinder*>(geometry);
+      const Eigen::Vector3d half = 0.5 * cylinder->length * X_LS.linear().col(2);
+      capsule.a = X_LS.translation() - half;
+      capsule.b = X_LS.translation() + half;
+      capsule.radius = cylinder->length >= 0.0 ? cylinder->radius : -1.0;
+      break;
+    }
+    default:
+      return false;
+  }
+  if (!(capsule.radius >= 0.0)) fail(where, "collision geometry with a negative size");
+  return true;
+}
+
 }  // namespace
 
 SerialChain SerialChain::from_urdf_file(const std::string& path, const std::string& base_link,
@@ -73,6 +108,13 @@ SerialChain SerialChain::parse(const std::string& xml, const std::string& source
   SerialChain chain;
   for (const urdf::LinkConstSharedPtr& link : links) {
     chain.frame_names_.push_back(link->name);
+    for (const urdf::CollisionSharedPtr& collision : link->collision_array) {
+      LinkCapsule capsule;
+      if (to_capsule(*collision, chain.num_frames() - 1, source + ": link " + link->name,
+                     capsule)) {
+        chain.capsules_.push_back(capsule);
+      }
+    }
     if (link->name == base_link) {
       chain.X_PF_.push_back(Eigen::Isometry3d::Identity());
       chain.frame_joint_.push_back(-1);

@@ -3,6 +3,7 @@
 add_library(dmpfield_planner
   planner_config.cpp
   planner.cpp
+  arm_avoidance.cpp
 )
 add_library(dmpfield::planner ALIAS dmpfield_planner)
 target_link_libraries(dmpfield_planner

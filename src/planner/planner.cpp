@@ -50,13 +50,16 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
       n_(chain_.num_joints()),
       dt_(1.0 / config.planner.rate),
       obstacles_(3, config.planner.clearance_radius),
+      arm_(chain_, config.planner.arm_avoidance, ObstacleSet::kCapacity),
       time_scale_(config.dmp.time_scale),
       q_start_(Eigen::VectorXd::Zero(chain_.num_joints())),
       q_from_(Eigen::VectorXd::Zero(chain_.num_joints())),
       J_(6, chain_.num_joints()),
       null_motion_(chain_.num_joints()),
       joint_error_(chain_.num_joints()),
-      blocked_(chain_.num_joints(), false) {
+      blocked_(chain_.num_joints(), false),
+      frozen_(chain_.num_joints(), false),
+      task_velocity_(chain_.num_joints()) {
   const Demonstration& demo = config.demo;
   const DmpParameters& parameters = config.dmp.parameters;
   switch (settings_.mode) {
@@ -122,6 +125,7 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
     if (out_.state == PlannerState::kFault) reject(out_.fault);
   }
   out_.joint_velocity = Eigen::VectorXd::Zero(n_);
+  out_.link_clearance = Eigen::VectorXd::Constant(chain_.num_frames(), INFINITY);
   if (dmp_) {
     initial_position_ = Eigen::VectorXd::Zero(dmp_->dimensions());
     initial_velocity_ = Eigen::VectorXd::Zero(dmp_->dimensions());
@@ -184,6 +188,10 @@ void Planner::measure(const Eigen::Ref<const Eigen::VectorXd>& q) {
   out_.num_obstacles = obstacles_.size();
   out_.min_clearance =
       min_surface_distance(obstacles_.obstacles(), obstacles_.gathered(), out_.measured_position);
+  arm_.measure(chain_, data_, obstacles_.obstacles(), obstacles_.gathered());
+  out_.arm_clearance = arm_.clearance();
+  out_.closest_link = arm_.closest_frame();
+  out_.link_clearance = arm_.frame_clearance();
   out_.goal_position_error = (goal_position_ - out_.measured_position).norm();
   // Position mode has no orientation goal: NaN, "not controlled".
   out_.goal_orientation_error = settings_.mode == ControlMode::kPosition
@@ -198,6 +206,8 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
   measure(q);
   out_.velocity_scaled = false;
   out_.limit_guarded = false;
+  out_.arm_constraints = 0;
+  out_.safety_override = false;
   if (out_.state == PlannerState::kWaiting) {
     if (settings_.start == StartMode::kMeasured) {
       start_dmp(q);
@@ -231,6 +241,10 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
   if (out_.state == PlannerState::kApproaching || out_.state == PlannerState::kRunning ||
       out_.state == PlannerState::kDone) {
+    out_.flange_deviation = out_.state == PlannerState::kApproaching
+                                ? 0.0
+                                : (out_.desired_position - out_.measured_position).norm();
+    if (settings_.arm_avoidance.enabled) avoid(q);
     limit_command(q);
   }
   clock_ += dt_;
@@ -298,8 +312,7 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
     out_.desired_velocity.noalias() = J_ * rollout_->velocity();
   } else {
     const DiscreteDmpRollout& position = pose_rollout_ ? pose_rollout_->position() : *rollout_;
-    obstacle_coupling(obstacles_.field_obstacles(), obstacles_.gathered(), position.position(),
-                      position.velocity(), out_.coupling);
+    couple(position);
     if (pose_rollout_) {
       pose_rollout_->step(dt_, out_.coupling);
       out_.phase = pose_rollout_->phase();
@@ -332,6 +345,31 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
 }
 
+void Planner::couple(const DiscreteDmpRollout& position) {
+  const DiscreteDmp& dmp = pose_dmp_ ? pose_dmp_->position() : *dmp_;
+  const double gate =
+      dmp.forcing().gate(pose_rollout_ ? pose_rollout_->phase() : rollout_->phase());
+  const Obstacle* obstacles = obstacles_.field_obstacles();
+  if (gate >= 1.0) {
+    obstacle_coupling(obstacles, obstacles_.gathered(), position.position(), position.velocity(),
+                      out_.coupling);
+    return;
+  }
+  // After tau the static obstacles' field closes with the forcing gate: the DMP only converges to
+  // its goal then, and the field would deflect that convergence back and forth (EQUATIONS.md,
+  // "Motion that settles"). Moving obstacles keep their field.
+  out_.coupling.setZero();
+  static_coupling_.setZero();
+  for (int k = 0; k < obstacles_.gathered(); ++k) {
+    const bool moving = obstacles[k].velocity.squaredNorm() > 0.0;
+    if (moving || gate > 0.0) {
+      add_coupling(obstacles[k], position.position(), position.velocity(),
+                   moving ? out_.coupling : static_coupling_);
+    }
+  }
+  out_.coupling += gate * static_coupling_;
+}
+
 void Planner::cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
   frame_jacobian(chain_, data_, frame_, settings_.tool_offset, J_);
   twist_.head<3>() =
@@ -346,11 +384,16 @@ void Planner::cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q) {
     J_.bottomRows<3>().setZero();
     twist_.tail<3>().setZero();
   }
-  // Secondary task: move the joints toward the middle of their ranges, in the null space.
+  // Secondary task: move the joints toward the middle of their ranges, in the null space, while
+  // the DMP runs; faded out over 0.1 tau after tau, so that the arm comes to rest at the goal
+  // instead of creeping on in its self-motion.
+  const double fade = std::clamp((out_.time - tau()) / (0.1 * tau()), 0.0, 1.0);
+  const double null_space_gain =
+      settings_.null_space_gain * (1.0 - fade * fade * fade * (10.0 + fade * (-15.0 + 6.0 * fade)));
   for (int i = 0; i < n_; ++i) {
     const double middle = 0.5 * (chain_.upper_limits()[i] + chain_.lower_limits()[i]);
     const double half_range = 0.5 * (chain_.upper_limits()[i] - chain_.lower_limits()[i]);
-    joint_error_[i] = -settings_.null_space_gain * (q[i] - middle) / half_range;
+    joint_error_[i] = -null_space_gain * (q[i] - middle) / half_range;
   }
   // A joint at its limit margin that the solution would push further is removed from the task
   // (its Jacobian column zeroed, its velocity 0) and the rest solve again, so the remaining joints
@@ -386,6 +429,33 @@ bool Planner::pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int 
           q[joint] >= chain_.upper_limits()[joint] - settings_.joint_limit_margin) ||
          (velocity < 0.0 &&
           q[joint] <= chain_.lower_limits()[joint] + settings_.joint_limit_margin);
+}
+
+void Planner::avoid(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  if (arm_.num_constraints() == 0) return;
+  // The metric weighs the change of the flange's twist (Cartesian modes while the DMP runs);
+  // in the approach and in joint mode, the change of the joint velocities.
+  const bool cartesian =
+      settings_.mode != ControlMode::kJoint &&
+      (out_.state == PlannerState::kRunning || out_.state == PlannerState::kDone);
+  for (int i = 0; i < n_; ++i) frozen_[i] = cartesian && blocked_[i];
+  task_velocity_ = out_.joint_velocity;
+  // A joint that the correction would push into its limit margin keeps its task velocity (or 0
+  // when that pushes too): joint limits come before the links' distance.
+  for (int pass = 0; pass <= n_; ++pass) {
+    out_.joint_velocity = task_velocity_;
+    out_.arm_constraints = arm_.enforce(cartesian ? &J_ : nullptr, frozen_, out_.joint_velocity);
+    bool changed = false;
+    for (int i = 0; i < n_; ++i) {
+      if (!frozen_[i] && pushes_into_limit(q, i, out_.joint_velocity[i])) {
+        frozen_[i] = true;
+        if (pushes_into_limit(q, i, task_velocity_[i])) task_velocity_[i] = 0.0;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  out_.safety_override = out_.arm_constraints > 0;
 }
 
 void Planner::limit_command(const Eigen::Ref<const Eigen::VectorXd>& q) {

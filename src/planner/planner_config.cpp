@@ -24,6 +24,22 @@ Obstacle parse_obstacle_defaults(const ConfigNode& section) {
   return defaults;
 }
 
+ArmAvoidanceSettings parse_arm_avoidance(const ConfigNode& section) {
+  ArmAvoidanceSettings a;
+  if (!section.defined()) return a;
+  section.reject_unknown_keys({"enabled", "safety_distance", "influence_distance", "gain",
+                               "escalation_gain", "joint_weight"});
+  a.enabled = section.boolean("enabled", a.enabled);
+  a.safety_distance = section.number("safety_distance", a.safety_distance, Range::non_negative());
+  a.influence_distance =
+      section.number("influence_distance", a.influence_distance, Range::above(a.safety_distance));
+  a.gain = section.number("gain", a.gain, Range::positive());
+  a.escalation_gain = section.number("escalation_gain", a.escalation_gain, Range::at_least(a.gain));
+  a.joint_weight = section.number("joint_weight", a.joint_weight, Range::positive());
+  section.checked([&] { a.validate(); });
+  return a;
+}
+
 PlannerSettings parse_settings(const ConfigNode& section) {
   PlannerSettings s;
   section.reject_unknown_keys({"mode",
@@ -47,7 +63,8 @@ PlannerSettings parse_settings(const ConfigNode& section) {
                                "rest_tolerance",
                                "timeout",
                                "clearance_radius",
-                               "obstacle_defaults"});
+                               "obstacle_defaults",
+                               "arm_avoidance"});
   s.mode = section.choice("mode", s.mode,
                           {{"pose", ControlMode::kPose},
                            {"position", ControlMode::kPosition},
@@ -86,6 +103,7 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.clearance_radius =
       section.number("clearance_radius", s.clearance_radius, Range::non_negative());
   s.obstacle_defaults = parse_obstacle_defaults(section["obstacle_defaults"]);
+  s.arm_avoidance = parse_arm_avoidance(section["arm_avoidance"]);
   return s;
 }
 

@@ -40,11 +40,12 @@ const char kSphereRadius[] = "0.05";
 constexpr double kSendAt = 1.0;  // s of DMP time
 
 // iiwa_6dof.yaml with iiwa_6dof_obstacle.yaml's field for obstacles received live, with the
-// coupling gain lambda.
+// coupling gain lambda; the whole-arm avoidance off, so that the flange coupling alone acts.
 std::string live_obstacle_config(const std::string& file, double lambda) {
   return dmpfield::test::planner_variant(
       "iiwa_6dof.yaml", file,
-      "  clearance_radius: 0.08\n  obstacle_defaults: {field: dynamic, lambda: " +
+      "  clearance_radius: 0.08\n  arm_avoidance: {enabled: false}\n"
+      "  obstacle_defaults: {field: dynamic, lambda: " +
           std::to_string(lambda) + ", beta: 2}\n");
 }
 

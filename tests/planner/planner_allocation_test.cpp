@@ -38,4 +38,38 @@ static void tick_allocates_nothing(void**) {
   }
 }
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(tick_allocates_nothing))
+// Whole-arm avoidance with 16 obstacles around the links, some of them moving into the arm, and
+// live ones added, refreshed and expiring.
+static void tick_with_arm_avoidance_allocates_nothing(void**) {
+  const PlannerConfig config =
+      load_planner_config(dmpfield::test::repo_file("config/iiwa_6dof.yaml"));
+  assert_true(config.planner.arm_avoidance.enabled);
+  Planner planner(config);
+  Eigen::VectorXd q = planner.start_configuration();
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+  const std::vector<Obstacle> near = dmpfield::test::obstacles_near_the_arm(planner, q, 16);
+  int overrides = 0;
+  const std::size_t before = allocations();
+  for (int k = 0; k < 15000; ++k) {
+    if (k % 1000 == 500) {  // from 0.5 s on, when the DMP runs
+      for (int i = 0; i < 16; ++i) {
+        Obstacle obstacle = near[i];
+        obstacle.velocity = (i % 2 ? -0.02 : 0.02) * Eigen::Vector3d::UnitY();
+        planner.obstacles().update(i, obstacle, 0.8, planner.clock());
+      }
+    }
+    const PlannerOutput& out = planner.tick(q, dq);
+    overrides += out.safety_override ? 1 : 0;
+    dq = out.joint_velocity;
+    q += dq * planner.period();
+  }
+  ASSERT_NEAR(static_cast<double>(allocations() - before), 0.0, 0.0);
+  assert_true(overrides > 100);  // the constraints were active
+  if (planner.output().state == PlannerState::kFault) {
+    std::fprintf(stderr, "fault: %s\n", planner.output().fault);
+    fail();
+  }
+}
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(tick_allocates_nothing),
+                   cmocka_unit_test(tick_with_arm_avoidance_allocates_nothing))

@@ -65,11 +65,20 @@ static void the_coupling_keeps_the_flange_out_of_the_sphere(void**) {
     ASSERT_BELOW(0.1, run.min_clearance);  // the field acts on a sphere inflated by 8 cm
     ASSERT_BELOW(run.last.goal_position_error, 5e-3);
   }
-  // The same run with the field switched off (lambda 0): the flange passes through the sphere.
+  // The field switched off (lambda 0): the whole-arm avoidance alone keeps the links out.
   config.obstacles.at(0).lambda = 0.0;
+  {
+    Planner planner(config);
+    const auto run = run_kinematically(planner, home(), 40.0);
+    assert_true(run.last.state == PlannerState::kDone);
+    ASSERT_BELOW(config.planner.arm_avoidance.safety_distance - 5e-3, run.min_arm_clearance);
+  }
+  // Both off: the flange passes through the sphere.
+  config.planner.arm_avoidance.enabled = false;
   Planner planner(config);
   const auto run = run_kinematically(planner, home(), 40.0);
   ASSERT_BELOW(run.min_clearance, 0.0);
+  ASSERT_BELOW(run.min_arm_clearance, 0.0);
   ASSERT_NEAR(sphere.radius, 0.05, 0.0);
 }
 
@@ -105,6 +114,42 @@ static void a_new_goal_during_the_motion_is_reached(void**) {
   assert_true(second.last.state == PlannerState::kDone);
   ASSERT_BELOW((second.last.measured_position - goal).norm(), 2e-3);
   ASSERT_BELOW(second.max_velocity_ratio, config.planner.velocity_limit_fraction + 1e-12);
+}
+
+// Motion that settles: in every closed-loop configuration the arm is done (at the goal, at rest)
+// by 1.7 tau after the DMP's start, and after tau the goal error never rises again outside the
+// goal tolerance (by more than 0.5 mm above its smallest value since tau: the flange's tracking
+// lag; the joint-space DMP drifts by 1.5 mm after tau, inside the 2 mm tolerance).
+static void every_config_is_done_by_1_7_tau_and_settles_after_tau(void**) {
+  for (const char* name :
+       {"config/iiwa_6dof.yaml", "config/iiwa_6dof_obstacle.yaml", "config/iiwa_cartesian.yaml",
+        "config/iiwa_joint_space.yaml", "config/iiwa_obstacle_3d.yaml"}) {
+    const PlannerConfig config = load(name);
+    Planner planner(config);
+    Eigen::VectorXd q = home();
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+    double smallest = INFINITY;
+    double largest_rise = 0.0;
+    double done_at = -1.0;
+    for (int k = 0; k < 60000 && done_at < 0.0; ++k) {
+      const PlannerOutput& out = planner.tick(q, dq);
+      assert_true(out.state != PlannerState::kFault);
+      dq = out.joint_velocity;
+      q += dq * planner.period();
+      if (out.state != PlannerState::kApproaching && out.time >= planner.tau()) {
+        smallest = std::min(smallest, out.goal_position_error);
+        if (out.goal_position_error > config.planner.goal_tolerance_position) {
+          largest_rise = std::max(largest_rise, out.goal_position_error - smallest);
+        }
+      }
+      if (out.state == PlannerState::kDone) done_at = out.time;
+    }
+    std::fprintf(stderr, "%s: done at %.3f tau, goal error rose by %.2e m after tau\n", name,
+                 done_at / planner.tau(), largest_rise);
+    ASSERT_BELOW(0.0, done_at);
+    ASSERT_BELOW(done_at, 1.7 * planner.tau());
+    ASSERT_BELOW(largest_rise, 5e-4);
+  }
 }
 
 static void expect_config_error(const std::string& text, const char* needle) {
@@ -151,6 +196,12 @@ static void configurations_that_do_not_fit_are_rejected(void**) {
       "planner:\n" +
           urdf + "  mode: joint\n",
       "outside its limits");
+  expect_config_error(demo3_planner("  mode: position\n  arm_avoidance: {safety_distance: 0.2}\n"),
+                      "planner.arm_avoidance: arm_avoidance.influence_distance = 0.15");
+  expect_config_error(demo3_planner("  mode: position\n  arm_avoidance: {gain: 0}\n"),
+                      "planner.arm_avoidance.gain = 0");
+  expect_config_error(demo3_planner("  mode: position\n  arm_avoidance: {radius: 1}\n"),
+                      "planner.arm_avoidance.radius: unknown key");
 }
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(pose_mode_reaches_the_6dof_goal_within_the_limits),
@@ -158,4 +209,5 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(pose_mode_reaches_the_6dof_goal_within_the_l
                    cmocka_unit_test(the_coupling_keeps_the_flange_out_of_the_sphere),
                    cmocka_unit_test(live_obstacles_move_and_expire),
                    cmocka_unit_test(a_new_goal_during_the_motion_is_reached),
+                   cmocka_unit_test(every_config_is_done_by_1_7_tau_and_settles_after_tau),
                    cmocka_unit_test(configurations_that_do_not_fit_are_rejected))

@@ -6,4 +6,5 @@
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/kinematics/inverse_kinematics.hpp"
 #include "dmpfield/kinematics/jacobian.hpp"
+#include "dmpfield/kinematics/link_capsule.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"

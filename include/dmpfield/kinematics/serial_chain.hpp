@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "dmpfield/kinematics/link_capsule.hpp"
+
 namespace dmpfield {
 
 // Limits of one revolute joint as given by the URDF <limit> element.
@@ -27,7 +29,8 @@ class SerialChain {
  public:
   // Parses the URDF file with urdfdom and walks base_link -> tip_link. Throws std::runtime_error
   // naming the file and what is wrong: unreadable or malformed file, missing link, tip_link not a
-  // descendant of base_link, a moving joint that is not revolute, or bad limits.
+  // descendant of base_link, a moving joint that is not revolute, bad limits, or a collision
+  // geometry of negative size.
   static SerialChain from_urdf_file(const std::string& path,
                                     const std::string& base_link = "iiwa_link_0",
                                     const std::string& tip_link = "iiwa_link_ee");
@@ -59,6 +62,9 @@ class SerialChain {
   int joint_frame(int joint) const { return joint_frame_[joint]; }
   // Unit rotation axis a_j of joint j, in the frame joint_frame(j).
   const Eigen::Vector3d& joint_axis(int joint) const { return axes_[joint]; }
+  // The links' collision geometry: one capsule per <collision> element (sphere, box or
+  // cylinder; meshes are skipped) of the links on the chain, in frame order.
+  const std::vector<LinkCapsule>& capsules() const { return capsules_; }
 
  private:
   SerialChain() = default;
@@ -73,6 +79,7 @@ class SerialChain {
   std::vector<int> joint_frame_;
   std::vector<Eigen::Vector3d> axes_;
   std::vector<JointLimits> limits_;
+  std::vector<LinkCapsule> capsules_;
   Eigen::VectorXd lower_;
   Eigen::VectorXd upper_;
   Eigen::VectorXd velocity_;

@@ -17,6 +17,7 @@
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/damped_pinv.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
+#include "dmpfield/planner/arm_avoidance.hpp"
 #include "dmpfield/planner/planner_config.hpp"
 
 namespace dmpfield {
@@ -43,6 +44,13 @@ struct PlannerOutput {
   int num_obstacles = 0;
   bool velocity_scaled = false;  // the command was scaled down to the velocity limits
   bool limit_guarded = false;    // a component pushing into a joint limit was zeroed
+  // Whole-arm avoidance, measured every tick at the measured joints (also when it is disabled):
+  double arm_clearance = INFINITY;  // m, nearest link capsule to an obstacle surface
+  int closest_link = -1;            // chain frame of that link, -1 without obstacles
+  Eigen::VectorXd link_clearance;   // m, per chain frame (num_frames), +infinity without capsules
+  int arm_constraints = 0;          // inequalities that changed this tick's command
+  bool safety_override = false;     // the arm's safety overrode the flange task this tick
+  double flange_deviation = 0.0;    // m, |desired - measured position| while running or done
 };
 
 class Planner {
@@ -81,11 +89,16 @@ class Planner {
                 const Eigen::Ref<const Eigen::VectorXd>& dq);
   void run(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& dq);
   void measure(const Eigen::Ref<const Eigen::VectorXd>& q);
+  // out_.coupling for the position DMP's state: every obstacle's field while the forcing gate is
+  // open, then the moving obstacles' and the static ones' times the gate.
+  void couple(const DiscreteDmpRollout& position);
   void cartesian_command(const Eigen::Ref<const Eigen::VectorXd>& q);
   void limit_command(const Eigen::Ref<const Eigen::VectorXd>& q);
   // True when `velocity` moves joint `joint` further into its limit margin.
   bool pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,
                          double velocity) const;
+  // Corrects the command so that every link keeps its distance (arm_avoidance), safety first.
+  void avoid(const Eigen::Ref<const Eigen::VectorXd>& q);
   void fault(const char* reason);
   void compute_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed);
 
@@ -99,6 +112,7 @@ class Planner {
   double clock_ = 0.0;
   double timeout_;
   ObstacleSet obstacles_;
+  ArmAvoidance arm_;
 
   std::unique_ptr<PoseDmp> pose_dmp_;
   std::unique_ptr<DiscreteDmp> dmp_;  // position (3) or joint (N) mode
@@ -120,8 +134,11 @@ class Planner {
   Eigen::VectorXd joint_error_;
   Eigen::VectorXd initial_position_;  // DMP start state (position or joint mode)
   Eigen::VectorXd initial_velocity_;
-  std::vector<bool> blocked_;  // joints removed from the task at their limit (this tick)
+  std::vector<bool> blocked_;      // joints removed from the task at their limit (this tick)
+  std::vector<bool> frozen_;       // joints the arm avoidance may not move (this tick)
+  Eigen::VectorXd task_velocity_;  // the command before the arm avoidance
   Eigen::Vector3d velocity_3d_;
+  Eigen::Vector3d static_coupling_ = Eigen::Vector3d::Zero();
   PlannerOutput out_;
 };
 

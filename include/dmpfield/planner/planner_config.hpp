@@ -11,6 +11,7 @@
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/planner/arm_avoidance.hpp"
 
 namespace dmpfield {
 
@@ -52,6 +53,7 @@ struct PlannerSettings {
   double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
   double clearance_radius = 0.0;                     // m added to every obstacle's radius
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
+  ArmAvoidanceSettings arm_avoidance;                // whole-arm avoidance
 };
 
 struct PlannerConfig {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "dmpfield/kinematics/forward_kinematics.hpp"
+#include "dmpfield/kinematics/link_capsule.hpp"
 
 namespace dmpfield::sim {
 namespace {
@@ -349,37 +350,6 @@ void ArmSimulator::update_state(double t) {
   update_clearances(t);
 }
 
-namespace {
-
-// Distance from p to the segment a-b.
-double segment_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                        const Eigen::Vector3d& p) {
-  const Eigen::Vector3d ab = b - a;
-  const double length2 = ab.squaredNorm();
-  const double t = length2 > 0.0 ? std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
-// Distance from p to the surface of a shape posed at X_WS (capsule for a cylinder, bounding
-// sphere for a box), negative inside.
-double shape_distance(const CollisionShape& shape, const Eigen::Isometry3d& X_WS,
-                      const Eigen::Vector3d& p) {
-  switch (shape.type) {
-    case ShapeType::kCylinder: {
-      const Eigen::Vector3d half = 0.5 * shape.length * X_WS.linear().col(2);
-      return segment_distance(X_WS.translation() - half, X_WS.translation() + half, p) -
-             shape.radius;
-    }
-    case ShapeType::kSphere:
-      return (X_WS.translation() - p).norm() - shape.radius;
-    case ShapeType::kBox:
-      return (X_WS.translation() - p).norm() - 0.5 * shape.size.norm();
-  }
-  return INFINITY;
-}
-
-}  // namespace
-
 void ArmSimulator::update_clearances(double t) {
   state_.tip_clearance = INFINITY;
   state_.arm_clearance = INFINITY;
@@ -391,12 +361,12 @@ void ArmSimulator::update_clearances(double t) {
     const Obstacle obstacle = obstacles_.at(slot, t);
     const Eigen::Vector3d p_WO = obstacle.position;
     state_.tip_clearance = std::min(state_.tip_clearance, (p_tip - p_WO).norm() - obstacle.radius);
-    for (const ArmBody& body : model_.bodies) {
-      const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, body.frame);
-      for (const CollisionShape& shape : body.shapes) {
-        state_.arm_clearance = std::min(
-            state_.arm_clearance, shape_distance(shape, X_WL * shape.X_LS, p_WO) - obstacle.radius);
-      }
+    for (const LinkCapsule& capsule : model_.chain.capsules()) {
+      const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, capsule.frame);
+      state_.arm_clearance = std::min(state_.arm_clearance,
+                                      capsule_sphere_contact(X_WL * capsule.a, X_WL * capsule.b,
+                                                             capsule.radius, p_WO, obstacle.radius)
+                                          .distance);
     }
   }
 }

@@ -70,9 +70,9 @@ struct SimState {
   std::int64_t contacts_total = 0;
   int num_obstacles = 0;
   // m, from the measured q: the tip frame's origin to the nearest obstacle surface, and the
-  // nearest distance between an arm collision shape (cylinders taken as capsules, boxes as their
-  // bounding spheres: never more than the true distance) and an obstacle surface; negative when
-  // they overlap, +infinity without obstacles.
+  // nearest distance between a link's capsule (SerialChain::capsules(): cylinders taken as
+  // capsules, boxes as their bounding spheres, never more than the true distance) and an obstacle
+  // surface, the planner's own geometry; negative when they overlap, +infinity without obstacles.
   double tip_clearance = INFINITY;
   double arm_clearance = INFINITY;
 };

@@ -1,0 +1,97 @@
+// Whole-arm avoidance: every link's capsule against every obstacle, as velocity-damper
+// inequalities on the closest-point distances (Faverjon and Tournassoud 1987) that take priority
+// over the flange task (EQUATIONS.md, "Whole-arm avoidance"). The planner measures once per tick
+// at the measured joints and then corrects its joint-velocity command.
+// Real-time use: every buffer is sized at construction; measure and enforce allocate nothing and
+// never throw.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/serial_chain.hpp"
+
+namespace dmpfield {
+
+struct ArmAvoidanceSettings {
+  bool enabled = true;
+  double safety_distance = 0.03;     // m, d_s: below it the links are pushed away
+  double influence_distance = 0.15;  // m, d_i > d_s: pairs further apart are ignored
+  double gain = 5.0;                 // 1/s: approach speed allowed = gain (d - d_s)
+  double escalation_gain = 50.0;  // 1/s: below d_s, separation speed >= escalation_gain (d_s - d)
+  double joint_weight = 0.01;     // mu of the metric J^T J + mu I (m^2 per rad^2)
+
+  // Throws std::invalid_argument naming the member, its value and the expected range unless
+  // safety_distance >= 0, influence_distance > safety_distance, gain > 0, escalation_gain >= gain
+  // and joint_weight > 0 (all finite).
+  void validate() const;
+};
+
+class ArmAvoidance {
+ public:
+  // Largest number of inequalities held as equalities at once.
+  static constexpr int kMaxActive = 8;
+
+  // For chain's capsules and at most max_obstacles obstacles. Throws std::invalid_argument for
+  // invalid settings or max_obstacles < 1.
+  ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings& settings, int max_obstacles);
+
+  // Distances of every capsule to every obstacle (true radii, at most max_obstacles are read)
+  // for the chain's pose in data (after forward_kinematics at the measured q), and one
+  // inequality n^T J_p(x) q_dot >= b per moving capsule and obstacle within influence_distance:
+  //   b = n^T v_o - gain (d - d_s)           for d >= d_s
+  //   b = n^T v_o + escalation_gain (d_s - d) for d < d_s
+  // with x the capsule axis's point closest to the obstacle's centre and n the unit normal from
+  // the centre toward x.
+  void measure(const SerialChain& chain, const ChainData& data, const Obstacle* obstacles,
+               int count);
+
+  // Changes q_dot as little as possible in the metric M = J^T J + mu I (J the 6 x N task
+  // Jacobian; M = I without one) so that every inequality holds: a primal active set over at
+  // most kMaxActive of them (the most violated first, dropping those whose multiplier turns
+  // negative). Joints with frozen[i] (N entries) keep their velocity (weight 1e6 in M). Returns the
+  // number of inequalities that were active; 0 leaves q_dot untouched.
+  int enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J, const std::vector<bool>& frozen,
+              Eigen::Ref<Eigen::VectorXd> q_dot);
+
+  // Results of the last measure: the smallest capsule-to-obstacle surface distance (m,
+  // +infinity without obstacles or capsules), the chain frame of its link (-1 then), the
+  // smallest distance of each frame's capsules (num_frames entries, +infinity without capsules),
+  // and the number of inequalities.
+  double clearance() const { return clearance_; }
+  int closest_frame() const { return closest_frame_; }
+  const Eigen::VectorXd& frame_clearance() const { return frame_clearance_; }
+  int num_constraints() const { return rows_; }
+
+ private:
+  void solve(int active);  // q_dot_ = q0_ + X lambda for the first `active` of active_
+
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
+
+  ArmAvoidanceSettings settings_;
+  int n_;
+  int max_obstacles_;
+  int first_moving_frame_;
+  double clearance_ = INFINITY;
+  int closest_frame_ = -1;
+  Eigen::VectorXd frame_clearance_;
+  int rows_ = 0;
+  Eigen::MatrixXd A_;  // rows: n^T J_p (capsules x max_obstacles, N)
+  Eigen::VectorXd b_;
+  Eigen::MatrixXd M_;  // N x N metric
+  Eigen::LLT<Eigen::MatrixXd> M_llt_;
+  Eigen::MatrixXd X_;  // N x kMaxActive: M^-1 A_active^T
+  Small S_;
+  Eigen::LLT<Small> S_llt_;
+  SmallVector lambda_;
+  int active_[kMaxActive] = {};
+  Eigen::VectorXd q0_;
+  Eigen::VectorXd q_dot_;
+};
+
+}  // namespace dmpfield

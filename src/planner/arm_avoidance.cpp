@@ -1,0 +1,178 @@
+#include "dmpfield/planner/arm_avoidance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "dmpfield/kinematics/forward_kinematics.hpp"
+#include "dmpfield/kinematics/link_capsule.hpp"
+
+namespace dmpfield {
+namespace {
+
+constexpr double kFrozenWeight = 1e6;
+constexpr double kViolationTolerance = 1e-9;  // m/s
+constexpr double kRegularization = 1e-9;      // added to A M^-1 A^T, (m/s)^2 scale
+
+void check(bool ok, const char* member, double value, const char* expected) {
+  if (ok && std::isfinite(value)) return;
+  std::ostringstream message;
+  message << "arm_avoidance." << member << " = " << value << "; expected " << expected;
+  throw std::invalid_argument(message.str());
+}
+
+}  // namespace
+
+void ArmAvoidanceSettings::validate() const {
+  check(safety_distance >= 0.0, "safety_distance", safety_distance, ">= 0 (m)");
+  check(influence_distance > safety_distance, "influence_distance", influence_distance,
+        "> safety_distance (m)");
+  check(gain > 0.0, "gain", gain, "> 0 (1/s)");
+  check(escalation_gain >= gain, "escalation_gain", escalation_gain, ">= gain (1/s)");
+  check(joint_weight > 0.0, "joint_weight", joint_weight, "> 0");
+}
+
+ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings& settings,
+                           int max_obstacles)
+    : settings_(settings),
+      n_(chain.num_joints()),
+      max_obstacles_(max_obstacles),
+      first_moving_frame_(chain.joint_frame(0)),
+      frame_clearance_(Eigen::VectorXd::Constant(chain.num_frames(), INFINITY)),
+      M_(n_, n_),
+      M_llt_(n_),
+      X_(n_, kMaxActive),
+      q0_(n_),
+      q_dot_(n_) {
+  settings_.validate();
+  if (max_obstacles < 1) {
+    throw std::invalid_argument("ArmAvoidance: max_obstacles = " + std::to_string(max_obstacles) +
+                                "; expected >= 1");
+  }
+  const int capsules = static_cast<int>(chain.capsules().size());
+  A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles), n_);
+  b_ = Eigen::VectorXd::Zero(A_.rows());
+}
+
+void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
+                           const Obstacle* obstacles, int count) {
+  count = std::min(count, max_obstacles_);
+  rows_ = 0;
+  clearance_ = INFINITY;
+  closest_frame_ = -1;
+  frame_clearance_.setConstant(INFINITY);
+  const double d_s = settings_.safety_distance;
+  for (const LinkCapsule& capsule : chain.capsules()) {
+    const Eigen::Isometry3d& X_WL = frame_pose(data, capsule.frame);
+    const Eigen::Vector3d a = X_WL * capsule.a;
+    const Eigen::Vector3d b = X_WL * capsule.b;
+    for (int k = 0; k < count; ++k) {
+      const Obstacle& obstacle = obstacles[k];
+      const Eigen::Vector3d c = obstacle.position.head<3>();
+      const CapsuleSphereContact contact =
+          capsule_sphere_contact(a, b, capsule.radius, c, obstacle.radius);
+      const double d = contact.distance;
+      if (d < frame_clearance_[capsule.frame]) frame_clearance_[capsule.frame] = d;
+      if (d < clearance_) {
+        clearance_ = d;
+        closest_frame_ = capsule.frame;
+      }
+      if (d >= settings_.influence_distance || capsule.frame < first_moving_frame_) continue;
+      // n^T J_p(x): column j = n . (a_j x (x - o_j)) = a_j . ((x - o_j) x n).
+      auto row = A_.row(rows_);
+      row.setZero();
+      for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
+        const Eigen::Isometry3d& X_WJ = frame_pose(data, chain.joint_frame(j));
+        const Eigen::Vector3d axis = X_WJ.linear() * chain.joint_axis(j);
+        row[j] = axis.dot((contact.point - X_WJ.translation()).cross(contact.normal));
+      }
+      const double approach = contact.normal.dot(obstacle.velocity.head<3>());
+      b_[rows_] = approach +
+                  (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
+      ++rows_;
+    }
+  }
+}
+
+void ArmAvoidance::solve(int active) {
+  for (int i = 0; i < active; ++i) X_.col(i) = A_.row(active_[i]).transpose();
+  auto X = X_.leftCols(active);
+  M_llt_.solveInPlace(X);
+  S_.resize(active, active);
+  lambda_.resize(active);
+  for (int i = 0; i < active; ++i) {
+    lambda_[i] = b_[active_[i]] - A_.row(active_[i]).dot(q0_);
+    for (int k = 0; k < active; ++k) S_(i, k) = A_.row(active_[i]).dot(X_.col(k));
+    S_(i, i) += kRegularization;
+  }
+  S_llt_.compute(S_);
+  if (S_llt_.info() != Eigen::Success) {
+    lambda_.setZero();
+  } else {
+    S_llt_.solveInPlace(lambda_);
+  }
+  q_dot_ = q0_;
+  q_dot_.noalias() += X_.leftCols(active) * lambda_;
+}
+
+int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
+                          const std::vector<bool>& frozen, Eigen::Ref<Eigen::VectorXd> q_dot) {
+  const auto most_violated = [this](const Eigen::VectorXd& v, int active) {
+    int worst = -1;
+    double worst_violation = kViolationTolerance;
+    for (int r = 0; r < rows_; ++r) {
+      if (std::find(active_, active_ + active, r) != active_ + active) continue;
+      const double violation = b_[r] - A_.row(r).dot(v);
+      if (violation > worst_violation) {
+        worst_violation = violation;
+        worst = r;
+      }
+    }
+    return worst;
+  };
+  q0_ = q_dot;
+  if (rows_ == 0 || most_violated(q0_, 0) < 0) return 0;
+  if (J != nullptr) {
+    M_.noalias() = J->transpose() * *J;
+    M_.diagonal().array() += settings_.joint_weight;
+  } else {
+    M_.setIdentity();
+  }
+  for (int i = 0; i < n_; ++i) {
+    if (frozen[i]) M_(i, i) += kFrozenWeight;
+  }
+  M_llt_.compute(M_);
+  if (M_llt_.info() != Eigen::Success) return 0;
+  const int capacity = std::min(kMaxActive, n_);
+  int active = 0;
+  int dropped = 0;
+  q_dot_ = q0_;
+  for (int iteration = 0; iteration < 4 * kMaxActive; ++iteration) {
+    const int worst = most_violated(q_dot_, active);
+    if (worst < 0 || active == capacity) break;
+    active_[active++] = worst;
+    solve(active);
+    // An inequality whose multiplier turned negative pulls the solution toward its bound: drop it.
+    int most_negative = -1;
+    for (int i = 0; i < active; ++i) {
+      if (lambda_[i] < 0.0 && (most_negative < 0 || lambda_[i] < lambda_[most_negative])) {
+        most_negative = i;
+      }
+    }
+    if (most_negative >= 0 && dropped < kMaxActive) {
+      active_[most_negative] = active_[--active];
+      ++dropped;
+      if (active > 0) {
+        solve(active);
+      } else {
+        q_dot_ = q0_;
+      }
+    }
+  }
+  if (active == 0) return 0;
+  q_dot = q_dot_;
+  return active;
+}
+
+}  // namespace dmpfield
