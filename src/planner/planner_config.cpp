@@ -110,6 +110,8 @@ const Key kPlannerKeys[] = {
      [](const ConfigNode& v, PlannerSettings& s) {
        s.obstacle_defaults = parse_obstacle_defaults(v);
      }},
+    {"arm_avoidance",
+     [](const ConfigNode& v, PlannerSettings& s) { s.arm_avoidance = parse_arm_avoidance(v); }},
 };
 
 // Reads the URDF once here, so that a missing, oversized or invalid robot description is a
