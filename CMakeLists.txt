@@ -55,6 +55,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
 foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout obstacle-send iiwa-kin)
   if(TARGET ${program})
-    install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    if(TARGET lcm)  # installed programs find LCM's shared library where it was linked (.venv)
+      set_target_properties(${program} PROPERTIES INSTALL_RPATH "$<TARGET_FILE_DIR:lcm>")
+    endif()
+    install(TARGETS ${program} RUNTIME DESTINATION bin)
   endif()
 endforeach()
+# Their data folder (include/dmpfield/config/data_dir.hpp: <prefix>/bin/../share/dmpfield): the
+# configurations of config/, with sim.yaml and robots/iiwa14.urdf.
+install(DIRECTORY config/ DESTINATION share/dmpfield)

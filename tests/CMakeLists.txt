@@ -44,6 +44,20 @@ foreach(area dmp coupling demo rollout kinematics planner nodes bench plot integ
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
 endforeach()
 
+# Every program: --help, a bogus argument, and the installed programs (cmake --install).
+set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send iiwa-kin)
+set(all_programs_built TRUE)
+foreach(program ${programs})
+  if(NOT TARGET ${program})
+    set(all_programs_built FALSE)
+  endif()
+endforeach()
+if(all_programs_built)
+  dmpfield_add_test(programs tests/programs_test.cpp)
+  target_compile_definitions(test_programs PRIVATE DMPFIELD_CMAKE_COMMAND="${CMAKE_COMMAND}")
+  add_dependencies(test_programs ${programs})
+endif()
+
 # Every C/C++ file of the project follows .clang-format.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

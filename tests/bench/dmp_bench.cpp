@@ -4,11 +4,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "common/command_line.hpp"
+#include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
@@ -41,9 +42,23 @@ void report(const char* what, double ns) { std::printf("%-58s %10.1f ns\n", what
 
 }  // namespace
 
+constexpr char kUsage[] =
+    "usage: dmp-bench [--help]\n"
+    "Prints how long the library's real-time calls and the learning take on this machine (median\n"
+    "of 7 batches, per call); the planner tick runs config/iiwa_6dof_obstacle.yaml of the data\n"
+    "folder. Exit codes: 0 done, 2 bad command line or configuration.\n";
+
 int main(int argc, char** argv) {
-  const std::string root =
-      argc > 1 ? argv[1] : (std::getenv("DMPFIELD_ROOT") ? std::getenv("DMPFIELD_ROOT") : ".");
+  try {
+    const nodes::CommandLine command_line(argc, argv, {}, {"--help"});
+    if (command_line.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-bench", e.what(), kUsage).c_str());
+    return 2;
+  }
   std::printf("dmp-bench: median of 7 batches, per call\n");
   {
     DmpParameters p;
@@ -110,7 +125,7 @@ int main(int argc, char** argv) {
            }));
   }
   {
-    const PlannerConfig config = load_planner_config(root + "/config/iiwa_6dof_obstacle.yaml");
+    const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof_obstacle.yaml");
     Planner planner(config);
     Eigen::VectorXd q = planner.start_configuration();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);

@@ -36,7 +36,7 @@ CommandLine::CommandLine(int argc, const char* const* argv, const std::vector<st
       if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
       values_[flag] = argv[++i];
     } else if (flag.rfind("--", 0) == 0) {
-      throw std::invalid_argument("unknown option " + flag + " (see --help)");
+      throw std::invalid_argument("unknown option " + flag);
     } else {
       throw std::invalid_argument("unexpected argument '" + flag + "', expected --option value");
     }
@@ -113,6 +113,30 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& te
                                 " comma-separated numbers, got " + std::to_string(values.size()));
   }
   return values;
+}
+
+std::string usage_error_line(const std::string& program, const std::string& error,
+                             const std::string& usage) {
+  std::string synopsis;
+  std::size_t start = 0;
+  while (start < usage.size()) {
+    const std::size_t end = std::min(usage.find('\n', start), usage.size());
+    std::string line = usage.substr(start, end - start);
+    start = end + 1;
+    const std::size_t text = line.find_first_not_of(' ');
+    if (text == std::string::npos) break;
+    line = line.substr(text);
+    if (synopsis.empty()) {
+      synopsis = line.rfind("usage: ", 0) == 0 ? line.substr(7) : line;
+    } else if (line[0] == '[') {
+      synopsis += " " + line;
+    } else if (line.rfind(program + " ", 0) == 0) {
+      synopsis += " | " + line;
+    } else {
+      break;
+    }
+  }
+  return program + ": " + error + " (usage: " + synopsis + "; see --help)";
 }
 
 std::string lcm_url(const CommandLine& command_line) {

@@ -42,6 +42,13 @@ double parse_number(const std::string& flag, const std::string& text);
 // Parses "a,b,c,..." into exactly `count` finite numbers; throws naming flag and text.
 std::vector<double> parse_numbers(const std::string& flag, const std::string& text, int count);
 
+// The one line a program prints on stderr for a bad command line, before it exits with code 2:
+// "<program>: <error> (usage: <synopsis>; see --help)". The synopsis is usage's first line
+// without "usage: ", with its continuation lines ("   [--flag X] ...") and its other forms
+// ("   program other ...", joined by " | ").
+std::string usage_error_line(const std::string& program, const std::string& error,
+                             const std::string& usage);
+
 // The --lcm-url option: empty when absent (LCM then uses $LCM_DEFAULT_URL or its built-in
 // udpm://239.255.76.67:7667?ttl=0), else a URL "provider://..." with provider one of udpm, memq,
 // file, tcpq; throws otherwise.

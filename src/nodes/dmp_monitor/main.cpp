@@ -3,8 +3,8 @@
 #include <stdexcept>
 
 #include "common/command_line.hpp"
-#include "common/sim_config.hpp"
 #include "dmp_monitor/monitor_node.hpp"
+#include "dmpfield/config/data_dir.hpp"
 
 namespace {
 
@@ -13,8 +13,8 @@ constexpr char kUsage[] =
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --timeout S     wall time (s, > 0) to wait for the planner's DONE or FAULT (default 120)\n"
     "  --quiet         no progress lines, only the final JSON line\n"
-    "  --urdf FILE     the arm's URDF, for the joint limits (default\n"
-    "                  <repo>/config/robots/iiwa14.urdf)\n"
+    "  --urdf FILE     the arm's URDF, for the joint limits (default robots/iiwa14.urdf of the\n"
+    "                  data folder: <repo>/config, or <prefix>/share/dmpfield when installed)\n"
     "Subscribes IIWA_STATUS, PLANNER_STATE, IIWA_COMMAND. Prints a progress line every second\n"
     "and, as its last line, one JSON object summarising the run. Exit codes: 0 when the planner\n"
     "reported DONE and the arm had no contact, 1 otherwise (fault, timeout, contacts, errors), 2\n"
@@ -33,14 +33,12 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    const std::string root = nodes::find_repo_root();
     options.lcm_url = nodes::lcm_url(command_line);
     options.timeout = command_line.number("--timeout", options.timeout, 1e-3, 1e6);
     options.quiet = command_line.has("--quiet");
-    options.urdf =
-        command_line.text("--urdf", (root.empty() ? "." : root) + "/config/robots/iiwa14.urdf");
+    options.urdf = command_line.text("--urdf", data_dir() + "/robots/iiwa14.urdf");
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "dmp-monitor: %s\n", e.what());
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-monitor", e.what(), kUsage).c_str());
     return 2;
   }
   try {

@@ -8,7 +8,7 @@
 namespace {
 
 constexpr char kUsage[] =
-    "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep]\n"
+    "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep] [--rt-priority N]\n"
     "  --config FILE   planner configuration (dmp, demo, obstacles, planner sections)\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      one tick per IIWA_STATUS instead of a fixed-rate clock\n"
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     options.lockstep = command_line.has("--lockstep");
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "dmp-planner: %s\n", e.what());
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-planner", e.what(), kUsage).c_str());
     return 2;
   }
   PlannerConfig config;

@@ -4,11 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "common/command_line.hpp"
+#include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/kinematics/kinematics.hpp"
 
 namespace dmpfield::iiwa_kin {
@@ -209,16 +210,7 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& va
   return numbers;
 }
 
-std::string default_urdf_path() {
-  const std::filesystem::path relative = std::filesystem::path("config") / "robots" / "iiwa14.urdf";
-  if (const char* root = std::getenv("DMPFIELD_ROOT")) {
-    return (std::filesystem::path(root) / relative).string();
-  }
-  std::error_code error;
-  const std::filesystem::path executable = std::filesystem::read_symlink("/proc/self/exe", error);
-  if (error) return relative.string();
-  return (executable.parent_path() / ".." / ".." / relative).lexically_normal().string();
-}
+std::string default_urdf_path() { return data_dir() + "/robots/iiwa14.urdf"; }
 
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
@@ -231,7 +223,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
         value_or(line, "--urdf", default_urdf_path()), "iiwa_link_0", "iiwa_link_ee");
     return line.command == "fk" ? run_fk(line, chain, out) : run_ik(line, chain, out);
   } catch (const UsageError& error) {
-    err << "iiwa-kin: " << error.what() << "\n";
+    err << nodes::usage_error_line("iiwa-kin", error.what(), kUsage) << "\n";
     return kExitUsage;
   } catch (const std::exception& error) {
     err << "iiwa-kin: " << error.what() << "\n";

@@ -3,8 +3,9 @@
 //   iiwa-kin ik --position x,y,z --orientation w,x,y,z [--seed q1,...,qN] [--frame NAME]
 //               [--urdf PATH] [--json]
 // Units m and rad; quaternions scalar first [w, x, y, z], normalised on input, w >= 0 on output.
-// Default URDF: $DMPFIELD_ROOT/config/robots/iiwa14.urdf, else ../../config/robots/iiwa14.urdf
-// from the executable's folder. Default frame: iiwa_link_ee; default IK seed: q = 0.
+// Default URDF: robots/iiwa14.urdf of the data folder (dmpfield/config/data_dir.hpp: the
+// repository's config/, or <prefix>/share/dmpfield when installed). Default frame: iiwa_link_ee;
+// default IK seed: q = 0.
 #pragma once
 
 #include <ostream>

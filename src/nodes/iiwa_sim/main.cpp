@@ -5,6 +5,7 @@
 #include "common/command_line.hpp"
 #include "common/sim_config.hpp"
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/data_dir.hpp"
 #include "iiwa_sim/sim_node.hpp"
 
 namespace {
@@ -13,7 +14,8 @@ constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
     "                [--rt-priority N] [--drop-status FRACTION] [--protocol dmpfield|drake]\n"
     "                [--status-channel C] [--command-channel C]\n"
-    "  --config FILE   simulator configuration (default <repo>/config/sim.yaml)\n"
+    "  --config FILE   simulator configuration (default sim.yaml of the data folder:\n"
+    "                  <repo>/config, or <prefix>/share/dmpfield when installed)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      step only when the command answering the last status arrived\n"
@@ -33,6 +35,9 @@ constexpr char kUsage[] =
 int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  sim::SimNodeOptions options;
+  std::string path;
+  std::string obstacles;
   try {
     const nodes::CommandLine command_line(
         argc, argv,
@@ -43,10 +48,8 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    const std::string root = nodes::find_repo_root();
-    const std::string path =
-        command_line.text("--config", (root.empty() ? "." : root) + "/config/sim.yaml");
-    sim::SimNodeOptions options;
+    path = command_line.text("--config", data_dir() + "/sim.yaml");
+    obstacles = command_line.text("--obstacles", "");
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
@@ -55,10 +58,13 @@ int main(int argc, char** argv) {
         nodes::parse_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
     options.status_channel = command_line.text("--status-channel", options.status_channel);
     options.command_channel = command_line.text("--command-channel", options.command_channel);
-    const nodes::SimConfig config = nodes::load_sim_config(path, root);
-    if (command_line.has("--obstacles")) {
-      options.obstacles = sim::load_configured_obstacles(command_line.text("--obstacles", ""));
-    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("iiwa-sim", e.what(), kUsage).c_str());
+    return 2;
+  }
+  try {
+    const nodes::SimConfig config = nodes::load_sim_config(path, nodes::find_repo_root());
+    if (!obstacles.empty()) options.obstacles = sim::load_configured_obstacles(obstacles);
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "iiwa-sim: %s\n", e.what());

@@ -9,6 +9,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/channels.hpp"
+#include "common/command_line.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "obstacle_send/obstacle_sender.hpp"
 
@@ -51,7 +52,8 @@ int main(int argc, char** argv) {
     }
     options = nodes::parse_obstacle_send(command_line);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "obstacle-send: %s\n", e.what());
+    std::fprintf(stderr, "%s\n",
+                 nodes::usage_error_line("obstacle-send", e.what(), kUsage).c_str());
     return 2;
   }
 
