@@ -21,6 +21,21 @@ Obstacle parse_obstacle_defaults(const ConfigNode& section) {
   return defaults;
 }
 
+ArmAvoidanceSettings parse_arm_avoidance(const ConfigNode& section) {
+  ArmAvoidanceSettings a;
+  section.reject_unknown_keys({"enabled", "safety_distance", "influence_distance", "gain",
+                               "escalation_gain", "joint_weight"});
+  a.enabled = section.boolean("enabled", a.enabled);
+  a.safety_distance = section.number("safety_distance", a.safety_distance, Range::non_negative());
+  a.influence_distance =
+      section.number("influence_distance", a.influence_distance, Range::above(a.safety_distance));
+  a.gain = section.number("gain", a.gain, Range::positive());
+  a.escalation_gain = section.number("escalation_gain", a.escalation_gain, Range::at_least(a.gain));
+  a.joint_weight = section.number("joint_weight", a.joint_weight, Range::positive());
+  section.checked([&] { a.validate(); });
+  return a;
+}
+
 // The keys of the `planner` section (config/README.md documents each): the allowed-key check and
 // the parsing both come from this list.
 const Key kPlannerKeys[] = {
@@ -95,6 +110,8 @@ const Key kPlannerKeys[] = {
      [](const ConfigNode& v, PlannerSettings& s) {
        s.obstacle_defaults = parse_obstacle_defaults(v);
      }},
+    {"arm_avoidance",
+     [](const ConfigNode& v, PlannerSettings& s) { s.arm_avoidance = parse_arm_avoidance(v); }},
 };
 
 // Reads the URDF once here, so that a missing, oversized or invalid robot description is a
