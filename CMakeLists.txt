@@ -13,6 +13,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(DMPFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DMPFIELD_BUILD_NODES "Build the LCM processes (needs LCM, ODE, urdfdom)" ON)
+option(DMPFIELD_FUZZ "Build the libFuzzer targets (clang; tools/fuzz)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -21,6 +22,11 @@ find_package(yaml-cpp REQUIRED)
 add_library(dmpfield_warnings INTERFACE)
 target_compile_options(dmpfield_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
 
+if(DMPFIELD_FUZZ)
+  # Coverage instrumentation and ASan + UBSan on everything; the fuzz targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(DMPFIELD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

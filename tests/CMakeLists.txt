@@ -28,7 +28,7 @@ function(dmpfield_add_test name source)
 endfunction()
 
 # One fragment per area, each calling dmpfield_add_test for its files.
-foreach(area dmp coupling demo rollout kinematics planner nodes bench plot integration)
+foreach(area dmp coupling demo rollout kinematics planner nodes bench plot integration fuzz)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
 endforeach()
 

@@ -61,6 +61,10 @@ SerialChain SerialChain::parse(const std::string& xml, const std::string& source
   // Walk up from the tip to the base, then reverse into base -> tip order.
   std::vector<urdf::LinkConstSharedPtr> links;
   for (urdf::LinkConstSharedPtr link = model->getLink(tip_link); link; link = link->getParent()) {
+    if (links.size() > model->links_.size()) {  // urdfdom accepts a joint from a link to itself
+      fail(source, "the links above '" + tip_link + "' form a cycle at link '" + link->name +
+                       "'; expected a tree");
+    }
     links.push_back(link);
     if (link->name == base_link) break;
   }

@@ -184,6 +184,38 @@ void stale_or_future_obstacle_messages_are_refused(void**) {
   ASSERT_NEAR(age, 0.0, 0.0);
 }
 
+void obstacles_outside_the_bounds_are_refused(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  const int before = node.planner().obstacles().size();
+  obstacles_t message = one_moving_obstacle(0);
+  const auto refused = [&](auto&& edit) {
+    obstacles_t m = message;
+    edit(m.obstacles[0]);
+    const std::vector<std::uint8_t> bytes = encode(m);
+    const long long rejected = node.rejected();
+    node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
+    assert_int_equal(node.rejected(), rejected + 1);
+    assert_int_equal(node.planner().obstacles().size(), before);
+  };
+  refused([](obstacle_t& o) { o.radius = 1e308; });
+  refused([](obstacle_t& o) { o.radius = 100.0; });
+  refused([](obstacle_t& o) { o.position[0] = 50.0; });
+  refused([](obstacle_t& o) { o.position[2] = -5.0; });
+  refused([](obstacle_t& o) { o.velocity[1] = 100.0; });
+  nodes::MessageCheck check = nodes::check_obstacle_bounds(message.obstacles[0], {});
+  assert_true(check.ok());
+  message.obstacles[0].radius = 2.0;
+  check = nodes::check_obstacle_bounds(message.obstacles[0], {});
+  assert_string_equal(nodes::describe(check).c_str(), "radius = 2, expected at most 1");
+  // Within the bounds the same entry is taken.
+  message.obstacles[0].radius = 0.05;
+  const std::vector<std::uint8_t> bytes = encode(message);
+  node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
+  assert_int_equal(node.planner().obstacles().size(), before + 1);
+}
+
 }  // namespace
 }  // namespace dmpfield::test
 
@@ -191,4 +223,5 @@ using namespace dmpfield::test;
 DMPFIELD_TEST_MAIN(cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
                    cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
                    cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
-                   cmocka_unit_test(stale_or_future_obstacle_messages_are_refused))
+                   cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
+                   cmocka_unit_test(obstacles_outside_the_bounds_are_refused))

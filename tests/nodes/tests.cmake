@@ -44,3 +44,26 @@ if(TARGET dmpfield_planner_node)
   dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
                     LIBS dmpfield::planner_node)
 endif()
+
+# AsyncLog (the loops' log and its writer thread), also under ThreadSanitizer. TSan cannot be
+# combined with the ASan build, so the TSan binary exists only in the ordinary build.
+dmpfield_add_test(async_log tests/nodes/async_log_test.cpp LIBS dmpfield::nodes_common)
+if(NOT DMPFIELD_SANITIZE AND NOT DMPFIELD_FUZZ)
+  add_executable(test_async_log_tsan ${PROJECT_SOURCE_DIR}/tests/nodes/async_log_test.cpp
+                                     ${PROJECT_SOURCE_DIR}/src/nodes/common/async_log.cpp)
+  target_include_directories(test_async_log_tsan PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                             ${PROJECT_SOURCE_DIR}/src/nodes ${CMOCKA_INCLUDE_DIR})
+  target_compile_options(test_async_log_tsan PRIVATE -fsanitize=thread -g -O1)
+  target_link_options(test_async_log_tsan PRIVATE -fsanitize=thread)
+  find_package(Threads REQUIRED)
+  target_link_libraries(test_async_log_tsan PRIVATE ${CMOCKA_LIBRARIES} Threads::Threads
+                        dmpfield_warnings)
+  set_target_properties(test_async_log_tsan PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                        ${CMAKE_BINARY_DIR}/tests)
+  foreach(case every_line_is_written_whole_in_order_or_counted_dropped
+               print_never_waits_for_a_stalled_reader)
+    add_test(NAME async_log_tsan.${case} COMMAND test_async_log_tsan ${case})
+    set_tests_properties(async_log_tsan.${case} PROPERTIES LABELS unit TIMEOUT 120
+                         ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:exitcode=66")
+  endforeach()
+endif()

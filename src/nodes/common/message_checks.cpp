@@ -105,6 +105,14 @@ std::string describe(const MessageCheck& check) {
                     "%s is %g s ahead of the receiver's clock, expected at most %g s", name,
                     -check.value, check.bound);
       break;
+    case MessageFault::kAboveBound:
+      std::snprintf(text, sizeof(text), "%s = %g, expected at most %g", name, check.value,
+                    check.bound);
+      break;
+    case MessageFault::kOutsideBox:
+      std::snprintf(text, sizeof(text), "%s = %g, outside the workspace box (its face at %g)", name,
+                    check.value, check.bound);
+      break;
     case MessageFault::kZeroNorm:
       std::snprintf(text, sizeof(text), "%s has norm %g, expected a quaternion of norm >= %g", name,
                     check.value, check.bound);

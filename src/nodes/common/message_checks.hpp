@@ -25,6 +25,8 @@ enum class MessageFault {
   kUndecodable,    // the bytes are not a message of the type named by `field`
   kStale,          // a timestamp older than the receiver accepts: age (value) > bound, s
   kFuture,         // a timestamp ahead of the receiver's clock by more than bound (s)
+  kAboveBound,     // a magnitude (value) above the receiver's bound
+  kOutsideBox,     // a coordinate (value) beyond the workspace box's face at bound
 };
 
 // field: name of the offending field as in the .lcm file; index: array index, -1 for a scalar.

@@ -41,6 +41,36 @@ MessageCheck obstacles_age(const obstacles_t& msg, std::int64_t receipt_utime, d
   return {};
 }
 
+MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds& bounds) {
+  MessageCheck check;
+  if (entry.radius > bounds.max_radius) {
+    check.fault = MessageFault::kAboveBound;
+    check.field = "radius";
+    check.value = entry.radius;
+    check.bound = bounds.max_radius;
+    return check;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double p = entry.position[i];
+    if (p < bounds.workspace_min[i] || p > bounds.workspace_max[i]) {
+      check.fault = MessageFault::kOutsideBox;
+      check.field = "position";
+      check.index = i;
+      check.value = p;
+      check.bound = p < bounds.workspace_min[i] ? bounds.workspace_min[i] : bounds.workspace_max[i];
+      return check;
+    }
+  }
+  const double speed = Eigen::Map<const Eigen::Vector3d>(entry.velocity).norm();
+  if (speed > bounds.max_speed) {
+    check.fault = MessageFault::kAboveBound;
+    check.field = "|velocity|";
+    check.value = speed;
+    check.bound = bounds.max_speed;
+  }
+  return check;
+}
+
 Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, double age) {
   Obstacle obstacle = defaults;
   obstacle.velocity = Eigen::Vector3d(entry.velocity[0], entry.velocity[1], entry.velocity[2]);

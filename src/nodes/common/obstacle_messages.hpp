@@ -20,6 +20,20 @@ namespace dmpfield::nodes {
 inline constexpr double kMaxObstacleAge = 1.0;         // s
 inline constexpr double kMaxObstacleClockSkew = 0.05;  // s a message may be stamped ahead
 
+// What a receiver accepts of an obstacle: an entry outside these bounds is refused with the
+// reason, so that no message can put an absurd sphere (radius 1e308, 100 m, far away, at 1 km/s)
+// into the planner's field or the simulator's physics.
+struct ObstacleBounds {
+  double max_radius = 1.0;                                      // m
+  Eigen::Vector3d workspace_min = Eigen::Vector3d(-3, -3, -1);  // m, the centre's box, world
+  Eigen::Vector3d workspace_max = Eigen::Vector3d(3, 3, 3);     // m
+  double max_speed = 5.0;                                       // m/s, |velocity|
+};
+
+// An ADD_OR_UPDATE entry against the bounds (check_obstacle first): radius, each centre
+// coordinate, speed.
+MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds& bounds);
+
 // CLOCK_REALTIME in microseconds since the Unix epoch.
 std::int64_t unix_utime_now();
 
@@ -36,14 +50,15 @@ Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, 
 // "entry 2 (id 7): " for log lines about one entry.
 std::string entry_name(int index, const obstacle_t& entry);
 
-// Applies every valid entry of a decoded OBSTACLES message, in order, to `table` at `now` (s, the
-// table's clock). Table provides update(id, obstacle, lifetime, now) -> ObstacleUpdate,
-// remove(id) and remove_all_live() (ObstacleSet does). reject(reason) is called once per refused
-// entry (or once for a stale message) with a callable returning the reason text, so that text is
-// only built when the caller logs it. Returns the number of entries applied.
+// Applies every valid entry within `bounds` of a decoded OBSTACLES message, in order, to `table`
+// at `now` (s, the table's clock). Table provides update(id, obstacle, lifetime, now) ->
+// ObstacleUpdate, remove(id) and remove_all_live() (ObstacleSet does). reject(reason) is called
+// once per refused entry (or once for a stale message) with a callable returning the reason text,
+// so that text is only built when the caller logs it. Returns the number of entries applied.
 template <class Table, class Reject>
 int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double now,
-                    const Obstacle& defaults, Table& table, Reject&& reject) {
+                    const Obstacle& defaults, const ObstacleBounds& bounds, Table& table,
+                    Reject&& reject) {
   double age = 0.0;
   const MessageCheck timing = obstacles_age(msg, receipt_utime, age);
   if (!timing.ok()) {
@@ -53,7 +68,10 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
   int applied = 0;
   for (int i = 0; i < msg.num_obstacles; ++i) {
     const obstacle_t& entry = msg.obstacles[i];
-    const MessageCheck check = check_obstacle(entry);
+    MessageCheck check = check_obstacle(entry);
+    if (check.ok() && entry.action == obstacle_t::ADD_OR_UPDATE) {
+      check = check_obstacle_bounds(entry, bounds);
+    }
     if (!check.ok()) {
       reject([&] { return entry_name(i, entry) + describe(check); });
       continue;

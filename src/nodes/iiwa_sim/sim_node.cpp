@@ -283,7 +283,7 @@ class SimNode {
       return;
     }
     ObstacleTable table{*sim_};
-    nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, table,
+    nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, nodes::ObstacleBounds{}, table,
                            [this](auto reason) { reject_obstacle(reason); });
   }
 

@@ -1,0 +1,35 @@
+# iiwa-sim configuration. Every key is optional except urdf; unknown keys are errors.
+# Paths are relative to this file's folder, else to the repository root.
+
+# Robot model: the chain base_link -> tip_link of this URDF.
+urdf: robots/iiwa14.urdf
+base_link: iiwa_link_0
+tip_link: iiwa_link_ee
+
+# Joint positions at start (rad), one per joint, within the URDF limits. This is the first of the
+# two start configurations in docs/iiwa.md (flange at the report's 6-DOF start
+# pose, inside the joint limits along the straight motion).
+initial_q: [-1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875]
+
+# Fixed physics step of 1 / physics_rate s (Hz, 10..100000).
+physics_rate: 1000
+# ODE integrator: step (dWorldStep, exact LCP) or quickstep (dWorldQuickStep, iterative).
+stepper: step
+# IIWA_STATUS after every n-th step (1..1000000); in lockstep also the command period.
+status_every_n_steps: 1
+
+# Hold (zero joint velocity) when no valid command arrived for this long (s; sim time in
+# lockstep, wall time in realtime mode).
+watchdog_timeout: 0.05
+# Lockstep: wall time (s) to wait for the command answering a status before stepping anyway.
+lockstep_timeout: 1.0
+
+# Arm-obstacle contacts: true pushes the arm (ODE contact joints), false only counts them.
+collision_response: true
+# Arm-obstacle contacts are spring-dampers: stiffness (N/m, 1..1e9) and damping (N s/m, 0..1e9).
+# With these values an obstacle pushes harder than the motors (up to their effort limits) can
+# resist once it is a few cm deep in a link.
+contact_stiffness: 1.0e5
+contact_damping: 1.0e3
+# Coulomb friction coefficient of arm-obstacle contacts (0..100).
+contact_friction: 0.5

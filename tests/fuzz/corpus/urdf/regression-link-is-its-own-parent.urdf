@@ -1,0 +1,201 @@
+<?xml version="1.0"?>
+<!-- KUKA LBR iiwa 14 R820 for dmpfield.
+     Kinematics: the geometry of PyBullet's kuka_iiwa/model.urdf (joint origins below).
+     Limits: manufacturer data (position rad, velocity rad/s, effort N m).
+     Inertials: Drake's public iiwa 14 model (kg, m, kg m^2; off-diagonal terms 0).
+     Collision: one cylinder per link along the segment from the link's origin to the next
+     joint's origin (link_ee ends 0.045 m along link 7's z). No meshes.
+     At q = 0 the arm points up: link 7 at (0, 0, 1.261), the flange at (0, 0, 1.306). -->
+<robot name="iiwa14">
+  <material name="grey"><color rgba="0.6 0.6 0.6 1.0"/></material>
+  <material name="orange"><color rgba="1.0 0.42 0.04 1.0"/></material>
+  <link name="world"/>
+  <joint name="world_joint" type="fixed">
+    <parent link="world"/>
+    <child link="iiwa_link_0"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="iiwa_link_0">
+    <inertial>
+      <origin xyz="-0.1 0 0.07" rpy="0 0 0"/>
+      <mass value="5.0"/>
+      <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.03"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.07875" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.1575"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.07875" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.1575"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_1" type="revolute">
+    <parent link="iiwa_link_0"/>
+    <child link="iiwa_link_1"/>
+    <origin xyz="0 0 0.1575" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.96706" upper="2.96706" velocity="1.48353" effort="320"/>
+  </joint>
+  <link name="iiwa_link_1">
+    <inertial>
+      <origin xyz="0 -0.03 0.12" rpy="0 0 0"/>
+      <mass value="5.76"/>
+      <inertia ixx="0.033" ixy="0" ixz="0" iyy="0.0333" iyz="0" izz="0.0123"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.10125" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.075" length="0.2025"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.10125" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.075" length="0.2025"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_2" type="revolute">
+    <parent link="iiwa_link_1"/>
+    <child link="iiwa_link_2"/>
+    <origin xyz="0 0 0.2025" rpy="1.5707963267948966 0 3.141592653589793"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.0944" upper="2.0944" velocity="1.48353" effort="320"/>
+  </joint>
+  <link name="iiwa_link_2">
+    <inertial>
+      <origin xyz="0.0003 0.059 0.042" rpy="0 0 0"/>
+      <mass value="6.35"/>
+      <inertia ixx="0.0305" ixy="0" ixz="0" iyy="0.0304" iyz="0" izz="0.011"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0.10225 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.075" length="0.2045"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0.10225 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.075" length="0.2045"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_3" type="revolute">
+    <parent link="iiwa_link_2"/>
+    <child link="iiwa_link_3"/>
+    <origin xyz="0 0.2045 0" rpy="1.5707963267948966 0 3.141592653589793"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.96706" upper="2.96706" velocity="1.74533" effort="176"/>
+  </joint>
+  <link name="iiwa_link_3">
+    <inertial>
+      <origin xyz="0 0.03 0.13" rpy="0 0 0"/>
+      <mass value="3.5"/>
+      <inertia ixx="0.025" ixy="0" ixz="0" iyy="0.0238" iyz="0" izz="0.0076"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.10775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.2155"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.10775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.2155"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_4" type="revolute">
+    <parent link="iiwa_link_3"/>
+    <child link="iiwa_link_4"/>
+    <origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.0944" upper="2.0944" velocity="1.309" effort="176"/>
+  </joint>
+  <link name="iiwa_link_4">
+    <inertial>
+      <origin xyz="0 0.067 0.034" rpy="0 0 0"/>
+      <mass value="3.5"/>
+      <inertia ixx="0.017" ixy="0" ixz="0" iyy="0.0164" iyz="0" izz="0.006"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0.09225 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.1845"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0.09225 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.1845"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_5" type="revolute">
+    <parent link="iiwa_link_4"/>
+    <child link="iiwa_link_5"/>
+    <origin xyz="0 0.1845 0" rpy="-1.5707963267948966 3.141592653589793 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.96706" upper="2.96706" velocity="2.26893" effort="110"/>
+  </joint>
+  <link name="iiwa_link_5">
+    <inertial>
+      <origin xyz="0.0001 0.021 0.076" rpy="0 0 0"/>
+      <mass value="3.5"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.0087" iyz="0" izz="0.00449"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.10775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.2155"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.10775" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.2155"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_6" type="revolute">
+    <parent link="iiwa_link_5"/>
+    <child link="iiwa_link_6"/>
+    <origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.0944" upper="2.0944" velocity="2.35619" effort="40"/>
+  </joint>
+  <link name="iiwa_link_6">
+    <inertial>
+      <origin xyz="0 0.0006 0.0004" rpy="0 0 0"/>
+      <mass value="1.8"/>
+      <inertia ixx="0.0049" ixy="0" ixz="0" iyy="0.0047" iyz="0" izz="0.0036"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0.0405 0" rpy="-1.5707943267948966 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.081"/></geometry>
+      <material name="orange"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0.0405 0" rpy="-1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.081"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_7" type="revolute">
+    <parent link="iiwa_link_7"/>
+    <child link="iiwa_link_7"/>
+    <origin xyz="0 0.081 0" rpy="-1.5707963267948966 3.141592653589793 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3.05433" upper="3.05433" velocity="2.35619" effort="40"/>
+  </joint>
+  <link name="iiwa_link_7">
+    <inertial>
+      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <mass value="1.2"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.045"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0.0225" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.045"/></geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_joint_ee" type="fixed">
+    <parent link="iiwa_link_7"/>
+    <child link="iiwa_link_ee"/>
+    <origin xyz="0 0 0.045" rpy="0 0 0"/>
+  </joint>
+  <link name="iiwa_link_ee"/>
+</robot>

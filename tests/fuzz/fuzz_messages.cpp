@@ -1,0 +1,97 @@
+// Fuzz target: the receive-and-check path of every message type the nodes subscribe to.
+// The first input byte picks the message type (IIWA_STATUS, IIWA_COMMAND, OBSTACLES,
+// PLANNER_GOAL), the rest are the received bytes. Each goes through the same receive_* check the
+// nodes use, then through PlannerNode's handler (a planner on memq://, so a message that passes
+// the checks is also applied and ticked on). Properties: no crash, no sanitizer report, no
+// exception; a message that passes its check holds only finite numbers where required; the tick
+// after any accepted input commands only finite velocities within the limits.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/message_checks.hpp"
+#include "common/obstacle_messages.hpp"
+#include "dmp_planner/planner_node.hpp"
+
+namespace {
+
+using namespace dmpfield;
+
+struct Harness {
+  Harness()
+      : lcm("memq://"),
+        node(load_planner_config(std::string(DMPFIELD_SOURCE_DIR) +
+                                 "/config/iiwa_6dof_obstacle.yaml"),
+             lcm, log) {}
+  lcm::LCM lcm;
+  nodes::AsyncLog log;
+  planner_node::PlannerNode node;
+};
+
+Harness& harness() {
+  static Harness* h = new Harness();  // lives for the whole fuzzing process
+  return *h;
+}
+
+[[noreturn]] void property_failed(const char* what) {
+  std::fprintf(stderr, "fuzz_messages: property failed: %s\n", what);
+  std::abort();
+}
+
+void check_command(const Harness& h) {
+  const iiwa_command_t& command = h.node.command();
+  const SerialChain& chain = h.node.planner().chain();
+  for (int j = 0; j < command.num_joints; ++j) {
+    const double v = command.joint_velocity[j];
+    if (!std::isfinite(v)) property_failed("non-finite command");
+    if (std::fabs(v) > chain.velocity_limits()[j]) property_failed("command above its limit");
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1) return 0;
+  Harness& h = harness();
+  const int kind = data[0] % 4;
+  const void* bytes = data + 1;
+  const int n = static_cast<int>(size - 1);
+  switch (kind) {
+    case 0: {
+      iiwa_status_t status;
+      if (nodes::receive_iiwa_status(bytes, n, 7, status).ok()) {
+        for (double q : status.joint_position_measured) {
+          if (!std::isfinite(q)) property_failed("accepted status with a non-finite position");
+        }
+      }
+      h.node.handle_status(bytes, n, 0.0);
+      if (h.node.status_pending()) {
+        h.node.tick(0.0, 0.0);
+        check_command(h);
+      }
+      break;
+    }
+    case 1: {
+      iiwa_command_t command;
+      if (nodes::receive_iiwa_command(bytes, n, 7, command).ok()) {
+        for (double v : command.joint_velocity) {
+          if (!std::isfinite(v)) property_failed("accepted command with a non-finite velocity");
+        }
+      }
+      break;
+    }
+    case 2: {
+      h.node.handle_obstacles(bytes, n, nodes::unix_utime_now());
+      break;
+    }
+    case 3: {
+      h.node.handle_goal(bytes, n);
+      break;
+    }
+  }
+  return 0;
+}

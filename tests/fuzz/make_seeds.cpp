@@ -1,0 +1,71 @@
+// Writes the seed inputs of fuzz_messages (one valid message of each type, prefixed by its type
+// byte) into the folder given: `fuzz_make_seeds tests/fuzz/corpus/messages`. The committed seeds
+// were made with it; rerun it after a message definition changes.
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner_goal_t.hpp"
+
+namespace {
+
+template <class Message>
+void write(const std::string& path, std::uint8_t kind, const Message& message) {
+  std::vector<std::uint8_t> bytes(1 + message.getEncodedSize());
+  bytes[0] = kind;
+  message.encode(bytes.data() + 1, 0, static_cast<int>(bytes.size() - 1));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: fuzz_make_seeds FOLDER\n");
+    return 2;
+  }
+  const std::string dir = argv[1];
+  using namespace dmpfield;
+  const std::vector<double> q = {-1.379052, -0.184313, 0.617667, -1.653402,
+                                 -1.535101, -0.764581, 1.168875};
+  iiwa_status_t status{};
+  status.utime = 1000;
+  status.num_joints = 7;
+  status.joint_position_measured = q;
+  status.joint_velocity_estimated.assign(7, 0.0);
+  status.joint_velocity_commanded.assign(7, 0.0);
+  status.joint_torque_measured.assign(7, 0.0);
+  write(dir + "/status", 0, status);
+  iiwa_command_t command{};
+  command.num_joints = 7;
+  command.joint_velocity.assign(7, 0.1);
+  command.status_utime = 1000;
+  write(dir + "/command", 1, command);
+  obstacles_t obstacles{};
+  obstacles.num_obstacles = 2;
+  obstacles.obstacles.resize(2);
+  obstacles.obstacles[0].id = 1;
+  obstacles.obstacles[0].position[0] = 0.3;
+  obstacles.obstacles[0].position[2] = 0.9;
+  obstacles.obstacles[0].velocity[1] = 0.1;
+  obstacles.obstacles[0].radius = 0.05;
+  obstacles.obstacles[0].lifetime = 1.0;
+  obstacles.obstacles[1].id = 1;
+  obstacles.obstacles[1].action = obstacle_t::REMOVE;
+  write(dir + "/obstacles", 2, obstacles);
+  planner_goal_t goal{};
+  goal.position[0] = -0.2;
+  goal.position[1] = 0.4;
+  goal.position[2] = 1.0;
+  goal.orientation[0] = 1.0;
+  goal.has_orientation = true;
+  write(dir + "/goal", 3, goal);
+  return 0;
+}
