@@ -2,9 +2,15 @@
 // private network namespace (tools/netns-run), so the multicast stays on that namespace's
 // loopback. Most cases use --lockstep: each status is answered by one command and the sim steps
 // once it arrives, which makes them deterministic in sim time.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -254,6 +260,52 @@ void invalid_obstacles_are_rejected(void**) {
 }  // namespace
 
 // clang-format off
+// The loop never writes to stderr itself (AsyncLog's thread does): with stderr a full pipe that
+// nobody reads, the realtime simulator keeps stepping and publishing. One command, then none: its
+// watchdog engages 0.05 s later and logs a line; the loop's own fprintf used to block there for
+// good.
+void full_stderr_does_not_block_the_loop(void**) {
+  int fds[2];
+  assert_int_equal(pipe2(fds, O_NONBLOCK), 0);
+  const char chunk[4096] = {};
+  while (write(fds[1], chunk, sizeof(chunk)) > 0) {
+  }
+  assert_int_equal(fcntl(fds[1], F_SETFL, 0), 0);  // the simulator's writes block
+  SimClient client;
+  std::string config = sim_config("");
+  std::string program = dmpfield::test::bin_path("iiwa-sim");
+  std::string flag = "--config";
+  char* argv[] = {program.data(), flag.data(), config.data(), nullptr};
+  const pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    dup2(fds[1], STDERR_FILENO);
+    close(fds[0]);
+    close(fds[1]);
+    execv(argv[0], argv);
+    _exit(127);
+  }
+  close(fds[1]);
+  assert_true(client.next_status());
+  client.command(zeros(), client.status().utime);
+  const bool ran = client.wait_until(
+      [&client] { return client.has_status() && client.status().sim_time >= 0.5; }, 30.0);
+  kill(pid, SIGTERM);
+  // Drain the pipe so that the simulator can write what it holds and exit.
+  assert_int_equal(fcntl(fds[0], F_SETFL, 0), 0);
+  std::string output;
+  char buffer[4096];
+  ssize_t count = 0;
+  while ((count = read(fds[0], buffer, sizeof(buffer))) > 0) output.append(buffer, count);
+  close(fds[0]);
+  const std::optional<int> code = dmpfield::test::wait_exit(pid, 10.0, 2000000);
+  assert_true(ran);
+  assert_true(client.status().watchdog_engaged);
+  assert_true(code.has_value() && *code == 0);
+  assert_true(output.find("iiwa-sim: watchdog: no valid command") != std::string::npos);
+}
+
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(status_reports_initial_q),
     cmocka_unit_test(realtime_mode_publishes_status),
@@ -263,5 +315,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(velocity_beyond_limit_is_clamped),
     cmocka_unit_test(joint_stays_within_its_limit),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
-    cmocka_unit_test(invalid_obstacles_are_rejected))
+    cmocka_unit_test(invalid_obstacles_are_rejected),
+    cmocka_unit_test(full_stderr_does_not_block_the_loop))
 // clang-format on

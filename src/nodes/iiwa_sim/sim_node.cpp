@@ -115,6 +115,9 @@ class SimNode {
     lcm_.subscribe(nodes::kObstaclesChannel, &SimNode::on_obstacles, this);
   }
 
+  // Log lines dropped so far because the output was not read fast enough.
+  long long log_lines_dropped() const { return log_.dropped(); }
+
   void run() {
     log_.print(stdout,
                "iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode, %s protocol (status on "
@@ -158,10 +161,10 @@ class SimNode {
       const double wall = nodes::monotonic_seconds();
       if (wall - deadline > kMaxLag) {
         if (nodes::should_log(++lag_restarts_)) {
-          std::fprintf(stderr,
-                       "iiwa-sim: %.3f s behind real time at t = %.3f s, restarting the "
-                       "schedule (%lld times)\n",
-                       wall - deadline, sim_->state().sim_time, lag_restarts_);
+          log_.print(stderr,
+                     "iiwa-sim: %.3f s behind real time at t = %.3f s, restarting the "
+                     "schedule (%lld times)\n",
+                     wall - deadline, sim_->state().sim_time, lag_restarts_);
         }
         deadline = wall;
       }
@@ -177,11 +180,11 @@ class SimNode {
                            [this] { return answered_; });
         if (nodes::StopSignals::requested()) break;
         if (!answered_ && nodes::should_log(++lockstep_timeouts_)) {
-          std::fprintf(stderr,
-                       "iiwa-sim: lockstep: no command for status utime %lld within %g s, "
-                       "stepping without one (%lld times)\n",
-                       static_cast<long long>(awaited_utime_), config_.lockstep_timeout,
-                       lockstep_timeouts_);
+          log_.print(stderr,
+                     "iiwa-sim: lockstep: no command for status utime %lld within %g s, "
+                     "stepping without one (%lld times)\n",
+                     static_cast<long long>(awaited_utime_), config_.lockstep_timeout,
+                     lockstep_timeouts_);
         }
       }
       step();
@@ -193,10 +196,10 @@ class SimNode {
     const StepEvents events = sim_->step(now());
     const SimState& state = sim_->state();
     if (events.watchdog_engaged) {
-      std::fprintf(stderr,
-                   "iiwa-sim: watchdog: no valid command for %g s at t = %.3f s, holding the "
-                   "arm\n",
-                   config_.watchdog_timeout, state.sim_time);
+      log_.print(stderr,
+                 "iiwa-sim: watchdog: no valid command for %g s at t = %.3f s, holding the "
+                 "arm\n",
+                 config_.watchdog_timeout, state.sim_time);
     }
     if (events.obstacles_expired > 0) {
       log_.print(stderr, "iiwa-sim: %d obstacle(s) expired at t = %.3f s\n",
@@ -208,10 +211,10 @@ class SimNode {
       log_.print(
           stdout,
           "iiwa-sim: t = %.3f s, %lld steps, contacts %d (total %lld), commands rejected %lld, "
-          "obstacles %d (rejected %lld), watchdog %s\n",
+          "obstacles %d (rejected %lld), watchdog %s, log lines dropped %lld\n",
           state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
           static_cast<long long>(state.contacts_total), commands_rejected_, state.num_obstacles,
-          obstacles_rejected_, state.watchdog_engaged ? "engaged" : "off");
+          obstacles_rejected_, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
     }
   }
 
@@ -286,11 +289,11 @@ class SimNode {
     }
     if (options_.lockstep && command_.status_utime != awaited_utime_) {
       if (nodes::should_log(++stale_commands_)) {
-        std::fprintf(stderr,
-                     "iiwa-sim: lockstep: ignored a command for status utime %lld while "
-                     "waiting for %lld (%lld ignored so far)\n",
-                     static_cast<long long>(command_.status_utime),
-                     static_cast<long long>(awaited_utime_), stale_commands_);
+        log_.print(stderr,
+                   "iiwa-sim: lockstep: ignored a command for status utime %lld while "
+                   "waiting for %lld (%lld ignored so far)\n",
+                   static_cast<long long>(command_.status_utime),
+                   static_cast<long long>(awaited_utime_), stale_commands_);
       }
       return;
     }
@@ -298,10 +301,10 @@ class SimNode {
         sim_->command_velocities(command_.joint_velocity.data(), command_.status_utime, now());
     answered_ = true;
     if (outcome.clamped_joints > 0 && nodes::should_log(++commands_clamped_)) {
-      std::fprintf(stderr,
-                   "iiwa-sim: clamped %d joint velocities of a command to their limits (%lld "
-                   "commands clamped so far)\n",
-                   outcome.clamped_joints, commands_clamped_);
+      log_.print(stderr,
+                 "iiwa-sim: clamped %d joint velocities of a command to their limits (%lld "
+                 "commands clamped so far)\n",
+                 outcome.clamped_joints, commands_clamped_);
     }
     if (outcome.resumed) {
       log_.print(stderr, "iiwa-sim: watchdog: commands resumed at t = %.3f s\n",
@@ -358,11 +361,11 @@ class SimNode {
     }
     if (options_.lockstep && drake_command_.utime != awaited_utime_) {
       if (nodes::should_log(++stale_commands_)) {
-        std::fprintf(stderr,
-                     "iiwa-sim: lockstep: ignored a command of utime %lld while waiting for %lld "
-                     "(%lld ignored so far)\n",
-                     static_cast<long long>(drake_command_.utime),
-                     static_cast<long long>(awaited_utime_), stale_commands_);
+        log_.print(stderr,
+                   "iiwa-sim: lockstep: ignored a command of utime %lld while waiting for %lld "
+                   "(%lld ignored so far)\n",
+                   static_cast<long long>(drake_command_.utime),
+                   static_cast<long long>(awaited_utime_), stale_commands_);
       }
       return;
     }
@@ -370,10 +373,10 @@ class SimNode {
     drake_command_utime_ = drake_command_.utime;
     answered_ = true;
     if (clamped > 0 && nodes::should_log(++commands_clamped_)) {
-      std::fprintf(stderr,
-                   "iiwa-sim: clamped %d joint positions of a command to the joint limits minus "
-                   "1 degree (%lld commands clamped so far)\n",
-                   clamped, commands_clamped_);
+      log_.print(stderr,
+                 "iiwa-sim: clamped %d joint positions of a command to the joint limits minus "
+                 "1 degree (%lld commands clamped so far)\n",
+                 clamped, commands_clamped_);
     }
   }
 
@@ -401,7 +404,9 @@ class SimNode {
                            [this](auto reason) { reject_obstacle(reason); });
   }
 
-  nodes::AsyncLog log_;  // the step loop never blocks on a slow reader of its output
+  // Every line logged while the node runs goes through log_: the step loop never blocks on a slow
+  // reader of its output (lines that do not fit are dropped and counted).
+  nodes::AsyncLog log_;
   const nodes::SimConfig& config_;
   const SimNodeOptions options_;
   const ArmModel model_;
@@ -449,8 +454,16 @@ int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options) 
     std::fprintf(stderr, "iiwa-sim: SCHED_FIFO priority %d refused, using the default scheduler\n",
                  options.realtime_priority);
   }
-  SimNode node(config, options, signals);
-  node.run();
+  long long dropped = 0;
+  {
+    SimNode node(config, options, signals);
+    node.run();
+    dropped = node.log_lines_dropped();
+  }  // the log writes what it holds before the node is gone
+  if (dropped > 0) {
+    std::fprintf(stderr, "iiwa-sim: %lld log lines dropped (the output was not read fast enough)\n",
+                 dropped);
+  }
   return 0;
 }
 
