@@ -68,6 +68,7 @@ void every_documented_key_is_accepted(void**) {
       {"timeout", "30"},
       {"clearance_radius", "0.01"},
       {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
+      {"arm_avoidance", "{enabled: false, safety_distance: 0.02, influence_distance: 0.1}"},
   };
   std::string planner = "\n";
   for (const std::string& key : documented) {
