@@ -3,6 +3,7 @@
 // iiwa_6dof_obstacle.yaml also in real time. Plus the command lines of tools/launch and
 // dmp-monitor. Each case runs in a private network namespace (ctest runs the binary under
 // tools/netns-run), where the processes talk over LCM's default multicast URL.
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -25,13 +26,20 @@ struct Experiment {
   const char* file;          // under config/
   bool orientation_control;  // the mode controls the flange's orientation (pose, joint)
   bool obstacles;            // the file lists obstacles
+  double tau;                // s, the DMP's duration: every run is done by 1.7 tau
 };
 
 // Every config/iiwa_*.yaml (every_iiwa_config_has_a_case checks that none is missing).
+// iiwa_crossing_obstacle.yaml's sphere is sent live: its case is in arm_avoidance_test.cpp.
 const Experiment kExperiments[] = {
-    {"iiwa_6dof.yaml", true, false},        {"iiwa_6dof_obstacle.yaml", true, true},
-    {"iiwa_cartesian.yaml", false, false},  {"iiwa_joint_space.yaml", true, false},
-    {"iiwa_obstacle_3d.yaml", false, true},
+    {"iiwa_6dof.yaml", true, false, 10.0},
+    {"iiwa_6dof_obstacle.yaml", true, true, 10.0},
+    {"iiwa_cartesian.yaml", false, false, 10.0},
+    {"iiwa_joint_space.yaml", true, false, 1.5 * M_PI},
+    {"iiwa_obstacle_3d.yaml", false, true, 5.0},
+    {"iiwa_elbow_obstacle.yaml", true, true, 10.0},
+    {"iiwa_link_in_the_way.yaml", true, true, 10.0},
+    {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
 };
 
 const Experiment& experiment(const std::string& file) {
@@ -66,6 +74,9 @@ void expect_goal_reached(const LaunchResult& run, const Experiment& e) {
   assert_int_equal(static_cast<long long>(s.number("watchdog_engaged_count")), 0);
   assert_true(s.number("commands_sent") > 1000.0);
   assert_true(s.number("duration_s") > 1.0);
+  // Motion that settles: done (at the goal, at rest) by 1.7 tau of DMP time.
+  ASSERT_BELOW(s.number("dmp_time_s"), 1.7 * e.tau);
+  ASSERT_BELOW(e.tau, s.number("dmp_time_s"));
 }
 
 LaunchResult expect_lockstep_run(const std::string& file,
@@ -105,6 +116,10 @@ void lockstep_iiwa_joint_space(void**) {
 }
 
 void lockstep_iiwa_obstacle_3d(void**) { expect_lockstep_run("iiwa_obstacle_3d.yaml"); }
+
+void lockstep_iiwa_elbow_obstacle(void**) { expect_lockstep_run("iiwa_elbow_obstacle.yaml"); }
+
+void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_the_way.yaml"); }
 
 void realtime_iiwa_6dof_obstacle(void**) {
   const LaunchResult run = launch(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
@@ -173,6 +188,8 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(lockstep_iiwa_cartesian),
     cmocka_unit_test(lockstep_iiwa_joint_space),
     cmocka_unit_test(lockstep_iiwa_obstacle_3d),
+    cmocka_unit_test(lockstep_iiwa_elbow_obstacle),
+    cmocka_unit_test(lockstep_iiwa_link_in_the_way),
     cmocka_unit_test(realtime_iiwa_6dof_obstacle),
     cmocka_unit_test(every_iiwa_config_has_a_case),
     cmocka_unit_test(launch_bad_command_line_exits_2),

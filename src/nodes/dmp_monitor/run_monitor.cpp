@@ -142,6 +142,9 @@ void RunMonitor::on_planner_state(const planner_state_t& state) {
   summary_.commands_sent = state.commands_sent;
   summary_.messages_rejected = state.messages_rejected;
   summary_.overruns = state.overruns;
+  summary_.dmp_time_s = state.time;
+  if (state.safety_override) ++summary_.safety_overrides;
+  summary_.max_flange_deviation_m = max_of(summary_.max_flange_deviation_m, state.flange_deviation);
   if (state.state != planner_state_t::WAITING) tick_compute_us_.add(state.tick_compute_us);
   if (state.state == planner_state_t::RUNNING) {
     period_error_us_.add(std::fabs(state.period_error_us));
@@ -210,6 +213,9 @@ std::string to_json(const RunSummary& s) {
   json.field("min_limit_margin_rad", s.min_limit_margin_rad);
   json.field("statuses", s.statuses);
   json.field("planner_states", s.planner_states);
+  json.field("dmp_time_s", s.dmp_time_s);
+  json.field("safety_overrides", s.safety_overrides);
+  json.field("max_flange_deviation_m", s.max_flange_deviation_m);
   return json.finish();
 }
 

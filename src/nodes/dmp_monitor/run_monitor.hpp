@@ -56,6 +56,9 @@ struct RunSummary {
   double min_limit_margin_rad = NAN;        // min distance of a joint position to its limits
   long long statuses = 0;                   // IIWA_STATUS messages used
   long long planner_states = 0;             // PLANNER_STATE messages used
+  double dmp_time_s = NAN;                  // last PLANNER_STATE.time: at done, the time to done
+  long long safety_overrides = 0;           // PLANNER_STATE messages with safety_override
+  double max_flange_deviation_m = NAN;      // max PLANNER_STATE.flange_deviation
 };
 
 class RunMonitor {

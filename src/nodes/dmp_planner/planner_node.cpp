@@ -49,6 +49,8 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   command_.joint_velocity.assign(n_, 0.0);
   command_buffer_.resize(command_.getEncodedSize());
   state_.fault.reserve(256);
+  state_.num_links = planner_.chain().num_frames();
+  state_.link_clearance.assign(state_.num_links, 1e9);
   state_buffer_.resize(4096);
   status_.joint_position_measured.reserve(n_);
   status_.joint_velocity_estimated.reserve(n_);
@@ -112,11 +114,14 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
     last_report_second_ = second;
     log_.print(stdout,
                "dmp-planner: t = %.1f s %s phase %.3f, goal %.4f m %.4f rad, clearance %.3f m, "
-               "tick %.1f us (max %.1f), |period error| max %.1f us, overruns %lld\n",
+               "arm %.3f m (link %d)%s, tick %.1f us (max %.1f), |period error| max %.1f us, "
+               "overruns %lld\n",
                planner_.clock(), to_string(out.state), out.phase, out.goal_position_error,
                out.goal_orientation_error,
-               std::isfinite(out.min_clearance) ? out.min_clearance : -1.0, compute * 1e6,
-               worst_compute_ * 1e6, worst_period_error_ * 1e6, overruns_);
+               std::isfinite(out.min_clearance) ? out.min_clearance : -1.0,
+               std::isfinite(out.arm_clearance) ? out.arm_clearance : -1.0, out.closest_link,
+               out.safety_override ? ", safety override" : "", compute * 1e6, worst_compute_ * 1e6,
+               worst_period_error_ * 1e6, overruns_);
     worst_period_error_ = 0.0;
     worst_compute_ = 0.0;
   }
@@ -146,6 +151,14 @@ void PlannerNode::publish_state(double compute, double period_error) {
   state_.overruns = overruns_;
   state_.commands_sent = commands_sent_;
   state_.messages_rejected = rejected_;
+  state_.arm_clearance = std::isfinite(out.arm_clearance) ? out.arm_clearance : 1e9;
+  state_.closest_link = static_cast<std::int8_t>(out.closest_link);
+  for (int f = 0; f < state_.num_links; ++f) {
+    state_.link_clearance[f] = std::isfinite(out.link_clearance[f]) ? out.link_clearance[f] : 1e9;
+  }
+  state_.safety_override = out.safety_override ? 1 : 0;
+  state_.arm_constraints = out.arm_constraints;
+  state_.flange_deviation = out.flange_deviation;
   publish(nodes::kPlannerStateChannel, state_, state_buffer_);
 }
 
