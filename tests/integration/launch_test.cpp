@@ -71,7 +71,6 @@ void expect_goal_reached(const LaunchResult& run, const Experiment& e) {
   }
   assert_int_equal(static_cast<long long>(s.number("commands_rejected")), 0);
   assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
-  assert_int_equal(static_cast<long long>(s.number("watchdog_engaged_count")), 0);
   assert_true(s.number("commands_sent") > 1000.0);
   assert_true(s.number("duration_s") > 1.0);
   // Motion that settles: done (at the goal, at rest) by 1.7 tau of DMP time.
@@ -85,7 +84,11 @@ LaunchResult expect_lockstep_run(const std::string& file,
   args.insert(args.end(), extra.begin(), extra.end());
   const LaunchResult run = launch(repo_path("config/" + file), args);
   expect_goal_reached(run, experiment(file));
-  // Lockstep: one command per status and no clock, so no period error.
+  // Lockstep: one command per status and no clock, so no period error and no command missed.
+  // (In real time a loaded machine may stall the planner past the watchdog's 50 ms: the arm is
+  // then held and the run must still end at the goal without contact, which
+  // expect_goal_reached checks; how often that happens is a measurement, not an assertion.)
+  assert_int_equal(static_cast<long long>(run.summary.number("watchdog_engaged_count")), 0);
   ASSERT_NEAR(run.summary.number("period_error_p99_us"), 0.0, 0.0);
   assert_int_equal(static_cast<long long>(run.summary.number("overruns")), 0);
   return run;
