@@ -9,7 +9,10 @@
 #   logplayer: lcm-logplayer plays the log into a private namespace with dmp-monitor listening:
 #              the same goal errors, clearances, contacts and final state as the live run;
 #   html:      tools/view --html writes one self-contained page (meshcat and the run inside, no
-#              reference to another host).
+#              reference to another host); a missing log is refused (exit 2, one line);
+#   contacts:  the same run with the field and the whole-arm avoidance off (lambda 0,
+#              arm_avoidance.enabled false) runs the arm into the sphere: the viewer
+#              draws exactly the links IIWA_STATUS.contact_links names in red, the others orange.
 # Exits 77 (skipped) when network namespaces are unavailable (tools/netns-run says why).
 set -euo pipefail
 root="${DMPFIELD_ROOT:?DMPFIELD_ROOT must name the repository}"
@@ -26,12 +29,13 @@ fail() {
 
 # record LOG CONFIG: a lockstep closed-loop run with its LCM log; the launch's JSON summary in
 # LOG.json.
-record() {
+record() {  # LOG CONFIG [ALLOWED_EXIT_CODE]
   local code=0
   DMPFIELD_RUN_DIR="$work/run-$(basename "$1")" "$root/tools/launch" "$2" --isolated --lockstep \
     --log "$1" >"$1.out" 2>&1 || code=$?
   [ "$code" -ne 77 ] || { cat "$1.out"; exit 77; }
-  [ "$code" -eq 0 ] || fail "tools/launch $2 exited $code:$(printf '\n'; tail -n 20 "$1.out")"
+  [ "$code" -eq 0 ] || [ "$code" -eq "${3:-0}" ] ||
+    fail "tools/launch $2 exited $code:$(printf '\n'; tail -n 20 "$1.out")"
   tail -n 1 "$1.out" >"$1.json"
   echo "ok: recorded $1: $(wc -c <"$1") bytes"
 }
@@ -139,6 +143,62 @@ case_html() {
     fail "the page loads something from another host"
   fi
   echo "ok: $(wc -c <"$work/run.html") bytes, self-contained"
+  local code=0
+  "$root/tools/view" --log "$work/missing.lcmlog" --html "$work/x.html" 2>"$work/err" || code=$?
+  [ "$code" -eq 2 ] && [ "$(wc -l <"$work/err")" -eq 1 ] && grep -q "no such file" "$work/err" ||
+    fail "a missing log: exit $code, $(cat "$work/err")"
+  echo "ok: a missing log is refused: $(cat "$work/err")"
 }
 
-"case_${1:?expected a case: replay, logplayer or html}"
+case_contacts() {
+  sed 's/lambda: 20/lambda: 0/; s/^  clearance_radius: .*/&\n  arm_avoidance: {enabled: false}/' \
+    "$config" >"$work/no_field.yaml"
+  grep -q "lambda: 0" "$work/no_field.yaml" && grep -q "enabled: false" "$work/no_field.yaml" ||
+    fail "could not turn the avoidance off"
+  record "$work/run.lcmlog" "$work/no_field.yaml" 1
+  PYTHONPATH="$root/tools" "$python" - "$work/run.lcmlog" "$root/config/robots/iiwa14.urdf" <<'PY'
+import sys
+from pathlib import Path
+
+from viewer.arm import load_arm
+from viewer.frames import read_recording
+from viewer.scene import Scene
+
+
+class Recorder:
+    """Keeps the visibility the scene last set per path."""
+
+    def __init__(self):
+        self.visible = {}
+
+    def send(self, command):
+        data = command.lower()
+        if data["type"] == "set_property" and data["property"] == "visible":
+            self.visible[data["path"]] = data["value"]
+
+
+arm = load_arm(Path(sys.argv[2]))
+recorder = Recorder()
+scene = Scene(recorder, arm, None, None)
+scene.draw_static()
+touching_frames = 0
+bodies = set()
+for frame in read_recording(Path(sys.argv[1]), 30.0).frames:
+    scene.draw(frame, paths=False)
+    if frame.contact_links:
+        touching_frames += 1
+    for link in arm.links:
+        touching = bool(frame.contact_links >> link.body & 1)
+        red = recorder.visible[f"/meshcat/arm/{link.name}/touch"]
+        orange = recorder.visible.get(f"/meshcat/arm/{link.name}/ok", True)
+        if red != touching or orange == touching:
+            sys.exit(f"FAIL: t = {frame.utime} us, {link.name}: touching {touching}, red {red}")
+        if touching:
+            bodies.add(link.name)
+if touching_frames == 0:
+    sys.exit("FAIL: no frame with a contact")
+print(f"ok: {touching_frames} frames with contacts, red links {sorted(bodies)}, all as IIWA_STATUS says")
+PY
+}
+
+"case_${1:?expected a case: replay, logplayer, html or contacts}"
