@@ -9,9 +9,10 @@
 namespace dmpfield {
 
 const char* to_string(ObstacleUpdate update) {
-  static constexpr const char* kNames[] = {"added",      "updated",    "removed",
-                                           "unknown id", "table full", "invalid obstacle"};
-  static_assert(std::size(kNames) == static_cast<std::size_t>(ObstacleUpdate::kInvalid) + 1,
+  static constexpr const char* kNames[] = {"added",           "updated",    "removed",
+                                           "unknown id",      "table full", "invalid obstacle",
+                                           "overlaps the arm"};
+  static_assert(std::size(kNames) == static_cast<std::size_t>(ObstacleUpdate::kOverlaps) + 1,
                 "a name for every ObstacleUpdate");
   const auto index = static_cast<std::size_t>(update);
   return index < std::size(kNames) ? kNames[index] : "?";

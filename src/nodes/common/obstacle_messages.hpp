@@ -50,11 +50,26 @@ Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, 
 // "entry 2 (id 7): " for log lines about one entry.
 std::string entry_name(int index, const obstacle_t& entry);
 
+namespace detail {
+// The reason a table refused an update: table.refusal(result) when the table has it (the
+// simulator's, naming the link an obstacle overlaps), else to_string(result).
+template <class Table>
+auto refusal_text(const Table& table, ObstacleUpdate result, int)
+    -> decltype(std::string(table.refusal(result))) {
+  return table.refusal(result);
+}
+template <class Table>
+std::string refusal_text(const Table&, ObstacleUpdate result, long) {
+  return to_string(result);
+}
+}  // namespace detail
+
 // Applies every valid entry within `bounds` of a decoded OBSTACLES message, in order, to `table`
 // at `now` (s, the table's clock). Table provides update(id, obstacle, lifetime, now) ->
-// ObstacleUpdate, remove(id) and remove_all_live() (ObstacleSet does). reject(reason) is called
-// once per refused entry (or once for a stale message) with a callable returning the reason text,
-// so that text is only built when the caller logs it. Returns the number of entries applied.
+// ObstacleUpdate, remove(id) and remove_all_live() (ObstacleSet does), and may provide
+// refusal(ObstacleUpdate) -> string for the reason of a kInvalid or kOverlaps. reject(reason) is
+// called once per refused entry (or once for a stale message) with a callable returning the reason
+// text, so that text is only built when the caller logs it. Returns the number of entries applied.
 template <class Table, class Reject>
 int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double now,
                     const Obstacle& defaults, const ObstacleBounds& bounds, Table& table,
@@ -90,8 +105,8 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
         });
         continue;
       }
-      if (result == ObstacleUpdate::kInvalid) {
-        reject([&] { return entry_name(i, entry) + to_string(result); });
+      if (result == ObstacleUpdate::kInvalid || result == ObstacleUpdate::kOverlaps) {
+        reject([&] { return entry_name(i, entry) + detail::refusal_text(table, result, 0); });
         continue;
       }
     }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csetjmp>
+#include <cstdarg>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -83,6 +85,40 @@ void validate(const ArmModel& model, const SimParameters& p) {
   }
 }
 
+// ODE's error reporting. Its error and debug handlers must not return (ODE aborts after them), so
+// during step() they longjmp to ArmSimulator::advance's setjmp; outside a step (never seen: only
+// step() handles input) they print and abort as ODE would. Handlers are process-wide; the jump
+// target is per thread.
+struct OdeTrap {
+  std::jmp_buf* target = nullptr;
+  char text[256] = {};
+  std::int64_t messages = 0;
+};
+
+OdeTrap& ode_trap() {
+  thread_local OdeTrap trap;
+  return trap;
+}
+
+[[noreturn]] void on_ode_failure(const char* kind, int errnum, const char* format, va_list ap) {
+  OdeTrap& trap = ode_trap();
+  const int n = std::snprintf(trap.text, sizeof(trap.text), "ODE %s %d: ", kind, errnum);
+  std::vsnprintf(trap.text + n, sizeof(trap.text) - static_cast<std::size_t>(n), format, ap);
+  if (trap.target != nullptr) std::longjmp(*trap.target, 1);
+  std::fprintf(stderr, "%s\n", trap.text);
+  std::abort();
+}
+
+void on_ode_error(int errnum, const char* format, va_list ap) {
+  on_ode_failure("error", errnum, format, ap);
+}
+
+void on_ode_debug(int errnum, const char* format, va_list ap) {
+  on_ode_failure("internal error", errnum, format, ap);
+}
+
+void on_ode_message(int, const char*, va_list) { ++ode_trap().messages; }
+
 }  // namespace
 
 double guard_velocity(double v, double q, double lower, double upper, double dt, double a) {
@@ -106,18 +142,40 @@ ArmSimulator::ArmSimulator(const ArmModel& model, const SimParameters& parameter
   const double kd = parameters.contact_damping;
   contact_erp_ = h * kp / (h * kp + kd);
   contact_cfm_ = 1.0 / (h * kp + kd);
-  const SerialChain& chain = model.chain;
   const int n = num_joints_;
   state_.q = parameters.initial_q;
   state_.qd = Eigen::VectorXd::Zero(n);
   state_.qd_target = Eigen::VectorXd::Zero(n);
   state_.tau = Eigen::VectorXd::Zero(n);
+  bodies_.resize(n);
+  joints_.resize(n);
+  feedback_.resize(n);
+  q_bounded_ = Eigen::VectorXd::Zero(n);
+  qd_bounded_ = Eigen::VectorXd::Zero(n);
 
   dInitODE2(0);
   dAllocateODEDataForThread(dAllocateMaskAll);
+  dSetErrorHandler(&on_ode_error);
+  dSetDebugHandler(&on_ode_debug);
+  dSetMessageHandler(&on_ode_message);
+  build_world(parameters.initial_q);
+  update_state(0.0);
+}
+
+ArmSimulator::~ArmSimulator() {
+  destroy_world();
+  // After a fault ODE's process-wide default threading still holds the interrupted step's job
+  // list, and closing it would assert: ODE stays initialised then.
+  if (!faulted_) dCloseODE();
+}
+
+void ArmSimulator::build_world(const Eigen::VectorXd& q) {
+  const SerialChain& chain = model_.chain;
+  const int n = num_joints_;
   world_ = dWorldCreate();
   dWorldSetGravity(world_, 0.0, 0.0, -kGravity);
   dWorldSetContactSurfaceLayer(world_, kSurfaceLayer);
+  dWorldSetContactMaxCorrectingVel(world_, kMaxCorrectingVelocity);
   dWorldSetQuickStepNumIterations(world_, kQuickStepIterations);
   arm_space_ = dSimpleSpaceCreate(nullptr);
   obstacle_space_ = dSimpleSpaceCreate(nullptr);
@@ -126,18 +184,15 @@ ArmSimulator::ArmSimulator(const ArmModel& model, const SimParameters& parameter
   // Bodies and hinges are built at q = 0, which makes q = 0 the hinges' zero angle.
   forward_kinematics(chain, chain_data_, Eigen::VectorXd::Zero(n));
   dMatrix3 R;
-  for (const CollisionShape& shape : model.bodies[0].shapes) {
-    const Eigen::Isometry3d X_WS = frame_pose(chain_data_, model.bodies[0].frame) * shape.X_LS;
+  for (const CollisionShape& shape : model_.bodies[0].shapes) {
+    const Eigen::Isometry3d X_WS = frame_pose(chain_data_, model_.bodies[0].frame) * shape.X_LS;
     const dGeomID geom = create_geom(arm_space_, shape);
     dGeomSetPosition(geom, X_WS.translation().x(), X_WS.translation().y(), X_WS.translation().z());
     to_ode(X_WS.linear(), R);
     dGeomSetRotation(geom, R);
   }
-  bodies_.resize(n);
-  joints_.resize(n);
-  feedback_.resize(n);
   for (int j = 0; j < n; ++j) {
-    const ArmBody& arm_body = model.bodies[j + 1];
+    const ArmBody& arm_body = model_.bodies[j + 1];
     const dBodyID body = dBodyCreate(world_);
     dMass mass;
     const Eigen::Matrix3d& I = arm_body.I_Cm;
@@ -171,25 +226,24 @@ ArmSimulator::ArmSimulator(const ArmModel& model, const SimParameters& parameter
     dJointSetFeedback(hinge, &feedback_[j]);
     joints_[j] = hinge;
   }
-  place_bodies(parameters.initial_q);
+  place_bodies(q);
 
   for (dGeomID& geom : obstacle_geoms_) {
     geom = dCreateSphere(obstacle_space_, 1.0);
     dGeomDisable(geom);
   }
-  update_state(0.0);
 }
 
-ArmSimulator::~ArmSimulator() {
+void ArmSimulator::destroy_world() {
   dJointGroupDestroy(contact_group_);
   dSpaceDestroy(obstacle_space_);
   dSpaceDestroy(arm_space_);
   dWorldDestroy(world_);
-  dCloseODE();
 }
 
-void ArmSimulator::place_bodies(const Eigen::VectorXd& q) {
-  forward_kinematics(model_.chain, chain_data_, q);
+void ArmSimulator::place_bodies(const Eigen::VectorXd& q, const Eigen::VectorXd* qd) {
+  const SerialChain& chain = model_.chain;
+  forward_kinematics(chain, chain_data_, q);
   dMatrix3 R;
   for (int j = 0; j < num_joints_; ++j) {
     const ArmBody& arm_body = model_.bodies[j + 1];
@@ -198,8 +252,17 @@ void ArmSimulator::place_bodies(const Eigen::VectorXd& q) {
     dBodySetPosition(bodies_[j], p_WCm.x(), p_WCm.y(), p_WCm.z());
     to_ode(X_WL.linear(), R);
     dBodySetRotation(bodies_[j], R);
-    dBodySetLinearVel(bodies_[j], 0.0, 0.0, 0.0);
-    dBodySetAngularVel(bodies_[j], 0.0, 0.0, 0.0);
+    // Body j turns with every joint i <= j: w = sum a_i qd_i, v = sum a_i x (p_WCm - p_i) qd_i.
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (int i = 0; qd != nullptr && i <= j; ++i) {
+      const Eigen::Isometry3d& X_WF = frame_pose(chain_data_, chain.joint_frame(i));
+      const Eigen::Vector3d axis_W = X_WF.linear() * chain.joint_axis(i);
+      w += axis_W * (*qd)(i);
+      v += axis_W.cross(p_WCm - X_WF.translation()) * (*qd)(i);
+    }
+    dBodySetLinearVel(bodies_[j], v.x(), v.y(), v.z());
+    dBodySetAngularVel(bodies_[j], w.x(), w.y(), w.z());
   }
 }
 
@@ -225,9 +288,37 @@ void ArmSimulator::add_permanent_obstacle(const Obstacle& obstacle) {
 
 ObstacleUpdate ArmSimulator::add_or_update_obstacle(int id, const Obstacle& obstacle,
                                                     double lifetime, double now) {
+  if (obstacle.position.size() == 3 && obstacle.position.allFinite() &&
+      std::isfinite(obstacle.radius)) {
+    // The overlap rule, on the capsules at the measured pose (chain_data_ holds that pose's
+    // kinematics only after update_clearances with obstacles: compute it here).
+    forward_kinematics(model_.chain, chain_data_, state_.q);
+    const Eigen::Vector3d p_WO = obstacle.position;
+    double deepest = 0.0;
+    for (const LinkCapsule& capsule : model_.chain.capsules()) {
+      const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, capsule.frame);
+      const double distance = capsule_sphere_contact(X_WL * capsule.a, X_WL * capsule.b,
+                                                     capsule.radius, p_WO, obstacle.radius)
+                                  .distance;
+      if (distance < deepest) {
+        deepest = distance;
+        overlap_frame_ = capsule.frame;
+      }
+    }
+    if (deepest < 0.0) {
+      overlap_depth_ = -deepest;
+      return ObstacleUpdate::kOverlaps;
+    }
+  }
   const ObstacleUpdate update = obstacles_.update(id, obstacle, lifetime, now);
   state_.num_obstacles = obstacles_.size();
   return update;
+}
+
+std::string ArmSimulator::refusal(ObstacleUpdate update) const {
+  if (update != ObstacleUpdate::kOverlaps) return to_string(update);
+  return "overlaps " + model_.chain.frame_name(overlap_frame_) + " by " + number(overlap_depth_) +
+         " m at the arm's current pose (a new obstacle must not start inside the arm)";
 }
 
 bool ArmSimulator::remove_obstacle(int id) {
@@ -264,7 +355,7 @@ StepEvents ArmSimulator::step(double now) {
   }
   for (int j = 0; j < num_joints_; ++j) {
     const JointLimits& limits = model_.chain.limits(j);
-    const double v = state_.watchdog_engaged ? 0.0 : qd_command_(j);
+    const double v = state_.watchdog_engaged || faulted_ ? 0.0 : qd_command_(j);
     state_.qd_target(j) =
         guard_velocity(v, state_.q(j), limits.lower, limits.upper, dt, kLimitDeceleration);
     dJointSetHingeParam(joints_[j], dParamVel, state_.qd_target(j));
@@ -276,21 +367,71 @@ StepEvents ArmSimulator::step(double now) {
 
   state_.num_contacts = 0;
   state_.contact_links = 0;
-  dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
-                 this, &ArmSimulator::near_callback);
-  state_.contacts_total += state_.num_contacts;
-
-  if (parameters_.stepper == nodes::Stepper::kQuickStep) {
-    dWorldQuickStep(world_, dt);
-  } else {
-    dWorldStep(world_, dt);
+  if (!faulted_) {
+    if (!advance()) {
+      hold_after_fault(ode_trap().text);
+      events.fault = true;
+    } else if (!project_onto_limits()) {
+      hold_after_fault("ODE produced a non-finite joint state");
+      events.fault = true;
+    }
   }
-  dJointGroupEmpty(contact_group_);
+  state_.contacts_total += state_.num_contacts;
+  state_.ode_warnings = ode_trap().messages;
 
   ++state_.steps;
   state_.sim_time = static_cast<double>(state_.steps) * dt;
   update_state(now + dt);
   return events;
+}
+
+bool ArmSimulator::advance() {
+  OdeTrap& trap = ode_trap();
+  std::jmp_buf target;
+  if (setjmp(target) != 0) {  // ODE's error handler jumped here from inside the calls below
+    trap.target = nullptr;
+    return false;
+  }
+  trap.target = &target;
+  dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
+                 this, &ArmSimulator::near_callback);
+  if (parameters_.stepper == nodes::Stepper::kQuickStep) {
+    dWorldQuickStep(world_, parameters_.dt);
+  } else {
+    dWorldStep(world_, parameters_.dt);
+  }
+  dJointGroupEmpty(contact_group_);
+  trap.target = nullptr;
+  return true;
+}
+
+void ArmSimulator::hold_after_fault(const char* reason) {
+  std::snprintf(fault_text_.data(), fault_text_.size(), "%.200s; arm held at t = %.3f s", reason,
+                state_.sim_time);
+  faulted_ = true;
+  state_.fault = fault_text_.data();
+  // The failed world is abandoned, not destroyed: its step was cut short inside ODE's threading
+  // code, which asserts on the unfinished job list when torn down. That leaks it once (the fault
+  // latches). The new world is at the last good pose (the state before the failed step), at rest.
+  build_world(state_.q);
+}
+
+bool ArmSimulator::project_onto_limits() {
+  bool outside = false;
+  for (int j = 0; j < num_joints_; ++j) {
+    const JointLimits& limits = model_.chain.limits(j);
+    const double q = dJointGetHingeAngle(joints_[j]);
+    const double qd = dJointGetHingeAngleRate(joints_[j]);
+    if (!std::isfinite(q) || !std::isfinite(qd)) return false;
+    double& qb = q_bounded_(j);
+    double& qdb = qd_bounded_(j);
+    qb = std::clamp(q, limits.lower, limits.upper);
+    qdb = std::clamp(qd, -limits.velocity, limits.velocity);
+    if ((qb >= limits.upper && qdb > 0.0) || (qb <= limits.lower && qdb < 0.0)) qdb = 0.0;
+    outside = outside || qb != q || qdb != qd;
+  }
+  if (outside) place_bodies(q_bounded_, &qd_bounded_);
+  return true;
 }
 
 void ArmSimulator::near_callback(void* data, dGeomID o1, dGeomID o2) {

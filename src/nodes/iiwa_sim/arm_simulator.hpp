@@ -26,12 +26,36 @@
 // contact normal (a sphere centred on a cylinder's axis), the push is along the line between the
 // two centres. Collisions between arm links are ignored.
 //
+// Bounded physics (README, "The simulator's physics"): whatever touches the arm, no joint passes a
+// position limit or runs faster than its velocity limit.
+// - A contact's depth correction is at most kMaxCorrectingVelocity
+//   (dWorldSetContactMaxCorrectingVel), which bounds a deep contact's push to about
+//   kMaxCorrectingVelocity (dt kp + kd) per contact point instead of kp * depth.
+// - After every step the joints are projected onto their bounds: a q outside [lower, upper] is
+//   clamped onto the limit, qd to +-velocity limit (0 pointing out of a limit it sits on), and the
+//   bodies are placed at that (q, qd). This stands for the drives' saturation: an external push
+//   does not drive the real iiwa's joints past their limits either.
+// - Overlap rule: add_or_update_obstacle refuses (kOverlaps) a live obstacle whose sphere overlaps
+//   a link's capsule (SerialChain::capsules, the planner's geometry) at the arm's current pose;
+//   nothing changes, refusal() names the link and the depth. A moving obstacle may still sweep
+//   into the arm later: the two bounds above hold then. Permanent (configured) obstacles are not
+//   checked.
+// - ODE's failures never abort: its error and debug handlers (dSetErrorHandler, dSetDebugHandler,
+//   called from inside dCollide / dWorldStep on an internal assertion) format the message and
+//   longjmp back to step(), which abandons the interrupted ODE world (leaked once: destroying it
+//   asserts), builds a new one at the last good pose at rest and latches the fault: from then on
+//   the arm is held there (q frozen, qd 0, commands ignored) and SimState::fault holds ODE's
+//   message. A non-finite state after a step is the same fault. ODE's warnings (dSetMessageHandler)
+//   are counted, not printed. The longjmp skips ODE's own frames: nothing of that world is used
+//   again.
+//
 // Real-time use: after construction nothing here allocates (ODE's step arena is reused after the
 // first steps; contact joints come from a joint group emptied every step), throws or does I/O.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <ode/ode.h>
@@ -76,6 +100,9 @@ struct SimState {
   // surface, the planner's own geometry; negative when they overlap, +infinity without obstacles.
   double tip_clearance = INFINITY;
   double arm_clearance = INFINITY;
+  // Empty unless the physics failed (ODE's error or a non-finite state): then the arm is held.
+  const char* fault = "";
+  std::int64_t ode_warnings = 0;  // ODE's messages (dMessage) so far
 };
 
 struct CommandOutcome {
@@ -86,6 +113,7 @@ struct CommandOutcome {
 struct StepEvents {
   bool watchdog_engaged = false;  // the watchdog engaged during this step
   int obstacles_expired = 0;
+  bool fault = false;  // the physics failed during this step (SimState::fault says why)
 };
 
 // The limit guard for one joint: v (rad/s) limited so that the joint can brake to a stop at the
@@ -96,10 +124,11 @@ double guard_velocity(double v, double q, double lower, double upper, double dt,
 
 class ArmSimulator {
  public:
-  static constexpr double kGravity = 9.81;            // m/s^2, along -z
-  static constexpr double kLimitTolerance = 1e-4;     // rad, "at the limit"
-  static constexpr double kLimitDeceleration = 10.0;  // rad/s^2, braking before a limit
-  static constexpr int kMaxContactPoints = 8;         // per geometry pair and step
+  static constexpr double kGravity = 9.81;               // m/s^2, along -z
+  static constexpr double kLimitTolerance = 1e-4;        // rad, "at the limit"
+  static constexpr double kLimitDeceleration = 10.0;     // rad/s^2, braking before a limit
+  static constexpr int kMaxContactPoints = 8;            // per geometry pair and step
+  static constexpr double kMaxCorrectingVelocity = 1.0;  // m/s, of a contact's depth correction
 
   // Throws std::invalid_argument naming the parameter: dt <= 0, watchdog_timeout <= 0,
   // contact_stiffness <= 0, contact_damping < 0, contact_friction < 0, initial_q of the wrong size
@@ -122,9 +151,13 @@ class ArmSimulator {
   // throws std::invalid_argument when invalid or when the simulator holds ObstacleSet::kCapacity.
   void add_permanent_obstacle(const Obstacle& obstacle);
   // ObstacleSet::update: the live obstacle `id` at obstacle.position at `now` (s, the clock of the
-  // lifetimes), expiring when not refreshed for more than `lifetime` s (0: never).
+  // lifetimes), expiring when not refreshed for more than `lifetime` s (0: never). kOverlaps
+  // (nothing changed) when the sphere overlaps a link's capsule at the current pose.
   ObstacleUpdate add_or_update_obstacle(int id, const Obstacle& obstacle, double lifetime,
                                         double now);
+  // Why an update was refused: "overlaps iiwa_link_7 by 0.0312 m" for the latest kOverlaps,
+  // to_string(update) otherwise.
+  std::string refusal(ObstacleUpdate update) const;
   bool remove_obstacle(int id);  // false when no live obstacle has that id
   void remove_all_obstacles();   // the live ones: permanent obstacles stay
 
@@ -133,8 +166,18 @@ class ArmSimulator {
 
  private:
   static void near_callback(void* data, dGeomID o1, dGeomID o2);
+  // The ODE world, spaces, bodies, hinges and obstacle geoms, at pose q at rest; and their end.
+  void build_world(const Eigen::VectorXd& q);
+  void destroy_world();
+  // Collision and the ODE step under the error trap: false when ODE reported an error.
+  bool advance();
+  void hold_after_fault(const char* reason);
+  // Joints back onto their position and velocity limits (see "Bounded physics"); false (nothing
+  // changed) when ODE's state is not finite.
+  bool project_onto_limits();
   void collide(dGeomID arm_geom, dGeomID obstacle_geom);
-  void place_bodies(const Eigen::VectorXd& q);
+  // Bodies at joint positions q, with joint velocities qd (at rest when qd is null).
+  void place_bodies(const Eigen::VectorXd& q, const Eigen::VectorXd* qd = nullptr);
   void place_obstacles(double now);
   // From the bodies after a step, with the obstacles at time t (s, the lifetime clock).
   void update_state(double t);
@@ -159,6 +202,12 @@ class ArmSimulator {
   std::array<dContact, kMaxContactPoints> contacts_{};
   ObstacleSet obstacles_{3};
   SimState state_;
+  Eigen::VectorXd q_bounded_;  // N, scratch of project_onto_limits
+  Eigen::VectorXd qd_bounded_;
+  bool faulted_ = false;
+  std::array<char, 256> fault_text_{};
+  int overlap_frame_ = 0;  // of the latest kOverlaps: the link's frame and the depth (m)
+  double overlap_depth_ = 0.0;
   double contact_erp_ = 0.0;  // ERP and CFM of a spring-damper contact (ODE manual, "Soft ERP")
   double contact_cfm_ = 0.0;
 };

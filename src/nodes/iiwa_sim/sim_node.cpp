@@ -201,6 +201,7 @@ class SimNode {
                  "arm\n",
                  config_.watchdog_timeout, state.sim_time);
     }
+    if (events.fault) log_.print(stderr, "iiwa-sim: physics fault: %s\n", state.fault);
     if (events.obstacles_expired > 0) {
       log_.print(stderr, "iiwa-sim: %d obstacle(s) expired at t = %.3f s\n",
                  events.obstacles_expired, state.sim_time);
@@ -250,6 +251,7 @@ class SimNode {
     status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
     status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
     status_.contact_links = state.contact_links;
+    if (status_.fault != state.fault) status_.fault = state.fault;  // allocates only on a fault
     if (drop_this_status()) return false;
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
@@ -389,6 +391,7 @@ class SimNode {
     }
     void remove(int id) { sim.remove_obstacle(id); }
     void remove_all_live() { sim.remove_all_obstacles(); }
+    std::string refusal(ObstacleUpdate update) const { return sim.refusal(update); }
   };
 
   void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
