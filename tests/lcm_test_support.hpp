@@ -48,8 +48,7 @@ class LimitCheck {
           std::fabs(status.joint_velocity_estimated[j]) / chain_.velocity_limits()[j];
       min_margin_ = std::min(min_margin_, margin);
       max_ratio_ = std::max(max_ratio_, ratio);
-      if (!(margin >= -kPositionTolerance) ||
-          (check_velocity_ && !(ratio <= 1.0 + kVelocityTolerance))) {
+      if (!(margin >= -kPositionTolerance) || !(ratio <= 1.0 + kVelocityTolerance)) {
         std::fprintf(stderr,
                      "status utime %lld: joint %d at %.9f rad (limits [%g, %g]), %.9f rad/s (limit "
                      "%g): past a limit\n",
@@ -61,10 +60,6 @@ class LimitCheck {
     }
   }
 
-  // For a test that pushes the arm with an obstacle on purpose: an external force may move a
-  // joint faster than its motor's limit, so only positions are checked from now on.
-  void allow_pushed_arm() { check_velocity_ = false; }
-
   double min_margin() const { return min_margin_; }  // rad, over every status checked
   double max_ratio() const { return max_ratio_; }    // |velocity| / limit, over the same
 
@@ -72,7 +67,6 @@ class LimitCheck {
   SerialChain chain_;
   double min_margin_ = INFINITY;
   double max_ratio_ = 0.0;
-  bool check_velocity_ = true;
 };
 
 // Subscribes IIWA_STATUS and PLANNER_STATE on construction (before the nodes start, so that the

@@ -1,5 +1,6 @@
-// The simulator's step allocates nothing once running: commands, obstacle updates, contacts
-// (with contact joints) and ODE's world step, counted at the malloc level.
+// The simulator's step allocates nothing once running: commands, obstacle updates (accepted and
+// refused by the overlap rule), contacts (with contact joints), ODE's world step and the
+// projection onto the joint limits, counted at the malloc level.
 #include "allocation_counter.hpp"
 #include "common/drake_iiwa.hpp"
 #include "iiwa_sim/drake_driver.hpp"
@@ -15,12 +16,17 @@ void step_allocates_nothing(void**) {
   obstacle.position = dmpfield::test::link4_origin();
   obstacle.radius = 0.1;
   obstacle.velocity = Eigen::Vector3d(0.0, 0.0, 0.05);
+  sim.add_permanent_obstacle(obstacle);  // in contact: permanent obstacles are not refused
+  dmpfield::Obstacle away = obstacle;
+  away.position.x() += 0.5;
   Eigen::VectorXd v = Eigen::VectorXd::Zero(7);
   v(0) = 0.2;
   const auto tick = [&] {
     const double now = sim.state().sim_time;
     sim.command_velocities(v.data(), sim.state().steps, now);
-    sim.add_or_update_obstacle(1, obstacle, 0.0, now);
+    assert_true(sim.add_or_update_obstacle(1, obstacle, 0.0, now) ==
+                dmpfield::ObstacleUpdate::kOverlaps);
+    sim.add_or_update_obstacle(2, away, 0.0, now);
     sim.step(now);
   };
   for (int i = 0; i < 200; ++i) tick();  // ODE sizes its step arena in the first steps

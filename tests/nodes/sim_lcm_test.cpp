@@ -7,6 +7,7 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -215,17 +216,38 @@ void joint_stays_within_its_limit(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
-void obstacle_on_the_arm_produces_contacts(void**) {
+// The overlap rule: an obstacle that would start inside the arm is refused and counted.
+void obstacle_inside_the_arm_is_refused(void**) {
   SimClient client;
-  client.limits().allow_pushed_arm();  // the sphere appears inside the arm and pushes it
   ChildProcess sim = start_sim("");
   assert_true(client.next_status());
   client.obstacles({sphere_obstacle(5, kOnTheArm, 0.1)});
   std::vector<iiwa_status_t> log;
   client.drive(zeros(), 20, &log);
-  assert_true(log.front().num_contacts > 0);
-  assert_true(log.front().contact_links != 0);
-  assert_int_equal(log.front().num_obstacles, 1);
+  assert_int_equal(log.back().obstacles_rejected, 1);
+  assert_int_equal(log.back().num_obstacles, 0);
+  assert_int_equal(log.back().contacts_total, 0);
+  assert_string_equal(log.back().fault.c_str(), "");
+  assert_int_equal(sim.stop(), 0);
+}
+
+// A sphere sent 0.3 m from the arm moving at 2 m/s sweeps into it: contacts, reported per link.
+void obstacle_on_the_arm_produces_contacts(void**) {
+  SimClient client;  // every status is checked against the limits: the push is bounded
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  std::array<double, 3> start = kOnTheArm;
+  start[0] += 0.3;
+  obstacle_t moving = sphere_obstacle(5, start, 0.1);
+  moving.velocity[0] = -2.0;
+  client.obstacles({moving});
+  std::vector<iiwa_status_t> log;
+  client.drive(zeros(), 300, &log);
+  const auto touching = std::find_if(log.begin(), log.end(),
+                                     [](const iiwa_status_t& s) { return s.num_contacts > 0; });
+  assert_true(touching != log.end());
+  assert_true(touching->contact_links != 0);
+  assert_int_equal(log.back().num_obstacles, 1);
   assert_true(log.back().contacts_total >= 20);
   obstacle_t removal{};
   removal.id = 5;
@@ -314,6 +336,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(invalid_commands_are_rejected),
     cmocka_unit_test(velocity_beyond_limit_is_clamped),
     cmocka_unit_test(joint_stays_within_its_limit),
+    cmocka_unit_test(obstacle_inside_the_arm_is_refused),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
     cmocka_unit_test(invalid_obstacles_are_rejected),
     cmocka_unit_test(full_stderr_does_not_block_the_loop))
