@@ -44,7 +44,9 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
       M_llt_(n_),
       X_(n_, kMaxActive),
       q0_(n_),
-      q_dot_(n_) {
+      q_dot_(n_),
+      axes_(3, n_),
+      origins_(3, n_) {
   settings_.validate();
   if (max_obstacles < 1) {
     throw std::invalid_argument("ArmAvoidance: max_obstacles = " + std::to_string(max_obstacles) +
@@ -53,6 +55,7 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
   const int capsules = static_cast<int>(chain.capsules().size());
   A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles), n_);
   b_ = Eigen::VectorXd::Zero(A_.rows());
+  violation_ = Eigen::VectorXd::Zero(A_.rows());
 }
 
 void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
@@ -63,6 +66,11 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
   closest_frame_ = -1;
   frame_clearance_.setConstant(INFINITY);
   const double d_s = settings_.safety_distance;
+  for (int j = 0; j < n_; ++j) {
+    const Eigen::Isometry3d& X_WJ = frame_pose(data, chain.joint_frame(j));
+    axes_.col(j) = X_WJ.linear() * chain.joint_axis(j);
+    origins_.col(j) = X_WJ.translation();
+  }
   for (const LinkCapsule& capsule : chain.capsules()) {
     const Eigen::Isometry3d& X_WL = frame_pose(data, capsule.frame);
     const Eigen::Vector3d a = X_WL * capsule.a;
@@ -83,9 +91,7 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       auto row = A_.row(rows_);
       row.setZero();
       for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
-        const Eigen::Isometry3d& X_WJ = frame_pose(data, chain.joint_frame(j));
-        const Eigen::Vector3d axis = X_WJ.linear() * chain.joint_axis(j);
-        row[j] = axis.dot((contact.point - X_WJ.translation()).cross(contact.normal));
+        row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
       }
       const double approach = contact.normal.dot(obstacle.velocity.head<3>());
       b_[rows_] = approach +
@@ -96,9 +102,6 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
 }
 
 void ArmAvoidance::solve(int active) {
-  for (int i = 0; i < active; ++i) X_.col(i) = A_.row(active_[i]).transpose();
-  auto X = X_.leftCols(active);
-  M_llt_.solveInPlace(X);
   S_.resize(active, active);
   lambda_.resize(active);
   for (int i = 0; i < active; ++i) {
@@ -118,14 +121,16 @@ void ArmAvoidance::solve(int active) {
 
 int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
                           const std::vector<bool>& frozen, Eigen::Ref<Eigen::VectorXd> q_dot) {
+  // The most violated inequality at v that is not active, -1 when none is.
   const auto most_violated = [this](const Eigen::VectorXd& v, int active) {
+    violation_.head(rows_) = b_.head(rows_);
+    violation_.head(rows_).noalias() -= A_.topRows(rows_) * v;
+    for (int i = 0; i < active; ++i) violation_[active_[i]] = 0.0;
     int worst = -1;
     double worst_violation = kViolationTolerance;
     for (int r = 0; r < rows_; ++r) {
-      if (std::find(active_, active_ + active, r) != active_ + active) continue;
-      const double violation = b_[r] - A_.row(r).dot(v);
-      if (violation > worst_violation) {
-        worst_violation = violation;
+      if (violation_[r] > worst_violation) {
+        worst_violation = violation_[r];
         worst = r;
       }
     }
@@ -151,8 +156,12 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
   for (int iteration = 0; iteration < 4 * kMaxActive; ++iteration) {
     const int worst = most_violated(q_dot_, active);
     if (worst < 0 || active == capacity) break;
-    active_[active++] = worst;
-    solve(active);
+    // X's columns follow active_: M^-1 a^T of each active inequality.
+    active_[active] = worst;
+    X_.col(active) = A_.row(worst).transpose();
+    auto column = X_.col(active);
+    M_llt_.solveInPlace(column);
+    solve(++active);
     // An inequality whose multiplier turned negative pulls the solution toward its bound: drop it.
     int most_negative = -1;
     for (int i = 0; i < active; ++i) {
@@ -161,7 +170,9 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
       }
     }
     if (most_negative >= 0 && dropped < kMaxActive) {
-      active_[most_negative] = active_[--active];
+      --active;
+      active_[most_negative] = active_[active];
+      X_.col(most_negative) = X_.col(active);
       ++dropped;
       if (active > 0) {
         solve(active);

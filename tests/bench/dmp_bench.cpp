@@ -1,11 +1,15 @@
-// Benchmarks: prints how long the library's real-time calls and the learning take on this machine.
-// Not a test (timing depends on the machine and its load): run build/bin/dmp-bench.
+// Benchmarks: prints how long the library's real-time calls, the learning, the planner's tick and
+// the simulator's step take on this machine; with --json the last line is one JSON object of
+// them (README "Speed" names the keys). Not a test (timing depends on the machine and its load):
+// run build/bin/dmp-bench.
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/command_line.hpp"
@@ -14,7 +18,13 @@
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
+#include "dmpfield/kinematics/forward_kinematics.hpp"
+#include "dmpfield/kinematics/jacobian.hpp"
+#include "dmpfield/planner/arm_avoidance.hpp"
 #include "dmpfield/planner/planner.hpp"
+#include "iiwa_sim/arm_model.hpp"
+#include "iiwa_sim/arm_simulator.hpp"
+#include "planner/planner_support.hpp"
 
 using namespace dmpfield;
 
@@ -38,103 +48,225 @@ double per_call_ns(int calls, int repeats, const std::function<void()>& f) {
   return batches[batches.size() / 2];
 }
 
-void report(const char* what, double ns) { std::printf("%-58s %10.1f ns\n", what, ns); }
+// One line of the human-readable table.
+void report(const char* what, double ns) { std::printf("%-66s %10.1f ns\n", what, ns); }
+
+// The JSON line's keys and values, in order (us per call, ms for *_fit_ms).
+std::vector<std::pair<std::string, double>> g_json;
+
+void keep(const char* key, const char* what, double ns, bool milliseconds = false) {
+  report(what, ns);
+  g_json.emplace_back(key, ns * (milliseconds ? 1e-6 : 1e-3));
+}
+
+// The workloads of movement_primitives' own examples: 7-D sin(t) over 10 s at 1 kHz (10 001
+// samples a dimension), N basis functions a dimension; learning and one 1 ms step.
+void joint7(int n_basis, const char* step_key, const char* fit_key) {
+  DmpParameters p;
+  p.n_basis = n_basis;
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(7);
+  const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(7);
+  const Trajectory demo = sine_trajectory(ones, ones / (2 * M_PI), zeros, zeros, 10.0, 0.001);
+  const std::string n = std::to_string(n_basis);
+  keep(fit_key, ("learn 7-D, N " + n + ", 10001 samples of sin(t)").c_str(),
+       per_call_ns(3, 7, [&] { DiscreteDmp dmp(p, demo); }), true);
+  const DiscreteDmp dmp(p, demo);
+  DiscreteDmpRollout rollout(dmp);
+  keep(step_key, ("step 7-D, N " + n).c_str(), per_call_ns(100000, 7, [&] {
+         if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
+         rollout.step(0.001);
+       }));
+}
+
+// `count` dynamic-field obstacles (Park 2008, lambda 20) 5 to 20 cm beside the straight line of
+// the 6-DOF workload, so that every one acts on the state as it passes.
+std::vector<Obstacle> obstacles_along_the_line(int count) {
+  std::vector<Obstacle> obstacles;
+  for (int k = 0; k < count; ++k) {
+    const double s = (k + 0.5) / count;
+    const Eigen::Vector3d side(std::cos(2.4 * k), 0.0, std::sin(2.4 * k));
+    Obstacle obstacle;
+    obstacle.position =
+        Eigen::Vector3d(0.4 - 0.6 * s, -0.2 + 0.6 * s, 0.8 + 0.2 * s) + (0.05 + 0.15 * s) * side;
+    obstacle.velocity = Eigen::Vector3d::Zero();
+    obstacle.radius = 0.02;
+    obstacle.lambda = 20.0;
+    obstacles.push_back(obstacle);
+  }
+  return obstacles;
+}
+
+// The 6-DOF workload: a straight line from [0.4, -0.2, 0.8] to [-0.2, 0.4, 1.0] at constant
+// speed and constant orientation, 10 001 samples over 10 s; N 100.
+void cart6() {
+  DmpParameters p;
+  p.n_basis = 100;
+  Trajectory position;
+  position.t = Eigen::VectorXd::LinSpaced(10001, 0.0, 10.0);
+  position.y.resize(10001, 3);
+  const Eigen::Vector3d start(0.4, -0.2, 0.8), goal(-0.2, 0.4, 1.0);
+  for (int i = 0; i < 10001; ++i) {
+    position.y.row(i) = (start + (goal - start) * (position.t[i] / 10.0)).transpose();
+  }
+  const Eigen::Quaterniond q0 =
+      Eigen::Quaterniond(0.68512454, -0.17494102, 0.68512454, -0.17494102).normalized();
+  const OrientationTrajectory orientation =
+      slerp_trajectory(q0, q0, 10.0, 0.001, SlerpTimeLaw::kLinear);
+  keep("cart6_N100_fit_ms", "learn 6-DOF, N 100, 10001 samples of a line",
+       per_call_ns(3, 7, [&] { PoseDmp dmp(p, position, orientation); }), true);
+  const PoseDmp dmp(p, position, orientation);
+  PoseDmpRollout rollout(dmp);
+  const auto restart = [&] {
+    if (rollout.time() > 10.0) {
+      rollout.reset(start, Eigen::Vector3d::Zero(), q0, Eigen::Vector3d::Zero());
+    }
+  };
+  keep("cart6_N100_step_us", "step 6-DOF (position + quaternion), N 100",
+       per_call_ns(100000, 7, [&] {
+         restart();
+         rollout.step(0.001);
+       }));
+  const std::vector<Obstacle> obstacles = obstacles_along_the_line(10);
+  Eigen::VectorXd C(3);
+  keep("cart6_N100_obstacles10_step_us", "step 6-DOF, N 100, 10 dynamic-field obstacles",
+       per_call_ns(100000, 7, [&] {
+         restart();
+         obstacle_coupling(obstacles.data(), 10, rollout.position().position(),
+                           rollout.position().velocity(), C);
+         rollout.step(0.001, C);
+       }));
+}
+
+// The planner's tick in config/iiwa_6dof.yaml with `count` live obstacles 5 cm from the links
+// at the start configuration (test::obstacles_near_the_arm; the live-obstacle field acts on the
+// flange too), from the end of the approach on.
+double planner_tick_ns(int count, bool avoidance) {
+  PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
+  config.planner.arm_avoidance.enabled = avoidance;
+  Planner planner(config);
+  Eigen::VectorXd q = planner.start_configuration();
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+  const std::vector<Obstacle> near = test::obstacles_near_the_arm(planner, q, count);
+  for (int i = 0; i < count; ++i) planner.obstacles().update(i, near[i], 0.0, 0.0);
+  for (int k = 0; k < 600; ++k) planner.tick(q, dq);  // through the approach
+  return per_call_ns(1000, 7, [&] {
+    const PlannerOutput& out = planner.tick(q, dq);
+    dq = out.joint_velocity;
+    q += dq * planner.period();
+  });
+}
+
+// The whole-arm avoidance alone (measure and enforce) for `count` obstacles near the links at
+// the start configuration, some inside the safety distance so that the active set works.
+double arm_avoidance_ns(int count) {
+  const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
+  const Planner planner(config);
+  const SerialChain& chain = planner.chain();
+  ChainData data(chain);
+  const Eigen::VectorXd q = planner.start_configuration();
+  forward_kinematics(chain, data, q);
+  std::vector<Obstacle> obstacles = test::obstacles_near_the_arm(planner, q, count);
+  for (int i = 0; i < count; i += 5) obstacles[i].velocity = Eigen::Vector3d(0.0, 0.0, 0.3);
+  ArmAvoidance avoidance(chain, config.planner.arm_avoidance, count);
+  const std::vector<bool> frozen(7, false);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 7);
+  frame_jacobian(chain, data, chain.tip_frame(), Eigen::Vector3d::Zero(), J);
+  Eigen::VectorXd v(7);
+  return per_call_ns(2000, 7, [&] {
+    avoidance.measure(chain, data, obstacles.data(), count);
+    v.setConstant(0.3);
+    avoidance.enforce(&J, frozen, v);
+  });
+}
+
+// One iiwa-sim physics step (ODE, collision checking, clearances) with 16 obstacles 5 cm from
+// the links, the arm moving.
+double sim_step_ns() {
+  const sim::ArmModel model =
+      sim::load_arm_model(data_dir() + "/robots/iiwa14.urdf", "iiwa_link_0", "iiwa_link_ee");
+  const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
+  const Planner planner(config);
+  sim::SimParameters parameters;
+  parameters.initial_q = planner.start_configuration();
+  sim::ArmSimulator simulator(model, parameters);
+  for (const Obstacle& obstacle : test::obstacles_near_the_arm(planner, parameters.initial_q, 16)) {
+    simulator.add_permanent_obstacle(obstacle);
+  }
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(7, 0.05);
+  return per_call_ns(1000, 7, [&] {
+    const double now = simulator.state().sim_time;
+    if (simulator.state().steps % 2000 == 0) v = -v;
+    simulator.command_velocities(v.data(), simulator.state().steps, now);
+    simulator.step(now);
+  });
+}
 
 }  // namespace
 
 constexpr char kUsage[] =
-    "usage: dmp-bench [--help]\n"
-    "Prints how long the library's real-time calls and the learning take on this machine (median\n"
-    "of 7 batches, per call); the planner tick runs config/iiwa_6dof_obstacle.yaml of the data\n"
-    "folder. Exit codes: 0 done, 2 bad command line or configuration.\n";
+    "usage: dmp-bench [--json] [--help]\n"
+    "Prints how long the library's real-time calls, the learning, the planner's tick and the\n"
+    "simulator's step take on this machine (median of 7 batches, per call); the planner runs\n"
+    "config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of the data folder. --json: the last line\n"
+    "is one JSON object of the medians (us, *_fit_ms in ms). Exit codes: 0 done, 2 bad command\n"
+    "line or configuration.\n";
 
 int main(int argc, char** argv) {
+  bool json = false;
   try {
-    const nodes::CommandLine command_line(argc, argv, {}, {"--help"});
+    const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
     }
+    json = command_line.has("--json");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-bench", e.what(), kUsage).c_str());
     return 2;
   }
   std::printf("dmp-bench: median of 7 batches, per call\n");
-  {
-    DmpParameters p;
-    p.alpha_z = 50;
-    p.n_basis = 100;
-    const Trajectory demo =
-        min_accel_trajectory(Eigen::Vector2d(-3, 2), Eigen::Vector2d(3, -2), Eigen::Vector2d(-1, 0),
-                             Eigen::Vector2d(0, 0), 5.0, 0.001);
-    report("learn 2-D, N 100, 5001 samples", per_call_ns(5, 7, [&] { DiscreteDmp dmp(p, demo); }));
-    const DiscreteDmp dmp(p, demo);
-    DiscreteDmpRollout rollout(dmp);
-    report("step 2-D, N 100", per_call_ns(100000, 7, [&] {
-             if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
-             rollout.step(0.001);
-           }));
-    Obstacle obstacle;
-    obstacle.position = Eigen::Vector2d(-0.5, 0);
-    obstacle.velocity = Eigen::Vector2d(0, 0);
-    Eigen::VectorXd C(2);
-    report("step 2-D, N 100, with a dynamic-field obstacle", per_call_ns(100000, 7, [&] {
-             if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
-             obstacle_coupling(&obstacle, 1, rollout.position(), rollout.velocity(), C);
-             rollout.step(0.001, C);
-           }));
-  }
-  {
-    DmpParameters p;
-    p.alpha_z = 10;
-    p.alpha_x = 0.5;
-    p.n_basis = 1000;
-    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(7);
-    const Trajectory demo = sine_trajectory(ones, ones / (2 * M_PI), Eigen::VectorXd::Zero(7),
-                                            Eigen::VectorXd::Zero(7), 1.5 * M_PI, 0.001);
-    report("learn 7-D, N 1000, 4713 samples", per_call_ns(3, 7, [&] { DiscreteDmp dmp(p, demo); }));
-    const DiscreteDmp dmp(p, demo);
-    DiscreteDmpRollout rollout(dmp);
-    report("step 7-D, N 1000", per_call_ns(100000, 7, [&] {
-             if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
-             rollout.step(0.001);
-           }));
-  }
-  {
-    DmpParameters p;
-    p.alpha_z = 20;
-    p.alpha_x = 0.5;
-    p.n_basis = 100;
-    const Trajectory position =
-        min_accel_trajectory(Eigen::Vector3d(0.4, -0.2, 0.8), Eigen::Vector3d(-0.2, 0.4, 1.0),
-                             Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 10.0, 0.001);
-    const OrientationTrajectory orientation = slerp_trajectory(
-        Eigen::Quaterniond(0.68512454, -0.17494102, 0.68512454, -0.17494102).normalized(),
-        Eigen::Quaterniond(0.9689, 0.2474, -0.1, 0.1).normalized(), 10.0, 0.001,
-        SlerpTimeLaw::kCubic);
-    report("learn 6-DOF, N 100, 10001 samples",
-           per_call_ns(3, 7, [&] { PoseDmp dmp(p, position, orientation); }));
-    const PoseDmp dmp(p, position, orientation);
-    PoseDmpRollout rollout(dmp);
-    report("step 6-DOF (position + quaternion), N 100", per_call_ns(100000, 7, [&] {
-             if (rollout.time() > 20.0) {
-               rollout.reset(Eigen::Vector3d(0.4, -0.2, 0.8), Eigen::Vector3d::Zero(),
-                             dmp.orientation().demo_start(), Eigen::Vector3d::Zero());
-             }
-             rollout.step(0.001);
-           }));
-  }
+  joint7(100, "joint7_N100_step_us", "joint7_N100_fit_ms");
+  joint7(1000, "joint7_N1000_step_us", "joint7_N1000_fit_ms");
+  cart6();
   {
     const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof_obstacle.yaml");
     Planner planner(config);
     Eigen::VectorXd q = planner.start_configuration();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
     for (int k = 0; k < 1000; ++k) planner.tick(q, dq);  // through the approach
-    report("planner tick: 6-DOF DMP + obstacle + FK + Jacobian + DLS", per_call_ns(10000, 7, [&] {
-             const PlannerOutput& out = planner.tick(q, dq);
-             dq = out.joint_velocity;
-             q += dq * planner.period();
-           }));
+    keep("planner_tick_us", "planner tick: 6-DOF DMP + obstacle + FK + Jacobian + DLS",
+         per_call_ns(10000, 7, [&] {
+           const PlannerOutput& out = planner.tick(q, dq);
+           dq = out.joint_velocity;
+           q += dq * planner.period();
+         }));
+  }
+  keep("planner_tick_whole_arm_obstacles16_us", "planner tick, arm avoidance, 16 obstacles",
+       planner_tick_ns(16, true));
+  for (int count : {1, 64}) {
+    const std::string key = "planner_tick_whole_arm_obstacles" + std::to_string(count) + "_us";
+    const std::string what = "planner tick, arm avoidance, " + std::to_string(count) + " obstacles";
+    const double ns = planner_tick_ns(count, true);
+    report(what.c_str(), ns);
+    g_json.emplace_back(key, ns * 1e-3);
+  }
+  for (int count : {1, 16, 64, 256}) {
+    const std::string key = "arm_avoidance_obstacles" + std::to_string(count) + "_us";
+    const std::string what =
+        "arm avoidance alone (measure + enforce), " + std::to_string(count) + " obstacles";
+    const double ns = arm_avoidance_ns(count);
+    report(what.c_str(), ns);
+    g_json.emplace_back(key, ns * 1e-3);
+  }
+  keep("planner_tick_obstacles16_avoidance_off_us", "planner tick, arm avoidance off, 16 obstacles",
+       planner_tick_ns(16, false));
+  keep("sim_step_us", "iiwa-sim physics step, 16 obstacles", sim_step_ns());
+  if (json) {
+    std::printf("{");
+    for (std::size_t i = 0; i < g_json.size(); ++i) {
+      std::printf("%s\"%s\": %.4g", i ? ", " : "", g_json[i].first.c_str(), g_json[i].second);
+    }
+    std::printf("}\n");
   }
   return 0;
 }

@@ -1,5 +1,7 @@
 # Benchmarks print numbers; they are built (build/bin/dmp-bench) but are not ctest tests.
-if(TARGET dmpfield_planner)
+if(TARGET dmpfield_planner AND TARGET dmpfield_iiwa_sim)
   add_executable(dmp-bench ${PROJECT_SOURCE_DIR}/tests/bench/dmp_bench.cpp)
-  target_link_libraries(dmp-bench PRIVATE dmpfield_planner dmpfield_command_line dmpfield_warnings)
+  target_include_directories(dmp-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(dmp-bench
+    PRIVATE dmpfield_planner dmpfield_iiwa_sim dmpfield_command_line dmpfield_warnings)
 endif()

@@ -68,7 +68,8 @@ class ArmAvoidance {
   int num_constraints() const { return rows_; }
 
  private:
-  void solve(int active);  // q_dot_ = q0_ + X lambda for the first `active` of active_
+  // lambda and q_dot_ = q0_ + X lambda for the first `active` of active_ (X's columns set).
+  void solve(int active);
 
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
@@ -92,6 +93,9 @@ class ArmAvoidance {
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
   Eigen::VectorXd q_dot_;
+  Eigen::Matrix3Xd axes_;      // joint axes in W, after measure
+  Eigen::Matrix3Xd origins_;   // joint origins in W
+  Eigen::VectorXd violation_;  // b - A q_dot of every inequality
 };
 
 }  // namespace dmpfield
