@@ -53,7 +53,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
-foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout obstacle-send iiwa-kin)
+foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout obstacle-send goal-send iiwa-kin)
   if(TARGET ${program})
     install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

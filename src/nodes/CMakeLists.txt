@@ -3,7 +3,7 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/CMakeLists.txt)
   add_subdirectory(common)
 endif()
-foreach(node iiwa_kin iiwa_sim dmp_planner obstacle_send dmp_rollout dmp_monitor)
+foreach(node iiwa_kin iiwa_sim dmp_planner obstacle_send goal_send dmp_rollout dmp_monitor)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${node}/CMakeLists.txt)
     add_subdirectory(${node})
   endif()

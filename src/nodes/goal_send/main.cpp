@@ -1,0 +1,68 @@
+// goal-send: publishes one planner_goal_t on PLANNER_GOAL, a new goal for dmp-planner's DMP.
+#include <time.h>
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/channels.hpp"
+#include "common/command_line.hpp"
+#include "common/message_checks.hpp"
+#include "dmpfield/planner_goal_t.hpp"
+
+namespace {
+
+constexpr char kUsage[] =
+    "usage: goal-send --position x,y,z [--orientation w,x,y,z] [--lcm-url URL]\n"
+    "Publishes one planner_goal_t on PLANNER_GOAL: the flange's new goal position (m, world)\n"
+    "and, optionally, orientation (unit quaternion, scalar first); without it the planner keeps\n"
+    "its orientation goal. Exit codes: 0 sent, 2 bad command line, 1 LCM failure.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dmpfield;
+  planner_goal_t goal{};
+  std::string url;
+  try {
+    const nodes::CommandLine command_line(argc, argv, {"--position", "--orientation", "--lcm-url"},
+                                          {"--help"});
+    if (command_line.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (!command_line.has("--position")) {
+      throw std::invalid_argument("--position: missing, expected x,y,z (m)");
+    }
+    const std::array<double, 3> position = command_line.vector3("--position", {0, 0, 0});
+    for (int i = 0; i < 3; ++i) goal.position[i] = position[i];
+    goal.orientation[0] = 1.0;
+    if (command_line.has("--orientation")) {
+      const std::vector<double> q =
+          nodes::parse_numbers("--orientation", command_line.text("--orientation", ""), 4);
+      for (int i = 0; i < 4; ++i) goal.orientation[i] = q[i];
+      goal.has_orientation = true;
+    }
+    const nodes::MessageCheck check = nodes::check_planner_goal(goal);
+    if (!check.ok()) throw std::invalid_argument(nodes::describe(check));
+    url = nodes::lcm_url(command_line);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "goal-send: %s\n", e.what());
+    return 2;
+  }
+  lcm::LCM lcm(url);
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  goal.utime = static_cast<std::int64_t>(now.tv_sec) * 1000000 + now.tv_nsec / 1000;
+  if (!lcm.good() || lcm.publish(nodes::kPlannerGoalChannel, &goal) != 0) {
+    std::fprintf(stderr, "goal-send: publishing %s failed (LCM URL '%s')\n",
+                 nodes::kPlannerGoalChannel, url.c_str());
+    return 1;
+  }
+  return 0;
+}
