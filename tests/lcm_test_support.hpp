@@ -106,6 +106,8 @@ class LcmTestBus {
   const planner_state_t& state() const { return state_; }
   bool has_status() const { return statuses_ > 0; }
   bool has_state() const { return states_ > 0; }
+  // The planner states seen, in order, each once per run of equal states (PLANNER_STATE codes).
+  const std::vector<std::int8_t>& state_sequence() const { return state_sequence_; }
   // Every status received from now on is appended to log (nullptr: none).
   void record(std::vector<iiwa_status_t>* log) { log_ = log; }
 
@@ -154,6 +156,9 @@ class LcmTestBus {
   void on_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
     assert_true(state_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) > 0);
     ++states_;
+    if (state_sequence_.empty() || state_sequence_.back() != state_.state) {
+      state_sequence_.push_back(state_.state);
+    }
   }
 
   lcm::LCM lcm_;
@@ -163,6 +168,7 @@ class LcmTestBus {
   long long statuses_ = 0;
   long long states_ = 0;
   std::vector<iiwa_status_t>* log_ = nullptr;
+  std::vector<std::int8_t> state_sequence_;
 };
 
 // An ADD_OR_UPDATE sphere of radius (m) at position (m, world).

@@ -137,6 +137,21 @@ Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
   return Status::kOk;
 }
 
+Status DiscreteDmpRollout::resume(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                                  const Eigen::Ref<const Eigen::VectorXd>& dy) {
+  if (!(std::isfinite(t) && t >= 0.0) || y.size() != dimensions() || dy.size() != dimensions() ||
+      !y.allFinite() || !dy.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  x_ = std::exp(-dmp_.parameters().alpha_x * t / tau_);
+  t_ = t;
+  y_ = y;
+  dy_ = dy;
+  z_ = tau_ * dy;
+  ddy_.setZero();
+  return Status::kOk;
+}
+
 Status DiscreteDmpRollout::set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal) {
   if (goal.size() != dimensions() || !goal.allFinite()) return Status::kInvalidArgument;
   goal_ = goal;

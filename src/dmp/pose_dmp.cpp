@@ -48,6 +48,21 @@ Status PoseDmpRollout::reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v
   return Status::kOk;
 }
 
+Status PoseDmpRollout::resume(double t, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
+                              const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) {
+  // Every check before any change: the position part must not move when the orientation fails.
+  const double norm = q0.coeffs().norm();
+  if (!(std::isfinite(t) && t >= 0.0) || !p0.allFinite() || !v0.allFinite() ||
+      !omega0.allFinite() || !(std::isfinite(norm) && std::fabs(norm - 1.0) <= 1e-5)) {
+    return Status::kInvalidArgument;
+  }
+  position_.resume(t, p0, v0);
+  orientation_.resume(t, q0, omega0);
+  x_ = position_.phase();
+  t_ = t;
+  return Status::kOk;
+}
+
 Status PoseDmpRollout::set_goal(const Eigen::Vector3d& position,
                                 const Eigen::Quaterniond& orientation) {
   const Eigen::Vector3d old_position = position_.goal();

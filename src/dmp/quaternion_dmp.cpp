@@ -86,6 +86,20 @@ Status QuaternionDmpRollout::reset(const Eigen::Quaterniond& q0, const Eigen::Ve
   return Status::kOk;
 }
 
+Status QuaternionDmpRollout::resume(double t, const Eigen::Quaterniond& q0,
+                                    const Eigen::Vector3d& omega0) {
+  if (!(std::isfinite(t) && t >= 0.0) || !is_unit(q0) || !omega0.allFinite()) {
+    return Status::kInvalidArgument;
+  }
+  x_ = std::exp(-dmp_.parameters().alpha_x * t / tau_);
+  t_ = t;
+  q_ = q0.normalized();
+  omega_ = omega0;
+  eta_ = tau_ * omega0;
+  domega_.setZero();
+  return Status::kOk;
+}
+
 Status QuaternionDmpRollout::set_goal(const Eigen::Quaterniond& goal) {
   if (!is_unit(goal)) return Status::kInvalidArgument;
   goal_ = goal.normalized();

@@ -25,6 +25,8 @@ const char* to_string(PlannerState state) {
       return "done";
     case PlannerState::kFault:
       return "fault";
+    case PlannerState::kHolding:
+      return "holding";
   }
   return "?";
 }
@@ -109,6 +111,9 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
       break;
     }
   }
+  // The demonstrated path, for resuming part-way: DMP time = time_scale * demonstration time.
+  demo_path_ = demo.position->y;
+  demo_times_ = time_scale_ * (demo.position->t.array() - demo.position->t[0]).matrix();
   for (const Obstacle& obstacle : config.obstacles) obstacles_.add_permanent(obstacle);
   timeout_ = settings_.timeout > 0.0 ? settings_.timeout : 3.0 * tau() + 10.0;
   if (settings_.start_configuration.size() != 0) {
@@ -198,24 +203,16 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
   measure(q);
   out_.velocity_scaled = false;
   out_.limit_guarded = false;
-  if (out_.state == PlannerState::kWaiting) {
-    if (settings_.start == StartMode::kMeasured) {
-      start_dmp(q);
+  if (out_.state == PlannerState::kHolding) {
+    out_.fault = "";
+    if (dmp_started_) {
+      double distance = 0.0;
+      resume_from_measured(q, nearest_demo_sample(q, &distance));
     } else {
-      if (settings_.start_configuration.size() == 0) compute_start_configuration(q);
-      if (out_.state != PlannerState::kFault) {
-        q_from_ = q;
-        double duration = 0.5;
-        for (int i = 0; i < n_; ++i) {
-          const double peak = settings_.approach_speed_fraction * chain_.velocity_limits()[i];
-          duration = std::max(duration, 1.875 * std::fabs(q_start_[i] - q[i]) / peak);
-        }
-        approach_duration_ = duration;
-        approach_time_ = 0.0;
-        out_.state = PlannerState::kApproaching;
-      }
+      out_.state = PlannerState::kWaiting;
     }
   }
+  if (out_.state == PlannerState::kWaiting) begin(q);
   switch (out_.state) {
     case PlannerState::kApproaching:
       approach(q, dq);
@@ -226,6 +223,7 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
       break;
     case PlannerState::kWaiting:
     case PlannerState::kFault:
+    case PlannerState::kHolding:
       out_.joint_velocity.setZero();
       break;
   }
@@ -235,6 +233,84 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
   clock_ += dt_;
   return out_;
+}
+
+const PlannerOutput& Planner::hold(const char* reason) {
+  obstacles_.expire(clock_);
+  if (out_.state == PlannerState::kApproaching || out_.state == PlannerState::kRunning ||
+      out_.state == PlannerState::kDone) {
+    out_.state = PlannerState::kHolding;
+    out_.fault = reason;
+  }
+  out_.joint_velocity.setZero();
+  out_.velocity_scaled = false;
+  out_.limit_guarded = false;
+  clock_ += dt_;
+  return out_;
+}
+
+int Planner::nearest_demo_sample(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 double* distance) const {
+  const bool joint = settings_.mode == ControlMode::kJoint;
+  int nearest = 0;
+  double best = INFINITY;
+  for (int k = 0; k < demo_path_.rows(); ++k) {
+    double d2 = 0.0;
+    for (int d = 0; d < demo_path_.cols(); ++d) {
+      const double e = demo_path_(k, d) - (joint ? q[d] : out_.measured_position[d]);
+      d2 += e * e;
+    }
+    if (d2 < best) {
+      best = d2;
+      nearest = k;
+    }
+  }
+  *distance = std::sqrt(best);
+  return nearest;
+}
+
+void Planner::begin(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  if (settings_.start == StartMode::kMeasured) {
+    start_dmp(q);
+    return;
+  }
+  double distance = 0.0;
+  const int sample = nearest_demo_sample(q, &distance);
+  if (demo_times_[sample] > 0.05 * tau() && distance <= settings_.reentry_distance) {
+    resume_from_measured(q, sample);
+    return;
+  }
+  if (settings_.start_configuration.size() == 0) compute_start_configuration(q);
+  if (out_.state == PlannerState::kFault) return;
+  q_from_ = q;
+  double duration = 0.5;
+  for (int i = 0; i < n_; ++i) {
+    const double peak = settings_.approach_speed_fraction * chain_.velocity_limits()[i];
+    duration = std::max(duration, 1.875 * std::fabs(q_start_[i] - q[i]) / peak);
+  }
+  approach_duration_ = duration;
+  approach_time_ = 0.0;
+  out_.state = PlannerState::kApproaching;
+}
+
+void Planner::resume_from_measured(const Eigen::Ref<const Eigen::VectorXd>& q, int sample) {
+  const double t = demo_times_[sample];
+  if (pose_rollout_) {
+    pose_rollout_->resume(t, out_.measured_position, Eigen::Vector3d::Zero(),
+                          out_.measured_orientation, Eigen::Vector3d::Zero());
+  } else {
+    // Buffers: an expression passed as an Eigen::Ref would allocate.
+    if (settings_.mode == ControlMode::kPosition) {
+      initial_position_ = out_.measured_position;
+    } else {
+      initial_position_ = q;
+    }
+    initial_velocity_.setZero();
+    rollout_->resume(t, initial_position_, initial_velocity_);
+  }
+  settled_ticks_ = 0;
+  dmp_started_ = true;
+  out_.state = PlannerState::kRunning;
 }
 
 void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -279,6 +355,7 @@ void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
     }
     rollout_->reset(initial_position_, initial_velocity_);
   }
+  dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
 

@@ -47,7 +47,9 @@ PlannerSettings parse_settings(const ConfigNode& section) {
                                "rest_tolerance",
                                "timeout",
                                "clearance_radius",
-                               "obstacle_defaults"});
+                               "obstacle_defaults",
+                               "status_timeout",
+                               "reentry_distance"});
   s.mode = section.choice("mode", s.mode,
                           {{"pose", ControlMode::kPose},
                            {"position", ControlMode::kPosition},
@@ -86,6 +88,9 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.clearance_radius =
       section.number("clearance_radius", s.clearance_radius, Range::non_negative());
   s.obstacle_defaults = parse_obstacle_defaults(section["obstacle_defaults"]);
+  s.status_timeout = section.number("status_timeout", s.status_timeout, Range::between(1e-3, 10.0));
+  s.reentry_distance =
+      section.number("reentry_distance", s.reentry_distance, Range::non_negative());
   return s;
 }
 

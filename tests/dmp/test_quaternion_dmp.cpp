@@ -148,20 +148,32 @@ static void bad_orientation_inputs_are_rejected(void**) {
   ASSERT_NEAR(angle_between(rollout.orientation(), kStart), 0.0, 1e-12);
 }
 
-static void pose_dmp_reproduces_the_6dof_motion(void**) {
-  // Report 2.3: position [0.4,-0.2,0.8] -> [-0.2,0.4,1], orientation as in 2.2.1; 10 s.
+// Report 2.3: position [0.4,-0.2,0.8] -> [-0.2,0.4,1], orientation as in 2.2.1; 10 s.
+struct SixDofExample {
   DmpParameters p;
-  p.alpha_z = 20.0;
-  p.alpha_x = 0.5;
-  p.n_basis = 100;
-  const Trajectory position =
-      min_accel_trajectory(Eigen::Vector3d(0.4, -0.2, 0.8), Eigen::Vector3d(-0.2, 0.4, 1.0),
-                           Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 10.0, 0.001);
-  const Eigen::Quaterniond q0 =
-      Eigen::Quaterniond(0.68512454, -0.17494102, 0.68512454, -0.17494102).normalized();
-  const Eigen::Quaterniond q1 = Eigen::Quaterniond(0.9689, 0.2474, -0.1, 0.1).normalized();
-  const OrientationTrajectory orientation =
-      slerp_trajectory(q0, q1, 10.0, 0.001, SlerpTimeLaw::kCubic);
+  Trajectory position;
+  Eigen::Quaterniond q0, q1;
+  OrientationTrajectory orientation;
+  SixDofExample() {
+    p.alpha_z = 20.0;
+    p.alpha_x = 0.5;
+    p.n_basis = 100;
+    position =
+        min_accel_trajectory(Eigen::Vector3d(0.4, -0.2, 0.8), Eigen::Vector3d(-0.2, 0.4, 1.0),
+                             Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 10.0, 0.001);
+    q0 = Eigen::Quaterniond(0.68512454, -0.17494102, 0.68512454, -0.17494102).normalized();
+    q1 = Eigen::Quaterniond(0.9689, 0.2474, -0.1, 0.1).normalized();
+    orientation = slerp_trajectory(q0, q1, 10.0, 0.001, SlerpTimeLaw::kCubic);
+  }
+};
+
+static void pose_dmp_reproduces_the_6dof_motion(void**) {
+  const SixDofExample example;
+  const DmpParameters& p = example.p;
+  const Trajectory& position = example.position;
+  const Eigen::Quaterniond& q0 = example.q0;
+  const Eigen::Quaterniond& q1 = example.q1;
+  const OrientationTrajectory& orientation = example.orientation;
   const PoseDmp dmp(p, position, orientation);
   PoseDmpRollout rollout(dmp);
   double worst_position = 0.0, worst_angle = 0.0;
@@ -184,10 +196,44 @@ static void pose_dmp_reproduces_the_6dof_motion(void**) {
   }
 }
 
+// resume() with a rollout's own state at 6 s continues exactly as the uninterrupted rollout
+// (phase, goal and start kept); with a bad value it changes nothing.
+static void pose_dmp_resumes_part_way(void**) {
+  const SixDofExample example;
+  const PoseDmp dmp(example.p, example.position, example.orientation);
+  PoseDmpRollout through(dmp);
+  for (int k = 0; k < 6000; ++k) through.step(0.001);
+  PoseDmpRollout resumed(dmp);
+  assert_int_equal(
+      resumed.resume(through.time(), through.position().position(), through.position().velocity(),
+                     through.orientation().orientation(), through.orientation().angular_velocity()),
+      Status::kOk);
+  ASSERT_NEAR(resumed.phase(), through.phase(), 1e-12);
+  for (int k = 0; k < 4000; ++k) {
+    through.step(0.001);
+    resumed.step(0.001);
+  }
+  ASSERT_NEAR((resumed.position().position() - through.position().position()).norm(), 0.0, 1e-9);
+  ASSERT_NEAR(
+      angle_between(resumed.orientation().orientation(), through.orientation().orientation()), 0.0,
+      1e-9);
+  const Eigen::Vector3d before = resumed.position().position();
+  const double time = resumed.time();
+  assert_int_equal(resumed.resume(1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                  Eigen::Quaterniond(2, 0, 0, 0), Eigen::Vector3d::Zero()),
+                   Status::kInvalidArgument);
+  assert_int_equal(resumed.resume(-1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                  example.q0, Eigen::Vector3d::Zero()),
+                   Status::kInvalidArgument);
+  ASSERT_NEAR((resumed.position().position() - before).norm(), 0.0, 0.0);
+  ASSERT_NEAR(resumed.time(), time, 0.0);
+}
+
 DMPFIELD_TEST_MAIN(cmocka_unit_test(log_and_exp_are_inverse_and_exact_near_identity),
                    cmocka_unit_test(rotation_error_takes_the_shortest_rotation),
                    cmocka_unit_test(slerp_demo_has_consistent_angular_velocity),
                    cmocka_unit_test(reproduces_the_reports_180_degree_example),
                    cmocka_unit_test(quaternion_stays_unit_and_converges_to_a_new_goal),
                    cmocka_unit_test(bad_orientation_inputs_are_rejected),
-                   cmocka_unit_test(pose_dmp_reproduces_the_6dof_motion))
+                   cmocka_unit_test(pose_dmp_reproduces_the_6dof_motion),
+                   cmocka_unit_test(pose_dmp_resumes_part_way))

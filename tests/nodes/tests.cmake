@@ -43,4 +43,6 @@ endif()
 if(TARGET dmpfield_planner_node)
   dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
                     LIBS dmpfield::planner_node)
+  dmpfield_add_test(planner_node_faults tests/nodes/planner_node_faults_test.cpp
+                    LIBS dmpfield::planner_node)
 endif()

@@ -1,4 +1,5 @@
-// The planner's control tick allocates nothing, in every mode and with obstacles changing.
+// The planner's control tick allocates nothing, in every mode, with obstacles changing, and
+// through a hold and the resume after it.
 #include "allocation_counter.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "planner_support.hpp"
@@ -29,6 +30,8 @@ static void tick_allocates_nothing(void**) {
       if (k == 20000 && config.planner.mode == ControlMode::kPose) {
         planner.set_goal(Eigen::Vector3d(-0.15, 0.4, 1.0), std::nullopt);
       }
+      // A gap in the status at 15 s: holding, then the resume from the measured pose.
+      while (k == 15000 && planner.clock() < 15.2) planner.hold("no status");
     }
     ASSERT_NEAR(static_cast<double>(allocations() - before), 0.0, 0.0);
     // The ticks ran the DMP (not a fault or a wait).

@@ -3,4 +3,5 @@
 if(TARGET dmpfield_planner)
   dmpfield_add_test(planner tests/planner/planner_test.cpp LIBS dmpfield_planner)
   dmpfield_add_test(planner_alloc tests/planner/planner_allocation_test.cpp LIBS dmpfield_planner)
+  dmpfield_add_test(planner_faults tests/planner/planner_faults_test.cpp LIBS dmpfield_planner)
 endif()

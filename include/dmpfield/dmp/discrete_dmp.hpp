@@ -65,6 +65,12 @@ class DiscreteDmpRollout {
   // Restarts at phase 1, t = 0, from y0 with velocity dy0 (spatial scaling: a new start).
   Status reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
                const Eigen::Ref<const Eigen::VectorXd>& dy0);
+  // Re-enters the motion at DMP time t (s, >= 0; phase x = exp(-alpha_x t / tau)) from y with
+  // velocity dy, keeping the goal, the start (and so the amplitude factor) and tau: a resume
+  // part-way, unlike reset(), which restarts the motion. kInvalidArgument (and no change) for a
+  // negative or non-finite t, wrong sizes or non-finite values.
+  Status resume(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                const Eigen::Ref<const Eigen::VectorXd>& dy);
   // A new goal, also during a rollout (report 1.3); updates the amplitude factor.
   Status set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal);
   // tau = time_scale * T from now on; the physical velocity dy/dt is kept.

@@ -32,6 +32,11 @@ class PoseDmpRollout {
 
   Status reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Quaterniond& q0,
                const Eigen::Vector3d& omega0);
+  // Re-enters both parts at DMP time t (s, >= 0) from the pose p0, q0 with velocities v0, omega0,
+  // keeping the goals (see DiscreteDmpRollout::resume); kInvalidArgument and no change when any
+  // value is bad.
+  Status resume(double t, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
+                const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
   Status set_goal(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
   Status set_time_scale(double time_scale);
 

@@ -53,6 +53,9 @@ class QuaternionDmpRollout {
   // Restarts at phase 1 from q0 (normalised) with angular velocity omega0 (rad/s, world frame).
   // kInvalidArgument for a non-finite value or |q0| not within 1e-5 of 1.
   Status reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
+  // Re-enters the motion at DMP time t (s, >= 0) from q0 (normalised) with angular velocity
+  // omega0, keeping the goal and tau (see DiscreteDmpRollout::resume).
+  Status resume(double t, const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
   Status set_goal(const Eigen::Quaterniond& goal);
   Status set_time_scale(double time_scale);
 

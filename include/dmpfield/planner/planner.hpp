@@ -21,13 +21,15 @@
 
 namespace dmpfield {
 
-enum class PlannerState { kWaiting, kApproaching, kRunning, kDone, kFault };
+// kHolding: the arm's state is unknown (no status for planner.status_timeout, see hold()); no
+// motion is commanded until a status comes, then the motion resumes from the measured pose.
+enum class PlannerState { kWaiting, kApproaching, kRunning, kDone, kFault, kHolding };
 const char* to_string(PlannerState state);
 
 // What one tick computed. Vectors are sized at construction.
 struct PlannerOutput {
   PlannerState state = PlannerState::kWaiting;
-  const char* fault = "";          // static text, set with kFault
+  const char* fault = "";          // static text, set with kFault and kHolding (the reason)
   Eigen::VectorXd joint_velocity;  // rad/s, N: the command (zero unless approaching/running)
   double phase = 1.0;
   double time = 0.0;                                           // s since the DMP started
@@ -59,6 +61,14 @@ class Planner {
   const PlannerOutput& tick(const Eigen::Ref<const Eigen::VectorXd>& q,
                             const Eigen::Ref<const Eigen::VectorXd>& dq);
 
+  // Instead of a tick when no valid status came for too long (the caller's clock decides, see
+  // planner.status_timeout): the arm's pose is unknown, so the planner goes to kHolding (from
+  // approaching, running or done; waiting and fault stay) with the static text reason, commands
+  // zero velocity and advances its clock by one period. The next tick() resumes from the pose it
+  // measures: once the DMP has started, always by re-entering it there (resume_from_measured);
+  // before, by starting as on a first tick. No allocation.
+  const PlannerOutput& hold(const char* reason);
+
   // A new goal for the control point during the motion (report 1.3): position (m, world) and,
   // in pose mode, optionally an orientation. kInvalidArgument in joint mode, for a non-finite
   // position or a non-unit orientation; nothing changes then.
@@ -73,11 +83,24 @@ class Planner {
   double clock() const { return clock_; }  // s since the first tick
   double tau() const;
   double timeout() const { return timeout_; }
+  double status_timeout() const { return settings_.status_timeout; }  // s, planner.status_timeout
   // The joint configuration the approach moves to (N, rad).
   const Eigen::VectorXd& start_configuration() const { return q_start_; }
 
  private:
   void start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q);
+  // The first tick, and a resume before the DMP started: re-enters the DMP at the measured pose
+  // when the arm is part-way along the demonstration, else approaches its start (or, with
+  // planner.start measured, starts the DMP at the measured pose).
+  void begin(const Eigen::Ref<const Eigen::VectorXd>& q);
+  // The one mechanism for every resume and every start part-way: the DMP's state becomes the
+  // measured pose at rest, at the DMP time of the demonstrated sample nearest to it (so its
+  // forcing term continues from there), with the goal kept. The obstacle coupling acts from the
+  // first step on, and the desired pose equals the measured one: no jump.
+  void resume_from_measured(const Eigen::Ref<const Eigen::VectorXd>& q, int sample);
+  // The demonstrated sample nearest to the measured control point (joint mode: to q), and its
+  // distance (m; rad in joint mode).
+  int nearest_demo_sample(const Eigen::Ref<const Eigen::VectorXd>& q, double* distance) const;
   void approach(const Eigen::Ref<const Eigen::VectorXd>& q,
                 const Eigen::Ref<const Eigen::VectorXd>& dq);
   void run(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& dq);
@@ -107,6 +130,9 @@ class Planner {
   std::unique_ptr<DiscreteDmpRollout> rollout_;
   double time_scale_;
 
+  Eigen::MatrixXd demo_path_;   // demonstrated positions, one sample per row (joint mode: q)
+  Eigen::VectorXd demo_times_;  // their DMP times (s since the DMP start)
+  bool dmp_started_ = false;
   Eigen::VectorXd q_start_;  // approach target
   Eigen::VectorXd q_from_;   // approach start
   double approach_duration_ = 0.0;

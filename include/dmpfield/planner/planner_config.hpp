@@ -52,6 +52,9 @@ struct PlannerSettings {
   double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
   double clearance_radius = 0.0;                     // m added to every obstacle's radius
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
+  double status_timeout = 0.05;    // s without a valid status before holding (the KUKA's expiry)
+  double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its
+                                   // first 5 %, re-enters the DMP there instead of approaching
 };
 
 struct PlannerConfig {

@@ -18,6 +18,8 @@ const char* planner_state_name(std::int8_t state) {
       return "done";
     case planner_state_t::FAULT:
       return "fault";
+    case planner_state_t::HOLDING:
+      return "holding";
   }
   return "unknown";
 }
@@ -142,6 +144,9 @@ void RunMonitor::on_planner_state(const planner_state_t& state) {
   summary_.commands_sent = state.commands_sent;
   summary_.messages_rejected = state.messages_rejected;
   summary_.overruns = state.overruns;
+  summary_.statuses_ignored = state.statuses_ignored;
+  if (state.state == planner_state_t::HOLDING && !was_holding_) ++summary_.holds;
+  was_holding_ = state.state == planner_state_t::HOLDING;
   if (state.state != planner_state_t::WAITING) tick_compute_us_.add(state.tick_compute_us);
   if (state.state == planner_state_t::RUNNING) {
     period_error_us_.add(std::fabs(state.period_error_us));
@@ -210,6 +215,8 @@ std::string to_json(const RunSummary& s) {
   json.field("min_limit_margin_rad", s.min_limit_margin_rad);
   json.field("statuses", s.statuses);
   json.field("planner_states", s.planner_states);
+  json.field("statuses_ignored", s.statuses_ignored);
+  json.field("holds", s.holds);
   return json.finish();
 }
 

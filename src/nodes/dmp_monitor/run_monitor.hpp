@@ -56,6 +56,8 @@ struct RunSummary {
   double min_limit_margin_rad = NAN;        // min distance of a joint position to its limits
   long long statuses = 0;                   // IIWA_STATUS messages used
   long long planner_states = 0;             // PLANNER_STATE messages used
+  long long statuses_ignored = 0;           // last PLANNER_STATE.statuses_ignored (planner)
+  long long holds = 0;                      // times the planner went to HOLDING
 };
 
 class RunMonitor {
@@ -93,6 +95,7 @@ class RunMonitor {
   double first_sim_time_ = NAN;
   double last_sim_time_ = NAN;
   bool watchdog_was_engaged_ = true;
+  bool was_holding_ = false;
 };
 
 // The summary as one line of JSON (no newline): the fields of RunSummary under the names above

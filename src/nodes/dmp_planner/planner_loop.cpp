@@ -1,5 +1,6 @@
 // The dmp-planner process's loops around PlannerNode: realtime (fixed-rate deadlines) and
 // lockstep (one tick per status). See planner_node.hpp.
+#include <algorithm>
 #include <cstdio>
 
 #include "common/lcm_loop.hpp"
@@ -8,7 +9,6 @@
 namespace dmpfield::planner_node {
 namespace {
 
-constexpr double kStatusTimeout = 0.1;       // s without IIWA_STATUS before ticks pause (realtime)
 constexpr double kWaitingStatePeriod = 0.1;  // s between PLANNER_STATE messages while waiting
 
 void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
@@ -20,7 +20,7 @@ void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
     loop.handle_until(deadline);
     if (nodes::StopSignals::requested()) break;
     const double start = nodes::monotonic_seconds();
-    if (node.has_status() && start - node.last_status_time() < kStatusTimeout) {
+    if (node.has_status()) {  // the node holds when the status is older than its timeout
       const double period_error = last_tick > 0.0 ? start - last_tick - period : 0.0;
       last_tick = start;
       node.tick(start, period_error);
@@ -50,7 +50,7 @@ void run_lockstep(PlannerNode& node, nodes::LcmLoop& loop) {
       node.tick(now, 0.0);
     } else if (now - last_waiting_state > kWaitingStatePeriod) {
       last_waiting_state = now;
-      node.publish_state(0.0, 0.0);
+      node.idle(now);
     }
   }
 }
@@ -68,6 +68,9 @@ int run(const PlannerConfig& config, const Options& options) {
   lcm::LCM lcm(options.lcm_url);
   nodes::LcmLoop loop(lcm, signals);
   PlannerNode node(config, lcm, log);
+  if (options.lockstep) {
+    node.set_status_timeout(std::max(node.status_timeout(), kLockstepStatusTimeout));
+  }
   node.subscribe();
   log.print(stdout,
             "dmp-planner: %s, %d joints, %g Hz, tau %.3f s, %s mode, %d obstacle(s) configured\n",

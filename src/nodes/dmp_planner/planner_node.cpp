@@ -34,6 +34,8 @@ std::int8_t state_code(PlannerState state) {
       return planner_state_t::DONE;
     case PlannerState::kFault:
       return planner_state_t::FAULT;
+    case PlannerState::kHolding:
+      return planner_state_t::HOLDING;
   }
   return planner_state_t::FAULT;
 }
@@ -55,6 +57,36 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   status_.joint_velocity_commanded.reserve(n_);
   status_.joint_torque_measured.reserve(n_);
   obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
+  set_status_timeout(planner_.status_timeout());
+}
+
+void PlannerNode::set_status_timeout(double seconds) {
+  status_timeout_ = seconds;
+  char reason[64];
+  std::snprintf(reason, sizeof(reason), "no IIWA_STATUS for %g s", seconds);
+  hold_reason_ = reason;
+}
+
+bool PlannerNode::status_stale(double now) const {
+  return have_status_ && now - last_status_time_ > status_timeout_;
+}
+
+void PlannerNode::hold(double now, double period_error) {
+  const bool was_holding = planner_.output().state == PlannerState::kHolding;
+  const PlannerOutput& out = planner_.hold(hold_reason_.c_str());
+  // Entering: one zero-velocity command, so that an arm whose commands still arrive stops now
+  // rather than at its own watchdog's expiry; nothing more until a status comes.
+  if (!was_holding && out.state == PlannerState::kHolding) send_zero_command(now);
+  publish_state(0.0, period_error);
+  report(out, 0.0, period_error);
+}
+
+void PlannerNode::idle(double now) {
+  if (status_stale(now)) {
+    hold(now, 0.0);
+  } else {
+    publish_state(0.0, 0.0);
+  }
 }
 
 void PlannerNode::subscribe() {
@@ -83,6 +115,10 @@ void PlannerNode::subscribe() {
 
 void PlannerNode::tick(double now, double period_error) {
   pending_status_ = false;
+  if (status_stale(now)) {
+    hold(now, period_error);
+    return;
+  }
   const double start = nodes::monotonic_seconds();
   const PlannerOutput& out = planner_.tick(q_, dq_);
   const double compute = nodes::monotonic_seconds() - start;
@@ -100,8 +136,8 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
   worst_compute_ = std::max(worst_compute_, compute);
   if (out.state != last_state_) {
     log_.print(stdout, "dmp-planner: t = %.3f s: %s -> %s%s%s\n", planner_.clock(),
-               to_string(last_state_), to_string(out.state),
-               out.state == PlannerState::kFault ? ": " : "", out.fault);
+               to_string(last_state_), to_string(out.state), out.fault[0] != '\0' ? ": " : "",
+               out.fault);
     last_state_ = out.state;
   }
   const auto second = static_cast<long long>(std::floor(planner_.clock()));
@@ -143,6 +179,7 @@ void PlannerNode::publish_state(double compute, double period_error) {
   state_.overruns = overruns_;
   state_.commands_sent = commands_sent_;
   state_.messages_rejected = rejected_;
+  state_.statuses_ignored = statuses_ignored_;
   publish(nodes::kPlannerStateChannel, state_, state_buffer_);
 }
 
@@ -177,6 +214,19 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
   const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
   if (!check.ok()) {
     reject(nodes::kIiwaStatusChannel, [&check] { return nodes::describe(check); });
+    return;
+  }
+  // Older than (or as old as) the last status used: stale, reordered or duplicated. After a
+  // hold any utime is taken: the simulator may have restarted, its clock from 0.
+  if (have_status_ && planner_.output().state != PlannerState::kHolding &&
+      status_.utime <= status_utime_) {
+    if (nodes::should_log(++statuses_ignored_)) {
+      log_.print(stderr,
+                 "dmp-planner: ignored %s with utime %lld, not after the last one's %lld (%lld "
+                 "ignored so far)\n",
+                 nodes::kIiwaStatusChannel, static_cast<long long>(status_.utime),
+                 static_cast<long long>(status_utime_), statuses_ignored_);
+    }
     return;
   }
   for (int j = 0; j < n_; ++j) {

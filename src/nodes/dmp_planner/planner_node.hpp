@@ -14,6 +14,12 @@
 // --lockstep).
 // Before the first status the planner waits and sends no command. On SIGINT or SIGTERM it sends
 // a zero-velocity command and returns.
+// Faults of the status stream: a status whose utime is not after the last one used is ignored
+// and counted (statuses_ignored); when the last valid status is older than the status timeout
+// (planner.status_timeout, realtime; at least kLockstepStatusTimeout of wall time in lockstep,
+// where the simulator may be slow) the planner holds (Planner::hold: state HOLDING, one zero
+// command, PLANNER_STATE still published) and resumes from the measured pose once statuses come
+// again, whatever their utime (a restarted simulator counts from 0).
 #pragma once
 
 #include <cstdint>
@@ -31,6 +37,9 @@
 #include "dmpfield/planner_state_t.hpp"
 
 namespace dmpfield::planner_node {
+
+// s of wall time: the least status timeout in lockstep.
+inline constexpr double kLockstepStatusTimeout = 1.0;
 
 struct Options {
   std::string config_path;
@@ -66,8 +75,14 @@ class PlannerNode {
   // publishes IIWA_COMMAND and PLANNER_STATE. period_error: s, actual minus nominal period.
   // Allocates nothing.
   void tick(double now, double period_error);
+  // No status to answer at `now`: holds when the last one is older than the status timeout,
+  // else publishes PLANNER_STATE only (while waiting). Allocates nothing.
+  void idle(double now);
   // PLANNER_STATE without a tick (while waiting for a status).
   void publish_state(double compute, double period_error);
+  // The status timeout (s of the handlers' clock); default planner.status_timeout.
+  void set_status_timeout(double seconds);
+  double status_timeout() const { return status_timeout_; }
   // A zero-velocity IIWA_COMMAND answering the latest status (on stop).
   void send_zero_command(double now);
 
@@ -84,6 +99,7 @@ class PlannerNode {
   long long commands_sent() const { return commands_sent_; }
   long long overruns() const { return overruns_; }
   long long rejected() const { return rejected_; }
+  long long statuses_ignored() const { return statuses_ignored_; }
 
  private:
   template <class Message>
@@ -91,6 +107,8 @@ class PlannerNode {
   template <class Reason>
   void reject(const char* channel, Reason reason);
   void report(const PlannerOutput& out, double compute, double period_error);
+  bool status_stale(double now) const;
+  void hold(double now, double period_error);
 
   nodes::AsyncLog& log_;
   Planner planner_;
@@ -104,6 +122,8 @@ class PlannerNode {
   std::int64_t status_utime_ = 0;
   double last_status_time_ = 0.0;
   double clock_origin_ = 0.0;
+  double status_timeout_ = 0.0;
+  std::string hold_reason_;  // the static text of the HOLDING state
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};
@@ -116,6 +136,7 @@ class PlannerNode {
   long long commands_sent_ = 0;
   long long overruns_ = 0;
   long long rejected_ = 0;
+  long long statuses_ignored_ = 0;
   long long publish_failures_ = 0;
   long long last_report_second_ = -1;
   double worst_period_error_ = 0.0;

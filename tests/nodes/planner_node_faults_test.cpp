@@ -1,0 +1,112 @@
+// dmp-planner's node through faults of the status stream, in process (memq://, no network), with
+// the receipt times given to it: no status for planner.status_timeout puts it in HOLDING (one
+// zero command, then none, PLANNER_STATE still published) until statuses come again; a status
+// whose utime is not after the last one's is ignored and counted, except after a hold (a
+// restarted simulator counts from 0 again).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "dmp_planner/planner_node.hpp"
+#include "planner/planner_support.hpp"
+#include "test_support.hpp"
+
+namespace dmpfield::test {
+namespace {
+
+using planner_node::PlannerNode;
+
+constexpr double kDt = 0.001;
+
+// The encoded IIWA_STATUS of an arm at rest at config/sim.yaml's initial_q.
+std::vector<std::uint8_t> status_bytes(std::int64_t utime) {
+  iiwa_status_t status{};
+  status.utime = utime;
+  status.num_joints = 7;
+  status.joint_position_measured = {-1.379052, -0.184313, 0.617667, -1.653402,
+                                    -1.535101, -0.764581, 1.168875};
+  status.joint_velocity_estimated.assign(7, 0.0);
+  status.joint_velocity_commanded.assign(7, 0.0);
+  status.joint_torque_measured.assign(7, 0.0);
+  status.sim_time = 1e-6 * static_cast<double>(utime);
+  std::vector<std::uint8_t> bytes(status.getEncodedSize());
+  status.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+// The node fed one status per tick at 1 kHz from t = 0 to `seconds`; returns the last time.
+double feed(PlannerNode& node, double seconds, std::int64_t first_utime = 0) {
+  double now = 0.0;
+  for (int k = 0; k * kDt < seconds; ++k) {
+    now = k * kDt;
+    const std::vector<std::uint8_t> bytes = status_bytes(first_utime + k * 1000);
+    node.handle_status(bytes.data(), static_cast<int>(bytes.size()), now);
+    node.tick(now, 0.0);
+  }
+  return now;
+}
+
+void no_status_for_the_timeout_holds_and_a_new_status_resumes(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  ASSERT_NEAR(node.status_timeout(), 0.05, 0.0);  // planner.status_timeout's default
+  double now = feed(node, 1.0);
+  assert_int_equal(node.state().state, planner_state_t::RUNNING);
+  const long long sent = node.commands_sent();
+  // Ticks without a status: within the timeout the planner goes on with the last one...
+  node.tick(now + 0.049, 0.0);
+  assert_int_equal(node.state().state, planner_state_t::RUNNING);
+  assert_int_equal(node.commands_sent(), sent + 1);
+  // ...past it, it holds: a zero command once, then no command, states still published.
+  for (int k = 1; k <= 100; ++k) {
+    node.tick(now + 0.05 + k * kDt, 0.0);
+    assert_int_equal(node.state().state, planner_state_t::HOLDING);
+    assert_string_equal(node.state().fault.c_str(), "no IIWA_STATUS for 0.05 s");
+  }
+  assert_int_equal(node.commands_sent(), sent + 1);
+  for (const double v : node.command().joint_velocity) ASSERT_NEAR(v, 0.0, 0.0);
+  // The loops' idle path (no status to answer) holds too.
+  node.idle(now + 0.2);
+  assert_int_equal(node.state().state, planner_state_t::HOLDING);
+  // A restarted simulator: utime from 0 again, accepted after the hold; the planner runs again.
+  now += 1.0;
+  const std::vector<std::uint8_t> bytes = status_bytes(0);
+  node.handle_status(bytes.data(), static_cast<int>(bytes.size()), now);
+  assert_true(node.status_pending());
+  node.tick(now, 0.0);
+  assert_int_equal(node.state().state, planner_state_t::RUNNING);
+  assert_string_equal(node.state().fault.c_str(), "");
+  assert_int_equal(node.commands_sent(), sent + 2);
+  assert_int_equal(node.statuses_ignored(), 0);
+}
+
+void stale_or_duplicated_status_is_ignored_and_counted(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  const double now = feed(node, 0.1, 1000000);  // utimes 1.000 .. 1.099 s
+  assert_false(node.status_pending());
+  for (const std::int64_t utime : {1099000, 1050000, 0}) {  // duplicated, reordered, old
+    const std::vector<std::uint8_t> bytes = status_bytes(utime);
+    node.handle_status(bytes.data(), static_cast<int>(bytes.size()), now + kDt);
+    assert_false(node.status_pending());  // not used
+  }
+  assert_int_equal(node.statuses_ignored(), 3);
+  assert_int_equal(node.rejected(), 0);  // valid messages, only out of order
+  node.tick(now + kDt, 0.0);
+  assert_int_equal(node.state().statuses_ignored, 3);
+  assert_int_equal(node.state().utime, 1099000);  // still answering the last status in order
+  // The ignored ones did not refresh the status: the hold comes on time.
+  node.tick(now + 0.051, 0.0);
+  assert_int_equal(node.state().state, planner_state_t::HOLDING);
+}
+
+}  // namespace
+}  // namespace dmpfield::test
+
+using namespace dmpfield::test;
+DMPFIELD_TEST_MAIN(cmocka_unit_test(no_status_for_the_timeout_holds_and_a_new_status_resumes),
+                   cmocka_unit_test(stale_or_duplicated_status_is_ignored_and_counted))
