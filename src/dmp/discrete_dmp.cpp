@@ -122,10 +122,7 @@ DiscreteDmpRollout::DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale
 
 Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
                                  const Eigen::Ref<const Eigen::VectorXd>& dy0) {
-  if (y0.size() != dimensions() || dy0.size() != dimensions() || !y0.allFinite() ||
-      !dy0.allFinite()) {
-    return Status::kInvalidArgument;
-  }
+  if (!valid_start(y0, dy0)) return Status::kInvalidArgument;
   x_ = 1.0;
   t_ = 0.0;
   y_ = y0;
@@ -139,10 +136,7 @@ Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
 
 Status DiscreteDmpRollout::resume(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
                                   const Eigen::Ref<const Eigen::VectorXd>& dy) {
-  if (!(std::isfinite(t) && t >= 0.0) || y.size() != dimensions() || dy.size() != dimensions() ||
-      !y.allFinite() || !dy.allFinite()) {
-    return Status::kInvalidArgument;
-  }
+  if (!(std::isfinite(t) && t >= 0.0) || !valid_start(y, dy)) return Status::kInvalidArgument;
   x_ = std::exp(-dmp_.parameters().alpha_x * t / tau_);
   t_ = t;
   y_ = y;
@@ -150,6 +144,12 @@ Status DiscreteDmpRollout::resume(double t, const Eigen::Ref<const Eigen::Vector
   z_ = tau_ * dy;
   ddy_.setZero();
   return Status::kOk;
+}
+
+bool DiscreteDmpRollout::valid_start(const Eigen::Ref<const Eigen::VectorXd>& y0,
+                                     const Eigen::Ref<const Eigen::VectorXd>& dy0) const {
+  return y0.size() == dimensions() && dy0.size() == dimensions() && y0.allFinite() &&
+         dy0.allFinite();
 }
 
 Status DiscreteDmpRollout::set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal) {

@@ -76,7 +76,7 @@ bool is_unit(const Eigen::Quaterniond& q) {
 }  // namespace
 
 Status QuaternionDmpRollout::reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) {
-  if (!is_unit(q0) || !omega0.allFinite()) return Status::kInvalidArgument;
+  if (!valid_start(q0, omega0)) return Status::kInvalidArgument;
   x_ = 1.0;
   t_ = 0.0;
   q_ = q0.normalized();
@@ -88,9 +88,7 @@ Status QuaternionDmpRollout::reset(const Eigen::Quaterniond& q0, const Eigen::Ve
 
 Status QuaternionDmpRollout::resume(double t, const Eigen::Quaterniond& q0,
                                     const Eigen::Vector3d& omega0) {
-  if (!(std::isfinite(t) && t >= 0.0) || !is_unit(q0) || !omega0.allFinite()) {
-    return Status::kInvalidArgument;
-  }
+  if (!(std::isfinite(t) && t >= 0.0) || !valid_start(q0, omega0)) return Status::kInvalidArgument;
   x_ = std::exp(-dmp_.parameters().alpha_x * t / tau_);
   t_ = t;
   q_ = q0.normalized();
@@ -98,6 +96,11 @@ Status QuaternionDmpRollout::resume(double t, const Eigen::Quaterniond& q0,
   eta_ = tau_ * omega0;
   domega_.setZero();
   return Status::kOk;
+}
+
+bool QuaternionDmpRollout::valid_start(const Eigen::Quaterniond& q0,
+                                       const Eigen::Vector3d& omega0) const {
+  return is_unit(q0) && omega0.allFinite();
 }
 
 Status QuaternionDmpRollout::set_goal(const Eigen::Quaterniond& goal) {

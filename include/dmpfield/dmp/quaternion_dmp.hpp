@@ -56,6 +56,8 @@ class QuaternionDmpRollout {
   // Re-enters the motion at DMP time t (s, >= 0) from q0 (normalised) with angular velocity
   // omega0, keeping the goal and tau (see DiscreteDmpRollout::resume).
   Status resume(double t, const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
+  // True when reset(q0, omega0) would succeed.
+  bool valid_start(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) const;
   Status set_goal(const Eigen::Quaterniond& goal);
   Status set_time_scale(double time_scale);
 
