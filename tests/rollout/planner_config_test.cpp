@@ -68,6 +68,8 @@ void every_documented_key_is_accepted(void**) {
       {"timeout", "30"},
       {"clearance_radius", "0.01"},
       {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
+      {"status_timeout", "0.1"},
+      {"reentry_distance", "0.2"},
   };
   std::string planner = "\n";
   for (const std::string& key : documented) {
@@ -83,6 +85,8 @@ void every_documented_key_is_accepted(void**) {
   ASSERT_NEAR(config.planner.settle_time, 0.25, 0.0);
   ASSERT_NEAR(config.planner.rate, 500.0, 0.0);
   ASSERT_NEAR(config.planner.obstacle_defaults.eta, 2.0, 0.0);
+  ASSERT_NEAR(config.planner.status_timeout, 0.1, 0.0);
+  ASSERT_NEAR(config.planner.reentry_distance, 0.2, 0.0);
   assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
   assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
   // And the section accepts no key that the README does not document.
