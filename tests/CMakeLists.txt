@@ -40,7 +40,20 @@ endfunction()
 dmpfield_add_test(registration tests/registration_test.cpp)
 
 # One fragment per area, each calling dmpfield_add_test for its files.
-foreach(area dmp coupling demo rollout kinematics planner nodes bench plot integration drake view)
+foreach(area
+    dmp
+    coupling
+    demo
+    rollout
+    kinematics
+    planner
+    nodes
+    bench
+    plot
+    integration
+    drake
+    view
+    fuzz)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
 endforeach()
 
