@@ -203,8 +203,10 @@ void print_summary(const ReplayResult& r, std::ostream& out) {
                   r.first.index, static_cast<long long>(r.first.status_utime), r.first.joint + 1,
                   r.first.recorded, r.first.replayed);
     out << line;
-    out << "replay: from there on the planner's behaviour differs from the recording (a changed "
-           "planner, or a log recorded with another configuration)\n";
+    if (!r.realtime_log()) {
+      out << "replay: from there on the planner's behaviour differs from the recording (a "
+             "changed planner, or a log recorded with another configuration)\n";
+    }
   }
   if (r.realtime_log()) {
     out << "replay: " << r.repeated
