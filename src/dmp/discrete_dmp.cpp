@@ -134,6 +134,18 @@ Status DiscreteDmpRollout::reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
   return Status::kOk;
 }
 
+Status DiscreteDmpRollout::resume(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
+                                  const Eigen::Ref<const Eigen::VectorXd>& dy) {
+  if (!(std::isfinite(t) && t >= 0.0) || !valid_start(y, dy)) return Status::kInvalidArgument;
+  x_ = std::exp(-dmp_.parameters().alpha_x * t / tau_);
+  t_ = t;
+  y_ = y;
+  dy_ = dy;
+  z_ = tau_ * dy;
+  ddy_.setZero();
+  return Status::kOk;
+}
+
 bool DiscreteDmpRollout::valid_start(const Eigen::Ref<const Eigen::VectorXd>& y0,
                                      const Eigen::Ref<const Eigen::VectorXd>& dy0) const {
   return y0.size() == dimensions() && dy0.size() == dimensions() && y0.allFinite() &&

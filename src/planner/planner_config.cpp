@@ -112,6 +112,14 @@ const Key kPlannerKeys[] = {
      }},
     {"arm_avoidance",
      [](const ConfigNode& v, PlannerSettings& s) { s.arm_avoidance = parse_arm_avoidance(v); }},
+    {"status_timeout",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.status_timeout = v.as_number(Range::between(1e-3, 10.0));
+     }},
+    {"reentry_distance",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.reentry_distance = v.as_number(Range::non_negative());
+     }},
 };
 
 // Reads the URDF once here, so that a missing, oversized or invalid robot description is a
