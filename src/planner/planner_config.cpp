@@ -47,7 +47,8 @@ PlannerSettings parse_settings(const ConfigNode& section) {
                                "rest_tolerance",
                                "timeout",
                                "clearance_radius",
-                               "obstacle_defaults"});
+                               "obstacle_defaults",
+                               "protocol"});
   s.mode = section.choice("mode", s.mode,
                           {{"pose", ControlMode::kPose},
                            {"position", ControlMode::kPosition},
@@ -86,6 +87,9 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.clearance_radius =
       section.number("clearance_radius", s.clearance_radius, Range::non_negative());
   s.obstacle_defaults = parse_obstacle_defaults(section["obstacle_defaults"]);
+  s.protocol =
+      section.choice("protocol", s.protocol,
+                     {{"dmpfield", RobotProtocol::kDmpfield}, {"drake", RobotProtocol::kDrake}});
   return s;
 }
 

@@ -144,6 +144,12 @@ class Script {
     return *code;
   }
 
+  // SIGTERM, then wait(timeout_s).
+  int stop(double timeout_s = 10.0) {
+    if (pid_ > 0) kill(pid_, SIGTERM);
+    return wait(timeout_s);
+  }
+
   std::string output() const { return read_text(stdout_path_); }
   pid_t pid() const { return pid_; }
 

@@ -25,11 +25,13 @@ dmpfield_add_test(integration_loop tests/integration/closed_loop_test.cpp
                   LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_faults tests/integration/faults_test.cpp
                   LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
-foreach(name integration_launch integration_loop integration_faults)
+dmpfield_add_test(integration_drake tests/integration/drake_loop_test.cpp
+                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+foreach(name integration_launch integration_loop integration_faults integration_drake)
   add_dependencies(test_${name} ${integration_processes})
   set_target_properties(test_${name} PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
-list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults)\\.")
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -10,6 +10,7 @@
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 
 namespace dmpfield {
@@ -52,6 +53,8 @@ struct PlannerSettings {
   double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
   double clearance_radius = 0.0;                     // m added to every obstacle's radius
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
+  // The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
+  RobotProtocol protocol = RobotProtocol::kDmpfield;
 };
 
 struct PlannerConfig {

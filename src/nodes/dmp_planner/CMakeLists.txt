@@ -5,7 +5,7 @@ if(NOT DMPFIELD_BUILD_NODES)
   return()
 endif()
 
-add_library(dmpfield_planner_node STATIC planner_node.cpp planner_loop.cpp)
+add_library(dmpfield_planner_node STATIC drake_commander.cpp planner_node.cpp planner_loop.cpp)
 add_library(dmpfield::planner_node ALIAS dmpfield_planner_node)
 target_include_directories(dmpfield_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_planner_node

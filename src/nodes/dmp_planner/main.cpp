@@ -1,5 +1,6 @@
 // dmp-planner: the 1 kHz DMP planner over LCM (see planner_node.hpp).
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include "common/command_line.hpp"
@@ -8,11 +9,16 @@
 namespace {
 
 constexpr char kUsage[] =
-    "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep]\n"
+    "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep] [--rt-priority N]\n"
+    "                   [--protocol dmpfield|drake] [--status-channel C] [--command-channel C]\n"
     "  --config FILE   planner configuration (dmp, demo, obstacles, planner sections)\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      one tick per IIWA_STATUS instead of a fixed-rate clock\n"
     "  --rt-priority N run under SCHED_FIFO priority N (1..99; needs root or CAP_SYS_NICE)\n"
+    "  --protocol P    overrides planner.protocol: dmpfield (iiwa_status_t, velocity commands)\n"
+    "                  or drake (drake.lcmt_iiwa_status every 5 ms, one position command each)\n"
+    "  --status-channel C   channel of the arm's status (default IIWA_STATUS)\n"
+    "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
     "Subscribes IIWA_STATUS, OBSTACLES, PLANNER_GOAL; publishes IIWA_COMMAND, PLANNER_STATE.\n"
     "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line or configuration, 1 for\n"
     "other errors.\n";
@@ -23,8 +29,11 @@ int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   planner_node::Options options;
+  std::optional<RobotProtocol> protocol;
   try {
-    const nodes::CommandLine command_line(argc, argv, {"--config", "--lcm-url", "--rt-priority"},
+    const nodes::CommandLine command_line(argc, argv,
+                                          {"--config", "--lcm-url", "--rt-priority", "--protocol",
+                                           "--status-channel", "--command-channel"},
                                           {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -37,6 +46,13 @@ int main(int argc, char** argv) {
     options.lcm_url = nodes::lcm_url(command_line);
     options.lockstep = command_line.has("--lockstep");
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
+    if (command_line.has("--protocol")) {
+      protocol = parse_robot_protocol(command_line.text("--protocol", ""), "--protocol");
+    }
+    options.link.status_channel =
+        command_line.text("--status-channel", options.link.status_channel);
+    options.link.command_channel =
+        command_line.text("--command-channel", options.link.command_channel);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "dmp-planner: %s\n", e.what());
     return 2;
@@ -44,6 +60,7 @@ int main(int argc, char** argv) {
   PlannerConfig config;
   try {
     config = load_planner_config(options.config_path);
+    if (protocol) config.planner.protocol = *protocol;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "dmp-planner: %s\n", e.what());
     return 2;

@@ -1,7 +1,9 @@
 // The dmp-planner process's loops around PlannerNode: realtime (fixed-rate deadlines) and
 // lockstep (one tick per status). See planner_node.hpp.
 #include <cstdio>
+#include <string>
 
+#include "common/drake_iiwa.hpp"
 #include "common/lcm_loop.hpp"
 #include "dmp_planner/planner_node.hpp"
 
@@ -40,14 +42,20 @@ void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
   }
 }
 
-void run_lockstep(PlannerNode& node, nodes::LcmLoop& loop) {
+// One tick per status: lockstep, and Drake's protocol in both modes (every status is answered).
+// nominal_period > 0: the period error is the time between ticks minus it (0 in lockstep).
+void run_per_status(PlannerNode& node, nodes::LcmLoop& loop, double nominal_period) {
   double last_waiting_state = 0.0;
+  double last_tick = 0.0;
   while (!nodes::StopSignals::requested()) {
     loop.handle_until(nodes::monotonic_seconds() + kWaitingStatePeriod,
                       [&node] { return node.status_pending(); });
     const double now = nodes::monotonic_seconds();
     if (node.status_pending()) {
-      node.tick(now, 0.0);
+      const bool timed =
+          nominal_period > 0.0 && last_tick > 0.0 && now - last_tick < kStatusTimeout;
+      node.tick(now, timed ? now - last_tick - nominal_period : 0.0);
+      last_tick = now;
     } else if (now - last_waiting_state > kWaitingStatePeriod) {
       last_waiting_state = now;
       node.publish_state(0.0, 0.0);
@@ -67,16 +75,26 @@ int run(const PlannerConfig& config, const Options& options) {
   nodes::AsyncLog log;  // the loop never blocks on a slow reader of its output
   lcm::LCM lcm(options.lcm_url);
   nodes::LcmLoop loop(lcm, signals);
-  PlannerNode node(config, lcm, log);
+  PlannerNode node(config, lcm, log, options.link);
   node.subscribe();
   log.print(stdout,
             "dmp-planner: %s, %d joints, %g Hz, tau %.3f s, %s mode, %d obstacle(s) configured\n",
             options.config_path.c_str(), node.planner().chain().num_joints(),
             1.0 / node.planner().period(), node.planner().tau(),
             options.lockstep ? "lockstep" : "realtime", static_cast<int>(config.obstacles.size()));
+  log.print(stdout, "dmp-planner: %s protocol, status on %s, commands on %s%s\n",
+            to_string(node.protocol()), options.link.status_channel.c_str(),
+            options.link.command_channel.c_str(),
+            node.protocol() == RobotProtocol::kDrake
+                ? (", " + std::to_string(node.ticks_per_status()) +
+                   " planner ticks per status, one command per status")
+                      .c_str()
+                : "");
   node.set_clock_origin(nodes::monotonic_seconds());
   if (options.lockstep) {
-    run_lockstep(node, loop);
+    run_per_status(node, loop, 0.0);
+  } else if (node.protocol() == RobotProtocol::kDrake) {
+    run_per_status(node, loop, nodes::kDrakeStatusPeriod);
   } else {
     run_realtime(node, loop);
   }

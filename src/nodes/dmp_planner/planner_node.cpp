@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "common/channels.hpp"
+#include "common/drake_iiwa.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
@@ -19,6 +20,21 @@ void copy_quaternion(const Eigen::Quaterniond& q, double out[4]) {
   out[2] = q.y();
   out[3] = q.z();
 }
+
+// Planner ticks per Drake status period; throws when the rate does not divide it.
+int drake_ticks_per_status(const Planner& planner, RobotProtocol protocol) {
+  if (protocol != RobotProtocol::kDrake) return 1;
+  const double ticks = nodes::kDrakeStatusPeriod / planner.period();
+  if (ticks < 1.0 - 1e-9 || std::fabs(ticks - std::round(ticks)) > 1e-6) {
+    throw std::invalid_argument("planner.rate = " + std::to_string(1.0 / planner.period()) +
+                                ": expected a multiple of 200 Hz with planner.protocol drake "
+                                "(a status every 5 ms)");
+  }
+  return static_cast<int>(std::lround(ticks));
+}
+
+// A gap in the status longer than this restarts the commanded position at the measured one.
+constexpr double kDrakeStatusGap = 0.1;  // s
 
 }  // namespace
 
@@ -38,13 +54,21 @@ std::int8_t state_code(PlannerState state) {
   return planner_state_t::FAULT;
 }
 
-PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log)
+PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
+                         const RobotLink& link)
     : log_(log),
       planner_(config),
       n_(planner_.chain().num_joints()),
       lcm_(lcm),
+      link_(link),
+      protocol_(config.planner.protocol),
+      ticks_per_status_(drake_ticks_per_status(planner_, protocol_)),
       q_(Eigen::VectorXd::Zero(n_)),
-      dq_(Eigen::VectorXd::Zero(n_)) {
+      dq_(Eigen::VectorXd::Zero(n_)),
+      drake_commander_(planner_.chain().lower_limits(), planner_.chain().upper_limits(),
+                       planner_.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
+      q_tick_(Eigen::VectorXd::Zero(n_)),
+      dq_tick_(Eigen::VectorXd::Zero(n_)) {
   command_.num_joints = n_;
   command_.joint_velocity.assign(n_, 0.0);
   command_buffer_.resize(command_.getEncodedSize());
@@ -55,12 +79,23 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   status_.joint_velocity_commanded.reserve(n_);
   status_.joint_torque_measured.reserve(n_);
   obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
+  for (std::vector<double>* array :
+       {&drake_status_.joint_position_measured, &drake_status_.joint_velocity_estimated,
+        &drake_status_.joint_position_commanded, &drake_status_.joint_position_ipo,
+        &drake_status_.joint_torque_measured, &drake_status_.joint_torque_commanded,
+        &drake_status_.joint_torque_external}) {
+    array->reserve(n_);
+  }
+  drake_command_.num_joints = n_;
+  drake_command_.joint_position.assign(n_, 0.0);
+  drake_command_.num_torques = 0;
+  drake_command_buffer_.resize(drake_command_.getEncodedSize());
 }
 
 void PlannerNode::subscribe() {
   using Buffer = const lcm::ReceiveBuffer*;
   lcm_.subscribeFunction(
-      nodes::kIiwaStatusChannel,
+      link_.status_channel,
       +[](Buffer buffer, const std::string&, PlannerNode* node) {
         node->handle_status(buffer->data, static_cast<int>(buffer->data_size),
                             nodes::monotonic_seconds());
@@ -82,6 +117,10 @@ void PlannerNode::subscribe() {
 }
 
 void PlannerNode::tick(double now, double period_error) {
+  if (protocol_ == RobotProtocol::kDrake) {
+    drake_tick(period_error);
+    return;
+  }
   pending_status_ = false;
   const double start = nodes::monotonic_seconds();
   const PlannerOutput& out = planner_.tick(q_, dq_);
@@ -89,7 +128,7 @@ void PlannerNode::tick(double now, double period_error) {
   for (int j = 0; j < n_; ++j) command_.joint_velocity[j] = out.joint_velocity[j];
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
-  publish(nodes::kIiwaCommandChannel, command_, command_buffer_);
+  publish(link_.command_channel.c_str(), command_, command_buffer_);
   ++commands_sent_;
   publish_state(compute, period_error);
   report(out, compute, period_error);
@@ -159,10 +198,18 @@ void PlannerNode::publish(const char* channel, const Message& message,
 }
 
 void PlannerNode::send_zero_command(double now) {
+  if (protocol_ == RobotProtocol::kDrake) {
+    if (!drake_commander_.started()) return;  // nothing was commanded: the arm holds anyway
+    for (int j = 0; j < n_; ++j)
+      drake_command_.joint_position[j] = drake_commander_.last_command()[j];
+    drake_command_.utime = status_utime_;
+    publish(link_.command_channel.c_str(), drake_command_, drake_command_buffer_);
+    return;
+  }
   for (int j = 0; j < n_; ++j) command_.joint_velocity[j] = 0.0;
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
-  publish(nodes::kIiwaCommandChannel, command_, command_buffer_);
+  publish(link_.command_channel.c_str(), command_, command_buffer_);
 }
 
 template <class Reason>
@@ -174,9 +221,14 @@ void PlannerNode::reject(const char* channel, Reason reason) {
 }
 
 void PlannerNode::handle_status(const void* data, int size, double now) {
+  if (protocol_ == RobotProtocol::kDrake) {
+    handle_drake_status(data, size, now);
+    return;
+  }
   const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
   if (!check.ok()) {
-    reject(nodes::kIiwaStatusChannel, [&check] { return nodes::describe(check); });
+    reject(link_.status_channel.c_str(),
+           [&] { return nodes::describe_received(check, data, size); });
     return;
   }
   for (int j = 0; j < n_; ++j) {
@@ -187,6 +239,59 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
   last_status_time_ = now;
   have_status_ = true;
   pending_status_ = true;
+}
+
+void PlannerNode::handle_drake_status(const void* data, int size, double now) {
+  const nodes::MessageCheck check = nodes::receive_drake_iiwa_status(data, size, n_, drake_status_);
+  if (!check.ok()) {
+    reject(link_.status_channel.c_str(),
+           [&] { return nodes::describe_received(check, data, size); });
+    return;
+  }
+  for (int j = 0; j < n_; ++j) {
+    q_[j] = drake_status_.joint_position_measured[j];
+    dq_[j] = drake_status_.joint_velocity_estimated[j];
+  }
+  if (!drake_commander_.started() || now - last_status_time_ > kDrakeStatusGap) {
+    if (drake_commander_.started()) {
+      log_.print(stderr,
+                 "dmp-planner: no status for %.3f s: commanding from the measured pose again "
+                 "(%lld times)\n",
+                 now - last_status_time_, ++drake_restarts_);
+    }
+    drake_commander_.restart(q_);
+  }
+  status_utime_ = drake_status_.utime;
+  last_status_time_ = now;
+  have_status_ = true;
+  pending_status_ = true;
+}
+
+void PlannerNode::drake_tick(double period_error) {
+  pending_status_ = false;
+  const double start = nodes::monotonic_seconds();
+  const double dt = planner_.period();
+  q_tick_ = q_;
+  dq_tick_ = dq_;
+  for (int k = 0; k < ticks_per_status_; ++k) {
+    const PlannerOutput& out = planner_.tick(q_tick_, dq_tick_);
+    drake_commander_.integrate(out.joint_velocity, dt);
+    q_tick_ += out.joint_velocity * dt;
+    dq_tick_ = out.joint_velocity;
+  }
+  const double compute = nodes::monotonic_seconds() - start;
+  const int limited = drake_commander_.finish(drake_command_.joint_position.data());
+  if (limited > 0 && nodes::should_log(++drake_limited_)) {
+    log_.print(stderr,
+               "dmp-planner: limited %d joint positions of a command to one status period of the "
+               "velocity limits or to the joint limits minus 1 degree (%lld commands so far)\n",
+               limited, drake_limited_);
+  }
+  drake_command_.utime = status_utime_;  // as Drake's plan runners: the answered status's utime
+  publish(link_.command_channel.c_str(), drake_command_, drake_command_buffer_);
+  ++commands_sent_;
+  publish_state(compute, period_error);
+  report(planner_.output(), compute, period_error);
 }
 
 void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix_utime) {

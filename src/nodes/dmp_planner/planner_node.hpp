@@ -14,6 +14,15 @@
 // --lockstep).
 // Before the first status the planner waits and sends no command. On SIGINT or SIGTERM it sends
 // a zero-velocity command and returns.
+//
+// planner.protocol drake (drake_commander.hpp): the status is drake.lcmt_iiwa_status (every 5 ms
+// from drake-iiwa-driver or Drake's simulation) and each one is answered, in both modes, by one
+// tick() that runs status period / planner period planner ticks (5 at 1 kHz: the DMP keeps its
+// rate and its clock) and publishes one drake.lcmt_iiwa_command, utime copied from the status,
+// num_torques 0. The ticks after the first see the measured pose advanced by the velocities
+// commanded since the status. On stop it repeats the last command (the arm holds).
+// Messages of the other protocol on the status channel are rejected and the log names their
+// type by fingerprint.
 #pragma once
 
 #include <cstdint>
@@ -23,17 +32,27 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
+#include "dmp_planner/drake_commander.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "dmpfield/planner_goal_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
+#include "drake/lcmt_iiwa_command.hpp"
+#include "drake/lcmt_iiwa_status.hpp"
 
 namespace dmpfield::planner_node {
 
+// The channels the node talks to the arm on (both protocols).
+struct RobotLink {
+  std::string status_channel = "IIWA_STATUS";
+  std::string command_channel = "IIWA_COMMAND";
+};
+
 struct Options {
   std::string config_path;
+  RobotLink link;
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
   int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
@@ -46,12 +65,16 @@ class PlannerNode {
  public:
   // Builds the Planner (throws std::invalid_argument when the configuration does not fit the
   // robot, std::runtime_error for the URDF). Publishes on `lcm` and logs to `log`; both must
-  // outlive the node. Subscribes nothing: subscribe() or the caller's own dispatch does.
-  PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log);
+  // outlive the node. Subscribes nothing: subscribe() or the caller's own dispatch does. The
+  // protocol is config.planner.protocol; throws std::invalid_argument when it is drake and the
+  // planner's rate is not a multiple of the status rate (200 Hz).
+  PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
+              const RobotLink& link = {});
   PlannerNode(const PlannerNode&) = delete;
   PlannerNode& operator=(const PlannerNode&) = delete;
 
-  // Subscribes the handlers below to IIWA_STATUS, OBSTACLES and PLANNER_GOAL on the node's LCM,
+  // Subscribes the handlers below to the status channel, OBSTACLES and PLANNER_GOAL on the node's
+  // LCM,
   // with the receipt times of the process clocks (nodes::monotonic_seconds, Unix time).
   void subscribe();
 
@@ -80,6 +103,9 @@ class PlannerNode {
 
   const Planner& planner() const { return planner_; }
   const iiwa_command_t& command() const { return command_; }  // the last one published
+  const ::drake::lcmt_iiwa_command& drake_command() const { return drake_command_; }  // drake
+  RobotProtocol protocol() const { return protocol_; }
+  int ticks_per_status() const { return ticks_per_status_; }  // drake: planner ticks per status
   const planner_state_t& state() const { return state_; }     // the last one published
   long long commands_sent() const { return commands_sent_; }
   long long overruns() const { return overruns_; }
@@ -91,11 +117,16 @@ class PlannerNode {
   template <class Reason>
   void reject(const char* channel, Reason reason);
   void report(const PlannerOutput& out, double compute, double period_error);
+  void handle_drake_status(const void* data, int size, double now);
+  void drake_tick(double period_error);
 
   nodes::AsyncLog& log_;
   Planner planner_;
   const int n_;
   lcm::LCM& lcm_;
+  const RobotLink link_;
+  const RobotProtocol protocol_;
+  const int ticks_per_status_;  // drake
 
   Eigen::VectorXd q_;
   Eigen::VectorXd dq_;
@@ -112,6 +143,16 @@ class PlannerNode {
   std::vector<std::uint8_t> command_buffer_;
   planner_state_t state_{};
   std::vector<std::uint8_t> state_buffer_;
+
+  // Drake's protocol.
+  DrakeCommander drake_commander_;
+  ::drake::lcmt_iiwa_status drake_status_{};
+  ::drake::lcmt_iiwa_command drake_command_{};
+  std::vector<std::uint8_t> drake_command_buffer_;
+  Eigen::VectorXd q_tick_;       // rad, the pose a planner tick within a status period sees
+  Eigen::VectorXd dq_tick_;      // rad/s
+  long long drake_limited_ = 0;  // commands with a joint limited by DrakeCommander::finish
+  long long drake_restarts_ = 0;
 
   long long commands_sent_ = 0;
   long long overruns_ = 0;

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     options.realtime_priority = static_cast<int>(command_line.integer("--rt-priority", 0, 0, 99));
     options.drop_status = command_line.number("--drop-status", 0.0, 0.0, 1.0);
     options.protocol =
-        nodes::parse_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
+        parse_robot_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
     options.status_channel = command_line.text("--status-channel", options.status_channel);
     options.command_channel = command_line.text("--command-channel", options.command_channel);
     const nodes::SimConfig config = nodes::load_sim_config(path, root);

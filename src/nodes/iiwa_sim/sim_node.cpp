@@ -69,7 +69,7 @@ std::unique_ptr<ArmSimulator> make_simulator(const nodes::SimConfig& config,
 
 // Physics steps between status messages: status_every_n_steps, or one Drake status period.
 int status_every(const nodes::SimConfig& config, const SimNodeOptions& options) {
-  if (options.protocol != nodes::Protocol::kDrake) return config.status_every_n_steps;
+  if (options.protocol != RobotProtocol::kDrake) return config.status_every_n_steps;
   const double steps = nodes::kDrakeStatusPeriod * config.physics_rate;
   if (std::fabs(steps - std::round(steps)) > 1e-9 || steps < 1.0) {
     throw ConfigError(config.source + ": physics_rate = " + std::to_string(config.physics_rate) +
@@ -81,7 +81,7 @@ int status_every(const nodes::SimConfig& config, const SimNodeOptions& options) 
 
 std::unique_ptr<DrakeDriver> make_drake_driver(const SimNodeOptions& options, const ArmModel& model,
                                                const ArmSimulator& sim) {
-  if (options.protocol != nodes::Protocol::kDrake) return nullptr;
+  if (options.protocol != RobotProtocol::kDrake) return nullptr;
   return std::make_unique<DrakeDriver>(model.chain.lower_limits(), model.chain.upper_limits(),
                                        sim.state().q, sim.dt(), nodes::kDrakeStatusPeriod);
 }
@@ -121,7 +121,7 @@ class SimNode {
                "%s every %d steps, commands on %s)\n",
                config_.source.c_str(), sim_->num_joints(), config_.urdf.c_str(),
                config_.physics_rate, options_.lockstep ? "lockstep" : "realtime",
-               nodes::to_string(options_.protocol), status_channel_.c_str(), status_every_,
+               to_string(options_.protocol), status_channel_.c_str(), status_every_,
                options_.command_channel.c_str());
     for (const Obstacle& obstacle : options_.obstacles) sim_->add_permanent_obstacle(obstacle);
     if (!options_.obstacles.empty()) {

@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "common/channels.hpp"
-#include "common/protocol.hpp"
 #include "common/sim_config.hpp"
+#include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 
 namespace dmpfield::sim {
@@ -40,7 +40,7 @@ struct SimNodeOptions {
   // kDrake: Drake's iiwa protocol (drake_driver.hpp): drake.lcmt_iiwa_status every 5 ms (the
   // physics rate must be a multiple of 200 Hz; status_every_n_steps is not used), position
   // commands; in lockstep the awaited command is the one whose utime equals the status's.
-  nodes::Protocol protocol = nodes::Protocol::kDmpfield;
+  RobotProtocol protocol = RobotProtocol::kDmpfield;
   std::string status_channel = nodes::kIiwaStatusChannel;
   std::string command_channel = nodes::kIiwaCommandChannel;
 };

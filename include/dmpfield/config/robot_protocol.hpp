@@ -1,0 +1,26 @@
+// Which messages a node speaks with the arm on its status and command channels: the project's own
+// (dmpfield.iiwa_status_t, joint-velocity commands) or Drake's iiwa protocol
+// (drake.lcmt_iiwa_status every 5 ms, joint-position commands), as drake-iiwa-driver and Drake's
+// simulation speak it. The two have different fingerprints: a node rejects the other's messages.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace dmpfield {
+
+enum class RobotProtocol { kDmpfield, kDrake };
+
+inline const char* to_string(RobotProtocol protocol) {
+  return protocol == RobotProtocol::kDrake ? "drake" : "dmpfield";
+}
+
+// "dmpfield" or "drake"; throws std::invalid_argument("<where> = <text>: expected dmpfield or
+// drake") otherwise.
+inline RobotProtocol parse_robot_protocol(const std::string& text, const std::string& where) {
+  if (text == "dmpfield") return RobotProtocol::kDmpfield;
+  if (text == "drake") return RobotProtocol::kDrake;
+  throw std::invalid_argument(where + " = " + text + ": expected dmpfield or drake");
+}
+
+}  // namespace dmpfield
