@@ -68,6 +68,7 @@ void every_documented_key_is_accepted(void**) {
       {"timeout", "30"},
       {"clearance_radius", "0.01"},
       {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
+      {"protocol", "drake"},
   };
   std::string planner = "\n";
   for (const std::string& key : documented) {
@@ -85,6 +86,7 @@ void every_documented_key_is_accepted(void**) {
   ASSERT_NEAR(config.planner.obstacle_defaults.eta, 2.0, 0.0);
   assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
   assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
+  assert_true(config.planner.protocol == dmpfield::RobotProtocol::kDrake);
   // And the section accepts no key that the README does not document.
   std::vector<std::string> accepted = dmpfield::planner_keys();
   std::vector<std::string> sorted_documented = documented;
@@ -97,6 +99,14 @@ void settle_time_is_read(void**) {
   ASSERT_NEAR(parse("{settle_time: 1.5}").planner.settle_time, 1.5, 0.0);
   expect_error([] { parse("{settle_time: -1}"); },
                "x.yaml: planner.settle_time = -1: expected a number >= 0");
+}
+
+void protocol_is_read(void**) {
+  assert_true(parse("{}").planner.protocol == dmpfield::RobotProtocol::kDmpfield);
+  assert_true(parse("{protocol: dmpfield}").planner.protocol == dmpfield::RobotProtocol::kDmpfield);
+  assert_true(parse("{protocol: drake}").planner.protocol == dmpfield::RobotProtocol::kDrake);
+  expect_error([] { parse("{protocol: ros}"); },
+               "x.yaml: planner.protocol = ros: expected one of: dmpfield, drake");
 }
 
 void obstacle_defaults_reject_the_other_fields_keys(void**) {
@@ -142,6 +152,6 @@ void planner_exits_2_for_a_bad_urdf(void**) {
 }  // namespace
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(every_documented_key_is_accepted),
-                   cmocka_unit_test(settle_time_is_read),
+                   cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
                    cmocka_unit_test(planner_exits_2_for_a_bad_urdf))
