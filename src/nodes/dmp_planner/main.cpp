@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
     options.link.command_channel =
         command_line.text("--command-channel", options.link.command_channel);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "dmp-planner: %s\n", e.what());
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-planner", e.what(), kUsage).c_str());
     return 2;
   }
   PlannerConfig config;
