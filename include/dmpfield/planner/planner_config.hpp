@@ -13,6 +13,7 @@
 #include "dmpfield/config/dmp_config.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/planner/arm_avoidance.hpp"
 
 namespace dmpfield {
 
@@ -56,6 +57,7 @@ struct PlannerSettings {
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
   // The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
   RobotProtocol protocol = RobotProtocol::kDmpfield;
+  ArmAvoidanceSettings arm_avoidance;  // whole-arm avoidance
 };
 
 // The largest URDF file the planner reads (bytes).
