@@ -208,6 +208,7 @@ std::vector<std::string> channel_args(const std::string& status, const std::stri
 Script start_sim(Sim sim, const std::string& config, const std::string& protocol,
                  const std::string& status, const std::string& command) {
   std::vector<std::string> args = {"--lockstep"};
+  if (sim == Sim::kDrake) args.insert(args.end(), {"--lockstep-timeout", "5"});
   const std::vector<std::string> channels = channel_args(status, command);
   args.insert(args.end(), channels.begin(), channels.end());
   if (sim == Sim::kDrake) return Script(repo_path("tools/drake-sim"), args);
