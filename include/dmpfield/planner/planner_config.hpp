@@ -58,6 +58,9 @@ struct PlannerSettings {
   // The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
   RobotProtocol protocol = RobotProtocol::kDmpfield;
   ArmAvoidanceSettings arm_avoidance;  // whole-arm avoidance
+  double status_timeout = 0.05;    // s without a valid status before holding (the KUKA's expiry)
+  double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its
+                                   // first 5 %, re-enters the DMP there instead of approaching
 };
 
 // The largest URDF file the planner reads (bytes).

@@ -59,6 +59,8 @@ struct RunSummary {
   double dmp_time_s = NAN;                  // last PLANNER_STATE.time: at done, the time to done
   long long safety_overrides = 0;           // PLANNER_STATE messages with safety_override
   double max_flange_deviation_m = NAN;      // max PLANNER_STATE.flange_deviation
+  long long statuses_ignored = 0;           // last PLANNER_STATE.statuses_ignored (planner)
+  long long holds = 0;                      // times the planner went to HOLDING
 };
 
 class RunMonitor {
@@ -96,6 +98,7 @@ class RunMonitor {
   double first_sim_time_ = NAN;
   double last_sim_time_ = NAN;
   bool watchdog_was_engaged_ = true;
+  bool was_holding_ = false;
 };
 
 // The summary as one line of JSON (no newline): the fields of RunSummary under the names above

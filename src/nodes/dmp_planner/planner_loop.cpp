@@ -1,5 +1,6 @@
 // The dmp-planner process's loops around PlannerNode: realtime (fixed-rate deadlines) and
 // lockstep (one tick per status). See planner_node.hpp.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -11,7 +12,6 @@
 namespace dmpfield::planner_node {
 namespace {
 
-constexpr double kStatusTimeout = 0.1;       // s without IIWA_STATUS before ticks pause (realtime)
 constexpr double kWaitingStatePeriod = 0.1;  // s between PLANNER_STATE messages while waiting
 
 // PLANNER_OBSTACLES every PlannerNode::kObstaclesPeriod, after a tick (never inside one).
@@ -31,7 +31,7 @@ void run_realtime(PlannerNode& node, nodes::LcmLoop& loop) {
     loop.handle_until(deadline);
     if (nodes::StopSignals::requested()) break;
     const double start = nodes::monotonic_seconds();
-    if (node.has_status() && start - node.last_status_time() < kStatusTimeout) {
+    if (node.has_status()) {  // the node holds when the status is older than its timeout
       const double period_error = last_tick > 0.0 ? start - last_tick - period : 0.0;
       last_tick = start;
       node.tick(start, period_error);
@@ -64,12 +64,12 @@ void run_per_status(PlannerNode& node, nodes::LcmLoop& loop, double nominal_peri
     const double now = nodes::monotonic_seconds();
     if (node.status_pending()) {
       const bool timed =
-          nominal_period > 0.0 && last_tick > 0.0 && now - last_tick < kStatusTimeout;
+          nominal_period > 0.0 && last_tick > 0.0 && now - last_tick < 2.0 * nominal_period;
       node.tick(now, timed ? now - last_tick - nominal_period : 0.0);
       last_tick = now;
     } else if (now - last_waiting_state > kWaitingStatePeriod) {
       last_waiting_state = now;
-      node.publish_state(0.0, 0.0);
+      node.idle(now);
     }
     publish_obstacles_when_due(node, now, last_obstacles);
   }
@@ -88,6 +88,9 @@ int run(const PlannerConfig& config, const Options& options) {
   lcm::LCM lcm(options.lcm_url);
   nodes::LcmLoop loop(lcm, signals);
   PlannerNode node(config, lcm, log, options.link);
+  if (options.lockstep) {
+    node.set_status_timeout(std::max(node.status_timeout(), kLockstepStatusTimeout));
+  }
   node.subscribe();
   log.print(stdout,
             "dmp-planner: %s, %d joints, %g Hz, tau %.3f s, %s mode, %d obstacle(s) configured\n",
