@@ -110,6 +110,11 @@ const Key kPlannerKeys[] = {
      [](const ConfigNode& v, PlannerSettings& s) {
        s.obstacle_defaults = parse_obstacle_defaults(v);
      }},
+    {"protocol",
+     [](const ConfigNode& v, PlannerSettings& s) {
+       s.protocol = v.as_choice<RobotProtocol>(
+           {{"dmpfield", RobotProtocol::kDmpfield}, {"drake", RobotProtocol::kDrake}});
+     }},
     {"arm_avoidance",
      [](const ConfigNode& v, PlannerSettings& s) { s.arm_avoidance = parse_arm_avoidance(v); }},
     {"status_timeout",

@@ -11,6 +11,7 @@
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
 
@@ -54,7 +55,9 @@ struct PlannerSettings {
   double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
   double clearance_radius = 0.0;                     // m added to every obstacle's radius
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
-  ArmAvoidanceSettings arm_avoidance;                // whole-arm avoidance
+  // The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
+  RobotProtocol protocol = RobotProtocol::kDmpfield;
+  ArmAvoidanceSettings arm_avoidance;  // whole-arm avoidance
   double status_timeout = 0.05;    // s without a valid status before holding (the KUKA's expiry)
   double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its
                                    // first 5 %, re-enters the DMP there instead of approaching
