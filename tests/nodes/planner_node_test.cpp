@@ -256,13 +256,69 @@ void planner_obstacles_lists_configured_and_live_obstacles(void**) {
   ASSERT_NEAR(both.obstacles[1].radius, 0.05, 1e-12);
 }
 
+// PLANNER_STATE carries the whole-arm avoidance every tick: in iiwa_link_in_the_way.yaml link 3
+// is the closest link, its clearance is the smallest of the per-link ones and stays above the
+// safety distance minus 5 mm, and the safety override with the flange's deviation is reported.
+void planner_state_reports_the_arm_clearance_and_the_safety_override(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_link_in_the_way.yaml")), lcm, log);
+  node.subscribe();
+  struct Seen {
+    long long states = 0;
+    long long overrides = 0;
+    double min_clearance = INFINITY;
+    int closest_at_min = -1;
+    double max_deviation = 0.0;
+    bool consistent = true;
+  } seen;
+  lcm.subscribeFunction(
+      "PLANNER_STATE",
+      +[](const lcm::ReceiveBuffer*, const std::string&, const planner_state_t* state, Seen* s) {
+        ++s->states;
+        s->overrides += state->safety_override;
+        s->max_deviation = std::max(s->max_deviation, state->flange_deviation);
+        double smallest = 1e9;
+        for (int f = 0; f < state->num_links; ++f) {
+          smallest = std::min(smallest, state->link_clearance[f]);
+        }
+        s->consistent = s->consistent && state->num_links == 9 &&
+                        smallest == state->arm_clearance &&
+                        state->link_clearance[state->closest_link] == state->arm_clearance;
+        if (state->arm_clearance < s->min_clearance) {
+          s->min_clearance = state->arm_clearance;
+          s->closest_at_min = state->closest_link;
+        }
+      },
+      &seen);
+  KinematicArm arm(lcm, node.planner().start_configuration());
+  for (int k = 0; k < 20000 && node.planner().output().state != PlannerState::kDone; ++k) {
+    arm.publish_status();
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    node.tick(k * kDt, 0.0);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    arm.step();
+  }
+  assert_int_equal(node.planner().output().state, PlannerState::kDone);
+  assert_true(seen.states > 10000);
+  assert_true(seen.consistent);
+  assert_int_equal(seen.closest_at_min, 3);
+  ASSERT_BELOW(0.025, seen.min_clearance);
+  assert_true(seen.overrides > 100);
+  assert_true(seen.max_deviation > 1e-3);
+}
+
 }  // namespace
 }  // namespace dmpfield::test
 
 using namespace dmpfield::test;
-DMPFIELD_TEST_MAIN(cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
-                   cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
-                   cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
-                   cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
-                   cmocka_unit_test(obstacles_outside_the_bounds_are_refused),
-                   cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles))
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
+    cmocka_unit_test(planner_state_reports_the_arm_clearance_and_the_safety_override),
+    cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
+    cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
+    cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
+    cmocka_unit_test(obstacles_outside_the_bounds_are_refused),
+    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles))
