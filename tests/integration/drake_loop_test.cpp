@@ -358,6 +358,29 @@ void expect_other_protocol_rejected(const std::string& planner_protocol,
   ASSERT_BELOW(static_cast<double>(lines), 5.0 + state.messages_rejected / 1000.0 + 3.0);
 }
 
+// tools/launch CONFIG --protocol drake [--sim drake|ode] runs either pairing to done; the monitor
+// reads Drake's status (its summary's joint-limit margin and velocity ratio come from it).
+void launch_runs_both_drake_pairings(void**) {
+  for (const char* sim : {"drake", "ode"}) {
+    const dmpfield::test::LaunchResult run =
+        dmpfield::test::launch(repo_path("config/iiwa_6dof_obstacle.yaml"),
+                               {"--lockstep", "--protocol", "drake", "--sim", sim});
+    const dmpfield::test::FlatJson& s = run.summary;
+    std::fprintf(stderr, "launch --protocol drake --sim %s: goal %.2e m %.2e rad\n", sim,
+                 s.number("goal_position_error_m"), s.number("goal_orientation_error_rad"));
+    assert_int_equal(run.exit_code, 0);
+    assert_string_equal(s.text("state").c_str(), "done");
+    ASSERT_BELOW(s.number("goal_position_error_m"), 2e-3);
+    assert_true(s.number("min_limit_margin_rad") > 0.0);
+    ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0);
+    assert_true(s.number("statuses") > 1000);
+    assert_int_equal(static_cast<long long>(s.number("monitor_rejected")), 0);
+  }
+  // --sim drake needs --protocol drake.
+  Script refused(repo_path("tools/launch"), {repo_path("config/iiwa_6dof.yaml"), "--sim", "drake"});
+  assert_int_equal(refused.wait(30.0), 2);
+}
+
 void drake_planner_rejects_dmpfield_status(void**) {
   expect_other_protocol_rejected("drake", "dmpfield", "dmpfield.iiwa_status_t");
 }
@@ -374,6 +397,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(drake_sim_runs_6dof_obstacle),
     cmocka_unit_test(ode_sim_drake_protocol_and_its_tracking_cost),
     cmocka_unit_test(protocols_share_a_bus_on_their_own_channels),
+    cmocka_unit_test(launch_runs_both_drake_pairings),
     cmocka_unit_test(drake_planner_rejects_dmpfield_status),
     cmocka_unit_test(dmpfield_planner_rejects_drake_status))
 // clang-format on

@@ -10,11 +10,16 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: dmp-monitor [--lcm-url URL] [--timeout S] [--quiet] [--urdf FILE]\n"
+    "                   [--protocol dmpfield|drake] [--status-channel C] [--command-channel C]\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --timeout S     wall time (s, > 0) to wait for the planner's DONE or FAULT (default 120)\n"
     "  --quiet         no progress lines, only the final JSON line\n"
     "  --urdf FILE     the arm's URDF, for the joint limits (default robots/iiwa14.urdf of the\n"
     "                  data folder: <repo>/config, or <prefix>/share/dmpfield when installed)\n"
+    "  --protocol P    the status's type: dmpfield (default) or drake (drake.lcmt_iiwa_status,\n"
+    "                  without contacts or clearances: the summary has contacts 0, no clearance)\n"
+    "  --status-channel C   the arm's status channel (default IIWA_STATUS)\n"
+    "  --command-channel C  the commands' channel (default IIWA_COMMAND)\n"
     "Subscribes IIWA_STATUS, PLANNER_STATE, IIWA_COMMAND. Prints a progress line every second\n"
     "and, as its last line, one JSON object summarising the run. Exit codes: 0 when the planner\n"
     "reported DONE and the arm had no contact, 1 otherwise (fault, timeout, contacts, errors), 2\n"
@@ -27,8 +32,10 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   monitor::MonitorOptions options;
   try {
-    const nodes::CommandLine command_line(argc, argv, {"--lcm-url", "--timeout", "--urdf"},
-                                          {"--quiet", "--help"});
+    const nodes::CommandLine command_line(
+        argc, argv,
+        {"--lcm-url", "--timeout", "--urdf", "--protocol", "--status-channel", "--command-channel"},
+        {"--quiet", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -36,6 +43,10 @@ int main(int argc, char** argv) {
     options.lcm_url = nodes::lcm_url(command_line);
     options.timeout = command_line.number("--timeout", options.timeout, 1e-3, 1e6);
     options.quiet = command_line.has("--quiet");
+    options.protocol =
+        parse_robot_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
+    options.status_channel = command_line.text("--status-channel", options.status_channel);
+    options.command_channel = command_line.text("--command-channel", options.command_channel);
     options.urdf = command_line.text("--urdf", data_dir() + "/robots/iiwa14.urdf");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-monitor", e.what(), kUsage).c_str());

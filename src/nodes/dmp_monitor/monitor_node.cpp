@@ -15,6 +15,7 @@ namespace dmpfield::monitor {
 namespace {
 
 constexpr double kProgressPeriod = 1.0;  // s of wall time between progress lines
+constexpr double kNotMeasured = 1e9;     // a clearance the status does not carry (none)
 
 class MonitorNode {
  public:
@@ -28,16 +29,24 @@ class MonitorNode {
     status_.joint_velocity_estimated.reserve(n);
     status_.joint_velocity_commanded.reserve(n);
     status_.joint_torque_measured.reserve(n);
-    lcm_.subscribe(nodes::kIiwaStatusChannel, &MonitorNode::on_status, this);
+    if (options.protocol == RobotProtocol::kDrake) {
+      status_.joint_velocity_commanded.assign(n, 0.0);
+      status_.joint_torque_measured.assign(n, 0.0);
+      status_.flange_clearance = kNotMeasured;
+      status_.arm_clearance = kNotMeasured;
+      lcm_.subscribe(options.status_channel, &MonitorNode::on_drake_status, this);
+    } else {
+      lcm_.subscribe(options.status_channel, &MonitorNode::on_status, this);
+    }
     lcm_.subscribe(nodes::kPlannerStateChannel, &MonitorNode::on_planner_state, this);
-    lcm_.subscribe(nodes::kIiwaCommandChannel, &MonitorNode::on_command, this);
+    lcm_.subscribe(options.command_channel, &MonitorNode::on_command, this);
   }
 
   int run() {
     if (!options_.quiet) {
       std::printf("dmp-monitor: listening on %s, %s, %s (timeout %g s)\n",
-                  nodes::kIiwaStatusChannel, nodes::kPlannerStateChannel,
-                  nodes::kIiwaCommandChannel, options_.timeout);
+                  options_.status_channel.c_str(), nodes::kPlannerStateChannel,
+                  options_.command_channel.c_str(), options_.timeout);
     }
     const double start = nodes::monotonic_seconds();
     const double deadline = start + options_.timeout;
@@ -73,9 +82,30 @@ class MonitorNode {
     const nodes::MessageCheck check = nodes::receive_iiwa_status(
         buffer->data, static_cast<int>(buffer->data_size), monitor_.num_joints(), status_);
     if (!check.ok()) {
-      reject(nodes::kIiwaStatusChannel, [&check] { return nodes::describe(check); });
+      reject(options_.status_channel.c_str(), [&] {
+        return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
+      });
       return;
     }
+    monitor_.on_status(status_);
+  }
+
+  // Drake's status as the project's: positions and velocities; the sim time from utime.
+  void on_drake_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    const nodes::MessageCheck check = nodes::receive_drake_iiwa_status(
+        buffer->data, static_cast<int>(buffer->data_size), monitor_.num_joints(), drake_status_);
+    if (!check.ok()) {
+      reject(options_.status_channel.c_str(), [&] {
+        return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
+      });
+      return;
+    }
+    status_.num_joints = drake_status_.num_joints;
+    status_.utime = drake_status_.utime;
+    status_.sim_time = static_cast<double>(drake_status_.utime) * 1e-6;
+    status_.joint_position_measured = drake_status_.joint_position_measured;
+    status_.joint_velocity_estimated = drake_status_.joint_velocity_estimated;
+    status_.watchdog_engaged = false;
     monitor_.on_status(status_);
   }
 
@@ -95,6 +125,7 @@ class MonitorNode {
   lcm::LCM lcm_;
   nodes::LcmLoop loop_;
   iiwa_status_t status_{};
+  ::drake::lcmt_iiwa_status drake_status_{};
   planner_state_t state_{};
   long long rejected_ = 0;
 };

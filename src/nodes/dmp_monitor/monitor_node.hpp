@@ -7,6 +7,8 @@
 
 #include <string>
 
+#include "dmpfield/config/robot_protocol.hpp"
+
 namespace dmpfield::monitor {
 
 struct MonitorOptions {
@@ -14,6 +16,11 @@ struct MonitorOptions {
   std::string urdf;        // the arm's URDF (joint limits), chain iiwa_link_0 -> iiwa_link_ee
   double timeout = 120.0;  // s of wall time without DONE or FAULT before giving up
   bool quiet = false;      // only the JSON line on stdout
+  // kDrake: the status is drake.lcmt_iiwa_status, which carries no contacts, clearances,
+  // watchdog or reject counts (the summary then has contacts 0 and null clearances).
+  RobotProtocol protocol = RobotProtocol::kDmpfield;
+  std::string status_channel = "IIWA_STATUS";
+  std::string command_channel = "IIWA_COMMAND";
 };
 
 // Runs one monitoring session; returns exit_code() of the summary (0 done without contacts, 1
