@@ -116,6 +116,30 @@ void start_at_the_start_approaches(void**) {
                    PlannerState::kApproaching);
 }
 
+// Held while approaching (the DMP had not started): the resume starts as a first status, a new
+// approach from the pose measured then, and the motion completes.
+void hold_while_approaching_approaches_again(void**) {
+  Planner planner(obstacle_config());
+  Eigen::VectorXd q = initial_q();
+  q[6] += 0.5;  // the flange turned about its axis, at the start position: an approach of ~2 s
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+  for (int k = 0; k < 200; ++k) {
+    const PlannerOutput& out = planner.tick(q, dq);
+    assert_int_equal(out.state, PlannerState::kApproaching);
+    dq = out.joint_velocity;
+    q += dq * planner.period();
+  }
+  for (int k = 0; k < 100; ++k) planner.hold("no status");
+  q[6] -= 0.2;  // the arm moved meanwhile
+  const PlannerOutput& out = planner.tick(q, Eigen::VectorXd::Zero(7));
+  assert_int_equal(out.state, PlannerState::kApproaching);
+  ASSERT_BELOW(out.joint_velocity.cwiseAbs().maxCoeff(), 0.3);
+  const KinematicRun run = run_kinematically(planner, q, 40.0);
+  assert_int_equal(run.last.state, PlannerState::kDone);
+  ASSERT_BELOW(run.last.goal_position_error, 2e-3);
+  ASSERT_BELOW(run.max_velocity_ratio, 1.0);
+}
+
 }  // namespace
 }  // namespace dmpfield::test
 
@@ -123,4 +147,5 @@ using namespace dmpfield::test;
 DMPFIELD_TEST_MAIN(cmocka_unit_test(hold_commands_zero_and_keeps_its_reason),
                    cmocka_unit_test(resume_after_the_arm_moved_restarts_from_the_measured_pose),
                    cmocka_unit_test(start_part_way_reenters_the_dmp),
-                   cmocka_unit_test(start_at_the_start_approaches))
+                   cmocka_unit_test(start_at_the_start_approaches),
+                   cmocka_unit_test(hold_while_approaching_approaches_again))
