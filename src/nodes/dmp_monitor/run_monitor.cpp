@@ -18,6 +18,8 @@ const char* planner_state_name(std::int8_t state) {
       return "done";
     case planner_state_t::FAULT:
       return "fault";
+    case planner_state_t::HOLDING:
+      return "holding";
   }
   return "unknown";
 }
@@ -145,6 +147,9 @@ void RunMonitor::on_planner_state(const planner_state_t& state) {
   summary_.dmp_time_s = state.time;
   if (state.safety_override) ++summary_.safety_overrides;
   summary_.max_flange_deviation_m = max_of(summary_.max_flange_deviation_m, state.flange_deviation);
+  summary_.statuses_ignored = state.statuses_ignored;
+  if (state.state == planner_state_t::HOLDING && !was_holding_) ++summary_.holds;
+  was_holding_ = state.state == planner_state_t::HOLDING;
   if (state.state != planner_state_t::WAITING) tick_compute_us_.add(state.tick_compute_us);
   if (state.state == planner_state_t::RUNNING) {
     period_error_us_.add(std::fabs(state.period_error_us));
@@ -216,6 +221,8 @@ std::string to_json(const RunSummary& s) {
   json.field("dmp_time_s", s.dmp_time_s);
   json.field("safety_overrides", s.safety_overrides);
   json.field("max_flange_deviation_m", s.max_flange_deviation_m);
+  json.field("statuses_ignored", s.statuses_ignored);
+  json.field("holds", s.holds);
   return json.finish();
 }
 
