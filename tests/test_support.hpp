@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,20 @@ extern "C" {
 }
 
 namespace dmpfield::test {
+
+// The repository's folder, $DMPFIELD_ROOT (ctest sets it); fails the test when it is not set.
+inline std::string repo_root() {
+  const char* root = std::getenv("DMPFIELD_ROOT");
+  if (root == nullptr || *root == '\0') {
+    std::fprintf(stderr, "DMPFIELD_ROOT is not set (run the test through ctest)\n");
+    fail();
+    return "";
+  }
+  return root;
+}
+
+// A path in the repository: repo_root()/relative.
+inline std::string repo_path(const std::string& relative) { return repo_root() + "/" + relative; }
 
 // Fails the current test (with both values and the tolerance) unless |actual - expected| <= tol.
 inline void near(double actual, double expected, double tol, const char* what, const char* file,

@@ -8,8 +8,6 @@
 
 namespace dmpfield {
 
-bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
-
 namespace {
 
 // Per-dimension amplitude factor of ForcingScaling::kGoalMinusStart: (g - y0) of the rollout over

@@ -6,6 +6,7 @@
 
 #include "dmpfield/demo/csv.hpp"
 #include "dmpfield/demo/generators.hpp"
+#include "scratch_dir.hpp"
 #include "test_support.hpp"
 
 using namespace dmpfield;
@@ -47,10 +48,10 @@ static void sine_matches_its_derivatives(void**) {
 
 namespace {
 
+// Writes text to a file of this test's scratch folder; returns its path.
 std::string write_file(const char* name, const std::string& text) {
-  const std::string path = std::string("/tmp/dmpfield_test_") + name;
-  std::ofstream(path) << text;
-  return path;
+  static const dmpfield::test::ScratchDir scratch;
+  return scratch.write(name, text);
 }
 
 // The csv loader must throw std::runtime_error naming needle and the path.
@@ -84,7 +85,7 @@ static void csv_loader_reads_positions_and_quaternions(void**) {
 }
 
 static void csv_loader_names_file_line_and_problem(void**) {
-  expect_csv_error("/tmp/dmpfield_test_missing.csv", "cannot open");
+  expect_csv_error(write_file("missing.csv", "") + ".absent", "cannot open");
   expect_csv_error(write_file("nan.csv", "t,y\n0,1\n1,nan\n2,3\n"), ":3: value nan is not finite");
   expect_csv_error(write_file("ragged.csv", "0,1,2\n1,2\n2,3,4\n"), ":2: 2 columns, expected 3");
   expect_csv_error(write_file("time.csv", "0,1\n1,2\n1,3\n"), ":3: time 1 does not increase");

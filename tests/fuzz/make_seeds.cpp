@@ -11,6 +11,7 @@
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner_goal_t.hpp"
+#include "iiwa_start.hpp"
 
 namespace {
 
@@ -33,8 +34,7 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   using namespace dmpfield;
-  const std::vector<double> q = {-1.379052, -0.184313, 0.617667, -1.653402,
-                                 -1.535101, -0.764581, 1.168875};
+  const std::vector<double> q(test::kIiwaStartQ.begin(), test::kIiwaStartQ.end());
   iiwa_status_t status{};
   status.utime = 1000;
   status.num_joints = 7;

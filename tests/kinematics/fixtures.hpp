@@ -6,13 +6,11 @@
 #include <string>
 
 #include "dmpfield/kinematics/kinematics.hpp"
+#include "test_support.hpp"
 
 namespace dmpfield::test {
 
-inline std::string iiwa_urdf_path() {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  return std::string(root ? root : ".") + "/config/robots/iiwa14.urdf";
-}
+inline std::string iiwa_urdf_path() { return repo_path("config/robots/iiwa14.urdf"); }
 
 inline SerialChain iiwa_chain() { return SerialChain::from_urdf_file(iiwa_urdf_path()); }
 

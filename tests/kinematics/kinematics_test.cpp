@@ -1,10 +1,12 @@
 // SerialChain from the project's iiwa 14 URDF: FK and Jacobian against docs/iiwa.md's sanity values
 // and finite differences, the damped pseudo-inverse identities, IK round trips, URDF validation.
+#include <array>
 #include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include "iiwa_start.hpp"
 #include "kinematics/fixtures.hpp"
 #include "test_support.hpp"
 
@@ -251,11 +253,11 @@ void start_configurations_reach_start_pose(void**) {
   const SerialChain chain = dmpfield::test::iiwa_chain();
   ChainData data(chain);
   const Eigen::Isometry3d X_W_start = start_pose();
-  const double configurations[2][7] = {
-      {-1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875},
+  const std::array<double, 7> configurations[2] = {
+      dmpfield::test::kIiwaStartQ,
       {-1.661057, 0.991119, -0.817984, 1.653402, 1.590024, 0.701021, 0.120245}};
   for (const auto& values : configurations) {
-    Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(values, 7);
+    Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(values.data(), 7);
     dmpfield::forward_kinematics(chain, data, q);
     const Vector6 e =
         dmpfield::pose_error(data, chain.tip_frame(), Eigen::Vector3d::Zero(), X_W_start);
@@ -276,8 +278,8 @@ void start_configurations_reach_start_pose(void**) {
     assert_true(result.converged);
     assert_true(result.within_limits);
     std::printf("  refined by IK in %d iterations, |dq| = %.3g rad\n", result.iterations,
-                (q - Eigen::Map<const Eigen::VectorXd>(values, 7)).norm());
-    ASSERT_BELOW((q - Eigen::Map<const Eigen::VectorXd>(values, 7)).norm(), 1e-4);
+                (q - Eigen::Map<const Eigen::VectorXd>(values.data(), 7)).norm());
+    ASSERT_BELOW((q - Eigen::Map<const Eigen::VectorXd>(values.data(), 7)).norm(), 1e-4);
   }
 }
 

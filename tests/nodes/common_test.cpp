@@ -17,12 +17,7 @@ using dmpfield::ConfigNode;
 using dmpfield::nodes::CommandLine;
 using dmpfield::nodes::SimConfig;
 using dmpfield::test::expect_throw;
-
-std::string root() {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  assert_non_null(root);
-  return root;
-}
+using dmpfield::test::repo_root;
 
 CommandLine parse(std::vector<const char*> args) {
   args.insert(args.begin(), "node");
@@ -112,13 +107,13 @@ void log_rate_first_then_every_thousandth(void**) {
 
 // YAML text as if read from config/test.yaml of the repository.
 SimConfig parse_config(const std::string& yaml) {
-  return dmpfield::nodes::parse_sim_config(ConfigNode::parse(yaml, root() + "/config/test.yaml"),
-                                           root());
+  return dmpfield::nodes::parse_sim_config(
+      ConfigNode::parse(yaml, repo_root() + "/config/test.yaml"), repo_root());
 }
 
 void sim_config_defaults(void**) {
   const SimConfig config = parse_config("urdf: robots/iiwa14.urdf\n");
-  assert_string_equal(config.urdf.c_str(), (root() + "/config/robots/iiwa14.urdf").c_str());
+  assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_string_equal(config.base_link.c_str(), "iiwa_link_0");
   assert_string_equal(config.tip_link.c_str(), "iiwa_link_ee");
   assert_int_equal(config.initial_q.size(), 7);
@@ -139,7 +134,7 @@ void sim_config_every_key(void**) {
       "physics_rate: 500\nstatus_every_n_steps: 5\nwatchdog_timeout: 0.1\n"
       "lockstep_timeout: 0.01\ncollision_response: false\ncontact_friction: 0.8\n"
       "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n");
-  assert_string_equal(config.urdf.c_str(), (root() + "/config/robots/iiwa14.urdf").c_str());
+  assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_string_equal(config.tip_link.c_str(), "iiwa_link_7");
   ASSERT_NEAR(config.initial_q[5], 0.3, 0.0);
   ASSERT_NEAR(config.physics_rate, 500.0, 0.0);
@@ -178,8 +173,8 @@ void sim_config_errors_name_key_and_value(void**) {
                             {"test.yaml: stepper: key given twice"});
   expect_throw<ConfigError>(
       [&] { parse_config("urdf: robots/none.urdf\n"); },
-      {"test.yaml: urdf = robots/none.urdf: expected an existing file (tried " + root() +
-       "/config/robots/none.urdf, " + root() + "/robots/none.urdf)"});
+      {"test.yaml: urdf = robots/none.urdf: expected an existing file (tried " + repo_root() +
+       "/config/robots/none.urdf, " + repo_root() + "/robots/none.urdf)"});
   expect_throw<ConfigError>(
       [&] { parse_config("physics_rate: 1000\n"); },
       {"test.yaml: urdf: missing key (expected the path of the robot's URDF)"});
@@ -190,8 +185,9 @@ void sim_config_errors_name_key_and_value(void**) {
 }
 
 void sim_config_file_of_the_repository(void**) {
-  const SimConfig config = dmpfield::nodes::load_sim_config(root() + "/config/sim.yaml", root());
-  assert_string_equal(config.urdf.c_str(), (root() + "/config/robots/iiwa14.urdf").c_str());
+  const SimConfig config =
+      dmpfield::nodes::load_sim_config(repo_root() + "/config/sim.yaml", repo_root());
+  assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_int_equal(config.initial_q.size(), 7);
   ASSERT_NEAR(config.initial_q[3], -1.653402, 0.0);
   expect_throw<ConfigError>([] { dmpfield::nodes::load_sim_config("/nonexistent/sim.yaml", ""); },

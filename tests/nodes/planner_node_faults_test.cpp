@@ -25,8 +25,7 @@ std::vector<std::uint8_t> status_bytes(std::int64_t utime) {
   iiwa_status_t status{};
   status.utime = utime;
   status.num_joints = 7;
-  status.joint_position_measured = {-1.379052, -0.184313, 0.617667, -1.653402,
-                                    -1.535101, -0.764581, 1.168875};
+  status.joint_position_measured.assign(kIiwaStartQ.begin(), kIiwaStartQ.end());
   status.joint_velocity_estimated.assign(7, 0.0);
   status.joint_velocity_commanded.assign(7, 0.0);
   status.joint_torque_measured.assign(7, 0.0);
@@ -51,7 +50,7 @@ double feed(PlannerNode& node, double seconds, std::int64_t first_utime = 0) {
 void no_status_for_the_timeout_holds_and_a_new_status_resumes(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   ASSERT_NEAR(node.status_timeout(), 0.05, 0.0);  // planner.status_timeout's default
   double now = feed(node, 1.0);
   assert_int_equal(node.state().state, planner_state_t::RUNNING);
@@ -86,7 +85,7 @@ void no_status_for_the_timeout_holds_and_a_new_status_resumes(void**) {
 void stale_or_duplicated_status_is_ignored_and_counted(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   const double now = feed(node, 0.1, 1000000);  // utimes 1.000 .. 1.099 s
   assert_false(node.status_pending());
   for (const std::int64_t utime : {1099000, 1050000, 0}) {  // duplicated, reordered, old

@@ -95,7 +95,7 @@ void node_drives_a_kinematic_arm_to_done_over_memq(void**) {
   lcm::LCM lcm("memq://");
   assert_true(lcm.good());
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   node.subscribe();
   const SerialChain& chain = node.planner().chain();
   KinematicArm arm(lcm, Eigen::VectorXd::Zero(7));
@@ -126,7 +126,7 @@ void node_drives_a_kinematic_arm_to_done_over_memq(void**) {
 void invalid_status_is_rejected_counted_and_not_applied(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   iiwa_status_t status{};
   status.num_joints = 7;
   status.joint_position_measured.assign(7, 0.0);
@@ -146,7 +146,7 @@ void invalid_status_is_rejected_counted_and_not_applied(void**) {
 void late_obstacle_message_places_the_obstacle_where_it_is_now(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   const std::int64_t receipt = 1700000000000000;
   const std::vector<std::uint8_t> late = encode(one_moving_obstacle(receipt - 500000));  // 0.5 s
   node.handle_obstacles(late.data(), static_cast<int>(late.size()), receipt);
@@ -169,7 +169,7 @@ void late_obstacle_message_places_the_obstacle_where_it_is_now(void**) {
 void stale_or_future_obstacle_messages_are_refused(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   const std::int64_t receipt = 1700000000000000;
   const int before = node.planner().obstacles().size();
   const auto stale = encode(one_moving_obstacle(receipt - 2000000));   // 2 s old
@@ -188,7 +188,7 @@ void stale_or_future_obstacle_messages_are_refused(void**) {
 void obstacles_outside_the_bounds_are_refused(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   const int before = node.planner().obstacles().size();
   obstacles_t message = one_moving_obstacle(0);
   const auto refused = [&](auto&& edit) {
@@ -231,7 +231,7 @@ void planner_obstacles_lists_configured_and_live_obstacles(void**) {
   ObstaclesListener listener;
   lcm.subscribe("PLANNER_OBSTACLES", &ObstaclesListener::on_message, &listener);
   // config/iiwa_6dof_obstacle.yaml configures one sphere: r 0.05 m at [-0.006, 0.234, 0.94].
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof_obstacle.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof_obstacle.yaml")), lcm, log);
   const std::int64_t now = 1700000000000000;
   node.publish_obstacles(now);
   assert_int_equal(lcm.handleTimeout(0), 1);
@@ -262,7 +262,7 @@ void planner_obstacles_lists_configured_and_live_obstacles(void**) {
 void planner_state_reports_the_arm_clearance_and_the_safety_override(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_link_in_the_way.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_link_in_the_way.yaml")), lcm, log);
   node.subscribe();
   struct Seen {
     long long states = 0;

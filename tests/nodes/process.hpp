@@ -40,12 +40,6 @@ inline std::optional<int> wait_exit(pid_t pid, double timeout_s, long pause_ns) 
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-inline std::string repo_path(const std::string& relative) {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  assert_non_null(root);
-  return std::string(root) + "/" + relative;
-}
-
 inline std::string bin_path(const std::string& name) {
   const char* bin = std::getenv("DMPFIELD_BIN");
   assert_non_null(bin);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "iiwa_start.hpp"
 #include "lcm_test_support.hpp"
 #include "nodes/process.hpp"
 #include "test_support.hpp"
@@ -31,8 +32,8 @@ using dmpfield::test::sphere_obstacle;
 constexpr int kJoints = 7;
 constexpr double kDt = 1e-3;  // s, physics_rate 1000 Hz
 // config/sim.yaml's initial_q (rad).
-const std::vector<double> kInitialQ = {-1.379052, -0.184313, 0.617667, -1.653402,
-                                       -1.535101, -0.764581, 1.168875};
+const std::vector<double> kInitialQ(dmpfield::test::kIiwaStartQ.begin(),
+                                    dmpfield::test::kIiwaStartQ.end());
 // iiwa 14 limits (docs/iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
 constexpr double kJoint1Speed = 1.48353;
 constexpr double kJoint7Upper = 3.05433;

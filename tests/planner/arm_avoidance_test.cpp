@@ -13,7 +13,7 @@
 #include "test_support.hpp"
 
 using namespace dmpfield;
-using dmpfield::test::repo_file;
+using dmpfield::test::repo_path;
 
 namespace {
 
@@ -36,7 +36,7 @@ double clearance_at(const SerialChain& chain, ChainData& data, const Eigen::Vect
 }  // namespace
 
 static void random_obstacles_near_the_links_keep_the_safety_distance(void**) {
-  const PlannerConfig base = load_planner_config(repo_file("config/iiwa_6dof.yaml"));
+  const PlannerConfig base = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
   const ArmAvoidanceSettings& settings = base.planner.arm_avoidance;
   assert_true(settings.enabled);
   // The configurations of the unobstructed motion, one every 0.1 s of the DMP.

@@ -11,10 +11,9 @@ using dmpfield::test::allocations;
 static void tick_allocates_nothing(void**) {
   for (const char* name : {"config/iiwa_6dof_obstacle.yaml", "config/iiwa_cartesian.yaml",
                            "config/iiwa_joint_space.yaml"}) {
-    const PlannerConfig config = load_planner_config(dmpfield::test::repo_file(name));
+    const PlannerConfig config = load_planner_config(dmpfield::test::repo_path(name));
     Planner planner(config);
-    Eigen::VectorXd q(7);
-    q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;
+    Eigen::VectorXd q = dmpfield::test::start_q();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
     Obstacle live = planner.obstacle_defaults();
     live.position = Eigen::Vector3d(0.3, 0.3, 0.3);
@@ -45,7 +44,7 @@ static void tick_allocates_nothing(void**) {
 // live ones added, refreshed and expiring.
 static void tick_with_arm_avoidance_allocates_nothing(void**) {
   const PlannerConfig config =
-      load_planner_config(dmpfield::test::repo_file("config/iiwa_6dof.yaml"));
+      load_planner_config(dmpfield::test::repo_path("config/iiwa_6dof.yaml"));
   assert_true(config.planner.arm_avoidance.enabled);
   Planner planner(config);
   Eigen::VectorXd q = planner.start_configuration();

@@ -13,14 +13,10 @@ namespace dmpfield::test {
 namespace {
 
 // config/sim.yaml's initial_q, the start configuration of iiwa_6dof_obstacle.yaml (rad).
-Eigen::VectorXd initial_q() {
-  Eigen::VectorXd q(7);
-  q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;
-  return q;
-}
+Eigen::VectorXd initial_q() { return start_q(); }
 
 PlannerConfig obstacle_config() {
-  return load_planner_config(repo_file("config/iiwa_6dof_obstacle.yaml"));
+  return load_planner_config(repo_path("config/iiwa_6dof_obstacle.yaml"));
 }
 
 // Runs planner kinematically from q until its DMP time reaches dmp_time; returns the arm's q.

@@ -8,13 +8,10 @@
 
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/planner/planner.hpp"
+#include "iiwa_start.hpp"
+#include "test_support.hpp"
 
 namespace dmpfield::test {
-
-inline std::string repo_file(const std::string& relative) {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  return std::string(root ? root : ".") + "/" + relative;
-}
 
 // The arm as a perfect velocity source: q += q_dot dt after every tick.
 struct KinematicRun {

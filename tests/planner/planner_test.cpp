@@ -7,22 +7,19 @@
 
 #include "dmpfield/planner/planner.hpp"
 #include "planner_support.hpp"
+#include "scratch_dir.hpp"
 #include "test_support.hpp"
 
 using namespace dmpfield;
-using dmpfield::test::repo_file;
+using dmpfield::test::repo_path;
 using dmpfield::test::run_kinematically;
 
 namespace {
 
-PlannerConfig load(const char* name) { return load_planner_config(repo_file(name)); }
+PlannerConfig load(const char* name) { return load_planner_config(repo_path(name)); }
 
 // The sim's default start: the first start configuration of docs/iiwa.md.
-Eigen::VectorXd home() {
-  Eigen::VectorXd q(7);
-  q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;
-  return q;
-}
+Eigen::VectorXd home() { return dmpfield::test::start_q(); }
 
 }  // namespace
 
@@ -153,10 +150,8 @@ static void every_config_is_done_by_1_7_tau_and_settles_after_tau(void**) {
 }
 
 static void expect_config_error(const std::string& text, const char* needle) {
-  const std::string path = "/tmp/dmpfield_planner_test.yaml";
-  FILE* file = std::fopen(path.c_str(), "w");
-  std::fputs(text.c_str(), file);
-  std::fclose(file);
+  const dmpfield::test::ScratchDir scratch;
+  const std::string path = scratch.write("planner_test.yaml", text);
   dmpfield::test::expect_throw<std::exception>(
       [&] {
         const PlannerConfig config = load_planner_config(path);
@@ -166,7 +161,7 @@ static void expect_config_error(const std::string& text, const char* needle) {
 }
 
 static void configurations_that_do_not_fit_are_rejected(void**) {
-  const std::string urdf = "  urdf: " + repo_file("config/robots/iiwa14.urdf") + "\n";
+  const std::string urdf = "  urdf: " + repo_path("config/robots/iiwa14.urdf") + "\n";
   const std::string demo3 =
       "demo: {type: min_accel, start: [0.4, -0.2, 0.8], goal: [-0.2, 0.4, 1.0], duration: 2}\n";
   // demo3 with a planner section of the URDF and these lines.

@@ -14,6 +14,7 @@
 
 #include <sys/wait.h>
 
+#include "scratch_dir.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield {
@@ -31,37 +32,6 @@ inline std::string environment(const char* name) {
   }
   return value;
 }
-
-inline std::string repo_path(const std::string& relative) {
-  return environment("DMPFIELD_ROOT") + "/" + relative;
-}
-
-// A fresh folder under the system's temporary folder, removed with the object.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "dmpfield_rollout_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) fail();
-    path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  // Writes text to the file name in this folder and returns its path.
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(file(name)) << text;
-    return file(name);
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 inline std::string read_text(const std::string& path) {
   std::ifstream file(path);

@@ -35,8 +35,6 @@ struct Demonstration {
   int dimensions() const { return position ? position->dimensions() : 0; }
   // T (s): the duration of either part.
   double duration() const { return position ? position->duration() : orientation->duration(); }
-  // The time of the first sample (s): 0 for generated demonstrations.
-  double start_time() const { return position ? position->t[0] : orientation->t[0]; }
 };
 
 // Reads the `demo` map (key `type` and the keys of that type) and generates or loads the

@@ -116,7 +116,4 @@ class DiscreteDmpRollout {
   Eigen::VectorXd no_coupling_;  // zeros, for step(dt)
 };
 
-// True when every entry is finite.
-bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& v);
-
 }  // namespace dmpfield

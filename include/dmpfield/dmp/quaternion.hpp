@@ -28,9 +28,4 @@ double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 // exp(s/2 rho) q0 with rho = rotation_error(q1, q0).
 Eigen::Quaterniond slerp(const Eigen::Quaterniond& q0, const Eigen::Quaterniond& q1, double s);
 
-// q from a [w, x, y, z] array.
-inline Eigen::Quaterniond quaternion_wxyz(double w, double x, double y, double z) {
-  return Eigen::Quaterniond(w, x, y, z);
-}
-
 }  // namespace dmpfield

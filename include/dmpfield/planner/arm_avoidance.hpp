@@ -6,6 +6,7 @@
 // never throw.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include <Eigen/Cholesky>

@@ -4,6 +4,7 @@
 // measured joint states and publishes what it returns.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -90,7 +91,6 @@ class Planner {
   double period() const { return dt_; }
   double clock() const { return clock_; }  // s since the first tick
   double tau() const;
-  double timeout() const { return timeout_; }
   double status_timeout() const { return settings_.status_timeout; }  // s, planner.status_timeout
   // The joint configuration the approach moves to (N, rad).
   const Eigen::VectorXd& start_configuration() const { return q_start_; }
