@@ -3,7 +3,8 @@
 // multicast with LCM's default URL: iiwa statuses and planner states in, commands and obstacles
 // out. Every status it receives is checked against the arm's limits (config/robots/iiwa14.urdf):
 // no joint past its position limit, no joint faster than its velocity limit; a status that breaks
-// one fails the test. Link dmpfield_lcmtypes, lcm and dmpfield::kinematics.
+// one fails the test. The bus is one sender (common/sender.hpp): its commands and obstacles carry
+// its sender_id and a rising sequence. Link dmpfield::nodes_common, lcm and dmpfield::kinematics.
 #pragma once
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/sender.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
@@ -119,7 +121,9 @@ class LcmTestBus {
     }
   }
 
-  void command(const iiwa_command_t& msg) {
+  // Publishes msg stamped with the bus's sender id and its next sequence number.
+  void command(iiwa_command_t msg) {
+    stamp_.stamp(msg);
     assert_int_equal(lcm_.publish("IIWA_COMMAND", &msg), 0);
   }
 
@@ -136,6 +140,7 @@ class LcmTestBus {
     obstacles_t msg{};
     msg.num_obstacles = static_cast<std::int32_t>(entries.size());
     msg.obstacles = entries;
+    stamp_.stamp(msg);
     assert_int_equal(lcm_.publish("OBSTACLES", &msg), 0);
   }
 
@@ -156,6 +161,7 @@ class LcmTestBus {
   }
 
   lcm::LCM lcm_;
+  nodes::SenderStamp stamp_;
   LimitCheck limits_;
   iiwa_status_t status_{};
   planner_state_t state_{};

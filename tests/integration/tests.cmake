@@ -22,15 +22,15 @@ endforeach()
 
 dmpfield_add_test(integration_launch tests/integration/launch_test.cpp LABELS integration)
 dmpfield_add_test(integration_loop tests/integration/closed_loop_test.cpp
-                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_faults tests/integration/faults_test.cpp
-                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_drake tests/integration/drake_loop_test.cpp
-                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_arm tests/integration/arm_avoidance_test.cpp
-                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_hostile tests/integration/hostile_obstacles_test.cpp
-                  LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 foreach(name integration_launch integration_loop integration_faults integration_drake
              integration_arm integration_hostile)
   add_dependencies(test_${name} ${integration_processes})

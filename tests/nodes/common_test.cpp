@@ -41,7 +41,13 @@ void command_line_values(void**) {
   ASSERT_NEAR(at[1], -2.5, 0.0);
   ASSERT_NEAR(at[2], 0.3, 1e-15);
   assert_int_equal(line.integer("--rate", 0, 0, 1000), 250);
-  assert_string_equal(dmpfield::nodes::lcm_url(line).c_str(), "");
+  unsetenv("LCM_DEFAULT_URL");
+  assert_string_equal(dmpfield::nodes::lcm_url(line).c_str(),
+                      "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
+  setenv("LCM_DEFAULT_URL", "udpm://239.255.76.67:7667", 1);
+  assert_string_equal(dmpfield::nodes::lcm_url(line).c_str(),
+                      "udpm://239.255.76.67:7667?recv_buf_size=4194304");
+  unsetenv("LCM_DEFAULT_URL");
 }
 
 void command_line_errors(void**) {
@@ -90,7 +96,9 @@ void lcm_url_providers(void**) {
   assert_string_equal(dmpfield::nodes::lcm_url(parse({"--lcm-url", "memq://"})).c_str(), "memq://");
   assert_string_equal(
       dmpfield::nodes::lcm_url(parse({"--lcm-url", "udpm://239.255.76.67:7667?ttl=0"})).c_str(),
-      "udpm://239.255.76.67:7667?ttl=0");
+      "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
+  const char* own = "udpm://239.255.76.67:7667?recv_buf_size=65536&ttl=0";  // the user's size
+  assert_string_equal(dmpfield::nodes::lcm_url(parse({"--lcm-url", own})).c_str(), own);
   expect_throw<std::invalid_argument>(
       [] {
         dmpfield::nodes::lcm_url(parse({"--lcm-url", "http://x"}));

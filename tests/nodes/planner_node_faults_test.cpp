@@ -20,8 +20,16 @@ using planner_node::PlannerNode;
 
 constexpr double kDt = 0.001;
 
-// The encoded IIWA_STATUS of an arm at rest at config/sim.yaml's initial_q.
-std::vector<std::uint8_t> status_bytes(std::int64_t utime) {
+// The simulator the tests' statuses come from: one sender id, sequence 1, 2, ...
+nodes::SenderStamp& simulator() {
+  static nodes::SenderStamp stamp;
+  return stamp;
+}
+
+// The encoded IIWA_STATUS of an arm at rest at config/sim.yaml's initial_q (plus joint1_offset on
+// joint 1, rad), stamped by sender.
+std::vector<std::uint8_t> status_bytes(std::int64_t utime, nodes::SenderStamp& sender = simulator(),
+                                       double joint1_offset = 0.0) {
   iiwa_status_t status{};
   status.utime = utime;
   status.num_joints = 7;
@@ -30,7 +38,9 @@ std::vector<std::uint8_t> status_bytes(std::int64_t utime) {
   status.joint_velocity_estimated.assign(7, 0.0);
   status.joint_velocity_commanded.assign(7, 0.0);
   status.joint_torque_measured.assign(7, 0.0);
+  status.joint_position_measured[0] += joint1_offset;
   status.sim_time = 1e-6 * static_cast<double>(utime);
+  sender.stamp(status);
   std::vector<std::uint8_t> bytes(status.getEncodedSize());
   status.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
   return bytes;
@@ -104,9 +114,78 @@ void stale_or_duplicated_status_is_ignored_and_counted(void**) {
   assert_int_equal(node.state().state, planner_state_t::HOLDING);
 }
 
+// A fake simulator (another sender id, joint 1 + 0.3 rad) publishing besides the real one: the
+// planner holds, reporting both ids, counts every fake status, never takes its pose; when only
+// the followed simulator is heard for status_timeout, it runs again from the measured pose.
+void second_status_source_holds_and_is_never_used(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  double now = feed(node, 1.0);
+  assert_int_equal(node.state().state, planner_state_t::RUNNING);
+  const double measured_x = node.state().measured_position[0];
+  nodes::SenderStamp fake;
+  std::int64_t utime = 1000000;
+  for (int k = 1; k <= 100; ++k) {
+    now += kDt;
+    utime += 1000;
+    const std::vector<std::uint8_t> forged = status_bytes(utime, fake, 0.3);
+    node.handle_status(forged.data(), static_cast<int>(forged.size()), now);
+    assert_false(node.status_pending());  // the fake pose is never taken
+    const std::vector<std::uint8_t> real = status_bytes(utime);
+    node.handle_status(real.data(), static_cast<int>(real.size()), now);
+    node.tick(now, 0.0);
+    assert_int_equal(node.state().state, planner_state_t::HOLDING);
+    for (const double v : node.command().joint_velocity) ASSERT_NEAR(v, 0.0, 0.0);
+    ASSERT_NEAR(node.state().measured_position[0], measured_x, 1e-3);
+  }
+  const std::string reason = node.state().fault;
+  assert_true(reason.rfind("two sources of IIWA_STATUS (ids ", 0) == 0);
+  assert_true(reason.find(std::to_string(fake.id())) != std::string::npos);
+  assert_true(reason.find(std::to_string(simulator().id())) != std::string::npos);
+  assert_int_equal(node.rejected(), 100);
+  assert_int_equal(node.state().messages_rejected, 100);
+  // The fake stops: after status_timeout with the real simulator only, the planner runs again.
+  for (int k = 1; k <= 60; ++k) {
+    now += kDt;
+    utime += 1000;
+    const std::vector<std::uint8_t> real = status_bytes(utime);
+    node.handle_status(real.data(), static_cast<int>(real.size()), now);
+    node.tick(now, 0.0);
+  }
+  assert_int_equal(node.state().state, planner_state_t::RUNNING);
+  assert_int_equal(node.rejected(), 100);
+}
+
+// A replayed status (the same sequence again) and one whose utime jumps more than 1 s ahead are
+// rejected and counted, never used.
+void replayed_or_far_future_status_is_rejected(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  const double now = feed(node, 0.1);
+  const std::vector<std::uint8_t> last = status_bytes(100000);
+  node.handle_status(last.data(), static_cast<int>(last.size()), now + kDt);
+  node.tick(now + kDt, 0.0);
+  node.handle_status(last.data(), static_cast<int>(last.size()), now + 2 * kDt);  // replayed
+  assert_false(node.status_pending());
+  const std::vector<std::uint8_t> future = status_bytes(100000 + 1000001);
+  node.handle_status(future.data(), static_cast<int>(future.size()), now + 2 * kDt);
+  assert_false(node.status_pending());
+  assert_int_equal(node.rejected(), 2);
+  const std::vector<std::uint8_t> next = status_bytes(101000);
+  node.handle_status(next.data(), static_cast<int>(next.size()), now + 2 * kDt);
+  assert_true(node.status_pending());
+  node.tick(now + 2 * kDt, 0.0);
+  assert_int_equal(node.state().messages_rejected, 2);
+  assert_int_equal(node.state().utime, 101000);
+}
+
 }  // namespace
 }  // namespace dmpfield::test
 
 using namespace dmpfield::test;
 DMPFIELD_TEST_MAIN(cmocka_unit_test(no_status_for_the_timeout_holds_and_a_new_status_resumes),
-                   cmocka_unit_test(stale_or_duplicated_status_is_ignored_and_counted))
+                   cmocka_unit_test(stale_or_duplicated_status_is_ignored_and_counted),
+                   cmocka_unit_test(second_status_source_holds_and_is_never_used),
+                   cmocka_unit_test(replayed_or_far_future_status_is_rejected))

@@ -36,6 +36,7 @@ class KinematicArm {
   void publish_status() {
     status_.utime = std::llround(time_ * 1e6);
     for (int j = 0; j < q_.size(); ++j) status_.joint_position_measured[j] = q_[j];
+    stamp_.stamp(status_);
     lcm_.publish("IIWA_STATUS", &status_);
   }
 
@@ -64,6 +65,7 @@ class KinematicArm {
   Eigen::VectorXd dq_ = Eigen::VectorXd::Zero(7);
   double time_ = 0.0;
   iiwa_status_t status_{};
+  nodes::SenderStamp stamp_;
   long long commands_ = 0;
   long long mismatched_ = 0;
   bool all_finite_ = true;

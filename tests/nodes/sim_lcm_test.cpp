@@ -85,6 +85,34 @@ void status_reports_initial_q(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
+// The first sender of a valid command is the commander; another sender's commands (joint 1 at
+// 0.5 rad/s, each sent before the commander's answer) are rejected, counted and never applied; a
+// replayed command of the commander too. Statuses carry the simulator's id and a rising sequence.
+void second_commander_is_rejected_and_counted(void**) {
+  SimClient client;
+  ChildProcess sim = start_sim("");
+  assert_true(client.next_status());
+  client.drive(zeros(), 1);  // the client is the commander now
+  LcmTestBus intruder;
+  std::vector<double> push = zeros();
+  push[0] = 0.5;
+  const std::int64_t sender = client.status().sender_id;
+  std::int64_t sequence = client.status().sequence;
+  assert_true(sender != 0);
+  for (int i = 0; i < 200; ++i) {
+    intruder.command(push, client.status().utime);
+    client.drive(zeros(), 1);
+    assert_true(client.status().sender_id == sender);
+    assert_true(client.status().sequence > sequence);
+    sequence = client.status().sequence;
+  }
+  // LCM over loopback multicast may lose a datagram under load: at least 95 % counted.
+  assert_true(client.status().commands_rejected >= 190);
+  assert_true(client.status().commands_rejected <= 200);
+  ASSERT_NEAR(client.status().joint_position_measured[0], kInitialQ[0], 1e-4);
+  assert_int_equal(sim.stop(), 0);
+}
+
 void realtime_mode_publishes_status(void**) {
   SimClient client;
   ChildProcess sim = start_sim("", false);
@@ -339,5 +367,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacle_inside_the_arm_is_refused),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
     cmocka_unit_test(invalid_obstacles_are_rejected),
-    cmocka_unit_test(full_stderr_does_not_block_the_loop))
+    cmocka_unit_test(full_stderr_does_not_block_the_loop),
+    cmocka_unit_test(second_commander_is_rejected_and_counted))
 // clang-format on

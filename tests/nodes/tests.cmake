@@ -31,7 +31,7 @@ if(TARGET iiwa-sim)
   add_dependencies(test_sim_cli iiwa-sim)
 
   dmpfield_add_test(sim_lcm tests/nodes/sim_lcm_test.cpp
-                    LIBS dmpfield_lcmtypes lcm dmpfield::kinematics LABELS integration)
+                    LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
   add_dependencies(test_sim_lcm iiwa-sim)
   set_target_properties(test_sim_lcm PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)

@@ -13,6 +13,7 @@ add_library(dmpfield_nodes_common STATIC
   lcm_loop.cpp
   message_checks.cpp
   obstacle_messages.cpp
+  sender.cpp
   sim_config.cpp
 )
 add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)

@@ -139,11 +139,21 @@ std::string usage_error_line(const std::string& program, const std::string& erro
   return program + ": " + error + " (usage: " + synopsis + "; see --help)";
 }
 
+std::string with_receive_buffer(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0 || url.find("recv_buf_size=") != std::string::npos) return url;
+  return url + (url.find('?') == std::string::npos ? "?" : "&") +
+         "recv_buf_size=" + std::to_string(kLcmReceiveBuffer);
+}
+
 std::string lcm_url(const CommandLine& command_line) {
-  const std::string url = command_line.text("--lcm-url", "");
-  if (url.empty()) return url;
+  std::string url = command_line.text("--lcm-url", "");
+  if (url.empty()) {
+    const char* environment = std::getenv("LCM_DEFAULT_URL");
+    url = environment != nullptr && environment[0] != '\0' ? environment : kLcmDefaultUrl;
+    return with_receive_buffer(url);
+  }
   for (const char* provider : {"udpm://", "memq://", "file://", "tcpq://"}) {
-    if (url.rfind(provider, 0) == 0) return url;
+    if (url.rfind(provider, 0) == 0) return with_receive_buffer(url);
   }
   throw std::invalid_argument("--lcm-url '" + url +
                               "': expected a URL starting with udpm://, memq://, file:// or "

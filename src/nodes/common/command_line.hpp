@@ -49,9 +49,18 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& te
 std::string usage_error_line(const std::string& program, const std::string& error,
                              const std::string& usage);
 
-// The --lcm-url option: empty when absent (LCM then uses $LCM_DEFAULT_URL or its built-in
-// udpm://239.255.76.67:7667?ttl=0), else a URL "provider://..." with provider one of udpm, memq,
-// file, tcpq; throws otherwise.
+// LCM's built-in URL, and the kernel receive buffer (bytes) the nodes ask for on udpm:// so that
+// a burst of large messages (a full OBSTACLES table) is not dropped by the kernel. The kernel
+// grants at most net.core.rmem_max (README, "Receive buffers").
+inline constexpr const char* kLcmDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
+inline constexpr int kLcmReceiveBuffer = 4194304;
+
+// url with recv_buf_size=kLcmReceiveBuffer added when it is a udpm:// URL that sets none.
+std::string with_receive_buffer(const std::string& url);
+
+// The --lcm-url option, else $LCM_DEFAULT_URL, else kLcmDefaultUrl, through with_receive_buffer;
+// the option must be a URL "provider://..." with provider one of udpm, memq, file, tcpq (throws
+// otherwise).
 std::string lcm_url(const CommandLine& command_line);
 
 }  // namespace dmpfield::nodes

@@ -36,6 +36,13 @@ int drake_ticks_per_status(const Planner& planner, RobotProtocol protocol) {
 // A gap in the status longer than this restarts the commanded position at the measured one.
 constexpr double kDrakeStatusGap = 0.1;  // s
 
+// A status whose utime is further than this after the last one's is refused (a clock that jumps
+// ahead: the simulator's utime is its sim time and advances by one status period).
+constexpr std::int64_t kMaxStatusJump = 1000000;  // us
+
+// Kinds of rejections for the per-sender log limit.
+enum RejectionKind { kSecondSource = 0, kReplay, kNoSender, kTimeJump };
+
 }  // namespace
 
 std::int8_t state_code(PlannerState state) {
@@ -105,15 +112,20 @@ void PlannerNode::set_status_timeout(double seconds) {
   char reason[64];
   std::snprintf(reason, sizeof(reason), "no IIWA_STATUS for %g s", seconds);
   hold_reason_ = reason;
+  status_source_.set_release_after(seconds);
+}
+
+bool PlannerNode::second_source(double now) const {
+  return second_source_time_ >= 0.0 && now - second_source_time_ <= status_timeout_;
 }
 
 bool PlannerNode::status_stale(double now) const {
   return have_status_ && now - last_status_time_ > status_timeout_;
 }
 
-void PlannerNode::hold(double now, double period_error) {
+void PlannerNode::hold(double now, double period_error, const char* reason) {
   const bool was_holding = planner_.output().state == PlannerState::kHolding;
-  const PlannerOutput& out = planner_.hold(hold_reason_.c_str());
+  const PlannerOutput& out = planner_.hold(reason);
   // Entering: one zero-velocity command, so that an arm whose commands still arrive stops now
   // rather than at its own watchdog's expiry; nothing more until a status comes.
   if (!was_holding && out.state == PlannerState::kHolding) send_zero_command(now);
@@ -123,7 +135,7 @@ void PlannerNode::hold(double now, double period_error) {
 
 void PlannerNode::idle(double now) {
   if (status_stale(now)) {
-    hold(now, 0.0);
+    hold(now, 0.0, hold_reason_.c_str());
   } else {
     publish_state(0.0, 0.0);
   }
@@ -160,7 +172,15 @@ void PlannerNode::tick(double now, double period_error) {
   }
   pending_status_ = false;
   if (status_stale(now)) {
-    hold(now, period_error);
+    hold(now, period_error, hold_reason_.c_str());
+    return;
+  }
+  if (second_source(now)) {
+    // Two simulators (or a forger) publish statuses: which pose is the arm's is unknown. Hold,
+    // answering the followed source's statuses with zero velocity (a lockstep simulator steps
+    // on at once), until no second source was heard for status_timeout.
+    hold(now, period_error, second_source_reason_);
+    send_zero_command(now);
     return;
   }
   const double start = nodes::monotonic_seconds();
@@ -169,6 +189,7 @@ void PlannerNode::tick(double now, double period_error) {
   for (int j = 0; j < n_; ++j) command_.joint_velocity[j] = out.joint_velocity[j];
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
+  stamp_.stamp(command_);
   publish(link_.command_channel.c_str(), command_, command_buffer_);
   ++commands_sent_;
   publish_state(compute, period_error);
@@ -262,6 +283,7 @@ void PlannerNode::send_zero_command(double now) {
   for (int j = 0; j < n_; ++j) command_.joint_velocity[j] = 0.0;
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
+  stamp_.stamp(command_);
   publish(link_.command_channel.c_str(), command_, command_buffer_);
 }
 
@@ -289,7 +311,18 @@ void PlannerNode::publish_obstacles(std::int64_t unix_utime) {
   }
   planner_obstacles_.num_obstacles = count;
   planner_obstacles_.utime = unix_utime;
+  stamp_.stamp(planner_obstacles_);
   publish(nodes::kPlannerObstaclesChannel, planner_obstacles_, planner_obstacles_buffer_);
+}
+
+template <class Reason>
+void PlannerNode::reject_source(const char* channel, int kind, std::int64_t sender_id,
+                                Reason reason) {
+  ++rejected_;
+  if (rejection_log_.count(kind, sender_id)) {
+    log_.print(stderr, "dmp-planner: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
+               channel, reason().c_str(), rejection_log_.total(kind), rejected_);
+  }
 }
 
 template <class Reason>
@@ -309,6 +342,35 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
   if (!check.ok()) {
     reject(link_.status_channel.c_str(),
            [&] { return nodes::describe_received(check, data, size); });
+    return;
+  }
+  const nodes::SourceVerdict source =
+      status_source_.accept(status_.sender_id, status_.sequence, now);
+  if (source != nodes::SourceVerdict::kAccepted) {
+    if (source == nodes::SourceVerdict::kOtherSender) {
+      if (!second_source(now)) {
+        std::snprintf(second_source_reason_, sizeof(second_source_reason_),
+                      "two sources of %s (ids %lld, %lld)", link_.status_channel.c_str(),
+                      static_cast<long long>(status_source_.id()),
+                      static_cast<long long>(status_.sender_id));
+        log_.print(stderr, "dmp-planner: %s: holding until only one is heard for %g s\n",
+                   second_source_reason_, status_timeout_);
+      }
+      second_source_time_ = now;
+    }
+    const int kind = source == nodes::SourceVerdict::kOtherSender ? kSecondSource
+                     : source == nodes::SourceVerdict::kReplay    ? kReplay
+                                                                  : kNoSender;
+    reject_source(link_.status_channel.c_str(), kind, status_.sender_id, [&] {
+      return nodes::describe(source, status_.sender_id, status_.sequence, status_source_.id(),
+                             status_source_.last_sequence());
+    });
+    return;
+  }
+  const bool holding = planner_.output().state == PlannerState::kHolding;
+  if (have_status_ && !holding && status_.utime > status_utime_ + kMaxStatusJump) {
+    reject_source(link_.status_channel.c_str(), kTimeJump, status_.sender_id,
+                  [] { return std::string("utime more than 1 s after the last status's"); });
     return;
   }
   // Older than (or as old as) the last status used: stale, reordered or duplicated. After a

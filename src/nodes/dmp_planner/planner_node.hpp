@@ -38,6 +38,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
+#include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
@@ -141,7 +142,12 @@ class PlannerNode {
   void handle_drake_status(const void* data, int size, double now);
   void drake_tick(double period_error);
   bool status_stale(double now) const;
-  void hold(double now, double period_error);
+  bool second_source(double now) const;
+  void hold(double now, double period_error, const char* reason);
+  // A valid message refused for its sender (SourceLock) or its utime: counted in
+  // messages_rejected, the first of each kind and sender logged.
+  template <class Reason>
+  void reject_source(const char* channel, int kind, std::int64_t sender_id, Reason reason);
 
   nodes::AsyncLog& log_;
   Planner planner_;
@@ -160,6 +166,13 @@ class PlannerNode {
   double clock_origin_ = 0.0;
   double status_timeout_ = 0.0;
   std::string hold_reason_;  // the static text of the HOLDING state
+  // The simulator followed (released after status_timeout without its status), and the last
+  // status from a second source: HOLDING for status_timeout after it.
+  nodes::SourceLock status_source_{0.0};
+  double second_source_time_ = -1.0;
+  char second_source_reason_[96] = "";
+  nodes::SenderStamp stamp_;  // IIWA_COMMAND and PLANNER_OBSTACLES
+  nodes::RejectionLog rejection_log_;
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};

@@ -13,6 +13,7 @@
 #include "common/channels.hpp"
 #include "common/command_line.hpp"
 #include "common/message_checks.hpp"
+#include "common/sender.hpp"
 #include "dmpfield/planner_goal_t.hpp"
 
 namespace {
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   timespec now{};
   clock_gettime(CLOCK_REALTIME, &now);
   goal.utime = static_cast<std::int64_t>(now.tv_sec) * 1000000 + now.tv_nsec / 1000;
+  nodes::SenderStamp().stamp(goal);
   if (!lcm.good() || lcm.publish(nodes::kPlannerGoalChannel, &goal) != 0) {
     std::fprintf(stderr, "goal-send: publishing %s failed (LCM URL '%s')\n",
                  nodes::kPlannerGoalChannel, url.c_str());

@@ -21,6 +21,7 @@
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
+#include "common/sender.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
@@ -253,6 +254,7 @@ class SimNode {
     status_.contact_links = state.contact_links;
     if (status_.fault != state.fault) status_.fault = state.fault;  // allocates only on a fault
     if (drop_this_status()) return false;
+    stamp_.stamp(status_);
     const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
@@ -272,6 +274,21 @@ class SimNode {
     }
   }
 
+  // A valid command from a sender that is not the commander, replayed, or without a sender id:
+  // counted with the invalid ones; the first of each kind and sender is logged, then as
+  // should_log allows.
+  void reject_source(nodes::SourceVerdict verdict) {
+    ++commands_rejected_;
+    if (source_log_.count(static_cast<int>(verdict), command_.sender_id)) {
+      log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
+                 options_.command_channel.c_str(),
+                 nodes::describe(verdict, command_.sender_id, command_.sequence, commander_.id(),
+                                 commander_.last_sequence())
+                     .c_str(),
+                 source_log_.total(static_cast<int>(verdict)), commands_rejected_);
+    }
+  }
+
   template <class Reason>
   void reject_obstacle(Reason reason) {
     if (nodes::should_log(++obstacles_rejected_)) {
@@ -287,6 +304,12 @@ class SimNode {
       reject_command([&] {
         return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
       });
+      return;
+    }
+    const nodes::SourceVerdict source =
+        commander_.accept(command_.sender_id, command_.sequence, now());
+    if (source != nodes::SourceVerdict::kAccepted) {
+      reject_source(source);
       return;
     }
     if (options_.lockstep && command_.status_utime != awaited_utime_) {
@@ -421,6 +444,10 @@ class SimNode {
   const std::unique_ptr<DrakeDriver> drake_;  // null with the dmpfield protocol
 
   iiwa_status_t status_{};
+  nodes::SenderStamp stamp_;
+  // The planner followed: released when no valid command came for the watchdog timeout.
+  nodes::SourceLock commander_{config_.watchdog_timeout};
+  nodes::RejectionLog source_log_;
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};

@@ -10,6 +10,7 @@
 
 #include "common/channels.hpp"
 #include "common/command_line.hpp"
+#include "common/sender.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "obstacle_send/obstacle_sender.hpp"
 
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   obstacles_t message{};
+  nodes::SenderStamp stamp;  // one sender id for the run, sequence 1, 2, ...
   message.num_obstacles = 1;
   message.obstacles.resize(1);
   const double start = seconds(CLOCK_MONOTONIC);
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
     sleep_until(start + elapsed);
     message.utime = static_cast<std::int64_t>(std::llround(seconds(CLOCK_REALTIME) * 1e6));
     message.obstacles[0] = nodes::obstacle_at(options.obstacle, elapsed);
+    stamp.stamp(message);
     if (lcm.publish(nodes::kObstaclesChannel, &message) != 0) {
       std::fprintf(stderr, "obstacle-send: publishing %s failed\n", nodes::kObstaclesChannel);
       return 1;
