@@ -79,7 +79,8 @@ class RejectionLog {
   // Counts a rejection of `kind` (0 .. kKinds - 1) from sender_id; true when it is to be logged.
   bool count(int kind, std::int64_t sender_id);
   long long total(int kind) const { return counts_[kind]; }
-  // True (once per period) when a summary line is due at now (s): something was rejected since.
+  // True (once per period) when a summary line is due at now (s): something was rejected since
+  // the last one. counts_ of the kinds only: the caller's summary may add its other counters.
   bool summary_due(double now);
 
  private:

@@ -220,6 +220,15 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
                worst_period_error_ * 1e6, overruns_);
     worst_period_error_ = 0.0;
     worst_compute_ = 0.0;
+    if (rejection_log_.summary_due(planner_.clock())) {
+      log_.print(stderr,
+                 "dmp-planner: rejected so far: %lld messages (%lld from a second IIWA_STATUS "
+                 "source, %lld replayed, %lld without a sender id, %lld utime jumps), %lld "
+                 "statuses ignored\n",
+                 rejected_, rejection_log_.total(kSecondSource), rejection_log_.total(kReplay),
+                 rejection_log_.total(kNoSender), rejection_log_.total(kTimeJump),
+                 statuses_ignored_);
+    }
   }
 }
 
