@@ -44,6 +44,8 @@ endif()
 if(TARGET dmpfield_planner_node)
   dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
                     LIBS dmpfield::planner_node)
+  dmpfield_add_test(planner_drake tests/nodes/planner_drake_test.cpp
+                    LIBS dmpfield::planner_node)
   dmpfield_add_test(planner_node_faults tests/nodes/planner_node_faults_test.cpp
                     LIBS dmpfield::planner_node)
 endif()
