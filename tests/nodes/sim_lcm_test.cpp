@@ -11,7 +11,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -261,6 +264,39 @@ void obstacle_on_the_arm_produces_contacts(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
+// ODE fails inside the process (a configured sphere of radius 1e308 on the arm: configured
+// obstacles are not bounded, live ones are): iiwa-sim does not abort, it holds the arm at its last
+// good pose, reports the fault in every later status, and stops cleanly.
+void physics_fault_holds_the_arm_and_is_reported(void**) {
+  std::stringstream text;
+  text << std::ifstream(dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml")).rdbuf();
+  std::string experiment = text.str();
+  const std::string sphere = "{position: [-0.006, 0.234, 0.94], radius: 0.05,";
+  const std::size_t at = experiment.find(sphere);
+  assert_true(at != std::string::npos);
+  experiment.replace(at, sphere.size(),
+                     "{position: [-0.014669, 0.075563, 0.772886], radius: 1e308,");
+  SimClient client;
+  ChildProcess sim("iiwa-sim",
+                   {"--config", sim_config(""), "--obstacles",
+                    dmpfield::test::temporary_file(experiment), "--lockstep"},
+                   false);
+  assert_true(client.next_status());
+  std::vector<iiwa_status_t> log;
+  client.drive(zeros(), 50, &log);
+  assert_non_null(std::strstr(log.back().fault.c_str(), "ODE"));
+  std::vector<double> v = zeros();
+  v[0] = 0.5;
+  client.drive(v, 50, &log);  // ignored: the arm is held
+  const iiwa_status_t& last = log.back();
+  assert_non_null(std::strstr(last.fault.c_str(), "arm held"));
+  for (int j = 0; j < kJoints; ++j) {
+    ASSERT_NEAR(last.joint_position_measured[j], log.front().joint_position_measured[j], 1e-3);
+    ASSERT_NEAR(last.joint_velocity_estimated[j], 0.0, 1e-9);
+  }
+  assert_int_equal(sim.stop(), 0);
+}
+
 void invalid_obstacles_are_rejected(void**) {
   SimClient client;
   ChildProcess sim = start_sim("");
@@ -338,6 +374,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(joint_stays_within_its_limit),
     cmocka_unit_test(obstacle_inside_the_arm_is_refused),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
+    cmocka_unit_test(physics_fault_holds_the_arm_and_is_reported),
     cmocka_unit_test(invalid_obstacles_are_rejected),
     cmocka_unit_test(full_stderr_does_not_block_the_loop))
 // clang-format on

@@ -128,6 +128,7 @@ class ArmSimulator {
   static constexpr double kLimitTolerance = 1e-4;        // rad, "at the limit"
   static constexpr double kLimitDeceleration = 10.0;     // rad/s^2, braking before a limit
   static constexpr int kMaxContactPoints = 8;            // per geometry pair and step
+  static constexpr int kMaxFaultLength = 255;            // chars of SimState::fault
   static constexpr double kMaxCorrectingVelocity = 1.0;  // m/s, of a contact's depth correction
 
   // Throws std::invalid_argument naming the parameter: dt <= 0, watchdog_timeout <= 0,
@@ -205,7 +206,7 @@ class ArmSimulator {
   Eigen::VectorXd q_bounded_;  // N, scratch of project_onto_limits
   Eigen::VectorXd qd_bounded_;
   bool faulted_ = false;
-  std::array<char, 256> fault_text_{};
+  std::array<char, kMaxFaultLength + 1> fault_text_{};
   int overlap_frame_ = 0;  // of the latest kOverlaps: the link's frame and the depth (m)
   double overlap_depth_ = 0.0;
   double contact_erp_ = 0.0;  // ERP and CFM of a spring-damper contact (ODE manual, "Soft ERP")

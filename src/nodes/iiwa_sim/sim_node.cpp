@@ -104,7 +104,7 @@ class SimNode {
     status_.joint_velocity_estimated.resize(n);
     status_.joint_velocity_commanded.resize(n);
     status_.joint_torque_measured.resize(n);
-    status_buffer_.resize(status_.getEncodedSize());
+    status_buffer_.resize(status_.getEncodedSize() + ArmSimulator::kMaxFaultLength);  // + fault
     command_.joint_velocity.reserve(n);
     obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
     if (drake_) {
