@@ -22,9 +22,7 @@ using dmpfield::monitor::RunSummary;
 using dmpfield::test::FlatJson;
 
 SerialChain iiwa() {
-  const char* root = std::getenv("DMPFIELD_ROOT");
-  assert_non_null(root);
-  return SerialChain::from_urdf_file(std::string(root) + "/config/robots/iiwa14.urdf");
+  return SerialChain::from_urdf_file(dmpfield::test::repo_path("config/robots/iiwa14.urdf"));
 }
 
 // A status at sim time t with all joints at q (rad) moving at v (rad/s).

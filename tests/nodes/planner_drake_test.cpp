@@ -72,7 +72,7 @@ class PositionArm {
 };
 
 PlannerConfig drake_config(const std::string& file) {
-  PlannerConfig config = load_planner_config(repo_file("config/" + file));
+  PlannerConfig config = load_planner_config(repo_path("config/" + file));
   config.planner.protocol = RobotProtocol::kDrake;
   return config;
 }
@@ -85,7 +85,7 @@ void drake_node_drives_a_position_arm_to_done(void**) {
   const SerialChain& chain = node.planner().chain();
   PositionArm arm(
       lcm,
-      load_planner_config(repo_file("config/iiwa_6dof_obstacle.yaml")).planner.start_configuration);
+      load_planner_config(repo_path("config/iiwa_6dof_obstacle.yaml")).planner.start_configuration);
   Eigen::VectorXd last = arm.q();
   double max_step_ratio = 0.0;
   double min_margin = INFINITY;

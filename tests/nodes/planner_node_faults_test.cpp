@@ -119,7 +119,7 @@ void stale_or_duplicated_status_is_ignored_and_counted(void**) {
 void second_status_source_holds_and_is_never_used(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   double now = feed(node, 1.0);
   assert_int_equal(node.state().state, planner_state_t::RUNNING);
   const double measured_x = node.state().measured_position[0];
@@ -161,7 +161,7 @@ void second_status_source_holds_and_is_never_used(void**) {
 void replayed_or_far_future_status_is_rejected(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   const double now = feed(node, 0.1);
   const std::vector<std::uint8_t> last = status_bytes(100000);
   node.handle_status(last.data(), static_cast<int>(last.size()), now + kDt);
