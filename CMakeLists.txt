@@ -32,9 +32,7 @@ if(DMPFIELD_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-if(DMPFIELD_BUILD_NODES)
-  add_subdirectory(lcmtypes)
-endif()
+# src/nodes/CMakeLists.txt adds lcmtypes/ with the LCM processes (DMPFIELD_BUILD_NODES).
 add_subdirectory(src)
 
 enable_testing()

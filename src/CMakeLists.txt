@@ -21,8 +21,7 @@ target_link_libraries(dmpfield PUBLIC Eigen3::Eigen PRIVATE dmpfield_warnings)
 target_compile_features(dmpfield PUBLIC cxx_std_17)
 
 # Further modules each own a CMakeLists.txt in their folder.
-foreach(module config kinematics planner nodes)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
+add_subdirectory(config)
+add_subdirectory(kinematics)
+add_subdirectory(planner)
+add_subdirectory(nodes)

@@ -1,10 +1,24 @@
 # One folder per process; each folder's CMakeLists.txt finds what it needs (LCM, ODE, urdfdom).
-# Helpers shared by the LCM nodes (option parsing, message checks, the simulator's config).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/common/CMakeLists.txt)
-  add_subdirectory(common)
+# The command-line parser and the programs without LCM (iiwa-kin, dmp-rollout) are always
+# built; the LCM message types and the LCM processes only with DMPFIELD_BUILD_NODES, tested here
+# and nowhere else.
+
+# The command-line parser of every program (iiwa-kin, dmp-bench too): no LCM dependency.
+add_library(dmpfield_command_line STATIC common/command_line.cpp)
+target_include_directories(dmpfield_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dmpfield_command_line PRIVATE dmpfield_warnings)
+
+add_subdirectory(iiwa_kin)
+add_subdirectory(dmp_rollout)
+if(NOT DMPFIELD_BUILD_NODES)
+  return()
 endif()
-foreach(node iiwa_kin iiwa_sim dmp_planner obstacle_send goal_send dmp_rollout dmp_monitor dmp_replay)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${node}/CMakeLists.txt)
-    add_subdirectory(${node})
-  endif()
-endforeach()
+
+add_subdirectory(${PROJECT_SOURCE_DIR}/lcmtypes ${PROJECT_BINARY_DIR}/lcmtypes)
+add_subdirectory(common)
+add_subdirectory(iiwa_sim)
+add_subdirectory(dmp_planner)
+add_subdirectory(obstacle_send)
+add_subdirectory(goal_send)
+add_subdirectory(dmp_monitor)
+add_subdirectory(dmp_replay)

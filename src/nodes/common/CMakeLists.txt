@@ -1,13 +1,6 @@
-# Helpers shared by the LCM nodes: command lines, message checks, the simulator's configuration.
-# The command-line parser has no LCM dependency: every program links it (iiwa-kin, dmp-bench too).
-add_library(dmpfield_command_line STATIC command_line.cpp)
-target_include_directories(dmpfield_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(dmpfield_command_line PRIVATE dmpfield_warnings)
-
-if(NOT DMPFIELD_BUILD_NODES)
-  return()
-endif()
-
+# Helpers shared by the LCM nodes: message checks, the simulator's configuration, logging, loops.
+# (The command-line parser, command_line.cpp, is the target dmpfield_command_line of
+# src/nodes/CMakeLists.txt: it has no LCM dependency.)
 add_library(dmpfield_nodes_common STATIC
   async_log.cpp
   lcm_loop.cpp

@@ -1,9 +1,5 @@
 # dmp-monitor: watches a closed-loop run over LCM and prints its summary as JSON. The statistics
 # (dmpfield_dmp_monitor) take decoded messages and have no LCM calls of their own; tests link them.
-if(NOT DMPFIELD_BUILD_NODES)
-  return()
-endif()
-
 add_library(dmpfield_dmp_monitor STATIC histogram.cpp run_monitor.cpp monitor_node.cpp)
 add_library(dmpfield::dmp_monitor ALIAS dmpfield_dmp_monitor)
 target_include_directories(dmpfield_dmp_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -1,10 +1,6 @@
 # dmp-planner: the fixed-rate DMP planner process over LCM. Its logic is the library
 # dmpfield_planner_node (PlannerNode: handlers and tick on any lcm::LCM, memq:// in tests); the
 # executable adds the process loops and the command line.
-if(NOT DMPFIELD_BUILD_NODES)
-  return()
-endif()
-
 add_library(dmpfield_planner_node STATIC drake_commander.cpp planner_node.cpp planner_loop.cpp)
 add_library(dmpfield::planner_node ALIAS dmpfield_planner_node)
 target_include_directories(dmpfield_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -1,10 +1,6 @@
 # dmp-replay (tools/replay): re-runs the planner node on a recorded LCM log, in process, with no
 # network, and compares its commands with the recorded ones; also prints a configuration's
 # demonstrated flange path for tools/view.
-if(NOT DMPFIELD_BUILD_NODES OR NOT TARGET dmpfield_planner_node)
-  return()
-endif()
-
 add_library(dmpfield_replay STATIC replay.cpp)
 target_include_directories(dmpfield_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_replay PUBLIC dmpfield_planner_node PRIVATE dmpfield_warnings)

@@ -1,7 +1,3 @@
 # goal-send: publishes a new goal on PLANNER_GOAL from the command line.
-if(NOT DMPFIELD_BUILD_NODES)
-  return()
-endif()
-
 add_executable(goal-send main.cpp)
 target_link_libraries(goal-send PRIVATE dmpfield::nodes_common lcm dmpfield_warnings)

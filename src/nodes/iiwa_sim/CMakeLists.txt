@@ -1,9 +1,5 @@
 # iiwa-sim: ODE simulation of the iiwa over LCM. The simulator core (dmpfield_iiwa_sim) has no LCM
 # dependency of its own besides the message types used by sim_node.cpp; tests link it directly.
-if(NOT DMPFIELD_BUILD_NODES)
-  return()
-endif()
-
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(urdfdom REQUIRED)

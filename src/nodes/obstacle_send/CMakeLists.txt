@@ -1,8 +1,4 @@
 # obstacle-send: publishes obstacles on OBSTACLES from the command line.
-if(NOT DMPFIELD_BUILD_NODES)
-  return()
-endif()
-
 add_library(dmpfield_obstacle_send STATIC obstacle_sender.cpp)
 target_include_directories(dmpfield_obstacle_send PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_obstacle_send
