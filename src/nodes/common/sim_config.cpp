@@ -1,6 +1,5 @@
 #include "common/sim_config.hpp"
 
-#include <cstdlib>
 #include <filesystem>
 #include <system_error>
 
@@ -62,16 +61,6 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
 
 SimConfig load_sim_config(const std::string& path, const std::string& repo_root) {
   return parse_sim_config(ConfigNode::load(path), repo_root);
-}
-
-std::string find_repo_root() {
-  if (const char* root = std::getenv("DMPFIELD_ROOT"); root != nullptr && root[0] != '\0') {
-    return root;
-  }
-  std::error_code error;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
-  if (error) return "";
-  return exe.parent_path().parent_path().parent_path().string();
 }
 
 }  // namespace dmpfield::nodes

@@ -38,8 +38,4 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
 // Reads and parses the file at path.
 SimConfig load_sim_config(const std::string& path, const std::string& repo_root);
 
-// The repository root: $DMPFIELD_ROOT when set, else two folders above the running executable
-// (build/bin/iiwa-sim -> .); empty when neither can be determined.
-std::string find_repo_root();
-
 }  // namespace dmpfield::nodes

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "common/json_writer.hpp"
+
 namespace dmpfield::monitor {
 namespace {
 
@@ -32,57 +34,6 @@ double min_of(double current, double value) {
 double max_of(double current, double value) {
   return std::isnan(current) ? value : std::max(current, value);
 }
-
-class JsonWriter {
- public:
-  JsonWriter() { text_ = "{"; }
-
-  void field(const char* name, const std::string& value) {
-    key(name);
-    text_ += '"';
-    for (const char c : value) {
-      if (c == '"' || c == '\\') {
-        text_ += '\\';
-        text_ += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char escaped[8];
-        std::snprintf(escaped, sizeof(escaped), "\\u%04x", static_cast<unsigned>(c));
-        text_ += escaped;
-      } else {
-        text_ += c;
-      }
-    }
-    text_ += '"';
-  }
-
-  void field(const char* name, double value) {
-    key(name);
-    if (!std::isfinite(value)) {
-      text_ += "null";
-      return;
-    }
-    char number[32];
-    std::snprintf(number, sizeof(number), "%.9g", value);
-    text_ += number;
-  }
-
-  void field(const char* name, long long value) {
-    key(name);
-    text_ += std::to_string(value);
-  }
-
-  std::string finish() { return text_ + "}"; }
-
- private:
-  void key(const char* name) {
-    if (text_.size() > 1) text_ += ", ";
-    text_ += '"';
-    text_ += name;
-    text_ += "\": ";
-  }
-
-  std::string text_;
-};
 
 }  // namespace
 
@@ -192,7 +143,7 @@ std::string RunMonitor::progress_line() const {
 }
 
 std::string to_json(const RunSummary& s) {
-  JsonWriter json;
+  nodes::JsonWriter json;
   json.field("state", std::string(to_string(s.state)));
   json.field("fault", s.fault);
   json.field("planner_state", s.planner_state);

@@ -2,7 +2,7 @@
 # that tests can call it; main.cpp only forwards the command line.
 add_library(dmpfield_rollout STATIC experiment.cpp rollout.cpp cli.cpp)
 target_include_directories(dmpfield_rollout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(dmpfield_rollout PUBLIC dmpfield::config PRIVATE dmpfield_warnings)
+target_link_libraries(dmpfield_rollout PUBLIC dmpfield::config PRIVATE dmpfield_command_line dmpfield_warnings)
 
 add_executable(dmp-rollout main.cpp)
 target_link_libraries(dmp-rollout PRIVATE dmpfield_rollout dmpfield_warnings)

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/json_writer.hpp"
 #include "dmpfield/dmp/quaternion.hpp"
 
 namespace dmpfield::rollout {
@@ -218,30 +219,6 @@ void require(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string("cannot set the ") + what);
 }
 
-std::string json_number(double value) {
-  if (!std::isfinite(value)) return "null";
-  char text[32];
-  std::snprintf(text, sizeof(text), "%.9g", value);
-  return text;
-}
-
-std::string json_string(const std::string& value) {
-  std::string text = "\"";
-  for (char c : value) {
-    if (c == '"' || c == '\\') {
-      text += '\\';
-      text += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof(escaped), "\\u%04x", c);
-      text += escaped;
-    } else {
-      text += c;
-    }
-  }
-  return text + "\"";
-}
-
 const char* demo_type_name(DemoType type) {
   switch (type) {
     case DemoType::kMinAccel:
@@ -363,23 +340,26 @@ std::ofstream open_csv(const std::string& path) {
 }
 
 std::string summary_json(const Summary& s, const std::string& config, const std::string& csv) {
-  std::ostringstream json;
-  json << "{\"config\": " << json_string(config) << ", \"csv\": " << json_string(csv)
-       << ", \"dimensions\": " << s.dimensions
-       << ", \"orientation\": " << (s.orientation ? "true" : "false") << ", \"steps\": " << s.steps
-       << ", \"dt\": " << json_number(s.dt) << ", \"duration\": " << json_number(s.duration)
-       << ", \"tau\": " << json_number(s.tau)
-       << ", \"demo_duration\": " << json_number(s.demo_duration)
-       << ", \"rmse_to_demo\": " << json_number(s.rmse_to_demo)
-       << ", \"max_deviation_from_demo\": " << json_number(s.max_deviation_from_demo)
-       << ", \"goal_error\": " << json_number(s.goal_error)
-       << ", \"end_speed\": " << json_number(s.end_speed)
-       << ", \"min_clearance\": " << json_number(s.min_clearance)
-       << ", \"demo_min_clearance\": " << json_number(s.demo_min_clearance)
-       << ", \"goal_angle_error_rad\": " << json_number(s.goal_angle_error_rad)
-       << ", \"rmse_angle_to_demo_rad\": " << json_number(s.rmse_angle_to_demo_rad)
-       << ", \"max_angle_deviation_rad\": " << json_number(s.max_angle_deviation_rad) << "}";
-  return json.str();
+  nodes::JsonWriter json;
+  json.field("config", config);
+  json.field("csv", csv);
+  json.field("dimensions", static_cast<long long>(s.dimensions));
+  json.boolean("orientation", s.orientation);
+  json.field("steps", s.steps);
+  json.field("dt", s.dt);
+  json.field("duration", s.duration);
+  json.field("tau", s.tau);
+  json.field("demo_duration", s.demo_duration);
+  json.field("rmse_to_demo", s.rmse_to_demo);
+  json.field("max_deviation_from_demo", s.max_deviation_from_demo);
+  json.field("goal_error", s.goal_error);
+  json.field("end_speed", s.end_speed);
+  json.field("min_clearance", s.min_clearance);
+  json.field("demo_min_clearance", s.demo_min_clearance);
+  json.field("goal_angle_error_rad", s.goal_angle_error_rad);
+  json.field("rmse_angle_to_demo_rad", s.rmse_angle_to_demo_rad);
+  json.field("max_angle_deviation_rad", s.max_angle_deviation_rad);
+  return json.finish();
 }
 
 void print_summary(std::ostream& out, const Experiment& experiment, const Summary& s,

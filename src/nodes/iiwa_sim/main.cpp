@@ -1,5 +1,7 @@
 // iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
 #include <cstdio>
+#include <filesystem>
+#include <string>
 #include <stdexcept>
 
 #include "common/command_line.hpp"
@@ -63,7 +65,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const nodes::SimConfig config = nodes::load_sim_config(path, nodes::find_repo_root());
+    // A relative urdf path is also looked up in the repository: the data folder's parent.
+    const std::string repository = std::filesystem::path(data_dir()).parent_path().string();
+    const nodes::SimConfig config = nodes::load_sim_config(path, repository);
     if (!obstacles.empty()) options.obstacles = sim::load_configured_obstacles(obstacles);
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {
