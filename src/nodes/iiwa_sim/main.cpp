@@ -1,8 +1,8 @@
 // iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
 #include <cstdio>
 #include <filesystem>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 #include "common/command_line.hpp"
 #include "common/sim_config.hpp"
