@@ -122,10 +122,13 @@ bool Obstacle::is_valid() const {
   return check_obstacle(*this, [](const auto&) { return false; });
 }
 
-void Obstacle::advance(double dt) {
+void move_centre(Eigen::Ref<Eigen::VectorXd> position,
+                 const Eigen::Ref<const Eigen::VectorXd>& velocity, double elapsed) {
   assert(velocity.size() == position.size());
-  position += velocity * dt;
+  position += velocity * elapsed;
 }
+
+void Obstacle::advance(double dt) { move_centre(position, velocity, dt); }
 
 double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x) {
   assert(x.size() == obstacle.position.size());

@@ -97,7 +97,7 @@ int ObstacleSet::expire(double now) {
 Obstacle ObstacleSet::at(int slot, double now) const {
   const Entry& entry = entries_[slot];
   Obstacle obstacle = entry.obstacle;
-  obstacle.position += (now - entry.stamp) * entry.obstacle.velocity;
+  move_centre(obstacle.position, obstacle.velocity, now - entry.stamp);
   return obstacle;
 }
 

@@ -60,9 +60,15 @@ struct Obstacle {
   // nothing, for the checks on real-time paths.
   bool is_valid() const;
 
-  // Moves a constant-velocity obstacle: position += velocity * dt (dt in s).
+  // Moves a constant-velocity obstacle: position += velocity * dt (dt in s), by move_centre.
   void advance(double dt);
 };
+
+// The one formula of a moving obstacle's centre (constant velocity): position += velocity *
+// elapsed (m, m/s, s), used by Obstacle::advance, ObstacleSet::at and obstacle-send. Precondition:
+// position.size() == velocity.size(). Allocates nothing.
+void move_centre(Eigen::Ref<Eigen::VectorXd> position,
+                 const Eigen::Ref<const Eigen::VectorXd>& velocity, double elapsed);
 
 // |x - o| - r: distance from x to the obstacle's surface, negative inside the sphere (not
 // saturated). Precondition: x.size() == obstacle.position.size().

@@ -4,6 +4,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Core>
+
+#include "dmpfield/coupling/obstacle_field.hpp"
+
 namespace dmpfield::nodes {
 namespace {
 
@@ -80,7 +84,8 @@ ObstacleSendOptions parse_obstacle_send(const CommandLine& command_line) {
 
 obstacle_t obstacle_at(const obstacle_t& obstacle, double elapsed) {
   obstacle_t moved = obstacle;
-  for (int i = 0; i < 3; ++i) moved.position[i] += obstacle.velocity[i] * elapsed;
+  move_centre(Eigen::Map<Eigen::Vector3d>(moved.position),
+              Eigen::Map<const Eigen::Vector3d>(obstacle.velocity), elapsed);
   return moved;
 }
 
