@@ -168,6 +168,49 @@ void late_obstacle_message_places_the_obstacle_where_it_is_now(void**) {
   ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 0.5, 1e-12);
 }
 
+// Obstacle ids belong to their sender: another sender cannot move, remove or REMOVE_ALL them
+// (each refusal counted); the owner can.
+void obstacle_ids_belong_to_their_sender(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  nodes::SenderStamp owner;
+  nodes::SenderStamp other;
+  auto send = [&node](nodes::SenderStamp& sender, obstacles_t message) {
+    sender.stamp(message);
+    const std::vector<std::uint8_t> bytes = encode(message);
+    node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
+  };
+  send(owner, one_moving_obstacle(0));
+  const ObstacleSet& set = node.planner().obstacles();
+  assert_int_equal(set.size(), 1);
+  obstacles_t moved = one_moving_obstacle(0);
+  moved.obstacles[0].position[0] = 1.0;
+  send(other, moved);
+  assert_int_equal(node.rejected(), 1);
+  int slot = -1;
+  for (int s = 0; s < ObstacleSet::kCapacity; ++s) {
+    if (set.active(s)) slot = s;
+  }
+  ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 0.5, 1e-12);
+  obstacles_t remove = one_moving_obstacle(0);
+  remove.obstacles[0].action = obstacle_t::REMOVE;
+  send(other, remove);
+  assert_int_equal(node.rejected(), 2);
+  obstacles_t remove_all = one_moving_obstacle(0);
+  remove_all.obstacles[0].action = obstacle_t::REMOVE_ALL;
+  send(other, remove_all);  // removes the other sender's own obstacles: none
+  assert_int_equal(set.size(), 1);
+  send(owner, moved);  // the owner may move it
+  assert_int_equal(node.rejected(), 2);
+  ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 1.0, 1e-12);
+  send(owner, remove_all);
+  assert_int_equal(set.size(), 0);
+  send(other, one_moving_obstacle(0));  // a free id again: the other sender takes it
+  assert_int_equal(set.size(), 1);
+  assert_int_equal(node.rejected(), 2);
+}
+
 void stale_or_future_obstacle_messages_are_refused(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
@@ -323,4 +366,5 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
     cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
     cmocka_unit_test(obstacles_outside_the_bounds_are_refused),
-    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles))
+    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles),
+    cmocka_unit_test(obstacle_ids_belong_to_their_sender))

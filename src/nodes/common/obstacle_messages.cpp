@@ -86,6 +86,34 @@ Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, 
   return obstacle;
 }
 
+std::int64_t ObstacleOwners::owner(int id, double now) const {
+  for (const Record& r : records_) {
+    if (r.id == id && live(r, now)) return r.sender;
+  }
+  return 0;
+}
+
+void ObstacleOwners::record(int id, std::int64_t sender, double lifetime, double now) {
+  const double until = lifetime > 0.0 ? now + lifetime : INFINITY;
+  Record* free = nullptr;
+  for (Record& r : records_) {
+    if (r.id == id && live(r, now)) {
+      r.sender = sender;
+      r.until = until;
+      return;
+    }
+    if (free == nullptr && !live(r, now)) free = &r;
+  }
+  // Never full: the table holds at most kCapacity live obstacles, each with one live record.
+  if (free != nullptr) *free = Record{id, sender, until};
+}
+
+void ObstacleOwners::erase(int id) {
+  for (Record& r : records_) {
+    if (r.id == id) r.sender = 0;
+  }
+}
+
 std::string entry_name(int index, const obstacle_t& entry) {
   return "entry " + std::to_string(index) + " (id " + std::to_string(entry.id) + "): ";
 }

@@ -8,6 +8,7 @@
 // is rejected whole (its positions cannot be trusted), with the reason.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -50,6 +51,37 @@ Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, 
 // "entry 2 (id 7): " for log lines about one entry.
 std::string entry_name(int index, const obstacle_t& entry);
 
+// Who added each live obstacle id (OBSTACLES.sender_id): only that sender may update or remove
+// it, and REMOVE_ALL removes only the sender's own. A record lapses with its obstacle's lifetime
+// (0: kept until removed). Fixed size (twice the table's capacity), no allocation.
+class ObstacleOwners {
+ public:
+  // The sender that owns id at now (s), 0 when none does.
+  std::int64_t owner(int id, double now) const;
+  // Records sender as id's owner until now + lifetime (lifetime 0: until erased).
+  void record(int id, std::int64_t sender, double lifetime, double now);
+  void erase(int id);
+  // Calls remove(id) for every id sender owns at now and erases those records.
+  template <class Remove>
+  void remove_all(std::int64_t sender, double now, Remove&& remove) {
+    for (Record& r : records_) {
+      if (r.sender == sender && live(r, now)) {
+        remove(r.id);
+        r.sender = 0;
+      }
+    }
+  }
+
+ private:
+  struct Record {
+    int id = 0;
+    std::int64_t sender = 0;  // 0: a free record
+    double until = 0.0;       // s; infinite for lifetime 0
+  };
+  static bool live(const Record& r, double now) { return r.sender != 0 && now <= r.until; }
+  std::array<Record, 2 * ObstacleSet::kCapacity> records_{};
+};
+
 namespace detail {
 // The reason a table refused an update: table.refusal(result) when the table has it (the
 // simulator's, naming the link an obstacle overlaps), else to_string(result).
@@ -66,14 +98,16 @@ std::string refusal_text(const Table&, ObstacleUpdate result, long) {
 
 // Applies every valid entry within `bounds` of a decoded OBSTACLES message, in order, to `table`
 // at `now` (s, the table's clock). Table provides update(id, obstacle, lifetime, now) ->
-// ObstacleUpdate, remove(id) and remove_all_live() (ObstacleSet does), and may provide
+// ObstacleUpdate and remove(id) (ObstacleSet does), and may provide
 // refusal(ObstacleUpdate) -> string for the reason of a kInvalid or kOverlaps. reject(reason) is
 // called once per refused entry (or once for a stale message) with a callable returning the reason
 // text, so that text is only built when the caller logs it. Returns the number of entries applied.
+// Ownership: an entry naming an id that `owners` records for another sender than msg.sender_id is
+// refused ("id 1 belongs to sender ..."); REMOVE_ALL removes msg's sender's own obstacles only.
 template <class Table, class Reject>
 int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double now,
                     const Obstacle& defaults, const ObstacleBounds& bounds, Table& table,
-                    Reject&& reject) {
+                    ObstacleOwners& owners, Reject&& reject) {
   double age = 0.0;
   const MessageCheck timing = obstacles_age(msg, receipt_utime, age);
   if (!timing.ok()) {
@@ -92,9 +126,21 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
       continue;
     }
     if (entry.action == obstacle_t::REMOVE_ALL) {
-      table.remove_all_live();
-    } else if (entry.action == obstacle_t::REMOVE) {
+      owners.remove_all(msg.sender_id, now, [&table](int id) { table.remove(id); });
+      ++applied;
+      continue;
+    }
+    const std::int64_t owner = owners.owner(entry.id, now);
+    if (owner != 0 && owner != msg.sender_id) {
+      reject([&] {
+        return entry_name(i, entry) + "id " + std::to_string(entry.id) + " belongs to sender " +
+               std::to_string(owner) + ", not to sender " + std::to_string(msg.sender_id);
+      });
+      continue;
+    }
+    if (entry.action == obstacle_t::REMOVE) {
       table.remove(entry.id);
+      owners.erase(entry.id);
     } else {
       const ObstacleUpdate result =
           table.update(entry.id, obstacle_from_entry(entry, defaults, age), entry.lifetime, now);
@@ -109,6 +155,7 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
         reject([&] { return entry_name(i, entry) + detail::refusal_text(table, result, 0); });
         continue;
       }
+      owners.record(entry.id, msg.sender_id, entry.lifetime, now);
     }
     ++applied;
   }

@@ -478,7 +478,7 @@ void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix
     return;
   }
   nodes::apply_obstacles(obstacles_, unix_utime, planner_.clock(), planner_.obstacle_defaults(),
-                         nodes::ObstacleBounds{}, planner_.obstacles(),
+                         nodes::ObstacleBounds{}, planner_.obstacles(), owners_,
                          [this](auto reason) { reject(nodes::kObstaclesChannel, reason); });
 }
 

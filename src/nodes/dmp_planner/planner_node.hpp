@@ -38,6 +38,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
+#include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
@@ -176,6 +177,7 @@ class PlannerNode {
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};
+  nodes::ObstacleOwners owners_;     // which sender added each live obstacle id
   obstacles_t planner_obstacles_{};  // PLANNER_OBSTACLES, kCapacity entries reserved
   std::vector<std::uint8_t> planner_obstacles_buffer_;
   planner_goal_t goal_{};

@@ -413,7 +413,6 @@ class SimNode {
       return sim.add_or_update_obstacle(id, obstacle, lifetime, now);
     }
     void remove(int id) { sim.remove_obstacle(id); }
-    void remove_all_live() { sim.remove_all_obstacles(); }
     std::string refusal(ObstacleUpdate update) const { return sim.refusal(update); }
   };
 
@@ -427,7 +426,7 @@ class SimNode {
     }
     ObstacleTable table{*sim_};
     nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, nodes::ObstacleBounds{}, table,
-                           [this](auto reason) { reject_obstacle(reason); });
+                           owners_, [this](auto reason) { reject_obstacle(reason); });
   }
 
   // Every line logged while the node runs goes through log_: the step loop never blocks on a slow
@@ -451,6 +450,7 @@ class SimNode {
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};
+  nodes::ObstacleOwners owners_;  // which sender added each live obstacle id
   ::drake::lcmt_iiwa_status drake_status_{};
   std::vector<std::uint8_t> drake_status_buffer_;
   ::drake::lcmt_iiwa_command drake_command_{};

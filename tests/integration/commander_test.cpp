@@ -1,0 +1,198 @@
+// Who may command the arm, against the real closed loop (tools/launch: dmp-planner, iiwa-sim,
+// dmp-monitor in lockstep, over LCM multicast in a private network namespace),
+// config/iiwa_6dof_obstacle.yaml. The test's bus is another sender (its own sender_id):
+// - a second IIWA_COMMAND publisher, joint 1 at +0.5 rad/s, about 1 kHz for 0.5 s of wall time from
+//   2 s of DMP time: every command rejected and counted by iiwa-sim, 0 contacts, the goal reached
+//   with the undisturbed run's goal error (within 0.2 mm);
+// - a fake IIWA_STATUS (the real one with joint 1 + 0.3 rad, its own sender_id) at about 1 kHz for
+//   1 s: the planner holds with "two sources of IIWA_STATUS", counts the fakes, and no command
+//   answers a fake status (the fakes' utimes are odd, the simulator's multiples of 1000 us); the
+//   run then resumes and reaches the goal without contact.
+// - another sender's update and REMOVE of obstacle id 1 (the test's): refused by both nodes.
+// finish_launch checks the arm's position and velocity limits over every status of each run.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "common/sender.hpp"
+#include "integration/integration_support.hpp"
+#include "lcm_test_support.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::iiwa_command_t;
+using dmpfield::iiwa_status_t;
+using dmpfield::planner_state_t;
+using dmpfield::test::LaunchResult;
+using dmpfield::test::LcmTestBus;
+using dmpfield::test::repo_path;
+
+constexpr double kAttackAt = 2.0;  // s of DMP time
+
+const std::string& config() {
+  static const std::string path = repo_path("config/iiwa_6dof_obstacle.yaml");
+  return path;
+}
+
+void expect_goal_without_contact(const LaunchResult& run) {
+  assert_int_equal(run.exit_code, 0);
+  assert_string_equal(run.summary.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(run.summary.number("contacts")), 0);
+  ASSERT_BELOW(run.summary.number("goal_position_error_m"), 5e-3);
+}
+
+void second_commander_is_rejected_and_changes_nothing(void**) {
+  const LaunchResult undisturbed = dmpfield::test::launch(config(), {"--lockstep"});
+  expect_goal_without_contact(undisturbed);
+
+  LcmTestBus bus;
+  dmpfield::test::Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  bus.wait_running(kAttackAt);
+  std::vector<double> push(7, 0.0);
+  push[0] = 0.5;
+  long long sent = 0;
+  const double start = dmpfield::test::wall_seconds();
+  double next = start;
+  while (dmpfield::test::wall_seconds() < start + 0.5) {
+    if (dmpfield::test::wall_seconds() >= next) {
+      bus.command(push, bus.status().utime);  // answers the awaited status, as the planner does
+      ++sent;
+      next += 1e-3;
+    }
+    bus.wait_until([&next] { return dmpfield::test::wall_seconds() >= next; }, 1e-3);
+  }
+  const double rate = static_cast<double>(sent) / (dmpfield::test::wall_seconds() - start);
+  assert_int_equal(bus.status().num_contacts, 0);
+
+  const LaunchResult result = dmpfield::test::finish_launch(run);
+  expect_goal_without_contact(result);
+  // The simulator's count in its last status (dmp-monitor's summary).
+  const auto rejected = static_cast<long long>(result.summary.number("commands_rejected"));
+  const double error = result.summary.number("goal_position_error_m");
+  const double reference = undisturbed.summary.number("goal_position_error_m");
+  std::fprintf(stderr,
+               "second commander: %lld commands sent (%.0f Hz), %lld rejected; goal error %.3e m "
+               "(undisturbed %.3e m)\n",
+               sent, rate, rejected, error, reference);
+  assert_true(rejected >= sent * 9 / 10);  // LCM over loopback multicast may lose a datagram
+  assert_true(rejected <= sent);
+  // Lockstep repeats the run exactly unless the loaded machine made a lockstep wait time out.
+  ASSERT_NEAR(error, reference, 2e-4);
+}
+
+// The commands the planner sends, seen on the bus: how many answer a status utime that is not a
+// multiple of 1000 us (only the fakes have such utimes).
+class CommandWatch {
+ public:
+  CommandWatch() { lcm_.subscribe("IIWA_COMMAND", &CommandWatch::on_command, this); }
+  void handle() {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+  }
+  long long commands() const { return commands_; }
+  long long answering_fakes() const { return answering_fakes_; }
+
+ private:
+  void on_command(const lcm::ReceiveBuffer*, const std::string&, const iiwa_command_t* msg) {
+    ++commands_;
+    if (msg->status_utime % 1000 != 0) ++answering_fakes_;
+  }
+  lcm::LCM lcm_;
+  long long commands_ = 0;
+  long long answering_fakes_ = 0;
+};
+
+void fake_status_source_is_detected_and_never_used(void**) {
+  LcmTestBus bus;
+  CommandWatch watch;
+  lcm::LCM forger;
+  dmpfield::nodes::SenderStamp fake;
+  dmpfield::test::Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  bus.wait_running(kAttackAt);
+  iiwa_status_t real = bus.status();
+  long long sent = 0;
+  bool held = false;
+  std::string reason;
+  const double start = dmpfield::test::wall_seconds();
+  double next = start;
+  while (dmpfield::test::wall_seconds() < start + 1.0) {
+    if (dmpfield::test::wall_seconds() >= next) {
+      iiwa_status_t forged = real;
+      forged.joint_position_measured[0] += 0.3;
+      forged.utime = real.utime + 1;  // odd: commands answering it are recognised
+      fake.stamp(forged);
+      assert_int_equal(forger.publish("IIWA_STATUS", &forged), 0);
+      ++sent;
+      next += 1e-3;
+    }
+    bus.wait_until([&next] { return dmpfield::test::wall_seconds() >= next; }, 1e-3);
+    if (bus.status().sender_id != fake.id()) real = bus.status();
+    if (bus.state().state == planner_state_t::HOLDING) {
+      held = true;
+      reason = bus.state().fault;
+    }
+    watch.handle();
+  }
+  assert_true(
+      bus.wait_until([&bus] { return bus.state().state == planner_state_t::RUNNING; }, 30.0));
+  watch.handle();
+  const long long rejected = bus.state().messages_rejected;
+  std::fprintf(stderr,
+               "fake status: %lld sent, %lld rejected by the planner, held: %s (%s); %lld commands "
+               "seen, %lld answering a fake status\n",
+               sent, rejected, held ? "yes" : "no", reason.c_str(), watch.commands(),
+               watch.answering_fakes());
+  assert_true(held);
+  assert_true(reason.rfind("two sources of IIWA_STATUS (ids ", 0) == 0);
+  assert_true(reason.find(std::to_string(fake.id())) != std::string::npos);
+  assert_true(rejected >= sent * 9 / 10);  // LCM over loopback multicast may lose a datagram
+  assert_true(rejected <= sent);
+  assert_true(watch.commands() > 0);
+  assert_int_equal(watch.answering_fakes(), 0);
+
+  const LaunchResult result = dmpfield::test::finish_launch(run);
+  expect_goal_without_contact(result);
+}
+
+// The bus adds obstacle id 1 far from the arm; another sender's update of id 1 (onto the path) and
+// its REMOVE of id 1 are refused by both nodes (counted), the obstacle stays where its owner put
+// it.
+void another_senders_obstacle_update_is_refused(void**) {
+  LcmTestBus owner;
+  LcmTestBus other;
+  dmpfield::test::Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  owner.wait_running(kAttackAt);
+  const int configured = owner.status().num_obstacles;
+  owner.obstacles({dmpfield::test::sphere_obstacle(1, {1.5, 1.5, 1.5}, 0.05)});
+  assert_true(owner.wait_until(
+      [&owner, configured] { return owner.status().num_obstacles == configured + 1; }, 10.0));
+  other.obstacles({dmpfield::test::sphere_obstacle(1, {-0.006, 0.234, 0.94}, 0.05)});
+  dmpfield::obstacle_t remove{};
+  remove.id = 1;
+  remove.action = dmpfield::obstacle_t::REMOVE;
+  other.obstacles({remove});
+  assert_true(owner.wait_until(
+      [&owner] {
+        return owner.status().obstacles_rejected == 2 && owner.state().messages_rejected == 2;
+      },
+      10.0));
+  assert_int_equal(owner.status().num_obstacles, configured + 1);
+  assert_int_equal(owner.state().num_obstacles, configured + 1);  // the planner's, id 1 kept
+
+  const LaunchResult result = dmpfield::test::finish_launch(run);
+  expect_goal_without_contact(result);
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(second_commander_is_rejected_and_changes_nothing),
+    cmocka_unit_test(fake_status_source_is_detected_and_never_used),
+    cmocka_unit_test(another_senders_obstacle_update_is_refused))
+// clang-format on
