@@ -173,7 +173,7 @@ void late_obstacle_message_places_the_obstacle_where_it_is_now(void**) {
 void obstacle_ids_belong_to_their_sender(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_file("config/iiwa_6dof.yaml")), lcm, log);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
   nodes::SenderStamp owner;
   nodes::SenderStamp other;
   auto send = [&node](nodes::SenderStamp& sender, obstacles_t message) {
@@ -208,6 +208,31 @@ void obstacle_ids_belong_to_their_sender(void**) {
   assert_int_equal(set.size(), 0);
   send(other, one_moving_obstacle(0));  // a free id again: the other sender takes it
   assert_int_equal(set.size(), 1);
+  assert_int_equal(node.rejected(), 2);
+}
+
+// A goal beyond the arm's reach from its shoulder is refused with the reason and counted; one
+// within it is taken.
+void goal_beyond_the_reach_is_refused(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
+  auto send = [&node](double x, double y, double z) {
+    planner_goal_t goal{};
+    goal.position[0] = x;
+    goal.position[1] = y;
+    goal.position[2] = z;
+    goal.orientation[0] = 1.0;
+    nodes::SenderStamp().stamp(goal);
+    std::vector<std::uint8_t> bytes(goal.getEncodedSize());
+    goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
+  };
+  send(5.0, 5.0, 5.0);
+  assert_int_equal(node.rejected(), 1);
+  send(0.0, 0.0, 1.7);  // straight up: 1.34 m from the shoulder, the iiwa 14 reaches 0.946 m
+  assert_int_equal(node.rejected(), 2);
+  send(0.4, 0.1, 0.8);
   assert_int_equal(node.rejected(), 2);
 }
 
@@ -367,4 +392,5 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
     cmocka_unit_test(obstacles_outside_the_bounds_are_refused),
     cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles),
-    cmocka_unit_test(obstacle_ids_belong_to_their_sender))
+    cmocka_unit_test(obstacle_ids_belong_to_their_sender),
+    cmocka_unit_test(goal_beyond_the_reach_is_refused))

@@ -10,6 +10,8 @@
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
+#include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/forward_kinematics.hpp"
 
 namespace dmpfield::planner_node {
 namespace {
@@ -39,6 +41,21 @@ constexpr double kDrakeStatusGap = 0.1;  // s
 // A status whose utime is further than this after the last one's is refused (a clock that jumps
 // ahead: the simulator's utime is its sim time and advances by one status period).
 constexpr std::int64_t kMaxStatusJump = 1000000;  // us
+
+// The arm's reach for goals: the shoulder (origin of the second joint's frame, on the first
+// joint's axis for the iiwa) and the summed lengths from it to the flange along the chain, an
+// upper bound of how far the flange gets from the shoulder.
+GoalReach goal_reach(const SerialChain& chain) {
+  ChainData data(chain);
+  forward_kinematics(chain, data, Eigen::VectorXd::Zero(chain.num_joints()));
+  const int shoulder = chain.joint_frame(chain.num_joints() > 1 ? 1 : 0);
+  GoalReach reach{frame_pose(data, shoulder).translation(), 0.0};
+  for (int f = shoulder + 1; f < chain.num_frames(); ++f) {
+    reach.radius +=
+        (frame_pose(data, f).translation() - frame_pose(data, f - 1).translation()).norm();
+  }
+  return reach;
+}
 
 // Kinds of rejections for the per-sender log limit.
 enum RejectionKind { kSecondSource = 0, kReplay, kNoSender, kTimeJump };
@@ -77,7 +94,8 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       drake_commander_(planner_.chain().lower_limits(), planner_.chain().upper_limits(),
                        planner_.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
       q_tick_(Eigen::VectorXd::Zero(n_)),
-      dq_tick_(Eigen::VectorXd::Zero(n_)) {
+      dq_tick_(Eigen::VectorXd::Zero(n_)),
+      reach_(goal_reach(planner_.chain())) {
   command_.num_joints = n_;
   command_.joint_velocity.assign(n_, 0.0);
   command_buffer_.resize(command_.getEncodedSize());
@@ -489,6 +507,29 @@ void PlannerNode::handle_goal(const void* data, int size) {
     return;
   }
   const Eigen::Vector3d position(goal_.position[0], goal_.position[1], goal_.position[2]);
+  const double from_shoulder = (position - reach_.shoulder).norm();
+  if (from_shoulder > reach_.radius) {
+    reject(nodes::kPlannerGoalChannel, [&] {
+      char text[160];
+      std::snprintf(text, sizeof(text),
+                    "position [%g, %g, %g] is %.3f m from the shoulder, beyond the arm's reach "
+                    "%.3f m",
+                    position.x(), position.y(), position.z(), from_shoulder, reach_.radius);
+      return std::string(text);
+    });
+    return;
+  }
+  const nodes::ObstacleBounds box;  // the one workspace box of the nodes
+  for (int i = 0; i < 3; ++i) {
+    if (position[i] < box.workspace_min[i] || position[i] > box.workspace_max[i]) {
+      reject(nodes::kPlannerGoalChannel, [&] {
+        return "position[" + std::to_string(i) + "] = " + std::to_string(position[i]) +
+               ": outside the workspace box [" + std::to_string(box.workspace_min[i]) + ", " +
+               std::to_string(box.workspace_max[i]) + "]";
+      });
+      return;
+    }
+  }
   std::optional<Eigen::Quaterniond> orientation;
   if (goal_.has_orientation) {
     orientation = Eigen::Quaterniond(goal_.orientation[0], goal_.orientation[1],

@@ -71,6 +71,12 @@ struct Options {
 // The PLANNER_STATE code of a state.
 std::int8_t state_code(PlannerState state);
 
+// The sphere a flange goal must lie in: centre the shoulder (m, world), radius the arm's reach.
+struct GoalReach {
+  Eigen::Vector3d shoulder;
+  double radius;
+};
+
 class PlannerNode {
  public:
   // Builds the Planner (throws std::invalid_argument when the configuration does not fit the
@@ -195,6 +201,8 @@ class PlannerNode {
   Eigen::VectorXd dq_tick_;      // rad/s
   long long drake_limited_ = 0;  // commands with a joint limited by DrakeCommander::finish
   long long drake_restarts_ = 0;
+
+  const GoalReach reach_;  // PLANNER_GOAL positions farther from the shoulder are refused
 
   long long commands_sent_ = 0;
   long long overruns_ = 0;
