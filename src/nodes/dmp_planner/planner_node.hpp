@@ -38,6 +38,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
+#include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
@@ -69,6 +70,12 @@ struct Options {
 
 // The PLANNER_STATE code of a state.
 std::int8_t state_code(PlannerState state);
+
+// The sphere a flange goal must lie in: centre the shoulder (m, world), radius the arm's reach.
+struct GoalReach {
+  Eigen::Vector3d shoulder;
+  double radius;
+};
 
 class PlannerNode {
  public:
@@ -176,6 +183,7 @@ class PlannerNode {
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};
+  nodes::ObstacleOwners owners_;     // which sender added each live obstacle id
   obstacles_t planner_obstacles_{};  // PLANNER_OBSTACLES, kCapacity entries reserved
   std::vector<std::uint8_t> planner_obstacles_buffer_;
   planner_goal_t goal_{};
@@ -193,6 +201,8 @@ class PlannerNode {
   Eigen::VectorXd dq_tick_;      // rad/s
   long long drake_limited_ = 0;  // commands with a joint limited by DrakeCommander::finish
   long long drake_restarts_ = 0;
+
+  const GoalReach reach_;  // PLANNER_GOAL positions farther from the shoulder are refused
 
   long long commands_sent_ = 0;
   long long overruns_ = 0;
