@@ -275,7 +275,8 @@ void planner_killed_near_the_obstacle_and_restarted(void**) {
   std::fprintf(stderr, "the new planner's states: %s\n", sequence_text(after).c_str());
   assert_true(after_waiting(first) ==
               std::vector<std::int8_t>({planner_state_t::APPROACHING, planner_state_t::RUNNING}));
-  assert_true(std::find(after.begin(), after.end(), planner_state_t::APPROACHING) == after.end());
+  const std::int8_t approaching = planner_state_t::APPROACHING;  // std::find takes a reference
+  assert_true(std::find(after.begin(), after.end(), approaching) == after.end());
   assert_int_equal(after.back(), planner_state_t::DONE);
   // The rest of the motion only: done within 10 s of sim time of the restart.
   ASSERT_BELOW(bus.status().sim_time - killed_at, 10.0);
