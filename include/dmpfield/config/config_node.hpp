@@ -1,14 +1,17 @@
-// A checked reader over a YAML configuration file: every node knows the file it came from and its
-// key path from the top (`dmp.n_basis`, `obstacles[1].position`), so every error names both.
-//
-// Every error is a ConfigError whose message is one line:
-//   <file>: <key path> = <value>: expected <what>         a bad value
-//   <file>: <key path>: missing key (expected <what>)      a required key that is absent
-//   <file>: <key path>: unknown key (expected one of: a, b, c)
-//   <file>:<line>: YAML syntax error at column <c>: <what>
-// Numbers must be finite; integers are written without a fraction or exponent; booleans are
-// `true` or `false`. A null value (`key:` with nothing after it) counts as an empty map or list
-// where one is expected and as a bad value where a scalar is expected.
+/// @file
+/// A checked reader over a YAML configuration file: every node knows the file it came from and its
+/// key path from the top (`dmp.n_basis`, `obstacles[1].position`), so every error names both.
+///
+/// Every error is a ConfigError whose message is one line:
+/// @verbatim
+///   <file>: <key path> = <value>: expected <what>         a bad value
+///   <file>: <key path>: missing key (expected <what>)      a required key that is absent
+///   <file>: <key path>: unknown key (expected one of: a, b, c)
+///   <file>:<line>: YAML syntax error at column <c>: <what>
+/// @endverbatim
+/// Numbers must be finite; integers are written without a fraction or exponent; booleans are
+/// `true` or `false`. A null value (`key:` with nothing after it) counts as an empty map or list
+/// where one is expected and as a bad value where a scalar is expected.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,6 @@
-// Where the programs find their default files (sim.yaml, robots/iiwa14.urdf, the experiments of
-// config/), in a checkout and after `cmake --install`.
+/// @file
+/// Where the programs find their default files (sim.yaml, robots/iiwa14.urdf, the experiments of
+/// config/), in a checkout and after `cmake --install`.
 #pragma once
 
 #include <string>

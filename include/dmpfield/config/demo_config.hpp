@@ -1,5 +1,6 @@
-// The `demo` section of a configuration: the demonstration a DMP learns from (report 1.2, 2.2;
-// config/README.md documents every key).
+/// @file
+/// The `demo` section of a configuration: the demonstration a DMP learns from (report 1.2, 2.2;
+/// config/README.md documents every key).
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,6 @@
-// The `dmp` section of a configuration: the parameters shared by every DMP and the temporal
-// scale (config/README.md documents every key).
+/// @file
+/// The `dmp` section of a configuration: the parameters shared by every DMP and the temporal
+/// scale (config/README.md documents every key).
 #pragma once
 
 #include "dmpfield/config/config_node.hpp"

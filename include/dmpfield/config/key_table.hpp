@@ -1,6 +1,7 @@
-// One declaration of the keys of a configuration section: each key's name with the function that
-// reads its value into the section's settings. The allowed-key check and the parsing both come
-// from that one list, so a key cannot be parsed and rejected at once (or accepted and ignored).
+/// @file
+/// One declaration of the keys of a configuration section: each key's name with the function that
+/// reads its value into the section's settings. The allowed-key check and the parsing both come
+/// from that one list, so a key cannot be parsed and rejected at once (or accepted and ignored).
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,6 @@
-// The `obstacles` section of a configuration: a list of spherical obstacles and their potential
-// fields (report 3.1-3.9; config/README.md documents every key).
+/// @file
+/// The `obstacles` section of a configuration: a list of spherical obstacles and their potential
+/// fields (report 3.1-3.9; config/README.md documents every key).
 #pragma once
 
 #include <string>

@@ -1,7 +1,8 @@
-// Which messages a node speaks with the arm on its status and command channels: the project's own
-// (dmpfield.iiwa_status_t, joint-velocity commands) or Drake's iiwa protocol
-// (drake.lcmt_iiwa_status every 5 ms, joint-position commands), as drake-iiwa-driver and Drake's
-// simulation speak it. The two have different fingerprints: a node rejects the other's messages.
+/// @file
+/// Which messages a node speaks with the arm on its status and command channels: the project's own
+/// (dmpfield.iiwa_status_t, joint-velocity commands) or Drake's iiwa protocol
+/// (drake.lcmt_iiwa_status every 5 ms, joint-position commands), as drake-iiwa-driver and Drake's
+/// simulation speak it. The two have different fingerprints: a node rejects the other's messages.
 #pragma once
 
 #include <stdexcept>

@@ -1,5 +1,6 @@
-// The `rollout` section of a configuration: integration step, duration and the start and goal
-// overrides of spatial scaling (report 1.3; config/README.md documents every key).
+/// @file
+/// The `rollout` section of a configuration: integration step, duration and the start and goal
+/// overrides of spatial scaling (report 1.3; config/README.md documents every key).
 #pragma once
 
 #include <optional>

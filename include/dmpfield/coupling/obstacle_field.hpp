@@ -1,25 +1,26 @@
-// Potential-field coupling terms for obstacle avoidance: the static field of Khatib (report
-// eq. 3.1) and the dynamic field of Park, Hoffmann, Pastor and Schaal 2008 (report eqs. 3.3-3.8),
-// summed over several obstacles (report eq. 3.9). The coupling term C is added to the
-// transformation system: tau * zdot = alpha_z (beta_z (g - y) - z) + f(x) + C (report eq. 3.2).
-//
-// Geometry shared by both fields, for a controlled point x and an obstacle with centre o and
-// radius r (all in the units of the DMP state, e.g. m):
-//   d = x - o,  n = d / |d| (outward unit normal; n = 0 at the centre, where |d| = 0),
-//   p = max(|d| - r, min_distance)   the saturated surface distance,
-//   v_rel = v - v_o                  the velocity of x relative to the obstacle,
-// where v is the physical velocity of x, dy/dt = z / tau (units per second), not z.
-// Saturation: where |d| - r < min_distance (near, on or inside the sphere) p stays at
-// min_distance, so nothing divides by zero or changes sign, and C keeps pushing along +n.
-// Outside that region C == -grad_x U exactly; inside it C is the continuous extension of the
-// outside formula (see add_coupling).
-//
-// Real-time use: potential, add_coupling, obstacle_coupling, surface_distance and
-// min_surface_distance allocate nothing and never throw, provided x, v and C are vectors with
-// contiguous storage (VectorXd, FieldVector, Map, contiguous blocks). Passing an expression
-// such as `a + b` for x or v makes Eigen::Ref build a heap temporary. Call Obstacle::validate()
-// once at the boundary (when obstacles are configured or received); the preconditions below are
-// then only checked with assert() in debug builds.
+/// @file
+/// Potential-field coupling terms for obstacle avoidance: the static field of Khatib (report
+/// eq. 3.1) and the dynamic field of Park, Hoffmann, Pastor and Schaal 2008 (report eqs. 3.3-3.8),
+/// summed over several obstacles (report eq. 3.9). The coupling term C is added to the
+/// transformation system: tau * zdot = alpha_z (beta_z (g - y) - z) + f(x) + C (report eq. 3.2).
+///
+/// Geometry shared by both fields, for a controlled point x and an obstacle with centre o and
+/// radius r (all in the units of the DMP state, e.g. m):
+///   d = x - o,  n = d / |d| (outward unit normal; n = 0 at the centre, where |d| = 0),
+///   p = max(|d| - r, min_distance)   the saturated surface distance,
+///   v_rel = v - v_o                  the velocity of x relative to the obstacle,
+/// where v is the physical velocity of x, dy/dt = z / tau (units per second), not z.
+/// Saturation: where |d| - r < min_distance (near, on or inside the sphere) p stays at
+/// min_distance, so nothing divides by zero or changes sign, and C keeps pushing along +n.
+/// Outside that region C == -grad_x U exactly; inside it C is the continuous extension of the
+/// outside formula (see add_coupling).
+///
+/// Real-time use: potential, add_coupling, obstacle_coupling, surface_distance and
+/// min_surface_distance allocate nothing and never throw, provided x, v and C are vectors with
+/// contiguous storage (VectorXd, FieldVector, Map, contiguous blocks). Passing an expression
+/// such as `a + b` for x or v makes Eigen::Ref build a heap temporary. Call Obstacle::validate()
+/// once at the boundary (when obstacles are configured or received); the preconditions below are
+/// then only checked with assert() in debug builds.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,14 +1,15 @@
-// The obstacles a process knows, over which the fields are summed (report eq. 3.9): permanent
-// ones from a configuration and live ones received at run time, keyed by an int id, moving with
-// their constant velocity and expiring when not refreshed within their lifetime.
-//
-// Motion: an obstacle stored at time `stamp` (s, the caller's clock) with centre o and velocity v
-// is at o + v (t - stamp) at time t. Permanent obstacles have stamp 0.
-// Slots: an obstacle keeps its slot (0..kCapacity-1) from insertion until it is removed or
-// expires, so that a caller can hold one resource per slot (the simulator's ODE geoms); a new
-// obstacle takes the lowest free slot.
-// Real-time use: fixed capacity, nothing allocates after construction, and only the constructor
-// and add_permanent (configuration time) throw.
+/// @file
+/// The obstacles a process knows, over which the fields are summed (report eq. 3.9): permanent
+/// ones from a configuration and live ones received at run time, keyed by an int id, moving with
+/// their constant velocity and expiring when not refreshed within their lifetime.
+///
+/// Motion: an obstacle stored at time `stamp` (s, the caller's clock) with centre o and velocity v
+/// is at o + v (t - stamp) at time t. Permanent obstacles have stamp 0.
+/// Slots: an obstacle keeps its slot (0..kCapacity-1) from insertion until it is removed or
+/// expires, so that a caller can hold one resource per slot (the simulator's ODE geoms); a new
+/// obstacle takes the lowest free slot.
+/// Real-time use: fixed capacity, nothing allocates after construction, and only the constructor
+/// and add_permanent (configuration time) throw.
 #pragma once
 
 #include <array>

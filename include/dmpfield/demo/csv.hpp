@@ -1,4 +1,5 @@
-// Demonstrations from CSV files.
+/// @file
+/// Demonstrations from CSV files.
 #pragma once
 
 #include <string>

@@ -1,4 +1,5 @@
-// Demonstration generators for the report's experiments.
+/// @file
+/// Demonstration generators for the report's experiments.
 #pragma once
 
 #include <Eigen/Core>

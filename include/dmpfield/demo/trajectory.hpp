@@ -1,4 +1,5 @@
-// Demonstrations: sampled trajectories that DMPs learn from (report 1.2).
+/// @file
+/// Demonstrations: sampled trajectories that DMPs learn from (report 1.2).
 #pragma once
 
 #include <vector>

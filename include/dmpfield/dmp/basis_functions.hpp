@@ -1,4 +1,5 @@
-// Gaussian basis functions on the phase x (report eq. 1.4-1.6).
+/// @file
+/// Gaussian basis functions on the phase x (report eq. 1.4-1.6).
 #pragma once
 
 #include <array>

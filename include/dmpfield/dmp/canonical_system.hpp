@@ -1,5 +1,6 @@
-// The canonical system tau dx/dt = -alpha_x x (report eq. 1.2c as corrected in EQUATIONS.md),
-// shared by every transformation system of a DMP.
+/// @file
+/// The canonical system tau dx/dt = -alpha_x x (report eq. 1.2c as corrected in EQUATIONS.md),
+/// shared by every transformation system of a DMP.
 #pragma once
 
 #include <cmath>

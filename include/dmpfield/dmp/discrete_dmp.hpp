@@ -1,9 +1,10 @@
-// Discrete DMP in D dimensions on one phase (report 1.1-1.3, 2.1; EQUATIONS.md):
-//   tau dx/dt = -alpha_x x,                                  x(0) = 1
-//   tau dz/dt = alpha_z (beta_z (g - y) - z) + a .* f(x) + C,  z(0) = tau dy0
-//   tau dy/dt = z
-// with f the learned forcing term, a the amplitude factor of ForcingScaling and C the coupling
-// (obstacle) term, added where f is (eq. 3.2). The physical velocity is dy/dt = z / tau.
+/// @file
+/// Discrete DMP in D dimensions on one phase (report 1.1-1.3, 2.1; EQUATIONS.md):
+///   tau dx/dt = -alpha_x x,                                  x(0) = 1
+///   tau dz/dt = alpha_z (beta_z (g - y) - z) + a .* f(x) + C,  z(0) = tau dy0
+///   tau dy/dt = z
+/// with f the learned forcing term, a the amplitude factor of ForcingScaling and C the coupling
+/// (obstacle) term, added where f is (eq. 3.2). The physical velocity is dy/dt = z / tau.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,5 @@
-// The learned forcing term f(x) of a DMP (report eq. 1.3) and its fit (eq. 1.7-1.9).
+/// @file
+/// The learned forcing term f(x) of a DMP (report eq. 1.3) and its fit (eq. 1.7-1.9).
 #pragma once
 
 #include <Eigen/Core>

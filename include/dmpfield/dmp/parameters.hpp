@@ -1,5 +1,6 @@
-// Parameters shared by every DMP of the library (discrete, quaternion, 6-DOF).
-// Equations: include/dmpfield/EQUATIONS.md (report 1.2-1.9, 2.4-2.7 as fixed by the project).
+/// @file
+/// Parameters shared by every DMP of the library (discrete, quaternion, 6-DOF).
+/// Equations: include/dmpfield/EQUATIONS.md (report 1.2-1.9, 2.4-2.7 as fixed by the project).
 #pragma once
 
 #include <limits>

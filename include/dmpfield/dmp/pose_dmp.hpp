@@ -1,4 +1,5 @@
-// 6-DOF DMP: a 3-D position DMP and a quaternion DMP on one phase (report 2.3).
+/// @file
+/// 6-DOF DMP: a 3-D position DMP and a quaternion DMP on one phase (report 2.3).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,10 +1,11 @@
-// Orientation DMP with unit quaternions (report eq. 2.4-2.7 as fixed in EQUATIONS.md; Ude 2014):
-//   tau d(eta)/dt = alpha_z (beta_z 2 log(g * conj(q)) - eta) + f_q(x) + C,  eta(0) = tau omega0
-//   tau dq/dt     = 1/2 eta * q                                           q(0) = q0
-// eta is the scaled world-frame angular velocity (omega = eta / tau, rad/s); 2 log(g * conj(q)) is
-// the shortest rotation vector to the goal (rotation_error). f_q carries the factor x like f.
-// q is integrated on the sphere, q <- exp(h / (2 tau) eta) * q, and stays unit to 1e-12.
-// ForcingScaling does not apply to orientation: f_q is used as learned.
+/// @file
+/// Orientation DMP with unit quaternions (report eq. 2.4-2.7 as fixed in EQUATIONS.md; Ude 2014):
+///   tau d(eta)/dt = alpha_z (beta_z 2 log(g * conj(q)) - eta) + f_q(x) + C,  eta(0) = tau omega0
+///   tau dq/dt     = 1/2 eta * q                                           q(0) = q0
+/// eta is the scaled world-frame angular velocity (omega = eta / tau, rad/s); 2 log(g * conj(q)) is
+/// the shortest rotation vector to the goal (rotation_error). f_q carries the factor x like f.
+/// q is integrated on the sphere, q <- exp(h / (2 tau) eta) * q, and stays unit to 1e-12.
+/// ForcingScaling does not apply to orientation: f_q is used as learned.
 #pragma once
 
 #include <Eigen/Core>

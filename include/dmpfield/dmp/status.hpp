@@ -1,4 +1,5 @@
-// Result of a real-time call: the tick never throws.
+/// @file
+/// Result of a real-time call: the tick never throws.
 #pragma once
 
 namespace dmpfield {

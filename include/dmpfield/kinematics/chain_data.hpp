@@ -1,6 +1,7 @@
-// Mutable workspace of the kinematics algorithms for one SerialChain (Pinocchio's Data): every
-// buffer is sized at construction so that forward_kinematics, frame_jacobian and the damped
-// pseudo-inverse allocate nothing per call.
+/// @file
+/// Mutable workspace of the kinematics algorithms for one SerialChain (Pinocchio's Data): every
+/// buffer is sized at construction so that forward_kinematics, frame_jacobian and the damped
+/// pseudo-inverse allocate nothing per call.
 #pragma once
 
 #include <vector>

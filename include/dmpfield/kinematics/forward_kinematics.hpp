@@ -1,4 +1,5 @@
-// Forward kinematics of a SerialChain: world pose of every frame of the chain.
+/// @file
+/// Forward kinematics of a SerialChain: world pose of every frame of the chain.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,5 @@
-// Damped least-squares inverse kinematics of the pose of a point fixed in a frame of a chain.
+/// @file
+/// Damped least-squares inverse kinematics of the pose of a point fixed in a frame of a chain.
 #pragma once
 
 #include <Eigen/Core>

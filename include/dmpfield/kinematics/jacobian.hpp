@@ -1,5 +1,6 @@
-// Geometric Jacobian of a point fixed in a frame of a SerialChain (Siciliano et al., Robotics,
-// section 3.1; Pinocchio's getFrameJacobian with LOCAL_WORLD_ALIGNED).
+/// @file
+/// Geometric Jacobian of a point fixed in a frame of a SerialChain (Siciliano et al., Robotics,
+/// section 3.1; Pinocchio's getFrameJacobian with LOCAL_WORLD_ALIGNED).
 #pragma once
 
 #include <Eigen/Core>

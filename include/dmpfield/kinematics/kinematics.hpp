@@ -1,4 +1,5 @@
-// The kinematics module in one include: SerialChain, ChainData and the algorithms on them.
+/// @file
+/// The kinematics module in one include: SerialChain, ChainData and the algorithms on them.
 #pragma once
 
 #include "dmpfield/kinematics/chain_data.hpp"

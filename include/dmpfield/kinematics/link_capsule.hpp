@@ -1,7 +1,8 @@
-// Collision geometry of a chain's links as capsules (a segment swept by a sphere), read from the
-// URDF's <collision> elements, and the closest points between a capsule and a sphere. One
-// definition for the planner's whole-arm avoidance and the simulator's arm clearance
-// (EQUATIONS.md, "Whole-arm avoidance"). Units: m.
+/// @file
+/// Collision geometry of a chain's links as capsules (a segment swept by a sphere), read from the
+/// URDF's `<collision>` elements, and the closest points between a capsule and a sphere. One
+/// definition for the planner's whole-arm avoidance and the simulator's arm clearance
+/// (EQUATIONS.md, "Whole-arm avoidance"). Units: m.
 #pragma once
 
 #include <Eigen/Core>

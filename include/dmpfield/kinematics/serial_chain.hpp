@@ -1,5 +1,6 @@
-// Constant model of a serial chain of revolute and fixed joints, read from a URDF (Pinocchio's
-// Model; the per-call state lives in ChainData). Units: m, rad, rad/s, N m.
+/// @file
+/// Constant model of a serial chain of revolute and fixed joints, read from a URDF (Pinocchio's
+/// Model; the per-call state lives in ChainData). Units: m, rad, rad/s, N m.
 #pragma once
 
 #include <string>

@@ -1,5 +1,6 @@
-// Conversion of urdfdom poses, for code that reads URDF models with urdfdom (the kinematics and
-// the simulator); needs urdfdom's headers.
+/// @file
+/// Conversion of urdfdom poses, for code that reads URDF models with urdfdom (the kinematics and
+/// the simulator); needs urdfdom's headers.
 #pragma once
 
 #include <urdf_model/pose.h>

@@ -1,9 +1,10 @@
-// Whole-arm avoidance: every link's capsule against every obstacle, as velocity-damper
-// inequalities on the closest-point distances (Faverjon and Tournassoud 1987) that take priority
-// over the flange task (EQUATIONS.md, "Whole-arm avoidance"). The planner measures once per tick
-// at the measured joints and then corrects its joint-velocity command.
-// Real-time use: every buffer is sized at construction; measure and enforce allocate nothing and
-// never throw.
+/// @file
+/// Whole-arm avoidance: every link's capsule against every obstacle, as velocity-damper
+/// inequalities on the closest-point distances (Faverjon and Tournassoud 1987) that take priority
+/// over the flange task (EQUATIONS.md, "Whole-arm avoidance"). The planner measures once per tick
+/// at the measured joints and then corrects its joint-velocity command.
+/// Real-time use: every buffer is sized at construction; measure and enforce allocate nothing and
+/// never throw.
 #pragma once
 
 #include <cmath>

@@ -1,7 +1,8 @@
-// The DMP planner's control tick: integrates the DMP with the obstacle coupling and turns the
-// desired motion of the control point into joint velocities (report 2.3, 3.2; EQUATIONS.md
-// "6-DOF DMP and Cartesian velocity control"). No LCM here: the dmp-planner process feeds it
-// measured joint states and publishes what it returns.
+/// @file
+/// The DMP planner's control tick: integrates the DMP with the obstacle coupling and turns the
+/// desired motion of the control point into joint velocities (report 2.3, 3.2; EQUATIONS.md
+/// "6-DOF DMP and Cartesian velocity control"). No LCM here: the dmp-planner process feeds it
+/// measured joint states and publishes what it returns.
 #pragma once
 
 #include <cmath>

@@ -1,5 +1,6 @@
-// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
-// (config/README.md documents every key).
+/// @file
+/// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
+/// (config/README.md documents every key).
 #pragma once
 
 #include <cstdint>
