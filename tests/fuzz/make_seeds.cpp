@@ -42,11 +42,15 @@ int main(int argc, char** argv) {
   status.joint_velocity_estimated.assign(7, 0.0);
   status.joint_velocity_commanded.assign(7, 0.0);
   status.joint_torque_measured.assign(7, 0.0);
+  status.sender_id = 1;  // one sender, its first message (common/sender.hpp)
+  status.sequence = 1;
   write(dir + "/status", 0, status);
   iiwa_command_t command{};
   command.num_joints = 7;
   command.joint_velocity.assign(7, 0.1);
   command.status_utime = 1000;
+  command.sender_id = 1;
+  command.sequence = 1;
   write(dir + "/command", 1, command);
   obstacles_t obstacles{};
   obstacles.num_obstacles = 2;
@@ -59,6 +63,8 @@ int main(int argc, char** argv) {
   obstacles.obstacles[0].lifetime = 1.0;
   obstacles.obstacles[1].id = 1;
   obstacles.obstacles[1].action = obstacle_t::REMOVE;
+  obstacles.sender_id = 1;
+  obstacles.sequence = 1;
   write(dir + "/obstacles", 2, obstacles);
   planner_goal_t goal{};
   goal.position[0] = -0.2;
@@ -66,6 +72,8 @@ int main(int argc, char** argv) {
   goal.position[2] = 1.0;
   goal.orientation[0] = 1.0;
   goal.has_orientation = true;
+  goal.sender_id = 1;
+  goal.sequence = 1;
   write(dir + "/goal", 3, goal);
   return 0;
 }
