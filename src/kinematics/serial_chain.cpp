@@ -90,6 +90,14 @@ SerialChain SerialChain::parse(const std::string& xml, const std::string& source
                                const std::string& base_link, const std::string& tip_link) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail(source, "not a valid URDF robot description (urdfdom could not parse it)");
+  // urdfdom holds a link's children as shared_ptrs: in a URDF where a link is its own parent
+  // they form a cycle that would outlive the model. Cut them when the model goes.
+  struct CutChildren {
+    urdf::ModelInterface& model;
+    ~CutChildren() {
+      for (auto& entry : model.links_) entry.second->child_links.clear();
+    }
+  } cut_children{*model};
   if (!model->getLink(base_link)) fail(source, "base link '" + base_link + "' not found");
   if (!model->getLink(tip_link)) fail(source, "tip link '" + tip_link + "' not found");
 
