@@ -7,6 +7,8 @@ add_library(dmpfield_config
   demo_config.cpp
   rollout_config.cpp
   obstacle_config.cpp
+  schema.cpp
+  schema_doc.cpp
 )
 add_library(dmpfield::config ALIAS dmpfield_config)
 target_link_libraries(dmpfield_config PUBLIC dmpfield PRIVATE yaml-cpp dmpfield_warnings)

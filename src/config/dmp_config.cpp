@@ -1,32 +1,57 @@
 #include "dmpfield/config/dmp_config.hpp"
 
 namespace dmpfield {
+namespace {
+
+Schema<DmpConfig> make_dmp_schema() {
+  using P = DmpParameters;
+  const auto p = [](auto member) { return field(&DmpConfig::parameters, member); };
+  Schema<DmpConfig> s("dmp");
+  s.number("alpha_z", p(&P::alpha_z), "", Range::positive(),
+           "spring gain of the transformation system (report 1.2)");
+  s.number("beta_z", p(&P::beta_z), "", Range::positive(),
+           "damper gain; the default is critical damping")
+      .absent("alpha_z / 4", "6.25");
+  s.number("alpha_x", p(&P::alpha_x), "", Range::positive(),
+           "decay of the canonical system, x(tau) = e^-alpha_x");
+  s.integer("n_basis", p(&P::n_basis), "", Range::between(2, kMaxBasisFunctions),
+            "number N of Gaussian basis functions (report 1.4–1.6)");
+  s.number("time_scale", &DmpConfig::time_scale, "", Range::positive(),
+           "tau = time_scale × T, T the demonstration's duration; 2 is twice as slow");
+  s.choice("forcing_scaling", p(&P::forcing_scaling),
+           {{"none", ForcingScaling::kNone}, {"goal_minus_start", ForcingScaling::kGoalMinusStart}},
+           "`none`: the report's f (eq. 1.3); `goal_minus_start`: f scaled by (g − y0)/(g_demo − "
+           "y0_demo) per dimension (Ijspeert 2013); position only");
+  s.choice("forcing_gate", p(&P::forcing_gate),
+           {{"none", ForcingGate::kNone}, {"after_tau", ForcingGate::kAfterTau}},
+           "`none`: f acts for all t (the report's); `after_tau`: f untouched for t <= tau, taken "
+           "smoothly to 0 over `gate_window` × tau after it");
+  s.number("gate_window", p(&P::gate_window), "fraction of tau", Range::positive(),
+           "length of the gate's closing (used with `after_tau`)");
+  s.choice("regression", p(&P::regression),
+           {{"least_squares", Regression::kLeastSquares},
+            {"locally_weighted", Regression::kLocallyWeighted}},
+           "how the weights are fitted (report 1.8–1.9)");
+  s.number("regularization", p(&P::regularization), "", Range::non_negative(),
+           "ridge on the normal equations, relative to their largest diagonal entry");
+  s.integer("substeps", p(&P::substeps), "", Range::between(1, 1000),
+            "semi-implicit Euler sub-steps per rollout step");
+  s.validate([](const ConfigNode& section, DmpConfig& c) {
+    section.checked([&] { c.parameters.validate(); });
+  });
+  return s;
+}
+
+}  // namespace
+
+const Schema<DmpConfig>& dmp_schema() {
+  static const Schema<DmpConfig> schema = make_dmp_schema();
+  return schema;
+}
 
 DmpConfig parse_dmp(const ConfigNode& section) {
   DmpConfig config;
-  if (!section.defined()) return config;
-  section.reject_unknown_keys({"alpha_z", "beta_z", "alpha_x", "n_basis", "time_scale",
-                               "forcing_scaling", "forcing_gate", "gate_window", "regression",
-                               "regularization", "substeps"});
-  DmpParameters& p = config.parameters;
-  p.alpha_z = section.number("alpha_z", p.alpha_z, Range::positive());
-  p.beta_z = section.number("beta_z", p.beta_z, Range::positive());
-  p.alpha_x = section.number("alpha_x", p.alpha_x, Range::positive());
-  p.n_basis = section.integer("n_basis", p.n_basis, Range::between(2, kMaxBasisFunctions));
-  p.forcing_scaling = section.choice(
-      "forcing_scaling", p.forcing_scaling,
-      {{"none", ForcingScaling::kNone}, {"goal_minus_start", ForcingScaling::kGoalMinusStart}});
-  p.forcing_gate =
-      section.choice("forcing_gate", p.forcing_gate,
-                     {{"none", ForcingGate::kNone}, {"after_tau", ForcingGate::kAfterTau}});
-  p.gate_window = section.number("gate_window", p.gate_window, Range::positive());
-  p.regression = section.choice("regression", p.regression,
-                                {{"least_squares", Regression::kLeastSquares},
-                                 {"locally_weighted", Regression::kLocallyWeighted}});
-  p.regularization = section.number("regularization", p.regularization, Range::non_negative());
-  p.substeps = section.integer("substeps", p.substeps, Range::between(1, 1000));
-  config.time_scale = section.number("time_scale", config.time_scale, Range::positive());
-  section.checked([&] { p.validate(); });
+  dmp_schema().read(section, config);
   return config;
 }
 

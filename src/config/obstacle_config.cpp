@@ -1,36 +1,70 @@
 #include "dmpfield/config/obstacle_config.hpp"
 
+#include <stdexcept>
+
 namespace dmpfield {
+namespace {
+
+Schema<Obstacle> make_field_schema() {
+  Schema<Obstacle> s("obstacle field");
+  s.number("min_distance", &Obstacle::min_distance, "position", Range::positive(),
+           "the surface distance is clamped to at least this, so the field stays finite on and "
+           "inside the sphere");
+  s.choice("field", &Obstacle::field,
+           {{"dynamic", FieldType::kDynamic}, {"static", FieldType::kStatic}},
+           "`dynamic`: Park et al. 2008 (report eq. 3.3–3.8), on the velocity relative to the "
+           "obstacle; `static`: Khatib (eq. 3.1)");
+  s.number("lambda", &Obstacle::lambda, "", Range::non_negative(), "dynamic field strength")
+      .when("field", "dynamic");
+  s.number("beta", &Obstacle::beta, "", Range::at_least(1.0), "dynamic field exponent")
+      .when("field", "dynamic");
+  s.number("eta", &Obstacle::eta, "", Range::non_negative(), "static field gain")
+      .when("field", "static");
+  s.number("influence", &Obstacle::influence, "position", Range::any(),
+           "static field's influence radius p0")
+      .bound([](const Obstacle& o) { return Range::above(o.min_distance); }, "> `min_distance`")
+      .when("field", "static");
+  return s;
+}
+
+Schema<Obstacle> make_obstacle_schema() {
+  Schema<Obstacle> s("obstacles");
+  s.list("position", &Obstacle::position, ListSize::named("D"), "position", Range::any(),
+         "centre o at t = 0")
+      .required("[0.5, 0.5, 0.5]");
+  s.list("velocity", &Obstacle::velocity, ListSize::named("D"), "position/s", Range::any(),
+         "constant velocity: o(t) = o + velocity t")
+      .absent("zeros", "[0, 0, 0.1]");
+  s.number("radius", &Obstacle::radius, "position", Range::non_negative(),
+           "sphere radius r; 0 is a point");
+  s.include(obstacle_field_schema());
+  s.validate([](const ConfigNode& entry, Obstacle& o) { entry.checked([&] { o.validate(); }); });
+  return s;
+}
+
+}  // namespace
+
+const Schema<Obstacle>& obstacle_field_schema() {
+  static const Schema<Obstacle> schema = make_field_schema();
+  return schema;
+}
+
+const Schema<Obstacle>& obstacle_schema() {
+  static const Schema<Obstacle> schema = make_obstacle_schema();
+  return schema;
+}
 
 void parse_field(const ConfigNode& map, const std::vector<std::string>& others,
                  Obstacle& obstacle) {
-  obstacle.field = map.choice("field", obstacle.field,
-                              {{"dynamic", FieldType::kDynamic}, {"static", FieldType::kStatic}});
-  std::vector<std::string> allowed = others;
-  allowed.insert(allowed.end(), {"min_distance", "field"});
-  if (obstacle.field == FieldType::kDynamic) {
-    allowed.insert(allowed.end(), {"lambda", "beta"});
-  } else {
-    allowed.insert(allowed.end(), {"eta", "influence"});
-  }
-  map.reject_unknown_keys(allowed);
-  obstacle.min_distance = map.number("min_distance", obstacle.min_distance, Range::positive());
-  obstacle.lambda = map.number("lambda", obstacle.lambda, Range::non_negative());
-  obstacle.beta = map.number("beta", obstacle.beta, Range::at_least(1.0));
-  obstacle.eta = map.number("eta", obstacle.eta, Range::non_negative());
-  obstacle.influence =
-      map.number("influence", obstacle.influence, Range::above(obstacle.min_distance));
+  if (!others.empty()) throw std::logic_error("parse_field: extra keys are no longer supported");
+  obstacle_field_schema().read(map, obstacle);
 }
 
 Obstacle parse_obstacle(const ConfigNode& entry, int dimensions) {
   Obstacle obstacle;
-  parse_field(entry, {"position", "velocity", "radius"}, obstacle);
-  const std::string why = "the position part of the demonstration";
-  obstacle.position = entry.vector("position", dimensions, why);
-  obstacle.velocity = entry.has("velocity") ? FieldVector(entry.vector("velocity", dimensions, why))
-                                            : FieldVector(FieldVector::Zero(dimensions));
-  obstacle.radius = entry.number("radius", obstacle.radius, Range::non_negative());
-  entry.checked([&] { obstacle.validate(); });
+  obstacle.velocity = FieldVector::Zero(dimensions);
+  obstacle_schema().read(entry, obstacle,
+                         ListSizes("D", dimensions, "the position part of the demonstration"));
   return obstacle;
 }
 

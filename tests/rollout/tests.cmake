@@ -2,11 +2,14 @@
 # config/ (tests named rollout_*).
 if(TARGET dmpfield_config)
   dmpfield_add_test(rollout_config_node tests/rollout/config_node_test.cpp LIBS dmpfield::config)
+  dmpfield_add_test(rollout_schema tests/rollout/schema_test.cpp LIBS dmpfield::config)
 endif()
 if(TARGET dmp-rollout)
   dmpfield_add_test(rollout_sections tests/rollout/sections_test.cpp LIBS dmpfield_rollout)
   dmpfield_add_test(rollout_experiments tests/rollout/experiments_test.cpp)
   dmpfield_add_test(rollout_errors tests/rollout/errors_test.cpp)
+  dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp
+                    LIBS dmpfield_rollout)
   add_dependencies(test_rollout_experiments dmp-rollout)
   add_dependencies(test_rollout_errors dmp-rollout)
 endif()
@@ -16,4 +19,11 @@ if(TARGET dmpfield_planner)
   if(TARGET dmp-planner)
     add_dependencies(test_rollout_planner_config dmp-planner)
   endif()
+endif()
+# config/README.md's generated key tables are what the programs print with --print-schema
+# (tools/config-docs --check; run tools/config-docs to regenerate them).
+if(TARGET dmp-rollout)
+  add_test(NAME config_docs.check COMMAND ${PROJECT_SOURCE_DIR}/tools/config-docs --check
+                                          --bin ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)
 endif()

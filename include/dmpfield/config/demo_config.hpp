@@ -1,12 +1,19 @@
 /// @file
 /// The `demo` section of a configuration: the demonstration a DMP learns from (report 1.2, 2.2;
-/// config/README.md documents every key).
+/// config/README.md's tables are generated from demo_schema()).
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/schema.hpp"
+#include "dmpfield/demo/generators.hpp"
 #include "dmpfield/demo/trajectory.hpp"
 
 namespace dmpfield {
@@ -38,11 +45,32 @@ struct Demonstration {
   double duration() const { return position ? position->duration() : orientation->duration(); }
 };
 
-// Reads the `demo` map (key `type` and the keys of that type) and generates or loads the
-// demonstration; csv paths are relative to the configuration file, and name regular files of at
-// most kMaxDemoFileBytes. D, the number of samples are checked against the bounds above. Every part
-// is validated (Trajectory::validate); errors of the generators and csv readers become ConfigError
-// naming the file and the key.
+/// The `demo` map as written: `type` and the keys of that type (the other types' members stay
+/// unset). Lists are empty and quaternions unset when absent; paths are resolved.
+struct DemoKeys {
+  DemoType type = DemoType::kMinAccel;
+  Eigen::VectorXd start, goal, start_velocity, goal_velocity;  // min_accel (position units, /s)
+  Eigen::VectorXd amplitude, frequency, phase, offset;         // sine (position, Hz, rad, position)
+  std::optional<Eigen::Quaterniond> start_orientation, goal_orientation;  // min_accel, slerp
+  SlerpTimeLaw time_law = SlerpTimeLaw::kLinear;                          // min_accel, slerp
+  double duration = 0.0;                                                  // s, T (required)
+  double dt = 0.001;                                                      // s, sample spacing
+  std::string path, orientation_path;                                     // csv
+};
+
+/// The keys of the `demo` map: `type` (a choice) and, for each type, its own keys (allowed only
+/// with that type), with the cross-key checks (a pose needs D = 3 and both orientations, the
+/// duration covers 3 to kMaxDemoSamples samples, csv needs a file).
+const Schema<DemoKeys>& demo_schema();
+
+/// demo_schema()'s tables: "demo" (the `type` key) and one per type, "demo:type=min_accel", ...
+std::vector<TableDoc> demo_tables();
+
+// Reads the `demo` map with demo_schema() and generates or loads the demonstration; csv paths are
+// relative to the configuration file, and name regular files of at most kMaxDemoFileBytes. D, the
+// number of samples are checked against the bounds above. Every part is validated
+// (Trajectory::validate); errors of the generators and csv readers become ConfigError naming the
+// file and the key.
 Demonstration parse_demonstration(const ConfigNode& section);
 
 }  // namespace dmpfield

@@ -1,9 +1,10 @@
 /// @file
 /// The `dmp` section of a configuration: the parameters shared by every DMP and the temporal
-/// scale (config/README.md documents every key).
+/// scale (config/README.md's table is generated from dmp_schema()).
 #pragma once
 
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/schema.hpp"
 #include "dmpfield/dmp/parameters.hpp"
 
 namespace dmpfield {
@@ -13,10 +14,12 @@ struct DmpConfig {
   double time_scale = 1.0;  // tau = time_scale * T, T the demonstration's duration (s)
 };
 
-// Reads the `dmp` map (keys alpha_z, beta_z, alpha_x, n_basis, time_scale, forcing_scaling,
-// forcing_gate, gate_window, regression, regularization, substeps; each optional, defaults as in
-// DmpParameters) and validates it. A null or absent section gives the defaults.
-// Throws ConfigError naming the file, the key, the value and the expected range.
+/// The keys of the `dmp` map (each optional, defaults as in DmpParameters), validated with
+/// DmpParameters::validate after reading.
+const Schema<DmpConfig>& dmp_schema();
+
+/// Reads the `dmp` map with dmp_schema(). A null or absent section gives the defaults.
+/// Throws ConfigError naming the file, the key, the value and the expected range.
 DmpConfig parse_dmp(const ConfigNode& section);
 
 }  // namespace dmpfield

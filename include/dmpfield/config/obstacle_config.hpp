@@ -1,31 +1,38 @@
 /// @file
 /// The `obstacles` section of a configuration: a list of spherical obstacles and their potential
-/// fields (report 3.1-3.9; config/README.md documents every key).
+/// fields (report 3.1-3.9; config/README.md's table is generated from obstacle_schema()).
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/schema.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 
 namespace dmpfield {
 
-// Reads the potential-field keys of an obstacle map into obstacle: field (dynamic or static,
-// default dynamic), min_distance and the keys of that field only (dynamic: lambda, beta; static:
-// eta, influence); absent keys keep obstacle's values. The keys in `others` are allowed too (the
-// caller reads them); any other key, such as the other field's gains, is an error. The one rule
-// for obstacles[] entries and planner.obstacle_defaults.
+/// The potential-field keys of an obstacle map: field (dynamic or static, default dynamic),
+/// min_distance and the keys of that field only (dynamic: lambda, beta; static: eta, influence);
+/// the other field's gains are unknown keys. The one rule for obstacles[] entries and
+/// planner.obstacle_defaults. No validate step (the including schema validates the obstacle).
+const Schema<Obstacle>& obstacle_field_schema();
+
+/// The keys of one obstacles[] entry: position (required) and velocity, lists of D numbers (D
+/// given by the reader), radius, and the field keys; validated with Obstacle::validate.
+const Schema<Obstacle>& obstacle_schema();
+
+/// Reads the field keys of map into obstacle with obstacle_field_schema() (absent keys keep
+/// obstacle's values). others must be empty (std::logic_error otherwise): the old signature, kept
+/// until planner.obstacle_defaults is a section of the planner's schema.
 void parse_field(const ConfigNode& map, const std::vector<std::string>& others, Obstacle& obstacle);
 
-// Reads one obstacle map: position (required), velocity, radius, min_distance, field (dynamic or
-// static), and the keys of that field only (dynamic: lambda, beta; static: eta, influence).
-// position and velocity must have `dimensions` entries (the position DMP's D). Validated with
-// Obstacle::validate. Throws ConfigError.
+/// Reads one obstacle map with obstacle_schema(); position and velocity (zeros when absent) must
+/// have `dimensions` entries (the position DMP's D). Throws ConfigError.
 Obstacle parse_obstacle(const ConfigNode& entry, int dimensions);
 
-// Reads the list (absent or null: none). dimensions = 0 (no position part) with obstacles listed
-// is an error: obstacles act on the position part.
+/// Reads the list (absent or null: none). dimensions = 0 (no position part) with obstacles listed
+/// is an error: obstacles act on the position part.
 std::vector<Obstacle> parse_obstacles(const ConfigNode& section, int dimensions);
 
 }  // namespace dmpfield

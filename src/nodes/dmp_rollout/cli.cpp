@@ -10,7 +10,8 @@
 namespace dmpfield::rollout {
 namespace {
 
-constexpr const char* kUsage = "usage: dmp-rollout CONFIG.yaml [--csv FILE] [--json]";
+constexpr const char* kUsage =
+    "usage: dmp-rollout CONFIG.yaml [--csv FILE] [--json] | --print-schema [TABLE]";
 
 }  // namespace
 
@@ -21,6 +22,9 @@ Options parse_options(const std::vector<std::string>& args) {
     const std::string& arg = args[i];
     if (arg == "--help" || arg == "-h") {
       options.help = true;
+    } else if (arg == "--print-schema") {
+      options.print_schema = true;
+      if (i + 1 < args.size() && args[i + 1].rfind("-", 0) != 0) options.schema_table = args[++i];
     } else if (arg == "--json") {
       if (options.json) throw std::invalid_argument("--json given twice, expected it at most once");
       options.json = true;
@@ -41,7 +45,11 @@ Options parse_options(const std::vector<std::string>& args) {
       options.config = arg;
     }
   }
-  if (options.config.empty() && !options.help) {
+  if (options.print_schema && !options.config.empty()) {
+    throw std::invalid_argument("--print-schema takes no configuration file (" +
+                                std::string(kUsage) + ")");
+  }
+  if (options.config.empty() && !options.help && !options.print_schema) {
     throw std::invalid_argument(std::string("missing the configuration file (") + kUsage + ")");
   }
   if (!have_csv) options.csv = default_csv_path(options.config);
@@ -63,8 +71,12 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   if (options.help) {
     out << kUsage << "\n  Learns the demonstration of CONFIG.yaml (config/README.md), rolls it out"
         << " and writes the trace as CSV (default out/<config stem>.csv); --json adds a JSON"
-        << " summary as the last line.\n";
+        << " summary as the last line.\n  --print-schema [TABLE] prints the keys it reads as"
+        << " Markdown tables (config/README.md; TABLE: one of them) and exits.\n";
     return kExitOk;
+  }
+  if (options.print_schema) {
+    return print_schema("dmp-rollout", schema_tables(), options.schema_table, out, err);
   }
   try {
     const Experiment experiment = load_experiment(options.config);

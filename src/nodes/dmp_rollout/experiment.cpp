@@ -17,6 +17,13 @@ Experiment parse_experiment(const ConfigNode& root) {
   return Experiment{root, dmp, std::move(demo), rollout, std::move(obstacles)};
 }
 
+std::vector<TableDoc> schema_tables() {
+  std::vector<TableDoc> tables = {dmp_schema().doc("dmp")};
+  for (TableDoc& table : demo_tables()) tables.push_back(std::move(table));
+  tables.push_back(obstacle_schema().doc("obstacles"));
+  return tables;
+}
+
 LearnedDmp learn(const Experiment& experiment) {
   const DmpParameters& parameters = experiment.dmp.parameters;
   const Demonstration& demo = experiment.demo;

@@ -10,6 +10,7 @@
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
 #include "dmpfield/config/rollout_config.hpp"
+#include "dmpfield/config/schema_doc.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
@@ -29,6 +30,9 @@ struct Experiment {
 // rollout and obstacles; any other key is an error. Throws ConfigError.
 Experiment load_experiment(const std::string& path);
 Experiment parse_experiment(const ConfigNode& root);
+
+// The tables of every key dmp-rollout reads (`dmp-rollout --print-schema`, config/README.md).
+std::vector<TableDoc> schema_tables();
 
 // The DMP learned from the demonstration: a DiscreteDmp for a position part alone, a QuaternionDmp
 // for an orientation part alone, a PoseDmp for both (exactly one is set).
