@@ -10,3 +10,11 @@ add_library(dmpfield_config
 )
 add_library(dmpfield::config ALIAS dmpfield_config)
 target_link_libraries(dmpfield_config PUBLIC dmpfield PRIVATE yaml-cpp dmpfield_warnings)
+
+# The planner's configuration: the `planner` section and the experiment's other sections read
+# into dmpfield_planner's plain types, the URDF read once into the chain, make_planner().
+add_library(dmpfield_planner_config planner_config.cpp)
+add_library(dmpfield::planner_config ALIAS dmpfield_planner_config)
+target_link_libraries(dmpfield_planner_config
+  PUBLIC dmpfield_config dmpfield_planner dmpfield_kinematics
+  PRIVATE dmpfield_warnings)

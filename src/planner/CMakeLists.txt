@@ -1,11 +1,13 @@
-# The planner's control tick (DMP + obstacle coupling + resolved-rate control) and its
-# configuration. No LCM: the dmp-planner process wraps it.
+# The planner's control tick (DMP + obstacle coupling + resolved-rate control) on in-memory
+# settings, a learned DMP and a chain. No LCM, no YAML, no file reading: the configuration layer
+# (dmpfield_planner_config, src/config/) reads the experiment and the URDF, the dmp-planner
+# process wraps it.
 add_library(dmpfield_planner
-  planner_config.cpp
+  planner_dmp.cpp
   planner.cpp
   arm_avoidance.cpp
 )
 add_library(dmpfield::planner ALIAS dmpfield_planner)
 target_link_libraries(dmpfield_planner
-  PUBLIC dmpfield dmpfield_config dmpfield_kinematics
+  PUBLIC dmpfield dmpfield_kinematics
   PRIVATE dmpfield_warnings)

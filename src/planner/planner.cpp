@@ -35,25 +35,22 @@ namespace {
 
 [[noreturn]] void reject(const std::string& what) { throw std::invalid_argument(what); }
 
-SerialChain load_chain(const PlannerSettings& settings) {
-  return SerialChain::from_urdf_file(settings.urdf, settings.base_link, settings.frame);
-}
-
 }  // namespace
 
-Planner::Planner(const PlannerConfig& config) : Planner(config, load_chain(config.planner)) {}
-
-Planner::Planner(const PlannerConfig& config, SerialChain chain)
-    : settings_(config.planner),
+Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain chain,
+                 const std::vector<Obstacle>& obstacles)
+    : settings_(settings),
       chain_(std::move(chain)),
       data_(chain_),
       pinv_(chain_.num_joints()),
       frame_(chain_.tip_frame()),
       n_(chain_.num_joints()),
-      dt_(1.0 / config.planner.rate),
-      obstacles_(3, config.planner.clearance_radius),
-      arm_(chain_, config.planner.arm_avoidance, ObstacleSet::kCapacity),
-      time_scale_(config.dmp.time_scale),
+      dt_(1.0 / settings.rate),
+      obstacles_(3, settings.clearance_radius),
+      arm_(chain_, settings.arm_avoidance, ObstacleSet::kCapacity),
+      pose_dmp_(std::move(dmp.pose)),
+      dmp_(std::move(dmp.dmp)),
+      time_scale_(dmp.time_scale),
       q_start_(Eigen::VectorXd::Zero(chain_.num_joints())),
       q_from_(Eigen::VectorXd::Zero(chain_.num_joints())),
       J_(6, chain_.num_joints()),
@@ -62,37 +59,32 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
       blocked_(chain_.num_joints(), false),
       frozen_(chain_.num_joints(), false),
       task_velocity_(chain_.num_joints()) {
-  const Demonstration& demo = config.demo;
-  const DmpParameters& parameters = config.dmp.parameters;
   switch (settings_.mode) {
     case ControlMode::kPose:
-      if (!demo.position || demo.dimensions() != 3 || !demo.orientation) {
+      if (!pose_dmp_ || dmp_) {
         reject("planner.mode pose needs a demonstration with a 3-D position and an orientation");
       }
-      pose_dmp_ = std::make_unique<PoseDmp>(parameters, *demo.position, *demo.orientation);
       pose_rollout_ = std::make_unique<PoseDmpRollout>(*pose_dmp_, time_scale_);
       goal_position_ = pose_dmp_->position().demo_goal();
       goal_orientation_ = pose_dmp_->orientation().demo_goal();
       break;
     case ControlMode::kPosition:
-      if (!demo.position || demo.dimensions() != 3 || demo.orientation) {
+      if (!dmp_ || pose_dmp_ || dmp_->dimensions() != 3) {
         reject("planner.mode position needs a demonstration with a 3-D position only");
       }
-      dmp_ = std::make_unique<DiscreteDmp>(parameters, *demo.position);
       rollout_ = std::make_unique<DiscreteDmpRollout>(*dmp_, time_scale_);
       goal_position_ = dmp_->demo_goal();
       break;
     case ControlMode::kJoint: {
-      if (!demo.position || demo.dimensions() != n_ || demo.orientation) {
+      if (!dmp_ || pose_dmp_ || dmp_->dimensions() != n_) {
         std::ostringstream message;
         message << "planner.mode joint needs a demonstration of " << n_ << " joint positions, got "
-                << demo.dimensions() << " dimensions";
+                << (dmp_ ? dmp_->dimensions() : 0) << " dimensions";
         reject(message.str());
       }
-      if (!config.obstacles.empty()) {
+      if (!obstacles.empty()) {
         reject("planner.mode joint: obstacles act on a Cartesian point, not on joints");
       }
-      dmp_ = std::make_unique<DiscreteDmp>(parameters, *demo.position);
       rollout_ = std::make_unique<DiscreteDmpRollout>(*dmp_, time_scale_);
       forward_kinematics(chain_, data_, dmp_->demo_goal());
       const Eigen::Isometry3d& X = frame_pose(data_, frame_);
@@ -114,10 +106,14 @@ Planner::Planner(const PlannerConfig& config, SerialChain chain)
       break;
     }
   }
+  if (dmp.path.rows() != dmp.times.size() || dmp.path.rows() < 1 ||
+      dmp.path.cols() != (pose_dmp_ ? 3 : dmp_->dimensions())) {
+    reject("PlannerDmp: the demonstrated path does not fit the DMP");
+  }
   // The demonstrated path, for resuming part-way: DMP time = time_scale * demonstration time.
-  demo_path_ = demo.position->y;
-  demo_times_ = time_scale_ * (demo.position->t.array() - demo.position->t[0]).matrix();
-  for (const Obstacle& obstacle : config.obstacles) obstacles_.add_permanent(obstacle);
+  demo_path_ = std::move(dmp.path);
+  demo_times_ = time_scale_ * (dmp.times.array() - dmp.times[0]).matrix();
+  for (const Obstacle& obstacle : obstacles) obstacles_.add_permanent(obstacle);
   timeout_ = settings_.timeout > 0.0 ? settings_.timeout : 3.0 * tau() + 10.0;
   if (settings_.start_configuration.size() != 0) {
     if (settings_.start_configuration.size() != n_) {

@@ -14,6 +14,7 @@
 
 #include "common/command_line.hpp"
 #include "dmpfield/config/data_dir.hpp"
+#include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
@@ -143,7 +144,7 @@ void cart6() {
 double planner_tick_ns(int count, bool avoidance) {
   PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
   config.planner.arm_avoidance.enabled = avoidance;
-  Planner planner(config);
+  Planner planner = make_planner(config);
   Eigen::VectorXd q = planner.start_configuration();
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
   const std::vector<Obstacle> near = test::obstacles_near_the_arm(planner, q, count);
@@ -160,7 +161,7 @@ double planner_tick_ns(int count, bool avoidance) {
 // the start configuration, some inside the safety distance so that the active set works.
 double arm_avoidance_ns(int count) {
   const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
-  const Planner planner(config);
+  const Planner planner = make_planner(config);
   const SerialChain& chain = planner.chain();
   ChainData data(chain);
   const Eigen::VectorXd q = planner.start_configuration();
@@ -185,7 +186,7 @@ double sim_step_ns() {
   const sim::ArmModel model =
       sim::load_arm_model(data_dir() + "/robots/iiwa14.urdf", "iiwa_link_0", "iiwa_link_ee");
   const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
-  const Planner planner(config);
+  const Planner planner = make_planner(config);
   sim::SimParameters parameters;
   parameters.initial_q = planner.start_configuration();
   sim::ArmSimulator simulator(model, parameters);
@@ -230,7 +231,7 @@ int main(int argc, char** argv) {
   cart6();
   {
     const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof_obstacle.yaml");
-    Planner planner(config);
+    Planner planner = make_planner(config);
     Eigen::VectorXd q = planner.start_configuration();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
     for (int k = 0; k < 1000; ++k) planner.tick(q, dq);  // through the approach

@@ -3,5 +3,5 @@ if(TARGET dmpfield_planner AND TARGET dmpfield_iiwa_sim)
   add_executable(dmp-bench ${PROJECT_SOURCE_DIR}/tests/bench/dmp_bench.cpp)
   target_include_directories(dmp-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(dmp-bench
-    PRIVATE dmpfield_planner dmpfield_iiwa_sim dmpfield_command_line dmpfield_warnings)
+    PRIVATE dmpfield_planner_config dmpfield_iiwa_sim dmpfield_command_line dmpfield_warnings)
 endif()

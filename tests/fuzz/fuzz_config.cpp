@@ -12,7 +12,7 @@
 #include <string>
 
 #include "dmpfield/config/config_node.hpp"
-#include "dmpfield/planner/planner_config.hpp"
+#include "dmpfield/config/planner_config.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 # In every other build each is linked with a replay driver, and ctest replays the committed
 # corpus tests/fuzz/corpus/NAME/ (seeds and the regression inputs of past findings) through it.
 set(fuzz_corpus ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
-set(fuzz_libs_config dmpfield_planner)
+set(fuzz_libs_config dmpfield_planner_config)
 set(fuzz_libs_urdf dmpfield_kinematics)
 set(fuzz_names config urdf)
 if(TARGET dmpfield_planner_node)

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/kinematics/link_capsule.hpp"
 #include "dmpfield/planner/planner.hpp"
@@ -42,7 +43,7 @@ static void random_obstacles_near_the_links_keep_the_safety_distance(void**) {
   // The configurations of the unobstructed motion, one every 0.1 s of the DMP.
   std::vector<Eigen::VectorXd> path;
   {
-    Planner planner(base);
+    Planner planner = make_planner(base);
     Eigen::VectorXd q = planner.start_configuration();
     for (int k = 0; k < 12000; ++k) {
       const PlannerOutput& out = planner.tick(q, Eigen::VectorXd::Zero(7));
@@ -51,7 +52,7 @@ static void random_obstacles_near_the_links_keep_the_safety_distance(void**) {
     }
   }
   assert_true(path.size() > 50);
-  Planner probe(base);
+  Planner probe = make_planner(base);
   const SerialChain& chain = probe.chain();
   ChainData data(chain);
   std::vector<int> moving;  // capsules of links that a joint moves
@@ -92,7 +93,7 @@ static void random_obstacles_near_the_links_keep_the_safety_distance(void**) {
     obstacle.velocity = Eigen::Vector3d::Zero();
     obstacle.radius = radius;
     config.obstacles = {obstacle};
-    Planner planner(config);
+    Planner planner = make_planner(config);
     Eigen::VectorXd q = planner.start_configuration();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
     double min_clearance = INFINITY;

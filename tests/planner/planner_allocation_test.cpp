@@ -1,6 +1,7 @@
 // The planner's control tick allocates nothing, in every mode, with obstacles changing, and
 // through a hold and the resume after it.
 #include "allocation_counter.hpp"
+#include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "planner_support.hpp"
 #include "test_support.hpp"
@@ -12,7 +13,7 @@ static void tick_allocates_nothing(void**) {
   for (const char* name : {"config/iiwa_6dof_obstacle.yaml", "config/iiwa_cartesian.yaml",
                            "config/iiwa_joint_space.yaml"}) {
     const PlannerConfig config = load_planner_config(dmpfield::test::repo_path(name));
-    Planner planner(config);
+    Planner planner = make_planner(config);
     Eigen::VectorXd q = dmpfield::test::start_q();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
     Obstacle live = planner.obstacle_defaults();
@@ -46,7 +47,7 @@ static void tick_with_arm_avoidance_allocates_nothing(void**) {
   const PlannerConfig config =
       load_planner_config(dmpfield::test::repo_path("config/iiwa_6dof.yaml"));
   assert_true(config.planner.arm_avoidance.enabled);
-  Planner planner(config);
+  Planner planner = make_planner(config);
   Eigen::VectorXd q = planner.start_configuration();
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
   const std::vector<Obstacle> near = dmpfield::test::obstacles_near_the_arm(planner, q, 16);

@@ -5,6 +5,7 @@
 // measured pose, at rest): no jump, and the obstacle coupling acts during the return.
 #include <cmath>
 
+#include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "planner_support.hpp"
 #include "test_support.hpp"
@@ -46,7 +47,7 @@ void expect_smooth_resume(const PlannerOutput& out, const SerialChain& chain) {
 }
 
 void hold_commands_zero_and_keeps_its_reason(void**) {
-  Planner planner(obstacle_config());
+  Planner planner = make_planner(obstacle_config());
   const Eigen::VectorXd q = run_until(planner, initial_q(), 3.0);
   const double clock = planner.clock();
   for (int k = 0; k < 100; ++k) {
@@ -62,7 +63,7 @@ void hold_commands_zero_and_keeps_its_reason(void**) {
   assert_string_equal(out.fault, "");
   ASSERT_NEAR(out.time, 3.0, 0.5);  // the DMP leads the demonstration a little here
   // Waiting (no status yet) and fault are not left by hold().
-  Planner waiting(obstacle_config());
+  Planner waiting = make_planner(obstacle_config());
   assert_int_equal(waiting.hold("no status").state, PlannerState::kWaiting);
 }
 
@@ -70,7 +71,7 @@ void hold_commands_zero_and_keeps_its_reason(void**) {
 // 6 s. The DMP restarts there (the nearest demonstrated point is the start), never toward the
 // old desired pose, and goes around the obstacle again to the goal.
 void resume_after_the_arm_moved_restarts_from_the_measured_pose(void**) {
-  Planner planner(obstacle_config());
+  Planner planner = make_planner(obstacle_config());
   run_until(planner, initial_q(), 6.0);
   const Eigen::Vector3d desired_before = planner.output().desired_position;
   for (int k = 0; k < 200; ++k) planner.hold("no status");
@@ -90,9 +91,9 @@ void resume_after_the_arm_moved_restarts_from_the_measured_pose(void**) {
 // it re-enters the DMP there instead of approaching the start (which would cross the obstacle
 // in joint space), and finishes the motion from there.
 void start_part_way_reenters_the_dmp(void**) {
-  Planner first(obstacle_config());
+  Planner first = make_planner(obstacle_config());
   const Eigen::VectorXd q = run_until(first, initial_q(), 7.5);
-  Planner planner(obstacle_config());
+  Planner planner = make_planner(obstacle_config());
   const PlannerOutput& out = planner.tick(q, Eigen::VectorXd::Zero(7));
   expect_smooth_resume(out, planner.chain());
   ASSERT_NEAR(out.time, 7.5, 1.0);
@@ -107,7 +108,7 @@ void start_part_way_reenters_the_dmp(void**) {
 
 // At the start configuration (the first 5 % of the path) the planner approaches as before.
 void start_at_the_start_approaches(void**) {
-  Planner planner(obstacle_config());
+  Planner planner = make_planner(obstacle_config());
   assert_int_equal(planner.tick(initial_q(), Eigen::VectorXd::Zero(7)).state,
                    PlannerState::kApproaching);
 }
@@ -115,7 +116,7 @@ void start_at_the_start_approaches(void**) {
 // Held while approaching (the DMP had not started): the resume starts as a first status, a new
 // approach from the pose measured then, and the motion completes.
 void hold_while_approaching_approaches_again(void**) {
-  Planner planner(obstacle_config());
+  Planner planner = make_planner(obstacle_config());
   Eigen::VectorXd q = initial_q();
   q[6] += 0.5;  // the flange turned about its axis, at the start position: an approach of ~2 s
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);

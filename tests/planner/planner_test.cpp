@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "planner_support.hpp"
 #include "scratch_dir.hpp"
@@ -25,7 +26,7 @@ Eigen::VectorXd home() { return dmpfield::test::start_q(); }
 
 static void pose_mode_reaches_the_6dof_goal_within_the_limits(void**) {
   const PlannerConfig config = load("config/iiwa_6dof.yaml");
-  Planner planner(config);
+  Planner planner = make_planner(config);
   const auto run = run_kinematically(planner, home(), 40.0);
   assert_true(run.last.state == PlannerState::kDone);
   ASSERT_BELOW(run.last.goal_position_error, config.planner.goal_tolerance_position);
@@ -40,7 +41,7 @@ static void position_and_joint_modes_reach_their_goals(void**) {
   for (const char* name : {"config/iiwa_cartesian.yaml", "config/iiwa_joint_space.yaml",
                            "config/iiwa_obstacle_3d.yaml"}) {
     const PlannerConfig config = load(name);
-    Planner planner(config);
+    Planner planner = make_planner(config);
     const auto run = run_kinematically(planner, home(), 60.0);
     if (run.last.state != PlannerState::kDone) {
       std::fprintf(stderr, "%s: %s %s\n", name, to_string(run.last.state), run.last.fault);
@@ -56,7 +57,7 @@ static void the_coupling_keeps_the_flange_out_of_the_sphere(void**) {
   PlannerConfig config = load("config/iiwa_6dof_obstacle.yaml");
   const Obstacle sphere = config.obstacles.at(0);
   {
-    Planner planner(config);
+    Planner planner = make_planner(config);
     const auto run = run_kinematically(planner, home(), 40.0);
     assert_true(run.last.state == PlannerState::kDone);
     ASSERT_BELOW(0.1, run.min_clearance);  // the field acts on a sphere inflated by 8 cm
@@ -65,14 +66,14 @@ static void the_coupling_keeps_the_flange_out_of_the_sphere(void**) {
   // The field switched off (lambda 0): the whole-arm avoidance alone keeps the links out.
   config.obstacles.at(0).lambda = 0.0;
   {
-    Planner planner(config);
+    Planner planner = make_planner(config);
     const auto run = run_kinematically(planner, home(), 40.0);
     assert_true(run.last.state == PlannerState::kDone);
     ASSERT_BELOW(config.planner.arm_avoidance.safety_distance - 5e-3, run.min_arm_clearance);
   }
   // Both off: the flange passes through the sphere.
   config.planner.arm_avoidance.enabled = false;
-  Planner planner(config);
+  Planner planner = make_planner(config);
   const auto run = run_kinematically(planner, home(), 40.0);
   ASSERT_BELOW(run.min_clearance, 0.0);
   ASSERT_BELOW(run.min_arm_clearance, 0.0);
@@ -81,7 +82,7 @@ static void the_coupling_keeps_the_flange_out_of_the_sphere(void**) {
 
 static void live_obstacles_move_and_expire(void**) {
   PlannerConfig config = load("config/iiwa_6dof.yaml");
-  Planner planner(config);
+  Planner planner = make_planner(config);
   Obstacle moving = planner.obstacle_defaults();
   moving.position = Eigen::Vector3d(0.4, -0.2, 0.5);  // 30 cm below the start, moving up
   moving.velocity = Eigen::Vector3d(0.0, 0.0, 0.1);
@@ -100,7 +101,7 @@ static void live_obstacles_move_and_expire(void**) {
 
 static void a_new_goal_during_the_motion_is_reached(void**) {
   const PlannerConfig config = load("config/iiwa_6dof.yaml");
-  Planner planner(config);
+  Planner planner = make_planner(config);
   const auto first = run_kinematically(planner, home(), 5.0);  // approach, half the motion
   assert_true(first.last.state == PlannerState::kRunning);
   const Eigen::Vector3d goal(-0.1, 0.45, 0.95);
@@ -122,7 +123,7 @@ static void every_config_is_done_by_1_7_tau_and_settles_after_tau(void**) {
        {"config/iiwa_6dof.yaml", "config/iiwa_6dof_obstacle.yaml", "config/iiwa_cartesian.yaml",
         "config/iiwa_joint_space.yaml", "config/iiwa_obstacle_3d.yaml"}) {
     const PlannerConfig config = load(name);
-    Planner planner(config);
+    Planner planner = make_planner(config);
     Eigen::VectorXd q = home();
     Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
     double smallest = INFINITY;
@@ -155,7 +156,7 @@ static void expect_config_error(const std::string& text, const char* needle) {
   dmpfield::test::expect_throw<std::exception>(
       [&] {
         const PlannerConfig config = load_planner_config(path);
-        Planner planner(config);
+        Planner planner = make_planner(config);
       },
       {needle});
 }

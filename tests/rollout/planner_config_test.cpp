@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "dmpfield/planner/planner_config.hpp"
+#include "dmpfield/config/planner_config.hpp"
 #include "rollout/rollout_support.hpp"
 
 namespace {

@@ -12,7 +12,7 @@ if(TARGET dmp-rollout)
 endif()
 if(TARGET dmpfield_planner)
   dmpfield_add_test(rollout_planner_config tests/rollout/planner_config_test.cpp
-                    LIBS dmpfield::planner)
+                    LIBS dmpfield::planner_config)
   if(TARGET dmp-planner)
     add_dependencies(test_rollout_planner_config dmp-planner)
   endif()

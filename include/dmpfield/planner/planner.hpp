@@ -20,7 +20,8 @@
 #include "dmpfield/kinematics/damped_pinv.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
-#include "dmpfield/planner/planner_config.hpp"
+#include "dmpfield/planner/planner_dmp.hpp"
+#include "dmpfield/planner/planner_settings.hpp"
 
 namespace dmpfield {
 
@@ -59,10 +60,12 @@ struct PlannerOutput {
 
 class Planner {
  public:
-  // Learns the DMP, reads the chain and prepares every buffer. Throws std::invalid_argument (or
-  // std::runtime_error for the URDF) when the configuration does not fit the chain.
-  explicit Planner(const PlannerConfig& config);
-  Planner(const PlannerConfig& config, SerialChain chain);
+  /// Takes the settings, the learned DMP of settings.mode (learn_planner_dmp), the robot's chain
+  /// (base to the control frame) and the permanent obstacles (3-D, world frame, m; none in joint
+  /// mode), and prepares every buffer. Reads no file. Throws std::invalid_argument when they do
+  /// not fit each other (the DMP's mode or dimension, the start configuration, joint limits).
+  Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain chain,
+          const std::vector<Obstacle>& obstacles = {});
 
   // One control tick at the fixed period 1 / rate: q and dq are the measured joint positions
   // and velocities (N, rad and rad/s, finite: the caller validates messages). The first tick
@@ -139,8 +142,8 @@ class Planner {
   ObstacleSet obstacles_;
   ArmAvoidance arm_;
 
-  std::unique_ptr<PoseDmp> pose_dmp_;
-  std::unique_ptr<DiscreteDmp> dmp_;  // position (3) or joint (N) mode
+  std::shared_ptr<const PoseDmp> pose_dmp_;
+  std::shared_ptr<const DiscreteDmp> dmp_;  // position (3) or joint (N) mode
   std::unique_ptr<PoseDmpRollout> pose_rollout_;
   std::unique_ptr<DiscreteDmpRollout> rollout_;
   double time_scale_;

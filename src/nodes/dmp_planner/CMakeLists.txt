@@ -5,7 +5,7 @@ add_library(dmpfield_planner_node STATIC drake_commander.cpp planner_node.cpp pl
 add_library(dmpfield::planner_node ALIAS dmpfield_planner_node)
 target_include_directories(dmpfield_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_planner_node
-  PUBLIC dmpfield_planner dmpfield::nodes_common
+  PUBLIC dmpfield_planner_config dmpfield::nodes_common
   PRIVATE dmpfield_warnings)
 
 add_executable(dmp-planner main.cpp)

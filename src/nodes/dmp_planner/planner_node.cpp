@@ -83,7 +83,7 @@ std::int8_t state_code(PlannerState state) {
 PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
                          const RobotLink& link)
     : log_(log),
-      planner_(config),
+      planner_(make_planner(config)),
       n_(planner_.chain().num_joints()),
       lcm_(lcm),
       link_(link),

@@ -233,8 +233,7 @@ void print_demo_path(const PlannerConfig& config, int stride, std::ostream& out)
     out << line;
   };
   if (config.planner.mode == ControlMode::kJoint) {
-    const SerialChain chain = SerialChain::from_urdf_file(
-        config.planner.urdf, config.planner.base_link, config.planner.frame);
+    const SerialChain& chain = *config.chain;  // read once by load_planner_config
     ChainData data(chain);
     const Trajectory& joints = *demo.position;
     for (int k = 0; k < joints.size(); ++k) {

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "dmpfield/planner/planner_config.hpp"
+#include "dmpfield/config/planner_config.hpp"
 
 namespace dmpfield::replay {
 

@@ -1,36 +1,36 @@
 /// @file
-/// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
-/// (config/README.md documents every key).
+/// The DMP planner's settings: what the DMP describes, how it starts, the gains, limits and
+/// tolerances of the control tick. Plain values, no file reading: the configuration layer
+/// (dmpfield/config/planner_config.hpp) fills them from the `planner` section of an experiment
+/// (config/README.md documents every key and its unit).
 #pragma once
 
-#include <cstdint>
 #include <string>
-#include <vector>
 
 #include <Eigen/Core>
 
-#include "dmpfield/config/config_node.hpp"
-#include "dmpfield/config/demo_config.hpp"
-#include "dmpfield/config/dmp_config.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
 
 namespace dmpfield {
 
-// What the DMP describes and how its motion becomes joint velocities.
+/// What the DMP describes and how its motion becomes joint velocities.
 enum class ControlMode {
-  kPose,      // 6-DOF DMP of the control point; Cartesian velocity control (report 2.9)
-  kPosition,  // 3-D position DMP of the control point; orientation left to the null space
-  kJoint,     // N-D joint-space DMP; q_dot = y_dot + kp_joint (y - q) (report 2.1.3)
+  kPose,      ///< 6-DOF DMP of the control point; Cartesian velocity control (report 2.9)
+  kPosition,  ///< 3-D position DMP of the control point; orientation left to the null space
+  kJoint,     ///< N-D joint-space DMP; q_dot = y_dot + kp_joint (y - q) (report 2.1.3)
 };
 
-// How the planner starts the DMP once the arm's state is known.
+/// How the planner starts the DMP once the arm's state is known.
 enum class StartMode {
-  kApproach,  // move in joint space to the start configuration, then run the demonstration
-  kMeasured,  // run the DMP at once from the measured pose (spatial scaling of its start)
+  kApproach,  ///< move in joint space to the start configuration, then run the demonstration
+  kMeasured,  ///< run the DMP at once from the measured pose (spatial scaling of its start)
 };
 
+/// Every setting of the planner (config/README.md, `planner`). SI units; positions and
+/// orientations in the world frame (the chain's base link); the control point is `tool_offset`
+/// in `frame`. The Planner copies it at construction.
 struct PlannerSettings {
   ControlMode mode = ControlMode::kPose;
   StartMode start = StartMode::kApproach;
@@ -63,26 +63,5 @@ struct PlannerSettings {
   double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its
                                    // first 5 %, re-enters the DMP there instead of approaching
 };
-
-// The largest URDF file the planner reads (bytes).
-inline constexpr std::uintmax_t kMaxUrdfFileBytes = std::uintmax_t{16} << 20;
-
-struct PlannerConfig {
-  DmpConfig dmp;
-  Demonstration demo;
-  std::vector<Obstacle> obstacles;  // permanent, 3-D (world frame, m)
-  PlannerSettings planner;
-};
-
-// Reads a planner configuration file: top-level keys dmp, demo, obstacles and planner. Reads the
-// URDF to check that it holds the chain planner.base_link -> planner.frame. Checks that the
-// demonstration fits the mode (pose: 3-D position and orientation; position: 3-D; joint: one
-// dimension per joint is checked by the Planner). Throws ConfigError naming file, key, value and
-// expectation.
-PlannerConfig load_planner_config(const std::string& path);
-PlannerConfig parse_planner_config(const ConfigNode& root);
-
-// The keys the `planner` section accepts, in the order they are read.
-std::vector<std::string> planner_keys();
 
 }  // namespace dmpfield

@@ -1,4 +1,4 @@
-#include "dmpfield/planner/planner_config.hpp"
+#include "dmpfield/config/planner_config.hpp"
 
 #include <stdexcept>
 
@@ -127,12 +127,13 @@ const Key kPlannerKeys[] = {
      }},
 };
 
-// Reads the URDF once here, so that a missing, oversized or invalid robot description is a
-// configuration error naming planner.urdf (exit code 2), not a failure of the running planner.
-void check_chain(const ConfigNode& section, const PlannerSettings& s) {
+// Reads the URDF once, here, so that a missing, oversized or invalid robot description is a
+// configuration error naming planner.urdf (exit code 2), not a failure of the running planner;
+// the chain it holds is handed to the Planner (make_planner), which reads no file.
+SerialChain load_chain(const ConfigNode& section, const PlannerSettings& s) {
   if (section.has("urdf")) section.input_file("urdf", kMaxUrdfFileBytes);
   try {
-    SerialChain::from_urdf_file(s.urdf, s.base_link, s.frame);
+    return SerialChain::from_urdf_file(s.urdf, s.base_link, s.frame);
   } catch (const std::runtime_error& error) {
     const std::string expected =
         "a URDF holding the chain " + s.base_link + " -> " + s.frame + " (" + error.what() + ")";
@@ -148,7 +149,6 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.obstacle_defaults.position = FieldVector::Zero(3);
   s.obstacle_defaults.velocity = FieldVector::Zero(3);
   read_keys(section, kPlannerKeys, s);
-  check_chain(section, s);
   return s;
 }
 
@@ -160,6 +160,7 @@ PlannerConfig parse_planner_config(const ConfigNode& root) {
   config.dmp = parse_dmp(root["dmp"]);
   config.demo = parse_demonstration(root["demo"]);
   config.planner = parse_settings(root["planner"]);
+  config.chain = std::make_shared<const SerialChain>(load_chain(root["planner"], config.planner));
   const int dimensions = config.planner.mode == ControlMode::kJoint ? 0 : 3;
   if (config.planner.mode != ControlMode::kJoint && config.demo.dimensions() != 3) {
     root["demo"].fail_with(
@@ -185,6 +186,17 @@ std::vector<std::string> planner_keys() { return key_names(kPlannerKeys); }
 
 PlannerConfig load_planner_config(const std::string& path) {
   return parse_planner_config(ConfigNode::load(path));
+}
+
+PlannerDmp learn_planner_dmp(const PlannerConfig& config) {
+  if (!config.chain) throw std::invalid_argument("PlannerConfig: no chain (not loaded)");
+  return learn_planner_dmp(config.planner.mode, config.dmp.parameters, config.demo.position,
+                           config.demo.orientation, config.dmp.time_scale,
+                           config.chain->num_joints());
+}
+
+Planner make_planner(const PlannerConfig& config) {
+  return Planner(config.planner, learn_planner_dmp(config), *config.chain, config.obstacles);
 }
 
 }  // namespace dmpfield

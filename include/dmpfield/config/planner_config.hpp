@@ -1,0 +1,59 @@
+/// @file
+/// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
+/// (config/README.md documents every key), read from YAML into the planner's plain types, and
+/// the robot's chain read once from the URDF. The planner library itself reads no file.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/demo_config.hpp"
+#include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/kinematics/serial_chain.hpp"
+#include "dmpfield/planner/planner.hpp"
+#include "dmpfield/planner/planner_dmp.hpp"
+#include "dmpfield/planner/planner_settings.hpp"
+
+namespace dmpfield {
+
+/// The largest URDF file the planner configuration reads (bytes).
+inline constexpr std::uintmax_t kMaxUrdfFileBytes = std::uintmax_t{16} << 20;
+
+/// A planner experiment as read from its file. Copies share the chain.
+struct PlannerConfig {
+  DmpConfig dmp;
+  Demonstration demo;
+  std::vector<Obstacle> obstacles;  ///< permanent, 3-D (world frame, m)
+  PlannerSettings planner;
+  /// The chain planner.base_link -> planner.frame of planner.urdf, parsed once by the loader;
+  /// null in a default-constructed PlannerConfig.
+  std::shared_ptr<const SerialChain> chain;
+};
+
+/// Reads a planner configuration file: top-level keys dmp, demo, obstacles and planner. Reads the
+/// URDF (at most kMaxUrdfFileBytes) once, into PlannerConfig::chain, checking that it holds the
+/// chain planner.base_link -> planner.frame. Checks that the demonstration fits the mode (pose:
+/// 3-D position and orientation; position: 3-D; joint: one dimension per joint is checked when
+/// the DMP is learned). Throws ConfigError naming file, key, value and expectation.
+PlannerConfig load_planner_config(const std::string& path);
+/// The same for a parsed document (`root` names its file in the errors).
+PlannerConfig parse_planner_config(const ConfigNode& root);
+
+/// The keys the `planner` section accepts, in the order they are read.
+std::vector<std::string> planner_keys();
+
+/// Learns config's DMP (learn_planner_dmp, for config.chain's joints). Throws
+/// std::invalid_argument when the demonstration does not fit the mode or the chain, or when
+/// config has no chain.
+PlannerDmp learn_planner_dmp(const PlannerConfig& config);
+
+/// Learns the DMP and builds the Planner on a copy of config.chain with config's settings and
+/// permanent obstacles; reads no file. Throws std::invalid_argument as learn_planner_dmp and the
+/// Planner's constructor do.
+Planner make_planner(const PlannerConfig& config);
+
+}  // namespace dmpfield

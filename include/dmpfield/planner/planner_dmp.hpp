@@ -1,0 +1,42 @@
+/// @file
+/// The learned DMP a Planner runs, with the demonstrated path it re-enters on. Learned once
+/// from in-memory demonstrations (no file reading); the Planner's per-run state (the rollouts)
+/// refers to it, Pinocchio's Model/Data split.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "dmpfield/demo/trajectory.hpp"
+#include "dmpfield/dmp/discrete_dmp.hpp"
+#include "dmpfield/dmp/parameters.hpp"
+#include "dmpfield/dmp/pose_dmp.hpp"
+#include "dmpfield/planner/planner_settings.hpp"
+
+namespace dmpfield {
+
+/// One learned DMP per control mode: `pose` in ControlMode::kPose, `dmp` in kPosition (3-D, m,
+/// world frame) and kJoint (N-D, rad). Immutable after learning; copies share the models.
+struct PlannerDmp {
+  std::shared_ptr<const PoseDmp> pose;     ///< pose mode, else null
+  std::shared_ptr<const DiscreteDmp> dmp;  ///< position and joint modes, else null
+  double time_scale = 1.0;                 ///< tau = time_scale * T (T the demonstration's)
+  /// The demonstrated positions, one sample per row (m, world; rad in joint mode), for resuming
+  /// part-way along the motion.
+  Eigen::MatrixXd path;
+  /// s, the demonstration's times of `path`'s rows (not scaled by time_scale).
+  Eigen::VectorXd times;
+};
+
+/// Learns the DMP of `mode` from a demonstration: pose needs a 3-D position and an orientation,
+/// position a 3-D position only, joint `joints` positions (rad, one per joint of the chain) and
+/// no orientation. time_scale > 0. Throws std::invalid_argument when the demonstration does not
+/// fit the mode or the learning rejects it. Allocates (not real-time).
+PlannerDmp learn_planner_dmp(ControlMode mode, const DmpParameters& parameters,
+                             const std::optional<Trajectory>& position,
+                             const std::optional<OrientationTrajectory>& orientation,
+                             double time_scale, int joints);
+
+}  // namespace dmpfield
