@@ -13,24 +13,6 @@
 
 namespace dmpfield {
 
-const char* to_string(PlannerState state) {
-  switch (state) {
-    case PlannerState::kWaiting:
-      return "waiting";
-    case PlannerState::kApproaching:
-      return "approaching";
-    case PlannerState::kRunning:
-      return "running";
-    case PlannerState::kDone:
-      return "done";
-    case PlannerState::kFault:
-      return "fault";
-    case PlannerState::kHolding:
-      return "holding";
-  }
-  return "?";
-}
-
 namespace {
 
 [[noreturn]] void reject(const std::string& what) { throw std::invalid_argument(what); }

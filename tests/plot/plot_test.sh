@@ -109,8 +109,9 @@ EOF
 case_log() {
   PYTHONPATH="${DMPFIELD_BUILD:?}/python" "$python" - "$work/synthetic.lcmlog" <<'EOF'
 # 200 ticks of 1 ms from utime 1 s: joint 4 at half its limit at tick 100, the planner's
-# clearance 0.05 m at tick 120, the simulator's flange clearance 1e9 (no obstacle) for 10 ticks
-# then 0.04 m at tick 130, the arm's always 1e9, contacts in ticks 150..152, tracking 2 mm.
+# clearance 0.05 m at tick 120, the simulator's flange clearance +inf (no obstacle) for 10 ticks
+# then 0.04 m at tick 130, the arm's always +inf, contacts in ticks 150..152, tracking 2 mm;
+# the planner holding in ticks 180..189.
 import sys
 
 import lcm
@@ -133,11 +134,13 @@ for k in range(200):
     status.contacts_total = contacts_total
     status.num_obstacles = 1
     status.sim_time = 1.0 + 0.001 * k
-    status.flange_clearance = 1e9 if k < 10 else 0.04 + 0.002 * abs(k - 130)
-    status.arm_clearance = 1e9
+    status.flange_clearance = float("inf") if k < 10 else 0.04 + 0.002 * abs(k - 130)
+    status.arm_clearance = float("inf")
     state = planner_state_t()
     state.utime = utime
     state.state = planner_state_t.APPROACHING if k < 20 else planner_state_t.RUNNING
+    if 180 <= k < 190:
+        state.state = planner_state_t.HOLDING
     state.desired_position = [0.001 * k, 0.0, 0.5]
     state.desired_orientation = [1.0, 0.0, 0.0, 0.0]
     state.measured_position = [0.001 * k, 0.002, 0.5]
@@ -157,7 +160,7 @@ EOF
   check_png "$work/synthetic.png"
   expect_line "400 events (IIWA_STATUS 200, PLANNER_STATE 200)" "$work/log.txt"
   expect_line "duration: 0.199 s" "$work/log.txt"
-  expect_line "approaching from 0.000 s, running from 0.020 s" "$work/log.txt"
+  expect_line "approaching from 0.000 s, running from 0.020 s, holding from 0.180 s, running from 0.190 s" "$work/log.txt"
   expect_line "planner flange 0.0500 m at 0.12 s" "$work/log.txt"
   expect_line "sim flange 0.0400 m at 0.13 s" "$work/log.txt"
   expect_line "sim arm no obstacle" "$work/log.txt"
@@ -165,6 +168,12 @@ EOF
   expect_line "max tracking error |p_desired - p_measured| 2 mm" "$work/log.txt"
   expect_line "contacts: 3 statuses with contacts (contacts_total 3)" "$work/log.txt"
   expect_line "max 105.0 us" "$work/log.txt"
+  # The limits are the URDF's: with joint 4's halved, the same speeds reach it.
+  sed 's/velocity="1.309[0-9]*"/velocity="0.6545"/' "$root/config/robots/iiwa14.urdf" >"$work/slow.urdf"
+  grep -q 'velocity="0.6545"' "$work/slow.urdf" || fail "slow.urdf: joint 4's limit not replaced"
+  "$plot" log "$work/synthetic.lcmlog" --urdf "$work/slow.urdf" --out "$work/slow.png" >"$work/slow.txt"
+  expect_line "max velocity ratio |qd_i|/limit_i: 1.000 (joint 4 at 0.10 s)" "$work/slow.txt"
+  expect_error "$plot" log "$work/synthetic.lcmlog" --urdf "$work/missing.urdf"
 }
 
 case_errors() {

@@ -163,7 +163,7 @@ case_contacts() {
 import sys
 from pathlib import Path
 
-from viewer.arm import load_arm
+from dmpfield_py.arm import load_arm
 from viewer.frames import read_recording
 from viewer.scene import Scene
 

@@ -6,6 +6,8 @@ import sys
 
 from plotting.common import PlotError
 
+DEFAULT_URDF = Path(__file__).resolve().parents[2] / "config" / "robots" / "iiwa14.urdf"
+
 _DESCRIPTION = """\
 Plots the project's outputs into a PNG.
 
@@ -23,8 +25,8 @@ Plots the project's outputs into a PNG.
       An LCM log of the running system (lcm-logger, tools/launch --log). Panels over message
       time: flange desired vs measured position (PLANNER_STATE), goal position and orientation
       errors, clearance (PLANNER_STATE.min_clearance, IIWA_STATUS.flange_clearance and
-      arm_clearance; 1e9 = no obstacle is left out) with contacts, joint speeds |qd_i| / limit_i
-      against the iiwa 14 limits (IIWA_STATUS.joint_velocity_estimated), the planner's tick
+      arm_clearance; "no obstacle" is left out) with contacts, joint speeds |qd_i| / limit_i
+      against the URDF's limits (IIWA_STATUS.joint_velocity_estimated; --urdf), the planner's tick
       compute time and period error; the planner's state shades them. Prints a summary:
       duration, states, goal errors, minimum clearances, largest velocity ratio, contacts,
       timing. The message types come from $DMPFIELD_BUILD/python (default <repo>/build/python).
@@ -60,6 +62,9 @@ def _parser() -> argparse.ArgumentParser:
                            description="Plots an LCM log (see tools/plot --help).")
     log.add_argument("log", type=Path, metavar="LCMLOG", help="an LCM log file (lcm-logger)")
     log.add_argument("--out", type=Path, metavar="PNG", help="output PNG (default: LCMLOG.png)")
+    log.add_argument("--urdf", type=Path, metavar="URDF", default=DEFAULT_URDF,
+                     help="the arm's URDF, for the joint speed limits (default: "
+                     "config/robots/iiwa14.urdf)")
     return parser
 
 
@@ -78,7 +83,7 @@ def _run_rollout(args: argparse.Namespace) -> None:
 def _run_log(args: argparse.Namespace) -> None:
     from plotting.lcm_log import plot_lcm_log, read_lcm_log, summarize
 
-    data = read_lcm_log(args.log)
+    data = read_lcm_log(args.log, args.urdf)
     out = args.out or args.log.with_name(args.log.name + ".png")
     plot_lcm_log(data, out)
     print("\n".join(summarize(data)))

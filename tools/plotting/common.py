@@ -4,9 +4,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-
-class PlotError(Exception):
-    """Bad input (a missing or malformed file): tools/plot prints it on one line and exits 2."""
+from dmpfield_py.errors import ToolError as PlotError  # tools/plot prints it and exits 2
 
 
 def require_file(path: Path, what: str) -> None:

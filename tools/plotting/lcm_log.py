@@ -5,16 +5,15 @@ $DMPFIELD_BUILD or <repo>/build; the other channels are counted only.
 
 Panels over message time (utime, from the first message): flange desired vs measured position;
 goal position and orientation errors and the tracking error; clearance (planner and simulator,
-1e9 = no obstacle is left out) with contacts; joint speeds |qd_i| / limit_i; tick compute time
-and period error. The planner's state (approaching, running, done, fault) shades every panel.
+"no obstacle" is left out) with contacts; joint speeds |qd_i| / limit_i, the limits from the
+arm's URDF; tick compute time and period error. The planner's state (from planner_state_t's
+constants) shades every panel.
 """
 
 from collections import Counter
 from dataclasses import dataclass
-import os
 from pathlib import Path
 import struct
-import sys
 
 import lcm
 import matplotlib.pyplot as plt
@@ -22,19 +21,18 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 import numpy as np
 
+from dmpfield_py.arm import UrdfError, load_arm
+from dmpfield_py.messages import clearances, lcm_types, state_codes, state_name
 from plotting.common import PlotError, require_file, save_png
 
-# rad/s, KUKA LBR iiwa 14 R820, joints 1..7.
-IIWA14_VELOCITY_LIMITS = np.array([1.48353, 1.48353, 1.74533, 1.30900, 2.26893, 2.35619, 2.35619])
-# Clearances at or above this (m) mean "no obstacle" (the messages send 1e9).
-_NO_OBSTACLE = 1e8
-_APPROACHING, _RUNNING, _FAULT = 1, 2, 4  # planner_state_t's constants
-_STATES = {
-    0: ("waiting", "0.85"),
-    1: ("approaching", "tab:orange"),
-    2: ("running", "tab:green"),
-    3: ("done", "tab:blue"),
-    4: ("fault", "tab:red"),
+# The shading of each planner state, by name (planner_state_t's constants give the codes).
+_STATE_COLOURS = {
+    "waiting": "0.85",
+    "approaching": "tab:orange",
+    "running": "tab:green",
+    "done": "tab:blue",
+    "fault": "tab:red",
+    "holding": "tab:purple",
 }
 _AXES = ("x", "y", "z")
 _AXIS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
@@ -70,6 +68,7 @@ class StatusSeries:
     commands_rejected: int  # cumulative, last message
     flange_clearance: np.ndarray  # (n,) m, NaN without obstacles
     arm_clearance: np.ndarray  # (n,) m, NaN without obstacles
+    velocity_limits: np.ndarray | None  # (N,) rad/s from the URDF; None when its N differs
 
 
 @dataclass
@@ -83,23 +82,6 @@ class LcmLog:
     status: StatusSeries | None
 
 
-def lcm_types():
-    """The package `dmpfield` of LCM Python types from <build>/python (see the module comment);
-    tools/view reads logs with it too."""
-    build = Path(os.environ.get("DMPFIELD_BUILD") or Path(__file__).resolve().parents[2] / "build")
-    python_dir = build / "python"
-    if not (python_dir / "dmpfield" / "planner_state_t.py").is_file():
-        raise PlotError(
-            f"no LCM Python types in {python_dir}/dmpfield (build the project, or set "
-            "DMPFIELD_BUILD to a build folder)"
-        )
-    if str(python_dir) not in sys.path:
-        sys.path.insert(0, str(python_dir))
-    import dmpfield
-
-    return dmpfield
-
-
 def open_lcm_log(path: Path) -> lcm.EventLog:
     """The LCM log `path` opened for reading; PlotError when it is missing or cannot be opened."""
     require_file(path, "LCM log")
@@ -109,15 +91,13 @@ def open_lcm_log(path: Path) -> lcm.EventLog:
         raise PlotError(f"LCM log {path}: cannot open it: {error.strerror or error}") from error
 
 
-def _without_none(clearance: list[float]) -> np.ndarray:
-    """Clearances in m with the "no obstacle" value (1e9) as NaN."""
-    values = np.asarray(clearance, dtype=float)
-    values[values >= _NO_OBSTACLE] = np.nan
-    return values
-
-
-def read_lcm_log(path: Path) -> LcmLog:
-    """Reads PLANNER_STATE and IIWA_STATUS from the log `path`; PlotError when it holds neither."""
+def read_lcm_log(path: Path, urdf: Path) -> LcmLog:
+    """Reads PLANNER_STATE and IIWA_STATUS from the log `path`, the joint speed limits from the
+    arm's `urdf`; PlotError when the log holds neither channel or the URDF is unreadable."""
+    try:
+        velocity_limits = load_arm(urdf).velocity_limits()
+    except UrdfError as error:
+        raise PlotError(str(error)) from error
     types = lcm_types()
     planner_state_t, iiwa_status_t = types.planner_state_t, types.iiwa_status_t
     counts: Counter = Counter()
@@ -153,14 +133,16 @@ def read_lcm_log(path: Path) -> LcmLog:
         counts=counts,
         skipped=skipped,
         planner=_planner_series(planner_messages, t0) if planner_messages else None,
-        status=_status_series(status_messages, t0, skipped) if status_messages else None,
+        status=(_status_series(status_messages, t0, skipped, velocity_limits)
+                if status_messages else None),
     )
 
 
 def _planner_series(messages: list, t0: int) -> PlannerSeries:
     """The messages as arrays; what the planner does not know yet is NaN: everything while
     WAITING (no IIWA_STATUS yet), the desired position while APPROACHING (no DMP yet)."""
-    faults = [m.fault for m in messages if m.state == _FAULT]
+    codes = state_codes()
+    faults = [m.fault for m in messages if m.state == codes["fault"]]
     state = np.array([m.state for m in messages])
 
     def known(values: list, first_state: int) -> np.ndarray:
@@ -172,11 +154,11 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
         t=(np.array([m.utime for m in messages], dtype=np.int64) - t0) * 1e-6,
         state=state,
         first_fault=faults[0] if faults else "",
-        desired_position=known([m.desired_position for m in messages], _RUNNING),
-        measured_position=known([m.measured_position for m in messages], _APPROACHING),
-        min_clearance=known(_without_none([m.min_clearance for m in messages]), _APPROACHING),
-        goal_position_error=known([m.goal_position_error for m in messages], _APPROACHING),
-        goal_orientation_error=known([m.goal_orientation_error for m in messages], _APPROACHING),
+        desired_position=known([m.desired_position for m in messages], codes["running"]),
+        measured_position=known([m.measured_position for m in messages], codes["approaching"]),
+        min_clearance=known(clearances([m.min_clearance for m in messages]), codes["approaching"]),
+        goal_position_error=known([m.goal_position_error for m in messages], codes["approaching"]),
+        goal_orientation_error=known([m.goal_orientation_error for m in messages], codes["approaching"]),
         tick_compute_us=np.array([m.tick_compute_us for m in messages]),
         period_error_us=np.array([m.period_error_us for m in messages]),
         overruns=messages[-1].overruns,
@@ -184,7 +166,8 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
     )
 
 
-def _status_series(messages: list, t0: int, skipped: Counter) -> StatusSeries:
+def _status_series(messages: list, t0: int, skipped: Counter,
+                   velocity_limits: np.ndarray) -> StatusSeries:
     joints = messages[0].num_joints
     kept = [m for m in messages if m.num_joints == joints]
     if len(kept) < len(messages):
@@ -196,8 +179,9 @@ def _status_series(messages: list, t0: int, skipped: Counter) -> StatusSeries:
         contacts_total=kept[-1].contacts_total,
         watchdog_engaged=np.array([m.watchdog_engaged for m in kept], dtype=bool),
         commands_rejected=kept[-1].commands_rejected,
-        flange_clearance=_without_none([m.flange_clearance for m in kept]),
-        arm_clearance=_without_none([m.arm_clearance for m in kept]),
+        flange_clearance=clearances([m.flange_clearance for m in kept]),
+        arm_clearance=clearances([m.arm_clearance for m in kept]),
+        velocity_limits=velocity_limits if len(velocity_limits) == joints else None,
     )
 
 
@@ -207,20 +191,15 @@ def _duration(data: LcmLog) -> float:
 
 
 def _velocity_ratio(status: StatusSeries) -> np.ndarray | None:
-    """(n, 7) |qd_i| / limit_i for the iiwa 14, None for another joint count."""
-    if status.joint_velocity.shape[1] != len(IIWA14_VELOCITY_LIMITS):
+    """(n, N) |qd_i| / limit_i with the URDF's limits, None when its joint count differs."""
+    if status.velocity_limits is None:
         return None
-    return np.abs(status.joint_velocity) / IIWA14_VELOCITY_LIMITS
-
-
-def _state_name(state: int) -> str:
-    """"running" for planner_state_t.RUNNING; the number for an unknown state."""
-    return _STATES[state][0] if state in _STATES else str(state)
+    return np.abs(status.joint_velocity) / status.velocity_limits
 
 
 def _state_colour(state: int) -> str:
     """The shading colour of a planner state (grey for an unknown one)."""
-    return _STATES[state][1] if state in _STATES else "0.5"
+    return _STATE_COLOURS.get(state_name(state), "0.5")
 
 
 def _state_spans(planner: PlannerSeries) -> list[tuple[int, float, float]]:
@@ -260,7 +239,7 @@ def summarize(data: LcmLog) -> list[str]:
     planner, status = data.planner, data.status
     clearance = []
     if planner is not None:
-        starts = ", ".join(f"{_state_name(s)} from {b:.3f} s" for s, b, _ in _state_spans(planner))
+        starts = ", ".join(f"{state_name(s)} from {b:.3f} s" for s, b, _ in _state_spans(planner))
         lines.append(f"planner states: {starts}")
         if planner.first_fault:
             lines.append(f"planner fault: {planner.first_fault}")
@@ -285,7 +264,7 @@ def summarize(data: LcmLog) -> list[str]:
             )
         else:
             lines.append(f"max |qd_i|: {np.max(np.abs(status.joint_velocity)):.3f} rad/s "
-                         f"({status.joint_velocity.shape[1]} joints: no iiwa 14 limits)")
+                         f"({status.joint_velocity.shape[1]} joints: not the URDF's)")
         lines.append(
             f"contacts: {int(np.count_nonzero(status.num_contacts))} statuses with contacts "
             f"(contacts_total {status.contacts_total}); watchdog engaged in "
@@ -317,7 +296,7 @@ def plot_lcm_log(data: LcmLog, out: Path) -> None:
                 ax.axvspan(begin, end, color=_state_colour(state), alpha=0.08, lw=0)
         shown = sorted(set(int(s) for s in np.unique(planner.state)))
         fig.legend(
-            handles=[Patch(color=_state_colour(s), alpha=0.3, label=f"planner {_state_name(s)}")
+            handles=[Patch(color=_state_colour(s), alpha=0.3, label=f"planner {state_name(s)}")
                      for s in shown],
             loc="outside upper right", ncol=len(shown), fontsize=9,
         )
@@ -392,7 +371,7 @@ def _plot_clearance(ax, planner: PlannerSeries | None, status: StatusSeries | No
                     ms=12, label="sim: contact in the step")
             plotted = True
     if not plotted:
-        ax.text(0.5, 0.5, "no obstacle in the log (clearance 1e9)", ha="center", va="center",
+        ax.text(0.5, 0.5, "no obstacle in the log", ha="center", va="center",
                 transform=ax.transAxes, color="0.4")
         return
     ax.axhline(0.0, color="tab:red", lw=1)
@@ -414,10 +393,10 @@ def _plot_joint_speeds(ax, status: StatusSeries | None) -> None:
                     label=f"joint {i + 1}")
         ax.set_ylabel("|qd_i| (rad/s)")
     else:
-        ax.set_title("Joint speeds relative to the iiwa 14 limits: |qd_i| / limit_i, qd estimated")
+        ax.set_title("Joint speeds relative to the URDF's limits: |qd_i| / limit_i, qd estimated")
         for i in range(ratio.shape[1]):
             ax.plot(status.t, ratio[:, i], color=colours[i], lw=1.2,
-                    label=f"joint {i + 1} (limit {IIWA14_VELOCITY_LIMITS[i]:.3f} rad/s)")
+                    label=f"joint {i + 1} (limit {status.velocity_limits[i]:.3f} rad/s)")
         ax.axhline(1.0, color="black", lw=1, ls="--", label="limit")
         ax.set_ylabel("|qd_i| / limit_i")
     ax.grid(alpha=0.3)

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from plotting.common import PlotError
-from viewer.arm import UrdfError, load_arm, pose
+from dmpfield_py.arm import UrdfError, load_arm, pose
 from viewer.frames import CHANNELS, Tracker, quaternion_matrix, read_recording
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -20,7 +20,8 @@ from meshcat.path import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from viewer.arm import Arm, pose
+from dmpfield_py.arm import Arm, pose
+from dmpfield_py.messages import NO_OBSTACLE, clearance_text, state_name
 
 ARM_COLOUR = 0xFF7000  # orange
 CONTACT_COLOUR = 0xFF0000  # red
@@ -28,8 +29,6 @@ OBSTACLE_COLOUR = 0x3070FF
 DEMO_COLOUR = 0xFFFFFF
 DESIRED_COLOUR = 0x00FFFF
 MEASURED_COLOUR = 0xFFD000
-STATE_NAMES = ("waiting", "approaching", "running", "done", "fault")
-NO_OBSTACLE = 1e8  # m: clearances at or above this mean "no obstacle" (the messages send 1e9)
 _ROOT = ("meshcat",)
 _TEXT_SIZE = (2048, 64)  # pixels of the text line's texture
 _TEXT_WIDTH = 1.8  # m, its width in the scene
@@ -56,14 +55,14 @@ class Frame:
     contact_links: int  # bitmask, IIWA_STATUS.contact_links
     num_contacts: int
     contacts_total: int
-    arm_clearance: float  # m, 1e9: no obstacle
+    arm_clearance: float  # m, NO_OBSTACLE (+inf): no obstacle
     obstacles: list = field(default_factory=list)  # ObstacleView
     state: int | None = None  # planner_state_t.state, None before any PLANNER_STATE
     phase: float = float("nan")
     time: float = float("nan")
     goal_position_error: float = float("nan")
     goal_orientation_error: float = float("nan")
-    min_clearance: float = float("nan")
+    min_clearance: float = NO_OBSTACLE
     desired_position: np.ndarray | None = None  # m, while running
     measured_position: np.ndarray | None = None
     fault: str = ""
@@ -74,17 +73,16 @@ def status_line(frame: Frame) -> str:
     if frame.state is None:
         state = "no PLANNER_STATE"
     else:
-        state = STATE_NAMES[frame.state] if 0 <= frame.state < len(STATE_NAMES) else str(frame.state)
+        state = state_name(frame.state)
     parts = [f"t {frame.utime / 1e6:.2f} s", state]
     if frame.fault:
         parts[-1] += f" ({frame.fault})"
     if frame.state is not None:
         parts.append(f"phase {frame.phase:.3f}")
         parts.append(f"goal {frame.goal_position_error:.4f} m {frame.goal_orientation_error:.4f} rad")
-    clearance = "clearance "
-    clearance += "-" if not frame.min_clearance < NO_OBSTACLE else f"{frame.min_clearance:.3f} m"
-    if frame.arm_clearance < NO_OBSTACLE:
-        clearance += f" (arm {frame.arm_clearance:.3f} m)"
+    clearance = "clearance " + clearance_text(frame.min_clearance)
+    if frame.arm_clearance != NO_OBSTACLE:
+        clearance += f" (arm {clearance_text(frame.arm_clearance)})"
     parts.append(clearance)
     parts.append(f"contacts {frame.num_contacts} (total {frame.contacts_total})")
     return "  ".join(parts)

@@ -21,13 +21,12 @@
 #include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
 #include "dmpfield/planner/planner_config.hpp"
+#include "dmpfield/planner/planner_state.hpp"  // generated from lcmtypes/planner_state_t.lcm
 
 namespace dmpfield {
 
 // kHolding: the arm's state is unknown (no status for planner.status_timeout, see hold()); no
 // motion is commanded until a status comes, then the motion resumes from the measured pose.
-enum class PlannerState { kWaiting, kApproaching, kRunning, kDone, kFault, kHolding };
-const char* to_string(PlannerState state);
 
 // What one tick computed. Vectors are sized at construction.
 struct PlannerOutput {

@@ -4,26 +4,13 @@
 #include <cstdio>
 
 #include "common/json_writer.hpp"
+#include "dmpfield/planner/planner_state.hpp"
 
 namespace dmpfield::monitor {
 namespace {
 
 const char* planner_state_name(std::int8_t state) {
-  switch (state) {
-    case planner_state_t::WAITING:
-      return "waiting";
-    case planner_state_t::APPROACHING:
-      return "approaching";
-    case planner_state_t::RUNNING:
-      return "running";
-    case planner_state_t::DONE:
-      return "done";
-    case planner_state_t::FAULT:
-      return "fault";
-    case planner_state_t::HOLDING:
-      return "holding";
-  }
-  return "unknown";
+  return dmpfield::to_string(static_cast<PlannerState>(state));  // "unknown" for another code
 }
 
 // min(current, value), treating a NaN current as "none yet".

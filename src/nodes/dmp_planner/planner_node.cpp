@@ -63,21 +63,9 @@ enum RejectionKind { kSecondSource = 0, kReplay, kNoSender, kTimeJump };
 }  // namespace
 
 std::int8_t state_code(PlannerState state) {
-  switch (state) {
-    case PlannerState::kWaiting:
-      return planner_state_t::WAITING;
-    case PlannerState::kApproaching:
-      return planner_state_t::APPROACHING;
-    case PlannerState::kRunning:
-      return planner_state_t::RUNNING;
-    case PlannerState::kDone:
-      return planner_state_t::DONE;
-    case PlannerState::kFault:
-      return planner_state_t::FAULT;
-    case PlannerState::kHolding:
-      return planner_state_t::HOLDING;
-  }
-  return planner_state_t::FAULT;
+  // PlannerState is generated from planner_state_t's constants: its codes are theirs.
+  static_assert(static_cast<int>(PlannerState::kHolding) == planner_state_t::HOLDING);
+  return static_cast<std::int8_t>(state);
 }
 
 PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,

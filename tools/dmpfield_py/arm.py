@@ -1,6 +1,7 @@
-"""The arm as tools/view draws it: the serial chain of a URDF (joint origins and axes) and the
-collision shapes of its links, the same ones iiwa-sim collides with (arm_model.cpp reads them);
-forward kinematics with numpy.
+"""The arm as the tools see it: the serial chain of a URDF (joint origins, axes and limits) and
+the collision shapes of its links, the same ones iiwa-sim collides with (arm_model.cpp reads
+them); forward kinematics with numpy. tools/view draws it, tools/plot takes the joint limits
+from it.
 
 Frames: the world is the chain's base link (iiwa_link_0). A link joined to its parent by a
 fixed joint belongs to the body of the nearest moving joint above it, as in the simulator, so that
@@ -72,6 +73,9 @@ class Joint:
     child: str
     X_PJ: np.ndarray  # 4x4, joint frame in the parent link's frame
     axis: np.ndarray | None  # unit vector in the joint frame; None for fixed joints
+    lower: float = -np.inf  # rad, position limit (URDF <limit lower>; none for continuous)
+    upper: float = np.inf  # rad
+    velocity: float = np.inf  # rad/s, speed limit (URDF <limit velocity>)
 
 
 @dataclass
@@ -82,6 +86,14 @@ class Arm:
     links: list  # Link, base first, in chain order
     joints: list  # Joint into links[1:], one per link after the base
     num_joints: int  # moving joints
+
+    def moving_joints(self) -> list:
+        """The joints with an axis, base to tip (num_joints of them)."""
+        return [joint for joint in self.joints if joint.axis is not None]
+
+    def velocity_limits(self) -> np.ndarray:
+        """(num_joints,) rad/s, the URDF's speed limit of each moving joint."""
+        return np.array([joint.velocity for joint in self.moving_joints()])
 
     def link_poses(self, q) -> dict:
         """Link name -> 4x4 pose in the world (base) frame at joint positions q (rad)."""
@@ -142,6 +154,25 @@ def _shapes(link_element, source: Path) -> list:
     return shapes
 
 
+def _limits(element, kind: str, where: str) -> tuple[float, float, float]:
+    """(lower, upper, velocity) of a moving joint's <limit>: a revolute joint needs one with a
+    positive velocity; a continuous joint has no position limits."""
+    limit = element.find("limit")
+    if limit is None:
+        if kind == "revolute":
+            raise UrdfError(f"{where}: revolute joint without <limit>")
+        return -np.inf, np.inf, np.inf
+    try:
+        velocity = float(limit.get("velocity"))
+        lower = float(limit.get("lower", "0")) if kind == "revolute" else -np.inf
+        upper = float(limit.get("upper", "0")) if kind == "revolute" else np.inf
+    except (TypeError, ValueError) as error:
+        raise UrdfError(f"{where}: bad <limit> attributes {dict(limit.attrib)}") from error
+    if not velocity > 0 or not lower <= upper:
+        raise UrdfError(f"{where}: <limit> {dict(limit.attrib)}: expected velocity > 0, lower <= upper")
+    return lower, upper, velocity
+
+
 def load_arm(source: Path, base_link: str = "iiwa_link_0", tip_link: str = "iiwa_link_ee") -> Arm:
     """Reads the chain base_link -> tip_link of the URDF `source`; UrdfError when it is not one."""
     try:
@@ -182,6 +213,9 @@ def load_arm(source: Path, base_link: str = "iiwa_link_0", tip_link: str = "iiwa
             axis = None
         else:
             raise UrdfError(f"{where}: type {kind} (expected revolute, continuous or fixed)")
-        joints.append(Joint(parent, child, _origin(element, where), axis))
+        joint = Joint(parent, child, _origin(element, where), axis)
+        if axis is not None:
+            joint.lower, joint.upper, joint.velocity = _limits(element, kind, where)
+        joints.append(joint)
         links.append(Link(child, body, _shapes(link_elements[child], source)))
     return Arm(source=source, links=links, joints=joints, num_joints=body)
