@@ -13,6 +13,7 @@ endif()
 
 dmpfield_add_test(nodes_checks tests/nodes/message_checks_test.cpp LIBS dmpfield::nodes_common)
 dmpfield_add_test(nodes_common tests/nodes/common_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(message_auth tests/nodes/message_auth_test.cpp LIBS dmpfield::nodes_common)
 
 if(TARGET dmpfield_iiwa_sim)
   dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::iiwa_sim)

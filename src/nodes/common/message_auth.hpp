@@ -1,0 +1,173 @@
+/// @file
+/// Message authentication with a shared key (README, "Who may command the arm").
+///
+/// The four message types a node acts on (iiwa_command_t, iiwa_status_t, obstacles_t,
+/// planner_goal_t) end with the same 56 bytes, the *trailer*: `sender_id`, `sequence`,
+/// `auth_utime`, `mac[32]` (lcmtypes/*.lcm). With a key, the sender encodes the message, writes
+/// its Unix time into `auth_utime` and HMAC-SHA256(key, channel NUL bytes[0 : size - 32]) into
+/// the last 32 bytes (sign_message). The receiver checks the raw bytes before decoding them
+/// (MessageVerifier::authenticate): the MAC (constant-time compare), then `auth_utime` within
+/// kAuthWindow of its own clock (so a message recorded in an earlier run is refused even under
+/// a sender id the receiver never heard); after decoding, the sender's `sequence` must rise
+/// (MessageVerifier::accept_sequence; a SequenceGuard per channel), so a message is taken at
+/// most once. The channel name is inside the MAC: a message signed for PLANNER_OBSTACLES is
+/// refused on OBSTACLES. Without a key nothing is signed (auth_utime and mac stay 0) and nothing
+/// is checked but, where asked, the sequence.
+///
+/// HMAC-SHA256 is libsodium's (crypto_auth_hmacsha256_*): its state lives on the stack, so
+/// signing and verifying allocate nothing and never block (the control tick calls them).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace dmpfield::nodes {
+
+inline constexpr int kMacBytes = 32;          ///< HMAC-SHA256 output
+inline constexpr int kAuthTrailerBytes = 56;  ///< sender_id, sequence, auth_utime (8 each), mac
+inline constexpr int kMinKeyBytes = 32;       ///< a key file's least size (256 bits)
+inline constexpr int kMaxKeyBytes = 4096;     ///< and its largest
+inline constexpr double kAuthWindow = 1.0;    ///< s, |receipt - auth_utime| a receiver accepts
+inline constexpr int kFingerprintBytes = 8;   ///< every LCM encoding starts with its type's hash
+
+/// A shared key, kept as HMAC-SHA256's state after absorbing it (the padded inner and outer
+/// keys): each MAC copies that state to the stack and hashes only the message.
+class MessageKey {
+ public:
+  /// From the key's bytes (any length >= 1; key files need kMinKeyBytes). Allocates once.
+  /// Throws std::runtime_error when libsodium fails to initialise.
+  MessageKey(const unsigned char* key, std::size_t size);
+  ~MessageKey();  ///< wipes the state
+  MessageKey(const MessageKey&) = delete;
+  MessageKey& operator=(const MessageKey&) = delete;
+
+  /// HMAC-SHA256 of `channel` (with its terminating NUL) followed by data[0 : size] into out.
+  /// No allocation.
+  void mac(const char* channel, const void* data, std::size_t size,
+           unsigned char out[kMacBytes]) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// Reads a key file: a regular file of kMinKeyBytes to kMaxKeyBytes bytes (all of its bytes,
+/// exactly, are the key: raw random bytes from tools/keygen, or any text such as hex) that
+/// neither group nor others may read or write (mode 0600 or 0400). Throws std::invalid_argument
+/// "key file 'PATH': REASON (expected ...)" when it is missing, unreadable, too short, too long
+/// or too open. The bytes read are wiped after use.
+std::shared_ptr<const MessageKey> load_message_key(const std::string& path);
+
+/// Signs an encoded message in place: big-endian `unix_utime` (us since the Unix epoch) into
+/// bytes [size - 40, size - 32) (auth_utime) and the MAC of bytes [0, size - 32) under `channel`
+/// into the last 32. Precondition: data holds a whole encoding of one of the four types, size >=
+/// kFingerprintBytes + kAuthTrailerBytes. No allocation.
+void sign_message(const MessageKey& key, const char* channel, void* data, int size,
+                  std::int64_t unix_utime);
+
+/// Encodes msg into buffer (capacity bytes) and, with a key, signs it for `channel` at
+/// unix_utime. Returns the encoded size, or -1 when the buffer is too small. No allocation.
+template <class Message>
+int encode_signed(const Message& msg, void* buffer, int capacity, const char* channel,
+                  const MessageKey* key, std::int64_t unix_utime) {
+  const int size = msg.encode(buffer, 0, capacity);
+  if (size >= kFingerprintBytes + kAuthTrailerBytes && key != nullptr) {
+    sign_message(*key, channel, buffer, size, unix_utime);
+  }
+  return size;
+}
+
+enum class AuthFault {
+  kNone,
+  kTooShort,        ///< fewer bytes than a fingerprint and a trailer
+  kUnsigned,        ///< mac all zeros: sent without a key
+  kBadMac,          ///< the mac does not verify: another key, or changed bytes
+  kStale,           ///< auth_utime more than kAuthWindow before the receiver's clock
+  kFuture,          ///< auth_utime more than kAuthWindow after the receiver's clock
+  kNoSender,        ///< sender_id 0 in a signed message
+  kReplay,          ///< sequence not above the last accepted one of this sender
+  kTooManySenders,  ///< the SequenceGuard's table holds only senders heard within its window
+};
+inline constexpr int kAuthFaults = 9;
+
+/// The outcome of a check; `log` is true when this rejection is to be logged (the first
+/// kLogFirst of its fault, then every kLogEvery-th: nodes::should_log per fault).
+struct AuthCheck {
+  AuthFault fault = AuthFault::kNone;
+  std::int64_t sender_id = 0;  ///< as the message says (not authentic unless the mac was)
+  std::int64_t sequence = 0;
+  std::int64_t last_sequence = 0;  ///< kReplay: the last accepted one
+  double age = 0.0;                ///< s, receipt - auth_utime (kStale, kFuture)
+  int size = 0;                    ///< bytes received (kTooShort)
+  bool log = false;
+
+  bool ok() const { return fault == AuthFault::kNone; }
+};
+
+/// One line for the log, e.g. "not signed (mac all zeros): a sender without the key".
+/// Allocates: call it only for a line that is logged.
+std::string describe(const AuthCheck& check);
+
+/// The last accepted sequence of each recent sender on one channel: a sender's messages are
+/// accepted while their sequence rises. It remembers kSenders senders; a new one replaces the
+/// one heard least recently, but with a window > 0 only one not heard for `window` seconds (a
+/// forgotten sender's old messages are then older than the window, which authenticate() refuses);
+/// when there is none, the new sender is refused (kTooManySenders). No allocation.
+class SequenceGuard {
+ public:
+  static constexpr int kSenders = 16;
+  /// window: s; 0 for no window (the least recently heard sender is always replaceable).
+  explicit SequenceGuard(double window) : window_(window) {}
+
+  /// now: s, the receiver's clock (the same clock on every call). sender_id 0 is accepted
+  /// unchecked (no identity); callers that require one check it first.
+  AuthFault accept(std::int64_t sender_id, std::int64_t sequence, double now,
+                   std::int64_t* last_sequence = nullptr);
+
+ private:
+  struct Entry {
+    std::int64_t id = 0;  // 0: free
+    std::int64_t sequence = 0;
+    double heard = 0.0;
+  };
+  double window_;
+  Entry entries_[kSenders] = {};
+};
+
+/// What a receiver checks on one channel. Counts its rejections per fault (for the log limit).
+class MessageVerifier {
+ public:
+  /// key: null for an unkeyed receiver (authenticate() accepts every message, accept_sequence()
+  /// checks only when sequence_without_key). With a key both always check.
+  MessageVerifier(std::shared_ptr<const MessageKey> key, bool sequence_without_key);
+
+  bool keyed() const { return key_ != nullptr; }
+
+  /// Before decoding, with a key: the size, the mac (constant time) under `channel`, auth_utime
+  /// within kAuthWindow of receipt_utime (us since the Unix epoch, this host's clock). Always ok
+  /// without a key. No allocation.
+  AuthCheck authenticate(const char* channel, const void* data, int size,
+                         std::int64_t receipt_utime);
+
+  /// After decoding: the message's sender_id (nonzero with a key) and its sequence, above its
+  /// last accepted one. receipt_utime as above. No allocation.
+  AuthCheck accept_sequence(std::int64_t sender_id, std::int64_t sequence,
+                            std::int64_t receipt_utime);
+
+  /// Rejections so far, all faults.
+  long long rejected() const { return rejected_; }
+  long long rejected(AuthFault fault) const { return counts_[static_cast<int>(fault)]; }
+
+ private:
+  AuthCheck counted(AuthCheck check);
+
+  std::shared_ptr<const MessageKey> key_;
+  bool sequence_without_key_;
+  SequenceGuard guard_;
+  long long counts_[kAuthFaults] = {};
+  long long rejected_ = 0;
+};
+
+}  // namespace dmpfield::nodes
