@@ -13,15 +13,20 @@
 #include <vector>
 
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/kinematics/jacobian.hpp"
+#include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
 #include "dmpfield/planner/planner.hpp"
+#include "dmpfield/planner_goal_t.hpp"
 #include "iiwa_sim/arm_model.hpp"
 #include "iiwa_sim/arm_simulator.hpp"
 #include "planner/planner_support.hpp"
@@ -201,14 +206,61 @@ double sim_step_ns() {
   });
 }
 
+// Signing (sign_message: auth_utime, HMAC-SHA256) and verifying (MessageVerifier::authenticate:
+// the mac, constant-time compare, and the freshness) one encoded message of each type at its
+// typical size, 7 joints; OBSTACLES with one entry (obstacle-send) and with 64 (a full table, as
+// PLANNER_OBSTACLES). Keys auth_sign_<what>_us, auth_verify_<what>_us.
+template <class Message>
+void auth_cost(const char* name, const char* channel, const Message& msg) {
+  unsigned char key_bytes[32] = {1, 2, 3};
+  const auto key = std::make_shared<const nodes::MessageKey>(key_bytes, sizeof(key_bytes));
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(msg.getEncodedSize()));
+  const int size = static_cast<int>(bytes.size());
+  const std::int64_t utime = 1700000000000000;
+  msg.encode(bytes.data(), 0, size);
+  const double sign =
+      per_call_ns(10000, 7, [&] { nodes::sign_message(*key, channel, bytes.data(), size, utime); });
+  nodes::MessageVerifier verifier(key, false);
+  int accepted = 0;
+  const double verify = per_call_ns(10000, 7, [&] {
+    accepted += verifier.authenticate(channel, bytes.data(), size, utime).ok();
+  });
+  if (accepted != 70000) std::fprintf(stderr, "dmp-bench: %s did not verify\n", name);
+  const std::string what = std::string(name) + " (" + std::to_string(size) + " bytes)";
+  keep(("auth_sign_" + std::string(name) + "_us").c_str(), ("sign " + what).c_str(), sign);
+  keep(("auth_verify_" + std::string(name) + "_us").c_str(), ("verify " + what).c_str(), verify);
+}
+
+void auth_costs() {
+  iiwa_status_t status{};
+  status.num_joints = 7;
+  for (auto* a : {&status.joint_position_measured, &status.joint_velocity_estimated,
+                  &status.joint_velocity_commanded, &status.joint_torque_measured}) {
+    a->assign(7, 0.1);
+  }
+  auth_cost("status", "IIWA_STATUS", status);
+  iiwa_command_t command{};
+  command.num_joints = 7;
+  command.joint_velocity.assign(7, 0.1);
+  auth_cost("command", "IIWA_COMMAND", command);
+  for (int n : {1, 64}) {
+    obstacles_t obstacles{};
+    obstacles.num_obstacles = n;
+    obstacles.obstacles.resize(static_cast<std::size_t>(n));
+    auth_cost(n == 1 ? "obstacles1" : "obstacles64", "OBSTACLES", obstacles);
+  }
+  auth_cost("goal", "PLANNER_GOAL", planner_goal_t{});
+}
+
 }  // namespace
 
 constexpr char kUsage[] =
     "usage: dmp-bench [--json] [--help]\n"
-    "Prints how long the library's real-time calls, the learning, the planner's tick and the\n"
-    "simulator's step take on this machine (median of 7 batches, per call); the planner runs\n"
-    "config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of the data folder. --json: the last line\n"
-    "is one JSON object of the medians (us, *_fit_ms in ms). Exit codes: 0 done, 2 bad command\n"
+    "Prints how long the library's real-time calls, the learning, the planner's tick, the\n"
+    "simulator's step and signing and verifying a message take on this machine (median of 7\n"
+    "batches, per call); the planner runs config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of\n"
+    "the data folder. --json: the last line is one JSON object of the medians (us, *_fit_ms in\n"
+    "ms). Exit codes: 0 done, 2 bad command\n"
     "line or configuration.\n";
 
 int main(int argc, char** argv) {
@@ -261,6 +313,7 @@ int main(int argc, char** argv) {
   keep("planner_tick_obstacles16_avoidance_off_us", "planner tick, arm avoidance off, 16 obstacles",
        planner_tick_ns(16, false));
   keep("sim_step_us", "iiwa-sim physics step, 16 obstacles", sim_step_ns());
+  auth_costs();
   if (json) {
     std::printf("{");
     for (std::size_t i = 0; i < g_json.size(); ++i) {
