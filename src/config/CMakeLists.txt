@@ -1,11 +1,10 @@
-# Configuration files: a checked YAML reader and the shared sections (dmp, demo, rollout,
-# obstacles). yaml-cpp stays private: the headers do not include it.
+# Configuration files: a checked YAML reader and the shared sections (dmp, demo, obstacles).
+# yaml-cpp stays private: the headers do not include it.
 add_library(dmpfield_config
   config_node.cpp
   data_dir.cpp
   dmp_config.cpp
   demo_config.cpp
-  rollout_config.cpp
   obstacle_config.cpp
 )
 add_library(dmpfield::config ALIAS dmpfield_config)

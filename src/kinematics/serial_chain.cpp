@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include <urdf_parser/urdf_parser.h>
-#include "dmpfield/kinematics/urdf_pose.hpp"
+#include "urdf_pose.hpp"
 
 namespace dmpfield {
 namespace {
@@ -35,39 +35,73 @@ const char* joint_type_name(int type) {
   }
 }
 
-// The capsule of a <collision> element of the link in frame `frame`; false for a mesh.
-bool to_capsule(const urdf::Collision& collision, int frame, const std::string& where,
-                LinkCapsule& capsule) {
+// A <collision> element of the link in frame `frame`; false when it has no geometry.
+bool to_collision(const urdf::Collision& collision, int frame, const std::string& where,
+                  LinkCollision& shape) {
   const urdf::Geometry* geometry = collision.geometry.get();
   if (geometry == nullptr) return false;
-  const Eigen::Isometry3d X_LS = to_isometry(collision.origin);
-  capsule.frame = frame;
-  capsule.a = capsule.b = X_LS.translation();
+  shape.frame = frame;
+  shape.X_FS = to_isometry(collision.origin);
   switch (geometry->type) {
     case urdf::Geometry::SPHERE:
-      capsule.radius = static_cast<const urdf::Sphere*>(geometry)->radius;
+      shape.type = GeometryType::kSphere;
+      shape.radius = static_cast<const urdf::Sphere*>(geometry)->radius;
       break;
     case urdf::Geometry::BOX: {
       const urdf::Vector3& dim = static_cast<const urdf::Box*>(geometry)->dim;
-      if (!(dim.x >= 0.0 && dim.y >= 0.0 && dim.z >= 0.0))
-        capsule.radius = -1.0;
-      else
-        capsule.radius = 0.5 * Eigen::Vector3d(dim.x, dim.y, dim.z).norm();
+      shape.type = GeometryType::kBox;
+      shape.size = Eigen::Vector3d(dim.x, dim.y, dim.z);
       break;
     }
     case urdf::Geometry::CYLINDER: {
       const auto* cylinder = static_cast<const urdf::Cylinder*>(geometry);
-      const Eigen::Vector3d half = 0.5 * cylinder->length * X_LS.linear().col(2);
-      capsule.a = X_LS.translation() - half;
-      capsule.b = X_LS.translation() + half;
-      capsule.radius = cylinder->length >= 0.0 ? cylinder->radius : -1.0;
+      shape.type = GeometryType::kCylinder;
+      shape.radius = cylinder->radius;
+      shape.length = cylinder->length;
       break;
     }
     default:
-      return false;
+      shape.type = GeometryType::kMesh;
+      return true;
   }
-  if (!(capsule.radius >= 0.0)) fail(where, "collision geometry with a negative size");
+  if (!(shape.radius >= 0.0 && shape.length >= 0.0 && shape.size.x() >= 0.0 &&
+        shape.size.y() >= 0.0 && shape.size.z() >= 0.0)) {
+    fail(where, "collision geometry with a negative size");
+  }
   return true;
+}
+
+// The capsule of a collision shape (link_capsule.hpp); false for a mesh.
+bool to_capsule(const LinkCollision& shape, LinkCapsule& capsule) {
+  capsule.frame = shape.frame;
+  capsule.a = capsule.b = shape.X_FS.translation();
+  switch (shape.type) {
+    case GeometryType::kSphere:
+      capsule.radius = shape.radius;
+      return true;
+    case GeometryType::kBox:
+      capsule.radius = 0.5 * shape.size.norm();
+      return true;
+    case GeometryType::kCylinder: {
+      const Eigen::Vector3d half = 0.5 * shape.length * shape.X_FS.linear().col(2);
+      capsule.a = shape.X_FS.translation() - half;
+      capsule.b = shape.X_FS.translation() + half;
+      capsule.radius = shape.radius;
+      return true;
+    }
+    case GeometryType::kMesh:
+      break;
+  }
+  return false;
+}
+
+LinkInertial to_inertial(const urdf::Inertial& inertial) {
+  LinkInertial result;
+  result.mass = inertial.mass;
+  result.X_FI = to_isometry(inertial.origin);
+  result.I_I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz,
+      inertial.ixz, inertial.iyz, inertial.izz;
+  return result;
 }
 
 }  // namespace
@@ -120,13 +154,16 @@ SerialChain SerialChain::parse(const std::string& xml, const std::string& source
   SerialChain chain;
   for (const urdf::LinkConstSharedPtr& link : links) {
     chain.frame_names_.push_back(link->name);
+    const int frame = chain.num_frames() - 1;
     for (const urdf::CollisionSharedPtr& collision : link->collision_array) {
+      LinkCollision shape;
+      if (!to_collision(*collision, frame, source + ": link " + link->name, shape)) continue;
+      chain.collisions_.push_back(shape);
       LinkCapsule capsule;
-      if (to_capsule(*collision, chain.num_frames() - 1, source + ": link " + link->name,
-                     capsule)) {
-        chain.capsules_.push_back(capsule);
-      }
+      if (to_capsule(shape, capsule)) chain.capsules_.push_back(capsule);
     }
+    chain.inertials_.push_back(
+        link->inertial ? std::optional<LinkInertial>(to_inertial(*link->inertial)) : std::nullopt);
     if (link->name == base_link) {
       chain.X_PF_.push_back(Eigen::Isometry3d::Identity());
       chain.frame_joint_.push_back(-1);

@@ -7,7 +7,7 @@
 
 #include "common/command_line.hpp"
 #include "common/log_rate.hpp"
-#include "common/sim_config.hpp"
+#include "iiwa_sim/sim_config.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -15,7 +15,7 @@ namespace {
 using dmpfield::ConfigError;
 using dmpfield::ConfigNode;
 using dmpfield::nodes::CommandLine;
-using dmpfield::nodes::SimConfig;
+using dmpfield::sim::SimConfig;
 using dmpfield::test::expect_throw;
 using dmpfield::test::repo_root;
 
@@ -115,8 +115,8 @@ void log_rate_first_then_every_thousandth(void**) {
 
 // YAML text as if read from config/test.yaml of the repository.
 SimConfig parse_config(const std::string& yaml) {
-  return dmpfield::nodes::parse_sim_config(
-      ConfigNode::parse(yaml, repo_root() + "/config/test.yaml"), repo_root());
+  return dmpfield::sim::parse_sim_config(ConfigNode::parse(yaml, repo_root() + "/config/test.yaml"),
+                                         repo_root());
 }
 
 void sim_config_defaults(void**) {
@@ -124,14 +124,14 @@ void sim_config_defaults(void**) {
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_string_equal(config.base_link.c_str(), "iiwa_link_0");
   assert_string_equal(config.tip_link.c_str(), "iiwa_link_ee");
-  assert_int_equal(config.initial_q.size(), 7);
-  ASSERT_NEAR(config.initial_q[0], -1.379052, 0.0);
-  ASSERT_NEAR(config.initial_q[6], 1.168875, 0.0);
+  assert_int_equal(config.physics.initial_q.size(), 7);
+  ASSERT_NEAR(config.physics.initial_q[0], -1.379052, 0.0);
+  ASSERT_NEAR(config.physics.initial_q[6], 1.168875, 0.0);
   ASSERT_NEAR(config.physics_rate, 1000.0, 0.0);
   assert_int_equal(config.status_every_n_steps, 1);
-  ASSERT_NEAR(config.watchdog_timeout, 0.05, 0.0);
-  assert_true(config.collision_response);
-  assert_true(config.stepper == dmpfield::nodes::Stepper::kStep);
+  ASSERT_NEAR(config.physics.watchdog_timeout, 0.05, 0.0);
+  assert_true(config.physics.collision_response);
+  assert_true(config.physics.stepper == dmpfield::sim::Stepper::kStep);
 }
 
 void sim_config_every_key(void**) {
@@ -144,16 +144,17 @@ void sim_config_every_key(void**) {
       "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n");
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_string_equal(config.tip_link.c_str(), "iiwa_link_7");
-  ASSERT_NEAR(config.initial_q[5], 0.3, 0.0);
+  ASSERT_NEAR(config.physics.initial_q[5], 0.3, 0.0);
   ASSERT_NEAR(config.physics_rate, 500.0, 0.0);
+  ASSERT_NEAR(config.physics.dt, 1.0 / 500.0, 0.0);
   assert_int_equal(config.status_every_n_steps, 5);
-  ASSERT_NEAR(config.watchdog_timeout, 0.1, 0.0);
+  ASSERT_NEAR(config.physics.watchdog_timeout, 0.1, 0.0);
   ASSERT_NEAR(config.lockstep_timeout, 0.01, 0.0);
-  assert_false(config.collision_response);
-  ASSERT_NEAR(config.contact_friction, 0.8, 0.0);
-  ASSERT_NEAR(config.contact_stiffness, 2e4, 0.0);
-  ASSERT_NEAR(config.contact_damping, 50.0, 0.0);
-  assert_true(config.stepper == dmpfield::nodes::Stepper::kQuickStep);
+  assert_false(config.physics.collision_response);
+  ASSERT_NEAR(config.physics.contact_friction, 0.8, 0.0);
+  ASSERT_NEAR(config.physics.contact_stiffness, 2e4, 0.0);
+  ASSERT_NEAR(config.physics.contact_damping, 50.0, 0.0);
+  assert_true(config.physics.stepper == dmpfield::sim::Stepper::kQuickStep);
 }
 
 void sim_config_errors_name_key_and_value(void**) {
@@ -194,11 +195,11 @@ void sim_config_errors_name_key_and_value(void**) {
 
 void sim_config_file_of_the_repository(void**) {
   const SimConfig config =
-      dmpfield::nodes::load_sim_config(repo_root() + "/config/sim.yaml", repo_root());
+      dmpfield::sim::load_sim_config(repo_root() + "/config/sim.yaml", repo_root());
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
-  assert_int_equal(config.initial_q.size(), 7);
-  ASSERT_NEAR(config.initial_q[3], -1.653402, 0.0);
-  expect_throw<ConfigError>([] { dmpfield::nodes::load_sim_config("/nonexistent/sim.yaml", ""); },
+  assert_int_equal(config.physics.initial_q.size(), 7);
+  ASSERT_NEAR(config.physics.initial_q[3], -1.653402, 0.0);
+  expect_throw<ConfigError>([] { dmpfield::sim::load_sim_config("/nonexistent/sim.yaml", ""); },
                             {"/nonexistent/sim.yaml: cannot open the configuration file"});
 }
 

@@ -12,7 +12,8 @@ if(NOT TARGET dmpfield_nodes_common)
 endif()
 
 dmpfield_add_test(nodes_checks tests/nodes/message_checks_test.cpp LIBS dmpfield::nodes_common)
-dmpfield_add_test(nodes_common tests/nodes/common_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(nodes_common tests/nodes/common_test.cpp
+                  LIBS dmpfield::nodes_common dmpfield::sim_config)
 
 if(TARGET dmpfield_iiwa_sim)
   dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::iiwa_sim)

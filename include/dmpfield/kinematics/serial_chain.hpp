@@ -3,6 +3,7 @@
 /// Model; the per-call state lives in ChainData). Units: m, rad, rad/s, N m.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "dmpfield/kinematics/link_capsule.hpp"
+#include "dmpfield/kinematics/link_model.hpp"
 
 namespace dmpfield {
 
@@ -66,6 +68,11 @@ class SerialChain {
   // The links' collision geometry: one capsule per <collision> element (sphere, box or
   // cylinder; meshes are skipped) of the links on the chain, in frame order.
   const std::vector<LinkCapsule>& capsules() const { return capsules_; }
+  // Every <collision> element of the links on the chain (meshes included), in frame order and
+  // in the URDF's order within a link: what a physics engine builds the links' shapes from.
+  const std::vector<LinkCollision>& collisions() const { return collisions_; }
+  // The <inertial> of frame f's link, empty when the URDF gives none.
+  const std::optional<LinkInertial>& inertial(int frame) const { return inertials_[frame]; }
 
  private:
   SerialChain() = default;
@@ -81,6 +88,8 @@ class SerialChain {
   std::vector<Eigen::Vector3d> axes_;
   std::vector<JointLimits> limits_;
   std::vector<LinkCapsule> capsules_;
+  std::vector<LinkCollision> collisions_;
+  std::vector<std::optional<LinkInertial>> inertials_;
   Eigen::VectorXd lower_;
   Eigen::VectorXd upper_;
   Eigen::VectorXd velocity_;

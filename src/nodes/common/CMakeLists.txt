@@ -1,4 +1,4 @@
-# Helpers shared by the LCM nodes: message checks, the simulator's configuration, logging, loops.
+# Helpers shared by the LCM nodes: message checks, obstacle tables, senders, logging, loops.
 # (The command-line parser, command_line.cpp, is the target dmpfield_command_line of
 # src/nodes/CMakeLists.txt: it has no LCM dependency.)
 add_library(dmpfield_nodes_common STATIC
@@ -7,11 +7,10 @@ add_library(dmpfield_nodes_common STATIC
   message_checks.cpp
   obstacle_messages.cpp
   sender.cpp
-  sim_config.cpp
 )
 add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)
 target_include_directories(dmpfield_nodes_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 find_package(Threads REQUIRED)
 target_link_libraries(dmpfield_nodes_common
-  PUBLIC dmpfield_command_line dmpfield_lcmtypes lcm Threads::Threads dmpfield_config
+  PUBLIC dmpfield_command_line dmpfield_lcmtypes lcm Threads::Threads dmpfield
   PRIVATE dmpfield_warnings)

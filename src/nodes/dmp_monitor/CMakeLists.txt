@@ -4,7 +4,7 @@ add_library(dmpfield_dmp_monitor STATIC histogram.cpp run_monitor.cpp monitor_no
 add_library(dmpfield::dmp_monitor ALIAS dmpfield_dmp_monitor)
 target_include_directories(dmpfield_dmp_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_dmp_monitor
-  PUBLIC dmpfield::kinematics dmpfield::nodes_common lcm
+  PUBLIC dmpfield::kinematics dmpfield::config dmpfield::nodes_common lcm
   PRIVATE dmpfield_warnings)
 
 add_executable(dmp-monitor main.cpp)

@@ -1,6 +1,7 @@
 # dmp-rollout: offline experiments from a configuration file (no LCM). The logic is a library so
-# that tests can call it; main.cpp only forwards the command line.
-add_library(dmpfield_rollout STATIC experiment.cpp rollout.cpp cli.cpp)
+# that tests can call it; main.cpp only forwards the command line. The `rollout` section of a
+# configuration (rollout_config) is dmp-rollout's alone, so it lives here.
+add_library(dmpfield_rollout STATIC rollout_config.cpp experiment.cpp rollout.cpp cli.cpp)
 target_include_directories(dmpfield_rollout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_rollout PUBLIC dmpfield::config PRIVATE dmpfield_command_line dmpfield_warnings)
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "dmp_rollout/rollout_config.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
-#include "dmpfield/config/rollout_config.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"

@@ -1,21 +1,37 @@
-# iiwa-sim: ODE simulation of the iiwa over LCM. The simulator core (dmpfield_iiwa_sim) has no LCM
-# dependency of its own besides the message types used by sim_node.cpp; tests link it directly.
+# iiwa-sim: ODE simulation of the iiwa over LCM, in three libraries:
+# - dmpfield_arm_sim, the simulator core (arm_model, arm_simulator): ODE and the kinematics (the
+#   URDF parsed once, by SerialChain); no LCM, no YAML, no node headers. Tests link it directly.
+# - dmpfield_sim_config, the simulator's configuration file (sim_config): YAML through
+#   dmpfield_config, no ODE and no LCM.
+# - dmpfield_iiwa_sim, the LCM process (sim_node, drake_driver) on both.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
-find_package(urdfdom REQUIRED)
 
-add_library(dmpfield_iiwa_sim STATIC
+add_library(dmpfield_arm_sim STATIC
   arm_model.cpp
   arm_simulator.cpp
+)
+add_library(dmpfield::arm_sim ALIAS dmpfield_arm_sim)
+target_include_directories(dmpfield_arm_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(dmpfield_arm_sim
+  PUBLIC dmpfield dmpfield::kinematics PkgConfig::ODE
+  PRIVATE dmpfield_warnings)
+
+add_library(dmpfield_sim_config STATIC sim_config.cpp)
+add_library(dmpfield::sim_config ALIAS dmpfield_sim_config)
+target_include_directories(dmpfield_sim_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(dmpfield_sim_config
+  PUBLIC dmpfield::config Eigen3::Eigen
+  PRIVATE dmpfield_warnings)
+
+add_library(dmpfield_iiwa_sim STATIC
   drake_driver.cpp
   sim_node.cpp
 )
 add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)
-target_include_directories(dmpfield_iiwa_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_include_directories(dmpfield_iiwa_sim SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(dmpfield_iiwa_sim
-  PUBLIC dmpfield::kinematics dmpfield::config dmpfield::nodes_common PkgConfig::ODE lcm
-  PRIVATE ${urdfdom_LIBRARIES} dmpfield_warnings)
+  PUBLIC dmpfield_arm_sim dmpfield_sim_config dmpfield::nodes_common lcm
+  PRIVATE dmpfield_warnings)
 
 add_executable(iiwa-sim main.cpp)
 target_link_libraries(iiwa-sim PRIVATE dmpfield_iiwa_sim dmpfield_warnings)

@@ -1,47 +1,38 @@
 #include "iiwa_sim/arm_model.hpp"
 
-#include <memory>
+#include <optional>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
-#include <urdf_parser/urdf_parser.h>
 #include <Eigen/Eigenvalues>
-#include "dmpfield/kinematics/urdf_pose.hpp"
 
 namespace dmpfield::sim {
 namespace {
 
-CollisionShape to_shape(const urdf::Collision& collision, const Eigen::Isometry3d& X_LF,
+CollisionShape to_shape(const LinkCollision& collision, const Eigen::Isometry3d& X_LF,
                         const std::string& where) {
   CollisionShape shape;
-  shape.X_LS = X_LF * to_isometry(collision.origin);
-  const urdf::Geometry* geometry = collision.geometry.get();
-  if (geometry == nullptr) throw std::runtime_error(where + ": collision without geometry");
-  switch (geometry->type) {
-    case urdf::Geometry::SPHERE:
+  shape.X_LS = X_LF * collision.X_FS;
+  switch (collision.type) {
+    case GeometryType::kSphere:
       shape.type = ShapeType::kSphere;
-      shape.radius = static_cast<const urdf::Sphere*>(geometry)->radius;
       break;
-    case urdf::Geometry::BOX: {
-      const urdf::Vector3& dim = static_cast<const urdf::Box*>(geometry)->dim;
+    case GeometryType::kBox:
       shape.type = ShapeType::kBox;
-      shape.size = Eigen::Vector3d(dim.x, dim.y, dim.z);
       break;
-    }
-    case urdf::Geometry::CYLINDER: {
-      const auto* cylinder = static_cast<const urdf::Cylinder*>(geometry);
+    case GeometryType::kCylinder:
       shape.type = ShapeType::kCylinder;
-      shape.radius = cylinder->radius;
-      shape.length = cylinder->length;
       break;
-    }
-    default:
+    case GeometryType::kMesh:
       throw std::runtime_error(where +
                                ": mesh collision geometry is not supported, expected a sphere, "
                                "box or cylinder");
   }
-  if (!(shape.radius >= 0.0 && shape.length >= 0.0 && shape.size.minCoeff() >= 0.0)) {
-    throw std::runtime_error(where + ": collision geometry with a negative size");
-  }
+  shape.radius = collision.radius;
+  shape.length = collision.length;
+  shape.size = collision.size;
   return shape;
 }
 
@@ -62,19 +53,16 @@ void merge_mass(double mass, const Eigen::Vector3d& p_Cm, const Eigen::Matrix3d&
   body.mass = total;
 }
 
-ArmModel load_arm_model(const std::string& path, const std::string& base_link,
-                        const std::string& tip_link) {
-  ArmModel model{SerialChain::from_urdf_file(path, base_link, tip_link), {}, path};
+ArmModel make_arm_model(SerialChain kinematics, const std::string& source) {
+  ArmModel model{std::move(kinematics), {}, source};
   const SerialChain& chain = model.chain;
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDFFile(path);
-  if (!urdf) throw std::runtime_error(path + ": cannot parse the URDF");
-
   model.bodies.resize(chain.num_joints() + 1);
   model.bodies[0].frame = 0;
   for (int j = 0; j < chain.num_joints(); ++j) model.bodies[j + 1].frame = chain.joint_frame(j);
 
   int owner = 0;
   Eigen::Isometry3d X_LF = Eigen::Isometry3d::Identity();
+  std::size_t next_collision = 0;  // chain.collisions() is in frame order
   for (int f = 0; f < chain.num_frames(); ++f) {
     if (f > 0 && chain.frame_joint(f) >= 0) {
       owner = chain.frame_joint(f) + 1;
@@ -83,21 +71,17 @@ ArmModel load_arm_model(const std::string& path, const std::string& base_link,
       X_LF = X_LF * chain.parent_transform(f);
     }
     ArmBody& body = model.bodies[owner];
-    const std::string where = path + ": link " + chain.frame_name(f);
+    const std::string where = source + ": link " + chain.frame_name(f);
     if (body.name.empty()) body.name = chain.frame_name(f);
-    const urdf::LinkConstSharedPtr link = urdf->getLink(chain.frame_name(f));
-    if (!link) throw std::runtime_error(where + " not found");
-    if (link->inertial) {
-      const urdf::Inertial& inertial = *link->inertial;
-      Eigen::Matrix3d I;
-      I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz,
-          inertial.ixz, inertial.iyz, inertial.izz;
-      const Eigen::Isometry3d X_LI = X_LF * to_isometry(inertial.origin);
-      merge_mass(inertial.mass, X_LI.translation(), X_LI.linear() * I * X_LI.linear().transpose(),
-                 body);
+    if (const std::optional<LinkInertial>& inertial = chain.inertial(f)) {
+      const Eigen::Isometry3d X_LI = X_LF * inertial->X_FI;
+      merge_mass(inertial->mass, X_LI.translation(),
+                 X_LI.linear() * inertial->I_I * X_LI.linear().transpose(), body);
     }
-    for (const urdf::CollisionSharedPtr& collision : link->collision_array) {
-      body.shapes.push_back(to_shape(*collision, X_LF, where));
+    const std::vector<LinkCollision>& collisions = chain.collisions();
+    for (; next_collision < collisions.size() && collisions[next_collision].frame == f;
+         ++next_collision) {
+      body.shapes.push_back(to_shape(collisions[next_collision], X_LF, where));
     }
   }
 
@@ -105,12 +89,17 @@ ArmModel load_arm_model(const std::string& path, const std::string& base_link,
     const ArmBody& body = model.bodies[b];
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(body.I_Cm);
     if (!(body.mass > 0.0) || !(eigen.eigenvalues().minCoeff() > 0.0)) {
-      throw std::runtime_error(path + ": link " + body.name +
+      throw std::runtime_error(source + ": link " + body.name +
                                " (and the links fixed to it) needs a mass > 0 and a positive "
                                "definite inertia for the simulator");
     }
   }
   return model;
+}
+
+ArmModel load_arm_model(const std::string& path, const std::string& base_link,
+                        const std::string& tip_link) {
+  return make_arm_model(SerialChain::from_urdf_file(path, base_link, tip_link), path);
 }
 
 }  // namespace dmpfield::sim

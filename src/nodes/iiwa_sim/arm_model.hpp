@@ -1,7 +1,8 @@
-// Rigid bodies of a serial arm for a physics engine, read from a URDF: the kinematic chain
-// (SerialChain) plus, per moving joint, the mass properties and collision shapes of the links it
-// moves. Links joined by fixed joints are merged into the body of the nearest moving joint above
-// them. Units: m, kg, kg m^2, rad.
+// Rigid bodies of a serial arm for a physics engine, from one parse of a URDF: the kinematic
+// chain (SerialChain) plus, per moving joint, the mass properties and collision shapes of the
+// links it moves (the chain's LinkInertial and LinkCollision: no urdfdom here). Links joined by
+// fixed joints are merged into the body of the nearest moving joint above them. Units: m, kg,
+// kg m^2, rad.
 #pragma once
 
 #include <string>
@@ -43,9 +44,15 @@ struct ArmModel {
   std::string source;  // the URDF path, for messages
 };
 
-// Reads the URDF at path (chain base_link -> tip_link). Throws std::runtime_error naming the file
-// and the link when the chain is invalid (SerialChain's checks), when a moving body has no mass or
-// a non-positive-definite inertia, or when a collision geometry is a mesh.
+// The bodies of a chain from its links' mass properties and collision shapes
+// (SerialChain::inertial, SerialChain::collisions: the URDF is not read again); source names the
+// URDF in messages. Throws std::runtime_error naming the source and the link when a moving body
+// has no mass or a non-positive-definite inertia, or when a collision geometry is a mesh.
+ArmModel make_arm_model(SerialChain chain, const std::string& source);
+
+// Reads the URDF at path once (SerialChain::from_urdf_file, chain base_link -> tip_link) and
+// makes its bodies. Throws std::runtime_error naming the file and the link when the chain is
+// invalid (SerialChain's checks) or as make_arm_model.
 ArmModel load_arm_model(const std::string& path, const std::string& base_link,
                         const std::string& tip_link);
 

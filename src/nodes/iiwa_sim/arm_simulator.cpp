@@ -395,7 +395,7 @@ bool ArmSimulator::advance() {
   trap.target = &target;
   dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
                  this, &ArmSimulator::near_callback);
-  if (parameters_.stepper == nodes::Stepper::kQuickStep) {
+  if (parameters_.stepper == Stepper::kQuickStep) {
     dWorldQuickStep(world_, parameters_.dt);
   } else {
     dWorldStep(world_, parameters_.dt);

@@ -62,23 +62,12 @@
 #include <ode/ode.h>
 #include <Eigen/Core>
 
-#include "common/sim_config.hpp"
 #include "dmpfield/coupling/obstacle_set.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "iiwa_sim/arm_model.hpp"
+#include "iiwa_sim/sim_parameters.hpp"
 
 namespace dmpfield::sim {
-
-struct SimParameters {
-  double dt = 1e-3;                // s, physics step
-  Eigen::VectorXd initial_q;       // rad, size N, within the joint limits
-  double watchdog_timeout = 0.05;  // s
-  bool collision_response = true;
-  double contact_friction = 0.5;   // Coulomb friction coefficient
-  double contact_stiffness = 1e5;  // N/m, contact spring (ODE soft ERP and CFM)
-  double contact_damping = 1e3;    // N s/m, contact damper
-  nodes::Stepper stepper = nodes::Stepper::kStep;
-};
 
 // State after the latest step (or the initial state). Vectors have size N.
 struct SimState {

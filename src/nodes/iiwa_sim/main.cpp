@@ -5,9 +5,9 @@
 #include <string>
 
 #include "common/command_line.hpp"
-#include "common/sim_config.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
+#include "iiwa_sim/sim_config.hpp"
 #include "iiwa_sim/sim_node.hpp"
 
 namespace {
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   try {
     // A relative urdf path is also looked up in the repository: the data folder's parent.
     const std::string repository = std::filesystem::path(data_dir()).parent_path().string();
-    const nodes::SimConfig config = nodes::load_sim_config(path, repository);
+    const sim::SimConfig config = sim::load_sim_config(path, repository);
     if (!obstacles.empty()) options.obstacles = sim::load_configured_obstacles(obstacles);
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {

@@ -40,7 +40,7 @@ std::int32_t saturate32(std::int64_t value) {
   return value > INT32_MAX ? INT32_MAX : static_cast<std::int32_t>(value);
 }
 
-ArmModel load_model(const nodes::SimConfig& config) {
+ArmModel load_model(const SimConfig& config) {
   try {
     return load_arm_model(config.urdf, config.base_link, config.tip_link);
   } catch (const std::exception& e) {
@@ -49,27 +49,16 @@ ArmModel load_model(const nodes::SimConfig& config) {
   }
 }
 
-std::unique_ptr<ArmSimulator> make_simulator(const nodes::SimConfig& config,
-                                             const ArmModel& model) {
-  SimParameters parameters;
-  parameters.dt = 1.0 / config.physics_rate;
-  parameters.initial_q =
-      Eigen::Map<const Eigen::VectorXd>(config.initial_q.data(), config.initial_q.size());
-  parameters.watchdog_timeout = config.watchdog_timeout;
-  parameters.collision_response = config.collision_response;
-  parameters.contact_friction = config.contact_friction;
-  parameters.contact_stiffness = config.contact_stiffness;
-  parameters.contact_damping = config.contact_damping;
-  parameters.stepper = config.stepper;
+std::unique_ptr<ArmSimulator> make_simulator(const SimConfig& config, const ArmModel& model) {
   try {
-    return std::make_unique<ArmSimulator>(model, parameters);
+    return std::make_unique<ArmSimulator>(model, config.physics);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(config.source + ": " + e.what());
   }
 }
 
 // Physics steps between status messages: status_every_n_steps, or one Drake status period.
-int status_every(const nodes::SimConfig& config, const SimNodeOptions& options) {
+int status_every(const SimConfig& config, const SimNodeOptions& options) {
   if (options.protocol != RobotProtocol::kDrake) return config.status_every_n_steps;
   const double steps = nodes::kDrakeStatusPeriod * config.physics_rate;
   if (std::fabs(steps - std::round(steps)) > 1e-9 || steps < 1.0) {
@@ -89,8 +78,7 @@ std::unique_ptr<DrakeDriver> make_drake_driver(const SimNodeOptions& options, co
 
 class SimNode {
  public:
-  SimNode(const nodes::SimConfig& config, const SimNodeOptions& options,
-          const nodes::StopSignals& signals)
+  SimNode(const SimConfig& config, const SimNodeOptions& options, const nodes::StopSignals& signals)
       : config_(config),
         options_(options),
         model_(load_model(config)),
@@ -200,7 +188,7 @@ class SimNode {
       log_.print(stderr,
                  "iiwa-sim: watchdog: no valid command for %g s at t = %.3f s, holding the "
                  "arm\n",
-                 config_.watchdog_timeout, state.sim_time);
+                 config_.physics.watchdog_timeout, state.sim_time);
     }
     if (events.fault) log_.print(stderr, "iiwa-sim: physics fault: %s\n", state.fault);
     if (events.obstacles_expired > 0) {
@@ -432,7 +420,7 @@ class SimNode {
   // Every line logged while the node runs goes through log_: the step loop never blocks on a slow
   // reader of its output (lines that do not fit are dropped and counted).
   nodes::AsyncLog log_;
-  const nodes::SimConfig& config_;
+  const SimConfig& config_;
   const SimNodeOptions options_;
   const ArmModel model_;
   const std::unique_ptr<ArmSimulator> sim_;
@@ -445,7 +433,7 @@ class SimNode {
   iiwa_status_t status_{};
   nodes::SenderStamp stamp_;
   // The planner followed: released when no valid command came for the watchdog timeout.
-  nodes::SourceLock commander_{config_.watchdog_timeout};
+  nodes::SourceLock commander_{config_.physics.watchdog_timeout};
   nodes::RejectionLog source_log_;
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
@@ -478,7 +466,7 @@ std::vector<Obstacle> load_configured_obstacles(const std::string& path) {
   return parse_obstacles(ConfigNode::load(path)["obstacles"], 3);
 }
 
-int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options) {
+int run_sim_node(const SimConfig& config, const SimNodeOptions& options) {
   const nodes::StopSignals signals;
   if (options.realtime_priority > 0 && !nodes::use_realtime_priority(options.realtime_priority)) {
     std::fprintf(stderr, "iiwa-sim: SCHED_FIFO priority %d refused, using the default scheduler\n",

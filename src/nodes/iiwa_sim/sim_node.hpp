@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "common/channels.hpp"
-#include "common/sim_config.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "iiwa_sim/sim_config.hpp"
 
 namespace dmpfield::sim {
 
@@ -51,6 +51,6 @@ std::vector<Obstacle> load_configured_obstacles(const std::string& path);
 
 // Runs until SIGINT or SIGTERM; returns the exit code 0. Throws ConfigError when the
 // URDF or initial_q do not fit (naming the file and the key), std::runtime_error when LCM fails.
-int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options);
+int run_sim_node(const SimConfig& config, const SimNodeOptions& options);
 
 }  // namespace dmpfield::sim

@@ -4,30 +4,28 @@
 #pragma once
 
 #include <string>
-#include <vector>
 
 #include "dmpfield/config/config_node.hpp"
+#include "iiwa_sim/sim_parameters.hpp"
 
-namespace dmpfield::nodes {
+namespace dmpfield::sim {
 
-enum class Stepper { kStep, kQuickStep };  // ODE's dWorldStep or dWorldQuickStep
+// The simulator's parameters with the configuration's defaults: initial_q is the iiwa's start
+// pose (rad), the rest SimParameters' defaults.
+SimParameters default_sim_parameters();
 
 struct SimConfig {
   std::string source;  // the configuration file, for messages
   std::string urdf;    // resolved path of the robot's URDF
   std::string base_link = "iiwa_link_0";
   std::string tip_link = "iiwa_link_ee";
-  std::vector<double> initial_q = {-1.379052, -0.184313, 0.617667, -1.653402,
-                                   -1.535101, -0.764581, 1.168875};  // rad
-  double physics_rate = 1000.0;    // Hz, fixed physics step 1 / physics_rate
-  int status_every_n_steps = 1;    // IIWA_STATUS after every n-th step
-  double watchdog_timeout = 0.05;  // s (sim time in lockstep, wall time in realtime)
-  double lockstep_timeout = 1.0;   // s of wall time to wait for a command in lockstep
-  bool collision_response = true;  // false: contacts are counted but do not push the arm
-  double contact_friction = 0.5;   // Coulomb friction coefficient of arm-obstacle contacts
-  double contact_stiffness = 1e5;  // N/m, spring of the (soft) arm-obstacle contacts
-  double contact_damping = 1e3;    // N s/m, damper of the arm-obstacle contacts
-  Stepper stepper = Stepper::kStep;
+  double physics_rate = 1000.0;   // Hz, fixed physics step physics.dt = 1 / physics_rate
+  int status_every_n_steps = 1;   // IIWA_STATUS after every n-th step
+  double lockstep_timeout = 1.0;  // s of wall time to wait for a command in lockstep
+  // What ArmSimulator takes: initial_q, watchdog_timeout (s; sim time in lockstep, wall time in
+  // realtime), collision_response (false: contacts are counted but do not push the arm),
+  // contact_friction, contact_stiffness, contact_damping, stepper; dt from physics_rate.
+  SimParameters physics = default_sim_parameters();
 };
 
 // Reads the top level of a simulator configuration. A relative `urdf` path is looked up first in
@@ -38,4 +36,4 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
 // Reads and parses the file at path.
 SimConfig load_sim_config(const std::string& path, const std::string& repo_root);
 
-}  // namespace dmpfield::nodes
+}  // namespace dmpfield::sim

@@ -1,4 +1,4 @@
-#include "dmpfield/config/rollout_config.hpp"
+#include "dmp_rollout/rollout_config.hpp"
 
 #include <cmath>
 #include <sstream>

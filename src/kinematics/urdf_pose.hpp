@@ -1,6 +1,5 @@
-/// @file
-/// Conversion of urdfdom poses, for code that reads URDF models with urdfdom (the kinematics and
-/// the simulator); needs urdfdom's headers.
+// Conversion of urdfdom poses for the URDF reader (serial_chain.cpp). Private to src/kinematics/:
+// urdfdom is a private dependency of dmpfield_kinematics and no public header includes it.
 #pragma once
 
 #include <urdf_model/pose.h>

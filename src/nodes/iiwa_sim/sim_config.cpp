@@ -1,9 +1,9 @@
-#include "common/sim_config.hpp"
+#include "iiwa_sim/sim_config.hpp"
 
 #include <filesystem>
 #include <system_error>
 
-namespace dmpfield::nodes {
+namespace dmpfield::sim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,6 +25,13 @@ std::string find_urdf(const ConfigNode& root, const std::string& repo_root) {
 
 }  // namespace
 
+SimParameters default_sim_parameters() {
+  SimParameters parameters;
+  parameters.initial_q.resize(7);
+  parameters.initial_q << -1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875;
+  return parameters;
+}
+
 SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root) {
   root.reject_unknown_keys({"urdf", "base_link", "tip_link", "initial_q", "physics_rate",
                             "status_every_n_steps", "watchdog_timeout", "lockstep_timeout",
@@ -35,27 +42,26 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
   config.urdf = find_urdf(root, repo_root);
   config.base_link = root.string("base_link", config.base_link);
   config.tip_link = root.string("tip_link", config.tip_link);
-  if (root.has("initial_q")) {
-    const Eigen::VectorXd q = root.vector("initial_q");
-    config.initial_q.assign(q.data(), q.data() + q.size());
-  }
+  SimParameters& physics = config.physics;
+  if (root.has("initial_q")) physics.initial_q = root.vector("initial_q");
   config.physics_rate =
       root.number("physics_rate", config.physics_rate, Range::between(10.0, 100000.0));
+  physics.dt = 1.0 / config.physics_rate;
   config.status_every_n_steps =
       root.integer("status_every_n_steps", config.status_every_n_steps, Range::between(1, 1000000));
-  config.watchdog_timeout =
-      root.number("watchdog_timeout", config.watchdog_timeout, Range::between(1e-4, 60.0));
+  physics.watchdog_timeout =
+      root.number("watchdog_timeout", physics.watchdog_timeout, Range::between(1e-4, 60.0));
   config.lockstep_timeout =
       root.number("lockstep_timeout", config.lockstep_timeout, Range::between(1e-3, 3600.0));
-  config.collision_response = root.boolean("collision_response", config.collision_response);
-  config.contact_friction =
-      root.number("contact_friction", config.contact_friction, Range::between(0.0, 100.0));
-  config.contact_stiffness =
-      root.number("contact_stiffness", config.contact_stiffness, Range::between(1.0, 1e9));
-  config.contact_damping =
-      root.number("contact_damping", config.contact_damping, Range::between(0.0, 1e9));
-  config.stepper = root.choice("stepper", config.stepper,
-                               {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}});
+  physics.collision_response = root.boolean("collision_response", physics.collision_response);
+  physics.contact_friction =
+      root.number("contact_friction", physics.contact_friction, Range::between(0.0, 100.0));
+  physics.contact_stiffness =
+      root.number("contact_stiffness", physics.contact_stiffness, Range::between(1.0, 1e9));
+  physics.contact_damping =
+      root.number("contact_damping", physics.contact_damping, Range::between(0.0, 1e9));
+  physics.stepper = root.choice("stepper", physics.stepper,
+                                {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}});
   return config;
 }
 
@@ -63,4 +69,4 @@ SimConfig load_sim_config(const std::string& path, const std::string& repo_root)
   return parse_sim_config(ConfigNode::load(path), repo_root);
 }
 
-}  // namespace dmpfield::nodes
+}  // namespace dmpfield::sim
