@@ -1,15 +1,18 @@
 # iiwa-sim: ODE simulation of the iiwa over LCM, in three libraries:
-# - dmpfield_arm_sim, the simulator core (arm_model, arm_simulator): ODE and the kinematics (the
-#   URDF parsed once, by SerialChain); no LCM, no YAML, no node headers. Tests link it directly.
+# - dmpfield_arm_sim, the simulator core (arm_model, arm_simulator, arm_world, arm_contacts): ODE
+#   and the kinematics (the URDF parsed once, by SerialChain); no LCM, no YAML, no node headers.
+#   Tests link it directly.
 # - dmpfield_sim_config, the simulator's configuration file (sim_config): YAML through
 #   dmpfield_config, no ODE and no LCM.
-# - dmpfield_iiwa_sim, the LCM process (sim_node, drake_driver) on both.
+# - dmpfield_iiwa_sim, the LCM process (sim_node, sim_messages, drake_driver) on both.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
 add_library(dmpfield_arm_sim STATIC
   arm_model.cpp
+  arm_contacts.cpp
   arm_simulator.cpp
+  arm_world.cpp
 )
 add_library(dmpfield::arm_sim ALIAS dmpfield_arm_sim)
 target_include_directories(dmpfield_arm_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -26,6 +29,7 @@ target_link_libraries(dmpfield_sim_config
 
 add_library(dmpfield_iiwa_sim STATIC
   drake_driver.cpp
+  sim_messages.cpp
   sim_node.cpp
 )
 add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)
