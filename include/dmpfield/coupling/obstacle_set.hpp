@@ -22,10 +22,10 @@ enum class ObstacleUpdate {
   kAdded,
   kUpdated,
   kRemoved,
-  kUnknownId,  // remove of an id that no live obstacle has
-  kFull,       // no free slot for a new id: nothing changed
-  kInvalid,    // the obstacle, its dimension, the lifetime or the time is invalid: nothing changed
-  kOverlaps,   // refused by a physics simulator: the sphere overlaps the arm (never from
+  kUnknownId,  ///< remove of an id that no live obstacle has
+  kFull,       ///< no free slot for a new id: nothing changed
+  kInvalid,    ///< the obstacle, its dimension, the lifetime or the time is invalid: nothing changed
+  kOverlaps,   ///< refused by a physics simulator: the sphere overlaps the arm (never from
                // ObstacleSet)
 };
 
@@ -35,42 +35,42 @@ class ObstacleSet {
  public:
   static constexpr int kCapacity = 64;
 
-  // Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
-  // `clearance_radius` (m, finite, >= 0) is added to every radius in field_obstacles() so that
-  // the field keeps a point that much further away. Throws std::invalid_argument naming the
-  // parameter and its value.
+  /// Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
+  /// `clearance_radius` (m, finite, >= 0) is added to every radius in field_obstacles() so that
+  /// the field keeps a point that much further away. Throws std::invalid_argument naming the
+  /// parameter and its value.
   explicit ObstacleSet(int dimension, double clearance_radius = 0.0);
 
-  // A permanent obstacle (configuration time): at obstacle.position at t = 0, never expires, not
-  // addressed by update, remove or remove_all_live. Throws std::invalid_argument when it fails
-  // Obstacle::validate, has another dimension or no slot is free.
+  /// A permanent obstacle (configuration time): at obstacle.position at t = 0, never expires, not
+  /// addressed by update, remove or remove_all_live. Throws std::invalid_argument when it fails
+  /// Obstacle::validate, has another dimension or no slot is free.
   void add_permanent(const Obstacle& obstacle);
 
-  // Adds the live obstacle `id`, or replaces the one with that id in its slot: at
-  // obstacle.position at time `now` (s) and removed by expire once not refreshed for more than
-  // `lifetime` s (0: never). kInvalid unless obstacle.is_valid(), it has `dimension` entries,
-  // lifetime is finite and >= 0 and now is finite; kFull for a new id without a free slot.
+  /// Adds the live obstacle `id`, or replaces the one with that id in its slot: at
+  /// obstacle.position at time `now` (s) and removed by expire once not refreshed for more than
+  /// `lifetime` s (0: never). kInvalid unless obstacle.is_valid(), it has `dimension` entries,
+  /// lifetime is finite and >= 0 and now is finite; kFull for a new id without a free slot.
   ObstacleUpdate update(int id, const Obstacle& obstacle, double lifetime, double now);
-  ObstacleUpdate remove(int id);  // kRemoved or kUnknownId
+  ObstacleUpdate remove(int id);  ///< kRemoved or kUnknownId
   void remove_all_live();
 
-  // Removes the live obstacles with lifetime > 0 and now - stamp > lifetime; returns how many.
+  /// Removes the live obstacles with lifetime > 0 and now - stamp > lifetime; returns how many.
   int expire(double now);
 
   bool active(int slot) const { return entries_[slot].active; }  // 0 <= slot < kCapacity
-  // The id of the obstacle in `slot`: a live obstacle's own, -(slot + 1) for a permanent one
-  // (negative ids are reserved for configured obstacles). Precondition: active(slot).
+  /// The id of the obstacle in `slot`: a live obstacle's own, -(slot + 1) for a permanent one
+  /// (negative ids are reserved for configured obstacles). Precondition: active(slot).
   int id(int slot) const { return entries_[slot].permanent ? -(slot + 1) : entries_[slot].id; }
-  // The obstacle in `slot` at time `now` (s): position o + v (now - stamp), its true radius.
-  // Precondition: active(slot).
+  /// The obstacle in `slot` at time `now` (s): position o + v (now - stamp), its true radius.
+  /// Precondition: active(slot).
   Obstacle at(int slot, double now) const;
 
-  // Copies every obstacle at(slot, now), in slot order, into the contiguous arrays below, which
-  // then hold gathered() obstacles until the next gather.
+  /// Copies every obstacle at(slot, now), in slot order, into the contiguous arrays below, which
+  /// then hold gathered() obstacles until the next gather.
   void gather(double now);
-  // True radii, for clearances (min_surface_distance).
+  /// True radii, for clearances (min_surface_distance).
   const Obstacle* obstacles() const { return current_.data(); }
-  // Radii + clearance_radius, for obstacle_coupling.
+  /// Radii + clearance_radius, for obstacle_coupling.
   const Obstacle* field_obstacles() const { return field_.data(); }
   int gathered() const { return gathered_; }
 
@@ -78,15 +78,15 @@ class ObstacleSet {
 
  private:
   struct Entry {
-    Obstacle obstacle;  // at obstacle.position at `stamp`
+    Obstacle obstacle;  ///< at obstacle.position at `stamp`
     double stamp = 0.0;
     double lifetime = 0.0;
     int id = 0;
     bool permanent = false;
     bool active = false;
   };
-  int find_live(int id) const;  // its slot, -1 when no live obstacle has that id
-  int free_slot() const;        // the lowest, -1 when full
+  int find_live(int id) const;  ///< its slot, -1 when no live obstacle has that id
+  int free_slot() const;        ///< the lowest, -1 when full
 
   int dimension_;
   double clearance_radius_;

@@ -9,9 +9,9 @@
 
 namespace dmpfield {
 
-// A demonstration in D dimensions: T samples at strictly increasing times t (s), positions y,
-// velocities dy and accelerations ddy (T x D each). Empty dy/ddy mean "not given": DMP learning
-// then takes them by finite differences (differentiate()).
+/// A demonstration in D dimensions: T samples at strictly increasing times t (s), positions y,
+/// velocities dy and accelerations ddy (T x D each). Empty dy/ddy mean "not given": DMP learning
+/// then takes them by finite differences (differentiate()).
 struct Trajectory {
   Eigen::VectorXd t;
   Eigen::MatrixXd y;
@@ -22,13 +22,13 @@ struct Trajectory {
   int dimensions() const { return static_cast<int>(y.cols()); }
   double duration() const { return t[t.size() - 1] - t[0]; }
 
-  // Throws std::invalid_argument unless there are >= 3 samples, t strictly increases, every
-  // matrix has T rows and D >= 1 columns (dy, ddy may be empty) and every value is finite.
+  /// Throws std::invalid_argument unless there are >= 3 samples, t strictly increases, every
+  /// matrix has T rows and D >= 1 columns (dy, ddy may be empty) and every value is finite.
   void validate() const;
 };
 
-// An orientation demonstration: unit quaternions q at times t, with world-frame angular velocity
-// omega and its derivative domega (T x 3, rad/s and rad/s^2; empty = by finite differences).
+/// An orientation demonstration: unit quaternions q at times t, with world-frame angular velocity
+/// omega and its derivative domega (T x 3, rad/s and rad/s^2; empty = by finite differences).
 struct OrientationTrajectory {
   Eigen::VectorXd t;
   std::vector<Eigen::Quaterniond> q;
@@ -38,20 +38,20 @@ struct OrientationTrajectory {
   int size() const { return static_cast<int>(t.size()); }
   double duration() const { return t[t.size() - 1] - t[0]; }
 
-  // As Trajectory::validate(), and every quaternion is unit to 1e-5.
+  /// As Trajectory::validate(), and every quaternion is unit to 1e-5.
   void validate() const;
 };
 
-// Second-order finite differences on a possibly non-uniform grid (one-sided at the ends):
-// the derivative of each column of values (T x D) with respect to t.
+/// Second-order finite differences on a possibly non-uniform grid (one-sided at the ends):
+/// the derivative of each column of values (T x D) with respect to t.
 Eigen::MatrixXd differentiate(const Eigen::VectorXd& t, const Eigen::MatrixXd& values);
 
-// The demonstration with dy and ddy filled by finite differences where they are empty.
+/// The demonstration with dy and ddy filled by finite differences where they are empty.
 Trajectory with_derivatives(Trajectory demo);
 
-// The orientation demonstration normalised, made sign-continuous (q_j flipped when
-// q_j . q_{j-1} < 0) and with omega = 2 log(q_{j+1} conj(q_{j-1})) / (t_{j+1} - t_{j-1}) and its
-// derivative filled by finite differences where they are empty.
+/// The orientation demonstration normalised, made sign-continuous (q_j flipped when
+/// q_j . q_{j-1} < 0) and with omega = 2 log(q_{j+1} conj(q_{j-1})) / (t_{j+1} - t_{j-1}) and its
+/// derivative filled by finite differences where they are empty.
 OrientationTrajectory with_derivatives(OrientationTrajectory demo);
 
 }  // namespace dmpfield

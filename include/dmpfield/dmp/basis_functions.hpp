@@ -8,30 +8,30 @@
 
 namespace dmpfield {
 
-// psi_i(x) = exp(-h_i (x - c_i)^2), i = 1..N, with
-//   c_i = exp(-alpha_x (i - 1) / (N - 1))    (eq. 1.5: evenly spaced in time for tau = T)
-//   h_i = 1 / (c_{i+1} - c_i)^2, h_N = h_{N-1}   (eq. 1.6)
-// and the normalised activations phi_i(x) = psi_i(x) / sum_k psi_k(x) used by eq. 1.3.
-// The normalisation subtracts the largest exponent before exponentiating, so it stays 0/0-free
-// where every psi_i underflows (x below the last centre, t > tau).
+/// psi_i(x) = exp(-h_i (x - c_i)^2), i = 1..N, with
+///   c_i = exp(-alpha_x (i - 1) / (N - 1))    (eq. 1.5: evenly spaced in time for tau = T)
+///   h_i = 1 / (c_{i+1} - c_i)^2, h_N = h_{N-1}   (eq. 1.6)
+/// and the normalised activations phi_i(x) = psi_i(x) / sum_k psi_k(x) used by eq. 1.3.
+/// The normalisation subtracts the largest exponent before exponentiating, so it stays 0/0-free
+/// where every psi_i underflows (x below the last centre, t > tau).
 class BasisFunctions {
  public:
-  // Most activations that are not negligible at one phase; the widths make about 14 of them
-  // exceed 1e-17 of the largest, so this bound is never reached in practice.
+  /// Most activations that are not negligible at one phase; the widths make about 14 of them
+  /// exceed 1e-17 of the largest, so this bound is never reached in practice.
   static constexpr int kMaxActive = 64;
-  // Exponents this far below the largest (e^-40 = 4e-18) are dropped: below double precision.
+  /// Exponents this far below the largest (e^-40 = 4e-18) are dropped: below double precision.
   static constexpr double kExponentCutoff = 40.0;
 
-  // The activations that matter at one phase: phi_{first+k} = phi[k] for k < count; every other
-  // phi_i is below 4e-18 of the largest and taken as 0. Fixed storage: computing it allocates
-  // nothing.
+  /// The activations that matter at one phase: phi_{first+k} = phi[k] for k < count; every other
+  /// phi_i is below 4e-18 of the largest and taken as 0. Fixed storage: computing it allocates
+  /// nothing.
   struct Active {
     int first = 0;
     int count = 0;
     std::array<double, kMaxActive> phi{};
   };
 
-  // Throws std::invalid_argument when n_basis < 2 or alpha_x is not finite and > 0.
+  /// Throws std::invalid_argument when n_basis < 2 or alpha_x is not finite and > 0.
   BasisFunctions(int n_basis, double alpha_x);
 
   int size() const { return static_cast<int>(centers_.size()); }
@@ -39,13 +39,13 @@ class BasisFunctions {
   const Eigen::VectorXd& centers() const { return centers_; }  // c_i, decreasing from 1
   const Eigen::VectorXd& widths() const { return widths_; }    // h_i
 
-  // Unnormalised psi_i(x) (eq. 1.4).
+  /// Unnormalised psi_i(x) (eq. 1.4).
   double psi(int i, double x) const;
 
-  // Normalised activations at x, windowed around the nearest centre. No allocation.
+  /// Normalised activations at x, windowed around the nearest centre. No allocation.
   void activations(double x, Active& active) const;
 
-  // All N normalised activations at x into phi (size N). No allocation.
+  /// All N normalised activations at x into phi (size N). No allocation.
   void activations(double x, Eigen::Ref<Eigen::VectorXd> phi) const;
 
  private:

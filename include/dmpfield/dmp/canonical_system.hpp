@@ -9,9 +9,9 @@
 
 namespace dmpfield {
 
-// Advances the phase x by dt in parameters.substeps sub-steps of h = dt / substeps, calling
-// integrate(x, h) for the transformation systems at the start of each sub-step. The phase is
-// advanced exactly: x <- x exp(-alpha_x h / tau). Returns the new phase. No allocation.
+/// Advances the phase x by dt in parameters.substeps sub-steps of h = dt / substeps, calling
+/// integrate(x, h) for the transformation systems at the start of each sub-step. The phase is
+/// advanced exactly: x <- x exp(-alpha_x h / tau). Returns the new phase. No allocation.
 template <class Integrate>
 double advance_phase(const DmpParameters& parameters, double x, double dt, double tau,
                      Integrate&& integrate) {

@@ -16,18 +16,18 @@
 
 namespace dmpfield {
 
-// The learned model: constant after construction.
+/// The learned model: constant after construction.
 class DiscreteDmp {
  public:
-  // Learns from a demonstration (eq. 1.7-1.9) with tau = its duration T and g = its last sample:
-  //   f_target(t_j) = T^2 ddy_j - alpha_z (beta_z (g - y_j) - T dy_j)
-  // divided by (g - y0) per dimension for ForcingScaling::kGoalMinusStart (where it is nonzero).
-  // Missing derivatives come from finite differences. Throws std::invalid_argument on bad
-  // parameters or a bad demonstration (message names the value and the expected range).
+  /// Learns from a demonstration (eq. 1.7-1.9) with tau = its duration T and g = its last sample:
+  ///   f_target(t_j) = T^2 ddy_j - alpha_z (beta_z (g - y_j) - T dy_j)
+  /// divided by (g - y0) per dimension for ForcingScaling::kGoalMinusStart (where it is nonzero).
+  /// Missing derivatives come from finite differences. Throws std::invalid_argument on bad
+  /// parameters or a bad demonstration (message names the value and the expected range).
   DiscreteDmp(const DmpParameters& parameters, const Trajectory& demo);
 
-  // A model from known weights (N x D, e.g. from an earlier fit) and the demonstration's start,
-  // goal, start velocity (D values each) and duration T (s). Throws std::invalid_argument.
+  /// A model from known weights (N x D, e.g. from an earlier fit) and the demonstration's start,
+  /// goal, start velocity (D values each) and duration T (s). Throws std::invalid_argument.
   DiscreteDmp(const DmpParameters& parameters, const Eigen::MatrixXd& weights,
               const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
               const Eigen::VectorXd& start_velocity, double duration);
@@ -53,41 +53,41 @@ class DiscreteDmp {
   ForcingTerm forcing_;
 };
 
-// One rollout of a DiscreteDmp: the state (y, z, x, t), the goal, the start and tau, with every
-// buffer sized at construction. step() allocates nothing and never throws. The model must
-// outlive the rollout.
+/// One rollout of a DiscreteDmp: the state (y, z, x, t), the goal, the start and tau, with every
+/// buffer sized at construction. step() allocates nothing and never throws. The model must
+/// outlive the rollout.
 class DiscreteDmpRollout {
  public:
-  // Starts at the demonstration's start and goal with tau = time_scale * T and the start velocity
-  // of the demonstration divided by time_scale, so that the rollout follows its path.
-  // Throws std::invalid_argument when time_scale is not finite and > 0.
+  /// Starts at the demonstration's start and goal with tau = time_scale * T and the start velocity
+  /// of the demonstration divided by time_scale, so that the rollout follows its path.
+  /// Throws std::invalid_argument when time_scale is not finite and > 0.
   explicit DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale = 1.0);
 
-  // Restarts at phase 1, t = 0, from y0 with velocity dy0 (spatial scaling: a new start).
+  /// Restarts at phase 1, t = 0, from y0 with velocity dy0 (spatial scaling: a new start).
   Status reset(const Eigen::Ref<const Eigen::VectorXd>& y0,
                const Eigen::Ref<const Eigen::VectorXd>& dy0);
-  // Re-enters the motion at DMP time t (s, >= 0; phase x = exp(-alpha_x t / tau)) from y with
-  // velocity dy, keeping the goal, the start (and so the amplitude factor) and tau: a resume
-  // part-way, unlike reset(), which restarts the motion. kInvalidArgument (and no change) for a
-  // negative or non-finite t, wrong sizes or non-finite values.
+  /// Re-enters the motion at DMP time t (s, >= 0; phase x = exp(-alpha_x t / tau)) from y with
+  /// velocity dy, keeping the goal, the start (and so the amplitude factor) and tau: a resume
+  /// part-way, unlike reset(), which restarts the motion. kInvalidArgument (and no change) for a
+  /// negative or non-finite t, wrong sizes or non-finite values.
   Status resume(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
                 const Eigen::Ref<const Eigen::VectorXd>& dy);
-  // True when reset(y0, dy0) would succeed: D values each, every one finite.
+  /// True when reset(y0, dy0) would succeed: D values each, every one finite.
   bool valid_start(const Eigen::Ref<const Eigen::VectorXd>& y0,
                    const Eigen::Ref<const Eigen::VectorXd>& dy0) const;
-  // A new goal, also during a rollout (report 1.3); updates the amplitude factor.
+  /// A new goal, also during a rollout (report 1.3); updates the amplitude factor.
   Status set_goal(const Eigen::Ref<const Eigen::VectorXd>& goal);
-  // tau = time_scale * T from now on; the physical velocity dy/dt is kept.
+  /// tau = time_scale * T from now on; the physical velocity dy/dt is kept.
   Status set_time_scale(double time_scale);
 
-  // Advances by dt (s) in parameters().substeps semi-implicit Euler sub-steps, the coupling C
-  // (D values) held over the step, the phase advanced exactly. kInvalidArgument (and no change)
-  // when dt is not finite and > 0, or C has the wrong size or a non-finite value.
+  /// Advances by dt (s) in parameters().substeps semi-implicit Euler sub-steps, the coupling C
+  /// (D values) held over the step, the phase advanced exactly. kInvalidArgument (and no change)
+  /// when dt is not finite and > 0, or C has the wrong size or a non-finite value.
   Status step(double dt, const Eigen::Ref<const Eigen::VectorXd>& coupling);
   Status step(double dt);
 
-  // One sub-step of the transformation system at a given phase x, for DMPs that share a phase
-  // (PoseDmpRollout); does not advance this rollout's own phase. Preconditions as step().
+  /// One sub-step of the transformation system at a given phase x, for DMPs that share a phase
+  /// (PoseDmpRollout); does not advance this rollout's own phase. Preconditions as step().
   void integrate(double x, double h, const Eigen::Ref<const Eigen::VectorXd>& coupling);
 
   const DiscreteDmp& model() const { return dmp_; }
@@ -112,9 +112,9 @@ class DiscreteDmpRollout {
   double t_ = 0.0;
   Eigen::VectorXd y_, z_, dy_, ddy_;
   Eigen::VectorXd goal_, start_;
-  Eigen::VectorXd amplitude_;    // a: per-dimension factor on f
-  Eigen::VectorXd f_;            // scratch: f(x)
-  Eigen::VectorXd no_coupling_;  // zeros, for step(dt)
+  Eigen::VectorXd amplitude_;    ///< a: per-dimension factor on f
+  Eigen::VectorXd f_;            ///< scratch: f(x)
+  Eigen::VectorXd no_coupling_;  ///< zeros, for step(dt)
 };
 
 }  // namespace dmpfield

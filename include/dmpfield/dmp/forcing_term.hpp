@@ -9,14 +9,14 @@
 
 namespace dmpfield {
 
-// f(x) = gate(x) * x * sum_i w_i phi_i(x), one column of weights per dimension (eq. 1.3).
-// gate(x) = 1 unless ForcingGate::kAfterTau: then 1 for x >= x(tau) = e^-alpha_x, 0 for
-// x <= e^-alpha_x (1 + gate_window), and a quintic smoothstep in x between (C2 in time).
-// Constant after construction; evaluate() allocates nothing.
+/// f(x) = gate(x) * x * sum_i w_i phi_i(x), one column of weights per dimension (eq. 1.3).
+/// gate(x) = 1 unless ForcingGate::kAfterTau: then 1 for x >= x(tau) = e^-alpha_x, 0 for
+/// x <= e^-alpha_x (1 + gate_window), and a quintic smoothstep in x between (C2 in time).
+/// Constant after construction; evaluate() allocates nothing.
 class ForcingTerm {
  public:
-  // weights: N x D (N = basis.size()). Throws std::invalid_argument on a size mismatch or
-  // non-finite weight.
+  /// weights: N x D (N = basis.size()). Throws std::invalid_argument on a size mismatch or
+  /// non-finite weight.
   ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& weights, ForcingGate gate,
               double gate_window);
 
@@ -25,34 +25,34 @@ class ForcingTerm {
   const Eigen::MatrixXd& weights() const { return weights_; }
   ForcingGate gate_type() const { return gate_; }
 
-  // The gate factor in [0, 1] at phase x.
+  /// The gate factor in [0, 1] at phase x.
   double gate(double x) const;
 
-  // f(x) into f (D values). No allocation.
+  /// f(x) into f (D values). No allocation.
   void evaluate(double x, Eigen::Ref<Eigen::VectorXd> f) const;
 
  private:
   BasisFunctions basis_;
   Eigen::MatrixXd weights_;
   ForcingGate gate_;
-  double gate_open_;    // x(tau)
-  double gate_closed_;  // x((1 + gate_window) tau)
+  double gate_open_;    ///< x(tau)
+  double gate_closed_;  ///< x((1 + gate_window) tau)
 };
 
-// Weights W (N x D) with x_j * sum_i W(i, d) phi_i(x_j) ~= F(j, d) for the phases x (T samples) and
-// targets F (T x D): regularised least squares on the normal equations (one solve for every
-// column, eq. 1.8-1.9) or locally weighted regression (one basis function at a time).
-// `regularization` scales a ridge by the largest diagonal entry of Phi^T Phi.
+/// Weights W (N x D) with x_j * sum_i W(i, d) phi_i(x_j) ~= F(j, d) for the phases x (T samples) and
+/// targets F (T x D): regularised least squares on the normal equations (one solve for every
+/// column, eq. 1.8-1.9) or locally weighted regression (one basis function at a time).
+/// `regularization` scales a ridge by the largest diagonal entry of Phi^T Phi.
 Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::VectorXd& x,
                                     const Eigen::MatrixXd& F, Regression regression,
                                     double regularization);
 
-// The phases x_j = exp(-alpha_x (t_j - t_0) / T) of a demonstration's sample times t, T its
-// duration (tau = T while learning).
+/// The phases x_j = exp(-alpha_x (t_j - t_0) / T) of a demonstration's sample times t, T its
+/// duration (tau = T while learning).
 Eigen::VectorXd demonstration_phases(const Eigen::VectorXd& t, double alpha_x);
 
-// The forcing term of a DMP with these (validated) parameters fitted to the targets F (T x D)
-// at the phases x (eq. 1.8-1.9): basis, regression, gate.
+/// The forcing term of a DMP with these (validated) parameters fitted to the targets F (T x D)
+/// at the phases x (eq. 1.8-1.9): basis, regression, gate.
 ForcingTerm learn_forcing_term(const DmpParameters& parameters, const Eigen::VectorXd& x,
                                const Eigen::MatrixXd& F);
 

@@ -8,44 +8,44 @@
 
 namespace dmpfield {
 
-// Amplitude factor on the forcing term f (EQUATIONS.md, "Forcing term").
+/// Amplitude factor on the forcing term f (EQUATIONS.md, "Forcing term").
 enum class ForcingScaling {
-  kNone,            // the report's eq. 1.3: no factor
-  kGoalMinusStart,  // Ijspeert 2013: f scaled by (g - y0) / (g_demo - y0_demo) per dimension
+  kNone,            ///< the report's eq. 1.3: no factor
+  kGoalMinusStart,  ///< Ijspeert 2013: f scaled by (g - y0) / (g_demo - y0_demo) per dimension
 };
 
-// Gate on the forcing term after t = tau (EQUATIONS.md, "Forcing gate").
+/// Gate on the forcing term after t = tau (EQUATIONS.md, "Forcing gate").
 enum class ForcingGate {
-  kNone,      // the report's formulation: f(x) acts for all t
-  kAfterTau,  // f untouched for t <= tau, taken smoothly to 0 over gate_window * tau after it
+  kNone,      ///< the report's formulation: f(x) acts for all t
+  kAfterTau,  ///< f untouched for t <= tau, taken smoothly to 0 over gate_window * tau after it
 };
 
-// How the weights are fitted to the target forcing term (report 1.8-1.9).
+/// How the weights are fitted to the target forcing term (report 1.8-1.9).
 enum class Regression {
-  kLeastSquares,     // one regularised least-squares solve of Phi w = F for all dimensions
-  kLocallyWeighted,  // locally weighted regression, one basis function at a time
+  kLeastSquares,     ///< one regularised least-squares solve of Phi w = F for all dimensions
+  kLocallyWeighted,  ///< locally weighted regression, one basis function at a time
 };
 
-// The most Gaussian basis functions a DMP may have: learning solves an N x N system (8 MB at 1000).
+/// The most Gaussian basis functions a DMP may have: learning solves an N x N system (8 MB at 1000).
 inline constexpr int kMaxBasisFunctions = 1000;
 
 struct DmpParameters {
-  double alpha_z = 25.0;                                     // spring gain (1/s scaled by tau)
-  double beta_z = std::numeric_limits<double>::quiet_NaN();  // NaN: alpha_z / 4 (critical damping)
-  double alpha_x = 1.0;                                      // canonical decay, x(tau) = e^-alpha_x
-  int n_basis = 50;  // N in [2, kMaxBasisFunctions] Gaussians
+  double alpha_z = 25.0;                                     ///< spring gain (1/s scaled by tau)
+  double beta_z = std::numeric_limits<double>::quiet_NaN();  ///< NaN: alpha_z / 4 (critical damping)
+  double alpha_x = 1.0;                                      ///< canonical decay, x(tau) = e^-alpha_x
+  int n_basis = 50;  ///< N in [2, kMaxBasisFunctions] Gaussians
   ForcingScaling forcing_scaling = ForcingScaling::kNone;
   ForcingGate forcing_gate = ForcingGate::kNone;
-  double gate_window = 0.005;  // fraction of tau over which the gate closes, > 0
+  double gate_window = 0.005;  ///< fraction of tau over which the gate closes, > 0
   Regression regression = Regression::kLeastSquares;
   double regularization =
-      1e-9;          // ridge on the normal equations, relative to their largest diagonal
-  int substeps = 1;  // integration sub-steps per step(dt), >= 1
+      1e-9;          ///< ridge on the normal equations, relative to their largest diagonal
+  int substeps = 1;  ///< integration sub-steps per step(dt), >= 1
 
-  // beta_z as used: the configured value, or alpha_z / 4 when not set.
+  /// beta_z as used: the configured value, or alpha_z / 4 when not set.
   double beta() const;
 
-  // Throws std::invalid_argument naming the first bad parameter, its value and the valid range.
+  /// Throws std::invalid_argument naming the first bad parameter, its value and the valid range.
   void validate() const;
 };
 

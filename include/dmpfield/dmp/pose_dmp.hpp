@@ -12,8 +12,8 @@ namespace dmpfield {
 
 class PoseDmp {
  public:
-  // Learns both parts with the same parameters. The demonstrations must have 3 position dimensions
-  // and equal durations (to 1e-9 s); otherwise std::invalid_argument.
+  /// Learns both parts with the same parameters. The demonstrations must have 3 position dimensions
+  /// and equal durations (to 1e-9 s); otherwise std::invalid_argument.
   PoseDmp(const DmpParameters& parameters, const Trajectory& position_demo,
           const OrientationTrajectory& orientation_demo);
 
@@ -26,23 +26,23 @@ class PoseDmp {
   QuaternionDmp orientation_;
 };
 
-// One rollout of a PoseDmp: both transformation systems are integrated at this rollout's phase.
+/// One rollout of a PoseDmp: both transformation systems are integrated at this rollout's phase.
 class PoseDmpRollout {
  public:
   explicit PoseDmpRollout(const PoseDmp& dmp, double time_scale = 1.0);
 
   Status reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Quaterniond& q0,
                const Eigen::Vector3d& omega0);
-  // Re-enters both parts at DMP time t (s, >= 0) from the pose p0, q0 with velocities v0, omega0,
-  // keeping the goals (see DiscreteDmpRollout::resume); kInvalidArgument and no change when any
-  // value is bad.
+  /// Re-enters both parts at DMP time t (s, >= 0) from the pose p0, q0 with velocities v0, omega0,
+  /// keeping the goals (see DiscreteDmpRollout::resume); kInvalidArgument and no change when any
+  /// value is bad.
   Status resume(double t, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
                 const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
   Status set_goal(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
   Status set_time_scale(double time_scale);
 
-  // Advances both parts by dt; coupling_position (m/s^2 scaled as C in eq. 3.2) acts on the
-  // position DMP, coupling_orientation on the quaternion DMP.
+  /// Advances both parts by dt; coupling_position (m/s^2 scaled as C in eq. 3.2) acts on the
+  /// position DMP, coupling_orientation on the quaternion DMP.
   Status step(double dt, const Eigen::Vector3d& coupling_position = Eigen::Vector3d::Zero(),
               const Eigen::Vector3d& coupling_orientation = Eigen::Vector3d::Zero());
 

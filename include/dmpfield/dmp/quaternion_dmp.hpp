@@ -20,9 +20,9 @@ namespace dmpfield {
 
 class QuaternionDmp {
  public:
-  // Learns with tau = T and g = q_T (the demonstration normalised and made sign-continuous):
-  //   f_q,target = T^2 domega_j - alpha_z (beta_z 2 log(g * conj(q_j)) - T omega_j).
-  // Throws std::invalid_argument on bad parameters or demonstration.
+  /// Learns with tau = T and g = q_T (the demonstration normalised and made sign-continuous):
+  ///   f_q,target = T^2 domega_j - alpha_z (beta_z 2 log(g * conj(q_j)) - T omega_j).
+  /// Throws std::invalid_argument on bad parameters or demonstration.
   QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo);
 
   const DmpParameters& parameters() const { return parameters_; }
@@ -45,26 +45,26 @@ class QuaternionDmp {
   ForcingTerm forcing_;
 };
 
-// One rollout of a QuaternionDmp; step() allocates nothing and never throws.
+/// One rollout of a QuaternionDmp; step() allocates nothing and never throws.
 class QuaternionDmpRollout {
  public:
-  // As DiscreteDmpRollout: the start angular velocity is the demonstration's divided by time_scale.
+  /// As DiscreteDmpRollout: the start angular velocity is the demonstration's divided by time_scale.
   explicit QuaternionDmpRollout(const QuaternionDmp& dmp, double time_scale = 1.0);
 
-  // Restarts at phase 1 from q0 (normalised) with angular velocity omega0 (rad/s, world frame).
-  // kInvalidArgument for a non-finite value or |q0| not within 1e-5 of 1.
+  /// Restarts at phase 1 from q0 (normalised) with angular velocity omega0 (rad/s, world frame).
+  /// kInvalidArgument for a non-finite value or |q0| not within 1e-5 of 1.
   Status reset(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
-  // Re-enters the motion at DMP time t (s, >= 0) from q0 (normalised) with angular velocity
-  // omega0, keeping the goal and tau (see DiscreteDmpRollout::resume).
+  /// Re-enters the motion at DMP time t (s, >= 0) from q0 (normalised) with angular velocity
+  /// omega0, keeping the goal and tau (see DiscreteDmpRollout::resume).
   Status resume(double t, const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
-  // True when reset(q0, omega0) would succeed.
+  /// True when reset(q0, omega0) would succeed.
   bool valid_start(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) const;
   Status set_goal(const Eigen::Quaterniond& goal);
   Status set_time_scale(double time_scale);
 
-  // As DiscreteDmpRollout::step; the coupling is an angular acceleration term (3 values).
+  /// As DiscreteDmpRollout::step; the coupling is an angular acceleration term (3 values).
   Status step(double dt, const Eigen::Vector3d& coupling = Eigen::Vector3d::Zero());
-  // One sub-step at a shared phase x (see DiscreteDmpRollout::integrate).
+  /// One sub-step at a shared phase x (see DiscreteDmpRollout::integrate).
   void integrate(double x, double h, const Eigen::Vector3d& coupling);
 
   const QuaternionDmp& model() const { return dmp_; }

@@ -6,7 +6,7 @@ namespace dmpfield {
 
 enum class Status {
   kOk,
-  kInvalidArgument,  // a size mismatch or a non-finite or out-of-range value: nothing was changed
+  kInvalidArgument,  ///< a size mismatch or a non-finite or out-of-range value: nothing was changed
 };
 
 }  // namespace dmpfield
