@@ -1,5 +1,8 @@
-# The planner's control tick (DMP + obstacle coupling + resolved-rate control) and its
-# configuration. No LCM: the dmp-planner process wraps it.
+# The planner's control tick (DMP + obstacle coupling + resolved-rate control) on in-memory
+# settings, a learned DMP and a chain. No LCM, no YAML, no file reading: the configuration layer
+# (dmpfield_planner_config, src/config/) reads the experiment and the URDF, the dmp-planner
+# process wraps it.
+
 # The planner's states, generated from lcmtypes/planner_state_t.lcm (lcmtypes/state_codes.cmake):
 # a header-only target for the planner, the node and the monitor.
 include(${PROJECT_SOURCE_DIR}/lcmtypes/state_codes.cmake)
@@ -11,11 +14,11 @@ target_include_directories(dmpfield_planner_states INTERFACE
 target_compile_features(dmpfield_planner_states INTERFACE cxx_std_17)
 
 add_library(dmpfield_planner
-  planner_config.cpp
+  planner_dmp.cpp
   planner.cpp
   arm_avoidance.cpp
 )
 add_library(dmpfield::planner ALIAS dmpfield_planner)
 target_link_libraries(dmpfield_planner
-  PUBLIC dmpfield dmpfield_config dmpfield_kinematics dmpfield_planner_states
+  PUBLIC dmpfield dmpfield_kinematics dmpfield_planner_states
   PRIVATE dmpfield_warnings)
