@@ -24,9 +24,9 @@ enum class ObstacleUpdate {
   kRemoved,
   kUnknownId,  ///< remove of an id that no live obstacle has
   kFull,       ///< no free slot for a new id: nothing changed
-  kInvalid,    ///< the obstacle, its dimension, the lifetime or the time is invalid: nothing changed
-  kOverlaps,   ///< refused by a physics simulator: the sphere overlaps the arm (never from
-               // ObstacleSet)
+  kInvalid,   ///< the obstacle, its dimension, the lifetime or the time is invalid: nothing changed
+  kOverlaps,  ///< refused by a physics simulator: the sphere overlaps the arm (never from
+              ///< ObstacleSet)
 };
 
 const char* to_string(ObstacleUpdate update);

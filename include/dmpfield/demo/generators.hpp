@@ -19,8 +19,8 @@ Trajectory min_accel_trajectory(const Eigen::VectorXd& start, const Eigen::Vecto
                                 const Eigen::VectorXd& start_velocity,
                                 const Eigen::VectorXd& goal_velocity, double duration, double dt);
 
-/// y_d(t) = offset_d + amplitude_d sin(2 pi frequency_d t + phase_d) per dimension (frequency in Hz,
-/// phase in rad); the report's joint-space demonstration is amplitude 1, frequency 1 / (2 pi).
+/// y_d(t) = offset_d + amplitude_d sin(2 pi frequency_d t + phase_d) per dimension (frequency in
+/// Hz, phase in rad); the report's joint-space demonstration is amplitude 1, frequency 1 / (2 pi).
 Trajectory sine_trajectory(const Eigen::VectorXd& amplitude, const Eigen::VectorXd& frequency,
                            const Eigen::VectorXd& phase, const Eigen::VectorXd& offset,
                            double duration, double dt);

@@ -39,8 +39,8 @@ class ForcingTerm {
   double gate_closed_;  ///< x((1 + gate_window) tau)
 };
 
-/// Weights W (N x D) with x_j * sum_i W(i, d) phi_i(x_j) ~= F(j, d) for the phases x (T samples) and
-/// targets F (T x D): regularised least squares on the normal equations (one solve for every
+/// Weights W (N x D) with x_j * sum_i W(i, d) phi_i(x_j) ~= F(j, d) for the phases x (T samples)
+/// and targets F (T x D): regularised least squares on the normal equations (one solve for every
 /// column, eq. 1.8-1.9) or locally weighted regression (one basis function at a time).
 /// `regularization` scales a ridge by the largest diagonal entry of Phi^T Phi.
 Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::VectorXd& x,

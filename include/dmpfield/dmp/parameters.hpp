@@ -26,14 +26,16 @@ enum class Regression {
   kLocallyWeighted,  ///< locally weighted regression, one basis function at a time
 };
 
-/// The most Gaussian basis functions a DMP may have: learning solves an N x N system (8 MB at 1000).
+/// The most Gaussian basis functions a DMP may have: learning solves an N x N system (8 MB at
+/// 1000).
 inline constexpr int kMaxBasisFunctions = 1000;
 
 struct DmpParameters {
-  double alpha_z = 25.0;                                     ///< spring gain (1/s scaled by tau)
-  double beta_z = std::numeric_limits<double>::quiet_NaN();  ///< NaN: alpha_z / 4 (critical damping)
-  double alpha_x = 1.0;                                      ///< canonical decay, x(tau) = e^-alpha_x
-  int n_basis = 50;  ///< N in [2, kMaxBasisFunctions] Gaussians
+  double alpha_z = 25.0;  ///< spring gain (1/s scaled by tau)
+  double beta_z =
+      std::numeric_limits<double>::quiet_NaN();  ///< NaN: alpha_z / 4 (critical damping)
+  double alpha_x = 1.0;                          ///< canonical decay, x(tau) = e^-alpha_x
+  int n_basis = 50;                              ///< N in [2, kMaxBasisFunctions] Gaussians
   ForcingScaling forcing_scaling = ForcingScaling::kNone;
   ForcingGate forcing_gate = ForcingGate::kNone;
   double gate_window = 0.005;  ///< fraction of tau over which the gate closes, > 0

@@ -48,7 +48,8 @@ class QuaternionDmp {
 /// One rollout of a QuaternionDmp; step() allocates nothing and never throws.
 class QuaternionDmpRollout {
  public:
-  /// As DiscreteDmpRollout: the start angular velocity is the demonstration's divided by time_scale.
+  /// As DiscreteDmpRollout: the start angular velocity is the demonstration's divided by
+  /// time_scale.
   explicit QuaternionDmpRollout(const QuaternionDmp& dmp, double time_scale = 1.0);
 
   /// Restarts at phase 1 from q0 (normalised) with angular velocity omega0 (rad/s, world frame).
