@@ -12,7 +12,8 @@ if(NOT TARGET dmpfield_nodes_common)
 endif()
 
 dmpfield_add_test(nodes_checks tests/nodes/message_checks_test.cpp LIBS dmpfield::nodes_common)
-dmpfield_add_test(nodes_common tests/nodes/common_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(nodes_common tests/nodes/common_test.cpp
+                  LIBS dmpfield::nodes_common dmpfield::sim_config)
 dmpfield_add_test(message_auth tests/nodes/message_auth_test.cpp LIBS dmpfield::nodes_common)
 
 if(TARGET dmpfield_iiwa_sim)
