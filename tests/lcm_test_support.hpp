@@ -1,10 +1,11 @@
 // The test's own LCM endpoint, for the tests that run the nodes as real processes inside a private
 // network namespace (ctest starts each case under tools/netns-run) and talk LCM over its loopback
-// multicast with LCM's default URL: iiwa statuses and planner states in, commands and obstacles
-// out. Every status it receives is checked against the arm's limits (config/robots/iiwa14.urdf):
-// no joint past its position limit, no joint faster than its velocity limit; a status that breaks
-// one fails the test. The bus is one sender (common/sender.hpp): its commands and obstacles carry
-// its sender_id and a rising sequence. Link dmpfield::nodes_common, lcm and dmpfield::kinematics.
+// multicast with LCM's default URL: iiwa statuses and planner states in, commands, obstacles and
+// goals out. Every status it receives is checked against the arm's limits
+// (config/robots/iiwa14.urdf): no joint past its position limit, no joint faster than its velocity
+// limit; a status that breaks one fails the test. The bus is one sender (common/sender.hpp): its
+// commands, obstacles and goals carry its sender_id and a rising sequence. Link
+// dmpfield::nodes_common, lcm and dmpfield::kinematics.
 #pragma once
 
 #include <algorithm>
@@ -23,6 +24,7 @@
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner_goal_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
 #include "nodes/process.hpp"
 #include "test_support.hpp"
@@ -134,6 +136,16 @@ class LcmTestBus {
     msg.joint_velocity = v;
     msg.status_utime = status_utime;
     command(msg);
+  }
+
+  // A PLANNER_GOAL at position (m, world), without orientation.
+  void goal(const std::array<double, 3>& position) {
+    planner_goal_t msg{};
+    for (int i = 0; i < 3; ++i) msg.position[i] = position[i];
+    msg.orientation[0] = 1.0;
+    msg.has_orientation = false;
+    stamp_.stamp(msg);
+    assert_int_equal(lcm_.publish("PLANNER_GOAL", &msg), 0);
   }
 
   void obstacles(const std::vector<obstacle_t>& entries) {

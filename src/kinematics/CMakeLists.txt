@@ -10,6 +10,7 @@ add_library(dmpfield_kinematics
   damped_pinv.cpp
   inverse_kinematics.cpp
   link_capsule.cpp
+  arm_overlap.cpp
 )
 add_library(dmpfield::kinematics ALIAS dmpfield_kinematics)
 target_include_directories(dmpfield_kinematics

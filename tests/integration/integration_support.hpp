@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -172,10 +173,28 @@ struct LaunchResult {
   FlatJson summary;  // launch's last line
 };
 
+// The run folder of the latest start_launch: each process's stdout and stderr in <name>.log
+// (dmp-planner.log, iiwa-sim.log, ...).
+inline std::string& last_run_dir() {
+  static std::string dir;
+  return dir;
+}
+
+// A predicate for LcmTestBus::wait_until: true once the file at path holds `text`; reads it at
+// most every 50 ms (wait_until asks after every message).
+inline std::function<bool()> file_contains(const std::string& path, const std::string& text) {
+  return [path, text, next = 0.0]() mutable {
+    if (wall_seconds() < next) return false;
+    next = wall_seconds() + 0.05;
+    return read_text(path).find(text) != std::string::npos;
+  };
+}
+
 // Starts tools/launch CONFIG args... with a run folder under temp_dir().
 inline Script start_launch(const std::string& config, const std::vector<std::string>& args) {
   static int runs = 0;
-  setenv("DMPFIELD_RUN_DIR", (temp_dir() + "/run_" + std::to_string(++runs)).c_str(), 1);
+  last_run_dir() = temp_dir() + "/run_" + std::to_string(++runs);
+  setenv("DMPFIELD_RUN_DIR", last_run_dir().c_str(), 1);
   std::vector<std::string> all = {config};
   all.insert(all.end(), args.begin(), args.end());
   return Script(repo_path("tools/launch"), all);

@@ -13,7 +13,7 @@ endif()
 
 dmpfield_add_test(monitor tests/integration/monitor_test.cpp LIBS dmpfield::dmp_monitor)
 
-set(integration_processes iiwa-sim dmp-planner obstacle-send dmp-monitor)
+set(integration_processes iiwa-sim dmp-planner obstacle-send goal-send dmp-monitor)
 foreach(process ${integration_processes})
   if(NOT TARGET ${process})
     return()
@@ -33,12 +33,14 @@ dmpfield_add_test(integration_hostile tests/integration/hostile_obstacles_test.c
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_commander tests/integration/commander_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
+dmpfield_add_test(integration_messages tests/integration/hostile_messages_test.cpp
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 foreach(name integration_launch integration_loop integration_faults integration_drake
-             integration_arm integration_hostile integration_commander)
+             integration_arm integration_hostile integration_commander integration_messages)
   add_dependencies(test_${name} ${integration_processes})
   set_target_properties(test_${name} PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
-list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander)\\.")
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -1,9 +1,12 @@
 // The links' capsules read from the URDF's collision elements, and the capsule-sphere closest
 // points: distances against brute force, normals, degenerate cases.
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 
+#include "dmpfield/kinematics/arm_overlap.hpp"
+#include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "kinematics/fixtures.hpp"
 #include "test_support.hpp"
 
@@ -85,7 +88,33 @@ static void a_centre_on_the_axis_has_a_normal_across_it(void**) {
   ASSERT_NEAR((closest_point_on_segment(a, b, Eigen::Vector3d(3, 0, -7)) - a).norm(), 0.0, 0.0);
 }
 
+// The overlap rule's geometry: at q = 0 the iiwa stands upright, link 1's capsule (r 0.075) on
+// the z axis from z 0.1575 to 0.36. A sphere there overlaps it by the depth of its surfaces; one
+// that only touches the arm does not overlap; a far one or a non-finite one gives no overlap.
+static void arm_overlap_names_the_deepest_link(void**) {
+  const SerialChain chain = dmpfield::test::iiwa_chain();
+  dmpfield::ChainData data(chain);
+  dmpfield::forward_kinematics(chain, data, Eigen::VectorXd::Zero(chain.num_joints()));
+  const Eigen::Vector3d on_link_1 =
+      dmpfield::frame_pose(data, 1).translation() + Eigen::Vector3d(0.1, 0.0, 0.1);
+  const dmpfield::ArmOverlap inside = dmpfield::arm_overlap(chain, data, on_link_1, 0.05);
+  assert_true(inside.overlaps());
+  // The sphere's surface reaches 0.05 m toward the axis, the capsule's 0.075 m away from it.
+  ASSERT_NEAR(inside.depth, 0.05 + 0.075 - 0.1, 1e-12);
+  const std::string reason = dmpfield::describe(chain, inside);
+  assert_non_null(std::strstr(reason.c_str(), "overlaps iiwa_link_"));
+  assert_non_null(std::strstr(reason.c_str(), " by 0.025 m"));
+
+  assert_int_equal(inside.frame, 1);
+  // Just short of link 1's surface (and further from every other link): no overlap.
+  assert_false(dmpfield::arm_overlap(chain, data, on_link_1, 0.025 - 1e-9).overlaps());
+  assert_false(dmpfield::arm_overlap(chain, data, Eigen::Vector3d(2, 2, 2), 0.5).overlaps());
+  assert_false(dmpfield::arm_overlap(chain, data, Eigen::Vector3d(NAN, 0, 0.5), 0.5).overlaps());
+  assert_false(dmpfield::arm_overlap(chain, data, on_link_1, INFINITY).overlaps());
+}
+
 DMPFIELD_TEST_MAIN(cmocka_unit_test(iiwa_links_have_their_urdf_cylinders_as_capsules),
                    cmocka_unit_test(spheres_boxes_and_meshes),
                    cmocka_unit_test(capsule_sphere_distances_match_brute_force),
-                   cmocka_unit_test(a_centre_on_the_axis_has_a_normal_across_it))
+                   cmocka_unit_test(a_centre_on_the_axis_has_a_normal_across_it),
+                   cmocka_unit_test(arm_overlap_names_the_deepest_link))

@@ -7,6 +7,7 @@
 
 #include "common/command_line.hpp"
 #include "common/log_rate.hpp"
+#include "common/sender.hpp"
 #include "common/sim_config.hpp"
 #include "test_support.hpp"
 
@@ -113,6 +114,84 @@ void log_rate_first_then_every_thousandth(void**) {
   assert_true(dmpfield::nodes::should_log(2000));
 }
 
+// The rejection limiter: the first rejection of each kind from each sender is logged whatever
+// the counts, later ones only as should_log of the kind's count allows; the counts are exact and
+// the summary is due once per period, only when something was rejected since the last one.
+void rejection_log_keeps_the_first_of_each_kind_and_sender(void**) {
+  using dmpfield::nodes::RejectionLog;
+  static const char* const kNames[] = {"no free slot", "bad radius", "replayed"};
+  RejectionLog log(kNames, 3, 10.0);
+  // A flood from sender 7 of kind 0: the first five and every 1000th logged.
+  int logged = 0;
+  for (int k = 0; k < 9999; ++k) logged += log.count(0, 7) ? 1 : 0;
+  assert_int_equal(logged, 5 + 9);
+  // A legitimate sender's first rejection of the same kind, deep in the flood: logged; its
+  // second (count 10001) is not.
+  assert_true(log.count(0, 42));
+  assert_false(log.count(0, 42));
+  // Sender 0 (a message that did not decode) is a sender like any other.
+  assert_true(log.count(0, 0));
+  assert_false(log.count(0, 0));
+  // The first of another kind from the flooding sender: logged.
+  assert_true(log.count(1, 7));
+  // More senders than remembered: each new one is logged, the oldest forgotten.
+  for (int s = 1; s <= RejectionLog::kSenders; ++s) assert_true(log.count(2, 1000 + s));
+  assert_false(log.count(2, 1000 + RejectionLog::kSenders));     // count 17: remembered, suppressed
+  assert_false(log.count(2, 1001));                              // still remembered
+  assert_true(log.count(2, 1000 + RejectionLog::kSenders + 1));  // a 17th sender replaces 1001
+  assert_true(log.count(2, 1001));                               // forgotten: logged again
+  assert_int_equal(log.total(0), 9999 + 2 + 2);
+  assert_int_equal(log.total(1), 1);
+  assert_int_equal(log.total(2), RejectionLog::kSenders + 4);
+  assert_int_equal(log.total(), 10003 + 1 + 20);
+
+  char text[128];
+  assert_string_equal(log.summary(text, sizeof(text)),
+                      "10003 no free slot, 1 bad radius, 20 replayed");
+  // Cut at the buffer's size, NUL-terminated.
+  char small[12];
+  assert_string_equal(log.summary(small, sizeof(small)), "10003 no fr");
+
+  // Due at 10 s (not before), not again in the same period, not when nothing new was rejected.
+  assert_false(log.summary_due(9.9));
+  assert_true(log.summary_due(10.0));
+  assert_false(log.summary_due(15.0));
+  log.count(1, 7);
+  assert_false(log.summary_due(19.9));
+  assert_true(log.summary_due(20.0));
+  assert_false(log.summary_due(40.0));  // nothing rejected since
+  log.count(1, 8);
+  assert_true(log.summary_due(40.1));
+  assert_int_equal(log.total(1), 3);
+
+  RejectionLog none(kNames, 3);
+  assert_string_equal(none.summary(text, sizeof(text)), "none");
+  assert_false(none.summary_due(100.0));
+  expect_throw<std::invalid_argument>([] { RejectionLog(kNames, 0); }, {"kinds = 0"});
+}
+
+// SourceLock::check gives accept's verdict and changes nothing; commit follows the message. A
+// message refused after check (a status with a bad utime) leaves the followed sequence alone.
+void source_lock_check_changes_nothing(void**) {
+  using dmpfield::nodes::SourceLock;
+  using dmpfield::nodes::SourceVerdict;
+  SourceLock lock(0.05);
+  assert_int_equal(lock.accept(9, 1, 0.0), SourceVerdict::kAccepted);
+  assert_int_equal(lock.check(9, 1000000, 0.001), SourceVerdict::kAccepted);  // not committed
+  assert_int_equal(lock.last_sequence(), 1);
+  assert_int_equal(lock.accept(9, 2, 0.002), SourceVerdict::kAccepted);  // the real next one
+  assert_int_equal(lock.check(5, 1, 0.003), SourceVerdict::kOtherSender);
+  assert_int_equal(lock.check(9, 2, 0.003), SourceVerdict::kReplay);
+  assert_int_equal(lock.check(0, 3, 0.003), SourceVerdict::kNoSender);
+  // After release_after without an accepted message another sender is taken on, on commit.
+  assert_int_equal(lock.check(5, 1, 0.1), SourceVerdict::kAccepted);
+  assert_int_equal(lock.id(), 9);
+  lock.commit(5, 1, 0.1);
+  assert_int_equal(lock.id(), 5);
+  assert_int_equal(lock.last_sequence(), 1);
+  assert_int_equal(lock.accept(9, 3, 0.101), SourceVerdict::kOtherSender);
+}
+
 // YAML text as if read from config/test.yaml of the repository.
 SimConfig parse_config(const std::string& yaml) {
   return dmpfield::nodes::parse_sim_config(
@@ -210,6 +289,8 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(command_line_errors),
     cmocka_unit_test(lcm_url_providers),
     cmocka_unit_test(log_rate_first_then_every_thousandth),
+    cmocka_unit_test(rejection_log_keeps_the_first_of_each_kind_and_sender),
+    cmocka_unit_test(source_lock_check_changes_nothing),
     cmocka_unit_test(sim_config_defaults),
     cmocka_unit_test(sim_config_every_key),
     cmocka_unit_test(sim_config_errors_name_key_and_value),

@@ -4,6 +4,7 @@
 add_library(dmpfield_nodes_common STATIC
   async_log.cpp
   lcm_loop.cpp
+  log_rate.cpp
   message_checks.cpp
   obstacle_messages.cpp
   sender.cpp

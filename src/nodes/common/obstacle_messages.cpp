@@ -14,6 +14,26 @@ double gain_or(double value, double fallback) {
 
 }  // namespace
 
+const char* to_string(ObstacleRefusal refusal) {
+  switch (refusal) {
+    case ObstacleRefusal::kInvalid:
+      return "invalid OBSTACLES";
+    case ObstacleRefusal::kBounds:
+      return "obstacle out of bounds";
+    case ObstacleRefusal::kTime:
+      return "OBSTACLES too old or ahead";
+    case ObstacleRefusal::kFull:
+      return "no free slot";
+    case ObstacleRefusal::kOwner:
+      return "obstacle id of another sender";
+    case ObstacleRefusal::kOverlaps:
+      return "obstacle overlapping the arm";
+    case ObstacleRefusal::kCount:
+      break;
+  }
+  return "unknown";
+}
+
 std::int64_t unix_utime_now() {
   timespec now{};
   clock_gettime(CLOCK_REALTIME, &now);

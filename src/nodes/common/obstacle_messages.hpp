@@ -96,12 +96,27 @@ std::string refusal_text(const Table&, ObstacleUpdate result, long) {
 }
 }  // namespace detail
 
+// Why an OBSTACLES message or one of its entries was refused (the kinds of the nodes' rejection
+// logs, RejectionLog; kCount last).
+enum class ObstacleRefusal {
+  kInvalid,   // the message does not decode, or an entry's values are invalid (NaN, action, ...)
+  kBounds,    // radius, centre or speed outside ObstacleBounds
+  kTime,      // the message's utime is too old or too far ahead
+  kFull,      // no free slot in the table
+  kOwner,     // the id belongs to another sender
+  kOverlaps,  // the sphere overlaps the arm at its current pose (the overlap rule)
+  kCount
+};
+// "invalid OBSTACLES", "obstacle out of bounds", ...: the kinds' names for the log's summary.
+const char* to_string(ObstacleRefusal refusal);
+
 // Applies every valid entry within `bounds` of a decoded OBSTACLES message, in order, to `table`
 // at `now` (s, the table's clock). Table provides update(id, obstacle, lifetime, now) ->
 // ObstacleUpdate and remove(id) (ObstacleSet does), and may provide
-// refusal(ObstacleUpdate) -> string for the reason of a kInvalid or kOverlaps. reject(reason) is
-// called once per refused entry (or once for a stale message) with a callable returning the reason
-// text, so that text is only built when the caller logs it. Returns the number of entries applied.
+// refusal(ObstacleUpdate) -> string for the reason of a kInvalid or kOverlaps. reject(refusal,
+// reason) is called once per refused entry (or once for a stale message) with the kind of the
+// refusal and a callable returning the reason text, so that text is only built when the caller
+// logs it. Returns the number of entries applied.
 // Ownership: an entry naming an id that `owners` records for another sender than msg.sender_id is
 // refused ("id 1 belongs to sender ..."); REMOVE_ALL removes msg's sender's own obstacles only.
 template <class Table, class Reject>
@@ -111,18 +126,20 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
   double age = 0.0;
   const MessageCheck timing = obstacles_age(msg, receipt_utime, age);
   if (!timing.ok()) {
-    reject([&timing] { return describe(timing); });
+    reject(ObstacleRefusal::kTime, [&timing] { return describe(timing); });
     return 0;
   }
   int applied = 0;
   for (int i = 0; i < msg.num_obstacles; ++i) {
     const obstacle_t& entry = msg.obstacles[i];
     MessageCheck check = check_obstacle(entry);
+    ObstacleRefusal refusal = ObstacleRefusal::kInvalid;
     if (check.ok() && entry.action == obstacle_t::ADD_OR_UPDATE) {
       check = check_obstacle_bounds(entry, bounds);
+      refusal = ObstacleRefusal::kBounds;
     }
     if (!check.ok()) {
-      reject([&] { return entry_name(i, entry) + describe(check); });
+      reject(refusal, [&] { return entry_name(i, entry) + describe(check); });
       continue;
     }
     if (entry.action == obstacle_t::REMOVE_ALL) {
@@ -132,7 +149,7 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
     }
     const std::int64_t owner = owners.owner(entry.id, now);
     if (owner != 0 && owner != msg.sender_id) {
-      reject([&] {
+      reject(ObstacleRefusal::kOwner, [&] {
         return entry_name(i, entry) + "id " + std::to_string(entry.id) + " belongs to sender " +
                std::to_string(owner) + ", not to sender " + std::to_string(msg.sender_id);
       });
@@ -145,14 +162,16 @@ int apply_obstacles(const obstacles_t& msg, std::int64_t receipt_utime, double n
       const ObstacleUpdate result =
           table.update(entry.id, obstacle_from_entry(entry, defaults, age), entry.lifetime, now);
       if (result == ObstacleUpdate::kFull) {
-        reject([&] {
+        reject(ObstacleRefusal::kFull, [&] {
           return entry_name(i, entry) + "no free slot: at most " +
                  std::to_string(ObstacleSet::kCapacity) + " obstacles";
         });
         continue;
       }
       if (result == ObstacleUpdate::kInvalid || result == ObstacleUpdate::kOverlaps) {
-        reject([&] { return entry_name(i, entry) + detail::refusal_text(table, result, 0); });
+        reject(result == ObstacleUpdate::kOverlaps ? ObstacleRefusal::kOverlaps
+                                                   : ObstacleRefusal::kInvalid,
+               [&] { return entry_name(i, entry) + detail::refusal_text(table, result, 0); });
         continue;
       }
       owners.record(entry.id, msg.sender_id, entry.lifetime, now);

@@ -4,8 +4,6 @@
 
 #include <stdexcept>
 
-#include "common/log_rate.hpp"
-
 namespace dmpfield::nodes {
 
 std::int64_t draw_sender_id() {
@@ -36,36 +34,25 @@ std::string describe(SourceVerdict verdict, std::int64_t sender_id, std::int64_t
   return "unknown";
 }
 
-SourceVerdict SourceLock::accept(std::int64_t sender_id, std::int64_t sequence, double now) {
+SourceVerdict SourceLock::check(std::int64_t sender_id, std::int64_t sequence, double now) const {
   if (sender_id == 0) return SourceVerdict::kNoSender;
   if (sender_id != id_) {
-    if (live(now)) return SourceVerdict::kOtherSender;
-    id_ = sender_id;  // the first source, or a new one after the followed one went quiet
-  } else if (sequence <= sequence_) {
-    return SourceVerdict::kReplay;
+    // The first source, or a new one after the followed one went quiet, is taken on.
+    return live(now) ? SourceVerdict::kOtherSender : SourceVerdict::kAccepted;
   }
+  return sequence <= sequence_ ? SourceVerdict::kReplay : SourceVerdict::kAccepted;
+}
+
+void SourceLock::commit(std::int64_t sender_id, std::int64_t sequence, double now) {
+  if (sender_id != id_) id_ = sender_id;
   sequence_ = sequence;
   last_time_ = now;
-  return SourceVerdict::kAccepted;
 }
 
-bool RejectionLog::count(int kind, std::int64_t sender_id) {
-  const long long n = ++counts_[kind];
-  for (std::int64_t seen : seen_[kind]) {
-    if (seen == sender_id) return should_log(n);
-  }
-  seen_[kind][next_[kind]] = sender_id;
-  next_[kind] = (next_[kind] + 1) % kSenders;
-  return true;
-}
-
-bool RejectionLog::summary_due(double now) {
-  long long sum = 0;
-  for (long long c : counts_) sum += c;
-  if (sum == summarised_ || now - last_summary_ < kSummaryPeriod) return false;
-  summarised_ = sum;
-  last_summary_ = now;
-  return true;
+SourceVerdict SourceLock::accept(std::int64_t sender_id, std::int64_t sequence, double now) {
+  const SourceVerdict verdict = check(sender_id, sequence, now);
+  if (verdict == SourceVerdict::kAccepted) commit(sender_id, sequence, now);
+  return verdict;
 }
 
 }  // namespace dmpfield::nodes

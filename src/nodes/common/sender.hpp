@@ -51,8 +51,15 @@ class SourceLock {
  public:
   explicit SourceLock(double release_after) : release_after_(release_after) {}
 
-  // now: the receiver's clock (s). Accepting updates the followed source and its last sequence.
+  // now: the receiver's clock (s). Accepting updates the followed source and its last sequence
+  // (check, then commit when accepted).
   SourceVerdict accept(std::int64_t sender_id, std::int64_t sequence, double now);
+  // The verdict accept would give, changing nothing: a receiver with more checks to make (a
+  // status's utime) commits only a message it uses, so that a refused message with a forged,
+  // higher sequence cannot lock out the real sender's next ones.
+  SourceVerdict check(std::int64_t sender_id, std::int64_t sequence, double now) const;
+  // Follows sender_id from this message on. Precondition: check(...) gave kAccepted.
+  void commit(std::int64_t sender_id, std::int64_t sequence, double now);
 
   // True when a source is followed and sent an accepted message within release_after of now.
   bool live(double now) const { return id_ != 0 && now - last_time_ <= release_after_; }
@@ -65,30 +72,6 @@ class SourceLock {
   std::int64_t id_ = 0;
   std::int64_t sequence_ = 0;
   double last_time_ = 0.0;
-};
-
-// Per-kind, per-sender log limit for rejections: the first rejection of each kind from each
-// sender is logged, then nodes::should_log of the kind's count; summary() is due every period
-// seconds while anything was rejected since the last one. No allocation.
-class RejectionLog {
- public:
-  static constexpr int kKinds = 8;
-  static constexpr int kSenders = 16;  // distinct senders remembered per kind (then the oldest)
-  static constexpr double kSummaryPeriod = 10.0;  // s
-
-  // Counts a rejection of `kind` (0 .. kKinds - 1) from sender_id; true when it is to be logged.
-  bool count(int kind, std::int64_t sender_id);
-  long long total(int kind) const { return counts_[kind]; }
-  // True (once per period) when a summary line is due at now (s): something was rejected since
-  // the last one. counts_ of the kinds only: the caller's summary may add its other counters.
-  bool summary_due(double now);
-
- private:
-  long long counts_[kKinds] = {};
-  std::int64_t seen_[kKinds][kSenders] = {};
-  int next_[kKinds] = {};
-  long long summarised_ = 0;
-  double last_summary_ = 0.0;
 };
 
 }  // namespace dmpfield::nodes

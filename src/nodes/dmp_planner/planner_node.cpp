@@ -10,6 +10,7 @@
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
+#include "dmpfield/kinematics/arm_overlap.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 
@@ -57,9 +58,6 @@ GoalReach goal_reach(const SerialChain& chain) {
   return reach;
 }
 
-// Kinds of rejections for the per-sender log limit.
-enum RejectionKind { kSecondSource = 0, kReplay, kNoSender, kTimeJump };
-
 }  // namespace
 
 std::int8_t state_code(PlannerState state) {
@@ -95,6 +93,7 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
                        planner_.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
       q_tick_(Eigen::VectorXd::Zero(n_)),
       dq_tick_(Eigen::VectorXd::Zero(n_)),
+      overlap_data_(planner_.chain()),
       reach_(goal_reach(planner_.chain())) {
   command_.num_joints = n_;
   command_.joint_velocity.assign(n_, 0.0);
@@ -238,13 +237,13 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
                worst_period_error_ * 1e6, overruns_);
     worst_period_error_ = 0.0;
     worst_compute_ = 0.0;
+    if (goals_taken_ > goals_logged_) log_goals("latest of the goals taken", false);
     if (rejection_log_.summary_due(planner_.clock())) {
+      char counts[768];
       log_.print(stderr,
-                 "dmp-planner: rejected so far: %lld messages (%lld from a second IIWA_STATUS "
-                 "source, %lld replayed, %lld without a sender id, %lld utime jumps), %lld "
-                 "statuses ignored\n",
-                 rejected_, rejection_log_.total(kSecondSource), rejection_log_.total(kReplay),
-                 rejection_log_.total(kNoSender), rejection_log_.total(kTimeJump),
+                 "dmp-planner: t = %.1f s: rejected so far: %s (%lld messages rejected, %lld "
+                 "statuses ignored)\n",
+                 planner_.clock(), rejection_log_.summary(counts, sizeof(counts)), rejected_,
                  statuses_ignored_);
     }
   }
@@ -343,20 +342,12 @@ void PlannerNode::publish_obstacles(std::int64_t unix_utime) {
 }
 
 template <class Reason>
-void PlannerNode::reject_source(const char* channel, int kind, std::int64_t sender_id,
-                                Reason reason) {
-  ++rejected_;
+void PlannerNode::reject(const char* channel, int kind, std::int64_t sender_id, Reason reason) {
+  const long long count = kind == kStatusNotAfter ? ++statuses_ignored_ : ++rejected_;
   if (rejection_log_.count(kind, sender_id)) {
-    log_.print(stderr, "dmp-planner: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
-               channel, reason().c_str(), rejection_log_.total(kind), rejected_);
-  }
-}
-
-template <class Reason>
-void PlannerNode::reject(const char* channel, Reason reason) {
-  if (nodes::should_log(++rejected_)) {
-    log_.print(stderr, "dmp-planner: rejected %s: %s (%lld rejected so far)\n", channel,
-               reason().c_str(), rejected_);
+    log_.print(stderr, "dmp-planner: %s %s: %s (%lld of this kind, %lld %s so far)\n",
+               kind == kStatusNotAfter ? "ignored" : "rejected", channel, reason().c_str(),
+               rejection_log_.total(kind), count, kind == kStatusNotAfter ? "ignored" : "rejected");
   }
 }
 
@@ -366,18 +357,21 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
     return;
   }
   const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
+  const char* channel = link_.status_channel.c_str();
   if (!check.ok()) {
-    reject(link_.status_channel.c_str(),
-           [&] { return nodes::describe_received(check, data, size); });
+    reject(channel, kStatusInvalid, 0, [&] { return nodes::describe_received(check, data, size); });
     return;
   }
+  // The source is checked first and committed only once the status is used: a status refused
+  // for its utime (a forgery with the simulator's id and a higher sequence) leaves the followed
+  // sequence as it was.
   const nodes::SourceVerdict source =
-      status_source_.accept(status_.sender_id, status_.sequence, now);
+      status_source_.check(status_.sender_id, status_.sequence, now);
   if (source != nodes::SourceVerdict::kAccepted) {
     if (source == nodes::SourceVerdict::kOtherSender) {
       if (!second_source(now)) {
         std::snprintf(second_source_reason_, sizeof(second_source_reason_),
-                      "two sources of %s (ids %lld, %lld)", link_.status_channel.c_str(),
+                      "two sources of %s (ids %lld, %lld)", channel,
                       static_cast<long long>(status_source_.id()),
                       static_cast<long long>(status_.sender_id));
         log_.print(stderr, "dmp-planner: %s: holding until only one is heard for %g s\n",
@@ -385,34 +379,34 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
       }
       second_source_time_ = now;
     }
-    const int kind = source == nodes::SourceVerdict::kOtherSender ? kSecondSource
-                     : source == nodes::SourceVerdict::kReplay    ? kReplay
-                                                                  : kNoSender;
-    reject_source(link_.status_channel.c_str(), kind, status_.sender_id, [&] {
+    const int kind = source == nodes::SourceVerdict::kOtherSender ? kStatusSecondSource
+                     : source == nodes::SourceVerdict::kReplay    ? kStatusReplay
+                                                                  : kStatusNoSender;
+    reject(channel, kind, status_.sender_id, [&] {
       return nodes::describe(source, status_.sender_id, status_.sequence, status_source_.id(),
                              status_source_.last_sequence());
     });
     return;
   }
+  // After a hold any utime is taken: the simulator may have restarted, its clock from 0.
   const bool holding = planner_.output().state == PlannerState::kHolding;
   if (have_status_ && !holding && status_.utime > status_utime_ + kMaxStatusJump) {
-    reject_source(link_.status_channel.c_str(), kTimeJump, status_.sender_id,
-                  [] { return std::string("utime more than 1 s after the last status's"); });
+    reject(channel, kStatusTimeJump, status_.sender_id, [&] {
+      return "utime " + std::to_string(status_.utime) + " more than " +
+             std::to_string(kMaxStatusJump / 1000000) + " s after the last status's " +
+             std::to_string(status_utime_);
+    });
     return;
   }
-  // Older than (or as old as) the last status used: stale, reordered or duplicated. After a
-  // hold any utime is taken: the simulator may have restarted, its clock from 0.
-  if (have_status_ && planner_.output().state != PlannerState::kHolding &&
-      status_.utime <= status_utime_) {
-    if (nodes::should_log(++statuses_ignored_)) {
-      log_.print(stderr,
-                 "dmp-planner: ignored %s with utime %lld, not after the last one's %lld (%lld "
-                 "ignored so far)\n",
-                 nodes::kIiwaStatusChannel, static_cast<long long>(status_.utime),
-                 static_cast<long long>(status_utime_), statuses_ignored_);
-    }
+  // Older than (or as old as) the last status used: stale, reordered or duplicated.
+  if (have_status_ && !holding && status_.utime <= status_utime_) {
+    reject(channel, kStatusNotAfter, status_.sender_id, [&] {
+      return "utime " + std::to_string(status_.utime) + " not after the last one's " +
+             std::to_string(status_utime_);
+    });
     return;
   }
+  status_source_.commit(status_.sender_id, status_.sequence, now);
   for (int j = 0; j < n_; ++j) {
     q_[j] = status_.joint_position_measured[j];
     dq_[j] = status_.joint_velocity_estimated[j];
@@ -426,7 +420,7 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
 void PlannerNode::handle_drake_status(const void* data, int size, double now) {
   const nodes::MessageCheck check = nodes::receive_drake_iiwa_status(data, size, n_, drake_status_);
   if (!check.ok()) {
-    reject(link_.status_channel.c_str(),
+    reject(link_.status_channel.c_str(), kStatusInvalid, 0,
            [&] { return nodes::describe_received(check, data, size); });
     return;
   }
@@ -434,13 +428,10 @@ void PlannerNode::handle_drake_status(const void* data, int size, double now) {
   // Not after the last status used (reordered or duplicated): ignored, as with the dmpfield
   // protocol; after a gap any utime is taken (a restarted driver).
   if (have_status_ && !gap && drake_status_.utime <= status_utime_) {
-    if (nodes::should_log(++statuses_ignored_)) {
-      log_.print(stderr,
-                 "dmp-planner: ignored %s with utime %lld, not after the last one's %lld (%lld "
-                 "ignored so far)\n",
-                 link_.status_channel.c_str(), static_cast<long long>(drake_status_.utime),
-                 static_cast<long long>(status_utime_), statuses_ignored_);
-    }
+    reject(link_.status_channel.c_str(), kStatusNotAfter, 0, [&] {
+      return "utime " + std::to_string(drake_status_.utime) + " not after the last one's " +
+             std::to_string(status_utime_);
+    });
     return;
   }
   for (int j = 0; j < n_; ++j) {
@@ -489,27 +480,53 @@ void PlannerNode::drake_tick(double period_error) {
   report(planner_.output(), compute, period_error);
 }
 
+// The planner's obstacles as the table apply_obstacles updates, with the overlap rule of the
+// simulator (arm_overlap.hpp) at the latest measured pose: a sphere overlapping a link is
+// refused (kOverlaps). Before the first status the pose is unknown and nothing is refused.
+struct PlannerNode::ObstacleTable {
+  PlannerNode& node;
+  ObstacleUpdate update(int id, const Obstacle& obstacle, double lifetime, double now) {
+    if (node.have_status_ && obstacle.position.size() == 3) {
+      forward_kinematics(node.planner_.chain(), node.overlap_data_, node.q_);
+      node.overlap_ = arm_overlap(node.planner_.chain(), node.overlap_data_, obstacle.position,
+                                  obstacle.radius);
+      if (node.overlap_.overlaps()) return ObstacleUpdate::kOverlaps;
+    }
+    return node.planner_.obstacles().update(id, obstacle, lifetime, now);
+  }
+  void remove(int id) { node.planner_.obstacles().remove(id); }
+  std::string refusal(ObstacleUpdate update) const {
+    if (update != ObstacleUpdate::kOverlaps) return to_string(update);
+    return describe(node.planner_.chain(), node.overlap_);
+  }
+};
+
 void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix_utime) {
   const nodes::MessageCheck framing = nodes::receive_obstacles(data, size, obstacles_);
   if (!framing.ok()) {
-    reject(nodes::kObstaclesChannel, [&framing] { return nodes::describe(framing); });
+    reject(nodes::kObstaclesChannel, obstacle_kind(nodes::ObstacleRefusal::kInvalid), 0,
+           [&framing] { return nodes::describe(framing); });
     return;
   }
-  nodes::apply_obstacles(obstacles_, unix_utime, planner_.clock(), planner_.obstacle_defaults(),
-                         nodes::ObstacleBounds{}, planner_.obstacles(), owners_,
-                         [this](auto reason) { reject(nodes::kObstaclesChannel, reason); });
+  ObstacleTable table{*this};
+  nodes::apply_obstacles(
+      obstacles_, unix_utime, planner_.clock(), planner_.obstacle_defaults(), bounds_, table,
+      owners_, [this](nodes::ObstacleRefusal refusal, auto reason) {
+        reject(nodes::kObstaclesChannel, obstacle_kind(refusal), obstacles_.sender_id, reason);
+      });
 }
 
 void PlannerNode::handle_goal(const void* data, int size) {
+  const char* channel = nodes::kPlannerGoalChannel;
   const nodes::MessageCheck check = nodes::receive_planner_goal(data, size, goal_);
   if (!check.ok()) {
-    reject(nodes::kPlannerGoalChannel, [&check] { return nodes::describe(check); });
+    reject(channel, kGoalInvalid, 0, [&check] { return nodes::describe(check); });
     return;
   }
   const Eigen::Vector3d position(goal_.position[0], goal_.position[1], goal_.position[2]);
   const double from_shoulder = (position - reach_.shoulder).norm();
   if (from_shoulder > reach_.radius) {
-    reject(nodes::kPlannerGoalChannel, [&] {
+    reject(channel, kGoalReach, goal_.sender_id, [&] {
       char text[160];
       std::snprintf(text, sizeof(text),
                     "position [%g, %g, %g] is %.3f m from the shoulder, beyond the arm's reach "
@@ -519,13 +536,15 @@ void PlannerNode::handle_goal(const void* data, int size) {
     });
     return;
   }
-  const nodes::ObstacleBounds box;  // the one workspace box of the nodes
   for (int i = 0; i < 3; ++i) {
-    if (position[i] < box.workspace_min[i] || position[i] > box.workspace_max[i]) {
-      reject(nodes::kPlannerGoalChannel, [&] {
-        return "position[" + std::to_string(i) + "] = " + std::to_string(position[i]) +
-               ": outside the workspace box [" + std::to_string(box.workspace_min[i]) + ", " +
-               std::to_string(box.workspace_max[i]) + "]";
+    if (position[i] < goal_box_min_[i] || position[i] > goal_box_max_[i]) {
+      reject(channel, kGoalWorkspace, goal_.sender_id, [&] {
+        char text[160];
+        std::snprintf(text, sizeof(text),
+                      "position[%d] = %g: outside the goal workspace [%g, %g] "
+                      "(planner.goal_workspace)",
+                      i, position[i], goal_box_min_[i], goal_box_max_[i]);
+        return std::string(text);
       });
       return;
     }
@@ -537,12 +556,28 @@ void PlannerNode::handle_goal(const void* data, int size) {
                       .normalized();
   }
   if (planner_.set_goal(position, orientation) != Status::kOk) {
-    reject(nodes::kPlannerGoalChannel,
+    reject(channel, kGoalMode, goal_.sender_id,
            [] { return std::string("the planner's mode does not take this goal"); });
     return;
   }
-  log_.print(stdout, "dmp-planner: t = %.3f s: new goal [%.4f, %.4f, %.4f]%s\n", planner_.clock(),
-             position.x(), position.y(), position.z(), orientation ? " with orientation" : "");
+  // Rapid goal changes are all taken at once; the log names a goal after a quiet second, and
+  // the goals taken since in the next progress line (report, once a second).
+  ++goals_taken_;
+  latest_goal_ = position;
+  if (last_goal_line_ < 0.0 || planner_.clock() - last_goal_line_ >= kGoalLinePeriod) {
+    log_goals("new goal", orientation.has_value());
+  }
+}
+
+void PlannerNode::log_goals(const char* what, bool with_orientation) {
+  last_goal_line_ = planner_.clock();
+  log_.print(stdout,
+             "dmp-planner: t = %.3f s: %s [%.4f, %.4f, %.4f]%s (goals taken: %lld, %lld since the "
+             "last line)\n",
+             planner_.clock(), what, latest_goal_.x(), latest_goal_.y(), latest_goal_.z(),
+             with_orientation ? " with orientation" : "", goals_taken_,
+             goals_taken_ - goals_logged_);
+  goals_logged_ = goals_taken_;
 }
 
 }  // namespace dmpfield::planner_node

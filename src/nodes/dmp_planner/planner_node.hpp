@@ -38,11 +38,15 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
+#include "common/log_rate.hpp"
 #include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
+#include "dmp_planner/planner_rejections.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/kinematics/arm_overlap.hpp"
+#include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "dmpfield/planner_goal_t.hpp"
@@ -143,18 +147,20 @@ class PlannerNode {
  private:
   template <class Message>
   void publish(const char* channel, const Message& message, std::vector<std::uint8_t>& buffer);
+  // A refused message of `kind` (planner_rejections.hpp) from sender_id (0: unknown): counted in
+  // messages_rejected (kStatusNotAfter: statuses_ignored), logged as rejection_log_ allows.
+  // reason() gives the text; it is only called (and allocates) when the line is logged.
   template <class Reason>
-  void reject(const char* channel, Reason reason);
+  void reject(const char* channel, int kind, std::int64_t sender_id, Reason reason);
+  struct ObstacleTable;
+  // "new goal [x, y, z] (goals taken: N, K since the last line)" for the latest goal taken.
+  void log_goals(const char* what, bool with_orientation);
   void report(const PlannerOutput& out, double compute, double period_error);
   void handle_drake_status(const void* data, int size, double now);
   void drake_tick(double period_error);
   bool status_stale(double now) const;
   bool second_source(double now) const;
   void hold(double now, double period_error, const char* reason);
-  // A valid message refused for its sender (SourceLock) or its utime: counted in
-  // messages_rejected, the first of each kind and sender logged.
-  template <class Reason>
-  void reject_source(const char* channel, int kind, std::int64_t sender_id, Reason reason);
 
   nodes::AsyncLog& log_;
   Planner planner_;
@@ -179,7 +185,7 @@ class PlannerNode {
   double second_source_time_ = -1.0;
   char second_source_reason_[96] = "";
   nodes::SenderStamp stamp_;  // IIWA_COMMAND and PLANNER_OBSTACLES
-  nodes::RejectionLog rejection_log_;
+  nodes::RejectionLog rejection_log_{kRejectionNames, kRejectionKinds};
 
   iiwa_status_t status_{};
   obstacles_t obstacles_{};
@@ -202,7 +208,18 @@ class PlannerNode {
   long long drake_limited_ = 0;  // commands with a joint limited by DrakeCommander::finish
   long long drake_restarts_ = 0;
 
-  const GoalReach reach_;  // PLANNER_GOAL positions farther from the shoulder are refused
+  ChainData overlap_data_;  // the overlap rule's kinematics at the measured pose
+  ArmOverlap overlap_;      // of the latest obstacle refused by it
+  const GoalReach reach_;   // PLANNER_GOAL positions farther from the shoulder are refused
+  // What live obstacles and goals must lie in.
+  const nodes::ObstacleBounds bounds_;
+  const Eigen::Vector3d goal_box_min_ = nodes::ObstacleBounds{}.workspace_min;
+  const Eigen::Vector3d goal_box_max_ = nodes::ObstacleBounds{}.workspace_max;
+  static constexpr double kGoalLinePeriod = 1.0;  // s of the planner's clock between goal lines
+  long long goals_taken_ = 0;
+  long long goals_logged_ = 0;  // goals_taken_ at the last goal line
+  double last_goal_line_ = -1.0;
+  Eigen::Vector3d latest_goal_ = Eigen::Vector3d::Zero();
 
   long long commands_sent_ = 0;
   long long overruns_ = 0;

@@ -290,23 +290,14 @@ ObstacleUpdate ArmSimulator::add_or_update_obstacle(int id, const Obstacle& obst
                                                     double lifetime, double now) {
   if (obstacle.position.size() == 3 && obstacle.position.allFinite() &&
       std::isfinite(obstacle.radius)) {
-    // The overlap rule, on the capsules at the measured pose (chain_data_ holds that pose's
-    // kinematics only after update_clearances with obstacles: compute it here).
+    // The overlap rule (arm_overlap.hpp, shared with the planner), on the capsules at the
+    // measured pose (chain_data_ holds that pose's kinematics only after update_clearances with
+    // obstacles: compute it here).
     forward_kinematics(model_.chain, chain_data_, state_.q);
-    const Eigen::Vector3d p_WO = obstacle.position;
-    double deepest = 0.0;
-    for (const LinkCapsule& capsule : model_.chain.capsules()) {
-      const Eigen::Isometry3d& X_WL = frame_pose(chain_data_, capsule.frame);
-      const double distance = capsule_sphere_contact(X_WL * capsule.a, X_WL * capsule.b,
-                                                     capsule.radius, p_WO, obstacle.radius)
-                                  .distance;
-      if (distance < deepest) {
-        deepest = distance;
-        overlap_frame_ = capsule.frame;
-      }
-    }
-    if (deepest < 0.0) {
-      overlap_depth_ = -deepest;
+    const ArmOverlap overlap =
+        arm_overlap(model_.chain, chain_data_, obstacle.position, obstacle.radius);
+    if (overlap.overlaps()) {
+      overlap_ = overlap;
       return ObstacleUpdate::kOverlaps;
     }
   }
@@ -317,8 +308,7 @@ ObstacleUpdate ArmSimulator::add_or_update_obstacle(int id, const Obstacle& obst
 
 std::string ArmSimulator::refusal(ObstacleUpdate update) const {
   if (update != ObstacleUpdate::kOverlaps) return to_string(update);
-  return "overlaps " + model_.chain.frame_name(overlap_frame_) + " by " + number(overlap_depth_) +
-         " m at the arm's current pose (a new obstacle must not start inside the arm)";
+  return describe(model_.chain, overlap_);
 }
 
 bool ArmSimulator::remove_obstacle(int id) {

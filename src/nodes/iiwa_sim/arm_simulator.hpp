@@ -64,6 +64,7 @@
 
 #include "common/sim_config.hpp"
 #include "dmpfield/coupling/obstacle_set.hpp"
+#include "dmpfield/kinematics/arm_overlap.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "iiwa_sim/arm_model.hpp"
 
@@ -208,8 +209,7 @@ class ArmSimulator {
   Eigen::VectorXd qd_bounded_;
   bool faulted_ = false;
   std::array<char, kMaxFaultLength + 1> fault_text_{};
-  int overlap_frame_ = 0;  // of the latest kOverlaps: the link's frame and the depth (m)
-  double overlap_depth_ = 0.0;
+  ArmOverlap overlap_;        // of the latest kOverlaps: the link's frame and the depth (m)
   double contact_erp_ = 0.0;  // ERP and CFM of a spring-damper contact (ODE manual, "Soft ERP")
   double contact_cfm_ = 0.0;
 };

@@ -30,6 +30,7 @@
 #include "iiwa_sim/arm_model.hpp"
 #include "iiwa_sim/arm_simulator.hpp"
 #include "iiwa_sim/drake_driver.hpp"
+#include "iiwa_sim/sim_rejections.hpp"
 
 namespace dmpfield::sim {
 namespace {
@@ -217,6 +218,11 @@ class SimNode {
           state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
           static_cast<long long>(state.contacts_total), commands_rejected_, state.num_obstacles,
           obstacles_rejected_, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
+      if (rejections_.summary_due(now())) {
+        char counts[512];
+        log_.print(stderr, "iiwa-sim: t = %.3f s: rejected so far: %s\n", state.sim_time,
+                   rejections_.summary(counts, sizeof(counts)));
+      }
     }
   }
 
@@ -265,35 +271,38 @@ class SimNode {
     return true;
   }
 
-  // reason() gives the log text; it is only called (and allocates) when the line is logged.
+  // A refused command of `kind` (sim_rejections.hpp) from sender_id (0: unknown): counted,
+  // logged as rejections_ allows. reason() gives the log text; it is only called (and
+  // allocates) when the line is logged.
   template <class Reason>
-  void reject_command(Reason reason) {
-    if (nodes::should_log(++commands_rejected_)) {
-      log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n",
-                 options_.command_channel.c_str(), reason().c_str(), commands_rejected_);
-    }
-  }
-
-  // A valid command from a sender that is not the commander, replayed, or without a sender id:
-  // counted with the invalid ones; the first of each kind and sender is logged, then as
-  // should_log allows.
-  void reject_source(nodes::SourceVerdict verdict) {
+  void reject_command(int kind, std::int64_t sender_id, Reason reason) {
     ++commands_rejected_;
-    if (source_log_.count(static_cast<int>(verdict), command_.sender_id)) {
+    if (rejections_.count(kind, sender_id)) {
       log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
-                 options_.command_channel.c_str(),
-                 nodes::describe(verdict, command_.sender_id, command_.sequence, commander_.id(),
-                                 commander_.last_sequence())
-                     .c_str(),
-                 source_log_.total(static_cast<int>(verdict)), commands_rejected_);
+                 options_.command_channel.c_str(), reason().c_str(), rejections_.total(kind),
+                 commands_rejected_);
     }
   }
 
+  // A valid command from a sender that is not the commander, replayed, or without a sender id.
+  void reject_source(nodes::SourceVerdict verdict) {
+    const int kind = verdict == nodes::SourceVerdict::kOtherSender ? kCommandOtherSender
+                     : verdict == nodes::SourceVerdict::kReplay    ? kCommandReplay
+                                                                   : kCommandNoSender;
+    reject_command(kind, command_.sender_id, [&] {
+      return nodes::describe(verdict, command_.sender_id, command_.sequence, commander_.id(),
+                             commander_.last_sequence());
+    });
+  }
+
   template <class Reason>
-  void reject_obstacle(Reason reason) {
-    if (nodes::should_log(++obstacles_rejected_)) {
-      log_.print(stderr, "iiwa-sim: rejected %s entry: %s (%lld rejected so far)\n",
-                 nodes::kObstaclesChannel, reason().c_str(), obstacles_rejected_);
+  void reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sender_id, Reason reason) {
+    ++obstacles_rejected_;
+    const int kind = obstacle_kind(refusal);
+    if (rejections_.count(kind, sender_id)) {
+      log_.print(
+          stderr, "iiwa-sim: rejected %s entry: %s (%lld of this kind, %lld rejected so far)\n",
+          nodes::kObstaclesChannel, reason().c_str(), rejections_.total(kind), obstacles_rejected_);
     }
   }
 
@@ -301,7 +310,7 @@ class SimNode {
     const nodes::MessageCheck check = nodes::receive_iiwa_command(
         buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
     if (!check.ok()) {
-      reject_command([&] {
+      reject_command(kCommandInvalid, 0, [&] {
         return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
       });
       return;
@@ -379,7 +388,7 @@ class SimNode {
     const nodes::MessageCheck check = nodes::receive_drake_iiwa_command(
         buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), drake_command_);
     if (!check.ok()) {
-      reject_command([&] {
+      reject_command(kCommandInvalid, 0, [&] {
         return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
       });
       return;
@@ -421,12 +430,15 @@ class SimNode {
     const nodes::MessageCheck framing =
         nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
     if (!framing.ok()) {
-      reject_obstacle([&framing] { return nodes::describe(framing); });
+      reject_obstacle(nodes::ObstacleRefusal::kInvalid, 0,
+                      [&framing] { return nodes::describe(framing); });
       return;
     }
     ObstacleTable table{*sim_};
-    nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, nodes::ObstacleBounds{}, table,
-                           owners_, [this](auto reason) { reject_obstacle(reason); });
+    nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, bounds_, table, owners_,
+                           [this](nodes::ObstacleRefusal refusal, auto reason) {
+                             reject_obstacle(refusal, obstacles_.sender_id, reason);
+                           });
   }
 
   // Every line logged while the node runs goes through log_: the step loop never blocks on a slow
@@ -446,7 +458,8 @@ class SimNode {
   nodes::SenderStamp stamp_;
   // The planner followed: released when no valid command came for the watchdog timeout.
   nodes::SourceLock commander_{config_.watchdog_timeout};
-  nodes::RejectionLog source_log_;
+  nodes::RejectionLog rejections_{kSimRejectionNames, kSimRejectionKinds};
+  const nodes::ObstacleBounds bounds_;  // what a live obstacle must lie in
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};

@@ -1,0 +1,37 @@
+#include "dmpfield/kinematics/arm_overlap.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "dmpfield/kinematics/forward_kinematics.hpp"
+#include "dmpfield/kinematics/link_capsule.hpp"
+
+namespace dmpfield {
+
+ArmOverlap arm_overlap(const SerialChain& chain, const ChainData& data,
+                       const Eigen::Vector3d& centre, double radius) {
+  ArmOverlap overlap;
+  if (!centre.allFinite() || !std::isfinite(radius)) return overlap;
+  double deepest = 0.0;
+  for (const LinkCapsule& capsule : chain.capsules()) {
+    const Eigen::Isometry3d& X_WL = frame_pose(data, capsule.frame);
+    const double distance =
+        capsule_sphere_contact(X_WL * capsule.a, X_WL * capsule.b, capsule.radius, centre, radius)
+            .distance;
+    if (distance < deepest) {
+      deepest = distance;
+      overlap.frame = capsule.frame;
+    }
+  }
+  overlap.depth = -deepest;
+  return overlap;
+}
+
+std::string describe(const SerialChain& chain, const ArmOverlap& overlap) {
+  char depth[32];
+  std::snprintf(depth, sizeof(depth), "%.3g", overlap.depth);
+  return "overlaps " + chain.frame_name(overlap.frame) + " by " + depth +
+         " m at the arm's current pose (a new obstacle must not start inside the arm)";
+}
+
+}  // namespace dmpfield

@@ -1,0 +1,38 @@
+// The kinds of messages iiwa-sim refuses, for its rejection log (common/log_rate.hpp): the first
+// refusal of each kind from each sender is logged, later ones at the usual rate, and a summary
+// line with the count of each kind every RejectionLog::kDefaultSummaryPeriod s of the
+// simulator's clock (sim time in lockstep) while anything was refused. Command kinds count in
+// IIWA_STATUS.commands_rejected, obstacle kinds in obstacles_rejected (each refused entry).
+#pragma once
+
+#include "common/obstacle_messages.hpp"
+
+namespace dmpfield::sim {
+
+enum SimRejection : int {
+  kCommandInvalid = 0,  // does not decode, wrong joint count, non-finite values
+  kCommandOtherSender,  // from another sender than the commander followed
+  kCommandReplay,       // sequence not above the commander's last
+  kCommandNoSender,     // sender_id 0
+  kObstaclesFirst,      // + ObstacleRefusal: the OBSTACLES kinds, in ObstacleRefusal's order
+  kSimRejectionKinds = kObstaclesFirst + static_cast<int>(nodes::ObstacleRefusal::kCount)
+};
+
+inline const char* const kSimRejectionNames[kSimRejectionKinds] = {
+    "invalid command",
+    "command from another sender",
+    "replayed command",
+    "command without a sender id",
+    nodes::to_string(nodes::ObstacleRefusal::kInvalid),
+    nodes::to_string(nodes::ObstacleRefusal::kBounds),
+    nodes::to_string(nodes::ObstacleRefusal::kTime),
+    nodes::to_string(nodes::ObstacleRefusal::kFull),
+    nodes::to_string(nodes::ObstacleRefusal::kOwner),
+    nodes::to_string(nodes::ObstacleRefusal::kOverlaps),
+};
+
+inline int obstacle_kind(nodes::ObstacleRefusal refusal) {
+  return kObstaclesFirst + static_cast<int>(refusal);
+}
+
+}  // namespace dmpfield::sim
