@@ -61,27 +61,15 @@ GoalReach goal_reach(const SerialChain& chain) {
 }  // namespace
 
 std::int8_t state_code(PlannerState state) {
-  switch (state) {
-    case PlannerState::kWaiting:
-      return planner_state_t::WAITING;
-    case PlannerState::kApproaching:
-      return planner_state_t::APPROACHING;
-    case PlannerState::kRunning:
-      return planner_state_t::RUNNING;
-    case PlannerState::kDone:
-      return planner_state_t::DONE;
-    case PlannerState::kFault:
-      return planner_state_t::FAULT;
-    case PlannerState::kHolding:
-      return planner_state_t::HOLDING;
-  }
-  return planner_state_t::FAULT;
+  // PlannerState is generated from planner_state_t's constants: its codes are theirs.
+  static_assert(static_cast<int>(PlannerState::kHolding) == planner_state_t::HOLDING);
+  return static_cast<std::int8_t>(state);
 }
 
 PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
                          const RobotLink& link)
     : log_(log),
-      planner_(config),
+      planner_(make_planner(config)),
       n_(planner_.chain().num_joints()),
       lcm_(lcm),
       link_(link),

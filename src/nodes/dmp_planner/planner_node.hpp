@@ -43,6 +43,7 @@
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
 #include "dmp_planner/planner_rejections.hpp"
+#include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/kinematics/arm_overlap.hpp"
