@@ -12,17 +12,19 @@
 // In both modes a status's utime is the sim time in microseconds, and a status is published at
 // start (sim time 0) and after every status_every_n_steps steps.
 //
-// Invalid messages are rejected, counted in the status and logged to stderr (the first 5, then
-// every 1000th); so are clamped commands. A status line goes to stdout every second of sim time.
+// Invalid messages are rejected, counted in the status and logged to stderr: the first of each
+// kind from each sender, then the first 5 and every 1000th of the kind, with a summary of the
+// counts every 10 s while anything was rejected (sim_rejections.hpp); clamped commands are logged
+// the first 5 times, then every 1000th. A status line goes to stdout every second of sim time.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "common/channels.hpp"
-#include "common/sim_config.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "iiwa_sim/sim_config.hpp"
 
 namespace dmpfield::sim {
 
@@ -51,6 +53,6 @@ std::vector<Obstacle> load_configured_obstacles(const std::string& path);
 
 // Runs until SIGINT or SIGTERM; returns the exit code 0. Throws ConfigError when the
 // URDF or initial_q do not fit (naming the file and the key), std::runtime_error when LCM fails.
-int run_sim_node(const nodes::SimConfig& config, const SimNodeOptions& options);
+int run_sim_node(const SimConfig& config, const SimNodeOptions& options);
 
 }  // namespace dmpfield::sim
