@@ -100,8 +100,10 @@ std::vector<double> parse_numbers(const std::string& flag, const std::string& te
   while (true) {
     const std::size_t comma = text.find(',', start);
     double value = 0.0;
-    if (!to_finite(text.substr(start, comma - start), value)) {
-      throw std::invalid_argument(flag + " '" + text + "': expected " + std::to_string(count) +
+    const std::string item = text.substr(start, comma - start);
+    if (!to_finite(item, value)) {
+      throw std::invalid_argument(flag + " '" + text + "': '" + item +
+                                  "' is not a finite number; expected " + std::to_string(count) +
                                   " finite numbers separated by commas");
     }
     values.push_back(value);

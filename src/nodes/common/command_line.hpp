@@ -39,7 +39,8 @@ class CommandLine {
 // Parses text as one finite number; throws naming flag and text when it is not.
 double parse_number(const std::string& flag, const std::string& text);
 
-// Parses "a,b,c,..." into exactly `count` finite numbers; throws naming flag and text.
+// Parses "a,b,c,..." into exactly `count` finite numbers; throws naming flag, text and the
+// entry that is not a number.
 std::vector<double> parse_numbers(const std::string& flag, const std::string& text, int count);
 
 // The one line a program prints on stderr for a bad command line, before it exits with code 2:

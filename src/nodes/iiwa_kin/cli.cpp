@@ -1,12 +1,10 @@
 #include "cli.hpp"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <map>
-#include <set>
-#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "common/command_line.hpp"
 #include "dmpfield/config/data_dir.hpp"
@@ -20,53 +18,51 @@ constexpr const char* kUsage =
     "       iiwa-kin ik --position x,y,z --orientation w,x,y,z [--seed q1,...,qN]"
     " [--frame NAME] [--urdf PATH] [--json]\n";
 
-struct CommandLine {
+// The subcommand (fk or ik) and its flags, on the shared parser (common/command_line.hpp).
+struct Invocation {
   std::string command;
-  std::map<std::string, std::string> values;
-  bool json = false;
+  nodes::CommandLine flags;
+  bool json() const { return flags.has("--json"); }
 };
 
-CommandLine parse_command_line(const std::vector<std::string>& args) {
+Invocation parse_command_line(const std::vector<std::string>& args) {
   if (args.empty()) throw UsageError("command: missing; expected fk or ik");
-  CommandLine line;
-  line.command = args[0];
-  std::set<std::string> allowed;
-  if (line.command == "fk") {
-    allowed = {"--q", "--frame", "--urdf"};
-  } else if (line.command == "ik") {
-    allowed = {"--position", "--orientation", "--seed", "--frame", "--urdf"};
+  const std::string& command = args[0];
+  std::vector<std::string> options;
+  if (command == "fk") {
+    options = {"--q", "--frame", "--urdf"};
+  } else if (command == "ik") {
+    options = {"--position", "--orientation", "--seed", "--frame", "--urdf"};
   } else {
-    throw UsageError("command: '" + line.command + "'; expected fk or ik");
+    throw UsageError("command: '" + command + "'; expected fk or ik");
   }
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& flag = args[i];
-    if (flag == "--json") {
-      line.json = true;
-    } else if (allowed.count(flag) == 0) {
-      std::string options;
-      for (const std::string& option : allowed) options += " " + option;
-      throw UsageError("flag '" + flag + "' is not an option of 'iiwa-kin " + line.command +
-                       "'; expected one of" + options + " --json");
-    } else if (i + 1 == args.size()) {
-      throw UsageError(flag + ": missing value");
-    } else {
-      line.values[flag] = args[++i];
-    }
+  // CommandLine reads argv[1..]: args[0], the command, stands in for the program name.
+  std::vector<const char*> argv;
+  for (const std::string& arg : args) argv.push_back(arg.c_str());
+  try {
+    return {command,
+            nodes::CommandLine(static_cast<int>(argv.size()), argv.data(), options, {"--json"})};
+  } catch (const std::invalid_argument& error) {
+    throw UsageError(error.what());
   }
-  return line;
 }
 
-const std::string& required(const CommandLine& line, const std::string& flag,
-                            const std::string& expected) {
-  const auto it = line.values.find(flag);
-  if (it == line.values.end()) throw UsageError(flag + ": missing; expected " + expected);
-  return it->second;
+std::string required(const Invocation& line, const std::string& flag, const std::string& expected) {
+  if (!line.flags.has(flag)) throw UsageError(flag + ": missing; expected " + expected);
+  return line.flags.text(flag, "");
 }
 
-std::string value_or(const CommandLine& line, const std::string& flag,
-                     const std::string& fallback) {
-  const auto it = line.values.find(flag);
-  return it == line.values.end() ? fallback : it->second;
+std::string value_or(const Invocation& line, const std::string& flag, const std::string& fallback) {
+  return line.flags.text(flag, fallback);
+}
+
+// nodes::parse_numbers, its errors as usage errors.
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value, int count) {
+  try {
+    return nodes::parse_numbers(flag, value, count);
+  } catch (const std::invalid_argument& error) {
+    throw UsageError(error.what());
+  }
 }
 
 int frame_of(const SerialChain& chain, const std::string& name) {
@@ -99,7 +95,7 @@ Eigen::Vector4d wxyz(const Eigen::Matrix3d& R) {
   return Eigen::Vector4d(quaternion.w(), quaternion.x(), quaternion.y(), quaternion.z());
 }
 
-int run_fk(const CommandLine& line, const SerialChain& chain, std::ostream& out) {
+int run_fk(const Invocation& line, const SerialChain& chain, std::ostream& out) {
   const std::vector<double> values =
       parse_numbers("--q", required(line, "--q", joint_count(chain)), chain.num_joints());
   const int frame = frame_of(chain, value_or(line, "--frame", "iiwa_link_ee"));
@@ -114,7 +110,7 @@ int run_fk(const CommandLine& line, const SerialChain& chain, std::ostream& out)
   const Eigen::Vector4d quaternion = wxyz(X_WF.linear());
   const Eigen::Matrix<double, Eigen::Dynamic, 6> J_row_major = J.transpose();
 
-  if (line.json) {
+  if (line.json()) {
     out << "{\"position\": ";
     print_numbers(out, p_WF.data(), 3);
     out << ", \"orientation_wxyz\": ";
@@ -140,20 +136,20 @@ int run_fk(const CommandLine& line, const SerialChain& chain, std::ostream& out)
   return kExitOk;
 }
 
-int run_ik(const CommandLine& line, const SerialChain& chain, std::ostream& out) {
+int run_ik(const Invocation& line, const SerialChain& chain, std::ostream& out) {
   const std::vector<double> position =
       parse_numbers("--position", required(line, "--position", "x,y,z (m)"), 3);
   const std::vector<double> orientation =
       parse_numbers("--orientation", required(line, "--orientation", "w,x,y,z"), 4);
   Eigen::Quaterniond quaternion(orientation[0], orientation[1], orientation[2], orientation[3]);
   if (!(quaternion.norm() > 1e-9)) {
-    throw UsageError("--orientation: '" + line.values.at("--orientation") +
+    throw UsageError("--orientation: '" + line.flags.text("--orientation", "") +
                      "'; expected a non-zero quaternion w,x,y,z");
   }
   Eigen::VectorXd q = Eigen::VectorXd::Zero(chain.num_joints());
-  if (line.values.count("--seed")) {
+  if (line.flags.has("--seed")) {
     const std::vector<double> seed =
-        parse_numbers("--seed", line.values.at("--seed"), chain.num_joints());
+        parse_numbers("--seed", line.flags.text("--seed", ""), chain.num_joints());
     q = Eigen::Map<const Eigen::VectorXd>(seed.data(), chain.num_joints());
   }
   const int frame = frame_of(chain, value_or(line, "--frame", "iiwa_link_ee"));
@@ -168,7 +164,7 @@ int run_ik(const CommandLine& line, const SerialChain& chain, std::ostream& out)
   char errors[96];
   std::snprintf(errors, sizeof(errors), "%.3g, \"orientation_error\": %.3g", result.position_error,
                 result.orientation_error);
-  if (line.json) {
+  if (line.json()) {
     out << "{\"q\": ";
     print_numbers(out, q.data(), chain.num_joints());
     out << ", \"position_error\": " << errors
@@ -188,28 +184,6 @@ int run_ik(const CommandLine& line, const SerialChain& chain, std::ostream& out)
 
 }  // namespace
 
-std::vector<double> parse_numbers(const std::string& flag, const std::string& value, int count) {
-  const std::string expected =
-      "; expected " + std::to_string(count) + " comma-separated finite numbers";
-  std::vector<double> numbers;
-  std::stringstream stream(value);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    char* end = nullptr;
-    errno = 0;
-    const double number = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || errno != 0 || !std::isfinite(number)) {
-      throw UsageError(flag + ": '" + value + "' has the bad number '" + item + "'" + expected);
-    }
-    numbers.push_back(number);
-  }
-  if (static_cast<int>(numbers.size()) != count || (!value.empty() && value.back() == ',')) {
-    throw UsageError(flag + ": '" + value + "' has " + std::to_string(numbers.size()) + " values" +
-                     expected);
-  }
-  return numbers;
-}
-
 std::string default_urdf_path() { return data_dir() + "/robots/iiwa14.urdf"; }
 
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -218,7 +192,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     return kExitOk;
   }
   try {
-    const CommandLine line = parse_command_line(args);
+    const Invocation line = parse_command_line(args);
     const SerialChain chain = SerialChain::from_urdf_file(
         value_or(line, "--urdf", default_urdf_path()), "iiwa_link_0", "iiwa_link_ee");
     return line.command == "fk" ? run_fk(line, chain, out) : run_ik(line, chain, out);

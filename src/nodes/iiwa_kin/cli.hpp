@@ -5,7 +5,8 @@
 // Units m and rad; quaternions scalar first [w, x, y, z], normalised on input, w >= 0 on output.
 // Default URDF: robots/iiwa14.urdf of the data folder (dmpfield/config/data_dir.hpp: the
 // repository's config/, or <prefix>/share/dmpfield when installed). Default frame: iiwa_link_ee;
-// default IK seed: q = 0.
+// default IK seed: q = 0. The flags are read by the programs' shared parser
+// (common/command_line.hpp): each at most once, --json anywhere after the command.
 #pragma once
 
 #include <ostream>
@@ -25,9 +26,6 @@ class UsageError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
-
-// Parses "a,b,c" into exactly `count` finite numbers; throws UsageError naming `flag`.
-std::vector<double> parse_numbers(const std::string& flag, const std::string& value, int count);
 
 // The URDF used without --urdf (see the file comment).
 std::string default_urdf_path();
