@@ -16,6 +16,10 @@ target_compile_features(dmpfield_planner_states INTERFACE cxx_std_17)
 add_library(dmpfield_planner
   planner_dmp.cpp
   planner.cpp
+  planner_task.cpp
+  cartesian_task.cpp
+  joint_task.cpp
+  approach_profile.cpp
   arm_avoidance.cpp
 )
 add_library(dmpfield::planner ALIAS dmpfield_planner)
