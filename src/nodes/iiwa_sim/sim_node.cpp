@@ -177,6 +177,11 @@ void SimNode::step() {
         state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
         static_cast<long long>(state.contacts_total), commands_rejected_, state.num_obstacles,
         obstacles_rejected_, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
+    if (rejections_.summary_due(now())) {
+      char counts[512];
+      log_.print(stderr, "iiwa-sim: t = %.3f s: rejected so far: %s\n", state.sim_time,
+                 rejections_.summary(counts, sizeof(counts)));
+    }
   }
 }
 

@@ -12,8 +12,10 @@
 // In both modes a status's utime is the sim time in microseconds, and a status is published at
 // start (sim time 0) and after every status_every_n_steps steps.
 //
-// Invalid messages are rejected, counted in the status and logged to stderr (the first 5, then
-// every 1000th); so are clamped commands. A status line goes to stdout every second of sim time.
+// Invalid messages are rejected, counted in the status and logged to stderr: the first of each
+// kind from each sender, then the first 5 and every 1000th of the kind, with a summary of the
+// counts every 10 s while anything was rejected (sim_rejections.hpp); clamped commands are logged
+// the first 5 times, then every 1000th. A status line goes to stdout every second of sim time.
 #pragma once
 
 #include <string>
