@@ -1,4 +1,6 @@
-# iiwa-sim configuration. Every key is optional except urdf; unknown keys are errors.
+# iiwa-sim configuration. Every key is optional except urdf; unknown keys are errors. The reference
+# of every key (type, unit, default, range) is config/README.md's `sim.yaml` table
+# (`iiwa-sim --print-schema`).
 # Paths are relative to this file's folder, else to the repository root.
 
 # Robot model: the chain base_link -> tip_link of this URDF.

@@ -1,7 +1,5 @@
 #include "dmpfield/config/obstacle_config.hpp"
 
-#include <stdexcept>
-
 namespace dmpfield {
 namespace {
 
@@ -52,12 +50,6 @@ const Schema<Obstacle>& obstacle_field_schema() {
 const Schema<Obstacle>& obstacle_schema() {
   static const Schema<Obstacle> schema = make_obstacle_schema();
   return schema;
-}
-
-void parse_field(const ConfigNode& map, const std::vector<std::string>& others,
-                 Obstacle& obstacle) {
-  if (!others.empty()) throw std::logic_error("parse_field: extra keys are no longer supported");
-  obstacle_field_schema().read(map, obstacle);
 }
 
 Obstacle parse_obstacle(const ConfigNode& entry, int dimensions) {

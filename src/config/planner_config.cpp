@@ -3,129 +3,135 @@
 #include <stdexcept>
 
 #include "dmpfield/config/data_dir.hpp"
-#include "dmpfield/config/key_table.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
+#include "dmpfield/config/schema.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 
 namespace dmpfield {
 namespace {
 
-using Key = KeyReader<PlannerSettings>;
-
-Obstacle parse_obstacle_defaults(const ConfigNode& section) {
-  Obstacle defaults;
-  defaults.position = FieldVector::Zero(3);
-  defaults.velocity = FieldVector::Zero(3);
-  parse_field(section, {}, defaults);
-  section.checked([&] { defaults.validate(); });
-  return defaults;
+Schema<Obstacle> make_obstacle_defaults_schema() {
+  Schema<Obstacle> s("planner.obstacle_defaults");
+  s.include(obstacle_field_schema());
+  s.validate(
+      [](const ConfigNode& section, Obstacle& o) { section.checked([&] { o.validate(); }); });
+  return s;
 }
 
-ArmAvoidanceSettings parse_arm_avoidance(const ConfigNode& section) {
-  ArmAvoidanceSettings a;
-  section.reject_unknown_keys({"enabled", "safety_distance", "influence_distance", "gain",
-                               "escalation_gain", "joint_weight"});
-  a.enabled = section.boolean("enabled", a.enabled);
-  a.safety_distance = section.number("safety_distance", a.safety_distance, Range::non_negative());
-  a.influence_distance =
-      section.number("influence_distance", a.influence_distance, Range::above(a.safety_distance));
-  a.gain = section.number("gain", a.gain, Range::positive());
-  a.escalation_gain = section.number("escalation_gain", a.escalation_gain, Range::at_least(a.gain));
-  a.joint_weight = section.number("joint_weight", a.joint_weight, Range::positive());
-  section.checked([&] { a.validate(); });
-  return a;
+const Schema<Obstacle>& obstacle_defaults_schema() {
+  static const Schema<Obstacle> schema = make_obstacle_defaults_schema();
+  return schema;
 }
 
-// The keys of the `planner` section (config/README.md documents each): the allowed-key check and
-// the parsing both come from this list.
-const Key kPlannerKeys[] = {
-    {"mode",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.mode = v.as_choice<ControlMode>({{"pose", ControlMode::kPose},
-                                          {"position", ControlMode::kPosition},
-                                          {"joint", ControlMode::kJoint}});
-     }},
-    {"start",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.start = v.as_choice<StartMode>(
-           {{"approach", StartMode::kApproach}, {"measured", StartMode::kMeasured}});
-     }},
-    {"rate", [](const ConfigNode& v,
-                PlannerSettings& s) { s.rate = v.as_number(Range::between(1.0, 10000.0)); }},
-    {"urdf",
-     [](const ConfigNode& v, PlannerSettings& s) { s.urdf = v.resolve_path(v.as_string()); }},
-    {"base_link", [](const ConfigNode& v, PlannerSettings& s) { s.base_link = v.as_string(); }},
-    {"frame", [](const ConfigNode& v, PlannerSettings& s) { s.frame = v.as_string(); }},
-    {"tool_offset",
-     [](const ConfigNode& v, PlannerSettings& s) { s.tool_offset = v.as_vector(3); }},
-    {"kp", [](const ConfigNode& v,
-              PlannerSettings& s) { s.kp = v.as_vector(6, "", Range::non_negative()); }},
-    {"kp_joint", [](const ConfigNode& v,
-                    PlannerSettings& s) { s.kp_joint = v.as_number(Range::non_negative()); }},
-    {"damping", [](const ConfigNode& v,
-                   PlannerSettings& s) { s.damping = v.as_number(Range::non_negative()); }},
-    {"null_space_gain",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.null_space_gain = v.as_number(Range::non_negative());
-     }},
-    {"velocity_limit_fraction",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.velocity_limit_fraction = v.as_number(Range::between(0.01, 1.0));
-     }},
-    {"joint_limit_margin",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.joint_limit_margin = v.as_number(Range::between(0.0, 0.5));
-     }},
-    {"start_configuration",
-     [](const ConfigNode& v, PlannerSettings& s) { s.start_configuration = v.as_vector(); }},
-    {"approach_speed_fraction",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.approach_speed_fraction = v.as_number(Range::between(0.01, 1.0));
-     }},
-    {"approach_tolerance",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.approach_tolerance = v.as_number(Range::positive());
-     }},
-    {"goal_tolerance_position",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.goal_tolerance_position = v.as_number(Range::positive());
-     }},
-    {"goal_tolerance_orientation",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.goal_tolerance_orientation = v.as_number(Range::positive());
-     }},
-    {"rest_tolerance",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.rest_tolerance = v.as_number(Range::positive());
-     }},
-    {"settle_time", [](const ConfigNode& v,
-                       PlannerSettings& s) { s.settle_time = v.as_number(Range::non_negative()); }},
-    {"timeout", [](const ConfigNode& v,
-                   PlannerSettings& s) { s.timeout = v.as_number(Range::non_negative()); }},
-    {"clearance_radius",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.clearance_radius = v.as_number(Range::non_negative());
-     }},
-    {"obstacle_defaults",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.obstacle_defaults = parse_obstacle_defaults(v);
-     }},
-    {"protocol",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.protocol = v.as_choice<RobotProtocol>(
-           {{"dmpfield", RobotProtocol::kDmpfield}, {"drake", RobotProtocol::kDrake}});
-     }},
-    {"arm_avoidance",
-     [](const ConfigNode& v, PlannerSettings& s) { s.arm_avoidance = parse_arm_avoidance(v); }},
-    {"status_timeout",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.status_timeout = v.as_number(Range::between(1e-3, 10.0));
-     }},
-    {"reentry_distance",
-     [](const ConfigNode& v, PlannerSettings& s) {
-       s.reentry_distance = v.as_number(Range::non_negative());
-     }},
-};
+Schema<ArmAvoidanceSettings> make_arm_avoidance_schema() {
+  using A = ArmAvoidanceSettings;
+  Schema<A> s("planner.arm_avoidance");
+  s.boolean("enabled", &A::enabled,
+            "switch the whole-arm avoidance on or off (the flange coupling is configured by the "
+            "obstacles' gains)");
+  s.number("safety_distance", &A::safety_distance, "m", Range::non_negative(),
+           "d_s: no link's capsule comes closer to an obstacle's surface; below it the link is "
+           "pushed away");
+  s.number("influence_distance", &A::influence_distance, "m", Range::any(),
+           "d_i: link–obstacle pairs further apart are ignored")
+      .bound([](const A& a) { return Range::above(a.safety_distance); }, "> `safety_distance`");
+  s.number("gain", &A::gain, "1/s", Range::positive(),
+           "velocity damper: a link may approach an obstacle at most at `gain` (d − d_s)");
+  s.number("escalation_gain", &A::escalation_gain, "1/s", Range::any(),
+           "below d_s the distance must grow at least at `escalation_gain` (d_s − d)")
+      .bound([](const A& a) { return Range::at_least(a.gain); }, ">= `gain`");
+  s.number("joint_weight", &A::joint_weight, "m²/rad²", Range::positive(),
+           "mu of the metric J^T J + mu I: how much a joint-velocity change costs against a "
+           "flange deviation");
+  s.validate([](const ConfigNode& section, A& a) { section.checked([&] { a.validate(); }); });
+  return s;
+}
+
+const Schema<ArmAvoidanceSettings>& arm_avoidance_schema() {
+  static const Schema<ArmAvoidanceSettings> schema = make_arm_avoidance_schema();
+  return schema;
+}
+
+Schema<PlannerSettings> make_planner_schema() {
+  using P = PlannerSettings;
+  Schema<P> s("planner");
+  s.choice("mode", &P::mode,
+           {{"pose", ControlMode::kPose},
+            {"position", ControlMode::kPosition},
+            {"joint", ControlMode::kJoint}},
+           "`pose`: 6-DOF DMP (3-D position + orientation in `demo`) and Cartesian velocity "
+           "control (report 2.9); `position`: 3-D position DMP, orientation left to the null "
+           "space; `joint`: one DMP dimension per joint, q_dot = y_dot + `kp_joint` (y − q) (no "
+           "obstacles)");
+  s.choice("start", &P::start,
+           {{"approach", StartMode::kApproach}, {"measured", StartMode::kMeasured}},
+           "`approach`: move in joint space to `start_configuration`, then run the demonstration "
+           "(unless the arm is part-way along it, see `reentry_distance`); `measured`: start the "
+           "DMP at once from the measured pose");
+  s.number("rate", &P::rate, "Hz", Range::between(1.0, 10000.0), "control ticks");
+  s.path("urdf", &P::urdf,
+         "the arm's URDF; read when the file is loaded, and an error (exit code 2) when it cannot "
+         "be read or does not hold the chain `base_link` → `frame`")
+      .absent("robots/iiwa14.urdf of the data folder", "robots/iiwa14.urdf")
+      .range_text("regular file, at most 16 MiB");
+  s.string("base_link", &P::base_link, "world frame of the chain");
+  s.string("frame", &P::frame, "control frame (the flange)");
+  s.list("tool_offset", &P::tool_offset, ListSize::of(3), "m, in `frame`", Range::any(),
+         "the controlled point");
+  s.list("kp", &P::kp, ListSize::of(6), "1/s", Range::non_negative(),
+         "position and orientation gains (report 2.9)");
+  s.number("kp_joint", &P::kp_joint, "1/s", Range::non_negative(), "joint-space tracking gain");
+  s.number("damping", &P::damping, "m, rad", Range::non_negative(),
+           "damping of the pseudo-inverse");
+  s.number("null_space_gain", &P::null_space_gain, "1/s", Range::non_negative(),
+           "joint-centring gain in the null space");
+  s.number("velocity_limit_fraction", &P::velocity_limit_fraction, "", Range::between(0.01, 1.0),
+           "commands are scaled to this share of the joint velocity limits");
+  s.number("joint_limit_margin", &P::joint_limit_margin, "rad", Range::between(0.0, 0.5),
+           "no command pushes closer to a joint limit");
+  s.list("start_configuration", &P::start_configuration, ListSize::any(), "rad", Range::any(),
+         "IK seed of the start pose and target of the approach")
+      .absent("the measured q", "[0, 0.5, 0, -1.2, 0, 0.8, 0]");
+  s.number("approach_speed_fraction", &P::approach_speed_fraction, "", Range::between(0.01, 1.0),
+           "peak approach speed, share of the velocity limits");
+  s.number("approach_tolerance", &P::approach_tolerance, "rad", Range::positive(),
+           "max joint error to start the DMP");
+  s.number("goal_tolerance_position", &P::goal_tolerance_position, "m", Range::positive(),
+           "distance of the control point to the goal counted as reached");
+  s.number("goal_tolerance_orientation", &P::goal_tolerance_orientation, "rad", Range::positive(),
+           "angle to the goal orientation counted as reached");
+  s.number("rest_tolerance", &P::rest_tolerance, "rad/s", Range::positive(),
+           "max joint speed counted as at rest");
+  s.number("settle_time", &P::settle_time, "s", Range::non_negative(),
+           "at the goal and at rest this long before done");
+  s.number("timeout", &P::timeout, "s", Range::non_negative(), "after the DMP start")
+      .note("0 means 3 tau + 10");
+  s.number("clearance_radius", &P::clearance_radius, "m", Range::non_negative(),
+           "added to every obstacle's radius");
+  s.section("obstacle_defaults", &P::obstacle_defaults, obstacle_defaults_schema(),
+            "field and gains of obstacles received live: the keys of `obstacles` but for "
+            "`position`, `velocity` and `radius` (table `planner.obstacle_defaults`)");
+  s.choice("protocol", &P::protocol,
+           {{"dmpfield", RobotProtocol::kDmpfield}, {"drake", RobotProtocol::kDrake}},
+           "the messages spoken with the arm: `dmpfield` (`iiwa_status_t` in, joint-velocity "
+           "commands out, one per tick) or `drake` (Drake's iiwa protocol, as drake-iiwa-driver "
+           "and `tools/drake-sim`: `drake.lcmt_iiwa_status` every 5 ms in, one "
+           "`drake.lcmt_iiwa_command` of joint positions out per status; `rate` must then be a "
+           "multiple of 200 Hz); `dmp-planner --protocol` overrides it");
+  s.section("arm_avoidance", &P::arm_avoidance, arm_avoidance_schema(),
+            "whole-arm avoidance (every link's capsule against every obstacle; EQUATIONS.md, "
+            "\"Whole-arm avoidance\"), table `planner.arm_avoidance`; independent of the "
+            "flange's DMP coupling");
+  s.number("status_timeout", &P::status_timeout, "s", Range::between(1e-3, 10.0),
+           "no valid `IIWA_STATUS` for longer: state `holding`, no motion command (in "
+           "`--lockstep` at least 1 s of wall time); the motion resumes from the measured pose "
+           "when statuses return");
+  s.number("reentry_distance", &P::reentry_distance, "m (rad in `joint` mode)",
+           Range::non_negative(),
+           "a first status with the control point this near the demonstrated path, past its "
+           "first 5 %, re-enters the DMP there (no approach back to the start)");
+  return s;
+}
 
 // Reads the URDF once, here, so that a missing, oversized or invalid robot description is a
 // configuration error naming planner.urdf (exit code 2), not a failure of the running planner;
@@ -148,20 +154,20 @@ PlannerSettings parse_settings(const ConfigNode& section) {
   s.urdf = data_dir() + "/robots/iiwa14.urdf";
   s.obstacle_defaults.position = FieldVector::Zero(3);
   s.obstacle_defaults.velocity = FieldVector::Zero(3);
-  read_keys(section, kPlannerKeys, s);
+  planner_schema().read(section, s);
   return s;
 }
 
-}  // namespace
+// The checks of the demonstration against the planner's mode, and the obstacles (none in joint
+// mode, 3-D otherwise).
+void read_obstacles(const ConfigNode& value, PlannerConfig& config) {
+  if (config.planner.mode == ControlMode::kJoint && value.defined() && !value.elements().empty()) {
+    value.fail_with("planner.mode joint: obstacles act on a Cartesian point");
+  }
+  config.obstacles = parse_obstacles(value, config.planner.mode == ControlMode::kJoint ? 0 : 3);
+}
 
-PlannerConfig parse_planner_config(const ConfigNode& root) {
-  root.reject_unknown_keys({"dmp", "demo", "obstacles", "planner"});
-  PlannerConfig config;
-  config.dmp = parse_dmp(root["dmp"]);
-  config.demo = parse_demonstration(root["demo"]);
-  config.planner = parse_settings(root["planner"]);
-  config.chain = std::make_shared<const SerialChain>(load_chain(root["planner"], config.planner));
-  const int dimensions = config.planner.mode == ControlMode::kJoint ? 0 : 3;
+void check_demo_fits_mode(const ConfigNode& root, const PlannerConfig& config) {
   if (config.planner.mode != ControlMode::kJoint && config.demo.dimensions() != 3) {
     root["demo"].fail_with(
         "planner.mode " +
@@ -174,15 +180,57 @@ PlannerConfig parse_planner_config(const ConfigNode& root) {
         "planner.mode pose needs an orientation in the demonstration (start_orientation, "
         "goal_orientation)");
   }
-  if (config.planner.mode == ControlMode::kJoint && root.has("obstacles") &&
-      !root["obstacles"].elements().empty()) {
-    root["obstacles"].fail_with("planner.mode joint: obstacles act on a Cartesian point");
-  }
-  config.obstacles = parse_obstacles(root["obstacles"], dimensions);
+}
+
+Schema<PlannerConfig> make_top_schema() {
+  Schema<PlannerConfig> s("top");
+  s.section("dmp", &PlannerConfig::dmp, dmp_schema(), "DMP parameters");
+  s.custom(
+       "demo", "map",
+       [](const ConfigNode& v, PlannerConfig& c) { c.demo = parse_demonstration(v); },
+       "the demonstration, 3-D (m, world frame; with an orientation in `pose` mode) or one "
+       "dimension per joint (rad, `joint` mode)")
+      .required();
+  s.custom(
+       "planner", "map",
+       [](const ConfigNode& v, PlannerConfig& c) {
+         c.planner = parse_settings(v);
+         c.chain = std::make_shared<const SerialChain>(load_chain(v, c.planner));
+       },
+       "the planner's settings (table `planner`)")
+      .absent("every key at its default", "");
+  s.custom("obstacles", "list of maps", read_obstacles,
+           "permanent obstacles (3-D, world frame, m; none in `joint` mode)")
+      .absent("none", "");
+  s.validate(check_demo_fits_mode);
+  return s;
+}
+
+const Schema<PlannerConfig>& top_schema() {
+  static const Schema<PlannerConfig> schema = make_top_schema();
+  return schema;
+}
+
+}  // namespace
+
+const Schema<PlannerSettings>& planner_schema() {
+  static const Schema<PlannerSettings> schema = make_planner_schema();
+  return schema;
+}
+
+PlannerConfig parse_planner_config(const ConfigNode& root) {
+  PlannerConfig config;
+  top_schema().read(root, config);
   return config;
 }
 
-std::vector<std::string> planner_keys() { return key_names(kPlannerKeys); }
+std::vector<TableDoc> planner_schema_tables() {
+  std::vector<TableDoc> tables = {top_schema().doc("top"), dmp_schema().doc("dmp")};
+  for (TableDoc& table : demo_tables()) tables.push_back(std::move(table));
+  tables.push_back(obstacle_schema().doc("obstacles"));
+  for (TableDoc& table : planner_schema().tables("planner")) tables.push_back(std::move(table));
+  return tables;
+}
 
 PlannerConfig load_planner_config(const std::string& path) {
   return parse_planner_config(ConfigNode::load(path));

@@ -1,17 +1,23 @@
 // Every key config/README.md documents (its generated tables, parsed back) is accepted at its
 // documented value (the default, or the example of a key without one): the files built from the
-// tables load. With config_docs.check (the tables are what the code prints) this ties the README,
-// the schemas and the parsing together.
+// tables load, through the readers of dmp-rollout, dmp-planner and iiwa-sim. With
+// config_docs.check (the tables are what the code prints) this ties the README, the schemas and
+// the parsing together.
+#include <filesystem>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dmp_rollout/experiment.hpp"
+#include "dmpfield/config/planner_config.hpp"
+#include "iiwa_sim/sim_config.hpp"
 #include "rollout/readme_tables.hpp"
 
 namespace {
 
 using dmpfield::ConfigNode;
+using dmpfield::test::documented_file;
 using dmpfield::test::documented_variants;
 using dmpfield::test::ReadmeTable;
 
@@ -25,21 +31,11 @@ const std::vector<ReadmeTable>& tables() {
   return parsed;
 }
 
-std::string first(const std::string& name) {
-  return documented_variants(tables(), "dmp-rollout", name).front();
-}
-
-std::string obstacle_list() {
-  std::string list;
-  for (const std::string& entry : documented_variants(tables(), "dmp-rollout", "obstacles")) {
-    list += (list.empty() ? "[" : ", ") + entry;
-  }
-  return list + "]";
-}
-
-dmpfield::rollout::Experiment load(const std::string& yaml) {
+// Runs read on the YAML; a ConfigError fails the test, printing the file and the message.
+template <class Read>
+auto accepted(const std::string& yaml, Read&& read) {
   try {
-    return dmpfield::rollout::parse_experiment(parse(yaml));
+    return read(parse(yaml));
   } catch (const dmpfield::ConfigError& error) {
     std::fprintf(stderr, "%s\nrefused: %s\n", yaml.c_str(), error.what());
     fail();
@@ -47,16 +43,29 @@ dmpfield::rollout::Experiment load(const std::string& yaml) {
   }
 }
 
-// dmp, demo (its first type, min_accel: a 6-DOF pose) and obstacles (one entry per field type),
-// every key at its documented value.
+dmpfield::rollout::Experiment experiment(const std::string& yaml) {
+  return accepted(yaml,
+                  [](const ConfigNode& root) { return dmpfield::rollout::parse_experiment(root); });
+}
+
+void expect_top_keys(const std::string& program, const std::vector<std::string>& keys) {
+  const ReadmeTable* top = dmpfield::test::find_table(tables(), program, "top");
+  assert_non_null(top);
+  assert_true(dmpfield::test::table_keys(*top) == keys);
+}
+
+// dmp, demo (its first type, min_accel: a 6-DOF pose), rollout and obstacles (one entry per field
+// type), every key at its documented value.
 void rollout_file_with_every_documented_key(void**) {
-  const std::string yaml = "dmp: " + first("dmp") + "\ndemo: " + first("demo") +
-                           "\nobstacles: " + obstacle_list() + "\n";
-  const dmpfield::rollout::Experiment experiment = load(yaml);
-  assert_int_equal(experiment.demo.dimensions(), 3);
-  assert_true(experiment.demo.orientation.has_value());
-  assert_int_equal(experiment.obstacles.size(), 2);
-  assert_true(experiment.obstacles[0].field != experiment.obstacles[1].field);
+  expect_top_keys("dmp-rollout", {"dmp", "demo", "rollout", "obstacles"});
+  const dmpfield::rollout::Experiment e = experiment(documented_file(tables(), "dmp-rollout", {}));
+  assert_int_equal(e.demo.dimensions(), 3);
+  assert_true(e.demo.orientation.has_value());
+  assert_true(e.rollout.start && e.rollout.goal && e.rollout.start_velocity);
+  assert_true(e.rollout.start_orientation && e.rollout.goal_orientation);
+  assert_true(e.rollout.start_angular_velocity.has_value());
+  assert_int_equal(e.obstacles.size(), 2);
+  assert_true(e.obstacles[0].field != e.obstacles[1].field);
 }
 
 // Each demonstration type on its own, with every key of its table.
@@ -64,20 +73,89 @@ void every_demo_type_is_accepted(void**) {
   const std::vector<std::string> demos = documented_variants(tables(), "dmp-rollout", "demo");
   assert_int_equal(demos.size(), 4);
   std::set<dmpfield::DemoType> types;
-  for (const std::string& demo : demos) types.insert(load("demo: " + demo + "\n").demo.type);
+  for (const std::string& demo : demos) types.insert(experiment("demo: " + demo + "\n").demo.type);
   assert_int_equal(types.size(), 4);
+}
+
+// A planner file with every key of planner, planner.arm_avoidance and planner.obstacle_defaults
+// (once for each field type of the defaults).
+void planner_file_with_every_documented_key(void**) {
+  expect_top_keys("dmp-planner", {"dmp", "demo", "planner", "obstacles"});
+  const std::vector<std::string> planners = documented_variants(tables(), "dmp-planner", "planner");
+  assert_int_equal(planners.size(), 2);
+  std::set<dmpfield::FieldType> fields;
+  for (const std::string& planner : planners) {
+    const std::string yaml = documented_file(tables(), "dmp-planner", {{"planner", planner}});
+    const dmpfield::PlannerConfig config =
+        accepted(yaml, [](const ConfigNode& root) { return dmpfield::parse_planner_config(root); });
+    assert_non_null(config.chain.get());
+    assert_int_equal(config.planner.start_configuration.size(), 7);
+    assert_int_equal(config.obstacles.size(), 2);
+    fields.insert(config.planner.obstacle_defaults.field);
+  }
+  assert_int_equal(fields.size(), 2);
+}
+
+void sim_file_with_every_documented_key(void**) {
+  const std::vector<std::string> files = documented_variants(tables(), "iiwa-sim", "top");
+  assert_int_equal(files.size(), 1);
+  const dmpfield::sim::SimConfig config = accepted(files[0], [](const ConfigNode& root) {
+    return dmpfield::sim::parse_sim_config(root, dmpfield::test::repo_root());
+  });
+  assert_int_equal(config.physics.initial_q.size(), 7);
+}
+
+// Every committed configuration loads with the reader of its program: seed_*.yaml with
+// dmp-rollout's, iiwa_*.yaml with dmp-planner's (URDF included), sim.yaml with iiwa-sim's.
+void every_committed_config_loads(void**) {
+  int seeds = 0;
+  int planners = 0;
+  int sims = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(dmpfield::test::repo_path("config"))) {
+    if (entry.path().extension() != ".yaml") continue;
+    const std::string path = entry.path().string();
+    const std::string name = entry.path().filename().string();
+    try {
+      if (name.rfind("seed_", 0) == 0) {
+        dmpfield::rollout::load_experiment(path);
+        ++seeds;
+      } else if (name.rfind("iiwa_", 0) == 0) {
+        dmpfield::load_planner_config(path);
+        ++planners;
+      } else if (name == "sim.yaml") {
+        dmpfield::sim::load_sim_config(path, dmpfield::test::repo_root());
+        ++sims;
+      } else {
+        std::fprintf(stderr, "config/%s: which program reads it? (add it here)\n", name.c_str());
+        fail();
+      }
+    } catch (const dmpfield::ConfigError& error) {
+      std::fprintf(stderr, "refused: %s\n", error.what());
+      fail();
+    }
+  }
+  assert_true(seeds > 0 && planners > 0);
+  assert_int_equal(sims, 1);
 }
 
 // Every generated table is one these tests load (a new table needs its case here).
 void every_generated_table_is_loaded(void**) {
   const std::set<std::string> loaded = {
+      "dmp-rollout top",
       "dmp-rollout dmp",
       "dmp-rollout demo",
       "dmp-rollout demo:type=min_accel",
       "dmp-rollout demo:type=sine",
       "dmp-rollout demo:type=slerp",
       "dmp-rollout demo:type=csv",
+      "dmp-rollout rollout",
       "dmp-rollout obstacles",
+      "dmp-planner top",
+      "dmp-planner planner",
+      "dmp-planner planner.obstacle_defaults",
+      "dmp-planner planner.arm_avoidance",
+      "iiwa-sim top",
   };
   std::set<std::string> generated;
   for (const ReadmeTable& table : tables()) {
@@ -96,4 +174,7 @@ void every_generated_table_is_loaded(void**) {
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(rollout_file_with_every_documented_key),
                    cmocka_unit_test(every_demo_type_is_accepted),
+                   cmocka_unit_test(planner_file_with_every_documented_key),
+                   cmocka_unit_test(sim_file_with_every_documented_key),
+                   cmocka_unit_test(every_committed_config_loads),
                    cmocka_unit_test(every_generated_table_is_loaded))

@@ -1,5 +1,5 @@
-// The `planner` section: every key config/README.md documents is accepted (and none that it does
-// not), and obstacle_defaults follows the same key rule as the obstacles[] entries.
+// The `planner` section: values read and refused, and obstacle_defaults follows the same key rule
+// as the obstacles[] entries. (Every documented key is loaded by rollout_documented_keys.)
 #include <algorithm>
 #include <map>
 #include <set>
@@ -24,82 +24,6 @@ PlannerConfig parse(const std::string& planner) {
       ConfigNode::parse(std::string(kDemo) + "planner: " + planner + "\n", "x.yaml"));
 }
 
-// The keys of the table under "## `planner`" in config/README.md, in their order.
-std::vector<std::string> documented_planner_keys() {
-  std::istringstream readme(
-      dmpfield::test::read_text(dmpfield::test::repo_path("config/README.md")));
-  std::vector<std::string> keys;
-  std::string line;
-  bool in_section = false;
-  while (std::getline(readme, line)) {
-    if (line.rfind("## ", 0) == 0) in_section = line.rfind("## `planner`", 0) == 0;
-    if (in_section && line.rfind("| `", 0) == 0) {
-      keys.push_back(line.substr(3, line.find('`', 3) - 3));
-    }
-  }
-  return keys;
-}
-
-void every_documented_key_is_accepted(void**) {
-  const std::vector<std::string> documented = documented_planner_keys();
-  assert_true(documented.size() >= 20);
-  // A valid value for every key the README documents (add one here with each new key).
-  const std::map<std::string, std::string> valid = {
-      {"mode", "pose"},
-      {"start", "measured"},
-      {"rate", "500"},
-      {"urdf", dmpfield::test::repo_path("config/robots/iiwa14.urdf")},
-      {"base_link", "iiwa_link_0"},
-      {"frame", "iiwa_link_7"},
-      {"tool_offset", "[0, 0, 0.1]"},
-      {"kp", "[50, 50, 50, 40, 40, 40]"},
-      {"kp_joint", "5"},
-      {"damping", "0.05"},
-      {"null_space_gain", "0.5"},
-      {"velocity_limit_fraction", "0.9"},
-      {"joint_limit_margin", "0.02"},
-      {"start_configuration", "[0, 0.5, 0, -1.2, 0, 0.8, 0]"},
-      {"approach_speed_fraction", "0.3"},
-      {"approach_tolerance", "0.003"},
-      {"goal_tolerance_position", "0.004"},
-      {"goal_tolerance_orientation", "0.02"},
-      {"rest_tolerance", "0.02"},
-      {"settle_time", "0.25"},
-      {"timeout", "30"},
-      {"clearance_radius", "0.01"},
-      {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
-      {"protocol", "drake"},
-      {"arm_avoidance", "{enabled: false, safety_distance: 0.02, influence_distance: 0.1}"},
-      {"status_timeout", "0.1"},
-      {"reentry_distance", "0.2"},
-  };
-  std::string planner = "\n";
-  for (const std::string& key : documented) {
-    const auto value = valid.find(key);
-    if (value == valid.end()) {
-      std::fprintf(stderr, "config/README.md documents planner.%s: give it a valid value here\n",
-                   key.c_str());
-      fail();
-    }
-    planner += "  " + key + ": " + value->second + "\n";
-  }
-  const PlannerConfig config = parse(planner);
-  ASSERT_NEAR(config.planner.settle_time, 0.25, 0.0);
-  ASSERT_NEAR(config.planner.rate, 500.0, 0.0);
-  ASSERT_NEAR(config.planner.obstacle_defaults.eta, 2.0, 0.0);
-  ASSERT_NEAR(config.planner.status_timeout, 0.1, 0.0);
-  ASSERT_NEAR(config.planner.reentry_distance, 0.2, 0.0);
-  assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
-  assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
-  assert_true(config.planner.protocol == dmpfield::RobotProtocol::kDrake);
-  // And the section accepts no key that the README does not document.
-  std::vector<std::string> accepted = dmpfield::planner_keys();
-  std::vector<std::string> sorted_documented = documented;
-  std::sort(accepted.begin(), accepted.end());
-  std::sort(sorted_documented.begin(), sorted_documented.end());
-  assert_true(accepted == sorted_documented);
-}
-
 void settle_time_is_read(void**) {
   ASSERT_NEAR(parse("{settle_time: 1.5}").planner.settle_time, 1.5, 0.0);
   expect_error([] { parse("{settle_time: -1}"); },
@@ -112,6 +36,20 @@ void protocol_is_read(void**) {
   assert_true(parse("{protocol: drake}").planner.protocol == dmpfield::RobotProtocol::kDrake);
   expect_error([] { parse("{protocol: ros}"); },
                "x.yaml: planner.protocol = ros: expected one of: dmpfield, drake");
+}
+
+// A range that depends on a key read before it, and the top level's keys in reading order.
+void ranges_after_other_keys_and_top_level(void**) {
+  expect_error([] { parse("{arm_avoidance: {safety_distance: 0.05, influence_distance: 0.04}}"); },
+               "x.yaml: planner.arm_avoidance.influence_distance = 0.04: expected a number > 0.05");
+  expect_error([] { parse("{arm_avoidance: {gain: 10, escalation_gain: 5}}"); },
+               "x.yaml: planner.arm_avoidance.escalation_gain = 5: expected a number >= 10");
+  expect_error(
+      [] {
+        dmpfield::parse_planner_config(
+            ConfigNode::parse(std::string(kDemo) + "rollout: {dt: 0.001}\n", "x.yaml"));
+      },
+      "x.yaml: rollout: unknown key (expected one of: dmp, demo, planner, obstacles)");
 }
 
 void obstacle_defaults_reject_the_other_fields_keys(void**) {
@@ -156,7 +94,7 @@ void planner_exits_2_for_a_bad_urdf(void**) {
 
 }  // namespace
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(every_documented_key_is_accepted),
-                   cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
+DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
+                   cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
                    cmocka_unit_test(planner_exits_2_for_a_bad_urdf))

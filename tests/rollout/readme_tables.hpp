@@ -173,6 +173,37 @@ inline std::vector<std::string> documented_variants(const std::vector<ReadmeTabl
   return maps;
 }
 
+// The top-level map of program's file: every row of its table "top" at its first variant (a
+// list of maps: one entry per variant), but the values given in overrides (key -> YAML).
+inline std::string documented_file(
+    const std::vector<ReadmeTable>& tables, const std::string& program,
+    const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const ReadmeTable* top = find_table(tables, program, "top");
+  if (top == nullptr || top->program != program) {
+    std::fprintf(stderr, "config/README.md has no generated table top of %s\n", program.c_str());
+    fail();
+  }
+  std::string yaml;
+  for (const ReadmeRow& row : top->rows) {
+    std::string value;
+    for (const auto& override_value : overrides) {
+      if (override_value.first == row.key) value = override_value.second;
+    }
+    if (value.empty() && row.type == "list of maps") {
+      for (const std::string& entry : documented_variants(tables, program, row.key)) {
+        value += (value.empty() ? "[" : ", ") + entry;
+      }
+      value += "]";
+    } else if (value.empty() && row.type == "map") {
+      value = documented_variants(tables, program, row.key).front();
+    } else if (value.empty()) {
+      value = row.value;
+    }
+    yaml += row.key + ": " + value + "\n";
+  }
+  return yaml;
+}
+
 // The keys of a table, in order.
 inline std::vector<std::string> table_keys(const ReadmeTable& table) {
   std::vector<std::string> keys;

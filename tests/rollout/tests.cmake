@@ -8,8 +8,6 @@ if(TARGET dmp-rollout)
   dmpfield_add_test(rollout_sections tests/rollout/sections_test.cpp LIBS dmpfield_rollout)
   dmpfield_add_test(rollout_experiments tests/rollout/experiments_test.cpp)
   dmpfield_add_test(rollout_errors tests/rollout/errors_test.cpp)
-  dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp
-                    LIBS dmpfield_rollout)
   add_dependencies(test_rollout_experiments dmp-rollout)
   add_dependencies(test_rollout_errors dmp-rollout)
 endif()
@@ -20,9 +18,12 @@ if(TARGET dmpfield_planner)
     add_dependencies(test_rollout_planner_config dmp-planner)
   endif()
 endif()
-# config/README.md's generated key tables are what the programs print with --print-schema
-# (tools/config-docs --check; run tools/config-docs to regenerate them).
-if(TARGET dmp-rollout)
+# config/README.md's generated key tables: every key they document loads at its documented value
+# (rollout_documented_keys), and they are what the programs print with --print-schema
+# (config_docs.check runs tools/config-docs --check; tools/config-docs regenerates them).
+if(TARGET dmp-rollout AND TARGET dmp-planner AND TARGET iiwa-sim)
+  dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp
+                    LIBS dmpfield_rollout dmpfield::planner_config dmpfield::sim_config)
   add_test(NAME config_docs.check COMMAND ${PROJECT_SOURCE_DIR}/tools/config-docs --check
                                           --bin ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)

@@ -22,11 +22,6 @@ const Schema<Obstacle>& obstacle_field_schema();
 /// given by the reader), radius, and the field keys; validated with Obstacle::validate.
 const Schema<Obstacle>& obstacle_schema();
 
-/// Reads the field keys of map into obstacle with obstacle_field_schema() (absent keys keep
-/// obstacle's values). others must be empty (std::logic_error otherwise): the old signature, kept
-/// until planner.obstacle_defaults is a section of the planner's schema.
-void parse_field(const ConfigNode& map, const std::vector<std::string>& others, Obstacle& obstacle);
-
 /// Reads one obstacle map with obstacle_schema(); position and velocity (zeros when absent) must
 /// have `dimensions` entries (the position DMP's D). Throws ConfigError.
 Obstacle parse_obstacle(const ConfigNode& entry, int dimensions);

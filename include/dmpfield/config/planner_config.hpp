@@ -1,7 +1,8 @@
 /// @file
 /// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
-/// (config/README.md documents every key), read from YAML into the planner's plain types, and
-/// the robot's chain read once from the URDF. The planner library itself reads no file.
+/// (config/README.md's tables are generated from the schemas declared here), read from YAML into
+/// the planner's plain types, and the robot's chain read once from the URDF. The planner library
+/// itself reads no file.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,7 @@
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/config/schema.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/planner/planner.hpp"
@@ -34,7 +36,7 @@ struct PlannerConfig {
   std::shared_ptr<const SerialChain> chain;
 };
 
-/// Reads a planner configuration file: top-level keys dmp, demo, obstacles and planner. Reads the
+/// Reads a planner configuration file: top-level keys dmp, demo, planner and obstacles. Reads the
 /// URDF (at most kMaxUrdfFileBytes) once, into PlannerConfig::chain, checking that it holds the
 /// chain planner.base_link -> planner.frame. Checks that the demonstration fits the mode (pose:
 /// 3-D position and orientation; position: 3-D; joint: one dimension per joint is checked when
@@ -43,8 +45,14 @@ PlannerConfig load_planner_config(const std::string& path);
 /// The same for a parsed document (`root` names its file in the errors).
 PlannerConfig parse_planner_config(const ConfigNode& root);
 
-/// The keys the `planner` section accepts, in the order they are read.
-std::vector<std::string> planner_keys();
+/// The keys of the `planner` section (with planner.arm_avoidance and planner.obstacle_defaults as
+/// nested sections); the table `planner` of config/README.md is generated from it.
+const Schema<PlannerSettings>& planner_schema();
+
+/// The tables of every key of a planner file (`dmp-planner --print-schema`, config/README.md):
+/// top, dmp, demo (and one per type), obstacles, planner, planner.obstacle_defaults,
+/// planner.arm_avoidance.
+std::vector<TableDoc> planner_schema_tables();
 
 /// Learns config's DMP (learn_planner_dmp, for config.chain's joints). Throws
 /// std::invalid_argument when the demonstration does not fit the mode or the chain, or when

@@ -1,16 +1,20 @@
 // dmp-planner: the 1 kHz DMP planner over LCM (see planner_node.hpp).
 #include <cstdio>
+#include <iostream>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "common/command_line.hpp"
 #include "dmp_planner/planner_node.hpp"
+#include "dmpfield/config/planner_config.hpp"
 
 namespace {
 
 constexpr char kUsage[] =
     "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep] [--rt-priority N]\n"
     "                   [--protocol dmpfield|drake] [--status-channel C] [--command-channel C]\n"
+    "       dmp-planner --print-schema [TABLE]\n"
     "  --config FILE   planner configuration (dmp, demo, obstacles, planner sections)\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      one tick per IIWA_STATUS instead of a fixed-rate clock\n"
@@ -19,6 +23,8 @@ constexpr char kUsage[] =
     "                  or drake (drake.lcmt_iiwa_status every 5 ms, one position command each)\n"
     "  --status-channel C   channel of the arm's status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
+    "  --print-schema  prints the keys of a planner file as Markdown tables (config/README.md;\n"
+    "                  TABLE: one of them) and exits\n"
     "Subscribes IIWA_STATUS, OBSTACLES, PLANNER_GOAL; publishes IIWA_COMMAND, PLANNER_STATE.\n"
     "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line or configuration, 1 for\n"
     "other errors.\n";
@@ -28,6 +34,10 @@ constexpr char kUsage[] =
 int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (argc >= 2 && std::string(argv[1]) == "--print-schema" && argc <= 3) {
+    return print_schema("dmp-planner", planner_schema_tables(), argc == 3 ? argv[2] : "", std::cout,
+                        std::cerr);
+  }
   planner_node::Options options;
   std::optional<RobotProtocol> protocol;
   try {

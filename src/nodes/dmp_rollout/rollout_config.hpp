@@ -1,6 +1,7 @@
 /// @file
 /// The `rollout` section of a configuration: integration step, duration and the start and goal
-/// overrides of spatial scaling (report 1.3; config/README.md documents every key).
+/// overrides of spatial scaling (report 1.3; config/README.md's table is generated from
+/// rollout_table()'s schema).
 #pragma once
 
 #include <optional>
@@ -10,6 +11,7 @@
 
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
+#include "dmpfield/config/schema_doc.hpp"
 
 namespace dmpfield {
 
@@ -37,5 +39,8 @@ inline constexpr double kMaxRolloutSteps = 1e7;
 // dmp section's (for the default duration). Throws ConfigError.
 RolloutConfig parse_rollout(const ConfigNode& section, const Demonstration& demo,
                             double time_scale);
+
+// The table of the `rollout` keys (`dmp-rollout --print-schema rollout`).
+TableDoc rollout_table();
 
 }  // namespace dmpfield

@@ -1,6 +1,7 @@
 // iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +17,7 @@ constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
     "                [--rt-priority N] [--drop-status FRACTION] [--protocol dmpfield|drake]\n"
     "                [--status-channel C] [--command-channel C]\n"
+    "       iiwa-sim --print-schema [TABLE]\n"
     "  --config FILE   simulator configuration (default sim.yaml of the data folder:\n"
     "                  <repo>/config, or <prefix>/share/dmpfield when installed)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
@@ -29,6 +31,8 @@ constexpr char kUsage[] =
     "                  as drake-iiwa-driver)\n"
     "  --status-channel C   channel of the status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
+    "  --print-schema  prints the keys of the configuration file as a Markdown table\n"
+    "                  (config/README.md) and exits\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
 
@@ -37,6 +41,10 @@ constexpr char kUsage[] =
 int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (argc >= 2 && std::string(argv[1]) == "--print-schema" && argc <= 3) {
+    return print_schema("iiwa-sim", sim::sim_schema_tables(), argc == 3 ? argv[2] : "", std::cout,
+                        std::cerr);
+  }
   sim::SimNodeOptions options;
   std::string path;
   std::string obstacles;

@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "dmpfield/config/schema.hpp"
+
 namespace dmpfield::sim {
 namespace {
 
@@ -32,38 +34,60 @@ SimParameters default_sim_parameters() {
   return parameters;
 }
 
+const Schema<SimConfig>& sim_schema() {
+  static const Schema<SimConfig> schema = [] {
+    using C = SimConfig;
+    using P = SimParameters;
+    const auto physics = [](auto member) { return field(&C::physics, member); };
+    Schema<C> s("top");
+    s.path("urdf", &C::urdf,
+           "robot model: the chain `base_link` → `tip_link` of this URDF; a relative path is "
+           "looked up in the folder of this file, then in the repository (the data folder's "
+           "parent)")
+        .absent("required", "robots/iiwa14.urdf");
+    s.string("base_link", &C::base_link, "the chain's first link (world frame)");
+    s.string("tip_link", &C::tip_link, "the chain's last link (the flange)");
+    s.list("initial_q", physics(&P::initial_q), ListSize::any(), "rad", Range::any(),
+           "joint positions at start, one per joint, within the URDF limits");
+    s.number("physics_rate", &C::physics_rate, "Hz", Range::between(10.0, 100000.0),
+             "fixed physics step of 1 / physics_rate s");
+    s.integer("status_every_n_steps", &C::status_every_n_steps, "", Range::between(1, 1000000),
+              "IIWA_STATUS after every n-th step; in lockstep also the command period");
+    s.number("watchdog_timeout", physics(&P::watchdog_timeout), "s", Range::between(1e-4, 60.0),
+             "hold (zero joint velocity) when no valid command arrived for this long (sim time "
+             "in lockstep, wall time in realtime mode)");
+    s.number("lockstep_timeout", &C::lockstep_timeout, "s", Range::between(1e-3, 3600.0),
+             "lockstep: wall time to wait for the command answering a status before stepping "
+             "anyway");
+    s.boolean("collision_response", physics(&P::collision_response),
+              "arm–obstacle contacts: `true` pushes the arm (ODE contact joints), `false` only "
+              "counts them");
+    s.number("contact_friction", physics(&P::contact_friction), "", Range::between(0.0, 100.0),
+             "Coulomb friction coefficient of arm–obstacle contacts");
+    s.number("contact_stiffness", physics(&P::contact_stiffness), "N/m", Range::between(1.0, 1e9),
+             "spring of the (soft) arm–obstacle contacts");
+    s.number("contact_damping", physics(&P::contact_damping), "N s/m", Range::between(0.0, 1e9),
+             "damper of the arm–obstacle contacts");
+    s.choice("stepper", physics(&P::stepper),
+             {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}},
+             "ODE integrator: `step` (dWorldStep, exact LCP) or `quickstep` (dWorldQuickStep, "
+             "iterative)");
+    s.validate([](const ConfigNode&, C& c) { c.physics.dt = 1.0 / c.physics_rate; });
+    return s;
+  }();
+  return schema;
+}
+
 SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root) {
-  root.reject_unknown_keys({"urdf", "base_link", "tip_link", "initial_q", "physics_rate",
-                            "status_every_n_steps", "watchdog_timeout", "lockstep_timeout",
-                            "collision_response", "contact_friction", "contact_stiffness",
-                            "contact_damping", "stepper"});
   SimConfig config;
   config.source = root.source();
+  if (!root.is_map()) root.fail("a map");
+  sim_schema().read(root, config);
   config.urdf = find_urdf(root, repo_root);
-  config.base_link = root.string("base_link", config.base_link);
-  config.tip_link = root.string("tip_link", config.tip_link);
-  SimParameters& physics = config.physics;
-  if (root.has("initial_q")) physics.initial_q = root.vector("initial_q");
-  config.physics_rate =
-      root.number("physics_rate", config.physics_rate, Range::between(10.0, 100000.0));
-  physics.dt = 1.0 / config.physics_rate;
-  config.status_every_n_steps =
-      root.integer("status_every_n_steps", config.status_every_n_steps, Range::between(1, 1000000));
-  physics.watchdog_timeout =
-      root.number("watchdog_timeout", physics.watchdog_timeout, Range::between(1e-4, 60.0));
-  config.lockstep_timeout =
-      root.number("lockstep_timeout", config.lockstep_timeout, Range::between(1e-3, 3600.0));
-  physics.collision_response = root.boolean("collision_response", physics.collision_response);
-  physics.contact_friction =
-      root.number("contact_friction", physics.contact_friction, Range::between(0.0, 100.0));
-  physics.contact_stiffness =
-      root.number("contact_stiffness", physics.contact_stiffness, Range::between(1.0, 1e9));
-  physics.contact_damping =
-      root.number("contact_damping", physics.contact_damping, Range::between(0.0, 1e9));
-  physics.stepper = root.choice("stepper", physics.stepper,
-                                {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}});
   return config;
 }
+
+std::vector<TableDoc> sim_schema_tables() { return {sim_schema().doc("top")}; }
 
 SimConfig load_sim_config(const std::string& path, const std::string& repo_root) {
   return parse_sim_config(ConfigNode::load(path), repo_root);

@@ -1,11 +1,13 @@
-// Configuration of iiwa-sim, read from a YAML file with ConfigNode (config/sim.yaml documents every
-// key). Unknown keys, missing files and bad values throw dmpfield::ConfigError, one line naming the
-// file, the key, the value and what was expected.
+// Configuration of iiwa-sim, read from a YAML file with ConfigNode (config/README.md's `iiwa-sim`
+// table is generated from sim_schema()). Unknown keys, missing files and bad values throw
+// dmpfield::ConfigError, one line naming the file, the key, the value and what was expected.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/schema.hpp"
 #include "iiwa_sim/sim_parameters.hpp"
 
 namespace dmpfield::sim {
@@ -28,9 +30,15 @@ struct SimConfig {
   SimParameters physics = default_sim_parameters();
 };
 
-// Reads the top level of a simulator configuration. A relative `urdf` path is looked up first in
-// the folder of root's file, then in repo_root (skipped when empty). The sizes of initial_q and
-// the joint limits are checked against the URDF by the simulator, not here.
+// The keys of a simulator configuration, declared once: the allowed-key check, the parsing, the
+// defaults (a default-constructed SimConfig) and config/README.md's `iiwa-sim` table.
+const Schema<SimConfig>& sim_schema();
+// Its tables (`iiwa-sim --print-schema`): "top".
+std::vector<TableDoc> sim_schema_tables();
+
+// Reads the top level of a simulator configuration with sim_schema(). A relative `urdf` path is
+// looked up first in the folder of root's file, then in repo_root (skipped when empty). The sizes
+// of initial_q and the joint limits are checked against the URDF by the simulator, not here.
 SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root);
 
 // Reads and parses the file at path.
