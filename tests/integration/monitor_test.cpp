@@ -35,8 +35,8 @@ iiwa_status_t status_at(double t, double q, double v) {
   s.joint_velocity_estimated.assign(7, v);
   s.joint_velocity_commanded.assign(7, v);
   s.joint_torque_measured.assign(7, 0.0);
-  s.flange_clearance = 1e9;
-  s.arm_clearance = 1e9;
+  s.flange_clearance = dmpfield::kNoObstacle;
+  s.arm_clearance = dmpfield::kNoObstacle;
   return s;
 }
 
@@ -93,8 +93,8 @@ void monitor_measures_velocity_ratio_and_limit_margin(void**) {
   ASSERT_NEAR(summary.max_velocity_ratio, 0.5, 1e-12);
   ASSERT_NEAR(summary.min_limit_margin_rad, -0.01, 1e-12);
   ASSERT_NEAR(summary.duration_s, 1.0, 1e-12);
-  assert_true(std::isnan(summary.min_clearance_m));
-  assert_true(std::isnan(summary.min_arm_clearance_m));
+  assert_true(summary.min_clearance_m == dmpfield::kNoObstacle);  // no obstacle: +inf
+  assert_true(summary.min_arm_clearance_m == dmpfield::kNoObstacle);
   assert_int_equal(summary.statuses, 3);
 }
 
@@ -115,7 +115,7 @@ void monitor_tracks_clearances_contacts_and_watchdog(void**) {
   monitor.on_status(s);
   s.watchdog_engaged = false;
   s.flange_clearance = 0.4;
-  s.arm_clearance = 1e9;
+  s.arm_clearance = dmpfield::kNoObstacle;
   s.contacts_total = 9;
   s.commands_rejected = 2;
   monitor.on_status(s);

@@ -123,6 +123,11 @@ void node_drives_a_kinematic_arm_to_done_over_memq(void**) {
   ASSERT_BELOW(max_ratio, 1.0);
   ASSERT_BELOW(node.planner().output().goal_position_error, 2e-3);
   assert_int_equal(node.rejected(), 0);
+  // iiwa_6dof.yaml has no obstacle: every clearance is the one "no obstacle" value, +inf.
+  assert_true(node.state().min_clearance == kNoObstacle);
+  assert_true(node.state().arm_clearance == kNoObstacle);
+  assert_int_equal(node.state().link_clearance.size(), node.state().num_links);
+  for (double clearance : node.state().link_clearance) assert_true(clearance == kNoObstacle);
 }
 
 void invalid_status_is_rejected_counted_and_not_applied(void**) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "dmpfield/coupling/obstacle_field.hpp"
 #include "iiwa_start.hpp"
 #include "lcm_test_support.hpp"
 #include "nodes/process.hpp"
@@ -81,6 +82,9 @@ void status_reports_initial_q(void**) {
   assert_true(s.watchdog_engaged);
   assert_int_equal(s.command_utime, 0);
   assert_int_equal(s.commands_rejected, 0);
+  // No obstacle: the clearances are the one "no obstacle" value, +inf.
+  assert_true(s.flange_clearance == dmpfield::kNoObstacle);
+  assert_true(s.arm_clearance == dmpfield::kNoObstacle);
   client.drive(zeros(), 10);
   assert_int_equal(client.status().utime, 10000);
   ASSERT_NEAR(client.status().sim_time, 10 * kDt, 1e-12);

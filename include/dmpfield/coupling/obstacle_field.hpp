@@ -23,12 +23,19 @@
 /// then only checked with assert() in debug builds.
 #pragma once
 
+#include <limits>
+
 #include <Eigen/Core>
 
 namespace dmpfield {
 
 /// Largest state dimension a field handles (3-D position up to a 6-D pose-like state).
 inline constexpr int kMaxFieldDimension = 6;
+
+/// The clearance (m) to no obstacle: +infinity, the distance to the nearest of none. One value
+/// everywhere: in the library, on the LCM channels (IIWA_STATUS, PLANNER_STATE) and in the
+/// Python tools; JSON, which has no infinity, writes it as null.
+inline constexpr double kNoObstacle = std::numeric_limits<double>::infinity();
 
 /// Vector of 1..kMaxFieldDimension entries with inline (stack) storage: fields never allocate.
 using FieldVector =

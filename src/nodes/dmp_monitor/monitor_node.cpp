@@ -15,7 +15,6 @@ namespace dmpfield::monitor {
 namespace {
 
 constexpr double kProgressPeriod = 1.0;  // s of wall time between progress lines
-constexpr double kNotMeasured = 1e9;     // a clearance the status does not carry (none)
 
 class MonitorNode {
  public:
@@ -32,8 +31,8 @@ class MonitorNode {
     if (options.protocol == RobotProtocol::kDrake) {
       status_.joint_velocity_commanded.assign(n, 0.0);
       status_.joint_torque_measured.assign(n, 0.0);
-      status_.flange_clearance = kNotMeasured;
-      status_.arm_clearance = kNotMeasured;
+      status_.flange_clearance = kNoObstacle;  // not carried by Drake's status
+      status_.arm_clearance = kNoObstacle;
       lcm_.subscribe(options.status_channel, &MonitorNode::on_drake_status, this);
     } else {
       lcm_.subscribe(options.status_channel, &MonitorNode::on_status, this);

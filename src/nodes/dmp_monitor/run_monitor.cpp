@@ -59,12 +59,8 @@ void RunMonitor::on_status(const iiwa_status_t& status) {
     summary_.max_velocity_ratio = max_of(
         summary_.max_velocity_ratio, std::fabs(status.joint_velocity_estimated[j]) / velocity_[j]);
   }
-  if (status.flange_clearance < kNoObstacleClearance) {
-    summary_.min_clearance_m = min_of(summary_.min_clearance_m, status.flange_clearance);
-  }
-  if (status.arm_clearance < kNoObstacleClearance) {
-    summary_.min_arm_clearance_m = min_of(summary_.min_arm_clearance_m, status.arm_clearance);
-  }
+  summary_.min_clearance_m = std::min(summary_.min_clearance_m, status.flange_clearance);
+  summary_.min_arm_clearance_m = std::min(summary_.min_arm_clearance_m, status.arm_clearance);
   if (status.watchdog_engaged && !watchdog_was_engaged_) ++summary_.watchdog_engaged_count;
   watchdog_was_engaged_ = status.watchdog_engaged;
   summary_.contacts = status.contacts_total;

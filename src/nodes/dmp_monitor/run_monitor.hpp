@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "dmp_monitor/histogram.hpp"
+#include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/planner_state_t.hpp"
@@ -23,44 +24,43 @@ namespace dmpfield::monitor {
 enum class RunEnd { kRunning, kDone, kFault, kTimeout, kInterrupted };
 const char* to_string(RunEnd end);  // "running", "done", "fault", "timeout", "interrupted"
 
-// Clearances at or above this (m) mean "no obstacle" (the sim reports 1e9 without obstacles).
-inline constexpr double kNoObstacleClearance = 1e8;
 // Bins of 1 us of the timing histograms: 0 .. 20 ms, larger values go to the overflow bin.
 inline constexpr int kTimingBins = 20000;
 
-// The result of a run. NaN marks a value that is unknown (no message of that kind arrived, or
-// no obstacle was ever present for the clearances); to_json() writes it as null.
+// The result of a run. NaN marks a value that is unknown (no message of that kind arrived); the
+// clearances are kNoObstacle (+inf) when no obstacle was ever present. to_json() writes both as
+// null.
 struct RunSummary {
   RunEnd state = RunEnd::kRunning;
-  std::string fault;                        // PLANNER_STATE.fault, empty unless state is fault
-  std::string planner_state = "none";       // last PLANNER_STATE.state as text
-  double phase = NAN;                       // last PLANNER_STATE.phase
-  double goal_position_error_m = NAN;       // last PLANNER_STATE.goal_position_error
-  double goal_orientation_error_rad = NAN;  // last PLANNER_STATE.goal_orientation_error
-  double min_clearance_m = NAN;             // min IIWA_STATUS.flange_clearance over the run
-  double min_arm_clearance_m = NAN;         // min IIWA_STATUS.arm_clearance over the run
-  long long contacts = 0;                   // last IIWA_STATUS.contacts_total
-  long long commands_sent = 0;              // last PLANNER_STATE.commands_sent
-  long long commands_received = 0;          // IIWA_COMMAND messages seen by the monitor
-  long long commands_rejected = 0;          // last IIWA_STATUS.commands_rejected (simulator)
-  long long obstacles_rejected = 0;         // last IIWA_STATUS.obstacles_rejected (simulator)
-  long long messages_rejected = 0;          // last PLANNER_STATE.messages_rejected (planner)
-  long long monitor_rejected = 0;           // messages the monitor could not decode or use
-  long long overruns = 0;                   // last PLANNER_STATE.overruns
-  long long watchdog_engaged_count = 0;     // times the sim's watchdog engaged after commands
-  double period_error_p99_us = 0.0;         // p99 of |period_error_us| over RUNNING ticks
-  double tick_compute_p99_us = 0.0;         // p99 of tick_compute_us over the planner's ticks
-  double tick_compute_max_us = 0.0;         // max of the same
-  double duration_s = 0.0;                  // sim time from the first status to the last
-  double max_velocity_ratio = NAN;          // max |joint_velocity_estimated| / velocity limit
-  double min_limit_margin_rad = NAN;        // min distance of a joint position to its limits
-  long long statuses = 0;                   // IIWA_STATUS messages used
-  long long planner_states = 0;             // PLANNER_STATE messages used
-  double dmp_time_s = NAN;                  // last PLANNER_STATE.time: at done, the time to done
-  long long safety_overrides = 0;           // PLANNER_STATE messages with safety_override
-  double max_flange_deviation_m = NAN;      // max PLANNER_STATE.flange_deviation
-  long long statuses_ignored = 0;           // last PLANNER_STATE.statuses_ignored (planner)
-  long long holds = 0;                      // times the planner went to HOLDING
+  std::string fault;                         // PLANNER_STATE.fault, empty unless state is fault
+  std::string planner_state = "none";        // last PLANNER_STATE.state as text
+  double phase = NAN;                        // last PLANNER_STATE.phase
+  double goal_position_error_m = NAN;        // last PLANNER_STATE.goal_position_error
+  double goal_orientation_error_rad = NAN;   // last PLANNER_STATE.goal_orientation_error
+  double min_clearance_m = kNoObstacle;      // min IIWA_STATUS.flange_clearance over the run
+  double min_arm_clearance_m = kNoObstacle;  // min IIWA_STATUS.arm_clearance over the run
+  long long contacts = 0;                    // last IIWA_STATUS.contacts_total
+  long long commands_sent = 0;               // last PLANNER_STATE.commands_sent
+  long long commands_received = 0;           // IIWA_COMMAND messages seen by the monitor
+  long long commands_rejected = 0;           // last IIWA_STATUS.commands_rejected (simulator)
+  long long obstacles_rejected = 0;          // last IIWA_STATUS.obstacles_rejected (simulator)
+  long long messages_rejected = 0;           // last PLANNER_STATE.messages_rejected (planner)
+  long long monitor_rejected = 0;            // messages the monitor could not decode or use
+  long long overruns = 0;                    // last PLANNER_STATE.overruns
+  long long watchdog_engaged_count = 0;      // times the sim's watchdog engaged after commands
+  double period_error_p99_us = 0.0;          // p99 of |period_error_us| over RUNNING ticks
+  double tick_compute_p99_us = 0.0;          // p99 of tick_compute_us over the planner's ticks
+  double tick_compute_max_us = 0.0;          // max of the same
+  double duration_s = 0.0;                   // sim time from the first status to the last
+  double max_velocity_ratio = NAN;           // max |joint_velocity_estimated| / velocity limit
+  double min_limit_margin_rad = NAN;         // min distance of a joint position to its limits
+  long long statuses = 0;                    // IIWA_STATUS messages used
+  long long planner_states = 0;              // PLANNER_STATE messages used
+  double dmp_time_s = NAN;                   // last PLANNER_STATE.time: at done, the time to done
+  long long safety_overrides = 0;            // PLANNER_STATE messages with safety_override
+  double max_flange_deviation_m = NAN;       // max PLANNER_STATE.flange_deviation
+  long long statuses_ignored = 0;            // last PLANNER_STATE.statuses_ignored (planner)
+  long long holds = 0;                       // times the planner went to HOLDING
 };
 
 class RunMonitor {

@@ -89,7 +89,7 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   command_buffer_.resize(command_.getEncodedSize());
   state_.fault.reserve(256);
   state_.num_links = planner_.chain().num_frames();
-  state_.link_clearance.assign(state_.num_links, 1e9);
+  state_.link_clearance.assign(state_.num_links, kNoObstacle);
   state_buffer_.resize(4096);
   status_.joint_position_measured.reserve(n_);
   status_.joint_velocity_estimated.reserve(n_);
@@ -219,9 +219,7 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
                "arm %.3f m (link %d)%s, tick %.1f us (max %.1f), |period error| max %.1f us, "
                "overruns %lld\n",
                planner_.clock(), to_string(out.state), out.phase, out.goal_position_error,
-               out.goal_orientation_error,
-               std::isfinite(out.min_clearance) ? out.min_clearance : -1.0,
-               std::isfinite(out.arm_clearance) ? out.arm_clearance : -1.0, out.closest_link,
+               out.goal_orientation_error, out.min_clearance, out.arm_clearance, out.closest_link,
                out.safety_override ? ", safety override" : "", compute * 1e6, worst_compute_ * 1e6,
                worst_period_error_ * 1e6, overruns_);
     worst_period_error_ = 0.0;
@@ -253,7 +251,7 @@ void PlannerNode::publish_state(double compute, double period_error) {
   copy_quaternion(out.desired_orientation, state_.desired_orientation);
   copy_quaternion(out.measured_orientation, state_.measured_orientation);
   for (int i = 0; i < 6; ++i) state_.desired_velocity[i] = out.desired_velocity[i];
-  state_.min_clearance = std::isfinite(out.min_clearance) ? out.min_clearance : 1e9;
+  state_.min_clearance = out.min_clearance;  // kNoObstacle without obstacles
   state_.goal_position_error = out.goal_position_error;
   state_.goal_orientation_error = out.goal_orientation_error;
   state_.num_obstacles = out.num_obstacles;
@@ -262,10 +260,10 @@ void PlannerNode::publish_state(double compute, double period_error) {
   state_.overruns = overruns_;
   state_.commands_sent = commands_sent_;
   state_.messages_rejected = rejected_;
-  state_.arm_clearance = std::isfinite(out.arm_clearance) ? out.arm_clearance : 1e9;
+  state_.arm_clearance = out.arm_clearance;
   state_.closest_link = static_cast<std::int8_t>(out.closest_link);
   for (int f = 0; f < state_.num_links; ++f) {
-    state_.link_clearance[f] = std::isfinite(out.link_clearance[f]) ? out.link_clearance[f] : 1e9;
+    state_.link_clearance[f] = out.link_clearance[f];
   }
   state_.safety_override = out.safety_override ? 1 : 0;
   state_.arm_constraints = out.arm_constraints;

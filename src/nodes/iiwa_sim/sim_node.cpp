@@ -249,8 +249,8 @@ class SimNode {
     status_.num_obstacles = state.num_obstacles;
     status_.obstacles_rejected = saturate32(obstacles_rejected_);
     status_.sim_time = state.sim_time;
-    status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
-    status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
+    status_.flange_clearance = state.tip_clearance;  // kNoObstacle without obstacles
+    status_.arm_clearance = state.arm_clearance;
     status_.contact_links = state.contact_links;
     if (status_.fault != state.fault) status_.fault = state.fault;  // allocates only on a fault
     if (drop_this_status()) return false;
