@@ -11,35 +11,21 @@ are known); the quaternion components and the angle to the demonstration over ti
 from dataclasses import dataclass
 import math
 from pathlib import Path
-import re
 
 import matplotlib.pyplot as plt
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 import numpy as np
 
-from plotting.common import PlotError, require_file, save_png
+from plotting.common import PlotError, save_png
 from plotting.config_obstacles import ConfigObstacle
+from plotting.rollout_csv import QUATERNION, RolloutCsv, read_rollout_csv
+
+__all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv"]
 
 _ROLLOUT = "tab:blue"
 _DEMO = "0.35"
 _OBSTACLE = "tab:red"
-_QUATERNION = ("qw", "qx", "qy", "qz")
-_MOVING_COLUMN = re.compile(r"^o(\d+)_x(\d+)$")
-
-
-@dataclass
-class RolloutCsv:
-    """The columns of a dmp-rollout CSV; n rows, D position dimensions."""
-
-    path: Path
-    t: np.ndarray  # (n,) s
-    y: np.ndarray | None  # (n, D), None without a position part
-    demo_y: np.ndarray | None  # (n, D), the demonstration at the same phase
-    q: np.ndarray | None  # (n, 4) [w, x, y, z], None without an orientation part
-    demo_q: np.ndarray | None  # (n, 4)
-    moving: dict[int, np.ndarray]  # obstacle number (1-based, as in the config) -> (n, D) centre
-
 
 @dataclass
 class _Track:
@@ -50,143 +36,6 @@ class _Track:
     radius: float | None
     moving: bool
 
-
-def read_rollout_csv(path: Path) -> RolloutCsv:
-    """Reads and checks the CSV `path`; raises PlotError naming the file, line and column."""
-    require_file(path, "CSV")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise PlotError(f"CSV {path}: cannot read it: {error}") from error
-    header: list[str] | None = None
-    rows: list[list[float]] = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        line = line.strip()
-        if not line or line.startswith("#"):
-            continue
-        fields = [field.strip() for field in line.split(",")]
-        if header is None:
-            header = fields
-            continue
-        rows.append(_parse_row(path, number, header, fields))
-    if header is None:
-        raise PlotError(f"CSV {path}: empty (expected dmp-rollout's header row t, y1, ...)")
-    columns = _column_index(path, header)
-    if len(rows) < 2:
-        raise PlotError(f"CSV {path}: {len(rows)} data row(s): expected at least 2")
-    data = np.array(rows)
-    t = data[:, columns["t"]]
-    if np.any(np.diff(t) <= 0.0):
-        row = int(np.argmax(np.diff(t) <= 0.0)) + 1
-        raise PlotError(
-            f"CSV {path}: t = {t[row]:g} in data row {row + 1}: expected increasing times"
-        )
-
-    y_columns = _numbered(path, columns, "y")
-    dimensions = len(y_columns)
-    demo_y_columns = _numbered(path, columns, "demo_y")
-    if demo_y_columns and len(demo_y_columns) != dimensions:
-        raise PlotError(
-            f"CSV {path}: {len(demo_y_columns)} demo_y columns: expected {dimensions} (as y1..yD)"
-        )
-    q_columns = _quaternion(path, columns, "")
-    if not y_columns and q_columns is None:
-        raise PlotError(f"CSV {path}: no position (y1, ...) or orientation (qw, ...) columns")
-    demo_q_columns = _quaternion(path, columns, "demo_")
-    moving = _moving_columns(path, columns, dimensions)
-
-    def take(indices: list[int] | None) -> np.ndarray | None:
-        return data[:, indices] if indices else None
-
-    return RolloutCsv(
-        path=path,
-        t=t,
-        y=take(y_columns),
-        demo_y=take(demo_y_columns),
-        q=take(q_columns),
-        demo_q=take(demo_q_columns),
-        moving={n: data[:, indices] for n, indices in moving.items()},
-    )
-
-
-def _parse_row(path: Path, number: int, header: list[str], fields: list[str]) -> list[float]:
-    """The numbers of line `number`; PlotError on a wrong count, a non-number or a non-finite."""
-    if len(fields) != len(header):
-        raise PlotError(
-            f"{path}:{number}: {len(fields)} values: expected {len(header)} (as the header row)"
-        )
-    values = []
-    for name, field in zip(header, fields):
-        try:
-            value = float(field)
-        except ValueError:
-            raise PlotError(f"{path}:{number}: {name} = '{field}': expected a number") from None
-        if not math.isfinite(value):
-            raise PlotError(f"{path}:{number}: {name} = {field}: expected a finite number")
-        values.append(value)
-    return values
-
-
-def _column_index(path: Path, header: list[str]) -> dict[str, int]:
-    """Column name -> index; PlotError on a repeated name or without `t`."""
-    columns: dict[str, int] = {}
-    for index, name in enumerate(header):
-        if name in columns:
-            raise PlotError(f"CSV {path}: column '{name}' appears twice in the header")
-        columns[name] = index
-    if "t" not in columns:
-        raise PlotError(
-            f"CSV {path}: no column 't' in the header row '{','.join(header)[:60]}' "
-            "(expected dmp-rollout's t, y1, ...)"
-        )
-    return columns
-
-
-def _numbered(path: Path, columns: dict[str, int], prefix: str) -> list[int]:
-    """Indices of the columns prefix1, prefix2, ... (consecutive from 1), empty when absent."""
-    indices = []
-    while f"{prefix}{len(indices) + 1}" in columns:
-        indices.append(columns[f"{prefix}{len(indices) + 1}"])
-    pattern = re.compile(rf"^{re.escape(prefix)}\d+$")
-    extra = sorted(name for name in columns if pattern.match(name) and columns[name] not in indices)
-    if extra:
-        raise PlotError(
-            f"CSV {path}: column '{extra[0]}' without the ones before it: expected "
-            f"{prefix}1, {prefix}2, ... numbered from 1 without gaps"
-        )
-    return indices
-
-
-def _quaternion(path: Path, columns: dict[str, int], prefix: str) -> list[int] | None:
-    """Indices of prefix+qw, qx, qy, qz; None when none is there, PlotError when only some are."""
-    names = [prefix + name for name in _QUATERNION]
-    present = [name in columns for name in names]
-    if not any(present):
-        return None
-    if not all(present):
-        missing = [name for name, there in zip(names, present) if not there]
-        raise PlotError(
-            f"CSV {path}: column '{missing[0]}' missing (expected all of {', '.join(names)})"
-        )
-    return [columns[name] for name in names]
-
-
-def _moving_columns(path: Path, columns: dict[str, int], dimensions: int) -> dict[int, list[int]]:
-    """Obstacle number -> indices of its o<i>_x1..o<i>_xD columns; PlotError on a partial set."""
-    found: dict[int, dict[int, int]] = {}
-    for name, index in columns.items():
-        match = _MOVING_COLUMN.match(name)
-        if match:
-            found.setdefault(int(match.group(1)), {})[int(match.group(2))] = index
-    moving = {}
-    for number, by_axis in sorted(found.items()):
-        if sorted(by_axis) != list(range(1, dimensions + 1)):
-            raise PlotError(
-                f"CSV {path}: obstacle {number}: columns o{number}_x{sorted(by_axis)}: expected "
-                f"o{number}_x1..o{number}_x{dimensions} (D = {dimensions} position columns)"
-            )
-        moving[number] = [by_axis[axis] for axis in range(1, dimensions + 1)]
-    return moving
 
 
 def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, out: Path) -> str:
@@ -510,11 +359,11 @@ def _plot_orientation_panels(fig: plt.Figure, grid, row: int, rollout: RolloutCs
     """Quaternion components over time vs the demonstration, and the angle between them."""
     ax = fig.add_subplot(grid[row, :-1] if rollout.demo_q is not None else grid[row, :])
     colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
-    for i, (name, colour) in enumerate(zip(_QUATERNION, colours)):
+    for i, (name, colour) in enumerate(zip(QUATERNION, colours)):
         if rollout.demo_q is not None:
             ax.plot(rollout.t, rollout.demo_q[:, i], "--", color=colour, lw=1.2, alpha=0.7)
         ax.plot(rollout.t, rollout.q[:, i], color=colour, lw=1.8)
-    handles = [Line2D([], [], color=c, lw=2, label=n) for n, c in zip(_QUATERNION, colours)]
+    handles = [Line2D([], [], color=c, lw=2, label=n) for n, c in zip(QUATERNION, colours)]
     handles.append(Line2D([], [], color="black", lw=1.8, label="rollout"))
     if rollout.demo_q is not None:
         handles.append(Line2D([], [], color="black", ls="--", lw=1.2, label="demonstration"))
