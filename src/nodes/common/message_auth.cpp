@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/command_line.hpp"
 #include "common/log_rate.hpp"
 
 namespace dmpfield::nodes {
@@ -99,6 +100,15 @@ std::shared_ptr<const MessageKey> load_message_key(const std::string& path) {
   auto key = std::make_shared<const MessageKey>(bytes.data(), bytes.size());
   sodium_memzero(bytes.data(), bytes.size());
   return key;
+}
+
+std::shared_ptr<const MessageKey> key_option(const CommandLine& command_line) {
+  if (!command_line.has("--key")) return nullptr;
+  try {
+    return load_message_key(command_line.text("--key", ""));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--key: ") + e.what());
+  }
 }
 
 void sign_message(const MessageKey& key, const char* channel, void* data, int size,

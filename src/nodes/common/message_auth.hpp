@@ -60,6 +60,16 @@ class MessageKey {
 /// or too open. The bytes read are wiped after use.
 std::shared_ptr<const MessageKey> load_message_key(const std::string& path);
 
+/// Why a key and Drake's iiwa protocol do not go together (the mains exit 2 with it).
+inline constexpr char kDrakeKeyRefusal[] =
+    "--key (or a key_file) with --protocol drake: Drake's lcmt_iiwa_status and lcmt_iiwa_command "
+    "have no field for a MAC, expected the dmpfield protocol or no key";
+
+class CommandLine;
+/// The key of `--key FILE` on a command line, null without the option. Throws
+/// std::invalid_argument "--key: key file 'FILE': REASON (expected ...)" (the mains exit 2).
+std::shared_ptr<const MessageKey> key_option(const CommandLine& command_line);
+
 /// Signs an encoded message in place: big-endian `unix_utime` (us since the Unix epoch) into
 /// bytes [size - 40, size - 32) (auth_utime) and the MAC of bytes [0, size - 32) under `channel`
 /// into the last 32. Precondition: data holds a whole encoding of one of the four types, size >=

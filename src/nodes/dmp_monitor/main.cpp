@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "dmp_monitor/monitor_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
 
@@ -11,6 +12,7 @@ namespace {
 constexpr char kUsage[] =
     "usage: dmp-monitor [--lcm-url URL] [--timeout S] [--quiet] [--urdf FILE]\n"
     "                   [--protocol dmpfield|drake] [--status-channel C] [--command-channel C]\n"
+    "                   [--key FILE]\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --timeout S     wall time (s, > 0) to wait for the planner's DONE or FAULT (default 120)\n"
     "  --quiet         no progress lines, only the final JSON line\n"
@@ -20,10 +22,12 @@ constexpr char kUsage[] =
     "                  without contacts or clearances: the summary has contacts 0, no clearance)\n"
     "  --status-channel C   the arm's status channel (default IIWA_STATUS)\n"
     "  --command-channel C  the commands' channel (default IIWA_COMMAND)\n"
+    "  --key FILE      the nodes' shared key: statuses and commands count only when signed with\n"
+    "                  it (the others are ignored and counted, monitor_rejected); not with drake\n"
     "Subscribes IIWA_STATUS, PLANNER_STATE, IIWA_COMMAND. Prints a progress line every second\n"
     "and, as its last line, one JSON object summarising the run. Exit codes: 0 when the planner\n"
     "reported DONE and the arm had no contact, 1 otherwise (fault, timeout, contacts, errors), 2\n"
-    "for a bad command line.\n";
+    "for a bad command line or key file.\n";
 
 }  // namespace
 
@@ -32,10 +36,10 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   monitor::MonitorOptions options;
   try {
-    const nodes::CommandLine command_line(
-        argc, argv,
-        {"--lcm-url", "--timeout", "--urdf", "--protocol", "--status-channel", "--command-channel"},
-        {"--quiet", "--help"});
+    const nodes::CommandLine command_line(argc, argv,
+                                          {"--lcm-url", "--timeout", "--urdf", "--protocol",
+                                           "--status-channel", "--command-channel", "--key"},
+                                          {"--quiet", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -48,6 +52,10 @@ int main(int argc, char** argv) {
     options.status_channel = command_line.text("--status-channel", options.status_channel);
     options.command_channel = command_line.text("--command-channel", options.command_channel);
     options.urdf = command_line.text("--urdf", data_dir() + "/robots/iiwa14.urdf");
+    options.key = nodes::key_option(command_line);
+    if (options.key && options.protocol == RobotProtocol::kDrake) {
+      throw std::invalid_argument(nodes::kDrakeKeyRefusal);
+    }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-monitor", e.what(), kUsage).c_str());
     return 2;

@@ -9,6 +9,7 @@
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
 #include "common/message_checks.hpp"
+#include "common/obstacle_messages.hpp"
 #include "dmp_monitor/run_monitor.hpp"
 
 namespace dmpfield::monitor {
@@ -23,7 +24,9 @@ class MonitorNode {
       : options_(options),
         monitor_(SerialChain::from_urdf_file(options.urdf)),
         lcm_(options.lcm_url),
-        loop_(lcm_, signals) {
+        loop_(lcm_, signals),
+        status_auth_(options.key, false),
+        command_auth_(options.key, false) {
     const int n = monitor_.num_joints();
     status_.joint_position_measured.reserve(n);
     status_.joint_velocity_estimated.reserve(n);
@@ -78,7 +81,28 @@ class MonitorNode {
     }
   }
 
+  // With a key: signed for `channel` with it, fresh and not replayed (no decoding needed: the
+  // trailer of an authentic message is the sender's). False (rejected, counted, logged) if not.
+  bool authentic(nodes::MessageVerifier& verifier, const char* channel,
+                 const lcm::ReceiveBuffer* buffer) {
+    if (!verifier.keyed()) return true;
+    nodes::AuthCheck check = verifier.authenticate(
+        channel, buffer->data, static_cast<int>(buffer->data_size), nodes::unix_utime_now());
+    if (check.ok()) {
+      check = verifier.accept_sequence(check.sender_id, check.sequence, nodes::unix_utime_now());
+    }
+    if (check.ok()) return true;
+    monitor_.on_rejected();
+    ++rejected_;
+    if (check.log) {
+      std::fprintf(stderr, "dmp-monitor: ignored %s: %s (%lld ignored so far)\n", channel,
+                   nodes::describe(check).c_str(), rejected_);
+    }
+    return false;
+  }
+
   void on_status(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    if (!authentic(status_auth_, options_.status_channel.c_str(), buffer)) return;
     const nodes::MessageCheck check = nodes::receive_iiwa_status(
         buffer->data, static_cast<int>(buffer->data_size), monitor_.num_joints(), status_);
     if (!check.ok()) {
@@ -118,7 +142,10 @@ class MonitorNode {
     monitor_.on_planner_state(state_);
   }
 
-  void on_command(const lcm::ReceiveBuffer*, const std::string&) { monitor_.on_command(); }
+  void on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    if (!authentic(command_auth_, options_.command_channel.c_str(), buffer)) return;
+    monitor_.on_command();
+  }
 
   const MonitorOptions options_;
   RunMonitor monitor_;
@@ -127,6 +154,8 @@ class MonitorNode {
   iiwa_status_t status_{};
   ::drake::lcmt_iiwa_status drake_status_{};
   planner_state_t state_{};
+  nodes::MessageVerifier status_auth_;
+  nodes::MessageVerifier command_auth_;
   long long rejected_ = 0;
 };
 

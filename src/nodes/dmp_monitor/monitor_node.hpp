@@ -2,11 +2,15 @@
 // RunMonitor, prints a progress line to stdout once a second of wall time (unless quiet) and
 // stops when the planner reports DONE or FAULT, after `timeout` s of wall time, or on SIGINT or
 // SIGTERM (state "interrupted"). Its last stdout line is the RunSummary as JSON (to_json).
-// Invalid messages are counted (monitor_rejected) and logged to stderr (rate limited).
+// Invalid messages are counted (monitor_rejected) and logged to stderr (rate limited). With a key
+// (--key FILE) IIWA_STATUS and IIWA_COMMAND count only when signed with it, fresh and not
+// replayed (message_auth.hpp): the others are rejected the same way. PLANNER_STATE is not signed.
 #pragma once
 
+#include <memory>
 #include <string>
 
+#include "common/message_auth.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 
 namespace dmpfield::monitor {
@@ -21,6 +25,7 @@ struct MonitorOptions {
   RobotProtocol protocol = RobotProtocol::kDmpfield;
   std::string status_channel = "IIWA_STATUS";
   std::string command_channel = "IIWA_COMMAND";
+  std::shared_ptr<const nodes::MessageKey> key;  // null: messages are not authenticated
 };
 
 // Runs one monitoring session; returns exit_code() of the summary (0 done without contacts, 1

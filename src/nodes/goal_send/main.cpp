@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 
 #include "common/channels.hpp"
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/planner_goal_t.hpp"
@@ -19,10 +21,12 @@
 namespace {
 
 constexpr char kUsage[] =
-    "usage: goal-send --position x,y,z [--orientation w,x,y,z] [--lcm-url URL]\n"
+    "usage: goal-send --position x,y,z [--orientation w,x,y,z] [--key FILE] [--lcm-url URL]\n"
     "Publishes one planner_goal_t on PLANNER_GOAL: the flange's new goal position (m, world)\n"
     "and, optionally, orientation (unit quaternion, scalar first); without it the planner keeps\n"
-    "its orientation goal. Exit codes: 0 sent, 2 bad command line, 1 LCM failure.\n";
+    "its orientation goal. --key FILE: sign it with the shared key (the planner's --key or\n"
+    "planner.key_file; README, \"Who may command the arm\"). Exit codes: 0 sent, 2 bad command\n"
+    "line or key file, 1 LCM failure.\n";
 
 }  // namespace
 
@@ -30,9 +34,10 @@ int main(int argc, char** argv) {
   using namespace dmpfield;
   planner_goal_t goal{};
   std::string url;
+  std::shared_ptr<const nodes::MessageKey> key;
   try {
-    const nodes::CommandLine command_line(argc, argv, {"--position", "--orientation", "--lcm-url"},
-                                          {"--help"});
+    const nodes::CommandLine command_line(
+        argc, argv, {"--position", "--orientation", "--key", "--lcm-url"}, {"--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
     const nodes::MessageCheck check = nodes::check_planner_goal(goal);
     if (!check.ok()) throw std::invalid_argument(nodes::describe(check));
     url = nodes::lcm_url(command_line);
+    key = nodes::key_option(command_line);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "goal-send: %s\n", e.what());
     return 2;
@@ -61,7 +67,10 @@ int main(int argc, char** argv) {
   clock_gettime(CLOCK_REALTIME, &now);
   goal.utime = static_cast<std::int64_t>(now.tv_sec) * 1000000 + now.tv_nsec / 1000;
   nodes::SenderStamp().stamp(goal);
-  if (!lcm.good() || lcm.publish(nodes::kPlannerGoalChannel, &goal) != 0) {
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(goal.getEncodedSize()));
+  const int size = nodes::encode_signed(goal, bytes.data(), static_cast<int>(bytes.size()),
+                                        nodes::kPlannerGoalChannel, key.get(), goal.utime);
+  if (!lcm.good() || size < 0 || lcm.publish(nodes::kPlannerGoalChannel, bytes.data(), size) != 0) {
     std::fprintf(stderr, "goal-send: publishing %s failed (LCM URL '%s')\n",
                  nodes::kPlannerGoalChannel, url.c_str());
     return 1;

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/channels.hpp"
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "obstacle_send/obstacle_sender.hpp"
@@ -20,10 +22,11 @@ constexpr char kUsage[] =
     "usage: obstacle-send --id N --position x,y,z [--velocity vx,vy,vz] [--radius r]\n"
     "                     [--field dynamic|static] [--lambda L --beta B --eta E --influence P]\n"
     "                     [--lifetime S] [--rate HZ --duration S] [--remove | --remove-all]\n"
-    "                     [--lcm-url URL]\n"
+    "                     [--key FILE] [--lcm-url URL]\n"
     "Publishes one obstacles_t on OBSTACLES, or one every 1/HZ s for S s with the position moved\n"
     "by velocity * elapsed time. Units: m, m/s, s. Unset gains mean the planner's defaults.\n"
-    "Exit codes: 0 sent, 2 bad command line, 1 LCM failure.\n";
+    "--key FILE: sign every message with the shared key of the nodes (README, \"Who may command\n"
+    "the arm\"). Exit codes: 0 sent, 2 bad command line or key file, 1 LCM failure.\n";
 
 double seconds(clockid_t clock) {
   timespec now{};
@@ -68,6 +71,7 @@ int main(int argc, char** argv) {
   nodes::SenderStamp stamp;  // one sender id for the run, sequence 1, 2, ...
   message.num_obstacles = 1;
   message.obstacles.resize(1);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(message.getEncodedSize()));
   const double start = seconds(CLOCK_MONOTONIC);
   const long long count =
       options.rate > 0.0 ? static_cast<long long>(std::floor(options.duration * options.rate)) + 1
@@ -78,7 +82,10 @@ int main(int argc, char** argv) {
     message.utime = static_cast<std::int64_t>(std::llround(seconds(CLOCK_REALTIME) * 1e6));
     message.obstacles[0] = nodes::obstacle_at(options.obstacle, elapsed);
     stamp.stamp(message);
-    if (lcm.publish(nodes::kObstaclesChannel, &message) != 0) {
+    const int size =
+        nodes::encode_signed(message, bytes.data(), static_cast<int>(bytes.size()),
+                             nodes::kObstaclesChannel, options.key.get(), message.utime);
+    if (size < 0 || lcm.publish(nodes::kObstaclesChannel, bytes.data(), size) != 0) {
       std::fprintf(stderr, "obstacle-send: publishing %s failed\n", nodes::kObstaclesChannel);
       return 1;
     }

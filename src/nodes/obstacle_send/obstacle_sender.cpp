@@ -19,8 +19,8 @@ constexpr double kMaxDuration = 1e6;     // s
 
 const std::vector<std::string>& obstacle_send_options() {
   static const std::vector<std::string> options = {
-      "--id",  "--position",  "--velocity", "--radius", "--field",    "--lambda", "--beta",
-      "--eta", "--influence", "--lifetime", "--rate",   "--duration", "--lcm-url"};
+      "--id",  "--position",  "--velocity", "--radius", "--field",    "--lambda",  "--beta",
+      "--eta", "--influence", "--lifetime", "--rate",   "--duration", "--lcm-url", "--key"};
   return options;
 }
 
@@ -33,6 +33,7 @@ ObstacleSendOptions parse_obstacle_send(const CommandLine& command_line) {
   ObstacleSendOptions options;
   obstacle_t& o = options.obstacle;
   options.lcm_url = lcm_url(command_line);
+  options.key = key_option(command_line);
   const bool remove = command_line.has("--remove");
   const bool remove_all = command_line.has("--remove-all");
   if (remove && remove_all) {
