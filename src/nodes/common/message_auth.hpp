@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 namespace dmpfield::nodes {
 
@@ -77,14 +78,24 @@ std::shared_ptr<const MessageKey> key_option(const CommandLine& command_line);
 void sign_message(const MessageKey& key, const char* channel, void* data, int size,
                   std::int64_t unix_utime);
 
-/// Encodes msg into buffer (capacity bytes) and, with a key, signs it for `channel` at
-/// unix_utime. Returns the encoded size, or -1 when the buffer is too small. No allocation.
+/// True for the message types that end with the trailer (a `mac` of kMacBytes bytes).
+template <class Message, class = void>
+struct carries_mac : std::false_type {};
+template <class Message>
+struct carries_mac<Message, std::void_t<decltype(&Message::mac)>>
+    : std::bool_constant<sizeof(Message::mac) == kMacBytes> {};
+
+/// Encodes msg into buffer (capacity bytes) and, with a key and for a type that carries_mac,
+/// signs it for `channel` at unix_utime (other types, such as planner_state_t and Drake's, go
+/// out unsigned). Returns the encoded size, or -1 when the buffer is too small. No allocation.
 template <class Message>
 int encode_signed(const Message& msg, void* buffer, int capacity, const char* channel,
                   const MessageKey* key, std::int64_t unix_utime) {
   const int size = msg.encode(buffer, 0, capacity);
-  if (size >= kFingerprintBytes + kAuthTrailerBytes && key != nullptr) {
-    sign_message(*key, channel, buffer, size, unix_utime);
+  if constexpr (carries_mac<Message>::value) {
+    if (size >= kFingerprintBytes + kAuthTrailerBytes && key != nullptr) {
+      sign_message(*key, channel, buffer, size, unix_utime);
+    }
   }
   return size;
 }

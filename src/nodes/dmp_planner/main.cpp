@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "dmp_planner/planner_node.hpp"
 
 namespace {
@@ -11,6 +12,7 @@ namespace {
 constexpr char kUsage[] =
     "usage: dmp-planner --config FILE [--lcm-url URL] [--lockstep] [--rt-priority N]\n"
     "                   [--protocol dmpfield|drake] [--status-channel C] [--command-channel C]\n"
+    "                   [--key FILE]\n"
     "  --config FILE   planner configuration (dmp, demo, obstacles, planner sections)\n"
     "  --lcm-url URL   LCM URL (default: $LCM_DEFAULT_URL or LCM's multicast default)\n"
     "  --lockstep      one tick per IIWA_STATUS instead of a fixed-rate clock\n"
@@ -19,9 +21,11 @@ constexpr char kUsage[] =
     "                  or drake (drake.lcmt_iiwa_status every 5 ms, one position command each)\n"
     "  --status-channel C   channel of the arm's status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
+    "  --key FILE      the nodes' shared key file (tools/keygen): sign what the planner sends and\n"
+    "                  accept only messages signed with it (not with drake)\n"
     "Subscribes IIWA_STATUS, OBSTACLES, PLANNER_GOAL; publishes IIWA_COMMAND, PLANNER_STATE.\n"
-    "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line or configuration, 1 for\n"
-    "other errors.\n";
+    "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line, configuration or key\n"
+    "file, 1 for other errors.\n";
 
 }  // namespace
 
@@ -33,7 +37,7 @@ int main(int argc, char** argv) {
   try {
     const nodes::CommandLine command_line(argc, argv,
                                           {"--config", "--lcm-url", "--rt-priority", "--protocol",
-                                           "--status-channel", "--command-channel"},
+                                           "--status-channel", "--command-channel", "--key"},
                                           {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -53,6 +57,7 @@ int main(int argc, char** argv) {
         command_line.text("--status-channel", options.link.status_channel);
     options.link.command_channel =
         command_line.text("--command-channel", options.link.command_channel);
+    options.key = nodes::key_option(command_line);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-planner", e.what(), kUsage).c_str());
     return 2;
@@ -63,6 +68,10 @@ int main(int argc, char** argv) {
     if (protocol) config.planner.protocol = *protocol;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "dmp-planner: %s\n", e.what());
+    return 2;
+  }
+  if (options.key && config.planner.protocol == RobotProtocol::kDrake) {
+    std::fprintf(stderr, "dmp-planner: %s\n", nodes::kDrakeKeyRefusal);
     return 2;
   }
   try {

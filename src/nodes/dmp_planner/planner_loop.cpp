@@ -87,7 +87,7 @@ int run(const PlannerConfig& config, const Options& options) {
   nodes::AsyncLog log;  // the loop never blocks on a slow reader of its output
   lcm::LCM lcm(options.lcm_url);
   nodes::LcmLoop loop(lcm, signals);
-  PlannerNode node(config, lcm, log, options.link);
+  PlannerNode node(config, lcm, log, options.link, options.key);
   if (options.lockstep) {
     node.set_status_timeout(std::max(node.status_timeout(), kLockstepStatusTimeout));
   }
@@ -105,6 +105,10 @@ int run(const PlannerConfig& config, const Options& options) {
                    " planner ticks per status, one command per status")
                       .c_str()
                 : "");
+  log.print(stdout, "dmp-planner: %s\n",
+            options.key
+                ? "key given: every command, status, obstacle and goal is signed and checked"
+                : "no key: messages are neither signed nor checked for a MAC");
   node.set_clock_origin(nodes::monotonic_seconds());
   if (options.lockstep) {
     run_per_status(node, loop, 0.0);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <utility>
 
 #include "common/channels.hpp"
 #include "common/drake_iiwa.hpp"
@@ -69,7 +70,7 @@ std::int8_t state_code(PlannerState state) {
 }
 
 PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
-                         const RobotLink& link)
+                         const RobotLink& link, std::shared_ptr<const nodes::MessageKey> key)
     : log_(log),
       planner_(config),
       n_(planner_.chain().num_joints()),
@@ -79,11 +80,18 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       ticks_per_status_(drake_ticks_per_status(planner_, protocol_)),
       q_(Eigen::VectorXd::Zero(n_)),
       dq_(Eigen::VectorXd::Zero(n_)),
+      key_(std::move(key)),
+      status_auth_(key_, false),
+      obstacles_auth_(key_, true),
+      goal_auth_(key_, true),
       drake_commander_(planner_.chain().lower_limits(), planner_.chain().upper_limits(),
                        planner_.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
       q_tick_(Eigen::VectorXd::Zero(n_)),
       dq_tick_(Eigen::VectorXd::Zero(n_)),
       reach_(goal_reach(planner_.chain())) {
+  if (key_ && protocol_ == RobotProtocol::kDrake) {
+    throw std::invalid_argument(nodes::kDrakeKeyRefusal);
+  }
   command_.num_joints = n_;
   command_.joint_velocity.assign(n_, 0.0);
   command_buffer_.resize(command_.getEncodedSize());
@@ -277,7 +285,8 @@ void PlannerNode::publish_state(double compute, double period_error) {
 template <class Message>
 void PlannerNode::publish(const char* channel, const Message& message,
                           std::vector<std::uint8_t>& buffer) {
-  const int size = message.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+  const int size = nodes::encode_signed(message, buffer.data(), static_cast<int>(buffer.size()),
+                                        channel, key_.get(), key_ ? nodes::unix_utime_now() : 0);
   if (size < 0 || lcm_.publish(channel, buffer.data(), size) != 0) {
     if (nodes::should_log(++publish_failures_)) {
       log_.print(stderr, "dmp-planner: publishing %s failed (%lld times)\n", channel,
@@ -340,6 +349,14 @@ void PlannerNode::reject_source(const char* channel, int kind, std::int64_t send
   }
 }
 
+void PlannerNode::reject_auth(const char* channel, const nodes::AuthCheck& check) {
+  ++rejected_;
+  if (check.log) {
+    log_.print(stderr, "dmp-planner: rejected %s: %s (%lld rejected so far)\n", channel,
+               nodes::describe(check).c_str(), rejected_);
+  }
+}
+
 template <class Reason>
 void PlannerNode::reject(const char* channel, Reason reason) {
   if (nodes::should_log(++rejected_)) {
@@ -353,10 +370,22 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
     handle_drake_status(data, size, now);
     return;
   }
+  const char* channel = link_.status_channel.c_str();
+  const std::int64_t receipt = nodes::unix_utime_now();
+  const nodes::AuthCheck auth = status_auth_.authenticate(channel, data, size, receipt);
+  if (!auth.ok()) {
+    reject_auth(channel, auth);
+    return;
+  }
   const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
   if (!check.ok()) {
-    reject(link_.status_channel.c_str(),
-           [&] { return nodes::describe_received(check, data, size); });
+    reject(channel, [&] { return nodes::describe_received(check, data, size); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      status_auth_.accept_sequence(status_.sender_id, status_.sequence, receipt);
+  if (!sequence.ok()) {
+    reject_auth(channel, sequence);
     return;
   }
   const nodes::SourceVerdict source =
@@ -478,9 +507,21 @@ void PlannerNode::drake_tick(double period_error) {
 }
 
 void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix_utime) {
+  const nodes::AuthCheck auth =
+      obstacles_auth_.authenticate(nodes::kObstaclesChannel, data, size, unix_utime);
+  if (!auth.ok()) {
+    reject_auth(nodes::kObstaclesChannel, auth);
+    return;
+  }
   const nodes::MessageCheck framing = nodes::receive_obstacles(data, size, obstacles_);
   if (!framing.ok()) {
     reject(nodes::kObstaclesChannel, [&framing] { return nodes::describe(framing); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      obstacles_auth_.accept_sequence(obstacles_.sender_id, obstacles_.sequence, unix_utime);
+  if (!sequence.ok()) {
+    reject_auth(nodes::kObstaclesChannel, sequence);
     return;
   }
   nodes::apply_obstacles(obstacles_, unix_utime, planner_.clock(), planner_.obstacle_defaults(),
@@ -489,9 +530,22 @@ void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix
 }
 
 void PlannerNode::handle_goal(const void* data, int size) {
+  const std::int64_t receipt = nodes::unix_utime_now();
+  const nodes::AuthCheck auth =
+      goal_auth_.authenticate(nodes::kPlannerGoalChannel, data, size, receipt);
+  if (!auth.ok()) {
+    reject_auth(nodes::kPlannerGoalChannel, auth);
+    return;
+  }
   const nodes::MessageCheck check = nodes::receive_planner_goal(data, size, goal_);
   if (!check.ok()) {
     reject(nodes::kPlannerGoalChannel, [&check] { return nodes::describe(check); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      goal_auth_.accept_sequence(goal_.sender_id, goal_.sequence, receipt);
+  if (!sequence.ok()) {
+    reject_auth(nodes::kPlannerGoalChannel, sequence);
     return;
   }
   const Eigen::Vector3d position(goal_.position[0], goal_.position[1], goal_.position[2]);

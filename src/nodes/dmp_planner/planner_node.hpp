@@ -32,12 +32,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
+#include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
@@ -66,6 +68,9 @@ struct Options {
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
   int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
+  // --key FILE (else planner.key_file): sign what the node sends and accept only messages signed
+  // with it (message_auth.hpp); null: unkeyed.
+  std::shared_ptr<const nodes::MessageKey> key;
 };
 
 // The PLANNER_STATE code of a state.
@@ -83,9 +88,14 @@ class PlannerNode {
   // robot, std::runtime_error for the URDF). Publishes on `lcm` and logs to `log`; both must
   // outlive the node. Subscribes nothing: subscribe() or the caller's own dispatch does. The
   // protocol is config.planner.protocol; throws std::invalid_argument when it is drake and the
-  // planner's rate is not a multiple of the status rate (200 Hz).
+  // planner's rate is not a multiple of the status rate (200 Hz). With a key (not null) every
+  // IIWA_COMMAND and PLANNER_OBSTACLES is signed with it, and IIWA_STATUS, OBSTACLES and
+  // PLANNER_GOAL are accepted only when signed with it, fresh and not replayed
+  // (message_auth.hpp); throws std::invalid_argument for a key with the drake protocol, whose
+  // messages carry no MAC. Without a key, OBSTACLES and PLANNER_GOAL must still come with a
+  // rising sequence per sender.
   PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
-              const RobotLink& link = {});
+              const RobotLink& link = {}, std::shared_ptr<const nodes::MessageKey> key = nullptr);
   PlannerNode(const PlannerNode&) = delete;
   PlannerNode& operator=(const PlannerNode&) = delete;
 
@@ -155,6 +165,9 @@ class PlannerNode {
   // messages_rejected, the first of each kind and sender logged.
   template <class Reason>
   void reject_source(const char* channel, int kind, std::int64_t sender_id, Reason reason);
+  // A message that failed authentication or its sender's sequence: counted in messages_rejected,
+  // logged as check.log says.
+  void reject_auth(const char* channel, const nodes::AuthCheck& check);
 
   nodes::AsyncLog& log_;
   Planner planner_;
@@ -178,7 +191,11 @@ class PlannerNode {
   nodes::SourceLock status_source_{0.0};
   double second_source_time_ = -1.0;
   char second_source_reason_[96] = "";
-  nodes::SenderStamp stamp_;  // IIWA_COMMAND and PLANNER_OBSTACLES
+  nodes::SenderStamp stamp_;                            // IIWA_COMMAND and PLANNER_OBSTACLES
+  const std::shared_ptr<const nodes::MessageKey> key_;  // null: unkeyed
+  nodes::MessageVerifier status_auth_;
+  nodes::MessageVerifier obstacles_auth_;
+  nodes::MessageVerifier goal_auth_;
   nodes::RejectionLog rejection_log_;
 
   iiwa_status_t status_{};

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "common/sim_config.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
@@ -15,7 +16,7 @@ namespace {
 constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
     "                [--rt-priority N] [--drop-status FRACTION] [--protocol dmpfield|drake]\n"
-    "                [--status-channel C] [--command-channel C]\n"
+    "                [--status-channel C] [--command-channel C] [--key FILE]\n"
     "  --config FILE   simulator configuration (default sim.yaml of the data folder:\n"
     "                  <repo>/config, or <prefix>/share/dmpfield when installed)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
@@ -29,8 +30,10 @@ constexpr char kUsage[] =
     "                  as drake-iiwa-driver)\n"
     "  --status-channel C   channel of the status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
+    "  --key FILE      the nodes' shared key file (tools/keygen): sign every status and accept\n"
+    "                  only commands and obstacles signed with it (not with drake)\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
-    "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
+    "SIGTERM, 2 for a bad command line, configuration or key file, 1 for other errors.\n";
 
 }  // namespace
 
@@ -44,7 +47,7 @@ int main(int argc, char** argv) {
     const nodes::CommandLine command_line(
         argc, argv,
         {"--config", "--obstacles", "--lcm-url", "--rt-priority", "--drop-status", "--protocol",
-         "--status-channel", "--command-channel"},
+         "--status-channel", "--command-channel", "--key"},
         {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -60,6 +63,10 @@ int main(int argc, char** argv) {
         parse_robot_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
     options.status_channel = command_line.text("--status-channel", options.status_channel);
     options.command_channel = command_line.text("--command-channel", options.command_channel);
+    options.key = nodes::key_option(command_line);
+    if (options.key && options.protocol == RobotProtocol::kDrake) {
+      throw std::invalid_argument(nodes::kDrakeKeyRefusal);
+    }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("iiwa-sim", e.what(), kUsage).c_str());
     return 2;

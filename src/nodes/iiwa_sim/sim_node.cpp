@@ -19,6 +19,7 @@
 #include "common/drake_iiwa.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
+#include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
@@ -98,7 +99,10 @@ class SimNode {
         lcm_(options.lcm_url),
         loop_(lcm_, signals),
         status_every_(status_every(config, options)),
-        drake_(make_drake_driver(options, model_, *sim_)) {
+        drake_(make_drake_driver(options, model_, *sim_)),
+        command_auth_(options.key, false),
+        obstacles_auth_(options.key, true) {
+    if (options.key && drake_) throw std::invalid_argument(nodes::kDrakeKeyRefusal);
     const int n = sim_->num_joints();
     status_.num_joints = n;
     status_.joint_position_measured.resize(n);
@@ -255,7 +259,9 @@ class SimNode {
     if (status_.fault != state.fault) status_.fault = state.fault;  // allocates only on a fault
     if (drop_this_status()) return false;
     stamp_.stamp(status_);
-    const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
+    const int size = nodes::encode_signed(
+        status_, status_buffer_.data(), static_cast<int>(status_buffer_.size()),
+        status_channel_.c_str(), options_.key.get(), options_.key ? nodes::unix_utime_now() : 0);
     if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
       if (nodes::should_log(++publish_failures_)) {
         log_.print(stderr, "iiwa-sim: publishing %s failed (%lld times)\n", status_channel_.c_str(),
@@ -289,6 +295,15 @@ class SimNode {
     }
   }
 
+  // A message that failed authentication or its sender's sequence, counted in `count`.
+  void reject_auth(const char* channel, const nodes::AuthCheck& check, long long& count) {
+    ++count;
+    if (check.log) {
+      log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n", channel,
+                 nodes::describe(check).c_str(), count);
+    }
+  }
+
   template <class Reason>
   void reject_obstacle(Reason reason) {
     if (nodes::should_log(++obstacles_rejected_)) {
@@ -298,12 +313,26 @@ class SimNode {
   }
 
   void on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
+    const char* channel = options_.command_channel.c_str();
+    const std::int64_t receipt = nodes::unix_utime_now();
+    const nodes::AuthCheck auth = command_auth_.authenticate(
+        channel, buffer->data, static_cast<int>(buffer->data_size), receipt);
+    if (!auth.ok()) {
+      reject_auth(channel, auth, commands_rejected_);
+      return;
+    }
     const nodes::MessageCheck check = nodes::receive_iiwa_command(
         buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
     if (!check.ok()) {
       reject_command([&] {
         return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
       });
+      return;
+    }
+    const nodes::AuthCheck sequence =
+        command_auth_.accept_sequence(command_.sender_id, command_.sequence, receipt);
+    if (!sequence.ok()) {
+      reject_auth(channel, sequence, commands_rejected_);
       return;
     }
     const nodes::SourceVerdict source =
@@ -418,10 +447,22 @@ class SimNode {
 
   void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
     const std::int64_t receipt = nodes::unix_utime_now();
+    const nodes::AuthCheck auth = obstacles_auth_.authenticate(
+        nodes::kObstaclesChannel, buffer->data, static_cast<int>(buffer->data_size), receipt);
+    if (!auth.ok()) {
+      reject_auth(nodes::kObstaclesChannel, auth, obstacles_rejected_);
+      return;
+    }
     const nodes::MessageCheck framing =
         nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
     if (!framing.ok()) {
       reject_obstacle([&framing] { return nodes::describe(framing); });
+      return;
+    }
+    const nodes::AuthCheck sequence =
+        obstacles_auth_.accept_sequence(obstacles_.sender_id, obstacles_.sequence, receipt);
+    if (!sequence.ok()) {
+      reject_auth(nodes::kObstaclesChannel, sequence, obstacles_rejected_);
       return;
     }
     ObstacleTable table{*sim_};
@@ -455,6 +496,8 @@ class SimNode {
   std::vector<std::uint8_t> drake_status_buffer_;
   ::drake::lcmt_iiwa_command drake_command_{};
   std::int64_t drake_command_utime_ = 0;
+  nodes::MessageVerifier command_auth_;    // IIWA_COMMAND
+  nodes::MessageVerifier obstacles_auth_;  // OBSTACLES
 
   double start_wall_ = 0.0;
   std::int64_t awaited_utime_ = 0;

@@ -13,13 +13,17 @@
 // start (sim time 0) and after every status_every_n_steps steps.
 //
 // Invalid messages are rejected, counted in the status and logged to stderr (the first 5, then
-// every 1000th); so are clamped commands. A status line goes to stdout every second of sim time.
+// every 1000th); so are clamped commands. With a key, commands and obstacles that are not signed
+// with it, stale or replayed count as invalid (commands_rejected, obstacles_rejected). A status
+// line goes to stdout every second of sim time.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/channels.hpp"
+#include "common/message_auth.hpp"
 #include "common/sim_config.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
@@ -43,6 +47,11 @@ struct SimNodeOptions {
   RobotProtocol protocol = RobotProtocol::kDmpfield;
   std::string status_channel = nodes::kIiwaStatusChannel;
   std::string command_channel = nodes::kIiwaCommandChannel;
+  // --key FILE (else sim.yaml's key_file): every IIWA_STATUS is signed with it, and IIWA_COMMAND
+  // and OBSTACLES are accepted only when signed with it, fresh and not replayed
+  // (common/message_auth.hpp); null: unkeyed. Not with kDrake (its messages carry no MAC).
+  // Without a key, OBSTACLES must still come with a rising sequence per sender.
+  std::shared_ptr<const nodes::MessageKey> key;
 };
 
 // The `obstacles` list of an experiment file (config/README.md), 3-D, in file order. Throws
