@@ -33,12 +33,14 @@ dmpfield_add_test(integration_hostile tests/integration/hostile_obstacles_test.c
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_commander tests/integration/commander_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
+dmpfield_add_test(integration_auth tests/integration/auth_test.cpp
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 foreach(name integration_launch integration_loop integration_faults integration_drake
-             integration_arm integration_hostile integration_commander)
+             integration_arm integration_hostile integration_commander integration_auth)
   add_dependencies(test_${name} ${integration_processes})
   set_target_properties(test_${name} PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
-list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander)\\.")
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|auth)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
