@@ -58,7 +58,8 @@ foreach(area
 endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).
-set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send iiwa-kin)
+set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send
+    iiwa-kin)
 set(all_programs_built TRUE)
 foreach(program ${programs})
   if(NOT TARGET ${program})

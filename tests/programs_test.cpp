@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rollout/rollout_support.hpp"
@@ -48,6 +49,48 @@ void every_program_rejects_a_bogus_argument(void**) {
     ASSERT_CONTAINS(run.err, "--bogus-argument");
     ASSERT_CONTAINS(run.err, "usage: " + program);
     assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
+  }
+}
+
+// Every program that takes --key refuses a key file that is missing, too short or open to group or
+// others, and a key with Drake's protocol: exit code 2, one line naming the file and the reason.
+void keyed_programs_refuse_bad_key_files(void**) {
+  const ScratchDir scratch;
+  const auto key_file = [&scratch](const std::string& name, int size, int mode) {
+    const std::string path = scratch.write(name, std::string(static_cast<std::size_t>(size), 'k'));
+    std::filesystem::permissions(path, static_cast<std::filesystem::perms>(mode));
+    return path;
+  };
+  const std::string open = key_file("open.key", 32, 0644);
+  const std::string shorter = key_file("short.key", 16, 0600);
+  const std::string good = key_file("good.key", 32, 0600);
+  const std::string config = dmpfield::test::repo_path("config/iiwa_6dof.yaml");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> programs = {
+      {"dmp-planner", {"--config", config, "--lcm-url", "memq://"}},
+      {"iiwa-sim", {"--lcm-url", "memq://"}},
+      {"dmp-monitor", {"--lcm-url", "memq://"}},
+      {"obstacle-send", {"--id", "1", "--position", "0,0,1", "--lcm-url", "memq://"}},
+      {"goal-send", {"--position", "0.4,0,0.8", "--lcm-url", "memq://"}}};
+  for (const auto& [program, base] : programs) {
+    const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+        {open, {"mode 0644", "group or others", "chmod 600"}},
+        {shorter, {"16 bytes", "expected 32 to 4096", "tools/keygen"}},
+        {scratch.file("none.key"), {"No such file"}}};
+    for (const auto& [path, reasons] : cases) {
+      std::vector<std::string> args = base;
+      args.insert(args.end(), {"--key", path});
+      const Run run = dmpfield::test::run_program(scratch, bin(program), args);
+      expect_exit(run, 2, program + " --key " + path);
+      ASSERT_CONTAINS(run.err, program + ": --key: key file '" + path + "'");
+      for (const std::string& reason : reasons) ASSERT_CONTAINS(run.err, reason);
+      assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
+    }
+    if (program == "obstacle-send" || program == "goal-send") continue;
+    std::vector<std::string> args = base;
+    args.insert(args.end(), {"--key", good, "--protocol", "drake"});
+    const Run run = dmpfield::test::run_program(scratch, bin(program), args);
+    expect_exit(run, 2, program + " --key with --protocol drake");
+    ASSERT_CONTAINS(run.err, "no field for a MAC");
   }
 }
 
@@ -98,4 +141,5 @@ void installed_programs_find_their_files(void**) {
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(every_program_answers_help),
                    cmocka_unit_test(every_program_rejects_a_bogus_argument),
+                   cmocka_unit_test(keyed_programs_refuse_bad_key_files),
                    cmocka_unit_test(installed_programs_find_their_files))

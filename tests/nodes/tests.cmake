@@ -49,6 +49,8 @@ if(TARGET dmpfield_planner_node)
                     LIBS dmpfield::planner_node)
   dmpfield_add_test(planner_node_faults tests/nodes/planner_node_faults_test.cpp
                     LIBS dmpfield::planner_node)
+  dmpfield_add_test(planner_node_auth tests/nodes/planner_node_auth_test.cpp
+                    LIBS dmpfield::planner_node)
 endif()
 
 # AsyncLog (the loops' log and its writer thread), also under ThreadSanitizer. TSan cannot be
