@@ -115,6 +115,8 @@ const Key kPlannerKeys[] = {
        s.protocol = v.as_choice<RobotProtocol>(
            {{"dmpfield", RobotProtocol::kDmpfield}, {"drake", RobotProtocol::kDrake}});
      }},
+    {"key_file",
+     [](const ConfigNode& v, PlannerSettings& s) { s.key_file = v.resolve_path(v.as_string()); }},
     {"arm_avoidance",
      [](const ConfigNode& v, PlannerSettings& s) { s.arm_avoidance = parse_arm_avoidance(v); }},
     {"status_timeout",

@@ -1,6 +1,7 @@
 // The `planner` section: every key config/README.md documents is accepted (and none that it does
 // not), and obstacle_defaults follows the same key rule as the obstacles[] entries.
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
@@ -69,6 +70,7 @@ void every_documented_key_is_accepted(void**) {
       {"clearance_radius", "0.01"},
       {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
       {"protocol", "drake"},
+      {"key_file", "keys/planner.key"},
       {"arm_avoidance", "{enabled: false, safety_distance: 0.02, influence_distance: 0.1}"},
       {"status_timeout", "0.1"},
       {"reentry_distance", "0.2"},
@@ -91,6 +93,10 @@ void every_documented_key_is_accepted(void**) {
   ASSERT_NEAR(config.planner.reentry_distance, 0.2, 0.0);
   assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
   assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
+  // A path like urdf's (the key is read by dmp-planner, not here).
+  assert_true(config.planner.key_file.size() >= 16);
+  assert_string_equal(config.planner.key_file.c_str() + config.planner.key_file.size() - 16,
+                      "keys/planner.key");
   assert_true(config.planner.protocol == dmpfield::RobotProtocol::kDrake);
   // And the section accepts no key that the README does not document.
   std::vector<std::string> accepted = dmpfield::planner_keys();
@@ -154,9 +160,27 @@ void planner_exits_2_for_a_bad_urdf(void**) {
   }
 }
 
+// dmp-planner exits with code 2 and one line naming planner.key_file, its value (relative to the
+// configuration's folder) and the reason for a key file it cannot use.
+void planner_exits_2_for_a_bad_key_file(void**) {
+  const dmpfield::test::ScratchDir scratch;
+  const std::string open = scratch.write("open.key", std::string(32, 'k'));
+  std::filesystem::permissions(open, std::filesystem::perms(0644));
+  const std::string config =
+      scratch.write("p.yaml", std::string(kDemo) + "planner: {key_file: open.key}\n");
+  const dmpfield::test::Run run = dmpfield::test::run_program(
+      scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+      {"--config", config, "--lcm-url", "memq://"});
+  assert_int_equal(run.code, 2);
+  ASSERT_CONTAINS(run.err, "dmp-planner: " + config + ": planner.key_file = " + open +
+                               ": key file '" + open + "': mode 0644");
+  assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
+}
+
 }  // namespace
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(every_documented_key_is_accepted),
                    cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
-                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf))
+                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf),
+                   cmocka_unit_test(planner_exits_2_for_a_bad_key_file))

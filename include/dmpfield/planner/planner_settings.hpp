@@ -58,6 +58,9 @@ struct PlannerSettings {
   Obstacle obstacle_defaults;                        // field and gains for live obstacles
   // The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
   RobotProtocol protocol = RobotProtocol::kDmpfield;
+  // The shared key file dmp-planner signs and checks its messages with (README, "Who may command
+  // the arm"), resolved like urdf; empty: no key. The node reads it, the Planner ignores it.
+  std::string key_file;
   ArmAvoidanceSettings arm_avoidance;  // whole-arm avoidance
   double status_timeout = 0.05;    // s without a valid status before holding (the KUKA's expiry)
   double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its

@@ -22,7 +22,8 @@ constexpr char kUsage[] =
     "  --status-channel C   channel of the arm's status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
     "  --key FILE      the nodes' shared key file (tools/keygen): sign what the planner sends and\n"
-    "                  accept only messages signed with it (not with drake)\n"
+    "                  accept only messages signed with it (not with drake); overrides\n"
+    "                  planner.key_file\n"
     "Subscribes IIWA_STATUS, OBSTACLES, PLANNER_GOAL; publishes IIWA_COMMAND, PLANNER_STATE.\n"
     "Exit codes: 0 after SIGINT or SIGTERM, 2 for a bad command line, configuration or key\n"
     "file, 1 for other errors.\n";
@@ -69,6 +70,15 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "dmp-planner: %s\n", e.what());
     return 2;
+  }
+  if (!options.key && !config.planner.key_file.empty()) {
+    try {
+      options.key = nodes::load_message_key(config.planner.key_file);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "dmp-planner: %s: planner.key_file = %s: %s\n",
+                   options.config_path.c_str(), config.planner.key_file.c_str(), e.what());
+      return 2;
+    }
   }
   if (options.key && config.planner.protocol == RobotProtocol::kDrake) {
     std::fprintf(stderr, "dmp-planner: %s\n", nodes::kDrakeKeyRefusal);
