@@ -6,9 +6,9 @@
 
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
-#include "common/sim_config.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
+#include "iiwa_sim/sim_config.hpp"
 #include "iiwa_sim/sim_node.hpp"
 
 namespace {
@@ -31,7 +31,8 @@ constexpr char kUsage[] =
     "  --status-channel C   channel of the status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
     "  --key FILE      the nodes' shared key file (tools/keygen): sign every status and accept\n"
-    "                  only commands and obstacles signed with it (not with drake)\n"
+    "                  only commands and obstacles signed with it (not with drake); overrides\n"
+    "                  key_file of the configuration\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line, configuration or key file, 1 for other errors.\n";
 
@@ -74,7 +75,20 @@ int main(int argc, char** argv) {
   try {
     // A relative urdf path is also looked up in the repository: the data folder's parent.
     const std::string repository = std::filesystem::path(data_dir()).parent_path().string();
-    const nodes::SimConfig config = nodes::load_sim_config(path, repository);
+    const sim::SimConfig config = sim::load_sim_config(path, repository);
+    if (!options.key && !config.key_file.empty()) {
+      try {
+        options.key = nodes::load_message_key(config.key_file);
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "iiwa-sim: %s: key_file = %s: %s\n", path.c_str(),
+                     config.key_file.c_str(), e.what());
+        return 2;
+      }
+      if (options.protocol == RobotProtocol::kDrake) {
+        std::fprintf(stderr, "iiwa-sim: %s\n", nodes::kDrakeKeyRefusal);
+        return 2;
+      }
+    }
     if (!obstacles.empty()) options.obstacles = sim::load_configured_obstacles(obstacles);
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {

@@ -1,0 +1,42 @@
+// Configuration of iiwa-sim, read from a YAML file with ConfigNode (config/sim.yaml documents every
+// key). Unknown keys, missing files and bad values throw dmpfield::ConfigError, one line naming the
+// file, the key, the value and what was expected.
+#pragma once
+
+#include <string>
+
+#include "dmpfield/config/config_node.hpp"
+#include "iiwa_sim/sim_parameters.hpp"
+
+namespace dmpfield::sim {
+
+// The simulator's parameters with the configuration's defaults: initial_q is the iiwa's start
+// pose (rad), the rest SimParameters' defaults.
+SimParameters default_sim_parameters();
+
+struct SimConfig {
+  std::string source;  // the configuration file, for messages
+  std::string urdf;    // resolved path of the robot's URDF
+  std::string base_link = "iiwa_link_0";
+  std::string tip_link = "iiwa_link_ee";
+  double physics_rate = 1000.0;   // Hz, fixed physics step physics.dt = 1 / physics_rate
+  int status_every_n_steps = 1;   // IIWA_STATUS after every n-th step
+  double lockstep_timeout = 1.0;  // s of wall time to wait for a command in lockstep
+  // The shared key file (README, "Who may command the arm"), resolved against the configuration's
+  // folder; empty: none. iiwa-sim reads it at start (--key overrides it).
+  std::string key_file;
+  // What ArmSimulator takes: initial_q, watchdog_timeout (s; sim time in lockstep, wall time in
+  // realtime), collision_response (false: contacts are counted but do not push the arm),
+  // contact_friction, contact_stiffness, contact_damping, stepper; dt from physics_rate.
+  SimParameters physics = default_sim_parameters();
+};
+
+// Reads the top level of a simulator configuration. A relative `urdf` path is looked up first in
+// the folder of root's file, then in repo_root (skipped when empty). The sizes of initial_q and
+// the joint limits are checked against the URDF by the simulator, not here.
+SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root);
+
+// Reads and parses the file at path.
+SimConfig load_sim_config(const std::string& path, const std::string& repo_root);
+
+}  // namespace dmpfield::sim
