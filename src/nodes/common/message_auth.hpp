@@ -113,6 +113,15 @@ enum class AuthFault {
 };
 inline constexpr int kAuthFaults = 9;
 
+/// The faults as rejection kinds of a node's RejectionLog (common/log_rate.hpp): kind
+/// first + auth_kind(fault), kAuthKinds of them, named by kAuthKindNames.
+inline constexpr int kAuthKinds = kAuthFaults - 1;
+inline int auth_kind(AuthFault fault) { return static_cast<int>(fault) - 1; }
+#define DMPFIELD_AUTH_KIND_NAMES                                                            \
+  "message too short to be signed", "unsigned message", "message with a bad mac",           \
+      "stale auth_utime", "auth_utime in the future", "signed message without a sender id", \
+      "replayed or reordered message", "too many signed senders"
+
 /// The outcome of a check; `log` is true when this rejection is to be logged (the first
 /// kLogFirst of its fault, then every kLogEvery-th: nodes::should_log per fault).
 struct AuthCheck {
@@ -125,6 +134,15 @@ struct AuthCheck {
   bool log = false;
 
   bool ok() const { return fault == AuthFault::kNone; }
+  /// sender_id when it is known to be the sender's (a sequence check, after the mac verified or
+  /// without a key), 0 when the mac did not verify: for per-sender log limits, which a forger
+  /// must not be able to defeat by varying the id.
+  std::int64_t trusted_sender() const {
+    return fault == AuthFault::kNone || fault == AuthFault::kReplay ||
+                   fault == AuthFault::kTooManySenders
+               ? sender_id
+               : 0;
+  }
 };
 
 /// One line for the log, e.g. "not signed (mac all zeros): a sender without the key".
