@@ -6,6 +6,7 @@
 // in statuses_ignored.
 #pragma once
 
+#include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 
 namespace dmpfield::planner_node {
@@ -22,7 +23,8 @@ enum PlannerRejection : int {
   kGoalReach,      // farther from the shoulder than the arm's reach
   kGoalWorkspace,  // outside planner.goal_workspace
   kGoalMode,       // the planner's mode takes no goal (joint mode)
-  kRejectionKinds
+  kAuthFirst,      // + auth_kind(AuthFault): a message that failed authentication or its sequence
+  kRejectionKinds = kAuthFirst + nodes::kAuthKinds
 };
 
 // The kinds' names, in order (the summary's words).
@@ -43,6 +45,7 @@ inline const char* const kRejectionNames[kRejectionKinds] = {
     "goal beyond the reach",
     "goal outside the workspace",
     "goal the mode does not take",
+    DMPFIELD_AUTH_KIND_NAMES,
 };
 
 inline int obstacle_kind(nodes::ObstacleRefusal refusal) {

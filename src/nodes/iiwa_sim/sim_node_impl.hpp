@@ -15,6 +15,7 @@
 #include "common/async_log.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
+#include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
@@ -69,6 +70,9 @@ class SimNode {
   void reject_source(nodes::SourceVerdict verdict);
   template <class Reason>
   void reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sender_id, Reason reason);
+  // A command or an OBSTACLES message that failed authentication or its sender's sequence (kind
+  // kAuthFirst + the fault), counted in `count` (commands_rejected_ or obstacles_rejected_).
+  void reject_auth(const char* channel, const nodes::AuthCheck& check, long long& count);
   void on_command(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   // Drake's iiwa protocol (drake_driver.hpp).
   void subscribe_drake(int n);
@@ -104,6 +108,8 @@ class SimNode {
   std::vector<std::uint8_t> drake_status_buffer_;
   ::drake::lcmt_iiwa_command drake_command_{};
   std::int64_t drake_command_utime_ = 0;
+  nodes::MessageVerifier command_auth_;    // IIWA_COMMAND
+  nodes::MessageVerifier obstacles_auth_;  // OBSTACLES
 
   double start_wall_ = 0.0;
   std::int64_t awaited_utime_ = 0;
