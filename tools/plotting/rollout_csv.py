@@ -4,6 +4,7 @@ read); demo_y1..demo_yD, demo_qw..demo_qz; o<i>_x1..o<i>_xD for each moving obst
 """
 
 from dataclasses import dataclass
+import math
 from pathlib import Path
 import re
 
