@@ -118,6 +118,14 @@ Schema<PlannerSettings> make_planner_schema() {
            "and `tools/drake-sim`: `drake.lcmt_iiwa_status` every 5 ms in, one "
            "`drake.lcmt_iiwa_command` of joint positions out per status; `rate` must then be a "
            "multiple of 200 Hz); `dmp-planner --protocol` overrides it");
+  s.path("key_file", &P::key_file,
+         "the shared key (make one with `tools/keygen FILE`): every command the planner sends is "
+         "signed with it, and statuses, obstacles and goals count only when signed with it "
+         "(README, \"Who may command the arm\"); read when the planner starts (a missing, short "
+         "or group- or world-readable file: exit code 2); `dmp-planner --key` overrides it; not "
+         "with `protocol: drake`")
+      .absent("none (no key)", "keys/planner.key")
+      .range_text("a regular file of 32 to 4096 bytes, mode 0600 or 0400");
   s.section("arm_avoidance", &P::arm_avoidance, arm_avoidance_schema(),
             "whole-arm avoidance (every link's capsule against every obstacle; EQUATIONS.md, "
             "\"Whole-arm avoidance\"), table `planner.arm_avoidance`; independent of the "

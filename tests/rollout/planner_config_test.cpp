@@ -1,6 +1,7 @@
 // The `planner` section: values read and refused, and obstacle_defaults follows the same key rule
 // as the obstacles[] entries. (Every documented key is loaded by rollout_documented_keys.)
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
@@ -28,6 +29,15 @@ void settle_time_is_read(void**) {
   ASSERT_NEAR(parse("{settle_time: 1.5}").planner.settle_time, 1.5, 0.0);
   expect_error([] { parse("{settle_time: -1}"); },
                "x.yaml: planner.settle_time = -1: expected a number >= 0");
+}
+
+// key_file is a path, resolved like urdf against the configuration's folder (dmp-planner reads
+// the key, not the configuration).
+void key_file_is_a_path(void**) {
+  assert_true(parse("{}").planner.key_file.empty());
+  const dmpfield::PlannerConfig config = dmpfield::parse_planner_config(ConfigNode::parse(
+      std::string(kDemo) + "planner: {key_file: keys/planner.key}\n", "/base/x.yaml"));
+  assert_string_equal(config.planner.key_file.c_str(), "/base/keys/planner.key");
 }
 
 void protocol_is_read(void**) {
@@ -92,9 +102,28 @@ void planner_exits_2_for_a_bad_urdf(void**) {
   }
 }
 
+// dmp-planner exits with code 2 and one line naming planner.key_file, its value (relative to the
+// configuration's folder) and the reason for a key file it cannot use.
+void planner_exits_2_for_a_bad_key_file(void**) {
+  const dmpfield::test::ScratchDir scratch;
+  const std::string open = scratch.write("open.key", std::string(32, 'k'));
+  std::filesystem::permissions(open, std::filesystem::perms(0644));
+  const std::string config =
+      scratch.write("p.yaml", std::string(kDemo) + "planner: {key_file: open.key}\n");
+  const dmpfield::test::Run run = dmpfield::test::run_program(
+      scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+      {"--config", config, "--lcm-url", "memq://"});
+  assert_int_equal(run.code, 2);
+  ASSERT_CONTAINS(run.err, "dmp-planner: " + config + ": planner.key_file = " + open +
+                               ": key file '" + open + "': mode 0644");
+  assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
+}
+
 }  // namespace
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
+DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read), cmocka_unit_test(key_file_is_a_path),
+                   cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
-                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf))
+                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf),
+                   cmocka_unit_test(planner_exits_2_for_a_bad_key_file))

@@ -72,6 +72,14 @@ const Schema<SimConfig>& sim_schema() {
              {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}},
              "ODE integrator: `step` (dWorldStep, exact LCP) or `quickstep` (dWorldQuickStep, "
              "iterative)");
+    s.path("key_file", &C::key_file,
+           "the shared key (make one with `tools/keygen FILE`), the same file as the planner's "
+           "`planner.key_file`: every `IIWA_STATUS` is signed with it and only commands and "
+           "obstacles signed with it are taken (README, \"Who may command the arm\"); read when "
+           "iiwa-sim starts (a missing, short or group- or world-readable file: exit code 2); "
+           "`iiwa-sim --key` overrides it")
+        .absent("none (no key)", "keys/sim.key")
+        .range_text("a regular file of 32 to 4096 bytes, mode 0600 or 0400");
     s.validate([](const ConfigNode&, C& c) { c.physics.dt = 1.0 / c.physics_rate; });
     return s;
   }();

@@ -68,7 +68,10 @@ SimNode::SimNode(const SimConfig& config, const SimNodeOptions& options,
       lcm_(options.lcm_url),
       loop_(lcm_, signals),
       status_every_(status_every(config, options)),
-      drake_(make_drake_driver(options, model_, *sim_)) {
+      drake_(make_drake_driver(options, model_, *sim_)),
+      command_auth_(options.key, false),
+      obstacles_auth_(options.key, true) {
+  if (options.key && drake_) throw std::invalid_argument(nodes::kDrakeKeyRefusal);
   const int n = sim_->num_joints();
   status_.num_joints = n;
   status_.joint_position_measured.resize(n);

@@ -15,13 +15,17 @@
 // Invalid messages are rejected, counted in the status and logged to stderr: the first of each
 // kind from each sender, then the first 5 and every 1000th of the kind, with a summary of the
 // counts every 10 s while anything was rejected (sim_rejections.hpp); clamped commands are logged
-// the first 5 times, then every 1000th. A status line goes to stdout every second of sim time.
+// the first 5 times, then every 1000th. With a key, commands and obstacles that are not signed
+// with it, stale or replayed are refused the same way (commands_rejected, obstacles_rejected). A
+// status line goes to stdout every second of sim time.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/channels.hpp"
+#include "common/message_auth.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "iiwa_sim/sim_config.hpp"
@@ -45,6 +49,11 @@ struct SimNodeOptions {
   RobotProtocol protocol = RobotProtocol::kDmpfield;
   std::string status_channel = nodes::kIiwaStatusChannel;
   std::string command_channel = nodes::kIiwaCommandChannel;
+  // --key FILE (else sim.yaml's key_file): every IIWA_STATUS is signed with it, and IIWA_COMMAND
+  // and OBSTACLES are accepted only when signed with it, fresh and not replayed
+  // (common/message_auth.hpp); null: unkeyed. Not with kDrake (its messages carry no MAC).
+  // Without a key, OBSTACLES must still come with a rising sequence per sender.
+  std::shared_ptr<const nodes::MessageKey> key;
 };
 
 // The `obstacles` list of an experiment file (config/README.md), 3-D, in file order. Throws
