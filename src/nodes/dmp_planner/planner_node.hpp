@@ -5,6 +5,10 @@
 // of a received message and its receipt time, tick() answers the latest status, and every
 // message goes out on the lcm::LCM it was given. The process (run(), planner_loop.cpp) drives it
 // over UDP multicast; tests drive it over LCM's memq:// provider, and tools/replay from a log.
+// Its definitions: planner_node.cpp (construction, tick, hold), planner_node_status.cpp (the
+// arm's status, both protocols), planner_node_goal.cpp (PLANNER_GOAL, OBSTACLES),
+// planner_node_publish.cpp (PLANNER_STATE, PLANNER_OBSTACLES, the zero command, progress lines);
+// planner_node_impl.hpp holds what they share.
 //
 // Realtime mode (run): ticks on absolute CLOCK_MONOTONIC deadlines (1 / planner.rate apart),
 // each answering the latest IIWA_STATUS; between ticks LCM is handled by polling its file
