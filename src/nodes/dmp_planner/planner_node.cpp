@@ -55,7 +55,7 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   command_buffer_.resize(command_.getEncodedSize());
   state_.fault.reserve(256);
   state_.num_links = planner_.chain().num_frames();
-  state_.link_clearance.assign(state_.num_links, 1e9);
+  state_.link_clearance.assign(state_.num_links, kNoObstacle);
   state_buffer_.resize(4096);
   status_.joint_position_measured.reserve(n_);
   status_.joint_velocity_estimated.reserve(n_);
