@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 namespace dmpfield::nodes {
 
@@ -60,6 +61,16 @@ class MessageKey {
 /// or too open. The bytes read are wiped after use.
 std::shared_ptr<const MessageKey> load_message_key(const std::string& path);
 
+/// Why a key and Drake's iiwa protocol do not go together (the mains exit 2 with it).
+inline constexpr char kDrakeKeyRefusal[] =
+    "--key (or a key_file) with --protocol drake: Drake's lcmt_iiwa_status and lcmt_iiwa_command "
+    "have no field for a MAC, expected the dmpfield protocol or no key";
+
+class CommandLine;
+/// The key of `--key FILE` on a command line, null without the option. Throws
+/// std::invalid_argument "--key: key file 'FILE': REASON (expected ...)" (the mains exit 2).
+std::shared_ptr<const MessageKey> key_option(const CommandLine& command_line);
+
 /// Signs an encoded message in place: big-endian `unix_utime` (us since the Unix epoch) into
 /// bytes [size - 40, size - 32) (auth_utime) and the MAC of bytes [0, size - 32) under `channel`
 /// into the last 32. Precondition: data holds a whole encoding of one of the four types, size >=
@@ -67,14 +78,24 @@ std::shared_ptr<const MessageKey> load_message_key(const std::string& path);
 void sign_message(const MessageKey& key, const char* channel, void* data, int size,
                   std::int64_t unix_utime);
 
-/// Encodes msg into buffer (capacity bytes) and, with a key, signs it for `channel` at
-/// unix_utime. Returns the encoded size, or -1 when the buffer is too small. No allocation.
+/// True for the message types that end with the trailer (a `mac` of kMacBytes bytes).
+template <class Message, class = void>
+struct carries_mac : std::false_type {};
+template <class Message>
+struct carries_mac<Message, std::void_t<decltype(&Message::mac)>>
+    : std::bool_constant<sizeof(Message::mac) == kMacBytes> {};
+
+/// Encodes msg into buffer (capacity bytes) and, with a key and for a type that carries_mac,
+/// signs it for `channel` at unix_utime (other types, such as planner_state_t and Drake's, go
+/// out unsigned). Returns the encoded size, or -1 when the buffer is too small. No allocation.
 template <class Message>
 int encode_signed(const Message& msg, void* buffer, int capacity, const char* channel,
                   const MessageKey* key, std::int64_t unix_utime) {
   const int size = msg.encode(buffer, 0, capacity);
-  if (size >= kFingerprintBytes + kAuthTrailerBytes && key != nullptr) {
-    sign_message(*key, channel, buffer, size, unix_utime);
+  if constexpr (carries_mac<Message>::value) {
+    if (size >= kFingerprintBytes + kAuthTrailerBytes && key != nullptr) {
+      sign_message(*key, channel, buffer, size, unix_utime);
+    }
   }
   return size;
 }
@@ -92,6 +113,15 @@ enum class AuthFault {
 };
 inline constexpr int kAuthFaults = 9;
 
+/// The faults as rejection kinds of a node's RejectionLog (common/log_rate.hpp): kind
+/// first + auth_kind(fault), kAuthKinds of them, named by kAuthKindNames.
+inline constexpr int kAuthKinds = kAuthFaults - 1;
+inline int auth_kind(AuthFault fault) { return static_cast<int>(fault) - 1; }
+#define DMPFIELD_AUTH_KIND_NAMES                                                            \
+  "message too short to be signed", "unsigned message", "message with a bad mac",           \
+      "stale auth_utime", "auth_utime in the future", "signed message without a sender id", \
+      "replayed or reordered message", "too many signed senders"
+
 /// The outcome of a check; `log` is true when this rejection is to be logged (the first
 /// kLogFirst of its fault, then every kLogEvery-th: nodes::should_log per fault).
 struct AuthCheck {
@@ -104,6 +134,15 @@ struct AuthCheck {
   bool log = false;
 
   bool ok() const { return fault == AuthFault::kNone; }
+  /// sender_id when it is known to be the sender's (a sequence check, after the mac verified or
+  /// without a key), 0 when the mac did not verify: for per-sender log limits, which a forger
+  /// must not be able to defeat by varying the id.
+  std::int64_t trusted_sender() const {
+    return fault == AuthFault::kNone || fault == AuthFault::kReplay ||
+                   fault == AuthFault::kTooManySenders
+               ? sender_id
+               : 0;
+  }
 };
 
 /// One line for the log, e.g. "not signed (mac all zeros): a sender without the key".

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "common/channels.hpp"
 #include "common/drake_iiwa.hpp"
@@ -34,7 +35,7 @@ std::int8_t state_code(PlannerState state) {
 }
 
 PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
-                         const RobotLink& link)
+                         const RobotLink& link, std::shared_ptr<const nodes::MessageKey> key)
     : log_(log),
       planner_(make_planner(config)),
       n_(planner_.chain().num_joints()),
@@ -44,12 +45,19 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       ticks_per_status_(drake_ticks_per_status(planner_, protocol_)),
       q_(Eigen::VectorXd::Zero(n_)),
       dq_(Eigen::VectorXd::Zero(n_)),
+      key_(std::move(key)),
+      status_auth_(key_, false),
+      obstacles_auth_(key_, true),
+      goal_auth_(key_, true),
       drake_commander_(planner_.chain().lower_limits(), planner_.chain().upper_limits(),
                        planner_.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
       q_tick_(Eigen::VectorXd::Zero(n_)),
       dq_tick_(Eigen::VectorXd::Zero(n_)),
       overlap_data_(planner_.chain()),
       reach_(goal_reach(planner_.chain())) {
+  if (key_ && protocol_ == RobotProtocol::kDrake) {
+    throw std::invalid_argument(nodes::kDrakeKeyRefusal);
+  }
   command_.num_joints = n_;
   command_.joint_velocity.assign(n_, 0.0);
   command_buffer_.resize(command_.getEncodedSize());
@@ -77,6 +85,17 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   planner_obstacles_.obstacles.assign(ObstacleSet::kCapacity, obstacle_t{});
   planner_obstacles_buffer_.resize(planner_obstacles_.getEncodedSize());
   set_status_timeout(planner_.status_timeout());
+}
+
+void PlannerNode::reject_auth(const char* channel, const nodes::AuthCheck& check) {
+  const int kind = kAuthFirst + nodes::auth_kind(check.fault);
+  ++rejected_;
+  // A kind is shared by the three channels: the channel's verifier also asks for the first of
+  // each fault on its channel (check.log).
+  if (rejection_log_.count(kind, check.trusted_sender()) || check.log) {
+    log_.print(stderr, "dmp-planner: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
+               channel, nodes::describe(check).c_str(), rejection_log_.total(kind), rejected_);
+  }
 }
 
 void PlannerNode::set_status_timeout(double seconds) {

@@ -53,10 +53,22 @@ struct PlannerNode::ObstacleTable {
 };
 
 void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix_utime) {
+  const nodes::AuthCheck auth =
+      obstacles_auth_.authenticate(nodes::kObstaclesChannel, data, size, unix_utime);
+  if (!auth.ok()) {
+    reject_auth(nodes::kObstaclesChannel, auth);
+    return;
+  }
   const nodes::MessageCheck framing = nodes::receive_obstacles(data, size, obstacles_);
   if (!framing.ok()) {
     reject(nodes::kObstaclesChannel, obstacle_kind(nodes::ObstacleRefusal::kInvalid), 0,
            [&framing] { return nodes::describe(framing); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      obstacles_auth_.accept_sequence(obstacles_.sender_id, obstacles_.sequence, unix_utime);
+  if (!sequence.ok()) {
+    reject_auth(nodes::kObstaclesChannel, sequence);
     return;
   }
   ObstacleTable table{*this};
@@ -69,9 +81,21 @@ void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix
 
 void PlannerNode::handle_goal(const void* data, int size) {
   const char* channel = nodes::kPlannerGoalChannel;
+  const std::int64_t receipt = nodes::unix_utime_now();
+  const nodes::AuthCheck auth = goal_auth_.authenticate(channel, data, size, receipt);
+  if (!auth.ok()) {
+    reject_auth(channel, auth);
+    return;
+  }
   const nodes::MessageCheck check = nodes::receive_planner_goal(data, size, goal_);
   if (!check.ok()) {
     reject(channel, kGoalInvalid, 0, [&check] { return nodes::describe(check); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      goal_auth_.accept_sequence(goal_.sender_id, goal_.sequence, receipt);
+  if (!sequence.ok()) {
+    reject_auth(channel, sequence);
     return;
   }
   const Eigen::Vector3d position(goal_.position[0], goal_.position[1], goal_.position[2]);

@@ -16,7 +16,8 @@ GoalReach goal_reach(const SerialChain& chain);
 template <class Message>
 void PlannerNode::publish(const char* channel, const Message& message,
                           std::vector<std::uint8_t>& buffer) {
-  const int size = message.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+  const int size = nodes::encode_signed(message, buffer.data(), static_cast<int>(buffer.size()),
+                                        channel, key_.get(), key_ ? nodes::unix_utime_now() : 0);
   if (size < 0 || lcm_.publish(channel, buffer.data(), size) != 0) {
     if (nodes::should_log(++publish_failures_)) {
       log_.print(stderr, "dmp-planner: publishing %s failed (%lld times)\n", channel,

@@ -35,10 +35,22 @@ void PlannerNode::handle_status(const void* data, int size, double now) {
     handle_drake_status(data, size, now);
     return;
   }
-  const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
   const char* channel = link_.status_channel.c_str();
+  const std::int64_t receipt = nodes::unix_utime_now();
+  const nodes::AuthCheck auth = status_auth_.authenticate(channel, data, size, receipt);
+  if (!auth.ok()) {
+    reject_auth(channel, auth);
+    return;
+  }
+  const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
   if (!check.ok()) {
     reject(channel, kStatusInvalid, 0, [&] { return nodes::describe_received(check, data, size); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      status_auth_.accept_sequence(status_.sender_id, status_.sequence, receipt);
+  if (!sequence.ok()) {
+    reject_auth(channel, sequence);
     return;
   }
   // The source is checked first and committed only once the status is used: a status refused

@@ -36,7 +36,7 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
   root.reject_unknown_keys({"urdf", "base_link", "tip_link", "initial_q", "physics_rate",
                             "status_every_n_steps", "watchdog_timeout", "lockstep_timeout",
                             "collision_response", "contact_friction", "contact_stiffness",
-                            "contact_damping", "stepper"});
+                            "contact_damping", "stepper", "key_file"});
   SimConfig config;
   config.source = root.source();
   config.urdf = find_urdf(root, repo_root);
@@ -60,6 +60,7 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
       root.number("contact_stiffness", physics.contact_stiffness, Range::between(1.0, 1e9));
   physics.contact_damping =
       root.number("contact_damping", physics.contact_damping, Range::between(0.0, 1e9));
+  if (root.has("key_file")) config.key_file = root.file_path("key_file");
   physics.stepper = root.choice("stepper", physics.stepper,
                                 {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}});
   return config;

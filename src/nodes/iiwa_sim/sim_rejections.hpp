@@ -5,6 +5,7 @@
 // IIWA_STATUS.commands_rejected, obstacle kinds in obstacles_rejected (each refused entry).
 #pragma once
 
+#include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 
 namespace dmpfield::sim {
@@ -15,7 +16,8 @@ enum SimRejection : int {
   kCommandReplay,       // sequence not above the commander's last
   kCommandNoSender,     // sender_id 0
   kObstaclesFirst,      // + ObstacleRefusal: the OBSTACLES kinds, in ObstacleRefusal's order
-  kSimRejectionKinds = kObstaclesFirst + static_cast<int>(nodes::ObstacleRefusal::kCount)
+  kAuthFirst = kObstaclesFirst + static_cast<int>(nodes::ObstacleRefusal::kCount),  // + auth_kind
+  kSimRejectionKinds = kAuthFirst + nodes::kAuthKinds
 };
 
 inline const char* const kSimRejectionNames[kSimRejectionKinds] = {
@@ -29,6 +31,7 @@ inline const char* const kSimRejectionNames[kSimRejectionKinds] = {
     nodes::to_string(nodes::ObstacleRefusal::kFull),
     nodes::to_string(nodes::ObstacleRefusal::kOwner),
     nodes::to_string(nodes::ObstacleRefusal::kOverlaps),
+    DMPFIELD_AUTH_KIND_NAMES,
 };
 
 inline int obstacle_kind(nodes::ObstacleRefusal refusal) {
