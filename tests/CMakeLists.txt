@@ -39,8 +39,9 @@ endfunction()
 # The test binaries' main(): an unknown case name fails, --list names the cases.
 dmpfield_add_test(registration tests/registration_test.cpp)
 
-# One fragment per area, each calling dmpfield_add_test for its files.
+# One fragment per area, each calling dmpfield_add_test for its files (each must exist).
 foreach(area
+    layering
     dmp
     coupling
     demo
@@ -54,7 +55,7 @@ foreach(area
     drake
     view
     fuzz)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).

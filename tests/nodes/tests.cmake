@@ -13,11 +13,12 @@ endif()
 
 dmpfield_add_test(nodes_checks tests/nodes/message_checks_test.cpp LIBS dmpfield::nodes_common)
 dmpfield_add_test(nodes_common tests/nodes/common_test.cpp
-                  LIBS dmpfield::nodes_common dmpfield::sim_config)
+                  LIBS dmpfield::nodes_common dmpfield::sim_config dmpfield_command_line)
 dmpfield_add_test(message_auth tests/nodes/message_auth_test.cpp LIBS dmpfield::nodes_common)
 
 if(TARGET dmpfield_iiwa_sim)
-  dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::iiwa_sim)
+  # The simulator core alone (dmpfield_arm_sim: ODE, no LCM).
+  dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::arm_sim)
   dmpfield_add_test(sim_alloc tests/nodes/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
   dmpfield_add_test(drake_protocol tests/nodes/drake_protocol_test.cpp LIBS dmpfield::iiwa_sim)
 endif()

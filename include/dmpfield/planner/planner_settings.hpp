@@ -9,9 +9,9 @@
 
 #include <Eigen/Core>
 
-#include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
+#include "dmpfield/planner/robot_protocol.hpp"
 
 namespace dmpfield {
 

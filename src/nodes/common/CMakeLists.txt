@@ -1,6 +1,8 @@
 # Helpers shared by the LCM nodes: message checks, obstacle tables, senders, logging, loops.
 # (The command-line parser, command_line.cpp, is the target dmpfield_command_line of
-# src/nodes/CMakeLists.txt: it has no LCM dependency.)
+# src/nodes/CMakeLists.txt: it has no LCM dependency; the programs link it themselves.)
+# Dependencies are PUBLIC only where these headers include them (LCM, the message types, threads,
+# the core's ObstacleSet); libsodium is private.
 add_library(dmpfield_nodes_common STATIC
   async_log.cpp
   lcm_loop.cpp
@@ -16,5 +18,5 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium>=1.0.18)
 target_link_libraries(dmpfield_nodes_common
-  PUBLIC dmpfield_command_line dmpfield_lcmtypes lcm Threads::Threads dmpfield
+  PUBLIC dmpfield_lcmtypes lcm Threads::Threads dmpfield
   PRIVATE dmpfield_warnings PkgConfig::SODIUM)

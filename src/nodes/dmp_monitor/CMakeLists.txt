@@ -4,8 +4,9 @@ add_library(dmpfield_dmp_monitor STATIC histogram.cpp run_monitor.cpp monitor_no
 add_library(dmpfield::dmp_monitor ALIAS dmpfield_dmp_monitor)
 target_include_directories(dmpfield_dmp_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_dmp_monitor
-  PUBLIC dmpfield::kinematics dmpfield::config dmpfield::nodes_common dmpfield_planner_states lcm
-  PRIVATE dmpfield_warnings)
+  PUBLIC dmpfield::kinematics dmpfield::nodes_common
+  PRIVATE dmpfield_planner_states dmpfield_warnings)
 
 add_executable(dmp-monitor main.cpp)
-target_link_libraries(dmp-monitor PRIVATE dmpfield_dmp_monitor dmpfield_warnings)
+target_link_libraries(dmp-monitor
+  PRIVATE dmpfield_dmp_monitor dmpfield::config dmpfield_command_line dmpfield_warnings)

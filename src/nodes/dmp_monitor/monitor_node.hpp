@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "dmpfield/config/robot_protocol.hpp"
+#include "dmpfield/planner/robot_protocol.hpp"
 
 namespace dmpfield::monitor {
 

@@ -9,4 +9,4 @@ target_link_libraries(dmpfield_planner_node
   PRIVATE dmpfield_warnings)
 
 add_executable(dmp-planner main.cpp)
-target_link_libraries(dmp-planner PRIVATE dmpfield_planner_node dmpfield_warnings)
+target_link_libraries(dmp-planner PRIVATE dmpfield_planner_node dmpfield_command_line dmpfield_warnings)

@@ -3,7 +3,9 @@
 # demonstrated flange path for tools/view.
 add_library(dmpfield_replay STATIC replay.cpp)
 target_include_directories(dmpfield_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(dmpfield_replay PUBLIC dmpfield_planner_node PRIVATE dmpfield_warnings)
+target_link_libraries(dmpfield_replay
+  PUBLIC dmpfield_planner_config
+  PRIVATE dmpfield_planner_node dmpfield_warnings)
 
 add_executable(dmp-replay main.cpp)
-target_link_libraries(dmp-replay PRIVATE dmpfield_replay dmpfield_warnings)
+target_link_libraries(dmp-replay PRIVATE dmpfield_replay dmpfield_command_line dmpfield_warnings)

@@ -1,3 +1,3 @@
 # goal-send: publishes a new goal on PLANNER_GOAL from the command line.
 add_executable(goal-send main.cpp)
-target_link_libraries(goal-send PRIVATE dmpfield::nodes_common lcm dmpfield_warnings)
+target_link_libraries(goal-send PRIVATE dmpfield::nodes_common dmpfield_command_line dmpfield_warnings)

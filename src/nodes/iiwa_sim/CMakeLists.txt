@@ -34,8 +34,8 @@ add_library(dmpfield_iiwa_sim STATIC
 )
 add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)
 target_link_libraries(dmpfield_iiwa_sim
-  PUBLIC dmpfield_arm_sim dmpfield_sim_config dmpfield::nodes_common lcm
+  PUBLIC dmpfield_arm_sim dmpfield_sim_config dmpfield::nodes_common
   PRIVATE dmpfield_warnings)
 
 add_executable(iiwa-sim main.cpp)
-target_link_libraries(iiwa-sim PRIVATE dmpfield_iiwa_sim dmpfield_warnings)
+target_link_libraries(iiwa-sim PRIVATE dmpfield_iiwa_sim dmpfield_command_line dmpfield_warnings)

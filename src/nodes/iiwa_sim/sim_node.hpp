@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "common/channels.hpp"
-#include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/planner/robot_protocol.hpp"
 #include "iiwa_sim/sim_config.hpp"
 
 namespace dmpfield::sim {
