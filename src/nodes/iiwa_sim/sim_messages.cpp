@@ -34,18 +34,24 @@ struct ObstacleTable {
 }  // namespace
 
 template <class Reason>
-void SimNode::reject_command(Reason reason) {
-  if (nodes::should_log(++commands_rejected_)) {
-    log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld rejected so far)\n",
-               options_.command_channel.c_str(), reason().c_str(), commands_rejected_);
+void SimNode::reject_command(int kind, std::int64_t sender_id, Reason reason) {
+  ++commands_rejected_;
+  if (rejections_.count(kind, sender_id)) {
+    log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
+               options_.command_channel.c_str(), reason().c_str(), rejections_.total(kind),
+               commands_rejected_);
   }
 }
 
 template <class Reason>
-void SimNode::reject_obstacle(Reason reason) {
-  if (nodes::should_log(++obstacles_rejected_)) {
-    log_.print(stderr, "iiwa-sim: rejected %s entry: %s (%lld rejected so far)\n",
-               nodes::kObstaclesChannel, reason().c_str(), obstacles_rejected_);
+void SimNode::reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sender_id,
+                              Reason reason) {
+  ++obstacles_rejected_;
+  const int kind = obstacle_kind(refusal);
+  if (rejections_.count(kind, sender_id)) {
+    log_.print(
+        stderr, "iiwa-sim: rejected %s entry: %s (%lld of this kind, %lld rejected so far)\n",
+        nodes::kObstaclesChannel, reason().c_str(), rejections_.total(kind), obstacles_rejected_);
   }
 }
 
@@ -93,22 +99,20 @@ bool SimNode::publish_status() {
 }
 
 void SimNode::reject_source(nodes::SourceVerdict verdict) {
-  ++commands_rejected_;
-  if (source_log_.count(static_cast<int>(verdict), command_.sender_id)) {
-    log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
-               options_.command_channel.c_str(),
-               nodes::describe(verdict, command_.sender_id, command_.sequence, commander_.id(),
-                               commander_.last_sequence())
-                   .c_str(),
-               source_log_.total(static_cast<int>(verdict)), commands_rejected_);
-  }
+  const int kind = verdict == nodes::SourceVerdict::kOtherSender ? kCommandOtherSender
+                   : verdict == nodes::SourceVerdict::kReplay    ? kCommandReplay
+                                                                 : kCommandNoSender;
+  reject_command(kind, command_.sender_id, [&] {
+    return nodes::describe(verdict, command_.sender_id, command_.sequence, commander_.id(),
+                           commander_.last_sequence());
+  });
 }
 
 void SimNode::on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
   const nodes::MessageCheck check = nodes::receive_iiwa_command(
       buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
   if (!check.ok()) {
-    reject_command([&] {
+    reject_command(kCommandInvalid, 0, [&] {
       return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
     });
     return;
@@ -185,7 +189,7 @@ void SimNode::on_drake_command(const lcm::ReceiveBuffer* buffer, const std::stri
   const nodes::MessageCheck check = nodes::receive_drake_iiwa_command(
       buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), drake_command_);
   if (!check.ok()) {
-    reject_command([&] {
+    reject_command(kCommandInvalid, 0, [&] {
       return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
     });
     return;
@@ -216,12 +220,15 @@ void SimNode::on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&)
   const nodes::MessageCheck framing =
       nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
   if (!framing.ok()) {
-    reject_obstacle([&framing] { return nodes::describe(framing); });
+    reject_obstacle(nodes::ObstacleRefusal::kInvalid, 0,
+                    [&framing] { return nodes::describe(framing); });
     return;
   }
   ObstacleTable table{*sim_};
-  nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, nodes::ObstacleBounds{}, table,
-                         owners_, [this](auto reason) { reject_obstacle(reason); });
+  nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, bounds_, table, owners_,
+                         [this](nodes::ObstacleRefusal refusal, auto reason) {
+                           reject_obstacle(refusal, obstacles_.sender_id, reason);
+                         });
 }
 
 }  // namespace dmpfield::sim

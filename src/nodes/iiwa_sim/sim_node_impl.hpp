@@ -14,6 +14,7 @@
 
 #include "common/async_log.hpp"
 #include "common/lcm_loop.hpp"
+#include "common/log_rate.hpp"
 #include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
@@ -26,6 +27,7 @@
 #include "iiwa_sim/drake_driver.hpp"
 #include "iiwa_sim/sim_config.hpp"
 #include "iiwa_sim/sim_node.hpp"
+#include "iiwa_sim/sim_rejections.hpp"
 
 namespace dmpfield::sim {
 
@@ -58,15 +60,15 @@ class SimNode {
   bool drop_this_status();
   // Publishes the status; false when --drop-status dropped it.
   bool publish_status();
+  // A refused command or obstacle entry of a kind (sim_rejections.hpp) from sender_id (0:
+  // unknown): counted (commands_rejected_, obstacles_rejected_), logged as rejections_ allows.
   // reason() gives the log text; it is only called (and allocates) when the line is logged.
   template <class Reason>
-  void reject_command(Reason reason);
-  // A valid command from a sender that is not the commander, replayed, or without a sender id:
-  // counted with the invalid ones; the first of each kind and sender is logged, then as
-  // should_log allows.
+  void reject_command(int kind, std::int64_t sender_id, Reason reason);
+  // A valid command from a sender that is not the commander, replayed, or without a sender id.
   void reject_source(nodes::SourceVerdict verdict);
   template <class Reason>
-  void reject_obstacle(Reason reason);
+  void reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sender_id, Reason reason);
   void on_command(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   // Drake's iiwa protocol (drake_driver.hpp).
   void subscribe_drake(int n);
@@ -92,7 +94,8 @@ class SimNode {
   nodes::SenderStamp stamp_;
   // The planner followed: released when no valid command came for the watchdog timeout.
   nodes::SourceLock commander_{config_.physics.watchdog_timeout};
-  nodes::RejectionLog source_log_;
+  nodes::RejectionLog rejections_{kSimRejectionNames, kSimRejectionKinds};
+  const nodes::ObstacleBounds bounds_;  // what a live obstacle must lie in
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};
