@@ -1,6 +1,8 @@
 // iiwa-sim's command line and configuration errors as a process: exit code 2 with one line on
 // stderr naming the file, key and value. These runs fail before LCM starts (no network); the
 // clean-exit case uses the in-process memq:// provider.
+#include <sys/stat.h>
+
 #include <string>
 #include <vector>
 
@@ -46,6 +48,19 @@ void config_errors_exit_2(void**) {
                  "iiwa14.urdf: expected a robot model the simulator can use (", "iiwa_link_99"});
 }
 
+// key_file: a key file iiwa-sim cannot use (mode 0644, 8 bytes) exits 2 naming the key and file.
+void bad_key_file_exits_2(void**) {
+  const std::string open = dmpfield::test::temporary_file(std::string(32, 'k'));
+  chmod(open.c_str(), 0644);
+  const std::string with_open = sim_config("key_file: " + open + "\n");
+  expect_exit_2({"--config", with_open},
+                {with_open + ": key_file = " + open + ": key file '" + open + "': mode 0644"});
+  const std::string shorter = dmpfield::test::temporary_file("12345678");
+  chmod(shorter.c_str(), 0600);
+  expect_exit_2({"--config", sim_config("key_file: " + shorter + "\n")},
+                {"key_file = " + shorter, "8 bytes (expected 32 to 4096"});
+}
+
 void initial_q_outside_limits_exit_2(void**) {
   const std::string config = sim_config("initial_q: [0, 0, 0, 2.5, 0, 0, 0]\n");
   expect_exit_2({"--config", config}, {config, "initial_q[3] = 2.5", "limits"});
@@ -72,6 +87,7 @@ void sigterm_exits_0(void**) {
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(bad_flags_exit_2),
     cmocka_unit_test(config_errors_exit_2),
+    cmocka_unit_test(bad_key_file_exits_2),
     cmocka_unit_test(initial_q_outside_limits_exit_2),
     cmocka_unit_test(help_exits_0),
     cmocka_unit_test(sigterm_exits_0))
