@@ -2,7 +2,7 @@
 # (The command-line parser, command_line.cpp, is the target dmpfield_command_line of
 # src/nodes/CMakeLists.txt: it has no LCM dependency; the programs link it themselves.)
 # Dependencies are PUBLIC only where these headers include them (LCM, the message types, threads,
-# the core's ObstacleSet); libsodium is private.
+# the core's ObstacleSet); libsodium and the command line (key_option) are private.
 add_library(dmpfield_nodes_common STATIC
   async_log.cpp
   lcm_loop.cpp
@@ -20,4 +20,4 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium>=1.0.18)
 target_link_libraries(dmpfield_nodes_common
   PUBLIC dmpfield_lcmtypes lcm Threads::Threads dmpfield
-  PRIVATE dmpfield_warnings PkgConfig::SODIUM)
+  PRIVATE dmpfield_command_line dmpfield_warnings PkgConfig::SODIUM)
