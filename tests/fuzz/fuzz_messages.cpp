@@ -4,7 +4,8 @@
 // nodes use, then through PlannerNode's handler (a planner on memq://, so a message that passes
 // the checks is also applied and ticked on). Properties: no crash, no sanitizer report, no
 // exception; a message that passes its check holds only finite numbers where required; the tick
-// after any accepted input commands only finite velocities within the limits.
+// after any accepted input commands only finite velocities within the limits. The same bytes go
+// through a keyed receiver's authentication (message_auth.hpp): none may pass (a forgery).
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
@@ -52,6 +54,13 @@ void check_command(const Harness& h) {
   }
 }
 
+nodes::MessageVerifier& keyed_receiver() {
+  static const unsigned char key[32] = {7, 1, 7};
+  static nodes::MessageVerifier* verifier =
+      new nodes::MessageVerifier(std::make_shared<const nodes::MessageKey>(key, 32), true);
+  return *verifier;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -60,6 +69,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int kind = data[0] % 4;
   const void* bytes = data + 1;
   const int n = static_cast<int>(size - 1);
+  static const char* const kChannels[] = {"IIWA_STATUS", "IIWA_COMMAND", "OBSTACLES",
+                                          "PLANNER_GOAL"};
+  if (keyed_receiver().authenticate(kChannels[kind], bytes, n, nodes::unix_utime_now()).ok()) {
+    property_failed("unsigned bytes passed a keyed receiver's authentication");
+  }
   switch (kind) {
     case 0: {
       iiwa_status_t status;

@@ -12,7 +12,11 @@
 #              reference to another host); a missing log is refused (exit 2, one line);
 #   contacts:  the same run with the field and the whole-arm avoidance off (lambda 0,
 #              arm_avoidance.enabled false) runs the arm into the sphere: the viewer
-#              draws exactly the links IIWA_STATUS.contact_links names in red, the others orange.
+#              draws exactly the links IIWA_STATUS.contact_links names in red, the others orange;
+#   keyed:     a run with a key (tools/launch --key): every status and command in the log is
+#              signed (nonzero mac), tools/replay --check replays it with no difference (it does
+#              not check macs), and lcm-logplayer playing it to a monitor with the key is refused
+#              as a replay (stale auth_utime: every status rejected, none used).
 # Exits 77 (skipped) when network namespaces are unavailable (tools/netns-run says why).
 set -euo pipefail
 root="${DMPFIELD_ROOT:?DMPFIELD_ROOT must name the repository}"
@@ -21,6 +25,7 @@ python="$root/.venv/bin/python"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 config="$root/config/iiwa_6dof_obstacle.yaml"
+launch_extra=()  # more arguments of tools/launch for record
 
 fail() {
   echo "view_test: FAIL: $*" >&2
@@ -32,7 +37,7 @@ fail() {
 record() {  # LOG CONFIG [ALLOWED_EXIT_CODE]
   local code=0
   DMPFIELD_RUN_DIR="$work/run-$(basename "$1")" "$root/tools/launch" "$2" --isolated --lockstep \
-    --log "$1" >"$1.out" 2>&1 || code=$?
+    --log "$1" "${launch_extra[@]}" >"$1.out" 2>&1 || code=$?
   [ "$code" -ne 77 ] || { cat "$1.out"; exit 77; }
   [ "$code" -eq 0 ] || [ "$code" -eq "${3:-0}" ] ||
     fail "tools/launch $2 exited $code:$(printf '\n'; tail -n 20 "$1.out")"
@@ -204,4 +209,53 @@ print(f"ok: {touching_frames} frames with contacts, red links {sorted(bodies)}, 
 PY
 }
 
-"case_${1:?expected a case: replay, logplayer, html or contacts}"
+case_keyed() {
+  head -c 32 /dev/urandom >"$work/lcm.key"
+  chmod 600 "$work/lcm.key"
+  launch_extra=(--key "$work/lcm.key")
+  record "$work/run.lcmlog" "$config"
+  [ "$(json_value messages_rejected "$work/run.lcmlog.json")" = 0 ] || fail "rejections in the run"
+  "$python" - "$work/run.lcmlog" "$root/build/python" <<'PY' || fail "unsigned messages in the log"
+import sys
+sys.path.insert(0, sys.argv[2])
+import lcm
+from dmpfield import iiwa_command_t, iiwa_status_t
+counts = {"IIWA_STATUS": [0, 0], "IIWA_COMMAND": [0, 0]}
+types = {"IIWA_STATUS": iiwa_status_t, "IIWA_COMMAND": iiwa_command_t}
+for event in lcm.EventLog(sys.argv[1], "r"):
+    if event.channel in types:
+        message = types[event.channel].decode(event.data)
+        counts[event.channel][any(message.mac) and message.auth_utime > 0] += 1
+print(f"signed in the log: {counts} ([unsigned, signed] per channel)")
+sys.exit(1 if any(c[0] or c[1] < 1000 for c in counts.values()) else 0)
+PY
+  local out="$work/replay.out" code=0
+  "$root/tools/replay" "$work/run.lcmlog" --config "$config" --check >"$out" || code=$?
+  cat "$out"
+  if [ "$code" -ne 0 ]; then
+    grep -q "the log lost" "$out" || fail "replay --check of the keyed run exited $code"
+  fi
+  grep -q "largest difference 0 rad/s" "$out" || fail "expected no difference"
+  echo "ok: the keyed log replays with no difference"
+  # Played back to a monitor with the key: refused as stale (the log is older than 1 s by then).
+  sleep 1.5
+  local player=("$root"/.venv/lib/python3*/site-packages/bin/lcm-logplayer)
+  local url='udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304'
+  "$root/tools/netns-run" bash -c '
+    "$1/dmp-monitor" --timeout 30 --key "$6" --lcm-url "$5" >"$2/monitor.out" 2>"$2/monitor.err" &
+    sleep 0.5
+    "$3" --speed 4.0 --lcm-url "$5" "$4"
+    wait' view-keyed "$DMPFIELD_BIN" "$work" "${player[0]}" "$work/run.lcmlog" "$url" \
+    "$work/lcm.key" || true
+  tail -n 1 "$work/monitor.out" >"$work/played.json"
+  cat "$work/played.json"
+  local statuses rejected
+  statuses="$(json_value statuses "$work/played.json")"
+  rejected="$(json_value monitor_rejected "$work/played.json")"
+  [ "$statuses" = 0 ] || fail "the keyed monitor used $statuses played-back statuses"
+  [ "$rejected" -gt 1000 ] || fail "only $rejected played-back messages rejected"
+  grep -q "stale\|before this host's clock" "$work/monitor.err" || fail "no stale reason logged"
+  echo "ok: played back to a keyed monitor: $rejected messages refused, $(grep -m1 'ignored' "$work/monitor.err")"
+}
+
+"case_${1:?expected a case: replay, logplayer, html, contacts or keyed}"
