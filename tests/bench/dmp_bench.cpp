@@ -207,7 +207,7 @@ double sim_step_ns() {
   });
 }
 
-// Signing (sign_message: auth_utime, HMAC-SHA256) and verifying (MessageVerifier::authenticate:
+// Signing (sign_message: auth_utime, keyed BLAKE2b) and verifying (MessageVerifier::authenticate:
 // the mac, constant-time compare, and the freshness) one encoded message of each type at its
 // typical size, 7 joints; OBSTACLES with one entry (obstacle-send) and with 64 (a full table, as
 // PLANNER_OBSTACLES). Keys auth_sign_<what>_us, auth_verify_<what>_us.

@@ -149,15 +149,16 @@ void signed_messages_verify_and_decode(void**) {
   for (auto b : decoded.mac) assert_int_equal(b, 0);
 }
 
-// The MAC is HMAC-SHA256 of the channel, a NUL and the bytes (value from Python's hmac module).
-void mac_is_hmac_sha256_of_channel_and_bytes(void**) {
+// The MAC is keyed BLAKE2b-256 of the channel, a NUL and the bytes, the key BLAKE2b-256 of
+// "dmpfield message key", a NUL and the key material (value from Python's hashlib.blake2b).
+void mac_is_keyed_blake2b_of_channel_and_bytes(void**) {
   const auto key = key_of(0);
   const char text[] = "what do ya want for nothing?";
   unsigned char mac[32];
   key->mac("IIWA_COMMAND", text, std::strlen(text), mac);
   char hex[65];
   for (int i = 0; i < 32; ++i) std::snprintf(hex + 2 * i, 3, "%02x", mac[i]);
-  assert_string_equal(hex, "7206b1f824962196299f406a37adb463a850f20974b1fa65f7f2d247f2cdf040");
+  assert_string_equal(hex, "32f06f79a3df8dd42d0f94736e99b0afbbf907e3b987f449ae44b632705a5220");
 }
 
 void every_flipped_bit_is_rejected(void**) {
@@ -348,7 +349,7 @@ void signing_and_verifying_allocate_nothing(void**) {
 // clang-format off
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(signed_messages_verify_and_decode),
-    cmocka_unit_test(mac_is_hmac_sha256_of_channel_and_bytes),
+    cmocka_unit_test(mac_is_keyed_blake2b_of_channel_and_bytes),
     cmocka_unit_test(every_flipped_bit_is_rejected),
     cmocka_unit_test(wrong_key_unsigned_short_and_other_channel_are_rejected),
     cmocka_unit_test(stale_and_future_stamps_are_rejected),

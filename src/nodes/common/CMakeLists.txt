@@ -13,7 +13,7 @@ add_library(dmpfield_nodes_common STATIC
 add_library(dmpfield::nodes_common ALIAS dmpfield_nodes_common)
 target_include_directories(dmpfield_nodes_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 find_package(Threads REQUIRED)
-# libsodium (Debian libsodium-dev >= 1.0.18, tools/setup): HMAC-SHA256 for message_auth.cpp.
+# libsodium (Debian libsodium-dev >= 1.0.18, tools/setup): keyed BLAKE2b for message_auth.cpp.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium>=1.0.18)
 target_link_libraries(dmpfield_nodes_common

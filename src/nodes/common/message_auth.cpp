@@ -18,24 +18,39 @@
 
 namespace dmpfield::nodes {
 
+// The MAC key: BLAKE2b-256 of a domain string and the key material (any length), so that a key
+// file of any size gives a 32-byte key; BLAKE2b takes 16 to 64 key bytes.
+constexpr char kKeyDomain[] = "dmpfield message key";
+
 struct MessageKey::State {
-  crypto_auth_hmacsha256_state keyed;
+  unsigned char key[crypto_generichash_KEYBYTES];
 };
 
 MessageKey::MessageKey(const unsigned char* key, std::size_t size) : state_(new State) {
   if (sodium_init() < 0) throw std::runtime_error("libsodium failed to initialise");
-  crypto_auth_hmacsha256_init(&state_->keyed, key, size);
+  sodium_mlock(state_.get(), sizeof(State));  // best effort: kept out of swap where allowed
+  crypto_generichash_state derive;
+  crypto_generichash_init(&derive, nullptr, 0, sizeof(state_->key));
+  crypto_generichash_update(&derive, reinterpret_cast<const unsigned char*>(kKeyDomain),
+                            sizeof(kKeyDomain));
+  crypto_generichash_update(&derive, key, size);
+  crypto_generichash_final(&derive, state_->key, sizeof(state_->key));
+  sodium_memzero(&derive, sizeof(derive));
 }
 
-MessageKey::~MessageKey() { sodium_memzero(state_.get(), sizeof(State)); }
+MessageKey::~MessageKey() {
+  sodium_memzero(state_.get(), sizeof(State));
+  sodium_munlock(state_.get(), sizeof(State));
+}
 
 void MessageKey::mac(const char* channel, const void* data, std::size_t size,
                      unsigned char out[kMacBytes]) const {
-  crypto_auth_hmacsha256_state state = state_->keyed;  // on the stack: no allocation
-  crypto_auth_hmacsha256_update(&state, reinterpret_cast<const unsigned char*>(channel),
-                                std::strlen(channel) + 1);
-  crypto_auth_hmacsha256_update(&state, static_cast<const unsigned char*>(data), size);
-  crypto_auth_hmacsha256_final(&state, out);
+  crypto_generichash_state state;  // on the stack: no allocation
+  crypto_generichash_init(&state, state_->key, sizeof(state_->key), kMacBytes);
+  crypto_generichash_update(&state, reinterpret_cast<const unsigned char*>(channel),
+                            std::strlen(channel) + 1);
+  crypto_generichash_update(&state, static_cast<const unsigned char*>(data), size);
+  crypto_generichash_final(&state, out, kMacBytes);
   sodium_memzero(&state, sizeof(state));
 }
 
