@@ -1,9 +1,9 @@
 // Who sent a message: every IIWA_COMMAND, IIWA_STATUS, OBSTACLES and PLANNER_GOAL carries
 // sender_id (drawn at random once per process start, nonzero) and sequence (1, 2, ... per
 // sender). A receiver uses them to follow one source at a time (SourceLock) and to refuse
-// replayed or reordered messages. They identify, they do not authenticate: a process that copies
-// another's sender_id and counts past its sequence is taken for it (README, "Who may command the
-// arm"). A MAC over the message bytes, added later, would cover both fields.
+// replayed or reordered messages. They identify, they do not authenticate: without a key a process
+// that copies another's sender_id and counts past its sequence is taken for it (README, "Who may
+// command the arm"); with a key the MAC covers both fields (message_auth.hpp).
 #pragma once
 
 #include <cstdint>
