@@ -47,3 +47,12 @@ endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
 list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+# Label realtime: the processes run on the wall clock (no --lockstep), so what the test sees depends
+# on the build's speed. tools/test runs these in the Release build as well as in the sanitizer
+# build (every other integration test runs once, in the sanitizer build).
+set_property(TEST integration_launch.realtime_iiwa_6dof_obstacle
+                  integration_faults.simulator_killed_and_restarted_realtime
+                  integration_arm.crossing_obstacle_passes_without_contact
+                  integration_drake.drake_planner_rejects_dmpfield_status
+                  integration_drake.dmpfield_planner_rejects_drake_status
+             APPEND PROPERTY LABELS realtime)

@@ -41,6 +41,8 @@ if(TARGET iiwa-sim)
   get_property(node_tests DIRECTORY PROPERTY TESTS)
   list(FILTER node_tests INCLUDE REGEX "^sim_lcm\\.")
   set_tests_properties(${node_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+  # iiwa-sim on the wall clock (the other cases use --lockstep): see tests/integration/tests.cmake.
+  set_property(TEST sim_lcm.realtime_mode_publishes_status APPEND PROPERTY LABELS realtime)
 endif()
 
 # dmp-planner's node logic in process over memq:// (no network).

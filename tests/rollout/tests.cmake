@@ -24,9 +24,6 @@ endif()
 if(TARGET dmp-rollout AND TARGET dmp-planner AND TARGET iiwa-sim)
   dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp
                     LIBS dmpfield_rollout dmpfield::planner_config dmpfield::sim_config)
-  # GCC 12 reports a false -Wmaybe-uninitialized inside <regex> (std::function in
-  # regex_automaton.h) when built with ASan; the warning is in the standard library, not here.
-  target_compile_options(test_rollout_documented_keys PRIVATE -Wno-maybe-uninitialized)
   add_test(NAME config_docs.check COMMAND ${PROJECT_SOURCE_DIR}/tools/config-docs --check
                                           --bin ${CMAKE_BINARY_DIR}/bin)
   set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)

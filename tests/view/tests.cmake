@@ -12,6 +12,8 @@ foreach(case replay logplayer html contacts keyed)
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT 300 ENVIRONMENT "${view_environment}")
 endforeach()
+# lcm-logplayer plays the log at its recorded speed (label realtime: tests/integration/tests.cmake).
+set_property(TEST view.logplayer APPEND PROPERTY LABELS realtime)
 foreach(case live html playback)
   add_test(NAME view.browser_${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${PROJECT_SOURCE_DIR}/.venv/bin/python
