@@ -183,6 +183,30 @@ class LcmTestBus {
   std::vector<std::int8_t> state_sequence_;
 };
 
+// The IIWA_COMMANDs on the bus (call handle() to take what arrived): how many, and how many answer
+// a status whose utime is not a multiple of 1000 us. The simulator's statuses are at whole
+// milliseconds, so the tests that forge statuses give theirs an odd utime and count the commands
+// that answer one.
+class CommandWatch {
+ public:
+  CommandWatch() { lcm_.subscribe("IIWA_COMMAND", &CommandWatch::on_command, this); }
+  void handle() {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+  }
+  long long commands() const { return commands_; }
+  long long answering_odd_utimes() const { return answering_odd_utimes_; }
+
+ private:
+  void on_command(const lcm::ReceiveBuffer*, const std::string&, const iiwa_command_t* msg) {
+    ++commands_;
+    if (msg->status_utime % 1000 != 0) ++answering_odd_utimes_;
+  }
+  lcm::LCM lcm_;
+  long long commands_ = 0;
+  long long answering_odd_utimes_ = 0;
+};
+
 // An ADD_OR_UPDATE sphere of radius (m) at position (m, world).
 inline obstacle_t sphere_obstacle(int id, const std::array<double, 3>& position, double radius) {
   obstacle_t o{};

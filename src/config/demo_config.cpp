@@ -16,24 +16,9 @@ std::string seconds(double value) {
   return text.str();
 }
 
-// The type names as `type` reads them.
-const char* type_name(DemoType type) {
-  switch (type) {
-    case DemoType::kMinAccel:
-      return "min_accel";
-    case DemoType::kSine:
-      return "sine";
-    case DemoType::kSlerp:
-      return "slerp";
-    case DemoType::kCsv:
-      return "csv";
-  }
-  return "";
-}
-
 // duration and dt of a generated demonstration of type.
 void sampling_keys(Schema<DemoKeys>& s, DemoType type) {
-  const char* name = type_name(type);
+  const char* name = demo_type_name(type);
   s.number("duration", &DemoKeys::duration, "s", Range::positive(), "T")
       .required("2")
       .range_text("[2 `dt`, " + std::to_string(kMaxDemoSamples - 1) + " `dt`]")
@@ -83,10 +68,10 @@ void check_keys(const ConfigNode& section, const DemoKeys& k) {
 Schema<DemoKeys> make_demo_schema() {
   Schema<DemoKeys> s("demo");
   s.choice("type", &DemoKeys::type,
-           {{type_name(DemoType::kMinAccel), DemoType::kMinAccel},
-            {type_name(DemoType::kSine), DemoType::kSine},
-            {type_name(DemoType::kSlerp), DemoType::kSlerp},
-            {type_name(DemoType::kCsv), DemoType::kCsv}},
+           {{demo_type_name(DemoType::kMinAccel), DemoType::kMinAccel},
+            {demo_type_name(DemoType::kSine), DemoType::kSine},
+            {demo_type_name(DemoType::kSlerp), DemoType::kSlerp},
+            {demo_type_name(DemoType::kCsv), DemoType::kCsv}},
            "the generator; each type accepts only its own keys (its table below)")
       .required("min_accel");
   // min_accel: cubic per dimension (report eq. 2.2), optionally with a SLERP orientation.
@@ -249,6 +234,20 @@ Demonstration build(const ConfigNode& section, const DemoKeys& k) {
 }
 
 }  // namespace
+
+const char* demo_type_name(DemoType type) {
+  switch (type) {
+    case DemoType::kMinAccel:
+      return "min_accel";
+    case DemoType::kSine:
+      return "sine";
+    case DemoType::kSlerp:
+      return "slerp";
+    case DemoType::kCsv:
+      return "csv";
+  }
+  return "";
+}
 
 const Schema<DemoKeys>& demo_schema() {
   static const Schema<DemoKeys> schema = make_demo_schema();

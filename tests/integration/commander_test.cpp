@@ -25,9 +25,9 @@
 
 namespace {
 
-using dmpfield::iiwa_command_t;
 using dmpfield::iiwa_status_t;
 using dmpfield::planner_state_t;
+using dmpfield::test::CommandWatch;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
@@ -85,28 +85,6 @@ void second_commander_is_rejected_and_changes_nothing(void**) {
   ASSERT_NEAR(error, reference, 2e-4);
 }
 
-// The commands the planner sends, seen on the bus: how many answer a status utime that is not a
-// multiple of 1000 us (only the fakes have such utimes).
-class CommandWatch {
- public:
-  CommandWatch() { lcm_.subscribe("IIWA_COMMAND", &CommandWatch::on_command, this); }
-  void handle() {
-    while (lcm_.handleTimeout(0) > 0) {
-    }
-  }
-  long long commands() const { return commands_; }
-  long long answering_fakes() const { return answering_fakes_; }
-
- private:
-  void on_command(const lcm::ReceiveBuffer*, const std::string&, const iiwa_command_t* msg) {
-    ++commands_;
-    if (msg->status_utime % 1000 != 0) ++answering_fakes_;
-  }
-  lcm::LCM lcm_;
-  long long commands_ = 0;
-  long long answering_fakes_ = 0;
-};
-
 void fake_status_source_is_detected_and_never_used(void**) {
   LcmTestBus bus;
   CommandWatch watch;
@@ -146,14 +124,14 @@ void fake_status_source_is_detected_and_never_used(void**) {
                "fake status: %lld sent, %lld rejected by the planner, held: %s (%s); %lld commands "
                "seen, %lld answering a fake status\n",
                sent, rejected, held ? "yes" : "no", reason.c_str(), watch.commands(),
-               watch.answering_fakes());
+               watch.answering_odd_utimes());
   assert_true(held);
   assert_true(reason.rfind("two sources of IIWA_STATUS (ids ", 0) == 0);
   assert_true(reason.find(std::to_string(fake.id())) != std::string::npos);
   assert_true(rejected >= sent * 9 / 10);  // LCM over loopback multicast may lose a datagram
   assert_true(rejected <= sent);
   assert_true(watch.commands() > 0);
-  assert_int_equal(watch.answering_fakes(), 0);
+  assert_int_equal(watch.answering_odd_utimes(), 0);
 
   const LaunchResult result = dmpfield::test::finish_launch(run);
   expect_goal_without_contact(result);

@@ -19,7 +19,6 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
 #include "integration/integration_support.hpp"
 #include "lcm_test_support.hpp"
@@ -27,11 +26,12 @@
 
 namespace {
 
-using dmpfield::iiwa_command_t;
 using dmpfield::iiwa_status_t;
 using dmpfield::planner_state_t;
+using dmpfield::test::CommandWatch;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
+using dmpfield::test::occurrences;
 using dmpfield::test::repo_path;
 using dmpfield::test::Script;
 
@@ -47,16 +47,6 @@ void expect_goal_without_contact(const LaunchResult& run) {
   assert_string_equal(run.summary.text("state").c_str(), "done");
   assert_int_equal(static_cast<long long>(run.summary.number("contacts")), 0);
   ASSERT_BELOW(run.summary.number("goal_position_error_m"), 5e-3);
-}
-
-int occurrences(const std::string& path, const std::string& text) {
-  const std::string content = dmpfield::test::read_text(path);
-  int n = 0;
-  for (std::size_t at = content.find(text); at != std::string::npos;
-       at = content.find(text, at + 1)) {
-    ++n;
-  }
-  return n;
 }
 
 void goal_beyond_the_reach_is_refused_and_the_plan_continues(void**) {
@@ -94,28 +84,6 @@ void goal_beyond_the_reach_is_refused_and_the_plan_continues(void**) {
   assert_in_range(taken, 270, 300);
   assert_in_range(lines, 1, 20);
 }
-
-// The commands the planner sends, seen on the bus: how many answer a forged status (utime ending
-// in 1 us; the simulator's are multiples of 1000 us).
-class CommandWatch {
- public:
-  CommandWatch() { lcm_.subscribe("IIWA_COMMAND", &CommandWatch::on_command, this); }
-  void handle() {
-    while (lcm_.handleTimeout(0) > 0) {
-    }
-  }
-  long long commands() const { return commands_; }
-  long long answering_forgeries() const { return answering_forgeries_; }
-
- private:
-  void on_command(const lcm::ReceiveBuffer*, const std::string&, const iiwa_command_t* msg) {
-    ++commands_;
-    if (msg->status_utime % 1000 != 0) ++answering_forgeries_;
-  }
-  lcm::LCM lcm_;
-  long long commands_ = 0;
-  long long answering_forgeries_ = 0;
-};
 
 void status_time_going_backwards_or_far_ahead_is_refused(void**) {
   LcmTestBus bus;
@@ -158,14 +126,14 @@ void status_time_going_backwards_or_far_ahead_is_refused(void**) {
                "forged statuses: %lld going backwards (%lld ignored), %lld far ahead (%lld "
                "rejected); held: %s; %lld commands seen, %lld answering a forgery\n",
                backward, ignored, ahead, rejected, held ? "yes" : "no", watch.commands(),
-               watch.answering_forgeries());
+               watch.answering_odd_utimes());
   assert_false(held);
   assert_true(ignored >= backward * 9 / 10);  // LCM over loopback multicast may lose a datagram
   assert_true(ignored <= backward);
   assert_true(rejected >= ahead * 9 / 10);
   assert_true(rejected <= ahead);
   assert_true(watch.commands() > 0);
-  assert_int_equal(watch.answering_forgeries(), 0);
+  assert_int_equal(watch.answering_odd_utimes(), 0);
 
   const LaunchResult result = dmpfield::test::finish_launch(run);
   expect_goal_without_contact(result);

@@ -31,6 +31,7 @@ using dmpfield::planner_state_t;
 using dmpfield::test::FlatJson;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
+using dmpfield::test::occurrences;
 using dmpfield::test::repo_path;
 using dmpfield::test::Script;
 using dmpfield::test::sphere_obstacle;
@@ -106,17 +107,6 @@ void absurd_radii_are_refused_by_both(void**) {
   expect_goal_without_contact(result);
   assert_int_equal(static_cast<long long>(result.summary.number("obstacles_rejected")), 2);
   assert_int_equal(static_cast<long long>(result.summary.number("messages_rejected")), 2);
-}
-
-// How often text occurs in the file at path.
-int occurrences(const std::string& path, const std::string& text) {
-  const std::string content = dmpfield::test::read_text(path);
-  int n = 0;
-  for (std::size_t at = content.find(text); at != std::string::npos;
-       at = content.find(text, at + 1)) {
-    ++n;
-  }
-  return n;
 }
 
 // obstacle-send as another sender: a static-field sphere of 1 cm far from the arm (no field on

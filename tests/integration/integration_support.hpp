@@ -39,6 +39,17 @@ inline std::string read_text(const std::string& path) {
   return text.str();
 }
 
+// How often text occurs in the file at path (0 when there is no such file).
+inline int occurrences(const std::string& path, const std::string& text) {
+  const std::string content = read_text(path);
+  int n = 0;
+  for (std::size_t at = content.find(text); at != std::string::npos;
+       at = content.find(text, at + 1)) {
+    ++n;
+  }
+  return n;
+}
+
 // Stops the test process's children that are still running at exit: a failed cmocka assertion
 // jumps out of the test (skipping the destructors of Script and ChildProcess), and a leftover
 // simulator would keep ctest waiting on its output. SIGTERM first (tools/launch then stops its

@@ -3,8 +3,16 @@
 // iiwa_6dof_obstacle.yaml also in real time. Plus the command lines of tools/launch and
 // dmp-monitor. Each case runs in a private network namespace (ctest runs the binary under
 // tools/netns-run), where the processes talk over LCM's default multicast URL.
+// With DMPFIELD_TEST_KEYED=1 in the environment (ctest's integration_launch_keyed.* cases), every
+// run goes through tools/launch --key with a fresh key file: the same closed loops, authenticated,
+// must pass the same checks, with nothing refused by the planner, the simulator or the monitor
+// (the keyed monitor counts only signed statuses, so an unsigned run would reach no goal).
+#include <sys/stat.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -42,6 +50,30 @@ const Experiment kExperiments[] = {
     {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
 };
 
+// {"--key", FILE} when the case runs keyed (DMPFIELD_TEST_KEYED=1), else nothing. FILE: 32 random
+// bytes, mode 0600, in the test's folder.
+std::vector<std::string> key_args() {
+  const char* keyed = std::getenv("DMPFIELD_TEST_KEYED");
+  if (keyed == nullptr || std::string(keyed) != "1") return {};
+  static const std::string path = [] {
+    const std::string file = temp_dir() + "/launch.key";
+    std::ifstream random("/dev/urandom", std::ios::binary);
+    std::ofstream out(file, std::ios::binary);
+    for (int i = 0; i < 32; ++i) out.put(static_cast<char>(random.get()));
+    out.close();
+    chmod(file.c_str(), 0600);
+    return file;
+  }();
+  return {"--key", path};
+}
+
+// tools/launch CONFIG args..., keyed when the case is (key_args).
+LaunchResult launch_run(const std::string& config, std::vector<std::string> args) {
+  const std::vector<std::string> key = key_args();
+  args.insert(args.end(), key.begin(), key.end());
+  return launch(config, args);
+}
+
 const Experiment& experiment(const std::string& file) {
   for (const Experiment& e : kExperiments) {
     if (file == e.file) return e;
@@ -71,6 +103,7 @@ void expect_goal_reached(const LaunchResult& run, const Experiment& e) {
   }
   assert_int_equal(static_cast<long long>(s.number("commands_rejected")), 0);
   assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+  assert_int_equal(static_cast<long long>(s.number("monitor_rejected")), 0);
   assert_true(s.number("commands_sent") > 1000.0);
   assert_true(s.number("duration_s") > 1.0);
   // Motion that settles: done (at the goal, at rest) by 1.7 tau of DMP time.
@@ -82,7 +115,7 @@ LaunchResult expect_lockstep_run(const std::string& file,
                                  const std::vector<std::string>& extra = {}) {
   std::vector<std::string> args = {"--lockstep"};
   args.insert(args.end(), extra.begin(), extra.end());
-  const LaunchResult run = launch(repo_path("config/" + file), args);
+  const LaunchResult run = launch_run(repo_path("config/" + file), args);
   expect_goal_reached(run, experiment(file));
   // Lockstep: one command per status and no clock, so no period error and no command missed.
   // (In real time a loaded machine may stall the planner past the watchdog's 50 ms: the arm is
@@ -125,7 +158,7 @@ void lockstep_iiwa_elbow_obstacle(void**) { expect_lockstep_run("iiwa_elbow_obst
 void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_the_way.yaml"); }
 
 void realtime_iiwa_6dof_obstacle(void**) {
-  const LaunchResult run = launch(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
+  const LaunchResult run = launch_run(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
   expect_goal_reached(run, experiment("iiwa_6dof_obstacle.yaml"));
   // In real time the planner's clock ticks: the statistics are measured, not zero.
   assert_true(run.summary.number("tick_compute_max_us") > 0.0);

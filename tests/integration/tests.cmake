@@ -56,3 +56,15 @@ set_property(TEST integration_launch.realtime_iiwa_6dof_obstacle
                   integration_drake.drake_planner_rejects_dmpfield_status
                   integration_drake.dmpfield_planner_rejects_drake_status
              APPEND PROPERTY LABELS realtime)
+# The closed loops once more, authenticated: the lockstep and real-time runs of launch_test.cpp
+# with DMPFIELD_TEST_KEYED=1 (tools/launch --key with a fresh key file), as
+# integration_launch_keyed.<case>.
+foreach(case lockstep_iiwa_6dof lockstep_iiwa_6dof_obstacle lockstep_iiwa_cartesian
+             lockstep_iiwa_joint_space lockstep_iiwa_obstacle_3d lockstep_iiwa_elbow_obstacle
+             lockstep_iiwa_link_in_the_way realtime_iiwa_6dof_obstacle)
+  add_test(NAME integration_launch_keyed.${case} COMMAND test_integration_launch ${case})
+  set_tests_properties(integration_launch_keyed.${case} PROPERTIES
+      LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 180
+      ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR};DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin;DMPFIELD_TEST_KEYED=1")
+endforeach()
+set_property(TEST integration_launch_keyed.realtime_iiwa_6dof_obstacle APPEND PROPERTY LABELS realtime)

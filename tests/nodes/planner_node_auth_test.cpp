@@ -13,6 +13,7 @@
 #include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
+#include "nodes/resting_status.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 
@@ -39,13 +40,7 @@ std::vector<std::uint8_t> signed_bytes(const Message& msg, const char* channel,
 }
 
 iiwa_status_t status_at(std::int64_t utime, nodes::SenderStamp& sender) {
-  iiwa_status_t status{};
-  status.utime = utime;
-  status.num_joints = 7;
-  status.joint_position_measured.assign(kIiwaStartQ.begin(), kIiwaStartQ.end());
-  status.joint_velocity_estimated.assign(7, 0.0);
-  status.joint_velocity_commanded.assign(7, 0.0);
-  status.joint_torque_measured.assign(7, 0.0);
+  iiwa_status_t status = test::resting_status(utime);
   sender.stamp(status);
   return status;
 }

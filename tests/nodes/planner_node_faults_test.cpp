@@ -10,6 +10,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "dmp_planner/planner_node.hpp"
+#include "nodes/resting_status.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 
@@ -30,15 +31,8 @@ nodes::SenderStamp& simulator() {
 // joint 1, rad), stamped by sender.
 std::vector<std::uint8_t> status_bytes(std::int64_t utime, nodes::SenderStamp& sender = simulator(),
                                        double joint1_offset = 0.0) {
-  iiwa_status_t status{};
-  status.utime = utime;
-  status.num_joints = 7;
-  status.joint_position_measured.assign(kIiwaStartQ.begin(), kIiwaStartQ.end());
-  status.joint_velocity_estimated.assign(7, 0.0);
-  status.joint_velocity_commanded.assign(7, 0.0);
-  status.joint_torque_measured.assign(7, 0.0);
+  iiwa_status_t status = test::resting_status(utime);
   status.joint_position_measured[0] += joint1_offset;
-  status.sim_time = 1e-6 * static_cast<double>(utime);
   sender.stamp(status);
   std::vector<std::uint8_t> bytes(status.getEncodedSize());
   status.encode(bytes.data(), 0, static_cast<int>(bytes.size()));

@@ -25,6 +25,9 @@ enum class DemoType {
   kCsv,       // files: `t, y1..yD` (path) and/or `t, qw, qx, qy, qz` (orientation_path)
 };
 
+/// The name of type as the `demo.type` key spells it ("min_accel", "sine", "slerp", "csv").
+const char* demo_type_name(DemoType type);
+
 // Bounds on what a demonstration may ask for, so that a typo cannot exhaust memory or time: the
 // position part's dimensions D, the samples (round(T / dt) + 1 generated, rows of a csv file) and
 // the size of a csv file (bytes).

@@ -15,23 +15,11 @@ double gain_or(double value, double fallback) {
 }  // namespace
 
 const char* to_string(ObstacleRefusal refusal) {
-  switch (refusal) {
-    case ObstacleRefusal::kInvalid:
-      return "invalid OBSTACLES";
-    case ObstacleRefusal::kBounds:
-      return "obstacle out of bounds";
-    case ObstacleRefusal::kTime:
-      return "OBSTACLES too old or ahead";
-    case ObstacleRefusal::kFull:
-      return "no free slot";
-    case ObstacleRefusal::kOwner:
-      return "obstacle id of another sender";
-    case ObstacleRefusal::kOverlaps:
-      return "obstacle overlapping the arm";
-    case ObstacleRefusal::kCount:
-      break;
-  }
-  return "unknown";
+  static const char* const kNames[] = {DMPFIELD_OBSTACLE_REFUSAL_NAMES};
+  static_assert(sizeof(kNames) / sizeof(kNames[0]) ==
+                static_cast<std::size_t>(ObstacleRefusal::kCount));
+  const int i = static_cast<int>(refusal);
+  return i >= 0 && i < static_cast<int>(ObstacleRefusal::kCount) ? kNames[i] : "unknown";
 }
 
 std::int64_t unix_utime_now() {

@@ -107,7 +107,12 @@ enum class ObstacleRefusal {
   kOverlaps,  // the sphere overlaps the arm at its current pose (the overlap rule)
   kCount
 };
-// "invalid OBSTACLES", "obstacle out of bounds", ...: the kinds' names for the log's summary.
+// The kinds' names for the log's summary, in ObstacleRefusal's order (for the nodes' tables of
+// rejection names, like DMPFIELD_AUTH_KIND_NAMES).
+#define DMPFIELD_OBSTACLE_REFUSAL_NAMES                                                        \
+  "invalid OBSTACLES", "obstacle out of bounds", "OBSTACLES too old or ahead", "no free slot", \
+      "obstacle id of another sender", "obstacle overlapping the arm"
+// The name of refusal (DMPFIELD_OBSTACLE_REFUSAL_NAMES), "unknown" for kCount.
 const char* to_string(ObstacleRefusal refusal);
 
 // Applies every valid entry within `bounds` of a decoded OBSTACLES message, in order, to `table`

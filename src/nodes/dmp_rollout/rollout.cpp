@@ -219,20 +219,6 @@ void require(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string("cannot set the ") + what);
 }
 
-const char* demo_type_name(DemoType type) {
-  switch (type) {
-    case DemoType::kMinAccel:
-      return "min_accel";
-    case DemoType::kSine:
-      return "sine";
-    case DemoType::kSlerp:
-      return "slerp";
-    case DemoType::kCsv:
-      return "csv";
-  }
-  return "?";
-}
-
 }  // namespace
 
 std::vector<std::string> csv_columns(const Experiment& experiment) {

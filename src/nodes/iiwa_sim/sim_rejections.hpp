@@ -25,12 +25,7 @@ inline const char* const kSimRejectionNames[kSimRejectionKinds] = {
     "command from another sender",
     "replayed command",
     "command without a sender id",
-    nodes::to_string(nodes::ObstacleRefusal::kInvalid),
-    nodes::to_string(nodes::ObstacleRefusal::kBounds),
-    nodes::to_string(nodes::ObstacleRefusal::kTime),
-    nodes::to_string(nodes::ObstacleRefusal::kFull),
-    nodes::to_string(nodes::ObstacleRefusal::kOwner),
-    nodes::to_string(nodes::ObstacleRefusal::kOverlaps),
+    DMPFIELD_OBSTACLE_REFUSAL_NAMES,
     DMPFIELD_AUTH_KIND_NAMES,
 };
 
