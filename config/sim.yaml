@@ -33,3 +33,14 @@ contact_stiffness: 1.0e5
 contact_damping: 1.0e3
 # Coulomb friction coefficient of arm-obstacle contacts (0..100).
 contact_friction: 0.5
+
+# What every obstacle must lie within, world frame: the experiment's obstacles given with
+# --obstacles (else a configuration error, exit code 2) and the live OBSTACLES entries (else
+# refused, counted in IIWA_STATUS.obstacles_rejected and logged). Keep them equal to the planner's
+# planner.obstacle_bounds (config/README.md). max_radius (m, > 0), workspace_min / workspace_max
+# (m, the box the centre must lie in, min below max on each axis), max_speed (m/s, > 0).
+obstacle_bounds:
+  max_radius: 1.0
+  workspace_min: [-3, -3, -1]
+  workspace_max: [3, 3, 3]
+  max_speed: 5.0

@@ -1,6 +1,7 @@
 # Configuration files: a checked YAML reader and the shared sections (dmp, demo, obstacles).
 # yaml-cpp stays private: the headers do not include it.
 add_library(dmpfield_config
+  bounds_config.cpp
   config_node.cpp
   data_dir.cpp
   dmp_config.cpp

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "dmpfield/config/bounds_config.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/config/key_table.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
@@ -125,6 +126,10 @@ const Key kPlannerKeys[] = {
      [](const ConfigNode& v, PlannerSettings& s) {
        s.reentry_distance = v.as_number(Range::non_negative());
      }},
+    {"obstacle_bounds",
+     [](const ConfigNode& v, PlannerSettings& s) { s.obstacle_bounds = parse_obstacle_bounds(v); }},
+    {"goal_workspace",
+     [](const ConfigNode& v, PlannerSettings& s) { s.goal_workspace = parse_workspace_box(v); }},
 };
 
 // Reads the URDF once, here, so that a missing, oversized or invalid robot description is a
@@ -179,6 +184,8 @@ PlannerConfig parse_planner_config(const ConfigNode& root) {
     root["obstacles"].fail_with("planner.mode joint: obstacles act on a Cartesian point");
   }
   config.obstacles = parse_obstacles(root["obstacles"], dimensions);
+  check_configured_obstacles(root["obstacles"], config.obstacles, config.planner.obstacle_bounds,
+                             "planner.obstacle_bounds");
   return config;
 }
 

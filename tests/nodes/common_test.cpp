@@ -220,7 +220,9 @@ void sim_config_every_key(void**) {
       "initial_q: [0, 0.1, 0, -0.2, 0, 0.3, 0]\n"
       "physics_rate: 500\nstatus_every_n_steps: 5\nwatchdog_timeout: 0.1\n"
       "lockstep_timeout: 0.01\ncollision_response: false\ncontact_friction: 0.8\n"
-      "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n");
+      "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n"
+      "obstacle_bounds: {max_radius: 0.5, workspace_min: [-1, -2, 0], workspace_max: [1, 2, 2], "
+      "max_speed: 1.5}\n");
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_string_equal(config.tip_link.c_str(), "iiwa_link_7");
   ASSERT_NEAR(config.physics.initial_q[5], 0.3, 0.0);
@@ -234,6 +236,10 @@ void sim_config_every_key(void**) {
   ASSERT_NEAR(config.physics.contact_stiffness, 2e4, 0.0);
   ASSERT_NEAR(config.physics.contact_damping, 50.0, 0.0);
   assert_true(config.physics.stepper == dmpfield::sim::Stepper::kQuickStep);
+  ASSERT_NEAR(config.obstacle_bounds.max_radius, 0.5, 0.0);
+  ASSERT_NEAR(config.obstacle_bounds.workspace.min.y(), -2.0, 0.0);
+  ASSERT_NEAR(config.obstacle_bounds.workspace.max.z(), 2.0, 0.0);
+  ASSERT_NEAR(config.obstacle_bounds.max_speed, 1.5, 0.0);
 }
 
 void sim_config_errors_name_key_and_value(void**) {
@@ -254,9 +260,17 @@ void sim_config_errors_name_key_and_value(void**) {
                             {"test.yaml: initial_q = [0, x]: expected a list of numbers"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: euler\n"); },
                             {"test.yaml: stepper = euler: expected one of: step, quickstep"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "obstacle_bounds: {max_radius: 0}\n"); },
+                            {"test.yaml: obstacle_bounds.max_radius = 0: expected a number > 0"});
   expect_throw<ConfigError>(
-      [&] { parse_config(urdf + "physics_rat: 1000\n"); },
-      {"test.yaml: physics_rat: unknown key (expected one of: urdf,", "physics_rate", "stepper)"});
+      [&] { parse_config(urdf + "obstacle_bounds: {workspace_max: [1, 1, -2]}\n"); },
+      {"test.yaml: obstacle_bounds.workspace_max = [1, 1, -2]: expected each workspace_min entry "
+       "below the workspace_max one (axis 2: -1 is not below -2)"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "obstacle_bounds: {radius: 1}\n"); },
+                            {"test.yaml: obstacle_bounds.radius: unknown key"});
+  expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rat: 1000\n"); },
+                            {"test.yaml: physics_rat: unknown key (expected one of: urdf,",
+                             "physics_rate", "stepper, obstacle_bounds)"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: step\nstepper: quickstep\n"); },
                             {"test.yaml: stepper: key given twice"});
   expect_throw<ConfigError>(

@@ -11,6 +11,8 @@
 
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
+#include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 
@@ -236,6 +238,78 @@ void goal_beyond_the_reach_is_refused(void**) {
   assert_int_equal(node.rejected(), 2);
 }
 
+// planner.goal_workspace: a goal within the reach but outside the box is refused; the box is the
+// configuration's.
+void goal_outside_the_workspace_box_is_refused(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
+  config.planner.goal_workspace.max.z() = 0.7;
+  PlannerNode node(config, lcm, log);
+  auto send = [&node](double x, double y, double z) {
+    planner_goal_t goal{};
+    goal.position[0] = x;
+    goal.position[1] = y;
+    goal.position[2] = z;
+    goal.orientation[0] = 1.0;
+    nodes::SenderStamp().stamp(goal);
+    std::vector<std::uint8_t> bytes(goal.getEncodedSize());
+    goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
+  };
+  send(0.4, 0.1, 0.8);  // within the reach, above the box
+  assert_int_equal(node.rejected(), 1);
+  send(0.4, 0.1, std::nan(""));
+  assert_int_equal(node.rejected(), 2);
+  send(0.4, 0.1, 0.6);
+  assert_int_equal(node.rejected(), 2);
+}
+
+// The overlap rule, as the simulator's: after a status, a sphere overlapping a link at the
+// measured pose is refused and counted, the same sphere away from the arm is taken; a sphere
+// above planner.obstacle_bounds.max_radius is refused.
+void obstacle_overlapping_the_arm_is_refused(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
+  config.planner.obstacle_bounds.max_radius = 0.08;
+  PlannerNode node(config, lcm, log);
+  const Eigen::VectorXd q = config.planner.start_configuration;
+  iiwa_status_t status{};
+  status.num_joints = 7;
+  status.joint_position_measured.assign(q.data(), q.data() + 7);
+  status.joint_velocity_estimated.assign(7, 0.0);
+  status.joint_velocity_commanded.assign(7, 0.0);
+  status.joint_torque_measured.assign(7, 0.0);
+  status.utime = 1000;
+  nodes::SenderStamp().stamp(status);
+  std::vector<std::uint8_t> status_bytes(status.getEncodedSize());
+  status.encode(status_bytes.data(), 0, static_cast<int>(status_bytes.size()));
+  node.handle_status(status_bytes.data(), static_cast<int>(status_bytes.size()), 0.001);
+  ChainData data(node.planner().chain());
+  forward_kinematics(node.planner().chain(), data, q);
+  const Eigen::Vector3d flange = frame_pose(data, node.planner().chain().tip_frame()).translation();
+  const int before = node.planner().obstacles().size();
+  nodes::SenderStamp sender;
+  auto send = [&](const Eigen::Vector3d& at, double radius) {
+    obstacles_t message = one_moving_obstacle(0);
+    for (int i = 0; i < 3; ++i) message.obstacles[0].position[i] = at[i];
+    message.obstacles[0].velocity[0] = 0.0;
+    message.obstacles[0].radius = radius;
+    sender.stamp(message);
+    const std::vector<std::uint8_t> bytes = encode(message);
+    node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
+  };
+  send(flange, 0.05);
+  assert_int_equal(node.rejected(), 1);
+  assert_int_equal(node.planner().obstacles().size(), before);
+  send(flange + Eigen::Vector3d(0, 0, 1.0), 0.1);  // above the configured max_radius
+  assert_int_equal(node.rejected(), 2);
+  send(flange + Eigen::Vector3d(0, 0, 1.0), 0.05);
+  assert_int_equal(node.rejected(), 2);
+  assert_int_equal(node.planner().obstacles().size(), before + 1);
+}
+
 void stale_or_future_obstacle_messages_are_refused(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
@@ -393,4 +467,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacles_outside_the_bounds_are_refused),
     cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles),
     cmocka_unit_test(obstacle_ids_belong_to_their_sender),
-    cmocka_unit_test(goal_beyond_the_reach_is_refused))
+    cmocka_unit_test(goal_beyond_the_reach_is_refused),
+    cmocka_unit_test(goal_outside_the_workspace_box_is_refused),
+    cmocka_unit_test(obstacle_overlapping_the_arm_is_refused))

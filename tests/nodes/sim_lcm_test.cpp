@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <optional>
@@ -293,9 +294,11 @@ void obstacle_on_the_arm_produces_contacts(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
-// ODE fails inside the process (a configured sphere of radius 1e308 on the arm: configured
-// obstacles are not bounded, live ones are): iiwa-sim does not abort, it holds the arm at its last
-// good pose, reports the fault in every later status, and stops cleanly.
+// A configured sphere of radius 1e308 on the arm: out of the default obstacle bounds, a
+// configuration error (exit code 2) naming the experiment file, the key, the value and the bound.
+// With a simulator configured to take it (obstacle_bounds.max_radius 1e308) ODE fails inside the
+// process: iiwa-sim does not abort, it holds the arm at its last good pose, reports the fault in
+// every later status, and stops cleanly.
 void physics_fault_holds_the_arm_and_is_reported(void**) {
   std::stringstream text;
   text << std::ifstream(dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml")).rdbuf();
@@ -305,10 +308,24 @@ void physics_fault_holds_the_arm_and_is_reported(void**) {
   assert_true(at != std::string::npos);
   experiment.replace(at, sphere.size(),
                      "{position: [-0.014669, 0.075563, 0.772886], radius: 1e308,");
+  const std::string experiment_file = dmpfield::test::temporary_file(experiment);
+  // Out of the default obstacle bounds: a configuration error naming the file and the key.
+  const dmpfield::test::Run refused = dmpfield::test::run_to_exit(
+      "iiwa-sim", {"--config", sim_config(""), "--obstacles", experiment_file, "--lockstep"});
+  assert_int_equal(refused.exit_code, 2);
+  for (const char* part : {experiment_file.c_str(),
+                           ": obstacles[0].radius = 1e308: expected a "
+                           "radius of at most 1 m (obstacle_bounds"}) {
+    if (refused.error_output.find(part) == std::string::npos) {
+      std::fprintf(stderr, "expected '%s' in: %s\n", part, refused.error_output.c_str());
+      fail();
+    }
+  }
+  // A simulator configured to take it: ODE fails inside its step, the process does not abort.
   SimClient client;
   ChildProcess sim("iiwa-sim",
-                   {"--config", sim_config(""), "--obstacles",
-                    dmpfield::test::temporary_file(experiment), "--lockstep"},
+                   {"--config", sim_config("obstacle_bounds: {max_radius: 1.0e308}\n"),
+                    "--obstacles", experiment_file, "--lockstep"},
                    false);
   assert_true(client.next_status());
   std::vector<iiwa_status_t> log;

@@ -1,5 +1,6 @@
 // The `planner` section: every key config/README.md documents is accepted (and none that it does
-// not), and obstacle_defaults follows the same key rule as the obstacles[] entries.
+// not), obstacle_defaults follows the same key rule as the obstacles[] entries, and configured
+// obstacles are held to planner.obstacle_bounds.
 #include <algorithm>
 #include <map>
 #include <set>
@@ -72,6 +73,9 @@ void every_documented_key_is_accepted(void**) {
       {"arm_avoidance", "{enabled: false, safety_distance: 0.02, influence_distance: 0.1}"},
       {"status_timeout", "0.1"},
       {"reentry_distance", "0.2"},
+      {"obstacle_bounds",
+       "{max_radius: 0.5, workspace_min: [-1, -1, 0], workspace_max: [1, 1, 2], max_speed: 1}"},
+      {"goal_workspace", "{min: [-1, -1, 0.2], max: [1, 1, 1.5]}"},
   };
   std::string planner = "\n";
   for (const std::string& key : documented) {
@@ -92,6 +96,10 @@ void every_documented_key_is_accepted(void**) {
   assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
   assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
   assert_true(config.planner.protocol == dmpfield::RobotProtocol::kDrake);
+  ASSERT_NEAR(config.planner.obstacle_bounds.max_radius, 0.5, 0.0);
+  ASSERT_NEAR(config.planner.obstacle_bounds.workspace.max.z(), 2.0, 0.0);
+  ASSERT_NEAR(config.planner.obstacle_bounds.max_speed, 1.0, 0.0);
+  ASSERT_NEAR(config.planner.goal_workspace.min.z(), 0.2, 0.0);
   // And the section accepts no key that the README does not document.
   std::vector<std::string> accepted = dmpfield::planner_keys();
   std::vector<std::string> sorted_documented = documented;
@@ -132,6 +140,39 @@ void obstacle_defaults_reject_the_other_fields_keys(void**) {
       "min_distance, field, eta, influence)");
 }
 
+// Configured obstacles go through the live ones' bounds (planner.obstacle_bounds): out of them,
+// an error naming the entry's key, its value and the bound; the box and the goal workspace need
+// min below max.
+void configured_obstacles_are_held_to_the_bounds(void**) {
+  const auto with_obstacle = [](const std::string& obstacle, const std::string& planner) {
+    return dmpfield::parse_planner_config(ConfigNode::parse(
+        std::string(kDemo) + "obstacles: [" + obstacle + "]\nplanner: " + planner + "\n",
+        "x.yaml"));
+  };
+  expect_error([&] { with_obstacle("{position: [0.5, 0, 0.5], radius: 2}", "{}"); },
+               "x.yaml: obstacles[0].radius = 2: expected a radius of at most 1 m "
+               "(planner.obstacle_bounds.max_radius)");
+  expect_error(
+      [&] { with_obstacle("{position: [5, 0, 0.5], radius: 0.1}", "{}"); },
+      "x.yaml: obstacles[0].position = [5, 0, 0.5]: expected a centre inside the "
+      "workspace box [-3, 3] x [-3, 3] x [-1, 3] m (planner.obstacle_bounds.workspace_min, "
+      "workspace_max)");
+  expect_error([&] { with_obstacle("{position: [0.5, 0, 0.5], velocity: [6, 8, 0]}", "{}"); },
+               "x.yaml: obstacles[0].velocity = [6, 8, 0]: expected a speed of at most 5 m/s "
+               "(|velocity| 10; planner.obstacle_bounds.max_speed)");
+  // Wider bounds take them.
+  const PlannerConfig wide =
+      with_obstacle("{position: [0.5, 0, 0.5], radius: 2}", "{obstacle_bounds: {max_radius: 3}}");
+  ASSERT_NEAR(wide.obstacles[0].radius, 2.0, 0.0);
+  expect_error([] { parse("{goal_workspace: {min: [0, 0, 1], max: [1, 1, 1]}}"); },
+               "x.yaml: planner.goal_workspace.max = [1, 1, 1]: expected each min entry below "
+               "the max one (axis 2: 1 is not below 1)");
+  expect_error([] { parse("{obstacle_bounds: {max_speed: -1}}"); },
+               "x.yaml: planner.obstacle_bounds.max_speed = -1: expected a number > 0");
+  expect_error([] { parse("{goal_workspace: {min: [0, 0]}}"); },
+               "x.yaml: planner.goal_workspace.min = [0, 0]: expected a list of 3 numbers");
+}
+
 // dmp-planner exits with code 2 and one line naming planner.urdf, its value and what was expected
 // for a URDF it cannot use (it exited with 1).
 void planner_exits_2_for_a_bad_urdf(void**) {
@@ -152,6 +193,16 @@ void planner_exits_2_for_a_bad_urdf(void**) {
     const std::string line = dmpfield::test::last_line(run.err);
     ASSERT_CONTAINS(line, "dmp-planner: " + config + ": planner.urdf = " + urdf + ": expected ");
   }
+  // And for a configured obstacle out of the bounds.
+  const std::string config = scratch.write(
+      "o.yaml", std::string(kDemo) + "obstacles: [{position: [0.5, 0, 0.5], radius: 1.0e308}]\n");
+  const dmpfield::test::Run run = dmpfield::test::run_program(
+      scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+      {"--config", config, "--lcm-url", "memq://"});
+  assert_int_equal(run.code, 2);
+  ASSERT_CONTAINS(dmpfield::test::last_line(run.err),
+                  "dmp-planner: " + config +
+                      ": obstacles[0].radius = 1.0e308: expected a radius of at most 1 m");
 }
 
 }  // namespace
@@ -159,4 +210,5 @@ void planner_exits_2_for_a_bad_urdf(void**) {
 DMPFIELD_TEST_MAIN(cmocka_unit_test(every_documented_key_is_accepted),
                    cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
+                   cmocka_unit_test(configured_obstacles_are_held_to_the_bounds),
                    cmocka_unit_test(planner_exits_2_for_a_bad_urdf))

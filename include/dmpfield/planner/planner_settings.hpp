@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "dmpfield/config/robot_protocol.hpp"
+#include "dmpfield/coupling/obstacle_bounds.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
 
@@ -62,6 +63,10 @@ struct PlannerSettings {
   double status_timeout = 0.05;    // s without a valid status before holding (the KUKA's expiry)
   double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its
                                    // first 5 %, re-enters the DMP there instead of approaching
+  // What dmp-planner holds obstacles (live and configured) and PLANNER_GOAL positions to (the
+  // node's concern: the Planner ignores them). m, m/s, world frame.
+  ObstacleBounds obstacle_bounds;
+  WorkspaceBox goal_workspace;
 };
 
 }  // namespace dmpfield

@@ -72,12 +72,12 @@ MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds
   }
   for (int i = 0; i < 3; ++i) {
     const double p = entry.position[i];
-    if (p < bounds.workspace_min[i] || p > bounds.workspace_max[i]) {
+    if (p < bounds.workspace.min[i] || p > bounds.workspace.max[i]) {
       check.fault = MessageFault::kOutsideBox;
       check.field = "position";
       check.index = i;
       check.value = p;
-      check.bound = p < bounds.workspace_min[i] ? bounds.workspace_min[i] : bounds.workspace_max[i];
+      check.bound = p < bounds.workspace.min[i] ? bounds.workspace.min[i] : bounds.workspace.max[i];
       return check;
     }
   }

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "common/message_checks.hpp"
+#include "dmpfield/coupling/obstacle_bounds.hpp"
 #include "dmpfield/coupling/obstacle_set.hpp"
 #include "dmpfield/obstacles_t.hpp"
 
@@ -21,15 +22,9 @@ namespace dmpfield::nodes {
 inline constexpr double kMaxObstacleAge = 1.0;         // s
 inline constexpr double kMaxObstacleClockSkew = 0.05;  // s a message may be stamped ahead
 
-// What a receiver accepts of an obstacle: an entry outside these bounds is refused with the
-// reason, so that no message can put an absurd sphere (radius 1e308, 100 m, far away, at 1 km/s)
-// into the planner's field or the simulator's physics.
-struct ObstacleBounds {
-  double max_radius = 1.0;                                      // m
-  Eigen::Vector3d workspace_min = Eigen::Vector3d(-3, -3, -1);  // m, the centre's box, world
-  Eigen::Vector3d workspace_max = Eigen::Vector3d(3, 3, 3);     // m
-  double max_speed = 5.0;                                       // m/s, |velocity|
-};
+// What a receiver accepts of an obstacle (coupling/obstacle_bounds.hpp): an entry outside these
+// bounds is refused with the reason.
+using ObstacleBounds = dmpfield::ObstacleBounds;
 
 // An ADD_OR_UPDATE entry against the bounds (check_obstacle first): radius, each centre
 // coordinate, speed.

@@ -82,7 +82,9 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       q_tick_(Eigen::VectorXd::Zero(n_)),
       dq_tick_(Eigen::VectorXd::Zero(n_)),
       overlap_data_(planner_.chain()),
-      reach_(goal_reach(planner_.chain())) {
+      reach_(goal_reach(planner_.chain())),
+      bounds_(config.planner.obstacle_bounds),
+      goal_workspace_(config.planner.goal_workspace) {
   command_.num_joints = n_;
   command_.joint_velocity.assign(n_, 0.0);
   command_buffer_.resize(command_.getEncodedSize());
@@ -525,13 +527,13 @@ void PlannerNode::handle_goal(const void* data, int size) {
     return;
   }
   for (int i = 0; i < 3; ++i) {
-    if (position[i] < goal_box_min_[i] || position[i] > goal_box_max_[i]) {
+    if (!(position[i] >= goal_workspace_.min[i] && position[i] <= goal_workspace_.max[i])) {
       reject(channel, kGoalWorkspace, goal_.sender_id, [&] {
         char text[160];
         std::snprintf(text, sizeof(text),
                       "position[%d] = %g: outside the goal workspace [%g, %g] "
                       "(planner.goal_workspace)",
-                      i, position[i], goal_box_min_[i], goal_box_max_[i]);
+                      i, position[i], goal_workspace_.min[i], goal_workspace_.max[i]);
         return std::string(text);
       });
       return;

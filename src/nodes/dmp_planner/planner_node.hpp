@@ -212,10 +212,9 @@ class PlannerNode {
   ChainData overlap_data_;  // the overlap rule's kinematics at the measured pose
   ArmOverlap overlap_;      // of the latest obstacle refused by it
   const GoalReach reach_;   // PLANNER_GOAL positions farther from the shoulder are refused
-  // What live obstacles and goals must lie in.
+  // What live obstacles and goals must lie in (planner.obstacle_bounds, planner.goal_workspace).
   const nodes::ObstacleBounds bounds_;
-  const Eigen::Vector3d goal_box_min_ = nodes::ObstacleBounds{}.workspace_min;
-  const Eigen::Vector3d goal_box_max_ = nodes::ObstacleBounds{}.workspace_max;
+  const WorkspaceBox goal_workspace_;
   static constexpr double kGoalLinePeriod = 1.0;  // s of the planner's clock between goal lines
   long long goals_taken_ = 0;
   long long goals_logged_ = 0;  // goals_taken_ at the last goal line

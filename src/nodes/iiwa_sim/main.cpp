@@ -68,7 +68,9 @@ int main(int argc, char** argv) {
     // A relative urdf path is also looked up in the repository: the data folder's parent.
     const std::string repository = std::filesystem::path(data_dir()).parent_path().string();
     const sim::SimConfig config = sim::load_sim_config(path, repository);
-    if (!obstacles.empty()) options.obstacles = sim::load_configured_obstacles(obstacles);
+    if (!obstacles.empty()) {
+      options.obstacles = sim::load_configured_obstacles(obstacles, config.obstacle_bounds);
+    }
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "iiwa-sim: %s\n", e.what());

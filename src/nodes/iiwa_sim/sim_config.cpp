@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "dmpfield/config/bounds_config.hpp"
+
 namespace dmpfield::sim {
 namespace {
 
@@ -36,7 +38,7 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
   root.reject_unknown_keys({"urdf", "base_link", "tip_link", "initial_q", "physics_rate",
                             "status_every_n_steps", "watchdog_timeout", "lockstep_timeout",
                             "collision_response", "contact_friction", "contact_stiffness",
-                            "contact_damping", "stepper"});
+                            "contact_damping", "stepper", "obstacle_bounds"});
   SimConfig config;
   config.source = root.source();
   config.urdf = find_urdf(root, repo_root);
@@ -62,6 +64,7 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
       root.number("contact_damping", physics.contact_damping, Range::between(0.0, 1e9));
   physics.stepper = root.choice("stepper", physics.stepper,
                                 {{"step", Stepper::kStep}, {"quickstep", Stepper::kQuickStep}});
+  config.obstacle_bounds = parse_obstacle_bounds(root["obstacle_bounds"]);
   return config;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/coupling/obstacle_bounds.hpp"
 #include "iiwa_sim/sim_parameters.hpp"
 
 namespace dmpfield::sim {
@@ -26,6 +27,9 @@ struct SimConfig {
   // realtime), collision_response (false: contacts are counted but do not push the arm),
   // contact_friction, contact_stiffness, contact_damping, stepper; dt from physics_rate.
   SimParameters physics = default_sim_parameters();
+  // What live and configured (--obstacles) obstacles must lie in (`obstacle_bounds`; the planner's
+  // planner.obstacle_bounds should be the same).
+  ObstacleBounds obstacle_bounds;
 };
 
 // Reads the top level of a simulator configuration. A relative `urdf` path is looked up first in

@@ -12,6 +12,7 @@
 #include "common/drake_iiwa.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
+#include "dmpfield/config/bounds_config.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
 #include "iiwa_sim/sim_node_impl.hpp"
@@ -185,8 +186,13 @@ void SimNode::step() {
   }
 }
 
-std::vector<Obstacle> load_configured_obstacles(const std::string& path) {
-  return parse_obstacles(ConfigNode::load(path)["obstacles"], 3);
+std::vector<Obstacle> load_configured_obstacles(const std::string& path,
+                                                const ObstacleBounds& bounds) {
+  const ConfigNode list = ConfigNode::load(path)["obstacles"];
+  std::vector<Obstacle> obstacles = parse_obstacles(list, 3);
+  check_configured_obstacles(list, obstacles, bounds,
+                             "obstacle_bounds of the simulator's configuration");
+  return obstacles;
 }
 
 int run_sim_node(const SimConfig& config, const SimNodeOptions& options) {

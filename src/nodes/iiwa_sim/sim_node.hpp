@@ -49,7 +49,10 @@ struct SimNodeOptions {
 
 // The `obstacles` list of an experiment file (config/README.md), 3-D, in file order. Throws
 // dmpfield::ConfigError naming the file and the key.
-std::vector<Obstacle> load_configured_obstacles(const std::string& path);
+// Each obstacle must lie within `bounds` (the simulator's obstacle_bounds): else ConfigError
+// naming the experiment file, the entry's key, its value and the bound.
+std::vector<Obstacle> load_configured_obstacles(const std::string& path,
+                                                const ObstacleBounds& bounds);
 
 // Runs until SIGINT or SIGTERM; returns the exit code 0. Throws ConfigError when the
 // URDF or initial_q do not fit (naming the file and the key), std::runtime_error when LCM fails.

@@ -95,7 +95,7 @@ class SimNode {
   // The planner followed: released when no valid command came for the watchdog timeout.
   nodes::SourceLock commander_{config_.physics.watchdog_timeout};
   nodes::RejectionLog rejections_{kSimRejectionNames, kSimRejectionKinds};
-  const nodes::ObstacleBounds bounds_;  // what a live obstacle must lie in
+  const nodes::ObstacleBounds bounds_ = config_.obstacle_bounds;  // what an obstacle must lie in
   std::vector<std::uint8_t> status_buffer_;
   iiwa_command_t command_{};
   obstacles_t obstacles_{};
