@@ -39,8 +39,9 @@ endfunction()
 # The test binaries' main(): an unknown case name fails, --list names the cases.
 dmpfield_add_test(registration tests/registration_test.cpp)
 
-# One fragment per area, each calling dmpfield_add_test for its files.
+# One fragment per area, each calling dmpfield_add_test for its files (each must exist).
 foreach(area
+    layering
     dmp
     coupling
     demo
@@ -54,11 +55,12 @@ foreach(area
     drake
     view
     fuzz)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake OPTIONAL)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).
-set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send iiwa-kin)
+set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send
+    iiwa-kin)
 set(all_programs_built TRUE)
 foreach(program ${programs})
   if(NOT TARGET ${program})

@@ -19,6 +19,7 @@ std::string box_text(const WorkspaceBox& box) {
   return text;
 }
 
+// min below max on every axis, else an error at the max key (the min key when max is absent).
 void check_box(const ConfigNode& section, const WorkspaceBox& box, const char* min_key,
                const char* max_key) {
   for (int i = 0; i < 3; ++i) {
@@ -31,28 +32,45 @@ void check_box(const ConfigNode& section, const WorkspaceBox& box, const char* m
   }
 }
 
-}  // namespace
-
-WorkspaceBox parse_workspace_box(const ConfigNode& section, const WorkspaceBox& defaults) {
-  WorkspaceBox box = defaults;
-  if (!section.defined()) return box;
-  section.reject_unknown_keys({"min", "max"});
-  if (section.has("min")) box.min = section["min"].as_vector(3);
-  if (section.has("max")) box.max = section["max"].as_vector(3);
-  check_box(section, box, "min", "max");
-  return box;
+Schema<ObstacleBounds> make_obstacle_bounds_schema() {
+  using B = ObstacleBounds;
+  Schema<B> s("obstacle_bounds");
+  s.number("max_radius", &B::max_radius, "m", Range::positive(), "largest obstacle radius");
+  s.list("workspace_min", field(&B::workspace, &WorkspaceBox::min), ListSize::of(3),
+         "m, world frame", Range::any(),
+         "lower corner of the box an obstacle's centre must lie in");
+  s.list("workspace_max", field(&B::workspace, &WorkspaceBox::max), ListSize::of(3),
+         "m, world frame", Range::any(), "upper corner of that box")
+      .range_text("above `workspace_min` on each axis");
+  s.number("max_speed", &B::max_speed, "m/s", Range::positive(),
+           "largest obstacle speed \\|velocity\\|");
+  s.validate([](const ConfigNode& section, B& b) {
+    check_box(section, b.workspace, "workspace_min", "workspace_max");
+  });
+  return s;
 }
 
-ObstacleBounds parse_obstacle_bounds(const ConfigNode& section) {
-  ObstacleBounds bounds;
-  if (!section.defined()) return bounds;
-  section.reject_unknown_keys({"max_radius", "workspace_min", "workspace_max", "max_speed"});
-  bounds.max_radius = section.number("max_radius", bounds.max_radius, Range::positive());
-  if (section.has("workspace_min")) bounds.workspace.min = section["workspace_min"].as_vector(3);
-  if (section.has("workspace_max")) bounds.workspace.max = section["workspace_max"].as_vector(3);
-  check_box(section, bounds.workspace, "workspace_min", "workspace_max");
-  bounds.max_speed = section.number("max_speed", bounds.max_speed, Range::positive());
-  return bounds;
+Schema<WorkspaceBox> make_workspace_box_schema() {
+  using W = WorkspaceBox;
+  Schema<W> s("workspace_box");
+  s.list("min", &W::min, ListSize::of(3), "m, world frame", Range::any(),
+         "lower corner of the box");
+  s.list("max", &W::max, ListSize::of(3), "m, world frame", Range::any(), "upper corner of the box")
+      .range_text("above `min` on each axis");
+  s.validate([](const ConfigNode& section, W& w) { check_box(section, w, "min", "max"); });
+  return s;
+}
+
+}  // namespace
+
+const Schema<ObstacleBounds>& obstacle_bounds_schema() {
+  static const Schema<ObstacleBounds> schema = make_obstacle_bounds_schema();
+  return schema;
+}
+
+const Schema<WorkspaceBox>& workspace_box_schema() {
+  static const Schema<WorkspaceBox> schema = make_workspace_box_schema();
+  return schema;
 }
 
 void check_configured_obstacles(const ConfigNode& list, const std::vector<Obstacle>& obstacles,

@@ -221,6 +221,7 @@ void sim_config_every_key(void**) {
       "physics_rate: 500\nstatus_every_n_steps: 5\nwatchdog_timeout: 0.1\n"
       "lockstep_timeout: 0.01\ncollision_response: false\ncontact_friction: 0.8\n"
       "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n"
+      "key_file: keys/sim.key\n"
       "obstacle_bounds: {max_radius: 0.5, workspace_min: [-1, -2, 0], workspace_max: [1, 2, 2], "
       "max_speed: 1.5}\n");
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
@@ -240,6 +241,11 @@ void sim_config_every_key(void**) {
   ASSERT_NEAR(config.obstacle_bounds.workspace.min.y(), -2.0, 0.0);
   ASSERT_NEAR(config.obstacle_bounds.workspace.max.z(), 2.0, 0.0);
   ASSERT_NEAR(config.obstacle_bounds.max_speed, 1.5, 0.0);
+  // A path (read by iiwa-sim at start), relative to the configuration's folder.
+  const std::string suffix = "/keys/sim.key";
+  assert_true(config.key_file.size() > suffix.size());
+  assert_string_equal(config.key_file.c_str() + config.key_file.size() - suffix.size(),
+                      suffix.c_str());
 }
 
 void sim_config_errors_name_key_and_value(void**) {
@@ -270,7 +276,7 @@ void sim_config_errors_name_key_and_value(void**) {
                             {"test.yaml: obstacle_bounds.radius: unknown key"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rat: 1000\n"); },
                             {"test.yaml: physics_rat: unknown key (expected one of: urdf,",
-                             "physics_rate", "stepper, obstacle_bounds)"});
+                             "physics_rate", "stepper, key_file, obstacle_bounds)"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: step\nstepper: quickstep\n"); },
                             {"test.yaml: stepper: key given twice"});
   expect_throw<ConfigError>(

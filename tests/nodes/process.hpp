@@ -97,6 +97,9 @@ class ChildProcess {
     if (!code) {
       std::fprintf(stderr, "child %d did not exit within %g s\n", static_cast<int>(pid_),
                    timeout_s);
+      kill(pid_, SIGKILL);  // as documented: so that read_stderr() sees the pipe's end
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
       return -1;
     }
     pid_ = -1;

@@ -1,7 +1,8 @@
-// The `planner` section: every key config/README.md documents is accepted (and none that it does
-// not), obstacle_defaults follows the same key rule as the obstacles[] entries, and configured
-// obstacles are held to planner.obstacle_bounds.
+// The `planner` section: values read and refused, obstacle_defaults follows the same key rule
+// as the obstacles[] entries, and configured obstacles are held to planner.obstacle_bounds.
+// (Every documented key is loaded by rollout_documented_keys.)
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
@@ -25,93 +26,19 @@ PlannerConfig parse(const std::string& planner) {
       ConfigNode::parse(std::string(kDemo) + "planner: " + planner + "\n", "x.yaml"));
 }
 
-// The keys of the table under "## `planner`" in config/README.md, in their order.
-std::vector<std::string> documented_planner_keys() {
-  std::istringstream readme(
-      dmpfield::test::read_text(dmpfield::test::repo_path("config/README.md")));
-  std::vector<std::string> keys;
-  std::string line;
-  bool in_section = false;
-  while (std::getline(readme, line)) {
-    if (line.rfind("## ", 0) == 0) in_section = line.rfind("## `planner`", 0) == 0;
-    if (in_section && line.rfind("| `", 0) == 0) {
-      keys.push_back(line.substr(3, line.find('`', 3) - 3));
-    }
-  }
-  return keys;
-}
-
-void every_documented_key_is_accepted(void**) {
-  const std::vector<std::string> documented = documented_planner_keys();
-  assert_true(documented.size() >= 20);
-  // A valid value for every key the README documents (add one here with each new key).
-  const std::map<std::string, std::string> valid = {
-      {"mode", "pose"},
-      {"start", "measured"},
-      {"rate", "500"},
-      {"urdf", dmpfield::test::repo_path("config/robots/iiwa14.urdf")},
-      {"base_link", "iiwa_link_0"},
-      {"frame", "iiwa_link_7"},
-      {"tool_offset", "[0, 0, 0.1]"},
-      {"kp", "[50, 50, 50, 40, 40, 40]"},
-      {"kp_joint", "5"},
-      {"damping", "0.05"},
-      {"null_space_gain", "0.5"},
-      {"velocity_limit_fraction", "0.9"},
-      {"joint_limit_margin", "0.02"},
-      {"start_configuration", "[0, 0.5, 0, -1.2, 0, 0.8, 0]"},
-      {"approach_speed_fraction", "0.3"},
-      {"approach_tolerance", "0.003"},
-      {"goal_tolerance_position", "0.004"},
-      {"goal_tolerance_orientation", "0.02"},
-      {"rest_tolerance", "0.02"},
-      {"settle_time", "0.25"},
-      {"timeout", "30"},
-      {"clearance_radius", "0.01"},
-      {"obstacle_defaults", "{field: static, eta: 2, influence: 0.3, min_distance: 0.01}"},
-      {"protocol", "drake"},
-      {"arm_avoidance", "{enabled: false, safety_distance: 0.02, influence_distance: 0.1}"},
-      {"status_timeout", "0.1"},
-      {"reentry_distance", "0.2"},
-      {"obstacle_bounds",
-       "{max_radius: 0.5, workspace_min: [-1, -1, 0], workspace_max: [1, 1, 2], max_speed: 1}"},
-      {"goal_workspace", "{min: [-1, -1, 0.2], max: [1, 1, 1.5]}"},
-  };
-  std::string planner = "\n";
-  for (const std::string& key : documented) {
-    const auto value = valid.find(key);
-    if (value == valid.end()) {
-      std::fprintf(stderr, "config/README.md documents planner.%s: give it a valid value here\n",
-                   key.c_str());
-      fail();
-    }
-    planner += "  " + key + ": " + value->second + "\n";
-  }
-  const PlannerConfig config = parse(planner);
-  ASSERT_NEAR(config.planner.settle_time, 0.25, 0.0);
-  ASSERT_NEAR(config.planner.rate, 500.0, 0.0);
-  ASSERT_NEAR(config.planner.obstacle_defaults.eta, 2.0, 0.0);
-  ASSERT_NEAR(config.planner.status_timeout, 0.1, 0.0);
-  ASSERT_NEAR(config.planner.reentry_distance, 0.2, 0.0);
-  assert_true(config.planner.start == dmpfield::StartMode::kMeasured);
-  assert_string_equal(config.planner.frame.c_str(), "iiwa_link_7");
-  assert_true(config.planner.protocol == dmpfield::RobotProtocol::kDrake);
-  ASSERT_NEAR(config.planner.obstacle_bounds.max_radius, 0.5, 0.0);
-  ASSERT_NEAR(config.planner.obstacle_bounds.workspace.max.z(), 2.0, 0.0);
-  ASSERT_NEAR(config.planner.obstacle_bounds.max_speed, 1.0, 0.0);
-  ASSERT_NEAR(config.planner.goal_workspace.min.z(), 0.2, 0.0);
-  // And the section accepts no key that the README does not document.
-  std::vector<std::string> accepted = dmpfield::planner_keys();
-  std::vector<std::string> sorted_documented = documented;
-  std::sort(accepted.begin(), accepted.end());
-  std::sort(sorted_documented.begin(), sorted_documented.end());
-  assert_true(accepted == sorted_documented);
-}
-
 void settle_time_is_read(void**) {
   ASSERT_NEAR(parse("{settle_time: 1.5}").planner.settle_time, 1.5, 0.0);
   expect_error([] { parse("{settle_time: -1}"); },
                "x.yaml: planner.settle_time = -1: expected a number >= 0");
+}
+
+// key_file is a path, resolved like urdf against the configuration's folder (dmp-planner reads
+// the key, not the configuration).
+void key_file_is_a_path(void**) {
+  assert_true(parse("{}").planner.key_file.empty());
+  const dmpfield::PlannerConfig config = dmpfield::parse_planner_config(ConfigNode::parse(
+      std::string(kDemo) + "planner: {key_file: keys/planner.key}\n", "/base/x.yaml"));
+  assert_string_equal(config.planner.key_file.c_str(), "/base/keys/planner.key");
 }
 
 void protocol_is_read(void**) {
@@ -120,6 +47,20 @@ void protocol_is_read(void**) {
   assert_true(parse("{protocol: drake}").planner.protocol == dmpfield::RobotProtocol::kDrake);
   expect_error([] { parse("{protocol: ros}"); },
                "x.yaml: planner.protocol = ros: expected one of: dmpfield, drake");
+}
+
+// A range that depends on a key read before it, and the top level's keys in reading order.
+void ranges_after_other_keys_and_top_level(void**) {
+  expect_error([] { parse("{arm_avoidance: {safety_distance: 0.05, influence_distance: 0.04}}"); },
+               "x.yaml: planner.arm_avoidance.influence_distance = 0.04: expected a number > 0.05");
+  expect_error([] { parse("{arm_avoidance: {gain: 10, escalation_gain: 5}}"); },
+               "x.yaml: planner.arm_avoidance.escalation_gain = 5: expected a number >= 10");
+  expect_error(
+      [] {
+        dmpfield::parse_planner_config(
+            ConfigNode::parse(std::string(kDemo) + "rollout: {dt: 0.001}\n", "x.yaml"));
+      },
+      "x.yaml: rollout: unknown key (expected one of: dmp, demo, planner, obstacles)");
 }
 
 void obstacle_defaults_reject_the_other_fields_keys(void**) {
@@ -205,10 +146,76 @@ void planner_exits_2_for_a_bad_urdf(void**) {
                       ": obstacles[0].radius = 1.0e308: expected a radius of at most 1 m");
 }
 
+// dmp-planner exits with code 2 and one line naming the file, the key, the value and what was
+// expected for bounds it cannot use (a negative max_radius, a box whose min is not below its max)
+// and for a copy of config/iiwa_6dof_obstacle.yaml whose obstacle lies outside the bounds.
+void planner_exits_2_for_bad_bounds(void**) {
+  const dmpfield::test::ScratchDir scratch;
+  const std::string experiment =
+      dmpfield::test::read_text(dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml"));
+  const auto with = [&experiment](const std::string& from, const std::string& to) {
+    std::string text = experiment;
+    const std::size_t at = text.find(from);
+    assert_true(at != std::string::npos);
+    return text.replace(at, from.size(), to);
+  };
+  const std::string sphere = "{position: [-0.006, 0.234, 0.94], radius: 0.05,";
+  const struct {
+    std::string yaml;
+    std::string message;
+  } cases[] = {
+      {with("planner:\n", "planner:\n  obstacle_bounds: {max_radius: -1}\n"),
+       "planner.obstacle_bounds.max_radius = -1: expected a number > 0"},
+      {with("planner:\n",
+            "planner:\n  obstacle_bounds: {workspace_min: [0, 0, 2], workspace_max: [1, 1, 1]}\n"),
+       "planner.obstacle_bounds.workspace_max = [1, 1, 1]: expected each workspace_min entry "
+       "below the workspace_max one (axis 2: 2 is not below 1)"},
+      {with("planner:\n", "planner:\n  goal_workspace: {min: [1, -1, 0], max: [0, 1, 1]}\n"),
+       "planner.goal_workspace.max = [0, 1, 1]: expected each min entry below the max one (axis "
+       "0: 1 is not below 0)"},
+      {with(sphere, "{position: [-0.006, 0.234, 3.5], radius: 0.05,"),
+       "obstacles[0].position = [-0.006, 0.234, 3.5]: expected a centre inside the workspace box "
+       "[-3, 3] x [-3, 3] x [-1, 3] m (planner.obstacle_bounds.workspace_min, workspace_max)"},
+      {with("planner:\n", "planner:\n  obstacle_bounds: {max_radius: 0.04}\n"),
+       "obstacles[0].radius = 0.05: expected a radius of at most 0.04 m "
+       "(planner.obstacle_bounds.max_radius)"},
+  };
+  for (const auto& c : cases) {
+    const std::string config = scratch.write("b.yaml", c.yaml);
+    const dmpfield::test::Run run = dmpfield::test::run_program(
+        scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+        {"--config", config, "--lcm-url", "memq://"});
+    if (run.code != 2) std::fprintf(stderr, "exit %d, stderr: %s", run.code, run.err.c_str());
+    assert_int_equal(run.code, 2);
+    ASSERT_CONTAINS(run.err, "dmp-planner: " + config + ": " + c.message);
+    assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
+  }
+}
+
+// dmp-planner exits with code 2 and one line naming planner.key_file, its value (relative to the
+// configuration's folder) and the reason for a key file it cannot use.
+void planner_exits_2_for_a_bad_key_file(void**) {
+  const dmpfield::test::ScratchDir scratch;
+  const std::string open = scratch.write("open.key", std::string(32, 'k'));
+  std::filesystem::permissions(open, std::filesystem::perms(0644));
+  const std::string config =
+      scratch.write("p.yaml", std::string(kDemo) + "planner: {key_file: open.key}\n");
+  const dmpfield::test::Run run = dmpfield::test::run_program(
+      scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+      {"--config", config, "--lcm-url", "memq://"});
+  assert_int_equal(run.code, 2);
+  ASSERT_CONTAINS(run.err, "dmp-planner: " + config + ": planner.key_file = " + open +
+                               ": key file '" + open + "': mode 0644");
+  assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
+}
+
 }  // namespace
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(every_documented_key_is_accepted),
-                   cmocka_unit_test(settle_time_is_read), cmocka_unit_test(protocol_is_read),
+DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read), cmocka_unit_test(key_file_is_a_path),
+                   cmocka_unit_test(protocol_is_read),
+                   cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
                    cmocka_unit_test(configured_obstacles_are_held_to_the_bounds),
-                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf))
+                   cmocka_unit_test(planner_exits_2_for_a_bad_urdf),
+                   cmocka_unit_test(planner_exits_2_for_bad_bounds),
+                   cmocka_unit_test(planner_exits_2_for_a_bad_key_file))

@@ -2,6 +2,7 @@
 # config/ (tests named rollout_*).
 if(TARGET dmpfield_config)
   dmpfield_add_test(rollout_config_node tests/rollout/config_node_test.cpp LIBS dmpfield::config)
+  dmpfield_add_test(rollout_schema tests/rollout/schema_test.cpp LIBS dmpfield::config)
 endif()
 if(TARGET dmp-rollout)
   dmpfield_add_test(rollout_sections tests/rollout/sections_test.cpp LIBS dmpfield_rollout)
@@ -16,4 +17,17 @@ if(TARGET dmpfield_planner)
   if(TARGET dmp-planner)
     add_dependencies(test_rollout_planner_config dmp-planner)
   endif()
+endif()
+# config/README.md's generated key tables: every key they document loads at its documented value
+# (rollout_documented_keys), and they are what the programs print with --print-schema
+# (config_docs.check runs tools/config-docs --check; tools/config-docs regenerates them).
+if(TARGET dmp-rollout AND TARGET dmp-planner AND TARGET iiwa-sim)
+  dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp
+                    LIBS dmpfield_rollout dmpfield::planner_config dmpfield::sim_config)
+  # GCC 12 reports a false -Wmaybe-uninitialized inside <regex> (std::function in
+  # regex_automaton.h) when built with ASan; the warning is in the standard library, not here.
+  target_compile_options(test_rollout_documented_keys PRIVATE -Wno-maybe-uninitialized)
+  add_test(NAME config_docs.check COMMAND ${PROJECT_SOURCE_DIR}/tools/config-docs --check
+                                          --bin ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)
 endif()

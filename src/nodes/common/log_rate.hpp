@@ -26,7 +26,7 @@ constexpr bool should_log(long long occurrence) {
 // for the summary ("second IIWA_STATUS source", ...). Fixed size, no allocation.
 class RejectionLog {
  public:
-  static constexpr int kMaxKinds = 24;
+  static constexpr int kMaxKinds = 32;
   static constexpr int kSenders = 16;  // distinct senders remembered per kind (then the oldest)
   static constexpr double kDefaultSummaryPeriod = 10.0;  // s
 

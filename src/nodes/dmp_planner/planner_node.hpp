@@ -5,6 +5,10 @@
 // of a received message and its receipt time, tick() answers the latest status, and every
 // message goes out on the lcm::LCM it was given. The process (run(), planner_loop.cpp) drives it
 // over UDP multicast; tests drive it over LCM's memq:// provider, and tools/replay from a log.
+// Its definitions: planner_node.cpp (construction, tick, hold), planner_node_status.cpp (the
+// arm's status, both protocols), planner_node_goal.cpp (PLANNER_GOAL, OBSTACLES),
+// planner_node_publish.cpp (PLANNER_STATE, PLANNER_OBSTACLES, the zero command, progress lines);
+// planner_node_impl.hpp holds what they share.
 //
 // Realtime mode (run): ticks on absolute CLOCK_MONOTONIC deadlines (1 / planner.rate apart),
 // each answering the latest IIWA_STATUS; between ticks LCM is handled by polling its file
@@ -32,6 +36,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,6 +44,7 @@
 
 #include "common/async_log.hpp"
 #include "common/log_rate.hpp"
+#include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
@@ -71,6 +77,9 @@ struct Options {
   std::string lcm_url;  // empty: LCM's default
   bool lockstep = false;
   int realtime_priority = 0;  // SCHED_FIFO priority, 0: the default scheduler
+  // --key FILE (else planner.key_file): sign what the node sends and accept only messages signed
+  // with it (message_auth.hpp); null: unkeyed.
+  std::shared_ptr<const nodes::MessageKey> key;
 };
 
 // The PLANNER_STATE code of a state.
@@ -88,9 +97,14 @@ class PlannerNode {
   // robot, std::runtime_error for the URDF). Publishes on `lcm` and logs to `log`; both must
   // outlive the node. Subscribes nothing: subscribe() or the caller's own dispatch does. The
   // protocol is config.planner.protocol; throws std::invalid_argument when it is drake and the
-  // planner's rate is not a multiple of the status rate (200 Hz).
+  // planner's rate is not a multiple of the status rate (200 Hz). With a key (not null) every
+  // IIWA_COMMAND and PLANNER_OBSTACLES is signed with it, and IIWA_STATUS, OBSTACLES and
+  // PLANNER_GOAL are accepted only when signed with it, fresh and not replayed
+  // (message_auth.hpp); throws std::invalid_argument for a key with the drake protocol, whose
+  // messages carry no MAC. Without a key, OBSTACLES and PLANNER_GOAL must still come with a
+  // rising sequence per sender.
   PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::AsyncLog& log,
-              const RobotLink& link = {});
+              const RobotLink& link = {}, std::shared_ptr<const nodes::MessageKey> key = nullptr);
   PlannerNode(const PlannerNode&) = delete;
   PlannerNode& operator=(const PlannerNode&) = delete;
 
@@ -153,6 +167,9 @@ class PlannerNode {
   // reason() gives the text; it is only called (and allocates) when the line is logged.
   template <class Reason>
   void reject(const char* channel, int kind, std::int64_t sender_id, Reason reason);
+  // A message that failed authentication or its sender's sequence (kind kAuthFirst + the fault):
+  // counted in messages_rejected, logged as rejection_log_ or the channel's verifier allows.
+  void reject_auth(const char* channel, const nodes::AuthCheck& check);
   struct ObstacleTable;
   // "new goal [x, y, z] (goals taken: N, K since the last line)" for the latest goal taken.
   void log_goals(const char* what, bool with_orientation);
@@ -185,7 +202,11 @@ class PlannerNode {
   nodes::SourceLock status_source_{0.0};
   double second_source_time_ = -1.0;
   char second_source_reason_[96] = "";
-  nodes::SenderStamp stamp_;  // IIWA_COMMAND and PLANNER_OBSTACLES
+  nodes::SenderStamp stamp_;                            // IIWA_COMMAND and PLANNER_OBSTACLES
+  const std::shared_ptr<const nodes::MessageKey> key_;  // null: unkeyed
+  nodes::MessageVerifier status_auth_;
+  nodes::MessageVerifier obstacles_auth_;
+  nodes::MessageVerifier goal_auth_;
   nodes::RejectionLog rejection_log_{kRejectionNames, kRejectionKinds};
 
   iiwa_status_t status_{};

@@ -1,10 +1,12 @@
 // iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <stdexcept>
 #include <string>
 
 #include "common/command_line.hpp"
+#include "common/message_auth.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "iiwa_sim/sim_config.hpp"
@@ -15,7 +17,8 @@ namespace {
 constexpr char kUsage[] =
     "usage: iiwa-sim [--config FILE] [--obstacles FILE] [--lcm-url URL] [--lockstep]\n"
     "                [--rt-priority N] [--drop-status FRACTION] [--protocol dmpfield|drake]\n"
-    "                [--status-channel C] [--command-channel C]\n"
+    "                [--status-channel C] [--command-channel C] [--key FILE]\n"
+    "       iiwa-sim --print-schema [TABLE]\n"
     "  --config FILE   simulator configuration (default sim.yaml of the data folder:\n"
     "                  <repo>/config, or <prefix>/share/dmpfield when installed)\n"
     "  --obstacles FILE  permanent obstacles: the `obstacles` list of an experiment file\n"
@@ -29,14 +32,23 @@ constexpr char kUsage[] =
     "                  as drake-iiwa-driver)\n"
     "  --status-channel C   channel of the status (default IIWA_STATUS)\n"
     "  --command-channel C  channel of the commands (default IIWA_COMMAND)\n"
+    "  --key FILE      the nodes' shared key file (tools/keygen): sign every status and accept\n"
+    "                  only commands and obstacles signed with it (not with drake); overrides\n"
+    "                  key_file of the configuration\n"
+    "  --print-schema  prints the keys of the configuration file as Markdown tables\n"
+    "                  (config/README.md; TABLE: top or obstacle_bounds) and exits\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
-    "SIGTERM, 2 for a bad command line or configuration, 1 for other errors.\n";
+    "SIGTERM, 2 for a bad command line, configuration or key file, 1 for other errors.\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  if (argc >= 2 && std::string(argv[1]) == "--print-schema" && argc <= 3) {
+    return print_schema("iiwa-sim", sim::sim_schema_tables(), argc == 3 ? argv[2] : "", std::cout,
+                        std::cerr);
+  }
   sim::SimNodeOptions options;
   std::string path;
   std::string obstacles;
@@ -44,7 +56,7 @@ int main(int argc, char** argv) {
     const nodes::CommandLine command_line(
         argc, argv,
         {"--config", "--obstacles", "--lcm-url", "--rt-priority", "--drop-status", "--protocol",
-         "--status-channel", "--command-channel"},
+         "--status-channel", "--command-channel", "--key"},
         {"--lockstep", "--help"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
@@ -60,6 +72,10 @@ int main(int argc, char** argv) {
         parse_robot_protocol(command_line.text("--protocol", "dmpfield"), "--protocol");
     options.status_channel = command_line.text("--status-channel", options.status_channel);
     options.command_channel = command_line.text("--command-channel", options.command_channel);
+    options.key = nodes::key_option(command_line);
+    if (options.key && options.protocol == RobotProtocol::kDrake) {
+      throw std::invalid_argument(nodes::kDrakeKeyRefusal);
+    }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("iiwa-sim", e.what(), kUsage).c_str());
     return 2;
@@ -68,6 +84,19 @@ int main(int argc, char** argv) {
     // A relative urdf path is also looked up in the repository: the data folder's parent.
     const std::string repository = std::filesystem::path(data_dir()).parent_path().string();
     const sim::SimConfig config = sim::load_sim_config(path, repository);
+    if (!options.key && !config.key_file.empty()) {
+      try {
+        options.key = nodes::load_message_key(config.key_file);
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "iiwa-sim: %s: key_file = %s: %s\n", path.c_str(),
+                     config.key_file.c_str(), e.what());
+        return 2;
+      }
+      if (options.protocol == RobotProtocol::kDrake) {
+        std::fprintf(stderr, "iiwa-sim: %s\n", nodes::kDrakeKeyRefusal);
+        return 2;
+      }
+    }
     if (!obstacles.empty()) {
       options.obstacles = sim::load_configured_obstacles(obstacles, config.obstacle_bounds);
     }

@@ -1,5 +1,6 @@
-// SimNode (sim_node_impl.hpp): the IIWA_STATUS it publishes, the commands (dmpfield and Drake
-// protocols) and the obstacles it receives, each checked before it is applied.
+// SimNode (sim_node_impl.hpp): the IIWA_STATUS it publishes (signed with a key), the commands
+// (dmpfield and Drake protocols) and the obstacles it receives, each authenticated (with a key)
+// and checked before it is applied.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include "common/channels.hpp"
 #include "common/drake_iiwa.hpp"
 #include "common/log_rate.hpp"
+#include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
 #include "iiwa_sim/sim_node_impl.hpp"
@@ -55,6 +57,17 @@ void SimNode::reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sende
   }
 }
 
+void SimNode::reject_auth(const char* channel, const nodes::AuthCheck& check, long long& count) {
+  ++count;
+  const int kind = kAuthFirst + nodes::auth_kind(check.fault);
+  // A kind is shared by the two channels: the channel's verifier also asks for the first of each
+  // fault on its channel (check.log).
+  if (rejections_.count(kind, check.trusted_sender()) || check.log) {
+    log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
+               channel, nodes::describe(check).c_str(), rejections_.total(kind), count);
+  }
+}
+
 bool SimNode::drop_this_status() {
   if (options_.drop_status > 0.0 && uniform_(random_) < options_.drop_status) {
     ++statuses_dropped_;
@@ -82,13 +95,15 @@ bool SimNode::publish_status() {
   status_.num_obstacles = state.num_obstacles;
   status_.obstacles_rejected = saturate32(obstacles_rejected_);
   status_.sim_time = state.sim_time;
-  status_.flange_clearance = std::isfinite(state.tip_clearance) ? state.tip_clearance : 1e9;
-  status_.arm_clearance = std::isfinite(state.arm_clearance) ? state.arm_clearance : 1e9;
+  status_.flange_clearance = state.tip_clearance;  // kNoObstacle without obstacles
+  status_.arm_clearance = state.arm_clearance;
   status_.contact_links = state.contact_links;
   if (status_.fault != state.fault) status_.fault = state.fault;  // allocates only on a fault
   if (drop_this_status()) return false;
   stamp_.stamp(status_);
-  const int size = status_.encode(status_buffer_.data(), 0, status_buffer_.size());
+  const int size = nodes::encode_signed(
+      status_, status_buffer_.data(), static_cast<int>(status_buffer_.size()),
+      status_channel_.c_str(), options_.key.get(), options_.key ? nodes::unix_utime_now() : 0);
   if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
     if (nodes::should_log(++publish_failures_)) {
       log_.print(stderr, "iiwa-sim: publishing %s failed (%lld times)\n", status_channel_.c_str(),
@@ -109,12 +124,26 @@ void SimNode::reject_source(nodes::SourceVerdict verdict) {
 }
 
 void SimNode::on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
+  const char* channel = options_.command_channel.c_str();
+  const std::int64_t receipt = nodes::unix_utime_now();
+  const nodes::AuthCheck auth = command_auth_.authenticate(
+      channel, buffer->data, static_cast<int>(buffer->data_size), receipt);
+  if (!auth.ok()) {
+    reject_auth(channel, auth, commands_rejected_);
+    return;
+  }
   const nodes::MessageCheck check = nodes::receive_iiwa_command(
       buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
   if (!check.ok()) {
     reject_command(kCommandInvalid, 0, [&] {
       return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
     });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      command_auth_.accept_sequence(command_.sender_id, command_.sequence, receipt);
+  if (!sequence.ok()) {
+    reject_auth(channel, sequence, commands_rejected_);
     return;
   }
   const nodes::SourceVerdict source =
@@ -217,11 +246,23 @@ void SimNode::on_drake_command(const lcm::ReceiveBuffer* buffer, const std::stri
 
 void SimNode::on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
   const std::int64_t receipt = nodes::unix_utime_now();
+  const nodes::AuthCheck auth = obstacles_auth_.authenticate(
+      nodes::kObstaclesChannel, buffer->data, static_cast<int>(buffer->data_size), receipt);
+  if (!auth.ok()) {
+    reject_auth(nodes::kObstaclesChannel, auth, obstacles_rejected_);
+    return;
+  }
   const nodes::MessageCheck framing =
       nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
   if (!framing.ok()) {
     reject_obstacle(nodes::ObstacleRefusal::kInvalid, 0,
                     [&framing] { return nodes::describe(framing); });
+    return;
+  }
+  const nodes::AuthCheck sequence =
+      obstacles_auth_.accept_sequence(obstacles_.sender_id, obstacles_.sequence, receipt);
+  if (!sequence.ok()) {
+    reject_auth(nodes::kObstaclesChannel, sequence, obstacles_rejected_);
     return;
   }
   ObstacleTable table{*sim_};

@@ -69,7 +69,10 @@ SimNode::SimNode(const SimConfig& config, const SimNodeOptions& options,
       lcm_(options.lcm_url),
       loop_(lcm_, signals),
       status_every_(status_every(config, options)),
-      drake_(make_drake_driver(options, model_, *sim_)) {
+      drake_(make_drake_driver(options, model_, *sim_)),
+      command_auth_(options.key, false),
+      obstacles_auth_(options.key, true) {
+  if (options.key && drake_) throw std::invalid_argument(nodes::kDrakeKeyRefusal);
   const int n = sim_->num_joints();
   status_.num_joints = n;
   status_.joint_position_measured.resize(n);
@@ -190,8 +193,7 @@ std::vector<Obstacle> load_configured_obstacles(const std::string& path,
                                                 const ObstacleBounds& bounds) {
   const ConfigNode list = ConfigNode::load(path)["obstacles"];
   std::vector<Obstacle> obstacles = parse_obstacles(list, 3);
-  check_configured_obstacles(list, obstacles, bounds,
-                             "obstacle_bounds of the simulator's configuration");
+  check_configured_obstacles(list, obstacles, bounds, "obstacle_bounds");
   return obstacles;
 }
 
