@@ -7,10 +7,11 @@
 
 namespace dmpfield {
 
-// The data folder: $DMPFIELD_ROOT/config when DMPFIELD_ROOT is set; else, from the folder B of
-// the running executable (/proc/self/exe), B/../share/dmpfield when it exists (an installed
-// program, P/bin -> P/share/dmpfield), else B/../../config when it exists (the build tree,
-// <repo>/build/bin -> <repo>/config); "." when none is found.
+/// The data folder: $DMPFIELD_ROOT/config when DMPFIELD_ROOT is set and not empty; else, from the
+/// folder B of the running executable (/proc/self/exe), B/../share/dmpfield when it exists (an
+/// installed program, P/bin -> P/share/dmpfield), else B/../../config when it exists (the build
+/// tree, `repo/build/bin` -> `repo/config`); "." when none is found. Never throws; allocates
+/// (start-up only).
 std::string data_dir();
 
 }  // namespace dmpfield

@@ -9,9 +9,10 @@
 
 namespace dmpfield {
 
+/// The `dmp` section as read.
 struct DmpConfig {
-  DmpParameters parameters;
-  double time_scale = 1.0;  // tau = time_scale * T, T the demonstration's duration (s)
+  DmpParameters parameters;  ///< shared by every DMP of the experiment
+  double time_scale = 1.0;   ///< tau = time_scale * T, T the demonstration's duration (s); > 0
 };
 
 /// The keys of the `dmp` map (each optional, defaults as in DmpParameters), validated with

@@ -27,10 +27,10 @@ inline constexpr std::uintmax_t kMaxUrdfFileBytes = std::uintmax_t{16} << 20;
 
 /// A planner experiment as read from its file. Copies share the chain.
 struct PlannerConfig {
-  DmpConfig dmp;
-  Demonstration demo;
+  DmpConfig dmp;                    ///< the `dmp` section
+  Demonstration demo;               ///< the `demo` section, generated or loaded
   std::vector<Obstacle> obstacles;  ///< permanent, 3-D (world frame, m)
-  PlannerSettings planner;
+  PlannerSettings planner;          ///< the `planner` section
   /// The chain planner.base_link -> planner.frame of planner.urdf, parsed once by the loader;
   /// null in a default-constructed PlannerConfig.
   std::shared_ptr<const SerialChain> chain;

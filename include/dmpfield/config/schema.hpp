@@ -32,6 +32,9 @@
 
 namespace dmpfield {
 
+/// The keys of one configuration section read into a settings struct S (default-constructible,
+/// its defaults are the documented ones). Built once (a function-local static) and kept for the
+/// program's life: sections refer to nested schemas by address. Every call may allocate.
 template <class S>
 class Schema {
  public:
@@ -78,12 +81,13 @@ class Schema {
       doc_.range = std::move(text);
       return *this;
     }
-    /// A key given while !ok(settings) is an error "<file>: <key path>: <message>".
+    /// A key given while !ok(settings) is an error "`file`: `key path`: `message`".
     Key& needs(std::function<bool(const S&)> ok, std::string message) {
       needs_ = std::move(ok);
       needs_message_ = std::move(message);
       return *this;
     }
+    /// The key's row of the documentation (the default filled in by Schema::doc).
     const KeyDoc& doc() const { return doc_; }
 
    private:
@@ -103,7 +107,7 @@ class Schema {
 
   /// name: the table's name in the documentation ("dmp", "planner.arm_avoidance").
   explicit Schema(std::string name = "") : name_(std::move(name)) {}
-  const std::string& name() const { return name_; }
+  const std::string& name() const { return name_; }  ///< as given to the constructor
 
   /// A finite number in range.
   template <class F>
@@ -227,7 +231,7 @@ class Schema {
     return text_key(name, "file", f, true, meaning);
   }
 
-  /// A nested map read by sub (its keys are the table "<this table>.<name>").
+  /// A nested map read by sub (its keys are the table "`this table`.`name`").
   template <class F>
   Key& section(const char* name, F f, const Schema<Value<F>>& sub, const char* meaning) {
     std::function<Value<F>&(S&)> get = f;
@@ -289,6 +293,7 @@ class Schema {
     return names;
   }
 
+  /// The declared keys, in declaration order.
   const std::deque<Key>& keys() const { return keys_; }
 
   /// The table of this schema's keys, defaults from a default-constructed S.
@@ -303,8 +308,8 @@ class Schema {
     return doc;
   }
 
-  /// doc(table) followed by the tables of the nested sections, named "<table>.<key>" (just
-  /// "<key>" when table is "top").
+  /// doc(table) followed by the tables of the nested sections, named "`table`.`key`" (just
+  /// "`key`" when table is "top").
   std::vector<TableDoc> tables(const std::string& table) const {
     std::vector<TableDoc> result = {doc(table)};
     for (const Key& key : keys_) {

@@ -12,7 +12,7 @@ namespace dmpfield {
 
 /// One key of a section, as a row of config/README.md. All text is Markdown.
 struct KeyDoc {
-  std::string name;
+  std::string name;  ///< the key as written in the file
   std::string type;  ///< "number", "list of D numbers", "`a` \| `b`", "map", ...
   std::string unit;  ///< "" is shown as "–"
   /// YAML text of a valid value: the default when `absent` is empty, else an example ("" for a
@@ -21,12 +21,12 @@ struct KeyDoc {
   /// What leaving the key out means when that is not a value: "required", "zeros", "the
   /// demonstration's y(0)". Empty when the key's default is `value`.
   std::string absent;
-  std::string note;   ///< said after a default value: "`0` (3 tau + 10)"
-  std::string range;  ///< "> 0", "[2, 1000]", "each >= 0", "" for none
-  std::string meaning;
+  std::string note;     ///< said after a default value: "`0` (3 tau + 10)"
+  std::string range;    ///< "> 0", "[2, 1000]", "each >= 0", "" for none
+  std::string meaning;  ///< what the key does, one sentence or phrase
   /// The key is allowed only when the choice condition_key has the value condition_value.
   std::string condition_key;
-  std::string condition_value;
+  std::string condition_value;  ///< see condition_key
 };
 
 /// The keys of one section (a map, or each entry of a list of maps), in declaration order.
@@ -34,12 +34,12 @@ struct TableDoc {
   /// "dmp", "planner.arm_avoidance", "top" for a file's top level; "demo:type=sine" for the keys
   /// that one value of a choice allows (see only()).
   std::string name;
-  std::vector<KeyDoc> keys;
+  std::vector<KeyDoc> keys;  ///< one row per key, in declaration order
 
   /// The keys without a condition (named as this table).
   TableDoc unconditional() const;
   /// The keys allowed only when `key` is `value`, without their condition, named
-  /// "<name>:<key>=<value>".
+  /// "`name`:`key`=`value`".
   TableDoc only(const std::string& key, const std::string& value) const;
   /// unconditional() followed by only(key, value) for each value of key's conditions, in order.
   std::vector<TableDoc> split(const std::string& key) const;

@@ -22,12 +22,15 @@ namespace dmpfield {
 /// or the named size D shared by the lists of a section (given by the caller through ListSizes, or
 /// fixed by the first such list that is read; at most max numbers then).
 struct ListSize {
-  int count = ConfigNode::kAnySize;
-  std::string name;
-  int max = 0;
+  int count = ConfigNode::kAnySize;  ///< exact number of entries, or ConfigNode::kAnySize
+  std::string name;                  ///< the shared size's name ("D"), "" for none
+  int max = 0;                       ///< most entries when > 0; 0: no bound
 
+  /// At least 1 number, at most max when max > 0.
   static ListSize any(int max = 0) { return {ConfigNode::kAnySize, "", max}; }
+  /// Exactly count numbers.
   static ListSize of(int count) { return {count, "", 0}; }
+  /// The size called name, shared by the lists of a section; at most max numbers when max > 0.
   static ListSize named(std::string name, int max = 0) {
     return {ConfigNode::kAnySize, std::move(name), max};
   }
@@ -37,8 +40,11 @@ struct ListSize {
 /// demo.start").
 class ListSizes {
  public:
-  ListSizes() = default;
+  ListSizes() = default;  ///< no size fixed
+  /// One size fixed by the caller: name ("D") is size, because of why (a key path, said in the
+  /// messages).
   ListSizes(const std::string& name, int size, std::string why) { set(name, size, std::move(why)); }
+  /// Fixes (or replaces) the size called name.
   void set(const std::string& name, int size, std::string why) {
     sizes_[name] = {size, std::move(why)};
   }
@@ -61,39 +67,51 @@ auto field(M S::*outer, T M::*inner) {
 
 namespace schema_detail {
 
-// The ranges as the tables write them: "> 0", "[2, 1000]" ("" for any).
+/// The ranges as the tables write them: "> 0", "[2, 1000]" ("" for any).
 std::string range_text(const Range& range);
+/// The type column of a list key: "list of D numbers", "list of 3 numbers", "list of numbers".
 std::string list_type(const ListSize& size);
+/// The range column of a list key: "1 <= D <= 16, each > 0", "at most `max` numbers", "each >= 0".
 std::string list_range(const ListSize& size, const Range& range);
 
-// Lists: Eigen column vectors, std::vector<double>, and std::optional of either.
+/// How a list member is stored (assign) and written in the tables (text, "" when unset): Eigen
+/// column vectors here, std::vector<double> and std::optional of either below.
 template <class V>
 struct ListValue {
-  static void assign(V& target, const Eigen::VectorXd& v) { target = v; }
+  static void assign(V& target, const Eigen::VectorXd& v) { target = v; }  ///< stores v
+  /// The tables' text of v.
   static std::string text(const V& v) { return yaml_list(v.data(), static_cast<int>(v.size())); }
 };
+/// ListValue for std::vector<double>.
 template <>
 struct ListValue<std::vector<double>> {
+  /// Stores v.
   static void assign(std::vector<double>& target, const Eigen::VectorXd& v) {
     target.assign(v.data(), v.data() + v.size());
   }
+  /// The tables' text of v.
   static std::string text(const std::vector<double>& v) {
     return yaml_list(v.data(), static_cast<int>(v.size()));
   }
 };
+/// ListValue for an optional list: set when read, "" when unset.
 template <class V>
 struct ListValue<std::optional<V>> {
+  /// Sets target and stores v in it.
   static void assign(std::optional<V>& target, const Eigen::VectorXd& v) {
     target.emplace();
     ListValue<V>::assign(*target, v);
   }
+  /// The tables' text of v, "" when unset.
   static std::string text(const std::optional<V>& v) { return v ? ListValue<V>::text(*v) : ""; }
 };
 
+/// A quaternion as the tables write it: [w, x, y, z].
 inline std::string quaternion_text(const Eigen::Quaterniond& q) {
   const double wxyz[4] = {q.w(), q.x(), q.y(), q.z()};
   return yaml_list(wxyz, 4);
 }
+/// As above; "" when unset.
 inline std::string quaternion_text(const std::optional<Eigen::Quaterniond>& q) {
   return q ? quaternion_text(*q) : "";
 }

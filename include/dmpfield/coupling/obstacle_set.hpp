@@ -18,10 +18,11 @@
 
 namespace dmpfield {
 
+/// Outcome of an ObstacleSet change (and of a simulator's obstacle handling).
 enum class ObstacleUpdate {
-  kAdded,
-  kUpdated,
-  kRemoved,
+  kAdded,      ///< update of a new id: it took a free slot
+  kUpdated,    ///< update of a live id: replaced in its slot
+  kRemoved,    ///< remove of a live id
   kUnknownId,  ///< remove of an id that no live obstacle has
   kFull,       ///< no free slot for a new id: nothing changed
   kInvalid,   ///< the obstacle, its dimension, the lifetime or the time is invalid: nothing changed
@@ -29,11 +30,14 @@ enum class ObstacleUpdate {
               ///< ObstacleSet)
 };
 
+/// "added", "updated", "removed", "unknown id", "table full", "invalid obstacle", "overlaps the
+/// arm" (static text, for log lines; no allocation).
 const char* to_string(ObstacleUpdate update);
 
+/// The obstacles of one process in fixed slots (see the file comment). Not thread-safe.
 class ObstacleSet {
  public:
-  static constexpr int kCapacity = 64;
+  static constexpr int kCapacity = 64;  ///< slots: permanent and live obstacles together
 
   /// Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
   /// `clearance_radius` (m, finite, >= 0) is added to every radius in field_obstacles() so that
@@ -52,12 +56,13 @@ class ObstacleSet {
   /// lifetime is finite and >= 0 and now is finite; kFull for a new id without a free slot.
   ObstacleUpdate update(int id, const Obstacle& obstacle, double lifetime, double now);
   ObstacleUpdate remove(int id);  ///< kRemoved or kUnknownId
-  void remove_all_live();
+  void remove_all_live();         ///< removes every live obstacle; the permanent ones stay
 
   /// Removes the live obstacles with lifetime > 0 and now - stamp > lifetime; returns how many.
   int expire(double now);
 
-  bool active(int slot) const { return entries_[slot].active; }  // 0 <= slot < kCapacity
+  /// True when `slot` holds an obstacle. Precondition: 0 <= slot < kCapacity.
+  bool active(int slot) const { return entries_[slot].active; }
   /// The id of the obstacle in `slot`: a live obstacle's own, -(slot + 1) for a permanent one
   /// (negative ids are reserved for configured obstacles). Precondition: active(slot).
   int id(int slot) const { return entries_[slot].permanent ? -(slot + 1) : entries_[slot].id; }
@@ -72,9 +77,9 @@ class ObstacleSet {
   const Obstacle* obstacles() const { return current_.data(); }
   /// Radii + clearance_radius, for obstacle_coupling.
   const Obstacle* field_obstacles() const { return field_.data(); }
-  int gathered() const { return gathered_; }
+  int gathered() const { return gathered_; }  ///< how many the last gather copied
 
-  int size() const { return size_; }  // permanent and live obstacles
+  int size() const { return size_; }  ///< permanent and live obstacles held now
 
  private:
   struct Entry {

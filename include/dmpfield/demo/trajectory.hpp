@@ -13,13 +13,14 @@ namespace dmpfield {
 /// velocities dy and accelerations ddy (T x D each). Empty dy/ddy mean "not given": DMP learning
 /// then takes them by finite differences (differentiate()).
 struct Trajectory {
-  Eigen::VectorXd t;
-  Eigen::MatrixXd y;
-  Eigen::MatrixXd dy;
-  Eigen::MatrixXd ddy;
+  Eigen::VectorXd t;    ///< s, T sample times
+  Eigen::MatrixXd y;    ///< T x D positions (units of the DMP state, e.g. m)
+  Eigen::MatrixXd dy;   ///< T x D velocities (units/s), or empty
+  Eigen::MatrixXd ddy;  ///< T x D accelerations (units/s^2), or empty
 
-  int size() const { return static_cast<int>(t.size()); }
-  int dimensions() const { return static_cast<int>(y.cols()); }
+  int size() const { return static_cast<int>(t.size()); }        ///< T, samples
+  int dimensions() const { return static_cast<int>(y.cols()); }  ///< D
+  /// s, t_last - t_0. Precondition: at least one sample.
   double duration() const { return t[t.size() - 1] - t[0]; }
 
   /// Throws std::invalid_argument unless there are >= 3 samples, t strictly increases, every
@@ -30,12 +31,13 @@ struct Trajectory {
 /// An orientation demonstration: unit quaternions q at times t, with world-frame angular velocity
 /// omega and its derivative domega (T x 3, rad/s and rad/s^2; empty = by finite differences).
 struct OrientationTrajectory {
-  Eigen::VectorXd t;
-  std::vector<Eigen::Quaterniond> q;
-  Eigen::MatrixX3d omega;
-  Eigen::MatrixX3d domega;
+  Eigen::VectorXd t;                  ///< s, T sample times
+  std::vector<Eigen::Quaterniond> q;  ///< T orientations (unit quaternions, world frame)
+  Eigen::MatrixX3d omega;             ///< T x 3 angular velocities (rad/s, world), or empty
+  Eigen::MatrixX3d domega;            ///< T x 3 angular accelerations (rad/s^2, world), or empty
 
-  int size() const { return static_cast<int>(t.size()); }
+  int size() const { return static_cast<int>(t.size()); }  ///< T, samples
+  /// s, t_last - t_0. Precondition: at least one sample.
   double duration() const { return t[t.size() - 1] - t[0]; }
 
   /// As Trajectory::validate(), and every quaternion is unit to 1e-5.

@@ -26,20 +26,20 @@ class BasisFunctions {
   /// phi_i is below 4e-18 of the largest and taken as 0. Fixed storage: computing it allocates
   /// nothing.
   struct Active {
-    int first = 0;
-    int count = 0;
-    std::array<double, kMaxActive> phi{};
+    int first = 0;                         ///< index of the first activation held
+    int count = 0;                         ///< how many are held, 1..kMaxActive
+    std::array<double, kMaxActive> phi{};  ///< phi_{first+k} for k < count, summing to 1
   };
 
   /// Throws std::invalid_argument when n_basis < 2 or alpha_x is not finite and > 0.
   BasisFunctions(int n_basis, double alpha_x);
 
-  int size() const { return static_cast<int>(centers_.size()); }
-  double alpha_x() const { return alpha_x_; }
-  const Eigen::VectorXd& centers() const { return centers_; }  // c_i, decreasing from 1
-  const Eigen::VectorXd& widths() const { return widths_; }    // h_i
+  int size() const { return static_cast<int>(centers_.size()); }  ///< N
+  double alpha_x() const { return alpha_x_; }                     ///< as constructed
+  const Eigen::VectorXd& centers() const { return centers_; }     ///< c_i, decreasing from 1
+  const Eigen::VectorXd& widths() const { return widths_; }       ///< h_i
 
-  /// Unnormalised psi_i(x) (eq. 1.4).
+  /// Unnormalised psi_i(x) (eq. 1.4); i is 0-based here. Precondition: 0 <= i < size().
   double psi(int i, double x) const;
 
   /// Normalised activations at x, windowed around the nearest centre. No allocation.

@@ -32,12 +32,13 @@ class DiscreteDmp {
               const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
               const Eigen::VectorXd& start_velocity, double duration);
 
-  int dimensions() const { return forcing_.dimensions(); }
-  const DmpParameters& parameters() const { return parameters_; }
-  const ForcingTerm& forcing() const { return forcing_; }
-  double demo_duration() const { return demo_duration_; }            // T (s)
-  const Eigen::VectorXd& demo_start() const { return demo_start_; }  // y_0 of the demo
-  const Eigen::VectorXd& demo_goal() const { return demo_goal_; }    // y_T of the demo
+  int dimensions() const { return forcing_.dimensions(); }           ///< D
+  const DmpParameters& parameters() const { return parameters_; }    ///< as given
+  const ForcingTerm& forcing() const { return forcing_; }            ///< the learned f
+  double demo_duration() const { return demo_duration_; }            ///< T (s)
+  const Eigen::VectorXd& demo_start() const { return demo_start_; }  ///< y_0 of the demo
+  const Eigen::VectorXd& demo_goal() const { return demo_goal_; }    ///< y_T of the demo
+  /// dy/dt at t = 0 of the demo (units per second).
   const Eigen::VectorXd& demo_start_velocity() const { return demo_start_velocity_; }
 
  private:
@@ -84,22 +85,23 @@ class DiscreteDmpRollout {
   /// (D values) held over the step, the phase advanced exactly. kInvalidArgument (and no change)
   /// when dt is not finite and > 0, or C has the wrong size or a non-finite value.
   Status step(double dt, const Eigen::Ref<const Eigen::VectorXd>& coupling);
+  /// step(dt) without coupling (C = 0). No allocation.
   Status step(double dt);
 
   /// One sub-step of the transformation system at a given phase x, for DMPs that share a phase
   /// (PoseDmpRollout); does not advance this rollout's own phase. Preconditions as step().
   void integrate(double x, double h, const Eigen::Ref<const Eigen::VectorXd>& coupling);
 
-  const DiscreteDmp& model() const { return dmp_; }
-  int dimensions() const { return dmp_.dimensions(); }
-  const Eigen::VectorXd& position() const { return y_; }        // y
-  const Eigen::VectorXd& velocity() const { return dy_; }       // dy/dt = z / tau
-  const Eigen::VectorXd& acceleration() const { return ddy_; }  // d2y/dt2 of the last sub-step
-  const Eigen::VectorXd& goal() const { return goal_; }
-  const Eigen::VectorXd& start() const { return start_; }
-  double phase() const { return x_; }
-  double time() const { return t_; }  // s since reset
-  double tau() const { return tau_; }
+  const DiscreteDmp& model() const { return dmp_; }             ///< the learned model
+  int dimensions() const { return dmp_.dimensions(); }          ///< D
+  const Eigen::VectorXd& position() const { return y_; }        ///< y
+  const Eigen::VectorXd& velocity() const { return dy_; }       ///< dy/dt = z / tau
+  const Eigen::VectorXd& acceleration() const { return ddy_; }  ///< d2y/dt2 of the last sub-step
+  const Eigen::VectorXd& goal() const { return goal_; }         ///< g
+  const Eigen::VectorXd& start() const { return start_; }  ///< y0: the demo's, or the last reset's
+  double phase() const { return x_; }                      ///< x, 1 at reset
+  double time() const { return t_; }                       ///< s since reset (or resume's t)
+  double tau() const { return tau_; }                      ///< s, time_scale * T
 
  private:
   void update_amplitude();

@@ -20,12 +20,12 @@ class ForcingTerm {
   ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& weights, ForcingGate gate,
               double gate_window);
 
-  int dimensions() const { return static_cast<int>(weights_.cols()); }
-  const BasisFunctions& basis() const { return basis_; }
-  const Eigen::MatrixXd& weights() const { return weights_; }
-  ForcingGate gate_type() const { return gate_; }
+  int dimensions() const { return static_cast<int>(weights_.cols()); }  ///< D
+  const BasisFunctions& basis() const { return basis_; }                ///< the N Gaussians
+  const Eigen::MatrixXd& weights() const { return weights_; }           ///< w, N x D
+  ForcingGate gate_type() const { return gate_; }                       ///< as constructed
 
-  /// The gate factor in [0, 1] at phase x.
+  /// The gate factor in [0, 1] at phase x. No allocation.
   double gate(double x) const;
 
   /// f(x) into f (D values). No allocation.

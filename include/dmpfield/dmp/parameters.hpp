@@ -30,16 +30,17 @@ enum class Regression {
 /// 1000).
 inline constexpr int kMaxBasisFunctions = 1000;
 
+/// The parameters of a DMP (config/README.md, `dmp`); plain values, checked by validate().
 struct DmpParameters {
   double alpha_z = 25.0;  ///< spring gain (1/s scaled by tau)
   double beta_z =
       std::numeric_limits<double>::quiet_NaN();  ///< NaN: alpha_z / 4 (critical damping)
   double alpha_x = 1.0;                          ///< canonical decay, x(tau) = e^-alpha_x
   int n_basis = 50;                              ///< N in [2, kMaxBasisFunctions] Gaussians
-  ForcingScaling forcing_scaling = ForcingScaling::kNone;
-  ForcingGate forcing_gate = ForcingGate::kNone;
+  ForcingScaling forcing_scaling = ForcingScaling::kNone;  ///< amplitude factor on f
+  ForcingGate forcing_gate = ForcingGate::kNone;           ///< gate on f after tau
   double gate_window = 0.005;  ///< fraction of tau over which the gate closes, > 0
-  Regression regression = Regression::kLeastSquares;
+  Regression regression = Regression::kLeastSquares;  ///< how the weights are fitted
   double regularization =
       1e-9;          ///< ridge on the normal equations, relative to their largest diagonal
   int substeps = 1;  ///< integration sub-steps per step(dt), >= 1
@@ -51,8 +52,11 @@ struct DmpParameters {
   void validate() const;
 };
 
+/// "none" or "goal_minus_start": the configuration's name (static text).
 const char* to_string(ForcingScaling scaling);
+/// "none" or "after_tau" (static text).
 const char* to_string(ForcingGate gate);
+/// "least_squares" or "locally_weighted" (static text).
 const char* to_string(Regression regression);
 
 }  // namespace dmpfield

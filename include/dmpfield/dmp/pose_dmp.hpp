@@ -10,6 +10,8 @@
 
 namespace dmpfield {
 
+/// The learned 6-DOF model: a 3-D DiscreteDmp of the position (m) and a QuaternionDmp of the
+/// orientation, both with tau = T. Constant after construction.
 class PoseDmp {
  public:
   /// Learns both parts with the same parameters. The demonstrations must have 3 position dimensions
@@ -17,9 +19,9 @@ class PoseDmp {
   PoseDmp(const DmpParameters& parameters, const Trajectory& position_demo,
           const OrientationTrajectory& orientation_demo);
 
-  const DiscreteDmp& position() const { return position_; }
-  const QuaternionDmp& orientation() const { return orientation_; }
-  double demo_duration() const { return position_.demo_duration(); }
+  const DiscreteDmp& position() const { return position_; }           ///< the position part
+  const QuaternionDmp& orientation() const { return orientation_; }   ///< the orientation part
+  double demo_duration() const { return position_.demo_duration(); }  ///< T (s)
 
  private:
   DiscreteDmp position_;
@@ -29,8 +31,13 @@ class PoseDmp {
 /// One rollout of a PoseDmp: both transformation systems are integrated at this rollout's phase.
 class PoseDmpRollout {
  public:
+  /// Both parts' rollouts with tau = time_scale * T (see DiscreteDmpRollout). The model must
+  /// outlive the rollout. Throws std::invalid_argument when time_scale is not finite and > 0.
   explicit PoseDmpRollout(const PoseDmp& dmp, double time_scale = 1.0);
 
+  /// Restarts both parts at phase 1 from the position p0 (m) with velocity v0 (m/s) and the
+  /// orientation q0 with angular velocity omega0 (rad/s, world frame). kInvalidArgument, and no
+  /// change to either part, when one part would reject its start.
   Status reset(const Eigen::Vector3d& p0, const Eigen::Vector3d& v0, const Eigen::Quaterniond& q0,
                const Eigen::Vector3d& omega0);
   /// Re-enters both parts at DMP time t (s, >= 0) from the pose p0, q0 with velocities v0, omega0,
@@ -38,19 +45,22 @@ class PoseDmpRollout {
   /// value is bad.
   Status resume(double t, const Eigen::Vector3d& p0, const Eigen::Vector3d& v0,
                 const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
+  /// New goals for both parts; kInvalidArgument and no change when either is rejected.
   Status set_goal(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
+  /// tau = time_scale * T for both parts; kInvalidArgument when time_scale is not finite and > 0.
   Status set_time_scale(double time_scale);
 
   /// Advances both parts by dt; coupling_position (m/s^2 scaled as C in eq. 3.2) acts on the
-  /// position DMP, coupling_orientation on the quaternion DMP.
+  /// position DMP, coupling_orientation on the quaternion DMP. kInvalidArgument (and no change)
+  /// when dt is not finite and > 0 or a coupling is not finite. No allocation.
   Status step(double dt, const Eigen::Vector3d& coupling_position = Eigen::Vector3d::Zero(),
               const Eigen::Vector3d& coupling_orientation = Eigen::Vector3d::Zero());
 
-  const DiscreteDmpRollout& position() const { return position_; }
-  const QuaternionDmpRollout& orientation() const { return orientation_; }
-  double phase() const { return x_; }
-  double time() const { return t_; }
-  double tau() const { return position_.tau(); }
+  const DiscreteDmpRollout& position() const { return position_; }          ///< position part
+  const QuaternionDmpRollout& orientation() const { return orientation_; }  ///< orientation part
+  double phase() const { return x_; }                                       ///< x, shared
+  double time() const { return t_; }              ///< s since reset (or resume's t)
+  double tau() const { return position_.tau(); }  ///< s, time_scale * T
 
  private:
   const PoseDmp& dmp_;

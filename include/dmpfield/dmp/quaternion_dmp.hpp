@@ -18,6 +18,7 @@
 
 namespace dmpfield {
 
+/// The learned orientation model: constant after construction.
 class QuaternionDmp {
  public:
   /// Learns with tau = T and g = q_T (the demonstration normalised and made sign-continuous):
@@ -25,12 +26,13 @@ class QuaternionDmp {
   /// Throws std::invalid_argument on bad parameters or demonstration.
   QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo);
 
-  const DmpParameters& parameters() const { return parameters_; }
-  const ForcingTerm& forcing() const { return forcing_; }
-  double demo_duration() const { return demo_duration_; }
-  const Eigen::Quaterniond& demo_start() const { return demo_start_; }
-  const Eigen::Quaterniond& demo_goal() const { return demo_goal_; }
-  const Eigen::Vector3d& demo_start_velocity() const { return demo_start_velocity_; }  // rad/s
+  const DmpParameters& parameters() const { return parameters_; }       ///< as given
+  const ForcingTerm& forcing() const { return forcing_; }               ///< the learned f_q (3-D)
+  double demo_duration() const { return demo_duration_; }               ///< T (s)
+  const Eigen::Quaterniond& demo_start() const { return demo_start_; }  ///< q_0 of the demo
+  const Eigen::Quaterniond& demo_goal() const { return demo_goal_; }    ///< q_T of the demo
+  /// omega at t = 0 of the demo (rad/s, world frame).
+  const Eigen::Vector3d& demo_start_velocity() const { return demo_start_velocity_; }
 
  private:
   struct Prepared;
@@ -60,7 +62,11 @@ class QuaternionDmpRollout {
   Status resume(double t, const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0);
   /// True when reset(q0, omega0) would succeed.
   bool valid_start(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0) const;
+  /// A new goal (normalised), also during a rollout; kInvalidArgument (and no change) when it is
+  /// not finite or |goal| is not within 1e-5 of 1.
   Status set_goal(const Eigen::Quaterniond& goal);
+  /// tau = time_scale * T from now on; the angular velocity is kept. kInvalidArgument when
+  /// time_scale is not finite and > 0.
   Status set_time_scale(double time_scale);
 
   /// As DiscreteDmpRollout::step; the coupling is an angular acceleration term (3 values).
@@ -68,14 +74,15 @@ class QuaternionDmpRollout {
   /// One sub-step at a shared phase x (see DiscreteDmpRollout::integrate).
   void integrate(double x, double h, const Eigen::Vector3d& coupling);
 
-  const QuaternionDmp& model() const { return dmp_; }
-  const Eigen::Quaterniond& orientation() const { return q_; }
-  const Eigen::Vector3d& angular_velocity() const { return omega_; }  // rad/s, world frame
+  const QuaternionDmp& model() const { return dmp_; }                 ///< the learned model
+  const Eigen::Quaterniond& orientation() const { return q_; }        ///< q, unit
+  const Eigen::Vector3d& angular_velocity() const { return omega_; }  ///< rad/s, world frame
+  /// rad/s^2, world frame, of the last sub-step.
   const Eigen::Vector3d& angular_acceleration() const { return domega_; }
-  const Eigen::Quaterniond& goal() const { return goal_; }
-  double phase() const { return x_; }
-  double time() const { return t_; }
-  double tau() const { return tau_; }
+  const Eigen::Quaterniond& goal() const { return goal_; }  ///< g, unit
+  double phase() const { return x_; }                       ///< x, 1 at reset
+  double time() const { return t_; }                        ///< s since reset (or resume's t)
+  double tau() const { return tau_; }                       ///< s, time_scale * T
 
  private:
   const QuaternionDmp& dmp_;

@@ -4,8 +4,9 @@
 
 namespace dmpfield {
 
+/// What a real-time call did.
 enum class Status {
-  kOk,
+  kOk,               ///< done
   kInvalidArgument,  ///< a size mismatch or a non-finite or out-of-range value: nothing was changed
 };
 

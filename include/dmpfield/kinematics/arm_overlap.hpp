@@ -19,7 +19,7 @@ namespace dmpfield {
 struct ArmOverlap {
   int frame = -1;      ///< SerialChain frame of the deepest overlapping link, -1 when none
   double depth = 0.0;  ///< m, how far the surfaces interpenetrate there (> 0), 0 when none
-  bool overlaps() const { return frame >= 0; }
+  bool overlaps() const { return frame >= 0; }  ///< true when some capsule overlaps the sphere
 };
 
 /// The deepest overlap of the sphere (centre, radius) with `chain`'s capsules at the pose whose

@@ -10,12 +10,14 @@
 
 namespace dmpfield {
 
-// Fills data.X_WF with X_WF(f) = X_WF(f - 1) * X_PF(f) * R(a_j, q_j) for every frame, X_WF(0) = I.
-// q: joint positions (rad), size chain.num_joints(); data built from chain. No allocation.
+/// Fills data.X_WF with X_WF(f) = X_WF(f - 1) * X_PF(f) * R(a_j, q_j) for every frame, X_WF(0) = I
+/// (W the base frame). q: joint positions (rad), size chain.num_joints() (not checked); data built
+/// from chain. No allocation, no throw.
 void forward_kinematics(const SerialChain& chain, ChainData& data,
                         const Eigen::Ref<const Eigen::VectorXd>& q);
 
-// X_WF of frame `frame` (0 <= frame < num_frames()) after forward_kinematics.
+/// X_WF of frame `frame` (pose in the base frame W; 0 <= frame < num_frames(), not checked) after
+/// forward_kinematics. No allocation.
 inline const Eigen::Isometry3d& frame_pose(const ChainData& data, int frame) {
   return data.X_WF[frame];
 }

@@ -10,32 +10,33 @@
 
 namespace dmpfield {
 
-// A capsule fixed in a chain frame: the points within `radius` of the segment a-b (a, b in the
-// frame). A URDF cylinder of radius r and length l along its z becomes the capsule of radius r on
-// its axis (it contains the cylinder: the ends are rounded); a sphere a capsule with a == b; a
-// box the sphere that bounds it. Mesh geometries have no capsule.
+/// A capsule fixed in a chain frame: the points within `radius` of the segment a-b (a, b in the
+/// frame). A URDF cylinder of radius r and length l along its z becomes the capsule of radius r on
+/// its axis (it contains the cylinder: the ends are rounded); a sphere a capsule with a == b; a
+/// box the sphere that bounds it. Mesh geometries have no capsule.
 struct LinkCapsule {
-  int frame = 0;                                // SerialChain frame of the link
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // m, segment start, in the frame
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();  // m, segment end, in the frame
-  double radius = 0.0;                          // m, >= 0
+  int frame = 0;                                ///< SerialChain frame of the link
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< m, segment start, in the frame
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();  ///< m, segment end, in the frame
+  double radius = 0.0;                          ///< m, >= 0
 };
 
-// The closest points between a capsule (segment a-b, radius) and a sphere (centre c, radius r),
-// all in one frame.
+/// The closest points between a capsule (segment a-b, radius) and a sphere (centre c, radius r),
+/// all in one frame.
 struct CapsuleSphereContact {
-  double distance;         // m, between the surfaces; negative when they overlap
-  Eigen::Vector3d point;   // the point of the segment closest to c
-  Eigen::Vector3d normal;  // unit, from c toward `point`: moving the capsule along it increases
-                           // the distance. When c lies on the segment, a direction normal to it.
+  double distance;        ///< m, between the surfaces; negative when they overlap
+  Eigen::Vector3d point;  ///< the point of the segment closest to c
+  /// Unit, from c toward `point`: moving the capsule along it increases the distance. When c lies
+  /// on the segment, a direction normal to it.
+  Eigen::Vector3d normal;
 };
 
-// The point of segment a-b closest to p (a when a == b).
+/// The point of segment a-b closest to p (a when a == b). No allocation.
 Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                          const Eigen::Vector3d& p);
 
-// Distance and closest points of the capsule (a, b, capsule_radius) and the sphere (c, r).
-// No allocation; finite for finite inputs.
+/// Distance and closest points of the capsule (a, b, capsule_radius) and the sphere (c, r), all in
+/// one frame (m). No allocation; finite for finite inputs.
 CapsuleSphereContact capsule_sphere_contact(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                             double capsule_radius, const Eigen::Vector3d& c,
                                             double r);

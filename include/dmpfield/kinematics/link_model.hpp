@@ -15,8 +15,8 @@ enum class GeometryType { kSphere, kBox, kCylinder, kMesh };
 /// One `<collision>` element of a link, posed in the link's frame F. Sizes are >= 0 (SerialChain
 /// rejects negative ones); a mesh has no size here (its file is not read).
 struct LinkCollision {
-  int frame = 0;  ///< SerialChain frame of the link
-  GeometryType type = GeometryType::kSphere;
+  int frame = 0;                              ///< SerialChain frame of the link
+  GeometryType type = GeometryType::kSphere;  ///< which of the size members apply
   /// Pose of the shape S in F (the URDF `<origin>`); a cylinder lies along S's z axis.
   Eigen::Isometry3d X_FS = Eigen::Isometry3d::Identity();
   double radius = 0.0;                             ///< m, sphere and cylinder

@@ -11,6 +11,7 @@
 
 namespace dmpfield {
 
+/// The approach's blend and its tracking, for N joints (the Planner holds one).
 class ApproachProfile {
  public:
   /// Where step() leaves the move.
@@ -20,17 +21,19 @@ class ApproachProfile {
     kTimedOut,  ///< 10 s after the blend's end and still not arrived
   };
 
-  /// For `joints` >= 1 joints.
+  /// For `joints` >= 1 joints; sizes every buffer (allocates here only). Nothing planned yet.
   explicit ApproachProfile(int joints);
 
   /// Plans the move from `from` to `to` (N, rad) for the velocity limits (N, rad/s, > 0) at
-  /// `speed_fraction` (0, 1] of them, and restarts its clock.
+  /// `speed_fraction` (0, 1] of them, and restarts its clock. Preconditions: every vector has N
+  /// finite entries. No allocation.
   void plan(const Eigen::Ref<const Eigen::VectorXd>& from,
             const Eigen::Ref<const Eigen::VectorXd>& to, const Eigen::VectorXd& velocity_limits,
             double speed_fraction);
 
   /// Advances the clock by dt (s) and writes the command for the measured q (N, rad) into
   /// `velocity` (N, rad/s): the blend's velocity plus kp (1/s) times its tracking error.
+  /// tolerance (rad) decides kArrived. Precondition: plan() was called. No allocation.
   Progress step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q, double kp, double tolerance,
                 Eigen::Ref<Eigen::VectorXd> velocity);
 

@@ -19,54 +19,62 @@
 
 namespace dmpfield {
 
+/// The `planner.arm_avoidance` settings (config/README.md). Distances in m, in the world frame.
 struct ArmAvoidanceSettings {
-  bool enabled = true;
-  double safety_distance = 0.03;     // m, d_s: below it the links are pushed away
-  double influence_distance = 0.15;  // m, d_i > d_s: pairs further apart are ignored
-  double gain = 5.0;                 // 1/s: approach speed allowed = gain (d - d_s)
-  double escalation_gain = 50.0;  // 1/s: below d_s, separation speed >= escalation_gain (d_s - d)
-  double joint_weight = 0.01;     // mu of the metric J^T J + mu I (m^2 per rad^2)
+  bool enabled = true;               ///< false: measured and reported, the command not corrected
+  double safety_distance = 0.03;     ///< m, d_s: below it the links are pushed away
+  double influence_distance = 0.15;  ///< m, d_i > d_s: pairs further apart are ignored
+  double gain = 5.0;                 ///< 1/s: approach speed allowed = gain (d - d_s)
+  /// 1/s: below d_s, separation speed >= escalation_gain (d_s - d).
+  double escalation_gain = 50.0;
+  double joint_weight = 0.01;  ///< mu of the metric J^T J + mu I (m^2 per rad^2)
 
-  // Throws std::invalid_argument naming the member, its value and the expected range unless
-  // safety_distance >= 0, influence_distance > safety_distance, gain > 0, escalation_gain >= gain
-  // and joint_weight > 0 (all finite).
+  /// Throws std::invalid_argument naming the member, its value and the expected range unless
+  /// safety_distance >= 0, influence_distance > safety_distance, gain > 0, escalation_gain >= gain
+  /// and joint_weight > 0 (all finite).
   void validate() const;
 };
 
+/// The whole-arm avoidance of one chain: measure() builds the inequalities at the measured pose,
+/// enforce() corrects a joint-velocity command to satisfy them. Units: m, m/s, rad/s; world frame.
 class ArmAvoidance {
  public:
-  // Largest number of inequalities held as equalities at once.
+  /// Largest number of inequalities held as equalities at once.
   static constexpr int kMaxActive = 8;
 
-  // For chain's capsules and at most max_obstacles obstacles. Throws std::invalid_argument for
-  // invalid settings or max_obstacles < 1.
+  /// For chain's capsules and at most max_obstacles obstacles; sizes every buffer (allocates here
+  /// only). Throws std::invalid_argument for invalid settings or max_obstacles < 1.
   ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings& settings, int max_obstacles);
 
-  // Distances of every capsule to every obstacle (true radii, at most max_obstacles are read)
-  // for the chain's pose in data (after forward_kinematics at the measured q), and one
-  // inequality n^T J_p(x) q_dot >= b per moving capsule and obstacle within influence_distance:
-  //   b = n^T v_o - gain (d - d_s)           for d >= d_s
-  //   b = n^T v_o + escalation_gain (d_s - d) for d < d_s
-  // with x the capsule axis's point closest to the obstacle's centre and n the unit normal from
-  // the centre toward x.
+  /// Distances of every capsule to every obstacle (true radii, at most max_obstacles are read)
+  /// for the chain's pose in data (after forward_kinematics at the measured q), and one
+  /// inequality n^T J_p(x) q_dot >= b per moving capsule and obstacle within influence_distance:
+  ///   b = n^T v_o - gain (d - d_s)           for d >= d_s
+  ///   b = n^T v_o + escalation_gain (d_s - d) for d < d_s
+  /// with x the capsule axis's point closest to the obstacle's centre and n the unit normal from
+  /// the centre toward x. obstacles: `count` 3-D obstacles (world frame, m, m/s); chain the one
+  /// given to the constructor. No allocation.
   void measure(const SerialChain& chain, const ChainData& data, const Obstacle* obstacles,
                int count);
 
-  // Changes q_dot as little as possible in the metric M = J^T J + mu I (J the 6 x N task
-  // Jacobian; M = I without one) so that every inequality holds: a primal active set over at
-  // most kMaxActive of them (the most violated first, dropping those whose multiplier turns
-  // negative). Joints with frozen[i] (N entries) keep their velocity (weight 1e6 in M). Returns the
-  // number of inequalities that were active; 0 leaves q_dot untouched.
+  /// Changes q_dot as little as possible in the metric M = J^T J + mu I (J the 6 x N task
+  /// Jacobian; M = I without one) so that every inequality holds: a primal active set over at
+  /// most kMaxActive of them (the most violated first, dropping those whose multiplier turns
+  /// negative). Joints with frozen[i] (N entries) keep their velocity (weight 1e6 in M). Returns
+  /// the number of inequalities that were active; 0 leaves q_dot untouched. q_dot: N, rad/s.
+  /// Precondition: measure() was called this tick. No allocation.
   int enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J, const std::vector<bool>& frozen,
               Eigen::Ref<Eigen::VectorXd> q_dot);
 
-  // Results of the last measure: the smallest capsule-to-obstacle surface distance (m,
-  // +infinity without obstacles or capsules), the chain frame of its link (-1 then), the
-  // smallest distance of each frame's capsules (num_frames entries, +infinity without capsules),
-  // and the number of inequalities.
+  /// The smallest capsule-to-obstacle surface distance of the last measure (m, +infinity without
+  /// obstacles or capsules).
   double clearance() const { return clearance_; }
+  /// The chain frame of the link at clearance(), -1 without obstacles or capsules.
   int closest_frame() const { return closest_frame_; }
+  /// The smallest distance of each frame's capsules (m, num_frames entries, +infinity without
+  /// capsules), of the last measure.
   const Eigen::VectorXd& frame_clearance() const { return frame_clearance_; }
+  /// The number of inequalities the last measure built.
   int num_constraints() const { return rows_; }
 
  private:

@@ -23,6 +23,9 @@ namespace dmpfield {
 /// What the pose and position tasks share: the coupling and the Cartesian command.
 class CartesianTask : public PlannerTask {
  public:
+  /// Inverse kinematics of start_pose(seed) for the control point (at most 500 iterations,
+  /// position only in position mode), from `seed` (N, rad); true when it converged inside the
+  /// joint limits. No allocation.
   bool solve_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed) override;
   /// ChainData::J as the last step() left it (blocked columns zeroed; in position mode the
   /// angular rows).
@@ -31,6 +34,7 @@ class CartesianTask : public PlannerTask {
   }
 
  protected:
+  /// As PlannerTask's constructor; sizes the command's buffers.
   CartesianTask(const PlannerSettings& settings, const SerialChain& chain, ChainData& data,
                 const PlannerDmp& dmp, bool controls_orientation);
 
@@ -61,13 +65,20 @@ class PoseTask final : public CartesianTask {
   PoseTask(const PlannerSettings& settings, const SerialChain& chain, ChainData& data,
            const PlannerDmp& dmp);
 
-  double tau() const override { return rollout_->tau(); }
+  double tau() const override { return rollout_->tau(); }  ///< s, of the PoseDmpRollout
+  /// The new position and, when given, orientation (normalised; else the current goal's) of the
+  /// PoseDmpRollout. kInvalidArgument, and no change, when the rollout rejects them.
   Status set_goal(const Eigen::Vector3d& position,
                   const std::optional<Eigen::Quaterniond>& orientation) override;
+  /// Resets the rollout at the demonstration's start (velocities divided by time_scale), or
+  /// (`measured`) at rest at out's measured position and orientation. q is not used.
   void start(bool measured, const Eigen::Ref<const Eigen::VectorXd>& q,
              const PlannerOutput& out) override;
+  /// Re-enters the rollout at DMP time t (s) at rest at out's measured pose.
   void resume(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
               const PlannerOutput& out) override;
+  /// Couples the position DMP, steps the pose rollout by dt (s), writes the desired pose and
+  /// twist [v; w] (m/s, rad/s, world) and the command (command()).
   const char* step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const ObstacleSet& obstacles, PlannerOutput& out) override;
 
@@ -86,13 +97,20 @@ class PositionTask final : public CartesianTask {
   PositionTask(const PlannerSettings& settings, const SerialChain& chain, ChainData& data,
                const PlannerDmp& dmp);
 
-  double tau() const override { return rollout_->tau(); }
+  double tau() const override { return rollout_->tau(); }  ///< s, of the DiscreteDmpRollout
+  /// The new position of the DiscreteDmpRollout. kInvalidArgument, and no change, when an
+  /// orientation is given (position mode controls none) or the rollout rejects the position.
   Status set_goal(const Eigen::Vector3d& position,
                   const std::optional<Eigen::Quaterniond>& orientation) override;
+  /// Resets the rollout at the demonstration's start (velocity divided by time_scale), or
+  /// (`measured`) at rest at out's measured position. q is not used.
   void start(bool measured, const Eigen::Ref<const Eigen::VectorXd>& q,
              const PlannerOutput& out) override;
+  /// Re-enters the rollout at DMP time t (s) at rest at out's measured position.
   void resume(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
               const PlannerOutput& out) override;
+  /// Couples the DMP, steps it by dt (s), writes the desired position and velocity (m, m/s,
+  /// world; the desired orientation is the measured one, the angular velocity 0) and the command.
   const char* step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const ObstacleSet& obstacles, PlannerOutput& out) override;
 

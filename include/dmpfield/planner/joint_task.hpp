@@ -17,6 +17,7 @@
 
 namespace dmpfield {
 
+/// ControlMode::kJoint: an N-D DiscreteDmp of the joint positions (rad).
 class JointTask final : public PlannerTask {
  public:
   /// dmp.dmp must be set with one dimension per joint of `chain`, and the demonstration must
@@ -24,16 +25,22 @@ class JointTask final : public PlannerTask {
   JointTask(const PlannerSettings& settings, const SerialChain& chain, ChainData& data,
             const PlannerDmp& dmp);
 
-  double tau() const override { return rollout_->tau(); }
+  double tau() const override { return rollout_->tau(); }  ///< s, of the DiscreteDmpRollout
   /// Always kInvalidArgument: a joint-space DMP has no Cartesian goal.
   Status set_goal(const Eigen::Vector3d& position,
                   const std::optional<Eigen::Quaterniond>& orientation) override;
   /// Nothing to solve: the start configuration is the demonstration's first sample.
   bool solve_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed) override;
+  /// Resets the rollout at the demonstration's start (velocity divided by time_scale), or
+  /// (`measured`) at rest at the measured q (N, rad). out is not used.
   void start(bool measured, const Eigen::Ref<const Eigen::VectorXd>& q,
              const PlannerOutput& out) override;
+  /// Re-enters the rollout at DMP time t (s) at rest at q (N, rad).
   void resume(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
               const PlannerOutput& out) override;
+  /// Steps the DMP by dt (s; no coupling, obstacles are not used) and commands
+  /// q_dot = y_dot + kp_joint (y - q); the desired pose and twist are those of the control point
+  /// at the DMP's state (forward kinematics into the ChainData). Never fails (returns nullptr).
   const char* step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q,
                    const ObstacleSet& obstacles, PlannerOutput& out) override;
   /// Null: the avoidance weighs the change of the joint velocities.

@@ -30,40 +30,56 @@
 
 namespace dmpfield {
 
-// kHolding: the arm's state is unknown (no status for planner.status_timeout, see hold()); no
-// motion is commanded until a status comes, then the motion resumes from the measured pose.
-
 /// What one tick computed (Planner::tick, hold). Vectors are sized at construction; positions
 /// in the world frame (m), orientations as unit quaternions, velocities in rad/s, m/s, rad/s.
 struct PlannerOutput {
+  /// The planner's state (PlannerState, generated from lcmtypes/planner_state_t.lcm). kHolding:
+  /// the arm's state is unknown (no status for planner.status_timeout, see Planner::hold()); no
+  /// motion is commanded until a status comes, then the motion resumes from the measured pose.
   PlannerState state = PlannerState::kWaiting;
-  const char* fault = "";          // static text, set with kFault and kHolding (the reason)
-  Eigen::VectorXd joint_velocity;  // rad/s, N: the command (zero unless approaching/running)
-  double phase = 1.0;
-  double time = 0.0;                                           // s since the DMP started
-  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  // m, control point, world
+  const char* fault = "";  ///< static text, set with kFault and kHolding (the reason); else ""
+  /// rad/s, N: the command (zero unless approaching, running or done), within the velocity and
+  /// joint limits.
+  Eigen::VectorXd joint_velocity;
+  double phase = 1.0;  ///< the DMP's phase x (1 at its start, decaying toward 0)
+  double time = 0.0;   ///< s, DMP time since the DMP started (a resume re-enters part-way)
+  Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  ///< m, control point, world
+  /// The control frame's desired orientation (world); the measured one in position mode.
   Eigen::Quaterniond desired_orientation = Eigen::Quaterniond::Identity();
+  /// Desired twist [v; w] of the control point (m/s, rad/s, world); w = 0 in position mode.
   Eigen::Matrix<double, 6, 1> desired_velocity = Eigen::Matrix<double, 6, 1>::Zero();
+  /// m, the control point at the measured q, world.
   Eigen::Vector3d measured_position = Eigen::Vector3d::Zero();
+  /// The control frame's orientation at the measured q, world.
   Eigen::Quaterniond measured_orientation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d coupling = Eigen::Vector3d::Zero();  // C added to the position DMP
-  double min_clearance = INFINITY;      // m, control point to the nearest obstacle surface
-  double goal_position_error = 0.0;     // m
-  double goal_orientation_error = 0.0;  // rad; NaN in position mode (orientation not controlled)
-  int num_obstacles = 0;
-  bool velocity_scaled = false;  // the command was scaled down to the velocity limits
-  bool limit_guarded = false;    // a component pushing into a joint limit was zeroed
-  // Whole-arm avoidance, measured every tick at the measured joints (also when it is disabled):
-  double arm_clearance = INFINITY;  // m, nearest link capsule to an obstacle surface
-  int closest_link = -1;            // chain frame of that link, -1 without obstacles
-  Eigen::VectorXd link_clearance;   // m, per chain frame (num_frames), +infinity without capsules
-  int arm_constraints = 0;          // inequalities that changed this tick's command
-  bool safety_override = false;     // the arm's safety overrode the flange task this tick
-  double flange_deviation = 0.0;    // m, |desired - measured position| while running or done
+  /// C added to the position DMP (EQUATIONS.md; 0 in joint mode).
+  Eigen::Vector3d coupling = Eigen::Vector3d::Zero();
+  /// m, control point to the nearest obstacle surface (true radii); +infinity without obstacles.
+  double min_clearance = INFINITY;
+  double goal_position_error = 0.0;  ///< m, |goal - measured position| of the control point
+  /// rad, angle between the goal and the measured orientation; NaN in position mode (orientation
+  /// not controlled).
+  double goal_orientation_error = 0.0;
+  int num_obstacles = 0;         ///< obstacles held (permanent and live) at this tick
+  bool velocity_scaled = false;  ///< the command was scaled down to the velocity limits
+  bool limit_guarded = false;    ///< a component pushing into a joint limit was zeroed
+  /// Whole-arm avoidance, measured every tick at the measured joints (also when it is disabled):
+  /// m, nearest link capsule to an obstacle surface (+infinity without obstacles or capsules).
+  double arm_clearance = INFINITY;
+  int closest_link = -1;  ///< chain frame of that link, -1 without obstacles
+  /// m, per chain frame (num_frames), +infinity without capsules.
+  Eigen::VectorXd link_clearance;
+  int arm_constraints = 0;       ///< inequalities that changed this tick's command
+  bool safety_override = false;  ///< the arm's safety overrode the flange task this tick
+  /// m, |desired - measured position| while running or done (0 while approaching).
+  double flange_deviation = 0.0;
 };
 
 class PlannerTask;
 
+/// The planner of one chain and one learned DMP: construct at start-up (allocates, may throw),
+/// then call tick() (or hold()) once per period from the control loop (no allocation, no
+/// exception, no I/O). Not thread-safe: one thread ticks it and edits obstacles() between ticks.
 class Planner {
  public:
   /// Takes the settings, the learned DMP of settings.mode (learn_planner_dmp), the robot's chain
@@ -72,10 +88,10 @@ class Planner {
   /// not fit each other (the DMP's mode or dimension, the start configuration, joint limits).
   Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain chain,
           const std::vector<Obstacle>& obstacles = {});
-  ~Planner();
+  ~Planner();  ///< defined where PlannerTask is complete
   /// Not copied or moved: the task refers to the settings, the chain and its workspace.
   Planner(const Planner&) = delete;
-  Planner& operator=(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;  ///< not assigned either
 
   /// One control tick at the fixed period 1 / rate: q and dq are the measured joint positions
   /// and velocities (N, rad and rad/s, finite: the caller validates messages). The first tick
@@ -97,14 +113,17 @@ class Planner {
   /// position or a non-unit orientation; nothing changes then. No allocation.
   Status set_goal(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& q);
 
+  /// The permanent and live obstacles (3-D, world frame, m) the next tick uses; the caller adds,
+  /// updates and removes live ones between ticks, with times on clock().
   ObstacleSet& obstacles() { return obstacles_; }
-  const ObstacleSet& obstacles() const { return obstacles_; }
+  const ObstacleSet& obstacles() const { return obstacles_; }  ///< as above, read only
+  /// planner.obstacle_defaults: the field and gains given to a live obstacle.
   const Obstacle& obstacle_defaults() const { return settings_.obstacle_defaults; }
-  const PlannerOutput& output() const { return out_; }
-  const SerialChain& chain() const { return chain_; }
-  double period() const { return dt_; }                               ///< s, 1 / planner.rate
-  double clock() const { return clock_; }                             ///< s since the first tick
-  double tau() const;                                                 ///< s, the DMP's duration tau
+  const PlannerOutput& output() const { return out_; }  ///< what the last tick or hold returned
+  const SerialChain& chain() const { return chain_; }   ///< the Planner's copy of the chain
+  double period() const { return dt_; }                 ///< s, 1 / planner.rate
+  double clock() const { return clock_; }               ///< s since the first tick
+  double tau() const;                                   ///< s, the DMP's duration tau
   double status_timeout() const { return settings_.status_timeout; }  ///< s
   /// The joint configuration the approach moves to (N, rad).
   const Eigen::VectorXd& start_configuration() const;

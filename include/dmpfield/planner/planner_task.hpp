@@ -29,6 +29,7 @@ namespace dmpfield {
 struct PlannerOutput;
 
 /// True when `velocity` (rad/s) moves joint `joint` further into its limit margin (rad) at q.
+/// Preconditions (not checked): 0 <= joint < num_joints(), q has N entries. No allocation.
 inline bool pushes_into_limit(const SerialChain& chain, double margin,
                               const Eigen::Ref<const Eigen::VectorXd>& q, int joint,
                               double velocity) {
@@ -36,18 +37,23 @@ inline bool pushes_into_limit(const SerialChain& chain, double margin,
          (velocity < 0.0 && q[joint] <= chain.lower_limits()[joint] + margin);
 }
 
+/// The mode-specific part of the Planner (PoseTask, PositionTask, JointTask; make_planner_task).
+/// Refers to the Planner's settings, chain and ChainData, which must outlive it.
 class PlannerTask {
  public:
-  virtual ~PlannerTask() = default;
+  virtual ~PlannerTask() = default;  ///< owned through std::unique_ptr<PlannerTask>
+  /// Not copied: it refers to the Planner's settings, chain and workspace.
   PlannerTask(const PlannerTask&) = delete;
-  PlannerTask& operator=(const PlannerTask&) = delete;
+  PlannerTask& operator=(const PlannerTask&) = delete;  ///< not assigned either
 
   /// s, tau = time_scale * T of the DMP.
   virtual double tau() const = 0;
 
-  /// The goal of the control point (m, world) and its orientation (the demonstration's, or the
-  /// last set_goal's; in joint mode the flange pose at the demonstrated goal).
+  /// The goal of the control point (m, world): the demonstration's, or the last set_goal's; in
+  /// joint mode the control point's position at the demonstrated goal configuration.
   const Eigen::Vector3d& goal_position() const { return goal_position_; }
+  /// The goal orientation of the control frame (unit quaternion, world), as goal_position();
+  /// identity in position mode (not controlled).
   const Eigen::Quaterniond& goal_orientation() const { return goal_orientation_; }
   /// False in position mode: the orientation is not controlled (its goal error is NaN).
   bool controls_orientation() const { return controls_orientation_; }
@@ -68,7 +74,8 @@ class PlannerTask {
   /// the measured control point (m, world) otherwise.
   int nearest_sample(const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Vector3d& measured_position, double* distance) const;
-  /// s, the DMP time of demonstrated sample k (time_scale times the demonstration's).
+  /// s, the DMP time of demonstrated sample k (time_scale times the demonstration's, from 0).
+  /// Precondition (not checked): 0 <= k < the number of samples.
   double sample_time(int k) const { return times_[k]; }
 
   /// Starts the DMP: at the demonstration's start state, or (`measured`) at rest at the measured
@@ -91,31 +98,37 @@ class PlannerTask {
   /// the correction is measured (null: in joint velocities), and the joints step() took out of
   /// the task at their limits (N).
   virtual const Eigen::Matrix<double, 6, Eigen::Dynamic>* task_jacobian() const = 0;
+  /// The joints step() took out of the task at their limits (N entries; always false in joint
+  /// mode).
   const std::vector<bool>& blocked() const { return blocked_; }
 
  protected:
-  /// `data` is the Planner's workspace for `chain` (both outlive the task).
+  /// `data` is the Planner's workspace for `chain` (both outlive the task). Copies the
+  /// demonstrated path (allocates). Throws std::invalid_argument when dmp.path is empty or its
+  /// rows do not match dmp.times.
   PlannerTask(const PlannerSettings& settings, const SerialChain& chain, ChainData& data,
               const PlannerDmp& dmp, bool controls_orientation);
 
-  const PlannerSettings& settings_;
-  const SerialChain& chain_;
-  ChainData& data_;
-  const int frame_;  // the control frame, the chain's tip
-  const int n_;
-  const double time_scale_;
-  const bool controls_orientation_;
-  Eigen::MatrixXd path_;   // demonstrated positions, one sample per row (joint mode: q)
-  Eigen::VectorXd times_;  // their DMP times (s since the DMP start)
-  Eigen::Vector3d goal_position_ = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond goal_orientation_ = Eigen::Quaterniond::Identity();
-  Eigen::VectorXd q_start_;
-  std::vector<bool> blocked_;
+  const PlannerSettings& settings_;  ///< the Planner's settings
+  const SerialChain& chain_;         ///< the Planner's chain
+  ChainData& data_;                  ///< the Planner's workspace for chain_
+  const int frame_;                  ///< the control frame, the chain's tip
+  const int n_;                      ///< N, the chain's joints
+  const double time_scale_;          ///< tau = time_scale_ * T
+  const bool controls_orientation_;  ///< see controls_orientation()
+  Eigen::MatrixXd path_;             ///< demonstrated positions, one sample per row (joint mode: q)
+  Eigen::VectorXd times_;            ///< their DMP times (s since the DMP start)
+  Eigen::Vector3d goal_position_ = Eigen::Vector3d::Zero();  ///< see goal_position()
+  Eigen::Quaterniond goal_orientation_ =
+      Eigen::Quaterniond::Identity();  ///< see goal_orientation()
+  Eigen::VectorXd q_start_;            ///< see start_configuration() (rad, N)
+  std::vector<bool> blocked_;          ///< see blocked()
 };
 
 /// The task of settings.mode for `dmp`, on `chain` and its workspace `data` (which, like
 /// `settings`, must outlive it). Throws std::invalid_argument when the DMP does not fit the mode
 /// or the chain (its dimension; in joint mode the demonstration's ends outside the joint limits).
+/// Allocates (construction only).
 std::unique_ptr<PlannerTask> make_planner_task(const PlannerSettings& settings,
                                                const SerialChain& chain, ChainData& data,
                                                const PlannerDmp& dmp);

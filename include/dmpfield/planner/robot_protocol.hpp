@@ -12,14 +12,17 @@
 
 namespace dmpfield {
 
+/// The message set on the arm's channels: kDmpfield (dmpfield.iiwa_status_t, joint velocities) or
+/// kDrake (drake.lcmt_iiwa_status / lcmt_iiwa_command, joint positions).
 enum class RobotProtocol { kDmpfield, kDrake };
 
+/// "dmpfield" or "drake" (static text, no allocation): the name parse_robot_protocol reads.
 inline const char* to_string(RobotProtocol protocol) {
   return protocol == RobotProtocol::kDrake ? "drake" : "dmpfield";
 }
 
-// "dmpfield" or "drake"; throws std::invalid_argument("<where> = <text>: expected dmpfield or
-// drake") otherwise.
+/// "dmpfield" or "drake"; throws std::invalid_argument("`where` = `text`: expected dmpfield or
+/// drake") otherwise. where names the option in the message (e.g. a command-line flag).
 inline RobotProtocol parse_robot_protocol(const std::string& text, const std::string& where) {
   if (text == "dmpfield") return RobotProtocol::kDmpfield;
   if (text == "drake") return RobotProtocol::kDrake;
