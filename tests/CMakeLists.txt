@@ -1,20 +1,30 @@
 find_package(cmocka REQUIRED)
 
-# dmpfield_add_test(NAME SOURCE [LIBS ...] [LABELS ...])
-# SOURCE is relative to the project root (tests/<area>/file.cpp). Builds it into test_NAME and
-# registers every `cmocka_unit_test(case)` in it as the ctest test NAME.case, so ctest lists, runs
-# and reports each case on its own. A case name the binary does not hold fails (test_support.hpp),
+# dmpfield_add_test(NAME SOURCE [SOURCES ...] [LIBS ...] [LABELS ...])
+# SOURCE is relative to the project root (tests/<area>/file.cpp). Builds it (with the further
+# files SOURCES, same convention; their cases reach SOURCE's main() through
+# DMPFIELD_TEST_CASES, test_support.hpp) into test_NAME and registers every
+# `cmocka_unit_test(case)` in them as the ctest test NAME.case, so ctest lists, runs and reports
+# each case on its own. A case name the binary does not hold fails (test_support.hpp),
 # so a case commented out of the binary's main stays registered and fails; after the link, the
 # build fails when the binary holds a case that is not registered (check_cases.cmake).
 function(dmpfield_add_test name source)
-  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
-  get_filename_component(source ${source} ABSOLUTE BASE_DIR ${PROJECT_SOURCE_DIR})
-  add_executable(test_${name} ${source})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  set(sources "")
+  foreach(file ${source} ${ARG_SOURCES})
+    get_filename_component(file ${file} ABSOLUTE BASE_DIR ${PROJECT_SOURCE_DIR})
+    list(APPEND sources ${file})
+  endforeach()
+  add_executable(test_${name} ${sources})
   target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMOCKA_INCLUDE_DIR})
   target_link_libraries(test_${name} PRIVATE ${ARG_LIBS} ${CMOCKA_LIBRARIES} dmpfield_warnings)
   set_target_properties(test_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
-  file(STRINGS ${source} lines REGEX "cmocka_unit_test\\(([a-z0-9_]+)\\)")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${sources})
+  set(lines "")
+  foreach(file ${sources})
+    file(STRINGS ${file} file_lines REGEX "cmocka_unit_test\\(([a-z0-9_]+)\\)")
+    list(APPEND lines ${file_lines})
+  endforeach()
   set(labels unit)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})

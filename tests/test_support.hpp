@@ -107,3 +107,23 @@ inline int run(const CMUnitTest* tests, std::size_t count, const char* group, in
     const CMUnitTest tests[] = {__VA_ARGS__};                                                    \
     return ::dmpfield::test::run(tests, sizeof(tests) / sizeof(tests[0]), __FILE__, argc, argv); \
   }
+
+// A test binary compiled from two files (dmpfield_add_test's SOURCES): the second one lists its
+// cases at file scope with DMPFIELD_TEST_CASES(name, cmocka_unit_test(c), ...), which defines
+// dmpfield::test::name(), and the first one's main() runs them too:
+// DMPFIELD_TEST_MAIN_WITH(name, cmocka_unit_test(a), ...).
+#define DMPFIELD_TEST_CASES(name, ...)                     \
+  namespace dmpfield::test {                               \
+  std::vector<CMUnitTest> name();                          \
+  std::vector<CMUnitTest> name() { return {__VA_ARGS__}; } \
+  }
+#define DMPFIELD_TEST_MAIN_WITH(name, ...)                                          \
+  namespace dmpfield::test {                                                        \
+  std::vector<CMUnitTest> name();                                                   \
+  }                                                                                 \
+  int main(int argc, char** argv) {                                                 \
+    std::vector<CMUnitTest> tests = {__VA_ARGS__};                                  \
+    const std::vector<CMUnitTest> more = ::dmpfield::test::name();                  \
+    tests.insert(tests.end(), more.begin(), more.end());                            \
+    return ::dmpfield::test::run(tests.data(), tests.size(), __FILE__, argc, argv); \
+  }

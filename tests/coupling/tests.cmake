@@ -1,4 +1,6 @@
 # Potential-field coupling terms (report chapter 3).
-dmpfield_add_test(obstacle_field tests/coupling/obstacle_field_test.cpp LIBS dmpfield)
+dmpfield_add_test(obstacle_field tests/coupling/obstacle_field_test.cpp
+                  SOURCES tests/coupling/obstacle_field_limits_test.cpp
+                          tests/coupling/field_support.cpp LIBS dmpfield)
 # The obstacle set the planner and the simulator share.
 dmpfield_add_test(obstacle_set tests/coupling/obstacle_set_test.cpp LIBS dmpfield)

@@ -26,6 +26,7 @@ dmpfield_add_test(integration_loop tests/integration/closed_loop_test.cpp
 dmpfield_add_test(integration_faults tests/integration/faults_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_drake tests/integration/drake_loop_test.cpp
+                  SOURCES tests/integration/drake_bus_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_arm tests/integration/arm_avoidance_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)

@@ -1,6 +1,8 @@
-// Shared helpers of the kinematics tests: the project's iiwa 14 URDF and random configurations.
+// Shared helpers of the kinematics tests: the project's iiwa 14 URDF, random configurations, the
+// rotation vector of a rotation and a message check.
 #pragma once
 
+#include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <string>
@@ -24,6 +26,20 @@ inline Eigen::VectorXd random_configuration(const SerialChain& chain, std::mt199
     q[j] = uniform(rng);
   }
   return q;
+}
+
+// The rotation vector (axis times angle, rad) of R.
+inline Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd angle_axis(R);
+  return angle_axis.angle() * angle_axis.axis();
+}
+
+// Fails unless text contains part.
+inline void assert_contains(const std::string& text, const std::string& part) {
+  if (text.find(part) == std::string::npos) {
+    std::fprintf(stderr, "message '%s' does not contain '%s'\n", text.c_str(), part.c_str());
+    fail();
+  }
 }
 
 }  // namespace dmpfield::test

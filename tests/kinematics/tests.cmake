@@ -1,6 +1,7 @@
 # Kinematics: the iiwa URDF, FK, Jacobians, damped pseudo-inverse, IK and the iiwa-kin CLI.
 if(TARGET dmpfield_kinematics)
-  dmpfield_add_test(kinematics tests/kinematics/kinematics_test.cpp LIBS dmpfield_kinematics)
+  dmpfield_add_test(kinematics tests/kinematics/kinematics_test.cpp
+                    SOURCES tests/kinematics/kinematics_ik_test.cpp LIBS dmpfield_kinematics)
   dmpfield_add_test(kinematics_alloc tests/kinematics/allocation_test.cpp LIBS dmpfield_kinematics)
   dmpfield_add_test(link_capsule tests/kinematics/link_capsule_test.cpp LIBS dmpfield_kinematics)
   if(TARGET iiwa-kin)

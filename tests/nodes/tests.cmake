@@ -18,7 +18,8 @@ dmpfield_add_test(message_auth tests/nodes/message_auth_test.cpp LIBS dmpfield::
 
 if(TARGET dmpfield_iiwa_sim)
   # The simulator core alone (dmpfield_arm_sim: ODE, no LCM).
-  dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp LIBS dmpfield::arm_sim)
+  dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp
+                    SOURCES tests/nodes/arm_simulator_contacts_test.cpp LIBS dmpfield::arm_sim)
   dmpfield_add_test(sim_alloc tests/nodes/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
   dmpfield_add_test(drake_protocol tests/nodes/drake_protocol_test.cpp LIBS dmpfield::iiwa_sim)
 endif()
