@@ -16,6 +16,12 @@ if(TARGET dmpfield_planner)
                     LIBS dmpfield::planner_config)
   if(TARGET dmp-planner)
     add_dependencies(test_rollout_planner_config dmp-planner)
+  else()
+    # Without the LCM processes (DMPFIELD_BUILD_NODES=OFF) there is no dmp-planner to run: ctest
+    # lists these two cases as not run (disabled) instead of failing them.
+    set_tests_properties(rollout_planner_config.planner_exits_2_for_a_bad_urdf
+                         rollout_planner_config.planner_exits_2_for_a_bad_key_file
+                         PROPERTIES DISABLED TRUE)
   endif()
 endif()
 # config/README.md's generated key tables: every key they document loads at its documented value
