@@ -1,5 +1,6 @@
-// The `planner` section: values read and refused, and obstacle_defaults follows the same key rule
-// as the obstacles[] entries. (Every documented key is loaded by rollout_documented_keys.)
+// The `planner` section: values read and refused, obstacle_defaults follows the same key rule
+// as the obstacles[] entries, and configured obstacles are held to planner.obstacle_bounds.
+// (Every documented key is loaded by rollout_documented_keys.)
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -80,6 +81,39 @@ void obstacle_defaults_reject_the_other_fields_keys(void**) {
       "min_distance, field, eta, influence)");
 }
 
+// Configured obstacles go through the live ones' bounds (planner.obstacle_bounds): out of them,
+// an error naming the entry's key, its value and the bound; the box and the goal workspace need
+// min below max.
+void configured_obstacles_are_held_to_the_bounds(void**) {
+  const auto with_obstacle = [](const std::string& obstacle, const std::string& planner) {
+    return dmpfield::parse_planner_config(ConfigNode::parse(
+        std::string(kDemo) + "obstacles: [" + obstacle + "]\nplanner: " + planner + "\n",
+        "x.yaml"));
+  };
+  expect_error([&] { with_obstacle("{position: [0.5, 0, 0.5], radius: 2}", "{}"); },
+               "x.yaml: obstacles[0].radius = 2: expected a radius of at most 1 m "
+               "(planner.obstacle_bounds.max_radius)");
+  expect_error(
+      [&] { with_obstacle("{position: [5, 0, 0.5], radius: 0.1}", "{}"); },
+      "x.yaml: obstacles[0].position = [5, 0, 0.5]: expected a centre inside the "
+      "workspace box [-3, 3] x [-3, 3] x [-1, 3] m (planner.obstacle_bounds.workspace_min, "
+      "workspace_max)");
+  expect_error([&] { with_obstacle("{position: [0.5, 0, 0.5], velocity: [6, 8, 0]}", "{}"); },
+               "x.yaml: obstacles[0].velocity = [6, 8, 0]: expected a speed of at most 5 m/s "
+               "(|velocity| 10; planner.obstacle_bounds.max_speed)");
+  // Wider bounds take them.
+  const PlannerConfig wide =
+      with_obstacle("{position: [0.5, 0, 0.5], radius: 2}", "{obstacle_bounds: {max_radius: 3}}");
+  ASSERT_NEAR(wide.obstacles[0].radius, 2.0, 0.0);
+  expect_error([] { parse("{goal_workspace: {min: [0, 0, 1], max: [1, 1, 1]}}"); },
+               "x.yaml: planner.goal_workspace.max = [1, 1, 1]: expected each min entry below "
+               "the max one (axis 2: 1 is not below 1)");
+  expect_error([] { parse("{obstacle_bounds: {max_speed: -1}}"); },
+               "x.yaml: planner.obstacle_bounds.max_speed = -1: expected a number > 0");
+  expect_error([] { parse("{goal_workspace: {min: [0, 0]}}"); },
+               "x.yaml: planner.goal_workspace.min = [0, 0]: expected a list of 3 numbers");
+}
+
 // dmp-planner exits with code 2 and one line naming planner.urdf, its value and what was expected
 // for a URDF it cannot use (it exited with 1).
 void planner_exits_2_for_a_bad_urdf(void**) {
@@ -99,6 +133,62 @@ void planner_exits_2_for_a_bad_urdf(void**) {
     // The last line (urdfdom prints its own parse errors before it).
     const std::string line = dmpfield::test::last_line(run.err);
     ASSERT_CONTAINS(line, "dmp-planner: " + config + ": planner.urdf = " + urdf + ": expected ");
+  }
+  // And for a configured obstacle out of the bounds.
+  const std::string config = scratch.write(
+      "o.yaml", std::string(kDemo) + "obstacles: [{position: [0.5, 0, 0.5], radius: 1.0e308}]\n");
+  const dmpfield::test::Run run = dmpfield::test::run_program(
+      scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+      {"--config", config, "--lcm-url", "memq://"});
+  assert_int_equal(run.code, 2);
+  ASSERT_CONTAINS(dmpfield::test::last_line(run.err),
+                  "dmp-planner: " + config +
+                      ": obstacles[0].radius = 1.0e308: expected a radius of at most 1 m");
+}
+
+// dmp-planner exits with code 2 and one line naming the file, the key, the value and what was
+// expected for bounds it cannot use (a negative max_radius, a box whose min is not below its max)
+// and for a copy of config/iiwa_6dof_obstacle.yaml whose obstacle lies outside the bounds.
+void planner_exits_2_for_bad_bounds(void**) {
+  const dmpfield::test::ScratchDir scratch;
+  const std::string experiment =
+      dmpfield::test::read_text(dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml"));
+  const auto with = [&experiment](const std::string& from, const std::string& to) {
+    std::string text = experiment;
+    const std::size_t at = text.find(from);
+    assert_true(at != std::string::npos);
+    return text.replace(at, from.size(), to);
+  };
+  const std::string sphere = "{position: [-0.006, 0.234, 0.94], radius: 0.05,";
+  const struct {
+    std::string yaml;
+    std::string message;
+  } cases[] = {
+      {with("planner:\n", "planner:\n  obstacle_bounds: {max_radius: -1}\n"),
+       "planner.obstacle_bounds.max_radius = -1: expected a number > 0"},
+      {with("planner:\n",
+            "planner:\n  obstacle_bounds: {workspace_min: [0, 0, 2], workspace_max: [1, 1, 1]}\n"),
+       "planner.obstacle_bounds.workspace_max = [1, 1, 1]: expected each workspace_min entry "
+       "below the workspace_max one (axis 2: 2 is not below 1)"},
+      {with("planner:\n", "planner:\n  goal_workspace: {min: [1, -1, 0], max: [0, 1, 1]}\n"),
+       "planner.goal_workspace.max = [0, 1, 1]: expected each min entry below the max one (axis "
+       "0: 1 is not below 0)"},
+      {with(sphere, "{position: [-0.006, 0.234, 3.5], radius: 0.05,"),
+       "obstacles[0].position = [-0.006, 0.234, 3.5]: expected a centre inside the workspace box "
+       "[-3, 3] x [-3, 3] x [-1, 3] m (planner.obstacle_bounds.workspace_min, workspace_max)"},
+      {with("planner:\n", "planner:\n  obstacle_bounds: {max_radius: 0.04}\n"),
+       "obstacles[0].radius = 0.05: expected a radius of at most 0.04 m "
+       "(planner.obstacle_bounds.max_radius)"},
+  };
+  for (const auto& c : cases) {
+    const std::string config = scratch.write("b.yaml", c.yaml);
+    const dmpfield::test::Run run = dmpfield::test::run_program(
+        scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/dmp-planner",
+        {"--config", config, "--lcm-url", "memq://"});
+    if (run.code != 2) std::fprintf(stderr, "exit %d, stderr: %s", run.code, run.err.c_str());
+    assert_int_equal(run.code, 2);
+    ASSERT_CONTAINS(run.err, "dmp-planner: " + config + ": " + c.message);
+    assert_true(run.err.find('\n') == run.err.size() - 1);  // one line
   }
 }
 
@@ -125,5 +215,7 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read), cmocka_unit_test(key_f
                    cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
+                   cmocka_unit_test(configured_obstacles_are_held_to_the_bounds),
                    cmocka_unit_test(planner_exits_2_for_a_bad_urdf),
+                   cmocka_unit_test(planner_exits_2_for_bad_bounds),
                    cmocka_unit_test(planner_exits_2_for_a_bad_key_file))

@@ -8,6 +8,7 @@
 
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/schema.hpp"
+#include "dmpfield/coupling/obstacle_bounds.hpp"
 #include "iiwa_sim/sim_parameters.hpp"
 
 namespace dmpfield::sim {
@@ -31,12 +32,15 @@ struct SimConfig {
   // realtime), collision_response (false: contacts are counted but do not push the arm),
   // contact_friction, contact_stiffness, contact_damping, stepper; dt from physics_rate.
   SimParameters physics = default_sim_parameters();
+  // What live and configured (--obstacles) obstacles must lie in (`obstacle_bounds`; the planner's
+  // planner.obstacle_bounds should be the same).
+  ObstacleBounds obstacle_bounds;
 };
 
 // The keys of a simulator configuration, declared once: the allowed-key check, the parsing, the
 // defaults (a default-constructed SimConfig) and config/README.md's `iiwa-sim` table.
 const Schema<SimConfig>& sim_schema();
-// Its tables (`iiwa-sim --print-schema`): "top".
+// Its tables (`iiwa-sim --print-schema`): "top", "obstacle_bounds".
 std::vector<TableDoc> sim_schema_tables();
 
 // Reads the top level of a simulator configuration with sim_schema(). A relative `urdf` path is
