@@ -50,6 +50,7 @@ struct Obstacle {
   FieldVector position;  ///< o, centre, same space and units as the DMP state (e.g. m)
   FieldVector velocity;  ///< v_o, units per second; zero for a static obstacle
   double radius = 0.0;   ///< r >= 0, sphere radius; 0 = point obstacle
+  /// Which field acts: kStatic (eq. 3.1) or kDynamic (eq. 3.3).
   FieldType field = FieldType::kDynamic;
   double lambda = 10.0;        ///< dynamic field strength, >= 0 (eq. 3.3)
   double beta = 2.0;           ///< dynamic field exponent, >= 1 (eq. 3.3)

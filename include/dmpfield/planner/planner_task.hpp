@@ -119,10 +119,10 @@ class PlannerTask {
   Eigen::MatrixXd path_;             ///< demonstrated positions, one sample per row (joint mode: q)
   Eigen::VectorXd times_;            ///< their DMP times (s since the DMP start)
   Eigen::Vector3d goal_position_ = Eigen::Vector3d::Zero();  ///< see goal_position()
-  Eigen::Quaterniond goal_orientation_ =
-      Eigen::Quaterniond::Identity();  ///< see goal_orientation()
-  Eigen::VectorXd q_start_;            ///< see start_configuration() (rad, N)
-  std::vector<bool> blocked_;          ///< see blocked()
+  /// See goal_orientation().
+  Eigen::Quaterniond goal_orientation_ = Eigen::Quaterniond::Identity();
+  Eigen::VectorXd q_start_;    ///< see start_configuration() (rad, N)
+  std::vector<bool> blocked_;  ///< see blocked()
 };
 
 /// The task of settings.mode for `dmp`, on `chain` and its workspace `data` (which, like
