@@ -18,8 +18,9 @@ if(TARGET dmpfield_planner)
     add_dependencies(test_rollout_planner_config dmp-planner)
   else()
     # Without the LCM processes (DMPFIELD_BUILD_NODES=OFF) there is no dmp-planner to run: ctest
-    # lists these two cases as not run (disabled) instead of failing them.
+    # lists these three cases as not run (disabled) instead of failing them.
     set_tests_properties(rollout_planner_config.planner_exits_2_for_a_bad_urdf
+                         rollout_planner_config.planner_exits_2_for_bad_bounds
                          rollout_planner_config.planner_exits_2_for_a_bad_key_file
                          PROPERTIES DISABLED TRUE)
   endif()
