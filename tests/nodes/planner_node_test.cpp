@@ -1,8 +1,9 @@
 // dmp-planner's node logic in process, over LCM's memq:// provider (no network, no process):
 // the node's own subscriptions dispatch the statuses a kinematic arm publishes, its commands
-// drive that arm; invalid messages are rejected and counted; a late OBSTACLES message puts a
-// moving obstacle where it is at receipt; a stale one is refused; PLANNER_OBSTACLES lists the
-// configured and the live obstacles the planner acts on.
+// drive that arm; an invalid status is rejected and counted; a late OBSTACLES message puts a
+// moving obstacle where it is at receipt; PLANNER_OBSTACLES lists the configured and the live
+// obstacles the planner acts on; PLANNER_STATE reports the whole-arm avoidance. (The messages it
+// refuses: planner_node_refusals_test.cpp, the same ctest target planner_node.)
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -11,8 +12,7 @@
 
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
-#include "dmpfield/kinematics/chain_data.hpp"
-#include "dmpfield/kinematics/forward_kinematics.hpp"
+#include "nodes/planner_node_support.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 
@@ -72,28 +72,6 @@ class KinematicArm {
   long long mismatched_ = 0;
   bool all_finite_ = true;
 };
-
-std::vector<std::uint8_t> encode(const obstacles_t& message) {
-  std::vector<std::uint8_t> bytes(message.getEncodedSize());
-  message.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  return bytes;
-}
-
-obstacles_t one_moving_obstacle(std::int64_t utime) {
-  obstacles_t message{};
-  message.utime = utime;
-  message.num_obstacles = 1;
-  message.obstacles.resize(1);
-  obstacle_t& o = message.obstacles[0];
-  o.id = 3;
-  o.action = obstacle_t::ADD_OR_UPDATE;
-  o.position[0] = 0.5;
-  o.position[1] = 0.0;
-  o.position[2] = 0.9;
-  o.velocity[0] = 0.2;
-  o.radius = 0.05;
-  return message;
-}
 
 void node_drives_a_kinematic_arm_to_done_over_memq(void**) {
   lcm::LCM lcm("memq://");
@@ -173,197 +151,6 @@ void late_obstacle_message_places_the_obstacle_where_it_is_now(void**) {
   const std::vector<std::uint8_t> unstamped = encode(one_moving_obstacle(0));
   node.handle_obstacles(unstamped.data(), static_cast<int>(unstamped.size()), receipt);
   ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 0.5, 1e-12);
-}
-
-// Obstacle ids belong to their sender: another sender cannot move, remove or REMOVE_ALL them
-// (each refusal counted); the owner can.
-void obstacle_ids_belong_to_their_sender(void**) {
-  lcm::LCM lcm("memq://");
-  nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
-  nodes::SenderStamp owner;
-  nodes::SenderStamp other;
-  auto send = [&node](nodes::SenderStamp& sender, obstacles_t message) {
-    sender.stamp(message);
-    const std::vector<std::uint8_t> bytes = encode(message);
-    node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
-  };
-  send(owner, one_moving_obstacle(0));
-  const ObstacleSet& set = node.planner().obstacles();
-  assert_int_equal(set.size(), 1);
-  obstacles_t moved = one_moving_obstacle(0);
-  moved.obstacles[0].position[0] = 1.0;
-  send(other, moved);
-  assert_int_equal(node.rejected(), 1);
-  int slot = -1;
-  for (int s = 0; s < ObstacleSet::kCapacity; ++s) {
-    if (set.active(s)) slot = s;
-  }
-  ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 0.5, 1e-12);
-  obstacles_t remove = one_moving_obstacle(0);
-  remove.obstacles[0].action = obstacle_t::REMOVE;
-  send(other, remove);
-  assert_int_equal(node.rejected(), 2);
-  obstacles_t remove_all = one_moving_obstacle(0);
-  remove_all.obstacles[0].action = obstacle_t::REMOVE_ALL;
-  send(other, remove_all);  // removes the other sender's own obstacles: none
-  assert_int_equal(set.size(), 1);
-  send(owner, moved);  // the owner may move it
-  assert_int_equal(node.rejected(), 2);
-  ASSERT_NEAR(set.at(slot, node.planner().clock()).position[0], 1.0, 1e-12);
-  send(owner, remove_all);
-  assert_int_equal(set.size(), 0);
-  send(other, one_moving_obstacle(0));  // a free id again: the other sender takes it
-  assert_int_equal(set.size(), 1);
-  assert_int_equal(node.rejected(), 2);
-}
-
-// A goal beyond the arm's reach from its shoulder is refused with the reason and counted; one
-// within it is taken.
-void goal_beyond_the_reach_is_refused(void**) {
-  lcm::LCM lcm("memq://");
-  nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
-  auto send = [&node](double x, double y, double z) {
-    planner_goal_t goal{};
-    goal.position[0] = x;
-    goal.position[1] = y;
-    goal.position[2] = z;
-    goal.orientation[0] = 1.0;
-    nodes::SenderStamp().stamp(goal);
-    std::vector<std::uint8_t> bytes(goal.getEncodedSize());
-    goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-    node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
-  };
-  send(5.0, 5.0, 5.0);
-  assert_int_equal(node.rejected(), 1);
-  send(0.0, 0.0, 1.7);  // straight up: 1.34 m from the shoulder, the iiwa 14 reaches 0.946 m
-  assert_int_equal(node.rejected(), 2);
-  send(0.4, 0.1, 0.8);
-  assert_int_equal(node.rejected(), 2);
-}
-
-// planner.goal_workspace: a goal within the reach but outside the box is refused; the box is the
-// configuration's.
-void goal_outside_the_workspace_box_is_refused(void**) {
-  lcm::LCM lcm("memq://");
-  nodes::AsyncLog log;
-  PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
-  config.planner.goal_workspace.max.z() = 0.7;
-  PlannerNode node(config, lcm, log);
-  auto send = [&node](double x, double y, double z) {
-    planner_goal_t goal{};
-    goal.position[0] = x;
-    goal.position[1] = y;
-    goal.position[2] = z;
-    goal.orientation[0] = 1.0;
-    nodes::SenderStamp().stamp(goal);
-    std::vector<std::uint8_t> bytes(goal.getEncodedSize());
-    goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-    node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
-  };
-  send(0.4, 0.1, 0.8);  // within the reach, above the box
-  assert_int_equal(node.rejected(), 1);
-  send(0.4, 0.1, std::nan(""));
-  assert_int_equal(node.rejected(), 2);
-  send(0.4, 0.1, 0.6);
-  assert_int_equal(node.rejected(), 2);
-}
-
-// The overlap rule, as the simulator's: after a status, a sphere overlapping a link at the
-// measured pose is refused and counted, the same sphere away from the arm is taken; a sphere
-// above planner.obstacle_bounds.max_radius is refused.
-void obstacle_overlapping_the_arm_is_refused(void**) {
-  lcm::LCM lcm("memq://");
-  nodes::AsyncLog log;
-  PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
-  config.planner.obstacle_bounds.max_radius = 0.08;
-  PlannerNode node(config, lcm, log);
-  const Eigen::VectorXd q = config.planner.start_configuration;
-  iiwa_status_t status{};
-  status.num_joints = 7;
-  status.joint_position_measured.assign(q.data(), q.data() + 7);
-  status.joint_velocity_estimated.assign(7, 0.0);
-  status.joint_velocity_commanded.assign(7, 0.0);
-  status.joint_torque_measured.assign(7, 0.0);
-  status.utime = 1000;
-  nodes::SenderStamp().stamp(status);
-  std::vector<std::uint8_t> status_bytes(status.getEncodedSize());
-  status.encode(status_bytes.data(), 0, static_cast<int>(status_bytes.size()));
-  node.handle_status(status_bytes.data(), static_cast<int>(status_bytes.size()), 0.001);
-  ChainData data(node.planner().chain());
-  forward_kinematics(node.planner().chain(), data, q);
-  const Eigen::Vector3d flange = frame_pose(data, node.planner().chain().tip_frame()).translation();
-  const int before = node.planner().obstacles().size();
-  nodes::SenderStamp sender;
-  auto send = [&](const Eigen::Vector3d& at, double radius) {
-    obstacles_t message = one_moving_obstacle(0);
-    for (int i = 0; i < 3; ++i) message.obstacles[0].position[i] = at[i];
-    message.obstacles[0].velocity[0] = 0.0;
-    message.obstacles[0].radius = radius;
-    sender.stamp(message);
-    const std::vector<std::uint8_t> bytes = encode(message);
-    node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
-  };
-  send(flange, 0.05);
-  assert_int_equal(node.rejected(), 1);
-  assert_int_equal(node.planner().obstacles().size(), before);
-  send(flange + Eigen::Vector3d(0, 0, 1.0), 0.1);  // above the configured max_radius
-  assert_int_equal(node.rejected(), 2);
-  send(flange + Eigen::Vector3d(0, 0, 1.0), 0.05);
-  assert_int_equal(node.rejected(), 2);
-  assert_int_equal(node.planner().obstacles().size(), before + 1);
-}
-
-void stale_or_future_obstacle_messages_are_refused(void**) {
-  lcm::LCM lcm("memq://");
-  nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
-  const std::int64_t receipt = 1700000000000000;
-  const int before = node.planner().obstacles().size();
-  const auto stale = encode(one_moving_obstacle(receipt - 2000000));   // 2 s old
-  const auto future = encode(one_moving_obstacle(receipt + 1000000));  // 1 s ahead
-  node.handle_obstacles(stale.data(), static_cast<int>(stale.size()), receipt);
-  node.handle_obstacles(future.data(), static_cast<int>(future.size()), receipt);
-  assert_int_equal(node.rejected(), 2);
-  assert_int_equal(node.planner().obstacles().size(), before);
-  double age = 0.0;
-  assert_false(nodes::obstacles_age(one_moving_obstacle(receipt - 2000000), receipt, age).ok());
-  // A stamp slightly ahead (clock skew within the bound) counts as age 0.
-  assert_true(nodes::obstacles_age(one_moving_obstacle(receipt + 10000), receipt, age).ok());
-  ASSERT_NEAR(age, 0.0, 0.0);
-}
-
-void obstacles_outside_the_bounds_are_refused(void**) {
-  lcm::LCM lcm("memq://");
-  nodes::AsyncLog log;
-  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
-  const int before = node.planner().obstacles().size();
-  obstacles_t message = one_moving_obstacle(0);
-  const auto refused = [&](auto&& edit) {
-    obstacles_t m = message;
-    edit(m.obstacles[0]);
-    const std::vector<std::uint8_t> bytes = encode(m);
-    const long long rejected = node.rejected();
-    node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
-    assert_int_equal(node.rejected(), rejected + 1);
-    assert_int_equal(node.planner().obstacles().size(), before);
-  };
-  refused([](obstacle_t& o) { o.radius = 1e308; });
-  refused([](obstacle_t& o) { o.radius = 100.0; });
-  refused([](obstacle_t& o) { o.position[0] = 50.0; });
-  refused([](obstacle_t& o) { o.position[2] = -5.0; });
-  refused([](obstacle_t& o) { o.velocity[1] = 100.0; });
-  nodes::MessageCheck check = nodes::check_obstacle_bounds(message.obstacles[0], {});
-  assert_true(check.ok());
-  message.obstacles[0].radius = 2.0;
-  check = nodes::check_obstacle_bounds(message.obstacles[0], {});
-  assert_string_equal(nodes::describe(check).c_str(), "radius = 2, expected at most 1");
-  // Within the bounds the same entry is taken.
-  message.obstacles[0].radius = 0.05;
-  const std::vector<std::uint8_t> bytes = encode(message);
-  node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
-  assert_int_equal(node.planner().obstacles().size(), before + 1);
 }
 
 // Collects PLANNER_OBSTACLES messages.
@@ -463,15 +250,9 @@ void planner_state_reports_the_arm_clearance_and_the_safety_override(void**) {
 }  // namespace dmpfield::test
 
 using namespace dmpfield::test;
-DMPFIELD_TEST_MAIN(
-    cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
+DMPFIELD_TEST_MAIN_WITH(
+    planner_node_refusal_cases, cmocka_unit_test(node_drives_a_kinematic_arm_to_done_over_memq),
     cmocka_unit_test(planner_state_reports_the_arm_clearance_and_the_safety_override),
     cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
     cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
-    cmocka_unit_test(stale_or_future_obstacle_messages_are_refused),
-    cmocka_unit_test(obstacles_outside_the_bounds_are_refused),
-    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles),
-    cmocka_unit_test(obstacle_ids_belong_to_their_sender),
-    cmocka_unit_test(goal_beyond_the_reach_is_refused),
-    cmocka_unit_test(goal_outside_the_workspace_box_is_refused),
-    cmocka_unit_test(obstacle_overlapping_the_arm_is_refused))
+    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles))

@@ -2,71 +2,38 @@
 // private network namespace (tools/netns-run), so the multicast stays on that namespace's
 // loopback. Most cases use --lockstep: each status is answered by one command and the sim steps
 // once it arrives, which makes them deterministic in sim time.
+// The commands and the loop here; the obstacles in sim_lcm_obstacles_test.cpp (the same ctest
+// target sim_lcm).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "dmpfield/coupling/obstacle_field.hpp"
-#include "iiwa_start.hpp"
-#include "lcm_test_support.hpp"
-#include "nodes/process.hpp"
-#include "test_support.hpp"
+#include "nodes/sim_lcm_support.hpp"
 
 namespace {
 
 using dmpfield::iiwa_status_t;
-using dmpfield::obstacle_t;
 using dmpfield::test::ChildProcess;
+using dmpfield::test::kDt;
+using dmpfield::test::kInitialQ;
+using dmpfield::test::kJoint1Speed;
+using dmpfield::test::kJoint7Upper;
+using dmpfield::test::kJoints;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::sim_config;
-using dmpfield::test::sphere_obstacle;
-
-constexpr int kJoints = 7;
-constexpr double kDt = 1e-3;  // s, physics_rate 1000 Hz
-// config/sim.yaml's initial_q (rad).
-const std::vector<double> kInitialQ(dmpfield::test::kIiwaStartQ.begin(),
-                                    dmpfield::test::kIiwaStartQ.end());
-// iiwa 14 limits (docs/iiwa.md): joint 1 speed (rad/s), joint 7 upper position (rad).
-constexpr double kJoint1Speed = 1.48353;
-constexpr double kJoint7Upper = 3.05433;
-// The origin of iiwa_link_4 at kInitialQ (m, world), a point on the arm.
-const std::array<double, 3> kOnTheArm = {-0.014669, 0.075563, 0.772886};
-
-// The test's side of the LCM link, plus driving the lockstep simulator.
-class SimClient : public LcmTestBus {
- public:
-  // Answers the current status with v, n times; log gets every status received.
-  void drive(const std::vector<double>& v, int n, std::vector<iiwa_status_t>* log = nullptr) {
-    for (int i = 0; i < n; ++i) {
-      command(v, status().utime);
-      assert_true(next_status());
-      if (log != nullptr) log->push_back(status());
-    }
-  }
-};
-
-std::vector<double> zeros() { return std::vector<double>(kJoints, 0.0); }
-
-// Starts iiwa-sim in lockstep with extra config lines; the client subscribed before, so the
-// first status (sim time 0) is not missed.
-ChildProcess start_sim(const std::string& extra_config, bool lockstep = true) {
-  std::vector<std::string> args = {"--config", sim_config(extra_config)};
-  if (lockstep) args.push_back("--lockstep");
-  return ChildProcess("iiwa-sim", args, false);
-}
+using dmpfield::test::SimClient;
+using dmpfield::test::start_sim;
+using dmpfield::test::zeros;
 
 void status_reports_initial_q(void**) {
   SimClient client;
@@ -253,118 +220,6 @@ void joint_stays_within_its_limit(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
-// The overlap rule: an obstacle that would start inside the arm is refused and counted.
-void obstacle_inside_the_arm_is_refused(void**) {
-  SimClient client;
-  ChildProcess sim = start_sim("");
-  assert_true(client.next_status());
-  client.obstacles({sphere_obstacle(5, kOnTheArm, 0.1)});
-  std::vector<iiwa_status_t> log;
-  client.drive(zeros(), 20, &log);
-  assert_int_equal(log.back().obstacles_rejected, 1);
-  assert_int_equal(log.back().num_obstacles, 0);
-  assert_int_equal(log.back().contacts_total, 0);
-  assert_string_equal(log.back().fault.c_str(), "");
-  assert_int_equal(sim.stop(), 0);
-}
-
-// A sphere sent 0.3 m from the arm moving at 2 m/s sweeps into it: contacts, reported per link.
-void obstacle_on_the_arm_produces_contacts(void**) {
-  SimClient client;  // every status is checked against the limits: the push is bounded
-  ChildProcess sim = start_sim("");
-  assert_true(client.next_status());
-  std::array<double, 3> start = kOnTheArm;
-  start[0] += 0.3;
-  obstacle_t moving = sphere_obstacle(5, start, 0.1);
-  moving.velocity[0] = -2.0;
-  client.obstacles({moving});
-  std::vector<iiwa_status_t> log;
-  client.drive(zeros(), 300, &log);
-  const auto touching = std::find_if(log.begin(), log.end(),
-                                     [](const iiwa_status_t& s) { return s.num_contacts > 0; });
-  assert_true(touching != log.end());
-  assert_true(touching->contact_links != 0);
-  assert_int_equal(log.back().num_obstacles, 1);
-  assert_true(log.back().contacts_total >= 20);
-  obstacle_t removal{};
-  removal.id = 5;
-  removal.action = obstacle_t::REMOVE;
-  client.obstacles({removal});
-  client.drive(zeros(), 2);
-  assert_int_equal(client.status().num_obstacles, 0);
-  assert_int_equal(client.status().num_contacts, 0);
-  assert_int_equal(client.status().contact_links, 0);
-  assert_int_equal(client.status().obstacles_rejected, 0);
-  assert_int_equal(sim.stop(), 0);
-}
-
-// A configured sphere of radius 1e308 on the arm: out of the default obstacle bounds, a
-// configuration error (exit code 2) naming the experiment file, the key, the value and the bound.
-// With a simulator configured to take it (obstacle_bounds.max_radius 1e308) ODE fails inside the
-// process: iiwa-sim does not abort, it holds the arm at its last good pose, reports the fault in
-// every later status, and stops cleanly.
-void physics_fault_holds_the_arm_and_is_reported(void**) {
-  std::stringstream text;
-  text << std::ifstream(dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml")).rdbuf();
-  std::string experiment = text.str();
-  const std::string sphere = "{position: [-0.006, 0.234, 0.94], radius: 0.05,";
-  const std::size_t at = experiment.find(sphere);
-  assert_true(at != std::string::npos);
-  experiment.replace(at, sphere.size(),
-                     "{position: [-0.014669, 0.075563, 0.772886], radius: 1e308,");
-  const std::string experiment_file = dmpfield::test::temporary_file(experiment);
-  // Out of the default obstacle bounds: a configuration error naming the file and the key.
-  const dmpfield::test::Run refused = dmpfield::test::run_to_exit(
-      "iiwa-sim", {"--config", sim_config(""), "--obstacles", experiment_file, "--lockstep"});
-  assert_int_equal(refused.exit_code, 2);
-  for (const char* part : {experiment_file.c_str(),
-                           ": obstacles[0].radius = 1e308: expected a "
-                           "radius of at most 1 m (obstacle_bounds"}) {
-    if (refused.error_output.find(part) == std::string::npos) {
-      std::fprintf(stderr, "expected '%s' in: %s\n", part, refused.error_output.c_str());
-      fail();
-    }
-  }
-  // A simulator configured to take it: ODE fails inside its step, the process does not abort.
-  SimClient client;
-  ChildProcess sim("iiwa-sim",
-                   {"--config", sim_config("obstacle_bounds: {max_radius: 1.0e308}\n"),
-                    "--obstacles", experiment_file, "--lockstep"},
-                   false);
-  assert_true(client.next_status());
-  std::vector<iiwa_status_t> log;
-  client.drive(zeros(), 50, &log);
-  assert_non_null(std::strstr(log.back().fault.c_str(), "ODE"));
-  std::vector<double> v = zeros();
-  v[0] = 0.5;
-  client.drive(v, 50, &log);  // ignored: the arm is held
-  const iiwa_status_t& last = log.back();
-  assert_non_null(std::strstr(last.fault.c_str(), "arm held"));
-  for (int j = 0; j < kJoints; ++j) {
-    ASSERT_NEAR(last.joint_position_measured[j], log.front().joint_position_measured[j], 1e-3);
-    ASSERT_NEAR(last.joint_velocity_estimated[j], 0.0, 1e-9);
-  }
-  assert_int_equal(sim.stop(), 0);
-}
-
-void invalid_obstacles_are_rejected(void**) {
-  SimClient client;
-  ChildProcess sim = start_sim("");
-  assert_true(client.next_status());
-  const std::array<double, 3> far = {2.0, 2.0, 2.0};
-  const std::array<double, 3> nan_position = {std::nan(""), 0.0, 1.0};
-  obstacle_t negative = sphere_obstacle(2, far, -0.1);
-  obstacle_t bad_action = sphere_obstacle(3, far, 0.1);
-  bad_action.action = 9;
-  client.obstacles(
-      {sphere_obstacle(1, nan_position, 0.1), negative, bad_action, sphere_obstacle(4, far, 0.1)});
-  client.drive(zeros(), 2);
-  assert_int_equal(client.status().obstacles_rejected, 3);
-  assert_int_equal(client.status().num_obstacles, 1);
-  assert_int_equal(client.status().num_contacts, 0);
-  assert_int_equal(sim.stop(), 0);
-}
-
 }  // namespace
 
 // clang-format off
@@ -414,7 +269,8 @@ void full_stderr_does_not_block_the_loop(void**) {
   assert_true(output.find("iiwa-sim: watchdog: no valid command") != std::string::npos);
 }
 
-DMPFIELD_TEST_MAIN(
+DMPFIELD_TEST_MAIN_WITH(
+    sim_lcm_obstacle_cases,
     cmocka_unit_test(status_reports_initial_q),
     cmocka_unit_test(realtime_mode_publishes_status),
     cmocka_unit_test(velocity_command_moves_joint_by_v_t),
@@ -422,10 +278,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(invalid_commands_are_rejected),
     cmocka_unit_test(velocity_beyond_limit_is_clamped),
     cmocka_unit_test(joint_stays_within_its_limit),
-    cmocka_unit_test(obstacle_inside_the_arm_is_refused),
-    cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
-    cmocka_unit_test(physics_fault_holds_the_arm_and_is_reported),
-    cmocka_unit_test(invalid_obstacles_are_rejected),
     cmocka_unit_test(full_stderr_does_not_block_the_loop),
     cmocka_unit_test(second_commander_is_rejected_and_counted))
 // clang-format on

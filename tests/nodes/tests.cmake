@@ -35,6 +35,7 @@ if(TARGET iiwa-sim)
   add_dependencies(test_sim_cli iiwa-sim)
 
   dmpfield_add_test(sim_lcm tests/nodes/sim_lcm_test.cpp
+                    SOURCES tests/nodes/sim_lcm_obstacles_test.cpp
                     LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
   add_dependencies(test_sim_lcm iiwa-sim)
   set_target_properties(test_sim_lcm PROPERTIES
@@ -47,7 +48,7 @@ endif()
 # dmp-planner's node logic in process over memq:// (no network).
 if(TARGET dmpfield_planner_node)
   dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
-                    LIBS dmpfield::planner_node)
+                    SOURCES tests/nodes/planner_node_refusals_test.cpp LIBS dmpfield::planner_node)
   dmpfield_add_test(planner_drake tests/nodes/planner_drake_test.cpp
                     LIBS dmpfield::planner_node)
   dmpfield_add_test(planner_node_faults tests/nodes/planner_node_faults_test.cpp
