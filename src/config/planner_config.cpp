@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "dmpfield/config/bounds_config.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
 #include "dmpfield/config/schema.hpp"
@@ -138,6 +139,16 @@ Schema<PlannerSettings> make_planner_schema() {
            Range::non_negative(),
            "a first status with the control point this near the demonstrated path, past its "
            "first 5 %, re-enters the DMP there (no approach back to the start)");
+  s.section("obstacle_bounds", &P::obstacle_bounds, obstacle_bounds_schema(),
+            "what every obstacle the planner holds must lie within: the configured `obstacles` "
+            "(else a configuration error, exit code 2) and the live ones (else refused, counted "
+            "and logged); table `planner.obstacle_bounds`; keep it equal to `obstacle_bounds` of "
+            "`sim.yaml`");
+  s.section("goal_workspace", &P::goal_workspace, workspace_box_schema(),
+            "the box a `PLANNER_GOAL` position must lie in (else refused with the reason and "
+            "counted), table `planner.goal_workspace`; goals beyond the arm's reach (a sphere "
+            "about the shoulder, the chain's summed link lengths: 0.946 m for the iiwa 14) are "
+            "refused whatever the box");
   return s;
 }
 
@@ -167,12 +178,14 @@ PlannerSettings parse_settings(const ConfigNode& section) {
 }
 
 // The checks of the demonstration against the planner's mode, and the obstacles (none in joint
-// mode, 3-D otherwise).
+// mode, 3-D otherwise, within planner.obstacle_bounds: `planner` is read before `obstacles`).
 void read_obstacles(const ConfigNode& value, PlannerConfig& config) {
   if (config.planner.mode == ControlMode::kJoint && value.defined() && !value.elements().empty()) {
     value.fail_with("planner.mode joint: obstacles act on a Cartesian point");
   }
   config.obstacles = parse_obstacles(value, config.planner.mode == ControlMode::kJoint ? 0 : 3);
+  check_configured_obstacles(value, config.obstacles, config.planner.obstacle_bounds,
+                             "planner.obstacle_bounds");
 }
 
 void check_demo_fits_mode(const ConfigNode& root, const PlannerConfig& config) {
@@ -208,7 +221,8 @@ Schema<PlannerConfig> make_top_schema() {
        "the planner's settings (table `planner`)")
       .absent("every key at its default", "");
   s.custom("obstacles", "list of maps", read_obstacles,
-           "permanent obstacles (3-D, world frame, m; none in `joint` mode)")
+           "permanent obstacles (3-D, world frame, m, within `planner.obstacle_bounds`; none in "
+           "`joint` mode)")
       .absent("none", "");
   s.validate(check_demo_fits_mode);
   return s;

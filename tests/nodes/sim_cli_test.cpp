@@ -3,6 +3,8 @@
 // clean-exit case uses the in-process memq:// provider.
 #include <sys/stat.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -61,6 +63,39 @@ void bad_key_file_exits_2(void**) {
                 {"key_file = " + shorter, "8 bytes (expected 32 to 4096"});
 }
 
+// obstacle_bounds: bounds iiwa-sim cannot use, and --obstacles with config/iiwa_6dof_obstacle.yaml
+// (a copy with its sphere moved out of the default box; the file itself under a narrower box)
+// exit 2 naming the file, the key, the value and the bound.
+void bad_obstacle_bounds_exit_2(void**) {
+  const std::string negative = sim_config("obstacle_bounds: {max_radius: -1}\n");
+  expect_exit_2({"--config", negative, "--lcm-url", "memq://"},
+                {negative + ": obstacle_bounds.max_radius = -1: expected a number > 0"});
+  const std::string inverted =
+      sim_config("obstacle_bounds: {workspace_min: [0, 0, 2], workspace_max: [1, 1, 1]}\n");
+  expect_exit_2({"--config", inverted, "--lcm-url", "memq://"},
+                {inverted + ": obstacle_bounds.workspace_max = [1, 1, 1]: expected each "
+                            "workspace_min entry below the workspace_max one (axis 2: 2 is not "
+                            "below 1)"});
+  const std::string original = dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml");
+  std::stringstream text;
+  text << std::ifstream(original).rdbuf();
+  std::string experiment = text.str();
+  const std::string centre = "{position: [-0.006, 0.234, 0.94]";
+  const std::size_t at = experiment.find(centre);
+  assert_true(at != std::string::npos);
+  const std::string outside = dmpfield::test::temporary_file(
+      experiment.replace(at, centre.size(), "{position: [-0.006, 3.234, 0.94]"));
+  // memq://: should a run not fail, it must not reach the host's network.
+  expect_exit_2({"--config", sim_config(""), "--obstacles", outside, "--lcm-url", "memq://"},
+                {outside + ": obstacles[0].position = [-0.006, 3.234, 0.94]: expected a centre "
+                           "inside the workspace box [-3, 3] x [-3, 3] x [-1, 3] m "
+                           "(obstacle_bounds.workspace_min, workspace_max)"});
+  expect_exit_2({"--config", sim_config("obstacle_bounds: {workspace_max: [3, 3, 0.9]}\n"),
+                 "--obstacles", original, "--lcm-url", "memq://"},
+                {original + ": obstacles[0].position = [-0.006, 0.234, 0.94]: expected a centre "
+                            "inside the workspace box [-3, 3] x [-3, 3] x [-1, 0.9] m"});
+}
+
 void initial_q_outside_limits_exit_2(void**) {
   const std::string config = sim_config("initial_q: [0, 0, 0, 2.5, 0, 0, 0]\n");
   expect_exit_2({"--config", config}, {config, "initial_q[3] = 2.5", "limits"});
@@ -88,6 +123,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(bad_flags_exit_2),
     cmocka_unit_test(config_errors_exit_2),
     cmocka_unit_test(bad_key_file_exits_2),
+    cmocka_unit_test(bad_obstacle_bounds_exit_2),
     cmocka_unit_test(initial_q_outside_limits_exit_2),
     cmocka_unit_test(help_exits_0),
     cmocka_unit_test(sigterm_exits_0))

@@ -54,7 +54,9 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       q_tick_(Eigen::VectorXd::Zero(n_)),
       dq_tick_(Eigen::VectorXd::Zero(n_)),
       overlap_data_(planner_.chain()),
-      reach_(goal_reach(planner_.chain())) {
+      reach_(goal_reach(planner_.chain())),
+      bounds_(config.planner.obstacle_bounds),
+      goal_workspace_(config.planner.goal_workspace) {
   if (key_ && protocol_ == RobotProtocol::kDrake) {
     throw std::invalid_argument(nodes::kDrakeKeyRefusal);
   }

@@ -112,13 +112,13 @@ void PlannerNode::handle_goal(const void* data, int size) {
     return;
   }
   for (int i = 0; i < 3; ++i) {
-    if (position[i] < goal_box_min_[i] || position[i] > goal_box_max_[i]) {
+    if (!(position[i] >= goal_workspace_.min[i] && position[i] <= goal_workspace_.max[i])) {
       reject(channel, kGoalWorkspace, goal_.sender_id, [&] {
         char text[160];
         std::snprintf(text, sizeof(text),
                       "position[%d] = %g: outside the goal workspace [%g, %g] "
                       "(planner.goal_workspace)",
-                      i, position[i], goal_box_min_[i], goal_box_max_[i]);
+                      i, position[i], goal_workspace_.min[i], goal_workspace_.max[i]);
         return std::string(text);
       });
       return;

@@ -35,8 +35,8 @@ constexpr char kUsage[] =
     "  --key FILE      the nodes' shared key file (tools/keygen): sign every status and accept\n"
     "                  only commands and obstacles signed with it (not with drake); overrides\n"
     "                  key_file of the configuration\n"
-    "  --print-schema  prints the keys of the configuration file as a Markdown table\n"
-    "                  (config/README.md) and exits\n"
+    "  --print-schema  prints the keys of the configuration file as Markdown tables\n"
+    "                  (config/README.md; TABLE: top or obstacle_bounds) and exits\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line, configuration or key file, 1 for other errors.\n";
 
@@ -97,7 +97,9 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    if (!obstacles.empty()) options.obstacles = sim::load_configured_obstacles(obstacles);
+    if (!obstacles.empty()) {
+      options.obstacles = sim::load_configured_obstacles(obstacles, config.obstacle_bounds);
+    }
     return sim::run_sim_node(config, options);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "iiwa-sim: %s\n", e.what());

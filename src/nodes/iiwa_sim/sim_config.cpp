@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "dmpfield/config/bounds_config.hpp"
 #include "dmpfield/config/schema.hpp"
 
 namespace dmpfield::sim {
@@ -80,6 +81,11 @@ const Schema<SimConfig>& sim_schema() {
            "`iiwa-sim --key` overrides it")
         .absent("none (no key)", "keys/sim.key")
         .range_text("a regular file of 32 to 4096 bytes, mode 0600 or 0400");
+    s.section("obstacle_bounds", &C::obstacle_bounds, obstacle_bounds_schema(),
+              "what every obstacle must lie within: the experiment's obstacles given with "
+              "`--obstacles` (else a configuration error, exit code 2) and the live `OBSTACLES` "
+              "entries (else refused, counted in `IIWA_STATUS.obstacles_rejected` and logged); "
+              "table `obstacle_bounds`, the keys of `planner.obstacle_bounds`: keep the two equal");
     s.validate([](const ConfigNode&, C& c) { c.physics.dt = 1.0 / c.physics_rate; });
     return s;
   }();
@@ -95,7 +101,7 @@ SimConfig parse_sim_config(const ConfigNode& root, const std::string& repo_root)
   return config;
 }
 
-std::vector<TableDoc> sim_schema_tables() { return {sim_schema().doc("top")}; }
+std::vector<TableDoc> sim_schema_tables() { return sim_schema().tables("top"); }
 
 SimConfig load_sim_config(const std::string& path, const std::string& repo_root) {
   return parse_sim_config(ConfigNode::load(path), repo_root);
