@@ -33,42 +33,51 @@ enum class StartMode {
 /// orientations in the world frame (the chain's base link); the control point is `tool_offset`
 /// in `frame`. The Planner copies it at construction.
 struct PlannerSettings {
-  ControlMode mode = ControlMode::kPose;
-  StartMode start = StartMode::kApproach;
-  double rate = 1000.0;  // Hz, control ticks
-  std::string urdf;      // path (default: robots/iiwa14.urdf of the data folder, data_dir.hpp)
-  std::string base_link = "iiwa_link_0";
-  std::string frame = "iiwa_link_ee";                     // control frame (the flange)
-  Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  // m, control point in `frame`
-  Eigen::Matrix<double, 6, 1> kp = (Eigen::Matrix<double, 6, 1>() << 55, 55, 55, 44, 44, 44)
-                                       .finished();  // 1/s, position and orientation gains
-  double kp_joint = 10.0;                            // 1/s, joint-space tracking gain
-  double damping = 0.02;                             // damped pseudo-inverse (m, rad scale)
-  double null_space_gain = 1.0;                      // 1/s, joint-centring gain in the null space
-  double velocity_limit_fraction = 0.95;             // commands scaled to this share of the limits
-  double joint_limit_margin = 0.0175;                // rad: no command pushes closer to a limit
-  Eigen::VectorXd start_configuration;               // rad, IK seed of the start pose (empty: q)
-  double approach_speed_fraction = 0.25;             // of the velocity limits, peak of the approach
-  double approach_tolerance = 2e-3;                  // rad, |q - q_start|_inf to start the DMP
-  double goal_tolerance_position = 2e-3;             // m
-  double goal_tolerance_orientation = 1e-2;          // rad
-  double rest_tolerance = 1e-2;                      // rad/s, |q_dot|_inf counted as at rest
-  double settle_time = 0.5;                          // s at the goal and at rest before done
-  double timeout = 0.0;                              // s after the DMP start; 0: 3 tau + 10
-  double clearance_radius = 0.0;                     // m added to every obstacle's radius
-  Obstacle obstacle_defaults;                        // field and gains for live obstacles
-  // The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
+  ControlMode mode = ControlMode::kPose;   ///< what the DMP describes
+  StartMode start = StartMode::kApproach;  ///< how the motion starts
+  double rate = 1000.0;                    ///< Hz, control ticks (the period is 1 / rate)
+  /// Path of the arm's URDF (default: robots/iiwa14.urdf of the data folder, data_dir.hpp); read
+  /// by the configuration layer, never by the Planner.
+  std::string urdf;
+  std::string base_link = "iiwa_link_0";  ///< the chain's base link: the world frame
+  std::string frame = "iiwa_link_ee";     ///< control frame (the flange), the chain's tip
+  Eigen::Vector3d tool_offset = Eigen::Vector3d::Zero();  ///< m, control point in `frame`
+  /// 1/s, position (x, y, z) and orientation gains of the Cartesian tracking (report 2.9).
+  Eigen::Matrix<double, 6, 1> kp =
+      (Eigen::Matrix<double, 6, 1>() << 55, 55, 55, 44, 44, 44).finished();
+  double kp_joint = 10.0;        ///< 1/s, joint-space tracking gain (joint mode and the approach)
+  double damping = 0.02;         ///< damped pseudo-inverse (m, rad scale), >= 0
+  double null_space_gain = 1.0;  ///< 1/s, joint-centring gain in the null space
+  double velocity_limit_fraction = 0.95;  ///< commands scaled to this share of the limits
+  double joint_limit_margin = 0.0175;     ///< rad: no command pushes closer to a limit
+  /// rad (N, or empty): the IK seed of the DMP's start pose, solved at construction; empty: solved
+  /// on the first tick, seeded by the measured q.
+  Eigen::VectorXd start_configuration;
+  double approach_speed_fraction = 0.25;     ///< of the velocity limits, peak of the approach
+  double approach_tolerance = 2e-3;          ///< rad, |q - q_start|_inf to start the DMP
+  double goal_tolerance_position = 2e-3;     ///< m, control point to the goal counted as reached
+  double goal_tolerance_orientation = 1e-2;  ///< rad, angle to the goal counted as reached
+  double rest_tolerance = 1e-2;              ///< rad/s, |q_dot|_inf counted as at rest
+  double settle_time = 0.5;                  ///< s at the goal and at rest before done
+  double timeout = 0.0;                      ///< s after the DMP start; 0: 3 tau + 10
+  double clearance_radius = 0.0;             ///< m added to every obstacle's radius in the field
+  /// Field and gains for live obstacles (position, velocity and radius come with each one).
+  Obstacle obstacle_defaults;
+  /// The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
   RobotProtocol protocol = RobotProtocol::kDmpfield;
-  // The shared key file dmp-planner signs and checks its messages with (README, "Who may command
-  // the arm"), resolved like urdf; empty: no key. The node reads it, the Planner ignores it.
+  /// The shared key file dmp-planner signs and checks its messages with (README, "Who may command
+  /// the arm"), resolved like urdf; empty: no key. The node reads it, the Planner ignores it.
   std::string key_file;
-  ArmAvoidanceSettings arm_avoidance;  // whole-arm avoidance
-  double status_timeout = 0.05;    // s without a valid status before holding (the KUKA's expiry)
-  double reentry_distance = 0.25;  // m (rad in joint mode): a start this near the path, past its
-                                   // first 5 %, re-enters the DMP there instead of approaching
-  // What dmp-planner holds obstacles (live and configured) and PLANNER_GOAL positions to (the
-  // node's concern: the Planner ignores them). m, m/s, world frame.
+  ArmAvoidanceSettings arm_avoidance;  ///< whole-arm avoidance
+  /// s without a valid status before holding (the KUKA's expiry); the node's clock decides.
+  double status_timeout = 0.05;
+  /// m (rad in joint mode): a first status with the control point this near the path, past its
+  /// first 5 %, re-enters the DMP there instead of approaching.
+  double reentry_distance = 0.25;
+  /// What dmp-planner holds obstacles (live and configured) to (the node's concern: the Planner
+  /// ignores it). m, m/s, world frame.
   ObstacleBounds obstacle_bounds;
+  /// The box (m, world frame) dmp-planner holds PLANNER_GOAL positions to (the node's concern).
   WorkspaceBox goal_workspace;
 };
 
