@@ -161,23 +161,26 @@ void obstacle_overlapping_the_arm_is_refused(void**) {
   assert_int_equal(node.planner().obstacles().size(), before + 1);
 }
 
+// Hands node a PLANNER_GOAL at (x, y, z) (m, world), identity orientation, from a new sender.
+void send_goal(PlannerNode& node, double x, double y, double z) {
+  planner_goal_t goal{};
+  goal.position[0] = x;
+  goal.position[1] = y;
+  goal.position[2] = z;
+  goal.orientation[0] = 1.0;
+  nodes::SenderStamp().stamp(goal);
+  std::vector<std::uint8_t> bytes(goal.getEncodedSize());
+  goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
+}
+
 // A goal beyond the arm's reach from its shoulder is refused with the reason and counted; one
 // within it is taken.
 void goal_beyond_the_reach_is_refused(void**) {
   lcm::LCM lcm("memq://");
   nodes::AsyncLog log;
   PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
-  auto send = [&node](double x, double y, double z) {
-    planner_goal_t goal{};
-    goal.position[0] = x;
-    goal.position[1] = y;
-    goal.position[2] = z;
-    goal.orientation[0] = 1.0;
-    nodes::SenderStamp().stamp(goal);
-    std::vector<std::uint8_t> bytes(goal.getEncodedSize());
-    goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-    node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
-  };
+  auto send = [&node](double x, double y, double z) { send_goal(node, x, y, z); };
   send(5.0, 5.0, 5.0);
   assert_int_equal(node.rejected(), 1);
   send(0.0, 0.0, 1.7);  // straight up: 1.34 m from the shoulder, the iiwa 14 reaches 0.946 m
@@ -194,17 +197,7 @@ void goal_outside_the_workspace_box_is_refused(void**) {
   PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
   config.planner.goal_workspace.max.z() = 0.7;
   PlannerNode node(config, lcm, log);
-  auto send = [&node](double x, double y, double z) {
-    planner_goal_t goal{};
-    goal.position[0] = x;
-    goal.position[1] = y;
-    goal.position[2] = z;
-    goal.orientation[0] = 1.0;
-    nodes::SenderStamp().stamp(goal);
-    std::vector<std::uint8_t> bytes(goal.getEncodedSize());
-    goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-    node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
-  };
+  auto send = [&node](double x, double y, double z) { send_goal(node, x, y, z); };
   send(0.4, 0.1, 0.8);  // within the reach, above the box
   assert_int_equal(node.rejected(), 1);
   send(0.4, 0.1, std::nan(""));
