@@ -142,16 +142,23 @@ void obstacle_flood_fills_the_tables_and_later_refusals_are_logged(void**) {
   }
   bus.obstacles(flood);
   const long long refused = kFlood - taken;
+  // The counts and the tables are read from the latest IIWA_STATUS and PLANNER_STATE, which may
+  // report the refusals one message before the table they filled: wait for both.
   const bool counted = bus.wait_until(
       [&] {
         return bus.status().obstacles_rejected == refused &&
-               bus.state().messages_rejected == refused;
+               bus.state().messages_rejected == refused &&
+               bus.status().num_obstacles == dmpfield::ObstacleSet::kCapacity &&
+               bus.state().num_obstacles == dmpfield::ObstacleSet::kCapacity;
       },
       30.0);
   std::fprintf(stderr,
-               "flood of %d: %d taken, refused: simulator %d, planner %lld (expected %lld)\n",
+               "flood of %d: %d to take, refused: simulator %d, planner %lld (expected %lld); "
+               "tables: simulator %d, planner %d (expected %d)\n",
                kFlood, taken, bus.status().obstacles_rejected,
-               static_cast<long long>(bus.state().messages_rejected), refused);
+               static_cast<long long>(bus.state().messages_rejected), refused,
+               bus.status().num_obstacles, bus.state().num_obstacles,
+               dmpfield::ObstacleSet::kCapacity);
   assert_true(counted);
   assert_int_equal(bus.status().num_obstacles, dmpfield::ObstacleSet::kCapacity);
   assert_int_equal(bus.state().num_obstacles, dmpfield::ObstacleSet::kCapacity);

@@ -14,9 +14,10 @@ namespace dmpfield {
 
 /// An axis-aligned box in the world frame (m): min <= max on each axis.
 struct WorkspaceBox {
-  Eigen::Vector3d min = Eigen::Vector3d(-3, -3, -1);
-  Eigen::Vector3d max = Eigen::Vector3d(3, 3, 3);
-  /// True when p lies in the box (bounds included). False for a non-finite p.
+  Eigen::Vector3d min = Eigen::Vector3d(-3, -3, -1);  ///< m, the lower corner (x, y, z)
+  Eigen::Vector3d max = Eigen::Vector3d(3, 3, 3);     ///< m, the upper corner (x, y, z)
+  /// True when p (m, world) lies in the box, bounds included; false for a NaN coordinate.
+  /// Allocates nothing.
   bool contains(const Eigen::Vector3d& p) const {
     return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
   }
