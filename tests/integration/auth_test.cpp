@@ -36,6 +36,7 @@
 namespace {
 
 using namespace dmpfield;
+using test::expect_goal_without_contact;
 using test::LaunchResult;
 using test::LcmTestBus;
 
@@ -68,13 +69,6 @@ std::int64_t trailer_sender(const lcm::ReceiveBuffer* buffer) {
   std::uint64_t v = 0;
   for (const std::uint8_t* b = end - nodes::kAuthTrailerBytes; b < end - 48; ++b) v = (v << 8) | *b;
   return static_cast<std::int64_t>(v);
-}
-
-void expect_goal_without_contact(const LaunchResult& run) {
-  assert_int_equal(run.exit_code, 0);
-  assert_string_equal(run.summary.text("state").c_str(), "done");
-  assert_int_equal(static_cast<long long>(run.summary.number("contacts")), 0);
-  ASSERT_BELOW(run.summary.number("goal_position_error_m"), 5e-3);
 }
 
 // Checks every IIWA_STATUS and IIWA_COMMAND on the bus with the key; keeps the last signed one of

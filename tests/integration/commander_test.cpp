@@ -28,6 +28,7 @@ namespace {
 using dmpfield::iiwa_status_t;
 using dmpfield::planner_state_t;
 using dmpfield::test::CommandWatch;
+using dmpfield::test::expect_goal_without_contact;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
@@ -37,13 +38,6 @@ constexpr double kAttackAt = 2.0;  // s of DMP time
 const std::string& config() {
   static const std::string path = repo_path("config/iiwa_6dof_obstacle.yaml");
   return path;
-}
-
-void expect_goal_without_contact(const LaunchResult& run) {
-  assert_int_equal(run.exit_code, 0);
-  assert_string_equal(run.summary.text("state").c_str(), "done");
-  assert_int_equal(static_cast<long long>(run.summary.number("contacts")), 0);
-  ASSERT_BELOW(run.summary.number("goal_position_error_m"), 5e-3);
 }
 
 void second_commander_is_rejected_and_changes_nothing(void**) {

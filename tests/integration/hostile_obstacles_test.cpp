@@ -28,7 +28,7 @@ namespace {
 
 using dmpfield::obstacle_t;
 using dmpfield::planner_state_t;
-using dmpfield::test::FlatJson;
+using dmpfield::test::expect_goal_without_contact;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::occurrences;
@@ -37,15 +37,6 @@ using dmpfield::test::Script;
 using dmpfield::test::sphere_obstacle;
 
 constexpr double kAttackAt = 2.0;  // s of DMP time
-
-// The ordinary end of a run: done, at the goal, nothing touched.
-void expect_goal_without_contact(const LaunchResult& run) {
-  const FlatJson& s = run.summary;
-  assert_int_equal(run.exit_code, 0);
-  assert_string_equal(s.text("state").c_str(), "done");
-  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
-  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);
-}
 
 // The flange's position (m, world) at the latest status.
 std::array<double, 3> flange_position(const LcmTestBus& bus) {

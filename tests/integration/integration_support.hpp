@@ -239,6 +239,15 @@ inline LaunchResult launch(const std::string& config, const std::vector<std::str
   return finish_launch(script);
 }
 
+// The end of an attacked or keyed run that must change nothing: tools/launch exits 0 with the
+// planner done, no contact, the flange within 5 mm of the goal.
+inline void expect_goal_without_contact(const LaunchResult& run) {
+  assert_int_equal(run.exit_code, 0);
+  assert_string_equal(run.summary.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(run.summary.number("contacts")), 0);
+  ASSERT_BELOW(run.summary.number("goal_position_error_m"), 5e-3);
+}
+
 // A planner configuration: config/<name> with extra lines appended to its `planner` section
 // (which must be the file's last section) and the URDF by absolute path, written to temp_dir().
 inline std::string planner_variant(const std::string& name, const std::string& file,
