@@ -13,7 +13,7 @@
 
 using dmpfield::ChainData;
 using dmpfield::SerialChain;
-using dmpfield::test::assert_contains;
+using dmpfield::test::expect_throw;
 using dmpfield::test::rotation_log;
 using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -91,24 +91,10 @@ void ik_options_validated(void**) {
   dmpfield::IkOptions options;
   options.validate();
   options.max_iterations = 0;
-  bool thrown = false;
-  try {
-    options.validate();
-  } catch (const std::invalid_argument& error) {
-    assert_contains(error.what(), "max_iterations = 0");
-    thrown = true;
-  }
-  assert_true(thrown);
+  expect_throw<std::invalid_argument>([&] { options.validate(); }, {"max_iterations = 0"});
   options = {};
   options.tolerance_position = -1.0;
-  thrown = false;
-  try {
-    options.validate();
-  } catch (const std::invalid_argument& error) {
-    assert_contains(error.what(), "tolerance_position");
-    thrown = true;
-  }
-  assert_true(thrown);
+  expect_throw<std::invalid_argument>([&] { options.validate(); }, {"tolerance_position"});
 }
 
 void start_configurations_reach_start_pose(void**) {
@@ -222,14 +208,8 @@ void damped_pinv_reports_bad_sizes(void**) {
   Eigen::VectorXd short_out(6);
   assert_true(dmpfield::damped_pinv_apply(ws, Vector6::Ones(), short_out) ==
               dmpfield::PinvStatus::kSizeMismatch);
-  bool thrown = false;
-  try {
-    dmpfield::DampedPinvWorkspace bad(0);
-  } catch (const std::invalid_argument& error) {
-    assert_contains(error.what(), "num_joints = 0");
-    thrown = true;
-  }
-  assert_true(thrown);
+  expect_throw<std::invalid_argument>([] { dmpfield::DampedPinvWorkspace bad(0); },
+                                      {"num_joints = 0"});
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 using dmpfield::ChainData;
 using dmpfield::SerialChain;
 using dmpfield::test::assert_contains;
+using dmpfield::test::expect_throw;
 using dmpfield::test::rotation_log;
 using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -165,15 +166,8 @@ void malformed_urdf_rejected(void**) {
 }
 
 void missing_file_rejected(void**) {
-  bool thrown = false;
-  try {
-    SerialChain::from_urdf_file("/nonexistent/robot.urdf");
-  } catch (const std::runtime_error& error) {
-    assert_contains(error.what(), "/nonexistent/robot.urdf");
-    assert_contains(error.what(), "cannot open");
-    thrown = true;
-  }
-  assert_true(thrown);
+  expect_throw<std::runtime_error>([] { SerialChain::from_urdf_file("/nonexistent/robot.urdf"); },
+                                   {"/nonexistent/robot.urdf", "cannot open"});
 }
 
 }  // namespace

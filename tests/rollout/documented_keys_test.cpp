@@ -105,12 +105,23 @@ void sim_file_with_every_documented_key(void**) {
   assert_int_equal(config.physics.initial_q.size(), 7);
 }
 
+bool same_bounds(const dmpfield::ObstacleBounds& a, const dmpfield::ObstacleBounds& b) {
+  return a.max_radius == b.max_radius && a.max_speed == b.max_speed &&
+         a.workspace.min == b.workspace.min && a.workspace.max == b.workspace.max;
+}
+
 // Every committed configuration loads with the reader of its program: seed_*.yaml with
-// dmp-rollout's, iiwa_*.yaml with dmp-planner's (URDF included), sim.yaml with iiwa-sim's.
+// dmp-rollout's, iiwa_*.yaml with dmp-planner's (URDF included), sim.yaml with iiwa-sim's. Each
+// experiment's planner.obstacle_bounds equals sim.yaml's obstacle_bounds (config/README.md: keep
+// the two equal, else one process avoids an obstacle the other refuses).
 void every_committed_config_loads(void**) {
   int seeds = 0;
   int planners = 0;
   int sims = 0;
+  const dmpfield::ObstacleBounds sim_bounds =
+      dmpfield::sim::load_sim_config(dmpfield::test::repo_path("config/sim.yaml"),
+                                     dmpfield::test::repo_root())
+          .obstacle_bounds;
   for (const auto& entry :
        std::filesystem::directory_iterator(dmpfield::test::repo_path("config"))) {
     if (entry.path().extension() != ".yaml") continue;
@@ -121,7 +132,12 @@ void every_committed_config_loads(void**) {
         dmpfield::rollout::load_experiment(path);
         ++seeds;
       } else if (name.rfind("iiwa_", 0) == 0) {
-        dmpfield::load_planner_config(path);
+        const dmpfield::PlannerConfig config = dmpfield::load_planner_config(path);
+        if (!same_bounds(config.planner.obstacle_bounds, sim_bounds)) {
+          std::fprintf(stderr, "config/%s: planner.obstacle_bounds differ from sim.yaml's\n",
+                       name.c_str());
+          fail();
+        }
         ++planners;
       } else if (name == "sim.yaml") {
         dmpfield::sim::load_sim_config(path, dmpfield::test::repo_root());
