@@ -36,18 +36,14 @@
 namespace {
 
 using namespace dmpfield;
+using test::attack_config;
 using test::expect_goal_without_contact;
+using test::kAttackAt;
 using test::LaunchResult;
 using test::LcmTestBus;
 
-constexpr double kAttackAt = 2.0;        // s of DMP time
 constexpr double kAttackFor = 0.5;       // s of wall time
 constexpr double kPathTolerance = 1e-3;  // rad, attacked vs undisturbed joints at one utime
-
-const std::string& config() {
-  static const std::string path = test::repo_path("config/iiwa_6dof_obstacle.yaml");
-  return path;
-}
 
 // A key file of 32 bytes, mode 0600, in the test's folder.
 std::string key_file(const std::string& name, unsigned char seed) {
@@ -117,7 +113,7 @@ class Watch {
 void keyed_closed_loop_reaches_the_goal(void**) {
   LcmTestBus bus;
   Watch watch(nodes::load_message_key(the_key()));
-  test::Script run = test::start_launch(config(), {"--lockstep", "--key", the_key()});
+  test::Script run = test::start_launch(attack_config(), {"--lockstep", "--key", the_key()});
   bus.wait_running(kAttackAt);
   const int configured = bus.status().num_obstacles;
   test::ChildProcess sender("obstacle-send",
@@ -195,7 +191,7 @@ void unkeyed_and_wrong_key_senders_change_nothing(void**) {
     LcmTestBus bus;
     std::vector<iiwa_status_t> statuses;
     bus.record(&statuses);
-    test::Script run = test::start_launch(config(), {"--lockstep", "--key", the_key()});
+    test::Script run = test::start_launch(attack_config(), {"--lockstep", "--key", the_key()});
     bus.wait_until([&] { return bus.has_state() && bus.state().state == planner_state_t::DONE; },
                    90.0);
     const LaunchResult result = test::finish_launch(run);
@@ -212,7 +208,7 @@ void unkeyed_and_wrong_key_senders_change_nothing(void**) {
   Forger wrong(nodes::load_message_key(key_file("other.key", 9)));
   watch.ignore(unkeyed.id());
   watch.ignore(wrong.id());
-  test::Script run = test::start_launch(config(), {"--lockstep", "--key", the_key()});
+  test::Script run = test::start_launch(attack_config(), {"--lockstep", "--key", the_key()});
   bus.wait_running(kAttackAt);
   const int configured = bus.status().num_obstacles;
   iiwa_status_t real = bus.status();

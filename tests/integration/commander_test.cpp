@@ -27,25 +27,19 @@ namespace {
 
 using dmpfield::iiwa_status_t;
 using dmpfield::planner_state_t;
+using dmpfield::test::attack_config;
 using dmpfield::test::CommandWatch;
 using dmpfield::test::expect_goal_without_contact;
+using dmpfield::test::kAttackAt;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
-using dmpfield::test::repo_path;
-
-constexpr double kAttackAt = 2.0;  // s of DMP time
-
-const std::string& config() {
-  static const std::string path = repo_path("config/iiwa_6dof_obstacle.yaml");
-  return path;
-}
 
 void second_commander_is_rejected_and_changes_nothing(void**) {
-  const LaunchResult undisturbed = dmpfield::test::launch(config(), {"--lockstep"});
+  const LaunchResult undisturbed = dmpfield::test::launch(attack_config(), {"--lockstep"});
   expect_goal_without_contact(undisturbed);
 
   LcmTestBus bus;
-  dmpfield::test::Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   std::vector<double> push(7, 0.0);
   push[0] = 0.5;
@@ -84,7 +78,7 @@ void fake_status_source_is_detected_and_never_used(void**) {
   CommandWatch watch;
   lcm::LCM forger;
   dmpfield::nodes::SenderStamp fake;
-  dmpfield::test::Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   iiwa_status_t real = bus.status();
   long long sent = 0;
@@ -137,7 +131,7 @@ void fake_status_source_is_detected_and_never_used(void**) {
 void another_senders_obstacle_update_is_refused(void**) {
   LcmTestBus owner;
   LcmTestBus other;
-  dmpfield::test::Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   owner.wait_running(kAttackAt);
   const int configured = owner.status().num_obstacles;
   owner.obstacles({dmpfield::test::sphere_obstacle(1, {1.5, 1.5, 1.5}, 0.05)});

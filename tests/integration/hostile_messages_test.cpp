@@ -28,24 +28,18 @@ namespace {
 
 using dmpfield::iiwa_status_t;
 using dmpfield::planner_state_t;
+using dmpfield::test::attack_config;
 using dmpfield::test::CommandWatch;
 using dmpfield::test::expect_goal_without_contact;
+using dmpfield::test::kAttackAt;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::occurrences;
-using dmpfield::test::repo_path;
 using dmpfield::test::Script;
-
-constexpr double kAttackAt = 2.0;  // s of DMP time
-
-const std::string& config() {
-  static const std::string path = repo_path("config/iiwa_6dof_obstacle.yaml");
-  return path;
-}
 
 void goal_beyond_the_reach_is_refused_and_the_plan_continues(void**) {
   LcmTestBus bus;
-  Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   const std::string planner_log = dmpfield::test::last_run_dir() + "/dmp-planner.log";
   bus.wait_running(kAttackAt);
   Script send(dmpfield::test::bin_path("goal-send"), {"--position", "5,5,5"});
@@ -83,7 +77,7 @@ void status_time_going_backwards_or_far_ahead_is_refused(void**) {
   LcmTestBus bus;
   CommandWatch watch;
   lcm::LCM forger;
-  Script run = dmpfield::test::start_launch(config(), {"--lockstep"});
+  Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   const long long ignored_before = bus.state().statuses_ignored;
   const long long rejected_before = bus.state().messages_rejected;

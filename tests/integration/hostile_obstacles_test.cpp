@@ -28,15 +28,15 @@ namespace {
 
 using dmpfield::obstacle_t;
 using dmpfield::planner_state_t;
+using dmpfield::test::attack_config;
 using dmpfield::test::expect_goal_without_contact;
+using dmpfield::test::kAttackAt;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::occurrences;
 using dmpfield::test::repo_path;
 using dmpfield::test::Script;
 using dmpfield::test::sphere_obstacle;
-
-constexpr double kAttackAt = 2.0;  // s of DMP time
 
 // The flange's position (m, world) at the latest status.
 std::array<double, 3> flange_position(const LcmTestBus& bus) {
@@ -52,8 +52,7 @@ std::array<double, 3> flange_position(const LcmTestBus& bus) {
 
 void obstacle_on_the_flange_is_refused_by_both(void**) {
   LcmTestBus bus;
-  dmpfield::test::Script run =
-      dmpfield::test::start_launch(repo_path("config/iiwa_6dof_obstacle.yaml"), {"--lockstep"});
+  dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   const int configured = bus.status().num_obstacles;
   obstacle_t on_flange = sphere_obstacle(9, flange_position(bus), 0.05);
@@ -81,8 +80,7 @@ void obstacle_on_the_flange_is_refused_by_both(void**) {
 
 void absurd_radii_are_refused_by_both(void**) {
   LcmTestBus bus;
-  dmpfield::test::Script run =
-      dmpfield::test::start_launch(repo_path("config/iiwa_6dof_obstacle.yaml"), {"--lockstep"});
+  dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   const int configured = bus.status().num_obstacles;
   bus.obstacles({sphere_obstacle(1, {0.5, 0.5, 0.5}, 1e308)});
@@ -112,8 +110,7 @@ void send_legitimate_obstacle() {
 void obstacle_flood_fills_the_tables_and_later_refusals_are_logged(void**) {
   constexpr int kFlood = 10000;
   LcmTestBus bus;
-  Script run =
-      dmpfield::test::start_launch(repo_path("config/iiwa_6dof_obstacle.yaml"), {"--lockstep"});
+  Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   const std::string planner_log = dmpfield::test::last_run_dir() + "/dmp-planner.log";
   const std::string sim_log = dmpfield::test::last_run_dir() + "/iiwa-sim.log";
   bus.wait_running(kAttackAt);

@@ -239,6 +239,15 @@ inline LaunchResult launch(const std::string& config, const std::vector<std::str
   return finish_launch(script);
 }
 
+// The attack tests' experiment (integration_auth, _commander, _hostile):
+// config/iiwa_6dof_obstacle.yaml, whose path passes the configured sphere; the attacks start
+// kAttackAt into the DMP.
+constexpr double kAttackAt = 2.0;  // s of DMP time
+inline const std::string& attack_config() {
+  static const std::string path = repo_path("config/iiwa_6dof_obstacle.yaml");
+  return path;
+}
+
 // The end of an attacked or keyed run that must change nothing: tools/launch exits 0 with the
 // planner done, no contact, the flange within 5 mm of the goal.
 inline void expect_goal_without_contact(const LaunchResult& run) {
