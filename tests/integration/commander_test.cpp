@@ -2,8 +2,8 @@
 // dmp-monitor in lockstep, over LCM multicast in a private network namespace),
 // config/iiwa_6dof_obstacle.yaml. The test's bus is another sender (its own sender_id):
 // - a second IIWA_COMMAND publisher, joint 1 at +0.5 rad/s, about 1 kHz for 0.5 s of wall time from
-//   2 s of DMP time: every command rejected and counted by iiwa-sim, 0 contacts, the goal reached
-//   with the undisturbed run's goal error (within 0.2 mm);
+//   2 s of DMP time, then about 10 kHz for 0.2 s: every command received rejected and counted by
+//   iiwa-sim, 0 contacts, the goal reached with the undisturbed run's goal error (within 0.2 mm);
 // - a fake IIWA_STATUS (the real one with joint 1 + 0.3 rad, its own sender_id) at about 1 kHz for
 //   1 s: the planner holds with "two sources of IIWA_STATUS", counts the fakes, and no command
 //   answers a fake status (the fakes' utimes are odd, the simulator's multiples of 1000 us); the
@@ -43,18 +43,27 @@ void second_commander_is_rejected_and_changes_nothing(void**) {
   bus.wait_running(kAttackAt);
   std::vector<double> push(7, 0.0);
   push[0] = 0.5;
-  long long sent = 0;
-  const double start = dmpfield::test::wall_seconds();
-  double next = start;
-  while (dmpfield::test::wall_seconds() < start + 0.5) {
-    if (dmpfield::test::wall_seconds() >= next) {
-      bus.command(push, bus.status().utime);  // answers the awaited status, as the planner does
-      ++sent;
-      next += 1e-3;
+  // Sends the pushing command every `period` (s of wall time) for `seconds`; returns how many
+  // were sent and (rate) at what mean rate (Hz).
+  const auto attack = [&](double period, double seconds, double& rate) {
+    long long sent = 0;
+    const double start = dmpfield::test::wall_seconds();
+    double next = start;
+    while (dmpfield::test::wall_seconds() < start + seconds) {
+      if (dmpfield::test::wall_seconds() >= next) {
+        bus.command(push, bus.status().utime);  // answers the awaited status, as the planner does
+        ++sent;
+        next += period;
+      }
+      bus.wait_until([&next] { return dmpfield::test::wall_seconds() >= next; }, period);
     }
-    bus.wait_until([&next] { return dmpfield::test::wall_seconds() >= next; }, 1e-3);
-  }
-  const double rate = static_cast<double>(sent) / (dmpfield::test::wall_seconds() - start);
+    rate = static_cast<double>(sent) / (dmpfield::test::wall_seconds() - start);
+    return sent;
+  };
+  double rate = 0.0;
+  double fast_rate = 0.0;
+  const long long sent = attack(1e-3, 0.5, rate);       // 1 kHz for 0.5 s
+  const long long fast = attack(1e-4, 0.2, fast_rate);  // then 10 kHz for 0.2 s
   assert_int_equal(bus.status().num_contacts, 0);
 
   const LaunchResult result = dmpfield::test::finish_launch(run);
@@ -64,11 +73,13 @@ void second_commander_is_rejected_and_changes_nothing(void**) {
   const double error = result.summary.number("goal_position_error_m");
   const double reference = undisturbed.summary.number("goal_position_error_m");
   std::fprintf(stderr,
-               "second commander: %lld commands sent (%.0f Hz), %lld rejected; goal error %.3e m "
-               "(undisturbed %.3e m)\n",
-               sent, rate, rejected, error, reference);
-  assert_true(rejected >= sent * 9 / 10);  // LCM over loopback multicast may lose a datagram
-  assert_true(rejected <= sent);
+               "second commander: %lld commands sent at %.0f Hz, then %lld at %.0f Hz; %lld "
+               "rejected; goal error %.3e m (undisturbed %.3e m)\n",
+               sent, rate, fast, fast_rate, rejected, error, reference);
+  // LCM over loopback multicast may lose a datagram (at most 0.7 % of the 10 kHz burst seen under
+  // ASan); none of those received may be applied (the goal error below).
+  assert_true(rejected >= (sent + fast) * 9 / 10);
+  assert_true(rejected <= sent + fast);
   // Lockstep repeats the run exactly unless the loaded machine made a lockstep wait time out.
   ASSERT_NEAR(error, reference, 2e-4);
 }
