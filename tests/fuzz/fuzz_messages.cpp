@@ -1,10 +1,12 @@
 // Fuzz target: the receive-and-check path of every message type the nodes subscribe to.
-// The first input byte picks the message type (IIWA_STATUS, IIWA_COMMAND, OBSTACLES,
-// PLANNER_GOAL), the rest are the received bytes. Each goes through the same receive_* check the
-// nodes use, then through PlannerNode's handler (a planner on memq://, so a message that passes
-// the checks is also applied and ticked on). Properties: no crash, no sanitizer report, no
-// exception; a message that passes its check holds only finite numbers where required; the tick
-// after any accepted input commands only finite velocities within the limits. The same bytes go
+// The first input byte picks the message type (modulo 7: IIWA_STATUS, IIWA_COMMAND, OBSTACLES,
+// PLANNER_GOAL, Drake's lcmt_iiwa_status and lcmt_iiwa_command of --protocol drake, and
+// PLANNER_STATE, which dmp-monitor reads), the rest are the received bytes. Each goes through the
+// same receive_* check (or decode_planner_state) the nodes use; the first four then through
+// PlannerNode's handler (a planner on memq://, so a message that passes the checks is also
+// applied and ticked on). Properties: no crash, no sanitizer report, no exception; a message that
+// passes its check holds only finite numbers where required; the tick after any accepted input
+// commands only finite velocities within the limits. The bytes of the four signed types go
 // through a keyed receiver's authentication (message_auth.hpp): none may pass (a forgery).
 #include <cmath>
 #include <cstdint>
@@ -14,10 +16,12 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/bounded_decode.hpp"
 #include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
+#include "dmpfield/planner_state_t.hpp"
 
 namespace {
 
@@ -66,12 +70,13 @@ nodes::MessageVerifier& keyed_receiver() {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   Harness& h = harness();
-  const int kind = data[0] % 4;
+  const int kind = data[0] % 7;
   const void* bytes = data + 1;
   const int n = static_cast<int>(size - 1);
   static const char* const kChannels[] = {"IIWA_STATUS", "IIWA_COMMAND", "OBSTACLES",
                                           "PLANNER_GOAL"};
-  if (keyed_receiver().authenticate(kChannels[kind], bytes, n, nodes::unix_utime_now()).ok()) {
+  if (kind < 4 &&
+      keyed_receiver().authenticate(kChannels[kind], bytes, n, nodes::unix_utime_now()).ok()) {
     property_failed("unsigned bytes passed a keyed receiver's authentication");
   }
   switch (kind) {
@@ -104,6 +109,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     case 3: {
       h.node.handle_goal(bytes, n);
+      break;
+    }
+    case 4: {
+      ::drake::lcmt_iiwa_status status;
+      if (nodes::receive_drake_iiwa_status(bytes, n, 7, status).ok()) {
+        for (double q : status.joint_position_measured) {
+          if (!std::isfinite(q))
+            property_failed("accepted Drake status with a non-finite position");
+        }
+      }
+      break;
+    }
+    case 5: {
+      ::drake::lcmt_iiwa_command command;
+      if (nodes::receive_drake_iiwa_command(bytes, n, 7, command).ok()) {
+        for (double q : command.joint_position) {
+          if (!std::isfinite(q))
+            property_failed("accepted Drake command with a non-finite position");
+        }
+      }
+      break;
+    }
+    case 6: {
+      planner_state_t state;
+      nodes::decode_planner_state(state, bytes, n);
       break;
     }
   }

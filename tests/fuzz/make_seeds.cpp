@@ -11,6 +11,9 @@
 #include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner_goal_t.hpp"
+#include "dmpfield/planner_state_t.hpp"
+#include "drake/lcmt_iiwa_command.hpp"
+#include "drake/lcmt_iiwa_status.hpp"
 #include "iiwa_start.hpp"
 
 namespace {
@@ -75,5 +78,26 @@ int main(int argc, char** argv) {
   goal.sender_id = 1;
   goal.sequence = 1;
   write(dir + "/goal", 3, goal);
+  ::drake::lcmt_iiwa_status drake_status{};
+  drake_status.utime = 5000;
+  drake_status.num_joints = 7;
+  for (auto* joints : {&drake_status.joint_position_measured,
+                       &drake_status.joint_position_commanded, &drake_status.joint_position_ipo}) {
+    *joints = q;
+  }
+  for (auto* joints : {&drake_status.joint_velocity_estimated, &drake_status.joint_torque_measured,
+                       &drake_status.joint_torque_commanded, &drake_status.joint_torque_external}) {
+    joints->assign(7, 0.0);
+  }
+  write(dir + "/drake_status", 4, drake_status);
+  ::drake::lcmt_iiwa_command drake_command{};
+  drake_command.utime = 5000;
+  drake_command.num_joints = 7;
+  drake_command.joint_position = q;
+  write(dir + "/drake_command", 5, drake_command);
+  planner_state_t state{};
+  state.state = planner_state_t::RUNNING;
+  state.fault = "";
+  write(dir + "/planner_state", 6, state);
   return 0;
 }

@@ -1,5 +1,6 @@
 // Message validation of the nodes (src/nodes/common/message_checks.hpp) and bounded decoding:
 // every field a check covers is broken once, and the reason names it.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -8,6 +9,7 @@
 
 #include "common/bounded_decode.hpp"
 #include "common/message_checks.hpp"
+#include "dmpfield/planner_state_t.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -189,7 +191,8 @@ void goal_checks(void**) {
   expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kNonFinite, "position", 2);
 }
 
-std::vector<std::uint8_t> encode(const iiwa_command_t& msg) {
+template <class Message>
+std::vector<std::uint8_t> encode(const Message& msg) {
   std::vector<std::uint8_t> bytes(msg.getEncodedSize());
   assert_true(msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())) ==
               static_cast<int>(bytes.size()));
@@ -226,6 +229,87 @@ void bounded_decode_refuses_bad_counts(void**) {
   assert_false(dmpfield::nodes::decode_bounded(received, bytes.data(), 10, 8));
 }
 
+// The byte offset of the int32 length of the string field that holds "MARKER" in an encoded
+// message (lcm-gen writes the length, NUL included, then the characters and the NUL).
+int marker_length_offset(const std::vector<std::uint8_t>& bytes) {
+  const std::string marker = "MARKER";
+  const auto at = std::search(bytes.begin(), bytes.end(), marker.begin(), marker.end());
+  assert_true(at != bytes.end() && at - bytes.begin() >= 4);
+  return static_cast<int>(at - bytes.begin()) - 4;
+}
+
+void set_int32(std::vector<std::uint8_t>& bytes, int offset, std::int32_t value) {
+  const auto bits = static_cast<std::uint32_t>(value);
+  for (int i = 0; i < 4; ++i) bytes[offset + i] = static_cast<std::uint8_t>(bits >> (24 - 8 * i));
+}
+
+iiwa_status_t marked_status(int num_joints) {
+  iiwa_status_t status{};
+  status.num_joints = num_joints;
+  for (auto* joints : {&status.joint_position_measured, &status.joint_velocity_estimated,
+                       &status.joint_velocity_commanded, &status.joint_torque_measured}) {
+    joints->assign(num_joints, 0.0);
+  }
+  status.fault = "MARKER";
+  return status;
+}
+
+dmpfield::planner_state_t marked_state() {
+  dmpfield::planner_state_t state{};
+  state.fault = "MARKER";
+  state.num_links = 5;
+  state.link_clearance.assign(5, 0.0);
+  state.link_clearance[0] = 0.125;
+  return state;
+}
+
+// The offsets bounded_decode.hpp computes for the string fields and PLANNER_STATE's num_links
+// are where lcm-gen's encoder writes them.
+void string_offsets_match_the_encoding(void**) {
+  for (const int joints : {0, 2, 7}) {
+    assert_int_equal(marker_length_offset(encode(marked_status(joints))),
+                     dmpfield::nodes::iiwa_status_fault_offset(joints));
+  }
+  const std::vector<std::uint8_t> state = encode(marked_state());
+  assert_int_equal(marker_length_offset(state), dmpfield::nodes::kPlannerStateFaultOffset);
+  const int links_at = dmpfield::nodes::planner_state_num_links_offset(7);  // "MARKER" and NUL
+  assert_int_equal(dmpfield::nodes::read_int32(state.data(), links_at), 5);
+  dmpfield::planner_state_t received{};
+  assert_true(dmpfield::nodes::decode_planner_state(received, state.data(),
+                                                    static_cast<int>(state.size())));
+  assert_int_equal(received.num_links, 5);
+  ASSERT_NEAR(received.link_clearance[0], 0.125, 0.0);
+}
+
+// lcm-gen's decode of a string whose length is 0 throws std::length_error, one of INT32_MIN
+// reads 2 GiB past the message (tools/fuzz found it with IIWA_STATUS.fault): both
+// string-carrying types are refused as undecodable instead, and so is a PLANNER_STATE whose
+// num_links the datagram cannot hold.
+void string_lengths_of_zero_or_below_are_refused(void**) {
+  std::vector<std::uint8_t> status = encode(marked_status(7));
+  std::vector<std::uint8_t> state = encode(marked_state());
+  const int status_size = static_cast<int>(status.size());
+  const int state_size = static_cast<int>(state.size());
+  iiwa_status_t received{};
+  dmpfield::planner_state_t received_state{};
+  assert_true(dmpfield::nodes::receive_iiwa_status(status.data(), status_size, 7, received).ok());
+  assert_string_equal(received.fault.c_str(), "MARKER");
+  const int status_at = marker_length_offset(status);
+  const int state_at = marker_length_offset(state);
+  for (const std::int32_t length : {0, -1, -2147483647 - 1, 1 << 30}) {
+    set_int32(status, status_at, length);
+    expect_fault(dmpfield::nodes::receive_iiwa_status(status.data(), status_size, 7, received),
+                 MessageFault::kUndecodable, "iiwa_status_t", -1);
+    set_int32(state, state_at, length);
+    assert_false(dmpfield::nodes::decode_planner_state(received_state, state.data(), state_size));
+  }
+  state = encode(marked_state());
+  for (const std::int32_t links : {-1, 1 << 30, 2147483647}) {
+    set_int32(state, dmpfield::nodes::planner_state_num_links_offset(7), links);
+    assert_false(dmpfield::nodes::decode_planner_state(received_state, state.data(), state_size));
+  }
+}
+
 }  // namespace
 
 // clang-format off
@@ -241,5 +325,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacle_removal_ignores_payload),
     cmocka_unit_test(goal_checks),
     cmocka_unit_test(bounded_decode_accepts_valid),
-    cmocka_unit_test(bounded_decode_refuses_bad_counts))
+    cmocka_unit_test(bounded_decode_refuses_bad_counts),
+    cmocka_unit_test(string_offsets_match_the_encoding),
+    cmocka_unit_test(string_lengths_of_zero_or_below_are_refused))
 // clang-format on

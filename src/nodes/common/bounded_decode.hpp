@@ -1,12 +1,44 @@
-// Decoding of LCM messages laid out as `int64_t utime; int32_t num_*; <arrays of num_* entries>`
-// (iiwa_status_t, iiwa_command_t, obstacles_t). lcm-gen's decode() resizes the arrays to the
-// count before it checks the data length, so a negative count throws and a huge one allocates
-// without bound; decode_bounded() refuses such messages before decoding.
+// Decoding of received LCM messages without exceptions, out-of-bounds reads or unbounded
+// allocation. lcm-gen's C++ decode() trusts two kinds of length in the bytes:
+// - an array count (`int64_t utime; int32_t num_*; <arrays of num_* entries>`: iiwa_status_t,
+//   iiwa_command_t, obstacles_t): it resizes the arrays to the count before it checks the data
+//   length, so a negative count throws and a huge one allocates without bound; decode_bounded()
+//   refuses such messages before decoding;
+// - a string's length (iiwa_status_t.fault, planner_state_t.fault; int32, its NUL included): it
+//   checks only that the length is not above the bytes left and copies length - 1 characters, so
+//   a length of 0 throws std::length_error and one of INT32_MIN reads 2 GiB past the message
+//   (found by tools/fuzz, fuzz_messages; the input is kept in tests/fuzz/corpus/messages/).
+//   decode_iiwa_status() and decode_planner_state() check the string's length first.
+// Every node and tool decodes what it receives or reads from a log through these, and every
+// decode() call goes through decode_lcm(), which turns any exception into a refusal.
 #pragma once
 
 #include <cstdint>
+#include <exception>
+
+#include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/planner_state_t.hpp"
 
 namespace dmpfield::nodes {
+
+// msg.decode(data, 0, size) >= 0, false (msg left unspecified) instead of any exception decode()
+// throws.
+template <class Message>
+bool decode_lcm(Message& msg, const void* data, int size) noexcept {
+  try {
+    return msg.decode(data, 0, size) >= 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// The big-endian int32 at byte `offset` of data (the caller checked that 4 bytes are there).
+inline std::int32_t read_int32(const void* data, int offset) {
+  const auto* bytes = static_cast<const std::uint8_t*>(data) + offset;
+  return static_cast<std::int32_t>((std::uint32_t{bytes[0]} << 24) |
+                                   (std::uint32_t{bytes[1]} << 16) |
+                                   (std::uint32_t{bytes[2]} << 8) | std::uint32_t{bytes[3]});
+}
 
 // The int32 count at byte `offset` of an encoded message (big-endian), or -1 when the message is
 // too short for it, the count is negative, or the bytes after it cannot hold that many entries of
@@ -14,22 +46,61 @@ namespace dmpfield::nodes {
 inline std::int32_t bounded_count(const void* data, int size, int offset, int bytes_per_count) {
   constexpr int kCountBytes = 4;
   if (offset < 0 || size < offset + kCountBytes) return -1;
-  const auto* bytes = static_cast<const std::uint8_t*>(data) + offset;
-  const auto count =
-      static_cast<std::int32_t>((std::uint32_t{bytes[0]} << 24) | (std::uint32_t{bytes[1]} << 16) |
-                                (std::uint32_t{bytes[2]} << 8) | std::uint32_t{bytes[3]});
+  const std::int32_t count = read_int32(data, offset);
   if (count < 0 || count > (size - offset - kCountBytes) / bytes_per_count) return -1;
   return count;
 }
 
+// True when the string field whose int32 length stands at byte `offset` of the encoded message
+// has a length of at least 1 (its NUL) and fits in the bytes after it.
+inline bool string_fits(const void* data, int size, int offset) {
+  constexpr int kLengthBytes = 4;
+  if (offset < 0 || size < offset + kLengthBytes) return false;
+  const std::int32_t length = read_int32(data, offset);
+  return length >= 1 && length <= size - offset - kLengthBytes;
+}
+
 // data, size: the received bytes. bytes_per_count: the fewest encoded bytes each unit of the
 // count adds (8 per double array indexed by it). False (msg left unspecified) when the count is
-// negative, the data cannot hold that many entries, or decode() fails.
+// negative, the data cannot hold that many entries, or decode_lcm() fails.
 template <class Message>
 bool decode_bounded(Message& msg, const void* data, int size, int bytes_per_count) {
   constexpr int kCountOffset = 16;  // 8-byte type hash, then the 8-byte utime
   if (bounded_count(data, size, kCountOffset, bytes_per_count) < 0) return false;
-  return msg.decode(data, 0, size) >= 0;
+  return decode_lcm(msg, data, size);
+}
+
+// Byte offsets of the string fields in the encodings (8-byte type hash first; lcmtypes/*.lcm),
+// checked against lcm-gen's encoder by nodes_checks.string_offsets_match_the_encoding.
+// iiwa_status_t.fault: utime 8, num_joints 4, four double arrays of num_joints, command_utime 8,
+// watchdog_engaged 1, six int32 4, three doubles 8, contact_links 4.
+constexpr int kStatusBytesPerJoint = 4 * 8;
+inline int iiwa_status_fault_offset(int num_joints) {
+  return 8 + 8 + 4 + kStatusBytesPerJoint * num_joints + 8 + 1 + 6 * 4 + 3 * 8 + 4;
+}
+// planner_state_t.fault: utime 8, phase 8, time 8, state 1.
+constexpr int kPlannerStateFaultOffset = 8 + 8 + 8 + 8 + 1;
+// planner_state_t.num_links, after the fault string's 4 + length bytes: 23 doubles of the pose,
+// velocity and coupling arrays, three doubles, num_obstacles 4, five 8-byte fields,
+// arm_clearance 8, closest_link 1.
+inline int planner_state_num_links_offset(int fault_length) {
+  return kPlannerStateFaultOffset + 4 + fault_length + 23 * 8 + 3 * 8 + 4 + 5 * 8 + 8 + 1;
+}
+
+// An IIWA_STATUS: decode_bounded, and its fault string checked before decode().
+inline bool decode_iiwa_status(iiwa_status_t& msg, const void* data, int size) {
+  constexpr int kCountOffset = 16;
+  const std::int32_t joints = bounded_count(data, size, kCountOffset, kStatusBytesPerJoint);
+  return joints >= 0 && string_fits(data, size, iiwa_status_fault_offset(joints)) &&
+         decode_lcm(msg, data, size);
+}
+
+// A PLANNER_STATE: its fault string and its num_links count (one double each) checked before
+// decode().
+inline bool decode_planner_state(planner_state_t& msg, const void* data, int size) {
+  if (!string_fits(data, size, kPlannerStateFaultOffset)) return false;
+  const int links_at = planner_state_num_links_offset(read_int32(data, kPlannerStateFaultOffset));
+  return bounded_count(data, size, links_at, 8) >= 0 && decode_lcm(msg, data, size);
 }
 
 }  // namespace dmpfield::nodes

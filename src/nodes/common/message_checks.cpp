@@ -195,9 +195,7 @@ MessageCheck undecodable(const char* type) {
 }  // namespace
 
 MessageCheck receive_iiwa_status(const void* data, int size, int num_joints, iiwa_status_t& msg) {
-  if (!decode_bounded(msg, data, size, 4 * static_cast<int>(sizeof(double)))) {
-    return undecodable("iiwa_status_t");
-  }
+  if (!decode_iiwa_status(msg, data, size)) return undecodable("iiwa_status_t");
   return check_iiwa_status(msg, num_joints);
 }
 
@@ -215,7 +213,7 @@ MessageCheck receive_obstacles(const void* data, int size, obstacles_t& msg) {
 }
 
 MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& msg) {
-  if (msg.decode(data, 0, size) < 0) return undecodable("planner_goal_t");
+  if (!decode_lcm(msg, data, size)) return undecodable("planner_goal_t");
   return check_planner_goal(msg);
 }
 
@@ -264,7 +262,7 @@ MessageCheck receive_drake_iiwa_command(const void* data, int size, int num_join
   constexpr int kJointsOffset = 16;  // fingerprint, utime
   const std::int32_t joints = bounded_count(data, size, kJointsOffset, kDouble);
   if (joints < 0 || bounded_count(data, size, kJointsOffset + 4 + joints * kDouble, kDouble) < 0 ||
-      msg.decode(data, 0, size) < 0) {
+      !decode_lcm(msg, data, size)) {
     return undecodable("drake.lcmt_iiwa_command");
   }
   return check_drake_iiwa_command(msg, num_joints);

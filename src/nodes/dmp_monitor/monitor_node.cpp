@@ -5,6 +5,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "common/bounded_decode.hpp"
 #include "common/channels.hpp"
 #include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
@@ -133,7 +134,7 @@ class MonitorNode {
   }
 
   void on_planner_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (state_.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) < 0) {
+    if (!nodes::decode_planner_state(state_, buffer->data, static_cast<int>(buffer->data_size))) {
       reject(nodes::kPlannerStateChannel,
              [] { return std::string("not a decodable planner_state_t"); });
       return;
