@@ -15,7 +15,7 @@ using dmpfield::test::Run;
 using dmpfield::test::ScratchDir;
 
 const char* const kPrograms[] = {"dmp-bench",   "dmp-planner",   "iiwa-sim", "dmp-monitor",
-                                 "dmp-rollout", "obstacle-send", "iiwa-kin"};
+                                 "dmp-rollout", "obstacle-send", "iiwa-kin", "dmp-logger"};
 
 std::string bin(const std::string& program) {
   return dmpfield::test::environment("DMPFIELD_BIN") + "/" + program;

@@ -135,7 +135,7 @@ void lockstep_iiwa_6dof(void**) {
   assert_string_equal(run.summary.text("log").c_str(), log.c_str());
   assert_true(std::filesystem::file_size(log) > 100000);
   const std::string run_dir = run.summary.text("run_dir");
-  for (const char* name : {"dmp-monitor", "dmp-planner", "iiwa-sim", "lcm-logger"}) {
+  for (const char* name : {"dmp-monitor", "dmp-planner", "iiwa-sim", "dmp-logger"}) {
     assert_true(std::filesystem::exists(run_dir + "/" + name + ".log"));
   }
   const std::string sim_log = dmpfield::test::read_text(run_dir + "/iiwa-sim.log");

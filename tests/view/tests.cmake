@@ -7,7 +7,7 @@ if(NOT TARGET dmp-replay OR NOT TARGET dmpfield_lcmtypes_python)
 endif()
 set(view_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
-foreach(case replay logplayer html contacts keyed)
+foreach(case replay logplayer html contacts keyed logger)
   add_test(NAME view.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/view_test.sh ${case})
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT 300 ENVIRONMENT "${view_environment}")

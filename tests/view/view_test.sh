@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Tests of log playback and replay on a recorded lockstep run of config/iiwa_6dof_obstacle.yaml
 # (tools/launch --isolated --lockstep --log), one case per ctest test:
-#   view_test.sh replay|logplayer|html
+#   view_test.sh replay|logplayer|html|contacts|keyed|logger
 #   replay:    tools/replay --check replays the log with no difference (up to a loss of the logger,
 #              if it had one); the same log with one
 #              recorded command changed fails, naming that command; a log of another configuration
@@ -13,6 +13,8 @@
 #   contacts:  the same run with the field and the whole-arm avoidance off (lambda 0,
 #              arm_avoidance.enabled false) runs the arm into the sphere: the viewer
 #              draws exactly the links IIWA_STATUS.contact_links names in red, the others orange;
+#   logger:    dmp-logger records a 10 kHz stream of 10 000 messages completely and in order, and
+#              refuses a file it cannot create (exit 2);
 #   keyed:     a run with a key (tools/launch --key): every status and command in the log is
 #              signed (nonzero mac), tools/replay --check replays it with no difference (it does
 #              not check macs), and lcm-logplayer playing it to a monitor with the key is refused
@@ -258,4 +260,53 @@ PY
   echo "ok: played back to a keyed monitor: $rejected messages refused, $(grep -m1 'ignored' "$work/monitor.err")"
 }
 
-"case_${1:?expected a case: replay, logplayer, html, contacts or keyed}"
+case_logger() {
+  # A bus of its own (tools/netns-run): 10 000 messages of a status's size at 10 kHz (a lockstep
+  # run sends about 12 000 messages/s, most of them smaller), each carrying its index. dmp-logger
+  # must record every one, in order; lcm-logger's 30-message queue is what lost them before.
+  if [ -z "${DMPFIELD_VIEW_NETNS:-}" ]; then
+    rm -rf "$work"  # exec drops the EXIT trap; the namespaced run makes its own folder
+    DMPFIELD_VIEW_NETNS=1 exec "$root/tools/netns-run" bash "${BASH_SOURCE[0]}" logger
+  fi
+  local code=0
+  "$DMPFIELD_BIN/dmp-logger" --log "$work/missing/x.lcmlog" 2>"$work/bad.err" || code=$?
+  [ "$code" -eq 2 ] || fail "dmp-logger with an uncreatable file exited $code, expected 2"
+  grep -q "cannot create it" "$work/bad.err" || fail "no reason for the uncreatable file"
+  "$DMPFIELD_BIN/dmp-logger" --log "$work/burst.lcmlog" >"$work/logger.out" 2>&1 &
+  local pid=$! waited=0
+  until [ -s "$work/logger.out" ]; do
+    [ "$waited" -lt 100 ] || fail "dmp-logger printed nothing in 5 s"
+    sleep 0.05
+    waited=$((waited + 1))
+  done
+  "$python" - <<'PY'
+import struct, time
+import lcm
+bus = lcm.LCM()
+padding = bytes(362)
+start = time.monotonic()
+for i in range(10000):
+    while time.monotonic() < start + i * 1e-4:
+        pass
+    bus.publish("LOGGER_TEST", struct.pack(">i", i) + padding)
+print("sent 10000 messages in %.3f s" % (time.monotonic() - start))
+PY
+  sleep 0.5
+  kill -TERM "$pid"
+  code=0
+  wait "$pid" || code=$?
+  cat "$work/logger.out"
+  [ "$code" -eq 0 ] || fail "dmp-logger exited $code after SIGTERM"
+  grep -q "dmp-logger: 10000 events" "$work/logger.out" || fail "dmp-logger did not count 10000"
+  "$python" - "$work/burst.lcmlog" <<'PY' || fail "the log lacks messages"
+import struct, sys
+import lcm
+indices = [struct.unpack(">i", event.data[:4])[0] for event in lcm.EventLog(sys.argv[1], "r")
+           if event.channel == "LOGGER_TEST"]
+print("logged %d of 10000, in order: %s" % (len(indices), indices == list(range(10000))))
+sys.exit(0 if indices == list(range(10000)) else 1)
+PY
+  echo "ok: dmp-logger recorded 10000 of 10000 messages sent at 10 kHz, in order"
+}
+
+"case_${1:?expected a case: replay, logplayer, html, contacts, keyed or logger}"
