@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     }
     check = command_line.has("--check");
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "dmp-replay: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-replay", e.what(), kUsage).c_str());
     return 2;
   }
   PlannerConfig config;

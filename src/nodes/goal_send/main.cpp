@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     url = nodes::lcm_url(command_line);
     key = nodes::key_option(command_line);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "goal-send: %s\n", e.what());
+    std::fprintf(stderr, "%s\n", nodes::usage_error_line("goal-send", e.what(), kUsage).c_str());
     return 2;
   }
   lcm::LCM lcm(url);
