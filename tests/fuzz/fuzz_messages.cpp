@@ -2,7 +2,7 @@
 // The first input byte picks the message type (modulo 7: IIWA_STATUS, IIWA_COMMAND, OBSTACLES,
 // PLANNER_GOAL, Drake's lcmt_iiwa_status and lcmt_iiwa_command of --protocol drake, and
 // PLANNER_STATE, which dmp-monitor reads), the rest are the received bytes. Each goes through the
-// same receive_* check (or decode_planner_state) the nodes use; the first four then through
+// same receive_* check (or decode_message) the nodes use; the first four then through
 // PlannerNode's handler (a planner on memq://, so a message that passes the checks is also
 // applied and ticked on). Properties: no crash, no sanitizer report, no exception; a message that
 // passes its check holds only finite numbers where required; the tick after any accepted input
@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -46,6 +47,12 @@ Harness& harness() {
 [[noreturn]] void property_failed(const char* what) {
   std::fprintf(stderr, "fuzz_messages: property failed: %s\n", what);
   std::abort();
+}
+
+void require_finite(const std::vector<double>& values, const char* what) {
+  for (double v : values) {
+    if (!std::isfinite(v)) property_failed(what);
+  }
 }
 
 void check_command(const Harness& h) {
@@ -83,9 +90,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 0: {
       iiwa_status_t status;
       if (nodes::receive_iiwa_status(bytes, n, 7, status).ok()) {
-        for (double q : status.joint_position_measured) {
-          if (!std::isfinite(q)) property_failed("accepted status with a non-finite position");
-        }
+        require_finite(status.joint_position_measured,
+                       "accepted status with a non-finite position");
       }
       h.node.handle_status(bytes, n, 0.0);
       if (h.node.status_pending()) {
@@ -97,9 +103,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 1: {
       iiwa_command_t command;
       if (nodes::receive_iiwa_command(bytes, n, 7, command).ok()) {
-        for (double v : command.joint_velocity) {
-          if (!std::isfinite(v)) property_failed("accepted command with a non-finite velocity");
-        }
+        require_finite(command.joint_velocity, "accepted command with a non-finite velocity");
       }
       break;
     }
@@ -114,26 +118,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 4: {
       ::drake::lcmt_iiwa_status status;
       if (nodes::receive_drake_iiwa_status(bytes, n, 7, status).ok()) {
-        for (double q : status.joint_position_measured) {
-          if (!std::isfinite(q))
-            property_failed("accepted Drake status with a non-finite position");
-        }
+        require_finite(status.joint_position_measured,
+                       "accepted Drake status with a non-finite position");
       }
       break;
     }
     case 5: {
       ::drake::lcmt_iiwa_command command;
       if (nodes::receive_drake_iiwa_command(bytes, n, 7, command).ok()) {
-        for (double q : command.joint_position) {
-          if (!std::isfinite(q))
-            property_failed("accepted Drake command with a non-finite position");
-        }
+        require_finite(command.joint_position, "accepted Drake command with a non-finite position");
       }
       break;
     }
     case 6: {
       planner_state_t state;
-      nodes::decode_planner_state(state, bytes, n);
+      nodes::decode_message(state, bytes, n);
       break;
     }
   }

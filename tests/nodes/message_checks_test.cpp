@@ -275,8 +275,8 @@ void string_offsets_match_the_encoding(void**) {
   const int links_at = dmpfield::nodes::planner_state_num_links_offset(7);  // "MARKER" and NUL
   assert_int_equal(dmpfield::nodes::read_int32(state.data(), links_at), 5);
   dmpfield::planner_state_t received{};
-  assert_true(dmpfield::nodes::decode_planner_state(received, state.data(),
-                                                    static_cast<int>(state.size())));
+  assert_true(
+      dmpfield::nodes::decode_message(received, state.data(), static_cast<int>(state.size())));
   assert_int_equal(received.num_links, 5);
   ASSERT_NEAR(received.link_clearance[0], 0.125, 0.0);
 }
@@ -301,12 +301,12 @@ void string_lengths_of_zero_or_below_are_refused(void**) {
     expect_fault(dmpfield::nodes::receive_iiwa_status(status.data(), status_size, 7, received),
                  MessageFault::kUndecodable, "iiwa_status_t", -1);
     set_int32(state, state_at, length);
-    assert_false(dmpfield::nodes::decode_planner_state(received_state, state.data(), state_size));
+    assert_false(dmpfield::nodes::decode_message(received_state, state.data(), state_size));
   }
   state = encode(marked_state());
   for (const std::int32_t links : {-1, 1 << 30, 2147483647}) {
     set_int32(state, dmpfield::nodes::planner_state_num_links_offset(7), links);
-    assert_false(dmpfield::nodes::decode_planner_state(received_state, state.data(), state_size));
+    assert_false(dmpfield::nodes::decode_message(received_state, state.data(), state_size));
   }
 }
 

@@ -8,16 +8,23 @@
 //   checks only that the length is not above the bytes left and copies length - 1 characters, so
 //   a length of 0 throws std::length_error and one of INT32_MIN reads 2 GiB past the message
 //   (found by tools/fuzz, fuzz_messages; the input is kept in tests/fuzz/corpus/messages/).
-//   decode_iiwa_status() and decode_planner_state() check the string's length first.
-// Every node and tool decodes what it receives or reads from a log through these, and every
-// decode() call goes through decode_lcm(), which turns any exception into a refusal.
+//   decode_message() of those two types checks the string's length first.
+// Every node and tools/replay decode what they receive or read from a log with decode_message()
+// (one per type, below), and every decode() call goes through decode_lcm(), which turns any
+// exception into a refusal.
 #pragma once
 
 #include <cstdint>
 #include <exception>
 
+#include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
+#include "dmpfield/obstacle_t.hpp"
+#include "dmpfield/obstacles_t.hpp"
+#include "dmpfield/planner_goal_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
+#include "drake/lcmt_iiwa_command.hpp"
+#include "drake/lcmt_iiwa_status.hpp"
 
 namespace dmpfield::nodes {
 
@@ -63,9 +70,10 @@ inline bool string_fits(const void* data, int size, int offset) {
 // data, size: the received bytes. bytes_per_count: the fewest encoded bytes each unit of the
 // count adds (8 per double array indexed by it). False (msg left unspecified) when the count is
 // negative, the data cannot hold that many entries, or decode_lcm() fails.
+constexpr int kCountOffset = 16;  // of the first count: the 8-byte type hash, the 8-byte utime
+
 template <class Message>
 bool decode_bounded(Message& msg, const void* data, int size, int bytes_per_count) {
-  constexpr int kCountOffset = 16;  // 8-byte type hash, then the 8-byte utime
   if (bounded_count(data, size, kCountOffset, bytes_per_count) < 0) return false;
   return decode_lcm(msg, data, size);
 }
@@ -87,20 +95,52 @@ inline int planner_state_num_links_offset(int fault_length) {
   return kPlannerStateFaultOffset + 4 + fault_length + 23 * 8 + 3 * 8 + 4 + 5 * 8 + 8 + 1;
 }
 
-// An IIWA_STATUS: decode_bounded, and its fault string checked before decode().
-inline bool decode_iiwa_status(iiwa_status_t& msg, const void* data, int size) {
-  constexpr int kCountOffset = 16;
+// decode_message: one per received type, what every node and tools/replay decode with. False
+// (msg left unspecified) for bytes that are not a message of that type or whose counts or
+// string lengths the bytes cannot hold.
+constexpr int kDoubleBytes = 8;
+
+// IIWA_STATUS: decode_bounded, and its fault string checked before decode().
+inline bool decode_message(iiwa_status_t& msg, const void* data, int size) {
   const std::int32_t joints = bounded_count(data, size, kCountOffset, kStatusBytesPerJoint);
   return joints >= 0 && string_fits(data, size, iiwa_status_fault_offset(joints)) &&
          decode_lcm(msg, data, size);
 }
 
-// A PLANNER_STATE: its fault string and its num_links count (one double each) checked before
-// decode().
-inline bool decode_planner_state(planner_state_t& msg, const void* data, int size) {
+// IIWA_COMMAND: one double array of num_joints.
+inline bool decode_message(iiwa_command_t& msg, const void* data, int size) {
+  return decode_bounded(msg, data, size, kDoubleBytes);
+}
+
+// OBSTACLES, PLANNER_OBSTACLES: num_obstacles entries of a fixed size.
+inline bool decode_message(obstacles_t& msg, const void* data, int size) {
+  static const int entry_bytes = obstacle_t{}._getEncodedSizeNoHash();
+  return decode_bounded(msg, data, size, entry_bytes);
+}
+
+// PLANNER_GOAL: fixed size.
+inline bool decode_message(planner_goal_t& msg, const void* data, int size) {
+  return decode_lcm(msg, data, size);
+}
+
+// PLANNER_STATE: its fault string and its num_links count (one double each) checked first.
+inline bool decode_message(planner_state_t& msg, const void* data, int size) {
   if (!string_fits(data, size, kPlannerStateFaultOffset)) return false;
   const int links_at = planner_state_num_links_offset(read_int32(data, kPlannerStateFaultOffset));
-  return bounded_count(data, size, links_at, 8) >= 0 && decode_lcm(msg, data, size);
+  return bounded_count(data, size, links_at, kDoubleBytes) >= 0 && decode_lcm(msg, data, size);
+}
+
+// Drake's status (--protocol drake): seven double arrays of num_joints.
+inline bool decode_message(::drake::lcmt_iiwa_status& msg, const void* data, int size) {
+  return decode_bounded(msg, data, size, 7 * kDoubleBytes);
+}
+
+// Drake's command: num_joints positions, then num_torques torques.
+inline bool decode_message(::drake::lcmt_iiwa_command& msg, const void* data, int size) {
+  const std::int32_t joints = bounded_count(data, size, kCountOffset, kDoubleBytes);
+  return joints >= 0 &&
+         bounded_count(data, size, kCountOffset + 4 + joints * kDoubleBytes, kDoubleBytes) >= 0 &&
+         decode_lcm(msg, data, size);
 }
 
 }  // namespace dmpfield::nodes

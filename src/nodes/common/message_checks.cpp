@@ -195,25 +195,22 @@ MessageCheck undecodable(const char* type) {
 }  // namespace
 
 MessageCheck receive_iiwa_status(const void* data, int size, int num_joints, iiwa_status_t& msg) {
-  if (!decode_iiwa_status(msg, data, size)) return undecodable("iiwa_status_t");
+  if (!decode_message(msg, data, size)) return undecodable("iiwa_status_t");
   return check_iiwa_status(msg, num_joints);
 }
 
 MessageCheck receive_iiwa_command(const void* data, int size, int num_joints, iiwa_command_t& msg) {
-  if (!decode_bounded(msg, data, size, static_cast<int>(sizeof(double)))) {
-    return undecodable("iiwa_command_t");
-  }
+  if (!decode_message(msg, data, size)) return undecodable("iiwa_command_t");
   return check_iiwa_command(msg, num_joints);
 }
 
 MessageCheck receive_obstacles(const void* data, int size, obstacles_t& msg) {
-  static const int entry_bytes = obstacle_t{}._getEncodedSizeNoHash();
-  if (!decode_bounded(msg, data, size, entry_bytes)) return undecodable("obstacles_t");
+  if (!decode_message(msg, data, size)) return undecodable("obstacles_t");
   return check_obstacles(msg);
 }
 
 MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& msg) {
-  if (!decode_lcm(msg, data, size)) return undecodable("planner_goal_t");
+  if (!decode_message(msg, data, size)) return undecodable("planner_goal_t");
   return check_planner_goal(msg);
 }
 
@@ -250,21 +247,13 @@ MessageCheck check_drake_iiwa_command(const ::drake::lcmt_iiwa_command& msg, int
 
 MessageCheck receive_drake_iiwa_status(const void* data, int size, int num_joints,
                                        ::drake::lcmt_iiwa_status& msg) {
-  if (!decode_bounded(msg, data, size, 7 * static_cast<int>(sizeof(double)))) {
-    return undecodable("drake.lcmt_iiwa_status");
-  }
+  if (!decode_message(msg, data, size)) return undecodable("drake.lcmt_iiwa_status");
   return check_drake_iiwa_status(msg, num_joints);
 }
 
 MessageCheck receive_drake_iiwa_command(const void* data, int size, int num_joints,
                                         ::drake::lcmt_iiwa_command& msg) {
-  constexpr int kDouble = static_cast<int>(sizeof(double));
-  constexpr int kJointsOffset = 16;  // fingerprint, utime
-  const std::int32_t joints = bounded_count(data, size, kJointsOffset, kDouble);
-  if (joints < 0 || bounded_count(data, size, kJointsOffset + 4 + joints * kDouble, kDouble) < 0 ||
-      !decode_lcm(msg, data, size)) {
-    return undecodable("drake.lcmt_iiwa_command");
-  }
+  if (!decode_message(msg, data, size)) return undecodable("drake.lcmt_iiwa_command");
   return check_drake_iiwa_command(msg, num_joints);
 }
 

@@ -63,7 +63,8 @@ MessageCheck check_obstacles(const obstacles_t& msg);
 // beta, eta, influence) not +inf. REMOVE and REMOVE_ALL entries need only a valid action.
 MessageCheck check_obstacle(const obstacle_t& obstacle);
 
-// A received message: decoded with decode_bounded (no unbounded allocation for a corrupt count)
+// A received message: decoded with decode_message (bounded_decode.hpp: no exception, overread or
+// unbounded allocation for a corrupt count or string length)
 // and checked with the check_* function of its type; kUndecodable when the bytes are not a
 // message of that type. msg is left unspecified unless the result is ok.
 MessageCheck receive_iiwa_status(const void* data, int size, int num_joints, iiwa_status_t& msg);

@@ -134,7 +134,7 @@ class MonitorNode {
   }
 
   void on_planner_state(const lcm::ReceiveBuffer* buffer, const std::string&) {
-    if (!nodes::decode_planner_state(state_, buffer->data, static_cast<int>(buffer->data_size))) {
+    if (!nodes::decode_message(state_, buffer->data, static_cast<int>(buffer->data_size))) {
       reject(nodes::kPlannerStateChannel,
              [] { return std::string("not a decodable planner_state_t"); });
       return;

@@ -43,18 +43,9 @@ class Log {
 
 // A logged message decoded as a node decodes a received one (common/bounded_decode.hpp): a
 // corrupt log is read as messages that do not decode, never as a crash.
-bool decode(const lcm::LogEvent& event, iiwa_status_t& message) {
-  return nodes::decode_iiwa_status(message, event.data, event.datalen);
-}
-bool decode(const lcm::LogEvent& event, planner_state_t& message) {
-  return nodes::decode_planner_state(message, event.data, event.datalen);
-}
-bool decode(const lcm::LogEvent& event, iiwa_command_t& message) {
-  return nodes::decode_bounded(message, event.data, event.datalen, 8);
-}
-bool decode(const lcm::LogEvent& event, obstacles_t& message) {
-  static const int entry_bytes = obstacle_t{}._getEncodedSizeNoHash();
-  return nodes::decode_bounded(message, event.data, event.datalen, entry_bytes);
+template <class Message>
+bool decode(const lcm::LogEvent& event, Message& message) {
+  return nodes::decode_message(message, event.data, event.datalen);
 }
 
 // "" when the configured obstacles (negative ids) of a PLANNER_OBSTACLES message are those of
