@@ -83,9 +83,10 @@ class LcmTestBus {
     lcm_.subscribe("PLANNER_STATE", &LcmTestBus::on_state, this);
   }
 
-  // Handles messages until done() holds (true) or timeout_s of wall time passed (false).
+  // Handles messages until done() holds (true) or timeout_s of wall time (times time_scale())
+  // passed (false).
   bool wait_until(const std::function<bool()>& done, double timeout_s) {
-    const double deadline = wall_seconds() + timeout_s;
+    const double deadline = wall_seconds() + scaled(timeout_s);
     while (!done()) {
       if (wall_seconds() > deadline) return false;
       lcm_.handleTimeout(10);
@@ -118,7 +119,7 @@ class LcmTestBus {
         timeout_s);
     if (!running) {
       std::fprintf(stderr, "the planner was not running at DMP time %g s within %g s\n", dmp_time,
-                   timeout_s);
+                   scaled(timeout_s));
       fail();
     }
   }

@@ -30,6 +30,29 @@ inline std::string repo_root() {
   return root;
 }
 
+// The factor every test timeout and wait on the wall clock is multiplied by:
+// $DMPFIELD_TEST_TIME_SCALE (a number in [1, 100]), 1 when it is not set. tools/test sets it for
+// the sanitizer stages, so that a slow or loaded machine gets more time, never a weaker assertion.
+// A value that is not such a number fails the test (naming the variable, the value and what was
+// expected).
+inline double time_scale() {
+  static const double scale = [] {
+    const char* text = std::getenv("DMPFIELD_TEST_TIME_SCALE");
+    if (text == nullptr || *text == '\0') return 1.0;
+    char* end = nullptr;
+    const double value = std::strtod(text, &end);
+    if (*end != '\0' || !(value >= 1.0 && value <= 100.0)) {
+      std::fprintf(stderr, "DMPFIELD_TEST_TIME_SCALE = %s: expected a number in [1, 100]\n", text);
+      std::exit(2);
+    }
+    return value;
+  }();
+  return scale;
+}
+
+// timeout_s (a wall-clock timeout or wait of a test) times time_scale().
+inline double scaled(double timeout_s) { return timeout_s * time_scale(); }
+
 // A path in the repository: repo_root()/relative.
 inline std::string repo_path(const std::string& relative) { return repo_root() + "/" + relative; }
 
@@ -75,9 +98,26 @@ void expect_throw(F&& f, const std::vector<std::string>& parts) {
 // case, one a line. A case name: runs that case only. Anything else, and a name that is not one of
 // the cases (e.g. a case registered with ctest but taken out of the binary), fails with exit code
 // 1 and a message on stderr: a test that ran nothing never passes.
+// What to print when a case failed (cmocka's fail() jumps out of the test, so the reports run in
+// run() after the group returned): e.g. the integration tests' run folders and the last lines of
+// each process's log. Register with on_failure().push_back(...).
+inline std::vector<void (*)()>& on_failure() {
+  static std::vector<void (*)()> reports;
+  return reports;
+}
+
+inline int report_failure(int result) {
+  if (result != 0) {
+    for (void (*report)() : on_failure()) report();
+  }
+  return result;
+}
+
 inline int run(const CMUnitTest* tests, std::size_t count, const char* group, int argc,
                char** argv) {
-  if (argc == 1) return _cmocka_run_group_tests(group, tests, count, nullptr, nullptr);
+  if (argc == 1) {
+    return report_failure(_cmocka_run_group_tests(group, tests, count, nullptr, nullptr));
+  }
   const std::string name = argv[1];
   if (argc == 2 && name == "--list") {
     for (std::size_t i = 0; i < count; ++i) std::printf("%s\n", tests[i].name);
@@ -85,7 +125,7 @@ inline int run(const CMUnitTest* tests, std::size_t count, const char* group, in
   }
   for (std::size_t i = 0; argc == 2 && i < count; ++i) {
     if (name == tests[i].name)
-      return _cmocka_run_group_tests(group, &tests[i], 1, nullptr, nullptr);
+      return report_failure(_cmocka_run_group_tests(group, &tests[i], 1, nullptr, nullptr));
   }
   std::string names;
   for (std::size_t i = 0; i < count; ++i) names += std::string(i == 0 ? "" : ", ") + tests[i].name;

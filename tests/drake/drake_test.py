@@ -33,6 +33,9 @@ except ImportError as error:
     print(f"drake_test: skipped: {error} (tools/setup installs tools/requirements.txt)")
     sys.exit(77)
 
+# Every timeout times $DMPFIELD_TEST_TIME_SCALE (tests/test_support.hpp, time_scale).
+TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
+
 ROOT = os.environ["DMPFIELD_ROOT"]
 BIN = os.environ.get("DMPFIELD_BIN", "")
 BUILD = os.environ.get("DMPFIELD_BUILD", "")
@@ -123,10 +126,10 @@ class Client:
 
     def next_status(self, timeout=10.0):
         before = self.statuses
-        deadline = time.monotonic() + timeout
+        deadline = time.monotonic() + timeout * TIME_SCALE
         while self.statuses == before:
             if time.monotonic() > deadline:
-                raise Failure(f"no status within {timeout} s")
+                raise Failure(f"no status within {timeout * TIME_SCALE} s")
             self.lc.handle_timeout(10)
         return self.status
 
@@ -248,7 +251,7 @@ def run_against(command, shared_only):
             drive(client, shared_only)
         finally:
             process.terminate()
-            code = process.wait(timeout=20)
+            code = process.wait(timeout=20 * TIME_SCALE)
             out.seek(0)
             err.seek(0)
             stdout, stderr = out.read(), err.read()

@@ -74,7 +74,7 @@ class Recorder {
   }
 
   bool wait_until(const std::function<bool()>& done, double timeout_s) {
-    const double deadline = dmpfield::test::wall_seconds() + timeout_s;
+    const double deadline = dmpfield::test::wall_seconds() + dmpfield::test::scaled(timeout_s);
     while (!done()) {
       if (dmpfield::test::wall_seconds() > deadline) return false;
       lcm_.handleTimeout(10);
@@ -85,6 +85,9 @@ class Recorder {
   bool wait_end(double timeout_s) {
     return wait_until([this] { return record_.ended; }, timeout_s);
   }
+
+  // The latest PLANNER_STATE (as record().last_state, without computing the record).
+  const planner_state_t& last_state() const { return record_.last_state; }
 
   // The record, with the tracking error computed.
   Record record() const {

@@ -16,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -81,8 +82,14 @@ inline void stop_leftover_children() {
 
 inline const bool g_stop_leftover_children_at_exit = std::atexit(stop_leftover_children) == 0;
 
-// The test process's temporary folder (created on first use, removed at exit); launch's run
-// folders go under it too ($DMPFIELD_RUN_DIR is set per run).
+// Set when a case failed: the temporary folder is then kept for a look at the run folders.
+inline bool& keep_temp_dir() {
+  static bool keep = false;
+  return keep;
+}
+
+// The test process's temporary folder (created on first use, removed at exit unless a case
+// failed); launch's run folders go under it too ($DMPFIELD_RUN_DIR is set per run).
 inline const std::string& temp_dir() {
   static std::string dir;
   if (dir.empty()) {
@@ -91,7 +98,11 @@ inline const std::string& temp_dir() {
     dir = pattern;
     std::atexit([] {
       stop_leftover_children();
-      std::filesystem::remove_all(dir);
+      if (keep_temp_dir()) {
+        std::fprintf(stderr, "kept the test's folder %s\n", dir.c_str());
+      } else {
+        std::filesystem::remove_all(dir);
+      }
     });
   }
   return dir;
@@ -191,6 +202,44 @@ inline std::string& last_run_dir() {
   return dir;
 }
 
+// The last `count` lines of text.
+inline std::string last_lines(const std::string& text, int count) {
+  std::size_t start = text.size();
+  for (int lines = 0; start > 0; --start) {
+    if (text[start - 1] == '\n' && start != text.size() && ++lines == count) break;
+  }
+  std::string tail = text.substr(start);
+  if (!tail.empty() && tail.back() != '\n') tail += '\n';
+  return tail;
+}
+
+// Every run folder of start_launch, in start order.
+inline std::vector<std::string>& run_dirs() {
+  static std::vector<std::string> dirs;
+  return dirs;
+}
+
+// After a failed case (test::on_failure): each run folder of the test and the last 20 lines of
+// each process's log in it (<name>.log), so that the failure names its cause; the folder is kept.
+inline void print_run_logs() {
+  keep_temp_dir() = true;
+  for (const std::string& dir : run_dirs()) {
+    std::fprintf(stderr, "=== run folder %s\n", dir.c_str());
+    std::vector<std::filesystem::path> logs;
+    std::error_code error;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, error)) {
+      if (entry.path().extension() == ".log") logs.push_back(entry.path());
+    }
+    std::sort(logs.begin(), logs.end());
+    for (const auto& log : logs) {
+      std::fprintf(stderr, "--- last lines of %s:\n%s", log.string().c_str(),
+                   last_lines(read_text(log.string()), 20).c_str());
+    }
+  }
+}
+
+inline const bool g_print_run_logs_on_failure = (on_failure().push_back(print_run_logs), true);
+
 // A predicate for LcmTestBus::wait_until: true once the file at path holds `text`; reads it at
 // most every 50 ms (wait_until asks after every message).
 inline std::function<bool()> file_contains(const std::string& path, const std::string& text) {
@@ -201,13 +250,56 @@ inline std::function<bool()> file_contains(const std::string& path, const std::s
   };
 }
 
-// Starts tools/launch CONFIG args... with a run folder under temp_dir().
+// Whether args hold arg (followed by value, when value is not empty).
+inline bool has_arg(const std::vector<std::string>& args, const std::string& arg,
+                    const std::string& value = "") {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == arg && (value.empty() || (i + 1 < args.size() && args[i + 1] == value)))
+      return true;
+  }
+  return false;
+}
+
+// config/sim.yaml with the URDF by absolute path and its lockstep_timeout (1 s of wall time)
+// times time_scale(), written to temp_dir() once: under load a lockstep wait that times out makes
+// the simulator step on without the planner's command, and the run no longer repeats exactly.
+inline const std::string& scaled_sim_config() {
+  static const std::string path = [] {
+    std::string text = read_text(repo_path("config/sim.yaml"));
+    const std::string urdf = "urdf: robots/iiwa14.urdf";
+    const std::string wait = "lockstep_timeout: 1.0";
+    if (text.find(urdf) == std::string::npos || text.find(wait) == std::string::npos) {
+      std::fprintf(stderr, "config/sim.yaml: expected the lines '%s' and '%s'\n", urdf.c_str(),
+                   wait.c_str());
+      fail();
+    }
+    text.replace(text.find(urdf), urdf.size(), "urdf: " + repo_path("config/robots/iiwa14.urdf"));
+    text.replace(text.find(wait), wait.size(), "lockstep_timeout: " + std::to_string(scaled(1.0)));
+    return write_temp("sim_scaled.yaml", text);
+  }();
+  return path;
+}
+
+// Starts tools/launch CONFIG args... with a run folder under temp_dir(). With a time_scale()
+// above 1 the run's timeouts on the wall clock scale too, unless args set them: launch's
+// --timeout (60 s with --lockstep, else 120 s) and the ODE simulator's lockstep_timeout
+// (scaled_sim_config()).
 inline Script start_launch(const std::string& config, const std::vector<std::string>& args) {
   static int runs = 0;
   last_run_dir() = temp_dir() + "/run_" + std::to_string(++runs);
+  run_dirs().push_back(last_run_dir());
   setenv("DMPFIELD_RUN_DIR", last_run_dir().c_str(), 1);
   std::vector<std::string> all = {config};
   all.insert(all.end(), args.begin(), args.end());
+  if (time_scale() > 1.0) {
+    if (!has_arg(args, "--timeout")) {
+      all.insert(all.end(),
+                 {"--timeout", std::to_string(scaled(has_arg(args, "--lockstep") ? 60.0 : 120.0))});
+    }
+    if (!has_arg(args, "--sim-config") && !has_arg(args, "--sim", "drake")) {
+      all.insert(all.end(), {"--sim-config", scaled_sim_config()});
+    }
+  }
   return Script(repo_path("tools/launch"), all);
 }
 

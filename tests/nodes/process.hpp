@@ -28,9 +28,9 @@ inline double wall_seconds() {
 }
 
 // Polls the child pid every pause_ns until it exits: its exit code (-1 after a signal), or nullopt
-// when it still runs after timeout_s.
+// when it still runs after timeout_s (times time_scale()).
 inline std::optional<int> wait_exit(pid_t pid, double timeout_s, long pause_ns) {
-  const double deadline = wall_seconds() + timeout_s;
+  const double deadline = wall_seconds() + scaled(timeout_s);
   int status = 0;
   while (waitpid(pid, &status, WNOHANG) == 0) {
     if (wall_seconds() > deadline) return std::nullopt;
@@ -90,13 +90,13 @@ class ChildProcess {
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
-  // Waits up to timeout_s for the exit; returns the exit code, -1 after a signal or a timeout
-  // (the child is then killed).
+  // Waits up to timeout_s (times time_scale()) for the exit; returns the exit code, -1 after a
+  // signal or a timeout (the child is then killed).
   int wait(double timeout_s) {
     const std::optional<int> code = wait_exit(pid_, timeout_s, 2000000);
     if (!code) {
       std::fprintf(stderr, "child %d did not exit within %g s\n", static_cast<int>(pid_),
-                   timeout_s);
+                   scaled(timeout_s));
       kill(pid_, SIGKILL);  // as documented: so that read_stderr() sees the pipe's end
       waitpid(pid_, nullptr, 0);
       pid_ = -1;
@@ -106,9 +106,10 @@ class ChildProcess {
     return *code;
   }
 
-  // Waits up to timeout_s until the child catches signal (its /proc status lists it in SigCgt).
+  // Waits up to timeout_s (times time_scale()) until the child catches signal (its /proc status
+  // lists it in SigCgt).
   bool catches(int signal, double timeout_s) {
-    const double deadline = wall_seconds() + timeout_s;
+    const double deadline = wall_seconds() + scaled(timeout_s);
     const std::string path = "/proc/" + std::to_string(pid_) + "/status";
     while (wall_seconds() < deadline) {
       std::FILE* file = std::fopen(path.c_str(), "r");

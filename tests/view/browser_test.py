@@ -43,6 +43,9 @@ CHROMIUM_ARGS = [
 CONFIG = ROOT / "config/iiwa_6dof_obstacle.yaml"
 VIEWPORT = {"width": 1000, "height": 700}
 
+# Every timeout times $DMPFIELD_TEST_TIME_SCALE (tests/test_support.hpp, time_scale).
+TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
+
 
 def skip(reason: str) -> None:
     print(f"browser_test: skipped: {reason}")
@@ -100,7 +103,7 @@ def record(work: Path) -> Path:
 
 def wait_for_url(process, what: str) -> str:
     """The URL a tools/view (or tools/launch --view) prints on its stdout."""
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 60 * TIME_SCALE
     while time.monotonic() < deadline:
         line = process.stdout.readline()
         if not line:
@@ -135,7 +138,7 @@ def case_live(playwright, work: Path) -> None:
         b.close()
     finally:
         launch.terminate()
-        launch.wait(timeout=30)
+        launch.wait(timeout=30 * TIME_SCALE)
     share = arm_pixels(first)
     print(f"arm-coloured pixels: {share:.4f} of the canvas")
     if share < 0.003:
@@ -254,7 +257,7 @@ def case_playback(playwright, work: Path) -> None:
 
         page.on("websocket", lambda ws: ws.on("framereceived", on_frame))
         page.goto(url)
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 120 * TIME_SCALE
         while time.monotonic() < deadline:
             line = view.stdout.readline()
             if "playback done" in line or not line:
@@ -266,7 +269,7 @@ def case_playback(playwright, work: Path) -> None:
         b.close()
     finally:
         view.terminate()
-        view.wait(timeout=30)
+        view.wait(timeout=30 * TIME_SCALE)
     print(f"frames the viewer sent: {len(frames)}")
     if len(frames) < 100:
         fail(f"only {len(frames)} frames reached the page")
