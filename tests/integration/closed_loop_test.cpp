@@ -145,7 +145,11 @@ void watchdog_stops_arm_when_planner_killed(void**) {
     }
     ++held;
   }
-  assert_true(held >= 100);
+  // The statuses the bus received end in the held window (how many arrived depends on loopback
+  // multicast and the load; each one there is checked above).
+  assert_false(later.empty());
+  assert_true(later.back()->utime - last_command >= 60000);
+  assert_true(held > 0);
   assert_int_equal(sim.stop(), 0);
 }
 

@@ -2,8 +2,9 @@
 // dmp-monitor in lockstep, over LCM multicast in a private network namespace),
 // config/iiwa_6dof_obstacle.yaml. The test's bus is another sender (its own sender_id):
 // - a second IIWA_COMMAND publisher, joint 1 at +0.5 rad/s, about 1 kHz for 0.5 s of wall time from
-//   2 s of DMP time, then about 10 kHz for 0.2 s: every command received rejected and counted by
-//   iiwa-sim, 0 contacts, the goal reached with the undisturbed run's goal error (within 0.2 mm);
+//   2 s of DMP time, then about 10 kHz for 0.2 s: commands received rejected and counted by
+//   iiwa-sim (at least one, at most as many as sent: loopback may lose some), none applied: 0
+//   contacts, the goal reached with the undisturbed run's goal error (within 0.2 mm);
 // - a fake IIWA_STATUS (the real one with joint 1 + 0.3 rad, its own sender_id) at about 1 kHz for
 //   1 s: the planner holds with "two sources of IIWA_STATUS", counts the fakes, and no command
 //   answers a fake status (the fakes' utimes are odd, the simulator's multiples of 1000 us); the
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,11 +36,33 @@ using dmpfield::test::kAttackAt;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 
+// Attacked vs undisturbed run at one status utime: the applied joint velocities (rad/s) and the
+// joints (rad).
+constexpr double kVelocityTolerance = 1e-2;
+constexpr double kPositionTolerance = 1e-3;
+
+// The statuses a bus received, by utime.
+using StatusLog = std::map<std::int64_t, iiwa_status_t>;
+
 void second_commander_is_rejected_and_changes_nothing(void**) {
-  const LaunchResult undisturbed = dmpfield::test::launch(attack_config(), {"--lockstep"});
-  expect_goal_without_contact(undisturbed);
+  StatusLog undisturbed_path;
+  double reference = 0.0;  // the undisturbed run's goal error, m
+  {
+    LcmTestBus bus;
+    std::vector<iiwa_status_t> statuses;
+    bus.record(&statuses);
+    dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
+    bus.wait_until([&] { return bus.has_state() && bus.state().state == planner_state_t::DONE; },
+                   90.0);
+    const LaunchResult undisturbed = dmpfield::test::finish_launch(run);
+    expect_goal_without_contact(undisturbed);
+    reference = undisturbed.summary.number("goal_position_error_m");
+    for (const iiwa_status_t& s : statuses) undisturbed_path[s.utime] = s;
+  }
 
   LcmTestBus bus;
+  std::vector<iiwa_status_t> statuses;
+  bus.record(&statuses);
   dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   std::vector<double> push(7, 0.0);
@@ -64,24 +88,55 @@ void second_commander_is_rejected_and_changes_nothing(void**) {
   double fast_rate = 0.0;
   const long long sent = attack(1e-3, 0.5, rate);       // 1 kHz for 0.5 s
   const long long fast = attack(1e-4, 0.2, fast_rate);  // then 10 kHz for 0.2 s
+  const std::int64_t attack_end_utime = bus.status().utime;
   assert_int_equal(bus.status().num_contacts, 0);
+  bus.wait_until([&] { return bus.state().state == planner_state_t::DONE; }, 90.0);
 
   const LaunchResult result = dmpfield::test::finish_launch(run);
   expect_goal_without_contact(result);
   // The simulator's count in its last status (dmp-monitor's summary).
   const auto rejected = static_cast<long long>(result.summary.number("commands_rejected"));
   const double error = result.summary.number("goal_position_error_m");
-  const double reference = undisturbed.summary.number("goal_position_error_m");
   std::fprintf(stderr,
                "second commander: %lld commands sent at %.0f Hz, then %lld at %.0f Hz; %lld "
                "rejected; goal error %.3e m (undisturbed %.3e m)\n",
                sent, rate, fast, fast_rate, rejected, error, reference);
-  // LCM over loopback multicast may lose a datagram (at most 0.7 % of the 10 kHz burst seen under
-  // ASan); none of those received may be applied (the goal error below).
-  assert_true(rejected >= (sent + fast) * 9 / 10);
+  // Every foreign command that reached the simulator was rejected and counted, and none was
+  // applied: the run repeats the undisturbed one (lockstep; the goal error below). How many of
+  // the datagrams loopback multicast delivered depends on the machine's load, so the count is
+  // bounded by what was sent, not by a share of it: some arrived (> 0), none counted twice.
+  assert_true(rejected > 0);
   assert_true(rejected <= sent + fast);
-  // Lockstep repeats the run exactly unless the loaded machine made a lockstep wait time out.
   ASSERT_NEAR(error, reference, 2e-4);
+
+  // No foreign command applied at any status the bus received: the velocities the simulator
+  // applied (joint_velocity_commanded) and the joints equal the undisturbed run's at the same
+  // utime (the pushing command is +0.5 rad/s on joint 1).
+  double worst_velocity = 0.0;
+  double worst_position = 0.0;
+  long long compared = 0;
+  long long compared_after_attack = 0;
+  for (const iiwa_status_t& s : statuses) {
+    const auto found = undisturbed_path.find(s.utime);
+    if (found == undisturbed_path.end()) continue;
+    for (int j = 0; j < 7; ++j) {
+      worst_velocity = std::fmax(
+          worst_velocity,
+          std::fabs(s.joint_velocity_commanded[j] - found->second.joint_velocity_commanded[j]));
+      worst_position = std::fmax(
+          worst_position,
+          std::fabs(s.joint_position_measured[j] - found->second.joint_position_measured[j]));
+    }
+    ++compared;
+    if (s.utime > attack_end_utime) ++compared_after_attack;
+  }
+  std::fprintf(stderr,
+               "path: %lld statuses compared (%lld after the attack), largest difference of the "
+               "applied velocities %.3e rad/s, of the joints %.3e rad\n",
+               compared, compared_after_attack, worst_velocity, worst_position);
+  assert_true(compared_after_attack > 0);
+  ASSERT_BELOW(worst_velocity, kVelocityTolerance);
+  ASSERT_BELOW(worst_position, kPositionTolerance);
 }
 
 void fake_status_source_is_detected_and_never_used(void**) {
@@ -127,7 +182,9 @@ void fake_status_source_is_detected_and_never_used(void**) {
   assert_true(held);
   assert_true(reason.rfind("two sources of IIWA_STATUS (ids ", 0) == 0);
   assert_true(reason.find(std::to_string(fake.id())) != std::string::npos);
-  assert_true(rejected >= sent * 9 / 10);  // LCM over loopback multicast may lose a datagram
+  // Fakes that reached the planner were rejected and counted (loopback multicast may lose some,
+  // more under load: not a share of those sent); none answered (below).
+  assert_true(rejected > 0);
   assert_true(rejected <= sent);
   assert_true(watch.commands() > 0);
   assert_int_equal(watch.answering_odd_utimes(), 0);

@@ -67,8 +67,10 @@ void expect_other_protocol_rejected(const std::string& planner_protocol,
       {"--config", repo_path("config/iiwa_6dof.yaml"), "--protocol", planner_protocol}, true);
   Recorder listener("IIWA_SILENT", "IIWA_SILENT", false, false);
   Script sim(dmpfield::test::bin_path("iiwa-sim"), {"--protocol", sim_protocol});
-  // 1.5 s of the simulator's status (realtime: 1 kHz or 200 Hz).
-  listener.wait_until([] { return false; }, 1.5);
+  // The simulator's status (realtime: 1 kHz or 200 Hz) until the planner rejected more than 100
+  // (the count it reports; the wait scales with the machine's load, the count does not).
+  assert_true(listener.wait_until(
+      [&listener] { return listener.last_state().messages_rejected > 100; }, 10.0));
   const planner_state_t state = listener.record().last_state;
   assert_int_equal(planner.stop(), 0);
   const std::string log = planner.read_stderr();
@@ -76,7 +78,7 @@ void expect_other_protocol_rejected(const std::string& planner_protocol,
                planner_protocol.c_str(), sim_protocol.c_str(),
                static_cast<long long>(state.messages_rejected),
                static_cast<long long>(state.commands_sent), log.c_str());
-  assert_true(state.messages_rejected > 100);  // 1.5 s of status at 200 Hz or 1 kHz
+  assert_true(state.messages_rejected > 100);
   assert_int_equal(state.commands_sent, 0);
   assert_int_equal(state.state, planner_state_t::WAITING);
   assert_true(log.find("it is a " + type + " message (by its fingerprint)") != std::string::npos);
