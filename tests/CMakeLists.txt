@@ -50,6 +50,22 @@ endfunction()
 dmpfield_add_test(registration tests/registration_test.cpp)
 
 # One fragment per area, each calling dmpfield_add_test for its files (each must exist).
+# ctest's TIMEOUT of the tests that run processes (a backstop: the tests' own waits scale with
+# $DMPFIELD_TEST_TIME_SCALE, tests/test_support.hpp), times 4 in the sanitizer build, as tools/test
+# sets DMPFIELD_TEST_TIME_SCALE=4 for its stages: dmpfield_scaled_timeout(VAR SECONDS).
+if(DMPFIELD_SANITIZE)
+  set(dmpfield_timeout_scale 4)
+else()
+  set(dmpfield_timeout_scale 1)
+endif()
+function(dmpfield_scaled_timeout var seconds)
+  math(EXPR scaled "${seconds} * ${dmpfield_timeout_scale}")
+  set(${var} ${scaled} PARENT_SCOPE)
+endfunction()
+dmpfield_scaled_timeout(dmpfield_timeout_60 60)
+dmpfield_scaled_timeout(dmpfield_timeout_180 180)
+dmpfield_scaled_timeout(dmpfield_timeout_300 300)
+
 foreach(area
     layering
     dmp

@@ -21,7 +21,7 @@ foreach(case ${drake_integration_cases})
   add_test(NAME drake.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${drake_test_python} ${drake_test_script}
                    ${case})
-  set_tests_properties(drake.${case} PROPERTIES LABELS integration TIMEOUT 180)
+  set_tests_properties(drake.${case} PROPERTIES LABELS integration TIMEOUT ${dmpfield_timeout_180})
 endforeach()
 foreach(case fingerprints ${drake_integration_cases})
   set_tests_properties(drake.${case} PROPERTIES

@@ -47,7 +47,7 @@ foreach(name integration_launch integration_loop integration_faults integration_
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
 list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
-set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180})
 # Label realtime: the processes run on the wall clock (no --lockstep), so what the test sees depends
 # on the build's speed. tools/test runs these in the Release build as well as in the sanitizer
 # build (every other integration test runs once, in the sanitizer build).
@@ -65,7 +65,7 @@ foreach(case lockstep_iiwa_6dof lockstep_iiwa_6dof_obstacle lockstep_iiwa_cartes
              lockstep_iiwa_link_in_the_way realtime_iiwa_6dof_obstacle)
   add_test(NAME integration_launch_keyed.${case} COMMAND test_integration_launch ${case})
   set_tests_properties(integration_launch_keyed.${case} PROPERTIES
-      LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 180
+      LABELS integration SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180}
       ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR};DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin;DMPFIELD_TEST_KEYED=1")
 endforeach()
 set_property(TEST integration_launch_keyed.realtime_iiwa_6dof_obstacle APPEND PROPERTY LABELS realtime)

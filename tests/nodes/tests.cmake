@@ -42,7 +42,7 @@ if(TARGET iiwa-sim)
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
   get_property(node_tests DIRECTORY PROPERTY TESTS)
   list(FILTER node_tests INCLUDE REGEX "^sim_lcm\\.")
-  set_tests_properties(${node_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+  set_tests_properties(${node_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_60})
   # iiwa-sim on the wall clock (the other cases use --lockstep): see tests/integration/tests.cmake.
   set_property(TEST sim_lcm.realtime_mode_publishes_status APPEND PROPERTY LABELS realtime)
 endif()

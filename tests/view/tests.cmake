@@ -10,7 +10,7 @@ set(view_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BI
 foreach(case replay logplayer html contacts keyed logger)
   add_test(NAME view.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/view_test.sh ${case})
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
-                       TIMEOUT 300 ENVIRONMENT "${view_environment}")
+                       TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
 endforeach()
 # lcm-logplayer plays the log at its recorded speed (label realtime: tests/integration/tests.cmake).
 set_property(TEST view.logplayer APPEND PROPERTY LABELS realtime)
@@ -19,5 +19,5 @@ foreach(case live html playback)
            COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${PROJECT_SOURCE_DIR}/.venv/bin/python
                    ${CMAKE_CURRENT_LIST_DIR}/browser_test.py ${case})
   set_tests_properties(view.browser_${case} PROPERTIES LABELS "integration;browser"
-                       SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "${view_environment}")
+                       SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
 endforeach()
