@@ -280,18 +280,49 @@ inline const std::string& scaled_sim_config() {
   return path;
 }
 
+inline std::string planner_variant(const std::string& name, const std::string& file,
+                                   const std::string& planner_lines);
+
+// With a time_scale() above 1, a lockstep run's config/<name> gets planner.status_timeout =
+// time_scale() s (at most 10): in lockstep the planner holds after max(status_timeout, 1 s) of
+// wall time without a status, and a loaded machine that starves the simulator that long would
+// change the run's path. Other configs (and configs that set status_timeout, or whose planner
+// section is not last) are used as they are.
+inline std::string scaled_planner_config(const std::string& config) {
+  const std::string folder = repo_path("config/");
+  if (config.rfind(folder, 0) != 0) return config;
+  const std::string name = config.substr(folder.size());
+  const std::string text = read_text(config);
+  const std::size_t planner = text.find("\nplanner:\n");
+  if (name.find('/') != std::string::npos || planner == std::string::npos ||
+      text.find("status_timeout") != std::string::npos ||
+      text.find("\n", planner + 1) == std::string::npos) {
+    return config;
+  }
+  for (std::size_t at = text.find('\n', planner + 1); at + 1 < text.size();
+       at = text.find('\n', at + 1)) {
+    const char next = text[at + 1];
+    if (next != ' ' && next != '#' && next != '\n') return config;  // planner is not last
+    if (text.find('\n', at + 1) == std::string::npos) break;
+  }
+  return planner_variant(name, "scaled_" + name,
+                         "  status_timeout: " + std::to_string(std::min(10.0, scaled(1.0))) + "\n");
+}
+
 // Starts tools/launch CONFIG args... with a run folder under temp_dir(). With a time_scale()
 // above 1 the run's timeouts on the wall clock scale too, unless args set them: launch's
-// --timeout (60 s with --lockstep, else 120 s) and the ODE simulator's lockstep_timeout
-// (scaled_sim_config()).
+// --timeout (60 s with --lockstep, else 120 s), the ODE simulator's lockstep_timeout
+// (scaled_sim_config()) and the planner's lockstep status timeout (scaled_planner_config()).
 inline Script start_launch(const std::string& config, const std::vector<std::string>& args) {
   static int runs = 0;
   last_run_dir() = temp_dir() + "/run_" + std::to_string(++runs);
   run_dirs().push_back(last_run_dir());
   setenv("DMPFIELD_RUN_DIR", last_run_dir().c_str(), 1);
-  std::vector<std::string> all = {config};
+  const bool scale = time_scale() > 1.0;
+  std::vector<std::string> all = {
+      scale && has_arg(args, "--lockstep") ? scaled_planner_config(config) : config};
   all.insert(all.end(), args.begin(), args.end());
-  if (time_scale() > 1.0) {
+  if (scale) {
     if (!has_arg(args, "--timeout")) {
       all.insert(all.end(),
                  {"--timeout", std::to_string(scaled(has_arg(args, "--lockstep") ? 60.0 : 120.0))});
