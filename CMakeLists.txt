@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.22)
-project(dmpfield VERSION 0.1.0 LANGUAGES C CXX)
+project(dmpfield VERSION 0.14.0 LANGUAGES C CXX)
+# The version, here only: CMake writes it into dmpfield/version.hpp (every program's --version),
+# tools/version reads it from this line for the tools/ scripts, CHANGELOG.md names it.
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -32,6 +34,8 @@ if(DMPFIELD_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/dmpfield/version.hpp @ONLY)
+
 # src/nodes/CMakeLists.txt adds lcmtypes/ with the LCM processes (DMPFIELD_BUILD_NODES).
 add_subdirectory(src)
 
@@ -46,7 +50,8 @@ install(TARGETS dmpfield dmpfield_warnings EXPORT dmpfieldTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/dmpfield/dmp include/dmpfield/demo include/dmpfield/coupling
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dmpfield)
-install(FILES include/dmpfield/EQUATIONS.md DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dmpfield)
+install(FILES include/dmpfield/EQUATIONS.md ${PROJECT_BINARY_DIR}/generated/dmpfield/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dmpfield)
 install(EXPORT dmpfieldTargets NAMESPACE dmpfield::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake

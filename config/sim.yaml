@@ -36,7 +36,7 @@ contact_damping: 1.0e3
 # Coulomb friction coefficient of arm-obstacle contacts (0..100).
 contact_friction: 0.5
 
-# Message authentication (README, "Who may command the arm"): the shared key file (tools/keygen
+# Message authentication (docs/security.md, "Who may command the arm"): the shared key file (tools/keygen
 # FILE; 32 to 4096 bytes, mode 0600 or 0400), the same file as the planner's planner.key_file.
 # Every IIWA_STATUS is then signed and only signed commands and obstacles are taken; a missing,
 # short or group- or world-readable file is an error (exit code 2). iiwa-sim --key overrides it.

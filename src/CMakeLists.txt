@@ -16,6 +16,7 @@ add_library(dmpfield
 add_library(dmpfield::dmpfield ALIAS dmpfield)
 target_include_directories(dmpfield PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(dmpfield PUBLIC Eigen3::Eigen PRIVATE dmpfield_warnings)
 target_compile_features(dmpfield PUBLIC cxx_std_17)

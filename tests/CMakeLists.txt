@@ -64,7 +64,8 @@ foreach(area
     integration
     drake
     view
-    fuzz)
+    fuzz
+    docs)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()
 
@@ -80,6 +81,7 @@ endforeach()
 if(all_programs_built)
   dmpfield_add_test(programs tests/programs_test.cpp)
   target_compile_definitions(test_programs PRIVATE DMPFIELD_CMAKE_COMMAND="${CMAKE_COMMAND}")
+  target_link_libraries(test_programs PRIVATE dmpfield)  # dmpfield/version.hpp
   add_dependencies(test_programs ${programs})
 endif()
 

@@ -1,12 +1,15 @@
-// Every program of build/bin answers --help (usage on stdout, exit code 0) and refuses a bogus
-// argument with one line naming it and the usage (exit code 2). `cmake --install` into a prefix
-// gives programs that find their files there (share/dmpfield), run from another folder.
+// Every program of build/bin answers --help (usage on stdout, exit code 0) and --version (its
+// name and the version of CMakeLists.txt, exit code 0), and so does every tools/ program; each
+// program refuses a bogus argument with one line naming it and the usage (exit code 2). `cmake
+// --install` into a prefix gives programs that find their files there (share/dmpfield), run from
+// another folder.
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "dmpfield/version.hpp"
 #include "rollout/rollout_support.hpp"
 
 namespace {
@@ -37,6 +40,30 @@ void every_program_answers_help(void**) {
     expect_exit(run, 0, program + " --help");
     ASSERT_CONTAINS(run.out, "usage: " + program);
     assert_true(run.err.empty());
+  }
+}
+
+// The tools/ programs (scripts); tools/version is where they read the version from.
+const char* const kTools[] = {"config-docs", "demo",      "docs", "drake-sim", "fuzz",  "keygen",
+                              "launch",      "netns-run", "plot", "replay",    "setup", "soak",
+                              "spy",         "test",      "view", "version"};
+
+void every_program_answers_version(void**) {
+  const std::string version = dmpfield::kVersion;
+  assert_true(version.find('.') != std::string::npos);
+  for (const std::string program : kPrograms) {
+    const ScratchDir scratch;
+    const Run run = dmpfield::test::run_program(scratch, bin(program), {"--version"});
+    expect_exit(run, 0, program + " --version");
+    assert_string_equal(run.out.c_str(), (program + " " + version + "\n").c_str());
+    assert_true(run.err.empty());
+  }
+  for (const std::string tool : kTools) {
+    const ScratchDir scratch;
+    const std::string path = dmpfield::test::repo_path("tools/" + tool);
+    const Run run = dmpfield::test::run_program(scratch, path, {"--version"});
+    expect_exit(run, 0, "tools/" + tool + " --version");
+    assert_string_equal(run.out.c_str(), ("tools/" + tool + " " + version + "\n").c_str());
   }
 }
 
@@ -141,6 +168,7 @@ void installed_programs_find_their_files(void**) {
 }  // namespace
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(every_program_answers_help),
+                   cmocka_unit_test(every_program_answers_version),
                    cmocka_unit_test(every_program_rejects_a_bogus_argument),
                    cmocka_unit_test(keyed_programs_refuse_bad_key_files),
                    cmocka_unit_test(installed_programs_find_their_files))

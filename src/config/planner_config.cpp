@@ -122,7 +122,8 @@ Schema<PlannerSettings> make_planner_schema() {
   s.path("key_file", &P::key_file,
          "the shared key (make one with `tools/keygen FILE`): every command the planner sends is "
          "signed with it, and statuses, obstacles and goals count only when signed with it "
-         "(README, \"Who may command the arm\"); read when the planner starts (a missing, short "
+         "(docs/security.md, \"Who may command the arm\"); read when the planner starts (a "
+         "missing, short "
          "or group- or world-readable file: exit code 2); `dmp-planner --key` overrides it; not "
          "with `protocol: drake`")
       .absent("none (no key)", "keys/planner.key")

@@ -1,7 +1,7 @@
 // Benchmarks: prints how long the library's real-time calls, the learning, the planner's tick and
 // the simulator's step take on this machine; with --json the last line is one JSON object of
-// them (README "Speed" names the keys). Not a test (timing depends on the machine and its load):
-// run build/bin/dmp-bench.
+// them (docs/results.md, "Speed" names the keys). Not a test (timing depends on the machine and its
+// load): run build/bin/dmp-bench.
 #include <time.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
+#include "common/program_version.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
@@ -265,6 +266,7 @@ constexpr char kUsage[] =
     "line or configuration.\n";
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-bench")) return 0;
   bool json = false;
   try {
     const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json"});

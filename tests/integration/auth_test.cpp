@@ -1,6 +1,6 @@
 // Message authentication against the real closed loop (tools/launch --key: dmp-planner, iiwa-sim
 // and dmp-monitor with one key file, lockstep, over LCM multicast in a private network namespace),
-// config/iiwa_6dof_obstacle.yaml (README, "Who may command the arm"):
+// config/iiwa_6dof_obstacle.yaml (docs/security.md, "Who may command the arm"):
 // - keyed on every side: the goal is reached without contact and nothing is rejected; every
 //   status and command on the bus verifies with the key; an obstacle sent by obstacle-send --key
 //   is taken by both nodes;

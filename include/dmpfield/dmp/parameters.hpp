@@ -8,7 +8,7 @@
 
 namespace dmpfield {
 
-/// Amplitude factor on the forcing term f (EQUATIONS.md, "Forcing term").
+/// Amplitude factor on the forcing term f (EQUATIONS.md, "Basis functions and forcing term").
 enum class ForcingScaling {
   kNone,            ///< the report's eq. 1.3: no factor
   kGoalMinusStart,  ///< Ijspeert 2013: f scaled by (g - y0) / (g_demo - y0_demo) per dimension

@@ -1,6 +1,6 @@
 /// @file
-/// The overlap rule shared by dmp-planner and iiwa-sim (README, "The simulator's physics"): a
-/// sphere that overlaps one of the chain's link capsules (SerialChain::capsules, the geometry of
+/// The overlap rule shared by dmp-planner and iiwa-sim (docs/safety.md, "The simulator's physics"):
+/// a sphere that overlaps one of the chain's link capsules (SerialChain::capsules, the geometry of
 /// the whole-arm avoidance) at the arm's current pose is refused as a new or moved obstacle, so
 /// that both processes agree on which obstacles they hold. Units: m, world frame (the chain's
 /// base).

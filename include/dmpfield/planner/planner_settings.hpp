@@ -65,8 +65,9 @@ struct PlannerSettings {
   Obstacle obstacle_defaults;
   /// The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).
   RobotProtocol protocol = RobotProtocol::kDmpfield;
-  /// The shared key file dmp-planner signs and checks its messages with (README, "Who may command
-  /// the arm"), resolved like urdf; empty: no key. The node reads it, the Planner ignores it.
+  /// The shared key file dmp-planner signs and checks its messages with (docs/security.md, "Who may
+  /// command the arm"), resolved like urdf; empty: no key. The node reads it, the Planner ignores
+  /// it.
   std::string key_file;
   ArmAvoidanceSettings arm_avoidance;  ///< whole-arm avoidance
   /// s without a valid status before holding (the KUKA's expiry); the node's clock decides.

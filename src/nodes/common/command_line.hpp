@@ -52,7 +52,7 @@ std::string usage_error_line(const std::string& program, const std::string& erro
 
 // LCM's built-in URL, and the kernel receive buffer (bytes) the nodes ask for on udpm:// so that
 // a burst of large messages (a full OBSTACLES table) is not dropped by the kernel. The kernel
-// grants at most net.core.rmem_max (README, "Receive buffers").
+// grants at most net.core.rmem_max (docs/security.md, "Receive buffers").
 inline constexpr const char* kLcmDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
 inline constexpr int kLcmReceiveBuffer = 4194304;
 

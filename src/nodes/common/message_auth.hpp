@@ -1,5 +1,5 @@
 /// @file
-/// Message authentication with a shared key (README, "Who may command the arm").
+/// Message authentication with a shared key (docs/security.md, "Who may command the arm").
 ///
 /// The four message types a node acts on (iiwa_command_t, iiwa_status_t, obstacles_t,
 /// planner_goal_t) end with the same 56 bytes, the *trailer*: `sender_id`, `sequence`,

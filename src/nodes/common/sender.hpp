@@ -2,8 +2,8 @@
 // sender_id (drawn at random once per process start, nonzero) and sequence (1, 2, ... per
 // sender). A receiver uses them to follow one source at a time (SourceLock) and to refuse
 // replayed or reordered messages. They identify, they do not authenticate: without a key a process
-// that copies another's sender_id and counts past its sequence is taken for it (README, "Who may
-// command the arm"); with a key the MAC covers both fields (message_auth.hpp).
+// that copies another's sender_id and counts past its sequence is taken for it (docs/security.md,
+// "Who may command the arm"); with a key the MAC covers both fields (message_auth.hpp).
 #pragma once
 
 #include <cstdint>

@@ -20,6 +20,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/command_line.hpp"
+#include "common/program_version.hpp"
 
 namespace {
 
@@ -80,6 +81,7 @@ class Recorder {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-logger")) return 0;
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   std::string path;

@@ -4,6 +4,7 @@
 
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
+#include "common/program_version.hpp"
 #include "dmp_monitor/monitor_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
 
@@ -32,6 +33,7 @@ constexpr char kUsage[] =
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-monitor")) return 0;
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   monitor::MonitorOptions options;

@@ -7,6 +7,7 @@
 
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
+#include "common/program_version.hpp"
 #include "dmp_planner/planner_node.hpp"
 #include "dmpfield/config/planner_config.hpp"
 
@@ -37,6 +38,7 @@ constexpr char kUsage[] =
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-planner")) return 0;
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc >= 2 && std::string(argv[1]) == "--print-schema" && argc <= 3) {

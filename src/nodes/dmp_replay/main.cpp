@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "common/command_line.hpp"
+#include "common/program_version.hpp"
 #include "dmp_replay/replay.hpp"
 
 namespace {
@@ -25,6 +26,7 @@ constexpr int kDemoStride = 10;  // samples of the demonstration per printed row
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-replay")) return 0;
   using namespace dmpfield;
   std::string log_path;
   std::string config_path;

@@ -2,9 +2,11 @@
 #include <string>
 #include <vector>
 
+#include "common/program_version.hpp"
 #include "dmp_rollout/cli.hpp"
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-rollout")) return 0;
   return dmpfield::rollout::run(std::vector<std::string>(argv + 1, argv + argc), std::cout,
                                 std::cerr);
 }

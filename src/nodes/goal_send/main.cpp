@@ -15,6 +15,7 @@
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
+#include "common/program_version.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/planner_goal_t.hpp"
 
@@ -25,12 +26,13 @@ constexpr char kUsage[] =
     "Publishes one planner_goal_t on PLANNER_GOAL: the flange's new goal position (m, world)\n"
     "and, optionally, orientation (unit quaternion, scalar first); without it the planner keeps\n"
     "its orientation goal. --key FILE: sign it with the shared key (the planner's --key or\n"
-    "planner.key_file; README, \"Who may command the arm\"). Exit codes: 0 sent, 2 bad command\n"
-    "line or key file, 1 LCM failure.\n";
+    "planner.key_file; docs/security.md, \"Who may command the arm\"). Exit codes: 0 sent,\n"
+    "2 bad command line or key file, 1 LCM failure.\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "goal-send")) return 0;
   using namespace dmpfield;
   planner_goal_t goal{};
   std::string url;

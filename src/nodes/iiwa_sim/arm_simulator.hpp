@@ -26,8 +26,8 @@
 // contact normal (a sphere centred on a cylinder's axis), the push is along the line between the
 // two centres. Collisions between arm links are ignored.
 //
-// Bounded physics (README, "The simulator's physics"): whatever touches the arm, no joint passes a
-// position limit or runs faster than its velocity limit.
+// Bounded physics (docs/safety.md, "The simulator's physics"): whatever touches the arm, no joint
+// passes a position limit or runs faster than its velocity limit.
 // - A contact's depth correction is at most kMaxCorrectingVelocity
 //   (dWorldSetContactMaxCorrectingVel), which bounds a deep contact's push to about
 //   kMaxCorrectingVelocity (dt kp + kd) per contact point instead of kp * depth.

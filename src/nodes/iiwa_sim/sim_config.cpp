@@ -76,7 +76,8 @@ const Schema<SimConfig>& sim_schema() {
     s.path("key_file", &C::key_file,
            "the shared key (make one with `tools/keygen FILE`), the same file as the planner's "
            "`planner.key_file`: every `IIWA_STATUS` is signed with it and only commands and "
-           "obstacles signed with it are taken (README, \"Who may command the arm\"); read when "
+           "obstacles signed with it are taken (docs/security.md, \"Who may command the arm\"); "
+           "read when "
            "iiwa-sim starts (a missing, short or group- or world-readable file: exit code 2); "
            "`iiwa-sim --key` overrides it")
         .absent("none (no key)", "keys/sim.key")

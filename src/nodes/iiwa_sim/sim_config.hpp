@@ -25,8 +25,8 @@ struct SimConfig {
   double physics_rate = 1000.0;   // Hz, fixed physics step physics.dt = 1 / physics_rate
   int status_every_n_steps = 1;   // IIWA_STATUS after every n-th step
   double lockstep_timeout = 1.0;  // s of wall time to wait for a command in lockstep
-  // The shared key file (README, "Who may command the arm"), resolved against the configuration's
-  // folder; empty: none. iiwa-sim reads it at start (--key overrides it).
+  // The shared key file (docs/security.md, "Who may command the arm"), resolved against the
+  // configuration's folder; empty: none. iiwa-sim reads it at start (--key overrides it).
   std::string key_file;
   // What ArmSimulator takes: initial_q, watchdog_timeout (s; sim time in lockstep, wall time in
   // realtime), collision_response (false: contacts are counted but do not push the arm),

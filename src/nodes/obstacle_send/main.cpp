@@ -12,6 +12,7 @@
 #include "common/channels.hpp"
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
+#include "common/program_version.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "obstacle_send/obstacle_sender.hpp"
@@ -25,8 +26,9 @@ constexpr char kUsage[] =
     "                     [--key FILE] [--lcm-url URL]\n"
     "Publishes one obstacles_t on OBSTACLES, or one every 1/HZ s for S s with the position moved\n"
     "by velocity * elapsed time. Units: m, m/s, s. Unset gains mean the planner's defaults.\n"
-    "--key FILE: sign every message with the shared key of the nodes (README, \"Who may command\n"
-    "the arm\"). Exit codes: 0 sent, 2 bad command line or key file, 1 LCM failure.\n";
+    "--key FILE: sign every message with the shared key of the nodes (docs/security.md,\n"
+    "\"Who may command the arm\"). Exit codes: 0 sent, 2 bad command line or key file, 1 LCM\n"
+    "failure.\n";
 
 double seconds(clockid_t clock) {
   timespec now{};
@@ -45,6 +47,7 @@ void sleep_until(double deadline) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "obstacle-send")) return 0;
   using namespace dmpfield;
   nodes::ObstacleSendOptions options;
   try {
