@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 cmake_minimum_required(VERSION 3.22)
 project(dmpfield VERSION 0.14.0 LANGUAGES C CXX)
 # The version, here only: CMake writes it into dmpfield/version.hpp (every program's --version),

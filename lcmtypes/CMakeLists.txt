@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # LCM message types of package dmpfield: C++ headers for the nodes (target dmpfield_lcmtypes,
 # #include "dmpfield/<type>.hpp") and Python modules in ${CMAKE_BINARY_DIR}/python/dmpfield,
 # so that tools can `import dmpfield` with PYTHONPATH=${CMAKE_BINARY_DIR}/python.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Generates a C++ header with the planner's states from the one place that defines them, the
 # `const int8_t` line of lcmtypes/planner_state_t.lcm, so that the library (which has no LCM),
 # the node, the monitor and the Python tools (through lcm-gen's classes) share one table.

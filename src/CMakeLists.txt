@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Core library: DMPs, demonstrations, potential fields. Eigen only: no LCM, ODE or YAML.
 add_library(dmpfield
   dmp/basis_functions.cpp

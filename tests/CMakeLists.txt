@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 find_package(cmocka REQUIRED)
 
 # dmpfield_add_test(NAME SOURCE [SOURCES ...] [LIBS ...] [LABELS ...])

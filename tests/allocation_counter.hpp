@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Allocation counter for "allocates nothing" tests. Include it in exactly one file of a test
 // executable: it replaces malloc and friends for the whole process.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Run after a test binary is linked (cmake -DEXE=binary -DREGISTERED=a,b,c -P check_cases.cmake):
 # fails the build when the binary holds a case that dmpfield_add_test did not register with ctest,
 # since such a case would never run. The other way round, a registered case that the binary does

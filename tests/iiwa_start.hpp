@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The iiwa 14's first start configuration (docs/iiwa.md): config/sim.yaml's initial_q and the
 // start_configuration of the iiwa planner configs, rad, joints 1 to 7.
 #pragma once

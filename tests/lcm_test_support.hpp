@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The test's own LCM endpoint, for the tests that run the nodes as real processes inside a private
 // network namespace (ctest starts each case under tools/netns-run) and talk LCM over its loopback
 // multicast with LCM's default URL: iiwa statuses and planner states in, commands, obstacles and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Every program of build/bin answers --help (usage on stdout, exit code 0) and --version (its
 // name and the version of CMakeLists.txt, exit code 0), and so does every tools/ program; each
 // program refuses a bogus argument with one line naming it and the usage (exit code 2). `cmake

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The main() of every test binary (test_support.hpp): a case name the binary does not hold fails,
 // so a case registered with ctest but missing from the binary cannot pass by running nothing.
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A scratch folder for tests that write files: a fresh folder under the system's temporary folder
 // (mkdtemp), so that tests can run in parallel and in two checkouts at once.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Test support: cmocka from C++, double-precision near-equality, expected exceptions, and a main()
 // that runs one named case (as registered with ctest by dmpfield_add_test) or all of them, and
 // fails for a name it does not hold.

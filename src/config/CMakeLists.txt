@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Configuration files: a checked YAML reader and the shared sections (dmp, demo, obstacles).
 # yaml-cpp stays private: the headers do not include it.
 add_library(dmpfield_config

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/config/demo_config.hpp"
 
 #include <cmath>

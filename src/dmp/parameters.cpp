@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/dmp/parameters.hpp"
 
 #include <cmath>

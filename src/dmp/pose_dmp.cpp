@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/dmp/pose_dmp.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Kinematics of serial chains read from URDF: FK, geometric Jacobians, damped pseudo-inverse, IK.
 # Eigen in the interface; urdfdom only inside (parsing).
 find_package(urdfdom REQUIRED)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/kinematics/arm_overlap.hpp"
 
 #include <cmath>

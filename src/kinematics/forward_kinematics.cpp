@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 
 namespace dmpfield {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/kinematics/link_capsule.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Conversion of urdfdom poses for the URDF reader (serial_chain.cpp). Private to src/kinematics/:
 // urdfdom is a private dependency of dmpfield_kinematics and no public header includes it.
 #pragma once

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # One folder per process; each folder's CMakeLists.txt finds what it needs (LCM, ODE, urdfdom).
 # The command-line parser and the programs without LCM (iiwa-kin, dmp-rollout) are always
 # built; the LCM message types and the LCM processes only with DMPFIELD_BUILD_NODES, tested here

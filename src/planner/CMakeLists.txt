@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The planner's control tick (DMP + obstacle coupling + resolved-rate control) on in-memory
 # settings, a learned DMP and a chain. No LCM, no YAML, no file reading: the configuration layer
 # (dmpfield_planner_config, src/config/) reads the experiment and the URDF, the dmp-planner

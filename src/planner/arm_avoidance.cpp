@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/planner/arm_avoidance.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/planner/cartesian_task.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/planner/joint_task.hpp"
 
 #include <sstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks: prints how long the library's real-time calls, the learning, the planner's tick and
 // the simulator's step take on this machine; with --json the last line is one JSON object of
 // them (docs/results.md, "Speed" names the keys). Not a test (timing depends on the machine and its

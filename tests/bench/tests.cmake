@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Benchmarks print numbers; they are built (build/bin/dmp-bench) but are not ctest tests.
 if(TARGET dmpfield_planner AND TARGET dmpfield_iiwa_sim)
   add_executable(dmp-bench ${PROJECT_SOURCE_DIR}/tests/bench/dmp_bench.cpp)

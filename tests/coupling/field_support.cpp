@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The helpers of the obstacle field tests (field_support.hpp). Out of line: inlined into the
 // test functions, GCC 12 reports a false -Warray-bounds inside Eigen for the 3-vectors they make.
 #include "coupling/field_support.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared helpers of the obstacle field tests (obstacle_field_test.cpp and
 // obstacle_field_limits_test.cpp): random obstacles and points, one obstacle's coupling term, the
 // bound on |C| and the checks that C is finite and never points inward (defined in

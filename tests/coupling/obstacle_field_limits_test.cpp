@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the obstacle fields (report eqs. 3.1, 3.3-3.8) at their limits: zero and tiny speeds,
 // finiteness at and near the centre and at theta = 90 degrees, saturation inside the sphere,
 // where the static and dynamic fields vanish, and the relative velocity. Part of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the static (report eq. 3.1) and dynamic (eqs. 3.3-3.8) obstacle fields and their sum
 // (eq. 3.9): the Park 2008 reference value, gradients against central finite differences of
 // potential(), the sum over obstacles, signed distances, validation and no allocation (finiteness

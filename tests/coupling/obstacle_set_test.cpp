@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The obstacle set: keyed updates, permanent obstacles, removal, stable slots, expiry and refresh,
 // positions o + v (t - stamp), the inflated radius the field sees, validation, capacity, and no
 // allocation once constructed.

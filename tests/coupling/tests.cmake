@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Potential-field coupling terms (report chapter 3).
 dmpfield_add_test(obstacle_field tests/coupling/obstacle_field_test.cpp
                   SOURCES tests/coupling/obstacle_field_limits_test.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Demonstration generators, finite differences and the CSV loader.
 #include <cmath>
 #include <fstream>

@@ -1,1 +1,2 @@
+# SPDX-License-Identifier: BSD-3-Clause
 dmpfield_add_test(demo tests/demo/test_demo.cpp LIBS dmpfield)

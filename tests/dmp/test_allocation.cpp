@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The real-time step allocates nothing: every allocation is counted around the step calls.
 #include "allocation_counter.hpp"
 #include "dmpfield/demo/generators.hpp"

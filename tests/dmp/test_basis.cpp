@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Basis functions, forcing term and parameter validation (report eq. 1.3-1.6).
 #include <cmath>
 #include <stdexcept>

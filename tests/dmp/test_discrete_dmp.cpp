@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Discrete DMP: convergence, reproduction, spatial and temporal scaling, gate, validation.
 #include <cmath>
 #include <cstring>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Quaternion maps, orientation DMP (report 2.2.1) and 6-DOF DMP (report 2.3).
 #include <cmath>
 #include <cstring>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 dmpfield_add_test(basis tests/dmp/test_basis.cpp LIBS dmpfield)
 dmpfield_add_test(discrete_dmp tests/dmp/test_discrete_dmp.cpp LIBS dmpfield)
 dmpfield_add_test(quaternion_dmp tests/dmp/test_quaternion_dmp.cpp LIBS dmpfield)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Tests against Drake itself (the drake wheel's own message classes), one case per ctest test:
     drake_test.py fingerprints|sim_client|drake_sim_client
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Tests against Drake itself (tests/drake/drake_test.py, run with the .venv's Python; each case is
 # one ctest test, skipped with exit code 77 when the drake wheel is missing):
 #   drake.fingerprints      (unit): the project's drake.lcmt_iiwa_* equal the classes of the wheel;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: configuration loading. The input is a YAML text read as a planner experiment
 // (dmp, demo, obstacles, planner sections; csv demonstrations are read relative to a scratch
 // folder that holds the input itself as `demo.csv`, so the CSV reader is fuzzed too).

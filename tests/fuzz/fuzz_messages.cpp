@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the receive-and-check path of every message type the nodes subscribe to.
 // The first input byte picks the message type (modulo 7: IIWA_STATUS, IIWA_COMMAND, OBSTACLES,
 // PLANNER_GOAL, Drake's lcmt_iiwa_status and lcmt_iiwa_command of --protocol drake, and

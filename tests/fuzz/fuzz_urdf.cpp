@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the URDF path. The input is URDF text read by the planner's chain loader
 // (SerialChain::from_urdf_string) for iiwa_link_0 -> iiwa_link_ee. Property: a valid chain or
 // std::runtime_error / std::invalid_argument with a message; no crash, sanitizer report or hang;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Writes the seed inputs of fuzz_messages (one valid message of each type, prefixed by its type
 // byte) into the folder given: `fuzz_make_seeds tests/fuzz/corpus/messages`. The committed seeds
 // were made with it; rerun it after a message definition changes.

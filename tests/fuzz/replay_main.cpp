@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // main() for a fuzz target outside libFuzzer: runs LLVMFuzzerTestOneInput once on every file of
 // the folders (or files) given, in name order, so that ctest replays the committed seed corpus
 // and the regression inputs of past findings with the ordinary compiler. Exit 0 when every input

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Fuzz targets: the nodes' message receive-and-check paths, configuration loading (YAML, CSV) and
 # the URDF path. With DMPFIELD_FUZZ (tools/fuzz, clang) each is a libFuzzer binary fuzz_NAME.
 # In every other build each is linked with a replay driver, and ctest replays the committed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Whole-arm avoidance with the real processes (dmp-planner, iiwa-sim, dmp-monitor, obstacle-send)
 // over LCM multicast in a private network namespace (ctest runs the binary under
 // tools/netns-run):

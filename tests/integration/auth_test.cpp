@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Message authentication against the real closed loop (tools/launch --key: dmp-planner, iiwa-sim
 // and dmp-monitor with one key file, lockstep, over LCM multicast in a private network namespace),
 // config/iiwa_6dof_obstacle.yaml (docs/security.md, "Who may command the arm"):

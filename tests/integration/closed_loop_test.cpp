@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The closed loop under disturbances, with real processes over LCM multicast in a private network
 // namespace (ctest runs the binary under tools/netns-run). The test listens on the same bus to
 // act at the right moment of a run:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Who may command the arm, against the real closed loop (tools/launch: dmp-planner, iiwa-sim,
 // dmp-monitor in lockstep, over LCM multicast in a private network namespace),
 // config/iiwa_6dof_obstacle.yaml. The test's bus is another sender (its own sender_id):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner and iiwa-sim speaking both iiwa protocols on one bus, real processes over LCM
 // multicast in a private network namespace (ctest runs the binary under tools/netns-run):
 // - both systems on one bus, on their own channels, do not feed each other; a planner on the

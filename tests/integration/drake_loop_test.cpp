@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner speaking Drake's iiwa protocol, with real processes over LCM multicast in a private
 // network namespace (ctest runs the binary under tools/netns-run):
 // - against Drake's own simulation (tools/drake-sim: pydrake's SimIiwaDriver, IiwaCommandReceiver,

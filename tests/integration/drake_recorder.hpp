@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The bus side of the drake-protocol integration tests (drake_loop_test.cpp, drake_bus_test.cpp):
 // a Recorder that decodes one system's status, commands and PLANNER_STATE into a Record, and the
 // simulator and planner processes of one run (tools/drake-sim or iiwa-sim, dmp-planner) on given

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The closed loop under faults of the channel and of the network, with real processes over LCM
 // multicast in a private network namespace (ctest runs the binary under tools/netns-run). Every
 // status the test's bus or dmp-monitor sees is checked against the arm's limits (the shared

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Hostile goals and statuses against the real closed loop (tools/launch: dmp-planner, iiwa-sim,
 // dmp-monitor in lockstep, over LCM multicast in a private network namespace),
 // config/iiwa_6dof_obstacle.yaml, attacks from 2 s of DMP time (issue 11's table):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Support for the closed-loop integration tests, which run inside a private network namespace
 // (ctest starts each case under tools/netns-run) and talk LCM over its loopback multicast:
 // - a temporary folder for generated configs, LCM logs and launch's run folders;

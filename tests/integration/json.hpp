@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A reader for the flat JSON objects that dmp-monitor and tools/launch print: one object whose
 // values are numbers, strings, true, false or null (no nesting).
 #pragma once

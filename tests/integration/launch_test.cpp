@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // tools/launch end to end: every closed-loop experiment config/iiwa_*.yaml runs in lockstep
 // (deterministic) to its goal with no contact, within the velocity and position limits;
 // iiwa_6dof_obstacle.yaml also in real time. Plus the command lines of tools/launch and

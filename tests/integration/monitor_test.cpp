@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-monitor's statistics in-process (no LCM): the fixed-storage histogram's percentiles, what
 // RunMonitor makes of a stream of statuses and planner states, and its JSON.
 #include <cmath>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The closed loop as real processes: dmp-monitor's statistics in-process (label unit), then
 # tools/launch, dmp-planner, iiwa-sim, obstacle-send and dmp-monitor over UDP multicast LCM
 # (label integration).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The per-tick kinematics (forward_kinematics, frame_jacobian, the damped pseudo-inverse) and the
 // IK iteration allocate nothing, counted by tests/allocation_counter.hpp (malloc and, through it,
 // operator new; the sanitizer's allocation hook under AddressSanitizer).

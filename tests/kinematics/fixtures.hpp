@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared helpers of the kinematics tests: the project's iiwa 14 URDF, random configurations, the
 // rotation vector of a rotation and a message check.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The iiwa-kin process ($DMPFIELD_BIN/iiwa-kin): its JSON against the library, and exit code 2
 // with one line on stderr naming the flag for bad command lines.
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The iiwa 14 chain's inverse kinematics (round trips, a point offset, an unreachable target,
 // option checks, the report's start configurations) and the damped pseudo-inverse identities.
 // Part of test_kinematics (its main(): kinematics_test.cpp).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // SerialChain from the project's iiwa 14 URDF: FK and Jacobian against docs/iiwa.md's sanity values
 // and finite differences, URDF validation (the damped pseudo-inverse identities and IK round
 // trips: kinematics_ik_test.cpp).

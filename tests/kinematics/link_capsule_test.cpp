@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The links' capsules read from the URDF's collision elements, and the capsule-sphere closest
 // points: distances against brute force, normals, degenerate cases.
 #include <cmath>

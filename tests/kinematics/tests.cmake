@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Kinematics: the iiwa URDF, FK, Jacobians, damped pseudo-inverse, IK and the iiwa-kin CLI.
 if(TARGET dmpfield_kinematics)
   dmpfield_add_test(kinematics tests/kinematics/kinematics_test.cpp

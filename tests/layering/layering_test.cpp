@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The layering rule (README, "Layout"): every #include line of include/ and src/ against the rule
 // table src/layers.txt (its header says how to read it). Also checks the checker on a made-up tree
 // of forbidden includes, and that the README's diagram names every layer of the table.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The layering rule of include/ and src/: every #include line against src/layers.txt (README,
 # "Layout"). Needs no library: it reads the sources.
 dmpfield_add_test(layering tests/layering/layering_test.cpp)

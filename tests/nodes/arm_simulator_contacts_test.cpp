@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The ODE simulator core in-process (no LCM), its obstacles: the overlap rule, contacts that push
 // the arm or only sense, obstacle motion and lifetime, permanent obstacles, contacts that never
 // break the joint limits, and an ODE failure that holds the arm. Part of test_sim_core (its main():

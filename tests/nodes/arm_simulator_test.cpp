@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The ODE simulator core in-process (no LCM): the model, pose and torques at start against
 // kinematics and statics, velocity tracking, clamping, the limit guard, the watchdog and parameter
 // validation (obstacles and contacts: arm_simulator_contacts_test.cpp; the obstacle set itself:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // AsyncLog, the non-blocking log of the nodes' loops, with its writer thread: every line printed
 // is either written whole or counted as dropped, lines keep their order, and print() never waits
 // for a stalled reader. Built twice: as an ordinary unit test and under ThreadSanitizer

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Node helpers without processes: command lines, the log rate limit and the simulator's YAML
 // configuration (defaults, every key, errors naming file, key, value and expectation).
 #include <cstdlib>

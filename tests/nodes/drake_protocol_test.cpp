@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Drake's iiwa protocol in the nodes: the checks of drake.lcmt_iiwa_status / lcmt_iiwa_command
 // (message_checks.hpp), the type of a message by its fingerprint and the log text naming the
 // other protocol, and iiwa-sim's DrakeDriver (hold before the first command, one status period

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Message authentication (src/nodes/common/message_auth.hpp): signing and verifying each of the
 // four message types, tampering (every single flipped bit), wrong keys, unsigned messages,
 // channel binding, replays, stale and future stamps, the sequence table, key files, and that

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Message validation of the nodes (src/nodes/common/message_checks.hpp) and bounded decoding:
 // every field a check covers is broken once, and the reason names it.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obstacle-send: its options into an obstacle_t, motion with elapsed time, and the process's exit
 // codes (2 for bad flags; the successful run publishes to the in-process memq:// provider only).
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node on Drake's iiwa protocol, in process over memq://: an arm that takes each
 // position command exactly (by the next status, 5 ms later) is driven to done with one command
 // per status, its utime, num_torques 0, never a step above one status period of the velocity

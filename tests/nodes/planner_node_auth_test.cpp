@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node with and without a key, in process (memq://, no network): a keyed planner
 // takes IIWA_STATUS, OBSTACLES and PLANNER_GOAL only when signed with its key, fresh and not
 // replayed (each refusal counted in messages_rejected), and signs its commands; an unkeyed one

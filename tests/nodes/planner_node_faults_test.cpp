@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node through faults of the status stream, in process (memq://, no network), with
 // the receipt times given to it: no status for planner.status_timeout puts it in HOLDING (one
 // zero command, then none, PLANNER_STATE still published) until statuses come again; a status

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node refusing what it must not take, in process over memq://: stale, future and
 // out-of-bounds OBSTACLES entries, another sender's update of an owned id, spheres overlapping the
 // arm at the measured pose (the overlap rule), and goals beyond the reach or outside

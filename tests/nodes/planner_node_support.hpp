@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared helpers of the in-process dmp-planner node tests (planner_node_test.cpp,
 // planner_node_refusals_test.cpp): OBSTACLES messages built and encoded as a sender would.
 #pragma once

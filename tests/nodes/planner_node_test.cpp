@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node logic in process, over LCM's memq:// provider (no network, no process):
 // the node's own subscriptions dispatch the statuses a kinematic arm publishes, its commands
 // drive that arm; an invalid status is rejected and counted; a late OBSTACLES message puts a

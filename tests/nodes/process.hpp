@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Child processes for the node and integration tests: run a binary of $DMPFIELD_BIN to completion
 // (capturing its stderr), or start one in the background and stop it with SIGTERM; wait for a
 // child's exit with a timeout. Paths in the repository ($DMPFIELD_ROOT), temporary config files.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The IIWA_STATUS the in-process node tests feed the planner: the 7-joint arm at rest.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The simulator's step allocates nothing once running: commands, obstacle updates (accepted and
 // refused by the overlap rule), contacts (with contact joints), ODE's world step and the
 // projection onto the joint limits, counted at the malloc level.

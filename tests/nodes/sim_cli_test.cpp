@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim's command line and configuration errors as a process: exit code 2 with one line on
 // stderr naming the file, key and value. These runs fail before LCM starts (no network); the
 // clean-exit case uses the in-process memq:// provider.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared set-up of the simulator tests: the repository's iiwa 14 model and default parameters,
 // stepping and spheres.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim as a real process over UDP multicast LCM, its obstacles: the overlap rule, contacts
 // of a sphere sweeping into the arm, the obstacle bounds of configured obstacles and a physics
 // fault, invalid OBSTACLES messages. Run in the test binary of sim_lcm_test.cpp (ctest

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared set-up of the iiwa-sim process tests (sim_lcm_test.cpp, sim_lcm_obstacles_test.cpp):
 // the test's side of the LCM link (SimClient), starting iiwa-sim, and the iiwa 14's start pose
 // and limits they check against.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim as a real process over UDP multicast LCM (LCM's default URL). Run by ctest inside a
 // private network namespace (tools/netns-run), so the multicast stays on that namespace's
 // loopback. Most cases use --lockstep: each status is answered by one command and the sim steps

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The LCM nodes: message checks, command lines and the simulator's configuration (no processes),
 # the ODE simulator core in-process, obstacle-send, and iiwa-sim as a real process over UDP
 # multicast LCM (label integration).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Whole-arm avoidance in kinematic closed loops (no processes): 200 random static obstacles
 // placed near random links of configurations the 6-DOF motion passes through; no link ever comes
 // closer than the safety distance minus 5 mm, and every command is finite and within the limits.

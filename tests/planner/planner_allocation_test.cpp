@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planner's control tick allocates nothing, in every mode, with obstacles changing, and
 // through a hold and the resume after it.
 #include "allocation_counter.hpp"

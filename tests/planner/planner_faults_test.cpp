@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planner through faults, in kinematic closed loops (perfect velocity tracking) on the iiwa
 // model: holding without status and resuming from wherever the arm is then (a restarted
 // simulator puts it back at its initial configuration), and a planner started with the arm

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared by the planner tests: configurations from config/ and a kinematic closed loop.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The planner's tick in kinematic closed loops: it reaches the report's goals, keeps the
 // velocity and position limits, goes around obstacles, follows a new goal, and rejects
 // configurations that do not fit.

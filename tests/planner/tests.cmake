@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The planner's control tick without processes: kinematic closed loops (perfect velocity
 # tracking) on the iiwa model, limits, obstacles, allocation, configuration errors.
 if(TARGET dmpfield_planner)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Tests of tools/plot, one case per ctest test:  plot_test.sh rollout|log|errors
 #   rollout: dmp-rollout CSVs (2-D with a point obstacle, 6-DOF with a sphere) into PNGs; the
 #            clearances tools/plot computes equal dmp-rollout's --json ones, and a block-style

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # tools/plot, the Python plotting tool (run with the .venv's Python): a dmp-rollout CSV and a
 # synthetic LCM log into PNGs, and exit code 2 with one line on bad input. Each case of
 # tests/plot/plot_test.sh is one ctest test; it exits 77 (skipped) when the .venv is missing.

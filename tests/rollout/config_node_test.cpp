@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ConfigNode, the checked YAML reader: typed getters, defaults, ranges, key paths, unknown and
 // repeated keys, quaternion normalisation, library errors turned into ConfigError, and the
 // one-line messages naming the file, the key path, the value and what was expected.

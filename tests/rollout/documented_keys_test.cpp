@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Every key config/README.md documents (its generated tables, parsed back) is accepted at its
 // documented value (the default, or the example of a key without one): the files built from the
 // tables load, through the readers of dmp-rollout, dmp-planner and iiwa-sim. With

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-rollout on bad configurations and command lines: exit code 2, nothing on stdout, no CSV,
 // and one line on stderr, the documented message naming the file, the key path, the value and
 // what was expected (config/README.md). A runtime failure exits with 1.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One case per offline experiment of config/ (the report's, see config/README.md): runs
 // `dmp-rollout config/<name>.yaml --json --csv <scratch>` and checks the JSON summary against the
 // thresholds below and the CSV against its documented header and row count.

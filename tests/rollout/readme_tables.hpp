@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The generated key tables of config/README.md (tools/config-docs), parsed back: for each region
 // the program and table it names, and each row's key, type, valid value (the code span of the
 // default column: the default or the example) and condition ("only with `key: value`"). And

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Helpers of the dmp-rollout tests: a scratch folder, running $DMPFIELD_BIN/dmp-rollout with its
 // stdout and stderr captured, reading the JSON summary and the CSV it writes.
 #pragma once

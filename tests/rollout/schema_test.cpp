@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Schema mechanism (dmpfield/config/schema.hpp) on a section of its own: each kind of key read
 // and rejected with the messages of config_node.hpp, choices that allow keys, shared list sizes,
 // ranges that depend on other keys, validate steps, and the documentation of the defaults.

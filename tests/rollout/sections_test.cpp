@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The shared sections (dmp, demo, rollout, obstacles) parsed into library types, and the
 // demonstration sampling of dmp-rollout (linear interpolation, slerp, held outside its span).
 #include <cmath>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Configuration loading (dmpfield_config) and the dmp-rollout process with the experiments of
 # config/ (tests named rollout_*).
 if(TARGET dmpfield_config)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """tools/view in a real browser: Debian's chromium, headless, driven by Playwright (never
 `playwright install`). One case per ctest test, each in its own network namespace
 (tools/netns-run puts this script in one):

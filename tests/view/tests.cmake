@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # tools/view, tools/replay and playback with lcm-logplayer on recorded lockstep runs
 # (tests/view/view_test.sh, label integration: real processes in private network namespaces) and
 # in a real browser (tests/view/browser_test.py: Debian's chromium through Playwright; skipped with

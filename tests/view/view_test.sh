@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Tests of log playback and replay on a recorded lockstep run of config/iiwa_6dof_obstacle.yaml
 # (tools/launch --isolated --lockstep --log), one case per ctest test:
 #   view_test.sh replay|logplayer|html|contacts|keyed|logger

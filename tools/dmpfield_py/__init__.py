@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """What the Python tools (tools/plot, tools/view, tools/drake-sim) share: the arm read from its
 URDF (arm.py), the LCM message types generated at build time with the planner's state names and
 the "no obstacle" clearance (messages.py), and the tools' input error (errors.py).

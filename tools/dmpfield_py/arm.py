@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The arm as the tools see it: the serial chain of a URDF (joint origins, axes and limits) and
 the collision shapes of its links, the same ones iiwa-sim collides with (arm_model.cpp reads
 them); forward kinematics with numpy. tools/view draws it, tools/plot takes the joint limits

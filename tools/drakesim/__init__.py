@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """tools/drake-sim: Drake's simulation of the KUKA iiwa on LCM, as Drake's kuka_simulation does.
 
 The arm is the project's URDF (config/robots/iiwa14.urdf) in a MultibodyPlant, welded to the world

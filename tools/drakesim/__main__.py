@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Command line of tools/drake-sim (see __init__.py and `tools/drake-sim --help`)."""
 
 import argparse

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The Drake diagram of tools/drake-sim and its two ways of running (real time or lockstep)."""
 
 import dataclasses

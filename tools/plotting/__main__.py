@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Entry point of `python -m plotting` (what tools/plot runs)."""
 
 import sys

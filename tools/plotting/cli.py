@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The command line of tools/plot: `rollout` and `log` modes; bad input exits 2 with one line."""
 
 import argparse

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Pieces shared by the plotting modes: the input error, saving a figure, reading helpers."""
 
 from pathlib import Path

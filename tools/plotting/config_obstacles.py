@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The `obstacles:` list of an experiment YAML file (config/README.md "obstacles"), read with
 PyYAML. Only `position`, `velocity` and `radius` are kept; the other keys are not checked
 (dmp-rollout validates the file).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """`tools/plot log`: an LCM log of the running system (lcm-logger, tools/launch --log) as one PNG
 (the text summary and the reading of the log: plotting.lcm_log_data).
 

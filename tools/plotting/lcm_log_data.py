@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Reading an LCM log of the running system (lcm-logger, tools/launch --log) for `tools/plot log`
 (plotted by plotting.lcm_log) and its text summary. Reads the channels PLANNER_STATE
 (dmpfield.planner_state_t) and IIWA_STATUS (dmpfield.iiwa_status_t) with the Python types

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Reading the CSV that dmp-rollout writes (config/README.md "What dmp-rollout writes") for
 `tools/plot rollout`. Columns: t; y1..yD (v1..vD are not read); qw qx qy qz (wx wy wz are not
 read); demo_y1..demo_yD, demo_qw..demo_qz; o<i>_x1..o<i>_xD for each moving obstacle i.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """tools/view: the running system or a recorded run in 3-D, in a web page (meshcat).
 
     tools/view [--lcm-url URL] [--port P] [--config CONFIG]            live, from LCM

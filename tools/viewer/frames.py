@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """From LCM messages to drawn frames: the latest IIWA_STATUS, PLANNER_STATE, PLANNER_OBSTACLES
 and PLANNER_GOAL, decoded with the project's Python message classes (lcm-gen --python, read
 through dmpfield_py.messages.lcm_types), and log playback (plotting.lcm_log_data.open_lcm_log).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """What tools/view draws, as meshcat commands: the arm (its collision shapes, orange, a link red
 while it touches an obstacle), the obstacles the planner acts on (translucent spheres), the
 demonstrated path (white), the DMP's desired path so far (cyan), the measured flange path

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """meshcat's web server in tools/view's own process: the scene tree, the page and its websocket
 from meshcat-python (ZMQWebSocketBridge), without the ZMQ socket that meshcat puts between a
 program and its server. The viewer hands meshcat commands (SetObject, SetTransform, ...) to

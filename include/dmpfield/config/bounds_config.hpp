@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Configuration of the bounds the nodes hold obstacles and goals to
 /// (coupling/obstacle_bounds.hpp): the schemas of the `obstacle_bounds` and `goal_workspace` maps

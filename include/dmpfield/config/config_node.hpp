@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// A checked reader over a YAML configuration file: every node knows the file it came from and its
 /// key path from the top (`dmp.n_basis`, `obstacles[1].position`), so every error names both.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Where the programs find their default files (sim.yaml, robots/iiwa14.urdf, the experiments of
 /// config/), in a checkout and after `cmake --install`.

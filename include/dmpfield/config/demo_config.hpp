@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The `demo` section of a configuration: the demonstration a DMP learns from (report 1.2, 2.2;
 /// config/README.md's tables are generated from demo_schema()).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The `dmp` section of a configuration: the parameters shared by every DMP and the temporal
 /// scale (config/README.md's table is generated from dmp_schema()).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The `obstacles` section of a configuration: a list of spherical obstacles and their potential
 /// fields (report 3.1-3.9; config/README.md's table is generated from obstacle_schema()).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Configuration of the DMP planner: the shared dmp, demo and obstacles sections plus `planner`
 /// (config/README.md's tables are generated from the schemas declared here), read from YAML into

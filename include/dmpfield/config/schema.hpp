@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The one declaration of a configuration section: each key with the member it fills, its type,
 /// unit, range and meaning (in the spirit of Drake's Serialize(Archive*) with DRAKE_NVP). The

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The documentation of a configuration section as the Schema that reads it declares it: one row
 /// per key (name, type, unit, default, range, meaning), rendered as the Markdown tables of

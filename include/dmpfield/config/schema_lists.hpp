@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The list and accessor helpers of Schema (schema.hpp): how many numbers a list key holds
 /// (ListSize), the sizes shared by the lists of one read (ListSizes), the accessor of a nested

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// What an obstacle the nodes hold (dmp-planner, iiwa-sim) must lie within: a largest radius, a
 /// workspace box its centre must lie in and a largest speed, in the world frame (the robot's

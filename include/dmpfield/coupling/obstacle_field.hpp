@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Potential-field coupling terms for obstacle avoidance: the static field of Khatib (report
 /// eq. 3.1) and the dynamic field of Park, Hoffmann, Pastor and Schaal 2008 (report eqs. 3.3-3.8),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The obstacles a process knows, over which the fields are summed (report eq. 3.9): permanent
 /// ones from a configuration and live ones received at run time, keyed by an int id, moving with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Demonstration generators for the report's experiments.
 #pragma once

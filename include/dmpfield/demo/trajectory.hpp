@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Demonstrations: sampled trajectories that DMPs learn from (report 1.2).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Gaussian basis functions on the phase x (report eq. 1.4-1.6).
 #pragma once

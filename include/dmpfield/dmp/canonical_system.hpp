@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The canonical system tau dx/dt = -alpha_x x (report eq. 1.2c as corrected in EQUATIONS.md),
 /// shared by every transformation system of a DMP.

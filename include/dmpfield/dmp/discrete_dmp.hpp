@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Discrete DMP in D dimensions on one phase (report 1.1-1.3, 2.1; EQUATIONS.md):
 ///   tau dx/dt = -alpha_x x,                                  x(0) = 1

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The learned forcing term f(x) of a DMP (report eq. 1.3) and its fit (eq. 1.7-1.9).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Parameters shared by every DMP of the library (discrete, quaternion, 6-DOF).
 /// Equations: include/dmpfield/EQUATIONS.md (report 1.2-1.9, 2.4-2.7 as fixed by the project).

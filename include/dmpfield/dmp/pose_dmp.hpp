@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// 6-DOF DMP: a 3-D position DMP and a quaternion DMP on one phase (report 2.3).
 #pragma once

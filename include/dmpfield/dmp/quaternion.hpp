@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Unit-quaternion maps for orientation DMPs (report eq. 2.5, 2.6, 2.8; Ude et al. 2014).
 /// Quaternions are Eigen::Quaterniond, written scalar first [w, x, y, z] in all I/O.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Orientation DMP with unit quaternions (report eq. 2.4-2.7 as fixed in EQUATIONS.md; Ude 2014):
 ///   tau d(eta)/dt = alpha_z (beta_z 2 log(g * conj(q)) - eta) + f_q(x) + C,  eta(0) = tau omega0

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Result of a real-time call: the tick never throws.
 #pragma once

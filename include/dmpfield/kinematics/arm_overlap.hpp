@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The overlap rule shared by dmp-planner and iiwa-sim (docs/safety.md, "The simulator's physics"):
 /// a sphere that overlaps one of the chain's link capsules (SerialChain::capsules, the geometry of

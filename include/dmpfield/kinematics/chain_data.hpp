@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Mutable workspace of the kinematics algorithms for one SerialChain (Pinocchio's Data): every
 /// buffer is sized at construction so that forward_kinematics, frame_jacobian and the damped

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Damped least-squares pseudo-inverse of a 6 x N Jacobian (Nakamura & Hanafusa 1986; Wampler
 /// 1986), for the per-tick resolved-rate step q_dot = J^+ v + (I - J^+ J) z of a redundant arm.

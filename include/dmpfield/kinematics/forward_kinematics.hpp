@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Forward kinematics of a SerialChain: world pose of every frame of the chain.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Damped least-squares inverse kinematics of the pose of a point fixed in a frame of a chain.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Geometric Jacobian of a point fixed in a frame of a SerialChain (Siciliano et al., Robotics,
 /// section 3.1; Pinocchio's getFrameJacobian with LOCAL_WORLD_ALIGNED).

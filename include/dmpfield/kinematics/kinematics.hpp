@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The kinematics module in one include: SerialChain, ChainData and the algorithms on them.
 #pragma once

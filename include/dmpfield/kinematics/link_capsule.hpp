@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Collision geometry of a chain's links as capsules (a segment swept by a sphere), read from the
 /// URDF's `<collision>` elements, and the closest points between a capsule and a sphere. One

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// What a URDF says about the links of a serial chain besides their joints: each link's mass
 /// properties (`<inertial>`) and collision shapes (`<collision>`), as SerialChain reads them, so

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Constant model of a serial chain of revolute and fixed joints, read from a URDF (Pinocchio's
 /// Model; the per-call state lives in ChainData). Units: m, rad, rad/s, N m.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The planner's approach: a joint-space move from where the arm is to the DMP's start
 /// configuration, along a quintic (minimum-jerk) blend q_r(t) = q_0 + s(t/T) (q_1 - q_0), with

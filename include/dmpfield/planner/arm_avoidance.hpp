@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Whole-arm avoidance: every link's capsule against every obstacle, as velocity-damper
 /// inequalities on the closest-point distances (Faverjon and Tournassoud 1987) that take priority

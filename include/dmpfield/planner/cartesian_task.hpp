@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The planner's Cartesian tasks (planner_task.hpp): a DMP of the control point, coupled to the
 /// obstacles' fields, tracked by resolved-rate control through the damped pseudo-inverse of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The planner's joint-space task (ControlMode::kJoint, report 2.1.3): an N-D DiscreteDmp of
 /// the joint positions tracked by q_dot = y_dot + kp_joint (y - q). No obstacle coupling (the

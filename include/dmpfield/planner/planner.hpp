@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The DMP planner's control tick: integrates the DMP with the obstacle coupling and turns the
 /// desired motion of the control point into joint velocities (report 2.3, 3.2; EQUATIONS.md

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The learned DMP a Planner runs, with the demonstrated path it re-enters on. Learned once
 /// from in-memory demonstrations (no file reading); the Planner's per-run state (the rollouts)

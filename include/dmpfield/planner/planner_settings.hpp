@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The DMP planner's settings: what the DMP describes, how it starts, the gains, limits and
 /// tolerances of the control tick. Plain values, no file reading: the configuration layer

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The planner's task: what differs between the control modes (pose, position, joint; see
 /// ControlMode). A task owns the learned DMP and its rollout, the goal, the start configuration

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Which messages a node speaks with the arm on its status and command channels: the project's own
 /// (dmpfield.iiwa_status_t, joint-velocity commands) or Drake's iiwa protocol

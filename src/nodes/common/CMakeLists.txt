@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Helpers shared by the LCM nodes: message checks, obstacle tables, senders, logging, loops.
 # (The command-line parser, command_line.cpp, is the target dmpfield_command_line of
 # src/nodes/CMakeLists.txt: it has no LCM dependency; the programs link it themselves.)

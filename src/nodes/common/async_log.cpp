@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "common/async_log.hpp"
 
 namespace dmpfield::nodes {

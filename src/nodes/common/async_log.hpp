@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Log lines from a real-time loop without blocking it on I/O: print() formats into a fixed ring
 // of line slots (no allocation) and a background thread writes them to stdout or stderr. When
 // the ring is full (the reader of the output stalls) lines are dropped and counted, never waited

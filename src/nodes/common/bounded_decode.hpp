@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Decoding of received LCM messages without exceptions, out-of-bounds reads or unbounded
 // allocation. lcm-gen's C++ decode() trusts two kinds of length in the bytes:
 // - an array count (`int64_t utime; int32_t num_*; <arrays of num_* entries>`: iiwa_status_t,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // LCM channel names of the dmpfield nodes.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Command lines of the nodes: "--name value" options and "--name" switches. Every error throws
 // std::invalid_argument with a one-line message naming the flag, the value and what was expected;
 // mains print it and exit with code 2.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Drake's iiwa protocol as drake-iiwa-driver speaks it: one lcmt_iiwa_status every 5 ms, answered
 // by one lcmt_iiwa_command of joint positions (position control); the driver keeps commands
 // 1 degree inside the joint limits.

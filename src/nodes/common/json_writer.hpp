@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One flat JSON object, written field by field: {"name": value, ...} with ", " between fields.
 // Numbers as %.9g, a non-finite number as null; strings escaped (quote, backslash, control
 // characters as \u00XX). The one JSON writer of the programs (dmp-monitor, dmp-rollout); header

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "common/lcm_loop.hpp"
 
 #include <sched.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The event loop shared by the LCM nodes: a monotonic clock, SIGINT/SIGTERM handling that
 // always interrupts a wait, and handling LCM messages until a deadline without ever blocking
 // past it.

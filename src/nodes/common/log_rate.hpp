@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Rate limits for log lines about repeated events (rejected messages, clamped commands), so that
 // a flood of bad messages cannot fill the log, and never hides a rejection of a new kind or from
 // a new sender:

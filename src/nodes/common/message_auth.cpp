@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "common/message_auth.hpp"
 
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Message authentication with a shared key (docs/security.md, "Who may command the arm").
 ///

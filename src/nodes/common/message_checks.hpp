@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Validation of incoming LCM messages at a node's boundary. Each check returns the first problem
 // found as a MessageCheck (no allocation, no exception, so handlers may call it on every message);
 // describe() turns it into a one-line reason for the log.

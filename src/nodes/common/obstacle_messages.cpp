@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "common/obstacle_messages.hpp"
 
 #include <time.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The one handler of OBSTACLES messages, shared by every node that holds obstacles (dmp-planner,
 // iiwa-sim): checks each entry, turns it into an Obstacle and applies it to the node's table.
 //

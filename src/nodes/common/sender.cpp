@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "common/sender.hpp"
 
 #include <sys/random.h>

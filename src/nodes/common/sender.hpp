@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Who sent a message: every IIWA_COMMAND, IIWA_STATUS, OBSTACLES and PLANNER_GOAL carries
 // sender_id (drawn at random once per process start, nonzero) and sequence (1, 2, ... per
 // sender). A receiver uses them to follow one source at a time (SourceLock) and to refuse

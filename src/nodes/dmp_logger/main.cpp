@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-logger: records the messages of an LCM network into an LCM log file, in LCM's own log
 // format (lcm-logplayer, tools/replay, tools/plot and tools/view read it), until SIGINT or SIGTERM.
 //

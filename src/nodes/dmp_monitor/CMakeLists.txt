@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dmp-monitor: watches a closed-loop run over LCM and prints its summary as JSON. The statistics
 # (dmpfield_dmp_monitor) take decoded messages and have no LCM calls of their own; tests link them.
 add_library(dmpfield_dmp_monitor STATIC histogram.cpp run_monitor.cpp monitor_node.cpp)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Percentiles of a stream of non-negative samples in fixed storage: a histogram of 1-unit bins
 // (1 us for the monitor's timings) over [0, num_bins), one overflow bin above, and the exact
 // maximum. Memory is allocated once, in the constructor; add() and percentile() allocate nothing.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-monitor: watches one closed-loop run over LCM and reports it as JSON (see monitor_node.hpp).
 #include <cstdio>
 #include <stdexcept>

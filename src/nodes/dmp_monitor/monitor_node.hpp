@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-monitor's LCM process: subscribes IIWA_STATUS, PLANNER_STATE and IIWA_COMMAND, feeds a
 // RunMonitor, prints a progress line to stdout once a second of wall time (unless quiet) and
 // stops when the planner reports DONE or FAULT, after `timeout` s of wall time, or on SIGINT or

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmp_monitor/run_monitor.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What dmp-monitor measures about one closed-loop run, from the messages it receives: the
 // planner's state and goal errors (PLANNER_STATE), the arm's clearances, contacts, speeds and
 // joint-limit margins (IIWA_STATUS) and the commands on IIWA_COMMAND. No LCM calls here: the

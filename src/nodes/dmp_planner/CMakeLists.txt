@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dmp-planner: the fixed-rate DMP planner process over LCM. Its logic is the library
 # dmpfield_planner_node (PlannerNode: handlers and tick on any lcm::LCM, memq:// in tests); the
 # executable adds the process loops and the command line.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmp_planner/drake_commander.hpp"
 
 #include <algorithm>

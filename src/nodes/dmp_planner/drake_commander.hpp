@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner --protocol drake: Drake's iiwa protocol from the planner's side. Each
 // drake.lcmt_iiwa_status (every 5 ms) is answered by one lcmt_iiwa_command of joint positions.
 //

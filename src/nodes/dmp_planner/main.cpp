@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner: the 1 kHz DMP planner over LCM (see planner_node.hpp).
 #include <cstdio>
 #include <iostream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The dmp-planner process's loops around PlannerNode: realtime (fixed-rate deadlines) and
 // lockstep (one tick per status). See planner_node.hpp.
 #include <algorithm>

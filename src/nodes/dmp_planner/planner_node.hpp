@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node: the Planner's control tick fed by IIWA_STATUS, OBSTACLES and PLANNER_GOAL,
 // publishing IIWA_COMMAND and PLANNER_STATE.
 //

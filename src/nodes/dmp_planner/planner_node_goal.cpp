@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // PlannerNode: the operators' requests, PLANNER_GOAL (a new goal inside the arm's reach and the
 // goal workspace, the goal lines of the log) and OBSTACLES (live obstacles,
 // common/obstacle_messages.hpp, with the simulator's overlap rule).

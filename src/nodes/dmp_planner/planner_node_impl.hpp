@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Private to the PlannerNode sources (planner_node*.cpp): what they share besides the class
 // (planner_node.hpp): the arm's reach for goals and the member templates that publish and that
 // reject a message (the kinds: planner_rejections.hpp).

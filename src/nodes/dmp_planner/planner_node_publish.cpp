@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // PlannerNode: what it publishes besides the command of a tick: PLANNER_STATE, the zero
 // command on stop, PLANNER_OBSTACLES, and the progress lines of the log.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // PlannerNode: the arm's status, both protocols: checks, the one source followed, utimes
 // (stale, reordered, jumping), and when the status is stale.
 #include <cstdio>

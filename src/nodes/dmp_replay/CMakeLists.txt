@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dmp-replay (tools/replay): re-runs the planner node on a recorded LCM log, in process, with no
 # network, and compares its commands with the recorded ones; also prints a configuration's
 # demonstrated flange path for tools/view.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-replay: the planner re-run on a recorded LCM log (see replay.hpp); tools/replay runs it.
 #include <cstdio>
 #include <iostream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-replay: the planner node re-run on a recorded LCM log, and a configuration's demonstrated
 // flange path.
 //

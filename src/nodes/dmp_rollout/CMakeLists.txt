@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # dmp-rollout: offline experiments from a configuration file (no LCM). The logic is a library so
 # that tests can call it; main.cpp only forwards the command line. The `rollout` section of a
 # configuration (rollout_config) is dmp-rollout's alone, so it lives here.

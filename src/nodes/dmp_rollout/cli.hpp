@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The command line of dmp-rollout:
 //   dmp-rollout CONFIG.yaml [--csv FILE] [--json]
 //   dmp-rollout --print-schema [TABLE]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmp_rollout/experiment.hpp"
 
 #include "dmpfield/config/obstacle_config.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An offline experiment of dmp-rollout: the sections of one configuration file (dmp, demo,
 // rollout, obstacles; config/README.md) and the DMP learned from its demonstration.
 #pragma once

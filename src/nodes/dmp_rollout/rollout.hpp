@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rollout of an experiment: the learned DMP integrated for rollout.duration in steps of
 // rollout.dt with the obstacle coupling C = obstacle_coupling(obstacles, y, dy/dt) of report
 // eq. 3.2 and 3.9 held over each step, moving obstacles advanced by dt after it; recorded at every

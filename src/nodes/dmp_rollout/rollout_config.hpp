@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The `rollout` section of a configuration: integration step, duration and the start and goal
 /// overrides of spatial scaling (report 1.3; config/README.md's table is generated from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // goal-send: publishes one planner_goal_t on PLANNER_GOAL, a new goal for dmp-planner's DMP.
 #include <time.h>
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # iiwa-kin: command-line forward and inverse kinematics of the iiwa URDF (no LCM).
 add_executable(iiwa-kin main.cpp cli.cpp)
 target_link_libraries(iiwa-kin

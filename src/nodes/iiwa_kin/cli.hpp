@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-kin: forward and inverse kinematics of the iiwa URDF from the command line.
 //   iiwa-kin fk --q q1,...,qN [--frame NAME] [--urdf PATH] [--json]
 //   iiwa-kin ik --position x,y,z --orientation w,x,y,z [--seed q1,...,qN] [--frame NAME]

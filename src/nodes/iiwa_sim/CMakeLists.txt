@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # iiwa-sim: ODE simulation of the iiwa over LCM, in three libraries:
 # - dmpfield_arm_sim, the simulator core (arm_model, arm_simulator, arm_world, arm_contacts): ODE
 #   and the kinematics (the URDF parsed once, by SerialChain); no LCM, no YAML, no node headers.

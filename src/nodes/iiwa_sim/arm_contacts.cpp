@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ArmSimulator (arm_simulator.hpp): the obstacles (the overlap rule, placement), the arm-obstacle
 // contacts of a step and the clearances.
 #include <algorithm>

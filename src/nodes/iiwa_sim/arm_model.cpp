@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "iiwa_sim/arm_model.hpp"
 
 #include <optional>

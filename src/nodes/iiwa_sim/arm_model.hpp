@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Rigid bodies of a serial arm for a physics engine, from one parse of a URDF: the kinematic
 // chain (SerialChain) plus, per moving joint, the mass properties and collision shapes of the
 // links it moves (the chain's LinkInertial and LinkCollision: no urdfdom here). Links joined by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ArmSimulator (arm_simulator.hpp): construction, commands, the step under ODE's error trap,
 // the projection onto the joint limits and the measured state. The ODE world is built in
 // arm_world.cpp, obstacles and contacts are handled in arm_contacts.cpp.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ODE simulation of a fixed-base serial arm under joint velocity control, with kinematic
 // spherical obstacles.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // ArmSimulator (arm_simulator.hpp): the ODE world (bodies, hinges, collision shapes, obstacle
 // spheres) and the bodies' placement at a joint configuration.
 #include "dmpfield/kinematics/forward_kinematics.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "iiwa_sim/drake_driver.hpp"
 
 #include <cmath>

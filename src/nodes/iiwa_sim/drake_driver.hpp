@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim --protocol drake: the ODE arm behind Drake's iiwa protocol, as drake-iiwa-driver serves
 // the real arm in position control.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
 #include <cstdio>
 #include <filesystem>

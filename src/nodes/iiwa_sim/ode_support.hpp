@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Small conversions shared by the files of ArmSimulator (arm_simulator.cpp, arm_world.cpp,
 // arm_contacts.cpp). Private to the simulator core.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Configuration of iiwa-sim, read from a YAML file with ConfigNode (config/README.md's `iiwa-sim`
 // table is generated from sim_schema()). Unknown keys, missing files and bad values throw
 // dmpfield::ConfigError, one line naming the file, the key, the value and what was expected.

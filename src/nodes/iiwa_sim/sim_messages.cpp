@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // SimNode (sim_node_impl.hpp): the IIWA_STATUS it publishes (signed with a key), the commands
 // (dmpfield and Drake protocols) and the obstacles it receives, each authenticated (with a key)
 // and checked before it is applied.

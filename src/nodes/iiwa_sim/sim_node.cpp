@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // run_sim_node (sim_node.hpp) and SimNode (sim_node_impl.hpp): construction, the realtime and
 // lockstep loops, the physics step and its log lines.
 #include "iiwa_sim/sim_node.hpp"

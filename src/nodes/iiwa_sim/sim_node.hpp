@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim's LCM process: ArmSimulator driven by IIWA_COMMAND and OBSTACLES, publishing
 // IIWA_STATUS.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The node behind run_sim_node (sim_node.hpp): ArmSimulator, the LCM handlers and the loops, as one
 // class over two files: sim_node.cpp (construction, the realtime and lockstep loops, the step)
 // and sim_messages.cpp (the status it publishes, the commands and obstacles it receives).

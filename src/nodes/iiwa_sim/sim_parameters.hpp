@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Parameters of the ODE arm simulator (ArmSimulator, arm_simulator.hpp): Eigen only, so that the
 // simulator's configuration (sim_config.hpp) holds them without ODE's headers.
 #pragma once

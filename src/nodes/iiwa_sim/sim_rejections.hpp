@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The kinds of messages iiwa-sim refuses, for its rejection log (common/log_rate.hpp): the first
 // refusal of each kind from each sender is logged, later ones at the usual rate, and a summary
 // line with the count of each kind every RejectionLog::kDefaultSummaryPeriod s of the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # obstacle-send: publishes obstacles on OBSTACLES from the command line.
 add_library(dmpfield_obstacle_send STATIC obstacle_sender.cpp)
 target_include_directories(dmpfield_obstacle_send PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

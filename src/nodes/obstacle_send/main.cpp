@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obstacle-send: publishes an obstacle on OBSTACLES (see obstacle_sender.hpp).
 #include <time.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "obstacle_send/obstacle_sender.hpp"
 
 #include <cmath>

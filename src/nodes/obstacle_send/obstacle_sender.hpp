@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // obstacle-send: publishes obstacles_t messages with one entry on OBSTACLES, once or at a rate
 // for a duration, moving the position by velocity * elapsed time.
 #pragma once
