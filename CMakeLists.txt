@@ -75,3 +75,4 @@ endforeach()
 # Their data folder (include/dmpfield/config/data_dir.hpp: <prefix>/bin/../share/dmpfield): the
 # configurations of config/, with sim.yaml and robots/iiwa14.urdf.
 install(DIRECTORY config/ DESTINATION share/dmpfield)
+install(FILES LICENSE DESTINATION share/doc/dmpfield)

@@ -11,7 +11,7 @@
   docs_test.py readme     README.md stays at most 250 lines
 
 Exit codes: 0 pass, 1 a check failed (each finding on stderr, one line naming file and line),
-2 bad usage. Needs only Python 3 and git (the tracked files).
+2 bad usage, 77 skipped (not a git checkout). Needs only Python 3 and git (the tracked files).
 """
 
 import os
@@ -60,9 +60,11 @@ def read(path):
 
 
 def tracked_files():
-    out = subprocess.run(
-        ["git", "-C", ROOT, "ls-files", "-z"], check=True, capture_output=True
-    ).stdout.decode()
+    run = subprocess.run(["git", "-C", ROOT, "ls-files", "-z"], capture_output=True)
+    if run.returncode != 0:
+        print("skipped: %s is not a git checkout (the tracked files are git's)" % ROOT)
+        sys.exit(77)
+    out = run.stdout.decode()
     return [f for f in out.split("\0") if f and os.path.isfile(os.path.join(ROOT, f))]
 
 
@@ -255,6 +257,8 @@ def check_spdx():
     run = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "spdx"), "--check"],
                          capture_output=True, text=True)
     sys.stdout.write(run.stdout)
+    if run.returncode == 77:
+        sys.exit(77)
     return [line for line in run.stderr.split("\n") if line] + (
         [] if run.returncode == 0 else ["tools/spdx --check: exit code %d" % run.returncode])
 

@@ -16,6 +16,6 @@ endif()
 foreach(case links sections spdx readme)
   add_test(NAME docs.${case}
            COMMAND ${DMPFIELD_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/docs_test.py ${case})
-  set_tests_properties(docs.${case} PROPERTIES LABELS unit
+  set_tests_properties(docs.${case} PROPERTIES LABELS unit SKIP_RETURN_CODE 77
                        ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR}")
 endforeach()
