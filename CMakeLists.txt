@@ -36,6 +36,10 @@ if(DMPFIELD_SANITIZE)
 endif()
 
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/dmpfield/version.hpp @ONLY)
+# The generated header alone, for programs that link no project library (dmp-logger); the core
+# library dmpfield carries the same include directory.
+add_library(dmpfield_version INTERFACE)
+target_include_directories(dmpfield_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
 # src/nodes/CMakeLists.txt adds lcmtypes/ with the LCM processes (DMPFIELD_BUILD_NODES).
 add_subdirectory(src)

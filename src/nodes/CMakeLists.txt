@@ -4,10 +4,11 @@
 # built; the LCM message types and the LCM processes only with DMPFIELD_BUILD_NODES, tested here
 # and nowhere else.
 
-# The command-line parser of every program (iiwa-kin, dmp-bench too): no LCM dependency.
+# The command-line parser of every program (iiwa-kin, dmp-bench too): no LCM dependency. Its
+# users get --version too (common/program_version.hpp, the generated dmpfield/version.hpp).
 add_library(dmpfield_command_line STATIC common/command_line.cpp)
 target_include_directories(dmpfield_command_line PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dmpfield_command_line PRIVATE dmpfield_warnings)
+target_link_libraries(dmpfield_command_line PUBLIC dmpfield_version PRIVATE dmpfield_warnings)
 
 add_subdirectory(iiwa_kin)
 add_subdirectory(dmp_rollout)
