@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 find_package(cmocka REQUIRED)
 
 # dmpfield_add_test(NAME SOURCE [SOURCES ...] [LIBS ...] [LABELS ...])
@@ -80,7 +81,8 @@ foreach(area
     integration
     drake
     view
-    fuzz)
+    fuzz
+    docs)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()
 
@@ -96,6 +98,7 @@ endforeach()
 if(all_programs_built)
   dmpfield_add_test(programs tests/programs_test.cpp)
   target_compile_definitions(test_programs PRIVATE DMPFIELD_CMAKE_COMMAND="${CMAKE_COMMAND}")
+  target_link_libraries(test_programs PRIVATE dmpfield)  # dmpfield/version.hpp
   add_dependencies(test_programs ${programs})
 endif()
 

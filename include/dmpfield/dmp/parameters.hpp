@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Parameters shared by every DMP of the library (discrete, quaternion, 6-DOF).
 /// Equations: include/dmpfield/EQUATIONS.md (report 1.2-1.9, 2.4-2.7 as fixed by the project).
@@ -8,7 +9,7 @@
 
 namespace dmpfield {
 
-/// Amplitude factor on the forcing term f (EQUATIONS.md, "Forcing term").
+/// Amplitude factor on the forcing term f (EQUATIONS.md, "Basis functions and forcing term").
 enum class ForcingScaling {
   kNone,            ///< the report's eq. 1.3: no factor
   kGoalMinusStart,  ///< Ijspeert 2013: f scaled by (g - y0) / (g_demo - y0_demo) per dimension

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Command lines of the nodes: "--name value" options and "--name" switches. Every error throws
 // std::invalid_argument with a one-line message naming the flag, the value and what was expected;
 // mains print it and exit with code 2.
@@ -52,7 +53,7 @@ std::string usage_error_line(const std::string& program, const std::string& erro
 
 // LCM's built-in URL, and the kernel receive buffer (bytes) the nodes ask for on udpm:// so that
 // a burst of large messages (a full OBSTACLES table) is not dropped by the kernel. The kernel
-// grants at most net.core.rmem_max (README, "Receive buffers").
+// grants at most net.core.rmem_max (docs/security.md, "Receive buffers").
 inline constexpr const char* kLcmDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
 inline constexpr int kLcmReceiveBuffer = 4194304;
 

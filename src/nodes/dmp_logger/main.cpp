@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-logger: records the messages of an LCM network into an LCM log file, in LCM's own log
 // format (lcm-logplayer, tools/replay, tools/plot and tools/view read it), until SIGINT or SIGTERM.
 //
@@ -20,6 +21,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/command_line.hpp"
+#include "common/program_version.hpp"
 
 namespace {
 
@@ -80,6 +82,7 @@ class Recorder {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-logger")) return 0;
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   std::string path;

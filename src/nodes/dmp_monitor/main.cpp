@@ -1,9 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // dmp-monitor: watches one closed-loop run over LCM and reports it as JSON (see monitor_node.hpp).
 #include <cstdio>
 #include <stdexcept>
 
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
+#include "common/program_version.hpp"
 #include "dmp_monitor/monitor_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
 
@@ -32,6 +34,7 @@ constexpr char kUsage[] =
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "dmp-monitor")) return 0;
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   monitor::MonitorOptions options;

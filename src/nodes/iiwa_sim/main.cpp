@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim: ODE simulation of the KUKA iiwa over LCM (see sim_node.hpp).
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
+#include "common/program_version.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "iiwa_sim/sim_config.hpp"
@@ -43,6 +45,7 @@ constexpr char kUsage[] =
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (dmpfield::nodes::print_version(argc, argv, "iiwa-sim")) return 0;
   using namespace dmpfield;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc >= 2 && std::string(argv[1]) == "--print-schema" && argc <= 3) {
