@@ -53,7 +53,12 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
                                 "; expected >= 1");
   }
   const int capsules = static_cast<int>(chain.capsules().size());
-  A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles), n_);
+  for (const LinkCapsule& capsule : chain.capsules()) {
+    bounds_.push_back({0.5 * (capsule.a + capsule.b), 0.5 * (capsule.b - capsule.a).norm() +
+                                                          capsule.radius});
+  }
+  // + 8: a column stride off the multiples of 4 KiB (a row's stores would alias).
+  A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles) + 8, n_);
   b_ = Eigen::VectorXd::Zero(A_.rows());
   violation_ = Eigen::VectorXd::Zero(A_.rows());
 }
@@ -71,13 +76,32 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     axes_.col(j) = X_WJ.linear() * chain.joint_axis(j);
     origins_.col(j) = X_WJ.translation();
   }
-  for (const LinkCapsule& capsule : chain.capsules()) {
+  exact_ = 0;
+  const int capsules = static_cast<int>(chain.capsules().size());
+  for (int i = 0; i < capsules; ++i) {
+    const LinkCapsule& capsule = chain.capsules()[i];
     const Eigen::Isometry3d& X_WL = frame_pose(data, capsule.frame);
     const Eigen::Vector3d a = X_WL * capsule.a;
     const Eigen::Vector3d b = X_WL * capsule.b;
+    const Eigen::Vector3d centre = X_WL * bounds_[i].centre;
+    const bool moving = capsule.frame >= first_moving_frame_;
+    // The exact distance d matters only below the influence distance (an inequality, moving
+    // links only) or below the frame's clearance so far (clearance() and frame_clearance() keep
+    // the smallest d, strictly smaller replacing). d >= |c - centre| - bound - r (the triangle
+    // inequality), so a pair whose lower bound reaches both is skipped: same rows in the same
+    // order, same clearances. kBroadMargin (m) covers the rounding of the bound.
+    constexpr double kBroadMargin = 1e-9;
     for (int k = 0; k < count; ++k) {
       const Obstacle& obstacle = obstacles[k];
       const Eigen::Vector3d c = obstacle.position.head<3>();
+      if (!reference_) {
+        const double needed = moving ? std::max(settings_.influence_distance,
+                                                frame_clearance_[capsule.frame])
+                                     : frame_clearance_[capsule.frame];
+        const double reach = needed + bounds_[i].radius + obstacle.radius + kBroadMargin;
+        if (!(reach > 0.0) || (c - centre).squaredNorm() >= reach * reach) continue;
+      }
+      ++exact_;
       const CapsuleSphereContact contact =
           capsule_sphere_contact(a, b, capsule.radius, c, obstacle.radius);
       const double d = contact.distance;
@@ -86,12 +110,29 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
         clearance_ = d;
         closest_frame_ = capsule.frame;
       }
-      if (d >= settings_.influence_distance || capsule.frame < first_moving_frame_) continue;
+      if (d >= settings_.influence_distance || !moving) continue;
       // n^T J_p(x): column j = n . (a_j x (x - o_j)) = a_j . ((x - o_j) x n).
-      auto row = A_.row(rows_);
-      row.setZero();
-      for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
-        row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
+      if (reference_) {
+        auto row = A_.row(rows_);
+        row.setZero();
+        for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
+          row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
+        }
+      } else {
+        // The same arithmetic in the same order, on scalars (no round trip through memory).
+        const double px = contact.point.x(), py = contact.point.y(), pz = contact.point.z();
+        const double nx = contact.normal.x(), ny = contact.normal.y(), nz = contact.normal.z();
+        const Eigen::Index stride = A_.rows();
+        double* out = A_.data() + rows_;
+        int j = 0;
+        for (; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
+          const double* o = origins_.data() + 3 * j;
+          const double* axis = axes_.data() + 3 * j;
+          const double rx = px - o[0], ry = py - o[1], rz = pz - o[2];
+          const double cx = ry * nz - rz * ny, cy = rz * nx - rx * nz, cz = rx * ny - ry * nx;
+          out[j * stride] = axis[0] * cx + axis[1] * cy + axis[2] * cz;
+        }
+        for (; j < n_; ++j) out[j * stride] = 0.0;
       }
       const double approach = contact.normal.dot(obstacle.velocity.head<3>());
       b_[rows_] = approach +

@@ -162,6 +162,24 @@ double planner_tick_ns(int count, bool avoidance) {
   });
 }
 
+// The whole-arm tick's keys: planner_tick_whole_arm_obstacles{1,16,64}_us.
+void planner_tick_whole_arm() {
+  for (int count : {16, 1, 64}) {
+    const std::string key = "planner_tick_whole_arm_obstacles" + std::to_string(count) + "_us";
+    const std::string what = "planner tick, arm avoidance, " + std::to_string(count) + " obstacles";
+    keep(key.c_str(), what.c_str(), planner_tick_ns(count, true));
+  }
+}
+
+// The tick against the number of obstacles near the arm (0 to 64, ObstacleSet::kCapacity): one
+// line "tick_vs_obstacles <count> <us>" each, for a --sweep curve.
+void planner_tick_sweep() {
+  std::printf("# planner tick, whole-arm avoidance, against obstacles near the links (us)\n");
+  for (int count : {0, 1, 2, 4, 8, 16, 24, 32, 48, 64}) {
+    std::printf("tick_vs_obstacles %d %.3f\n", count, planner_tick_ns(count, true) * 1e-3);
+  }
+}
+
 // The whole-arm avoidance alone (measure and enforce) for `count` obstacles near the links at
 // the start configuration, some inside the safety distance so that the active set works.
 double arm_avoidance_ns(int count) {
@@ -178,11 +196,39 @@ double arm_avoidance_ns(int count) {
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 7);
   frame_jacobian(chain, data, chain.tip_frame(), Eigen::Vector3d::Zero(), J);
   Eigen::VectorXd v(7);
+  {
+    avoidance.measure(chain, data, obstacles.data(), count);
+    v.setConstant(0.3);
+    const int active = avoidance.enforce(&J, frozen, v);
+    std::printf("  (%d obstacles: %d inequalities, %d exact distances of %d pairs, %d active)\n",
+                count, avoidance.num_constraints(), avoidance.num_exact(),
+                count * static_cast<int>(chain.capsules().size()), active);
+  }
   return per_call_ns(2000, 7, [&] {
     avoidance.measure(chain, data, obstacles.data(), count);
     v.setConstant(0.3);
     avoidance.enforce(&J, frozen, v);
   });
+}
+
+// Keys arm_avoidance_obstacles{1,16,64,256}_us.
+void arm_avoidance_alone() {
+  for (int count : {1, 16, 64, 256}) {
+    const std::string key = "arm_avoidance_obstacles" + std::to_string(count) + "_us";
+    const std::string what =
+        "arm avoidance alone (measure + enforce), " + std::to_string(count) + " obstacles";
+    keep(key.c_str(), what.c_str(), arm_avoidance_ns(count));
+  }
+}
+
+// The JSON line of g_json when `json`.
+void print_json(bool json) {
+  if (!json) return;
+  std::printf("{");
+  for (std::size_t i = 0; i < g_json.size(); ++i) {
+    std::printf("%s\"%s\": %.4g", i ? ", " : "", g_json[i].first.c_str(), g_json[i].second);
+  }
+  std::printf("}\n");
 }
 
 // One iiwa-sim physics step (ODE, collision checking, clearances) with 16 obstacles 5 cm from
@@ -256,28 +302,38 @@ void auth_costs() {
 }  // namespace
 
 constexpr char kUsage[] =
-    "usage: dmp-bench [--json] [--help]\n"
+    "usage: dmp-bench [--json] [--tick] [--help]\n"
     "Prints how long the library's real-time calls, the learning, the planner's tick, the\n"
     "simulator's step and signing and verifying a message take on this machine (median of 7\n"
     "batches, per call); the planner runs config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of\n"
     "the data folder. --json: the last line is one JSON object of the medians (us, *_fit_ms in\n"
-    "ms). Exit codes: 0 done, 2 bad command\n"
+    "ms). --tick: only the whole-arm planner tick and the arm avoidance, then the tick against\n"
+    "the number of obstacles (0 to 64). Exit codes: 0 done, 2 bad command\n"
     "line or configuration.\n";
 
 int main(int argc, char** argv) {
   bool json = false;
+  bool tick_only = false;
   try {
-    const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json"});
+    const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json", "--tick"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
     }
     json = command_line.has("--json");
+    tick_only = command_line.has("--tick");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-bench", e.what(), kUsage).c_str());
     return 2;
   }
   std::printf("dmp-bench: median of 7 batches, per call\n");
+  if (tick_only) {
+    planner_tick_whole_arm();
+    arm_avoidance_alone();
+    planner_tick_sweep();
+    print_json(json);
+    return 0;
+  }
   joint7(100, "joint7_N100_step_us", "joint7_N100_fit_ms");
   joint7(1000, "joint7_N1000_step_us", "joint7_N1000_fit_ms");
   cart6();
@@ -294,33 +350,12 @@ int main(int argc, char** argv) {
            q += dq * planner.period();
          }));
   }
-  keep("planner_tick_whole_arm_obstacles16_us", "planner tick, arm avoidance, 16 obstacles",
-       planner_tick_ns(16, true));
-  for (int count : {1, 64}) {
-    const std::string key = "planner_tick_whole_arm_obstacles" + std::to_string(count) + "_us";
-    const std::string what = "planner tick, arm avoidance, " + std::to_string(count) + " obstacles";
-    const double ns = planner_tick_ns(count, true);
-    report(what.c_str(), ns);
-    g_json.emplace_back(key, ns * 1e-3);
-  }
-  for (int count : {1, 16, 64, 256}) {
-    const std::string key = "arm_avoidance_obstacles" + std::to_string(count) + "_us";
-    const std::string what =
-        "arm avoidance alone (measure + enforce), " + std::to_string(count) + " obstacles";
-    const double ns = arm_avoidance_ns(count);
-    report(what.c_str(), ns);
-    g_json.emplace_back(key, ns * 1e-3);
-  }
+  planner_tick_whole_arm();
+  arm_avoidance_alone();
   keep("planner_tick_obstacles16_avoidance_off_us", "planner tick, arm avoidance off, 16 obstacles",
        planner_tick_ns(16, false));
   keep("sim_step_us", "iiwa-sim physics step, 16 obstacles", sim_step_ns());
   auth_costs();
-  if (json) {
-    std::printf("{");
-    for (std::size_t i = 0; i < g_json.size(); ++i) {
-      std::printf("%s\"%s\": %.4g", i ? ", " : "", g_json[i].first.c_str(), g_json[i].second);
-    }
-    std::printf("}\n");
-  }
+  print_json(json);
   return 0;
 }

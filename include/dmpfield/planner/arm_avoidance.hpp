@@ -77,6 +77,14 @@ class ArmAvoidance {
   /// The number of inequalities the last measure built.
   int num_constraints() const { return rows_; }
 
+  /// Test-only: true makes measure() compute the exact distance of every capsule and obstacle
+  /// (no broad phase) and enforce() start its active set empty (no warm start), as before both
+  /// existed; the reference the tests compare the fast path with. Default false.
+  void set_reference(bool reference) { reference_ = reference; }
+  /// The exact capsule-obstacle distances the last measure computed (the broad phase skipped
+  /// the others).
+  int num_exact() const { return exact_; }
+
  private:
   // lambda and q_dot_ = q0_ + X lambda for the first `active` of active_ (X's columns set).
   void solve(int active);
@@ -84,7 +92,17 @@ class ArmAvoidance {
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
 
+  // The broad phase: one bounding sphere per capsule, centre in the capsule's frame, radius
+  // |b - a| / 2 + capsule radius; no point of the capsule is further from the centre.
+  struct Bound {
+    Eigen::Vector3d centre;
+    double radius;
+  };
+
   ArmAvoidanceSettings settings_;
+  bool reference_ = false;
+  int exact_ = 0;
+  std::vector<Bound> bounds_;  // per capsule of the chain
   int n_;
   int max_obstacles_;
   int first_moving_frame_;

@@ -121,6 +121,8 @@ class Planner {
   const Obstacle& obstacle_defaults() const { return settings_.obstacle_defaults; }
   const PlannerOutput& output() const { return out_; }  ///< what the last tick or hold returned
   const SerialChain& chain() const { return chain_; }   ///< the Planner's copy of the chain
+  /// The whole-arm avoidance the tick uses (tests switch its reference path with it).
+  ArmAvoidance& arm_avoidance() { return arm_; }
   double period() const { return dt_; }                 ///< s, 1 / planner.rate
   double clock() const { return clock_; }               ///< s since the first tick
   double tau() const;                                   ///< s, the DMP's duration tau
