@@ -142,13 +142,41 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
   }
 }
 
+void ArmAvoidance::add_to_system(int slot) {
+  const auto row = A_.row(active_[slot]);
+  for (int i = 0; i < slot; ++i) {
+    S_full_(i, slot) = A_.row(active_[i]).dot(X_.col(slot));
+    S_full_(slot, i) = row.dot(X_.col(i));
+  }
+  S_full_(slot, slot) = row.dot(X_.col(slot));
+  S_full_(slot, slot) += kRegularization;
+  r_full_[slot] = b_[active_[slot]] - row.dot(q0_);
+}
+
+void ArmAvoidance::move_in_system(int from, int to, int active) {
+  if (from == to) return;
+  for (int k = 0; k < active; ++k) {
+    if (k == to) continue;
+    S_full_(to, k) = S_full_(from, k);
+    S_full_(k, to) = S_full_(k, from);
+  }
+  S_full_(to, to) = S_full_(from, from);
+  r_full_[to] = r_full_[from];
+}
+
 void ArmAvoidance::solve(int active) {
   S_.resize(active, active);
   lambda_.resize(active);
-  for (int i = 0; i < active; ++i) {
-    lambda_[i] = b_[active_[i]] - A_.row(active_[i]).dot(q0_);
-    for (int k = 0; k < active; ++k) S_(i, k) = A_.row(active_[i]).dot(X_.col(k));
-    S_(i, i) += kRegularization;
+  if (reference_) {
+    for (int i = 0; i < active; ++i) {
+      lambda_[i] = b_[active_[i]] - A_.row(active_[i]).dot(q0_);
+      for (int k = 0; k < active; ++k) S_(i, k) = A_.row(active_[i]).dot(X_.col(k));
+      S_(i, i) += kRegularization;
+    }
+  } else {
+    // The same entries, kept from the iterations before (add_to_system, move_in_system).
+    S_ = S_full_.topLeftCorner(active, active);
+    lambda_ = r_full_.head(active);
   }
   S_llt_.compute(S_);
   if (S_llt_.info() != Eigen::Success) {
@@ -178,7 +206,9 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
     return worst;
   };
   q0_ = q_dot;
-  if (rows_ == 0 || most_violated(q0_, 0) < 0) return 0;
+  if (rows_ == 0) return 0;
+  const int first = most_violated(q0_, 0);
+  if (first < 0) return 0;
   if (J != nullptr) {
     M_.noalias() = J->transpose() * *J;
     M_.diagonal().array() += settings_.joint_weight;
@@ -195,13 +225,15 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
   int dropped = 0;
   q_dot_ = q0_;
   for (int iteration = 0; iteration < 4 * kMaxActive; ++iteration) {
-    const int worst = most_violated(q_dot_, active);
+    // The first iteration is at q0 with none active: `first` (the reference recomputes it).
+    const int worst = iteration == 0 && !reference_ ? first : most_violated(q_dot_, active);
     if (worst < 0 || active == capacity) break;
     // X's columns follow active_: M^-1 a^T of each active inequality.
     active_[active] = worst;
     X_.col(active) = A_.row(worst).transpose();
     auto column = X_.col(active);
     M_llt_.solveInPlace(column);
+    if (!reference_) add_to_system(active);
     solve(++active);
     // An inequality whose multiplier turned negative pulls the solution toward its bound: drop it.
     int most_negative = -1;
@@ -214,6 +246,7 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
       --active;
       active_[most_negative] = active_[active];
       X_.col(most_negative) = X_.col(active);
+      if (!reference_) move_in_system(active, most_negative, active);
       ++dropped;
       if (active > 0) {
         solve(active);

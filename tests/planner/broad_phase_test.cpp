@@ -1,7 +1,8 @@
-// The whole-arm avoidance's broad phase changes nothing but the cost: kinematic closed loops on
-// the committed whole-arm configs and on random obstacle sets, once on the fast path and once on
-// the reference path (ArmAvoidance::set_reference: every distance exact, the code before the
-// broad phase), give every tick the same command to 1e-12 and the same clearances.
+// The whole-arm avoidance's fast path (the broad phase, the active set's system kept from one
+// iteration to the next) changes nothing but the cost: kinematic closed loops on the committed
+// whole-arm configs, on random obstacle sets and on the benchmark's obstacles around the links,
+// once on the fast path and once on the reference path (ArmAvoidance::set_reference: the code
+// before both), give every tick the same command to 1e-12 and the same clearances.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -144,5 +145,22 @@ static void random_obstacle_sets_give_the_same_commands(void**) {
   ASSERT_BELOW(static_cast<double>(exact), 0.5 * pairs);      // the broad phase skipped most
 }
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(the_committed_whole_arm_configs_give_the_same_commands),
+// dmp-bench's workload: 16 and 64 obstacles 5 cm from the links at the start (every fifth
+// moving at 2 cm/s), where the active set fills up (as many inequalities as joints).
+static void obstacles_around_the_links_give_the_same_commands(void**) {
+  const PlannerConfig base = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
+  for (int count : {16, 64}) {
+    Planner probe = make_planner(base);
+    PlannerConfig config = base;
+    config.obstacles =
+        dmpfield::test::obstacles_near_the_arm(probe, probe.start_configuration(), count);
+    for (int i = 0; i < count; i += 5) config.obstacles[i].velocity = Eigen::Vector3d(0, 0, 0.02);
+    const std::string what = std::to_string(count) + " obstacles around the links";
+    const Comparison run = compare(what.c_str(), config, 8.0);
+    ASSERT_BELOW(1000.0, run.constrained);
+  }
+}
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(obstacles_around_the_links_give_the_same_commands),
+                   cmocka_unit_test(the_committed_whole_arm_configs_give_the_same_commands),
                    cmocka_unit_test(random_obstacle_sets_give_the_same_commands))

@@ -88,6 +88,11 @@ class ArmAvoidance {
  private:
   // lambda and q_dot_ = q0_ + X lambda for the first `active` of active_ (X's columns set).
   void solve(int active);
+  // S = A_W M^-1 A_W^T + reg I and r = b_W - A_W q0 of the active set W, one slot at a time:
+  // the entries of slot `slot` (the others are kept), and slot `from` moved to `to` (the first
+  // `active` slots are kept).
+  void add_to_system(int slot);
+  void move_in_system(int from, int to, int active);
 
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
@@ -117,6 +122,8 @@ class ArmAvoidance {
   Eigen::MatrixXd X_;  // N x kMaxActive: M^-1 A_active^T
   Small S_;
   Eigen::LLT<Small> S_llt_;
+  Eigen::Matrix<double, kMaxActive, kMaxActive> S_full_;
+  Eigen::Matrix<double, kMaxActive, 1> r_full_;
   SmallVector lambda_;
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
