@@ -78,14 +78,37 @@ class ArmAvoidance {
   /// The number of inequalities the last measure built.
   int num_constraints() const { return rows_; }
 
+  /// Test-only: true makes measure() compute the exact distance of every capsule and obstacle
+  /// (no broad phase) and enforce() start its active set empty (no warm start), as before both
+  /// existed; the reference the tests compare the fast path with. Default false.
+  void set_reference(bool reference) { reference_ = reference; }
+  /// The exact capsule-obstacle distances the last measure computed (the broad phase skipped
+  /// the others).
+  int num_exact() const { return exact_; }
+
  private:
   // lambda and q_dot_ = q0_ + X lambda for the first `active` of active_ (X's columns set).
   void solve(int active);
+  // S = A_W M^-1 A_W^T + reg I and r = b_W - A_W q0 of the active set W, one slot at a time:
+  // the entries of slot `slot` (the others are kept), and slot `from` moved to `to` (the first
+  // `active` slots are kept).
+  void add_to_system(int slot);
+  void move_in_system(int from, int to, int active);
 
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
 
+  // The broad phase: one bounding sphere per capsule, centre in the capsule's frame, radius
+  // |b - a| / 2 + capsule radius; no point of the capsule is further from the centre.
+  struct Bound {
+    Eigen::Vector3d centre;
+    double radius;
+  };
+
   ArmAvoidanceSettings settings_;
+  bool reference_ = false;
+  int exact_ = 0;
+  std::vector<Bound> bounds_;  // per capsule of the chain
   int n_;
   int max_obstacles_;
   int first_moving_frame_;
@@ -100,6 +123,8 @@ class ArmAvoidance {
   Eigen::MatrixXd X_;  // N x kMaxActive: M^-1 A_active^T
   Small S_;
   Eigen::LLT<Small> S_llt_;
+  Eigen::Matrix<double, kMaxActive, kMaxActive> S_full_;
+  Eigen::Matrix<double, kMaxActive, 1> r_full_;
   SmallVector lambda_;
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
