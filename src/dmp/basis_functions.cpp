@@ -28,6 +28,33 @@ BasisFunctions::BasisFunctions(int n_basis, double alpha_x) : alpha_x_(alpha_x) 
     widths_[i] = 1.0 / (spacing * spacing);
   }
   widths_[n_basis - 1] = widths_[n_basis - 2];
+
+  // The fixed window's radius R: the farthest reach of the growing window (the rule outside the
+  // centres) over 33 phases per cell, from the cell's lower to its upper bound, plus one.
+  const auto boundary = [&](int a, int b) {
+    const double sa = std::sqrt(widths_[a]), sb = std::sqrt(widths_[b]);
+    return (sa * centers_[a] + sb * centers_[b]) / (sa + sb);
+  };
+  int reach = 0;
+  for (int k = 0; k < n_basis; ++k) {
+    const double upper = k == 0 ? centers_[0] : boundary(k - 1, k);
+    const double lower = k == n_basis - 1 ? centers_[k] : boundary(k, k + 1);
+    for (int s = 0; s <= 32; ++s) {
+      const double x = lower + (upper - lower) * s / 32.0;
+      int first = 0, last = 0;
+      double largest = 0.0;
+      grow_window(x, k, first, last, largest);
+      reach = std::max({reach, k - first, last - k});
+    }
+  }
+  const int window = std::min(n_basis, 2 * (reach + 1) + 1);
+  if (window <= kMaxActive) {
+    window_size_ = window;
+    window_first_.resize(n_basis);
+    for (int k = 0; k < n_basis; ++k) {
+      window_first_[k] = std::min(std::max(k - (reach + 1), 0), n_basis - window);
+    }
+  }
 }
 
 double BasisFunctions::exponent(int i, double x) const {
@@ -48,12 +75,12 @@ int BasisFunctions::nearest_center(double x) const {
   return exponent(below, x) > exponent(below - 1, x) ? below : below - 1;
 }
 
-void BasisFunctions::activations(double x, Active& active) const {
+void BasisFunctions::grow_window(double x, int k, int& first, int& last,
+                                 double& largest) const {
   const int n = size();
-  const int k = nearest_center(x);
-  double largest = exponent(k, x);
-  int first = k;
-  int last = k;
+  largest = exponent(k, x);
+  first = k;
+  last = k;
   // Exponents fall monotonically away from the nearest centre, so stop at the first negligible one.
   while (first > 0 && last - first + 1 < kMaxActive) {
     const double e = exponent(first - 1, x);
@@ -67,14 +94,42 @@ void BasisFunctions::activations(double x, Active& active) const {
     largest = std::max(largest, e);
     ++last;
   }
+}
+
+double BasisFunctions::window_exponents(double x, Active& active) const {
+  const int k = nearest_center(x);
+  if (window_size_ > 0 && x >= centers_[size() - 1] && x <= centers_[0]) {
+    const int first = window_first_[k];
+    const double* c = centers_.data() + first;
+    const double* h = widths_.data() + first;
+    for (int j = 0; j < window_size_; ++j) {
+      const double d = x - c[j];
+      active.phi[j] = -h[j] * d * d;
+    }
+    active.first = first;
+    active.count = window_size_;
+    return active.phi[k - first];
+  }
+  int first = 0, last = 0;
+  double largest = 0.0;
+  grow_window(x, k, first, last, largest);
   active.first = first;
   active.count = last - first + 1;
-  double sum = 0.0;
-  for (int j = 0; j < active.count; ++j) {
-    active.phi[j] = std::exp(exponent(first + j, x) - largest);
-    sum += active.phi[j];
-  }
-  for (int j = 0; j < active.count; ++j) active.phi[j] /= sum;
+  for (int j = 0; j < active.count; ++j) active.phi[j] = exponent(first + j, x);
+  return largest;
+}
+
+void BasisFunctions::activations(double x, Active& active) const {
+  const double largest = window_exponents(x, active);
+  Eigen::Map<Eigen::ArrayXd> phi(active.phi.data(), active.count);
+  phi = (phi - largest).exp();
+  phi *= 1.0 / phi.sum();
+}
+
+void BasisFunctions::raw_activations(double x, Active& active) const {
+  window_exponents(x, active);
+  Eigen::Map<Eigen::ArrayXd> phi(active.phi.data(), active.count);
+  phi = phi.exp();
 }
 
 void BasisFunctions::activations(double x, Eigen::Ref<Eigen::VectorXd> phi) const {

@@ -22,17 +22,14 @@ struct DiscreteDmp::Prepared {
   ForcingTerm forcing;
 };
 
-DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, const Trajectory& raw) {
-  parameters.validate();
-  Trajectory demo = with_derivatives(raw);
+Eigen::MatrixXd DiscreteDmp::forcing_targets(const DmpParameters& parameters,
+                                             const Trajectory& demo) {
   const int n = demo.size();
   const double T = demo.duration();
   const double alpha_z = parameters.alpha_z;
   const double beta_z = parameters.beta();
   const Eigen::RowVectorXd goal = demo.y.row(n - 1);
   const Eigen::RowVectorXd amplitude = goal - demo.y.row(0);
-
-  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
   Eigen::MatrixXd F(n, demo.dimensions());
   for (int j = 0; j < n; ++j) {
     F.row(j) =
@@ -43,7 +40,14 @@ DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, cons
       if (std::fabs(amplitude[d]) > kMinAmplitude) F.col(d) /= amplitude[d];
     }
   }
-  ForcingTerm forcing = learn_forcing_term(parameters, x, F);
+  return F;
+}
+
+DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, const Trajectory& raw) {
+  parameters.validate();
+  Trajectory demo = with_derivatives(raw);
+  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
+  ForcingTerm forcing = learn_forcing_term(parameters, x, forcing_targets(parameters, demo));
   return Prepared{parameters, std::move(demo), std::move(forcing)};
 }
 
@@ -108,8 +112,7 @@ DiscreteDmpRollout::DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale
       goal_(dmp.demo_goal()),
       start_(dmp.demo_start()),
       amplitude_(Eigen::VectorXd::Ones(dmp.dimensions())),
-      f_(dmp.dimensions()),
-      no_coupling_(Eigen::VectorXd::Zero(dmp.dimensions())) {
+      f_(dmp.dimensions()) {
   if (!(std::isfinite(time_scale) && time_scale > 0.0)) {
     std::ostringstream message;
     message << "time_scale = " << time_scale << ": expected a finite value > 0";
@@ -173,18 +176,39 @@ void DiscreteDmpRollout::update_amplitude() {
   }
 }
 
+template <bool kCoupled>
+void DiscreteDmpRollout::integrate_state(double h, const double* coupling) {
+  const int dims = dimensions();
+  const double tau = tau_;
+  double* y = y_.data();
+  double* z = z_.data();
+  double* dy = dy_.data();
+  double* ddy = ddy_.data();
+  const double* goal = goal_.data();
+  const double* amplitude = amplitude_.data();
+  const double* f = f_.data();
+  for (int d = 0; d < dims; ++d) {
+    double force = alpha_z_ * (beta_z_ * (goal[d] - y[d]) - z[d]) + amplitude[d] * f[d];
+    if (kCoupled) force += coupling[d];
+    const double dz = force / tau;
+    z[d] += h * dz;
+    y[d] += h * z[d] / tau;
+    dy[d] = z[d] / tau;
+    ddy[d] = dz / tau;
+  }
+}
+
 void DiscreteDmpRollout::integrate(double x, double h,
                                    const Eigen::Ref<const Eigen::VectorXd>& coupling) {
   dmp_.forcing().evaluate(x, f_);
-  for (int d = 0; d < dimensions(); ++d) {
-    const double dz =
-        (alpha_z_ * (beta_z_ * (goal_[d] - y_[d]) - z_[d]) + amplitude_[d] * f_[d] + coupling[d]) /
-        tau_;
-    z_[d] += h * dz;
-    y_[d] += h * z_[d] / tau_;
-    dy_[d] = z_[d] / tau_;
-    ddy_[d] = dz / tau_;
-  }
+  integrate_state<true>(h, coupling.data());
+}
+
+void DiscreteDmpRollout::integrate(double x, double h, double g,
+                                   const BasisFunctions::Active& active,
+                                   const Eigen::Ref<const Eigen::VectorXd>& coupling) {
+  dmp_.forcing().evaluate(x, g, active, f_);
+  integrate_state<true>(h, coupling.data());
 }
 
 Status DiscreteDmpRollout::step(double dt, const Eigen::Ref<const Eigen::VectorXd>& coupling) {
@@ -192,12 +216,30 @@ Status DiscreteDmpRollout::step(double dt, const Eigen::Ref<const Eigen::VectorX
       !coupling.allFinite()) {
     return Status::kInvalidArgument;
   }
-  x_ = advance_phase(dmp_.parameters(), x_, dt, tau_,
-                     [&](double x, double h) { integrate(x, h, coupling); });
+  const DmpParameters& parameters = dmp_.parameters();
+  x_ = advance_phase(
+      parameters, x_, dt, decay_(parameters, dt, tau_),
+      [&](double x, double h) {
+        dmp_.forcing().evaluate(x, f_);
+        integrate_state<true>(h, coupling.data());
+      },
+      0);
   t_ += dt;
   return Status::kOk;
 }
 
-Status DiscreteDmpRollout::step(double dt) { return step(dt, no_coupling_); }
+Status DiscreteDmpRollout::step(double dt) {
+  if (!(std::isfinite(dt) && dt > 0.0)) return Status::kInvalidArgument;
+  const DmpParameters& parameters = dmp_.parameters();
+  x_ = advance_phase(
+      parameters, x_, dt, decay_(parameters, dt, tau_),
+      [&](double x, double h) {
+        dmp_.forcing().evaluate(x, f_);
+        integrate_state<false>(h, nullptr);
+      },
+      0);
+  t_ += dt;
+  return Status::kOk;
+}
 
 }  // namespace dmpfield

@@ -4,7 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <Eigen/Cholesky>
+#include <algorithm>
+#include <vector>
 
 namespace dmpfield {
 
@@ -13,7 +14,8 @@ ForcingTerm::ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& wei
     : basis_(basis),
       weights_(weights),
       gate_(gate),
-      gate_open_(std::exp(-basis.alpha_x())),
+      // kNone: a gate that is always open (x >= -inf), so evaluate() has no branch on it.
+      gate_open_(gate == ForcingGate::kNone ? -INFINITY : std::exp(-basis.alpha_x())),
       gate_closed_(std::exp(-basis.alpha_x() * (1.0 + gate_window))) {
   if (weights.rows() != basis.size() || weights.cols() < 1) {
     std::ostringstream message;
@@ -30,7 +32,7 @@ ForcingTerm::ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& wei
 }
 
 double ForcingTerm::gate(double x) const {
-  if (gate_ == ForcingGate::kNone || x >= gate_open_) return 1.0;
+  if (x >= gate_open_) return 1.0;
   if (x <= gate_closed_) return 0.0;
   const double s = (x - gate_closed_) / (gate_open_ - gate_closed_);
   return s * s * s * (s * (6.0 * s - 15.0) + 10.0);
@@ -44,11 +46,15 @@ void ForcingTerm::evaluate(double x, Eigen::Ref<Eigen::VectorXd> f) const {
   }
   BasisFunctions::Active active;
   basis_.activations(x, active);
+  evaluate(x, g, active, f);
+}
+
+void ForcingTerm::evaluate(double x, double g, const BasisFunctions::Active& active,
+                           Eigen::Ref<Eigen::VectorXd> f) const {
   const double scale = g * x;
+  const Eigen::Map<const Eigen::VectorXd> phi(active.phi.data(), active.count);
   for (int d = 0; d < weights_.cols(); ++d) {
-    double sum = 0.0;
-    for (int k = 0; k < active.count; ++k) sum += weights_(active.first + k, d) * active.phi[k];
-    f[d] = scale * sum;
+    f[d] = scale * weights_.col(d).segment(active.first, active.count).dot(phi);
   }
 }
 
@@ -60,41 +66,96 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   if (F.rows() != x.size()) {
     throw std::invalid_argument("forcing fit: phase samples and targets differ in length");
   }
-  Eigen::MatrixXd weights = Eigen::MatrixXd::Zero(n, dims);
+  const int samples = static_cast<int>(x.size());
+  // The targets row by row (each sample's D values contiguous).
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Fr = F;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rhs =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, dims);
+  BasisFunctions::Active active;
   if (regression == Regression::kLocallyWeighted) {
-    // w_i = sum_j psi_i(x_j) x_j F_j / sum_j psi_i(x_j) x_j^2: the local model f ~ w_i x near c_i.
+    // w_i = sum_j psi_i(x_j) x_j F_j / sum_j psi_i(x_j) x_j^2: the local model f ~ w_i x near c_i,
+    // summed over the window of each sample (the psi_i outside it are below e^-40 of the
+    // largest psi at x_j, EQUATIONS.md "Windowed basis").
     Eigen::VectorXd denominator = Eigen::VectorXd::Zero(n);
-    for (int j = 0; j < x.size(); ++j) {
-      for (int i = 0; i < n; ++i) {
-        const double psi = basis.psi(i, x[j]);
-        weights.row(i) += psi * x[j] * F.row(j);
-        denominator[i] += psi * x[j] * x[j];
+    for (int j = 0; j < samples; ++j) {
+      basis.raw_activations(x[j], active);
+      const double* Fj = Fr.data() + static_cast<Eigen::Index>(j) * dims;
+      for (int a = 0; a < active.count; ++a) {
+        const double u = active.phi[a] * x[j];
+        double* r = rhs.data() + static_cast<Eigen::Index>(active.first + a) * dims;
+        for (int d = 0; d < dims; ++d) r[d] += u * Fj[d];
+        denominator[active.first + a] += u * x[j];
       }
     }
+    Eigen::MatrixXd weights = Eigen::MatrixXd::Zero(n, dims);
     for (int i = 0; i < n; ++i) {
-      if (denominator[i] > 0.0) weights.row(i) /= denominator[i];
+      if (denominator[i] > 0.0) weights.row(i) = rhs.row(i) / denominator[i];
     }
     return weights;
   }
-  // Normal equations (Phi^T Phi + r I) W = Phi^T F, accumulated from the few active basis
-  // functions of each sample: Phi is never formed.
-  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, dims);
-  BasisFunctions::Active active;
-  for (int j = 0; j < x.size(); ++j) {
+  // Normal equations (Phi^T Phi + r I) W = Phi^T F, accumulated from the windowed activations of
+  // each sample into band storage: band[i * S + m] = (Phi^T Phi)(i, i + m), m <= p, with p + 1
+  // the widest window (EQUATIONS.md "Banded fit"). Phi is never formed.
+  constexpr int S = BasisFunctions::kMaxActive;
+  std::vector<double> band(static_cast<std::size_t>(n) * S, 0.0);
+  int p = 0;
+  double u[BasisFunctions::kMaxActive];
+  for (int j = 0; j < samples; ++j) {
     basis.activations(x[j], active);
-    for (int a = 0; a < active.count; ++a) {
-      const double phi_a = x[j] * active.phi[a];
-      rhs.row(active.first + a) += phi_a * F.row(j);
-      for (int b = 0; b < active.count; ++b) {
-        normal(active.first + a, active.first + b) += phi_a * x[j] * active.phi[b];
-      }
+    const int w = active.count;
+    p = std::max(p, w - 1);
+    for (int a = 0; a < w; ++a) u[a] = x[j] * active.phi[a];
+    const double* Fj = Fr.data() + static_cast<Eigen::Index>(j) * dims;
+    for (int a = 0; a < w; ++a) {
+      double* r = rhs.data() + static_cast<Eigen::Index>(active.first + a) * dims;
+      for (int d = 0; d < dims; ++d) r[d] += u[a] * Fj[d];
+      double* row = band.data() + static_cast<std::size_t>(active.first + a) * S;
+      for (int b = a; b < w; ++b) row[b - a] += u[a] * u[b];
     }
   }
-  const double ridge = regularization * normal.diagonal().maxCoeff() + 1e-300;
-  normal.diagonal().array() += ridge;
-  weights = normal.ldlt().solve(rhs);
-  return weights;
+  double largest_diagonal = 0.0;
+  for (int i = 0; i < n; ++i) largest_diagonal = std::max(largest_diagonal, band[i * S]);
+  const double ridge = regularization * largest_diagonal + 1e-300;
+  for (int i = 0; i < n; ++i) band[i * S] += ridge;
+  // Banded Cholesky A = U^T U in place (U(k, k + m) = band[k * S + m]): N p^2 flops, one
+  // factorisation for every dimension.
+  for (int k = 0; k < n; ++k) {
+    double* row = band.data() + static_cast<std::size_t>(k) * S;
+    const double pivot = std::sqrt(row[0]);
+    row[0] = pivot;
+    const int reach = std::min(p, n - 1 - k);
+    const double inverse = 1.0 / pivot;
+    for (int m = 1; m <= reach; ++m) row[m] *= inverse;
+    for (int m = 1; m <= reach; ++m) {
+      double* target = row + static_cast<std::size_t>(m) * S;  // row k + m
+      const double ukm = row[m];
+      for (int mm = 0; mm <= reach - m; ++mm) target[mm] -= ukm * row[m + mm];
+    }
+  }
+  // U^T y = rhs (forward), then U w = y (backward), every column at once.
+  for (int k = 0; k < n; ++k) {
+    const double* row = band.data() + static_cast<std::size_t>(k) * S;
+    double* yk = rhs.data() + static_cast<Eigen::Index>(k) * dims;
+    const double inverse = 1.0 / row[0];
+    for (int d = 0; d < dims; ++d) yk[d] *= inverse;
+    const int reach = std::min(p, n - 1 - k);
+    for (int m = 1; m <= reach; ++m) {
+      double* yi = yk + static_cast<Eigen::Index>(m) * dims;
+      for (int d = 0; d < dims; ++d) yi[d] -= row[m] * yk[d];
+    }
+  }
+  for (int k = n - 1; k >= 0; --k) {
+    const double* row = band.data() + static_cast<std::size_t>(k) * S;
+    double* wk = rhs.data() + static_cast<Eigen::Index>(k) * dims;
+    const int reach = std::min(p, n - 1 - k);
+    for (int m = 1; m <= reach; ++m) {
+      const double* wi = wk + static_cast<Eigen::Index>(m) * dims;
+      for (int d = 0; d < dims; ++d) wk[d] -= row[m] * wi[d];
+    }
+    const double inverse = 1.0 / row[0];
+    for (int d = 0; d < dims; ++d) wk[d] *= inverse;
+  }
+  return rhs;
 }
 
 Eigen::VectorXd demonstration_phases(const Eigen::VectorXd& t, double alpha_x) {

@@ -88,11 +88,23 @@ Status PoseDmpRollout::step(double dt, const Eigen::Vector3d& coupling_position,
       !coupling_orientation.allFinite()) {
     return Status::kInvalidArgument;
   }
-  x_ =
-      advance_phase(dmp_.position().parameters(), x_, dt, position_.tau(), [&](double x, double h) {
-        position_.integrate(x, h, coupling_position);
-        orientation_.integrate(x, h, coupling_orientation);
-      });
+  // Both parts share the phase and the basis (same parameters): one evaluation of the
+  // activations and the gate per sub-step.
+  const DmpParameters& parameters = dmp_.position().parameters();
+  const ForcingTerm& forcing = dmp_.position().forcing();
+  x_ = advance_phase(
+      parameters, x_, dt, decay_(parameters, dt, position_.tau()),
+      [&](double x, double h) {
+        const double g = forcing.gate(x);
+        if (g == 0.0) {
+          active_.count = 0;  // f = 0: no activation needed
+        } else {
+          forcing.basis().activations(x, active_);
+        }
+        position_.integrate(x, h, g, active_, coupling_position);
+        orientation_.integrate(x, h, g, active_, coupling_orientation);
+      },
+      0);
   t_ += dt;
   return Status::kOk;
 }

@@ -16,24 +16,28 @@ struct QuaternionDmp::Prepared {
   ForcingTerm forcing;
 };
 
-QuaternionDmp::Prepared QuaternionDmp::prepare(const DmpParameters& parameters,
-                                               const OrientationTrajectory& raw) {
-  parameters.validate();
-  OrientationTrajectory demo = with_derivatives(raw);
+Eigen::MatrixXd QuaternionDmp::forcing_targets(const DmpParameters& parameters,
+                                               const OrientationTrajectory& demo) {
   const int n = demo.size();
   const double T = demo.duration();
   const double alpha_z = parameters.alpha_z;
   const double beta_z = parameters.beta();
   const Eigen::Quaterniond goal = demo.q[n - 1];
-
-  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
   Eigen::MatrixXd F(n, 3);
   for (int j = 0; j < n; ++j) {
     const Eigen::Vector3d error = rotation_error(goal, demo.q[j]);
     F.row(j) =
         T * T * demo.domega.row(j) - alpha_z * (beta_z * error.transpose() - T * demo.omega.row(j));
   }
-  ForcingTerm forcing = learn_forcing_term(parameters, x, F);
+  return F;
+}
+
+QuaternionDmp::Prepared QuaternionDmp::prepare(const DmpParameters& parameters,
+                                               const OrientationTrajectory& raw) {
+  parameters.validate();
+  OrientationTrajectory demo = with_derivatives(raw);
+  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
+  ForcingTerm forcing = learn_forcing_term(parameters, x, forcing_targets(parameters, demo));
   return Prepared{parameters, std::move(demo), std::move(forcing)};
 }
 
@@ -116,9 +120,8 @@ Status QuaternionDmpRollout::set_time_scale(double time_scale) {
   return Status::kOk;
 }
 
-void QuaternionDmpRollout::integrate(double x, double h, const Eigen::Vector3d& coupling) {
-  Eigen::Vector3d f;
-  dmp_.forcing().evaluate(x, f);
+void QuaternionDmpRollout::integrate_state(double h, const Eigen::Vector3d& f,
+                                           const Eigen::Vector3d& coupling) {
   const Eigen::Vector3d deta =
       (alpha_z_ * (beta_z_ * rotation_error(goal_, q_) - eta_) + f + coupling) / tau_;
   eta_ += h * deta;
@@ -128,10 +131,26 @@ void QuaternionDmpRollout::integrate(double x, double h, const Eigen::Vector3d& 
   domega_ = deta / tau_;
 }
 
+void QuaternionDmpRollout::integrate(double x, double h, const Eigen::Vector3d& coupling) {
+  Eigen::Vector3d f;
+  dmp_.forcing().evaluate(x, f);
+  integrate_state(h, f, coupling);
+}
+
+void QuaternionDmpRollout::integrate(double x, double h, double g,
+                                     const BasisFunctions::Active& active,
+                                     const Eigen::Vector3d& coupling) {
+  Eigen::Vector3d f;
+  dmp_.forcing().evaluate(x, g, active, f);
+  integrate_state(h, f, coupling);
+}
+
 Status QuaternionDmpRollout::step(double dt, const Eigen::Vector3d& coupling) {
   if (!(std::isfinite(dt) && dt > 0.0) || !coupling.allFinite()) return Status::kInvalidArgument;
-  x_ = advance_phase(dmp_.parameters(), x_, dt, tau_,
-                     [&](double x, double h) { integrate(x, h, coupling); });
+  const DmpParameters& parameters = dmp_.parameters();
+  x_ = advance_phase(
+      parameters, x_, dt, decay_(parameters, dt, tau_),
+      [&](double x, double h) { integrate(x, h, coupling); }, 0);
   t_ += dt;
   return Status::kOk;
 }

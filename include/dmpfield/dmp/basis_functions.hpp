@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -43,7 +44,19 @@ class BasisFunctions {
   double psi(int i, double x) const;
 
   /// Normalised activations at x, windowed around the nearest centre. No allocation.
+  /// Inside the centres (c_N <= x <= c_1) the window is fixed: the window_size() functions
+  /// starting at window_first(k) for the nearest centre k, a superset of every function within
+  /// kExponentCutoff of the largest exponent anywhere in k's cell (EQUATIONS.md, "Windowed
+  /// basis"); the exponentials are evaluated as one vector. Outside (t > tau) the window grows
+  /// from the nearest centre until the next exponent is negligible (up to kMaxActive).
   void activations(double x, Active& active) const;
+
+  /// The unnormalised psi_i(x) of the same window as activations(x, active), into active.phi
+  /// (not summing to 1). Used by locally weighted regression. No allocation.
+  void raw_activations(double x, Active& active) const;
+
+  /// Functions held by activations() inside the centres: 2 R + 1 (or N when smaller).
+  int window_size() const { return window_size_; }
 
   /// All N normalised activations at x into phi (size N). No allocation.
   void activations(double x, Eigen::Ref<Eigen::VectorXd> phi) const;
@@ -51,10 +64,17 @@ class BasisFunctions {
  private:
   double exponent(int i, double x) const;
   int nearest_center(double x) const;
+  /// The growing window of the region outside the centres (and the reference for R).
+  void grow_window(double x, int k, int& first, int& last, double& largest) const;
+  /// first index and exponents of the fixed window at x (inside the centres); returns the
+  /// largest exponent's value to subtract.
+  double window_exponents(double x, Active& active) const;
 
   double alpha_x_;
   Eigen::VectorXd centers_;
   Eigen::VectorXd widths_;
+  int window_size_ = 0;                 ///< W = min(N, 2 R + 1)
+  std::vector<int> window_first_;       ///< per nearest centre k: clamp(k - R, 0, N - W)
 };
 
 }  // namespace dmpfield

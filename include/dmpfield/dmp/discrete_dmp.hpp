@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "dmpfield/demo/trajectory.hpp"
+#include "dmpfield/dmp/canonical_system.hpp"
 #include "dmpfield/dmp/forcing_term.hpp"
 #include "dmpfield/dmp/parameters.hpp"
 #include "dmpfield/dmp/status.hpp"
@@ -31,6 +32,11 @@ class DiscreteDmp {
   DiscreteDmp(const DmpParameters& parameters, const Eigen::MatrixXd& weights,
               const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
               const Eigen::VectorXd& start_velocity, double duration);
+
+  /// The fit's targets f_target(t_j) (T x D) of a demonstration with derivatives
+  /// (with_derivatives), as the learning constructor computes them; with demonstration_phases
+  /// they are the input of fit_forcing_weights. For tests and benchmarks of the fit.
+  static Eigen::MatrixXd forcing_targets(const DmpParameters& parameters, const Trajectory& demo);
 
   int dimensions() const { return forcing_.dimensions(); }           ///< D
   const DmpParameters& parameters() const { return parameters_; }    ///< as given
@@ -91,6 +97,10 @@ class DiscreteDmpRollout {
   /// One sub-step of the transformation system at a given phase x, for DMPs that share a phase
   /// (PoseDmpRollout); does not advance this rollout's own phase. Preconditions as step().
   void integrate(double x, double h, const Eigen::Ref<const Eigen::VectorXd>& coupling);
+  /// integrate() with the forcing term's gate g and activations at x given (one basis
+  /// evaluation shared with other DMPs on the same phase and basis). No allocation.
+  void integrate(double x, double h, double g, const BasisFunctions::Active& active,
+                 const Eigen::Ref<const Eigen::VectorXd>& coupling);
 
   const DiscreteDmp& model() const { return dmp_; }             ///< the learned model
   int dimensions() const { return dmp_.dimensions(); }          ///< D
@@ -105,6 +115,9 @@ class DiscreteDmpRollout {
 
  private:
   void update_amplitude();
+  /// The transformation system's sub-step once f_ holds f(x); C added only when kCoupled.
+  template <bool kCoupled>
+  void integrate_state(double h, const double* coupling);
 
   const DiscreteDmp& dmp_;
   double alpha_z_;
@@ -116,7 +129,7 @@ class DiscreteDmpRollout {
   Eigen::VectorXd goal_, start_;
   Eigen::VectorXd amplitude_;    ///< a: per-dimension factor on f
   Eigen::VectorXd f_;            ///< scratch: f(x)
-  Eigen::VectorXd no_coupling_;  ///< zeros, for step(dt)
+  PhaseDecay decay_;             ///< exp(-alpha_x h / tau) of the last step's dt and tau
 };
 
 }  // namespace dmpfield

@@ -31,6 +31,11 @@ class ForcingTerm {
   /// f(x) into f (D values). No allocation.
   void evaluate(double x, Eigen::Ref<Eigen::VectorXd> f) const;
 
+  /// f(x) into f from the activations at x (basis().activations(x, active)) and the gate g =
+  /// gate(x), for DMPs whose forcing terms share a basis and a phase. No allocation.
+  void evaluate(double x, double g, const BasisFunctions::Active& active,
+                Eigen::Ref<Eigen::VectorXd> f) const;
+
  private:
   BasisFunctions basis_;
   Eigen::MatrixXd weights_;

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "dmpfield/demo/trajectory.hpp"
+#include "dmpfield/dmp/canonical_system.hpp"
 #include "dmpfield/dmp/forcing_term.hpp"
 #include "dmpfield/dmp/parameters.hpp"
 #include "dmpfield/dmp/status.hpp"
@@ -25,6 +26,12 @@ class QuaternionDmp {
   ///   f_q,target = T^2 domega_j - alpha_z (beta_z 2 log(g * conj(q_j)) - T omega_j).
   /// Throws std::invalid_argument on bad parameters or demonstration.
   QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo);
+
+  /// The fit's targets f_q,target(t_j) (T x 3) of a demonstration with derivatives
+  /// (with_derivatives), as the learning constructor computes them (see
+  /// DiscreteDmp::forcing_targets).
+  static Eigen::MatrixXd forcing_targets(const DmpParameters& parameters,
+                                         const OrientationTrajectory& demo);
 
   const DmpParameters& parameters() const { return parameters_; }       ///< as given
   const ForcingTerm& forcing() const { return forcing_; }               ///< the learned f_q (3-D)
@@ -73,6 +80,9 @@ class QuaternionDmpRollout {
   Status step(double dt, const Eigen::Vector3d& coupling = Eigen::Vector3d::Zero());
   /// One sub-step at a shared phase x (see DiscreteDmpRollout::integrate).
   void integrate(double x, double h, const Eigen::Vector3d& coupling);
+  /// integrate() with the gate g and activations at x given (shared with the position DMP).
+  void integrate(double x, double h, double g, const BasisFunctions::Active& active,
+                 const Eigen::Vector3d& coupling);
 
   const QuaternionDmp& model() const { return dmp_; }                 ///< the learned model
   const Eigen::Quaterniond& orientation() const { return q_; }        ///< q, unit
@@ -96,6 +106,9 @@ class QuaternionDmpRollout {
   Eigen::Vector3d omega_;
   Eigen::Vector3d domega_;
   Eigen::Quaterniond goal_;
+  PhaseDecay decay_;  ///< exp(-alpha_x h / tau) of the last step's dt and tau
+
+  void integrate_state(double h, const Eigen::Vector3d& f, const Eigen::Vector3d& coupling);
 };
 
 }  // namespace dmpfield

@@ -1,0 +1,143 @@
+// The real-time step (fixed windows of the basis, vector exponentials, the decay factor kept,
+// coupling-free step(dt), one shared activation for both parts of a pose) against a reference
+// integrator kept here: every one of the N activations (BasisFunctions::activations(x, phi)),
+// the gate, the decay exp(-alpha_x h / tau) recomputed every step, and the semi-implicit Euler
+// sub-step of EQUATIONS.md as it was written before. The rollouts must agree to 1e-12 (largest
+// position difference over the motion's amplitude; EQUATIONS.md "Windowed basis").
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "dmpfield/demo/generators.hpp"
+#include "dmpfield/dmp/discrete_dmp.hpp"
+#include "dmpfield/dmp/pose_dmp.hpp"
+#include "dmpfield/dmp/quaternion.hpp"
+#include "test_support.hpp"
+
+using namespace dmpfield;
+
+namespace {
+
+// f(x) from all N activations.
+void dense_forcing(const ForcingTerm& forcing, double x, Eigen::VectorXd& phi, Eigen::VectorXd& f) {
+  const double g = forcing.gate(x);
+  if (g == 0.0) {
+    f.setZero();
+    return;
+  }
+  forcing.basis().activations(x, phi);
+  f = g * x * (forcing.weights().transpose() * phi);
+}
+
+// Steps the reference and the library side by side for `steps` steps of dt (coupling C from
+// `coupling(k)`), returns the largest |y - y_ref| over the amplitude |g - y0|.
+template <class Coupling>
+double discrete_difference(const DiscreteDmp& dmp, int steps, double dt, Coupling&& coupling) {
+  const DmpParameters& p = dmp.parameters();
+  const int dims = dmp.dimensions();
+  DiscreteDmpRollout rollout(dmp);
+  const double tau = dmp.demo_duration();
+  Eigen::VectorXd y = dmp.demo_start(), z = tau * dmp.demo_start_velocity();
+  const Eigen::VectorXd goal = dmp.demo_goal();
+  Eigen::VectorXd phi(p.n_basis), f(dims);
+  double x = 1.0;
+  double worst = 0.0;
+  const double amplitude = std::max((goal - y).cwiseAbs().maxCoeff(), 1e-9);
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::VectorXd C = coupling(k, dims);
+    const double h = dt / p.substeps;
+    const double decay = std::exp(-p.alpha_x * h / tau);
+    for (int s = 0; s < p.substeps; ++s) {
+      dense_forcing(dmp.forcing(), x, phi, f);
+      for (int d = 0; d < dims; ++d) {
+        const double dz = (p.alpha_z * (p.beta() * (goal[d] - y[d]) - z[d]) + f[d] + C[d]) / tau;
+        z[d] += h * dz;
+        y[d] += h * z[d] / tau;
+      }
+      x *= decay;
+    }
+    if (C.isZero(0.0)) {
+      rollout.step(dt);
+    } else {
+      rollout.step(dt, C);
+    }
+    worst = std::max(worst, (rollout.position() - y).cwiseAbs().maxCoeff() / amplitude);
+  }
+  return worst;
+}
+
+void expect_close(const std::string& what, double difference) {
+  std::printf("%s: largest difference %.3g of the amplitude\n", what.c_str(), difference);
+  ASSERT_BELOW(difference, 1e-12);
+}
+
+}  // namespace
+
+// 7-D sine (dmp-bench's workload) at N 10, 100, 1000, with and without coupling, 1 and 3
+// sub-steps, gates and scaling; past t = tau (x below the last centre: the growing window).
+static void discrete_rollouts_match_the_dense_reference(void**) {
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(7);
+  const Eigen::VectorXd zeros = Eigen::VectorXd::Zero(7);
+  const Trajectory sine = sine_trajectory(ones, ones / (2 * M_PI), zeros, zeros, 10.0, 0.001);
+  const auto none = [](int, int dims) { return Eigen::VectorXd::Zero(dims).eval(); };
+  const auto wave = [](int k, int dims) {
+    return Eigen::VectorXd::Constant(dims, 2.0 * std::sin(0.01 * k)).eval();
+  };
+  for (int n : {10, 100, 1000}) {
+    for (int substeps : {1, 3}) {
+      DmpParameters p;
+      p.n_basis = n;
+      p.substeps = substeps;
+      const DiscreteDmp dmp(p, sine);
+      const std::string what = "7-D sine, N " + std::to_string(n) + ", " +
+                               std::to_string(substeps) + " sub-steps";
+      expect_close(what, discrete_difference(dmp, 12000, 0.001, none));
+      expect_close(what + ", coupled", discrete_difference(dmp, 12000, 0.001, wave));
+    }
+  }
+  DmpParameters p;
+  p.n_basis = 200;
+  p.alpha_x = 3.0;
+  p.forcing_gate = ForcingGate::kAfterTau;
+  const Trajectory cubic = min_accel_trajectory(zeros, ones, zeros, zeros, 2.0, 0.001);
+  expect_close("7-D min_accel, N 200, alpha_x 3, gate after tau",
+               discrete_difference(DiscreteDmp(p, cubic), 3000, 0.001, none));
+}
+
+// The 6-DOF pose: both parts from one activation per sub-step, against each part alone on the
+// dense reference (position) and against a QuaternionDmpRollout's own evaluation (orientation).
+static void pose_rollout_matches_its_parts(void**) {
+  DmpParameters p;
+  p.n_basis = 100;
+  p.forcing_gate = ForcingGate::kAfterTau;
+  const Trajectory position =
+      min_accel_trajectory(Eigen::Vector3d(0.4, -0.2, 0.8), Eigen::Vector3d(-0.2, 0.4, 1.0),
+                           Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 10.0, 0.001);
+  const OrientationTrajectory orientation =
+      slerp_trajectory(Eigen::Quaterniond::Identity(),
+                       Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ())), 10.0,
+                       0.001, SlerpTimeLaw::kCubic);
+  const PoseDmp dmp(p, position, orientation);
+  PoseDmpRollout pose(dmp);
+  DiscreteDmpRollout alone(dmp.position());
+  QuaternionDmpRollout turn(dmp.orientation());
+  double worst_position = 0.0, worst_angle = 0.0;
+  for (int k = 0; k < 11000; ++k) {
+    pose.step(0.001);
+    alone.step(0.001);
+    turn.step(0.001);
+    worst_position =
+        std::max(worst_position, (pose.position().position() - alone.position()).cwiseAbs().maxCoeff());
+    worst_angle = std::max(worst_angle, angle_between(pose.orientation().orientation(),
+                                                      turn.orientation()));
+  }
+  expect_close("pose position vs its part alone", worst_position);
+  expect_close("pose orientation vs its part alone (rad)", worst_angle);
+  expect_close("pose position part vs the dense reference",
+               discrete_difference(dmp.position(), 11000, 0.001,
+                                   [](int, int dims) { return Eigen::VectorXd::Zero(dims).eval(); }));
+}
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(discrete_rollouts_match_the_dense_reference),
+                   cmocka_unit_test(pose_rollout_matches_its_parts))
