@@ -67,8 +67,6 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     throw std::invalid_argument("forcing fit: phase samples and targets differ in length");
   }
   const int samples = static_cast<int>(x.size());
-  // The targets row by row (each sample's D values contiguous).
-  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Fr = F;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rhs =
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(n, dims);
   BasisFunctions::Active active;
@@ -76,6 +74,8 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     // w_i = sum_j psi_i(x_j) x_j F_j / sum_j psi_i(x_j) x_j^2: the local model f ~ w_i x near c_i,
     // summed over the window of each sample (the psi_i outside it are below e^-40 of the
     // largest psi at x_j, EQUATIONS.md "Windowed basis").
+    // The targets row by row (each sample's D values contiguous).
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Fr = F;
     Eigen::VectorXd denominator = Eigen::VectorXd::Zero(n);
     for (int j = 0; j < samples; ++j) {
       basis.raw_activations(x[j], active);
@@ -99,20 +99,44 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   constexpr int S = BasisFunctions::kMaxActive;
   std::vector<double> band(static_cast<std::size_t>(n) * S, 0.0);
   int p = 0;
-  double u[BasisFunctions::kMaxActive];
+  // Consecutive samples with the same window are gathered (U: x_j phi_j rows, G: their targets)
+  // and added as one block product U^T U (upper triangle) and U^T G.
+  constexpr int kBlock = 256;
+  Eigen::MatrixXd U(kBlock, BasisFunctions::kMaxActive);
+  Eigen::MatrixXd G(kBlock, dims);
+  Eigen::MatrixXd gram(BasisFunctions::kMaxActive, BasisFunctions::kMaxActive);
+  Eigen::MatrixXd projected(BasisFunctions::kMaxActive, dims);
+  int rows = 0, block_first = -1, block_count = 0;
+  const auto flush = [&] {
+    if (rows == 0) return;
+    const int w = block_count;
+    const auto u = U.topLeftCorner(rows, w);
+    auto g = gram.topLeftCorner(w, w);
+    g.setZero();
+    g.selfadjointView<Eigen::Upper>().rankUpdate(u.transpose());
+    auto r = projected.topRows(w);
+    r.noalias() = u.transpose() * G.topRows(rows);
+    for (int a = 0; a < w; ++a) {
+      double* row = band.data() + static_cast<std::size_t>(block_first + a) * S;
+      for (int b = a; b < w; ++b) row[b - a] += g(a, b);
+      double* target = rhs.data() + static_cast<Eigen::Index>(block_first + a) * dims;
+      for (int d = 0; d < dims; ++d) target[d] += r(a, d);
+    }
+    rows = 0;
+  };
   for (int j = 0; j < samples; ++j) {
     basis.activations(x[j], active);
-    const int w = active.count;
-    p = std::max(p, w - 1);
-    for (int a = 0; a < w; ++a) u[a] = x[j] * active.phi[a];
-    const double* Fj = Fr.data() + static_cast<Eigen::Index>(j) * dims;
-    for (int a = 0; a < w; ++a) {
-      double* r = rhs.data() + static_cast<Eigen::Index>(active.first + a) * dims;
-      for (int d = 0; d < dims; ++d) r[d] += u[a] * Fj[d];
-      double* row = band.data() + static_cast<std::size_t>(active.first + a) * S;
-      for (int b = a; b < w; ++b) row[b - a] += u[a] * u[b];
+    if (active.first != block_first || active.count != block_count || rows == kBlock) {
+      flush();
+      block_first = active.first;
+      block_count = active.count;
+      p = std::max(p, active.count - 1);
     }
+    for (int a = 0; a < active.count; ++a) U(rows, a) = x[j] * active.phi[a];
+    G.row(rows) = F.row(j);
+    ++rows;
   }
+  flush();
   double largest_diagonal = 0.0;
   for (int i = 0; i < n; ++i) largest_diagonal = std::max(largest_diagonal, band[i * S]);
   const double ridge = regularization * largest_diagonal + 1e-300;

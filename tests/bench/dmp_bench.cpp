@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/command_line.hpp"
+#include "bench/dmp_sweep.hpp"
 #include "common/message_auth.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/config/planner_config.hpp"
@@ -60,6 +62,12 @@ void report(const char* what, double ns) { std::printf("%-66s %10.1f ns\n", what
 // The JSON line's keys and values, in order (us per call, ms for *_fit_ms).
 std::vector<std::pair<std::string, double>> g_json;
 
+// A value that is not a time (flops, GFLOP/s, a ratio), printed and kept as it is.
+void keep_value(const std::string& key, const std::string& what, double value) {
+  std::printf("%-66s %10.4g\n", what.c_str(), value);
+  g_json.emplace_back(key, value);
+}
+
 void keep(const char* key, const char* what, double ns, bool milliseconds = false) {
   report(what, ns);
   g_json.emplace_back(key, ns * (milliseconds ? 1e-6 : 1e-3));
@@ -67,7 +75,7 @@ void keep(const char* key, const char* what, double ns, bool milliseconds = fals
 
 // The workloads of movement_primitives' own examples: 7-D sin(t) over 10 s at 1 kHz (10 001
 // samples a dimension), N basis functions a dimension; learning and one 1 ms step.
-void joint7(int n_basis, const char* step_key, const char* fit_key) {
+double joint7(int n_basis, const char* step_key, const char* fit_key) {
   DmpParameters p;
   p.n_basis = n_basis;
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(7);
@@ -78,10 +86,12 @@ void joint7(int n_basis, const char* step_key, const char* fit_key) {
        per_call_ns(3, 7, [&] { DiscreteDmp dmp(p, demo); }), true);
   const DiscreteDmp dmp(p, demo);
   DiscreteDmpRollout rollout(dmp);
-  keep(step_key, ("step 7-D, N " + n).c_str(), per_call_ns(100000, 7, [&] {
-         if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
-         rollout.step(0.001);
-       }));
+  const double ns = per_call_ns(100000, 7, [&] {
+    if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
+    rollout.step(0.001);
+  });
+  keep(step_key, ("step 7-D, N " + n).c_str(), ns);
+  return ns * 1e-3;
 }
 
 // `count` dynamic-field obstacles (Park 2008, lambda 20) 5 to 20 cm beside the straight line of
@@ -253,34 +263,70 @@ void auth_costs() {
   auth_cost("goal", "PLANNER_GOAL", planner_goal_t{});
 }
 
+// step_flops, GFLOP/s and the ratio to both peaks of the 7-D N 100 / N 1000 steps (keys
+// joint7_N*_step_flops, *_gflops, peak_*_gflops, *_fraction_of_peak).
+void flop_report(double n100_us, double n1000_us) {
+  const double peak = bench::measured_peak_gflops();
+  const double nominal = bench::nominal_peak_gflops();
+  keep_value("peak_measured_gflops", "one core's peak, this build (mul+add chains), GFLOP/s", peak);
+  keep_value("peak_nominal_avx2_fma_gflops", "one core's nominal peak (16 flops/cycle), GFLOP/s",
+             nominal);
+  const std::pair<int, double> steps[] = {{100, n100_us}, {1000, n1000_us}};
+  for (const auto& [n, us] : steps) {
+    const int window = BasisFunctions(n, 1.0).window_size();
+    const double flops = bench::step_flops(window, 7);
+    const double gflops = flops / (us * 1e3);
+    const std::string key = "joint7_N" + std::to_string(n) + "_step";
+    const std::string what = "step 7-D, N " + std::to_string(n) + ": window " +
+                             std::to_string(window) + ", flops";
+    keep_value(key + "_flops", what, flops);
+    keep_value(key + "_gflops", "step 7-D, N " + std::to_string(n) + ", GFLOP/s", gflops);
+    keep_value(key + "_fraction_of_measured_peak", "  fraction of the measured peak", gflops / peak);
+    if (nominal > 0.0) {
+      keep_value(key + "_fraction_of_nominal_peak", "  fraction of the nominal peak",
+                 gflops / nominal);
+    }
+  }
+}
+
 }  // namespace
 
 constexpr char kUsage[] =
-    "usage: dmp-bench [--json] [--help]\n"
+    "usage: dmp-bench [--json] [--sweep] [--only-dmp] [--help]\n"
     "Prints how long the library's real-time calls, the learning, the planner's tick, the\n"
     "simulator's step and signing and verifying a message take on this machine (median of 7\n"
     "batches, per call); the planner runs config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of\n"
     "the data folder. --json: the last line is one JSON object of the medians (us, *_fit_ms in\n"
-    "ms). Exit codes: 0 done, 2 bad command\n"
+    "ms). --sweep: instead, step and fit cost against N (10-2000), dimensions (1-30) and samples\n"
+    "(1k-100k), the last line one JSON object of the curves (tests/bench/plot_sweep.py draws it).\n"
+    "--only-dmp: only the DMP keys (step, fit, flops). Exit codes: 0 done, 2 bad command\n"
     "line or configuration.\n";
 
 int main(int argc, char** argv) {
   bool json = false;
+  bool only_dmp = false;
   try {
-    const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json"});
+    const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json", "--sweep", "--only-dmp"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
     }
     json = command_line.has("--json");
+    only_dmp = command_line.has("--only-dmp");
+    if (command_line.has("--sweep")) {
+      bench::sweep();
+      return 0;
+    }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-bench", e.what(), kUsage).c_str());
     return 2;
   }
   std::printf("dmp-bench: median of 7 batches, per call\n");
-  joint7(100, "joint7_N100_step_us", "joint7_N100_fit_ms");
-  joint7(1000, "joint7_N1000_step_us", "joint7_N1000_fit_ms");
+  const double n100_us = joint7(100, "joint7_N100_step_us", "joint7_N100_fit_ms");
+  const double n1000_us = joint7(1000, "joint7_N1000_step_us", "joint7_N1000_fit_ms");
   cart6();
+  flop_report(n100_us, n1000_us);
+  if (!only_dmp) {
   {
     const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof_obstacle.yaml");
     Planner planner = make_planner(config);
@@ -315,6 +361,7 @@ int main(int argc, char** argv) {
        planner_tick_ns(16, false));
   keep("sim_step_us", "iiwa-sim physics step, 16 obstacles", sim_step_ns());
   auth_costs();
+  }
   if (json) {
     std::printf("{");
     for (std::size_t i = 0; i < g_json.size(); ++i) {
