@@ -52,9 +52,13 @@ void ForcingTerm::evaluate(double x, Eigen::Ref<Eigen::VectorXd> f) const {
 void ForcingTerm::evaluate(double x, double g, const BasisFunctions::Active& active,
                            Eigen::Ref<Eigen::VectorXd> f) const {
   const double scale = g * x;
-  const Eigen::Map<const Eigen::VectorXd> phi(active.phi.data(), active.count);
+  const int n = static_cast<int>(weights_.rows());
+  const double* phi = active.phi.data();
   for (int d = 0; d < weights_.cols(); ++d) {
-    f[d] = scale * weights_.col(d).segment(active.first, active.count).dot(phi);
+    const double* w = weights_.data() + static_cast<Eigen::Index>(d) * n + active.first;
+    double sum = 0.0;
+    for (int k = 0; k < active.count; ++k) sum += w[k] * phi[k];
+    f[d] = scale * sum;
   }
 }
 
@@ -124,17 +128,55 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     }
     rows = 0;
   };
-  for (int j = 0; j < samples; ++j) {
-    basis.activations(x[j], active);
-    if (active.first != block_first || active.count != block_count || rows == kBlock) {
-      flush();
-      block_first = active.first;
-      block_count = active.count;
-      p = std::max(p, active.count - 1);
+  // Samples inside the centres, a chunk at a time: the exponents of every sample's fixed window
+  // as the columns of one W x C matrix, exponentiated as one vector, each column normalised
+  // and scaled by x_j (the rows of Phi); samples outside take the growing window one by one.
+  const int W = basis.window_size();
+  constexpr int kChunk = 2048;
+  Eigen::MatrixXd E(std::max(W, 1), kChunk);
+  std::vector<int> starts(kChunk);
+  const double* centers = basis.centers().data();
+  const double* widths = basis.widths().data();
+  for (int j0 = 0; j0 < samples; j0 += kChunk) {
+    const int chunk = std::min(kChunk, samples - j0);
+    for (int c = 0; c < chunk; ++c) {
+      const double xj = x[j0 + c];
+      const int start = basis.window_start(xj);
+      starts[c] = start;
+      if (start < 0) continue;
+      double* e = E.col(c).data();
+      for (int a = 0; a < W; ++a) {
+        const double d = xj - centers[start + a];
+        e[a] = -widths[start + a] * d * d;
+      }
+      const double largest = E.col(c).maxCoeff();
+      for (int a = 0; a < W; ++a) e[a] -= largest;
     }
-    for (int a = 0; a < active.count; ++a) U(rows, a) = x[j] * active.phi[a];
-    G.row(rows) = F.row(j);
-    ++rows;
+    if (W > 0) E.leftCols(chunk) = E.leftCols(chunk).array().exp().matrix();
+    for (int c = 0; c < chunk; ++c) {
+      const int j = j0 + c;
+      if (starts[c] >= 0) {
+        const double scale = x[j] / E.col(c).sum();
+        if (starts[c] != block_first || W != block_count || rows == kBlock) {
+          flush();
+          block_first = starts[c];
+          block_count = W;
+          p = std::max(p, W - 1);
+        }
+        U.row(rows).head(W) = scale * E.col(c).transpose();
+      } else {
+        basis.activations(x[j], active);
+        if (active.first != block_first || active.count != block_count || rows == kBlock) {
+          flush();
+          block_first = active.first;
+          block_count = active.count;
+          p = std::max(p, active.count - 1);
+        }
+        for (int a = 0; a < active.count; ++a) U(rows, a) = x[j] * active.phi[a];
+      }
+      G.row(rows) = F.row(j);
+      ++rows;
+    }
   }
   flush();
   double largest_diagonal = 0.0;

@@ -45,7 +45,9 @@ KEYS = [
 TARGET_PEER = {"step": 150.0, "fit": 100.0}
 TARGET_OLD = 0.6
 
-# The movement_primitives side, run with the bench venv's python (its own process).
+# The movement_primitives side, run with the bench venv's python (its own process): its default
+# step function (rk4-cython when its Cython extension built, as here), 7 batches of 2000 steps;
+# one fit per round (a fit takes about a second; the medians are over the rounds).
 PEER_WORKER = r'''
 import json, sys, time
 import numpy as np
@@ -65,7 +67,7 @@ T = np.linspace(0.0, 10.0, 10001)
 for n in (100, 1000):
     Y = np.tile(np.sin(T)[:, None], (1, 7))
     dmp = DMP(n_dims=7, execution_time=10.0, dt=0.001, n_weights_per_dim=n)
-    out["joint7_N%d_fit_ms" % n] = 1e3 * per_call(lambda: dmp.imitate(T, Y), 1, 3)
+    out["joint7_N%d_fit_ms" % n] = 1e3 * per_call(lambda: dmp.imitate(T, Y), 1, 1)
     dmp.imitate(T, Y)
     dmp.configure(start_y=Y[0], goal_y=Y[-1])
     state = {"y": Y[0].copy(), "yd": np.zeros(7), "k": 0}
@@ -82,7 +84,7 @@ q0 /= np.linalg.norm(q0)
 P = start + (goal - start) * (T / 10.0)[:, None]
 Y = np.hstack([P, np.tile(q0, (len(T), 1))])
 dmp = CartesianDMP(execution_time=10.0, dt=0.001, n_weights_per_dim=100)
-out["cart6_N100_fit_ms"] = 1e3 * per_call(lambda: dmp.imitate(T, Y), 1, 3)
+out["cart6_N100_fit_ms"] = 1e3 * per_call(lambda: dmp.imitate(T, Y), 1, 1)
 dmp.imitate(T, Y)
 dmp.configure(start_y=Y[0], goal_y=Y[-1])
 state = {"y": Y[0].copy(), "yd": np.zeros(6), "k": 0}
@@ -155,16 +157,23 @@ def main():
     parser.add_argument("--venv", default=os.path.join(ROOT, ".venv-bench"),
                         help="movement_primitives' venv (default .venv-bench)")
     parser.add_argument("--json", metavar="FILE", help="also write every round's numbers here")
+    parser.add_argument("--work", metavar="DIR",
+                        help="keep the two builds here and reuse them (default: a temp dir, "
+                             "removed at the end)")
     args = parser.parse_args()
     if args.rounds < 1:
         parser.error("--rounds must be >= 1")
 
     python = ensure_venv(args.venv)
-    work = tempfile.mkdtemp(prefix="dmpfield-peers-")
+    work = args.work or tempfile.mkdtemp(prefix="dmpfield-peers-")
+    os.makedirs(work, exist_ok=True)
     try:
         new = os.path.join(work, "workloads-today")
-        build_workloads(ROOT, new)
-        old = build_old(work)
+        if not (args.work and os.path.exists(new)):
+            build_workloads(ROOT, new)
+        old = os.path.join(work, "workloads-" + OLD_COMMIT)
+        if not (args.work and os.path.exists(old)):
+            old = build_old(work)
         worker = os.path.join(work, "peer_worker.py")
         with open(worker, "w") as f:
             f.write(PEER_WORKER)
@@ -178,7 +187,8 @@ def main():
                 print("round %d: %s (%.0f s)" % (r + 1, name, time.time() - started),
                       file=sys.stderr, flush=True)
     finally:
-        shutil.rmtree(work, ignore_errors=True)
+        if not args.work:
+            shutil.rmtree(work, ignore_errors=True)
 
     medians = {name: {key: statistics.median(run[key] for run in runs)
                       for key, _, _ in KEYS}

@@ -55,8 +55,16 @@ class BasisFunctions {
   /// (not summing to 1). Used by locally weighted regression. No allocation.
   void raw_activations(double x, Active& active) const;
 
-  /// Functions held by activations() inside the centres: 2 R + 1 (or N when smaller).
+  /// Functions held by activations() inside the centres: 2 (R + 1) + 1 (or N when smaller); 0
+  /// when that would exceed kMaxActive (then every phase uses the growing window).
   int window_size() const { return window_size_; }
+
+  /// The first function of the fixed window at x (activations() holds window_size() functions
+  /// from there), or -1 where x is outside the centres and the window grows instead.
+  int window_start(double x) const {
+    if (window_size_ == 0 || !(x >= centers_[size() - 1] && x <= centers_[0])) return -1;
+    return window_first_[nearest_center(x)];
+  }
 
   /// All N normalised activations at x into phi (size N). No allocation.
   void activations(double x, Eigen::Ref<Eigen::VectorXd> phi) const;
