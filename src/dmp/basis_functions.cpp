@@ -121,15 +121,20 @@ double BasisFunctions::window_exponents(double x, Active& active) const {
 
 void BasisFunctions::activations(double x, Active& active) const {
   const double largest = window_exponents(x, active);
-  Eigen::Map<Eigen::ArrayXd> phi(active.phi.data(), active.count);
-  phi = (phi - largest).exp();
-  phi *= 1.0 / phi.sum();
+  // std::exp: the C library's exp dispatches to FMA code at run time, faster on this build
+  // (SSE2 only) than Eigen's packet exp, which the peers' benchmark measured 10-20 % slower.
+  double sum = 0.0;
+  for (int j = 0; j < active.count; ++j) {
+    active.phi[j] = std::exp(active.phi[j] - largest);
+    sum += active.phi[j];
+  }
+  const double inverse = 1.0 / sum;
+  for (int j = 0; j < active.count; ++j) active.phi[j] *= inverse;
 }
 
 void BasisFunctions::raw_activations(double x, Active& active) const {
   window_exponents(x, active);
-  Eigen::Map<Eigen::ArrayXd> phi(active.phi.data(), active.count);
-  phi = phi.exp();
+  for (int j = 0; j < active.count; ++j) active.phi[j] = std::exp(active.phi[j]);
 }
 
 void BasisFunctions::activations(double x, Eigen::Ref<Eigen::VectorXd> phi) const {

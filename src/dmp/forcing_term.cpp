@@ -129,7 +129,7 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     rows = 0;
   };
   // Samples inside the centres, a chunk at a time: the exponents of every sample's fixed window
-  // as the columns of one W x C matrix, exponentiated as one vector, each column normalised
+  // as the columns of one W x C matrix, exponentiated (std::exp), each column normalised
   // and scaled by x_j (the rows of Phi); samples outside take the growing window one by one.
   const int W = basis.window_size();
   constexpr int kChunk = 2048;
@@ -152,7 +152,11 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
       const double largest = E.col(c).maxCoeff();
       for (int a = 0; a < W; ++a) e[a] -= largest;
     }
-    if (W > 0) E.leftCols(chunk) = E.leftCols(chunk).array().exp().matrix();
+    for (int c = 0; c < chunk; ++c) {
+      if (starts[c] < 0) continue;
+      double* e = E.col(c).data();
+      for (int a = 0; a < W; ++a) e[a] = std::exp(e[a]);
+    }
     for (int c = 0; c < chunk; ++c) {
       const int j = j0 + c;
       if (starts[c] >= 0) {

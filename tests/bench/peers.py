@@ -204,16 +204,16 @@ def main():
         kind = "step" if key.endswith("step_us") else "fit"
         ratio = peer[key] / ours[key]
         against_old = ours[key] / older[key]
-        ok = ratio >= TARGET_PEER[kind]
+        peer_ok = ratio >= TARGET_PEER[kind]
+        old_target = ""
+        old_ok = True
         if key.startswith("joint7") and kind == "step":
-            ok = ok and against_old <= TARGET_OLD
-            old_target = " (<= %.1f)" % TARGET_OLD
-        else:
-            old_target = ""
-        met = met and ok
+            old_ok = against_old <= TARGET_OLD
+            old_target = " (target <= %.1f%s)" % (TARGET_OLD, "" if old_ok else ", missed")
+        met = met and peer_ok and old_ok
         print("| %s | %.4g %s | %.4g %s | %.0fx | >= %.0fx%s | %.4g %s | %.2f%s |"
               % (what, ours[key], unit, peer[key], unit, ratio, TARGET_PEER[kind],
-                 "" if ok else " (missed)", older[key], unit, against_old, old_target))
+                 "" if peer_ok else " (missed)", older[key], unit, against_old, old_target))
     print("targets %s" % ("met" if met else "not all met"))
     if args.json:
         with open(args.json, "w") as f:

@@ -47,7 +47,7 @@ class BasisFunctions {
   /// Inside the centres (c_N <= x <= c_1) the window is fixed: the window_size() functions
   /// starting at window_first(k) for the nearest centre k, a superset of every function within
   /// kExponentCutoff of the largest exponent anywhere in k's cell (EQUATIONS.md, "Windowed
-  /// basis"); the exponentials are evaluated as one vector. Outside (t > tau) the window grows
+  /// basis"), in one branch-free loop. Outside (t > tau) the window grows
   /// from the nearest centre until the next exponent is negligible (up to kMaxActive).
   void activations(double x, Active& active) const;
 
