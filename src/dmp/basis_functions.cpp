@@ -122,7 +122,8 @@ double BasisFunctions::window_exponents(double x, Active& active) const {
 void BasisFunctions::activations(double x, Active& active) const {
   const double largest = window_exponents(x, active);
   // std::exp: the C library's exp dispatches to FMA code at run time, faster on this build
-  // (SSE2 only) than Eigen's packet exp, which the peers' benchmark measured 10-20 % slower.
+  // (SSE2 only) than Eigen's packet exp: tests/bench/peers.py measured the 7-D steps at
+  // 1.13-1.17 x 790ad77's with Eigen's, 0.69-0.78 x with std::exp (loaded machine).
   double sum = 0.0;
   for (int j = 0; j < active.count; ++j) {
     active.phi[j] = std::exp(active.phi[j] - largest);
