@@ -8,11 +8,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "bench/dmp_sweep.hpp"
 #include "common/command_line.hpp"
 #include "common/message_auth.hpp"
 #include "common/program_version.hpp"
@@ -62,6 +64,12 @@ void report(const char* what, double ns) { std::printf("%-66s %10.1f ns\n", what
 // The JSON line's keys and values, in order (us per call, ms for *_fit_ms).
 std::vector<std::pair<std::string, double>> g_json;
 
+// A value that is not a time (flops, GFLOP/s, a ratio), printed and kept as it is.
+void keep_value(const std::string& key, const std::string& what, double value) {
+  std::printf("%-66s %10.4g\n", what.c_str(), value);
+  g_json.emplace_back(key, value);
+}
+
 void keep(const char* key, const char* what, double ns, bool milliseconds = false) {
   report(what, ns);
   g_json.emplace_back(key, ns * (milliseconds ? 1e-6 : 1e-3));
@@ -69,7 +77,7 @@ void keep(const char* key, const char* what, double ns, bool milliseconds = fals
 
 // The workloads of movement_primitives' own examples: 7-D sin(t) over 10 s at 1 kHz (10 001
 // samples a dimension), N basis functions a dimension; learning and one 1 ms step.
-void joint7(int n_basis, const char* step_key, const char* fit_key) {
+double joint7(int n_basis, const char* step_key, const char* fit_key) {
   DmpParameters p;
   p.n_basis = n_basis;
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(7);
@@ -80,10 +88,12 @@ void joint7(int n_basis, const char* step_key, const char* fit_key) {
        per_call_ns(3, 7, [&] { DiscreteDmp dmp(p, demo); }), true);
   const DiscreteDmp dmp(p, demo);
   DiscreteDmpRollout rollout(dmp);
-  keep(step_key, ("step 7-D, N " + n).c_str(), per_call_ns(100000, 7, [&] {
-         if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
-         rollout.step(0.001);
-       }));
+  const double ns = per_call_ns(100000, 7, [&] {
+    if (rollout.time() > 10.0) rollout.reset(dmp.demo_start(), dmp.demo_start_velocity());
+    rollout.step(0.001);
+  });
+  keep(step_key, ("step 7-D, N " + n).c_str(), ns);
+  return ns * 1e-3;
 }
 
 // `count` dynamic-field obstacles (Park 2008, lambda 20) 5 to 20 cm beside the straight line of
@@ -301,30 +311,67 @@ void auth_costs() {
   auth_cost("goal", "PLANNER_GOAL", planner_goal_t{});
 }
 
+// step_flops, GFLOP/s and the ratio to both peaks of the 7-D N 100 / N 1000 steps (keys
+// joint7_N*_step_flops, *_gflops, peak_*_gflops, *_fraction_of_peak).
+void flop_report(double n100_us, double n1000_us) {
+  const double peak = bench::measured_peak_gflops();
+  const double nominal = bench::nominal_peak_gflops();
+  keep_value("peak_measured_gflops", "one core's peak, this build (mul+add chains), GFLOP/s", peak);
+  keep_value("peak_nominal_avx2_fma_gflops", "one core's nominal peak (16 flops/cycle), GFLOP/s",
+             nominal);
+  const std::pair<int, double> steps[] = {{100, n100_us}, {1000, n1000_us}};
+  for (const auto& [n, us] : steps) {
+    const int window = BasisFunctions(n, 1.0).window_size();
+    const double flops = bench::step_flops(window, 7);
+    const double gflops = flops / (us * 1e3);
+    const std::string key = "joint7_N" + std::to_string(n) + "_step";
+    const std::string what =
+        "step 7-D, N " + std::to_string(n) + ": window " + std::to_string(window) + ", flops";
+    keep_value(key + "_flops", what, flops);
+    keep_value(key + "_gflops", "step 7-D, N " + std::to_string(n) + ", GFLOP/s", gflops);
+    keep_value(key + "_fraction_of_measured_peak", "  fraction of the measured peak",
+               gflops / peak);
+    if (nominal > 0.0) {
+      keep_value(key + "_fraction_of_nominal_peak", "  fraction of the nominal peak",
+                 gflops / nominal);
+    }
+  }
+}
+
 }  // namespace
 
 constexpr char kUsage[] =
-    "usage: dmp-bench [--json] [--tick] [--help]\n"
+    "usage: dmp-bench [--json] [--tick] [--sweep] [--only-dmp] [--help]\n"
     "Prints how long the library's real-time calls, the learning, the planner's tick, the\n"
     "simulator's step and signing and verifying a message take on this machine (median of 7\n"
     "batches, per call); the planner runs config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of\n"
     "the data folder. --json: the last line is one JSON object of the medians (us, *_fit_ms in\n"
     "ms). --tick: only the whole-arm planner tick and the arm avoidance, then the tick against\n"
-    "the number of obstacles (0 to 64). Exit codes: 0 done, 2 bad command\n"
+    "the number of obstacles (0 to 64). --sweep: instead, step and fit cost against N (10-2000),\n"
+    "dimensions (1-30) and samples (1k-100k), the last line one JSON object of the curves\n"
+    "(tests/bench/plot_sweep.py draws it). --only-dmp: only the DMP keys (step, fit, flops).\n"
+    "Exit codes: 0 done, 2 bad command\n"
     "line or configuration.\n";
 
 int main(int argc, char** argv) {
   if (dmpfield::nodes::print_version(argc, argv, "dmp-bench")) return 0;
   bool json = false;
   bool tick_only = false;
+  bool only_dmp = false;
   try {
-    const nodes::CommandLine command_line(argc, argv, {}, {"--help", "--json", "--tick"});
+    const nodes::CommandLine command_line(argc, argv, {},
+                                          {"--help", "--json", "--tick", "--sweep", "--only-dmp"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
     }
     json = command_line.has("--json");
     tick_only = command_line.has("--tick");
+    only_dmp = command_line.has("--only-dmp");
+    if (command_line.has("--sweep")) {
+      bench::sweep();
+      return 0;
+    }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%s\n", nodes::usage_error_line("dmp-bench", e.what(), kUsage).c_str());
     return 2;
@@ -337,28 +384,31 @@ int main(int argc, char** argv) {
     print_json(json);
     return 0;
   }
-  joint7(100, "joint7_N100_step_us", "joint7_N100_fit_ms");
-  joint7(1000, "joint7_N1000_step_us", "joint7_N1000_fit_ms");
+  const double n100_us = joint7(100, "joint7_N100_step_us", "joint7_N100_fit_ms");
+  const double n1000_us = joint7(1000, "joint7_N1000_step_us", "joint7_N1000_fit_ms");
   cart6();
-  {
-    const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof_obstacle.yaml");
-    Planner planner = make_planner(config);
-    Eigen::VectorXd q = planner.start_configuration();
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
-    for (int k = 0; k < 1000; ++k) planner.tick(q, dq);  // through the approach
-    keep("planner_tick_us", "planner tick: 6-DOF DMP + obstacle + FK + Jacobian + DLS",
-         per_call_ns(10000, 7, [&] {
-           const PlannerOutput& out = planner.tick(q, dq);
-           dq = out.joint_velocity;
-           q += dq * planner.period();
-         }));
+  flop_report(n100_us, n1000_us);
+  if (!only_dmp) {
+    {
+      const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof_obstacle.yaml");
+      Planner planner = make_planner(config);
+      Eigen::VectorXd q = planner.start_configuration();
+      Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+      for (int k = 0; k < 1000; ++k) planner.tick(q, dq);  // through the approach
+      keep("planner_tick_us", "planner tick: 6-DOF DMP + obstacle + FK + Jacobian + DLS",
+           per_call_ns(10000, 7, [&] {
+             const PlannerOutput& out = planner.tick(q, dq);
+             dq = out.joint_velocity;
+             q += dq * planner.period();
+           }));
+    }
+    planner_tick_whole_arm();
+    arm_avoidance_alone();
+    keep("planner_tick_obstacles16_avoidance_off_us",
+         "planner tick, arm avoidance off, 16 obstacles", planner_tick_ns(16, false));
+    keep("sim_step_us", "iiwa-sim physics step, 16 obstacles", sim_step_ns());
+    auth_costs();
   }
-  planner_tick_whole_arm();
-  arm_avoidance_alone();
-  keep("planner_tick_obstacles16_avoidance_off_us", "planner tick, arm avoidance off, 16 obstacles",
-       planner_tick_ns(16, false));
-  keep("sim_step_us", "iiwa-sim physics step, 16 obstacles", sim_step_ns());
-  auth_costs();
   print_json(json);
   return 0;
 }
