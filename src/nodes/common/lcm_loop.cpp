@@ -30,6 +30,13 @@ double monotonic_seconds() {
   return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
+std::int64_t arrival_utime(const lcm::ReceiveBuffer* buffer) {
+  if (buffer->recv_utime > 0) return buffer->recv_utime;
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000 + now.tv_nsec / 1000;
+}
+
 StopSignals::StopSignals() {
   sigset_t stop_signals;
   sigemptyset(&stop_signals);

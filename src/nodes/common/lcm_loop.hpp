@@ -7,6 +7,7 @@
 #include <signal.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,12 @@ namespace dmpfield::nodes {
 
 // CLOCK_MONOTONIC in seconds.
 double monotonic_seconds();
+
+// When a received message arrived (us since the Unix epoch): LCM's receive time of the datagram
+// (ReceiveBuffer::recv_utime, taken by LCM's receive thread when the datagram was read from the
+// socket), or now when LCM gave none. A message's freshness is judged at its arrival, so one that
+// queued while the node was busy (a loaded machine) is not taken for stale.
+std::int64_t arrival_utime(const lcm::ReceiveBuffer* buffer);
 
 // Runs this thread (and the threads it starts later, such as LCM's receive thread) under
 // SCHED_FIFO at `priority` (1..99) with all memory locked, so that a loaded machine does not

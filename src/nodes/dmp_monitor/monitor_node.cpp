@@ -86,11 +86,10 @@ class MonitorNode {
   bool authentic(nodes::MessageVerifier& verifier, const char* channel,
                  const lcm::ReceiveBuffer* buffer) {
     if (!verifier.keyed()) return true;
-    nodes::AuthCheck check = verifier.authenticate(
-        channel, buffer->data, static_cast<int>(buffer->data_size), nodes::unix_utime_now());
-    if (check.ok()) {
-      check = verifier.accept_sequence(check.sender_id, check.sequence, nodes::unix_utime_now());
-    }
+    const std::int64_t arrival = nodes::arrival_utime(buffer);
+    nodes::AuthCheck check =
+        verifier.authenticate(channel, buffer->data, static_cast<int>(buffer->data_size), arrival);
+    if (check.ok()) check = verifier.accept_sequence(check.sender_id, check.sequence, arrival);
     if (check.ok()) return true;
     monitor_.on_rejected();
     ++rejected_;

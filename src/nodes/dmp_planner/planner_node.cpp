@@ -132,20 +132,21 @@ void PlannerNode::subscribe() {
       link_.status_channel,
       +[](Buffer buffer, const std::string&, PlannerNode* node) {
         node->handle_status(buffer->data, static_cast<int>(buffer->data_size),
-                            nodes::monotonic_seconds());
+                            nodes::monotonic_seconds(), nodes::arrival_utime(buffer));
       },
       this);
   lcm_.subscribeFunction(
       nodes::kObstaclesChannel,
       +[](Buffer buffer, const std::string&, PlannerNode* node) {
         node->handle_obstacles(buffer->data, static_cast<int>(buffer->data_size),
-                               nodes::unix_utime_now());
+                               nodes::arrival_utime(buffer));
       },
       this);
   lcm_.subscribeFunction(
       nodes::kPlannerGoalChannel,
       +[](Buffer buffer, const std::string&, PlannerNode* node) {
-        node->handle_goal(buffer->data, static_cast<int>(buffer->data_size));
+        node->handle_goal(buffer->data, static_cast<int>(buffer->data_size),
+                          nodes::arrival_utime(buffer));
       },
       this);
 }

@@ -114,11 +114,13 @@ class PlannerNode {
   void subscribe();
 
   // A received message: its bytes and receipt time. `now`: s on the caller's monotonic clock
-  // (the one tick() is given); `unix_utime`: us since the Unix epoch (obstacle message ages).
-  // Invalid messages are rejected, counted and logged, and change nothing.
-  void handle_status(const void* data, int size, double now);
+  // (the one tick() is given); `unix_utime` / `arrival_utime`: us since the Unix epoch, when the
+  // datagram arrived (nodes::arrival_utime; 0: now), against which obstacle message ages and
+  // authenticated messages' freshness are judged. Invalid messages are rejected, counted and
+  // logged, and change nothing.
+  void handle_status(const void* data, int size, double now, std::int64_t arrival_utime = 0);
   void handle_obstacles(const void* data, int size, std::int64_t unix_utime);
-  void handle_goal(const void* data, int size);
+  void handle_goal(const void* data, int size, std::int64_t arrival_utime = 0);
 
   // One control tick answering the latest status, at `now` (s, the handlers' monotonic clock):
   // publishes IIWA_COMMAND and PLANNER_STATE. period_error: s, actual minus nominal period.

@@ -79,9 +79,9 @@ void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix
       });
 }
 
-void PlannerNode::handle_goal(const void* data, int size) {
+void PlannerNode::handle_goal(const void* data, int size, std::int64_t arrival_utime) {
   const char* channel = nodes::kPlannerGoalChannel;
-  const std::int64_t receipt = nodes::unix_utime_now();
+  const std::int64_t receipt = arrival_utime > 0 ? arrival_utime : nodes::unix_utime_now();
   const nodes::AuthCheck auth = goal_auth_.authenticate(channel, data, size, receipt);
   if (!auth.ok()) {
     reject_auth(channel, auth);

@@ -30,13 +30,14 @@ bool PlannerNode::status_stale(double now) const {
   return have_status_ && now - last_status_time_ > status_timeout_;
 }
 
-void PlannerNode::handle_status(const void* data, int size, double now) {
+void PlannerNode::handle_status(const void* data, int size, double now,
+                                std::int64_t arrival_utime) {
   if (protocol_ == RobotProtocol::kDrake) {
     handle_drake_status(data, size, now);
     return;
   }
   const char* channel = link_.status_channel.c_str();
-  const std::int64_t receipt = nodes::unix_utime_now();
+  const std::int64_t receipt = arrival_utime > 0 ? arrival_utime : nodes::unix_utime_now();
   const nodes::AuthCheck auth = status_auth_.authenticate(channel, data, size, receipt);
   if (!auth.ok()) {
     reject_auth(channel, auth);

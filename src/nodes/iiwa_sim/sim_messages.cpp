@@ -9,6 +9,7 @@
 
 #include "common/channels.hpp"
 #include "common/drake_iiwa.hpp"
+#include "common/lcm_loop.hpp"
 #include "common/log_rate.hpp"
 #include "common/message_auth.hpp"
 #include "common/message_checks.hpp"
@@ -125,7 +126,7 @@ void SimNode::reject_source(nodes::SourceVerdict verdict) {
 
 void SimNode::on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
   const char* channel = options_.command_channel.c_str();
-  const std::int64_t receipt = nodes::unix_utime_now();
+  const std::int64_t receipt = nodes::arrival_utime(buffer);
   const nodes::AuthCheck auth = command_auth_.authenticate(
       channel, buffer->data, static_cast<int>(buffer->data_size), receipt);
   if (!auth.ok()) {
@@ -245,7 +246,7 @@ void SimNode::on_drake_command(const lcm::ReceiveBuffer* buffer, const std::stri
 }
 
 void SimNode::on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
-  const std::int64_t receipt = nodes::unix_utime_now();
+  const std::int64_t receipt = nodes::arrival_utime(buffer);
   const nodes::AuthCheck auth = obstacles_auth_.authenticate(
       nodes::kObstaclesChannel, buffer->data, static_cast<int>(buffer->data_size), receipt);
   if (!auth.ok()) {
