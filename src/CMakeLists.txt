@@ -12,6 +12,7 @@ add_library(dmpfield
   demo/csv.cpp
   coupling/obstacle_field.cpp
   coupling/obstacle_set.cpp
+  coupling/progress.cpp
 )
 add_library(dmpfield::dmpfield ALIAS dmpfield)
 target_include_directories(dmpfield PUBLIC

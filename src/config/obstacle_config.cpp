@@ -9,9 +9,14 @@ Schema<Obstacle> make_field_schema() {
            "the surface distance is clamped to at least this, so the field stays finite on and "
            "inside the sphere");
   s.choice("field", &Obstacle::field,
-           {{"dynamic", FieldType::kDynamic}, {"static", FieldType::kStatic}},
+           {{"dynamic", FieldType::kDynamic},
+            {"static", FieldType::kStatic},
+            {"steering", FieldType::kSteering},
+            {"volumetric", FieldType::kVolumetric}},
            "`dynamic`: Park et al. 2008 (report eq. 3.3–3.8), on the velocity relative to the "
-           "obstacle; `static`: Khatib (eq. 3.1)");
+           "obstacle; `static`: Khatib (eq. 3.1); `steering`: Hoffmann et al. 2009's steering "
+           "angle; `volumetric`: Ginesi et al. 2019/2021's potentials on an ellipsoid "
+           "(EQUATIONS.md)");
   s.number("lambda", &Obstacle::lambda, "", Range::non_negative(), "dynamic field strength")
       .when("field", "dynamic");
   s.number("beta", &Obstacle::beta, "", Range::at_least(1.0), "dynamic field exponent")
@@ -22,6 +27,31 @@ Schema<Obstacle> make_field_schema() {
            "static field's influence radius p0")
       .bound([](const Obstacle& o) { return Range::above(o.min_distance); }, "> `min_distance`")
       .when("field", "static");
+  s.number("gamma", &Obstacle::gamma, "s", Range::non_negative(),
+           "steering gain γ (Hoffmann et al. 2009)")
+      .when("field", "steering");
+  s.number("steering_beta", &Obstacle::steering_beta, "1/rad", Range::non_negative(),
+           "steering angle decay β; the default is 20/π")
+      .when("field", "steering");
+  s.number("steering_decay", &Obstacle::steering_decay, "1/position", Range::non_negative(),
+           "the steering term carries exp(−steering_decay × surface distance); 0 is the paper's "
+           "form")
+      .when("field", "steering");
+  s.number("volumetric_lambda", &Obstacle::volumetric_lambda, "", Range::non_negative(),
+           "dynamic volumetric strength λ")
+      .when("field", "volumetric");
+  s.number("volumetric_beta", &Obstacle::volumetric_beta, "", Range::at_least(1.0),
+           "dynamic volumetric exponent β on −cos θ")
+      .when("field", "volumetric");
+  s.number("volumetric_eta", &Obstacle::volumetric_eta, "", Range::positive(),
+           "dynamic volumetric exponent η on the isopotential")
+      .when("field", "volumetric");
+  s.number("volumetric_gain", &Obstacle::volumetric_gain, "", Range::non_negative(),
+           "static volumetric gain A; 0 leaves the dynamic potential alone")
+      .when("field", "volumetric");
+  s.number("volumetric_decay", &Obstacle::volumetric_decay, "", Range::non_negative(),
+           "static volumetric decay η in A exp(−η C) / C")
+      .when("field", "volumetric");
   return s;
 }
 
@@ -36,6 +66,10 @@ Schema<Obstacle> make_obstacle_schema() {
   s.number("radius", &Obstacle::radius, "position", Range::non_negative(),
            "sphere radius r; 0 is a point");
   s.include(obstacle_field_schema());
+  s.list("semi_axes", &Obstacle::semi_axes, ListSize::named("D"), "position", Range::positive(),
+         "the ellipsoid's semi-axes along the coordinate axes")
+      .absent("the sphere of the radius", "[0.3, 0.2, 0.1]")
+      .when("field", "volumetric");
   s.validate([](const ConfigNode& entry, Obstacle& o) { entry.checked([&] { o.validate(); }); });
   return s;
 }

@@ -49,9 +49,29 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
   const auto holds = [&fail](bool ok, const char* member, double value, const char* expected) {
     return ok || fail([=] { return value_message(member, value, expected); });
   };
+  if (o.semi_axes.size() != 0 && o.semi_axes.size() != dimension) {
+    return fail([&o, dimension] {
+      return "Obstacle.semi_axes has " + std::to_string(o.semi_axes.size()) +
+             " entries, expected 0 (a sphere) or " + std::to_string(dimension) +
+             " (the size of Obstacle.position)";
+    });
+  }
+  for (Eigen::Index i = 0; i < o.semi_axes.size(); ++i) {
+    if (!(std::isfinite(o.semi_axes[i]) && o.semi_axes[i] > 0.0)) {
+      return fail([&o, i] {
+        return value_message("semi_axes[" + std::to_string(i) + "]", o.semi_axes[i],
+                             "a finite value > 0");
+      });
+    }
+  }
+  const bool known_field = o.field == FieldType::kStatic || o.field == FieldType::kDynamic ||
+                           o.field == FieldType::kSteering || o.field == FieldType::kVolumetric;
   return finite_entries(o.position, "position") && finite_entries(o.velocity, "velocity") &&
-         holds(o.field == FieldType::kStatic || o.field == FieldType::kDynamic, "field",
-               static_cast<int>(o.field), "FieldType::kStatic (0) or FieldType::kDynamic (1)") &&
+         holds(known_field, "field", static_cast<int>(o.field),
+               "FieldType::kStatic (0), kDynamic (1), kSteering (2) or kVolumetric (3)") &&
+         holds(o.semi_axes.size() == 0 || o.field == FieldType::kVolumetric,
+               "semi_axes.size()", static_cast<double>(o.semi_axes.size()),
+               "0 unless field is FieldType::kVolumetric") &&
          holds(std::isfinite(o.radius) && o.radius >= 0.0, "radius", o.radius,
                "a finite value >= 0") &&
          holds(std::isfinite(o.lambda) && o.lambda >= 0.0, "lambda", o.lambda,
@@ -61,7 +81,24 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
          holds(std::isfinite(o.min_distance) && o.min_distance > 0.0, "min_distance",
                o.min_distance, "a finite value > 0") &&
          holds(std::isfinite(o.influence) && o.influence > o.min_distance, "influence", o.influence,
-               "a finite value > min_distance");
+               "a finite value > min_distance") &&
+         holds(std::isfinite(o.gamma) && o.gamma >= 0.0, "gamma", o.gamma, "a finite value >= 0") &&
+         holds(std::isfinite(o.steering_beta) && o.steering_beta >= 0.0, "steering_beta",
+               o.steering_beta, "a finite value >= 0") &&
+         holds(std::isfinite(o.steering_decay) && o.steering_decay >= 0.0, "steering_decay",
+               o.steering_decay, "a finite value >= 0") &&
+         holds(std::isfinite(o.volumetric_lambda) && o.volumetric_lambda >= 0.0,
+               "volumetric_lambda", o.volumetric_lambda, "a finite value >= 0") &&
+         holds(std::isfinite(o.volumetric_beta) && o.volumetric_beta >= 1.0, "volumetric_beta",
+               o.volumetric_beta, "a finite value >= 1") &&
+         holds(std::isfinite(o.volumetric_eta) && o.volumetric_eta > 0.0, "volumetric_eta",
+               o.volumetric_eta, "a finite value > 0") &&
+         holds(std::isfinite(o.volumetric_gain) && o.volumetric_gain >= 0.0, "volumetric_gain",
+               o.volumetric_gain, "a finite value >= 0") &&
+         holds(std::isfinite(o.volumetric_decay) && o.volumetric_decay >= 0.0, "volumetric_decay",
+               o.volumetric_decay, "a finite value >= 0") &&
+         holds(o.field != FieldType::kVolumetric || o.semi_axes.size() != 0 || o.radius > 0.0,
+               "radius", o.radius, "> 0 for FieldType::kVolumetric without semi_axes");
 }
 
 // Norm and direction of a, computed on a scaled copy (largest entry 1) so that squaring neither
@@ -111,7 +148,132 @@ Approach approach(const Obstacle& obstacle, const Eigen::Ref<const Eigen::Vector
   return {rel.norm, rel.direction, minus_cos};
 }
 
+// The ellipsoid of a volumetric obstacle: its inverse semi-axes (1/r for a sphere).
+FieldVector inverse_axes(const Obstacle& o) {
+  if (o.semi_axes.size() != 0) return o.semi_axes.cwiseInverse();
+  return FieldVector::Constant(o.position.size(), 1.0 / o.radius);
+}
+
+double smallest_axis(const Obstacle& o) {
+  return o.semi_axes.size() != 0 ? o.semi_axes.minCoeff() : o.radius;
+}
+
+// Ginesi's volumetric potentials on the isopotential K = |A^-1 d|^2 - 1, g = grad K = 2 A^-2 d,
+// H = 2 A^-2; Kc = max(K, k_min), k_min = 2 min_distance / a_min (K of a sphere at the surface
+// distance min_distance, to first order). Returns U and adds -grad U to C when C is given.
+double volumetric(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
+                  const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd>* C) {
+  const FieldVector inv = inverse_axes(o);
+  const FieldVector d = x - o.position;
+  const FieldVector scaled = d.cwiseProduct(inv);
+  const double K = scaled.squaredNorm() - 1.0;
+  const double k_min = 2.0 * o.min_distance / smallest_axis(o);
+  const double Kc = std::max(K, k_min);
+  const FieldVector h = 2.0 * inv.cwiseProduct(inv);  // diagonal of the Hessian of K
+  const FieldVector g = h.cwiseProduct(d);
+  const Polar gp = polar(g);
+  if (!(gp.norm > 0.0)) return 0.0;  // the centre: no direction
+  double U = 0.0;
+  if (o.volumetric_gain > 0.0) {
+    const double e = std::exp(-o.volumetric_decay * Kc);
+    U += o.volumetric_gain * e / Kc;
+    if (C != nullptr) {
+      *C += (o.volumetric_gain * e * (o.volumetric_decay / Kc + 1.0 / (Kc * Kc))) * g;
+    }
+  }
+  const Polar rel = polar(v - o.velocity);
+  const double minus_cos = std::clamp(-rel.direction.dot(gp.direction), 0.0, 1.0);
+  if (o.volumetric_lambda > 0.0 && minus_cos > 0.0) {
+    const double power = std::pow(Kc, o.volumetric_eta);
+    const double gain = o.volumetric_lambda * rel.norm;
+    U += gain * std::pow(minus_cos, o.volumetric_beta) / power;
+    if (C != nullptr) {
+      // grad cos = H (w - cos g_hat) / |g|, cos = -minus_cos; |g| floored as |d| is elsewhere.
+      const double g_floor = 2.0 * o.min_distance * inv.maxCoeff() * inv.maxCoeff();
+      const FieldVector grad_cos =
+          h.cwiseProduct(rel.direction + minus_cos * gp.direction) / std::max(gp.norm, g_floor);
+      *C += (gain * o.volumetric_beta * std::pow(minus_cos, o.volumetric_beta - 1.0) / power) *
+                 grad_cos +
+             (gain * o.volumetric_eta * std::pow(minus_cos, o.volumetric_beta) / (power * Kc)) * g;
+    }
+  }
+  return U;
+}
+
+// Hoffmann et al. 2009: C += gamma |v_rel| phi exp(-beta phi) exp(-k p) s (see add_coupling).
+void steering(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, const Geometry& g,
+              Eigen::Ref<Eigen::VectorXd> C) {
+  if (o.position.size() < 2) return;
+  const Polar rel = polar(v - o.velocity);
+  if (!(rel.norm > 0.0) || !(g.centre_distance > 0.0)) return;
+  const double along = -g.n.dot(rel.direction);  // cos phi, phi the angle to o - x
+  if (!(along > 0.0)) return;                    // moving away or sideways: no steering
+  // s = the part of n = (x - o)/|x - o| normal to v_rel: Hoffmann's R v / |v|.
+  const FieldVector normal = g.n + along * rel.direction;
+  const Polar side = polar(normal);
+  const double phi = std::atan2(side.norm, along);
+  FieldVector s = side.direction;
+  if (!(side.norm > 1e-12)) s = head_on_escape(rel.direction);
+  const double angle = std::max(phi, kSteeringHeadOn);
+  const double gain = o.gamma * rel.norm * angle * std::exp(-o.steering_beta * angle) *
+                      std::exp(-o.steering_decay * g.p);
+  C += gain * s;
+}
+
 }  // namespace
+
+const char* to_string(FieldType field) {
+  switch (field) {
+    case FieldType::kStatic:
+      return "static";
+    case FieldType::kDynamic:
+      return "dynamic";
+    case FieldType::kSteering:
+      return "steering";
+    case FieldType::kVolumetric:
+      return "volumetric";
+  }
+  return "?";
+}
+
+FieldVector head_on_escape(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  FieldVector e = FieldVector::Zero(v.size());
+  if (v.size() < 2) return e;
+  const Polar p = polar(v);
+  if (!(p.norm > 0.0)) return e;
+  const FieldVector& u = p.direction;
+  Eigen::Index best = 0;
+  double best_norm = -1.0;
+  for (Eigen::Index k = 0; k + 1 < u.size(); ++k) {
+    const double norm = std::hypot(u[k], u[k + 1]);
+    if (norm > best_norm) {
+      best_norm = norm;
+      best = k;
+    }
+  }
+  e[best] = -u[best + 1];
+  e[best + 1] = u[best];
+  return e / e.norm();
+}
+
+double volumetric_isopotential(const Obstacle& obstacle,
+                               const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return (x - obstacle.position).cwiseProduct(inverse_axes(obstacle)).squaredNorm() - 1.0;
+}
+
+int nearest_obstacle(const Obstacle* obstacles, int count,
+                     const Eigen::Ref<const Eigen::VectorXd>& x) {
+  int nearest = -1;
+  double distance = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < count; ++i) {
+    const double d = surface_distance(obstacles[i], x);
+    if (nearest < 0 || d < distance) {
+      nearest = i;
+      distance = d;
+    }
+  }
+  return nearest;
+}
 
 void Obstacle::validate() const {
   check_obstacle(*this,
@@ -132,11 +294,18 @@ void Obstacle::advance(double dt) { move_centre(position, velocity, dt); }
 
 double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x) {
   assert(x.size() == obstacle.position.size());
-  return polar(x - obstacle.position).norm - obstacle.radius;
+  if (obstacle.semi_axes.size() == 0) return polar(x - obstacle.position).norm - obstacle.radius;
+  const Polar d = polar(x - obstacle.position);
+  if (!(d.norm > 0.0)) return -obstacle.semi_axes.minCoeff();
+  // The ellipsoid's radius along the ray from the centre through x.
+  const double along = 1.0 / d.direction.cwiseQuotient(obstacle.semi_axes).norm();
+  return d.norm - along;
 }
 
 double potential(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x,
                  const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (obstacle.field == FieldType::kSteering) return 0.0;
+  if (obstacle.field == FieldType::kVolumetric) return volumetric(obstacle, x, v, nullptr);
   const Geometry g = geometry(obstacle, x);
   if (obstacle.field == FieldType::kStatic) {
     if (g.p > obstacle.influence) return 0.0;
@@ -151,7 +320,15 @@ double potential(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorX
 void add_coupling(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C) {
   assert(C.size() == obstacle.position.size());
+  if (obstacle.field == FieldType::kVolumetric) {
+    volumetric(obstacle, x, v, &C);
+    return;
+  }
   const Geometry g = geometry(obstacle, x);
+  if (obstacle.field == FieldType::kSteering) {
+    steering(obstacle, v, g, C);
+    return;
+  }
   if (obstacle.field == FieldType::kStatic) {
     if (g.p > obstacle.influence) return;
     C += (obstacle.eta * (1.0 / g.p - 1.0 / obstacle.influence) / (g.p * g.p)) * g.n;

@@ -4,3 +4,6 @@ dmpfield_add_test(obstacle_field tests/coupling/obstacle_field_test.cpp
                           tests/coupling/field_support.cpp LIBS dmpfield)
 # The obstacle set the planner and the simulator share.
 dmpfield_add_test(obstacle_set tests/coupling/obstacle_set_test.cpp LIBS dmpfield)
+# The steering and volumetric fields and the outcome of a rollout (issue 17).
+dmpfield_add_test(coupling_methods tests/coupling/coupling_methods_test.cpp
+                  SOURCES tests/coupling/field_support.cpp LIBS dmpfield)

@@ -43,7 +43,14 @@ using FieldVector =
 
 /// kStatic: Khatib's field (eq. 3.1), depends on position only.
 /// kDynamic: Park 2008's field (eq. 3.3), depends on position and relative velocity.
-enum class FieldType { kStatic, kDynamic };
+/// kSteering: Hoffmann, Pastor, Park and Schaal 2009's steering angle (EQUATIONS.md), turns the
+///   relative velocity away from the obstacle; not a gradient.
+/// kVolumetric: Ginesi et al. 2019/2021's volumetric potentials on the ellipsoid's isopotential
+///   (EQUATIONS.md): the dynamic one plus, with volumetric_gain > 0, the static one.
+enum class FieldType { kStatic, kDynamic, kSteering, kVolumetric };
+
+/// The configuration and message name of a field: "static", "dynamic", "steering", "volumetric".
+const char* to_string(FieldType field);
 
 /// One spherical (or point) obstacle and the parameters of its field.
 struct Obstacle {
@@ -57,12 +64,30 @@ struct Obstacle {
   double eta = 1.0;            ///< static field gain, >= 0 (eq. 3.1)
   double influence = 0.5;      ///< static field influence radius p0 > min_distance (eq. 3.1)
   double min_distance = 1e-3;  ///< saturation distance > 0: p is clamped to >= this
+  /// Steering (Hoffmann et al. 2009): gain gamma >= 0 (s: C has the units of the position, v of
+  /// position/s), angle decay steering_beta >= 0 (1/rad) and distance decay steering_decay >= 0
+  /// (1/position: C carries exp(-steering_decay p); 0 = the paper's form, no distance factor).
+  /// Defaults as movement_primitives' (gamma 1000, beta 20/pi).
+  double gamma = 1000.0;
+  double steering_beta = 20.0 / 3.14159265358979323846;
+  double steering_decay = 0.0;
+  /// Volumetric (Ginesi et al.): the ellipsoid's semi-axes along the coordinate axes (position
+  /// units, each > 0, as many as position); empty = the sphere of `radius`. Only with kVolumetric.
+  FieldVector semi_axes;
+  double volumetric_lambda = 1.0;  ///< dynamic volumetric strength lambda >= 0
+  double volumetric_beta = 2.0;    ///< dynamic volumetric exponent beta >= 1 on -cos theta
+  double volumetric_eta = 1.0;     ///< dynamic volumetric exponent eta > 0 on the isopotential
+  double volumetric_gain = 0.0;    ///< static volumetric gain A >= 0 (0: no static part)
+  double volumetric_decay = 1.0;   ///< static volumetric decay eta_s >= 0 in exp(-eta_s C)
 
   /// Throws std::invalid_argument naming the member, its value and the expected range unless:
   /// position has 1..kMaxFieldDimension entries, velocity has as many, all entries are finite,
-  /// field is kStatic or kDynamic, radius >= 0, lambda >= 0, beta >= 1, eta >= 0,
-  /// min_distance > 0 and influence > min_distance (all finite). Every parameter is checked
-  /// whatever the field type. beta < 1 is rejected because (-cos theta)^(beta-1) in eq. 3.6
+  /// field is one of FieldType, radius >= 0, lambda >= 0, beta >= 1, eta >= 0,
+  /// min_distance > 0, influence > min_distance, gamma, steering_beta, steering_decay >= 0,
+  /// volumetric_lambda >= 0, volumetric_beta >= 1, volumetric_eta > 0, volumetric_gain >= 0,
+  /// volumetric_decay >= 0 (all finite); semi_axes empty or as many entries as position, each
+  /// finite and > 0, and only with kVolumetric; kVolumetric needs semi_axes or radius > 0.
+  /// Every parameter is checked whatever the field type. beta < 1 is rejected because (-cos theta)^(beta-1) in eq. 3.6
   /// is unbounded as theta -> 90 degrees.
   void validate() const;
   /// The same checks without the exception: true when validate() would not throw. Allocates
@@ -80,13 +105,20 @@ void move_centre(Eigen::Ref<Eigen::VectorXd> position,
                  const Eigen::Ref<const Eigen::VectorXd>& velocity, double elapsed);
 
 /// |x - o| - r: distance from x to the obstacle's surface, negative inside the sphere (not
-/// saturated). Precondition: x.size() == obstacle.position.size().
+/// saturated). For an ellipsoid (semi_axes set) the distance along the ray from the centre,
+/// |d| (1 - 1/|A^-1 d|) with A = diag(semi_axes): zero on the surface, negative inside, and
+/// never less than the Euclidean distance outside (equal for a sphere); -min(semi_axes) at the
+/// centre. Precondition: x.size() == obstacle.position.size().
 double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// The potential U at x (eq. 3.1 for kStatic, eq. 3.3 for kDynamic), with the saturated p:
 ///   static:  U = eta/2 (1/p - 1/p0)^2 for p <= p0, else 0                       (eq. 3.1)
 ///   dynamic: cos theta = v_rel . n / |v_rel|                                    (eq. 3.4)
 ///            U = lambda (-cos theta)^beta |v_rel| / p for cos theta < 0, else 0 (eq. 3.3)
+///   volumetric (K = the isopotential, Kc = max(K, 2 min_distance / min semi-axis), g = grad K,
+///            cos theta = v_rel . g / (|v_rel| |g|)):
+///            U = A exp(-eta_s Kc) / Kc + lambda (-cos theta)^beta |v_rel| / Kc^eta
+///   steering: 0 (the steering term is not a gradient field).
 /// v is the velocity of x (ignored by the static field). U = 0 for the dynamic field when
 /// v_rel = 0 or x is exactly at the centre (n = 0).
 /// Preconditions: x.size() == v.size() == obstacle.position.size(); finite inputs.
@@ -106,6 +138,12 @@ double potential(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorX
 /// The result is finite for all finite inputs: norms and directions are computed with scaling,
 /// so |v_rel| = 1e-300 or |d| = 1e-300 neither underflow nor divide by zero. For beta = 1 the
 /// dynamic C jumps at theta = 90 degrees; for beta > 1 it is continuous.
+/// volumetric: C += -grad_x U (EQUATIONS.md gives the gradient), along +g in the saturated
+///   region, zero at the centre.
+/// steering: C += gamma |v_rel| phi exp(-steering_beta phi) exp(-steering_decay p) s, phi the
+///   angle between v_rel and o - x, s the unit vector normal to v_rel away from the obstacle
+///   (Hoffmann's R v / |v|), for phi < 90 degrees, else 0; phi is held at >= kSteeringHeadOn
+///   and s is head_on_escape(v_rel) when o - x is parallel to v_rel; 0 in 1-D (EQUATIONS.md).
 /// Preconditions: x.size() == v.size() == C.size() == obstacle.position.size(); finite inputs.
 void add_coupling(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C);
@@ -117,6 +155,24 @@ void add_coupling(const Obstacle& obstacle, const Eigen::Ref<const Eigen::Vector
 void obstacle_coupling(const Obstacle* obstacles, int count,
                        const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C);
+
+/// Smallest angle (rad) the steering field uses: near head-on, phi exp(-beta phi) is held at its
+/// value at this angle so that the exact head-on case, where Hoffmann's formula is zero, pushes.
+inline constexpr double kSteeringHeadOn = 0.01;
+
+/// The deterministic sideways direction of the head-on case: unit, normal to v, v turned by +90
+/// degrees in the coordinate plane (k, k+1) that holds the largest part of v (the lowest k on a
+/// tie); in 2-D (-v_y, v_x) / |v|. Zero for v = 0 or a 1-D v. Allocates nothing.
+FieldVector head_on_escape(const Eigen::Ref<const Eigen::VectorXd>& v);
+
+/// The ellipsoid's isopotential K(x) = |A^-1 (x - o)|^2 - 1 of Ginesi et al. (superquadric with
+/// exponents 1), A = diag(semi_axes) or r I: 0 on the surface, > 0 outside, -1 at the centre.
+double volumetric_isopotential(const Obstacle& obstacle,
+                               const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// Index of the obstacle with the smallest surface_distance to x (-1 when count == 0).
+int nearest_obstacle(const Obstacle* obstacles, int count,
+                     const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// Smallest surface_distance over the obstacles; +infinity when count == 0.
 double min_surface_distance(const Obstacle* obstacles, int count,

@@ -48,6 +48,23 @@ class JsonWriter {
     text_ += std::to_string(value);
   }
 
+  // A list of numbers, null for a non-finite entry.
+  void numbers(const char* name, const double* values, long long count) {
+    key(name);
+    text_ += '[';
+    char number[32];
+    for (long long i = 0; i < count; ++i) {
+      if (i > 0) text_ += ", ";
+      if (!std::isfinite(values[i])) {
+        text_ += "null";
+        continue;
+      }
+      std::snprintf(number, sizeof(number), "%.9g", values[i]);
+      text_ += number;
+    }
+    text_ += ']';
+  }
+
   // true or false (named apart so that a string literal never becomes a bool).
   void boolean(const char* name, bool value) {
     key(name);

@@ -188,6 +188,17 @@ class Recorder {
   double clearance_ = std::numeric_limits<double>::infinity();
 };
 
+// The detector's thresholds: the dmp section's, or the defaults relative to the motion (2 % of
+// the mean speed |g - y0| / tau, 0.1 tau, 1 % of |g - y0|; |g - y0| floored at 1e-9).
+ProgressSettings progress_settings(const DmpConfig& dmp, double distance, double tau) {
+  const double d = std::max(distance, 1e-9);
+  ProgressSettings p;
+  p.stall_speed = std::isnan(dmp.stall_speed) ? 0.02 * d / tau : dmp.stall_speed;
+  p.stall_time = std::isnan(dmp.stall_time) ? 0.1 * tau : dmp.stall_time;
+  p.goal_tolerance = std::isnan(dmp.goal_tolerance) ? 0.01 * d : dmp.goal_tolerance;
+  return p;
+}
+
 template <class R>
 Summary run(const Experiment& experiment, R& rollout, std::ostream& csv) {
   const RolloutConfig& config = experiment.rollout;
@@ -197,9 +208,17 @@ Summary run(const Experiment& experiment, R& rollout, std::ostream& csv) {
   const int count = static_cast<int>(obstacles.size());
   Eigen::VectorXd coupling = Eigen::VectorXd::Zero(std::max(experiment.demo.dimensions(), 1));
   Recorder recorder(experiment, csv);
+  ProgressSettings progress;
+  if (state.y != nullptr) {
+    progress = progress_settings(experiment.dmp, (*state.goal - *state.y).norm(), rollout.tau());
+  }
+  ProgressMonitor monitor(progress);
   for (long long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt;
     recorder.record(t, state, obstacles);
+    if (state.y != nullptr) {
+      monitor.update(t, *state.y, *state.goal, obstacles.data(), count);
+    }
     if (k == steps) break;
     if (state.y != nullptr)
       obstacle_coupling(obstacles.data(), count, *state.y, *state.dy, coupling);
@@ -212,7 +231,13 @@ Summary run(const Experiment& experiment, R& rollout, std::ostream& csv) {
     for (Obstacle& obstacle : obstacles) obstacle.advance(config.dt);
   }
   if (!csv) throw std::runtime_error("cannot write the CSV file");
-  return recorder.finish(experiment, state, rollout.tau());
+  Summary summary = recorder.finish(experiment, state, rollout.tau());
+  if (state.y != nullptr) {
+    summary.has_outcome = true;
+    summary.outcome = monitor.report();
+    summary.progress = progress;
+  }
+  return summary;
 }
 
 void require(Status status, const char* what) {
@@ -345,6 +370,21 @@ std::string summary_json(const Summary& s, const std::string& config, const std:
   json.field("goal_angle_error_rad", s.goal_angle_error_rad);
   json.field("rmse_angle_to_demo_rad", s.rmse_angle_to_demo_rad);
   json.field("max_angle_deviation_rad", s.max_angle_deviation_rad);
+  if (s.has_outcome) {
+    const OutcomeReport& o = s.outcome;
+    json.field("outcome", std::string(to_string(o.outcome)));
+    json.boolean("goal_blocked", o.goal_blocked);
+    json.field("outcome_time", o.time);
+    json.numbers("outcome_position", o.position.data(), o.position.size());
+    json.field("outcome_goal_distance", o.goal_distance);
+    json.field("outcome_obstacle", o.obstacle >= 0 ? static_cast<double>(o.obstacle) : kNoObstacle);
+    json.field("outcome_clearance", o.clearance);
+    json.field("stall_speed", s.progress.stall_speed);
+    json.field("stall_time", s.progress.stall_time);
+    json.field("goal_tolerance", s.progress.goal_tolerance);
+  } else {
+    json.field("outcome", Summary::kNone);
+  }
   return json.finish();
 }
 
@@ -366,6 +406,15 @@ void print_summary(std::ostream& out, const Experiment& experiment, const Summar
     out << "  position: rmse to demo " << s.rmse_to_demo << ", max deviation "
         << s.max_deviation_from_demo << ", goal error " << s.goal_error << ", end speed "
         << s.end_speed << "\n";
+  }
+  if (s.has_outcome) {
+    const OutcomeReport& o = s.outcome;
+    out << "  outcome: " << to_string(o.outcome) << (o.goal_blocked ? " (goal inside obstacle "
+                                                                     : "");
+    if (o.goal_blocked) out << o.obstacle << ")";
+    out << " at t = " << o.time << " s, " << o.goal_distance << " from the goal";
+    if (o.obstacle >= 0) out << ", obstacle " << o.obstacle << " at " << o.clearance;
+    out << "\n";
   }
   if (std::isfinite(s.min_clearance)) {
     out << "  clearance: min " << s.min_clearance

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "dmp_rollout/experiment.hpp"
+#include "dmpfield/coupling/progress.hpp"
 
 namespace dmpfield::rollout {
 
@@ -49,6 +50,14 @@ struct Summary {
   double goal_angle_error_rad = kNone;    // angle between q(end) and the goal orientation
   double rmse_angle_to_demo_rad = kNone;  // RMS over t <= tau of the angle to q_demo
   double max_angle_deviation_rad = kNone;
+  // The outcome of the position part (coupling/progress.hpp; dmp.stall_speed, dmp.stall_time,
+  // dmp.goal_tolerance, at their defaults relative to |g - y0| and tau when absent): none without
+  // a position part. For `stalled` the first stall, for `collided` the first step inside an
+  // obstacle, else the end; the nearest obstacle (0-based index in `obstacles`, -1 for none) and
+  // its clearance, to the goal when the goal is blocked (inside an obstacle).
+  bool has_outcome = false;
+  OutcomeReport outcome;
+  ProgressSettings progress;
 };
 
 // Rolls out the learned DMP of the experiment (learn(experiment)), starting at the rollout

@@ -1,0 +1,387 @@
+// Tests of the steering field (Hoffmann et al. 2009) and the volumetric field (Ginesi et al.
+// 2019/2021; EQUATIONS.md): their properties, the volumetric gradient against central finite
+// differences of potential(), the head-on case, 2-D rollouts past an obstacle, and the outcome
+// of a rollout (coupling/progress.hpp: reached, stalled, collided, a goal inside an obstacle).
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "coupling/field_support.hpp"
+#include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/coupling/progress.hpp"
+#include "dmpfield/demo/generators.hpp"
+#include "dmpfield/dmp/discrete_dmp.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::FieldType;
+using dmpfield::FieldVector;
+using dmpfield::Obstacle;
+using dmpfield::test::coupling;
+using dmpfield::test::point_obstacle;
+using dmpfield::test::random_vector;
+using dmpfield::test::uniform;
+using Eigen::VectorXd;
+
+constexpr double kPi = 3.14159265358979323846;
+
+Obstacle steering_obstacle(std::mt19937& rng, int dimension) {
+  Obstacle o = point_obstacle(random_vector(rng, dimension, 0.5), FieldType::kSteering);
+  if (uniform(rng, 0.0, 1.0) < 0.5) o.radius = uniform(rng, 0.05, 0.6);
+  if (uniform(rng, 0.0, 1.0) < 0.5) o.velocity = random_vector(rng, dimension, 0.8);
+  if (uniform(rng, 0.0, 1.0) < 0.5) o.steering_decay = uniform(rng, 0.0, 3.0);
+  o.validate();
+  return o;
+}
+
+// The paper's magnitude with the head-on floor: gamma |v| phi exp(-beta phi) exp(-k p).
+double steering_magnitude(const Obstacle& o, double speed, double phi, double p) {
+  const double a = std::max(phi, dmpfield::kSteeringHeadOn);
+  return o.gamma * speed * a * std::exp(-o.steering_beta * a) * std::exp(-o.steering_decay * p);
+}
+
+void steering_is_zero_when_moving_away(void**) {
+  std::mt19937 rng(2009u);
+  int checked = 0;
+  for (int attempt = 0; attempt < 20000 && checked < 500; ++attempt) {
+    const int dimension = 2 + attempt % 5;
+    const Obstacle o = steering_obstacle(rng, dimension);
+    const VectorXd x = random_vector(rng, dimension, 2.0);
+    const VectorXd v = random_vector(rng, dimension, 1.5);
+    if ((v - o.velocity).dot(x - o.position) < 0.0) continue;  // approaching
+    ASSERT_NEAR(coupling(o, x, v).norm(), 0.0, 0.0);
+    ++checked;
+  }
+  ASSERT_NEAR(checked, 500, 0);
+}
+
+void steering_is_normal_to_the_relative_velocity_and_points_away(void**) {
+  std::mt19937 rng(1000u);
+  int checked = 0;
+  for (int attempt = 0; attempt < 20000 && checked < 500; ++attempt) {
+    const int dimension = 2 + attempt % 5;
+    const Obstacle o = steering_obstacle(rng, dimension);
+    const VectorXd x = random_vector(rng, dimension, 2.0);
+    const VectorXd v = random_vector(rng, dimension, 1.5);
+    const VectorXd rel = v - o.velocity;
+    const VectorXd d = x - o.position;
+    if (!(rel.dot(d) < 0.0)) continue;
+    const VectorXd C = coupling(o, x, v);
+    assert_true(C.norm() > 0.0);
+    ASSERT_NEAR(C.dot(rel) / (C.norm() * rel.norm()), 0.0, 1e-12);
+    // Away from the obstacle's side: along the part of d normal to v_rel.
+    const VectorXd normal = d - d.dot(rel) / rel.squaredNorm() * rel;
+    assert_true(C.dot(normal) >= 0.0);
+    // The magnitude is the paper's for the angle phi between v_rel and o - x.
+    const double phi = std::atan2(normal.norm(), -d.dot(rel) / rel.norm());
+    const double p = std::max(d.norm() - o.radius, o.min_distance);
+    ASSERT_NEAR(C.norm() / steering_magnitude(o, rel.norm(), phi, p), 1.0, 1e-9);
+    ++checked;
+  }
+  ASSERT_NEAR(checked, 500, 0);
+}
+
+void steering_magnitude_rises_to_one_over_beta_then_falls(void**) {
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kSteering);
+  double previous = 0.0;
+  const double peak = 1.0 / o.steering_beta;
+  for (double phi = 0.02; phi < kPi / 2.0; phi += 0.01) {
+    // x on the unit circle, moving at 1 m/s at the angle phi to the direction to o.
+    const VectorXd x = (VectorXd(2) << -1.0, 0.0).finished();
+    const VectorXd v = (VectorXd(2) << std::cos(phi), std::sin(phi)).finished();
+    const double magnitude = coupling(o, x, v).norm();
+    ASSERT_NEAR(magnitude, o.gamma * phi * std::exp(-o.steering_beta * phi), 1e-9 * o.gamma);
+    if (phi < peak - 0.01) assert_true(magnitude > previous);
+    if (phi > peak + 0.01) assert_true(magnitude < previous);
+    previous = magnitude;
+  }
+}
+
+void steering_is_finite_everywhere(void**) {
+  std::mt19937 rng(7u);
+  const double tiny = 1e-300;
+  const double huge = 1e150;
+  for (int dimension = 1; dimension <= dmpfield::kMaxFieldDimension; ++dimension) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const Obstacle o = steering_obstacle(rng, dimension);
+      const double scales[] = {0.0, tiny, 1e-8, 1.0, huge};
+      const double xs = scales[trial % 5];
+      const double vs = scales[(trial / 5) % 5];
+      const VectorXd x = o.position + xs * random_vector(rng, dimension, 1.0);
+      const VectorXd v = o.velocity + vs * random_vector(rng, dimension, 1.0);
+      const VectorXd C = coupling(o, x, v);
+      assert_true(C.allFinite());
+    }
+  }
+  // 1-D: there is no sideways direction.
+  const Obstacle line = point_obstacle(VectorXd::Zero(1), FieldType::kSteering);
+  ASSERT_NEAR(coupling(line, VectorXd::Constant(1, -1.0), VectorXd::Constant(1, 1.0)).norm(), 0.0,
+              0.0);
+}
+
+void steering_head_on_pushes_sideways(void**) {
+  // 2-D: moving along +x straight at the obstacle: pushed toward +y, (-v_y, v_x).
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kSteering);
+  o.radius = 0.3;
+  const VectorXd C = coupling(o, (VectorXd(2) << -1.0, 0.0).finished(),
+                              (VectorXd(2) << 2.0, 0.0).finished());
+  const double expected = steering_magnitude(o, 2.0, 0.0, 0.7);
+  ASSERT_NEAR(C[0], 0.0, 0.0);
+  ASSERT_NEAR(C[1], expected, 1e-9 * expected);
+  assert_true(expected > 1.0);
+  // 3-D and 6-D: normal to v, the deterministic head_on_escape direction.
+  for (int dimension : {3, 6}) {
+    Obstacle o3 = point_obstacle(VectorXd::Zero(dimension), FieldType::kSteering);
+    VectorXd v = VectorXd::Zero(dimension);
+    v[0] = 0.3;
+    v[dimension - 1] = -0.4;
+    const VectorXd x = -2.0 * v;
+    const VectorXd C3 = coupling(o3, x, v);
+    const FieldVector e = dmpfield::head_on_escape(v);
+    ASSERT_NEAR(e.norm(), 1.0, 1e-12);
+    ASSERT_NEAR(e.dot(v), 0.0, 1e-12);
+    ASSERT_NEAR((C3 - steering_magnitude(o3, 0.5, 0.0, x.norm()) * VectorXd(e)).norm(), 0.0,
+                1e-9 * C3.norm());
+  }
+}
+
+// -grad_x U by central differences of potential().
+VectorXd numeric_coupling(const Obstacle& o, const VectorXd& x, const VectorXd& v, double h) {
+  VectorXd C(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    VectorXd plus = x, minus = x;
+    plus[i] += h;
+    minus[i] -= h;
+    C[i] = -(dmpfield::potential(o, plus, v) - dmpfield::potential(o, minus, v)) / (2.0 * h);
+  }
+  return C;
+}
+
+Obstacle volumetric_obstacle(std::mt19937& rng, int dimension) {
+  Obstacle o = point_obstacle(random_vector(rng, dimension, 0.5), FieldType::kVolumetric);
+  o.radius = uniform(rng, 0.05, 0.6);
+  if (uniform(rng, 0.0, 1.0) < 0.7) {
+    o.semi_axes = FieldVector(dimension);
+    for (int i = 0; i < dimension; ++i) o.semi_axes[i] = uniform(rng, 0.05, 0.8);
+  }
+  if (uniform(rng, 0.0, 1.0) < 0.5) o.velocity = random_vector(rng, dimension, 0.8);
+  const double betas[] = {1.0, 2.0, 2.5};
+  o.volumetric_beta = betas[std::uniform_int_distribution<int>(0, 2)(rng)];
+  o.volumetric_lambda = uniform(rng, 0.0, 10.0);
+  o.volumetric_eta = uniform(rng, 0.5, 3.0);
+  o.volumetric_gain = uniform(rng, 0.0, 1.0) < 0.5 ? 0.0 : uniform(rng, 0.1, 10.0);
+  o.volumetric_decay = uniform(rng, 0.0, 3.0);
+  o.validate();
+  return o;
+}
+
+void volumetric_gradient_matches_finite_differences(void**) {
+  constexpr int kWanted = 200;
+  std::mt19937 rng(2019u);
+  for (int dimension : {1, 2, 3, 6}) {
+    int checked = 0;
+    for (int attempt = 0; attempt < 400000 && checked < kWanted; ++attempt) {
+      const Obstacle o = volumetric_obstacle(rng, dimension);
+      const VectorXd x = random_vector(rng, dimension, 2.0);
+      const VectorXd v = random_vector(rng, dimension, 1.5);
+      const double K = dmpfield::volumetric_isopotential(o, x);
+      if (K < 0.05) continue;  // near or inside the surface: saturated
+      // Away from the kink cos theta = 0 (theta from grad K).
+      const VectorXd inv = (o.semi_axes.size() ? VectorXd(o.semi_axes)
+                                               : VectorXd::Constant(dimension, o.radius))
+                               .cwiseInverse();
+      const VectorXd g = 2.0 * inv.cwiseProduct(inv).cwiseProduct(x - o.position);
+      const VectorXd rel = v - o.velocity;
+      const double c = g.dot(rel) / (g.norm() * rel.norm());
+      if (std::abs(c) < 1e-3) continue;
+      const VectorXd C = coupling(o, x, v);
+      if (C.norm() < 1e-9) continue;
+      const double h = 1e-6 * std::max(1.0, x.norm());
+      const VectorXd expected = numeric_coupling(o, x, v, h);
+      ASSERT_NEAR((C - expected).norm() / C.norm(), 0.0, 1e-5);
+      ++checked;
+    }
+    ASSERT_NEAR(checked, kWanted, 0);
+  }
+}
+
+void volumetric_surface_is_the_ellipsoid(void**) {
+  Obstacle o = point_obstacle((VectorXd(3) << 1.0, 2.0, 3.0).finished(), FieldType::kVolumetric);
+  o.semi_axes = (FieldVector(3) << 0.5, 0.2, 0.1).finished();
+  o.validate();
+  std::mt19937 rng(11u);
+  for (int i = 0; i < 200; ++i) {
+    VectorXd u = random_vector(rng, 3, 1.0);
+    u /= u.norm();
+    // The surface point along u: t with |A^-1 t u| = 1.
+    const double t = 1.0 / u.cwiseQuotient(VectorXd(o.semi_axes)).norm();
+    const VectorXd on = o.position + t * u;
+    ASSERT_NEAR(dmpfield::volumetric_isopotential(o, on), 0.0, 1e-12);
+    ASSERT_NEAR(dmpfield::surface_distance(o, on), 0.0, 1e-12);
+    assert_true(dmpfield::surface_distance(o, o.position + 0.5 * t * u) < 0.0);
+    const VectorXd out = o.position + 2.0 * t * u;
+    ASSERT_NEAR(dmpfield::surface_distance(o, out), t, 1e-12);
+  }
+  ASSERT_NEAR(dmpfield::surface_distance(o, o.position), -0.1, 0.0);
+}
+
+void volumetric_is_finite_and_outward_near_and_inside(void**) {
+  std::mt19937 rng(21u);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int dimension = 1 + trial % 6;
+    Obstacle o = volumetric_obstacle(rng, dimension);
+    o.volumetric_gain = 1.0;
+    const double scale = trial % 3 == 0 ? 1e-300 : uniform(rng, 0.0, 0.3);
+    const VectorXd x = o.position + scale * random_vector(rng, dimension, 1.0);
+    const VectorXd v = random_vector(rng, dimension, 1.0);
+    const VectorXd C = coupling(o, x, v);
+    assert_true(C.allFinite());
+    assert_true(std::isfinite(dmpfield::potential(o, x, v)));
+  }
+  // A still point inside the ellipsoid with the static part: pushed outward.
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kVolumetric);
+  o.radius = 0.3;
+  o.volumetric_gain = 1.0;
+  const VectorXd C = coupling(o, (VectorXd(2) << 0.1, 0.05).finished(), VectorXd::Zero(2));
+  assert_true(C[0] > 0.0 && C[1] > 0.0);
+  ASSERT_NEAR(coupling(o, VectorXd::Zero(2), VectorXd::Unit(2, 0)).norm(), 0.0, 0.0);
+}
+
+void validate_rejects_bad_new_parameters(void**) {
+  const auto rejected = [](const Obstacle& o, const std::string& member) {
+    try {
+      o.validate();
+    } catch (const std::invalid_argument& e) {
+      assert_true(std::string(e.what()).find(member) != std::string::npos);
+      assert_false(o.is_valid());
+      return;
+    }
+    fail_msg("accepted an invalid %s", member.c_str());
+  };
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kSteering);
+  o.validate();
+  Obstacle bad = o;
+  bad.gamma = -1.0;
+  rejected(bad, "Obstacle.gamma");
+  bad = o;
+  bad.steering_beta = NAN;
+  rejected(bad, "Obstacle.steering_beta");
+  bad = o;
+  bad.semi_axes = FieldVector::Constant(2, 0.3);  // not volumetric
+  rejected(bad, "semi_axes");
+  Obstacle v = point_obstacle(VectorXd::Zero(2), FieldType::kVolumetric);
+  rejected(v, "Obstacle.radius");  // neither radius nor semi_axes
+  v.semi_axes = FieldVector::Constant(3, 0.3);
+  rejected(v, "Obstacle.semi_axes has 3 entries");
+  v.semi_axes = (FieldVector(2) << 0.3, 0.0).finished();
+  rejected(v, "Obstacle.semi_axes[1]");
+  v.semi_axes = FieldVector::Constant(2, 0.3);
+  v.validate();
+  bad = v;
+  bad.volumetric_beta = 0.5;
+  rejected(bad, "Obstacle.volumetric_beta");
+  bad = v;
+  bad.volumetric_eta = 0.0;
+  rejected(bad, "Obstacle.volumetric_eta");
+}
+
+// The 2-D min_accel demonstration of issue 17 from [-3, 0] to [3, 0] (T = 5 s, alpha_z 50),
+// rolled out for 2 tau with the obstacles, the outcome's detector at the rollout's defaults.
+dmpfield::OutcomeReport roll_out(const Obstacle& obstacle, double* min_clearance = nullptr) {
+  dmpfield::DmpParameters parameters;
+  parameters.alpha_z = 50.0;
+  parameters.alpha_x = 1.0;
+  parameters.n_basis = 100;
+  const VectorXd start = (VectorXd(2) << -3.0, 0.0).finished();
+  const VectorXd goal = (VectorXd(2) << 3.0, 0.0).finished();
+  const dmpfield::Trajectory demo = dmpfield::min_accel_trajectory(
+      start, goal, VectorXd::Zero(2), VectorXd::Zero(2), 5.0, 0.001);
+  const dmpfield::DiscreteDmp dmp(parameters, demo);
+  dmpfield::DiscreteDmpRollout rollout(dmp);
+  dmpfield::ProgressSettings settings;
+  settings.stall_speed = 0.02 * 6.0 / 5.0;
+  settings.stall_time = 0.5;
+  settings.goal_tolerance = 0.06;
+  dmpfield::ProgressMonitor monitor(settings);
+  VectorXd C = VectorXd::Zero(2);
+  double clearance = 1e9;
+  for (int k = 0; k <= 10000; ++k) {
+    const VectorXd& y = rollout.position();
+    monitor.update(k * 0.001, y, rollout.goal(), &obstacle, 1);
+    clearance = std::min(clearance, dmpfield::surface_distance(obstacle, y));
+    dmpfield::obstacle_coupling(&obstacle, 1, y, rollout.velocity(), C);
+    assert_true(rollout.step(0.001, C) == dmpfield::Status::kOk);
+  }
+  if (min_clearance != nullptr) *min_clearance = clearance;
+  return monitor.report();
+}
+
+void steering_rollout_goes_past_a_point_obstacle_head_on(void**) {
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kSteering);
+  double clearance = 0.0;
+  const dmpfield::OutcomeReport r = roll_out(o, &clearance);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kReached), 0);
+  assert_true(r.goal_distance < 0.06);
+  assert_true(clearance > 0.01);  // it went around, not through
+}
+
+void dynamic_head_on_is_reported_stalled(void**) {
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kDynamic);
+  o.radius = 0.3;
+  const dmpfield::OutcomeReport r = roll_out(o);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kStalled), 0);
+  assert_false(r.goal_blocked);
+  assert_true(r.goal_distance > 3.0);  // stuck in front of the sphere, as issue 17 measured
+  ASSERT_NEAR(r.obstacle, 0, 0);
+  assert_true(r.clearance >= 0.0 && r.clearance < 0.1);
+  assert_true(r.time < 10.0);
+}
+
+void goal_inside_an_obstacle_is_reported_at_once(void**) {
+  Obstacle o = point_obstacle((VectorXd(2) << 3.0, 0.0).finished(), FieldType::kDynamic);
+  o.radius = 0.3;
+  const dmpfield::OutcomeReport r = roll_out(o);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kStalled), 0);
+  assert_true(r.goal_blocked);
+  ASSERT_NEAR(r.time, 0.0, 0.0);
+  ASSERT_NEAR(r.clearance, -0.3, 1e-12);
+}
+
+void free_run_is_reached(void**) {
+  Obstacle o = point_obstacle((VectorXd(2) << 0.0, 5.0).finished(), FieldType::kDynamic);
+  o.radius = 0.3;
+  const dmpfield::OutcomeReport r = roll_out(o);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kReached), 0);
+  ASSERT_NEAR(r.time, 10.0, 1e-9);
+}
+
+void collision_is_reported(void**) {
+  // No field acts (lambda 0): the motion goes through the sphere.
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kDynamic);
+  o.radius = 0.3;
+  o.lambda = 0.0;
+  const dmpfield::OutcomeReport r = roll_out(o);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kCollided),
+              0);
+  assert_true(r.clearance < 0.0 && r.clearance > -0.01);  // the first step inside
+}
+
+}  // namespace
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(steering_is_zero_when_moving_away),
+                   cmocka_unit_test(steering_is_normal_to_the_relative_velocity_and_points_away),
+                   cmocka_unit_test(steering_magnitude_rises_to_one_over_beta_then_falls),
+                   cmocka_unit_test(steering_is_finite_everywhere),
+                   cmocka_unit_test(steering_head_on_pushes_sideways),
+                   cmocka_unit_test(volumetric_gradient_matches_finite_differences),
+                   cmocka_unit_test(volumetric_surface_is_the_ellipsoid),
+                   cmocka_unit_test(volumetric_is_finite_and_outward_near_and_inside),
+                   cmocka_unit_test(validate_rejects_bad_new_parameters),
+                   cmocka_unit_test(steering_rollout_goes_past_a_point_obstacle_head_on),
+                   cmocka_unit_test(dynamic_head_on_is_reported_stalled),
+                   cmocka_unit_test(goal_inside_an_obstacle_is_reported_at_once),
+                   cmocka_unit_test(free_run_is_reached),
+                   cmocka_unit_test(collision_is_reported))
