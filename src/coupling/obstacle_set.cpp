@@ -108,6 +108,8 @@ void ObstacleSet::gather(double now) {
     current_[gathered_] = at(slot, now);
     field_[gathered_] = current_[gathered_];
     field_[gathered_].radius += clearance_radius_;
+    // An ellipsoid (volumetric field) grows by the same margin along each of its axes.
+    field_[gathered_].semi_axes.array() += clearance_radius_;
     ++gathered_;
   }
 }

@@ -38,13 +38,23 @@ const char* to_string(Outcome outcome) {
   return "?";
 }
 
-ProgressMonitor::ProgressMonitor(const ProgressSettings& settings) : settings_(settings) {
+ProgressMonitor::ProgressMonitor(const ProgressSettings& settings, int dimension)
+    : settings_(settings) {
   settings_.validate();
+  if (dimension < 1) {
+    throw std::invalid_argument("ProgressMonitor dimension = " + std::to_string(dimension) +
+                                ", expected >= 1");
+  }
+  anchor_ = Eigen::VectorXd::Zero(dimension);
+  for (OutcomeReport* r : {&collision_, &stall_, &last_}) {
+    r->position = Eigen::VectorXd::Zero(dimension);
+  }
 }
 
 void ProgressMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
                              const Eigen::Ref<const Eigen::VectorXd>& goal,
                              const Obstacle* obstacles, int count) {
+  updated_ = true;
   last_.outcome = Outcome::kTimeout;
   last_.goal_blocked = false;
   last_.time = t;
@@ -86,7 +96,7 @@ void ProgressMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& 
 OutcomeReport ProgressMonitor::report() const {
   if (collided_) return collision_;
   OutcomeReport out = last_;
-  if (last_.position.size() > 0 && last_.goal_distance <= settings_.goal_tolerance) {
+  if (updated_ && last_.goal_distance <= settings_.goal_tolerance) {
     out.outcome = Outcome::kReached;
     return out;
   }

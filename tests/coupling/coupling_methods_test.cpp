@@ -305,7 +305,7 @@ dmpfield::OutcomeReport roll_out(const Obstacle& obstacle, double* min_clearance
   settings.stall_speed = 0.02 * 6.0 / 5.0;
   settings.stall_time = 0.5;
   settings.goal_tolerance = 0.06;
-  dmpfield::ProgressMonitor monitor(settings);
+  dmpfield::ProgressMonitor monitor(settings, 2);
   VectorXd C = VectorXd::Zero(2);
   double clearance = 1e9;
   for (int k = 0; k <= 10000; ++k) {

@@ -46,7 +46,8 @@ void unknown_key_in_a_section(void**) {
   expect_config_error(std::string(kDemo) + "dmp: {alpha_z: 50, n_basi: 100}\n",
                       "dmp.n_basi: unknown key (expected one of: alpha_z, beta_z, alpha_x, "
                       "n_basis, time_scale, forcing_scaling, forcing_gate, gate_window, "
-                      "regression, regularization, substeps)");
+                      "regression, regularization, substeps, stall_speed, stall_time, "
+                      "goal_tolerance)");
 }
 
 void unknown_key_in_an_obstacle(void**) {
@@ -63,6 +64,32 @@ void key_of_the_other_field(void**) {
       std::string(kDemo) + "obstacles: [{position: [1, 1], field: static, lambda: 10}]\n",
       "obstacles[0].lambda: unknown key (expected one of: position, velocity, "
       "radius, min_distance, field, eta, influence)");
+}
+
+// The coupling methods of issue 17: an unknown field names the four, bad values their range.
+void unknown_field(void**) {
+  expect_config_error(std::string(kDemo) + "obstacles: [{position: [1, 1], field: vortex}]\n",
+                      "obstacles[0].field = vortex: expected one of: dynamic, static, steering, "
+                      "volumetric");
+}
+
+void bad_steering_and_volumetric_values(void**) {
+  expect_config_error(
+      std::string(kDemo) + "obstacles: [{position: [1, 1], field: steering, gamma: -1}]\n",
+      "obstacles[0].gamma = -1: expected a number >= 0");
+  expect_config_error(std::string(kDemo) +
+                          "obstacles: [{position: [1, 1], field: volumetric, semi_axes: [1, 0]}]\n",
+                      "obstacles[0].semi_axes = [1, 0]: expected a list of 2 numbers, each > 0 "
+                      "(as many as the position part of the demonstration)");
+  expect_config_error(
+      std::string(kDemo) + "obstacles: [{position: [1, 1], field: dynamic, semi_axes: [1, 1]}]\n",
+      "obstacles[0].semi_axes: unknown key (expected one of: position, velocity, radius, "
+      "min_distance, field, lambda, beta)");
+  expect_config_error(std::string(kDemo) + "obstacles: [{position: [1, 1], field: volumetric}]\n",
+                      "obstacles[0]: Obstacle.radius = 0, expected > 0 for "
+                      "FieldType::kVolumetric without semi_axes");
+  expect_config_error(std::string(kDemo) + "dmp: {stall_time: 0}\n",
+                      "dmp.stall_time = 0: expected a number > 0");
 }
 
 void key_given_twice(void**) {
@@ -262,6 +289,8 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(unknown_top_level_key),
                    cmocka_unit_test(unknown_key_in_an_obstacle),
                    cmocka_unit_test(key_of_the_other_field),
                    cmocka_unit_test(key_given_twice),
+                   cmocka_unit_test(unknown_field),
+                   cmocka_unit_test(bad_steering_and_volumetric_values),
                    cmocka_unit_test(n_basis_below_two),
                    cmocka_unit_test(n_basis_not_an_integer),
                    cmocka_unit_test(alpha_z_not_positive),

@@ -318,6 +318,67 @@ void default_csv_path(void**) {
 }  // namespace
 
 // clang-format off
+// Issue 17's 2-D cases: the min_accel demonstration from [-3, 0] to [3, 0] (T = 5 s), rolled
+// out for 2 tau with the obstacle `obstacle` (a YAML map); the JSON summary.
+std::string run_issue_17(const std::string& obstacle) {
+  ScratchDir scratch;
+  const std::string config = scratch.write(
+      "x.yaml",
+      "dmp: {alpha_z: 50, alpha_x: 1, n_basis: 100, forcing_scaling: none, forcing_gate: none}\n"
+      "demo: {type: min_accel, start: [-3, 0], goal: [3, 0], start_velocity: [0, 0], "
+      "goal_velocity: [0, 0], duration: 5.0, dt: 0.001}\n"
+      "rollout: {dt: 0.001, duration: 10.0}\n"
+      "obstacles: [" +
+          obstacle + "]\n");
+  const Run run =
+      dmpfield::test::run_rollout(scratch, {config, "--json", "--csv", scratch.file("t.csv")});
+  if (run.code != 0) std::fprintf(stderr, "exit %d: %s", run.code, run.err.c_str());
+  assert_int_equal(run.code, 0);
+  return dmpfield::test::last_line(run.out);
+}
+
+void outcome_head_on_dynamic_is_stalled(void**) {
+  const std::string json =
+      run_issue_17("{position: [0, 0], radius: 0.3, field: dynamic, lambda: 10, beta: 2}");
+  assert_string_equal(dmpfield::test::json_raw(json, "outcome").c_str(), "stalled");
+  assert_string_equal(dmpfield::test::json_raw(json, "goal_blocked").c_str(), "false");
+  ASSERT_BELOW(json_number(json, "outcome_time"), 10.0);
+  ASSERT_NEAR(json_number(json, "outcome_goal_distance"), 3.31, 0.02);
+  ASSERT_NEAR(json_number(json, "outcome_obstacle"), 0.0, 0.0);
+  ASSERT_BELOW(json_number(json, "outcome_clearance"), 0.05);
+  assert_true(json_number(json, "outcome_clearance") >= 0.0);
+  ASSERT_NEAR(json_number(json, "goal_tolerance"), 0.06, 1e-12);  // 1 % of |g - y0|
+}
+
+void outcome_goal_inside_an_obstacle_is_reported_at_once(void**) {
+  const std::string json =
+      run_issue_17("{position: [3, 0], radius: 0.3, field: dynamic, lambda: 10, beta: 2}");
+  assert_string_equal(dmpfield::test::json_raw(json, "outcome").c_str(), "stalled");
+  assert_string_equal(dmpfield::test::json_raw(json, "goal_blocked").c_str(), "true");
+  ASSERT_NEAR(json_number(json, "outcome_time"), 0.0, 0.0);
+  ASSERT_NEAR(json_number(json, "outcome_clearance"), -0.3, 1e-9);
+}
+
+void outcome_free_run_is_reached(void**) {
+  const std::string json = run_issue_17("{position: [0, 5], radius: 0.3, field: steering}");
+  assert_string_equal(dmpfield::test::json_raw(json, "outcome").c_str(), "reached");
+  ASSERT_BELOW(json_number(json, "outcome_goal_distance"), 0.06);
+}
+
+void outcome_of_each_field_on_the_head_on_case(void**) {
+  // Whatever the method, the outcome is one of the four and matches the goal error.
+  for (const char* field : {"dynamic", "static", "steering", "volumetric"}) {
+    const std::string json =
+        run_issue_17(std::string("{position: [0, 0], radius: 0.3, field: ") + field + "}");
+    const std::string outcome = dmpfield::test::json_raw(json, "outcome");
+    assert_true(outcome == "reached" || outcome == "stalled" || outcome == "collided" ||
+                outcome == "timeout");
+    if (outcome == "reached") ASSERT_BELOW(json_number(json, "goal_error"), 0.06);
+    if (outcome == "collided") ASSERT_BELOW(json_number(json, "min_clearance"), 0.0);
+    if (outcome != "collided") assert_true(json_number(json, "min_clearance") >= 0.0);
+  }
+}
+
 DMPFIELD_TEST_MAIN(cmocka_unit_test(seed_2d),
                    cmocka_unit_test(seed_2d_obstacle_origin),
                    cmocka_unit_test(seed_2d_obstacle_on_path),
@@ -333,5 +394,9 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(seed_2d),
                    cmocka_unit_test(every_seed_config_has_a_case),
                    cmocka_unit_test(time_scale_two_follows_the_demo_slower),
                    cmocka_unit_test(new_goal_is_reached),
-                   cmocka_unit_test(default_csv_path))
+                   cmocka_unit_test(default_csv_path),
+                   cmocka_unit_test(outcome_head_on_dynamic_is_stalled),
+                   cmocka_unit_test(outcome_goal_inside_an_obstacle_is_reported_at_once),
+                   cmocka_unit_test(outcome_free_run_is_reached),
+                   cmocka_unit_test(outcome_of_each_field_on_the_head_on_case))
 // clang-format on

@@ -40,8 +40,8 @@ class ObstacleSet {
   static constexpr int kCapacity = 64;  ///< slots: permanent and live obstacles together
 
   /// Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
-  /// `clearance_radius` (m, finite, >= 0) is added to every radius in field_obstacles() so that
-  /// the field keeps a point that much further away. Throws std::invalid_argument naming the
+  /// `clearance_radius` (m, finite, >= 0) is added to every radius (and semi-axis) in
+  /// field_obstacles() so that the field keeps a point that much further away. Throws std::invalid_argument naming the
   /// parameter and its value.
   explicit ObstacleSet(int dimension, double clearance_radius = 0.0);
 

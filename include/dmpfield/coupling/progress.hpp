@@ -6,8 +6,8 @@
 /// slow stretch began (an anchor moved to y whenever y leaves that ball). The mean, not |dy/dt|:
 /// held in front of a sphere by the dynamic field the DMP chatters at +-0.08 m/s about a fixed
 /// point (2-D head-on case of issue 17), which an instantaneous speed threshold never sees; a goal inside an obstacle (surface_distance(goal) < 0 for the obstacles where
-/// they are at that step) is a stall at once, at the first step it holds. Allocation-free after
-/// construction; never throws from update().
+/// they are at that step) is a stall at once, at the first step it holds. update() allocates
+/// nothing and never throws.
 #pragma once
 
 #include <Eigen/Core>
@@ -40,7 +40,7 @@ struct OutcomeReport {
   Outcome outcome = Outcome::kTimeout;
   bool goal_blocked = false;  ///< the stall is a goal inside an obstacle
   double time = 0.0;          ///< s
-  FieldVector position;       ///< the DMP's position y then
+  Eigen::VectorXd position;   ///< the DMP's position y then
   double goal_distance = 0.0; ///< |y - g| then
   int obstacle = -1;          ///< index of the nearest obstacle then (to the goal when blocked)
   double clearance = kNoObstacle;  ///< its surface distance to y (to g when blocked)
@@ -48,8 +48,10 @@ struct OutcomeReport {
 
 class ProgressMonitor {
  public:
-  /// Throws std::invalid_argument for invalid settings.
-  explicit ProgressMonitor(const ProgressSettings& settings);
+  /// For a position of `dimension` entries (>= 1, any number: a joint-space DMP has 7; the
+  /// obstacles, when any, have the same). Throws std::invalid_argument for invalid settings or
+  /// dimension < 1.
+  ProgressMonitor(const ProgressSettings& settings, int dimension);
   /// One step at time t (s, increasing): the DMP's position y, its goal and the obstacles as
   /// they are at t (count >= 0; y, goal and obstacles of one dimension).
   void update(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
@@ -62,10 +64,11 @@ class ProgressMonitor {
 
  private:
   ProgressSettings settings_;
+  bool updated_ = false;
   bool collided_ = false;
   bool stalled_ = false;
   double slow_since_ = -1.0;  // s, start of the current slow stretch; < 0 before the first step
-  FieldVector anchor_;        // y at slow_since_
+  Eigen::VectorXd anchor_;    // y at slow_since_
   OutcomeReport collision_;
   OutcomeReport stall_;
   OutcomeReport last_;

@@ -212,7 +212,7 @@ Summary run(const Experiment& experiment, R& rollout, std::ostream& csv) {
   if (state.y != nullptr) {
     progress = progress_settings(experiment.dmp, (*state.goal - *state.y).norm(), rollout.tau());
   }
-  ProgressMonitor monitor(progress);
+  ProgressMonitor monitor(progress, std::max(experiment.demo.dimensions(), 1));
   for (long long k = 0;; ++k) {
     const double t = static_cast<double>(k) * config.dt;
     recorder.record(t, state, obstacles);
