@@ -12,11 +12,13 @@ Schema<Obstacle> make_field_schema() {
            {{"dynamic", FieldType::kDynamic},
             {"static", FieldType::kStatic},
             {"steering", FieldType::kSteering},
-            {"volumetric", FieldType::kVolumetric}},
+            {"volumetric", FieldType::kVolumetric},
+            {"modulation", FieldType::kModulation}},
            "`dynamic`: Park et al. 2008 (report eq. 3.3–3.8), on the velocity relative to the "
            "obstacle; `static`: Khatib (eq. 3.1); `steering`: Hoffmann et al. 2009's steering "
-           "angle; `volumetric`: Ginesi et al. 2019/2021's potentials on an ellipsoid "
-           "(EQUATIONS.md)");
+           "angle; `volumetric`: Ginesi et al. 2019/2021's potentials on an ellipsoid; "
+           "`modulation`: the velocity turned around the sphere (after Khansari-Zadeh and "
+           "Billard 2012, Huber et al. 2019) (EQUATIONS.md)");
   s.number("lambda", &Obstacle::lambda, "", Range::non_negative(), "dynamic field strength")
       .when("field", "dynamic");
   s.number("beta", &Obstacle::beta, "", Range::at_least(1.0), "dynamic field exponent")
@@ -52,6 +54,12 @@ Schema<Obstacle> make_field_schema() {
   s.number("volumetric_decay", &Obstacle::volumetric_decay, "", Range::non_negative(),
            "static volumetric decay η in A exp(−η C) / C")
       .when("field", "volumetric");
+  s.number("modulation_gain", &Obstacle::modulation_gain, "", Range::positive(),
+           "gain with which the DMP's z tracks the modulated velocity")
+      .when("field", "modulation");
+  s.number("modulation_tau", &Obstacle::modulation_tau, "s", Range::positive(),
+           "the DMP's tau (C acts on tau dz/dt)")
+      .when("field", "modulation");
   return s;
 }
 

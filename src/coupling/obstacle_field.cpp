@@ -65,10 +65,11 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
     }
   }
   const bool known_field = o.field == FieldType::kStatic || o.field == FieldType::kDynamic ||
-                           o.field == FieldType::kSteering || o.field == FieldType::kVolumetric;
+                           o.field == FieldType::kSteering || o.field == FieldType::kVolumetric ||
+                           o.field == FieldType::kModulation;
   return finite_entries(o.position, "position") && finite_entries(o.velocity, "velocity") &&
          holds(known_field, "field", static_cast<int>(o.field),
-               "FieldType::kStatic (0), kDynamic (1), kSteering (2) or kVolumetric (3)") &&
+               "FieldType::kStatic (0), kDynamic (1), kSteering (2), kVolumetric (3) or kModulation (4)") &&
          holds(o.semi_axes.size() == 0 || o.field == FieldType::kVolumetric,
                "semi_axes.size()", static_cast<double>(o.semi_axes.size()),
                "0 unless field is FieldType::kVolumetric") &&
@@ -97,6 +98,12 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
                o.volumetric_gain, "a finite value >= 0") &&
          holds(std::isfinite(o.volumetric_decay) && o.volumetric_decay >= 0.0, "volumetric_decay",
                o.volumetric_decay, "a finite value >= 0") &&
+         holds(std::isfinite(o.modulation_gain) && o.modulation_gain > 0.0, "modulation_gain",
+               o.modulation_gain, "a finite value > 0") &&
+         holds(std::isfinite(o.modulation_tau) && o.modulation_tau > 0.0, "modulation_tau",
+               o.modulation_tau, "a finite value > 0") &&
+         holds(o.field != FieldType::kModulation || o.radius > 0.0, "radius", o.radius,
+               "> 0 for FieldType::kModulation") &&
          holds(o.field != FieldType::kVolumetric || o.semi_axes.size() != 0 || o.radius > 0.0,
                "radius", o.radius, "> 0 for FieldType::kVolumetric without semi_axes");
 }
@@ -220,6 +227,26 @@ void steering(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, con
   C += gain * s;
 }
 
+// Rotational modulation (EQUATIONS.md): the relative velocity, when it approaches, is turned
+// toward the tangent plane by (pi/2 - psi) / Gamma, Gamma = |d| / r >= 1, keeping its speed;
+// z tracks it: C += k tau (v_m - v_rel).
+void modulation(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, const Geometry& g,
+                Eigen::Ref<Eigen::VectorXd> C) {
+  if (o.position.size() < 2 || !(g.centre_distance > 0.0)) return;
+  const Polar rel = polar(v - o.velocity);
+  if (!(rel.norm > 0.0)) return;
+  const double along = -g.n.dot(rel.direction);  // cos psi, psi the angle to -n
+  if (!(along > 0.0)) return;
+  const Polar side = polar(rel.direction + along * g.n);  // the part normal to n
+  FieldVector t = side.direction;
+  if (!(side.norm > 1e-12)) t = head_on_escape(g.n);
+  const double psi = std::atan2(side.norm, along);
+  const double gamma = std::max(g.centre_distance / o.radius, 1.0);
+  const double turned = psi + (0.5 * 3.14159265358979323846 - psi) / gamma;
+  const FieldVector v_m = rel.norm * (-std::cos(turned) * g.n + std::sin(turned) * t);
+  C += (o.modulation_gain * o.modulation_tau) * (v_m - rel.norm * rel.direction);
+}
+
 }  // namespace
 
 const char* to_string(FieldType field) {
@@ -232,6 +259,8 @@ const char* to_string(FieldType field) {
       return "steering";
     case FieldType::kVolumetric:
       return "volumetric";
+    case FieldType::kModulation:
+      return "modulation";
   }
   return "?";
 }
@@ -304,7 +333,9 @@ double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::
 
 double potential(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x,
                  const Eigen::Ref<const Eigen::VectorXd>& v) {
-  if (obstacle.field == FieldType::kSteering) return 0.0;
+  if (obstacle.field == FieldType::kSteering || obstacle.field == FieldType::kModulation) {
+    return 0.0;
+  }
   if (obstacle.field == FieldType::kVolumetric) return volumetric(obstacle, x, v, nullptr);
   const Geometry g = geometry(obstacle, x);
   if (obstacle.field == FieldType::kStatic) {
@@ -327,6 +358,10 @@ void add_coupling(const Obstacle& obstacle, const Eigen::Ref<const Eigen::Vector
   const Geometry g = geometry(obstacle, x);
   if (obstacle.field == FieldType::kSteering) {
     steering(obstacle, v, g, C);
+    return;
+  }
+  if (obstacle.field == FieldType::kModulation) {
+    modulation(obstacle, v, g, C);
     return;
   }
   if (obstacle.field == FieldType::kStatic) {

@@ -15,6 +15,8 @@
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "test_support.hpp"
 
+#include "allocation_counter.hpp"
+
 namespace {
 
 using dmpfield::FieldType;
@@ -369,6 +371,56 @@ void collision_is_reported(void**) {
   assert_true(r.clearance < 0.0 && r.clearance > -0.01);  // the first step inside
 }
 
+// The modulation's claim: around a convex (spherical) obstacle met exactly head on, the goal is
+// reached and the sphere never entered.
+void modulation_head_on_reaches_the_goal(void**) {
+  Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kModulation);
+  o.radius = 0.3;
+  o.modulation_tau = 5.0;
+  double clearance = 0.0;
+  const dmpfield::OutcomeReport r = roll_out(o, &clearance);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kReached), 0);
+  assert_true(clearance > 0.0);
+  // And it is zero when moving away, finite at the centre, normal-free on the surface.
+  const VectorXd away = coupling(o, (VectorXd(2) << 1.0, 0.0).finished(), VectorXd::Unit(2, 0));
+  ASSERT_NEAR(away.norm(), 0.0, 0.0);
+  assert_true(coupling(o, VectorXd::Zero(2), VectorXd::Unit(2, 0)).allFinite());
+  const VectorXd x = (VectorXd(2) << -0.3, 0.0).finished();
+  const VectorXd v = (VectorXd(2) << 1.0, 0.0).finished();
+  const VectorXd C = coupling(o, x, v);
+  // v_m is tangent on the surface: C = k tau (v_m - v), v_m = (0, -1) (the escape of n).
+  ASSERT_NEAR((C - o.modulation_gain * o.modulation_tau * (VectorXd(2) << -1.0, -1.0).finished())
+                  .norm(),
+              0.0, 1e-9 * C.norm());
+}
+
+void new_fields_and_the_monitor_allocate_nothing(void**) {
+  std::mt19937 rng(3u);
+  Obstacle obstacles[4] = {steering_obstacle(rng, 3), volumetric_obstacle(rng, 3),
+                           volumetric_obstacle(rng, 3),
+                           point_obstacle(VectorXd::Zero(3), FieldType::kModulation)};
+  obstacles[3].radius = 0.1;
+  obstacles[2].volumetric_gain = 2.0;
+  obstacles[2].semi_axes = FieldVector::Constant(3, 0.2);
+  const VectorXd x = (VectorXd(3) << 0.1, 0.2, 0.3).finished();
+  const VectorXd v = (VectorXd(3) << -0.4, 0.1, -0.2).finished();
+  const VectorXd goal = VectorXd::Zero(3);
+  VectorXd C = VectorXd::Zero(3);
+  dmpfield::ProgressSettings settings;
+  dmpfield::ProgressMonitor monitor(settings, 3);
+  double sink = 0.0;
+  const std::size_t before = dmpfield::test::g_allocations;
+  for (int k = 0; k < 100; ++k) {
+    dmpfield::obstacle_coupling(obstacles, 4, x, v, C);
+    for (const Obstacle& o : obstacles) sink += dmpfield::potential(o, x, v);
+    sink += dmpfield::surface_distance(obstacles[2], x) + dmpfield::head_on_escape(v)[0];
+    monitor.update(0.01 * k, x, goal, obstacles, 3);
+  }
+  const std::size_t allocations = dmpfield::test::g_allocations - before;
+  assert_true(std::isfinite(sink) && C.allFinite());
+  ASSERT_NEAR(static_cast<double>(allocations), 0.0, 0.0);
+}
+
 }  // namespace
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(steering_is_zero_when_moving_away),
@@ -384,4 +436,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(steering_is_zero_when_moving_away),
                    cmocka_unit_test(dynamic_head_on_is_reported_stalled),
                    cmocka_unit_test(goal_inside_an_obstacle_is_reported_at_once),
                    cmocka_unit_test(free_run_is_reached),
-                   cmocka_unit_test(collision_is_reported))
+                   cmocka_unit_test(collision_is_reported),
+                   cmocka_unit_test(new_fields_and_the_monitor_allocate_nothing),
+                   cmocka_unit_test(modulation_head_on_reaches_the_goal))

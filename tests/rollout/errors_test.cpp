@@ -70,7 +70,7 @@ void key_of_the_other_field(void**) {
 void unknown_field(void**) {
   expect_config_error(std::string(kDemo) + "obstacles: [{position: [1, 1], field: vortex}]\n",
                       "obstacles[0].field = vortex: expected one of: dynamic, static, steering, "
-                      "volumetric");
+                      "volumetric, modulation");
 }
 
 void bad_steering_and_volumetric_values(void**) {

@@ -365,9 +365,16 @@ void outcome_free_run_is_reached(void**) {
   ASSERT_BELOW(json_number(json, "outcome_goal_distance"), 0.06);
 }
 
+void outcome_head_on_modulation_is_reached(void**) {
+  const std::string json =
+      run_issue_17("{position: [0, 0], radius: 0.3, field: modulation, modulation_tau: 5}");
+  assert_string_equal(dmpfield::test::json_raw(json, "outcome").c_str(), "reached");
+  assert_true(json_number(json, "min_clearance") > 0.0);
+}
+
 void outcome_of_each_field_on_the_head_on_case(void**) {
   // Whatever the method, the outcome is one of the four and matches the goal error.
-  for (const char* field : {"dynamic", "static", "steering", "volumetric"}) {
+  for (const char* field : {"dynamic", "static", "steering", "volumetric", "modulation"}) {
     const std::string json =
         run_issue_17(std::string("{position: [0, 0], radius: 0.3, field: ") + field + "}");
     const std::string outcome = dmpfield::test::json_raw(json, "outcome");
@@ -398,5 +405,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(seed_2d),
                    cmocka_unit_test(outcome_head_on_dynamic_is_stalled),
                    cmocka_unit_test(outcome_goal_inside_an_obstacle_is_reported_at_once),
                    cmocka_unit_test(outcome_free_run_is_reached),
-                   cmocka_unit_test(outcome_of_each_field_on_the_head_on_case))
+                   cmocka_unit_test(outcome_of_each_field_on_the_head_on_case),
+                   cmocka_unit_test(outcome_head_on_modulation_is_reached))
 // clang-format on

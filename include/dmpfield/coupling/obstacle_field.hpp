@@ -47,7 +47,9 @@ using FieldVector =
 ///   relative velocity away from the obstacle; not a gradient.
 /// kVolumetric: Ginesi et al. 2019/2021's volumetric potentials on the ellipsoid's isopotential
 ///   (EQUATIONS.md): the dynamic one plus, with volumetric_gain > 0, the static one.
-enum class FieldType { kStatic, kDynamic, kSteering, kVolumetric };
+/// kModulation: rotational modulation of the velocity (after Khansari-Zadeh and Billard 2012 and
+///   Huber, Billard and Slotine 2019), adapted to the DMP's second-order system (EQUATIONS.md).
+enum class FieldType { kStatic, kDynamic, kSteering, kVolumetric, kModulation };
 
 /// The configuration and message name of a field: "static", "dynamic", "steering", "volumetric".
 const char* to_string(FieldType field);
@@ -79,6 +81,10 @@ struct Obstacle {
   double volumetric_eta = 1.0;     ///< dynamic volumetric exponent eta > 0 on the isopotential
   double volumetric_gain = 0.0;    ///< static volumetric gain A >= 0 (0: no static part)
   double volumetric_decay = 1.0;   ///< static volumetric decay eta_s >= 0 in exp(-eta_s C)
+  /// Modulation: gain k > 0 with which z tracks the modulated velocity, C = k tau_m (v_m - v)
+  /// (tau_m = modulation_tau, s, > 0: the DMP's tau, as C acts on tau dz/dt).
+  double modulation_gain = 200.0;
+  double modulation_tau = 1.0;
 
   /// Throws std::invalid_argument naming the member, its value and the expected range unless:
   /// position has 1..kMaxFieldDimension entries, velocity has as many, all entries are finite,
