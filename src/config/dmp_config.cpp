@@ -39,13 +39,13 @@ Schema<DmpConfig> make_dmp_schema() {
   s.number("stall_speed", &DmpConfig::stall_speed, "position/s", Range::positive(),
            "a stall is the mean speed over `stall_time` (displacement / `stall_time`) below "
            "this while the goal distance is above `goal_tolerance` (dmp-rollout's outcome)")
-      .absent("2 % of the mean speed, |g − y0| / tau", "0.05");
+      .absent("2 % of the mean speed, the start–goal distance / tau", "0.05");
   s.number("stall_time", &DmpConfig::stall_time, "s", Range::positive(),
            "how long the mean speed stays below `stall_speed` before a stall is reported")
       .absent("0.1 tau", "0.5");
   s.number("goal_tolerance", &DmpConfig::goal_tolerance, "position", Range::positive(),
            "goal distance at the end within which the outcome is `reached`")
-      .absent("1 % of |g − y0|", "0.01");
+      .absent("1 % of the start–goal distance", "0.01");
   s.validate([](const ConfigNode& section, DmpConfig& c) {
     section.checked([&] { c.parameters.validate(); });
   });

@@ -101,11 +101,7 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
          holds(std::isfinite(o.modulation_gain) && o.modulation_gain > 0.0, "modulation_gain",
                o.modulation_gain, "a finite value > 0") &&
          holds(std::isfinite(o.modulation_tau) && o.modulation_tau > 0.0, "modulation_tau",
-               o.modulation_tau, "a finite value > 0") &&
-         holds(o.field != FieldType::kModulation || o.radius > 0.0, "radius", o.radius,
-               "> 0 for FieldType::kModulation") &&
-         holds(o.field != FieldType::kVolumetric || o.semi_axes.size() != 0 || o.radius > 0.0,
-               "radius", o.radius, "> 0 for FieldType::kVolumetric without semi_axes");
+               o.modulation_tau, "a finite value > 0");
 }
 
 // Norm and direction of a, computed on a scaled copy (largest entry 1) so that squaring neither
@@ -155,14 +151,15 @@ Approach approach(const Obstacle& obstacle, const Eigen::Ref<const Eigen::Vector
   return {rel.norm, rel.direction, minus_cos};
 }
 
-// The ellipsoid of a volumetric obstacle: its inverse semi-axes (1/r for a sphere).
+// The ellipsoid of a volumetric obstacle: its inverse semi-axes (1/r for a sphere; a point,
+// r = 0, is the sphere of min_distance).
 FieldVector inverse_axes(const Obstacle& o) {
   if (o.semi_axes.size() != 0) return o.semi_axes.cwiseInverse();
-  return FieldVector::Constant(o.position.size(), 1.0 / o.radius);
+  return FieldVector::Constant(o.position.size(), 1.0 / std::max(o.radius, o.min_distance));
 }
 
 double smallest_axis(const Obstacle& o) {
-  return o.semi_axes.size() != 0 ? o.semi_axes.minCoeff() : o.radius;
+  return o.semi_axes.size() != 0 ? o.semi_axes.minCoeff() : std::max(o.radius, o.min_distance);
 }
 
 // Ginesi's volumetric potentials on the isopotential K = |A^-1 d|^2 - 1, g = grad K = 2 A^-2 d,
@@ -228,7 +225,8 @@ void steering(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, con
 }
 
 // Rotational modulation (EQUATIONS.md): the relative velocity, when it approaches, is turned
-// toward the tangent plane by (pi/2 - psi) / Gamma, Gamma = |d| / r >= 1, keeping its speed;
+// toward the tangent plane by (pi/2 - psi) / Gamma, Gamma = |d| / max(r, min_distance) >= 1,
+// keeping its speed;
 // z tracks it: C += k tau (v_m - v_rel).
 void modulation(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, const Geometry& g,
                 Eigen::Ref<Eigen::VectorXd> C) {
@@ -241,7 +239,7 @@ void modulation(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, c
   FieldVector t = side.direction;
   if (!(side.norm > 1e-12)) t = head_on_escape(g.n);
   const double psi = std::atan2(side.norm, along);
-  const double gamma = std::max(g.centre_distance / o.radius, 1.0);
+  const double gamma = std::max(g.centre_distance / std::max(o.radius, o.min_distance), 1.0);
   const double turned = psi + (0.5 * 3.14159265358979323846 - psi) / gamma;
   const FieldVector v_m = rel.norm * (-std::cos(turned) * g.n + std::sin(turned) * t);
   C += (o.modulation_gain * o.modulation_tau) * (v_m - rel.norm * rel.direction);

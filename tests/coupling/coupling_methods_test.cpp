@@ -275,7 +275,7 @@ void validate_rejects_bad_new_parameters(void**) {
   bad.semi_axes = FieldVector::Constant(2, 0.3);  // not volumetric
   rejected(bad, "semi_axes");
   Obstacle v = point_obstacle(VectorXd::Zero(2), FieldType::kVolumetric);
-  rejected(v, "Obstacle.radius");  // neither radius nor semi_axes
+  v.validate();  // a point: the sphere of min_distance
   v.semi_axes = FieldVector::Constant(3, 0.3);
   rejected(v, "Obstacle.semi_axes has 3 entries");
   v.semi_axes = (FieldVector(2) << 0.3, 0.0).finished();

@@ -64,8 +64,11 @@ void rollout_file_with_every_documented_key(void**) {
   assert_true(e.rollout.start && e.rollout.goal && e.rollout.start_velocity);
   assert_true(e.rollout.start_orientation && e.rollout.goal_orientation);
   assert_true(e.rollout.start_angular_velocity.has_value());
-  assert_int_equal(e.obstacles.size(), 2);
-  assert_true(e.obstacles[0].field != e.obstacles[1].field);
+  // dynamic, static, steering, volumetric, modulation: five different fields.
+  assert_int_equal(e.obstacles.size(), 5);
+  std::set<dmpfield::FieldType> fields;
+  for (const dmpfield::Obstacle& o : e.obstacles) fields.insert(o.field);
+  assert_int_equal(fields.size(), 5);
 }
 
 // Each demonstration type on its own, with every key of its table.
@@ -82,7 +85,7 @@ void every_demo_type_is_accepted(void**) {
 void planner_file_with_every_documented_key(void**) {
   expect_top_keys("dmp-planner", {"dmp", "demo", "planner", "obstacles"});
   const std::vector<std::string> planners = documented_variants(tables(), "dmp-planner", "planner");
-  assert_int_equal(planners.size(), 2);
+  assert_int_equal(planners.size(), 5);  // one per field type of the defaults
   std::set<dmpfield::FieldType> fields;
   for (const std::string& planner : planners) {
     const std::string yaml = documented_file(tables(), "dmp-planner", {{"planner", planner}});
@@ -90,10 +93,10 @@ void planner_file_with_every_documented_key(void**) {
         accepted(yaml, [](const ConfigNode& root) { return dmpfield::parse_planner_config(root); });
     assert_non_null(config.chain.get());
     assert_int_equal(config.planner.start_configuration.size(), 7);
-    assert_int_equal(config.obstacles.size(), 2);
+    assert_int_equal(config.obstacles.size(), 5);
     fields.insert(config.planner.obstacle_defaults.field);
   }
-  assert_int_equal(fields.size(), 2);
+  assert_int_equal(fields.size(), 5);
 }
 
 void sim_file_with_every_documented_key(void**) {

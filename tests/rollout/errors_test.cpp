@@ -85,9 +85,6 @@ void bad_steering_and_volumetric_values(void**) {
       std::string(kDemo) + "obstacles: [{position: [1, 1], field: dynamic, semi_axes: [1, 1]}]\n",
       "obstacles[0].semi_axes: unknown key (expected one of: position, velocity, radius, "
       "min_distance, field, lambda, beta)");
-  expect_config_error(std::string(kDemo) + "obstacles: [{position: [1, 1], field: volumetric}]\n",
-                      "obstacles[0]: Obstacle.radius = 0, expected > 0 for "
-                      "FieldType::kVolumetric without semi_axes");
   expect_config_error(std::string(kDemo) + "dmp: {stall_time: 0}\n",
                       "dmp.stall_time = 0: expected a number > 0");
 }

@@ -92,7 +92,8 @@ struct Obstacle {
   /// min_distance > 0, influence > min_distance, gamma, steering_beta, steering_decay >= 0,
   /// volumetric_lambda >= 0, volumetric_beta >= 1, volumetric_eta > 0, volumetric_gain >= 0,
   /// volumetric_decay >= 0 (all finite); semi_axes empty or as many entries as position, each
-  /// finite and > 0, and only with kVolumetric; kVolumetric needs semi_axes or radius > 0.
+  /// finite and > 0, and only with kVolumetric (a volumetric point, radius 0 without semi_axes,
+  /// is the sphere of min_distance).
   /// Every parameter is checked whatever the field type. beta < 1 is rejected because (-cos theta)^(beta-1) in eq. 3.6
   /// is unbounded as theta -> 90 degrees.
   void validate() const;
