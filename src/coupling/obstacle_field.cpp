@@ -69,9 +69,10 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
                            o.field == FieldType::kModulation;
   return finite_entries(o.position, "position") && finite_entries(o.velocity, "velocity") &&
          holds(known_field, "field", static_cast<int>(o.field),
-               "FieldType::kStatic (0), kDynamic (1), kSteering (2), kVolumetric (3) or kModulation (4)") &&
-         holds(o.semi_axes.size() == 0 || o.field == FieldType::kVolumetric,
-               "semi_axes.size()", static_cast<double>(o.semi_axes.size()),
+               "FieldType::kStatic (0), kDynamic (1), kSteering (2), kVolumetric (3) or "
+               "kModulation (4)") &&
+         holds(o.semi_axes.size() == 0 || o.field == FieldType::kVolumetric, "semi_axes.size()",
+               static_cast<double>(o.semi_axes.size()),
                "0 unless field is FieldType::kVolumetric") &&
          holds(std::isfinite(o.radius) && o.radius >= 0.0, "radius", o.radius,
                "a finite value >= 0") &&
@@ -197,8 +198,8 @@ double volumetric(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
       const FieldVector grad_cos =
           h.cwiseProduct(rel.direction + minus_cos * gp.direction) / std::max(gp.norm, g_floor);
       *C += (gain * o.volumetric_beta * std::pow(minus_cos, o.volumetric_beta - 1.0) / power) *
-                 grad_cos +
-             (gain * o.volumetric_eta * std::pow(minus_cos, o.volumetric_beta) / (power * Kc)) * g;
+                grad_cos +
+            (gain * o.volumetric_eta * std::pow(minus_cos, o.volumetric_beta) / (power * Kc)) * g;
     }
   }
   return U;

@@ -61,8 +61,8 @@ void ProgressMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& 
   last_.position = y;
   last_.goal_distance = (y - goal).norm();
   last_.obstacle = nearest_obstacle(obstacles, count, y);
-  last_.clearance = last_.obstacle >= 0 ? surface_distance(obstacles[last_.obstacle], y)
-                                        : kNoObstacle;
+  last_.clearance =
+      last_.obstacle >= 0 ? surface_distance(obstacles[last_.obstacle], y) : kNoObstacle;
   if (!collided_ && last_.clearance < 0.0) {
     collided_ = true;
     collision_ = last_;

@@ -128,8 +128,8 @@ void steering_head_on_pushes_sideways(void**) {
   // 2-D: moving along +x straight at the obstacle: pushed toward +y, (-v_y, v_x).
   Obstacle o = point_obstacle(VectorXd::Zero(2), FieldType::kSteering);
   o.radius = 0.3;
-  const VectorXd C = coupling(o, (VectorXd(2) << -1.0, 0.0).finished(),
-                              (VectorXd(2) << 2.0, 0.0).finished());
+  const VectorXd C =
+      coupling(o, (VectorXd(2) << -1.0, 0.0).finished(), (VectorXd(2) << 2.0, 0.0).finished());
   const double expected = steering_magnitude(o, 2.0, 0.0, 0.7);
   ASSERT_NEAR(C[0], 0.0, 0.0);
   ASSERT_NEAR(C[1], expected, 1e-9 * expected);
@@ -192,9 +192,9 @@ void volumetric_gradient_matches_finite_differences(void**) {
       const double K = dmpfield::volumetric_isopotential(o, x);
       if (K < 0.05) continue;  // near or inside the surface: saturated
       // Away from the kink cos theta = 0 (theta from grad K).
-      const VectorXd inv = (o.semi_axes.size() ? VectorXd(o.semi_axes)
-                                               : VectorXd::Constant(dimension, o.radius))
-                               .cwiseInverse();
+      const VectorXd inv =
+          (o.semi_axes.size() ? VectorXd(o.semi_axes) : VectorXd::Constant(dimension, o.radius))
+              .cwiseInverse();
       const VectorXd g = 2.0 * inv.cwiseProduct(inv).cwiseProduct(x - o.position);
       const VectorXd rel = v - o.velocity;
       const double c = g.dot(rel) / (g.norm() * rel.norm());
@@ -299,8 +299,8 @@ dmpfield::OutcomeReport roll_out(const Obstacle& obstacle, double* min_clearance
   parameters.n_basis = 100;
   const VectorXd start = (VectorXd(2) << -3.0, 0.0).finished();
   const VectorXd goal = (VectorXd(2) << 3.0, 0.0).finished();
-  const dmpfield::Trajectory demo = dmpfield::min_accel_trajectory(
-      start, goal, VectorXd::Zero(2), VectorXd::Zero(2), 5.0, 0.001);
+  const dmpfield::Trajectory demo =
+      dmpfield::min_accel_trajectory(start, goal, VectorXd::Zero(2), VectorXd::Zero(2), 5.0, 0.001);
   const dmpfield::DiscreteDmp dmp(parameters, demo);
   dmpfield::DiscreteDmpRollout rollout(dmp);
   dmpfield::ProgressSettings settings;
@@ -366,8 +366,7 @@ void collision_is_reported(void**) {
   o.radius = 0.3;
   o.lambda = 0.0;
   const dmpfield::OutcomeReport r = roll_out(o);
-  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kCollided),
-              0);
+  ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kCollided), 0);
   assert_true(r.clearance < 0.0 && r.clearance > -0.01);  // the first step inside
 }
 
@@ -389,9 +388,9 @@ void modulation_head_on_reaches_the_goal(void**) {
   const VectorXd v = (VectorXd(2) << 1.0, 0.0).finished();
   const VectorXd C = coupling(o, x, v);
   // v_m is tangent on the surface: C = k tau (v_m - v), v_m = (0, -1) (the escape of n).
-  ASSERT_NEAR((C - o.modulation_gain * o.modulation_tau * (VectorXd(2) << -1.0, -1.0).finished())
-                  .norm(),
-              0.0, 1e-9 * C.norm());
+  ASSERT_NEAR(
+      (C - o.modulation_gain * o.modulation_tau * (VectorXd(2) << -1.0, -1.0).finished()).norm(),
+      0.0, 1e-9 * C.norm());
 }
 
 void new_fields_and_the_monitor_allocate_nothing(void**) {
@@ -435,7 +434,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(steering_is_zero_when_moving_away),
                    cmocka_unit_test(steering_rollout_goes_past_a_point_obstacle_head_on),
                    cmocka_unit_test(dynamic_head_on_is_reported_stalled),
                    cmocka_unit_test(goal_inside_an_obstacle_is_reported_at_once),
-                   cmocka_unit_test(free_run_is_reached),
-                   cmocka_unit_test(collision_is_reported),
+                   cmocka_unit_test(free_run_is_reached), cmocka_unit_test(collision_is_reported),
                    cmocka_unit_test(new_fields_and_the_monitor_allocate_nothing),
                    cmocka_unit_test(modulation_head_on_reaches_the_goal))

@@ -94,8 +94,8 @@ struct Obstacle {
   /// volumetric_decay >= 0 (all finite); semi_axes empty or as many entries as position, each
   /// finite and > 0, and only with kVolumetric (a volumetric point, radius 0 without semi_axes,
   /// is the sphere of min_distance).
-  /// Every parameter is checked whatever the field type. beta < 1 is rejected because (-cos theta)^(beta-1) in eq. 3.6
-  /// is unbounded as theta -> 90 degrees.
+  /// Every parameter is checked whatever the field type. beta < 1 is rejected because (-cos
+  /// theta)^(beta-1) in eq. 3.6 is unbounded as theta -> 90 degrees.
   void validate() const;
   /// The same checks without the exception: true when validate() would not throw. Allocates
   /// nothing, for the checks on real-time paths.

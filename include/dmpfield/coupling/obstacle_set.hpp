@@ -41,8 +41,8 @@ class ObstacleSet {
 
   /// Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
   /// `clearance_radius` (m, finite, >= 0) is added to every radius (and semi-axis) in
-  /// field_obstacles() so that the field keeps a point that much further away. Throws std::invalid_argument naming the
-  /// parameter and its value.
+  /// field_obstacles() so that the field keeps a point that much further away. Throws
+  /// std::invalid_argument naming the parameter and its value.
   explicit ObstacleSet(int dimension, double clearance_radius = 0.0);
 
   /// A permanent obstacle (configuration time): at obstacle.position at t = 0, never expires, not

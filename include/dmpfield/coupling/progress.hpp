@@ -5,9 +5,9 @@
 /// goal_tolerance: y stays for stall_time within stall_speed * stall_time of the point where the
 /// slow stretch began (an anchor moved to y whenever y leaves that ball). The mean, not |dy/dt|:
 /// held in front of a sphere by the dynamic field the DMP chatters at +-0.08 m/s about a fixed
-/// point (2-D head-on case of issue 17), which an instantaneous speed threshold never sees; a goal inside an obstacle (surface_distance(goal) < 0 for the obstacles where
-/// they are at that step) is a stall at once, at the first step it holds. update() allocates
-/// nothing and never throws.
+/// point (2-D head-on case of issue 17), which an instantaneous speed threshold never sees; a goal
+/// inside an obstacle (surface_distance(goal) < 0 for the obstacles where they are at that step) is
+/// a stall at once, at the first step it holds. update() allocates nothing and never throws.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,11 +38,11 @@ const char* to_string(Outcome outcome);
 /// an obstacle, otherwise the last step.
 struct OutcomeReport {
   Outcome outcome = Outcome::kTimeout;
-  bool goal_blocked = false;  ///< the stall is a goal inside an obstacle
-  double time = 0.0;          ///< s
-  Eigen::VectorXd position;   ///< the DMP's position y then
-  double goal_distance = 0.0; ///< |y - g| then
-  int obstacle = -1;          ///< index of the nearest obstacle then (to the goal when blocked)
+  bool goal_blocked = false;   ///< the stall is a goal inside an obstacle
+  double time = 0.0;           ///< s
+  Eigen::VectorXd position;    ///< the DMP's position y then
+  double goal_distance = 0.0;  ///< |y - g| then
+  int obstacle = -1;           ///< index of the nearest obstacle then (to the goal when blocked)
   double clearance = kNoObstacle;  ///< its surface distance to y (to g when blocked)
 };
 
@@ -55,8 +55,7 @@ class ProgressMonitor {
   /// One step at time t (s, increasing): the DMP's position y, its goal and the obstacles as
   /// they are at t (count >= 0; y, goal and obstacles of one dimension).
   void update(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
-              const Eigen::Ref<const Eigen::VectorXd>& goal, const Obstacle* obstacles,
-              int count);
+              const Eigen::Ref<const Eigen::VectorXd>& goal, const Obstacle* obstacles, int count);
   /// The outcome after the last update (kTimeout with no update).
   OutcomeReport report() const;
   /// A stall has been detected (at once for a blocked goal).

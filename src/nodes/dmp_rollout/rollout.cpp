@@ -409,8 +409,8 @@ void print_summary(std::ostream& out, const Experiment& experiment, const Summar
   }
   if (s.has_outcome) {
     const OutcomeReport& o = s.outcome;
-    out << "  outcome: " << to_string(o.outcome) << (o.goal_blocked ? " (goal inside obstacle "
-                                                                     : "");
+    out << "  outcome: " << to_string(o.outcome)
+        << (o.goal_blocked ? " (goal inside obstacle " : "");
     if (o.goal_blocked) out << o.obstacle << ")";
     out << " at t = " << o.time << " s, " << o.goal_distance << " from the goal";
     if (o.obstacle >= 0) out << ", obstacle " << o.obstacle << " at " << o.clearance;
