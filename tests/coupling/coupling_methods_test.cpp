@@ -10,6 +10,7 @@
 
 #include "coupling/field_support.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/coupling/obstacle_set.hpp"
 #include "dmpfield/coupling/progress.hpp"
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
@@ -393,6 +394,20 @@ void modulation_head_on_reaches_the_goal(void**) {
       0.0, 1e-9 * C.norm());
 }
 
+// The planner's clearance_radius inflates an ellipsoid along each axis, as it does a radius.
+void obstacle_set_inflates_semi_axes(void**) {
+  dmpfield::ObstacleSet set(3, 0.05);
+  Obstacle o = point_obstacle((VectorXd(3) << 0.5, 0.0, 0.3).finished(), FieldType::kVolumetric);
+  o.semi_axes = (FieldVector(3) << 0.1, 0.2, 0.3).finished();
+  set.add_permanent(o);
+  set.gather(0.0);
+  ASSERT_NEAR(set.gathered(), 1, 0);
+  const Obstacle& field = set.field_obstacles()[0];
+  ASSERT_NEAR((VectorXd(field.semi_axes) - (VectorXd(3) << 0.15, 0.25, 0.35).finished()).norm(),
+              0.0, 1e-15);
+  ASSERT_NEAR((VectorXd(set.obstacles()[0].semi_axes) - VectorXd(o.semi_axes)).norm(), 0.0, 0.0);
+}
+
 void new_fields_and_the_monitor_allocate_nothing(void**) {
   std::mt19937 rng(3u);
   Obstacle obstacles[4] = {steering_obstacle(rng, 3), volumetric_obstacle(rng, 3),
@@ -436,4 +451,5 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(steering_is_zero_when_moving_away),
                    cmocka_unit_test(goal_inside_an_obstacle_is_reported_at_once),
                    cmocka_unit_test(free_run_is_reached), cmocka_unit_test(collision_is_reported),
                    cmocka_unit_test(new_fields_and_the_monitor_allocate_nothing),
-                   cmocka_unit_test(modulation_head_on_reaches_the_goal))
+                   cmocka_unit_test(modulation_head_on_reaches_the_goal),
+                   cmocka_unit_test(obstacle_set_inflates_semi_axes))
