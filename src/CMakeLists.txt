@@ -13,6 +13,7 @@ add_library(dmpfield
   demo/csv.cpp
   coupling/obstacle_field.cpp
   coupling/obstacle_set.cpp
+  coupling/progress.cpp
 )
 add_library(dmpfield::dmpfield ALIAS dmpfield)
 target_include_directories(dmpfield PUBLIC
