@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/coupling/progress.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Issue #22's measurements of the DMP alone (Eigen and the core library only): the step's flop
 // count against one core's peak, and dmp-bench --sweep (step and fit cost against N, dimensions
 // and samples). Included by dmp_bench.cpp; the whole-arm tick's curve joins the sweep through

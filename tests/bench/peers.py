@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """dmpfield against movement_primitives 0.9.1 and against the 790ad77 build, side by side.
 
 Run by hand or by tools/bench. Never a dependency of the project: movement_primitives lives in

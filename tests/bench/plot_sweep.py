@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Draws `dmp-bench --sweep` as a PNG: step and fit cost against N, dimensions and samples.
 
     build/bin/dmp-bench --sweep | tail -n 1 > sweep.json

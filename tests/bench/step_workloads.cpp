@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The DMP workloads of tests/bench/peers.py, in the library API that today's tree and the
 // 790ad77 tree share, so that one source compiled the same way (peers.py: -O3 -DNDEBUG against
 // the tree's src/dmp and src/demo) times both: a 7-D DMP learned from 10 s at 1 kHz of sin(t)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the steering field (Hoffmann et al. 2009) and the volumetric field (Ginesi et al.
 // 2019/2021; EQUATIONS.md): their properties, the volumetric gradient against central finite
 // differences of potential(), the head-on case, 2-D rollouts past an obstacle, and the outcome

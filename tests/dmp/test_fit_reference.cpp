@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The banded fit (fit_forcing_weights) against the dense solve it replaced, kept here as the
 // reference: the normal equations (Phi^T Phi + r I) W = Phi^T F formed as an N x N matrix from
 // every basis function and solved with Eigen's LDL^T; locally weighted regression summed over

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The real-time step (fixed windows of the basis, vector exponentials, the decay factor kept,
 // coupling-free step(dt), one shared activation for both parts of a pose) against a reference
 // integrator kept here: every one of the N activations (BasisFunctions::activations(x, phi)),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The whole-arm avoidance's fast path (the broad phase, the active set's system kept from one
 // iteration to the next) changes nothing but the cost: kinematic closed loops on the committed
 // whole-arm configs, on random obstacle sets and on the benchmark's obstacles around the links,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// Whether a motion with obstacles arrives: the outcome of a DMP rollout (reached, stalled,
 /// collided, timeout) and the "no progress" detector behind `stalled` (issue 17). A stall is the
