@@ -76,8 +76,7 @@ int BasisFunctions::nearest_center(double x) const {
   return exponent(below, x) > exponent(below - 1, x) ? below : below - 1;
 }
 
-void BasisFunctions::grow_window(double x, int k, int& first, int& last,
-                                 double& largest) const {
+void BasisFunctions::grow_window(double x, int k, int& first, int& last, double& largest) const {
   const int n = size();
   largest = exponent(k, x);
   first = k;

@@ -55,8 +55,8 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
   }
   const int capsules = static_cast<int>(chain.capsules().size());
   for (const LinkCapsule& capsule : chain.capsules()) {
-    bounds_.push_back({0.5 * (capsule.a + capsule.b), 0.5 * (capsule.b - capsule.a).norm() +
-                                                          capsule.radius});
+    bounds_.push_back(
+        {0.5 * (capsule.a + capsule.b), 0.5 * (capsule.b - capsule.a).norm() + capsule.radius});
   }
   // + 8: a column stride off the multiples of 4 KiB (a row's stores would alias).
   A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles) + 8, n_);
@@ -96,9 +96,9 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       const Obstacle& obstacle = obstacles[k];
       const Eigen::Vector3d c = obstacle.position.head<3>();
       if (!reference_) {
-        const double needed = moving ? std::max(settings_.influence_distance,
-                                                frame_clearance_[capsule.frame])
-                                     : frame_clearance_[capsule.frame];
+        const double needed =
+            moving ? std::max(settings_.influence_distance, frame_clearance_[capsule.frame])
+                   : frame_clearance_[capsule.frame];
         const double reach = needed + bounds_[i].radius + obstacle.radius + kBroadMargin;
         if (!(reach > 0.0) || (c - centre).squaredNorm() >= reach * reach) continue;
       }

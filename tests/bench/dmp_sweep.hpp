@@ -96,7 +96,7 @@ inline double nominal_peak_gflops() {
 // The fit as it was before the banded solve (kept for the sweep's "before" line): the normal
 // equations from the windowed activations into a dense N x N matrix, Eigen's LDL^T.
 inline Eigen::MatrixXd dense_fit(const BasisFunctions& basis, const Eigen::VectorXd& x,
-                          const Eigen::MatrixXd& F, double regularization) {
+                                 const Eigen::MatrixXd& F, double regularization) {
   const int n = basis.size();
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, F.cols());
@@ -160,12 +160,15 @@ inline SweepPoint sweep_point(int n_basis, int dims, int samples) {
 // sweep is added with the planner_tick_* keys; it prints rows as print_sweep_row does.
 inline void sweep_tick_vs_obstacles(std::vector<std::string>& /*json_curves*/) {}
 
-inline void print_sweep_row(const char* curve, int value, const SweepPoint& point, std::string& json) {
-  std::printf("%-10s %7d  step %9.3f us  fit %9.3f ms  learn %9.3f ms  dense fit %9.3f ms\n",
-              curve, value, point.step_us, point.fit_ms, point.learn_ms, point.dense_fit_ms);
+inline void print_sweep_row(const char* curve, int value, const SweepPoint& point,
+                            std::string& json) {
+  std::printf("%-10s %7d  step %9.3f us  fit %9.3f ms  learn %9.3f ms  dense fit %9.3f ms\n", curve,
+              value, point.step_us, point.fit_ms, point.learn_ms, point.dense_fit_ms);
   std::fflush(stdout);
   char row[256];
-  const auto number = [](double v) { return std::isnan(v) ? std::string("null") : std::to_string(v); };
+  const auto number = [](double v) {
+    return std::isnan(v) ? std::string("null") : std::to_string(v);
+  };
   std::snprintf(row, sizeof(row), "%s[%d, %s, %s, %s, %s]", json.back() == '[' ? "" : ", ", value,
                 number(point.step_us).c_str(), number(point.fit_ms).c_str(),
                 number(point.learn_ms).c_str(), number(point.dense_fit_ms).c_str());

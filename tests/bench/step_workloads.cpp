@@ -78,8 +78,7 @@ void cart6() {
     }
     rollout.step(0.001);
   });
-  std::printf("\"cart6_N100_step_us\": %.5g, \"cart6_N100_fit_ms\": %.5g", step * 1e-3,
-              fit * 1e-6);
+  std::printf("\"cart6_N100_step_us\": %.5g, \"cart6_N100_fit_ms\": %.5g", step * 1e-3, fit * 1e-6);
 }
 
 }  // namespace

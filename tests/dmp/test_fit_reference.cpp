@@ -91,11 +91,11 @@ void expect_same_position_fit(const std::string& what, const DmpParameters& para
   expect_same_fit(what + " (position)", parameters, x, F);
   // The model learned by the constructor holds the banded fit of the same targets.
   const DiscreteDmp dmp(parameters, raw);
-  ASSERT_BELOW(relative_difference(dmp.forcing().weights(),
-                                   dense_fit(BasisFunctions(parameters.n_basis, parameters.alpha_x),
-                                             x, F, parameters.regression,
-                                             parameters.regularization)),
-               1e-9);
+  ASSERT_BELOW(
+      relative_difference(dmp.forcing().weights(),
+                          dense_fit(BasisFunctions(parameters.n_basis, parameters.alpha_x), x, F,
+                                    parameters.regression, parameters.regularization)),
+      1e-9);
 }
 
 void expect_same_orientation_fit(const std::string& what, const DmpParameters& parameters,

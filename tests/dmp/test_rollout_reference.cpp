@@ -91,8 +91,8 @@ static void discrete_rollouts_match_the_dense_reference(void**) {
       p.n_basis = n;
       p.substeps = substeps;
       const DiscreteDmp dmp(p, sine);
-      const std::string what = "7-D sine, N " + std::to_string(n) + ", " +
-                               std::to_string(substeps) + " sub-steps";
+      const std::string what =
+          "7-D sine, N " + std::to_string(n) + ", " + std::to_string(substeps) + " sub-steps";
       expect_close(what, discrete_difference(dmp, 12000, 0.001, none));
       expect_close(what + ", coupled", discrete_difference(dmp, 12000, 0.001, wave));
     }
@@ -128,16 +128,17 @@ static void pose_rollout_matches_its_parts(void**) {
     pose.step(0.001);
     alone.step(0.001);
     turn.step(0.001);
-    worst_position =
-        std::max(worst_position, (pose.position().position() - alone.position()).cwiseAbs().maxCoeff());
-    worst_angle = std::max(worst_angle, angle_between(pose.orientation().orientation(),
-                                                      turn.orientation()));
+    worst_position = std::max(
+        worst_position, (pose.position().position() - alone.position()).cwiseAbs().maxCoeff());
+    worst_angle =
+        std::max(worst_angle, angle_between(pose.orientation().orientation(), turn.orientation()));
   }
   expect_close("pose position vs its part alone", worst_position);
   expect_close("pose orientation vs its part alone (rad)", worst_angle);
   expect_close("pose position part vs the dense reference",
-               discrete_difference(dmp.position(), 11000, 0.001,
-                                   [](int, int dims) { return Eigen::VectorXd::Zero(dims).eval(); }));
+               discrete_difference(dmp.position(), 11000, 0.001, [](int, int dims) {
+                 return Eigen::VectorXd::Zero(dims).eval();
+               }));
 }
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(discrete_rollouts_match_the_dense_reference),

@@ -27,10 +27,10 @@ constexpr double kTolerance = 1e-12;  // rad/s per joint, m for the clearances
 
 struct Comparison {
   int ticks = 0;
-  int constrained = 0;    // ticks with an active inequality
-  long long exact = 0;    // exact distances of the fast path
-  long long pairs = 0;    // capsule-obstacle pairs
-  double max_error = 0.0; // rad/s, largest command difference
+  int constrained = 0;     // ticks with an active inequality
+  long long exact = 0;     // exact distances of the fast path
+  long long pairs = 0;     // capsule-obstacle pairs
+  double max_error = 0.0;  // rad/s, largest command difference
 };
 
 // Both closed loops side by side (each with its own joints) for `seconds`; fails on the first
@@ -128,22 +128,22 @@ static void random_obstacle_sets_give_the_same_commands(void**) {
       double clearance = INFINITY;
       for (const LinkCapsule& capsule : chain.capsules()) {
         const Eigen::Isometry3d& X = frame_pose(data, capsule.frame);
-        clearance = std::min(clearance, capsule_sphere_contact(X * capsule.a, X * capsule.b,
-                                                               capsule.radius, obstacle.position,
-                                                               obstacle.radius)
-                                            .distance);
+        clearance =
+            std::min(clearance, capsule_sphere_contact(X * capsule.a, X * capsule.b, capsule.radius,
+                                                       obstacle.position, obstacle.radius)
+                                    .distance);
       }
       if (clearance > 0.1) config.obstacles.push_back(obstacle);
     }
-    const std::string what = "random set " + std::to_string(set) + " (" +
-                             std::to_string(count) + " obstacles)";
+    const std::string what =
+        "random set " + std::to_string(set) + " (" + std::to_string(count) + " obstacles)";
     const Comparison run = compare(what.c_str(), config, 14.0);
     constrained += run.constrained;
     exact += run.exact;
     pairs += run.pairs;
   }
-  ASSERT_BELOW(100.0, constrained);                           // the avoidance acted
-  ASSERT_BELOW(static_cast<double>(exact), 0.5 * pairs);      // the broad phase skipped most
+  ASSERT_BELOW(100.0, constrained);                       // the avoidance acted
+  ASSERT_BELOW(static_cast<double>(exact), 0.5 * pairs);  // the broad phase skipped most
 }
 
 // dmp-bench's workload: 16 and 64 obstacles 5 cm from the links at the start (every fifth

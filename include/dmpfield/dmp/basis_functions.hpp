@@ -82,8 +82,8 @@ class BasisFunctions {
   double alpha_x_;
   Eigen::VectorXd centers_;
   Eigen::VectorXd widths_;
-  int window_size_ = 0;                 ///< W = min(N, 2 R + 1)
-  std::vector<int> window_first_;       ///< per nearest centre k: clamp(k - R, 0, N - W)
+  int window_size_ = 0;            ///< W = min(N, 2 R + 1)
+  std::vector<int> window_first_;  ///< per nearest centre k: clamp(k - R, 0, N - W)
 };
 
 }  // namespace dmpfield

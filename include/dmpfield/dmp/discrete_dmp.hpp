@@ -128,9 +128,9 @@ class DiscreteDmpRollout {
   double t_ = 0.0;
   Eigen::VectorXd y_, z_, dy_, ddy_;
   Eigen::VectorXd goal_, start_;
-  Eigen::VectorXd amplitude_;    ///< a: per-dimension factor on f
-  Eigen::VectorXd f_;            ///< scratch: f(x)
-  PhaseDecay decay_;             ///< exp(-alpha_x h / tau) of the last step's dt and tau
+  Eigen::VectorXd amplitude_;  ///< a: per-dimension factor on f
+  Eigen::VectorXd f_;          ///< scratch: f(x)
+  PhaseDecay decay_;           ///< exp(-alpha_x h / tau) of the last step's dt and tau
 };
 
 }  // namespace dmpfield

@@ -69,8 +69,8 @@ class PoseDmpRollout {
   QuaternionDmpRollout orientation_;
   double x_ = 1.0;
   double t_ = 0.0;
-  PhaseDecay decay_;                ///< exp(-alpha_x h / tau) of the last step's dt and tau
-  BasisFunctions::Active active_;   ///< scratch: the shared activations of a sub-step
+  PhaseDecay decay_;               ///< exp(-alpha_x h / tau) of the last step's dt and tau
+  BasisFunctions::Active active_;  ///< scratch: the shared activations of a sub-step
 };
 
 }  // namespace dmpfield

@@ -124,9 +124,9 @@ class Planner {
   const SerialChain& chain() const { return chain_; }   ///< the Planner's copy of the chain
   /// The whole-arm avoidance the tick uses (tests switch its reference path with it).
   ArmAvoidance& arm_avoidance() { return arm_; }
-  double period() const { return dt_; }                 ///< s, 1 / planner.rate
-  double clock() const { return clock_; }               ///< s since the first tick
-  double tau() const;                                   ///< s, the DMP's duration tau
+  double period() const { return dt_; }                               ///< s, 1 / planner.rate
+  double clock() const { return clock_; }                             ///< s since the first tick
+  double tau() const;                                                 ///< s, the DMP's duration tau
   double status_timeout() const { return settings_.status_timeout; }  ///< s
   /// The joint configuration the approach moves to (N, rad).
   const Eigen::VectorXd& start_configuration() const;
