@@ -25,6 +25,7 @@ using dmpfield::FieldType;
 using dmpfield::FieldVector;
 using dmpfield::Obstacle;
 using dmpfield::test::coupling;
+using dmpfield::test::numeric_coupling;
 using dmpfield::test::point_obstacle;
 using dmpfield::test::random_vector;
 using dmpfield::test::uniform;
@@ -150,18 +151,6 @@ void steering_head_on_pushes_sideways(void**) {
     ASSERT_NEAR((C3 - steering_magnitude(o3, 0.5, 0.0, x.norm()) * VectorXd(e)).norm(), 0.0,
                 1e-9 * C3.norm());
   }
-}
-
-// -grad_x U by central differences of potential().
-VectorXd numeric_coupling(const Obstacle& o, const VectorXd& x, const VectorXd& v, double h) {
-  VectorXd C(x.size());
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    VectorXd plus = x, minus = x;
-    plus[i] += h;
-    minus[i] -= h;
-    C[i] = -(dmpfield::potential(o, plus, v) - dmpfield::potential(o, minus, v)) / (2.0 * h);
-  }
-  return C;
 }
 
 Obstacle volumetric_obstacle(std::mt19937& rng, int dimension) {

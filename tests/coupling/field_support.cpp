@@ -41,6 +41,18 @@ Obstacle random_obstacle(std::mt19937& rng, int dimension, FieldType field) {
   return o;
 }
 
+Eigen::VectorXd numeric_coupling(const Obstacle& o, const Eigen::VectorXd& x,
+                                 const Eigen::VectorXd& v, double h) {
+  Eigen::VectorXd C(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    Eigen::VectorXd plus = x, minus = x;
+    plus[i] += h;
+    minus[i] -= h;
+    C[i] = -(potential(o, plus, v) - potential(o, minus, v)) / (2.0 * h);
+  }
+  return C;
+}
+
 Eigen::VectorXd coupling(const Obstacle& o, const Eigen::VectorXd& x, const Eigen::VectorXd& v) {
   Eigen::VectorXd C = Eigen::VectorXd::Zero(x.size());
   dmpfield::add_coupling(o, x, v, C);

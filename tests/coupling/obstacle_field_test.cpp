@@ -33,23 +33,12 @@ using dmpfield::test::assert_finite;
 using dmpfield::test::assert_not_inward;
 using dmpfield::test::coupling;
 using dmpfield::test::coupling_bound;
+using dmpfield::test::numeric_coupling;
 using dmpfield::test::point_obstacle;
 using dmpfield::test::random_obstacle;
 using dmpfield::test::random_vector;
 using dmpfield::test::uniform;
 using Eigen::VectorXd;
-
-// -grad_x U by central differences of potential().
-VectorXd numeric_coupling(const Obstacle& o, const VectorXd& x, const VectorXd& v, double h) {
-  VectorXd C(x.size());
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    VectorXd plus = x, minus = x;
-    plus[i] += h;
-    minus[i] -= h;
-    C[i] = -(dmpfield::potential(o, plus, v) - dmpfield::potential(o, minus, v)) / (2.0 * h);
-  }
-  return C;
-}
 
 // Samples points away from the saturated region and from the field's kinks (cos theta = 0 for
 // the dynamic field, p = p0 for the static one) and compares C with finite differences until
