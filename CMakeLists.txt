@@ -67,7 +67,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
-foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout obstacle-send goal-send iiwa-kin
+foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout dmp-scenarios obstacle-send goal-send iiwa-kin
         dmp-logger)
   if(TARGET ${program})
     if(TARGET lcm)  # installed programs find LCM's shared library where it was linked (.venv)

@@ -12,6 +12,9 @@ target_link_libraries(dmpfield_command_line PUBLIC dmpfield_version PRIVATE dmpf
 
 add_subdirectory(iiwa_kin)
 add_subdirectory(dmp_rollout)
+if(TARGET dmpfield_planner_config)
+  add_subdirectory(dmp_scenarios)
+endif()
 if(NOT DMPFIELD_BUILD_NODES)
   return()
 endif()
