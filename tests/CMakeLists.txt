@@ -82,13 +82,14 @@ foreach(area
     drake
     view
     fuzz
+    scenarios
     docs)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).
 set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send
-    iiwa-kin)
+    iiwa-kin dmp-scenarios)
 set(all_programs_built TRUE)
 foreach(program ${programs})
   if(NOT TARGET ${program})

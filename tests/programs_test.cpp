@@ -18,9 +18,9 @@ namespace {
 using dmpfield::test::Run;
 using dmpfield::test::ScratchDir;
 
-const char* const kPrograms[] = {"dmp-bench",   "dmp-planner",   "iiwa-sim",  "dmp-monitor",
-                                 "dmp-rollout", "obstacle-send", "goal-send", "iiwa-kin",
-                                 "dmp-logger",  "dmp-replay"};
+const char* const kPrograms[] = {"dmp-bench",   "dmp-planner",   "iiwa-sim",     "dmp-monitor",
+                                 "dmp-rollout", "obstacle-send", "goal-send",    "iiwa-kin",
+                                 "dmp-logger",  "dmp-replay",    "dmp-scenarios"};
 
 std::string bin(const std::string& program) {
   return dmpfield::test::environment("DMPFIELD_BIN") + "/" + program;

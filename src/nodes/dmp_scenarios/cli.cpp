@@ -44,9 +44,8 @@ std::vector<std::string> split(const std::string& text) {
 }
 
 Options parse(int argc, const char* const* argv) {
-  const nodes::CommandLine line(argc, argv,
-                                {"--count", "--seed", "--family", "--method", "--sweep", "--config"},
-                                {"--json"});
+  const nodes::CommandLine line(
+      argc, argv, {"--count", "--seed", "--family", "--method", "--sweep", "--config"}, {"--json"});
   Options o;
   o.count = line.integer("--count", 1000, 1, 100000000);
   o.seed = static_cast<std::uint64_t>(line.integer("--seed", 1, 0, 1LL << 62));

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <sstream>
@@ -148,8 +149,8 @@ Scenario generate(Family family, const Motion& m, Random& r, long long index) {
         const double u = r.uniform(0.25, 0.75);
         const double radius = r.uniform(0.1, 0.4);
         const double speed = r.uniform(0.1, 1.0) * mean_speed;
-        const double angle = (r.uniform(0.0, 1.0) < 0.5 ? 0.5 : -0.5) * kPi +
-                             r.uniform(-kPi / 6.0, kPi / 6.0);
+        const double angle =
+            (r.uniform(0.0, 1.0) < 0.5 ? 0.5 : -0.5) * kPi + r.uniform(-kPi / 6.0, kPi / 6.0);
         Eigen::VectorXd v = Eigen::VectorXd::Zero(d);
         v[0] = speed * std::cos(angle);
         v[1] = speed * std::sin(angle);
@@ -384,7 +385,8 @@ FamilyResult run_offline(Family family, const Options& options, double sweep_val
 struct Iiwa {
   PlannerConfig config;
   PlannerDmp dmp;
-  std::vector<Eigen::VectorXd> q_path;       // the run without obstacles, every 10th tick
+  // The run without obstacles, every 10th tick of its DMP time [0, tau].
+  std::vector<Eigen::VectorXd> q_path;
   std::vector<Eigen::Vector3d> flange_path;  // the same
   Eigen::Vector3d start, goal;
   double demo_length = 0.0;
@@ -407,7 +409,6 @@ IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bo
   ProgressMonitor monitor(progress_for(distance, iiwa.tau), 3);
   const double dt = planner.period();
   const long long max_ticks = std::llround((2.0 * iiwa.tau + 20.0) / dt);
-  const Obstacle* none = nullptr;
   std::vector<Obstacle> held;
   double length = 0.0;
   bool started = false;
@@ -439,7 +440,7 @@ IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bo
       planner.obstacles().gather(planner.clock());
       monitor.update(out.time, p, goal, planner.obstacles().obstacles(),
                      planner.obstacles().gathered());
-      if (record && k % kTraceEvery == 0) {
+      if (record && k % kTraceEvery == 0 && out.time <= iiwa.tau) {
         run.q.push_back(q);
         run.flange.push_back(p);
       }
@@ -448,7 +449,6 @@ IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bo
     dq = out.joint_velocity;
     q += dq * dt;
   }
-  (void)none;
   const OutcomeReport report = monitor.report();
   result.outcome = collided ? Outcome::kCollided : report.outcome;
   if (!collided && report.outcome == Outcome::kCollided) result.outcome = Outcome::kTimeout;
@@ -461,6 +461,10 @@ Iiwa load_iiwa(const Options& options) {
   Iiwa iiwa;
   iiwa.config = load_planner_config(options.iiwa_config);
   iiwa.config.obstacles.clear();
+  // The arm starts at the start configuration, at the DMP's start pose: the DMP runs at once
+  // (planner.start measured), so that the approach, which the arm avoidance can hold off near a
+  // link obstacle, is not part of the scenario.
+  iiwa.config.planner.start = StartMode::kMeasured;
   iiwa.dmp = learn_planner_dmp(iiwa.config);
   const Trajectory& demo = *iiwa.config.demo.position;
   iiwa.start = demo.y.row(0).transpose();
@@ -501,8 +505,8 @@ Scenario generate_iiwa(const Iiwa& iiwa, Random& r) {
       const Eigen::Vector3d a = X * c.a, b = X * c.b;
       const Eigen::Vector3d point = a + r.uniform(0.0, 1.0) * (b - a);
       Eigen::Vector3d dir = r.direction();
-      const Eigen::Vector3d axis = (b - a).norm() > 1e-9 ? Eigen::Vector3d((b - a).normalized())
-                                                         : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d axis =
+          (b - a).norm() > 1e-9 ? Eigen::Vector3d((b - a).normalized()) : Eigen::Vector3d::Zero();
       dir -= dir.dot(axis) * axis;
       if (dir.norm() < 1e-6) dir = axis.unitOrthogonal();
       dir.normalize();
@@ -859,10 +863,9 @@ std::string to_table(const Report& report) {
   for (const Run& run : report.runs) {
     if (!o.sweep_key.empty()) s << "\n" << o.sweep_key << " = " << run.sweep_value << "\n";
     s << "\n";
-    std::snprintf(line, sizeof(line),
-                  "%-7s %-10s %5s %6s %6s %6s %6s %6s %8s %8s %6s %9s %9s\n", "family", "method",
-                  "runs", "succ", "coll", "stall", "tmout", "error", "clr_med", "clr_p5", "path",
-                  "acc_max", "us/run");
+    std::snprintf(line, sizeof(line), "%-7s %-10s %5s %6s %6s %6s %6s %6s %8s %8s %6s %9s %9s\n",
+                  "family", "method", "runs", "succ", "coll", "stall", "tmout", "error", "clr_med",
+                  "clr_p5", "path", "acc_max", "us/run");
     s << line;
     for (const FamilyResult& f : run.families) {
       for (const Cell& c : f.cells) {
@@ -877,8 +880,8 @@ std::string to_table(const Report& report) {
                       c.runs > 0 ? 1e6 * c.seconds / static_cast<double>(c.runs) : NAN);
         s << line;
       }
-      s << "        (" << to_string(f.family) << ": " << f.generated << " generated, "
-        << f.excluded << " left out: start or goal inside an obstacle)\n";
+      s << "        (" << to_string(f.family) << ": " << f.generated << " generated, " << f.excluded
+        << " left out: start or goal inside an obstacle)\n";
     }
   }
   return s.str();

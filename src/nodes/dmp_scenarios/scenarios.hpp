@@ -50,8 +50,8 @@ struct Cell {
 struct FamilyResult {
   Family family = Family::kOne;
   long long generated = 0;
-  long long excluded = 0;  // start or goal inside an obstacle
-  std::vector<Cell> cells;  // one per method, in Options::methods order
+  long long excluded = 0;         // start or goal inside an obstacle
+  std::vector<Cell> cells;        // one per method, in Options::methods order
   std::uint64_t fingerprint = 0;  // hash of the kept scenarios' obstacles
 };
 
