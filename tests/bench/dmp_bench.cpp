@@ -153,6 +153,26 @@ void cart6() {
                            rollout.position().velocity(), C);
          rollout.step(0.001, C);
        }));
+  // The same with each coupling method (issue 17): the obstacles above with `field` set, every
+  // other gain at the library's default (lambda 20 only read by the dynamic field), modulation_tau
+  // the DMP's tau (10 s).
+  for (const FieldType field : {FieldType::kStatic, FieldType::kDynamic, FieldType::kSteering,
+                                FieldType::kVolumetric, FieldType::kModulation}) {
+    std::vector<Obstacle> with_field = obstacles;
+    for (Obstacle& obstacle : with_field) {
+      obstacle.field = field;
+      obstacle.modulation_tau = 10.0;
+    }
+    const std::string key = std::string("cart6_N100_obstacles10_") + to_string(field) + "_step_us";
+    const std::string what =
+        std::string("step 6-DOF, N 100, 10 obstacles, field ") + to_string(field);
+    keep(key.c_str(), what.c_str(), per_call_ns(100000, 7, [&] {
+           restart();
+           obstacle_coupling(with_field.data(), 10, rollout.position().position(),
+                             rollout.position().velocity(), C);
+           rollout.step(0.001, C);
+         }));
+  }
 }
 
 // The planner's tick in config/iiwa_6dof.yaml with `count` live obstacles 5 cm from the links
