@@ -39,7 +39,8 @@ Schema<DmpConfig> make_dmp_schema() {
             "semi-implicit Euler sub-steps per rollout step");
   s.number("stall_speed", &DmpConfig::stall_speed, "position/s", Range::positive(),
            "a stall is the mean speed over `stall_time` (displacement / `stall_time`) below "
-           "this while the goal distance is above `goal_tolerance` (dmp-rollout's outcome)")
+           "this while the goal distance is above `goal_tolerance` (dmp-rollout's outcome, the "
+           "planner's `stalled` state)")
       .absent("2 % of the mean speed, the start–goal distance / tau", "0.05");
   s.number("stall_time", &DmpConfig::stall_time, "s", Range::positive(),
            "how long the mean speed stays below `stall_speed` before a stall is reported")

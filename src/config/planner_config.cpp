@@ -245,6 +245,10 @@ const Schema<PlannerSettings>& planner_schema() {
 PlannerConfig parse_planner_config(const ConfigNode& root) {
   PlannerConfig config;
   top_schema().read(root, config);
+  // The planner's stall check takes the dmp section's keys (NaN when absent: its defaults).
+  config.planner.stall_speed = config.dmp.stall_speed;
+  config.planner.stall_time = config.dmp.stall_time;
+  config.planner.stall_goal_tolerance = config.dmp.goal_tolerance;
   return config;
 }
 

@@ -31,7 +31,9 @@ bool CartesianTask::solve_start_configuration(const Eigen::Ref<const Eigen::Vect
 
 void CartesianTask::couple(const DiscreteDmp& dmp, double phase, const DiscreteDmpRollout& position,
                            const ObstacleSet& set, PlannerOutput& out) {
-  const double gate = dmp.forcing().gate(phase);
+  // After a stall or a blocked goal the field holds the DMP off the obstacle whatever the gate:
+  // the gate's closing would let it pass through (PlannerOutput::field_held).
+  const double gate = out.field_held ? 1.0 : dmp.forcing().gate(phase);
   const Obstacle* obstacles = set.field_obstacles();
   if (gate >= 1.0) {
     obstacle_coupling(obstacles, set.gathered(), position.position(), position.velocity(),

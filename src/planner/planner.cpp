@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -42,6 +43,21 @@ Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain ch
     }
     solve_start_configuration(settings_.start_configuration);
     if (out_.state == PlannerState::kFault) throw std::invalid_argument(out_.fault);
+  }
+  if (settings_.mode != ControlMode::kJoint && dmp.path.rows() > 0 && dmp.path.cols() == 3) {
+    // The stall check's thresholds, relative to the demonstration where not set.
+    const double d = (dmp.path.row(dmp.path.rows() - 1) - dmp.path.row(0)).norm();
+    const double T = tau();
+    ProgressSettings p;
+    p.stall_speed = std::isnan(settings_.stall_speed) ? 0.02 * d / T : settings_.stall_speed;
+    p.stall_time = std::isnan(settings_.stall_time) ? 0.1 * T : settings_.stall_time;
+    p.goal_tolerance = std::isnan(settings_.stall_goal_tolerance)
+                           ? std::max(0.01 * d, settings_.goal_tolerance_position)
+                           : settings_.stall_goal_tolerance;
+    if (!(p.stall_speed > 0.0)) p.stall_speed = 1e-3;  // a demonstration that does not move
+    progress_.emplace(p, 3);
+    stall_goal_tolerance_ = p.goal_tolerance;
+    stall_exit_ = std::max(10.0 * p.stall_speed * p.stall_time, p.goal_tolerance);
   }
   out_.joint_velocity = Eigen::VectorXd::Zero(n_);
   out_.link_clearance = Eigen::VectorXd::Constant(chain_.num_frames(), INFINITY);
@@ -116,6 +132,8 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
       break;
     case PlannerState::kRunning:
     case PlannerState::kDone:
+    case PlannerState::kStalled:
+    case PlannerState::kGoalBlocked:
       run(q, dq);
       break;
     case PlannerState::kWaiting:
@@ -125,7 +143,8 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
       break;
   }
   if (out_.state == PlannerState::kApproaching || out_.state == PlannerState::kRunning ||
-      out_.state == PlannerState::kDone) {
+      out_.state == PlannerState::kDone || out_.state == PlannerState::kStalled ||
+      out_.state == PlannerState::kGoalBlocked) {
     out_.flange_deviation = out_.state == PlannerState::kApproaching
                                 ? 0.0
                                 : (out_.desired_position - out_.measured_position).norm();
@@ -139,7 +158,8 @@ const PlannerOutput& Planner::tick(const Eigen::Ref<const Eigen::VectorXd>& q,
 const PlannerOutput& Planner::hold(const char* reason) {
   obstacles_.expire(clock_);
   if (out_.state == PlannerState::kApproaching || out_.state == PlannerState::kRunning ||
-      out_.state == PlannerState::kDone) {
+      out_.state == PlannerState::kDone || out_.state == PlannerState::kStalled ||
+      out_.state == PlannerState::kGoalBlocked) {
     out_.state = PlannerState::kHolding;
     out_.fault = reason;
   }
@@ -173,6 +193,8 @@ void Planner::begin(const Eigen::Ref<const Eigen::VectorXd>& q) {
 void Planner::resume_from_measured(const Eigen::Ref<const Eigen::VectorXd>& q, int sample) {
   task_->resume(task_->sample_time(sample), q, out_);
   settled_ticks_ = 0;
+  out_.field_held = false;
+  if (progress_) progress_->restart();
   dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
@@ -195,6 +217,8 @@ void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q,
 
 void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
   task_->start(settings_.start == StartMode::kMeasured, q, out_);
+  out_.field_held = false;
+  if (progress_) progress_->restart();
   dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
@@ -212,11 +236,75 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
   const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance &&
                        out_.desired_velocity.cwiseAbs().maxCoeff() < settings_.rest_tolerance;
   settled_ticks_ = out_.time >= tau() && at_goal && at_rest ? settled_ticks_ + 1 : 0;
-  if (out_.state == PlannerState::kRunning && settled_ticks_ * dt_ >= settings_.settle_time) {
+  check_progress();
+  if (out_.state == PlannerState::kStalled || out_.state == PlannerState::kGoalBlocked) {
+    paused_time_ += dt_;
+  } else if (out_.state == PlannerState::kRunning &&
+             settled_ticks_ * dt_ >= settings_.settle_time) {
     out_.state = PlannerState::kDone;
-  } else if (out_.state == PlannerState::kRunning && out_.time > timeout_) {
+  } else if (out_.state == PlannerState::kRunning && out_.time - paused_time_ > timeout_) {
     fault("timeout: the goal was not reached at rest");
   }
+}
+
+int Planner::gathered_id(int k) const {
+  for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
+    if (obstacles_.active(slot) && k-- == 0) return obstacles_.id(slot);
+  }
+  return 0;
+}
+
+void Planner::check_progress() {
+  if (!progress_ || out_.state == PlannerState::kDone) return;
+  const Obstacle* obstacles = obstacles_.field_obstacles();
+  const int count = obstacles_.gathered();
+  const Eigen::Vector3d& goal = task_->goal_position();
+  // The goal inside an obstacle (its radius plus clearance_radius): at once, at every tick.
+  const int blocking = nearest_obstacle(obstacles, count, goal);
+  const double depth = blocking >= 0 ? -surface_distance(obstacles[blocking], goal) : 0.0;
+  if (depth > 0.0) {
+    if (out_.state != PlannerState::kGoalBlocked) {
+      std::snprintf(reason_, sizeof(reason_), "goal inside obstacle %d, %.3f m deep",
+                    gathered_id(blocking), depth);
+      out_.state = PlannerState::kGoalBlocked;
+      out_.fault = reason_;
+      out_.field_held = true;
+    }
+    return;
+  }
+  if (out_.state == PlannerState::kGoalBlocked) {
+    out_.state = PlannerState::kRunning;
+    out_.fault = "";
+    progress_->restart();
+  }
+  if (out_.state == PlannerState::kStalled) {
+    // Goes on by itself once the DMP makes progress again (the obstacle moved or was removed):
+    // its goal distance below the stall's by stall_exit_ (the wobble of a DMP held by a field is
+    // no progress), or within the goal tolerance.
+    const double distance = (out_.desired_position - goal).norm();
+    if (distance < stall_goal_distance_ - stall_exit_ || distance <= stall_goal_tolerance_) {
+      out_.state = PlannerState::kRunning;
+      out_.fault = "";
+      progress_->restart();
+    }
+    return;
+  }
+  progress_->update(out_.time, out_.desired_position, goal, obstacles, count);
+  if (!progress_->stalled()) return;
+  const OutcomeReport& r = progress_->stall();
+  if (r.obstacle >= 0) {
+    // The clearance to the true surface (the field's obstacles carry clearance_radius).
+    std::snprintf(reason_, sizeof(reason_), "stalled %.2f m from the goal, obstacle %d at %.2f m",
+                  r.goal_distance, gathered_id(r.obstacle),
+                  surface_distance(obstacles_.obstacles()[r.obstacle], out_.desired_position));
+  } else {
+    std::snprintf(reason_, sizeof(reason_), "stalled %.2f m from the goal, no obstacle",
+                  r.goal_distance);
+  }
+  out_.state = PlannerState::kStalled;
+  out_.fault = reason_;
+  out_.field_held = true;
+  stall_goal_distance_ = r.goal_distance;
 }
 
 bool Planner::pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,

@@ -57,8 +57,8 @@ int main(int argc, char** argv) {
   command.sequence = 1;
   write(dir + "/command", 1, command);
   obstacles_t obstacles{};
-  obstacles.num_obstacles = 2;
-  obstacles.obstacles.resize(2);
+  obstacles.num_obstacles = 3;
+  obstacles.obstacles.resize(3);
   obstacles.obstacles[0].id = 1;
   obstacles.obstacles[0].position[0] = 0.3;
   obstacles.obstacles[0].position[2] = 0.9;
@@ -67,6 +67,15 @@ int main(int argc, char** argv) {
   obstacles.obstacles[0].lifetime = 1.0;
   obstacles.obstacles[1].id = 1;
   obstacles.obstacles[1].action = obstacle_t::REMOVE;
+  // An ellipsoid with the volumetric field (obstacle_t.semi_axes).
+  obstacles.obstacles[2].id = 2;
+  obstacles.obstacles[2].position[0] = -0.3;
+  obstacles.obstacles[2].position[2] = 0.8;
+  obstacles.obstacles[2].radius = 0.05;
+  obstacles.obstacles[2].field = obstacle_t::FIELD_VOLUMETRIC;
+  obstacles.obstacles[2].semi_axes[0] = 0.05;
+  obstacles.obstacles[2].semi_axes[1] = 0.1;
+  obstacles.obstacles[2].semi_axes[2] = 0.08;
   obstacles.sender_id = 1;
   obstacles.sequence = 1;
   write(dir + "/obstacles", 2, obstacles);

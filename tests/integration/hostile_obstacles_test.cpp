@@ -205,9 +205,22 @@ void obstacle_flood_fills_the_tables_and_later_refusals_are_logged(void**) {
 
 }  // namespace
 
+// Stalls and blocked goals (tests/integration/stall_test.cpp, linked into this binary).
+namespace dmpfield::test::stall {
+void head_on_static_sphere_stalls_then_expires_and_the_goal_is_reached(void**);
+void head_on_dynamic_sphere_stalls_or_the_goal_is_reached(void**);
+void head_on_modulation_sphere_is_passed_to_the_goal(void**);
+void sphere_on_the_goal_is_reported_at_once_and_its_removal_frees_it(void**);
+}  // namespace dmpfield::test::stall
+using namespace dmpfield::test::stall;
+
 // clang-format off
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacle_on_the_flange_is_refused_by_both),
     cmocka_unit_test(absurd_radii_are_refused_by_both),
-    cmocka_unit_test(obstacle_flood_fills_the_tables_and_later_refusals_are_logged))
+    cmocka_unit_test(obstacle_flood_fills_the_tables_and_later_refusals_are_logged),
+    cmocka_unit_test(head_on_static_sphere_stalls_then_expires_and_the_goal_is_reached),
+    cmocka_unit_test(head_on_dynamic_sphere_stalls_or_the_goal_is_reached),
+    cmocka_unit_test(head_on_modulation_sphere_is_passed_to_the_goal),
+    cmocka_unit_test(sphere_on_the_goal_is_reported_at_once_and_its_removal_frees_it))
 // clang-format on

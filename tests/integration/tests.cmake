@@ -31,7 +31,7 @@ dmpfield_add_test(integration_drake tests/integration/drake_loop_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_arm tests/integration/arm_avoidance_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
-dmpfield_add_test(integration_hostile tests/integration/hostile_obstacles_test.cpp
+dmpfield_add_test(integration_hostile tests/integration/hostile_obstacles_test.cpp SOURCES tests/integration/stall_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_commander tests/integration/commander_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)

@@ -10,6 +10,7 @@
 
 #include "common/bounded_decode.hpp"
 #include "common/message_checks.hpp"
+#include "common/obstacle_messages.hpp"
 #include "dmpfield/planner_state_t.hpp"
 #include "test_support.hpp"
 
@@ -162,6 +163,104 @@ void obstacle_bad_fields(void**) {
   o = valid_obstacle();
   o.lambda_ = kInf;
   expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kInfiniteGain, "lambda_", -1);
+}
+
+// obstacle_t.field codes 0-5 and semi_axes (issue 17): every code is accepted and becomes its
+// method; an unknown code or bad semi-axes are refused with the reason, counted and never applied.
+void obstacle_fields_and_semi_axes(void**) {
+  using dmpfield::FieldType;
+  for (int code = obstacle_t::FIELD_DEFAULT; code <= obstacle_t::FIELD_MODULATION; ++code) {
+    obstacle_t o = valid_obstacle();
+    o.field = static_cast<std::int8_t>(code);
+    assert_true(dmpfield::nodes::check_obstacle(o).ok());
+  }
+  const struct {
+    int code;
+    FieldType type;
+  } methods[] = {{obstacle_t::FIELD_DYNAMIC, FieldType::kDynamic},
+                 {obstacle_t::FIELD_STATIC, FieldType::kStatic},
+                 {obstacle_t::FIELD_STEERING, FieldType::kSteering},
+                 {obstacle_t::FIELD_VOLUMETRIC, FieldType::kVolumetric},
+                 {obstacle_t::FIELD_MODULATION, FieldType::kModulation}};
+  dmpfield::Obstacle defaults;
+  defaults.field = FieldType::kStatic;
+  for (const auto& m : methods) {
+    obstacle_t o = valid_obstacle();
+    o.field = static_cast<std::int8_t>(m.code);
+    const dmpfield::Obstacle obstacle = dmpfield::nodes::obstacle_from_entry(o, defaults, 0.0);
+    assert_true(obstacle.field == m.type);
+    assert_true(obstacle.is_valid());
+    assert_int_equal(dmpfield::nodes::code_of_field(m.type), m.code);
+  }
+  obstacle_t o = valid_obstacle();
+  o.field = obstacle_t::FIELD_DEFAULT;
+  assert_true(dmpfield::nodes::obstacle_from_entry(o, defaults, 0.0).field == FieldType::kStatic);
+  o.field = obstacle_t::FIELD_MODULATION + 1;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "field", -1);
+  o.field = -1;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "field", -1);
+
+  // An ellipsoid: volumetric, all three semi-axes > 0; radius the enclosing sphere's.
+  o = valid_obstacle();
+  o.field = obstacle_t::FIELD_VOLUMETRIC;
+  o.semi_axes[0] = 0.1;
+  o.semi_axes[1] = 0.3;
+  o.semi_axes[2] = 0.2;
+  assert_true(dmpfield::nodes::check_obstacle(o).ok());
+  const dmpfield::Obstacle ellipsoid = dmpfield::nodes::obstacle_from_entry(o, defaults, 0.0);
+  assert_int_equal(ellipsoid.semi_axes.size(), 3);
+  assert_true(ellipsoid.semi_axes[1] == 0.3);
+  assert_true(ellipsoid.radius == 0.3);
+  assert_true(ellipsoid.is_valid());
+  // ... not with another method, not with a zero, negative or NaN semi-axis.
+  obstacle_t bad = o;
+  bad.field = obstacle_t::FIELD_DYNAMIC;
+  expect_fault(dmpfield::nodes::check_obstacle(bad), MessageFault::kBadSemiAxes, "semi_axes", 0);
+  assert_true(
+      dmpfield::nodes::describe(dmpfield::nodes::check_obstacle(bad)).find("FIELD_VOLUMETRIC") !=
+      std::string::npos);
+  bad = o;
+  bad.semi_axes[1] = 0.0;
+  expect_fault(dmpfield::nodes::check_obstacle(bad), MessageFault::kBadSemiAxes, "semi_axes", 1);
+  bad = o;
+  bad.semi_axes[2] = -0.1;
+  expect_fault(dmpfield::nodes::check_obstacle(bad), MessageFault::kBadSemiAxes, "semi_axes", 2);
+  bad = o;
+  bad.semi_axes[0] = kNaN;
+  expect_fault(dmpfield::nodes::check_obstacle(bad), MessageFault::kNonFinite, "semi_axes", 0);
+  // The largest semi-axis is held to max_radius, like the radius.
+  dmpfield::ObstacleBounds bounds;
+  bounds.max_radius = 0.25;
+  expect_fault(dmpfield::nodes::check_obstacle_bounds(o, bounds), MessageFault::kAboveBound,
+               "semi_axes", 1);
+  bounds.max_radius = 0.3;
+  assert_true(dmpfield::nodes::check_obstacle_bounds(o, bounds).ok());
+
+  // Through the one handler: the refused entries are counted with their reason, never applied.
+  obstacles_t msg{};
+  msg.sender_id = 1;
+  bad = o;
+  bad.id = 5;
+  bad.field = obstacle_t::FIELD_STEERING;
+  obstacle_t unknown = valid_obstacle();
+  unknown.id = 6;
+  unknown.field = 9;
+  msg.obstacles = {o, bad, unknown};
+  msg.num_obstacles = 3;
+  dmpfield::ObstacleSet table(3);
+  dmpfield::nodes::ObstacleOwners owners;
+  std::vector<std::string> reasons;
+  const int applied = dmpfield::nodes::apply_obstacles(
+      msg, 0, 0.0, dmpfield::Obstacle{}, bounds, table, owners,
+      [&reasons](dmpfield::nodes::ObstacleRefusal refusal, auto reason) {
+        assert_true(refusal == dmpfield::nodes::ObstacleRefusal::kInvalid);
+        reasons.push_back(reason());
+      });
+  assert_int_equal(applied, 1);
+  assert_int_equal(table.size(), 1);
+  assert_int_equal(reasons.size(), 2);
+  assert_true(reasons[0].find("(id 5): semi_axes[0]") != std::string::npos);
+  assert_true(reasons[1].find("(id 6): field = 9") != std::string::npos);
 }
 
 void obstacle_removal_ignores_payload(void**) {
@@ -323,6 +422,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacles_framing),
     cmocka_unit_test(obstacle_valid_with_default_gains),
     cmocka_unit_test(obstacle_bad_fields),
+    cmocka_unit_test(obstacle_fields_and_semi_axes),
     cmocka_unit_test(obstacle_removal_ignores_payload),
     cmocka_unit_test(goal_checks),
     cmocka_unit_test(bounded_decode_accepts_valid),

@@ -40,6 +40,8 @@ _STATE_COLOURS = {
     "done": "tab:blue",
     "fault": "tab:red",
     "holding": "tab:purple",
+    "stalled": "tab:brown",
+    "goal_blocked": "tab:pink",
 }
 _AXES = ("x", "y", "z")
 _AXIS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
@@ -74,6 +76,9 @@ def plot_lcm_log(data: LcmLog, out: Path) -> None:
     title = f"LCM log: {data.path.name}"
     if planner is not None and planner.first_fault:
         title += f"  (planner fault: {planner.first_fault})"
+    if planner is not None and planner.stalls:
+        t, code, reason = planner.stalls[0]
+        title += f"  (planner {state_name(code)} at {t:.1f} s: {reason})"
     fig.suptitle(title, fontsize=12, x=0.02, ha="left")
     save_png(fig, out)
 

@@ -7,7 +7,7 @@ are counted only. Also opens a log for tools/view's playback (open_lcm_log).
 """
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 import struct
 
@@ -35,6 +35,8 @@ class PlannerSeries:
     period_error_us: np.ndarray  # (n,) us
     overruns: int  # cumulative, last message
     messages_rejected: int  # cumulative, last message
+    # (t, state, reason) at the start of every STALLED or GOAL_BLOCKED span, in log order
+    stalls: list = field(default_factory=list)
 
 
 @dataclass
@@ -125,6 +127,9 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
     codes = state_codes()
     faults = [m.fault for m in messages if m.state == codes["fault"]]
     state = np.array([m.state for m in messages])
+    paused = (codes["stalled"], codes["goal_blocked"])
+    stalls = [((m.utime - t0) * 1e-6, m.state, m.fault) for k, m in enumerate(messages)
+              if m.state in paused and (k == 0 or messages[k - 1].state != m.state)]
 
     def known(values: list, first_state: int) -> np.ndarray:
         array = np.array(values, dtype=float)
@@ -144,6 +149,7 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
         period_error_us=np.array([m.period_error_us for m in messages]),
         overruns=messages[-1].overruns,
         messages_rejected=messages[-1].messages_rejected,
+        stalls=stalls,
     )
 
 
@@ -219,6 +225,8 @@ def summarize(data: LcmLog) -> list[str]:
         lines.append(f"planner states: {starts}")
         if planner.first_fault:
             lines.append(f"planner fault: {planner.first_fault}")
+        for t, code, reason in planner.stalls:
+            lines.append(f"planner {state_name(code)} at {t:.3f} s: {reason}")
         tracking = tracking_error(planner)
         lines.append(
             f"goal error at the end: {planner.goal_position_error[-1]:.4g} m, "

@@ -61,6 +61,16 @@ class ProgressMonitor {
   OutcomeReport report() const;
   /// A stall has been detected (at once for a blocked goal).
   bool stalled() const { return stalled_; }
+  /// The detected stall (meaningful while stalled()): report() without its copy, for loops that
+  /// must not allocate.
+  const OutcomeReport& stall() const { return stall_; }
+  /// Forgets the detected stall and the current slow stretch (not a collision): the next updates
+  /// look for a new stall from scratch. For a loop that goes on after a stall (the planner, once
+  /// the DMP moves again). Allocates nothing.
+  void restart() {
+    stalled_ = false;
+    slow_since_ = -1.0;
+  }
 
  private:
   ProgressSettings settings_;

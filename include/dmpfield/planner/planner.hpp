@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 
 #include "dmpfield/coupling/obstacle_set.hpp"
+#include "dmpfield/coupling/progress.hpp"
 #include "dmpfield/dmp/status.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
@@ -38,7 +39,10 @@ struct PlannerOutput {
   /// the arm's state is unknown (no status for planner.status_timeout, see Planner::hold()); no
   /// motion is commanded until a status comes, then the motion resumes from the measured pose.
   PlannerState state = PlannerState::kWaiting;
-  const char* fault = "";  ///< static text, set with kFault and kHolding (the reason); else ""
+  /// The reason with kFault and kHolding (static text), kStalled and kGoalBlocked (the Planner's
+  /// buffer, written when the state began: valid while the Planner lives, until its next change
+  /// of state); else "".
+  const char* fault = "";
   /// rad/s, N: the command (zero unless approaching, running or done), within the velocity and
   /// joint limits.
   Eigen::VectorXd joint_velocity;
@@ -74,6 +78,10 @@ struct PlannerOutput {
   bool safety_override = false;  ///< the arm's safety overrode the flange task this tick
   /// m, |desired - measured position| while running or done (0 while approaching).
   double flange_deviation = 0.0;
+  /// A stall or a blocked goal happened since the DMP (re)started: from then on the obstacles'
+  /// field acts in full after tau too (the forcing gate no longer closes the field of obstacles
+  /// at rest; EQUATIONS.md, "Motion that settles"), so that the DMP is not let through them.
+  bool field_held = false;
 };
 
 class PlannerTask;
@@ -152,6 +160,13 @@ class Planner {
   // Corrects the command so that every link keeps its distance (arm_avoidance), safety first.
   void avoid(const Eigen::Ref<const Eigen::VectorXd>& q);
   void fault(const char* reason);
+  // The stall check of a running DMP (after its step): enters kStalled (the DMP's mean speed
+  // below stall_speed for stall_time away from the goal) or kGoalBlocked (the goal inside a field
+  // obstacle) with the reason, and leaves them for kRunning once the DMP moves again or the goal
+  // is free. Position and pose modes; no allocation.
+  void check_progress();
+  // The id (ObstacleSet::id) of the k-th gathered obstacle.
+  int gathered_id(int k) const;
   void solve_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed);
 
   const PlannerSettings settings_;
@@ -168,9 +183,16 @@ class Planner {
   ApproachProfile approach_;
 
   bool dmp_started_ = false;
-  long long settled_ticks_ = 0;    // consecutive ticks at the goal and at rest after tau
-  std::vector<bool> frozen_;       // joints the arm avoidance may not move (this tick)
-  Eigen::VectorXd task_velocity_;  // the command before the arm avoidance
+  long long settled_ticks_ = 0;              // consecutive ticks at the goal and at rest after tau
+  std::optional<ProgressMonitor> progress_;  // the stall check; none in joint mode
+  double paused_time_ = 0.0;  // s of DMP time spent stalled or blocked (not counted to timeout_)
+  double stall_goal_distance_ = 0.0;   // m, the DMP's goal distance when the stall was detected
+  double stall_exit_ = 0.0;            // m, progress that ends a stall: max(10 stall_speed
+                                       // stall_time, goal tolerance)
+  double stall_goal_tolerance_ = 0.0;  // m, the stall check's goal tolerance
+  char reason_[160] = "";              // the reason of kStalled and kGoalBlocked
+  std::vector<bool> frozen_;           // joints the arm avoidance may not move (this tick)
+  Eigen::VectorXd task_velocity_;      // the command before the arm avoidance
   PlannerOutput out_;
 };
 

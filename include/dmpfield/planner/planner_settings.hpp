@@ -6,6 +6,7 @@
 /// (config/README.md documents every key and its unit).
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include <Eigen/Core>
@@ -61,7 +62,13 @@ struct PlannerSettings {
   double rest_tolerance = 1e-2;              ///< rad/s, |q_dot|_inf counted as at rest
   double settle_time = 0.5;                  ///< s at the goal and at rest before done
   double timeout = 0.0;                      ///< s after the DMP start; 0: 3 tau + 10
-  double clearance_radius = 0.0;             ///< m added to every obstacle's radius in the field
+  /// The stall check (dmp.stall_speed, dmp.stall_time, dmp.goal_tolerance; coupling/progress.hpp):
+  /// NaN selects the defaults relative to the demonstration, 2 % of |g - y0| / tau, 0.1 tau and
+  /// max(1 % of |g - y0|, goal_tolerance_position). m/s, s, m. Position and pose modes only.
+  double stall_speed = NAN;
+  double stall_time = NAN;
+  double stall_goal_tolerance = NAN;
+  double clearance_radius = 0.0;  ///< m added to every obstacle's radius in the field
   /// Field and gains for live obstacles (position, velocity and radius come with each one).
   Obstacle obstacle_defaults;
   /// The messages dmp-planner speaks with the arm (the node's concern: the Planner ignores it).

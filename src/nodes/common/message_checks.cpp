@@ -62,6 +62,20 @@ MessageCheck check_enum(const char* field, int value, int max) {
   return {};
 }
 
+// All three 0 (the sphere of radius) or all three > 0 with FIELD_VOLUMETRIC (an ellipsoid).
+MessageCheck check_semi_axes(const obstacle_t& obstacle) {
+  MessageCheck check = check_finite("semi_axes", obstacle.semi_axes, 3);
+  if (!check.ok()) return check;
+  const double* a = obstacle.semi_axes;
+  if (a[0] == 0.0 && a[1] == 0.0 && a[2] == 0.0) return {};
+  for (int i = 0; i < 3; ++i) {
+    if (!(a[i] > 0.0) || obstacle.field != obstacle_t::FIELD_VOLUMETRIC) {
+      return fault(MessageFault::kBadSemiAxes, "semi_axes", i, a[i], obstacle.field);
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 std::string describe(const MessageCheck& check) {
@@ -117,6 +131,12 @@ std::string describe(const MessageCheck& check) {
       std::snprintf(text, sizeof(text), "%s = %g, outside the workspace box (its face at %g)", name,
                     check.value, check.bound);
       break;
+    case MessageFault::kBadSemiAxes:
+      std::snprintf(text, sizeof(text),
+                    "%s = %g with field %g, expected all three semi-axes > 0 with field "
+                    "FIELD_VOLUMETRIC (4), or all three 0 (the sphere of radius)",
+                    name, check.value, check.bound);
+      break;
     case MessageFault::kZeroNorm:
       std::snprintf(text, sizeof(text), "%s has norm %g, expected a quaternion of norm >= %g", name,
                     check.value, check.bound);
@@ -158,10 +178,11 @@ MessageCheck check_obstacle(const obstacle_t& obstacle) {
     check = check_non_negative("id", obstacle.id);  // negative ids: the configured obstacles
   }
   if (!check.ok() || obstacle.action != obstacle_t::ADD_OR_UPDATE) return check;
-  check = check_enum("field", obstacle.field, obstacle_t::FIELD_STATIC);
+  check = check_enum("field", obstacle.field, obstacle_t::FIELD_MODULATION);
   if (check.ok()) check = check_finite("position", obstacle.position, 3);
   if (check.ok()) check = check_finite("velocity", obstacle.velocity, 3);
   if (check.ok()) check = check_non_negative("radius", obstacle.radius);
+  if (check.ok()) check = check_semi_axes(obstacle);
   if (check.ok()) check = check_non_negative("lifetime", obstacle.lifetime);
   if (check.ok()) check = check_gain("lambda_", obstacle.lambda_);
   if (check.ok()) check = check_gain("beta", obstacle.beta);

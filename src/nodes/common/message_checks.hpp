@@ -30,6 +30,8 @@ enum class MessageFault {
   kFuture,         // a timestamp ahead of the receiver's clock by more than bound (s)
   kAboveBound,     // a magnitude (value) above the receiver's bound
   kOutsideBox,     // a coordinate (value) beyond the workspace box's face at bound
+  kBadSemiAxes,    // obstacle semi_axes (value at index) neither all 0 nor all > 0 with
+                   // FIELD_VOLUMETRIC (bound: the entry's field code)
 };
 
 // field: name of the offending field as in the .lcm file; index: array index, -1 for a scalar.
@@ -60,8 +62,10 @@ MessageCheck check_obstacles(const obstacles_t& msg);
 
 // One obstacle entry: action and field are known constants, id >= 0 unless REMOVE_ALL (negative
 // ids belong to the obstacles a process read from its configuration). For ADD_OR_UPDATE also:
-// position and velocity finite, radius finite and >= 0, lifetime finite and >= 0, gains (lambda_,
-// beta, eta, influence) not +inf. REMOVE and REMOVE_ALL entries need only a valid action.
+// position and velocity finite, radius finite and >= 0, semi_axes finite and either all 0 (the
+// sphere of radius) or all > 0 with field FIELD_VOLUMETRIC (an ellipsoid), lifetime finite and
+// >= 0, gains (lambda_, beta, eta, influence) not +inf. REMOVE and REMOVE_ALL entries need only a
+// valid action.
 MessageCheck check_obstacle(const obstacle_t& obstacle);
 
 // A received message: decoded with decode_message (bounded_decode.hpp: no exception, overread or

@@ -3,6 +3,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace dmpfield::nodes {
@@ -59,6 +60,17 @@ MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds
     check.bound = bounds.max_radius;
     return check;
   }
+  // An ellipsoid's largest semi-axis is its enclosing sphere's radius: the same bound.
+  for (int i = 0; i < 3; ++i) {
+    if (entry.semi_axes[i] > bounds.max_radius) {
+      check.fault = MessageFault::kAboveBound;
+      check.field = "semi_axes";
+      check.index = i;
+      check.value = entry.semi_axes[i];
+      check.bound = bounds.max_radius;
+      return check;
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     const double p = entry.position[i];
     if (p < bounds.workspace.min[i] || p > bounds.workspace.max[i]) {
@@ -86,13 +98,53 @@ Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, 
   obstacle.position = Eigen::Vector3d(entry.position[0], entry.position[1], entry.position[2]) +
                       age * obstacle.velocity;
   obstacle.radius = entry.radius;
-  if (entry.field == obstacle_t::FIELD_DYNAMIC) obstacle.field = FieldType::kDynamic;
-  if (entry.field == obstacle_t::FIELD_STATIC) obstacle.field = FieldType::kStatic;
+  if (const std::optional<FieldType> field = field_of_code(entry.field)) obstacle.field = *field;
+  obstacle.semi_axes.resize(0);
+  if (entry.semi_axes[0] > 0.0) {
+    // An ellipsoid (check_obstacle: all three > 0, FIELD_VOLUMETRIC). The sphere-only consumers
+    // (the arm's capsules, iiwa-sim's ODE sphere) get its enclosing sphere.
+    obstacle.semi_axes =
+        Eigen::Vector3d(entry.semi_axes[0], entry.semi_axes[1], entry.semi_axes[2]);
+    obstacle.radius = std::max(entry.radius, obstacle.semi_axes.maxCoeff());
+  }
   obstacle.lambda = gain_or(entry.lambda_, obstacle.lambda);
   obstacle.beta = gain_or(entry.beta, obstacle.beta);
   obstacle.eta = gain_or(entry.eta, obstacle.eta);
   obstacle.influence = gain_or(entry.influence, obstacle.influence);
   return obstacle;
+}
+
+std::optional<FieldType> field_of_code(int code) {
+  switch (code) {
+    case obstacle_t::FIELD_DYNAMIC:
+      return FieldType::kDynamic;
+    case obstacle_t::FIELD_STATIC:
+      return FieldType::kStatic;
+    case obstacle_t::FIELD_STEERING:
+      return FieldType::kSteering;
+    case obstacle_t::FIELD_VOLUMETRIC:
+      return FieldType::kVolumetric;
+    case obstacle_t::FIELD_MODULATION:
+      return FieldType::kModulation;
+    default:
+      return std::nullopt;
+  }
+}
+
+std::int8_t code_of_field(FieldType field) {
+  switch (field) {
+    case FieldType::kDynamic:
+      return obstacle_t::FIELD_DYNAMIC;
+    case FieldType::kStatic:
+      return obstacle_t::FIELD_STATIC;
+    case FieldType::kSteering:
+      return obstacle_t::FIELD_STEERING;
+    case FieldType::kVolumetric:
+      return obstacle_t::FIELD_VOLUMETRIC;
+    case FieldType::kModulation:
+      return obstacle_t::FIELD_MODULATION;
+  }
+  return obstacle_t::FIELD_DEFAULT;
 }
 
 std::int64_t ObstacleOwners::owner(int id, double now) const {

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "common/message_checks.hpp"
@@ -27,8 +28,8 @@ inline constexpr double kMaxObstacleClockSkew = 0.05;  // s a message may be sta
 // bounds is refused with the reason.
 using ObstacleBounds = dmpfield::ObstacleBounds;
 
-// An ADD_OR_UPDATE entry against the bounds (check_obstacle first): radius, each centre
-// coordinate, speed.
+// An ADD_OR_UPDATE entry against the bounds (check_obstacle first): radius and each semi-axis
+// (max_radius), each centre coordinate, speed.
 MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds& bounds);
 
 // CLOCK_REALTIME in microseconds since the Unix epoch.
@@ -39,9 +40,16 @@ std::int64_t unix_utime_now();
 // when the age is outside the bounds.
 MessageCheck obstacles_age(const obstacles_t& msg, std::int64_t receipt_utime, double& age);
 
+// The FieldType of an obstacle_t field code (FIELD_DYNAMIC ... FIELD_MODULATION), nullopt for
+// FIELD_DEFAULT and unknown codes; and the code of a FieldType (what PLANNER_OBSTACLES reports).
+std::optional<FieldType> field_of_code(int code);
+std::int8_t code_of_field(FieldType field);
+
 // The obstacle an ADD_OR_UPDATE entry describes, `age` s after its stamp: `defaults` for the field
 // type and the gains the entry leaves at their default (NaN or <= 0), the entry's radius, velocity
-// and its position moved by velocity * age. Precondition: check_obstacle(entry).ok().
+// and its position moved by velocity * age. semi_axes all > 0: the ellipsoid with them, radius
+// max(radius, largest semi-axis) (its enclosing sphere, for the sphere-only consumers); all 0:
+// the sphere of radius (defaults' semi_axes dropped). Precondition: check_obstacle(entry).ok().
 Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, double age);
 
 // "entry 2 (id 7): " for log lines about one entry.

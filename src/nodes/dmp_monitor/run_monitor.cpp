@@ -85,6 +85,14 @@ void RunMonitor::on_planner_state(const planner_state_t& state) {
   summary_.statuses_ignored = state.statuses_ignored;
   if (state.state == planner_state_t::HOLDING && !was_holding_) ++summary_.holds;
   was_holding_ = state.state == planner_state_t::HOLDING;
+  const bool stalled = state.state == planner_state_t::STALLED;
+  const bool blocked = state.state == planner_state_t::GOAL_BLOCKED;
+  if (stalled && last_code_ != planner_state_t::STALLED) ++summary_.stalls;
+  if (blocked && last_code_ != planner_state_t::GOAL_BLOCKED) ++summary_.goals_blocked;
+  if ((stalled || blocked) && summary_.stall_reason != state.fault) {
+    summary_.stall_reason = state.fault;
+  }
+  last_code_ = state.state;
   if (state.state != planner_state_t::WAITING) tick_compute_us_.add(state.tick_compute_us);
   if (state.state == planner_state_t::RUNNING) {
     period_error_us_.add(std::fabs(state.period_error_us));
@@ -111,14 +119,18 @@ RunSummary RunMonitor::summary() const {
 
 std::string RunMonitor::progress_line() const {
   const auto or_minus_one = [](double value) { return std::isnan(value) ? -1.0 : value; };
-  char line[320];
+  char line[480];
+  // While stalled or blocked, the reason follows the state: "planner stalled (stalled 0.42 m ...)".
+  const bool paused =
+      last_code_ == planner_state_t::STALLED || last_code_ == planner_state_t::GOAL_BLOCKED;
+  const std::string state =
+      paused ? summary_.planner_state + " (" + summary_.stall_reason + ")" : summary_.planner_state;
   std::snprintf(line, sizeof(line),
                 "dmp-monitor: sim t = %.1f s, planner %s phase %.3f, goal %.4f m %.4f rad, "
                 "clearance flange %.3f m arm %.3f m, contacts %lld, commands %lld sent %lld seen "
                 "%lld rejected",
-                std::isnan(last_sim_time_) ? 0.0 : last_sim_time_ - first_sim_time_,
-                summary_.planner_state.c_str(), or_minus_one(summary_.phase),
-                or_minus_one(summary_.goal_position_error_m),
+                std::isnan(last_sim_time_) ? 0.0 : last_sim_time_ - first_sim_time_, state.c_str(),
+                or_minus_one(summary_.phase), or_minus_one(summary_.goal_position_error_m),
                 or_minus_one(summary_.goal_orientation_error_rad),
                 or_minus_one(summary_.min_clearance_m), or_minus_one(summary_.min_arm_clearance_m),
                 summary_.contacts, summary_.commands_sent, summary_.commands_received,
@@ -158,6 +170,9 @@ std::string to_json(const RunSummary& s) {
   json.field("max_flange_deviation_m", s.max_flange_deviation_m);
   json.field("statuses_ignored", s.statuses_ignored);
   json.field("holds", s.holds);
+  json.field("stalls", s.stalls);
+  json.field("goals_blocked", s.goals_blocked);
+  json.field("stall_reason", s.stall_reason);
   return json.finish();
 }
 

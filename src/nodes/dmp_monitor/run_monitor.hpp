@@ -62,6 +62,10 @@ struct RunSummary {
   double max_flange_deviation_m = NAN;       // max PLANNER_STATE.flange_deviation
   long long statuses_ignored = 0;            // last PLANNER_STATE.statuses_ignored (planner)
   long long holds = 0;                       // times the planner went to HOLDING
+  long long stalls = 0;                      // times the planner went to STALLED
+  long long goals_blocked = 0;               // times the planner went to GOAL_BLOCKED
+  std::string stall_reason;                  // PLANNER_STATE.fault of the last STALLED or
+                                             // GOAL_BLOCKED ("stalled 0.42 m from the goal, ...")
 };
 
 class RunMonitor {
@@ -100,6 +104,7 @@ class RunMonitor {
   double last_sim_time_ = NAN;
   bool watchdog_was_engaged_ = true;
   bool was_holding_ = false;
+  std::int8_t last_code_ = -1;  // the last PLANNER_STATE.state
 };
 
 // The summary as one line of JSON (no newline): the fields of RunSummary under the names above

@@ -121,8 +121,10 @@ void PlannerNode::publish_obstacles(std::int64_t unix_utime) {
       entry.velocity[i] = i < o.velocity.size() ? o.velocity[i] : 0.0;
     }
     entry.radius = o.radius;
-    entry.field =
-        o.field == FieldType::kStatic ? obstacle_t::FIELD_STATIC : obstacle_t::FIELD_DYNAMIC;
+    entry.field = nodes::code_of_field(o.field);
+    for (int i = 0; i < 3; ++i) {
+      entry.semi_axes[i] = o.semi_axes.size() == 3 ? o.semi_axes[i] : 0.0;
+    }
     entry.lambda_ = o.lambda;
     entry.beta = o.beta;
     entry.eta = o.eta;

@@ -22,11 +22,16 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: obstacle-send --id N --position x,y,z [--velocity vx,vy,vz] [--radius r]\n"
-    "                     [--field dynamic|static] [--lambda L --beta B --eta E --influence P]\n"
+    "                     [--field static|dynamic|steering|volumetric|modulation]\n"
+    "                     [--semi-axes a,b,c] [--lambda L --beta B --eta E --influence P]\n"
     "                     [--lifetime S] [--rate HZ --duration S] [--remove | --remove-all]\n"
     "                     [--key FILE] [--lcm-url URL]\n"
     "Publishes one obstacles_t on OBSTACLES, or one every 1/HZ s for S s with the position moved\n"
     "by velocity * elapsed time. Units: m, m/s, s. Unset gains mean the planner's defaults.\n"
+    "--field: the obstacle's coupling method (include/dmpfield/EQUATIONS.md; obstacle_t.field\n"
+    "codes 1-5); unset: the planner's planner.obstacle_defaults.field. --semi-axes a,b,c (m, each\n"
+    "> 0, with --field volumetric): an ellipsoid along the world's x, y, z; unset: the sphere of\n"
+    "--radius. The gains of steering, volumetric and modulation are the planner's defaults.\n"
     "--key FILE: sign every message with the shared key of the nodes (docs/security.md,\n"
     "\"Who may command the arm\"). Exit codes: 0 sent, 2 bad command line or key file, 1 LCM\n"
     "failure.\n";

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "obstacle_send/obstacle_sender.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include <Eigen/Core>
 
+#include "common/obstacle_messages.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 
 namespace dmpfield::nodes {
@@ -20,8 +22,9 @@ constexpr double kMaxDuration = 1e6;     // s
 
 const std::vector<std::string>& obstacle_send_options() {
   static const std::vector<std::string> options = {
-      "--id",  "--position",  "--velocity", "--radius", "--field",    "--lambda",  "--beta",
-      "--eta", "--influence", "--lifetime", "--rate",   "--duration", "--lcm-url", "--key"};
+      "--id",       "--position", "--velocity", "--radius",  "--semi-axes",
+      "--field",    "--lambda",   "--beta",     "--eta",     "--influence",
+      "--lifetime", "--rate",     "--duration", "--lcm-url", "--key"};
   return options;
 }
 
@@ -59,14 +62,33 @@ ObstacleSendOptions parse_obstacle_send(const CommandLine& command_line) {
   const double inf = std::numeric_limits<double>::infinity();
   o.radius = command_line.number("--radius", kDefaultRadius, 0.0, inf);
   const std::string field = command_line.text("--field", "");
-  if (field.empty()) {
-    o.field = obstacle_t::FIELD_DEFAULT;
-  } else if (field == "dynamic") {
-    o.field = obstacle_t::FIELD_DYNAMIC;
-  } else if (field == "static") {
-    o.field = obstacle_t::FIELD_STATIC;
-  } else {
-    throw std::invalid_argument("--field '" + field + "': expected dynamic or static");
+  o.field = obstacle_t::FIELD_DEFAULT;
+  if (!field.empty()) {
+    bool known = false;
+    for (const FieldType type : {FieldType::kStatic, FieldType::kDynamic, FieldType::kSteering,
+                                 FieldType::kVolumetric, FieldType::kModulation}) {
+      if (field == to_string(type)) {
+        o.field = code_of_field(type);
+        known = true;
+      }
+    }
+    if (!known) {
+      throw std::invalid_argument(
+          "--field '" + field + "': expected static, dynamic, steering, volumetric or modulation");
+    }
+  }
+  if (command_line.has("--semi-axes")) {
+    const std::array<double, 3> axes = command_line.vector3("--semi-axes", {0.0, 0.0, 0.0});
+    for (int i = 0; i < 3; ++i) {
+      if (!(std::isfinite(axes[i]) && axes[i] > 0.0)) {
+        throw std::invalid_argument("--semi-axes: entry " + std::to_string(i) + " = " +
+                                    std::to_string(axes[i]) + ", expected a,b,c in m, each > 0");
+      }
+      o.semi_axes[i] = axes[i];
+    }
+    if (o.field != obstacle_t::FIELD_VOLUMETRIC) {
+      throw std::invalid_argument("--semi-axes needs --field volumetric (an ellipsoid)");
+    }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   o.lambda_ = command_line.number("--lambda", nan, 0.0, inf);

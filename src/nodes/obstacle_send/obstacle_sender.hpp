@@ -24,7 +24,9 @@ struct ObstacleSendOptions {
 // value and expectation):
 //   --id N (required unless --remove-all), --position x,y,z (m, required for add/update),
 //   --velocity vx,vy,vz (m/s, default 0), --radius r (m, >= 0, default 0.05),
-//   --field dynamic|static (default: the planner's), --lambda L --beta B --eta E
+//   --field static|dynamic|steering|volumetric|modulation (default: the planner's),
+//   --semi-axes a,b,c (m, each > 0, with --field volumetric: an ellipsoid; default the sphere),
+//   --lambda L --beta B --eta E
 //   --influence P (default: the planner's), --lifetime S (s, >= 0, default 0 = never expires),
 //   --rate HZ (0 < HZ <= 10000) with --duration S (> 0), --remove, --remove-all, --lcm-url URL,
 //   --key FILE (a key file, message_auth.hpp).

@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Stalls and blocked goals on the real closed loop (issue 17): tools/launch --lockstep with
+// dmp-planner, iiwa-sim and dmp-monitor over LCM multicast in a private network namespace,
+// config/iiwa_6dof.yaml (a straight flange path). Registered in hostile_obstacles_test.cpp's main
+// (ctest integration_hostile.*). Every assertion is on the order and content of messages, none on
+// wall time:
+// - a sphere sent with obstacle-send --field NAME onto the path, head on (its surface 15 cm ahead
+//   of the DMP along its velocity at 2 s of DMP time), with a lifetime of 10 s: with the static
+//   field a stall is reported (PLANNER_STATE stalled, the reason naming the obstacle) and, once
+//   the sphere expired, the arm goes on to the goal; with the dynamic field a stall or the goal;
+//   with the modulation field the goal, no stall; never a contact, a fault or a timeout;
+// - a sphere sent onto the goal: the first PLANNER_STATE that counts it is goal_blocked with the
+//   reason; the sphere then removed, the arm goes on and reaches the goal without contact.
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "integration/integration_support.hpp"
+#include "lcm_test_support.hpp"
+#include "test_support.hpp"
+
+namespace dmpfield::test::stall {
+namespace {
+
+constexpr double kRadius = 0.05;  // m
+constexpr int kId = 2;
+const std::array<double, 3> kGoal = {-0.2, 0.4, 1.0};  // m, iiwa_6dof.yaml's goal
+
+std::string config() { return repo_path("config/iiwa_6dof.yaml"); }
+
+// The launch of config() in lockstep, with room for a held stall (wall time).
+Script start() { return start_launch(config(), {"--lockstep", "--timeout", "150"}); }
+
+bool seen(const LcmTestBus& bus, std::int8_t state) {
+  for (const std::int8_t s : bus.state_sequence()) {
+    if (s == state) return true;
+  }
+  return false;
+}
+
+// Sends the head-on sphere of `field` with obstacle-send, then follows the run to its end: the
+// outcome (stalled or not) after the checks common to every method.
+bool head_on(const char* field) {
+  LcmTestBus bus;
+  Script run = start();
+  bus.wait_running(2.0);
+  const planner_state_t& s = bus.state();
+  const double speed = std::sqrt(s.desired_velocity[0] * s.desired_velocity[0] +
+                                 s.desired_velocity[1] * s.desired_velocity[1] +
+                                 s.desired_velocity[2] * s.desired_velocity[2]);
+  assert_true(speed > 0.0);
+  char position[96];
+  const double ahead = (0.15 + kRadius) / speed;
+  std::snprintf(position, sizeof(position), "%.6f,%.6f,%.6f",
+                s.desired_position[0] + ahead * s.desired_velocity[0],
+                s.desired_position[1] + ahead * s.desired_velocity[1],
+                s.desired_position[2] + ahead * s.desired_velocity[2]);
+  const int configured = s.num_obstacles;
+  Script send(bin_path("obstacle-send"),
+              {"--id", std::to_string(kId), "--position", position, "--radius",
+               std::to_string(kRadius), "--field", field, "--lifetime", "10"});
+  assert_int_equal(send.wait(30.0), 0);
+  // Both nodes took it (no refusal by the overlap rule).
+  assert_true(bus.wait_until([&] { return bus.state().num_obstacles == configured + 1; }, 30.0));
+  assert_int_equal(static_cast<long long>(bus.state().messages_rejected), 0);
+  // Until the sphere expired: a stall (with its reason) or the goal.
+  std::string reason;
+  assert_true(bus.wait_until(
+      [&] {
+        if (bus.state().state == planner_state_t::STALLED && reason.empty()) {
+          reason = bus.state().fault;
+        }
+        return bus.state().num_obstacles == configured ||
+               bus.state().state == planner_state_t::DONE;
+      },
+      150.0));
+  const bool stalled = seen(bus, planner_state_t::STALLED);
+  std::fprintf(stderr, "head on, %s: %s%s\n", field, stalled ? "stalled: " : "no stall",
+               reason.c_str());
+  if (stalled) {
+    assert_true(reason.rfind("stalled ", 0) == 0);
+    assert_true(reason.find(" m from the goal, obstacle " + std::to_string(kId) + " at ") !=
+                std::string::npos);
+  }
+  assert_false(seen(bus, planner_state_t::FAULT));
+  const LaunchResult result = finish_launch(run);
+  expect_goal_without_contact(result);
+  assert_int_equal(static_cast<long long>(result.summary.number("stalls")), stalled ? 1 : 0);
+  if (stalled) {
+    assert_string_equal(result.summary.text("stall_reason").c_str(), reason.c_str());
+  }
+  return stalled;
+}
+
+}  // namespace
+
+void head_on_static_sphere_stalls_then_expires_and_the_goal_is_reached(void**) {
+  assert_true(head_on("static"));
+}
+
+void head_on_dynamic_sphere_stalls_or_the_goal_is_reached(void**) { head_on("dynamic"); }
+
+void head_on_modulation_sphere_is_passed_to_the_goal(void**) {
+  assert_false(head_on("modulation"));
+}
+
+void sphere_on_the_goal_is_reported_at_once_and_its_removal_frees_it(void**) {
+  LcmTestBus bus;
+  Script run = start();
+  bus.wait_running(2.0);
+  const int configured = bus.state().num_obstacles;
+  bus.obstacles({sphere_obstacle(kId, kGoal, kRadius)});
+  // The first PLANNER_STATE that holds the sphere (messages are handled one at a time) already
+  // reports the blocked goal: no stall time, no timeout.
+  assert_true(bus.wait_until([&] { return bus.state().num_obstacles == configured + 1; }, 30.0));
+  assert_int_equal(bus.state().state, planner_state_t::GOAL_BLOCKED);
+  const std::string reason = bus.state().fault;
+  std::fprintf(stderr, "sphere on the goal: %s\n", reason.c_str());
+  assert_string_equal(reason.c_str(), "goal inside obstacle 2, 0.050 m deep");
+  // Held blocked for 3 s of DMP time, then removed by its sender: running again, and the goal.
+  const double blocked_at = bus.state().time;
+  assert_true(bus.wait_until([&] { return bus.state().time > blocked_at + 3.0; }, 60.0));
+  assert_int_equal(bus.state().state, planner_state_t::GOAL_BLOCKED);
+  obstacle_t remove{};
+  remove.id = kId;
+  remove.action = obstacle_t::REMOVE;
+  bus.obstacles({remove});
+  assert_true(bus.wait_until([&] { return bus.state().num_obstacles == configured; }, 30.0));
+  assert_int_equal(bus.state().state, planner_state_t::RUNNING);
+  const LaunchResult result = finish_launch(run);
+  expect_goal_without_contact(result);
+  assert_int_equal(static_cast<long long>(result.summary.number("goals_blocked")), 1);
+  assert_string_equal(result.summary.text("stall_reason").c_str(), reason.c_str());
+}
+
+}  // namespace dmpfield::test::stall
