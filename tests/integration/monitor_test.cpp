@@ -155,6 +155,31 @@ void monitor_ends_on_done_and_keeps_the_last_state(void**) {
   assert_int_equal(dmpfield::monitor::exit_code(summary), 0);
 }
 
+// STALLED and GOAL_BLOCKED spans are counted, their reason kept and shown in the progress line.
+void monitor_counts_stalls_and_shows_their_reason(void**) {
+  RunMonitor monitor(iiwa());
+  monitor.on_planner_state(state_of(planner_state_t::RUNNING, 1.0, 5.0));
+  planner_state_t stalled = state_of(planner_state_t::STALLED, 1.0, 5.0);
+  stalled.fault = "stalled 0.82 m from the goal, obstacle 2 at 0.19 m";
+  for (int i = 0; i < 3; ++i) monitor.on_planner_state(stalled);
+  assert_true(monitor.progress_line().find("planner stalled (stalled 0.82 m from the goal, "
+                                           "obstacle 2 at 0.19 m)") != std::string::npos);
+  monitor.on_planner_state(state_of(planner_state_t::RUNNING, 1.0, 5.0));
+  assert_true(monitor.progress_line().find("(stalled") == std::string::npos);
+  planner_state_t blocked = state_of(planner_state_t::GOAL_BLOCKED, 1.0, 5.0);
+  blocked.fault = "goal inside obstacle 3, 0.050 m deep";
+  monitor.on_planner_state(blocked);
+  monitor.on_planner_state(stalled);
+  monitor.on_planner_state(blocked);
+  const RunSummary summary = monitor.summary();
+  assert_int_equal(summary.stalls, 2);
+  assert_int_equal(summary.goals_blocked, 2);
+  assert_string_equal(summary.stall_reason.c_str(), "goal inside obstacle 3, 0.050 m deep");
+  assert_true(dmpfield::monitor::to_json(summary).find(
+                  "\"stall_reason\": \"goal inside obstacle 3, 0.050 m deep\"") !=
+              std::string::npos);
+}
+
 void monitor_exit_code_needs_done_without_contacts(void**) {
   RunSummary summary;
   summary.state = RunEnd::kDone;
@@ -204,6 +229,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(monitor_measures_velocity_ratio_and_limit_margin),
     cmocka_unit_test(monitor_tracks_clearances_contacts_and_watchdog),
     cmocka_unit_test(monitor_ends_on_done_and_keeps_the_last_state),
+    cmocka_unit_test(monitor_counts_stalls_and_shows_their_reason),
     cmocka_unit_test(monitor_exit_code_needs_done_without_contacts),
     cmocka_unit_test(monitor_json_round_trips))
 // clang-format on

@@ -59,6 +59,28 @@ void defaults_and_removal(void**) {
   assert_int_equal(options.obstacle.action, obstacle_t::REMOVE_ALL);
 }
 
+// --field names every method (the code of obstacle_t.field), --semi-axes an ellipsoid.
+void every_field_and_semi_axes(void**) {
+  const struct {
+    const char* name;
+    int code;
+  } fields[] = {{"dynamic", obstacle_t::FIELD_DYNAMIC},
+                {"static", obstacle_t::FIELD_STATIC},
+                {"steering", obstacle_t::FIELD_STEERING},
+                {"volumetric", obstacle_t::FIELD_VOLUMETRIC},
+                {"modulation", obstacle_t::FIELD_MODULATION}};
+  for (const auto& f : fields) {
+    const ObstacleSendOptions options =
+        parse({"--id", "1", "--position", "0,0,1", "--field", f.name});
+    assert_int_equal(options.obstacle.field, f.code);
+    for (const double a : options.obstacle.semi_axes) ASSERT_NEAR(a, 0.0, 0.0);
+  }
+  const ObstacleSendOptions ellipsoid = parse(
+      {"--id", "1", "--position", "0,0,1", "--field", "volumetric", "--semi-axes", "0.1,0.2,0.3"});
+  ASSERT_NEAR(ellipsoid.obstacle.semi_axes[0], 0.1, 0.0);
+  ASSERT_NEAR(ellipsoid.obstacle.semi_axes[2], 0.3, 0.0);
+}
+
 void position_moves_with_elapsed_time(void**) {
   const ObstacleSendOptions options =
       parse({"--id", "1", "--position", "1,2,3", "--velocity", "0.5,0,-1"});
@@ -81,6 +103,10 @@ void bad_options_throw(void**) {
       {"--id", "1", "--position", "0,0,1", "--rate", "10"},
       {"--id", "1", "--position", "0,0,1", "--rate", "0", "--duration", "1"},
       {"--id", "1", "--remove", "--remove-all"},
+      {"--id", "1", "--position", "0,0,1", "--semi-axes", "0.1,0.2,0.3"},
+      {"--id", "1", "--position", "0,0,1", "--field", "static", "--semi-axes", "0.1,0.2,0.3"},
+      {"--id", "1", "--position", "0,0,1", "--field", "volumetric", "--semi-axes", "0.1,0,0.3"},
+      {"--id", "1", "--position", "0,0,1", "--field", "volumetric", "--semi-axes", "0.1,0.2"},
   };
   for (const std::vector<const char*>& args : bad) {
     bool threw = false;
@@ -115,6 +141,7 @@ void process_exit_codes(void**) {
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(full_options),
     cmocka_unit_test(defaults_and_removal),
+    cmocka_unit_test(every_field_and_semi_axes),
     cmocka_unit_test(position_moves_with_elapsed_time),
     cmocka_unit_test(bad_options_throw),
     cmocka_unit_test(process_exit_codes))
