@@ -191,6 +191,38 @@ void planner_obstacles_lists_configured_and_live_obstacles(void**) {
   ASSERT_NEAR(both.obstacles[1].position[0], 0.5, 1e-12);
   ASSERT_NEAR(both.obstacles[1].velocity[0], 0.2, 1e-12);
   ASSERT_NEAR(both.obstacles[1].radius, 0.05, 1e-12);
+  // The configured sphere's method is its own (dynamic); the live one's the default's.
+  assert_int_equal(both.obstacles[0].field, obstacle_t::FIELD_DYNAMIC);
+
+  // Each obstacle is reported with the method it acts with: a volumetric ellipsoid (its
+  // semi-axes, the enclosing sphere's radius) and a modulation sphere (issue 17).
+  obstacles_t methods = one_moving_obstacle(now);
+  methods.num_obstacles = 2;
+  methods.obstacles.resize(2);
+  methods.obstacles[0].id = 4;
+  methods.obstacles[0].field = obstacle_t::FIELD_VOLUMETRIC;
+  methods.obstacles[0].semi_axes[0] = 0.04;
+  methods.obstacles[0].semi_axes[1] = 0.08;
+  methods.obstacles[0].semi_axes[2] = 0.06;
+  methods.obstacles[1] = methods.obstacles[0];
+  methods.obstacles[1].id = 5;
+  methods.obstacles[1].position[1] = 0.3;
+  methods.obstacles[1].field = obstacle_t::FIELD_MODULATION;
+  for (double& a : methods.obstacles[1].semi_axes) a = 0.0;
+  const std::vector<std::uint8_t> bytes = encode(methods);
+  node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), now);
+  assert_int_equal(node.rejected(), 0);
+  node.publish_obstacles(now + 200000);
+  assert_int_equal(lcm.handleTimeout(0), 1);
+  const obstacles_t& all = listener.received.back();
+  assert_int_equal(all.num_obstacles, 4);
+  assert_int_equal(all.obstacles[2].id, 4);
+  assert_int_equal(all.obstacles[2].field, obstacle_t::FIELD_VOLUMETRIC);
+  ASSERT_NEAR(all.obstacles[2].semi_axes[1], 0.08, 0.0);
+  ASSERT_NEAR(all.obstacles[2].radius, 0.08, 0.0);
+  assert_int_equal(all.obstacles[3].id, 5);
+  assert_int_equal(all.obstacles[3].field, obstacle_t::FIELD_MODULATION);
+  ASSERT_NEAR(all.obstacles[3].semi_axes[0], 0.0, 0.0);
 }
 
 // PLANNER_STATE carries the whole-arm avoidance every tick: in iiwa_link_in_the_way.yaml link 3
