@@ -29,8 +29,13 @@ const std::array<double, 3> kGoal = {-0.2, 0.4, 1.0};  // m, iiwa_6dof.yaml's go
 
 std::string config() { return repo_path("config/iiwa_6dof.yaml"); }
 
-// The launch of config() in lockstep, with room for a held stall (wall time).
-Script start() { return start_launch(config(), {"--lockstep", "--timeout", "150"}); }
+// The launch of config() in lockstep, with room for a held stall: 150 s of wall time (times the
+// tests' time scale), and as long to wait for its end.
+constexpr double kLaunchTimeout = 150.0;  // s
+Script start() {
+  return start_launch(config(),
+                      {"--lockstep", "--timeout", std::to_string(scaled(kLaunchTimeout))});
+}
 
 bool seen(const LcmTestBus& bus, std::int8_t state) {
   for (const std::int8_t s : bus.state_sequence()) {
@@ -84,7 +89,7 @@ bool head_on(const char* field) {
                 std::string::npos);
   }
   assert_false(seen(bus, planner_state_t::FAULT));
-  const LaunchResult result = finish_launch(run);
+  const LaunchResult result = finish_launch(run, kLaunchTimeout + 30.0);
   expect_goal_without_contact(result);
   assert_int_equal(static_cast<long long>(result.summary.number("stalls")), stalled ? 1 : 0);
   if (stalled) {
@@ -128,7 +133,7 @@ void sphere_on_the_goal_is_reported_at_once_and_its_removal_frees_it(void**) {
   bus.obstacles({remove});
   assert_true(bus.wait_until([&] { return bus.state().num_obstacles == configured; }, 30.0));
   assert_int_equal(bus.state().state, planner_state_t::RUNNING);
-  const LaunchResult result = finish_launch(run);
+  const LaunchResult result = finish_launch(run, kLaunchTimeout + 30.0);
   expect_goal_without_contact(result);
   assert_int_equal(static_cast<long long>(result.summary.number("goals_blocked")), 1);
   assert_string_equal(result.summary.text("stall_reason").c_str(), reason.c_str());
