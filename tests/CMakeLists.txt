@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 find_package(cmocka REQUIRED)
 
-# dmpfield_add_test(NAME SOURCE [SOURCES ...] [LIBS ...] [LABELS ...])
+# dmpfield_add_test(NAME SOURCE [RELEASE_ONLY] [SOURCES ...] [LIBS ...] [LABELS ...])
 # SOURCE is relative to the project root (tests/<area>/file.cpp). Builds it (with the further
 # files SOURCES, same convention; their cases reach SOURCE's main() through
 # DMPFIELD_TEST_CASES, test_support.hpp) into test_NAME and registers every
@@ -9,8 +9,16 @@ find_package(cmocka REQUIRED)
 # each case on its own. A case name the binary does not hold fails (test_support.hpp),
 # so a case commented out of the binary's main stays registered and fails; after the link, the
 # build fails when the binary holds a case that is not registered (check_cases.cmake).
+# RELEASE_ONLY: a test of the library's numbers (DMP fits and rollouts, fields, kinematics, the
+# planner's tick), built and run in the Release build only, not in the sanitizer build
+# (DMPFIELD_SANITIZE). The library code it checks runs under ASan + UBSan in every node, fuzz and
+# closed-loop test; what the sanitizer build keeps is what ASan finds: the decoders, the nodes'
+# handlers, the ODE boundary, the config and CLI parsers (tests/README.md, "Order and sanitizers").
 function(dmpfield_add_test name source)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RELEASE_ONLY" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(ARG_RELEASE_ONLY AND DMPFIELD_SANITIZE)
+    return()
+  endif()
   set(sources "")
   foreach(file ${source} ${ARG_SOURCES})
     get_filename_component(file ${file} ABSOLUTE BASE_DIR ${PROJECT_SOURCE_DIR})
@@ -87,8 +95,11 @@ foreach(area
 endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).
-set(programs dmp-bench dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send
-    iiwa-kin)
+set(programs dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send iiwa-kin
+    dmp-logger dmp-replay)
+if(NOT DMPFIELD_SANITIZE)
+  list(APPEND programs dmp-bench)  # the benchmark is not built with the sanitizers
+endif()
 set(all_programs_built TRUE)
 foreach(program ${programs})
   if(NOT TARGET ${program})
@@ -97,14 +108,26 @@ foreach(program ${programs})
 endforeach()
 if(all_programs_built)
   dmpfield_add_test(programs tests/programs_test.cpp)
-  target_compile_definitions(test_programs PRIVATE DMPFIELD_CMAKE_COMMAND="${CMAKE_COMMAND}")
+  target_compile_definitions(test_programs PRIVATE DMPFIELD_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                                                   DMPFIELD_WITH_BENCH=$<NOT:$<BOOL:${DMPFIELD_SANITIZE}>>)
   target_link_libraries(test_programs PRIVATE dmpfield)  # dmpfield/version.hpp
   add_dependencies(test_programs ${programs})
 endif()
 
+# The tests on the wall clock (labels realtime, browser) run alone even under ctest -j: what they see
+# depends on the machine's speed, so they never share it with another test (tools/test runs the
+# sanitizer build's integration stage two at a time).
+get_property(all_tests DIRECTORY PROPERTY TESTS)
+foreach(test ${all_tests})
+  get_test_property(${test} LABELS labels)
+  if("realtime" IN_LIST labels OR "browser" IN_LIST labels)
+    set_tests_properties(${test} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endforeach()
+
 # Every C/C++ file of the project follows .clang-format.
 find_program(CLANG_FORMAT clang-format)
-if(CLANG_FORMAT)
+if(CLANG_FORMAT AND NOT DMPFIELD_SANITIZE)  # in the Release build only
   file(GLOB_RECURSE formatted_sources CONFIGURE_DEPENDS
        ${PROJECT_SOURCE_DIR}/include/*.hpp ${PROJECT_SOURCE_DIR}/src/*.hpp
        ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp

@@ -4,12 +4,15 @@
 // program refuses a bogus argument with one line naming it and the usage (exit code 2). `cmake
 // --install` into a prefix gives programs that find their files there (share/dmpfield), run from
 // another folder.
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "child_process.hpp"
 #include "dmpfield/version.hpp"
 #include "rollout/rollout_support.hpp"
 
@@ -18,9 +21,13 @@ namespace {
 using dmpfield::test::Run;
 using dmpfield::test::ScratchDir;
 
-const char* const kPrograms[] = {"dmp-bench",   "dmp-planner",   "iiwa-sim",  "dmp-monitor",
-                                 "dmp-rollout", "obstacle-send", "goal-send", "iiwa-kin",
-                                 "dmp-logger",  "dmp-replay"};
+// dmp-bench, a benchmark, is built in the Release build only (tests/bench/tests.cmake).
+const std::vector<std::string> kPrograms = {
+#if DMPFIELD_WITH_BENCH
+    "dmp-bench",
+#endif
+    "dmp-planner", "iiwa-sim", "dmp-monitor", "dmp-rollout", "obstacle-send",
+    "goal-send",   "iiwa-kin", "dmp-logger",  "dmp-replay"};
 
 std::string bin(const std::string& program) {
   return dmpfield::test::environment("DMPFIELD_BIN") + "/" + program;
@@ -35,7 +42,7 @@ void expect_exit(const Run& run, int code, const std::string& what) {
 }
 
 void every_program_answers_help(void**) {
-  for (const std::string program : kPrograms) {
+  for (const std::string& program : kPrograms) {
     const ScratchDir scratch;
     const Run run = dmpfield::test::run_program(scratch, bin(program), {"--help"});
     expect_exit(run, 0, program + " --help");
@@ -52,7 +59,7 @@ const char* const kTools[] = {"config-docs", "demo",      "docs", "drake-sim", "
 void every_program_answers_version(void**) {
   const std::string version = dmpfield::kVersion;
   assert_true(version.find('.') != std::string::npos);
-  for (const std::string program : kPrograms) {
+  for (const std::string& program : kPrograms) {
     const ScratchDir scratch;
     const Run run = dmpfield::test::run_program(scratch, bin(program), {"--version"});
     expect_exit(run, 0, program + " --version");
@@ -69,7 +76,7 @@ void every_program_answers_version(void**) {
 }
 
 void every_program_rejects_a_bogus_argument(void**) {
-  for (const std::string program : kPrograms) {
+  for (const std::string& program : kPrograms) {
     const ScratchDir scratch;
     const Run run = dmpfield::test::run_program(scratch, bin(program), {"--bogus-argument"});
     expect_exit(run, 2, program + " --bogus-argument");
@@ -152,17 +159,26 @@ void installed_programs_find_their_files(void**) {
   expect_exit(rollout, 0, "dmp-rollout seed_2d.yaml");
   assert_true(std::filesystem::is_regular_file(cwd + "/out/seed_2d.csv"));
 
-  // The simulator (default sim.yaml and its URDF) and the planner (default URDF) start and run
-  // until SIGTERM (exit code 0), on LCM's in-process provider.
+  // The simulator (default sim.yaml and its URDF) and the planner (default URDF) start, catch
+  // SIGTERM, and on it (sent to that process only, once it catches it; no wall-clock window)
+  // finish their set-up and stop with exit code 0, on LCM's in-process provider.
   for (const std::vector<std::string>& command :
        {std::vector<std::string>{"iiwa-sim", "--lcm-url", "memq://"},
         std::vector<std::string>{"dmp-planner", "--config", share + "/iiwa_6dof_obstacle.yaml",
                                  "--lcm-url", "memq://"}}) {
-    std::vector<std::string> args = {"--preserve-status", "--signal=TERM", "2",
-                                     programs + command[0]};
-    args.insert(args.end(), command.begin() + 1, command.end());
-    const Run run = dmpfield::test::run_program(scratch, "timeout", args, cwd);
-    expect_exit(run, 0, command[0]);
+    dmpfield::test::ChildProcess child(programs + command[0],
+                                       std::vector<std::string>(command.begin() + 1, command.end()),
+                                       false, cwd);
+    if (!child.catches(SIGTERM, 60.0)) {
+      std::fprintf(stderr, "%s does not catch SIGTERM\n", command[0].c_str());
+      fail();
+    }
+    const int code = child.stop(60.0);
+    if (code != 0) {
+      std::fprintf(stderr, "%s: exit code %d after SIGTERM, expected 0\n", command[0].c_str(),
+                   code);
+      fail();
+    }
   }
 }
 

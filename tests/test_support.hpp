@@ -95,10 +95,6 @@ void expect_throw(F&& f, const std::vector<std::string>& parts) {
   fail();
 }
 
-// The main() of a test binary. No argument: runs every case. `--list`: prints the name of every
-// case, one a line. A case name: runs that case only. Anything else, and a name that is not one of
-// the cases (e.g. a case registered with ctest but taken out of the binary), fails with exit code
-// 1 and a message on stderr: a test that ran nothing never passes.
 // What to print when a case failed (cmocka's fail() jumps out of the test, so the reports run in
 // run() after the group returned): e.g. the integration tests' run folders and the last lines of
 // each process's log. Register with on_failure().push_back(...).
@@ -107,6 +103,7 @@ inline std::vector<void (*)()>& on_failure() {
   return reports;
 }
 
+// result; runs every on_failure() report first when it is not 0.
 inline int report_failure(int result) {
   if (result != 0) {
     for (void (*report)() : on_failure()) report();
@@ -114,6 +111,10 @@ inline int report_failure(int result) {
   return result;
 }
 
+// The main() of a test binary. No argument: runs every case. `--list`: prints the name of every
+// case, one a line. A case name: runs that case only. Anything else, and a name that is not one of
+// the cases (e.g. a case registered with ctest but taken out of the binary), fails with exit code
+// 1 and a message on stderr: a test that ran nothing never passes.
 inline int run(const CMUnitTest* tests, std::size_t count, const char* group, int argc,
                char** argv) {
   if (argc == 1) {

@@ -7,6 +7,9 @@
 #                  config/ names a heading of that page;
 #   docs.spdx      every tracked source file has the SPDX line (tools/spdx adds it);
 #   docs.readme    README.md is at most 250 lines.
+if(DMPFIELD_SANITIZE)  # pure Python: the Release build runs them (tests/CMakeLists.txt, RELEASE_ONLY)
+  return()
+endif()
 find_program(DMPFIELD_PYTHON3 python3)
 find_program(DMPFIELD_GIT git)
 if(NOT DMPFIELD_PYTHON3 OR NOT DMPFIELD_GIT)

@@ -12,9 +12,16 @@ set(drake_test_python ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 set(drake_test_script ${CMAKE_CURRENT_LIST_DIR}/drake_test.py)
 set(drake_test_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
                            DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
-add_test(NAME drake.fingerprints COMMAND ${drake_test_python} ${drake_test_script} fingerprints)
-set_tests_properties(drake.fingerprints PROPERTIES LABELS unit)
-set(drake_integration_cases drake_sim_client)
+# In the sanitizer build only the case that runs a C++ program (sim_client: iiwa-sim); the pure
+# Python cases run in the Release build (tests/CMakeLists.txt, RELEASE_ONLY).
+set(drake_python_cases "")
+set(drake_integration_cases "")
+if(NOT DMPFIELD_SANITIZE)
+  add_test(NAME drake.fingerprints COMMAND ${drake_test_python} ${drake_test_script} fingerprints)
+  set_tests_properties(drake.fingerprints PROPERTIES LABELS unit)
+  set(drake_python_cases fingerprints)
+  set(drake_integration_cases drake_sim_client)
+endif()
 if(TARGET iiwa-sim)
   list(APPEND drake_integration_cases sim_client)
 endif()
@@ -24,7 +31,7 @@ foreach(case ${drake_integration_cases})
                    ${case})
   set_tests_properties(drake.${case} PROPERTIES LABELS integration TIMEOUT ${dmpfield_timeout_180})
 endforeach()
-foreach(case fingerprints ${drake_integration_cases})
+foreach(case ${drake_python_cases} ${drake_integration_cases})
   set_tests_properties(drake.${case} PROPERTIES
     SKIP_RETURN_CODE 77
     ENVIRONMENT "${drake_test_environment}")

@@ -24,7 +24,9 @@ foreach(name ${fuzz_names})
     set(target fuzz_replay_${name})
     add_executable(${target} ${source} ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp)
     add_test(NAME fuzz.${name}_corpus COMMAND ${target} ${fuzz_corpus}/${name})
-    set_tests_properties(fuzz.${name}_corpus PROPERTIES LABELS unit TIMEOUT 120)
+    # DMPFIELD_ROOT: the configs' default URDF is found in the source tree wherever the build is.
+    set_tests_properties(fuzz.${name}_corpus PROPERTIES LABELS unit TIMEOUT 120
+                         ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR}")
   endif()
   target_compile_definitions(${target} PRIVATE DMPFIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests)

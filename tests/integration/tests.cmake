@@ -60,10 +60,14 @@ set_property(TEST integration_launch.realtime_iiwa_6dof_obstacle
              APPEND PROPERTY LABELS realtime)
 # The closed loops once more, authenticated: the lockstep and real-time runs of launch_test.cpp
 # with DMPFIELD_TEST_KEYED=1 (tools/launch --key with a fresh key file), as
-# integration_launch_keyed.<case>.
-foreach(case lockstep_iiwa_6dof lockstep_iiwa_6dof_obstacle lockstep_iiwa_cartesian
-             lockstep_iiwa_joint_space lockstep_iiwa_obstacle_3d lockstep_iiwa_elbow_obstacle
-             lockstep_iiwa_link_in_the_way realtime_iiwa_6dof_obstacle)
+# integration_launch_keyed.<case>. The sanitizer build runs one lockstep and the real-time case:
+# the signing and checking code is the same in every experiment.
+set(keyed_cases lockstep_iiwa_6dof_obstacle realtime_iiwa_6dof_obstacle)
+if(NOT DMPFIELD_SANITIZE)
+  list(APPEND keyed_cases lockstep_iiwa_6dof lockstep_iiwa_cartesian lockstep_iiwa_joint_space
+       lockstep_iiwa_obstacle_3d lockstep_iiwa_elbow_obstacle lockstep_iiwa_link_in_the_way)
+endif()
+foreach(case ${keyed_cases})
   add_test(NAME integration_launch_keyed.${case} COMMAND test_integration_launch ${case})
   set_tests_properties(integration_launch_keyed.${case} PROPERTIES
       LABELS integration SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180}

@@ -2,9 +2,9 @@
 # The planner's control tick without processes: kinematic closed loops (perfect velocity
 # tracking) on the iiwa model, limits, obstacles, allocation, configuration errors.
 if(TARGET dmpfield_planner)
-  dmpfield_add_test(planner tests/planner/planner_test.cpp LIBS dmpfield_planner_config)
-  dmpfield_add_test(planner_alloc tests/planner/planner_allocation_test.cpp LIBS dmpfield_planner_config)
-  dmpfield_add_test(planner_arm tests/planner/arm_avoidance_test.cpp LIBS dmpfield_planner_config)
-  dmpfield_add_test(planner_faults tests/planner/planner_faults_test.cpp LIBS dmpfield_planner_config)
-  dmpfield_add_test(planner_broad tests/planner/broad_phase_test.cpp LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner tests/planner/planner_test.cpp RELEASE_ONLY LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_alloc tests/planner/planner_allocation_test.cpp RELEASE_ONLY LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_arm tests/planner/arm_avoidance_test.cpp RELEASE_ONLY LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_faults tests/planner/planner_faults_test.cpp RELEASE_ONLY LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_broad tests/planner/broad_phase_test.cpp RELEASE_ONLY LIBS dmpfield_planner_config)
 endif()

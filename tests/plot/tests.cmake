@@ -2,7 +2,10 @@
 # tools/plot, the Python plotting tool (run with the .venv's Python): a dmp-rollout CSV and a
 # synthetic LCM log into PNGs, and exit code 2 with one line on bad input. Each case of
 # tests/plot/plot_test.sh is one ctest test; it exits 77 (skipped) when the .venv is missing.
-set(plot_cases errors)
+set(plot_cases "")
+if(NOT DMPFIELD_SANITIZE)  # pure Python: in the Release build only (tests/CMakeLists.txt)
+  list(APPEND plot_cases errors)
+endif()
 if(TARGET dmp-rollout)
   list(APPEND plot_cases rollout)
 endif()

@@ -3,13 +3,15 @@
 # config/ (tests named rollout_*).
 if(TARGET dmpfield_config)
   dmpfield_add_test(rollout_config_node tests/rollout/config_node_test.cpp LIBS dmpfield::config)
-  dmpfield_add_test(rollout_schema tests/rollout/schema_test.cpp LIBS dmpfield::config)
+  dmpfield_add_test(rollout_schema tests/rollout/schema_test.cpp RELEASE_ONLY LIBS dmpfield::config)
 endif()
 if(TARGET dmp-rollout)
-  dmpfield_add_test(rollout_sections tests/rollout/sections_test.cpp LIBS dmpfield_rollout)
-  dmpfield_add_test(rollout_experiments tests/rollout/experiments_test.cpp)
+  dmpfield_add_test(rollout_sections tests/rollout/sections_test.cpp RELEASE_ONLY LIBS dmpfield_rollout)
+  dmpfield_add_test(rollout_experiments tests/rollout/experiments_test.cpp RELEASE_ONLY)
   dmpfield_add_test(rollout_errors tests/rollout/errors_test.cpp)
-  add_dependencies(test_rollout_experiments dmp-rollout)
+  if(TARGET test_rollout_experiments)  # RELEASE_ONLY
+    add_dependencies(test_rollout_experiments dmp-rollout)
+  endif()
   add_dependencies(test_rollout_errors dmp-rollout)
 endif()
 if(TARGET dmpfield_planner)
@@ -30,9 +32,11 @@ endif()
 # (rollout_documented_keys), and they are what the programs print with --print-schema
 # (config_docs.check runs tools/config-docs --check; tools/config-docs regenerates them).
 if(TARGET dmp-rollout AND TARGET dmp-planner AND TARGET iiwa-sim)
-  dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp
+  dmpfield_add_test(rollout_documented_keys tests/rollout/documented_keys_test.cpp RELEASE_ONLY
                     LIBS dmpfield_rollout dmpfield::planner_config dmpfield::sim_config)
-  add_test(NAME config_docs.check COMMAND ${PROJECT_SOURCE_DIR}/tools/config-docs --check
-                                          --bin ${CMAKE_BINARY_DIR}/bin)
-  set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)
+  if(NOT DMPFIELD_SANITIZE)  # it compares text: in the Release build only (tests/CMakeLists.txt)
+    add_test(NAME config_docs.check COMMAND ${PROJECT_SOURCE_DIR}/tools/config-docs --check
+                                            --bin ${CMAKE_BINARY_DIR}/bin)
+    set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)
+  endif()
 endif()

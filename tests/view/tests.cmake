@@ -8,14 +8,28 @@ if(NOT TARGET dmp-replay OR NOT TARGET dmpfield_lcmtypes_python)
 endif()
 set(view_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
-foreach(case replay logplayer html contacts keyed logger)
+# The sanitizer build runs the cases whose C++ programs read the log (dmp-replay, dmp-logger); the
+# others check the Python viewer on a run the integration tests already make under the sanitizers.
+set(view_cases replay keyed logger)
+if(NOT DMPFIELD_SANITIZE)
+  list(APPEND view_cases logplayer html contacts)
+endif()
+foreach(case ${view_cases})
   add_test(NAME view.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/view_test.sh ${case})
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
 endforeach()
 # lcm-logplayer plays the log at its recorded speed (label realtime: tests/integration/tests.cmake).
-set_property(TEST view.logplayer APPEND PROPERTY LABELS realtime)
-foreach(case live html playback)
+if(TEST view.logplayer)
+  set_property(TEST view.logplayer APPEND PROPERTY LABELS realtime)
+endif()
+# The browser cases check the viewer's JavaScript in chromium; the C++ processes they start run
+# under the sanitizers in the other cases: in the Release build only (tests/CMakeLists.txt).
+set(browser_cases live html playback)
+if(DMPFIELD_SANITIZE)
+  set(browser_cases "")
+endif()
+foreach(case ${browser_cases})
   add_test(NAME view.browser_${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${PROJECT_SOURCE_DIR}/.venv/bin/python
                    ${CMAKE_CURRENT_LIST_DIR}/browser_test.py ${case})
