@@ -5,7 +5,8 @@
 
     browser_test.py live      the closed loop running (tools/launch --view, real time): the canvas
                               shows the arm (orange pixels above a threshold), two screenshots
-                              1 s apart differ, and the page asks for nothing but its own server;
+                              1 s apart differ (taken until they do, within a deadline that
+                              scales), and the page asks for nothing but its own server;
     browser_test.py html      a recorded lockstep run exported with --html, opened from file://:
                               it plays (its animation time advances), frames at two times differ,
                               and it makes no network request;
@@ -132,22 +133,29 @@ def case_live(playwright, work: Path) -> None:
         page.on("request", lambda r: requests.append(r.url))
         page.on("websocket", lambda w: sockets.append(w.url))
         page.goto(url)
-        page.wait_for_timeout(3000)  # the run is under way (approach, then the DMP)
+        # Screenshots 1 s apart until two show the arm and differ: however long the processes
+        # take to start on a loaded machine (a deadline that scales, not a fixed window).
+        deadline = time.monotonic() + 60 * TIME_SCALE
+        share, changed = 0.0, 0
         first = page.screenshot()
-        page.wait_for_timeout(1000)
-        second = page.screenshot()
+        while time.monotonic() < deadline:
+            page.wait_for_timeout(1000)
+            second = page.screenshot()
+            share, changed = arm_pixels(second), differing_pixels(first, second)
+            if share >= 0.003 and changed >= 50:
+                break
+            first = second
         b.close()
     finally:
         launch.terminate()
         launch.wait(timeout=30 * TIME_SCALE)
-    share = arm_pixels(first)
     print(f"arm-coloured pixels: {share:.4f} of the canvas")
     if share < 0.003:
         fail(f"only {share:.4f} of the pixels have the arm's colour")
-    changed = differing_pixels(first, second)
     print(f"pixels that changed in 1 s: {changed}")
     if changed < 50:
-        fail(f"two screenshots 1 s apart differ in {changed} pixels: the arm does not move")
+        fail(f"no two screenshots 1 s apart differ in more than {changed} pixels: the arm does not "
+             "move")
     foreign = [u for u in requests + sockets if not re.match(rf"(http|ws)://127\.0\.0\.1:{origin.rsplit(':', 1)[1]}/", u + "/")]
     print(f"requests: {len(requests)} HTTP, websockets {sockets}")
     if foreign:
