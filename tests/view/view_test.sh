@@ -278,9 +278,11 @@ case_logger() {
   [ "$code" -eq 2 ] || fail "dmp-logger with an uncreatable file exited $code, expected 2"
   grep -q "cannot create it" "$work/bad.err" || fail "no reason for the uncreatable file"
   "$DMPFIELD_BIN/dmp-logger" --log "$work/burst.lcmlog" >"$work/logger.out" 2>&1 &
-  local pid=$! waited=0
+  # Up to 5 s times $DMPFIELD_TEST_TIME_SCALE (tests/test_support.hpp, time_scale).
+  local pid=$! waited=0 polls
+  polls="$(awk -v s="${DMPFIELD_TEST_TIME_SCALE:-1}" 'BEGIN { printf "%d", 100 * s }')"
   until [ -s "$work/logger.out" ]; do
-    [ "$waited" -lt 100 ] || fail "dmp-logger printed nothing in 5 s"
+    [ "$waited" -lt "$polls" ] || fail "dmp-logger printed nothing in $((polls / 20)) s"
     sleep 0.05
     waited=$((waited + 1))
   done
