@@ -97,9 +97,9 @@ endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).
 set(programs dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send iiwa-kin
-    dmp-logger dmp-replay dmp-scenarios)
+    dmp-logger dmp-replay)
 if(NOT DMPFIELD_SANITIZE)
-  list(APPEND programs dmp-bench)  # the benchmark is not built with the sanitizers
+  list(APPEND programs dmp-bench dmp-scenarios)  # the benchmarks: not built with the sanitizers
 endif()
 set(all_programs_built TRUE)
 foreach(program ${programs})
@@ -110,7 +110,7 @@ endforeach()
 if(all_programs_built)
   dmpfield_add_test(programs tests/programs_test.cpp)
   target_compile_definitions(test_programs PRIVATE DMPFIELD_CMAKE_COMMAND="${CMAKE_COMMAND}"
-                                                   DMPFIELD_WITH_BENCH=$<NOT:$<BOOL:${DMPFIELD_SANITIZE}>>)
+                                                   DMPFIELD_WITH_BENCHMARKS=$<NOT:$<BOOL:${DMPFIELD_SANITIZE}>>)
   target_link_libraries(test_programs PRIVATE dmpfield)  # dmpfield/version.hpp
   add_dependencies(test_programs ${programs})
 endif()

@@ -21,13 +21,13 @@ namespace {
 using dmpfield::test::Run;
 using dmpfield::test::ScratchDir;
 
-// dmp-bench, a benchmark, is built in the Release build only (tests/bench/tests.cmake).
+// The benchmarks dmp-bench and dmp-scenarios are built in the Release build only.
 const std::vector<std::string> kPrograms = {
-#if DMPFIELD_WITH_BENCH
-    "dmp-bench",
+#if DMPFIELD_WITH_BENCHMARKS
+    "dmp-bench",   "dmp-scenarios",
 #endif
-    "dmp-planner", "iiwa-sim", "dmp-monitor", "dmp-rollout", "obstacle-send",
-    "goal-send",   "iiwa-kin", "dmp-logger",  "dmp-replay",  "dmp-scenarios"};
+    "dmp-planner", "iiwa-sim",      "dmp-monitor", "dmp-rollout", "obstacle-send",
+    "goal-send",   "iiwa-kin",      "dmp-logger",  "dmp-replay"};
 
 std::string bin(const std::string& program) {
   return dmpfield::test::environment("DMPFIELD_BIN") + "/" + program;

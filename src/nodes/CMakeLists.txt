@@ -12,7 +12,7 @@ target_link_libraries(dmpfield_command_line PUBLIC dmpfield_version PRIVATE dmpf
 
 add_subdirectory(iiwa_kin)
 add_subdirectory(dmp_rollout)
-if(TARGET dmpfield_planner_config)
+if(TARGET dmpfield_planner_config AND NOT DMPFIELD_SANITIZE)  # a benchmark: Release build only
   add_subdirectory(dmp_scenarios)
 endif()
 if(NOT DMPFIELD_BUILD_NODES)

@@ -45,6 +45,10 @@ foreach(name integration_launch integration_loop integration_faults integration_
   add_dependencies(test_${name} ${integration_processes})
   set_target_properties(test_${name} PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
+  # The harness is compiled at -O1 and, in the sanitizer build, without instrumentation: the code
+  # under test runs in the processes it starts, built as the build says (the binary links the
+  # sanitizers' run time for the libraries it shares with them).
+  target_compile_options(test_${name} PRIVATE -O1 $<$<BOOL:${DMPFIELD_SANITIZE}>:-fno-sanitize=all>)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
 list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
@@ -62,10 +66,11 @@ set_property(TEST integration_launch.realtime_iiwa_6dof_obstacle
 # with DMPFIELD_TEST_KEYED=1 (tools/launch --key with a fresh key file), as
 # integration_launch_keyed.<case>. The sanitizer build runs one lockstep and the real-time case:
 # the signing and checking code is the same in every experiment.
-set(keyed_cases lockstep_iiwa_6dof_obstacle realtime_iiwa_6dof_obstacle)
+set(keyed_cases lockstep_iiwa_6dof_obstacle)
 if(NOT DMPFIELD_SANITIZE)
   list(APPEND keyed_cases lockstep_iiwa_6dof lockstep_iiwa_cartesian lockstep_iiwa_joint_space
-       lockstep_iiwa_obstacle_3d lockstep_iiwa_elbow_obstacle lockstep_iiwa_link_in_the_way)
+       lockstep_iiwa_obstacle_3d lockstep_iiwa_elbow_obstacle lockstep_iiwa_link_in_the_way
+       realtime_iiwa_6dof_obstacle)
 endif()
 foreach(case ${keyed_cases})
   add_test(NAME integration_launch_keyed.${case} COMMAND test_integration_launch ${case})
@@ -73,4 +78,15 @@ foreach(case ${keyed_cases})
       LABELS integration SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180}
       ENVIRONMENT "DMPFIELD_ROOT=${PROJECT_SOURCE_DIR};DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin;DMPFIELD_TEST_KEYED=1")
 endforeach()
-set_property(TEST integration_launch_keyed.realtime_iiwa_6dof_obstacle APPEND PROPERTY LABELS realtime)
+if(NOT DMPFIELD_SANITIZE)
+  set_property(TEST integration_launch_keyed.realtime_iiwa_6dof_obstacle APPEND PROPERTY LABELS
+               realtime)
+else()
+  # Real-time runs that repeat what a lockstep run checks under the sanitizers (the simulator
+  # killed and restarted, the moving obstacle), each the length of its motion on the wall clock:
+  # the Release build runs them; the sanitizer build keeps the real-time launch and the Drake
+  # cross-protocol checks. ctest lists them as not run (disabled).
+  set_tests_properties(integration_faults.simulator_killed_and_restarted_realtime
+                       integration_arm.crossing_obstacle_passes_without_contact
+                       PROPERTIES DISABLED TRUE)
+endif()

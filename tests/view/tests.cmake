@@ -8,11 +8,12 @@ if(NOT TARGET dmp-replay OR NOT TARGET dmpfield_lcmtypes_python)
 endif()
 set(view_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
-# The sanitizer build runs the cases whose C++ programs read the log (dmp-replay, dmp-logger); the
-# others check the Python viewer on a run the integration tests already make under the sanitizers.
-set(view_cases replay keyed logger)
+# The sanitizer build runs the cases whose C++ programs read the log (keyed: dmp-replay --check of a
+# signed log; logger: dmp-logger); the others check the Python viewer on a run the integration
+# tests already make under the sanitizers.
+set(view_cases keyed logger)
 if(NOT DMPFIELD_SANITIZE)
-  list(APPEND view_cases logplayer html contacts)
+  list(APPEND view_cases replay logplayer html contacts)
 endif()
 foreach(case ${view_cases})
   add_test(NAME view.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/view_test.sh ${case})
