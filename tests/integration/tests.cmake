@@ -45,10 +45,10 @@ foreach(name integration_launch integration_loop integration_faults integration_
   add_dependencies(test_${name} ${integration_processes})
   set_target_properties(test_${name} PROPERTIES
                         CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tools/netns-run)
-  # The harness is compiled at -O1 and, in the sanitizer build, without instrumentation: the code
-  # under test runs in the processes it starts, built as the build says (the binary links the
-  # sanitizers' run time for the libraries it shares with them).
-  target_compile_options(test_${name} PRIVATE -O1 $<$<BOOL:${DMPFIELD_SANITIZE}>:-fno-sanitize=all>)
+  # The harness is compiled at -O1: the code under test runs in the processes it starts, built as
+  # the build says. (Not without the sanitizers in their build: Eigen allocates differently under
+  # ASan, so a plain harness frees what the instrumented libraries allocated with another scheme.)
+  target_compile_options(test_${name} PRIVATE -O1)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
 list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
