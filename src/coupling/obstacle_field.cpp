@@ -244,31 +244,37 @@ double modulation_reach_weight(double gamma, double reach) {
   return (1.0 - u) * (1.0 - u) * (1.0 + 2.0 * u);
 }
 
-double modulation_gamma(const Obstacle& o, double centre_distance) {
-  return std::max(centre_distance / std::max(o.radius, o.min_distance), 1.0);
-}
+// What the modulation turns the velocity around: one modulation obstacle, or the enclosing
+// sphere of a cluster of touching still ones (EQUATIONS.md, "Rotational modulation", step 0).
+// `gains` gives the reach, tau_m and k.
+struct Body {
+  FieldVector centre;
+  FieldVector velocity;
+  double radius = 0.0;  // > 0: the obstacle's radius floored at its min_distance
+  const Obstacle* gains = nullptr;
+};
 
-// Turns v (in place) out of obstacle o's cone; true when it was turned.
-void modulate_one(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x, FieldVector& v) {
-  const Polar d = polar(x - o.position);
+// Turns v (in place) out of body b's cone and, within its margin, pushes it out.
+void modulate_one(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x, FieldVector& v) {
+  const Polar d = polar(x - b.centre);
   if (!(d.norm > 0.0)) return;  // at the centre: no normal
-  const double h = modulation_reach_weight(modulation_gamma(o, d.norm), o.modulation_reach);
+  const double gamma = std::max(d.norm / b.radius, 1.0);
+  const double h = modulation_reach_weight(gamma, b.gains->modulation_reach);
   if (!(h > 0.0)) return;
-  const Polar rel = polar(v - o.velocity);
+  const Polar rel = polar(v - b.velocity);
   const double along = -d.direction.dot(rel.direction);  // cos psi, psi the angle to -n
   const double cone = 0.5 * 3.14159265358979323846 * h;  // theta, the cone's half-angle
   if (rel.norm > 0.0 && along > std::cos(cone)) {  // psi < theta: inside the cone, turned onto it
     const Polar side = polar(rel.direction + along * d.direction);  // the part normal to n
     FieldVector t = side.direction;
     if (!(side.norm > 1e-12)) t = head_on_escape(d.direction);
-    v = o.velocity + rel.norm * (-std::cos(cone) * d.direction + std::sin(cone) * t);
+    v = b.velocity + rel.norm * (-std::cos(cone) * d.direction + std::sin(cone) * t);
   }
   // Within the margin the outward normal speed is held at >= the push speed (EQUATIONS.md).
-  const double radius = std::max(o.radius, o.min_distance);
-  const double depth = kModulationMargin * radius - (d.norm - radius);
+  const double depth = kModulationMargin * b.radius - (d.norm - b.radius);
   if (depth > 0.0) {
-    const double push = kModulationPush / o.modulation_tau * depth;
-    const double outward = (v - o.velocity).dot(d.direction);
+    const double push = kModulationPush / b.gains->modulation_tau * depth;
+    const double outward = (v - b.velocity).dot(d.direction);
     if (outward < push) v += (push - outward) * d.direction;
   }
 }
@@ -279,34 +285,154 @@ bool takes(const Obstacle& o, ObstacleMotion which) {
   return (o.velocity.squaredNorm() > 0.0) == (which == ObstacleMotion::kMoving);
 }
 
+Body body_of(const Obstacle& o) {
+  return {o.position, o.velocity, std::max(o.radius, o.min_distance), &o};
+}
+
+// The most obstacles the modulation looks at, and the most it holds within reach.
+constexpr int kTaken = 64;
+constexpr int kHeld = 32;
+constexpr int kEnclosingSteps = 16;
+
+// The bodies the modulation turns around (at most kTaken): each taken obstacle, except that a
+// cluster of >= 2 still spheres that touch (a chain of pairs with |o_i - o_j| <= r_i + r_j) is
+// one body, its enclosing sphere (centre the middle of the spheres' bounding box, radius the
+// farthest sphere's reach from it), when neither x nor the goal lies within that sphere's
+// margin. Without a goal there are no clusters.
+int gather_bodies(const Obstacle* obstacles, int count, const Eigen::Ref<const Eigen::VectorXd>& x,
+                  const double* goal, ObstacleMotion which, std::array<Body, kTaken>& bodies,
+                  int& next) {
+  std::array<int, kTaken> index;
+  int taken = 0;
+  next = 0;
+  for (; next < count && taken < kTaken; ++next) {
+    if (takes(obstacles[next], which)) index[taken++] = next;
+  }
+  // Union-find over the still ones that touch; parent[k] == k for a root.
+  std::array<int, kTaken> parent;
+  for (int k = 0; k < taken; ++k) parent[k] = k;
+  const auto root = [&parent](int k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  const auto still = [&](int k) { return !(obstacles[index[k]].velocity.squaredNorm() > 0.0); };
+  if (goal != nullptr) {
+    for (int a = 0; a < taken; ++a) {
+      if (!still(a)) continue;
+      const Obstacle& oa = obstacles[index[a]];
+      for (int b = a + 1; b < taken; ++b) {
+        if (!still(b)) continue;
+        const Obstacle& ob = obstacles[index[b]];
+        const double reach =
+            std::max(oa.radius, oa.min_distance) + std::max(ob.radius, ob.min_distance);
+        if ((oa.position - ob.position).squaredNorm() <= reach * reach) parent[root(b)] = root(a);
+      }
+    }
+  }
+  int out = 0;
+  for (int k = 0; k < taken; ++k) {
+    const int r = root(k);
+    const Obstacle& o = obstacles[index[k]];
+    bool alone = true;
+    for (int j = 0; j < taken && alone; ++j) alone = j == k || root(j) != r;
+    if (alone) {
+      bodies[out++] = body_of(o);
+      continue;
+    }
+    if (r != k) continue;  // a cluster is gathered once, at its root's turn
+    const Eigen::Index d = o.position.size();
+    FieldVector lo = FieldVector::Constant(d, std::numeric_limits<double>::infinity());
+    FieldVector hi = -lo;
+    for (int j = 0; j < taken; ++j) {
+      if (root(j) != r) continue;
+      const Obstacle& m = obstacles[index[j]];
+      const double radius = std::max(m.radius, m.min_distance);
+      lo = lo.cwiseMin(m.position - FieldVector::Constant(d, radius));
+      hi = hi.cwiseMax(m.position + FieldVector::Constant(d, radius));
+    }
+    // The enclosing sphere: from the box's middle, Badoiu and Clarkson's iteration (each step
+    // moves the centre 1/(k+1) of the way to the farthest surface point), the smallest radius
+    // seen kept.
+    const auto enclosing_radius = [&](const FieldVector& c) {
+      double radius = 0.0;
+      for (int j = 0; j < taken; ++j) {
+        if (root(j) != r) continue;
+        const Obstacle& m = obstacles[index[j]];
+        radius = std::max(radius, (m.position - c).norm() + std::max(m.radius, m.min_distance));
+      }
+      return radius;
+    };
+    Body hull{0.5 * (lo + hi), FieldVector::Zero(d), 0.0, &o};
+    hull.radius = enclosing_radius(hull.centre);
+    FieldVector c = hull.centre;
+    for (int step = 1; step <= kEnclosingSteps; ++step) {
+      int far = -1;
+      double far_reach = -1.0;
+      for (int j = 0; j < taken; ++j) {
+        if (root(j) != r) continue;
+        const Obstacle& m = obstacles[index[j]];
+        const double reach = (m.position - c).norm() + std::max(m.radius, m.min_distance);
+        if (reach > far_reach) {
+          far_reach = reach;
+          far = j;
+        }
+      }
+      const Obstacle& m = obstacles[index[far]];
+      const Polar to = polar(m.position - c);
+      const FieldVector point = m.position + std::max(m.radius, m.min_distance) * to.direction;
+      c += (point - c) / (step + 1.0);
+      const double radius = enclosing_radius(c);
+      if (radius < hull.radius) {
+        hull.radius = radius;
+        hull.centre = c;
+      }
+    }
+    const double outside = (1.0 + kModulationMargin) * hull.radius;
+    const Eigen::Map<const Eigen::VectorXd> g(goal, d);
+    if ((x - hull.centre).norm() > outside && (g - hull.centre).norm() > outside) {
+      bodies[out++] = hull;
+      continue;
+    }
+    for (int j = 0; j < taken; ++j) {
+      if (root(j) == r) bodies[out++] = body_of(obstacles[index[j]]);
+    }
+  }
+  return out;
+}
+
 void modulation_union(const Obstacle* obstacles, int count,
                       const Eigen::Ref<const Eigen::VectorXd>& x,
                       const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
-                      ObstacleMotion which = ObstacleMotion::kAll) {
+                      ObstacleMotion which = ObstacleMotion::kAll, const double* goal = nullptr) {
   if (x.size() < 2) return;
-  // The modulation obstacles within reach, nearest (smallest Gamma) first; beyond kHeld of them
-  // the farthest are left out.
-  constexpr int kHeld = 32;
-  std::array<std::pair<double, int>, kHeld> near;
+  // The bodies of the first kTaken modulation obstacles (clusters among them), then every
+  // further obstacle alone; of them those within reach, nearest (smallest Gamma) first; beyond
+  // kHeld of them the farthest are left out.
+  std::array<Body, kTaken> bodies;
+  int next = 0;
+  const int n = gather_bodies(obstacles, count, x, goal, which, bodies, next);
+  std::array<std::pair<double, Body>, kHeld> near;
   int held = 0;
-  for (int i = 0; i < count; ++i) {
-    const Obstacle& o = obstacles[i];
-    if (!takes(o, which)) continue;
-    const double gamma = modulation_gamma(o, polar(x - o.position).norm);
-    if (!(gamma < o.modulation_reach)) continue;
+  const auto consider = [&](const Body& b) {
+    const double gamma = std::max(polar(x - b.centre).norm / b.radius, 1.0);
+    if (!(gamma < b.gains->modulation_reach)) return;
     int at = std::min(held, kHeld - 1);
-    if (held == kHeld && !(gamma < near[at].first)) continue;
+    if (held == kHeld && !(gamma < near[at].first)) return;
     while (at > 0 && gamma < near[at - 1].first) {
       near[at] = near[at - 1];
       --at;
     }
-    near[at] = {gamma, i};
+    near[at] = {gamma, b};
     held = std::min(held + 1, kHeld);
+  };
+  for (int i = 0; i < n; ++i) consider(bodies[i]);
+  for (int i = next; i < count; ++i) {
+    if (takes(obstacles[i], which)) consider(body_of(obstacles[i]));
   }
   if (held == 0) return;
   FieldVector v_m = v;
-  for (int k = held - 1; k >= 0; --k) modulate_one(obstacles[near[k].second], x, v_m);
-  const Obstacle& nearest = obstacles[near[0].second];
+  for (int k = held - 1; k >= 0; --k) modulate_one(near[k].second, x, v_m);
+  const Obstacle& nearest = *near[0].second.gains;
   C += (nearest.modulation_gain * nearest.modulation_tau) * (v_m - v);
 }
 
@@ -479,6 +605,15 @@ void add_modulation(const Obstacle* obstacles, int count,
   modulation_union(obstacles, count, x, v, C, which);
 }
 
+void add_modulation(const Obstacle* obstacles, int count,
+                    const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
+                    ObstacleMotion which, const Eigen::Ref<const Eigen::VectorXd>& goal) {
+  assert(count >= 0 && (count == 0 || obstacles != nullptr));
+  assert(goal.size() == x.size());
+  modulation_union(obstacles, count, x, v, C, which, goal.data());
+}
+
 void obstacle_coupling(const Obstacle* obstacles, int count,
                        const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C) {
@@ -488,6 +623,19 @@ void obstacle_coupling(const Obstacle* obstacles, int count,
     if (obstacles[i].field != FieldType::kModulation) add_coupling(obstacles[i], x, v, C);
   }
   modulation_union(obstacles, count, x, v, C);
+}
+
+void obstacle_coupling(const Obstacle* obstacles, int count,
+                       const Eigen::Ref<const Eigen::VectorXd>& x,
+                       const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
+                       const Eigen::Ref<const Eigen::VectorXd>& goal) {
+  assert(count >= 0 && (count == 0 || obstacles != nullptr));
+  assert(goal.size() == x.size());
+  C.setZero();
+  for (int i = 0; i < count; ++i) {
+    if (obstacles[i].field != FieldType::kModulation) add_coupling(obstacles[i], x, v, C);
+  }
+  modulation_union(obstacles, count, x, v, C, ObstacleMotion::kAll, goal.data());
 }
 
 double min_surface_distance(const Obstacle* obstacles, int count,

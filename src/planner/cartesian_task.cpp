@@ -39,7 +39,7 @@ void CartesianTask::couple(const DiscreteDmp& dmp, double phase, const DiscreteD
   const Obstacle* obstacles = set.field_obstacles();
   if (gate >= 1.0) {
     obstacle_coupling(obstacles, set.gathered(), position.position(), position.velocity(),
-                      out.coupling);
+                      out.coupling, position.goal());
     return;
   }
   // After tau the static obstacles' field closes with the forcing gate: the DMP only converges to
@@ -57,10 +57,10 @@ void CartesianTask::couple(const DiscreteDmp& dmp, double phase, const DiscreteD
     }
   }
   add_modulation(obstacles, set.gathered(), position.position(), position.velocity(), out.coupling,
-                 ObstacleMotion::kMoving);
+                 ObstacleMotion::kMoving, position.goal());
   if (gate > 0.0) {
     add_modulation(obstacles, set.gathered(), position.position(), position.velocity(),
-                   static_coupling_, ObstacleMotion::kStill);
+                   static_coupling_, ObstacleMotion::kStill, position.goal());
   }
   out.coupling += gate * static_coupling_;
 }

@@ -92,7 +92,9 @@ void integrate(double dt, long steps, std::vector<Obstacle> obstacles, ProgressM
       monitor->update(t, *y, *position.goal, obstacles.data(), count);
     }
     if (k == steps) break;
-    if (y != nullptr) obstacle_coupling(obstacles.data(), count, *y, *position.dy, coupling);
+    if (y != nullptr) {
+      obstacle_coupling(obstacles.data(), count, *y, *position.dy, coupling, *position.goal);
+    }
     if (!advance(coupling)) diverged(t + dt);
     for (Obstacle& obstacle : obstacles) obstacle.advance(dt);
   }

@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "coupling/field_support.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
@@ -285,7 +286,7 @@ void validate_rejects_bad_new_parameters(void**) {
 // alpha_z 50), rolled out for 2 tau with the obstacles, the outcome's detector at the rollout's
 // defaults.
 dmpfield::OutcomeReport roll_out(const Obstacle* obstacles, int count, const VectorXd& start,
-                                 double* min_clearance = nullptr) {
+                                 double* min_clearance = nullptr, bool with_goal = false) {
   dmpfield::DmpParameters parameters;
   parameters.alpha_z = 50.0;
   parameters.alpha_x = 1.0;
@@ -306,7 +307,11 @@ dmpfield::OutcomeReport roll_out(const Obstacle* obstacles, int count, const Vec
     const VectorXd& y = rollout.position();
     monitor.update(k * 0.001, y, rollout.goal(), obstacles, count);
     clearance = std::min(clearance, dmpfield::min_surface_distance(obstacles, count, y));
-    dmpfield::obstacle_coupling(obstacles, count, y, rollout.velocity(), C);
+    if (with_goal) {
+      dmpfield::obstacle_coupling(obstacles, count, y, rollout.velocity(), C, rollout.goal());
+    } else {
+      dmpfield::obstacle_coupling(obstacles, count, y, rollout.velocity(), C);
+    }
     assert_true(rollout.step(0.001, C) == dmpfield::Status::kOk);
   }
   if (min_clearance != nullptr) *min_clearance = clearance;
@@ -506,6 +511,96 @@ void modulation_passes_two_overlapping_spheres(void**) {
   ASSERT_NEAR(static_cast<double>(r.outcome), static_cast<double>(dmpfield::Outcome::kReached), 0);
 }
 
+// A U of touching spheres (a half circle of radius w round c on the goal's side, arms toward
+// the start), spheres of radius r every 1.5 r.
+std::vector<Obstacle> pocket(const VectorXd& c, double w, double r, double arm) {
+  std::vector<Obstacle> spheres;
+  const auto add = [&](double px, double py) {
+    Obstacle o = point_obstacle((VectorXd(2) << px, py).finished(), FieldType::kModulation);
+    o.radius = r;
+    o.modulation_tau = 5.0;
+    spheres.push_back(o);
+  };
+  const double pi = 3.14159265358979323846;
+  const int bottom = static_cast<int>(std::ceil(pi * w / (1.5 * r)));
+  for (int i = 0; i <= bottom; ++i) {
+    const double phi = -0.5 * pi + pi * i / bottom;
+    add(c[0] + w * std::cos(phi), c[1] + w * std::sin(phi));
+  }
+  const int arms = static_cast<int>(std::ceil(arm / (1.5 * r)));
+  for (int i = 1; i <= arms; ++i) {
+    for (double side : {-1.0, 1.0}) add(c[0] - arm * i / arms, c[1] + side * w);
+  }
+  return spheres;
+}
+
+// The modulation's claim for a pocket: given the goal, the cluster of touching spheres is one
+// body, its enclosing sphere, and the DMP goes round the pocket to the goal without entering a
+// sphere; without the goal (every sphere alone) it does not get out of the pocket.
+void modulation_leaves_a_pocket_given_its_goal(void**) {
+  for (double arm : {0.0, 0.4, 0.8}) {
+    const std::vector<Obstacle> u = pocket((VectorXd(2) << 0.0, 0.1).finished(), 0.8, 0.2, arm);
+    const int n = static_cast<int>(u.size());
+    double clearance = 0.0;
+    const VectorXd start = (VectorXd(2) << -3.0, 0.0).finished();
+    const dmpfield::OutcomeReport held = roll_out(u.data(), n, start, &clearance, false);
+    assert_true(held.outcome != dmpfield::Outcome::kReached);
+    const dmpfield::OutcomeReport out = roll_out(u.data(), n, start, &clearance, true);
+    ASSERT_NEAR(static_cast<double>(out.outcome), static_cast<double>(dmpfield::Outcome::kReached),
+                0);
+    assert_true(clearance > 0.0);
+    // The clusters allocate nothing.
+    VectorXd C = VectorXd::Zero(2);
+    const VectorXd x = (VectorXd(2) << -2.0, 0.3).finished(), v = VectorXd::Unit(2, 0);
+    const VectorXd goal = (VectorXd(2) << 3.0, 0.0).finished();
+    const std::size_t before = dmpfield::test::g_allocations;
+    dmpfield::obstacle_coupling(u.data(), n, x, v, C, goal);
+    ASSERT_NEAR(static_cast<double>(dmpfield::test::g_allocations - before), 0.0, 0.0);
+    assert_true(C.norm() > 0.0);
+  }
+}
+
+// The goal changes nothing where no still spheres touch (every body alone), nor where the goal
+// lies in a cluster's enclosing sphere (its spheres then act alone): the same C to the bit.
+void modulation_goal_acts_only_through_clusters(void**) {
+  std::mt19937 rng(29u);
+  int clusters_left_alone = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int dimension = 2 + trial % 2;
+    std::vector<Obstacle> set;
+    for (int i = 0; i < 4; ++i) {
+      Obstacle o = modulation_sphere(rng, dimension);
+      o.position *= 6.0;  // far apart: mostly not touching
+      set.push_back(o);
+    }
+    const VectorXd x = random_vector(rng, dimension, 3.0);
+    const VectorXd v = random_vector(rng, dimension, 2.0);
+    VectorXd goal = random_vector(rng, dimension, 3.0);
+    bool touching = false;
+    for (int a = 0; a < 4; ++a) {
+      for (int b = a + 1; b < 4; ++b) {
+        touching |= set[a].velocity.squaredNorm() == 0.0 && set[b].velocity.squaredNorm() == 0.0 &&
+                    (set[a].position - set[b].position).norm() <= set[a].radius + set[b].radius;
+      }
+    }
+    if (trial % 4 == 0) {  // two touching still spheres, the goal between them
+      set[1] = set[0];
+      set[1].velocity.setZero();
+      set[0].velocity.setZero();
+      set[1].position += VectorXd::Unit(dimension, 0) * 1.5 * set[0].radius;
+      goal = set[0].position + VectorXd::Unit(dimension, 1) * 1.05 * set[0].radius;
+      ++clusters_left_alone;
+      touching = false;
+    }
+    if (touching) continue;
+    VectorXd without = VectorXd::Zero(dimension), with = without;
+    dmpfield::obstacle_coupling(set.data(), 4, x, v, without);
+    dmpfield::obstacle_coupling(set.data(), 4, x, v, with, goal);
+    ASSERT_NEAR((with - without).norm(), 0.0, 0.0);
+  }
+  assert_true(clusters_left_alone == 100);
+}
+
 // add_modulation takes the modulation obstacles only, and of them the moving or the still ones
 // (the planner after tau): each group's result is the union of that group alone.
 void add_modulation_takes_its_group(void**) {
@@ -570,6 +665,7 @@ void new_fields_and_the_monitor_allocate_nothing(void**) {
   const std::size_t before = dmpfield::test::g_allocations;
   for (int k = 0; k < 100; ++k) {
     dmpfield::obstacle_coupling(obstacles, 4, x, v, C);
+    dmpfield::obstacle_coupling(obstacles, 4, x, v, C, goal);
     for (const Obstacle& o : obstacles) sink += dmpfield::potential(o, x, v);
     sink += dmpfield::surface_distance(obstacles[2], x) + dmpfield::head_on_escape(v)[0];
     monitor.update(0.01 * k, x, goal, obstacles, 3);
@@ -600,5 +696,7 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(steering_is_zero_when_moving_away),
                    cmocka_unit_test(modulation_is_continuous_and_ends_at_its_reach),
                    cmocka_unit_test(modulation_never_enters_from_a_grid_of_starts),
                    cmocka_unit_test(modulation_passes_two_overlapping_spheres),
+                   cmocka_unit_test(modulation_leaves_a_pocket_given_its_goal),
+                   cmocka_unit_test(modulation_goal_acts_only_through_clusters),
                    cmocka_unit_test(add_modulation_takes_its_group),
                    cmocka_unit_test(obstacle_set_inflates_semi_axes))

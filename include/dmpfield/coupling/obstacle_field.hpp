@@ -187,6 +187,15 @@ void obstacle_coupling(const Obstacle* obstacles, int count,
                        const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C);
 
+/// As above, with the DMP's goal: the modulation then also turns around clusters of touching
+/// still spheres as one body, their enclosing sphere, while neither x nor the goal lies in it
+/// (EQUATIONS.md, "Rotational modulation", step 0), which takes it out of a pocket the spheres
+/// form. goal.size() == x.size().
+void obstacle_coupling(const Obstacle* obstacles, int count,
+                       const Eigen::Ref<const Eigen::VectorXd>& x,
+                       const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
+                       const Eigen::Ref<const Eigen::VectorXd>& goal);
+
 /// Which obstacles add_modulation takes: all, only those with a velocity (moving) or only those
 /// without one (still).
 enum class ObstacleMotion { kAll, kMoving, kStill };
@@ -199,6 +208,12 @@ void add_modulation(const Obstacle* obstacles, int count,
                     const Eigen::Ref<const Eigen::VectorXd>& x,
                     const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
                     ObstacleMotion which = ObstacleMotion::kAll);
+
+/// As above, with the DMP's goal, for the clusters (see obstacle_coupling with a goal).
+void add_modulation(const Obstacle* obstacles, int count,
+                    const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
+                    ObstacleMotion which, const Eigen::Ref<const Eigen::VectorXd>& goal);
 
 /// Smallest angle (rad) the steering field uses: near head-on, phi exp(-beta phi) is held at its
 /// value at this angle so that the exact head-on case, where Hoffmann's formula is zero, pushes.

@@ -297,7 +297,7 @@ Summary run(const Experiment& experiment, R& rollout, std::ostream& csv, int dig
     }
     if (k == steps) break;
     if (state.y != nullptr)
-      obstacle_coupling(obstacles.data(), count, *state.y, *state.dy, coupling);
+      obstacle_coupling(obstacles.data(), count, *state.y, *state.dy, coupling, *state.goal);
     if (advance(rollout, config.dt, coupling) != Status::kOk || !finite(state)) {
       std::ostringstream message;
       message << "the rollout diverged at t = " << t + config.dt

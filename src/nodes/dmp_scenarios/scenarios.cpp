@@ -272,7 +272,7 @@ Outcome1 roll_out(const Motion& m, std::vector<Obstacle> obstacles, std::vector<
       trace->push_back(y[1]);
     }
     if (k == steps) break;
-    obstacle_coupling(obstacles.data(), count, y, rollout.velocity(), coupling);
+    obstacle_coupling(obstacles.data(), count, y, rollout.velocity(), coupling, rollout.goal());
     if (rollout.step(kDt, coupling) != Status::kOk || !rollout.position().allFinite() ||
         !rollout.velocity().allFinite()) {
       result.error = true;
