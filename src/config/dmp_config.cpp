@@ -17,8 +17,8 @@ Schema<DmpConfig> make_dmp_schema() {
       "type", &DmpConfig::type,
       {{"discrete", DmpType::kDiscrete}, {"rhythmic", DmpType::kRhythmic}},
       "`discrete`: a motion to a goal (report 1.2); `rhythmic`: a periodic motion around an "
-      "anchor, von Mises basis on a periodic phase (Ijspeert 2013; position only; dmp-rollout and "
-      "the Python module, not dmp-planner yet)");
+      "anchor, von Mises basis on a periodic phase (Ijspeert 2013; position only; dmp-rollout, "
+      "the Python module and dmp-planner in `pose` (orientation held) or `position` mode)");
   s.number("alpha_z", p(&P::alpha_z), "", Range::positive(),
            "spring gain of the transformation system (report 1.2)");
   s.number("beta_z", p(&P::beta_z), "", Range::positive(),

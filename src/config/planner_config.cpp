@@ -169,6 +169,11 @@ Schema<PlannerNodeSettings> make_planner_schema() {
            Range::non_negative(),
            "a first status with the control point this near the demonstrated path, past its "
            "first 5 %, re-enters the DMP there (no approach back to the start)");
+  s.integer("cycles", &P::cycles, "", Range::between(0, 1000000000),
+            "`dmp.type: rhythmic`: the cycles after which the planner stops the motion (the "
+            "amplitude filtered to 0, the DMP converging to its anchor at rest, then `done`; "
+            "EQUATIONS.md, \"The planner's rhythmic task\"); ignored by discrete DMPs")
+      .note("0: until stopped");
   s.section("obstacle_bounds", &P::obstacle_bounds, obstacle_bounds_schema(),
             "what every obstacle the planner holds must lie within: the configured `obstacles` "
             "(else a configuration error, exit code 2) and the live ones (else refused, counted "
@@ -226,7 +231,10 @@ void check_demo_fits_mode(const ConfigNode& root, const PlannerConfig& config) {
         " needs a 3-D position demonstration (m, world frame), got " +
         std::to_string(config.demo.dimensions()) + " dimensions");
   }
-  if (config.planner.mode == ControlMode::kPose && !config.demo.orientation) {
+  // A rhythmic pose task holds its orientation: the demonstration's first one, or the flange's
+  // at the start configuration.
+  if (config.planner.mode == ControlMode::kPose && !config.demo.orientation &&
+      config.dmp.type != DmpType::kRhythmic) {
     root["demo"].fail_with(
         "planner.mode pose needs an orientation in the demonstration (start_orientation, "
         "goal_orientation)");
@@ -273,10 +281,15 @@ const Schema<PlannerNodeSettings>& planner_schema() {
 PlannerConfig parse_planner_config(const ConfigNode& root) {
   PlannerConfig config;
   top_schema().read(root, config);
-  if (config.dmp.type != DmpType::kDiscrete) {
-    root["dmp"]["type"].fail(
-        "discrete (dmp-planner runs discrete DMPs; rhythmic ones run in "
-        "dmp-rollout for now)");
+  if (config.dmp.type == DmpType::kRhythmic) {
+    if (config.planner.mode == ControlMode::kJoint) {
+      root["dmp"]["type"].fail(
+          "discrete in planner.mode joint (a rhythmic DMP runs in pose or "
+          "position mode, on the control point)");
+    }
+    if (config.dmp.rhythmic.anchor.size() != 0 && config.dmp.rhythmic.anchor.size() != 3) {
+      root["dmp"]["anchor"].fail("3 numbers (m, world frame: the control point's anchor)");
+    }
   }
   // The planner's stall check takes the dmp section's keys (NaN when absent: its defaults).
   config.planner.stall_speed = config.dmp.stall_speed;
@@ -299,6 +312,13 @@ PlannerConfig load_planner_config(const std::string& path) {
 
 PlannerDmp learn_planner_dmp(const PlannerConfig& config) {
   if (!config.chain) throw std::invalid_argument("PlannerConfig: no chain (not loaded)");
+  if (config.dmp.type == DmpType::kRhythmic) {
+    const Eigen::VectorXd anchor = config.dmp.rhythmic.anchor;
+    return learn_rhythmic_planner_dmp(config.planner.mode, rhythmic_parameters(config.dmp),
+                                      config.dmp.rhythmic.period, config.demo.position,
+                                      config.demo.orientation, config.dmp.time_scale,
+                                      config.dmp.rhythmic.amplitude, anchor);
+  }
   return learn_planner_dmp(config.planner.mode, config.dmp.parameters, config.demo.position,
                            config.demo.orientation, config.dmp.time_scale,
                            config.chain->num_joints());

@@ -10,6 +10,7 @@ add_library(dmpfield_planner
   planner_task.cpp
   cartesian_task.cpp
   joint_task.cpp
+  rhythmic_task.cpp
   approach_profile.cpp
   arm_avoidance.cpp
 )

@@ -81,10 +81,10 @@ const char* CartesianTask::command(const Eigen::Ref<const Eigen::VectorXd>& q, P
     twist_.tail<3>().setZero();
   }
   // Secondary task: move the joints toward the middle of their ranges, in the null space, while
-  // the DMP runs; faded out over 0.1 tau after tau, so that the arm comes to rest at the goal
-  // instead of creeping on in its self-motion.
+  // the DMP runs; faded out over 0.1 tau after tau (a rhythmic task: after its stop), so that the
+  // arm comes to rest at the goal instead of creeping on in its self-motion.
   const double tau = this->tau();
-  const double fade = std::clamp((out.time - tau) / (0.1 * tau), 0.0, 1.0);
+  const double fade = std::clamp((out.time - null_space_fade_start()) / (0.1 * tau), 0.0, 1.0);
   const double null_space_gain =
       settings_.null_space_gain * (1.0 - fade * fade * fade * (10.0 + fade * (-15.0 + 6.0 * fade)));
   for (int i = 0; i < n_; ++i) {

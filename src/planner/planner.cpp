@@ -36,7 +36,10 @@ Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain ch
   // The modulation field acts on tau dz/dt: every obstacle's modulation_tau is this DMP's tau
   // (configured, live and defaults alike: obstacle_t does not carry it).
   obstacles_.set_modulation_tau(tau());
-  timeout_ = settings_.timeout > 0.0 ? settings_.timeout : 3.0 * tau() + 10.0;
+  // A rhythmic DMP runs until its cycles or a stop: no default timeout.
+  timeout_ = settings_.timeout > 0.0 ? settings_.timeout
+             : task_->rhythmic()     ? INFINITY
+                                     : 3.0 * tau() + 10.0;
   if (settings_.start_configuration.size() != 0) {
     if (settings_.start_configuration.size() != n_) {
       std::ostringstream message;
@@ -47,7 +50,9 @@ Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain ch
     solve_start_configuration(settings_.start_configuration);
     if (out_.state == PlannerState::kFault) throw std::invalid_argument(out_.fault);
   }
-  if (settings_.mode != ControlMode::kJoint && dmp.path.rows() > 0 && dmp.path.cols() == 3) {
+  // No stall check for a rhythmic DMP: it circles its anchor and makes no progress toward it.
+  if (settings_.mode != ControlMode::kJoint && !task_->rhythmic() && dmp.path.rows() > 0 &&
+      dmp.path.cols() == 3) {
     // The stall check's thresholds, relative to the demonstration where not set.
     const double d = (dmp.path.row(dmp.path.rows() - 1) - dmp.path.row(0)).norm();
     const double T = tau();
@@ -84,6 +89,12 @@ Status Planner::set_goal(const Eigen::Vector3d& position,
   if (!position.allFinite()) return Status::kInvalidArgument;
   return task_->set_goal(position, orientation);
 }
+
+Status Planner::stop() { return task_->stop(); }
+
+Status Planner::set_amplitude(double amplitude) { return task_->set_amplitude(amplitude); }
+
+double Planner::cycles() const { return task_->cycles(); }
 
 void Planner::fault(const char* reason) {
   out_.state = PlannerState::kFault;
@@ -244,7 +255,7 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
   // At rest: the arm, and the DMP itself (so that it does not leave the goal afterwards).
   const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance &&
                        out_.desired_velocity.cwiseAbs().maxCoeff() < settings_.rest_tolerance;
-  settled_ticks_ = out_.time >= tau() && at_goal && at_rest ? settled_ticks_ + 1 : 0;
+  settled_ticks_ = task_->settling(out_.time) && at_goal && at_rest ? settled_ticks_ + 1 : 0;
   check_progress();
   if (out_.state == PlannerState::kStalled || out_.state == PlannerState::kGoalBlocked) {
     paused_time_ += dt_;

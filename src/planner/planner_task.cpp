@@ -6,6 +6,7 @@
 
 #include "dmpfield/planner/cartesian_task.hpp"
 #include "dmpfield/planner/joint_task.hpp"
+#include "dmpfield/planner/rhythmic_task.hpp"
 
 namespace dmpfield {
 
@@ -51,6 +52,7 @@ int PlannerTask::nearest_sample(const Eigen::Ref<const Eigen::VectorXd>& q,
 std::unique_ptr<PlannerTask> make_planner_task(const PlannerSettings& settings,
                                                const SerialChain& chain, ChainData& data,
                                                const PlannerDmp& dmp) {
+  if (dmp.rhythmic) return std::make_unique<RhythmicTask>(settings, chain, data, dmp);
   switch (settings.mode) {
     case ControlMode::kPose:
       return std::make_unique<PoseTask>(settings, chain, data, dmp);

@@ -14,6 +14,8 @@ if(TARGET dmpfield_planner)
                     LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_stall tests/planner/planner_stall_test.cpp RELEASE_ONLY
                     LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_rhythmic tests/planner/rhythmic_planner_test.cpp RELEASE_ONLY
+                    LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_phase tests/planner/phase_stopping_test.cpp RELEASE_ONLY
                     LIBS dmpfield_planner_config)
 endif()

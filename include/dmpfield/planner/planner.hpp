@@ -121,9 +121,25 @@ class Planner {
   const PlannerOutput& hold(const char* reason);
 
   /// A new goal for the control point during the motion (report 1.3): position (m, world) and,
-  /// in pose mode, optionally an orientation. kInvalidArgument in joint mode, for a non-finite
-  /// position or a non-unit orientation; nothing changes then. No allocation.
+  /// in pose mode, optionally an orientation. A rhythmic DMP takes the position as its new
+  /// anchor (filtered: no step) and refuses an orientation (the held one stays). kInvalidArgument
+  /// in joint mode, for a non-finite position or a non-unit orientation; nothing changes then. No
+  /// allocation.
   Status set_goal(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& q);
+
+  /// Rhythmic DMPs (PlannerDmp::rhythmic): ends the motion at the anchor, at rest. The
+  /// amplitude is filtered to 0 (no step in the command; EQUATIONS.md, "The planner's rhythmic
+  /// task"), the DMP converges to its anchor, and the planner reports kDone once the control
+  /// point is within goal_tolerance_position of the anchor at rest for settle_time. Also before
+  /// the DMP started (it then starts and converges). kInvalidArgument for a discrete DMP (it
+  /// ends at its goal). No allocation. planner.cycles calls it after that many cycles.
+  Status stop();
+  /// Rhythmic DMPs: a new amplitude factor r (finite, >= 0; 1: the demonstration's), reached
+  /// through the rollout's filter (no step). kInvalidArgument for a discrete DMP, a bad value or
+  /// after stop(). The anchor changes with set_goal (position only). No allocation.
+  Status set_amplitude(double amplitude);
+  /// Rhythmic DMPs: the cycles run (whole and partial) since the DMP started; 0 otherwise.
+  double cycles() const;
 
   /// The permanent and live obstacles (3-D, world frame, m) the next tick uses; the caller adds,
   /// updates and removes live ones between ticks, with times on clock().

@@ -14,6 +14,7 @@
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/parameters.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
+#include "dmpfield/dmp/rhythmic_dmp.hpp"
 #include "dmpfield/planner/planner_settings.hpp"
 
 namespace dmpfield {
@@ -23,7 +24,16 @@ namespace dmpfield {
 struct PlannerDmp {
   std::shared_ptr<const PoseDmp> pose;     ///< pose mode, else null
   std::shared_ptr<const DiscreteDmp> dmp;  ///< position and joint modes, else null
-  double time_scale = 1.0;                 ///< tau = time_scale * T (T the demonstration's)
+  /// A rhythmic DMP of the control point's position (pose and position modes; `pose` and `dmp`
+  /// are then null): the planner runs its cycles around the anchor (RhythmicTask,
+  /// rhythmic_task.hpp) until planner.cycles or Planner::stop().
+  std::shared_ptr<const RhythmicDmp> rhythmic;
+  double amplitude = 1.0;  ///< rhythmic: the amplitude factor r it starts with (>= 0)
+  Eigen::VectorXd anchor;  ///< rhythmic: m, world, the anchor g it starts with; empty: g_demo
+  /// Rhythmic, pose mode: the orientation held during the cycles (the demonstration's first
+  /// orientation); none: the flange's at the start configuration (or the measured one).
+  std::optional<Eigen::Quaterniond> held_orientation;
+  double time_scale = 1.0;  ///< tau = time_scale * T (T the demonstration's)
   /// The demonstrated positions, one sample per row (m, world; rad in joint mode), for resuming
   /// part-way along the motion.
   Eigen::MatrixXd path;
@@ -39,5 +49,16 @@ PlannerDmp learn_planner_dmp(ControlMode mode, const DmpParameters& parameters,
                              const std::optional<Trajectory>& position,
                              const std::optional<OrientationTrajectory>& orientation,
                              double time_scale, int joints);
+
+/// Learns a rhythmic DMP of the control point's position (3-D, m, world) for `mode` (pose or
+/// position; joint mode throws) from a periodic demonstration: `period` in s (NaN: estimated,
+/// estimate_period), amplitude r >= 0 and anchor (3 values, m; empty: the demonstration's) to
+/// start with. In pose mode the orientation, if given, is held at its first sample. Throws
+/// std::invalid_argument when the demonstration or the values do not fit. Allocates.
+PlannerDmp learn_rhythmic_planner_dmp(ControlMode mode, const RhythmicParameters& parameters,
+                                      double period, const std::optional<Trajectory>& position,
+                                      const std::optional<OrientationTrajectory>& orientation,
+                                      double time_scale, double amplitude,
+                                      const Eigen::VectorXd& anchor);
 
 }  // namespace dmpfield

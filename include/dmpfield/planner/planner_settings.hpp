@@ -88,6 +88,10 @@ struct PlannerSettings {
   /// m (rad in joint mode): a first status with the control point this near the path, past its
   /// first 5 %, re-enters the DMP there instead of approaching.
   double reentry_distance = 0.25;
+  /// Rhythmic DMPs (PlannerDmp::rhythmic): the cycles after which the planner stops the motion
+  /// (Planner::stop(): the amplitude filtered to 0, the DMP converging to its anchor at rest,
+  /// then kDone); 0: until stopped. Ignored by discrete DMPs.
+  int cycles = 0;
 };
 
 }  // namespace dmpfield

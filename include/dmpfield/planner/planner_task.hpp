@@ -95,6 +95,23 @@ class PlannerTask {
   virtual const char* step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q,
                            const ObstacleSet& obstacles, PlannerOutput& out) = 0;
 
+  /// True once the motion may settle and end (kDone): a discrete DMP from DMP time `time` (s)
+  /// >= tau() on, a rhythmic one once it is stopping (stop()).
+  virtual bool settling(double time) const { return time >= tau(); }
+  /// s, the DMP time from which the null-space centring fades out (over 0.1 tau): tau() for a
+  /// discrete DMP; a rhythmic one keeps it while it cycles (against the joints' drift).
+  virtual double null_space_fade_start() const { return tau(); }
+  /// Rhythmic tasks: ends the motion at the anchor at rest (see RhythmicTask::stop);
+  /// kInvalidArgument for a discrete DMP (it ends at its goal). No allocation.
+  virtual Status stop() { return Status::kInvalidArgument; }
+  /// Rhythmic tasks: a new amplitude factor r >= 0 (1: the demonstration's), filtered;
+  /// kInvalidArgument for a discrete DMP, a bad value or a stopping task. No allocation.
+  virtual Status set_amplitude(double) { return Status::kInvalidArgument; }
+  /// Rhythmic tasks: the cycles run since the DMP started (whole and partial); 0 otherwise.
+  virtual double cycles() const { return 0.0; }
+  /// True for a rhythmic task (RhythmicTask): no stall check, no default timeout.
+  virtual bool rhythmic() const { return false; }
+
   /// After step(), for the whole-arm avoidance: the task Jacobian (6 x N, world) in whose twist
   /// the correction is measured (null: in joint velocities), and the joints step() took out of
   /// the task at their limits (N).
@@ -126,10 +143,10 @@ class PlannerTask {
   std::vector<bool> blocked_;  ///< see blocked()
 };
 
-/// The task of settings.mode for `dmp`, on `chain` and its workspace `data` (which, like
-/// `settings`, must outlive it). Throws std::invalid_argument when the DMP does not fit the mode
-/// or the chain (its dimension; in joint mode the demonstration's ends outside the joint limits).
-/// Allocates (construction only).
+/// The task of settings.mode for `dmp` (a RhythmicTask when dmp.rhythmic is set), on `chain` and
+/// its workspace `data` (which, like `settings`, must outlive it). Throws std::invalid_argument
+/// when the DMP does not fit the mode or the chain (its dimension; in joint mode the
+/// demonstration's ends outside the joint limits). Allocates (construction only).
 std::unique_ptr<PlannerTask> make_planner_task(const PlannerSettings& settings,
                                                const SerialChain& chain, ChainData& data,
                                                const PlannerDmp& dmp);
