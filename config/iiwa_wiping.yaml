@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Issue 19: wiping a table. A rhythmic DMP (Ijspeert et al. 2013; EQUATIONS.md, "Rhythmic DMP"
+# Issue 19: wiping a table. A rhythmic DMP (Ijspeert et al. 2013; EQUATIONS.md, "Rhythmic DMPs"
 # and "The planner's rhythmic task") of the flange circling in the horizontal plane z = 0.30 m,
 # radius 0.12 m about [0.56, 0, 0.30], period 2.5 s, learned from a 3-period `sine`
 # demonstration. The flange's orientation is held pointing down (the flange's at

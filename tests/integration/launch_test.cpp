@@ -49,6 +49,8 @@ const Experiment kExperiments[] = {
     {"iiwa_elbow_obstacle.yaml", true, true, 10.0},
     {"iiwa_link_in_the_way.yaml", true, true, 10.0},
     {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
+    // Rhythmic: 10 cycles of 2.5 s (the DMP time of the cycles), then the stop to done.
+    {"iiwa_wiping.yaml", true, true, 25.0},
 };
 
 // {"--key", FILE} when the case runs keyed (DMPFIELD_TEST_KEYED=1), else nothing. FILE: 32 random
@@ -158,6 +160,10 @@ void lockstep_iiwa_elbow_obstacle(void**) { expect_lockstep_run("iiwa_elbow_obst
 
 void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_the_way.yaml"); }
 
+// The rhythmic task with the real processes: 10 cycles around the crossing sphere, 0 contacts,
+// done at the anchor (issue 19).
+void lockstep_iiwa_wiping(void**) { expect_lockstep_run("iiwa_wiping.yaml"); }
+
 void realtime_iiwa_6dof_obstacle(void**) {
   const LaunchResult run = launch_run(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
   expect_goal_reached(run, experiment("iiwa_6dof_obstacle.yaml"));
@@ -227,6 +233,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(lockstep_iiwa_obstacle_3d),
     cmocka_unit_test(lockstep_iiwa_elbow_obstacle),
     cmocka_unit_test(lockstep_iiwa_link_in_the_way),
+    cmocka_unit_test(lockstep_iiwa_wiping),
     cmocka_unit_test(realtime_iiwa_6dof_obstacle),
     cmocka_unit_test(every_iiwa_config_has_a_case),
     cmocka_unit_test(launch_bad_command_line_exits_2),

@@ -138,8 +138,11 @@ static void wiping_runs_ten_cycles_around_the_crossing_sphere(void**) {
   ASSERT_BELOW(loop.end_speed, 1e-3);                 // at rest
   ASSERT_BELOW(loop.max_orientation_error, 0.05);     // held pointing down
   const int T = period_ticks(planner);
-  std::fprintf(stderr, "min clearance flange %.4f m, arm %.4f m; done at %.2f s, %.2f cycles\n",
-               loop.min_clearance, loop.min_arm_clearance, loop.time_done, loop.cycles_at_done);
+  std::fprintf(stderr,
+               "min clearance flange %.4f m, arm %.4f m; done at %.2f s, %.2f cycles; 1 s later "
+               "%.2e m from the anchor at %.2e m/s\n",
+               loop.min_clearance, loop.min_arm_clearance, loop.time_done, loop.cycles_at_done,
+               loop.last.goal_position_error, loop.end_speed);
   // The first cycle starts at rest; from the second on the DMP is on its limit cycle. Cycles
   // that the sphere disturbed (the field or the arm avoidance acted in them or in the one before)
   // are printed, not bounded; at least 4 of the cycles 3 to 10 are undisturbed.

@@ -46,11 +46,15 @@ struct PlannerOutput {
   /// rad/s, N: the command (zero unless approaching, running or done), within the velocity and
   /// joint limits.
   Eigen::VectorXd joint_velocity;
-  double phase = 1.0;  ///< the DMP's phase x (1 at its start, decaying toward 0)
+  /// The DMP's phase x (1 at its start, decaying toward 0); a rhythmic DMP's phi / (2 pi), the
+  /// fraction of its cycle in [0, 1).
+  double phase = 1.0;
   /// The phase stopping factor s >= 1 of this tick's DMP step (planner.phase_stopping; 1: off or
   /// no lag): the DMP ran at 1/s of its speed, its phase rate -alpha_x x / (s tau).
   double phase_slowdown = 1.0;
-  double time = 0.0;  ///< s, DMP time since the DMP started (a resume re-enters part-way)
+  /// s, DMP time since the DMP started (a resume re-enters part-way; a rhythmic DMP's restarts
+  /// at 0 on a resume).
+  double time = 0.0;
   Eigen::Vector3d desired_position = Eigen::Vector3d::Zero();  ///< m, control point, world
   /// The control frame's desired orientation (world); the measured one in position mode.
   Eigen::Quaterniond desired_orientation = Eigen::Quaterniond::Identity();

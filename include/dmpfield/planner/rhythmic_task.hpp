@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// @file
 /// The planner's rhythmic task (planner_task.hpp): a RhythmicDmp of the control point's position
-/// (Ijspeert et al. 2013; EQUATIONS.md, "Rhythmic DMP" and "The planner's rhythmic task") cycling
+/// (Ijspeert et al. 2013; EQUATIONS.md, "Rhythmic DMPs" and "The planner's rhythmic task") cycling
 /// around its anchor, coupled to the obstacles' fields with the anchor as the goal, and tracked
 /// by the Cartesian command of CartesianTask. In pose mode the orientation is held (the
 /// demonstration's first orientation, else the flange's at the start configuration); in position
