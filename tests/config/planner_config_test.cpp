@@ -138,15 +138,25 @@ void configured_obstacles_are_held_to_the_bounds(void**) {
 
 // dmp-planner exits with code 2 and one line naming planner.urdf, its value and what was expected
 // for a URDF it cannot use (it exited with 1).
-// A rhythmic DMP (issue 19) runs in dmp-rollout only, for now: the planner names dmp.type.
-void planner_refuses_a_rhythmic_dmp(void**) {
-  expect_error(
-      [] {
-        dmpfield::parse_planner_config(ConfigNode::parse(
-            std::string(kDemo) + "dmp: {type: rhythmic, period: 1}\nplanner: {}\n", "x.yaml"));
-      },
-      "x.yaml: dmp.type = rhythmic: expected discrete (dmp-planner runs discrete DMPs; rhythmic "
-      "ones run in dmp-rollout for now)");
+// A rhythmic DMP (issue 19) runs on the control point (pose or position mode): joint mode names
+// dmp.type, an anchor of another size than 3 names dmp.anchor; planner.cycles is read.
+void planner_takes_a_rhythmic_dmp_on_the_control_point(void**) {
+  const auto rhythmic = [](const std::string& dmp, const std::string& planner) {
+    return dmpfield::parse_planner_config(ConfigNode::parse(
+        std::string(kDemo) + "dmp: " + dmp + "\nplanner: " + planner + "\n", "x.yaml"));
+  };
+  const PlannerConfig config = rhythmic("{type: rhythmic, period: 1}", "{cycles: 7}");
+  assert_true(config.dmp.type == dmpfield::DmpType::kRhythmic);
+  assert_int_equal(config.planner.cycles, 7);
+  assert_int_equal(rhythmic("{type: rhythmic, period: 1}", "{}").planner.cycles, 0);
+  expect_error([&] { rhythmic("{type: rhythmic, period: 1}", "{mode: joint}"); },
+               "x.yaml: dmp.type = rhythmic: expected discrete in planner.mode joint (a rhythmic "
+               "DMP runs in pose or position mode, on the control point)");
+  expect_error([&] { rhythmic("{type: rhythmic, period: 1, anchor: [0.5, 0]}", "{}"); },
+               "x.yaml: dmp.anchor = [0.5, 0]: expected 3 numbers (m, world frame: the control "
+               "point's anchor)");
+  expect_error([&] { rhythmic("{type: rhythmic, period: 1}", "{cycles: -1}"); },
+               "x.yaml: planner.cycles = -1: expected an integer in [0, 1000000000]");
 }
 
 void planner_exits_2_for_a_bad_urdf(void**) {
@@ -250,7 +260,7 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read),
                    cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),
                    cmocka_unit_test(configured_obstacles_are_held_to_the_bounds),
-                   cmocka_unit_test(planner_refuses_a_rhythmic_dmp),
+                   cmocka_unit_test(planner_takes_a_rhythmic_dmp_on_the_control_point),
                    cmocka_unit_test(planner_exits_2_for_a_bad_urdf),
                    cmocka_unit_test(planner_exits_2_for_bad_bounds),
                    cmocka_unit_test(planner_exits_2_for_a_bad_key_file))
