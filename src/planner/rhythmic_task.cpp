@@ -35,6 +35,7 @@ RhythmicTask::RhythmicTask(const PlannerSettings& settings, const SerialChain& c
   if (demo_orientation_) hold(*demo_orientation_);
   initial_position_ = Eigen::VectorXd::Zero(3);
   initial_velocity_ = Eigen::VectorXd::Zero(3);
+  anchor_target_ = Eigen::VectorXd::Zero(3);
 }
 
 void RhythmicTask::hold(const Eigen::Quaterniond& orientation) {
@@ -76,8 +77,13 @@ void RhythmicTask::start(bool, const Eigen::Ref<const Eigen::VectorXd>&, const P
   initial_velocity_.setZero();
   if (!held_) hold(out.measured_orientation);
   cycle_base_ = 0.0;
+  // The anchor likewise moves from the start to its target through its filter (planner.start
+  // measured: the arm may be far from it; after the approach they nearly coincide).
+  anchor_target_ = rollout_->anchor_target();
+  rollout_->set_anchor(initial_position_);
   rollout_->set_amplitude(0.0);
   rollout_->reset(initial_position_, initial_velocity_, 0.0);
+  rollout_->set_anchor(anchor_target_);
   if (!stopping_) rollout_->set_amplitude(amplitude_);
   stop_time_ = 0.0;
 }

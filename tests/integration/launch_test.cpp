@@ -70,11 +70,17 @@ std::vector<std::string> key_args() {
   return {"--key", path};
 }
 
-// tools/launch CONFIG args..., keyed when the case is (key_args).
-LaunchResult launch_run(const std::string& config, std::vector<std::string> args) {
+// tools/launch CONFIG args..., keyed when the case is (key_args). timeout_s > 0: tools/launch
+// --timeout timeout_s (scaled), waited for 20 s longer; else the defaults of launch().
+LaunchResult launch_run(const std::string& config, std::vector<std::string> args,
+                        double timeout_s = 0.0) {
   const std::vector<std::string> key = key_args();
   args.insert(args.end(), key.begin(), key.end());
-  return launch(config, args);
+  if (timeout_s <= 0.0) return launch(config, args);
+  const double budget = dmpfield::test::scaled(timeout_s);
+  args.insert(args.end(), {"--timeout", std::to_string(budget)});
+  dmpfield::test::Script script = dmpfield::test::start_launch(config, args);
+  return dmpfield::test::finish_launch(script, budget + 20.0);
 }
 
 const Experiment& experiment(const std::string& file) {
@@ -115,10 +121,11 @@ void expect_goal_reached(const LaunchResult& run, const Experiment& e) {
 }
 
 LaunchResult expect_lockstep_run(const std::string& file,
-                                 const std::vector<std::string>& extra = {}) {
+                                 const std::vector<std::string>& extra = {},
+                                 double timeout_s = 0.0) {
   std::vector<std::string> args = {"--lockstep"};
   args.insert(args.end(), extra.begin(), extra.end());
-  const LaunchResult run = launch_run(repo_path("config/" + file), args);
+  const LaunchResult run = launch_run(repo_path("config/" + file), args, timeout_s);
   expect_goal_reached(run, experiment(file));
   // Lockstep: one command per status and no clock, so no period error and no command missed.
   // (In real time a loaded machine may stall the planner past the watchdog's 50 ms: the arm is
@@ -161,8 +168,9 @@ void lockstep_iiwa_elbow_obstacle(void**) { expect_lockstep_run("iiwa_elbow_obst
 void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_the_way.yaml"); }
 
 // The rhythmic task with the real processes: 10 cycles around the crossing sphere, 0 contacts,
-// done at the anchor (issue 19).
-void lockstep_iiwa_wiping(void**) { expect_lockstep_run("iiwa_wiping.yaml"); }
+// done at the anchor (issue 19). 34 s of simulated time: 29 s of wall time on an idle machine,
+// more than the 60 s lockstep default of tools/launch on a loaded one, so 150 s.
+void lockstep_iiwa_wiping(void**) { expect_lockstep_run("iiwa_wiping.yaml", {}, 150.0); }
 
 void realtime_iiwa_6dof_obstacle(void**) {
   const LaunchResult run = launch_run(repo_path("config/iiwa_6dof_obstacle.yaml"), {});

@@ -58,6 +58,9 @@ endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
 list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180})
+# 34 s of simulated time in lockstep (its own tools/launch --timeout of 150 s, scaled).
+set_tests_properties(integration_launch.lockstep_iiwa_wiping PROPERTIES
+                     TIMEOUT ${dmpfield_timeout_300})
 # Label realtime: the processes run on the wall clock (no --lockstep), so what the test sees depends
 # on the build's speed. tools/test runs these in the Release build as well as in the sanitizer
 # build (every other integration test runs once, in the sanitizer build).

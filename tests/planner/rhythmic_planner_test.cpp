@@ -222,6 +222,44 @@ static void changes_and_a_stop_are_smooth(void**) {
                    static_cast<int>(Status::kInvalidArgument));
 }
 
+// Position mode (the orientation left free), and planner.start measured (no approach: the DMP
+// starts 0.55 m from its anchor, which its filter moves there): 3 cycles, then done at the anchor
+// at rest. The command's change per tick in the position-mode cycles is bounded as in the pose
+// mode's, from the first tick after the approach's handover on (that tick, and the first tick of
+// a measured start, step the command by the null-space centring that starts there: 0.2 and 2.2
+// rad/s here, 0.59 and 0.37 rad/s for the discrete iiwa_cartesian.yaml and iiwa_6dof.yaml).
+static void position_mode_and_a_measured_start(void**) {
+  PlannerConfig config = wiping();
+  config.obstacles.clear();
+  config.planner.cycles = 3;
+  double reference = 0.0;
+  {
+    Planner planner = make_planner(config);
+    reference = max_command_step(run(planner, 60.0), 1.0);
+  }
+  for (const bool measured : {false, true}) {
+    PlannerConfig variant = config;
+    if (measured) {
+      variant.planner.start = StartMode::kMeasured;
+    } else {
+      variant.planner.mode = ControlMode::kPosition;
+    }
+    Planner planner = make_planner(variant);
+    const Loop loop = run(planner, 60.0, 1.0);
+    const double step = max_command_step(loop, 0.001);
+    std::fprintf(stderr,
+                 "%s: done at %.2f s, %.2e m from the anchor, %.2e m/s; max command step after "
+                 "the first tick %.5f rad/s (pose-mode cycles %.5f)\n",
+                 measured ? "pose mode, measured start" : "position mode", loop.time_done,
+                 loop.last.goal_position_error, loop.end_speed, step, reference);
+    assert_true(loop.time_done >= 0.0 && loop.finite);
+    ASSERT_BELOW(3.0, loop.cycles_at_done);
+    ASSERT_BELOW(loop.last.goal_position_error, 1e-3);
+    ASSERT_BELOW(loop.end_speed, 1e-3);
+    if (!measured) ASSERT_BELOW(step, 2.0 * reference);
+  }
+}
+
 // A discrete DMP has no stop or amplitude; a rhythmic one is refused in joint mode.
 static void discrete_dmps_refuse_the_rhythmic_calls(void**) {
   Planner planner = make_planner(load_planner_config(repo_path("config/iiwa_6dof.yaml")));
@@ -234,4 +272,5 @@ static void discrete_dmps_refuse_the_rhythmic_calls(void**) {
 DMPFIELD_TEST_MAIN(cmocka_unit_test(wiping_runs_ten_cycles_around_the_crossing_sphere),
                    cmocka_unit_test(the_cycles_repeat_after_the_first),
                    cmocka_unit_test(changes_and_a_stop_are_smooth),
+                   cmocka_unit_test(position_mode_and_a_measured_start),
                    cmocka_unit_test(discrete_dmps_refuse_the_rhythmic_calls))

@@ -37,9 +37,9 @@ class RhythmicTask final : public CartesianTask {
   Status set_goal(const Eigen::Vector3d& position,
                   const std::optional<Eigen::Quaterniond>& orientation) override;
   /// Resets the rollout at phase 0 at rest at out's measured position (after the approach: the
-  /// anchor; with planner.start measured: where the arm is), the amplitude rising from 0 to its
-  /// target through the rollout's filter, so that the oscillation grows without a step in the
-  /// acceleration. q is not used.
+  /// anchor; with planner.start measured: where the arm is), the amplitude rising from 0 and the
+  /// anchor moving from there to their targets through the rollout's filters, so that the motion
+  /// grows without a step in the acceleration. q is not used.
   void start(bool measured, const Eigen::Ref<const Eigen::VectorXd>& q,
              const PlannerOutput& out) override;
   /// Re-enters the rollout at rest at out's measured position, at the phase of DMP time t, at
@@ -80,6 +80,7 @@ class RhythmicTask final : public CartesianTask {
   double cycle_base_ = 0.0;           // cycles before the rollout's last reset
   Eigen::VectorXd initial_position_;  // buffers: an expression passed as an Eigen::Ref allocates
   Eigen::VectorXd initial_velocity_;
+  Eigen::VectorXd anchor_target_;  // buffer: the anchor's target across a start
 };
 
 }  // namespace dmpfield
