@@ -260,6 +260,24 @@ static void position_mode_and_a_measured_start(void**) {
   }
 }
 
+// A stop during the approach: the DMP starts at the anchor with the amplitude's target 0, so it
+// stays there, done without a cycle.
+static void a_stop_before_the_start_ends_at_the_anchor(void**) {
+  Planner planner = make_planner(wiping());
+  bool stopped = false;
+  const Loop loop = run(planner, 30.0, 0.5, [&](Planner& p) {
+    if (!stopped && p.clock() >= 1.0) {
+      assert_true(p.output().state == PlannerState::kApproaching);
+      assert_true(p.stop() == Status::kOk);
+      stopped = true;
+    }
+  });
+  assert_true(loop.time_done >= 0.0 && loop.finite);
+  ASSERT_BELOW(loop.cycles_at_done, 1.0);
+  ASSERT_BELOW(loop.last.goal_position_error, 1e-3);
+  ASSERT_BELOW(loop.end_speed, 1e-3);
+}
+
 // A discrete DMP has no stop or amplitude; a rhythmic one is refused in joint mode.
 static void discrete_dmps_refuse_the_rhythmic_calls(void**) {
   Planner planner = make_planner(load_planner_config(repo_path("config/iiwa_6dof.yaml")));
@@ -273,4 +291,5 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(wiping_runs_ten_cycles_around_the_crossing_s
                    cmocka_unit_test(the_cycles_repeat_after_the_first),
                    cmocka_unit_test(changes_and_a_stop_are_smooth),
                    cmocka_unit_test(position_mode_and_a_measured_start),
+                   cmocka_unit_test(a_stop_before_the_start_ends_at_the_anchor),
                    cmocka_unit_test(discrete_dmps_refuse_the_rhythmic_calls))
