@@ -193,7 +193,7 @@ bool contains(const std::string& text, const std::string& part) {
 void unkeyed_and_wrong_key_senders_change_nothing(void**) {
   // The undisturbed keyed run: its statuses by utime.
   std::map<std::int64_t, std::vector<double>> reference;
-  double reference_error = 0.0;
+  std::string reference_done;
   {
     LcmTestBus bus;
     std::vector<iiwa_status_t> statuses;
@@ -203,7 +203,7 @@ void unkeyed_and_wrong_key_senders_change_nothing(void**) {
                    90.0);
     const LaunchResult result = test::finish_launch(run);
     expect_goal_without_contact(result);
-    reference_error = result.summary.number("goal_position_error_m");
+    reference_done = test::done_line(result);
     for (const iiwa_status_t& s : statuses) reference[s.utime] = s.joint_position_measured;
   }
 
@@ -308,7 +308,8 @@ void unkeyed_and_wrong_key_senders_change_nothing(void**) {
          sent.statuses + sent.replayed_statuses + sent.commands + sent.replayed_commands);
   assert_false(held);
   assert_false(obstacles_changed);
-  ASSERT_NEAR(result.summary.number("goal_position_error_m"), reference_error, 2e-4);
+  // Done at the same tick with the same goal errors and commands as the undisturbed run.
+  assert_string_equal(test::done_line(result).c_str(), reference_done.c_str());
 
   // The arm's path: the attacked run's real statuses against the undisturbed run's.
   double worst = 0.0;

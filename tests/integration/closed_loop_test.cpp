@@ -24,6 +24,7 @@ namespace {
 using dmpfield::iiwa_status_t;
 using dmpfield::planner_state_t;
 using dmpfield::test::ChildProcess;
+using dmpfield::test::done_line;
 using dmpfield::test::FlatJson;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
@@ -157,18 +158,6 @@ void watchdog_stops_arm_when_planner_killed(void**) {
 // An undisturbed lockstep run of iiwa_6dof.yaml (the reference).
 LaunchResult reference_run() {
   return dmpfield::test::launch(repo_path("config/iiwa_6dof.yaml"), {"--lockstep"});
-}
-
-// The planner's line of the tick it was done: its time, goal errors (9 digits) and commands sent
-// then. From its log, not from the monitor's summary: the monitor's numbers are those of the first
-// PLANNER_STATE it received after the planner was done, which under load may come later.
-std::string done_line(const LaunchResult& run) {
-  const std::string log =
-      dmpfield::test::read_text(run.summary.text("run_dir") + "/dmp-planner.log");
-  const std::size_t at = log.find("-> done (goal ");
-  assert_true(at != std::string::npos);
-  const std::size_t start = log.rfind('\n', at) + 1;
-  return log.substr(start, log.find('\n', at) - start);
 }
 
 // The disturbed run ends exactly like the reference: done at the same tick with the same goal

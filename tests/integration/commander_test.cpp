@@ -48,6 +48,7 @@ using StatusLog = std::map<std::int64_t, iiwa_status_t>;
 void second_commander_is_rejected_and_changes_nothing(void**) {
   StatusLog undisturbed_path;
   double reference = 0.0;  // the undisturbed run's goal error, m
+  std::string reference_done;
   {
     LcmTestBus bus;
     std::vector<iiwa_status_t> statuses;
@@ -58,6 +59,7 @@ void second_commander_is_rejected_and_changes_nothing(void**) {
     const LaunchResult undisturbed = dmpfield::test::finish_launch(run);
     expect_goal_without_contact(undisturbed);
     reference = undisturbed.summary.number("goal_position_error_m");
+    reference_done = dmpfield::test::done_line(undisturbed);
     for (const iiwa_status_t& s : statuses) undisturbed_path[s.utime] = s;
   }
 
@@ -108,7 +110,8 @@ void second_commander_is_rejected_and_changes_nothing(void**) {
   // bounded by what was sent, not by a share of it: some arrived (> 0), none counted twice.
   assert_true(rejected > 0);
   assert_true(rejected <= sent + fast);
-  ASSERT_NEAR(error, reference, 2e-4);
+  // Done at the same tick with the same goal errors and commands as the undisturbed run.
+  assert_string_equal(dmpfield::test::done_line(result).c_str(), reference_done.c_str());
 
   // No foreign command applied at any status the bus received: the velocities the simulator
   // applied (joint_velocity_commanded) and the joints equal the undisturbed run's at the same

@@ -381,6 +381,19 @@ inline void expect_goal_without_contact(const LaunchResult& run) {
   ASSERT_BELOW(run.summary.number("goal_position_error_m"), 5e-3);
 }
 
+// The planner's line of the tick it was done: its time, goal errors (9 digits) and commands sent
+// then. From its log, not from the monitor's summary: the monitor's numbers are those of the
+// first PLANNER_STATE it received after the planner was done, which under load may come later
+// (and the arm settles on meanwhile), so two lockstep runs that are the same tick for tick can
+// differ there; this line cannot.
+inline std::string done_line(const LaunchResult& run) {
+  const std::string log = read_text(run.summary.text("run_dir") + "/dmp-planner.log");
+  const std::size_t at = log.find("-> done (goal ");
+  assert_true(at != std::string::npos);
+  const std::size_t start = log.rfind('\n', at) + 1;
+  return log.substr(start, log.find('\n', at) - start);
+}
+
 // A planner configuration: config/<name> with extra lines appended to its `planner` section
 // (which must be the file's last section) and the URDF by absolute path, written to temp_dir().
 inline std::string planner_variant(const std::string& name, const std::string& file,
