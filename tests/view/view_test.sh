@@ -171,7 +171,7 @@ case_contacts() {
 import sys
 from pathlib import Path
 
-from dmpfield_py.arm import load_arm
+from dmpfield_tools.arm import load_arm
 from viewer.frames import read_recording
 from viewer.scene import Scene
 

@@ -21,8 +21,8 @@ from meshcat.path import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from dmpfield_py.arm import Arm, pose
-from dmpfield_py.messages import NO_OBSTACLE, clearance_text, state_name
+from dmpfield_tools.arm import Arm, pose
+from dmpfield_tools.messages import NO_OBSTACLE, clearance_text, state_name
 
 ARM_COLOUR = 0xFF7000  # orange
 CONTACT_COLOUR = 0xFF0000  # red

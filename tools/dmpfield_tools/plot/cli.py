@@ -5,9 +5,10 @@ import argparse
 from pathlib import Path
 import sys
 
-from plotting.common import PlotError
+from dmpfield_tools.plot.common import PlotError
+from dmpfield_tools import REPO_ROOT
 
-DEFAULT_URDF = Path(__file__).resolve().parents[2] / "config" / "robots" / "iiwa14.urdf"
+DEFAULT_URDF = REPO_ROOT / "config" / "robots" / "iiwa14.urdf"
 
 _DESCRIPTION = """\
 Plots the project's outputs into a PNG.
@@ -70,8 +71,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _run_rollout(args: argparse.Namespace) -> None:
-    from plotting.config_obstacles import read_config_obstacles
-    from plotting.rollout import plot_rollout, read_rollout_csv
+    from dmpfield_tools.plot.config_obstacles import read_config_obstacles
+    from dmpfield_tools.plot.rollout import plot_rollout, read_rollout_csv
 
     rollout = read_rollout_csv(args.csv)
     obstacles = read_config_obstacles(args.config) if args.config is not None else None
@@ -82,7 +83,7 @@ def _run_rollout(args: argparse.Namespace) -> None:
 
 
 def _run_log(args: argparse.Namespace) -> None:
-    from plotting.lcm_log import plot_lcm_log, read_lcm_log, summarize
+    from dmpfield_tools.plot.lcm_log import plot_lcm_log, read_lcm_log, summarize
 
     data = read_lcm_log(args.log, args.urdf)
     out = args.out or args.log.with_name(args.log.name + ".png")

@@ -10,33 +10,44 @@ lower case ("holding"). A clearance with no obstacle is +infinity on every chann
 messages' comments say so).
 """
 
+import importlib
+import importlib.machinery
+import importlib.util
 import math
 import os
 from pathlib import Path
 import sys
+from types import ModuleType
 
 import numpy as np
 
-from dmpfield_py.errors import ToolError
+from dmpfield_tools import REPO_ROOT
+from dmpfield_tools.errors import ToolError
 
 NO_OBSTACLE = math.inf  # m, the clearance the messages carry when there is no obstacle
 
 
-def lcm_types():
-    """The package `dmpfield_lcm.dmpfield` of generated LCM Python types; ToolError when it is not
-    built."""
-    build = Path(os.environ.get("DMPFIELD_BUILD") or Path(__file__).resolve().parents[2] / "build")
+def lcm_types() -> ModuleType:
+    """The package `dmpfield_lcm.dmpfield` of generated LCM Python types, loaded from
+    <build>/python (the build named by $DMPFIELD_BUILD, else the checkout's build/) without
+    changing sys.path; ToolError when it is not built."""
+    build = Path(os.environ.get("DMPFIELD_BUILD") or REPO_ROOT / "build")
     python_dir = build / "python"
     if not (python_dir / "dmpfield_lcm" / "dmpfield" / "planner_state_t.py").is_file():
         raise ToolError(
             f"no LCM Python types in {python_dir}/dmpfield_lcm/dmpfield (build the project, or set "
             "DMPFIELD_BUILD to a build folder)"
         )
-    if str(python_dir) not in sys.path:
-        sys.path.insert(0, str(python_dir))
-    import dmpfield_lcm.dmpfield
-
-    return dmpfield_lcm.dmpfield
+    if "dmpfield_lcm" not in sys.modules:
+        # The package from this build's folder, not whichever one sys.path names first; its
+        # submodules are then found through its __path__.
+        spec = importlib.machinery.PathFinder.find_spec("dmpfield_lcm", [str(python_dir)])
+        if spec is None or spec.loader is None:
+            raise ToolError(f"{python_dir}/dmpfield_lcm is not an importable package")
+        package = importlib.util.module_from_spec(spec)
+        sys.modules["dmpfield_lcm"] = package
+        spec.loader.exec_module(package)
+    return importlib.import_module("dmpfield_lcm.dmpfield")
 
 
 def state_codes() -> dict[str, int]:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from dmpfield_py.errors import ToolError as PlotError  # tools/plot prints it and exits 2
+from dmpfield_tools.errors import ToolError as PlotError  # tools/plot prints it and exits 2
 
 
 def require_file(path: Path, what: str) -> None:

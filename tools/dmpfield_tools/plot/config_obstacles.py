@@ -9,7 +9,7 @@ from pathlib import Path
 
 import yaml
 
-from plotting.common import PlotError, require_file
+from dmpfield_tools.plot.common import PlotError, require_file
 
 
 @dataclass(frozen=True)

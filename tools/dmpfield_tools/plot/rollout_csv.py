@@ -11,7 +11,7 @@ import re
 
 import numpy as np
 
-from plotting.common import PlotError, require_file
+from dmpfield_tools.plot.common import PlotError, require_file
 
 QUATERNION = ("qw", "qx", "qy", "qz")  # the orientation columns, scalar first
 _MOVING_COLUMN = re.compile(r"^o(\d+)_x(\d+)$")

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """`tools/plot log`: an LCM log of the running system (lcm-logger, tools/launch --log) as one PNG
-(the text summary and the reading of the log: plotting.lcm_log_data).
+(the text summary and the reading of the log: dmpfield_tools.plot.lcm_log_data).
 
 Panels over message time (utime, from the first message): flange desired vs measured position;
 goal position and orientation errors and the tracking error; clearance (planner and simulator,
@@ -16,9 +16,9 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 import numpy as np
 
-from dmpfield_py.messages import state_name
-from plotting.common import save_png
-from plotting.lcm_log_data import (
+from dmpfield_tools.messages import state_name
+from dmpfield_tools.plot.common import save_png
+from dmpfield_tools.plot.lcm_log_data import (
     LcmLog,
     PlannerSeries,
     StatusSeries,

@@ -22,11 +22,12 @@ import time
 
 import numpy as np
 
-from plotting.common import PlotError
-from dmpfield_py.arm import UrdfError, load_arm, pose
-from viewer.frames import CHANNELS, Tracker, quaternion_matrix, read_recording
+from dmpfield_tools.plot.common import PlotError
+from dmpfield_tools.arm import UrdfError, load_arm, pose
+from dmpfield_tools.view.frames import CHANNELS, Tracker, quaternion_matrix, read_recording
+from dmpfield_tools import REPO_ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = REPO_ROOT
 DRAW_PERIOD_S = 1 / 30  # s between live frames
 
 
@@ -73,8 +74,8 @@ def demonstration(config: Path | None):
 
 
 def export_html(args, arm, demo, goal) -> None:
-    from viewer.scene import Scene
-    from viewer.server import SceneServer
+    from dmpfield_tools.view.scene import Scene
+    from dmpfield_tools.view.server import SceneServer
 
     recording = read_recording(args.log, args.fps)
     server = SceneServer(port=None)
@@ -100,8 +101,8 @@ def export_html(args, arm, demo, goal) -> None:
 def serve(args, arm, demo, goal) -> None:
     import tornado.ioloop
 
-    from viewer.scene import Scene
-    from viewer.server import SceneServer
+    from dmpfield_tools.view.scene import Scene
+    from dmpfield_tools.view.server import SceneServer
 
     loop = tornado.ioloop.IOLoop.current()
     server = SceneServer(port=args.port)

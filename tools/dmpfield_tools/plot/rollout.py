@@ -18,9 +18,9 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 import numpy as np
 
-from plotting.common import PlotError, save_png
-from plotting.config_obstacles import ConfigObstacle
-from plotting.rollout_csv import QUATERNION, RolloutCsv, read_rollout_csv
+from dmpfield_tools.plot.common import PlotError, save_png
+from dmpfield_tools.plot.config_obstacles import ConfigObstacle
+from dmpfield_tools.plot.rollout_csv import QUATERNION, RolloutCsv, read_rollout_csv
 
 __all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv"]
 

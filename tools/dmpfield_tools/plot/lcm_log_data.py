@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Reading an LCM log of the running system (lcm-logger, tools/launch --log) for `tools/plot log`
-(plotted by plotting.lcm_log) and its text summary. Reads the channels PLANNER_STATE
+(plotted by dmpfield_tools.plot.lcm_log) and its text summary. Reads the channels PLANNER_STATE
 (dmpfield.planner_state_t) and IIWA_STATUS (dmpfield.iiwa_status_t) with the Python types
 generated into <build>/python, <build> being $DMPFIELD_BUILD or <repo>/build; the other channels
 are counted only. Also opens a log for tools/view's playback (open_lcm_log).
@@ -14,9 +14,9 @@ import struct
 import lcm
 import numpy as np
 
-from dmpfield_py.arm import UrdfError, load_arm
-from dmpfield_py.messages import clearances, lcm_types, state_codes, state_name
-from plotting.common import PlotError, require_file
+from dmpfield_tools.arm import UrdfError, load_arm
+from dmpfield_tools.messages import clearances, lcm_types, state_codes, state_name
+from dmpfield_tools.plot.common import PlotError, require_file
 
 
 @dataclass

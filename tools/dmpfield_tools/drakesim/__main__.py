@@ -7,11 +7,12 @@ import os
 import signal
 import sys
 
-from drakesim.simulation import DrakeSim, SimSettings, SetupError
+from dmpfield_tools.drakesim.simulation import DrakeSim, SimSettings, SetupError
+from dmpfield_tools import REPO_ROOT
 
 
 def _repo_root():
-    return os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    return str(REPO_ROOT)
 
 
 def _parse(argv):

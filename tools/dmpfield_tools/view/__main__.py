@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 import sys
 
-from viewer.cli import main
+from dmpfield_tools.view.cli import main
 
 sys.exit(main())
