@@ -9,9 +9,10 @@ fixed joint belongs to the body of the nearest moving joint above it, as in the 
 IIWA_STATUS.contact_links (bit b = body b, 0 the base, j + 1 the links joint j moves) names it.
 """
 
+import xml.etree.ElementTree as ElementTree
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
@@ -20,7 +21,7 @@ class UrdfError(Exception):
     """A URDF the viewer cannot use; the message names the file and the element."""
 
 
-def rpy_matrix(rpy) -> np.ndarray:
+def rpy_matrix(rpy: Sequence[float] | np.ndarray) -> np.ndarray:
     """URDF roll-pitch-yaw (rad): R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
@@ -40,7 +41,7 @@ def axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
 
 
-def pose(rotation: np.ndarray, translation) -> np.ndarray:
+def pose(rotation: np.ndarray, translation: Sequence[float] | np.ndarray) -> np.ndarray:
     """4x4 homogeneous transform."""
     X = np.eye(4)
     X[:3, :3] = rotation
@@ -96,14 +97,14 @@ class Arm:
         """(num_joints,) rad/s, the URDF's speed limit of each moving joint."""
         return np.array([joint.velocity for joint in self.moving_joints()])
 
-    def link_poses(self, q) -> dict:
+    def link_poses(self, q: Sequence[float] | np.ndarray) -> dict:
         """Link name -> 4x4 pose in the world (base) frame at joint positions q (rad)."""
         if len(q) != self.num_joints:
             raise ValueError(f"{len(q)} joint positions for an arm of {self.num_joints} joints")
         poses = {self.links[0].name: np.eye(4)}
         X = np.eye(4)
         j = 0
-        for link, joint in zip(self.links[1:], self.joints):
+        for link, joint in zip(self.links[1:], self.joints, strict=False):
             X = X @ joint.X_PJ
             if joint.axis is not None:
                 X = X @ pose(axis_rotation(joint.axis, q[j]), np.zeros(3))
@@ -112,7 +113,9 @@ class Arm:
         return poses
 
 
-def _floats(element, key: str, count: int, default: str, where: str) -> np.ndarray:
+def _floats(
+    element: ElementTree.Element | None, key: str, count: int, default: str, where: str
+) -> np.ndarray:
     text = element.get(key, default) if element is not None else default
     try:
         values = np.array([float(v) for v in text.split()])
@@ -123,7 +126,7 @@ def _floats(element, key: str, count: int, default: str, where: str) -> np.ndarr
     return values
 
 
-def _origin(element, where: str) -> np.ndarray:
+def _origin(element: ElementTree.Element | None, where: str) -> np.ndarray:
     origin = element.find("origin")
     return pose(
         rpy_matrix(_floats(origin, "rpy", 3, "0 0 0", where)),
@@ -131,7 +134,7 @@ def _origin(element, where: str) -> np.ndarray:
     )
 
 
-def _shapes(link_element, source: Path) -> list:
+def _shapes(link_element: ElementTree.Element, source: Path) -> list:
     shapes = []
     for index, collision in enumerate(link_element.findall("collision")):
         where = f"{source}: link {link_element.get('name')} collision {index}"
@@ -142,7 +145,9 @@ def _shapes(link_element, source: Path) -> list:
         X_LS = _origin(collision, where)
         try:
             if g.tag == "cylinder":
-                shapes.append(Shape("cylinder", X_LS, float(g.get("radius")), float(g.get("length"))))
+                shapes.append(
+                    Shape("cylinder", X_LS, float(g.get("radius")), float(g.get("length")))
+                )
             elif g.tag == "sphere":
                 shapes.append(Shape("sphere", X_LS, float(g.get("radius"))))
             elif g.tag == "box":
@@ -155,7 +160,9 @@ def _shapes(link_element, source: Path) -> list:
     return shapes
 
 
-def _limits(element, kind: str, where: str) -> tuple[float, float, float]:
+def _limits(
+    element: ElementTree.Element | None, kind: str, where: str
+) -> tuple[float, float, float]:
     """(lower, upper, velocity) of a moving joint's <limit>: a revolute joint needs one with a
     positive velocity; a continuous joint has no position limits."""
     limit = element.find("limit")
@@ -170,7 +177,9 @@ def _limits(element, kind: str, where: str) -> tuple[float, float, float]:
     except (TypeError, ValueError) as error:
         raise UrdfError(f"{where}: bad <limit> attributes {dict(limit.attrib)}") from error
     if not velocity > 0 or not lower <= upper:
-        raise UrdfError(f"{where}: <limit> {dict(limit.attrib)}: expected velocity > 0, lower <= upper")
+        raise UrdfError(
+            f"{where}: <limit> {dict(limit.attrib)}: expected velocity > 0, lower <= upper"
+        )
     return lower, upper, velocity
 
 
@@ -199,7 +208,7 @@ def load_arm(source: Path, base_link: str = "iiwa_link_0", tip_link: str = "iiwa
     links = [Link(base_link, 0, _shapes(link_elements[base_link], source))]
     joints = []
     body = 0
-    for parent, child in zip(chain, chain[1:]):
+    for parent, child in zip(chain, chain[1:], strict=False):
         element = into[child]
         where = f"{source}: joint {element.get('name')}"
         kind = element.get("type")

@@ -15,8 +15,9 @@ import importlib.machinery
 import importlib.util
 import math
 import os
-from pathlib import Path
 import sys
+from collections.abc import Iterable
+from pathlib import Path
 from types import ModuleType
 
 import numpy as np
@@ -61,14 +62,14 @@ def state_codes() -> dict[str, int]:
 
 
 def state_name(code: int) -> str:
-    """"holding" for planner_state_t.HOLDING; the number as text for a code that is no state."""
+    """ "holding" for planner_state_t.HOLDING; the number as text for a code that is no state."""
     for name, value in state_codes().items():
         if value == code:
             return name
     return str(code)
 
 
-def clearances(values) -> np.ndarray:
+def clearances(values: Iterable[float] | np.ndarray) -> np.ndarray:
     """Clearances in m as an array, with "no obstacle" (NO_OBSTACLE) as NaN, so that plots and
     minima leave it out."""
     array = np.asarray(values, dtype=float)
@@ -77,5 +78,5 @@ def clearances(values) -> np.ndarray:
 
 
 def clearance_text(value: float) -> str:
-    """"0.210 m", or "-" for no obstacle."""
+    """ "0.210 m", or "-" for no obstacle."""
     return "-" if value == NO_OBSTACLE or math.isnan(value) else f"{value:.3f} m"

@@ -11,12 +11,23 @@ clearance against the swept value, one line per family and method. Needs matplot
 project's .venv, through the launcher tools/plot-scenarios). --markdown prints the report's
 table as Markdown (docs/results.md) instead. Exit codes: 0 done, 2 bad input.
 """
+
+from __future__ import annotations
+
 import argparse
 import json
 import os
 import subprocess
 import sys
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, NoReturn
+
 from dmpfield_tools import REPO_ROOT
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+Report = dict[str, Any]  # the JSON object dmp-scenarios --json prints
 
 COLOURS = {
     "static": "tab:blue",
@@ -27,12 +38,12 @@ COLOURS = {
 }
 
 
-def fail(message):
+def fail(message: str) -> NoReturn:
     print(f"plot-scenarios: {message}", file=sys.stderr)
     sys.exit(2)
 
 
-def load(path):
+def load(path: str) -> Report:
     try:
         text = sys.stdin.read() if path == "-" else open(path, encoding="utf-8").read()
     except OSError as error:
@@ -49,7 +60,7 @@ def load(path):
     return report
 
 
-def plot_report(report, plt):
+def plot_report(report: Report, plt: ModuleType) -> Figure:
     run = report["runs"][0]
     families = [f["family"] for f in run["families"]]
     methods = [m["method"] for m in run["families"][0]["methods"]] if families else []
@@ -78,8 +89,13 @@ def plot_report(report, plt):
         ax.plot(demo[0::2], demo[1::2], "k--", linewidth=1.2, label="demonstration")
         for method, path in head_on["paths"].items():
             xy = path["xy"]
-            ax.plot(xy[0::2], xy[1::2], color=COLOURS.get(method), linewidth=1.4,
-                    label=f"{method}: {path['outcome']}")
+            ax.plot(
+                xy[0::2],
+                xy[1::2],
+                color=COLOURS.get(method),
+                linewidth=1.4,
+                label=f"{method}: {path['outcome']}",
+            )
         circle = plt.Circle(head_on["obstacle"], head_on["radius"], color="0.6", alpha=0.7)
         ax.add_patch(circle)
         ax.plot(*head_on["obstacle"], "k+")
@@ -94,7 +110,17 @@ def plot_report(report, plt):
     return fig
 
 
-def plot_sweep(report, plt):
+def _series(report: Report, family: str, method: str, name: str) -> list[float]:
+    """The value `name` of (family, method) in each run of a sweep, NaN where it is null."""
+    out = []
+    for run in report["runs"]:
+        fam = next(f for f in run["families"] if f["family"] == family)
+        c = next(m for m in fam["methods"] if m["method"] == method)
+        out.append(c[name] if c[name] is not None else float("nan"))
+    return out
+
+
+def plot_sweep(report: Report, plt: ModuleType) -> Figure:
     key = report["sweep_key"]
     values = [run["sweep_value"] for run in report["runs"]]
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
@@ -104,45 +130,53 @@ def plot_sweep(report, plt):
         for cell in family["methods"]:
             method = cell["method"]
 
-            def series(name):
-                out = []
-                for run in report["runs"]:
-                    fam = next(f for f in run["families"] if f["family"] == family["family"])
-                    c = next(m for m in fam["methods"] if m["method"] == method)
-                    out.append(c[name] if c[name] is not None else float("nan"))
-                return out
-
             style = styles[f_index % len(styles)]
             one_method = len(family["methods"]) == 1
             colour = f"C{f_index}" if one_method else COLOURS.get(method)
             label = f"{family['family']} {method}"
-            axes[0].plot(values, series("success_rate"), marker="o", linestyle=style,
-                         color=colour, label=label)
-            axes[1].plot(values, series("min_clearance_median"), marker="o", linestyle=style,
-                         color=colour, label=label)
-    for ax, name in zip(axes, ["success rate", "median minimum clearance (m)"]):
+            axes[0].plot(
+                values,
+                _series(report, family["family"], method, "success_rate"),
+                marker="o",
+                linestyle=style,
+                color=colour,
+                label=label,
+            )
+            axes[1].plot(
+                values,
+                _series(report, family["family"], method, "min_clearance_median"),
+                marker="o",
+                linestyle=style,
+                color=colour,
+                label=label,
+            )
+    for ax, name in zip(axes, ["success rate", "median minimum clearance (m)"], strict=False):
         ax.set_xscale("log" if min(values) > 0 and max(values) / min(values) >= 10 else "linear")
         ax.set_xlabel(key)
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
     axes[0].set_ylim(0, 1.05)
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"dmp-scenarios --sweep {key}: seed {report['seed']}, {report['count']} per family")
+    fig.suptitle(
+        f"dmp-scenarios --sweep {key}: seed {report['seed']}, {report['count']} per family"
+    )
     fig.tight_layout()
     return fig
 
 
-def markdown(report):
-    def cell(value, digits):
+def markdown(report: Report) -> str:
+    def cell(value: float | None, digits: int) -> str:
         return "–" if value is None else f"{value:.{digits}f}"
 
     lines = []
     for run in report["runs"]:
         if report.get("sweep_key"):
             lines.append(f"\n{report['sweep_key']} = {run['sweep_value']:g}\n")
-        lines.append("| family | method | runs | success | collided | stalled | timeout | error | "
-                     "clearance median (m) | clearance p5 (m) | path / demo | max accel (m/s²) "
-                     "| µs / rollout |")
+        lines.append(
+            "| family | method | runs | success | collided | stalled | timeout | error | "
+            "clearance median (m) | clearance p5 (m) | path / demo | max accel (m/s²) "
+            "| µs / rollout |"
+        )
         lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for family in run["families"]:
             for c in family["methods"]:
@@ -153,14 +187,17 @@ def markdown(report):
                     f"{cell(c['error_rate'], 3)} | "
                     f"{cell(c['min_clearance_median'], 3)} | {cell(c['min_clearance_p5'], 3)} | "
                     f"{cell(c['path_ratio_median'], 2)} | {cell(c['max_acceleration_max'], 0)} | "
-                    f"{cell(c.get('time_per_rollout_us'), 0)} |")
+                    f"{cell(c.get('time_per_rollout_us'), 0)} |"
+                )
     for family in report["runs"][0]["families"]:
-        lines.append(f"\n{family['family']}: {family['generated']} generated, "
-                     f"{family['excluded']} left out (start or goal inside an obstacle)")
+        lines.append(
+            f"\n{family['family']}: {family['generated']} generated, "
+            f"{family['excluded']} left out (start or goal inside an obstacle)"
+        )
     return "\n".join(lines)
 
 
-def main():
+def main() -> None:
     if sys.argv[1:] == ["--version"]:
         root = str(REPO_ROOT)
         sys.exit(subprocess.call([os.path.join(root, "tools", "version"), "tools/plot-scenarios"]))

@@ -2,11 +2,11 @@
 """The command line of tools/plot: `rollout` and `log` modes; bad input exits 2 with one line."""
 
 import argparse
-from pathlib import Path
 import sys
+from pathlib import Path
 
-from dmpfield_tools.plot.common import PlotError
 from dmpfield_tools import REPO_ROOT
+from dmpfield_tools.plot.common import PlotError
 
 DEFAULT_URDF = REPO_ROOT / "config" / "robots" / "iiwa14.urdf"
 
@@ -39,7 +39,7 @@ Exit codes: 0 done, 2 bad command line or input (one line on stderr)."""
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line of stderr and exit code 2."""
 
-    def error(self, message: str):
+    def error(self, message: str) -> None:
         self.exit(2, f"plot: {message} (see tools/plot --help)\n")
 
 
@@ -49,24 +49,40 @@ def _parser() -> argparse.ArgumentParser:
         description=_DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    modes = parser.add_subparsers(dest="mode", required=True, metavar="{rollout,log}",
-                                  parser_class=_Parser)
-    rollout = modes.add_parser("rollout", help="plot a dmp-rollout CSV",
-                               description="Plots a dmp-rollout CSV (see tools/plot --help).")
-    rollout.add_argument("csv", type=Path, metavar="CSV",
-                         help="the CSV written by dmp-rollout --csv")
-    rollout.add_argument("--config", type=Path, metavar="YAML",
-                         help="the experiment file, for its obstacles (static ones are not in "
-                         "the CSV)")
-    rollout.add_argument("--out", type=Path, metavar="PNG",
-                         help="output PNG (default: the CSV's path with .png)")
-    log = modes.add_parser("log", help="plot an LCM log of the running system",
-                           description="Plots an LCM log (see tools/plot --help).")
+    modes = parser.add_subparsers(
+        dest="mode", required=True, metavar="{rollout,log}", parser_class=_Parser
+    )
+    rollout = modes.add_parser(
+        "rollout",
+        help="plot a dmp-rollout CSV",
+        description="Plots a dmp-rollout CSV (see tools/plot --help).",
+    )
+    rollout.add_argument(
+        "csv", type=Path, metavar="CSV", help="the CSV written by dmp-rollout --csv"
+    )
+    rollout.add_argument(
+        "--config",
+        type=Path,
+        metavar="YAML",
+        help="the experiment file, for its obstacles (static ones are not in the CSV)",
+    )
+    rollout.add_argument(
+        "--out", type=Path, metavar="PNG", help="output PNG (default: the CSV's path with .png)"
+    )
+    log = modes.add_parser(
+        "log",
+        help="plot an LCM log of the running system",
+        description="Plots an LCM log (see tools/plot --help).",
+    )
     log.add_argument("log", type=Path, metavar="LCMLOG", help="an LCM log file (lcm-logger)")
     log.add_argument("--out", type=Path, metavar="PNG", help="output PNG (default: LCMLOG.png)")
-    log.add_argument("--urdf", type=Path, metavar="URDF", default=DEFAULT_URDF,
-                     help="the arm's URDF, for the joint speed limits (default: "
-                     "config/robots/iiwa14.urdf)")
+    log.add_argument(
+        "--urdf",
+        type=Path,
+        metavar="URDF",
+        default=DEFAULT_URDF,
+        help="the arm's URDF, for the joint speed limits (default: config/robots/iiwa14.urdf)",
+    )
     return parser
 
 

@@ -69,7 +69,10 @@ def _to_obstacle(path: Path, index: int, entry: object) -> ConfigObstacle:
 
 def _numbers(where: str, key: str, value: object) -> tuple[float, ...]:
     """The value as a non-empty tuple of numbers, or PlotError naming `where`.`key`."""
-    if (not isinstance(value, list) or not value
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+    if (
+        not isinstance(value, list)
+        or not value
+        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    ):
         raise PlotError(f"{where}.{key} = {value}: expected a list of numbers")
     return tuple(float(v) for v in value)

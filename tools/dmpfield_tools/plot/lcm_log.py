@@ -12,9 +12,10 @@ constants) shades every panel.
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-import numpy as np
 
 from dmpfield_tools.messages import state_name
 from dmpfield_tools.plot.common import save_png
@@ -67,9 +68,13 @@ def plot_lcm_log(data: LcmLog, out: Path) -> None:
                 ax.axvspan(begin, end, color=_state_colour(state), alpha=0.08, lw=0)
         shown = sorted(set(int(s) for s in np.unique(planner.state)))
         fig.legend(
-            handles=[Patch(color=_state_colour(s), alpha=0.3, label=f"planner {state_name(s)}")
-                     for s in shown],
-            loc="outside upper right", ncol=len(shown), fontsize=9,
+            handles=[
+                Patch(color=_state_colour(s), alpha=0.3, label=f"planner {state_name(s)}")
+                for s in shown
+            ],
+            loc="outside upper right",
+            ncol=len(shown),
+            fontsize=9,
         )
     axes[-1].set_xlim(0.0, duration(data))
     axes[-1].set_xlabel("t (s): message utime since the log's first message")
@@ -83,70 +88,107 @@ def plot_lcm_log(data: LcmLog, out: Path) -> None:
     save_png(fig, out)
 
 
-def _no_data(ax, channel: str, title: str) -> None:
+def _no_data(ax: Axes, channel: str, title: str) -> None:
     """A titled panel saying that the log has no messages on `channel`."""
     ax.set_title(title)
-    ax.text(0.5, 0.5, f"no {channel} messages in the log", ha="center", va="center",
-            transform=ax.transAxes, color="0.4")
+    ax.text(
+        0.5,
+        0.5,
+        f"no {channel} messages in the log",
+        ha="center",
+        va="center",
+        transform=ax.transAxes,
+        color="0.4",
+    )
 
 
-def _plot_positions(ax, planner: PlannerSeries | None) -> None:
+def _plot_positions(ax: Axes, planner: PlannerSeries | None) -> None:
     title = "Flange position: desired (DMP) vs measured (forward kinematics), world frame"
     if planner is None:
         _no_data(ax, "PLANNER_STATE", title)
         return
-    for i, (axis, colour) in enumerate(zip(_AXES, _AXIS_COLOURS)):
+    for i, (_axis, colour) in enumerate(zip(_AXES, _AXIS_COLOURS, strict=False)):
         ax.plot(planner.t, planner.desired_position[:, i], "--", color=colour, lw=1.5)
         ax.plot(planner.t, planner.measured_position[:, i], color=colour, lw=1.2, alpha=0.8)
-    handles = [Line2D([], [], color=c, lw=2, label=a) for a, c in zip(_AXES, _AXIS_COLOURS)]
-    handles += [Line2D([], [], color="black", ls="--", label="desired"),
-                Line2D([], [], color="black", label="measured")]
+    handles = [
+        Line2D([], [], color=c, lw=2, label=a) for a, c in zip(_AXES, _AXIS_COLOURS, strict=False)
+    ]
+    handles += [
+        Line2D([], [], color="black", ls="--", label="desired"),
+        Line2D([], [], color="black", label="measured"),
+    ]
     ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0))
     ax.set_ylabel("position (m)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
 
 
-def _plot_errors(ax, planner: PlannerSeries | None) -> None:
+def _plot_errors(ax: Axes, planner: PlannerSeries | None) -> None:
     title = "Goal errors and tracking error (log scale)"
     if planner is None:
         _no_data(ax, "PLANNER_STATE", title)
         return
     tracking = tracking_error(planner)
-    ax.semilogy(planner.t, planner.goal_position_error, color="tab:blue",
-                label="goal position error (m)")
-    ax.semilogy(planner.t, planner.goal_orientation_error, color="tab:purple",
-                label="goal orientation error (rad)")
-    ax.semilogy(planner.t, tracking, color="tab:gray", lw=1,
-                label="tracking |p_desired − p_measured| (m)")
+    ax.semilogy(
+        planner.t, planner.goal_position_error, color="tab:blue", label="goal position error (m)"
+    )
+    ax.semilogy(
+        planner.t,
+        planner.goal_orientation_error,
+        color="tab:purple",
+        label="goal orientation error (rad)",
+    )
+    ax.semilogy(
+        planner.t, tracking, color="tab:gray", lw=1, label="tracking |p_desired − p_measured| (m)"
+    )
     ax.set_ylabel("error (m or rad)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0))
 
 
-def _plot_clearance(ax, planner: PlannerSeries | None, status: StatusSeries | None) -> None:
+def _plot_clearance(ax: Axes, planner: PlannerSeries | None, status: StatusSeries | None) -> None:
     ax.set_title("Clearance to the nearest obstacle surface (negative: overlapping)")
     plotted = False
     if planner is not None and not np.all(np.isnan(planner.min_clearance)):
-        ax.plot(planner.t, planner.min_clearance, color="tab:blue", lw=2,
-                label="planner: flange (PLANNER_STATE.min_clearance)")
+        ax.plot(
+            planner.t,
+            planner.min_clearance,
+            color="tab:blue",
+            lw=2,
+            label="planner: flange (PLANNER_STATE.min_clearance)",
+        )
         plotted = True
     if status is not None:
-        sim = ((status.flange_clearance, "tab:cyan", "sim: flange origin"),
-               (status.arm_clearance, "tab:orange", "sim: whole arm (links)"))
+        sim = (
+            (status.flange_clearance, "tab:cyan", "sim: flange origin"),
+            (status.arm_clearance, "tab:orange", "sim: whole arm (links)"),
+        )
         for values, colour, label in sim:
             if not np.all(np.isnan(values)):
                 ax.plot(status.t, values, "--", color=colour, lw=1.5, label=label)
                 plotted = True
         touching = status.num_contacts > 0
         if np.any(touching):
-            ax.plot(status.t[touching], np.zeros(np.count_nonzero(touching)), "|", color="tab:red",
-                    ms=12, label="sim: contact in the step")
+            ax.plot(
+                status.t[touching],
+                np.zeros(np.count_nonzero(touching)),
+                "|",
+                color="tab:red",
+                ms=12,
+                label="sim: contact in the step",
+            )
             plotted = True
     if not plotted:
-        ax.text(0.5, 0.5, "no obstacle in the log", ha="center", va="center",
-                transform=ax.transAxes, color="0.4")
+        ax.text(
+            0.5,
+            0.5,
+            "no obstacle in the log",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+            color="0.4",
+        )
         return
     ax.axhline(0.0, color="tab:red", lw=1)
     ax.set_ylabel("clearance (m)")
@@ -154,7 +196,7 @@ def _plot_clearance(ax, planner: PlannerSeries | None, status: StatusSeries | No
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0))
 
 
-def _plot_joint_speeds(ax, status: StatusSeries | None) -> None:
+def _plot_joint_speeds(ax: Axes, status: StatusSeries | None) -> None:
     if status is None:
         _no_data(ax, "IIWA_STATUS", "Joint speeds")
         return
@@ -163,28 +205,42 @@ def _plot_joint_speeds(ax, status: StatusSeries | None) -> None:
     if ratio is None:
         ax.set_title("Joint speeds |qd_i| (estimated)")
         for i in range(status.joint_velocity.shape[1]):
-            ax.plot(status.t, np.abs(status.joint_velocity[:, i]), color=colours[i % 10],
-                    label=f"joint {i + 1}")
+            ax.plot(
+                status.t,
+                np.abs(status.joint_velocity[:, i]),
+                color=colours[i % 10],
+                label=f"joint {i + 1}",
+            )
         ax.set_ylabel("|qd_i| (rad/s)")
     else:
         ax.set_title("Joint speeds relative to the URDF's limits: |qd_i| / limit_i, qd estimated")
         for i in range(ratio.shape[1]):
-            ax.plot(status.t, ratio[:, i], color=colours[i], lw=1.2,
-                    label=f"joint {i + 1} (limit {status.velocity_limits[i]:.3f} rad/s)")
+            ax.plot(
+                status.t,
+                ratio[:, i],
+                color=colours[i],
+                lw=1.2,
+                label=f"joint {i + 1} (limit {status.velocity_limits[i]:.3f} rad/s)",
+            )
         ax.axhline(1.0, color="black", lw=1, ls="--", label="limit")
         ax.set_ylabel("|qd_i| / limit_i")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1.0))
 
 
-def _plot_timing(ax, planner: PlannerSeries | None) -> None:
+def _plot_timing(ax: Axes, planner: PlannerSeries | None) -> None:
     title = "Planner tick: compute time and period error"
     if planner is None:
         _no_data(ax, "PLANNER_STATE", title)
         return
     ax.plot(planner.t, planner.tick_compute_us, color="tab:blue", lw=0.8, label="tick compute time")
-    ax.plot(planner.t, planner.period_error_us, color="tab:orange", lw=0.8,
-            label="period error (actual − nominal)")
+    ax.plot(
+        planner.t,
+        planner.period_error_us,
+        color="tab:orange",
+        lw=0.8,
+        label="period error (actual − nominal)",
+    )
     if len(planner.t) > 1:
         title += f" (median tick spacing {1e6 * float(np.median(np.diff(planner.t))):.0f} us)"
     ax.set_ylabel("time (us)")

@@ -6,10 +6,10 @@ generated into <build>/python, <build> being $DMPFIELD_BUILD or <repo>/build; th
 are counted only. Also opens a log for tools/view's playback (open_lcm_log).
 """
 
+import struct
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-import struct
 
 import lcm
 import numpy as np
@@ -116,8 +116,11 @@ def read_lcm_log(path: Path, urdf: Path) -> LcmLog:
         counts=counts,
         skipped=skipped,
         planner=_planner_series(planner_messages, t0) if planner_messages else None,
-        status=(_status_series(status_messages, t0, skipped, velocity_limits)
-                if status_messages else None),
+        status=(
+            _status_series(status_messages, t0, skipped, velocity_limits)
+            if status_messages
+            else None
+        ),
     )
 
 
@@ -128,8 +131,11 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
     faults = [m.fault for m in messages if m.state == codes["fault"]]
     state = np.array([m.state for m in messages])
     paused = (codes["stalled"], codes["goal_blocked"])
-    stalls = [((m.utime - t0) * 1e-6, m.state, m.fault) for k, m in enumerate(messages)
-              if m.state in paused and (k == 0 or messages[k - 1].state != m.state)]
+    stalls = [
+        ((m.utime - t0) * 1e-6, m.state, m.fault)
+        for k, m in enumerate(messages)
+        if m.state in paused and (k == 0 or messages[k - 1].state != m.state)
+    ]
 
     def known(values: list, first_state: int) -> np.ndarray:
         array = np.array(values, dtype=float)
@@ -144,7 +150,9 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
         measured_position=known([m.measured_position for m in messages], codes["approaching"]),
         min_clearance=known(clearances([m.min_clearance for m in messages]), codes["approaching"]),
         goal_position_error=known([m.goal_position_error for m in messages], codes["approaching"]),
-        goal_orientation_error=known([m.goal_orientation_error for m in messages], codes["approaching"]),
+        goal_orientation_error=known(
+            [m.goal_orientation_error for m in messages], codes["approaching"]
+        ),
         tick_compute_us=np.array([m.tick_compute_us for m in messages]),
         period_error_us=np.array([m.period_error_us for m in messages]),
         overruns=messages[-1].overruns,
@@ -153,8 +161,9 @@ def _planner_series(messages: list, t0: int) -> PlannerSeries:
     )
 
 
-def _status_series(messages: list, t0: int, skipped: Counter,
-                   velocity_limits: np.ndarray) -> StatusSeries:
+def _status_series(
+    messages: list, t0: int, skipped: Counter, velocity_limits: np.ndarray
+) -> StatusSeries:
     joints = messages[0].num_joints
     kept = [m for m in messages if m.num_joints == joints]
     if len(kept) < len(messages):
@@ -189,7 +198,10 @@ def state_spans(planner: PlannerSeries) -> list[tuple[int, float, float]]:
     changes = np.flatnonzero(np.diff(planner.state)) + 1
     begins = np.concatenate([[0], changes])
     ends = np.concatenate([changes, [len(planner.t) - 1]])
-    return [(int(planner.state[b]), planner.t[b], planner.t[e]) for b, e in zip(begins, ends)]
+    return [
+        (int(planner.state[b]), planner.t[b], planner.t[e])
+        for b, e in zip(begins, ends, strict=False)
+    ]
 
 
 def tracking_error(planner: PlannerSeries) -> np.ndarray:
@@ -198,12 +210,12 @@ def tracking_error(planner: PlannerSeries) -> np.ndarray:
 
 
 def _maximum_text(values: np.ndarray, unit: str) -> str:
-    """"2.31 mm" for the largest non-NaN value, "-" when all are NaN."""
+    """ "2.31 mm" for the largest non-NaN value, "-" when all are NaN."""
     return "-" if np.all(np.isnan(values)) else f"{np.nanmax(values):.3g} {unit}"
 
 
 def _minimum(t: np.ndarray, values: np.ndarray, unit: str) -> str:
-    """"0.210 m at 7.20 s" for the smallest non-NaN value, "no obstacle" when all are NaN."""
+    """ "0.210 m at 7.20 s" for the smallest non-NaN value, "no obstacle" when all are NaN."""
     if np.all(np.isnan(values)):
         return "no obstacle"
     k = int(np.nanargmin(values))
@@ -215,8 +227,10 @@ def summarize(data: LcmLog) -> list[str]:
     counts = ", ".join(f"{channel} {n}" for channel, n in sorted(data.counts.items()))
     lines = [f"log {data.path}: {sum(data.counts.values())} events ({counts})"]
     if data.skipped:
-        lines.append("skipped (undecodable or inconsistent): "
-                     + ", ".join(f"{c} {n}" for c, n in sorted(data.skipped.items())))
+        lines.append(
+            "skipped (undecodable or inconsistent): "
+            + ", ".join(f"{c} {n}" for c, n in sorted(data.skipped.items()))
+        )
     lines.append(f"duration: {duration(data):.3f} s of message time (utime)")
     planner, status = data.planner, data.status
     clearance = []
@@ -247,8 +261,10 @@ def summarize(data: LcmLog) -> list[str]:
                 f"(joint {joint + 1} at {status.t[k]:.2f} s)"
             )
         else:
-            lines.append(f"max |qd_i|: {np.max(np.abs(status.joint_velocity)):.3f} rad/s "
-                         f"({status.joint_velocity.shape[1]} joints: not the URDF's)")
+            lines.append(
+                f"max |qd_i|: {np.max(np.abs(status.joint_velocity)):.3f} rad/s "
+                f"({status.joint_velocity.shape[1]} joints: not the URDF's)"
+            )
         lines.append(
             f"contacts: {int(np.count_nonzero(status.num_contacts))} statuses with contacts "
             f"(contacts_total {status.contacts_total}); watchdog engaged in "

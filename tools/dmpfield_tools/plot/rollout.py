@@ -9,14 +9,16 @@ and the obstacles, for D = 3 the same in 3-D, for other D each dimension over ti
 are known); the quaternion components and the angle to the demonstration over time.
 """
 
-from dataclasses import dataclass
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.gridspec import GridSpec
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
-import numpy as np
 
 from dmpfield_tools.plot.common import PlotError, save_png
 from dmpfield_tools.plot.config_obstacles import ConfigObstacle
@@ -28,6 +30,7 @@ _ROLLOUT = "tab:blue"
 _DEMO = "0.35"
 _OBSTACLE = "tab:red"
 
+
 @dataclass
 class _Track:
     """An obstacle's centre over the rollout's times and its radius (None: unknown)."""
@@ -36,7 +39,6 @@ class _Track:
     centre: np.ndarray  # (n, D)
     radius: float | None
     moving: bool
-
 
 
 def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, out: Path) -> str:
@@ -168,17 +170,24 @@ def _summary(rollout: RolloutCsv, tracks: list[_Track]) -> str:
 
 
 def _plot_path_panels(
-    fig: plt.Figure, grid, rollout: RolloutCsv, tracks: list[_Track],
+    fig: plt.Figure,
+    grid: GridSpec,
+    rollout: RolloutCsv,
+    tracks: list[_Track],
     zoom: tuple[np.ndarray, float] | None,
 ) -> None:
     """The 2-D or 3-D path (two rows), its close-up (2-D, optional), then deviation and clearance
     over time in the last column."""
     t = rollout.t
-    right = [kind for kind, shown in (("deviation", rollout.demo_y is not None),
-                                      ("clearance", bool(tracks))) if shown]
+    right = [
+        kind
+        for kind, shown in (("deviation", rollout.demo_y is not None), ("clearance", bool(tracks)))
+        if shown
+    ]
     three_d = rollout.y.shape[1] == 3
-    ax = fig.add_subplot(grid[0:2, 0] if right else grid[0:2, :],
-                         projection="3d" if three_d else None)
+    ax = fig.add_subplot(
+        grid[0:2, 0] if right else grid[0:2, :], projection="3d" if three_d else None
+    )
     closest = _closest_approach(rollout, tracks)
     _draw_path(ax, rollout, tracks, closest, three_d)
     ax.legend(fontsize=8, loc="best")
@@ -197,7 +206,7 @@ def _plot_path_panels(
         close_up.set_title("Close-up of the closest approach (dotted box)")
 
     cells = [grid[0:2, -1]] if len(right) == 1 else [grid[0, -1], grid[1, -1]]
-    for kind, cell in zip(right, cells):
+    for kind, cell in zip(right, cells, strict=False):
         axis = fig.add_subplot(cell)
         if kind == "deviation":
             _plot_deviation(axis, rollout)
@@ -208,8 +217,13 @@ def _plot_path_panels(
         axis.legend(fontsize=8)
 
 
-def _draw_path(ax, rollout: RolloutCsv, tracks: list[_Track],
-               closest: tuple[int, _Track] | None, three_d: bool) -> None:
+def _draw_path(
+    ax: Axes,
+    rollout: RolloutCsv,
+    tracks: list[_Track],
+    closest: tuple[int, _Track] | None,
+    three_d: bool,
+) -> None:
     """Rollout, demonstration, start and end, obstacles and the closest approach on `ax`."""
     y, t = rollout.y, rollout.t
     if rollout.demo_y is not None:
@@ -223,29 +237,42 @@ def _draw_path(ax, rollout: RolloutCsv, tracks: list[_Track],
         row, track = closest
         segment = np.stack([y[row], track.centre[row]])
         clearance = _clearance(y, tracks)[row]
-        ax.plot(*segment.T, "-", color="black", lw=1.2,
-                label=f"closest approach: clearance {clearance:.3g} at t = {t[row]:.2f} s")
-        ax.plot(*y[row:row + 1].T, ".", color="black", ms=8)
+        ax.plot(
+            *segment.T,
+            "-",
+            color="black",
+            lw=1.2,
+            label=f"closest approach: clearance {clearance:.3g} at t = {t[row]:.2f} s",
+        )
+        ax.plot(*y[row : row + 1].T, ".", color="black", ms=8)
         if rollout.demo_y is not None:
             demo_clearance = _clearance(rollout.demo_y, tracks)
             row = int(np.argmin(demo_clearance))
             nearest = _nearest_track(rollout.demo_y, tracks, row)
             segment = np.stack([rollout.demo_y[row], nearest.centre[row]])
-            ax.plot(*segment.T, ":", color=_DEMO, lw=1.2,
-                    label=f"demonstration's closest: {demo_clearance[row]:.3g} "
-                    f"at t = {t[row]:.2f} s")
+            ax.plot(
+                *segment.T,
+                ":",
+                color=_DEMO,
+                lw=1.2,
+                label=f"demonstration's closest: {demo_clearance[row]:.3g} at t = {t[row]:.2f} s",
+            )
     ax.set_xlabel("y1")
     ax.set_ylabel("y2")
     if three_d:
         ax.set_zlabel("y3")
-        _frame_3d(ax, [y] + ([rollout.demo_y] if rollout.demo_y is not None else [])
-                  + [track.centre for track in tracks])
+        _frame_3d(
+            ax,
+            [y]
+            + ([rollout.demo_y] if rollout.demo_y is not None else [])
+            + [track.centre for track in tracks],
+        )
     else:
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
 
 
-def _frame_3d(ax, point_sets: list[np.ndarray]) -> None:
+def _frame_3d(ax: Axes, point_sets: list[np.ndarray]) -> None:
     """Limits around the points with equal scales on the axes (an axis thinner than a quarter of
     the widest is widened to it), zoomed out so the tick labels fit the panel."""
     points = np.vstack(point_sets)
@@ -258,7 +285,7 @@ def _frame_3d(ax, point_sets: list[np.ndarray]) -> None:
     ax.set_box_aspect(span, zoom=0.85)
 
 
-def _draw_obstacle(ax, track: _Track, closest: int | None, three_d: bool) -> None:
+def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) -> None:
     """A static obstacle as a circle/sphere (a cross for a point); a moving one as its centre's
     path, drawn at its position at the closest approach."""
     radius = track.radius or 0.0
@@ -267,22 +294,45 @@ def _draw_obstacle(ax, track: _Track, closest: int | None, three_d: bool) -> Non
     else:
         size = "point" if radius == 0.0 else f"r = {radius:g}"
     if track.moving:
-        ax.plot(*track.centre.T, ":", color=_OBSTACLE, lw=1.5,
-                label=f"obstacle {track.number} centre path ({size})")
-        ax.plot(*track.centre[:1].T, "s", color=_OBSTACLE, mfc="none", ms=7,
-                label=f"obstacle {track.number} at t = 0")
+        ax.plot(
+            *track.centre.T,
+            ":",
+            color=_OBSTACLE,
+            lw=1.5,
+            label=f"obstacle {track.number} centre path ({size})",
+        )
+        ax.plot(
+            *track.centre[:1].T,
+            "s",
+            color=_OBSTACLE,
+            mfc="none",
+            ms=7,
+            label=f"obstacle {track.number} at t = 0",
+        )
         at = track.centre[closest if closest is not None else -1]
-        ax.plot(*at[:, None], "x", color=_OBSTACLE, ms=9, mew=2,
-                label=f"obstacle {track.number} at the closest approach")
+        ax.plot(
+            *at[:, None],
+            "x",
+            color=_OBSTACLE,
+            ms=9,
+            mew=2,
+            label=f"obstacle {track.number} at the closest approach",
+        )
     else:
         at = track.centre[0]
-        ax.plot(*at[:, None], "x", color=_OBSTACLE, ms=9, mew=2,
-                label=f"obstacle {track.number} ({size})")
+        ax.plot(
+            *at[:, None],
+            "x",
+            color=_OBSTACLE,
+            ms=9,
+            mew=2,
+            label=f"obstacle {track.number} ({size})",
+        )
     if radius > 0.0:
         _draw_ball(ax, at, radius, three_d)
 
 
-def _draw_ball(ax, centre: np.ndarray, radius: float, three_d: bool) -> None:
+def _draw_ball(ax: Axes, centre: np.ndarray, radius: float, three_d: bool) -> None:
     """A filled circle (2-D) or a wireframe sphere (3-D) of `radius` around `centre`."""
     if not three_d:
         ax.add_patch(Circle(centre, radius, facecolor=_OBSTACLE, alpha=0.25, edgecolor=_OBSTACLE))
@@ -292,40 +342,57 @@ def _draw_ball(ax, centre: np.ndarray, radius: float, three_d: bool) -> None:
         centre[0] + radius * np.cos(u) * np.sin(v),
         centre[1] + radius * np.sin(u) * np.sin(v),
         centre[2] + radius * np.cos(v),
-        color=_OBSTACLE, lw=0.5, alpha=0.6,
+        color=_OBSTACLE,
+        lw=0.5,
+        alpha=0.6,
     )
 
 
-def _plot_with_maximum(ax, t: np.ndarray, values: np.ndarray, label: str, unit: str,
-                       ylabel: str, title: str) -> None:
+def _plot_with_maximum(
+    ax: Axes, t: np.ndarray, values: np.ndarray, label: str, unit: str, ylabel: str, title: str
+) -> None:
     """`values` over time `t` with their maximum marked ("max <value><unit> at <t> s")."""
     k = int(np.argmax(values))
     ax.plot(t, values, color=_ROLLOUT, label=label)
-    ax.plot(t[k], values[k], "o", color=_ROLLOUT,
-            label=f"max {values[k]:.3g}{unit} at {t[k]:.2f} s")
+    ax.plot(
+        t[k], values[k], "o", color=_ROLLOUT, label=f"max {values[k]:.3g}{unit} at {t[k]:.2f} s"
+    )
     ax.set_xlabel("t (s)")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
 
 
-def _plot_deviation(ax, rollout: RolloutCsv) -> None:
+def _plot_deviation(ax: Axes, rollout: RolloutCsv) -> None:
     """|y - y_demo| over time, its maximum marked."""
     deviation = np.linalg.norm(rollout.y - rollout.demo_y, axis=1)
-    _plot_with_maximum(ax, rollout.t, deviation, "|y − y_demo|", "", "|y − y_demo|",
-                       "Deviation from the demonstration (at the same phase)")
+    _plot_with_maximum(
+        ax,
+        rollout.t,
+        deviation,
+        "|y − y_demo|",
+        "",
+        "|y − y_demo|",
+        "Deviation from the demonstration (at the same phase)",
+    )
 
 
-def _plot_clearance(ax, rollout: RolloutCsv, tracks: list[_Track]) -> None:
+def _plot_clearance(ax: Axes, rollout: RolloutCsv, tracks: list[_Track]) -> None:
     """Distance to the nearest obstacle surface over time, for the rollout and the demonstration."""
     clearance = _clearance(rollout.y, tracks)
     k = int(np.argmin(clearance))
     if rollout.demo_y is not None:
-        ax.plot(rollout.t, _clearance(rollout.demo_y, tracks), "--", color=_DEMO,
-                label="demonstration")
+        ax.plot(
+            rollout.t, _clearance(rollout.demo_y, tracks), "--", color=_DEMO, label="demonstration"
+        )
     ax.plot(rollout.t, clearance, color=_ROLLOUT, label="rollout")
-    ax.plot(rollout.t[k], clearance[k], "o", color=_ROLLOUT,
-            label=f"min {clearance[k]:.3g} at {rollout.t[k]:.2f} s")
+    ax.plot(
+        rollout.t[k],
+        clearance[k],
+        "o",
+        color=_ROLLOUT,
+        label=f"min {clearance[k]:.3g} at {rollout.t[k]:.2f} s",
+    )
     ax.axhline(0.0, color=_OBSTACLE, lw=1, label="surface (contact)")
     unknown = any(track.radius is None for track in tracks)
     ax.set_xlabel("t (s)")
@@ -337,7 +404,7 @@ def _plot_clearance(ax, rollout: RolloutCsv, tracks: list[_Track]) -> None:
     ax.grid(alpha=0.3)
 
 
-def _plot_dimension_panels(fig: plt.Figure, grid, rollout: RolloutCsv) -> None:
+def _plot_dimension_panels(fig: plt.Figure, grid: GridSpec, rollout: RolloutCsv) -> None:
     """Each position dimension over time vs the demonstration, then the deviation."""
     dimensions = rollout.y.shape[1]
     for i in range(dimensions):
@@ -356,15 +423,19 @@ def _plot_dimension_panels(fig: plt.Figure, grid, rollout: RolloutCsv) -> None:
         ax.legend(fontsize=8)
 
 
-def _plot_orientation_panels(fig: plt.Figure, grid, row: int, rollout: RolloutCsv) -> None:
+def _plot_orientation_panels(
+    fig: plt.Figure, grid: GridSpec, row: int, rollout: RolloutCsv
+) -> None:
     """Quaternion components over time vs the demonstration, and the angle between them."""
     ax = fig.add_subplot(grid[row, :-1] if rollout.demo_q is not None else grid[row, :])
     colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
-    for i, (name, colour) in enumerate(zip(QUATERNION, colours)):
+    for i, (_name, colour) in enumerate(zip(QUATERNION, colours, strict=False)):
         if rollout.demo_q is not None:
             ax.plot(rollout.t, rollout.demo_q[:, i], "--", color=colour, lw=1.2, alpha=0.7)
         ax.plot(rollout.t, rollout.q[:, i], color=colour, lw=1.8)
-    handles = [Line2D([], [], color=c, lw=2, label=n) for n, c in zip(QUATERNION, colours)]
+    handles = [
+        Line2D([], [], color=c, lw=2, label=n) for n, c in zip(QUATERNION, colours, strict=False)
+    ]
     handles.append(Line2D([], [], color="black", lw=1.8, label="rollout"))
     if rollout.demo_q is not None:
         handles.append(Line2D([], [], color="black", ls="--", lw=1.2, label="demonstration"))
@@ -376,6 +447,13 @@ def _plot_orientation_panels(fig: plt.Figure, grid, row: int, rollout: RolloutCs
     if rollout.demo_q is None:
         return
     ax = fig.add_subplot(grid[row, -1])
-    _plot_with_maximum(ax, rollout.t, _angle_to(rollout.q, rollout.demo_q), "angle(q_demo⁻¹ q)",
-                       " rad", "angle (rad)", "Orientation deviation from the demonstration")
+    _plot_with_maximum(
+        ax,
+        rollout.t,
+        _angle_to(rollout.q, rollout.demo_q),
+        "angle(q_demo⁻¹ q)",
+        " rad",
+        "angle (rad)",
+        "Orientation deviation from the demonstration",
+    )
     ax.legend(fontsize=8)

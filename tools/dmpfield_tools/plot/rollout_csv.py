@@ -4,10 +4,10 @@
 read); demo_y1..demo_yD, demo_qw..demo_qz; o<i>_x1..o<i>_xD for each moving obstacle i.
 """
 
-from dataclasses import dataclass
 import math
-from pathlib import Path
 import re
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -28,7 +28,6 @@ class RolloutCsv:
     q: np.ndarray | None  # (n, 4) [w, x, y, z], None without an orientation part
     demo_q: np.ndarray | None  # (n, 4)
     moving: dict[int, np.ndarray]  # obstacle number (1-based, as in the config) -> (n, D) centre
-
 
 
 def read_rollout_csv(path: Path) -> RolloutCsv:
@@ -96,7 +95,7 @@ def _parse_row(path: Path, number: int, header: list[str], fields: list[str]) ->
             f"{path}:{number}: {len(fields)} values: expected {len(header)} (as the header row)"
         )
     values = []
-    for name, field in zip(header, fields):
+    for name, field in zip(header, fields, strict=False):
         try:
             value = float(field)
         except ValueError:
@@ -144,7 +143,7 @@ def _quaternion(path: Path, columns: dict[str, int], prefix: str) -> list[int] |
     if not any(present):
         return None
     if not all(present):
-        missing = [name for name, there in zip(names, present) if not there]
+        missing = [name for name, there in zip(names, present, strict=False) if not there]
         raise PlotError(
             f"CSV {path}: column '{missing[0]}' missing (expected all of {', '.join(names)})"
         )

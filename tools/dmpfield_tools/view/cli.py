@@ -12,26 +12,42 @@ bundles three.js. --config (a planner configuration) adds the demonstrated path 
 frame. Exit codes: 0, 2 for bad input (one line on stderr).
 """
 
+from __future__ import annotations
+
 import argparse
 import os
-from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dmpfield_tools.plot.common import PlotError
-from dmpfield_tools.arm import UrdfError, load_arm, pose
-from dmpfield_tools.view.frames import CHANNELS, Tracker, quaternion_matrix, read_recording
 from dmpfield_tools import REPO_ROOT
+from dmpfield_tools.arm import Arm, UrdfError, load_arm, pose
+from dmpfield_tools.plot.common import PlotError
+from dmpfield_tools.view.frames import (
+    CHANNELS,
+    Recording,
+    Tracker,
+    quaternion_matrix,
+    read_recording,
+)
+
+if TYPE_CHECKING:  # imported where they are used: --html needs neither tornado's loop nor LCM
+    import lcm
+    from tornado.ioloop import IOLoop
+
+    from dmpfield_tools.view.scene import Scene
+    from dmpfield_tools.view.server import SceneServer
 
 ROOT = REPO_ROOT
 DRAW_PERIOD_S = 1 / 30  # s between live frames
 
 
-def parse_args(argv):
+def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="tools/view", description=__doc__.split("\n")[0])
     parser.add_argument("--lcm-url", default="", help="LCM URL (live; default LCM's)")
     parser.add_argument("--port", type=int, default=0, help="TCP port of the page, 0: a free one")
@@ -51,7 +67,7 @@ def parse_args(argv):
     return args
 
 
-def demonstration(config: Path | None):
+def demonstration(config: Path | None) -> tuple[np.ndarray | None, np.ndarray | None]:
     """(demo path (n, 3), goal 4x4) of a planner configuration, from dmp-replay --demo-path."""
     if config is None:
         return None, None
@@ -73,7 +89,9 @@ def demonstration(config: Path | None):
     return data[:, 1:4], goal
 
 
-def export_html(args, arm, demo, goal) -> None:
+def export_html(
+    args: argparse.Namespace, arm: Arm, demo: np.ndarray | None, goal: np.ndarray | None
+) -> None:
     from dmpfield_tools.view.scene import Scene
     from dmpfield_tools.view.server import SceneServer
 
@@ -98,7 +116,9 @@ def export_html(args, arm, demo, goal) -> None:
     )
 
 
-def serve(args, arm, demo, goal) -> None:
+def serve(
+    args: argparse.Namespace, arm: Arm, demo: np.ndarray | None, goal: np.ndarray | None
+) -> None:
     import tornado.ioloop
 
     from dmpfield_tools.view.scene import Scene
@@ -124,7 +144,7 @@ def serve(args, arm, demo, goal) -> None:
     loop.start()
 
 
-def _live(args, loop, scene) -> None:
+def _live(args: argparse.Namespace, loop: IOLoop, scene: Scene) -> lcm.LCM:
     import lcm
     import tornado.ioloop
 
@@ -132,20 +152,20 @@ def _live(args, loop, scene) -> None:
     tracker = Tracker()
     latest = {}  # channel -> the latest bytes: only those are decoded
 
-    def receive(channel, data):
+    def receive(channel: str, data: bytes) -> None:
         latest[channel] = data
 
     for channel in CHANNELS:
         bus.subscribe(channel, receive)
 
-    def readable(fd, events):
+    def readable(fd: int, events: int) -> None:
         while bus.handle_timeout(0) > 0:
             pass
 
     loop.add_handler(bus.fileno(), readable, tornado.ioloop.IOLoop.READ)
     last = {"utime": None}
 
-    def draw():
+    def draw() -> None:
         for channel, data in list(latest.items()):
             tracker.handle(channel, data)
         latest.clear()
@@ -161,11 +181,17 @@ def _live(args, loop, scene) -> None:
     return bus
 
 
-def _playback(args, loop, server, scene, recording) -> None:
+def _playback(
+    args: argparse.Namespace,
+    loop: IOLoop,
+    server: SceneServer,
+    scene: Scene,
+    recording: Recording,
+) -> None:
     goals = dict(recording.goals)
     state = {"index": 0, "start": None}
 
-    def step():
+    def step() -> None:
         if state["start"] is None:
             if not server.websocket_pool:
                 loop.call_later(0.05, step)
@@ -187,7 +213,7 @@ def _playback(args, loop, server, scene, recording) -> None:
     loop.add_callback(step)
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         arm = load_arm(args.urdf)

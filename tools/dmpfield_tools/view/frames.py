@@ -1,29 +1,31 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """From LCM messages to drawn frames: the latest IIWA_STATUS, PLANNER_STATE, PLANNER_OBSTACLES
 and PLANNER_GOAL, decoded with the project's Python message classes (lcm-gen --python, read
-through dmpfield_tools.messages.lcm_types), and log playback (dmpfield_tools.plot.lcm_log_data.open_lcm_log).
+through dmpfield_tools.messages.lcm_types), and log playback
+(dmpfield_tools.plot.lcm_log_data.open_lcm_log).
 
 Time of a frame: the utime of its IIWA_STATUS (simulated time, the same in realtime and lockstep
 runs). A log's frames are its statuses thinned to `fps` per second of status time, each with the
 planner's state and obstacles received before it in the log; the last status ends them.
 """
 
+import struct
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-import struct
 
 import numpy as np
 
-from dmpfield_tools.plot.common import PlotError
 from dmpfield_tools.arm import pose
 from dmpfield_tools.messages import lcm_types
+from dmpfield_tools.plot.common import PlotError
 from dmpfield_tools.plot.lcm_log_data import open_lcm_log
 from dmpfield_tools.view.scene import Frame, ObstacleView
 
 CHANNELS = ("IIWA_STATUS", "PLANNER_STATE", "PLANNER_OBSTACLES", "PLANNER_GOAL")
 
 
-def quaternion_matrix(wxyz) -> np.ndarray:
+def quaternion_matrix(wxyz: Sequence[float] | np.ndarray) -> np.ndarray:
     w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
     return np.array(
         [

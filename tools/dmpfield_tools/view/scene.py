@@ -11,18 +11,28 @@ sets arm.userData = {"utime": status utime}, so that a page (or a test) knows wh
 drawn pose is.
 """
 
-from dataclasses import dataclass, field
 import io
+from dataclasses import dataclass, field
+from typing import Protocol
 
 import meshcat.geometry as g
+import numpy as np
 from meshcat.animation import Animation
 from meshcat.commands import Delete, SetAnimation, SetObject, SetProperty, SetTransform
 from meshcat.path import Path
-import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from dmpfield_tools.arm import Arm, pose
+from dmpfield_tools.arm import Arm, Shape, pose
 from dmpfield_tools.messages import NO_OBSTACLE, clearance_text, state_name
+
+Command = Delete | SetAnimation | SetObject | SetProperty | SetTransform  # what a Scene sends
+
+
+class Sender(Protocol):
+    """Where a Scene's commands go: a SceneServer (its pages, its HTML export)."""
+
+    def send(self, command: Command) -> None: ...
+
 
 ARM_COLOUR = 0xFF7000  # orange
 CONTACT_COLOUR = 0xFF0000  # red
@@ -36,7 +46,7 @@ _TEXT_WIDTH = 1.8  # m, its width in the scene
 SCENE_DROP = 0.55  # m: the scene is drawn this much lower, so that the view centres on the arm
 
 
-def scene_path(*parts) -> Path:
+def scene_path(*parts: object) -> Path:
     return Path(_ROOT + tuple(str(p) for p in parts))
 
 
@@ -80,7 +90,9 @@ def status_line(frame: Frame) -> str:
         parts[-1] += f" ({frame.fault})"
     if frame.state is not None:
         parts.append(f"phase {frame.phase:.3f}")
-        parts.append(f"goal {frame.goal_position_error:.4f} m {frame.goal_orientation_error:.4f} rad")
+        parts.append(
+            f"goal {frame.goal_position_error:.4f} m {frame.goal_orientation_error:.4f} rad"
+        )
     clearance = "clearance " + clearance_text(frame.min_clearance)
     if frame.arm_clearance != NO_OBSTACLE:
         clearance += f" (arm {clearance_text(frame.arm_clearance)})"
@@ -99,7 +111,7 @@ def _text_png(text: str) -> bytes:
     return out.getvalue()
 
 
-def _shape_object(shape, colour: int, opacity: float = 1.0):
+def _shape_object(shape: Shape, colour: int, opacity: float = 1.0) -> g.Mesh:
     material = g.MeshLambertMaterial(color=colour, opacity=opacity, transparent=opacity < 1.0)
     if shape.kind == "cylinder":
         geometry = g.Cylinder(shape.length, shape.radius)
@@ -110,7 +122,7 @@ def _shape_object(shape, colour: int, opacity: float = 1.0):
     return g.Mesh(geometry, material)
 
 
-def _shape_transform(shape) -> np.ndarray:
+def _shape_transform(shape: Shape) -> np.ndarray:
     """meshcat's cylinders lie along y, the URDF's along z: rotate y onto z."""
     if shape.kind != "cylinder":
         return shape.X_LS
@@ -118,8 +130,10 @@ def _shape_transform(shape) -> np.ndarray:
     return shape.X_LS @ y_to_z
 
 
-def _line(points: np.ndarray, colour: int):
-    return g.Line(g.PointsGeometry(np.asarray(points, dtype=float).T), g.LineBasicMaterial(color=colour))
+def _line(points: np.ndarray, colour: int) -> g.Line:
+    return g.Line(
+        g.PointsGeometry(np.asarray(points, dtype=float).T), g.LineBasicMaterial(color=colour)
+    )
 
 
 class Scene:
@@ -127,7 +141,9 @@ class Scene:
 
     PATH_REDRAW_S = 0.25  # s of status time between redraws of the growing paths
 
-    def __init__(self, sender, arm: Arm, demo_path: np.ndarray | None, goal: np.ndarray | None):
+    def __init__(
+        self, sender: Sender, arm: Arm, demo_path: np.ndarray | None, goal: np.ndarray | None
+    ) -> None:
         self.sender = sender
         self.arm = arm
         self.demo_path = demo_path  # (n, 3) m, or None
@@ -139,7 +155,7 @@ class Scene:
         self._last_path_utime = None
         self._text = None
 
-    def send(self, command) -> None:
+    def send(self, command: Command) -> None:
         self.sender.send(command)
 
     def draw_static(self) -> None:
@@ -153,7 +169,9 @@ class Scene:
             self.send(SetProperty("visible", False, scene_path("arm", link.name, "touch")))
             self._touching[link.name] = False
         if self.demo_path is not None and len(self.demo_path) > 1:
-            self.send(SetObject(_line(self.demo_path, DEMO_COLOUR), path=scene_path("paths", "demo")))
+            self.send(
+                SetObject(_line(self.demo_path, DEMO_COLOUR), path=scene_path("paths", "demo"))
+            )
         if self.goal is not None:
             self._draw_goal(self.goal)
         # The camera looks at the origin: the scene (under /meshcat) is lowered by SCENE_DROP so
@@ -177,7 +195,11 @@ class Scene:
             elif axis == 2:
                 R = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
             path = scene_path("goal", "xyz"[axis])
-            self.send(SetObject(g.Mesh(g.Cylinder(0.12, 0.006), g.MeshLambertMaterial(color=colour)), path=path))
+            self.send(
+                SetObject(
+                    g.Mesh(g.Cylinder(0.12, 0.006), g.MeshLambertMaterial(color=colour)), path=path
+                )
+            )
             self.send(SetTransform(pose(R, 0.06 * direction), path))
         self.send(SetTransform(X_WG, scene_path("goal")))
 
@@ -219,7 +241,9 @@ class Scene:
             ("measured", self._measured, MEASURED_COLOUR),
         ):
             if len(points) > 1:
-                self.send(SetObject(_line(np.array(points), colour), path=scene_path("paths", name)))
+                self.send(
+                    SetObject(_line(np.array(points), colour), path=scene_path("paths", name))
+                )
 
     def _draw_obstacles(self, obstacles: list) -> None:
         seen = set()
@@ -228,7 +252,9 @@ class Scene:
             path = scene_path("obstacles", obstacle.id)
             if obstacle.id not in self._obstacles:
                 self._obstacles.add(obstacle.id)
-                material = g.MeshLambertMaterial(color=OBSTACLE_COLOUR, opacity=0.35, transparent=True)
+                material = g.MeshLambertMaterial(
+                    color=OBSTACLE_COLOUR, opacity=0.35, transparent=True
+                )
                 self.send(SetObject(g.Mesh(g.Sphere(1.0), material), path=path))
             X = pose(np.eye(3) * max(obstacle.radius, 1e-4), obstacle.position)
             self.send(SetTransform(X, path))

@@ -17,6 +17,8 @@ import umsgpack
 from meshcat.servers.tree import SceneTree
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
+from dmpfield_tools.view.scene import Command
+
 
 class _Reply:
     """Stands for the bridge's ZMQ reply socket: keeps the last reply (the static HTML)."""
@@ -49,14 +51,16 @@ class SceneServer(ZMQWebSocketBridge):
             self.port = sockets[0].getsockname()[1]
             self.web_url = f"http://{host}:{self.port}/static/"
 
-    def send(self, command) -> None:
+    def send(self, command: Command) -> None:
         """Applies a meshcat command (meshcat.commands.*) to the scene and the connected pages."""
         data = command.lower()
         self.handle_zmq(
             [data["type"].encode("utf-8"), data["path"].encode("utf-8"), umsgpack.packb(data)]
         )
         if self.zmq_socket.last != b"ok":
-            raise RuntimeError(f"meshcat refused {data['type']} {data['path']}: {self.zmq_socket.last}")
+            raise RuntimeError(
+                f"meshcat refused {data['type']} {data['path']}: {self.zmq_socket.last}"
+            )
 
     def static_html(self) -> str:
         """The scene as one self-contained HTML page (meshcat's own export: three.js inline)."""
