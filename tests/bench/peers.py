@@ -18,6 +18,7 @@ the absolute times, and say what else ran.
 
 Exit codes: 0 done, 1 a step failed (install, build, a run), 2 bad command line.
 """
+
 import argparse
 import json
 import os
@@ -31,8 +32,14 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 OLD_COMMIT = "790ad77"
 # Pinned: the versions this comparison was measured with (PyPI).
-PINNED_FIRST = ["numpy==2.4.6", "scipy==1.17.1", "cython==3.3.2", "pytransform3d==3.18.0",
-                "setuptools==84.2.1", "wheel==0.48.0"]
+PINNED_FIRST = [
+    "numpy==2.4.6",
+    "scipy==1.17.1",
+    "cython==3.3.2",
+    "pytransform3d==3.18.0",
+    "setuptools==84.2.1",
+    "wheel==0.48.0",
+]
 PINNED_PEER = "movement_primitives==0.9.1"
 KEYS = [
     ("joint7_N100_step_us", "7-D step, N 100", "us"),
@@ -49,7 +56,7 @@ TARGET_OLD = 0.6
 # The movement_primitives side, run with the bench venv's python (its own process): its default
 # step function (rk4-cython when its Cython extension built, as here), 7 batches of 2000 steps;
 # one fit per round (a fit takes about a second; the medians are over the rounds).
-PEER_WORKER = r'''
+PEER_WORKER = r"""
 import json, sys, time
 import numpy as np
 from movement_primitives.dmp import DMP, CartesianDMP
@@ -97,10 +104,10 @@ def step():
     state["k"] += 1
 out["cart6_N100_step_us"] = 1e6 * per_call(step, 2000)
 print(json.dumps(out))
-'''
+"""
 
 
-def run(command, **kwargs):
+def run(command, **kwargs) -> None:
     print("+ " + " ".join(command), file=sys.stderr, flush=True)
     subprocess.run(command, check=True, **kwargs)
 
@@ -120,23 +127,40 @@ def ensure_venv(venv):
     return python
 
 
-def build_workloads(tree, out):
+def build_workloads(tree, out) -> None:
     sources = []
     for folder in ("src/dmp", "src/demo"):
-        sources += sorted(os.path.join(tree, folder, name)
-                          for name in os.listdir(os.path.join(tree, folder))
-                          if name.endswith(".cpp"))
+        sources += sorted(
+            os.path.join(tree, folder, name)
+            for name in os.listdir(os.path.join(tree, folder))
+            if name.endswith(".cpp")
+        )
     compiler = os.environ.get("CXX", "c++")
-    run(["nice", "-n", "10", compiler, "-std=c++17", "-O3", "-DNDEBUG",
-         "-I" + os.path.join(tree, "include"), "-I/usr/include/eigen3",
-         os.path.join(ROOT, "tests", "bench", "step_workloads.cpp")] + sources + ["-o", out])
+    run(
+        [
+            "nice",
+            "-n",
+            "10",
+            compiler,
+            "-std=c++17",
+            "-O3",
+            "-DNDEBUG",
+            "-I" + os.path.join(tree, "include"),
+            "-I/usr/include/eigen3",
+            os.path.join(ROOT, "tests", "bench", "step_workloads.cpp"),
+        ]
+        + sources
+        + ["-o", out]
+    )
 
 
 def build_old(work):
     """step_workloads against a git worktree of OLD_COMMIT in `work` (removed afterwards)."""
     tree = os.path.join(work, "dmpfield-" + OLD_COMMIT)
-    run(["git", "-C", ROOT, "worktree", "add", "--detach", tree, OLD_COMMIT],
-        stdout=subprocess.DEVNULL)
+    run(
+        ["git", "-C", ROOT, "worktree", "add", "--detach", tree, OLD_COMMIT],
+        stdout=subprocess.DEVNULL,
+    )
     try:
         out = os.path.join(work, "workloads-" + OLD_COMMIT)
         build_workloads(tree, out)
@@ -152,15 +176,20 @@ def measure(command):
     return json.loads(text.strip().splitlines()[-1])
 
 
-def main():
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds (default 3)")
-    parser.add_argument("--venv", default=os.path.join(ROOT, ".venv-bench"),
-                        help="movement_primitives' venv (default .venv-bench)")
+    parser.add_argument(
+        "--venv",
+        default=os.path.join(ROOT, ".venv-bench"),
+        help="movement_primitives' venv (default .venv-bench)",
+    )
     parser.add_argument("--json", metavar="FILE", help="also write every round's numbers here")
-    parser.add_argument("--work", metavar="DIR",
-                        help="keep the two builds here and reuse them (default: a temp dir, "
-                             "removed at the end)")
+    parser.add_argument(
+        "--work",
+        metavar="DIR",
+        help="keep the two builds here and reuse them (default: a temp dir, removed at the end)",
+    )
     args = parser.parse_args()
     if args.rounds < 1:
         parser.error("--rounds must be >= 1")
@@ -182,23 +211,30 @@ def main():
         order = list(sides)
         rounds = {name: [] for name in sides}
         for r in range(args.rounds):
-            for name in order[r % 3:] + order[:r % 3]:
+            for name in order[r % 3 :] + order[: r % 3]:
                 started = time.time()
                 rounds[name].append(measure(sides[name]))
-                print("round %d: %s (%.0f s)" % (r + 1, name, time.time() - started),
-                      file=sys.stderr, flush=True)
+                print(
+                    "round %d: %s (%.0f s)" % (r + 1, name, time.time() - started),
+                    file=sys.stderr,
+                    flush=True,
+                )
     finally:
         if not args.work:
             shutil.rmtree(work, ignore_errors=True)
 
-    medians = {name: {key: statistics.median(run[key] for run in runs)
-                      for key, _, _ in KEYS}
-               for name, runs in rounds.items()}
+    medians = {
+        name: {key: statistics.median(run[key] for run in runs) for key, _, _ in KEYS}
+        for name, runs in rounds.items()
+    }
     ours, peer, older = (medians["dmpfield"], medians["movement_primitives"], medians[OLD_COMMIT])
-    print("medians of %d alternating rounds (load average %.1f at the end)"
-          % (args.rounds, os.getloadavg()[0]))
-    print("| workload | dmpfield | movement_primitives | ratio | target | %s | dmpfield / %s |"
-          % (OLD_COMMIT, OLD_COMMIT))
+    print(
+        "medians of %d alternating rounds (load average %.1f at the end)"
+        % (args.rounds, os.getloadavg()[0])
+    )
+    print(
+        f"| workload | dmpfield | movement_primitives | ratio | target | {OLD_COMMIT} | dmpfield / {OLD_COMMIT} |"
+    )
     print("|---|---|---|---|---|---|---|")
     met = True
     for key, what, unit in KEYS:
@@ -210,11 +246,24 @@ def main():
         old_ok = True
         if key.startswith("joint7") and kind == "step":
             old_ok = against_old <= TARGET_OLD
-            old_target = " (target <= %.1f%s)" % (TARGET_OLD, "" if old_ok else ", missed")
+            old_target = " (target <= {:.1f}{})".format(TARGET_OLD, "" if old_ok else ", missed")
         met = met and peer_ok and old_ok
-        print("| %s | %.4g %s | %.4g %s | %.0fx | >= %.0fx%s | %.4g %s | %.2f%s |"
-              % (what, ours[key], unit, peer[key], unit, ratio, TARGET_PEER[kind],
-                 "" if peer_ok else " (missed)", older[key], unit, against_old, old_target))
+        print(
+            "| {} | {:.4g} {} | {:.4g} {} | {:.0f}x | >= {:.0f}x{} | {:.4g} {} | {:.2f}{} |".format(
+                what,
+                ours[key],
+                unit,
+                peer[key],
+                unit,
+                ratio,
+                TARGET_PEER[kind],
+                "" if peer_ok else " (missed)",
+                older[key],
+                unit,
+                against_old,
+                old_target,
+            )
+        )
     print("targets %s" % ("met" if met else "not all met"))
     if args.json:
         with open(args.json, "w") as f:
@@ -226,6 +275,7 @@ if __name__ == "__main__":
     try:
         sys.exit(main())
     except subprocess.CalledProcessError as error:
-        print("peers: %s failed (exit %d)" % (" ".join(error.cmd), error.returncode),
-              file=sys.stderr)
+        print(
+            "peers: %s failed (exit %d)" % (" ".join(error.cmd), error.returncode), file=sys.stderr
+        )
         sys.exit(1)

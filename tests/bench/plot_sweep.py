@@ -11,6 +11,7 @@ the fit (banded, ms), the whole learning (ms) and the dense fit it replaced (ms)
 log-log axes. A curve "obstacles" (the tick, rows [count, tick_us]) is drawn when present.
 Exit codes: 0 done, 2 bad input.
 """
+
 import argparse
 import json
 import sys
@@ -20,17 +21,19 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-LABELS = {"N": "basis functions N (D 7, 10 001 samples)",
-          "dimensions": "dimensions D (N 100, 10 001 samples)",
-          "samples": "samples T (N 100, D 7)",
-          "obstacles": "obstacles (whole-arm tick)"}
+LABELS = {
+    "N": "basis functions N (D 7, 10 001 samples)",
+    "dimensions": "dimensions D (N 100, 10 001 samples)",
+    "samples": "samples T (N 100, D 7)",
+    "obstacles": "obstacles (whole-arm tick)",
+}
 
 
 def column(rows, i):
     return [r[0] for r in rows if r[i] is not None], [r[i] for r in rows if r[i] is not None]
 
 
-def main():
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("sweep", help="file with dmp-bench --sweep's last line (JSON)")
     parser.add_argument("--out", default="sweep.png", help="PNG to write (default sweep.png)")
@@ -39,12 +42,14 @@ def main():
         with open(args.sweep) as f:
             data = json.loads(f.read().strip().splitlines()[-1])
     except (OSError, ValueError, IndexError) as error:
-        print("plot_sweep: %s: %s (expected dmp-bench --sweep's JSON line)" % (args.sweep, error),
-              file=sys.stderr)
+        print(
+            f"plot_sweep: {args.sweep}: {error} (expected dmp-bench --sweep's JSON line)",
+            file=sys.stderr,
+        )
         return 2
     curves = [name for name in ("N", "dimensions", "samples", "obstacles") if name in data]
     if not curves:
-        print("plot_sweep: %s: no curve N, dimensions, samples" % args.sweep, file=sys.stderr)
+        print(f"plot_sweep: {args.sweep}: no curve N, dimensions, samples", file=sys.stderr)
         return 2
     figure, axes = plt.subplots(2, len(curves), figsize=(4.2 * len(curves), 7), squeeze=False)
     for c, name in enumerate(curves):

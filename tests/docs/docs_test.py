@@ -45,7 +45,8 @@ PAGE_NAMES = {
 # The folders whose tracked files are searched for section references.
 REFERENCE_FOLDERS = ("src/", "include/", "tests/", "tools/", "lcmtypes/", "config/", ".ci/")
 
-def doc_pages():
+
+def doc_pages() -> list[str]:
     pages = list(PAGES)
     docs = os.path.join(ROOT, "docs")
     for name in sorted(os.listdir(docs)):
@@ -54,21 +55,21 @@ def doc_pages():
     return pages
 
 
-def read(path):
+def read(path: str) -> str:
     with open(os.path.join(ROOT, path), encoding="utf-8") as f:
         return f.read()
 
 
-def tracked_files():
+def tracked_files() -> list[str]:
     run = subprocess.run(["git", "-C", ROOT, "ls-files", "-z"], capture_output=True)
     if run.returncode != 0:
-        print("skipped: %s is not a git checkout (the tracked files are git's)" % ROOT)
+        print(f"skipped: {ROOT} is not a git checkout (the tracked files are git's)")
         sys.exit(77)
     out = run.stdout.decode()
     return [f for f in out.split("\0") if f and os.path.isfile(os.path.join(ROOT, f))]
 
 
-def outside_code(text):
+def outside_code(text: str) -> list[str]:
     """The page's lines with fenced code blocks blanked (kept as empty lines for line numbers)."""
     lines = []
     fence = None
@@ -83,21 +84,22 @@ def outside_code(text):
                 fence = None
             lines.append("")
             continue
-        if line.startswith("    ") and (not lines or lines[-1].strip() == "" or
-                                        lines[-1].startswith("    ")):
+        if line.startswith("    ") and (
+            not lines or lines[-1].strip() == "" or lines[-1].startswith("    ")
+        ):
             lines.append("")  # an indented code block
             continue
         lines.append(line)
     return lines
 
 
-def heading_text(line):
+def heading_text(line: str) -> str | None:
     """The text of an ATX heading line ("## Text"), None for other lines."""
     m = re.match(r"^(#{1,6})\s+(.*?)\s*#*\s*$", line)
     return m.group(2) if m else None
 
 
-def plain(text):
+def plain(text: str) -> str:
     """Heading text as GitHub renders it: links and images by their text, no code marks or
     emphasis."""
     text = re.sub(r"!?\[([^\]]*)\]\([^)]*\)", r"\1", text)
@@ -106,7 +108,7 @@ def plain(text):
     return text.strip()
 
 
-def slug(text):
+def slug(text: str) -> str:
     """GitHub's heading anchor: lower case, letters, digits, spaces, '-' and '_' kept, other
     characters dropped, each space a '-'."""
     out = []
@@ -117,7 +119,7 @@ def slug(text):
     return "".join(out)
 
 
-def headings(path):
+def headings(path: str) -> tuple[list[str], set[str]]:
     """(plain texts, anchors) of a page's headings; repeated slugs get -1, -2, ... as on GitHub."""
     texts, anchors, seen = [], set(), {}
     for line in outside_code(read(path)):
@@ -128,7 +130,7 @@ def headings(path):
         s = slug(text)
         if s in seen:
             seen[s] += 1
-            s = "%s-%d" % (s, seen[s])
+            s = f"{s}-{seen[s]}"
         else:
             seen[s] = 0
         anchors.add(s)
@@ -138,13 +140,13 @@ def headings(path):
 LINK = re.compile(r"!?\[(?:[^\]\[]|\[[^\]]*\])*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
 
 
-def check_links():
+def check_links() -> list[str]:
     failures = []
     cache = {}
     for page in doc_pages():
         folder = os.path.dirname(page)
         if not os.path.exists(os.path.join(ROOT, page)):
-            failures.append("%s: the page is missing" % page)
+            failures.append(f"{page}: the page is missing")
             continue
         for number, line in enumerate(outside_code(read(page)), 1):
             line = re.sub(r"`[^`]*`", "", line)  # code spans hold no links
@@ -155,19 +157,22 @@ def check_links():
                 path, _, anchor = target.partition("#")
                 resolved = os.path.normpath(os.path.join(folder, path)) if path else page
                 if not os.path.exists(os.path.join(ROOT, resolved)):
-                    failures.append("%s:%d: link to %s: no such file %s" %
-                                    (page, number, target, resolved))
+                    failures.append(f"{page}:{number}: link to {target}: no such file {resolved}")
                     continue
                 if anchor:
                     if not resolved.endswith(".md"):
-                        failures.append("%s:%d: link to %s: an anchor into a file that is not "
-                                        "Markdown" % (page, number, target))
+                        failures.append(
+                            f"{page}:{number}: link to {target}: an anchor into a file that is not "
+                            "Markdown"
+                        )
                         continue
                     if resolved not in cache:
                         cache[resolved] = headings(resolved)
                     if anchor not in cache[resolved][1]:
-                        failures.append("%s:%d: link to %s: %s has no heading with the anchor "
-                                        "#%s" % (page, number, target, resolved, anchor))
+                        failures.append(
+                            f"{page}:{number}: link to {target}: {resolved} has no heading with "
+                            f"the anchor #{anchor}"
+                        )
     return failures
 
 
@@ -180,7 +185,7 @@ REFERENCE = re.compile(PAGE_PATTERN + r",? \\?\"([^\"\\\n]+)\\?\"")
 COMMENT_BREAK = re.compile(r"(\"[ \t]*\n[ \t]*\")|[ \t]*\n[ \t]*(?:///?|#+|\*|--)?[ \t]*")
 
 
-def page_of(name):
+def page_of(name: str) -> str | None:
     if name in PAGE_NAMES:
         return PAGE_NAMES[name]
     if name.endswith(".md"):
@@ -188,7 +193,7 @@ def page_of(name):
     return None
 
 
-def section_matches(section, texts):
+def section_matches(section: str, texts: list[str]) -> bool:
     """A reference names a heading by its text, or by its text without a closing "(...)"
     (EQUATIONS.md's "(report 1.2, 2.1)")."""
     for text in texts:
@@ -197,12 +202,12 @@ def section_matches(section, texts):
     return False
 
 
-def references(text):
+def references(text: str) -> list[tuple[int, str, str]]:
     """(line, page name, section) of every section reference in a source file's text."""
     # Join the lines of comments so that a reference broken over two comment lines is one.
     joined, offsets, pos = [], [], 0
     for m in COMMENT_BREAK.finditer(text):
-        joined.append(text[pos:m.start()])
+        joined.append(text[pos : m.start()])
         offsets.append(len("".join(joined)))
         joined.append("" if m.group(1) else " ")
         pos = m.end()
@@ -215,7 +220,7 @@ def references(text):
     return found
 
 
-def check_sections():
+def check_sections() -> list[str]:
     failures = []
     cache = {}
     count = 0
@@ -239,43 +244,50 @@ def check_sections():
                         break
             count += 1
             if not os.path.exists(os.path.join(ROOT, page)):
-                failures.append('%s:%d: %s, "%s": no page %s' % (path, line, name, section, page))
+                failures.append(f'{path}:{line}: {name}, "{section}": no page {page}')
                 continue
             if page not in cache:
                 cache[page] = headings(page)[0]
             if not section_matches(section, cache[page]):
-                failures.append('%s:%d: %s, "%s": %s has no such section' %
-                                (path, line, name, section, page))
+                failures.append(f'{path}:{line}: {name}, "{section}": {page} has no such section')
     if count == 0:
         failures.append("no section reference found at all: the pattern no longer matches")
-    print("sections: %d references checked" % count)
+    print(f"sections: {count} references checked")
     return failures
 
 
-def check_spdx():
+def check_spdx() -> list[str]:
     """tools/spdx --check: the script that adds the line holds the rule of which files need it."""
-    run = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "spdx"), "--check"],
-                         capture_output=True, text=True)
+    run = subprocess.run(
+        [sys.executable, os.path.join(ROOT, "tools", "spdx"), "--check"],
+        capture_output=True,
+        text=True,
+    )
     sys.stdout.write(run.stdout)
     if run.returncode == 77:
         sys.exit(77)
     return [line for line in run.stderr.split("\n") if line] + (
-        [] if run.returncode == 0 else ["tools/spdx --check: exit code %d" % run.returncode])
+        [] if run.returncode == 0 else [f"tools/spdx --check: exit code {run.returncode}"]
+    )
 
 
-def check_readme():
+def check_readme() -> list[str]:
     lines = read("README.md").count("\n")
-    print("readme: %d lines" % lines)
-    return [] if lines <= 250 else ["README.md: %d lines, at most 250 (move text to docs/)" % lines]
+    print(f"readme: {lines} lines")
+    return [] if lines <= 250 else [f"README.md: {lines} lines, at most 250 (move text to docs/)"]
 
 
-CHECKS = {"links": check_links, "sections": check_sections, "spdx": check_spdx,
-          "readme": check_readme}
+CHECKS = {
+    "links": check_links,
+    "sections": check_sections,
+    "spdx": check_spdx,
+    "readme": check_readme,
+}
 
 
-def main(argv):
+def main(argv: list[str]) -> int:
     if len(argv) != 2 or argv[1] not in CHECKS:
-        print("usage: docs_test.py %s" % "|".join(CHECKS), file=sys.stderr)
+        print("usage: docs_test.py {}".format("|".join(CHECKS)), file=sys.stderr)
         return 2
     failures = CHECKS[argv[1]]()
     for failure in failures:

@@ -51,7 +51,7 @@ class Failure(Exception):
     pass
 
 
-def check(condition, text):
+def check(condition, text) -> None:
     if not condition:
         raise Failure(text)
     print(f"ok: {text}", flush=True)
@@ -67,8 +67,10 @@ def load_generated(name):
 
 def same(message, values):
     """Every field of values has that value in message (arrays compared as lists)."""
+
     def plain(v):
         return list(v) if isinstance(v, (list, tuple)) else v
+
     return all(plain(getattr(message, k)) == plain(v) for k, v in values.items())
 
 
@@ -78,46 +80,63 @@ def fill(message, values):
     return message
 
 
-def case_fingerprints():
+def case_fingerprints() -> None:
     import drake
+
     print(f"Drake's classes: {os.path.dirname(drake.__file__)}")
     status_values = {"utime": 123456, "num_joints": 7}
-    for i, field in enumerate(["joint_position_measured", "joint_velocity_estimated",
-                               "joint_position_commanded", "joint_position_ipo",
-                               "joint_torque_measured", "joint_torque_commanded",
-                               "joint_torque_external"]):
+    for i, field in enumerate(
+        [
+            "joint_position_measured",
+            "joint_velocity_estimated",
+            "joint_position_commanded",
+            "joint_position_ipo",
+            "joint_torque_measured",
+            "joint_torque_commanded",
+            "joint_torque_external",
+        ]
+    ):
         status_values[field] = [0.1 * i + 0.01 * j for j in range(7)]
-    command_values = {"utime": 987654, "num_joints": 7,
-                      "joint_position": [0.2 * j for j in range(7)], "num_torques": 7,
-                      "joint_torque": [-1.0 * j for j in range(7)]}
-    for name, theirs, values in (("lcmt_iiwa_status", lcmt_iiwa_status, status_values),
-                                 ("lcmt_iiwa_command", lcmt_iiwa_command, command_values)):
+    command_values = {
+        "utime": 987654,
+        "num_joints": 7,
+        "joint_position": [0.2 * j for j in range(7)],
+        "num_torques": 7,
+        "joint_torque": [-1.0 * j for j in range(7)],
+    }
+    for name, theirs, values in (
+        ("lcmt_iiwa_status", lcmt_iiwa_status, status_values),
+        ("lcmt_iiwa_command", lcmt_iiwa_command, command_values),
+    ):
         ours = load_generated(name)
         ours_fp = ours._get_packed_fingerprint().hex()
         theirs_fp = theirs._get_packed_fingerprint().hex()
         check(ours_fp == theirs_fp, f"{name}: fingerprint {ours_fp} equals Drake's {theirs_fp}")
-        check(list(ours.__slots__) == list(theirs.__slots__),
-              f"{name}: fields {list(ours.__slots__)} as Drake's, in order")
+        check(
+            list(ours.__slots__) == list(theirs.__slots__),
+            f"{name}: fields {list(ours.__slots__)} as Drake's, in order",
+        )
         data = fill(ours(), values).encode()
         decoded = theirs.decode(data)
-        check(same(decoded, values),
-              f"{name}: ours encodes, Drake's decodes every field ({len(data)} bytes)")
+        check(
+            same(decoded, values),
+            f"{name}: ours encodes, Drake's decodes every field ({len(data)} bytes)",
+        )
         back = ours.decode(fill(theirs(), values).encode())
-        check(same(back, values),
-              f"{name}: Drake's encodes, ours decodes every field")
+        check(same(back, values), f"{name}: Drake's encodes, ours decodes every field")
 
 
 class Client:
     """An LCM client speaking Drake's protocol with Drake's own classes."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.lc = lcm.LCM()
         self.status = None
         self.statuses = 0
         self.undecodable = 0
         self.lc.subscribe("IIWA_STATUS", self._on_status)
 
-    def _on_status(self, _channel, data):
+    def _on_status(self, _channel, data) -> None:
         try:
             self.status = lcmt_iiwa_status.decode(data)
         except ValueError:
@@ -134,7 +153,7 @@ class Client:
             self.lc.handle_timeout(10)
         return self.status
 
-    def command(self, utime, positions, num_joints=None):
+    def command(self, utime, positions, num_joints=None) -> None:
         msg = lcmt_iiwa_command()
         msg.utime = utime
         msg.num_joints = len(positions) if num_joints is None else num_joints
@@ -164,16 +183,20 @@ def max_abs(a, b):
     return max(abs(x - y) for x, y in zip(a, b))
 
 
-def drive(client, shared_only):
+def drive(client, shared_only) -> None:
     """The properties both simulators share; then (not shared_only) the driver's checks."""
     first = client.next_status()
-    check(first.num_joints == 7 and len(first.joint_position_measured) == 7,
-          f"the status decodes with Drake's class: num_joints {first.num_joints}")
+    check(
+        first.num_joints == 7 and len(first.joint_position_measured) == 7,
+        f"the status decodes with Drake's class: num_joints {first.num_joints}",
+    )
     q0 = list(first.joint_position_measured)
     held = client.skip(40)  # 0.2 s without any command
-    check(max_abs(held.joint_position_measured, q0) < 2e-3,
-          f"before the first command the arm holds its pose (moved "
-          f"{max_abs(held.joint_position_measured, q0):.2e} rad in 0.2 s)")
+    check(
+        max_abs(held.joint_position_measured, q0) < 2e-3,
+        f"before the first command the arm holds its pose (moved "
+        f"{max_abs(held.joint_position_measured, q0):.2e} rad in 0.2 s)",
+    )
 
     # Joint 4 (index 3) by +0.3 rad over 1 s, a linear ramp of positions.
     start = list(held.joint_position_measured)
@@ -190,15 +213,23 @@ def drive(client, shared_only):
     target = ramp(status)
     settled = client.answer(target, 100)
     err = max_abs(settled.joint_position_measured, target)
-    check(err < 2e-3, f"it follows a position ramp (0.3 rad in 1 s): tracking error max "
-          f"{worst:.2e} rad on the way, {err:.2e} rad 0.5 s after")
-    check(max_abs(settled.joint_position_commanded, target) < 1e-9,
-          "joint_position_commanded is the last command")
+    check(
+        err < 2e-3,
+        f"it follows a position ramp (0.3 rad in 1 s): tracking error max "
+        f"{worst:.2e} rad on the way, {err:.2e} rad 0.5 s after",
+    )
+    check(
+        max_abs(settled.joint_position_commanded, target) < 1e-9,
+        "joint_position_commanded is the last command",
+    )
 
     held = client.skip(100)  # 0.5 s without commands: the last command holds
     err = max_abs(held.joint_position_measured, target)
-    check(err < 2e-3, f"without new commands it holds the last one (no expiry): {err:.2e} rad "
-          "from it after 0.5 s")
+    check(
+        err < 2e-3,
+        f"without new commands it holds the last one (no expiry): {err:.2e} rad "
+        "from it after 0.5 s",
+    )
     if shared_only:
         return
 
@@ -207,9 +238,11 @@ def drive(client, shared_only):
     beyond[1] = UPPER[1] + 0.1
     client.answer(beyond, 1)
     status = client.next_status()
-    check(abs(status.joint_position_commanded[1] - (UPPER[1] - MARGIN)) < 1e-9,
-          f"a command past joint 2's limit {UPPER[1]} rad is clamped to the limit minus 1 degree "
-          f"({status.joint_position_commanded[1]:.6f} rad)")
+    check(
+        abs(status.joint_position_commanded[1] - (UPPER[1] - MARGIN)) < 1e-9,
+        f"a command past joint 2's limit {UPPER[1]} rad is clamped to the limit minus 1 degree "
+        f"({status.joint_position_commanded[1]:.6f} rad)",
+    )
     client.command(status.utime, target)  # back, before the arm goes far
     settled = client.answer(target, 200)
     check(max_abs(settled.joint_position_measured, target) < 2e-3, "back at the last target")
@@ -226,18 +259,21 @@ def drive(client, shared_only):
     status = client.next_status()
     client.command(status.utime, target)
     settled = client.answer(target, 40)
-    check(all(math.isfinite(v) for v in settled.joint_position_commanded) and
-          max_abs(settled.joint_position_commanded, target) < 1e-9 and
-          max_abs(settled.joint_position_measured, target) < 2e-3,
-          "the invalid commands were not applied: the arm holds the last valid one")
+    check(
+        all(math.isfinite(v) for v in settled.joint_position_commanded)
+        and max_abs(settled.joint_position_commanded, target) < 1e-9
+        and max_abs(settled.joint_position_measured, target) < 2e-3,
+        "the invalid commands were not applied: the arm holds the last valid one",
+    )
 
 
 def sim_config(folder, lockstep_timeout):
     """config/sim.yaml with a short lockstep timeout (statuses the client lets pass), in folder."""
     text = open(os.path.join(ROOT, "config", "sim.yaml"), encoding="utf-8").read()
     text = text.replace("lockstep_timeout: 1.0", f"lockstep_timeout: {lockstep_timeout}")
-    text = text.replace("urdf: robots/iiwa14.urdf",
-                        f"urdf: {os.path.join(ROOT, 'config', 'robots', 'iiwa14.urdf')}")
+    text = text.replace(
+        "urdf: robots/iiwa14.urdf", f"urdf: {os.path.join(ROOT, 'config', 'robots', 'iiwa14.urdf')}"
+    )
     path = os.path.join(folder, "sim.yaml")
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
@@ -262,26 +298,43 @@ def run_against(command, shared_only):
     return stdout, stderr
 
 
-def case_sim_client():
+def case_sim_client() -> None:
     with tempfile.TemporaryDirectory(prefix="drake_test_") as folder:
         stdout, stderr = run_against(
-            [os.path.join(BIN, "iiwa-sim"), "--protocol", "drake", "--lockstep", "--config",
-             sim_config(folder, 0.02)], shared_only=False)
-    check("commands rejected 2" in stdout.splitlines()[-1],
-          f"both invalid commands were counted: {stdout.splitlines()[-1]}")
-    check("num_joints = 6, expected 7" in stderr and "joint_position[0] = nan" in stderr,
-          "and logged with their reasons")
+            [
+                os.path.join(BIN, "iiwa-sim"),
+                "--protocol",
+                "drake",
+                "--lockstep",
+                "--config",
+                sim_config(folder, 0.02),
+            ],
+            shared_only=False,
+        )
+    check(
+        "commands rejected 2" in stdout.splitlines()[-1],
+        f"both invalid commands were counted: {stdout.splitlines()[-1]}",
+    )
+    check(
+        "num_joints = 6, expected 7" in stderr and "joint_position[0] = nan" in stderr,
+        "and logged with their reasons",
+    )
     check("clamped 1 joint positions" in stderr, "the clamped command was logged")
 
 
-def case_drake_sim_client():
-    run_against([os.path.join(ROOT, "tools", "drake-sim"), "--lockstep", "--lockstep-timeout",
-                 "0.02"], shared_only=True)
+def case_drake_sim_client() -> None:
+    run_against(
+        [os.path.join(ROOT, "tools", "drake-sim"), "--lockstep", "--lockstep-timeout", "0.02"],
+        shared_only=True,
+    )
 
 
-def main():
-    cases = {"fingerprints": case_fingerprints, "sim_client": case_sim_client,
-             "drake_sim_client": case_drake_sim_client}
+def main() -> int:
+    cases = {
+        "fingerprints": case_fingerprints,
+        "sim_client": case_sim_client,
+        "drake_sim_client": case_drake_sim_client,
+    }
     if len(sys.argv) != 2 or sys.argv[1] not in cases:
         print(f"usage: drake_test.py {'|'.join(cases)}", file=sys.stderr)
         return 2

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# tools/plot, the Python plotting tool (run with the .venv's Python): a dmp-rollout CSV and a
-# synthetic LCM log into PNGs, and exit code 2 with one line on bad input. Each case of
-# tests/plot/plot_test.sh is one ctest test; it exits 77 (skipped) when the .venv is missing.
+# tools/plot, the Python plotting tool (dmpfield_tools.plot, run with the .venv's Python): a
+# dmp-rollout CSV and a synthetic LCM log into PNGs, and exit code 2 with one line on bad input.
+# Each test function of tests/plot/test_plot.py is one ctest test, run by pytest from .venv; it
+# exits 77 (skipped, tests/conftest.py) when the .venv is missing.
 set(plot_cases "")
 if(NOT DMPFIELD_SANITIZE)  # pure Python: in the Release build only (tests/CMakeLists.txt)
   list(APPEND plot_cases errors)
@@ -15,7 +16,10 @@ endif()
 set(plot_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
 foreach(case ${plot_cases})
-  add_test(NAME plot.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/plot_test.sh ${case})
+  add_test(NAME plot.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
+                   --rootdir ${PROJECT_SOURCE_DIR}/tests
+                   ${CMAKE_CURRENT_LIST_DIR}/test_plot.py::test_${case})
   set_tests_properties(plot.${case} PROPERTIES
     LABELS unit
     SKIP_RETURN_CODE 77

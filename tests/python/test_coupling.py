@@ -10,11 +10,16 @@ import pytest
 
 import dmpfield as dm
 
-FIELDS = [dm.FieldType.static, dm.FieldType.dynamic, dm.FieldType.steering,
-          dm.FieldType.volumetric, dm.FieldType.modulation]
+FIELDS = [
+    dm.FieldType.static,
+    dm.FieldType.dynamic,
+    dm.FieldType.steering,
+    dm.FieldType.volumetric,
+    dm.FieldType.modulation,
+]
 
 
-def test_obstacle_parameters_and_validation():
+def test_obstacle_parameters_and_validation() -> None:
     o = dm.Obstacle([1.0, 2.0], radius=0.5, field=dm.FieldType.static, eta=2.0, influence=1.5)
     np.testing.assert_array_equal(o.position, [1.0, 2.0])
     np.testing.assert_array_equal(o.velocity, [0.0, 0.0])
@@ -43,39 +48,40 @@ def test_obstacle_parameters_and_validation():
     np.testing.assert_array_equal(m.position, [0.5, 0.0])
 
 
-def test_static_and_dynamic_coupling_are_minus_the_gradient():
+def test_static_and_dynamic_coupling_are_minus_the_gradient() -> None:
     x = np.array([0.4, 0.3])
     v = np.array([-1.0, -0.5])
     for field in (dm.FieldType.static, dm.FieldType.dynamic, dm.FieldType.volumetric):
         o = dm.Obstacle([0.0, 0.0], radius=0.1, field=field, influence=1.0)
         c = o.coupling(x, v)
         h = 1e-6
-        grad = np.array([(o.potential(x + h * e, v) - o.potential(x - h * e, v)) / (2 * h)
-                         for e in np.eye(2)])
+        grad = np.array(
+            [(o.potential(x + h * e, v) - o.potential(x - h * e, v)) / (2 * h) for e in np.eye(2)]
+        )
         np.testing.assert_allclose(c, -grad, rtol=1e-5, atol=1e-8)
         assert np.dot(c, x) > 0.0  # pushes away from the obstacle
 
 
-def test_every_method_turns_a_head_on_rollout_away():
+def test_every_method_turns_a_head_on_rollout_away() -> None:
     t = np.linspace(0.0, 2.0, 2001)
     y = np.stack([t, 0.0 * t], axis=1)  # a straight line through the obstacle
     dmp = dm.DiscreteDmp(dm.DmpParameters(alpha_z=50.0, n_basis=50), t, y)
     free = dm.DiscreteDmpRollout(dmp).run(0.001, 2000)["y"]
     for field in FIELDS:
-        o = dm.Obstacle([1.0, 0.02], radius=0.1, field=field, influence=0.5,
-                        modulation_tau=2.0)
+        o = dm.Obstacle([1.0, 0.02], radius=0.1, field=field, influence=0.5, modulation_tau=2.0)
         out = dm.DiscreteDmpRollout(dmp).run(0.001, 2000, [o])["y"]
         clear = min(o.surface_distance(p) for p in out)
         assert clear > min(o.surface_distance(p) for p in free), field
         assert np.all(np.isfinite(out)), field
 
 
-def test_summed_coupling_and_distances():
+def test_summed_coupling_and_distances() -> None:
     a = dm.Obstacle([1.0, 0.0], radius=0.2)
     b = dm.Obstacle([-1.0, 0.0], radius=0.1, field=dm.FieldType.steering)
     x, v = np.array([0.5, 0.1]), np.array([1.0, 0.0])
-    np.testing.assert_allclose(dm.obstacle_coupling([a, b], x, v),
-                               a.coupling(x, v) + b.coupling(x, v), rtol=1e-15)
+    np.testing.assert_allclose(
+        dm.obstacle_coupling([a, b], x, v), a.coupling(x, v) + b.coupling(x, v), rtol=1e-15
+    )
     np.testing.assert_array_equal(dm.obstacle_coupling([], x, v), [0.0, 0.0])
     assert dm.nearest_obstacle([a, b], x) == 0 and dm.nearest_obstacle([], x) == -1
     assert dm.min_surface_distance([a, b], x) == pytest.approx(np.hypot(0.5, 0.1) - 0.2)
@@ -89,7 +95,7 @@ def test_summed_coupling_and_distances():
         dm.obstacle_coupling([a], x, [0.0, 0.0, 0.0])
 
 
-def test_progress_monitor_reports_a_stall_a_collision_and_a_reach():
+def test_progress_monitor_reports_a_stall_a_collision_and_a_reach() -> None:
     settings = dm.ProgressSettings(stall_speed=0.01, stall_time=0.5, goal_tolerance=0.01)
     with pytest.raises(ValueError, match="stall_time"):
         dm.ProgressSettings(stall_time=0.0)
@@ -117,7 +123,7 @@ def test_progress_monitor_reports_a_stall_a_collision_and_a_reach():
         reached.update(0.1, [1.0, 0.0], [1.0])
 
 
-def test_run_with_a_monitor_reports_the_outcome():
+def test_run_with_a_monitor_reports_the_outcome() -> None:
     t = np.linspace(0.0, 1.0, 1001)
     y = np.stack([t, 0.0 * t], axis=1)
     dmp = dm.DiscreteDmp(dm.DmpParameters(alpha_z=50.0, n_basis=30), t, y)
@@ -130,18 +136,25 @@ def test_run_with_a_monitor_reports_the_outcome():
     assert blocked.report().goal_blocked
 
 
-def test_every_parameter_is_read_back_and_acts():
+def test_every_parameter_is_read_back_and_acts() -> None:
     # Each gain set on an Obstacle reads back, and changing it changes the coupling of its method.
     x = np.array([-0.4, 0.05])
     v = np.array([1.0, 0.0])
     cases = {
         dm.FieldType.static: {"eta": 2.0, "influence": 0.8},
         dm.FieldType.steering: {"gamma": 500.0, "steering_beta": 3.0, "steering_decay": 1.0},
-        dm.FieldType.volumetric: {"volumetric_lambda": 3.0, "volumetric_beta": 3.0,
-                                  "volumetric_eta": 2.0, "volumetric_gain": 1.0,
-                                  "volumetric_decay": 2.0},
-        dm.FieldType.modulation: {"modulation_gain": 100.0, "modulation_tau": 2.0,
-                                  "modulation_reach": 1.5},
+        dm.FieldType.volumetric: {
+            "volumetric_lambda": 3.0,
+            "volumetric_beta": 3.0,
+            "volumetric_eta": 2.0,
+            "volumetric_gain": 1.0,
+            "volumetric_decay": 2.0,
+        },
+        dm.FieldType.modulation: {
+            "modulation_gain": 100.0,
+            "modulation_tau": 2.0,
+            "modulation_reach": 1.5,
+        },
     }
     for field, gains in cases.items():
         base = dm.Obstacle(np.zeros(2), radius=0.2, field=field)

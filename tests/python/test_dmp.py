@@ -17,18 +17,23 @@ def demo_2d(n=2001, duration=2.0):
     return t, y
 
 
-def test_version_is_the_projects(root):
+def test_version_is_the_projects(root) -> None:
     text = (root / "CMakeLists.txt").read_text()
     assert f"project(dmpfield VERSION {dm.__version__} " in text
 
 
-def test_parameters_defaults_and_validation():
+def test_parameters_defaults_and_validation() -> None:
     p = dm.DmpParameters()
     assert p.alpha_z == 25.0 and math.isnan(p.beta_z) and p.beta == pytest.approx(25.0 / 4)
-    p = dm.DmpParameters(alpha_z=40.0, beta_z=10.0, n_basis=20, substeps=2,
-                         forcing_scaling=dm.ForcingScaling.goal_minus_start,
-                         forcing_gate=dm.ForcingGate.after_tau,
-                         regression=dm.Regression.locally_weighted)
+    p = dm.DmpParameters(
+        alpha_z=40.0,
+        beta_z=10.0,
+        n_basis=20,
+        substeps=2,
+        forcing_scaling=dm.ForcingScaling.goal_minus_start,
+        forcing_gate=dm.ForcingGate.after_tau,
+        regression=dm.Regression.locally_weighted,
+    )
     assert p.beta == 10.0 and p.n_basis == 20 and "n_basis=20" in repr(p)
     with pytest.raises(ValueError, match="n_basis"):
         dm.DmpParameters(n_basis=1)
@@ -39,10 +44,15 @@ def test_parameters_defaults_and_validation():
         p.validate()
 
 
-def test_every_parameter_reads_back_and_the_models_keep_theirs():
-    p = dm.DmpParameters(alpha_x=2.0, gate_window=0.05, regularization=1e-8,
-                         forcing_scaling=dm.ForcingScaling.none, forcing_gate=dm.ForcingGate.none,
-                         regression=dm.Regression.least_squares)
+def test_every_parameter_reads_back_and_the_models_keep_theirs() -> None:
+    p = dm.DmpParameters(
+        alpha_x=2.0,
+        gate_window=0.05,
+        regularization=1e-8,
+        forcing_scaling=dm.ForcingScaling.none,
+        forcing_gate=dm.ForcingGate.none,
+        regression=dm.Regression.least_squares,
+    )
     assert (p.alpha_x, p.gate_window, p.regularization) == (2.0, 0.05, 1e-8)
     assert p.forcing_scaling == dm.ForcingScaling.none and p.forcing_gate == dm.ForcingGate.none
     assert p.regression == dm.Regression.least_squares
@@ -63,7 +73,7 @@ def test_every_parameter_reads_back_and_the_models_keep_theirs():
     assert rp.regularization == 1e-6
 
 
-def test_discrete_dmp_reproduces_its_demonstration_and_converges():
+def test_discrete_dmp_reproduces_its_demonstration_and_converges() -> None:
     t, y = demo_2d()
     dmp = dm.DiscreteDmp(dm.DmpParameters(alpha_z=50.0, n_basis=100), t, y)
     assert dmp.dimensions == 2 and dmp.demo_duration == pytest.approx(2.0)
@@ -78,7 +88,7 @@ def test_discrete_dmp_reproduces_its_demonstration_and_converges():
     assert np.linalg.norm(long["y"][-1] - y[-1]) < 1e-4
 
 
-def test_step_matches_run_and_goal_and_tau_changes():
+def test_step_matches_run_and_goal_and_tau_changes() -> None:
     t, y = demo_2d()
     dmp = dm.DiscreteDmp(dm.DmpParameters(n_basis=30), t, y)
     stepped = dm.DiscreteDmpRollout(dmp)
@@ -106,19 +116,24 @@ def test_step_matches_run_and_goal_and_tau_changes():
     assert np.all(np.isfinite(r.velocity)) and r.acceleration.shape == (2,)
 
 
-def test_from_weights_is_the_learned_model():
+def test_from_weights_is_the_learned_model() -> None:
     t, y = demo_2d()
     p = dm.DmpParameters(n_basis=25)
     learned = dm.DiscreteDmp(p, t, y)
-    rebuilt = dm.DiscreteDmp.from_weights(p, learned.weights, learned.demo_start,
-                                          learned.demo_goal, learned.demo_start_velocity,
-                                          learned.demo_duration)
+    rebuilt = dm.DiscreteDmp.from_weights(
+        p,
+        learned.weights,
+        learned.demo_start,
+        learned.demo_goal,
+        learned.demo_start_velocity,
+        learned.demo_duration,
+    )
     a = dm.DiscreteDmpRollout(learned).run(0.001, 1000)["y"]
     b = dm.DiscreteDmpRollout(rebuilt).run(0.001, 1000)["y"]
     np.testing.assert_array_equal(a, b)
 
 
-def test_bad_arguments_raise_value_error_naming_them():
+def test_bad_arguments_raise_value_error_naming_them() -> None:
     t, y = demo_2d()
     dmp = dm.DiscreteDmp(dm.DmpParameters(n_basis=10), t, y)
     r = dm.DiscreteDmpRollout(dmp)
@@ -142,7 +157,7 @@ def test_bad_arguments_raise_value_error_naming_them():
         dm.DiscreteDmp(dm.DmpParameters(), t[::-1].copy(), y)
 
 
-def test_wrong_shapes_and_dtypes_are_refused_with_the_shape():
+def test_wrong_shapes_and_dtypes_are_refused_with_the_shape() -> None:
     t, y = demo_2d()
     p = dm.DmpParameters(n_basis=10)
     with pytest.raises(ValueError, match=r"y: expected shape \(T, D\).*got shape \(2001,\)"):
@@ -161,7 +176,7 @@ def test_wrong_shapes_and_dtypes_are_refused_with_the_shape():
         r.set_goal("ab")
 
 
-def test_views_are_read_in_place_and_strided_inputs_work():
+def test_views_are_read_in_place_and_strided_inputs_work() -> None:
     t, y = demo_2d()
     wide = np.zeros((len(t), 4))
     wide[:, ::2] = y
@@ -177,10 +192,11 @@ def quaternion_demo(n=1001, duration=1.0):
     return dm.slerp_trajectory(q0, q1, duration, duration / (n - 1), cubic=True)
 
 
-def test_quaternion_dmp_reaches_its_goal_and_stays_unit():
+def test_quaternion_dmp_reaches_its_goal_and_stays_unit() -> None:
     demo = quaternion_demo()
-    dmp = dm.QuaternionDmp(dm.DmpParameters(n_basis=30), demo["t"], demo["q"], demo["omega"],
-                           demo["domega"])
+    dmp = dm.QuaternionDmp(
+        dm.DmpParameters(n_basis=30), demo["t"], demo["q"], demo["omega"], demo["domega"]
+    )
     assert dmp.weights.shape == (30, 3) and dmp.demo_goal.shape == (4,)
     r = dm.QuaternionDmpRollout(dmp)
     out = r.run(0.001, 10000)
@@ -203,7 +219,7 @@ def test_quaternion_dmp_reaches_its_goal_and_stays_unit():
         dm.QuaternionDmp(dm.DmpParameters(), demo["t"], demo["q"][:, :3])
 
 
-def test_pose_dmp_on_one_phase():
+def test_pose_dmp_on_one_phase() -> None:
     demo = quaternion_demo(2001, 2.0)
     t = demo["t"]
     position = np.stack([0.5 + 0.1 * t, 0.2 * np.sin(t), 0.4 + 0.0 * t], axis=1)
@@ -225,12 +241,13 @@ def test_pose_dmp_on_one_phase():
     assert r.tau == pytest.approx(3.0) and r.time == pytest.approx(0.001) and r.phase < 1.0
     with pytest.raises(ValueError, match=r"position: expected shape \(T, 3\)"):
         dm.PoseDmp(dm.DmpParameters(), t, position[:, :2], demo["q"])
-    both = dm.PoseDmp.from_demonstrations(dm.DmpParameters(n_basis=40),
-                                          {"t": t, "y": position}, {"t": t, "q": demo["q"]})
+    both = dm.PoseDmp.from_demonstrations(
+        dm.DmpParameters(n_basis=40), {"t": t, "y": position}, {"t": t, "q": demo["q"]}
+    )
     assert both.demo_duration == pytest.approx(2.0)
 
 
-def test_quaternion_maps():
+def test_quaternion_maps() -> None:
     r = np.array([0.1, -0.2, 0.3])
     q = dm.quaternion_exp(r)
     np.testing.assert_allclose(dm.quaternion_log(q), r, atol=1e-15)
@@ -241,7 +258,7 @@ def test_quaternion_maps():
     assert dm.angle_between(identity, half) == pytest.approx(np.linalg.norm(r))
 
 
-def test_min_accel_trajectory_is_exact_at_the_ends():
+def test_min_accel_trajectory_is_exact_at_the_ends() -> None:
     d = dm.min_accel_trajectory([0.0, 1.0], [1.0, -1.0], [0.0, 0.0], [0.0, 0.0], 1.0, 0.01)
     assert d["t"].shape == (101,) and d["y"].shape == (101, 2)
     np.testing.assert_allclose(d["y"][0], [0.0, 1.0])
@@ -249,7 +266,7 @@ def test_min_accel_trajectory_is_exact_at_the_ends():
     np.testing.assert_allclose(d["dy"][[0, -1]], 0.0, atol=1e-12)
 
 
-def test_stubs_name_every_public_name():
+def test_stubs_name_every_public_name() -> None:
     import ast
     from pathlib import Path
 
@@ -257,8 +274,13 @@ def test_stubs_name_every_public_name():
     tree = ast.parse(stub.read_text())
     names = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
     names |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
-    names |= {t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets
-              if isinstance(t, ast.Name)}
+    names |= {
+        t.id
+        for n in tree.body
+        if isinstance(n, ast.Assign)
+        for t in n.targets
+        if isinstance(t, ast.Name)
+    }
     public = {n for n in dir(dm._core) if not n.startswith("_")}
     assert public - names == set()
     assert "numpy.typing.ArrayLike" in stub.read_text()

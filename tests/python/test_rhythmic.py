@@ -17,12 +17,14 @@ def sine_demo(cycles=3, n_per_period=1500):
     """Two dimensions of one period PERIOD (the second with its second harmonic), offset."""
     t = np.linspace(0.0, cycles * PERIOD, cycles * n_per_period + 1)
     w = 2.0 * np.pi / PERIOD
-    y = np.stack([0.5 + 0.1 * np.sin(w * t),
-                  -0.2 + 0.05 * np.cos(w * t) + 0.02 * np.sin(2.0 * w * t)], axis=1)
+    y = np.stack(
+        [0.5 + 0.1 * np.sin(w * t), -0.2 + 0.05 * np.cos(w * t) + 0.02 * np.sin(2.0 * w * t)],
+        axis=1,
+    )
     return t, y
 
 
-def test_parameters_defaults_and_validation():
+def test_parameters_defaults_and_validation() -> None:
     p = dm.RhythmicParameters()
     assert p.alpha_z == 25.0 and math.isnan(p.beta_z) and p.beta == pytest.approx(25.0 / 4)
     assert math.isnan(p.basis_width) and p.width == pytest.approx(2.5 * 50)
@@ -37,7 +39,7 @@ def test_parameters_defaults_and_validation():
         p.validate()
 
 
-def test_estimate_period_of_a_sine():
+def test_estimate_period_of_a_sine() -> None:
     t, y = sine_demo()
     estimate = dm.estimate_period(t, y)
     assert abs(estimate.period - PERIOD) < 1e-3 * PERIOD
@@ -46,7 +48,7 @@ def test_estimate_period_of_a_sine():
         dm.estimate_period(t, np.ones_like(y))
 
 
-def test_learned_sine_is_reproduced_and_repeats():
+def test_learned_sine_is_reproduced_and_repeats() -> None:
     t, y = sine_demo()
     dmp = dm.RhythmicDmp(dm.RhythmicParameters(n_basis=50), t, y, period=PERIOD)
     assert dmp.dimensions == 2 and not dmp.period_estimated
@@ -69,7 +71,7 @@ def test_learned_sine_is_reproduced_and_repeats():
     assert estimated.period_estimated and abs(estimated.period - PERIOD) < 1e-3 * PERIOD
 
 
-def test_run_equals_stepping():
+def test_run_equals_stepping() -> None:
     t, y = sine_demo()
     dmp = dm.RhythmicDmp(dm.RhythmicParameters(n_basis=30, substeps=2), t, y, period=PERIOD)
     obstacle = dm.Obstacle([0.6, -0.15], radius=0.01)
@@ -94,7 +96,7 @@ def test_run_equals_stepping():
     assert stepped.time == pytest.approx(2.0)
 
 
-def test_anchor_amplitude_and_time_scale_changes():
+def test_anchor_amplitude_and_time_scale_changes() -> None:
     t, y = sine_demo()
     dmp = dm.RhythmicDmp(dm.RhythmicParameters(n_basis=30), t, y, period=PERIOD)
     r = dm.RhythmicDmpRollout(dmp, time_scale=2.0)
@@ -119,7 +121,7 @@ def test_anchor_amplitude_and_time_scale_changes():
     assert np.all(np.isfinite(r.velocity)) and r.acceleration.shape == (2,)
 
 
-def test_bad_arguments_raise_value_error_naming_them():
+def test_bad_arguments_raise_value_error_naming_them() -> None:
     t, y = sine_demo()
     p = dm.RhythmicParameters(n_basis=10)
     dmp = dm.RhythmicDmp(p, t, y, period=PERIOD)

@@ -15,9 +15,9 @@ import subprocess
 import numpy as np
 import pytest
 import yaml
+from conftest import ROOT
 
 import dmpfield as dm
-from conftest import ROOT
 
 pytestmark = pytest.mark.skipif(not dm.HAS_CONFIG, reason="built without yaml-cpp")
 
@@ -25,8 +25,8 @@ pytestmark = pytest.mark.skipif(not dm.HAS_CONFIG, reason="built without yaml-cp
 SEEDS = sorted(p.name for p in (ROOT / "config").glob("seed_*.yaml"))
 
 
-def json_text(value):
-    return "null" if value is None or not math.isfinite(value) else "%.9g" % value
+def json_text(value) -> str:
+    return "null" if value is None or not math.isfinite(value) else f"{value:.9g}"
 
 
 def min_clearance(obstacles, ys, dt):
@@ -56,19 +56,23 @@ def python_rollout(path):
         # src/nodes/dmp_rollout/rollout.cpp, simulate(): the anchor and amplitude as configured,
         # the start the demonstration's first sample mapped onto that cycle, g + r (y0 - g_demo),
         # with velocity r dy0 / time_scale; the default duration dmp.cycles periods.
-        dmp = dm.RhythmicDmp(rhythmic["parameters"], pos["t"], pos["y"], pos["dy"], pos["ddy"],
-                             rhythmic["period"])
+        dmp = dm.RhythmicDmp(
+            rhythmic["parameters"], pos["t"], pos["y"], pos["dy"], pos["ddy"], rhythmic["period"]
+        )
         r = dm.RhythmicDmpRollout(dmp, scale)
         anchor = dmp.demo_anchor if rhythmic["anchor"] is None else rhythmic["anchor"]
         amplitude = rhythmic["amplitude"]
         r.set_anchor(anchor)
         r.set_amplitude(amplitude)
-        r.reset(anchor + amplitude * (dmp.demo_start - dmp.demo_anchor),
-                amplitude * dmp.demo_start_velocity / scale)
+        r.reset(
+            anchor + amplitude * (dmp.demo_start - dmp.demo_anchor),
+            amplitude * dmp.demo_start_velocity / scale,
+        )
         if "duration" not in section:
             steps = round(rhythmic["cycles"] * dmp.period * scale / dt)
-        assert not {"start", "start_velocity"} & set(section), \
+        assert not {"start", "start_velocity"} & set(section), (
             f"{path.name}: rollout.start is not handled by this test"
+        )
         return exp, r, r.run(dt, steps, obstacles), None, None, dt
     if pos is not None and ori is not None:
         dmp = dm.PoseDmp.from_demonstrations(params, pos, ori)
@@ -82,8 +86,14 @@ def python_rollout(path):
         dmp = dm.QuaternionDmp(params, ori["t"], ori["q"], ori["omega"], ori["domega"])
         r = dm.QuaternionDmpRollout(dmp, scale)
         goal = y0 = None
-    for key in ("start", "goal", "start_velocity", "start_orientation", "goal_orientation",
-                "start_angular_velocity"):
+    for key in (
+        "start",
+        "goal",
+        "start_velocity",
+        "start_orientation",
+        "goal_orientation",
+        "start_angular_velocity",
+    ):
         assert key not in section, f"{path.name}: rollout.{key} is not handled by this test"
     monitor = settings = None
     if goal is not None:
@@ -92,7 +102,8 @@ def python_rollout(path):
         settings = dm.ProgressSettings(
             0.02 * d / tau if math.isnan(exp["stall_speed"]) else exp["stall_speed"],
             0.1 * tau if math.isnan(exp["stall_time"]) else exp["stall_time"],
-            0.01 * d if math.isnan(exp["goal_tolerance"]) else exp["goal_tolerance"])
+            0.01 * d if math.isnan(exp["goal_tolerance"]) else exp["goal_tolerance"],
+        )
         monitor = dm.ProgressMonitor(settings, len(y0))
         out = r.run(dt, steps, obstacles, monitor)
     else:
@@ -101,11 +112,15 @@ def python_rollout(path):
 
 
 @pytest.mark.parametrize("name", SEEDS)
-def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path):
+def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path) -> None:
     path = ROOT / "config" / name
     csv_path = tmp_path / "out.csv"
-    run = subprocess.run([str(dmp_rollout), str(path), "--csv", str(csv_path), "--json", "--exact"],
-                         capture_output=True, text=True, check=True)
+    run = subprocess.run(
+        [str(dmp_rollout), str(path), "--csv", str(csv_path), "--json", "--exact"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     summary = json.loads(run.stdout.strip().splitlines()[-1])
     lines = csv_path.read_text().splitlines()
     header = lines[0].split(",")
@@ -128,8 +143,9 @@ def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path):
         printed = np.array([float(row[index]) for row in rows])
         error = np.abs(np.asarray(values) - printed) / np.maximum(1.0, np.abs(printed))
         worst = int(np.argmax(error))
-        assert error[worst] <= 1e-12, \
+        assert error[worst] <= 1e-12, (
             f"{name}: {column} row {worst}: {values[worst]!r} != {printed[worst]!r}"
+        )
 
     assert summary["steps"] == len(out["t"]) - 1
     assert json_text(r.tau) == json_text(summary["tau"])
@@ -140,8 +156,9 @@ def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path):
         assert json_text(r.cycles) == json_text(summary["cycles"])
         assert json_text(np.linalg.norm(out["dy"][-1])) == json_text(summary["end_speed"])
         if exp["obstacles"]:
-            assert json_text(min_clearance(exp["obstacles"], out["y"], dt)) == \
-                json_text(summary["min_clearance"])
+            assert json_text(min_clearance(exp["obstacles"], out["y"], dt)) == json_text(
+                summary["min_clearance"]
+            )
         return
     if "y" in out:
         goal = r.goal_position if isinstance(r, dm.PoseDmpRollout) else r.goal
@@ -149,14 +166,16 @@ def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path):
         assert json_text(np.linalg.norm(y_end - goal)) == json_text(summary["goal_error"])
         assert json_text(np.linalg.norm(v_end)) == json_text(summary["end_speed"])
         if exp["obstacles"]:
-            assert json_text(min_clearance(exp["obstacles"], out["y"], dt)) == \
-                json_text(summary["min_clearance"])
+            assert json_text(min_clearance(exp["obstacles"], out["y"], dt)) == json_text(
+                summary["min_clearance"]
+            )
         report = monitor.report()
         assert report.outcome.name == summary["outcome"]
         assert report.goal_blocked == summary["goal_blocked"]
         assert json_text(report.time) == json_text(summary["outcome_time"])
-        assert [json_text(v) for v in report.position] == \
-            [json_text(v) for v in summary["outcome_position"]]
+        assert [json_text(v) for v in report.position] == [
+            json_text(v) for v in summary["outcome_position"]
+        ]
         assert json_text(report.goal_distance) == json_text(summary["outcome_goal_distance"])
         obstacle = summary["outcome_obstacle"]
         assert report.obstacle == (-1 if obstacle is None else obstacle)
@@ -165,14 +184,16 @@ def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path):
             assert json_text(getattr(settings, key)) == json_text(summary[key])
     if "q" in out:
         goal_q = r.goal_orientation if isinstance(r, dm.PoseDmpRollout) else r.goal
-        assert json_text(dm.angle_between(out["q"][-1], goal_q)) == \
-            json_text(summary["goal_angle_error_rad"])
+        assert json_text(dm.angle_between(out["q"][-1], goal_q)) == json_text(
+            summary["goal_angle_error_rad"]
+        )
 
 
-def test_config_errors_name_file_and_key(tmp_path):
+def test_config_errors_name_file_and_key(tmp_path) -> None:
     bad = tmp_path / "bad.yaml"
-    bad.write_text("dmp: {n_basis: 1}\ndemo: {type: min_accel, start: [0], goal: [1], "
-                   "duration: 1.0}\n")
+    bad.write_text(
+        "dmp: {n_basis: 1}\ndemo: {type: min_accel, start: [0], goal: [1], duration: 1.0}\n"
+    )
     with pytest.raises(ValueError, match=r"bad.yaml: dmp.n_basis"):
         dm.load_experiment(str(bad))
     with pytest.raises(ValueError, match="missing.yaml"):

@@ -19,9 +19,16 @@ $DMPFIELD_SCREENSHOT_DIR set, the html case saves its frame of the arm beside th
 (docs/view.png in the README comes from it).
 """
 
+from __future__ import annotations
+
 import json
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
+
+if TYPE_CHECKING:  # imported where used: without them the test skips with the reason
+    import numpy as np
+    from playwright.sync_api import Browser, Playwright
 import re
 import shutil
 import subprocess
@@ -31,7 +38,6 @@ import time
 
 ROOT = Path(os.environ.get("DMPFIELD_ROOT") or Path(__file__).resolve().parents[2])
 BIN = Path(os.environ.get("DMPFIELD_BIN") or ROOT / "build/bin")
-BUILD = Path(os.environ.get("DMPFIELD_BUILD") or ROOT / "build")
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
     "--no-sandbox",  # as root
@@ -49,17 +55,17 @@ VIEWPORT = {"width": 1000, "height": 700}
 TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
 
 
-def skip(reason: str) -> None:
+def skip(reason: str) -> NoReturn:
     print(f"browser_test: skipped: {reason}")
     sys.exit(77)
 
 
-def fail(message: str) -> None:
+def fail(message: str) -> NoReturn:
     print(f"browser_test: FAIL: {message}", file=sys.stderr)
     sys.exit(1)
 
 
-def browser(playwright):
+def browser(playwright: Playwright) -> Browser:
     return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
 
 
@@ -103,7 +109,7 @@ def record(work: Path) -> Path:
     return log
 
 
-def wait_for_url(process, what: str) -> str:
+def wait_for_url(process: subprocess.Popen, what: str) -> str:
     """The URL a tools/view (or tools/launch --view) prints on its stdout."""
     deadline = time.monotonic() + 60 * TIME_SCALE
     while time.monotonic() < deadline:
@@ -116,7 +122,7 @@ def wait_for_url(process, what: str) -> str:
     fail(f"{what} printed no URL within 60 s")
 
 
-def case_live(playwright, work: Path) -> None:
+def case_live(playwright: Playwright, work: Path) -> None:
     launch = subprocess.Popen(
         [str(ROOT / "tools/launch"), str(CONFIG), "--view"],
         stdout=subprocess.PIPE,
@@ -154,9 +160,15 @@ def case_live(playwright, work: Path) -> None:
         fail(f"only {share:.4f} of the pixels have the arm's colour")
     print(f"pixels that changed in 1 s: {changed}")
     if changed < 50:
-        fail(f"no two screenshots 1 s apart differ in more than {changed} pixels: the arm does not "
-             "move")
-    foreign = [u for u in requests + sockets if not re.match(rf"(http|ws)://127\.0\.0\.1:{origin.rsplit(':', 1)[1]}/", u + "/")]
+        fail(
+            f"no two screenshots 1 s apart differ in more than {changed} pixels: the arm does not "
+            "move"
+        )
+    foreign = [
+        u
+        for u in requests + sockets
+        if not re.match(rf"(http|ws)://127\.0\.0\.1:{origin.rsplit(':', 1)[1]}/", u + "/")
+    ]
     print(f"requests: {len(requests)} HTTP, websockets {sockets}")
     if foreign:
         fail(f"the page asked for something else than its own server: {foreign[:5]}")
@@ -165,7 +177,7 @@ def case_live(playwright, work: Path) -> None:
     print("ok: live view shows the moving arm, only its own server asked")
 
 
-def case_html(playwright, work: Path) -> None:
+def case_html(playwright: Playwright, work: Path) -> None:
     log = record(work)
     html = work / "run.html"
     subprocess.run(
@@ -205,11 +217,19 @@ def case_html(playwright, work: Path) -> None:
     print("ok: the exported HTML plays offline")
 
 
-def fk(q, link: str):
+def fk(q: list[float] | np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
     import numpy as np
 
     result = subprocess.run(
-        [str(BIN / "iiwa-kin"), "fk", "--q", ",".join(repr(float(v)) for v in q), "--frame", link, "--json"],
+        [
+            str(BIN / "iiwa-kin"),
+            "fk",
+            "--q",
+            ",".join(repr(float(v)) for v in q),
+            "--frame",
+            link,
+            "--json",
+        ],
         capture_output=True,
         text=True,
         check=True,
@@ -226,13 +246,14 @@ def fk(q, link: str):
     return R, np.array(data["position"])
 
 
-def case_playback(playwright, work: Path) -> None:
+def case_playback(playwright: Playwright, work: Path) -> None:
+    import lcm
     import numpy as np
     import umsgpack
 
-    sys.path.insert(0, str(BUILD / "python"))
-    import lcm
-    from dmpfield_lcm.dmpfield import iiwa_status_t
+    from dmpfield_tools.messages import lcm_types
+
+    iiwa_status_t = lcm_types().iiwa_status_t
 
     log = record(work)
     statuses = {}
@@ -253,7 +274,7 @@ def case_playback(playwright, work: Path) -> None:
         page = b.new_page(viewport=VIEWPORT)
         poses = {}
 
-        def on_frame(payload):
+        def on_frame(payload: str | bytes) -> None:
             if isinstance(payload, str):
                 return
             command = umsgpack.unpackb(payload)

@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # tools/view, tools/replay and playback with lcm-logplayer on recorded lockstep runs
-# (tests/view/view_test.sh, label integration: real processes in private network namespaces) and
-# in a real browser (tests/view/browser_test.py: Debian's chromium through Playwright; skipped with
-# the reason when chromium or Playwright is missing). Exit code 77 means skipped.
+# (tests/view/test_view.py, one ctest test per test function, run by pytest from .venv; label
+# integration: real processes in private network namespaces) and in a real browser
+# (tests/view/browser_test.py: Debian's chromium through Playwright; skipped with the reason when
+# chromium or Playwright is missing). Exit code 77 means skipped.
 if(NOT TARGET dmp-replay OR NOT TARGET dmpfield_lcmtypes_python)
   return()
 endif()
@@ -16,7 +17,10 @@ if(NOT DMPFIELD_SANITIZE)
   list(APPEND view_cases replay logplayer html contacts)
 endif()
 foreach(case ${view_cases})
-  add_test(NAME view.${case} COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/view_test.sh ${case})
+  add_test(NAME view.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                   --rootdir ${PROJECT_SOURCE_DIR}/tests
+                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_${case})
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
 endforeach()
