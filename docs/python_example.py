@@ -42,8 +42,12 @@ for (name, field), colour in zip(methods.items(), ("tab:blue", "tab:orange")):
     out = dm.DiscreteDmpRollout(dmp).run(0.001, 2500, obstacles, monitor)
     clearance = min(dm.min_surface_distance(obstacles, p) for p in out["y"])
     report = monitor.report()
-    ax.plot(out["y"][:, 0], out["y"][:, 1], color=colour,
-            label=f"{name}: {report.outcome.name}, clearance {clearance * 100:.1f} cm")
+    ax.plot(
+        out["y"][:, 0],
+        out["y"][:, 1],
+        color=colour,
+        label=f"{name}: {report.outcome.name}, clearance {clearance * 100:.1f} cm",
+    )
 for c in centres:
     ax.add_patch(plt.Circle(c, radius, color="tab:red", alpha=0.4))
 ax.plot(*y[-1], "k*", markersize=10, label="goal")
@@ -52,7 +56,8 @@ ax.set_xlabel("x (m)")
 ax.set_ylabel("y (m)")
 ax.set_title("dmpfield from Python: two obstacles, two coupling methods")
 ax.legend(loc="lower right", fontsize=8)
-out_path = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).with_name(
-    "python_example.png")
+out_path = (
+    Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).with_name("python_example.png")
+)
 fig.savefig(out_path, dpi=110, bbox_inches="tight")
 print(f"wrote {out_path}")

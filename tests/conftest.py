@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""pytest's settings for the tests of the Python tools (tests/plot/, tests/view/; their ctests
-run pytest with --rootdir tests/, so this file applies to them and not to tests/python/).
+"""pytest's settings for every pytest run under tests/ (the repository's pyproject.toml makes
+the root pytest's rootdir, so pytest loads this file for tests/plot/, tests/view/, tests/python/).
 
 A session in which every test was skipped exits 77, ctest's SKIP_RETURN_CODE of these tests, so
 that ctest reports them skipped (with pytest's reason in the output) and not passed.

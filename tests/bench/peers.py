@@ -107,12 +107,12 @@ print(json.dumps(out))
 """
 
 
-def run(command, **kwargs) -> None:
+def run(command: list[str], **kwargs: object) -> None:
     print("+ " + " ".join(command), file=sys.stderr, flush=True)
     subprocess.run(command, check=True, **kwargs)
 
 
-def ensure_venv(venv):
+def ensure_venv(venv: str) -> str:
     python = os.path.join(venv, "bin", "python")
     marker = os.path.join(venv, "peers-installed")
     if os.path.exists(marker):
@@ -127,7 +127,7 @@ def ensure_venv(venv):
     return python
 
 
-def build_workloads(tree, out) -> None:
+def build_workloads(tree: str, out: str) -> None:
     sources = []
     for folder in ("src/dmp", "src/demo"):
         sources += sorted(
@@ -154,7 +154,7 @@ def build_workloads(tree, out) -> None:
     )
 
 
-def build_old(work):
+def build_old(work: str) -> str:
     """step_workloads against a git worktree of OLD_COMMIT in `work` (removed afterwards)."""
     tree = os.path.join(work, "dmpfield-" + OLD_COMMIT)
     run(
@@ -169,7 +169,7 @@ def build_old(work):
         run(["git", "-C", ROOT, "worktree", "remove", "--force", tree])
 
 
-def measure(command):
+def measure(command: list[str]) -> dict[str, float]:
     # One core on every side: no BLAS or OpenMP threads in numpy/scipy.
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     text = subprocess.run(command, check=True, capture_output=True, text=True, env=env).stdout
@@ -215,7 +215,7 @@ def main() -> int:
                 started = time.time()
                 rounds[name].append(measure(sides[name]))
                 print(
-                    "round %d: %s (%.0f s)" % (r + 1, name, time.time() - started),
+                    f"round {r + 1}: {name} ({time.time() - started:.0f} s)",
                     file=sys.stderr,
                     flush=True,
                 )
@@ -229,11 +229,12 @@ def main() -> int:
     }
     ours, peer, older = (medians["dmpfield"], medians["movement_primitives"], medians[OLD_COMMIT])
     print(
-        "medians of %d alternating rounds (load average %.1f at the end)"
-        % (args.rounds, os.getloadavg()[0])
+        f"medians of {args.rounds} alternating rounds (load average "
+        f"{os.getloadavg()[0]:.1f} at the end)"
     )
     print(
-        f"| workload | dmpfield | movement_primitives | ratio | target | {OLD_COMMIT} | dmpfield / {OLD_COMMIT} |"
+        "| workload | dmpfield | movement_primitives | ratio | target | "
+        f"{OLD_COMMIT} | dmpfield / {OLD_COMMIT} |"
     )
     print("|---|---|---|---|---|---|---|")
     met = True
@@ -275,7 +276,5 @@ if __name__ == "__main__":
     try:
         sys.exit(main())
     except subprocess.CalledProcessError as error:
-        print(
-            "peers: %s failed (exit %d)" % (" ".join(error.cmd), error.returncode), file=sys.stderr
-        )
+        print(f"peers: {' '.join(error.cmd)} failed (exit {error.returncode})", file=sys.stderr)
         sys.exit(1)

@@ -29,7 +29,7 @@ LABELS = {
 }
 
 
-def column(rows, i):
+def column(rows: list[list], i: int) -> tuple[list, list]:
     return [r[0] for r in rows if r[i] is not None], [r[i] for r in rows if r[i] is not None]
 
 

@@ -19,6 +19,8 @@ Environment (tests/drake/tests.cmake): DMPFIELD_ROOT, DMPFIELD_BIN, DMPFIELD_BUI
 Exit codes: 0 pass, 1 fail, 77 skipped (the drake wheel is missing).
 """
 
+from __future__ import annotations
+
 import importlib.util
 import math
 import os
@@ -26,18 +28,21 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
 
 try:
     import lcm
     from drake import lcmt_iiwa_command, lcmt_iiwa_status
 except ImportError as error:
-    print(f"drake_test: skipped: {error} (tools/setup installs tools/requirements.txt)")
+    print(f"drake_test: skipped: {error} (tools/setup installs tools/requirements.lock)")
     sys.exit(77)
 
 # Every timeout times $DMPFIELD_TEST_TIME_SCALE (tests/test_support.hpp, time_scale).
 TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
 
 ROOT = os.environ["DMPFIELD_ROOT"]
+T = TypeVar("T")
 BIN = os.environ.get("DMPFIELD_BIN", "")
 BUILD = os.environ.get("DMPFIELD_BUILD", "")
 # config/robots/iiwa14.urdf
@@ -51,13 +56,13 @@ class Failure(Exception):
     pass
 
 
-def check(condition, text) -> None:
+def check(condition: object, text: str) -> None:
     if not condition:
         raise Failure(text)
     print(f"ok: {text}", flush=True)
 
 
-def load_generated(name):
+def load_generated(name: str) -> type:
     path = os.path.join(BUILD, "python-drake", "drake", f"{name}.py")
     spec = importlib.util.spec_from_file_location(f"generated_{name}", path)
     module = importlib.util.module_from_spec(spec)
@@ -65,16 +70,16 @@ def load_generated(name):
     return getattr(module, name)
 
 
-def same(message, values):
+def same(message: object, values: dict[str, Any]) -> bool:
     """Every field of values has that value in message (arrays compared as lists)."""
 
-    def plain(v):
+    def plain(v: object) -> object:
         return list(v) if isinstance(v, (list, tuple)) else v
 
     return all(plain(getattr(message, k)) == plain(v) for k, v in values.items())
 
 
-def fill(message, values):
+def fill(message: T, values: dict[str, Any]) -> T:
     for key, value in values.items():
         setattr(message, key, value)
     return message
@@ -136,7 +141,7 @@ class Client:
         self.undecodable = 0
         self.lc.subscribe("IIWA_STATUS", self._on_status)
 
-    def _on_status(self, _channel, data) -> None:
+    def _on_status(self, _channel: str, data: bytes) -> None:
         try:
             self.status = lcmt_iiwa_status.decode(data)
         except ValueError:
@@ -144,7 +149,7 @@ class Client:
             return
         self.statuses += 1
 
-    def next_status(self, timeout=10.0):
+    def next_status(self, timeout: float = 10.0) -> lcmt_iiwa_status:
         before = self.statuses
         deadline = time.monotonic() + timeout * TIME_SCALE
         while self.statuses == before:
@@ -153,7 +158,9 @@ class Client:
             self.lc.handle_timeout(10)
         return self.status
 
-    def command(self, utime, positions, num_joints=None) -> None:
+    def command(
+        self, utime: int, positions: Sequence[float], num_joints: int | None = None
+    ) -> None:
         msg = lcmt_iiwa_command()
         msg.utime = utime
         msg.num_joints = len(positions) if num_joints is None else num_joints
@@ -162,7 +169,11 @@ class Client:
         msg.joint_torque = []
         self.lc.publish("IIWA_COMMAND", msg.encode())
 
-    def answer(self, positions, count):
+    def answer(
+        self,
+        positions: Sequence[float] | Callable[[lcmt_iiwa_status], Sequence[float]],
+        count: int,
+    ) -> lcmt_iiwa_status | None:
         """Answers `count` statuses with positions (a list, or a function of the status)."""
         status = None
         for _ in range(count):
@@ -171,7 +182,7 @@ class Client:
             self.command(status.utime, target)
         return status
 
-    def skip(self, count):
+    def skip(self, count: int) -> lcmt_iiwa_status | None:
         """Lets `count` statuses pass without a command."""
         status = None
         for _ in range(count):
@@ -179,11 +190,11 @@ class Client:
         return status
 
 
-def max_abs(a, b):
+def max_abs(a: Sequence[float], b: Sequence[float]) -> float:
     return max(abs(x - y) for x, y in zip(a, b))
 
 
-def drive(client, shared_only) -> None:
+def drive(client: Client, shared_only: bool) -> None:
     """The properties both simulators share; then (not shared_only) the driver's checks."""
     first = client.next_status()
     check(
@@ -202,7 +213,7 @@ def drive(client, shared_only) -> None:
     start = list(held.joint_position_measured)
     t0 = held.utime
 
-    def ramp(status):
+    def ramp(status: lcmt_iiwa_status) -> list[float]:
         s = min(1.0, (status.utime - t0) * 1e-6 + STATUS_PERIOD)
         return [q + (0.3 * s if j == 3 else 0.0) for j, q in enumerate(start)]
 
@@ -267,7 +278,7 @@ def drive(client, shared_only) -> None:
     )
 
 
-def sim_config(folder, lockstep_timeout):
+def sim_config(folder: str, lockstep_timeout: float) -> str:
     """config/sim.yaml with a short lockstep timeout (statuses the client lets pass), in folder."""
     text = open(os.path.join(ROOT, "config", "sim.yaml"), encoding="utf-8").read()
     text = text.replace("lockstep_timeout: 1.0", f"lockstep_timeout: {lockstep_timeout}")
@@ -280,7 +291,7 @@ def sim_config(folder, lockstep_timeout):
     return path
 
 
-def run_against(command, shared_only):
+def run_against(command: list[str], shared_only: bool) -> tuple[str, str]:
     client = Client()  # subscribed before the simulator starts: no status is missed
     with tempfile.TemporaryFile(mode="w+") as out, tempfile.TemporaryFile(mode="w+") as err:
         process = subprocess.Popen(command, stdout=out, stderr=err)

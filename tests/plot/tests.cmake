@@ -18,7 +18,6 @@ set(plot_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BI
 foreach(case ${plot_cases})
   add_test(NAME plot.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
-                   --rootdir ${PROJECT_SOURCE_DIR}/tests
                    ${CMAKE_CURRENT_LIST_DIR}/test_plot.py::test_${case})
   set_tests_properties(plot.${case} PROPERTIES
     LABELS unit

@@ -8,6 +8,7 @@ import importlib.util
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -37,7 +38,7 @@ def test_steering_case_is_off_the_path_and_below_the_cut() -> None:
     assert s["alpha"] / 4 == s["beta_y"]
 
 
-def test_the_docs_example_runs_and_writes_its_png(root, tmp_path) -> None:
+def test_the_docs_example_runs_and_writes_its_png(root: Path, tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
     out = tmp_path / "example.png"
     run = subprocess.run(

@@ -4,6 +4,7 @@ whole rollouts, goal and tau changes, and the refusals of bad arguments (ValueEr
 argument) and of wrong shapes and dtypes (naming the shape)."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,13 +12,13 @@ import pytest
 import dmpfield as dm
 
 
-def demo_2d(n=2001, duration=2.0):
+def demo_2d(n: int = 2001, duration: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     t = np.linspace(0.0, duration, n)
     y = np.stack([np.sin(t), 1.0 - np.cos(2.0 * t)], axis=1)
     return t, y
 
 
-def test_version_is_the_projects(root) -> None:
+def test_version_is_the_projects(root: Path) -> None:
     text = (root / "CMakeLists.txt").read_text()
     assert f"project(dmpfield VERSION {dm.__version__} " in text
 
@@ -186,7 +187,7 @@ def test_views_are_read_in_place_and_strided_inputs_work() -> None:
     np.testing.assert_array_equal(a, b)
 
 
-def quaternion_demo(n=1001, duration=1.0):
+def quaternion_demo(n: int = 1001, duration: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     q0 = np.array([1.0, 0.0, 0.0, 0.0])
     q1 = dm.quaternion_exp([0.0, 0.0, 0.6])
     return dm.slerp_trajectory(q0, q1, duration, duration / (n - 1), cubic=True)

@@ -2,6 +2,8 @@
 """SerialChain from a URDF (built with urdfdom only): forward kinematics and the Jacobian against
 finite differences of the forward kinematics."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,7 +12,7 @@ import dmpfield as dm
 pytestmark = pytest.mark.skipif(not dm.HAS_KINEMATICS, reason="built without urdfdom")
 
 
-def test_forward_kinematics_and_jacobian(root) -> None:
+def test_forward_kinematics_and_jacobian(root: Path) -> None:
     chain = dm.SerialChain.from_urdf_file(str(root / "config" / "robots" / "iiwa14.urdf"))
     assert chain.num_joints == 7 and len(chain.joint_names) == 7
     assert chain.frame_names[0] == "iiwa_link_0" and chain.frame_names[-1] == "iiwa_link_ee"
@@ -38,7 +40,7 @@ def test_forward_kinematics_and_jacobian(root) -> None:
         dm.SerialChain.from_urdf_file("missing.urdf")
 
 
-def test_chain_from_a_urdf_string_equals_the_file(root) -> None:
+def test_chain_from_a_urdf_string_equals_the_file(root: Path) -> None:
     path = root / "config" / "robots" / "iiwa14.urdf"
     from_file = dm.SerialChain.from_urdf_file(str(path))
     from_text = dm.SerialChain.from_urdf_string(path.read_text(), "iiwa_link_0", "iiwa_link_ee")

@@ -13,7 +13,7 @@ import dmpfield as dm
 PERIOD = 1.5  # s
 
 
-def sine_demo(cycles=3, n_per_period=1500):
+def sine_demo(cycles: int = 3, n_per_period: int = 1500) -> tuple[np.ndarray, np.ndarray]:
     """Two dimensions of one period PERIOD (the second with its second harmonic), offset."""
     t = np.linspace(0.0, cycles * PERIOD, cycles * n_per_period + 1)
     w = 2.0 * np.pi / PERIOD
@@ -76,7 +76,7 @@ def test_run_equals_stepping() -> None:
     dmp = dm.RhythmicDmp(dm.RhythmicParameters(n_basis=30, substeps=2), t, y, period=PERIOD)
     obstacle = dm.Obstacle([0.6, -0.15], radius=0.01)
 
-    def configured():
+    def configured() -> dm.RhythmicDmpRollout:
         r = dm.RhythmicDmpRollout(dmp, time_scale=1.2)
         r.set_anchor([0.55, -0.1])
         r.set_amplitude(1.3)

@@ -11,6 +11,7 @@ printed the same way, must be the same text."""
 import json
 import math
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,11 +26,11 @@ pytestmark = pytest.mark.skipif(not dm.HAS_CONFIG, reason="built without yaml-cp
 SEEDS = sorted(p.name for p in (ROOT / "config").glob("seed_*.yaml"))
 
 
-def json_text(value) -> str:
+def json_text(value: float | None) -> str:
     return "null" if value is None or not math.isfinite(value) else f"{value:.9g}"
 
 
-def min_clearance(obstacles, ys, dt):
+def min_clearance(obstacles: list[dm.Obstacle], ys: np.ndarray, dt: float) -> float:
     """The smallest surface distance of the rows ys to the obstacles where they are at each row."""
     clearance = math.inf
     moved = [dm.Obstacle(o.position, o.velocity, o.radius) for o in obstacles]
@@ -40,7 +41,7 @@ def min_clearance(obstacles, ys, dt):
     return clearance
 
 
-def python_rollout(path):
+def python_rollout(path: Path) -> tuple:
     """The rollout of dmp-rollout's simulate() and run(): rows, the end state and the monitor."""
     exp = dm.load_experiment(str(path))
     section = (yaml.safe_load(path.read_text()) or {}).get("rollout") or {}
@@ -112,7 +113,7 @@ def python_rollout(path):
 
 
 @pytest.mark.parametrize("name", SEEDS)
-def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path) -> None:
+def test_seed_config_equals_dmp_rollout(name: str, dmp_rollout: Path, tmp_path: Path) -> None:
     path = ROOT / "config" / name
     csv_path = tmp_path / "out.csv"
     run = subprocess.run(
@@ -189,7 +190,7 @@ def test_seed_config_equals_dmp_rollout(name, dmp_rollout, tmp_path) -> None:
         )
 
 
-def test_config_errors_name_file_and_key(tmp_path) -> None:
+def test_config_errors_name_file_and_key(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text(
         "dmp: {n_basis: 1}\ndemo: {type: min_accel, start: [0], goal: [1], duration: 1.0}\n"

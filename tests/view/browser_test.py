@@ -333,7 +333,7 @@ def main() -> int:
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        skip("Playwright is not installed in .venv (tools/setup installs tools/requirements.txt)")
+        skip("Playwright is not installed in .venv (tools/setup installs tools/requirements.lock)")
     work = Path(tempfile.mkdtemp())
     try:
         with sync_playwright() as playwright:

@@ -19,7 +19,6 @@ endif()
 foreach(case ${view_cases})
   add_test(NAME view.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
-                   --rootdir ${PROJECT_SOURCE_DIR}/tests
                    ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_${case})
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
