@@ -2,7 +2,7 @@
 # tools/view, tools/replay and playback with lcm-logplayer on recorded lockstep runs
 # (tests/view/test_view.py, one ctest test per test function, run by pytest from .venv; label
 # integration: real processes in private network namespaces) and in a real browser
-# (tests/view/browser_test.py: Debian's chromium through Playwright; skipped with the reason when
+# (tests/view/test_browser.py, pytest: Debian's chromium through Playwright; skipped with the reason when
 # chromium or Playwright is missing). Exit code 77 means skipped.
 if(NOT TARGET dmp-replay OR NOT TARGET dmpfield_lcmtypes_python)
   return()
@@ -36,7 +36,8 @@ endif()
 foreach(case ${browser_cases})
   add_test(NAME view.browser_${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tools/netns-run ${PROJECT_SOURCE_DIR}/.venv/bin/python
-                   ${CMAKE_CURRENT_LIST_DIR}/browser_test.py ${case})
+                   -m pytest -q -s -p no:cacheprovider
+                   ${CMAKE_CURRENT_LIST_DIR}/test_browser.py::test_${case})
   set_tests_properties(view.browser_${case} PROPERTIES LABELS "integration;browser"
                        SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
 endforeach()

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Tests against Drake itself (the drake wheel's own message classes), one case per ctest test:
-    drake_test.py fingerprints|sim_client|drake_sim_client
+"""Tests against Drake itself (the drake wheel's own message classes); pytest, one test function
+per ctest test (drake.*): test_fingerprints, test_sim_client, test_drake_sim_client.
 
 fingerprints: the project's generated drake.lcmt_iiwa_status / lcmt_iiwa_command (lcmtypes/,
     Python modules in $DMPFIELD_BUILD/python-drake) have the fingerprints of the classes shipped
@@ -16,7 +16,7 @@ drake_sim_client: the same client against tools/drake-sim --lockstep (Drake's ow
     the behaviour both simulators share: hold before the first command, follow, hold the last.
 
 Environment (tests/drake/tests.cmake): DMPFIELD_ROOT, DMPFIELD_BIN, DMPFIELD_BUILD.
-Exit codes: 0 pass, 1 fail, 77 skipped (the drake wheel is missing).
+Skipped (the run exits 77, tests/conftest.py) when the drake wheel is missing.
 """
 
 from __future__ import annotations
@@ -25,18 +25,17 @@ import importlib.util
 import math
 import os
 import subprocess
-import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
-try:
-    import lcm
-    from drake import lcmt_iiwa_command, lcmt_iiwa_status
-except ImportError as error:
-    print(f"drake_test: skipped: {error} (tools/setup installs tools/requirements.lock)")
-    sys.exit(77)
+import pytest
+
+lcm = pytest.importorskip("lcm", reason="lcm is not in .venv (tools/setup installs it)")
+drake = pytest.importorskip("drake", reason="the drake wheel is not in .venv (tools/setup)")
+lcmt_iiwa_command = drake.lcmt_iiwa_command
+lcmt_iiwa_status = drake.lcmt_iiwa_status
 
 # Every timeout times $DMPFIELD_TEST_TIME_SCALE (tests/test_support.hpp, time_scale).
 TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
@@ -340,23 +339,13 @@ def case_drake_sim_client() -> None:
     )
 
 
-def main() -> int:
-    cases = {
-        "fingerprints": case_fingerprints,
-        "sim_client": case_sim_client,
-        "drake_sim_client": case_drake_sim_client,
-    }
-    if len(sys.argv) != 2 or sys.argv[1] not in cases:
-        print(f"usage: drake_test.py {'|'.join(cases)}", file=sys.stderr)
-        return 2
-    try:
-        cases[sys.argv[1]]()
-    except Failure as failure:
-        print(f"drake_test: FAIL: {failure}", file=sys.stderr)
-        return 1
-    print("drake_test: passed")
-    return 0
+def test_fingerprints() -> None:
+    case_fingerprints()
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def test_sim_client() -> None:
+    case_sim_client()
+
+
+def test_drake_sim_client() -> None:
+    case_drake_sim_client()

@@ -1,40 +1,40 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """tools/view in a real browser: Debian's chromium, headless, driven by Playwright (never
-`playwright install`). One case per ctest test, each in its own network namespace
-(tools/netns-run puts this script in one):
+`playwright install`). pytest; one test function per ctest test (view.browser_*), each in its
+own network namespace (tools/netns-run runs pytest in one):
 
-    browser_test.py live      the closed loop running (tools/launch --view, real time): the canvas
-                              shows the arm (orange pixels above a threshold), two screenshots
-                              1 s apart differ (taken until they do, within a deadline that
-                              scales), and the page asks for nothing but its own server;
-    browser_test.py html      a recorded lockstep run exported with --html, opened from file://:
-                              it plays (its animation time advances), frames at two times differ,
-                              and it makes no network request;
-    browser_test.py playback  tools/view --log: every arm pose the viewer sends (the scene data on
-                              its websocket, not pixels) equals the forward kinematics (iiwa-kin,
-                              the C++ kinematics) of the recorded IIWA_STATUS it names.
+    test_live      the closed loop running (tools/launch --view, real time): the canvas
+                   shows the arm (orange pixels above a threshold), two screenshots
+                   1 s apart differ (taken until they do, within a deadline that
+                   scales), and the page asks for nothing but its own server;
+    test_html      a recorded lockstep run exported with --html, opened from file://:
+                   it plays (its animation time advances), frames at two times differ,
+                   and it makes no network request;
+    test_playback  tools/view --log: every arm pose the viewer sends (the scene data on
+                   its websocket, not pixels) equals the forward kinematics (iiwa-kin,
+                   the C++ kinematics) of the recorded IIWA_STATUS it names.
 
-Exit code 77 (skipped, with the reason) when chromium or Playwright is missing. With
-$DMPFIELD_SCREENSHOT_DIR set, the html case saves its frame of the arm beside the obstacle there
-(docs/view.png in the README comes from it).
+Skipped with the reason (the run exits 77, tests/conftest.py) when chromium or Playwright is
+missing. With $DMPFIELD_SCREENSHOT_DIR set, test_html saves its frame of the arm beside the
+obstacle there (docs/view.png in the README comes from it).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import subprocess
+import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
+
+import pytest
 
 if TYPE_CHECKING:  # imported where used: without them the test skips with the reason
     import numpy as np
     from playwright.sync_api import Browser, Playwright
-import re
-import shutil
-import subprocess
-import sys
-import tempfile
-import time
 
 ROOT = Path(os.environ.get("DMPFIELD_ROOT") or Path(__file__).resolve().parents[2])
 BIN = Path(os.environ.get("DMPFIELD_BIN") or ROOT / "build/bin")
@@ -55,14 +55,8 @@ VIEWPORT = {"width": 1000, "height": 700}
 TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
 
 
-def skip(reason: str) -> NoReturn:
-    print(f"browser_test: skipped: {reason}")
-    sys.exit(77)
-
-
 def fail(message: str) -> NoReturn:
-    print(f"browser_test: FAIL: {message}", file=sys.stderr)
-    sys.exit(1)
+    pytest.fail(message, pytrace=False)
 
 
 def browser(playwright: Playwright) -> Browser:
@@ -322,26 +316,26 @@ def case_playback(playwright: Playwright, work: Path) -> None:
     print("ok: the poses in playback are the recorded statuses'")
 
 
-def main() -> int:
-    case = sys.argv[1] if len(sys.argv) > 1 else ""
-    cases = {"live": case_live, "html": case_html, "playback": case_playback}
-    if case not in cases:
-        print(f"usage: browser_test.py {'|'.join(cases)}", file=sys.stderr)
-        return 2
+@pytest.fixture
+def playwright() -> Iterator[Playwright]:
+    """Playwright's sync API with Debian's chromium; the test skips when either is missing."""
     if not Path(CHROMIUM).is_file():
-        skip(f"{CHROMIUM} is missing (tools/setup installs Debian's chromium as root)")
+        pytest.skip(f"{CHROMIUM} is missing (tools/setup installs Debian's chromium as root)")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        skip("Playwright is not installed in .venv (tools/setup installs tools/requirements.lock)")
-    work = Path(tempfile.mkdtemp())
-    try:
-        with sync_playwright() as playwright:
-            cases[case](playwright, work)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    return 0
+        pytest.skip("Playwright is not installed in .venv (tools/setup installs it)")
+    with sync_playwright() as driver:
+        yield driver
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def test_live(playwright: Playwright, tmp_path: Path) -> None:
+    case_live(playwright, tmp_path)
+
+
+def test_html(playwright: Playwright, tmp_path: Path) -> None:
+    case_html(playwright, tmp_path)
+
+
+def test_playback(playwright: Playwright, tmp_path: Path) -> None:
+    case_playback(playwright, tmp_path)
