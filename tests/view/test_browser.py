@@ -1,37 +1,43 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """tools/view in a real browser: Debian's chromium, headless, driven by Playwright (never
-`playwright install`). One case per ctest test, each in its own network namespace
-(tools/netns-run puts this script in one):
+`playwright install`). pytest; one test function per ctest test (view.browser_*), each in its
+own network namespace (tools/netns-run runs pytest in one):
 
-    browser_test.py live      the closed loop running (tools/launch --view, real time): the canvas
-                              shows the arm (orange pixels above a threshold), two screenshots
-                              1 s apart differ (taken until they do, within a deadline that
-                              scales), and the page asks for nothing but its own server;
-    browser_test.py html      a recorded lockstep run exported with --html, opened from file://:
-                              it plays (its animation time advances), frames at two times differ,
-                              and it makes no network request;
-    browser_test.py playback  tools/view --log: every arm pose the viewer sends (the scene data on
-                              its websocket, not pixels) equals the forward kinematics (iiwa-kin,
-                              the C++ kinematics) of the recorded IIWA_STATUS it names.
+    test_live      the closed loop running (tools/launch --view, real time): the canvas
+                   shows the arm (orange pixels above a threshold), two screenshots
+                   1 s apart differ (taken until they do, within a deadline that
+                   scales), and the page asks for nothing but its own server;
+    test_html      a recorded lockstep run exported with --html, opened from file://:
+                   it plays (its animation time advances), frames at two times differ,
+                   and it makes no network request;
+    test_playback  tools/view --log: every arm pose the viewer sends (the scene data on
+                   its websocket, not pixels) equals the forward kinematics (iiwa-kin,
+                   the C++ kinematics) of the recorded IIWA_STATUS it names.
 
-Exit code 77 (skipped, with the reason) when chromium or Playwright is missing. With
-$DMPFIELD_SCREENSHOT_DIR set, the html case saves its frame of the arm beside the obstacle there
-(docs/view.png in the README comes from it).
+Skipped with the reason (the run exits 77, tests/conftest.py) when chromium or Playwright is
+missing. With $DMPFIELD_SCREENSHOT_DIR set, test_html saves its frame of the arm beside the
+obstacle there (docs/view.png in the README comes from it).
 """
+
+from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
 import re
-import shutil
 import subprocess
-import sys
-import tempfile
 import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
+
+import pytest
+
+if TYPE_CHECKING:  # imported where used: without them the test skips with the reason
+    import numpy as np
+    from playwright.sync_api import Browser, Playwright
 
 ROOT = Path(os.environ.get("DMPFIELD_ROOT") or Path(__file__).resolve().parents[2])
 BIN = Path(os.environ.get("DMPFIELD_BIN") or ROOT / "build/bin")
-BUILD = Path(os.environ.get("DMPFIELD_BUILD") or ROOT / "build")
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
     "--no-sandbox",  # as root
@@ -49,17 +55,11 @@ VIEWPORT = {"width": 1000, "height": 700}
 TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
 
 
-def skip(reason: str) -> None:
-    print(f"browser_test: skipped: {reason}")
-    sys.exit(77)
+def fail(message: str) -> NoReturn:
+    pytest.fail(message, pytrace=False)
 
 
-def fail(message: str) -> None:
-    print(f"browser_test: FAIL: {message}", file=sys.stderr)
-    sys.exit(1)
-
-
-def browser(playwright):
+def browser(playwright: Playwright) -> Browser:
     return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
 
 
@@ -103,7 +103,7 @@ def record(work: Path) -> Path:
     return log
 
 
-def wait_for_url(process, what: str) -> str:
+def wait_for_url(process: subprocess.Popen, what: str) -> str:
     """The URL a tools/view (or tools/launch --view) prints on its stdout."""
     deadline = time.monotonic() + 60 * TIME_SCALE
     while time.monotonic() < deadline:
@@ -116,7 +116,7 @@ def wait_for_url(process, what: str) -> str:
     fail(f"{what} printed no URL within 60 s")
 
 
-def case_live(playwright, work: Path) -> None:
+def case_live(playwright: Playwright, work: Path) -> None:
     launch = subprocess.Popen(
         [str(ROOT / "tools/launch"), str(CONFIG), "--view"],
         stdout=subprocess.PIPE,
@@ -154,9 +154,15 @@ def case_live(playwright, work: Path) -> None:
         fail(f"only {share:.4f} of the pixels have the arm's colour")
     print(f"pixels that changed in 1 s: {changed}")
     if changed < 50:
-        fail(f"no two screenshots 1 s apart differ in more than {changed} pixels: the arm does not "
-             "move")
-    foreign = [u for u in requests + sockets if not re.match(rf"(http|ws)://127\.0\.0\.1:{origin.rsplit(':', 1)[1]}/", u + "/")]
+        fail(
+            f"no two screenshots 1 s apart differ in more than {changed} pixels: the arm does not "
+            "move"
+        )
+    foreign = [
+        u
+        for u in requests + sockets
+        if not re.match(rf"(http|ws)://127\.0\.0\.1:{origin.rsplit(':', 1)[1]}/", u + "/")
+    ]
     print(f"requests: {len(requests)} HTTP, websockets {sockets}")
     if foreign:
         fail(f"the page asked for something else than its own server: {foreign[:5]}")
@@ -165,7 +171,7 @@ def case_live(playwright, work: Path) -> None:
     print("ok: live view shows the moving arm, only its own server asked")
 
 
-def case_html(playwright, work: Path) -> None:
+def case_html(playwright: Playwright, work: Path) -> None:
     log = record(work)
     html = work / "run.html"
     subprocess.run(
@@ -205,11 +211,19 @@ def case_html(playwright, work: Path) -> None:
     print("ok: the exported HTML plays offline")
 
 
-def fk(q, link: str):
+def fk(q: list[float] | np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
     import numpy as np
 
     result = subprocess.run(
-        [str(BIN / "iiwa-kin"), "fk", "--q", ",".join(repr(float(v)) for v in q), "--frame", link, "--json"],
+        [
+            str(BIN / "iiwa-kin"),
+            "fk",
+            "--q",
+            ",".join(repr(float(v)) for v in q),
+            "--frame",
+            link,
+            "--json",
+        ],
         capture_output=True,
         text=True,
         check=True,
@@ -226,13 +240,14 @@ def fk(q, link: str):
     return R, np.array(data["position"])
 
 
-def case_playback(playwright, work: Path) -> None:
+def case_playback(playwright: Playwright, work: Path) -> None:
+    import lcm
     import numpy as np
     import umsgpack
 
-    sys.path.insert(0, str(BUILD / "python"))
-    import lcm
-    from dmpfield_lcm.dmpfield import iiwa_status_t
+    from dmpfield_tools.messages import lcm_types
+
+    iiwa_status_t = lcm_types().iiwa_status_t
 
     log = record(work)
     statuses = {}
@@ -253,7 +268,7 @@ def case_playback(playwright, work: Path) -> None:
         page = b.new_page(viewport=VIEWPORT)
         poses = {}
 
-        def on_frame(payload):
+        def on_frame(payload: str | bytes) -> None:
             if isinstance(payload, str):
                 return
             command = umsgpack.unpackb(payload)
@@ -301,26 +316,26 @@ def case_playback(playwright, work: Path) -> None:
     print("ok: the poses in playback are the recorded statuses'")
 
 
-def main() -> int:
-    case = sys.argv[1] if len(sys.argv) > 1 else ""
-    cases = {"live": case_live, "html": case_html, "playback": case_playback}
-    if case not in cases:
-        print(f"usage: browser_test.py {'|'.join(cases)}", file=sys.stderr)
-        return 2
+@pytest.fixture
+def playwright() -> Iterator[Playwright]:
+    """Playwright's sync API with Debian's chromium; the test skips when either is missing."""
     if not Path(CHROMIUM).is_file():
-        skip(f"{CHROMIUM} is missing (tools/setup installs Debian's chromium as root)")
+        pytest.skip(f"{CHROMIUM} is missing (tools/setup installs Debian's chromium as root)")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        skip("Playwright is not installed in .venv (tools/setup installs tools/requirements.txt)")
-    work = Path(tempfile.mkdtemp())
-    try:
-        with sync_playwright() as playwright:
-            cases[case](playwright, work)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    return 0
+        pytest.skip("Playwright is not installed in .venv (tools/setup installs it)")
+    with sync_playwright() as driver:
+        yield driver
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def test_live(playwright: Playwright, tmp_path: Path) -> None:
+    case_live(playwright, tmp_path)
+
+
+def test_html(playwright: Playwright, tmp_path: Path) -> None:
+    case_html(playwright, tmp_path)
+
+
+def test_playback(playwright: Playwright, tmp_path: Path) -> None:
+    case_playback(playwright, tmp_path)
