@@ -93,6 +93,7 @@ foreach(area
     fuzz
     scenarios
     python
+    launch
     docs)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()

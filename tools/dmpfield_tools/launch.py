@@ -41,8 +41,9 @@ runs Drake's own simulation, tools/drake-sim, instead of iiwa-sim --protocol dra
 --sim ode). Drake's status carries no contacts or clearances: the summary has contacts 0 and
 null clearances, and tools/drake-sim has no obstacles (the arm would pass through them).
 --key FILE gives the shared key file (tools/keygen) to dmp-monitor, dmp-planner and iiwa-sim:
-every command, status, obstacle and goal is signed and checked (docs/security.md, "Who may
-command the arm"); not with --protocol drake (Drake's messages carry no MAC).
+every command, status, obstacle and goal is signed and checked
+(docs/security.md, "Who may command the arm"); not with --protocol drake (Drake's messages carry
+no MAC).
 --isolated re-runs the launch under tools/netns-run: every process shares one private network
 namespace whose multicast stays on its loopback. Binaries come from $DMPFIELD_BIN, else
 build/bin (tools/setup builds it first when it is missing). Default timeout: 60 s with
