@@ -56,6 +56,7 @@ def main() -> int:
         "started",
         argv=sys.argv[1:],
         sigint_ignored=sigint_ignored,
+        netns=os.readlink("/proc/self/ns/net"),
         stdin=os.path.realpath("/proc/self/fd/0"),
     )
     signal.signal(signal.SIGTERM, signal.SIG_IGN if MODE == "stubborn" else on_term)

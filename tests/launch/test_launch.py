@@ -354,3 +354,17 @@ def test_a_child_that_ignores_sigterm_is_killed(fakes: Fakes) -> None:
     pid = next(e["pid"] for e in fakes.read_events() if e["name"] == "iiwa-sim")
     assert f"launch: pid {pid} did not stop within 3 s, killing it" in result.stderr
     assert not alive(pid)
+
+
+def test_isolated_runs_every_process_in_one_private_network_namespace(fakes: Fakes) -> None:
+    result = run_launch([CONFIG, "--isolated", "--lockstep"], fakes.env)
+    if result.returncode == 77:
+        assert "--isolated needs a private network namespace" in result.stderr
+        pytest.skip("no network namespaces here: " + result.stderr.strip())
+    assert result.returncode == 0, result.stderr
+    namespaces = {e["netns"] for e in fakes.read_events() if e["event"] == "started"}
+    assert len(namespaces) == 1  # one namespace for all
+    assert namespaces != {os.readlink("/proc/self/ns/net")}  # not the test's own
+    planner = next(e for e in fakes.read_events() if e["name"] == "dmp-planner")
+    assert planner["argv"] == ["--config", CONFIG, "--lockstep", "--protocol", "dmpfield"]
+    assert json.loads(result.stdout.splitlines()[-1])["state"] == "done"
