@@ -86,7 +86,7 @@ def test_every_option_is_read(tmp_path: Path) -> None:
 
 
 def test_a_value_may_start_with_a_dash() -> None:
-    # As in the bash version: the word after a valued option is its value, whatever it is.
+    # The word after a valued option is its value, whatever it is.
     assert launch.parse_args([CONFIG, "--sim-arg", "--seed"], ROOT).sim_args == ["--seed"]
     with pytest.raises(launch.UsageError, match="--timeout '-3': expected a number"):
         launch.validate(launch.parse_args([CONFIG, "--timeout", "-3"], ROOT))

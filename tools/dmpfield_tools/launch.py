@@ -106,7 +106,7 @@ class UsageError(Exception):
 
 
 class HelpRequested(UsageError):
-    """-h or --help: the usage on stderr and exit code 2, as the bash version did."""
+    """-h or --help: the usage on stderr and exit code 2."""
 
 
 def repo_root() -> Path:
@@ -192,7 +192,7 @@ def is_seconds(text: str) -> bool:
 
 
 def validate(options: Options) -> Options:
-    """Checks options in the bash version's order (UsageError naming the option, its value and
+    """Checks options in a fixed order (UsageError naming the option, its value and
     the expectation); fills in the default timeout and makes --key and --log absolute."""
     if options.protocol not in ("dmpfield", "drake"):
         raise UsageError(f"--protocol '{options.protocol}': expected dmpfield or drake")
@@ -609,7 +609,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     root = repo_root()
     if args[:1] == ["--version"]:
         os.execv(str(root / "tools" / "version"), [str(root / "tools" / "version"), "tools/launch"])
-    # Until the processes start, Ctrl-C ends the launch at once (no traceback), as in bash.
+    # Until the processes start, Ctrl-C ends the launch at once, without a traceback.
     if signal.getsignal(signal.SIGINT) != signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
     try:
