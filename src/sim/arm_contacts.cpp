@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "dmpfield/kinematics/forward_kinematics.hpp"
@@ -13,13 +15,52 @@
 
 namespace dmpfield::sim {
 
+namespace {
+
+// Empty when the obstacle is within the simulator's bounds (arm_simulator.hpp), else why not.
+std::string outside_bounds(const Obstacle& o) {
+  if (o.position.size() != 3 || !o.position.allFinite() || !o.velocity.allFinite() ||
+      !std::isfinite(o.radius)) {
+    return {};  // ObstacleSet's own checks name these
+  }
+  const auto text = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%.6g", v);
+    return std::string(buffer);
+  };
+  if (o.radius > ArmSimulator::kMaxObstacleRadius) {
+    return "radius = " + text(o.radius) +
+           " m, expected <= " + text(ArmSimulator::kMaxObstacleRadius) + " m";
+  }
+  if (o.position.norm() > ArmSimulator::kMaxObstacleDistance) {
+    return "position at " + text(o.position.norm()) +
+           " m from the base, expected <= " + text(ArmSimulator::kMaxObstacleDistance) + " m";
+  }
+  if (o.velocity.norm() > ArmSimulator::kMaxObstacleSpeed) {
+    return "speed = " + text(o.velocity.norm()) +
+           " m/s, expected <= " + text(ArmSimulator::kMaxObstacleSpeed) + " m/s";
+  }
+  return {};
+}
+
+bool within_bounds(const Obstacle& o) {
+  return !(o.radius > ArmSimulator::kMaxObstacleRadius) &&
+         !(o.position.norm() > ArmSimulator::kMaxObstacleDistance) &&
+         !(o.velocity.norm() > ArmSimulator::kMaxObstacleSpeed);
+}
+
+}  // namespace
+
 void ArmSimulator::add_permanent_obstacle(const Obstacle& obstacle) {
+  const std::string outside = outside_bounds(obstacle);
+  if (!outside.empty()) throw std::invalid_argument("simulator obstacle: " + outside);
   obstacles_.add_permanent(obstacle);
   state_.num_obstacles = obstacles_.size();
 }
 
 ObstacleUpdate ArmSimulator::add_or_update_obstacle(int id, const Obstacle& obstacle,
                                                     double lifetime, double now) {
+  if (!within_bounds(obstacle)) return ObstacleUpdate::kInvalid;  // allocates nothing
   if (obstacle.position.size() == 3 && obstacle.position.allFinite() &&
       std::isfinite(obstacle.radius)) {
     // The overlap rule (arm_overlap.hpp, shared with the planner), on the capsules at the

@@ -58,31 +58,18 @@ void validate(const ArmModel& model, const SimParameters& p) {
   }
 }
 
-// ODE's error reporting. Its error and debug handlers must not return (ODE aborts after them), so
-// during step() they throw OdeFailure, which unwinds through ODE's own frames (libode is C++,
-// built with exceptions and unwind tables) to ArmSimulator::advance's catch, running every
-// destructor on the way; outside a step (never seen: only step() handles input) they print and
-// abort as ODE would. Handlers are process-wide; whether a step is under way is per thread.
-struct OdeTrap {
-  bool armed = false;
-  char text[256] = {};
-  std::int64_t messages = 0;
-};
-
-struct OdeFailure {};  // thrown by the handlers; its text is in OdeTrap::text (no allocation)
-
-OdeTrap& ode_trap() {
-  thread_local OdeTrap trap;
-  return trap;
-}
-
+// ODE's error reporting. Its error and debug handlers must not return (ODE aborts after them).
+// Every input to ODE is validated and bounded (validate, check_obstacle_input), so they are not
+// expected to run; if they do, the process ends at once with the fault line and
+// ArmSimulator::kOdeFailureExitCode, without unwinding through ODE's frames (arm_simulator.hpp).
 [[noreturn]] void on_ode_failure(const char* kind, int errnum, const char* format, va_list ap) {
-  OdeTrap& trap = ode_trap();
-  const int n = std::snprintf(trap.text, sizeof(trap.text), "ODE %s %d: ", kind, errnum);
-  std::vsnprintf(trap.text + n, sizeof(trap.text) - static_cast<std::size_t>(n), format, ap);
-  if (trap.armed) throw OdeFailure{};
-  std::fprintf(stderr, "%s\n", trap.text);
-  std::abort();
+  char text[320];
+  const int n = std::snprintf(text, sizeof(text), "iiwa-sim: fatal: ODE %s %d: ", kind, errnum);
+  std::vsnprintf(text + n, sizeof(text) - static_cast<std::size_t>(n), format, ap);
+  std::fprintf(stderr, "%s; the simulator exits (code %d)\n", text,
+               ArmSimulator::kOdeFailureExitCode);
+  std::fflush(stderr);
+  std::_Exit(ArmSimulator::kOdeFailureExitCode);
 }
 
 void on_ode_error(int errnum, const char* format, va_list ap) {
@@ -93,7 +80,12 @@ void on_ode_debug(int errnum, const char* format, va_list ap) {
   on_ode_failure("internal error", errnum, format, ap);
 }
 
-void on_ode_message(int, const char*, va_list) { ++ode_trap().messages; }
+std::int64_t& ode_messages() {
+  static std::int64_t messages = 0;
+  return messages;
+}
+
+void on_ode_message(int, const char*, va_list) { ++ode_messages(); }
 
 }  // namespace
 
@@ -183,16 +175,14 @@ StepEvents ArmSimulator::step(double now) {
   state_.num_contacts = 0;
   state_.contact_links = 0;
   if (!faulted_) {
-    if (!advance()) {
-      hold_after_fault(ode_trap().text);
-      events.fault = true;
-    } else if (!project_onto_limits()) {
+    advance();
+    if (!project_onto_limits()) {
       hold_after_fault("ODE produced a non-finite joint state");
       events.fault = true;
     }
   }
   state_.contacts_total += state_.num_contacts;
-  state_.ode_warnings = ode_trap().messages;
+  state_.ode_warnings = ode_messages();
 
   ++state_.steps;
   state_.sim_time = static_cast<double>(state_.steps) * dt;
@@ -200,24 +190,15 @@ StepEvents ArmSimulator::step(double now) {
   return events;
 }
 
-bool ArmSimulator::advance() {
-  OdeTrap& trap = ode_trap();
-  trap.armed = true;
-  try {
-    dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_),
-                   reinterpret_cast<dGeomID>(obstacle_space_), this, &ArmSimulator::near_callback);
-    if (parameters_.stepper == Stepper::kQuickStep) {
-      dWorldQuickStep(world_, parameters_.dt);
-    } else {
-      dWorldStep(world_, parameters_.dt);
-    }
-    dJointGroupEmpty(contact_group_);
-  } catch (const OdeFailure&) {
-    trap.armed = false;
-    return false;
+void ArmSimulator::advance() {
+  dSpaceCollide2(reinterpret_cast<dGeomID>(arm_space_), reinterpret_cast<dGeomID>(obstacle_space_),
+                 this, &ArmSimulator::near_callback);
+  if (parameters_.stepper == Stepper::kQuickStep) {
+    dWorldQuickStep(world_, parameters_.dt);
+  } else {
+    dWorldStep(world_, parameters_.dt);
   }
-  trap.armed = false;
-  return true;
+  dJointGroupEmpty(contact_group_);
 }
 
 void ArmSimulator::hold_after_fault(const char* reason) {
@@ -225,8 +206,8 @@ void ArmSimulator::hold_after_fault(const char* reason) {
                 state_.sim_time);
   faulted_ = true;
   state_.fault = fault_text_.data();
-  // The failed world is destroyed (the unwinding ran ODE's own destructors) and a new one built
-  // at the last good pose (the state before the failed step), at rest.
+  // The world is destroyed and a new one built at the last good pose (the state before the
+  // failed step), at rest.
   destroy_world();
   build_world(state_.q);
 }

@@ -41,14 +41,19 @@
 //   nothing changes, refusal() names the link and the depth. A moving obstacle may still sweep
 //   into the arm later: the two bounds above hold then. Permanent (configured) obstacles are not
 //   checked.
-// - ODE's failures never abort: its error and debug handlers (dSetErrorHandler, dSetDebugHandler,
-//   called from inside dCollide / dWorldStep on an internal assertion) format the message and
-//   throw a C++ exception, which unwinds through ODE's frames (libode is C++, built with unwind
-//   tables: every destructor on the way runs) back to step(). step() destroys the interrupted
-//   ODE world, builds a new one at the last good pose at rest and latches the fault: from then on
-//   the arm is held there (q frozen, qd 0, commands ignored) and SimState::fault holds ODE's
-//   message. A non-finite state after a step is the same fault. ODE's warnings (dSetMessageHandler)
-//   are counted, not printed.
+// - Bounded inputs: an obstacle's radius is at most kMaxObstacleRadius, its centre within
+//   kMaxObstacleDistance of the base and its speed at most kMaxObstacleSpeed
+//   (add_permanent_obstacle throws std::invalid_argument, add_or_update_obstacle returns kInvalid),
+//   besides validate()'s checks of the parameters; with the bounded forces above nothing is known
+//   to make ODE fail.
+// - If ODE fails anyway (its error or debug handler, dSetErrorHandler / dSetDebugHandler, called
+//   from inside dCollide / dWorldStep on an internal assertion), the handler writes one fault line
+//   to stderr ("iiwa-sim: fatal: ODE ...") and ends the process with kOdeFailureExitCode, without
+//   unwinding through ODE's frames. The planner holds on the lost status; a supervisor restarts
+//   the simulator, and motion resumes from the measured pose (docs/safety.md). A non-finite state
+//   after a step is a fault of its own: the world is rebuilt at the last good pose at rest and the
+//   fault latched (q frozen, qd 0, commands ignored; SimState::fault says why). ODE's warnings
+//   (dSetMessageHandler) are counted, not printed.
 //
 // Real-time use: after construction nothing here allocates (ODE's step arena is reused after the
 // first steps; contact joints come from a joint group emptied every step), throws or does I/O.
@@ -122,6 +127,10 @@ class ArmSimulator {
   static constexpr int kMaxContactPoints = 8;            // per geometry pair and step
   static constexpr int kMaxFaultLength = 255;            // chars of SimState::fault
   static constexpr double kMaxCorrectingVelocity = 1.0;  // m/s, of a contact's depth correction
+  static constexpr double kMaxObstacleRadius = 100.0;    // m, an obstacle's largest radius
+  static constexpr double kMaxObstacleDistance = 1e4;    // m, of its centre from the base
+  static constexpr double kMaxObstacleSpeed = 1e3;       // m/s
+  static constexpr int kOdeFailureExitCode = 70;         // the process's code when ODE fails
 
   // Throws std::invalid_argument naming the parameter: dt <= 0, watchdog_timeout <= 0,
   // contact_stiffness <= 0, contact_damping < 0, contact_friction < 0, initial_q of the wrong size
@@ -163,7 +172,7 @@ class ArmSimulator {
   void build_world(const Eigen::VectorXd& q);
   void destroy_world();
   // Collision and the ODE step under the error trap: false when ODE reported an error.
-  bool advance();
+  void advance();
   void hold_after_fault(const char* reason);
   // Joints back onto their position and velocity limits (see "Bounded physics"); false (nothing
   // changed) when ODE's state is not finite.

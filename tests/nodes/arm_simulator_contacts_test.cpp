@@ -1,11 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The ODE simulator core in-process (no LCM), its obstacles: the overlap rule, contacts that push
 // the arm or only sense, obstacle motion and lifetime, permanent obstacles, contacts that never
-// break the joint limits, and an ODE failure that holds the arm. Part of test_sim_core (its main():
+// break the joint limits, obstacles beyond the simulator's bounds refused, and an ODE failure
+// that ends the process. Part of test_sim_core (its main():
 // arm_simulator_test.cpp).
+#include <ode/ode.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -216,24 +222,59 @@ void contacts_never_break_the_joint_limits(void**) {
   ASSERT_BELOW(all.overshoot, 1e-3);
 }
 
-// An input that makes ODE fail (a sphere of radius 1e308: "assertion !bSafeNormalize4Fault" in
-// dWorldStep; the nodes refuse it, a permanent obstacle is not checked here): no abort, the arm is
-// held at its last good pose and the fault is reported.
-void ode_failure_holds_the_arm(void**) {
+// An input that made ODE fail (a sphere of radius 1e308: "assertion !bSafeNormalize4Fault" in
+// dWorldStep) is refused at the simulator's own bounds, permanent or live; the arm steps on.
+void obstacle_beyond_the_bounds_is_refused(void**) {
   ArmSimulator sim(iiwa_model(), default_parameters());
-  sim.add_permanent_obstacle(sphere(dmpfield::test::link4_origin(), 1e308));
-  int faults = 0;
-  for (int i = 0; i < 300; ++i) faults += sim.step(sim.state().sim_time).fault ? 1 : 0;
-  assert_int_equal(faults, 1);
-  std::printf("fault: %s\n", sim.state().fault);
-  assert_non_null(std::strstr(sim.state().fault, "ODE"));
-  assert_true(sim.state().q.allFinite());
+  bool thrown = false;
+  try {
+    sim.add_permanent_obstacle(sphere(dmpfield::test::link4_origin(), 1e308));
+  } catch (const std::invalid_argument& e) {
+    thrown = std::strstr(e.what(), "radius = 1e+308 m, expected <= 100 m") != nullptr;
+    std::printf("refused: %s\n", e.what());
+  }
+  assert_true(thrown);
+  Obstacle far = sphere(Eigen::Vector3d(2e4, 0.0, 0.0), 0.1);
+  assert_true(sim.add_or_update_obstacle(1, far, 0.0, 0.0) == ObstacleUpdate::kInvalid);
+  Obstacle fast = sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.1);
+  fast.velocity = Eigen::Vector3d(2e3, 0.0, 0.0);
+  assert_true(sim.add_or_update_obstacle(2, fast, 0.0, 0.0) == ObstacleUpdate::kInvalid);
+  assert_int_equal(sim.state().num_obstacles, 0);
+  for (int i = 0; i < 100; ++i) assert_false(sim.step(sim.state().sim_time).fault);
+  assert_true(sim.state().fault[0] == '\0');
   ASSERT_BELOW((sim.state().q - start_q()).norm(), 1e-3);
-  ASSERT_BELOW(sim.state().qd.norm(), 1e-9);
-  Eigen::VectorXd v = Eigen::VectorXd::Constant(7, 0.5);
-  const Eigen::VectorXd held = sim.state().q;
-  run(sim, v, 50);  // commands are ignored after a fault
-  ASSERT_BELOW((sim.state().q - held).norm(), 1e-12);
+}
+
+// If ODE fails anyway (here its debug handler called as dWorldStep's assertions call it), the
+// process ends at once with the fault line and kOdeFailureExitCode, without unwinding through
+// ODE (a forked child, whose stderr is read here).
+void ode_failure_ends_the_process(void**) {
+  int err[2];
+  assert_int_equal(pipe(err), 0);
+  std::fflush(nullptr);
+  const pid_t child = fork();
+  assert_true(child >= 0);
+  if (child == 0) {
+    dup2(err[1], 2);
+    close(err[0]);
+    ArmSimulator sim(iiwa_model(), default_parameters());
+    sim.step(0.0);
+    dDebug(3, "forced by the test at step %d", 1);
+    _exit(0);  // not reached
+  }
+  close(err[1]);
+  std::string text;
+  char buffer[512];
+  for (ssize_t n; (n = read(err[0], buffer, sizeof(buffer))) > 0;) text.append(buffer, n);
+  close(err[0]);
+  int status = 0;
+  assert_int_equal(waitpid(child, &status, 0), child);
+  std::printf("child: %s", text.c_str());
+  assert_true(WIFEXITED(status));
+  assert_int_equal(WEXITSTATUS(status), ArmSimulator::kOdeFailureExitCode);
+  assert_non_null(std::strstr(
+      text.c_str(),
+      "iiwa-sim: fatal: ODE internal error 3: forced by the test at step 1; the simulator exits"));
 }
 
 }  // namespace
@@ -248,5 +289,6 @@ DMPFIELD_TEST_CASES(
     cmocka_unit_test(obstacle_lifetime_expires),
     cmocka_unit_test(permanent_obstacles_move_and_stay),
     cmocka_unit_test(contacts_never_break_the_joint_limits),
-    cmocka_unit_test(ode_failure_holds_the_arm))
+    cmocka_unit_test(obstacle_beyond_the_bounds_is_refused),
+    cmocka_unit_test(ode_failure_ends_the_process))
 // clang-format on

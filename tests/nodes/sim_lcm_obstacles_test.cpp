@@ -73,12 +73,11 @@ void obstacle_on_the_arm_produces_contacts(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
-// A configured sphere of radius 1e308 on the arm: out of the default obstacle bounds, a
-// configuration error (exit code 2) naming the experiment file, the key, the value and the bound.
-// With a simulator configured to take it (obstacle_bounds.max_radius 1e308) ODE fails inside the
-// process: iiwa-sim does not abort, it holds the arm at its last good pose, reports the fault in
-// every later status, and stops cleanly.
-void physics_fault_holds_the_arm_and_is_reported(void**) {
+// A configured sphere of radius 1e308 on the arm (it made ODE fail inside its step): out of the
+// default obstacle bounds, a configuration error (exit code 2) naming the experiment file, the
+// key, the value and the bound; and a simulator configuration whose obstacle_bounds would take
+// it passes the simulator's own bound: a configuration error naming sim.yaml's key.
+void physics_fault_inputs_are_refused_at_start(void**) {
   std::stringstream text;
   text << std::ifstream(dmpfield::test::repo_path("config/iiwa_6dof_obstacle.yaml")).rdbuf();
   std::string experiment = text.str();
@@ -88,38 +87,29 @@ void physics_fault_holds_the_arm_and_is_reported(void**) {
   experiment.replace(at, sphere.size(),
                      "{position: [-0.014669, 0.075563, 0.772886], radius: 1e308,");
   const std::string experiment_file = dmpfield::test::temporary_file(experiment);
-  // Out of the default obstacle bounds: a configuration error naming the file and the key.
-  const dmpfield::test::Run refused = dmpfield::test::run_to_exit(
-      "iiwa-sim", {"--config", sim_config(""), "--obstacles", experiment_file, "--lockstep"});
-  assert_int_equal(refused.exit_code, 2);
-  for (const char* part : {experiment_file.c_str(),
-                           ": obstacles[0].radius = 1e308: expected a "
-                           "radius of at most 1 m (obstacle_bounds"}) {
-    if (refused.error_output.find(part) == std::string::npos) {
-      std::fprintf(stderr, "expected '%s' in: %s\n", part, refused.error_output.c_str());
-      fail();
+  const auto expect_refused = [](const dmpfield::test::Run& run,
+                                 const std::vector<std::string>& parts) {
+    assert_int_equal(run.exit_code, 2);
+    for (const std::string& part : parts) {
+      if (run.error_output.find(part) == std::string::npos) {
+        std::fprintf(stderr, "expected '%s' in: %s\n", part.c_str(), run.error_output.c_str());
+        fail();
+      }
     }
-  }
-  // A simulator configured to take it: ODE fails inside its step, the process does not abort.
-  SimClient client;
-  ChildProcess sim("iiwa-sim",
-                   {"--config", sim_config("obstacle_bounds: {max_radius: 1.0e308}\n"),
-                    "--obstacles", experiment_file, "--lockstep"},
-                   false);
-  assert_true(client.next_status());
-  std::vector<iiwa_status_t> log;
-  client.drive(zeros(), 50, &log);
-  assert_non_null(std::strstr(log.back().fault.c_str(), "ODE"));
-  std::vector<double> v = zeros();
-  v[0] = 0.5;
-  client.drive(v, 50, &log);  // ignored: the arm is held
-  const iiwa_status_t& last = log.back();
-  assert_non_null(std::strstr(last.fault.c_str(), "arm held"));
-  for (int j = 0; j < kJoints; ++j) {
-    ASSERT_NEAR(last.joint_position_measured[j], log.front().joint_position_measured[j], 1e-3);
-    ASSERT_NEAR(last.joint_velocity_estimated[j], 0.0, 1e-9);
-  }
-  assert_int_equal(sim.stop(), 0);
+  };
+  // Out of the default obstacle bounds: a configuration error naming the file and the key.
+  expect_refused(dmpfield::test::run_to_exit("iiwa-sim", {"--config", sim_config(""), "--obstacles",
+                                                          experiment_file, "--lockstep"}),
+                 {experiment_file,
+                  ": obstacles[0].radius = 1e308: expected a radius of at most 1 m "
+                  "(obstacle_bounds"});
+  // Bounds beyond the simulator's own: refused at start, naming sim.yaml's key.
+  const std::string wide = sim_config("obstacle_bounds: {max_radius: 1.0e308}\n");
+  expect_refused(dmpfield::test::run_to_exit(
+                     "iiwa-sim", {"--config", wide, "--obstacles", experiment_file, "--lockstep"}),
+                 {wide,
+                  "obstacle_bounds.max_radius = 1.0e308: expected at most 100 m (the simulator's "
+                  "bound)"});
 }
 
 void invalid_obstacles_are_rejected(void**) {
@@ -147,6 +137,6 @@ DMPFIELD_TEST_CASES(
     sim_lcm_obstacle_cases,
     cmocka_unit_test(obstacle_inside_the_arm_is_refused),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
-    cmocka_unit_test(physics_fault_holds_the_arm_and_is_reported),
+    cmocka_unit_test(physics_fault_inputs_are_refused_at_start),
     cmocka_unit_test(invalid_obstacles_are_rejected))
 // clang-format on

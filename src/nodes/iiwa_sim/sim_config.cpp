@@ -1,11 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "iiwa_sim/sim_config.hpp"
 
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <string>
 #include <system_error>
 
 #include "dmpfield/config/bounds_config.hpp"
 #include "dmpfield/config/schema.hpp"
+#include "sim/arm_simulator.hpp"
 
 namespace dmpfield::sim {
 namespace {
@@ -88,7 +94,37 @@ const Schema<SimConfig>& sim_schema() {
               "`--obstacles` (else a configuration error, exit code 2) and the live `OBSTACLES` "
               "entries (else refused, counted in `IIWA_STATUS.obstacles_rejected` and logged); "
               "table `obstacle_bounds`, the keys of `planner.obstacle_bounds`: keep the two equal");
-    s.validate([](const ConfigNode&, C& c) { c.physics.dt = 1.0 / c.physics_rate; });
+    s.validate([](const ConfigNode& root, C& c) {
+      c.physics.dt = 1.0 / c.physics_rate;
+      // The bounds may not pass the simulator core's own (ArmSimulator::kMaxObstacle*), which
+      // keep every input to ODE in the range it handles.
+      if (!root.has("obstacle_bounds")) return;
+      const ConfigNode bounds = root["obstacle_bounds"];
+      const ObstacleBounds& b = c.obstacle_bounds;
+      const auto text = [](double v) {
+        char buffer[32];
+        std::snprintf(buffer, sizeof(buffer), "%g", v);
+        return std::string(buffer);
+      };
+      if (b.max_radius > ArmSimulator::kMaxObstacleRadius && bounds.has("max_radius")) {
+        bounds["max_radius"].fail("at most " + text(ArmSimulator::kMaxObstacleRadius) +
+                                  " m (the simulator's bound)");
+      }
+      if (b.max_speed > ArmSimulator::kMaxObstacleSpeed && bounds.has("max_speed")) {
+        bounds["max_speed"].fail("at most " + text(ArmSimulator::kMaxObstacleSpeed) +
+                                 " m/s (the simulator's bound)");
+      }
+      Eigen::Vector3d farthest;
+      for (int i = 0; i < 3; ++i) {
+        farthest[i] = std::max(std::abs(b.workspace.min[i]), std::abs(b.workspace.max[i]));
+      }
+      if (farthest.norm() > ArmSimulator::kMaxObstacleDistance) {
+        const char* key = bounds.has("workspace_max") ? "workspace_max" : "workspace_min";
+        bounds[key].fail("a box whose corners lie within " +
+                         text(ArmSimulator::kMaxObstacleDistance) +
+                         " m of the base (the simulator's bound)");
+      }
+    });
     return s;
   }();
   return schema;
