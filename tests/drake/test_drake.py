@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Tests against Drake itself (the drake wheel's own message classes), one case per ctest test:
-    drake_test.py fingerprints|sim_client|drake_sim_client
+"""Tests against Drake itself (the drake wheel's own message classes); pytest, one test function
+per ctest test (drake.*): test_fingerprints, test_sim_client, test_drake_sim_client.
 
 fingerprints: the project's generated drake.lcmt_iiwa_status / lcmt_iiwa_command (lcmtypes/,
     Python modules in $DMPFIELD_BUILD/python-drake) have the fingerprints of the classes shipped
@@ -16,28 +16,32 @@ drake_sim_client: the same client against tools/drake-sim --lockstep (Drake's ow
     the behaviour both simulators share: hold before the first command, follow, hold the last.
 
 Environment (tests/drake/tests.cmake): DMPFIELD_ROOT, DMPFIELD_BIN, DMPFIELD_BUILD.
-Exit codes: 0 pass, 1 fail, 77 skipped (the drake wheel is missing).
+Skipped (the run exits 77, tests/conftest.py) when the drake wheel is missing.
 """
+
+from __future__ import annotations
 
 import importlib.util
 import math
 import os
 import subprocess
-import sys
 import tempfile
 import time
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
 
-try:
-    import lcm
-    from drake import lcmt_iiwa_command, lcmt_iiwa_status
-except ImportError as error:
-    print(f"drake_test: skipped: {error} (tools/setup installs tools/requirements.txt)")
-    sys.exit(77)
+import pytest
+
+lcm = pytest.importorskip("lcm", reason="lcm is not in .venv (tools/setup installs it)")
+drake = pytest.importorskip("drake", reason="the drake wheel is not in .venv (tools/setup)")
+lcmt_iiwa_command = drake.lcmt_iiwa_command
+lcmt_iiwa_status = drake.lcmt_iiwa_status
 
 # Every timeout times $DMPFIELD_TEST_TIME_SCALE (tests/test_support.hpp, time_scale).
 TIME_SCALE = float(os.environ.get("DMPFIELD_TEST_TIME_SCALE") or 1)
 
 ROOT = os.environ["DMPFIELD_ROOT"]
+T = TypeVar("T")
 BIN = os.environ.get("DMPFIELD_BIN", "")
 BUILD = os.environ.get("DMPFIELD_BUILD", "")
 # config/robots/iiwa14.urdf
@@ -51,13 +55,13 @@ class Failure(Exception):
     pass
 
 
-def check(condition, text):
+def check(condition: object, text: str) -> None:
     if not condition:
         raise Failure(text)
     print(f"ok: {text}", flush=True)
 
 
-def load_generated(name):
+def load_generated(name: str) -> type:
     path = os.path.join(BUILD, "python-drake", "drake", f"{name}.py")
     spec = importlib.util.spec_from_file_location(f"generated_{name}", path)
     module = importlib.util.module_from_spec(spec)
@@ -65,59 +69,78 @@ def load_generated(name):
     return getattr(module, name)
 
 
-def same(message, values):
+def same(message: object, values: dict[str, Any]) -> bool:
     """Every field of values has that value in message (arrays compared as lists)."""
-    def plain(v):
+
+    def plain(v: object) -> object:
         return list(v) if isinstance(v, (list, tuple)) else v
+
     return all(plain(getattr(message, k)) == plain(v) for k, v in values.items())
 
 
-def fill(message, values):
+def fill(message: T, values: dict[str, Any]) -> T:
     for key, value in values.items():
         setattr(message, key, value)
     return message
 
 
-def case_fingerprints():
+def case_fingerprints() -> None:
     import drake
+
     print(f"Drake's classes: {os.path.dirname(drake.__file__)}")
     status_values = {"utime": 123456, "num_joints": 7}
-    for i, field in enumerate(["joint_position_measured", "joint_velocity_estimated",
-                               "joint_position_commanded", "joint_position_ipo",
-                               "joint_torque_measured", "joint_torque_commanded",
-                               "joint_torque_external"]):
+    for i, field in enumerate(
+        [
+            "joint_position_measured",
+            "joint_velocity_estimated",
+            "joint_position_commanded",
+            "joint_position_ipo",
+            "joint_torque_measured",
+            "joint_torque_commanded",
+            "joint_torque_external",
+        ]
+    ):
         status_values[field] = [0.1 * i + 0.01 * j for j in range(7)]
-    command_values = {"utime": 987654, "num_joints": 7,
-                      "joint_position": [0.2 * j for j in range(7)], "num_torques": 7,
-                      "joint_torque": [-1.0 * j for j in range(7)]}
-    for name, theirs, values in (("lcmt_iiwa_status", lcmt_iiwa_status, status_values),
-                                 ("lcmt_iiwa_command", lcmt_iiwa_command, command_values)):
+    command_values = {
+        "utime": 987654,
+        "num_joints": 7,
+        "joint_position": [0.2 * j for j in range(7)],
+        "num_torques": 7,
+        "joint_torque": [-1.0 * j for j in range(7)],
+    }
+    for name, theirs, values in (
+        ("lcmt_iiwa_status", lcmt_iiwa_status, status_values),
+        ("lcmt_iiwa_command", lcmt_iiwa_command, command_values),
+    ):
         ours = load_generated(name)
         ours_fp = ours._get_packed_fingerprint().hex()
         theirs_fp = theirs._get_packed_fingerprint().hex()
         check(ours_fp == theirs_fp, f"{name}: fingerprint {ours_fp} equals Drake's {theirs_fp}")
-        check(list(ours.__slots__) == list(theirs.__slots__),
-              f"{name}: fields {list(ours.__slots__)} as Drake's, in order")
+        check(
+            list(ours.__slots__) == list(theirs.__slots__),
+            f"{name}: fields {list(ours.__slots__)} as Drake's, in order",
+        )
         data = fill(ours(), values).encode()
         decoded = theirs.decode(data)
-        check(same(decoded, values),
-              f"{name}: ours encodes, Drake's decodes every field ({len(data)} bytes)")
+        check(
+            same(decoded, values),
+            f"{name}: ours encodes, Drake's decodes every field ({len(data)} bytes)",
+        )
         back = ours.decode(fill(theirs(), values).encode())
-        check(same(back, values),
-              f"{name}: Drake's encodes, ours decodes every field")
+        check(same(back, values), f"{name}: Drake's encodes, ours decodes every field")
 
 
 class Client:
     """An LCM client speaking Drake's protocol with Drake's own classes."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.lc = lcm.LCM()
         self.status = None
         self.statuses = 0
         self.undecodable = 0
         self.lc.subscribe("IIWA_STATUS", self._on_status)
 
-    def _on_status(self, _channel, data):
+    def _on_status(self, _channel: str, data: bytes) -> None:
         try:
             self.status = lcmt_iiwa_status.decode(data)
         except ValueError:
@@ -125,7 +148,7 @@ class Client:
             return
         self.statuses += 1
 
-    def next_status(self, timeout=10.0):
+    def next_status(self, timeout: float = 10.0) -> lcmt_iiwa_status:
         before = self.statuses
         deadline = time.monotonic() + timeout * TIME_SCALE
         while self.statuses == before:
@@ -134,7 +157,9 @@ class Client:
             self.lc.handle_timeout(10)
         return self.status
 
-    def command(self, utime, positions, num_joints=None):
+    def command(
+        self, utime: int, positions: Sequence[float], num_joints: int | None = None
+    ) -> None:
         msg = lcmt_iiwa_command()
         msg.utime = utime
         msg.num_joints = len(positions) if num_joints is None else num_joints
@@ -143,7 +168,11 @@ class Client:
         msg.joint_torque = []
         self.lc.publish("IIWA_COMMAND", msg.encode())
 
-    def answer(self, positions, count):
+    def answer(
+        self,
+        positions: Sequence[float] | Callable[[lcmt_iiwa_status], Sequence[float]],
+        count: int,
+    ) -> lcmt_iiwa_status | None:
         """Answers `count` statuses with positions (a list, or a function of the status)."""
         status = None
         for _ in range(count):
@@ -152,7 +181,7 @@ class Client:
             self.command(status.utime, target)
         return status
 
-    def skip(self, count):
+    def skip(self, count: int) -> lcmt_iiwa_status | None:
         """Lets `count` statuses pass without a command."""
         status = None
         for _ in range(count):
@@ -160,26 +189,30 @@ class Client:
         return status
 
 
-def max_abs(a, b):
+def max_abs(a: Sequence[float], b: Sequence[float]) -> float:
     return max(abs(x - y) for x, y in zip(a, b))
 
 
-def drive(client, shared_only):
+def drive(client: Client, shared_only: bool) -> None:
     """The properties both simulators share; then (not shared_only) the driver's checks."""
     first = client.next_status()
-    check(first.num_joints == 7 and len(first.joint_position_measured) == 7,
-          f"the status decodes with Drake's class: num_joints {first.num_joints}")
+    check(
+        first.num_joints == 7 and len(first.joint_position_measured) == 7,
+        f"the status decodes with Drake's class: num_joints {first.num_joints}",
+    )
     q0 = list(first.joint_position_measured)
     held = client.skip(40)  # 0.2 s without any command
-    check(max_abs(held.joint_position_measured, q0) < 2e-3,
-          f"before the first command the arm holds its pose (moved "
-          f"{max_abs(held.joint_position_measured, q0):.2e} rad in 0.2 s)")
+    check(
+        max_abs(held.joint_position_measured, q0) < 2e-3,
+        f"before the first command the arm holds its pose (moved "
+        f"{max_abs(held.joint_position_measured, q0):.2e} rad in 0.2 s)",
+    )
 
     # Joint 4 (index 3) by +0.3 rad over 1 s, a linear ramp of positions.
     start = list(held.joint_position_measured)
     t0 = held.utime
 
-    def ramp(status):
+    def ramp(status: lcmt_iiwa_status) -> list[float]:
         s = min(1.0, (status.utime - t0) * 1e-6 + STATUS_PERIOD)
         return [q + (0.3 * s if j == 3 else 0.0) for j, q in enumerate(start)]
 
@@ -190,15 +223,23 @@ def drive(client, shared_only):
     target = ramp(status)
     settled = client.answer(target, 100)
     err = max_abs(settled.joint_position_measured, target)
-    check(err < 2e-3, f"it follows a position ramp (0.3 rad in 1 s): tracking error max "
-          f"{worst:.2e} rad on the way, {err:.2e} rad 0.5 s after")
-    check(max_abs(settled.joint_position_commanded, target) < 1e-9,
-          "joint_position_commanded is the last command")
+    check(
+        err < 2e-3,
+        f"it follows a position ramp (0.3 rad in 1 s): tracking error max "
+        f"{worst:.2e} rad on the way, {err:.2e} rad 0.5 s after",
+    )
+    check(
+        max_abs(settled.joint_position_commanded, target) < 1e-9,
+        "joint_position_commanded is the last command",
+    )
 
     held = client.skip(100)  # 0.5 s without commands: the last command holds
     err = max_abs(held.joint_position_measured, target)
-    check(err < 2e-3, f"without new commands it holds the last one (no expiry): {err:.2e} rad "
-          "from it after 0.5 s")
+    check(
+        err < 2e-3,
+        f"without new commands it holds the last one (no expiry): {err:.2e} rad "
+        "from it after 0.5 s",
+    )
     if shared_only:
         return
 
@@ -207,9 +248,11 @@ def drive(client, shared_only):
     beyond[1] = UPPER[1] + 0.1
     client.answer(beyond, 1)
     status = client.next_status()
-    check(abs(status.joint_position_commanded[1] - (UPPER[1] - MARGIN)) < 1e-9,
-          f"a command past joint 2's limit {UPPER[1]} rad is clamped to the limit minus 1 degree "
-          f"({status.joint_position_commanded[1]:.6f} rad)")
+    check(
+        abs(status.joint_position_commanded[1] - (UPPER[1] - MARGIN)) < 1e-9,
+        f"a command past joint 2's limit {UPPER[1]} rad is clamped to the limit minus 1 degree "
+        f"({status.joint_position_commanded[1]:.6f} rad)",
+    )
     client.command(status.utime, target)  # back, before the arm goes far
     settled = client.answer(target, 200)
     check(max_abs(settled.joint_position_measured, target) < 2e-3, "back at the last target")
@@ -226,25 +269,28 @@ def drive(client, shared_only):
     status = client.next_status()
     client.command(status.utime, target)
     settled = client.answer(target, 40)
-    check(all(math.isfinite(v) for v in settled.joint_position_commanded) and
-          max_abs(settled.joint_position_commanded, target) < 1e-9 and
-          max_abs(settled.joint_position_measured, target) < 2e-3,
-          "the invalid commands were not applied: the arm holds the last valid one")
+    check(
+        all(math.isfinite(v) for v in settled.joint_position_commanded)
+        and max_abs(settled.joint_position_commanded, target) < 1e-9
+        and max_abs(settled.joint_position_measured, target) < 2e-3,
+        "the invalid commands were not applied: the arm holds the last valid one",
+    )
 
 
-def sim_config(folder, lockstep_timeout):
+def sim_config(folder: str, lockstep_timeout: float) -> str:
     """config/sim.yaml with a short lockstep timeout (statuses the client lets pass), in folder."""
     text = open(os.path.join(ROOT, "config", "sim.yaml"), encoding="utf-8").read()
     text = text.replace("lockstep_timeout: 1.0", f"lockstep_timeout: {lockstep_timeout}")
-    text = text.replace("urdf: robots/iiwa14.urdf",
-                        f"urdf: {os.path.join(ROOT, 'config', 'robots', 'iiwa14.urdf')}")
+    text = text.replace(
+        "urdf: robots/iiwa14.urdf", f"urdf: {os.path.join(ROOT, 'config', 'robots', 'iiwa14.urdf')}"
+    )
     path = os.path.join(folder, "sim.yaml")
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
     return path
 
 
-def run_against(command, shared_only):
+def run_against(command: list[str], shared_only: bool) -> tuple[str, str]:
     client = Client()  # subscribed before the simulator starts: no status is missed
     with tempfile.TemporaryFile(mode="w+") as out, tempfile.TemporaryFile(mode="w+") as err:
         process = subprocess.Popen(command, stdout=out, stderr=err)
@@ -262,37 +308,44 @@ def run_against(command, shared_only):
     return stdout, stderr
 
 
-def case_sim_client():
+def case_sim_client() -> None:
     with tempfile.TemporaryDirectory(prefix="drake_test_") as folder:
         stdout, stderr = run_against(
-            [os.path.join(BIN, "iiwa-sim"), "--protocol", "drake", "--lockstep", "--config",
-             sim_config(folder, 0.02)], shared_only=False)
-    check("commands rejected 2" in stdout.splitlines()[-1],
-          f"both invalid commands were counted: {stdout.splitlines()[-1]}")
-    check("num_joints = 6, expected 7" in stderr and "joint_position[0] = nan" in stderr,
-          "and logged with their reasons")
+            [
+                os.path.join(BIN, "iiwa-sim"),
+                "--protocol",
+                "drake",
+                "--lockstep",
+                "--config",
+                sim_config(folder, 0.02),
+            ],
+            shared_only=False,
+        )
+    check(
+        "commands rejected 2" in stdout.splitlines()[-1],
+        f"both invalid commands were counted: {stdout.splitlines()[-1]}",
+    )
+    check(
+        "num_joints = 6, expected 7" in stderr and "joint_position[0] = nan" in stderr,
+        "and logged with their reasons",
+    )
     check("clamped 1 joint positions" in stderr, "the clamped command was logged")
 
 
-def case_drake_sim_client():
-    run_against([os.path.join(ROOT, "tools", "drake-sim"), "--lockstep", "--lockstep-timeout",
-                 "0.02"], shared_only=True)
+def case_drake_sim_client() -> None:
+    run_against(
+        [os.path.join(ROOT, "tools", "drake-sim"), "--lockstep", "--lockstep-timeout", "0.02"],
+        shared_only=True,
+    )
 
 
-def main():
-    cases = {"fingerprints": case_fingerprints, "sim_client": case_sim_client,
-             "drake_sim_client": case_drake_sim_client}
-    if len(sys.argv) != 2 or sys.argv[1] not in cases:
-        print(f"usage: drake_test.py {'|'.join(cases)}", file=sys.stderr)
-        return 2
-    try:
-        cases[sys.argv[1]]()
-    except Failure as failure:
-        print(f"drake_test: FAIL: {failure}", file=sys.stderr)
-        return 1
-    print("drake_test: passed")
-    return 0
+def test_fingerprints() -> None:
+    case_fingerprints()
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def test_sim_client() -> None:
+    case_sim_client()
+
+
+def test_drake_sim_client() -> None:
+    case_drake_sim_client()
