@@ -81,12 +81,15 @@ const char* CartesianTask::command(const Eigen::Ref<const Eigen::VectorXd>& q, P
     twist_.tail<3>().setZero();
   }
   // Secondary task: move the joints toward the middle of their ranges, in the null space, while
-  // the DMP runs; faded out over 0.1 tau after tau (a rhythmic task: after its stop), so that the
-  // arm comes to rest at the goal instead of creeping on in its self-motion.
+  // the DMP runs; faded in over 0.1 tau from the DMP's start or resume (no step in the command
+  // there), and out over 0.1 tau after tau (a rhythmic task: after its stop), so that the arm
+  // comes to rest at the goal instead of creeping on in its self-motion. Both fades are the
+  // quintic smoothstep.
   const double tau = this->tau();
+  const auto smoothstep = [](double u) { return u * u * u * (10.0 + u * (-15.0 + 6.0 * u)); };
+  const double fade_in = smoothstep(std::clamp((out.time - started_at_) / (0.1 * tau), 0.0, 1.0));
   const double fade = std::clamp((out.time - null_space_fade_start()) / (0.1 * tau), 0.0, 1.0);
-  const double null_space_gain =
-      settings_.null_space_gain * (1.0 - fade * fade * fade * (10.0 + fade * (-15.0 + 6.0 * fade)));
+  const double null_space_gain = settings_.null_space_gain * fade_in * (1.0 - smoothstep(fade));
   for (int i = 0; i < n_; ++i) {
     const double middle = 0.5 * (chain_.upper_limits()[i] + chain_.lower_limits()[i]);
     const double half_range = 0.5 * (chain_.upper_limits()[i] - chain_.lower_limits()[i]);

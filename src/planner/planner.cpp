@@ -207,6 +207,7 @@ void Planner::begin(const Eigen::Ref<const Eigen::VectorXd>& q) {
 
 void Planner::resume_from_measured(const Eigen::Ref<const Eigen::VectorXd>& q, int sample) {
   task_->resume(task_->sample_time(sample), q, out_);
+  task_->set_started_at(task_->sample_time(sample));
   out_.phase_slowdown = 1.0;
   run_time_ = task_->sample_time(sample);
   settled_ticks_ = 0;
@@ -234,6 +235,7 @@ void Planner::approach(const Eigen::Ref<const Eigen::VectorXd>& q,
 
 void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
   task_->start(settings_.start == StartMode::kMeasured, q, out_);
+  task_->set_started_at(0.0);
   out_.phase_slowdown = 1.0;
   run_time_ = 0.0;
   out_.field_held = false;

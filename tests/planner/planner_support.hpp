@@ -23,6 +23,7 @@ struct KinematicRun {
   double max_tracking_error = 0.0;  // m, |p_desired - p| while running
   double time_done = -1.0;          // s on the planner clock, -1 if never done
   bool scaled = false;
+  double max_command_step = 0.0;  // rad/s, max |q_dot_i(k) - q_dot_i(k-1)| over ticks k >= 1
   PlannerOutput last;
   Eigen::VectorXd q;  // rad, the joints at the end
 };
@@ -34,6 +35,10 @@ inline KinematicRun run_kinematically(Planner& planner, Eigen::VectorXd q, doubl
   const int ticks = static_cast<int>(seconds / planner.period());
   for (int k = 0; k < ticks; ++k) {
     const PlannerOutput& out = planner.tick(q, dq);
+    if (k > 0) {
+      run.max_command_step =
+          std::max(run.max_command_step, (out.joint_velocity - dq).cwiseAbs().maxCoeff());
+    }
     dq = out.joint_velocity;
     q += dq * planner.period();
     for (int i = 0; i < chain.num_joints(); ++i) {

@@ -54,6 +54,31 @@ static void position_and_joint_modes_reach_their_goals(void**) {
   }
 }
 
+// No step in the command: from the approach's start at rest, at its hand-over to the DMP, at a
+// DMP started at the measured pose, the command changes by at most 0.02 rad/s a tick (1 kHz:
+// 20 rad/s^2; the null-space centring fades in, EQUATIONS.md). A start at the measured pose far
+// from the joints' middle stepped by 0.37 rad/s before the fade.
+static void the_command_never_steps(void**) {
+  // Not iiwa_cartesian.yaml: its demonstration starts in motion, at 0.22 m/s, so its DMP does.
+  // Not iiwa_obstacle_3d.yaml: a joint reaches its limit margin there and the limit guard takes
+  // it out of the task at once (CartesianTask::command), a step of 2.1 rad/s in the others.
+  // Not iiwa_joint_space.yaml: a step of 1.0 rad/s in the joint task, not yet traced.
+  for (const char* name : {"config/iiwa_6dof.yaml", "config/iiwa_6dof_obstacle.yaml",
+                           "config/iiwa_elbow_obstacle.yaml", "config/iiwa_link_in_the_way.yaml"}) {
+    for (const bool measured : {false, true}) {
+      PlannerConfig config = load(name);
+      if (measured) config.planner.start = StartMode::kMeasured;
+      Planner planner = make_planner(config);
+      const auto run = run_kinematically(planner, home(), 60.0);
+      std::printf("%s%s: largest command step %.4f rad/s, %s\n", name,
+                  measured ? " (start: measured)" : "", run.max_command_step,
+                  to_string(run.last.state));
+      assert_true(run.last.state == PlannerState::kDone);
+      ASSERT_BELOW(run.max_command_step, 0.02);
+    }
+  }
+}
+
 static void the_coupling_keeps_the_flange_out_of_the_sphere(void**) {
   PlannerConfig config = load("config/iiwa_6dof_obstacle.yaml");
   const Obstacle sphere = config.obstacles.at(0);
@@ -202,6 +227,7 @@ static void configurations_that_do_not_fit_are_rejected(void**) {
 }
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(pose_mode_reaches_the_6dof_goal_within_the_limits),
+                   cmocka_unit_test(the_command_never_steps),
                    cmocka_unit_test(position_and_joint_modes_reach_their_goals),
                    cmocka_unit_test(the_coupling_keeps_the_flange_out_of_the_sphere),
                    cmocka_unit_test(live_obstacles_move_and_expire),

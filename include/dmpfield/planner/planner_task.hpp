@@ -101,6 +101,10 @@ class PlannerTask {
   /// s, the DMP time from which the null-space centring fades out (over 0.1 tau): tau() for a
   /// discrete DMP; a rhythmic one keeps it while it cycles (against the joints' drift).
   virtual double null_space_fade_start() const { return tau(); }
+  /// The DMP time (s) at which the DMP was last started or resumed (the Planner sets it after
+  /// start() and resume()): the null-space centring fades in over 0.1 tau from there, so that no
+  /// start, hand-over from the approach or resume steps the command.
+  void set_started_at(double time) { started_at_ = time; }
   /// Rhythmic tasks: ends the motion at the anchor at rest (see RhythmicTask::stop);
   /// kInvalidArgument for a discrete DMP (it ends at its goal). No allocation.
   virtual Status stop() { return Status::kInvalidArgument; }
@@ -141,6 +145,7 @@ class PlannerTask {
   Eigen::Quaterniond goal_orientation_ = Eigen::Quaterniond::Identity();
   Eigen::VectorXd q_start_;    ///< see start_configuration() (rad, N)
   std::vector<bool> blocked_;  ///< see blocked()
+  double started_at_ = 0.0;    ///< see set_started_at() (s, DMP time)
 };
 
 /// The task of settings.mode for `dmp` (a RhythmicTask when dmp.rhythmic is set), on `chain` and
