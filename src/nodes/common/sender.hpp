@@ -40,6 +40,11 @@ enum class SourceVerdict {
   kNoSender,     // sender_id 0: no identity
 };
 
+// The rejection log's names (log_rate.hpp) of the three refusals of a SourceLock for a message
+// called `what`, in the order nodes::Rejections::reject_source counts them.
+#define DMPFIELD_SOURCE_REFUSAL_NAMES(what) \
+  what " from another sender", "replayed " what, what " without a sender id"
+
 // "another sender (id 5, following id 9)", "replayed or reordered (sequence 3, last 7)", ...
 std::string describe(SourceVerdict verdict, std::int64_t sender_id, std::int64_t sequence,
                      std::int64_t followed_id, std::int64_t last_sequence);

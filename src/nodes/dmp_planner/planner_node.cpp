@@ -40,10 +40,15 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       ticks_per_status_(drake_ticks_per_status(planner_, protocol_)),
       q_(Eigen::VectorXd::Zero(n_)),
       dq_(Eigen::VectorXd::Zero(n_)),
-      key_(std::move(key)),
-      status_auth_(key_, false),
-      obstacles_auth_(key_, true),
-      goal_auth_(key_, true),
+      bus_(lcm, log, "dmp-planner", std::move(key)),
+      rejections_(log, "dmp-planner", kRejectionNames, kRejectionKinds, kAuthFirst),
+      status_in_(rejections_, link.status_channel, rejected_, kStatusInvalid, bus_.key(), false,
+                 n_),
+      drake_status_in_(rejections_, link.status_channel, rejected_, kStatusInvalid, nullptr, false,
+                       n_),
+      obstacles_in_(rejections_, nodes::kObstaclesChannel, rejected_,
+                    obstacle_kind(nodes::ObstacleRefusal::kInvalid), bus_.key(), true),
+      goal_in_(rejections_, nodes::kPlannerGoalChannel, rejected_, kGoalInvalid, bus_.key(), true),
       drake_commander_(planner_.chain().lower_limits(), planner_.chain().upper_limits(),
                        planner_.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
       q_tick_(Eigen::VectorXd::Zero(n_)),
@@ -52,7 +57,7 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
       reach_(goal_reach(planner_.chain())),
       bounds_(config.planner.obstacle_bounds),
       goal_workspace_(config.planner.goal_workspace) {
-  if (key_ && protocol_ == RobotProtocol::kDrake) {
+  if (bus_.keyed() && protocol_ == RobotProtocol::kDrake) {
     throw std::invalid_argument(nodes::kDrakeKeyRefusal);
   }
   command_.num_joints = n_;
@@ -62,16 +67,18 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   state_.num_links = planner_.chain().num_frames();
   state_.link_clearance.assign(state_.num_links, kNoObstacle);
   state_buffer_.resize(4096);
-  status_.joint_position_measured.reserve(n_);
-  status_.joint_velocity_estimated.reserve(n_);
-  status_.joint_velocity_commanded.reserve(n_);
-  status_.joint_torque_measured.reserve(n_);
-  obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
+  iiwa_status_t& status = status_in_.message();
+  status.joint_position_measured.reserve(n_);
+  status.joint_velocity_estimated.reserve(n_);
+  status.joint_velocity_commanded.reserve(n_);
+  status.joint_torque_measured.reserve(n_);
+  obstacles_in_.message().obstacles.reserve(ObstacleSet::kCapacity);
+  ::drake::lcmt_iiwa_status& drake_status = drake_status_in_.message();
   for (std::vector<double>* array :
-       {&drake_status_.joint_position_measured, &drake_status_.joint_velocity_estimated,
-        &drake_status_.joint_position_commanded, &drake_status_.joint_position_ipo,
-        &drake_status_.joint_torque_measured, &drake_status_.joint_torque_commanded,
-        &drake_status_.joint_torque_external}) {
+       {&drake_status.joint_position_measured, &drake_status.joint_velocity_estimated,
+        &drake_status.joint_position_commanded, &drake_status.joint_position_ipo,
+        &drake_status.joint_torque_measured, &drake_status.joint_torque_commanded,
+        &drake_status.joint_torque_external}) {
     array->reserve(n_);
   }
   drake_command_.num_joints = n_;
@@ -82,12 +89,6 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
   planner_obstacles_.obstacles.assign(ObstacleSet::kCapacity, obstacle_t{});
   planner_obstacles_buffer_.resize(planner_obstacles_.getEncodedSize());
   set_status_timeout(planner_.status_timeout());
-}
-
-void PlannerNode::reject_auth(const char* channel, const nodes::AuthCheck& check) {
-  ++rejected_;
-  nodes::log_auth_rejection(log_, rejection_log_, kAuthFirst, "dmp-planner", channel, check,
-                            rejected_);
 }
 
 void PlannerNode::set_status_timeout(double seconds) {
@@ -165,8 +166,7 @@ void PlannerNode::tick(double now, double period_error) {
   for (int j = 0; j < n_; ++j) command_.joint_velocity[j] = out.joint_velocity[j];
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
-  stamp_.stamp(command_);
-  publish(link_.command_channel.c_str(), command_, command_buffer_);
+  bus_.publish(link_.command_channel.c_str(), command_, command_buffer_);
   ++commands_sent_;
   publish_state(compute, period_error);
   report(out, compute, period_error);
@@ -193,7 +193,7 @@ void PlannerNode::drake_tick(double period_error) {
                limited, drake_limited_);
   }
   drake_command_.utime = status_utime_;  // as Drake's plan runners: the answered status's utime
-  publish(link_.command_channel.c_str(), drake_command_, drake_command_buffer_);
+  bus_.publish(link_.command_channel.c_str(), drake_command_, drake_command_buffer_);
   ++commands_sent_;
   publish_state(compute, period_error);
   report(planner_.output(), compute, period_error);

@@ -47,6 +47,8 @@
 #include "common/log_rate.hpp"
 #include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
+#include "common/publisher.hpp"
+#include "common/receiver.hpp"
 #include "common/sender.hpp"
 #include "dmp_planner/drake_commander.hpp"
 #include "dmp_planner/planner_rejections.hpp"
@@ -156,20 +158,10 @@ class PlannerNode {
   const planner_state_t& state() const { return state_; }     // the last one published
   long long commands_sent() const { return commands_sent_; }
   long long overruns() const { return overruns_; }
-  long long rejected() const { return rejected_; }
-  long long statuses_ignored() const { return statuses_ignored_; }
+  long long rejected() const { return rejected_.value; }
+  long long statuses_ignored() const { return ignored_.value; }
 
  private:
-  template <class Message>
-  void publish(const char* channel, const Message& message, std::vector<std::uint8_t>& buffer);
-  // A refused message of `kind` (planner_rejections.hpp) from sender_id (0: unknown): counted in
-  // messages_rejected (kStatusNotAfter: statuses_ignored), logged as rejection_log_ allows.
-  // reason() gives the text; it is only called (and allocates) when the line is logged.
-  template <class Reason>
-  void reject(const char* channel, int kind, std::int64_t sender_id, Reason reason);
-  // A message that failed authentication or its sender's sequence (kind kAuthFirst + the fault):
-  // counted in messages_rejected, logged as rejection_log_ or the channel's verifier allows.
-  void reject_auth(const char* channel, const nodes::AuthCheck& check);
   struct ObstacleTable;
   // "new goal [x, y, z] (goals taken: N, K since the last line)" for the latest goal taken.
   void log_goals(const char* what, bool with_orientation);
@@ -202,19 +194,18 @@ class PlannerNode {
   nodes::SourceLock status_source_{0.0};
   double second_source_time_ = -1.0;
   char second_source_reason_[96] = "";
-  nodes::SenderStamp stamp_;                            // IIWA_COMMAND and PLANNER_OBSTACLES
-  const std::shared_ptr<const nodes::MessageKey> key_;  // null: unkeyed
-  nodes::MessageVerifier status_auth_;
-  nodes::MessageVerifier obstacles_auth_;
-  nodes::MessageVerifier goal_auth_;
-  nodes::RejectionLog rejection_log_{kRejectionNames, kRejectionKinds};
-
-  iiwa_status_t status_{};
-  obstacles_t obstacles_{};
+  nodes::Publisher bus_;  // signs with the key (null: unkeyed)
+  // Refusals (planner_rejections.hpp): messages_rejected, and statuses_ignored (kStatusNotAfter).
+  nodes::RefusalCount rejected_;
+  nodes::RefusalCount ignored_{0, "ignored"};
+  nodes::Rejections rejections_;
+  nodes::Receiver<iiwa_status_t> status_in_;
+  nodes::Receiver<::drake::lcmt_iiwa_status> drake_status_in_;
+  nodes::Receiver<obstacles_t> obstacles_in_;
+  nodes::Receiver<planner_goal_t> goal_in_;
   nodes::ObstacleOwners owners_;     // which sender added each live obstacle id
   obstacles_t planner_obstacles_{};  // PLANNER_OBSTACLES, kCapacity entries reserved
   std::vector<std::uint8_t> planner_obstacles_buffer_;
-  planner_goal_t goal_{};
   iiwa_command_t command_{};
   std::vector<std::uint8_t> command_buffer_;
   planner_state_t state_{};
@@ -222,7 +213,6 @@ class PlannerNode {
 
   // Drake's protocol.
   DrakeCommander drake_commander_;
-  ::drake::lcmt_iiwa_status drake_status_{};
   ::drake::lcmt_iiwa_command drake_command_{};
   std::vector<std::uint8_t> drake_command_buffer_;
   Eigen::VectorXd q_tick_;       // rad, the pose a planner tick within a status period sees
@@ -244,9 +234,6 @@ class PlannerNode {
 
   long long commands_sent_ = 0;
   long long overruns_ = 0;
-  long long rejected_ = 0;
-  long long statuses_ignored_ = 0;
-  long long publish_failures_ = 0;
   long long last_report_second_ = -1;
   double worst_period_error_ = 0.0;
   double worst_compute_ = 0.0;

@@ -54,55 +54,24 @@ struct PlannerNode::ObstacleTable {
 };
 
 void PlannerNode::handle_obstacles(const void* data, int size, std::int64_t unix_utime) {
-  const nodes::AuthCheck auth =
-      obstacles_auth_.authenticate(nodes::kObstaclesChannel, data, size, unix_utime);
-  if (!auth.ok()) {
-    reject_auth(nodes::kObstaclesChannel, auth);
-    return;
-  }
-  const nodes::MessageCheck framing = nodes::receive_obstacles(data, size, obstacles_);
-  if (!framing.ok()) {
-    reject(nodes::kObstaclesChannel, obstacle_kind(nodes::ObstacleRefusal::kInvalid), 0,
-           [&framing] { return nodes::describe(framing); });
-    return;
-  }
-  const nodes::AuthCheck sequence =
-      obstacles_auth_.accept_sequence(obstacles_.sender_id, obstacles_.sequence, unix_utime);
-  if (!sequence.ok()) {
-    reject_auth(nodes::kObstaclesChannel, sequence);
-    return;
-  }
+  const obstacles_t* message = obstacles_in_.receive(data, size, unix_utime);
+  if (message == nullptr) return;
   ObstacleTable table{*this};
-  nodes::apply_obstacles(
-      obstacles_, unix_utime, planner_.clock(), planner_.obstacle_defaults(), bounds_, table,
-      owners_, [this](nodes::ObstacleRefusal refusal, auto reason) {
-        reject(nodes::kObstaclesChannel, obstacle_kind(refusal), obstacles_.sender_id, reason);
-      });
+  nodes::apply_obstacles(*message, unix_utime, planner_.clock(), planner_.obstacle_defaults(),
+                         bounds_, table, owners_,
+                         [this, message](nodes::ObstacleRefusal refusal, auto reason) {
+                           obstacles_in_.reject(obstacle_kind(refusal), message->sender_id, reason);
+                         });
 }
 
 void PlannerNode::handle_goal(const void* data, int size, std::int64_t arrival_utime) {
-  const char* channel = nodes::kPlannerGoalChannel;
   const std::int64_t receipt = arrival_utime > 0 ? arrival_utime : nodes::unix_utime_now();
-  const nodes::AuthCheck auth = goal_auth_.authenticate(channel, data, size, receipt);
-  if (!auth.ok()) {
-    reject_auth(channel, auth);
-    return;
-  }
-  const nodes::MessageCheck check = nodes::receive_planner_goal(data, size, goal_);
-  if (!check.ok()) {
-    reject(channel, kGoalInvalid, 0, [&check] { return nodes::describe(check); });
-    return;
-  }
-  const nodes::AuthCheck sequence =
-      goal_auth_.accept_sequence(goal_.sender_id, goal_.sequence, receipt);
-  if (!sequence.ok()) {
-    reject_auth(channel, sequence);
-    return;
-  }
-  const Eigen::Vector3d position(goal_.position[0], goal_.position[1], goal_.position[2]);
+  const planner_goal_t* goal = goal_in_.receive(data, size, receipt);
+  if (goal == nullptr) return;
+  const Eigen::Vector3d position(goal->position[0], goal->position[1], goal->position[2]);
   const double from_shoulder = (position - reach_.shoulder).norm();
   if (from_shoulder > reach_.radius) {
-    reject(channel, kGoalReach, goal_.sender_id, [&] {
+    goal_in_.reject(kGoalReach, goal->sender_id, [&] {
       char text[160];
       std::snprintf(text, sizeof(text),
                     "position [%g, %g, %g] is %.3f m from the shoulder, beyond the arm's reach "
@@ -114,7 +83,7 @@ void PlannerNode::handle_goal(const void* data, int size, std::int64_t arrival_u
   }
   for (int i = 0; i < 3; ++i) {
     if (!(position[i] >= goal_workspace_.min[i] && position[i] <= goal_workspace_.max[i])) {
-      reject(channel, kGoalWorkspace, goal_.sender_id, [&] {
+      goal_in_.reject(kGoalWorkspace, goal->sender_id, [&] {
         char text[160];
         std::snprintf(text, sizeof(text),
                       "position[%d] = %g: outside the goal workspace [%g, %g] "
@@ -126,14 +95,14 @@ void PlannerNode::handle_goal(const void* data, int size, std::int64_t arrival_u
     }
   }
   std::optional<Eigen::Quaterniond> orientation;
-  if (goal_.has_orientation) {
-    orientation = Eigen::Quaterniond(goal_.orientation[0], goal_.orientation[1],
-                                     goal_.orientation[2], goal_.orientation[3])
+  if (goal->has_orientation) {
+    orientation = Eigen::Quaterniond(goal->orientation[0], goal->orientation[1],
+                                     goal->orientation[2], goal->orientation[3])
                       .normalized();
   }
   if (planner_.set_goal(position, orientation) != Status::kOk) {
-    reject(channel, kGoalMode, goal_.sender_id,
-           [] { return std::string("the planner's mode does not take this goal"); });
+    goal_in_.reject(kGoalMode, goal->sender_id,
+                    [] { return std::string("the planner's mode does not take this goal"); });
     return;
   }
   // Rapid goal changes are all taken at once; the log names a goal after a quiet second, and

@@ -53,13 +53,13 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
     worst_period_error_ = 0.0;
     worst_compute_ = 0.0;
     if (goals_taken_ > goals_logged_) log_goals("latest of the goals taken", false);
-    if (rejection_log_.summary_due(planner_.clock())) {
+    if (rejections_.kinds().summary_due(planner_.clock())) {
       char counts[768];
       log_.print(stderr,
                  "dmp-planner: t = %.1f s: rejected so far: %s (%lld messages rejected, %lld "
                  "statuses ignored)\n",
-                 planner_.clock(), rejection_log_.summary(counts, sizeof(counts)), rejected_,
-                 statuses_ignored_);
+                 planner_.clock(), rejections_.kinds().summary(counts, sizeof(counts)),
+                 rejected_.value, ignored_.value);
     }
   }
 }
@@ -87,7 +87,7 @@ void PlannerNode::publish_state(double compute, double period_error) {
   state_.period_error_us = period_error * 1e6;
   state_.overruns = overruns_;
   state_.commands_sent = commands_sent_;
-  state_.messages_rejected = rejected_;
+  state_.messages_rejected = rejected_.value;
   state_.arm_clearance = out.arm_clearance;
   state_.closest_link = static_cast<std::int8_t>(out.closest_link);
   for (int f = 0; f < state_.num_links; ++f) {
@@ -96,9 +96,9 @@ void PlannerNode::publish_state(double compute, double period_error) {
   state_.safety_override = out.safety_override ? 1 : 0;
   state_.arm_constraints = out.arm_constraints;
   state_.flange_deviation = out.flange_deviation;
-  state_.statuses_ignored = statuses_ignored_;
+  state_.statuses_ignored = ignored_.value;
   state_.phase_slowdown = out.phase_slowdown;
-  publish(nodes::kPlannerStateChannel, state_, state_buffer_);
+  bus_.publish(nodes::kPlannerStateChannel, state_, state_buffer_);
 }
 
 void PlannerNode::send_zero_command(double now) {
@@ -107,14 +107,13 @@ void PlannerNode::send_zero_command(double now) {
     for (int j = 0; j < n_; ++j)
       drake_command_.joint_position[j] = drake_commander_.last_command()[j];
     drake_command_.utime = status_utime_;
-    publish(link_.command_channel.c_str(), drake_command_, drake_command_buffer_);
+    bus_.publish(link_.command_channel.c_str(), drake_command_, drake_command_buffer_);
     return;
   }
   for (int j = 0; j < n_; ++j) command_.joint_velocity[j] = 0.0;
   command_.utime = std::llround((now - clock_origin_) * 1e6);
   command_.status_utime = status_utime_;
-  stamp_.stamp(command_);
-  publish(link_.command_channel.c_str(), command_, command_buffer_);
+  bus_.publish(link_.command_channel.c_str(), command_, command_buffer_);
 }
 
 void PlannerNode::publish_obstacles(std::int64_t unix_utime) {
@@ -143,8 +142,7 @@ void PlannerNode::publish_obstacles(std::int64_t unix_utime) {
   }
   planner_obstacles_.num_obstacles = count;
   planner_obstacles_.utime = unix_utime;
-  stamp_.stamp(planner_obstacles_);
-  publish(nodes::kPlannerObstaclesChannel, planner_obstacles_, planner_obstacles_buffer_);
+  bus_.publish(nodes::kPlannerObstaclesChannel, planner_obstacles_, planner_obstacles_buffer_);
 }
 
 }  // namespace dmpfield::planner_node

@@ -37,99 +37,74 @@ void PlannerNode::handle_status(const void* data, int size, double now,
     handle_drake_status(data, size, now);
     return;
   }
-  const char* channel = link_.status_channel.c_str();
   const std::int64_t receipt = arrival_utime > 0 ? arrival_utime : nodes::unix_utime_now();
-  const nodes::AuthCheck auth = status_auth_.authenticate(channel, data, size, receipt);
-  if (!auth.ok()) {
-    reject_auth(channel, auth);
-    return;
-  }
-  const nodes::MessageCheck check = nodes::receive_iiwa_status(data, size, n_, status_);
-  if (!check.ok()) {
-    reject(channel, kStatusInvalid, 0, [&] { return nodes::describe_received(check, data, size); });
-    return;
-  }
-  const nodes::AuthCheck sequence =
-      status_auth_.accept_sequence(status_.sender_id, status_.sequence, receipt);
-  if (!sequence.ok()) {
-    reject_auth(channel, sequence);
-    return;
-  }
+  const iiwa_status_t* status = status_in_.receive(data, size, receipt);
+  if (status == nullptr) return;
   // The source is checked first and committed only once the status is used: a status refused
   // for its utime (a forgery with the simulator's id and a higher sequence) leaves the followed
   // sequence as it was.
   const nodes::SourceVerdict source =
-      status_source_.check(status_.sender_id, status_.sequence, now);
+      status_source_.check(status->sender_id, status->sequence, now);
   if (source != nodes::SourceVerdict::kAccepted) {
     if (source == nodes::SourceVerdict::kOtherSender) {
       if (!second_source(now)) {
         std::snprintf(second_source_reason_, sizeof(second_source_reason_),
-                      "two sources of %s (ids %lld, %lld)", channel,
+                      "two sources of %s (ids %lld, %lld)", status_in_.channel(),
                       static_cast<long long>(status_source_.id()),
-                      static_cast<long long>(status_.sender_id));
+                      static_cast<long long>(status->sender_id));
         log_.print(stderr, "dmp-planner: %s: holding until only one is heard for %g s\n",
                    second_source_reason_, status_timeout_);
       }
       second_source_time_ = now;
     }
-    const int kind = source == nodes::SourceVerdict::kOtherSender ? kStatusSecondSource
-                     : source == nodes::SourceVerdict::kReplay    ? kStatusReplay
-                                                                  : kStatusNoSender;
-    reject(channel, kind, status_.sender_id, [&] {
-      return nodes::describe(source, status_.sender_id, status_.sequence, status_source_.id(),
-                             status_source_.last_sequence());
-    });
+    status_in_.reject_source(kStatusSecondSource, source, status_source_);
     return;
   }
   // After a hold any utime is taken: the simulator may have restarted, its clock from 0.
   const bool holding = planner_.output().state == PlannerState::kHolding;
-  if (have_status_ && !holding && status_.utime > status_utime_ + kMaxStatusJump) {
-    reject(channel, kStatusTimeJump, status_.sender_id, [&] {
-      return "utime " + std::to_string(status_.utime) + " more than " +
+  if (have_status_ && !holding && status->utime > status_utime_ + kMaxStatusJump) {
+    status_in_.reject(kStatusTimeJump, status->sender_id, [&] {
+      return "utime " + std::to_string(status->utime) + " more than " +
              std::to_string(kMaxStatusJump / 1000000) + " s after the last status's " +
              std::to_string(status_utime_);
     });
     return;
   }
   // Older than (or as old as) the last status used: stale, reordered or duplicated.
-  if (have_status_ && !holding && status_.utime <= status_utime_) {
-    reject(channel, kStatusNotAfter, status_.sender_id, [&] {
-      return "utime " + std::to_string(status_.utime) + " not after the last one's " +
+  if (have_status_ && !holding && status->utime <= status_utime_) {
+    status_in_.reject(kStatusNotAfter, status->sender_id, ignored_, [&] {
+      return "utime " + std::to_string(status->utime) + " not after the last one's " +
              std::to_string(status_utime_);
     });
     return;
   }
-  status_source_.commit(status_.sender_id, status_.sequence, now);
+  status_source_.commit(status->sender_id, status->sequence, now);
   for (int j = 0; j < n_; ++j) {
-    q_[j] = status_.joint_position_measured[j];
-    dq_[j] = status_.joint_velocity_estimated[j];
+    q_[j] = status->joint_position_measured[j];
+    dq_[j] = status->joint_velocity_estimated[j];
   }
-  status_utime_ = status_.utime;
+  status_utime_ = status->utime;
   last_status_time_ = now;
   have_status_ = true;
   pending_status_ = true;
 }
 
 void PlannerNode::handle_drake_status(const void* data, int size, double now) {
-  const nodes::MessageCheck check = nodes::receive_drake_iiwa_status(data, size, n_, drake_status_);
-  if (!check.ok()) {
-    reject(link_.status_channel.c_str(), kStatusInvalid, 0,
-           [&] { return nodes::describe_received(check, data, size); });
-    return;
-  }
+  const ::drake::lcmt_iiwa_status* status = drake_status_in_.receive(data, size, 0);
+  if (status == nullptr) return;
   const bool gap = now - last_status_time_ > kDrakeStatusGap;
   // Not after the last status used (reordered or duplicated): ignored, as with the dmpfield
   // protocol; after a gap any utime is taken (a restarted driver).
-  if (have_status_ && !gap && drake_status_.utime <= status_utime_) {
-    reject(link_.status_channel.c_str(), kStatusNotAfter, 0, [&] {
-      return "utime " + std::to_string(drake_status_.utime) + " not after the last one's " +
+  if (have_status_ && !gap && status->utime <= status_utime_) {
+    drake_status_in_.reject(kStatusNotAfter, 0, ignored_, [&] {
+      return "utime " + std::to_string(status->utime) + " not after the last one's " +
              std::to_string(status_utime_);
     });
     return;
   }
   for (int j = 0; j < n_; ++j) {
-    q_[j] = drake_status_.joint_position_measured[j];
-    dq_[j] = drake_status_.joint_velocity_estimated[j];
+    q_[j] = status->joint_position_measured[j];
+    dq_[j] = status->joint_velocity_estimated[j];
   }
   if (!drake_commander_.started() || gap) {
     if (drake_commander_.started()) {
@@ -140,7 +115,7 @@ void PlannerNode::handle_drake_status(const void* data, int size, double now) {
     }
     drake_commander_.restart(q_);
   }
-  status_utime_ = drake_status_.utime;
+  status_utime_ = status->utime;
   last_status_time_ = now;
   have_status_ = true;
   pending_status_ = true;

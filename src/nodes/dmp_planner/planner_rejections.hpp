@@ -9,6 +9,7 @@
 
 #include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
+#include "common/sender.hpp"
 
 namespace dmpfield::planner_node {
 
@@ -16,7 +17,7 @@ enum PlannerRejection : int {
   kStatusInvalid = 0,   // does not decode, wrong joint count, non-finite values
   kStatusSecondSource,  // from a second sender while the followed simulator is live
   kStatusReplay,        // sequence not above the followed sender's last
-  kStatusNoSender,      // sender_id 0
+  kStatusNoSender,      // sender_id 0 (these three in Rejections::reject_source's order)
   kStatusTimeJump,      // utime more than kMaxStatusJump after the last status used
   kStatusNotAfter,      // utime not after the last status used (ignored, statuses_ignored)
   kObstaclesFirst,      // + ObstacleRefusal: the OBSTACLES kinds, in ObstacleRefusal's order
@@ -31,9 +32,7 @@ enum PlannerRejection : int {
 // The kinds' names, in order (the summary's words).
 inline const char* const kRejectionNames[kRejectionKinds] = {
     "invalid status",
-    "status from a second source",
-    "replayed status",
-    "status without a sender id",
+    DMPFIELD_SOURCE_REFUSAL_NAMES("status"),
     "status utime jump",
     "status not after the last (ignored)",
     DMPFIELD_OBSTACLE_REFUSAL_NAMES,

@@ -35,34 +35,10 @@ struct ObstacleTable {
   std::string refusal(ObstacleUpdate update) const { return sim.refusal(update); }
 };
 
+// The log's name for a refused entry of an OBSTACLES message.
+constexpr const char* kObstacleEntries = "OBSTACLES entry";
+
 }  // namespace
-
-template <class Reason>
-void SimNode::reject_command(int kind, std::int64_t sender_id, Reason reason) {
-  ++commands_rejected_;
-  if (rejections_.count(kind, sender_id)) {
-    log_.print(stderr, "iiwa-sim: rejected %s: %s (%lld of this kind, %lld rejected so far)\n",
-               options_.command_channel.c_str(), reason().c_str(), rejections_.total(kind),
-               commands_rejected_);
-  }
-}
-
-template <class Reason>
-void SimNode::reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sender_id,
-                              Reason reason) {
-  ++obstacles_rejected_;
-  const int kind = obstacle_kind(refusal);
-  if (rejections_.count(kind, sender_id)) {
-    log_.print(
-        stderr, "iiwa-sim: rejected %s entry: %s (%lld of this kind, %lld rejected so far)\n",
-        nodes::kObstaclesChannel, reason().c_str(), rejections_.total(kind), obstacles_rejected_);
-  }
-}
-
-void SimNode::reject_auth(const char* channel, const nodes::AuthCheck& check, long long& count) {
-  ++count;
-  nodes::log_auth_rejection(log_, rejections_, kAuthFirst, "iiwa-sim", channel, check, count);
-}
 
 bool SimNode::drop_this_status() {
   if (options_.drop_status > 0.0 && uniform_(random_) < options_.drop_status) {
@@ -87,79 +63,41 @@ bool SimNode::publish_status() {
   status_.joints_at_limit = state.joints_at_limit;
   status_.num_contacts = state.num_contacts;
   status_.contacts_total = saturate32(state.contacts_total);
-  status_.commands_rejected = saturate32(commands_rejected_);
+  status_.commands_rejected = saturate32(commands_rejected_.value);
   status_.num_obstacles = state.num_obstacles;
-  status_.obstacles_rejected = saturate32(obstacles_rejected_);
+  status_.obstacles_rejected = saturate32(obstacles_rejected_.value);
   status_.sim_time = state.sim_time;
   status_.flange_clearance = state.tip_clearance;  // kNoObstacle without obstacles
   status_.arm_clearance = state.arm_clearance;
   status_.contact_links = state.contact_links;
   if (status_.fault != state.fault) status_.fault = state.fault;  // allocates only on a fault
   if (drop_this_status()) return false;
-  stamp_.stamp(status_);
-  const int size = nodes::encode_signed(
-      status_, status_buffer_.data(), static_cast<int>(status_buffer_.size()),
-      status_channel_.c_str(), options_.key.get(), options_.key ? nodes::unix_utime_now() : 0);
-  if (size < 0 || lcm_.publish(status_channel_, status_buffer_.data(), size) != 0) {
-    if (nodes::should_log(++publish_failures_)) {
-      log_.print(stderr, "iiwa-sim: publishing %s failed (%lld times)\n", status_channel_.c_str(),
-                 publish_failures_);
-    }
-  }
+  bus_.publish(status_channel_.c_str(), status_, status_buffer_);
   return true;
 }
 
-void SimNode::reject_source(nodes::SourceVerdict verdict) {
-  const int kind = verdict == nodes::SourceVerdict::kOtherSender ? kCommandOtherSender
-                   : verdict == nodes::SourceVerdict::kReplay    ? kCommandReplay
-                                                                 : kCommandNoSender;
-  reject_command(kind, command_.sender_id, [&] {
-    return nodes::describe(verdict, command_.sender_id, command_.sequence, commander_.id(),
-                           commander_.last_sequence());
-  });
-}
-
 void SimNode::on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
-  const char* channel = options_.command_channel.c_str();
-  const std::int64_t receipt = nodes::arrival_utime(buffer);
-  const nodes::AuthCheck auth = command_auth_.authenticate(
-      channel, buffer->data, static_cast<int>(buffer->data_size), receipt);
-  if (!auth.ok()) {
-    reject_auth(channel, auth, commands_rejected_);
-    return;
-  }
-  const nodes::MessageCheck check = nodes::receive_iiwa_command(
-      buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), command_);
-  if (!check.ok()) {
-    reject_command(kCommandInvalid, 0, [&] {
-      return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
-    });
-    return;
-  }
-  const nodes::AuthCheck sequence =
-      command_auth_.accept_sequence(command_.sender_id, command_.sequence, receipt);
-  if (!sequence.ok()) {
-    reject_auth(channel, sequence, commands_rejected_);
-    return;
-  }
+  const iiwa_command_t* command = command_in_.receive(
+      buffer->data, static_cast<int>(buffer->data_size), nodes::arrival_utime(buffer));
+  if (command == nullptr) return;
   const nodes::SourceVerdict source =
-      commander_.accept(command_.sender_id, command_.sequence, now());
+      commander_.accept(command->sender_id, command->sequence, now());
   if (source != nodes::SourceVerdict::kAccepted) {
-    reject_source(source);
+    command_in_.reject_source(kCommandOtherSender, source, commander_);
     return;
   }
-  if (options_.lockstep && command_.status_utime != awaited_utime_) {
+  if (options_.lockstep && command->status_utime != awaited_utime_) {
     if (nodes::should_log(++stale_commands_)) {
       log_.print(stderr,
                  "iiwa-sim: lockstep: ignored a command for status utime %lld while "
                  "waiting for %lld (%lld ignored so far)\n",
-                 static_cast<long long>(command_.status_utime),
+                 static_cast<long long>(command->status_utime),
                  static_cast<long long>(awaited_utime_), stale_commands_);
     }
     return;
   }
   const CommandOutcome outcome =
-      sim_->command_velocities(command_.joint_velocity.data(), command_.status_utime, now());
+      sim_->command_velocities(command->joint_velocity.data(), command->status_utime, now());
   answered_ = true;
   if (outcome.clamped_joints > 0 && nodes::should_log(++commands_clamped_)) {
     log_.print(stderr,
@@ -183,8 +121,8 @@ void SimNode::subscribe_drake(int n) {
     array->resize(n);
   }
   drake_status_buffer_.resize(drake_status_.getEncodedSize());
-  drake_command_.joint_position.reserve(n);
-  drake_command_.joint_torque.reserve(n);
+  drake_command_in_.message().joint_position.reserve(n);
+  drake_command_in_.message().joint_torque.reserve(n);
   lcm_.subscribe(options_.command_channel, &SimNode::on_drake_command, this);
 }
 
@@ -199,38 +137,26 @@ bool SimNode::publish_drake_status() {
   status_.utime = drake_status_.utime;  // the lockstep loop awaits the answer to this utime
   drake_->fill_status(state, drake_status_);
   if (drop_this_status()) return false;
-  const int size =
-      drake_status_.encode(drake_status_buffer_.data(), 0, drake_status_buffer_.size());
-  if (size < 0 || lcm_.publish(status_channel_, drake_status_buffer_.data(), size) != 0) {
-    if (nodes::should_log(++publish_failures_)) {
-      log_.print(stderr, "iiwa-sim: publishing %s failed (%lld times)\n", status_channel_.c_str(),
-                 publish_failures_);
-    }
-  }
+  bus_.publish(status_channel_.c_str(), drake_status_, drake_status_buffer_);
   return true;
 }
 
 void SimNode::on_drake_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
-  const nodes::MessageCheck check = nodes::receive_drake_iiwa_command(
-      buffer->data, static_cast<int>(buffer->data_size), sim_->num_joints(), drake_command_);
-  if (!check.ok()) {
-    reject_command(kCommandInvalid, 0, [&] {
-      return nodes::describe_received(check, buffer->data, static_cast<int>(buffer->data_size));
-    });
-    return;
-  }
-  if (options_.lockstep && drake_command_.utime != awaited_utime_) {
+  const ::drake::lcmt_iiwa_command* command =
+      drake_command_in_.receive(buffer->data, static_cast<int>(buffer->data_size), 0);
+  if (command == nullptr) return;
+  if (options_.lockstep && command->utime != awaited_utime_) {
     if (nodes::should_log(++stale_commands_)) {
       log_.print(stderr,
                  "iiwa-sim: lockstep: ignored a command of utime %lld while waiting for %lld "
                  "(%lld ignored so far)\n",
-                 static_cast<long long>(drake_command_.utime),
-                 static_cast<long long>(awaited_utime_), stale_commands_);
+                 static_cast<long long>(command->utime), static_cast<long long>(awaited_utime_),
+                 stale_commands_);
     }
     return;
   }
-  const int clamped = drake_->accept(drake_command_.joint_position.data());
-  drake_command_utime_ = drake_command_.utime;
+  const int clamped = drake_->accept(command->joint_position.data());
+  drake_command_utime_ = command->utime;
   answered_ = true;
   if (clamped > 0 && nodes::should_log(++commands_clamped_)) {
     log_.print(stderr,
@@ -242,29 +168,14 @@ void SimNode::on_drake_command(const lcm::ReceiveBuffer* buffer, const std::stri
 
 void SimNode::on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string&) {
   const std::int64_t receipt = nodes::arrival_utime(buffer);
-  const nodes::AuthCheck auth = obstacles_auth_.authenticate(
-      nodes::kObstaclesChannel, buffer->data, static_cast<int>(buffer->data_size), receipt);
-  if (!auth.ok()) {
-    reject_auth(nodes::kObstaclesChannel, auth, obstacles_rejected_);
-    return;
-  }
-  const nodes::MessageCheck framing =
-      nodes::receive_obstacles(buffer->data, static_cast<int>(buffer->data_size), obstacles_);
-  if (!framing.ok()) {
-    reject_obstacle(nodes::ObstacleRefusal::kInvalid, 0,
-                    [&framing] { return nodes::describe(framing); });
-    return;
-  }
-  const nodes::AuthCheck sequence =
-      obstacles_auth_.accept_sequence(obstacles_.sender_id, obstacles_.sequence, receipt);
-  if (!sequence.ok()) {
-    reject_auth(nodes::kObstaclesChannel, sequence, obstacles_rejected_);
-    return;
-  }
+  const obstacles_t* message =
+      obstacles_in_.receive(buffer->data, static_cast<int>(buffer->data_size), receipt);
+  if (message == nullptr) return;
   ObstacleTable table{*sim_};
-  nodes::apply_obstacles(obstacles_, receipt, now(), Obstacle{}, bounds_, table, owners_,
-                         [this](nodes::ObstacleRefusal refusal, auto reason) {
-                           reject_obstacle(refusal, obstacles_.sender_id, reason);
+  nodes::apply_obstacles(*message, receipt, now(), Obstacle{}, bounds_, table, owners_,
+                         [this, message](nodes::ObstacleRefusal refusal, auto reason) {
+                           rejections_.reject(kObstacleEntries, obstacle_kind(refusal),
+                                              message->sender_id, obstacles_rejected_, reason);
                          });
 }
 

@@ -71,8 +71,12 @@ SimNode::SimNode(const SimConfig& config, const SimNodeOptions& options,
       loop_(lcm_, signals),
       status_every_(status_every(config, options)),
       drake_(make_drake_driver(options, model_, *sim_)),
-      command_auth_(options.key, false),
-      obstacles_auth_(options.key, true) {
+      command_in_(rejections_, options.command_channel, commands_rejected_, kCommandInvalid,
+                  options.key, false, sim_->num_joints()),
+      drake_command_in_(rejections_, options.command_channel, commands_rejected_, kCommandInvalid,
+                        nullptr, false, sim_->num_joints()),
+      obstacles_in_(rejections_, nodes::kObstaclesChannel, obstacles_rejected_,
+                    obstacle_kind(nodes::ObstacleRefusal::kInvalid), options.key, true) {
   if (options.key && drake_) throw std::invalid_argument(nodes::kDrakeKeyRefusal);
   const int n = sim_->num_joints();
   status_.num_joints = n;
@@ -81,8 +85,8 @@ SimNode::SimNode(const SimConfig& config, const SimNodeOptions& options,
   status_.joint_velocity_commanded.resize(n);
   status_.joint_torque_measured.resize(n);
   status_buffer_.resize(status_.getEncodedSize() + ArmSimulator::kMaxFaultLength);  // + fault
-  command_.joint_velocity.reserve(n);
-  obstacles_.obstacles.reserve(ObstacleSet::kCapacity);
+  command_in_.message().joint_velocity.reserve(n);
+  obstacles_in_.message().obstacles.reserve(ObstacleSet::kCapacity);
   if (drake_) {
     subscribe_drake(n);
   } else {
@@ -120,7 +124,7 @@ void SimNode::run() {
              "iiwa-sim: stopped at t = %.3f s after %lld steps (%lld statuses dropped), commands "
              "rejected %lld%s\n",
              sim_->state().sim_time, static_cast<long long>(sim_->state().steps), statuses_dropped_,
-             commands_rejected_, lockstep);
+             commands_rejected_.value, lockstep);
 }
 
 void SimNode::run_realtime() {
@@ -188,12 +192,12 @@ void SimNode::step() {
         "iiwa-sim: t = %.3f s, %lld steps, contacts %d (total %lld), commands rejected %lld, "
         "obstacles %d (rejected %lld), watchdog %s, log lines dropped %lld\n",
         state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
-        static_cast<long long>(state.contacts_total), commands_rejected_, state.num_obstacles,
-        obstacles_rejected_, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
-    if (rejections_.summary_due(now())) {
+        static_cast<long long>(state.contacts_total), commands_rejected_.value, state.num_obstacles,
+        obstacles_rejected_.value, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
+    if (rejections_.kinds().summary_due(now())) {
       char counts[512];
       log_.print(stderr, "iiwa-sim: t = %.3f s: rejected so far: %s\n", state.sim_time,
-                 rejections_.summary(counts, sizeof(counts)));
+                 rejections_.kinds().summary(counts, sizeof(counts)));
     }
   }
 }

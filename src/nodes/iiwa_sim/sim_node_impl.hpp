@@ -18,6 +18,8 @@
 #include "common/log_rate.hpp"
 #include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
+#include "common/publisher.hpp"
+#include "common/receiver.hpp"
 #include "common/sender.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/iiwa_status_t.hpp"
@@ -62,18 +64,6 @@ class SimNode {
   bool drop_this_status();
   // Publishes the status; false when --drop-status dropped it.
   bool publish_status();
-  // A refused command or obstacle entry of a kind (sim_rejections.hpp) from sender_id (0:
-  // unknown): counted (commands_rejected_, obstacles_rejected_), logged as rejections_ allows.
-  // reason() gives the log text; it is only called (and allocates) when the line is logged.
-  template <class Reason>
-  void reject_command(int kind, std::int64_t sender_id, Reason reason);
-  // A valid command from a sender that is not the commander, replayed, or without a sender id.
-  void reject_source(nodes::SourceVerdict verdict);
-  template <class Reason>
-  void reject_obstacle(nodes::ObstacleRefusal refusal, std::int64_t sender_id, Reason reason);
-  // A command or an OBSTACLES message that failed authentication or its sender's sequence (kind
-  // kAuthFirst + the fault), counted in `count` (commands_rejected_ or obstacles_rejected_).
-  void reject_auth(const char* channel, const nodes::AuthCheck& check, long long& count);
   void on_command(const lcm::ReceiveBuffer* buffer, const std::string& channel);
   // Drake's iiwa protocol (drake_driver.hpp).
   void subscribe_drake(int n);
@@ -96,33 +86,33 @@ class SimNode {
   const std::unique_ptr<DrakeDriver> drake_;  // null with the dmpfield protocol
 
   iiwa_status_t status_{};
-  nodes::SenderStamp stamp_;
+  nodes::Publisher bus_{lcm_, log_, "iiwa-sim", options_.key};
   // The planner followed: released when no valid command came for the watchdog timeout.
   nodes::SourceLock commander_{config_.physics.watchdog_timeout};
-  nodes::RejectionLog rejections_{kSimRejectionNames, kSimRejectionKinds};
+  // Refusals (sim_rejections.hpp), counted in IIWA_STATUS.commands_rejected and
+  // obstacles_rejected.
+  nodes::RefusalCount commands_rejected_;
+  nodes::RefusalCount obstacles_rejected_;
+  nodes::Rejections rejections_{log_, "iiwa-sim", kSimRejectionNames, kSimRejectionKinds,
+                                kAuthFirst};
+  nodes::Receiver<iiwa_command_t> command_in_;
+  nodes::Receiver<::drake::lcmt_iiwa_command> drake_command_in_;
+  nodes::Receiver<obstacles_t> obstacles_in_;
   const nodes::ObstacleBounds bounds_ = config_.obstacle_bounds;  // what an obstacle must lie in
   std::vector<std::uint8_t> status_buffer_;
-  iiwa_command_t command_{};
-  obstacles_t obstacles_{};
   nodes::ObstacleOwners owners_;  // which sender added each live obstacle id
   ::drake::lcmt_iiwa_status drake_status_{};
   std::vector<std::uint8_t> drake_status_buffer_;
-  ::drake::lcmt_iiwa_command drake_command_{};
   std::int64_t drake_command_utime_ = 0;
-  nodes::MessageVerifier command_auth_;    // IIWA_COMMAND
-  nodes::MessageVerifier obstacles_auth_;  // OBSTACLES
 
   double start_wall_ = 0.0;
   std::int64_t awaited_utime_ = 0;
   bool answered_ = false;
   long long last_progress_second_ = 0;
-  long long commands_rejected_ = 0;
   long long commands_clamped_ = 0;
   long long stale_commands_ = 0;
-  long long obstacles_rejected_ = 0;
   long long lockstep_timeouts_ = 0;
   long long lag_restarts_ = 0;
-  long long publish_failures_ = 0;
   long long statuses_dropped_ = 0;
   std::mt19937_64 random_{20261215};  // --drop-status draws: a fixed seed
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};

@@ -8,6 +8,7 @@
 
 #include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
+#include "common/sender.hpp"
 
 namespace dmpfield::sim {
 
@@ -23,9 +24,7 @@ enum SimRejection : int {
 
 inline const char* const kSimRejectionNames[kSimRejectionKinds] = {
     "invalid command",
-    "command from another sender",
-    "replayed command",
-    "command without a sender id",
+    DMPFIELD_SOURCE_REFUSAL_NAMES("command"),
     DMPFIELD_OBSTACLE_REFUSAL_NAMES,
     DMPFIELD_AUTH_KIND_NAMES,
 };
