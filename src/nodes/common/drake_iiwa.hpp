@@ -4,14 +4,27 @@
 // 1 degree inside the joint limits.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Core>
+
+#include "drake/lcmt_iiwa_status.hpp"
 
 namespace dmpfield::nodes {
 
 inline constexpr double kDrakeStatusPeriod = 0.005;              // s (200 Hz)
 inline constexpr double kDrakeLimitMargin = 1.0 * M_PI / 180.0;  // rad inside each joint limit
+
+// The seven per-joint arrays of a Drake status, for sizing them (reserve to receive, resize to
+// send).
+inline std::array<std::vector<double>*, 7> drake_status_arrays(::drake::lcmt_iiwa_status& status) {
+  return {&status.joint_position_measured,  &status.joint_velocity_estimated,
+          &status.joint_position_commanded, &status.joint_position_ipo,
+          &status.joint_torque_measured,    &status.joint_torque_commanded,
+          &status.joint_torque_external};
+}
 
 // Clamps each q[j] into [lower[j] + kDrakeLimitMargin, upper[j] - kDrakeLimitMargin]; returns the
 // number of entries changed. q has lower.size() entries.

@@ -3,11 +3,12 @@
 # dmpfield_planner_node (PlannerNode: handlers and tick on any lcm::LCM, memq:// in tests); the
 # executable adds the process loops and the command line.
 add_library(dmpfield_planner_node STATIC
+  arm_link.cpp
   drake_commander.cpp
   planner_node.cpp
-  planner_node_status.cpp
   planner_node_goal.cpp
   planner_node_publish.cpp
+  translators.cpp
   planner_loop.cpp)
 add_library(dmpfield::planner_node ALIAS dmpfield_planner_node)
 target_include_directories(dmpfield_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -6,10 +6,12 @@
 // of a received message and its receipt time, tick() answers the latest status, and every
 // message goes out on the lcm::LCM it was given. The process (run(), planner_loop.cpp) drives it
 // over UDP multicast; tests drive it over LCM's memq:// provider, and tools/replay from a log.
-// Its definitions: planner_node.cpp (construction, tick, hold), planner_node_status.cpp (the
-// arm's status, both protocols), planner_node_goal.cpp (PLANNER_GOAL, OBSTACLES),
-// planner_node_publish.cpp (PLANNER_STATE, PLANNER_OBSTACLES, the zero command, progress lines);
-// planner_node_impl.hpp holds what they share.
+// PlannerNode only wires: the bus (common/receiver.hpp in, common/publisher.hpp out), the arm's
+// protocol (arm_link.hpp: DmpfieldArm or DrakeArm, chosen at construction, each receiving the
+// status and translating the planner's output into its command with translators.hpp), the
+// operators' inputs (operator_inputs.hpp: GoalGate, ObstacleGate) and the Planner. Its
+// definitions: planner_node.cpp (construction, tick, hold), planner_node_publish.cpp
+// (PLANNER_STATE, PLANNER_OBSTACLES, progress lines).
 //
 // Realtime mode (run): ticks on absolute CLOCK_MONOTONIC deadlines (1 / planner.rate apart),
 // each answering the latest IIWA_STATUS; between ticks LCM is handled by polling its file
@@ -44,25 +46,17 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/async_log.hpp"
-#include "common/log_rate.hpp"
 #include "common/message_auth.hpp"
-#include "common/obstacle_messages.hpp"
 #include "common/publisher.hpp"
 #include "common/receiver.hpp"
-#include "common/sender.hpp"
-#include "dmp_planner/drake_commander.hpp"
-#include "dmp_planner/planner_rejections.hpp"
+#include "dmp_planner/arm_link.hpp"
+#include "dmp_planner/operator_inputs.hpp"
+#include "dmp_planner/translators.hpp"
 #include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/iiwa_command_t.hpp"
-#include "dmpfield/iiwa_status_t.hpp"
-#include "dmpfield/kinematics/arm_overlap.hpp"
-#include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner/planner.hpp"
-#include "dmpfield/planner_goal_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
-#include "drake/lcmt_iiwa_command.hpp"
-#include "drake/lcmt_iiwa_status.hpp"
 
 namespace dmpfield::planner_node {
 
@@ -85,10 +79,41 @@ struct Options {
   std::shared_ptr<const nodes::MessageKey> key;
 };
 
-// The sphere a flange goal must lie in: centre the shoulder (m, world), radius the arm's reach.
-struct GoalReach {
-  Eigen::Vector3d shoulder;
-  double radius;
+// PLANNER_STATE and PLANNER_OBSTACLES with their buffers, sized at construction: what the node
+// publishes besides the command.
+class StateOutbox {
+ public:
+  explicit StateOutbox(const Planner& planner);
+  void publish_state(nodes::Publisher& bus, const PlannerOutput& out, std::int64_t status_utime,
+                     double compute, double period_error, const StateCounts& counts);
+  void publish_obstacles(nodes::Publisher& bus, const Planner& planner, std::int64_t unix_utime);
+  const planner_state_t& state() const { return state_; }
+
+ private:
+  planner_state_t state_{};
+  std::vector<std::uint8_t> state_buffer_;
+  obstacles_t obstacles_{};  // kCapacity entries reserved
+  std::vector<std::uint8_t> obstacles_buffer_;
+};
+
+// The progress lines' bookkeeping: the state last logged and, since the last line, the worst
+// compute time and |period error| (s).
+class Progress {
+ public:
+  void note(double compute, double period_error);
+  // True (once) when `state` differs from the one last logged; *previous: that one.
+  bool state_changed(PlannerState state, PlannerState* previous);
+  // True once per second of the planner's clock; the worst values are then read and reset.
+  bool line_due(double clock);
+  double worst_compute() const { return worst_compute_; }
+  double worst_period_error() const { return worst_period_error_; }
+  void reset_worst();
+
+ private:
+  long long last_second_ = -1;
+  double worst_period_error_ = 0.0;
+  double worst_compute_ = 0.0;
+  PlannerState last_state_ = PlannerState::kWaiting;
 };
 
 class PlannerNode {
@@ -109,8 +134,7 @@ class PlannerNode {
   PlannerNode& operator=(const PlannerNode&) = delete;
 
   // Subscribes the handlers below to the status channel, OBSTACLES and PLANNER_GOAL on the node's
-  // LCM,
-  // with the receipt times of the process clocks (nodes::monotonic_seconds, Unix time).
+  // LCM, with the receipt times of the process clocks (nodes::monotonic_seconds, Unix time).
   void subscribe();
 
   // A received message: its bytes and receipt time. `now`: s on the caller's monotonic clock
@@ -133,7 +157,7 @@ class PlannerNode {
   void publish_state(double compute, double period_error);
   // The status timeout (s of the handlers' clock); default planner.status_timeout.
   void set_status_timeout(double seconds);
-  double status_timeout() const { return status_timeout_; }
+  double status_timeout() const { return feed_.timeout(); }
   // A zero-velocity IIWA_COMMAND answering the latest status (on stop).
   void send_zero_command(double now);
   // PLANNER_OBSTACLES: every obstacle the planner holds (configured ones with negative ids) at
@@ -143,101 +167,48 @@ class PlannerNode {
   void publish_obstacles(std::int64_t unix_utime);
   static constexpr double kObstaclesPeriod = 0.1;  // s
 
-  bool has_status() const { return have_status_; }
-  bool status_pending() const { return pending_status_; }  // received and not yet answered
-  double last_status_time() const { return last_status_time_; }
-  void count_overrun() { ++overruns_; }
+  bool has_status() const { return feed_.has(); }
+  bool status_pending() const { return feed_.pending(); }  // received and not yet answered
+  double last_status_time() const { return feed_.last_time(); }
+  void count_overrun() { ++counts_.overruns; }
   // Command utimes count from this time (s, the handlers' clock; default 0).
   void set_clock_origin(double origin) { clock_origin_ = origin; }
 
   const Planner& planner() const { return planner_; }
-  const iiwa_command_t& command() const { return command_; }  // the last one published
-  const ::drake::lcmt_iiwa_command& drake_command() const { return drake_command_; }  // drake
-  RobotProtocol protocol() const { return protocol_; }
-  int ticks_per_status() const { return ticks_per_status_; }  // drake: planner ticks per status
-  const planner_state_t& state() const { return state_; }     // the last one published
-  long long commands_sent() const { return commands_sent_; }
-  long long overruns() const { return overruns_; }
-  long long rejected() const { return rejected_.value; }
-  long long statuses_ignored() const { return ignored_.value; }
+  // The last velocity command published (dmpfield protocol; empty with Drake's).
+  const iiwa_command_t& command() const { return arm_->command(); }
+  RobotProtocol protocol() const { return arm_->protocol(); }
+  int ticks_per_status() const { return arm_->ticks_per_status(); }  // drake: per status
+  const planner_state_t& state() const { return outbox_.state(); }   // the last one published
+  long long commands_sent() const { return counts_.commands_sent; }
+  long long overruns() const { return counts_.overruns; }
+  long long rejected() const { return refusals_.rejected.value; }
+  long long statuses_ignored() const { return refusals_.ignored.value; }
 
  private:
-  struct ObstacleTable;
-  // "new goal [x, y, z] (goals taken: N, K since the last line)" for the latest goal taken.
-  void log_goals(const char* what, bool with_orientation);
+  struct TickCounts {
+    long long commands_sent = 0;
+    long long overruns = 0;
+  };
   void report(const PlannerOutput& out, double compute, double period_error);
-  void handle_drake_status(const void* data, int size, double now);
-  void drake_tick(double period_error);
-  bool status_stale(double now) const;
-  bool second_source(double now) const;
   void hold(double now, double period_error, const char* reason);
+  std::int64_t command_utime(double now) const;
 
   nodes::AsyncLog& log_;
   Planner planner_;
-  const int n_;
   lcm::LCM& lcm_;
   const RobotLink link_;
-  const RobotProtocol protocol_;
-  const int ticks_per_status_;  // drake
-
-  Eigen::VectorXd q_;
-  Eigen::VectorXd dq_;
-  bool have_status_ = false;
-  bool pending_status_ = false;
-  std::int64_t status_utime_ = 0;
-  double last_status_time_ = 0.0;
-  double clock_origin_ = 0.0;
-  double status_timeout_ = 0.0;
-  std::string hold_reason_;  // the static text of the HOLDING state
-  // The simulator followed (released after status_timeout without its status), and the last
-  // status from a second source: HOLDING for status_timeout after it.
-  nodes::SourceLock status_source_{0.0};
-  double second_source_time_ = -1.0;
-  char second_source_reason_[96] = "";
   nodes::Publisher bus_;  // signs with the key (null: unkeyed)
-  // Refusals (planner_rejections.hpp): messages_rejected, and statuses_ignored (kStatusNotAfter).
-  nodes::RefusalCount rejected_;
-  nodes::RefusalCount ignored_{0, "ignored"};
-  nodes::Rejections rejections_;
-  nodes::Receiver<iiwa_status_t> status_in_;
-  nodes::Receiver<::drake::lcmt_iiwa_status> drake_status_in_;
-  nodes::Receiver<obstacles_t> obstacles_in_;
-  nodes::Receiver<planner_goal_t> goal_in_;
-  nodes::ObstacleOwners owners_;     // which sender added each live obstacle id
-  obstacles_t planner_obstacles_{};  // PLANNER_OBSTACLES, kCapacity entries reserved
-  std::vector<std::uint8_t> planner_obstacles_buffer_;
-  iiwa_command_t command_{};
-  std::vector<std::uint8_t> command_buffer_;
-  planner_state_t state_{};
-  std::vector<std::uint8_t> state_buffer_;
-
-  // Drake's protocol.
-  DrakeCommander drake_commander_;
-  ::drake::lcmt_iiwa_command drake_command_{};
-  std::vector<std::uint8_t> drake_command_buffer_;
-  Eigen::VectorXd q_tick_;       // rad, the pose a planner tick within a status period sees
-  Eigen::VectorXd dq_tick_;      // rad/s
-  long long drake_limited_ = 0;  // commands with a joint limited by DrakeCommander::finish
-  long long drake_restarts_ = 0;
-
-  ChainData overlap_data_;  // the overlap rule's kinematics at the measured pose
-  ArmOverlap overlap_;      // of the latest obstacle refused by it
-  const GoalReach reach_;   // PLANNER_GOAL positions farther from the shoulder are refused
-  // What live obstacles and goals must lie in (planner.obstacle_bounds, planner.goal_workspace).
-  const nodes::ObstacleBounds bounds_;
-  const WorkspaceBox goal_workspace_;
-  static constexpr double kGoalLinePeriod = 1.0;  // s of the planner's clock between goal lines
-  long long goals_taken_ = 0;
-  long long goals_logged_ = 0;  // goals_taken_ at the last goal line
-  double last_goal_line_ = -1.0;
-  Eigen::Vector3d latest_goal_ = Eigen::Vector3d::Zero();
-
-  long long commands_sent_ = 0;
-  long long overruns_ = 0;
-  long long last_report_second_ = -1;
-  double worst_period_error_ = 0.0;
-  double worst_compute_ = 0.0;
-  PlannerState last_state_ = PlannerState::kWaiting;
+  Refusals refusals_;
+  nodes::Rejections rejections_;  // planner_rejections.hpp
+  StatusFeed feed_;
+  std::unique_ptr<ArmLink> arm_;
+  GoalGate goals_;
+  ObstacleGate obstacles_;
+  StateOutbox outbox_;
+  Progress progress_;
+  TickCounts counts_;
+  double clock_origin_ = 0.0;
 };
 
 // The process: builds the node on options.lcm_url and runs it until a stop signal; returns the

@@ -113,13 +113,7 @@ void SimNode::on_command(const lcm::ReceiveBuffer* buffer, const std::string&) {
 
 void SimNode::subscribe_drake(int n) {
   drake_status_.num_joints = n;
-  for (std::vector<double>* array :
-       {&drake_status_.joint_position_measured, &drake_status_.joint_velocity_estimated,
-        &drake_status_.joint_position_commanded, &drake_status_.joint_position_ipo,
-        &drake_status_.joint_torque_measured, &drake_status_.joint_torque_commanded,
-        &drake_status_.joint_torque_external}) {
-    array->resize(n);
-  }
+  for (std::vector<double>* array : nodes::drake_status_arrays(drake_status_)) array->resize(n);
   drake_status_buffer_.resize(drake_status_.getEncodedSize());
   drake_command_in_.message().joint_position.reserve(n);
   drake_command_in_.message().joint_torque.reserve(n);
