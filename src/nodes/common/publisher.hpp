@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -55,6 +56,24 @@ class Publisher {
   const std::shared_ptr<const MessageKey> key_;
   SenderStamp stamp_;
   long long failures_ = 0;
+};
+
+// One channel's outgoing message and its encoding buffer (sized by the caller once the message's
+// arrays are: resize_buffer).
+template <class Message>
+class Outgoing {
+ public:
+  explicit Outgoing(std::string channel) : channel_(std::move(channel)) {}
+  Message& message() { return message_; }
+  const Message& message() const { return message_; }
+  // extra: bytes beyond the message's current encoded size (a string that may grow).
+  void resize_buffer(int extra = 0) { buffer_.resize(message_.getEncodedSize() + extra); }
+  void publish(Publisher& bus) { bus.publish(channel_.c_str(), message_, buffer_); }
+
+ private:
+  const std::string channel_;
+  Message message_{};
+  std::vector<std::uint8_t> buffer_;
 };
 
 }  // namespace dmpfield::nodes

@@ -32,21 +32,37 @@ std::string not_after(std::int64_t utime, std::int64_t last) {
   return "utime " + std::to_string(utime) + " not after the last one's " + std::to_string(last);
 }
 
-class DmpfieldArm final : public ArmLink {
+// What both links have: the status's receiver and the command going out.
+template <class Status, class Command>
+class ArmLinkBase : public ArmLink {
  public:
-  DmpfieldArm(const Planner& planner, const NodeWiring& wiring)
+  ArmLinkBase(const NodeWiring& wiring, std::shared_ptr<const nodes::MessageKey> key, int joints)
       : wiring_(wiring),
         status_in_(wiring.rejections, wiring.status_channel, wiring.refusals.rejected,
-                   kStatusInvalid, wiring.bus.key(), false, planner.chain().num_joints()) {
+                   kStatusInvalid, std::move(key), false, joints),
+        command_out_(wiring.command_channel) {}
+
+ protected:
+  void publish_command() { command_out_.publish(wiring_.bus); }
+
+  const NodeWiring wiring_;
+  nodes::Receiver<Status> status_in_;
+  nodes::Outgoing<Command> command_out_;
+};
+
+class DmpfieldArm final : public ArmLinkBase<iiwa_status_t, iiwa_command_t> {
+ public:
+  DmpfieldArm(const Planner& planner, const NodeWiring& wiring)
+      : ArmLinkBase(wiring, wiring.bus.key(), planner.chain().num_joints()) {
     const int n = planner.chain().num_joints();
     iiwa_status_t& status = status_in_.message();
     status.joint_position_measured.reserve(n);
     status.joint_velocity_estimated.reserve(n);
     status.joint_velocity_commanded.reserve(n);
     status.joint_torque_measured.reserve(n);
-    command_.num_joints = n;
-    command_.joint_velocity.assign(n, 0.0);
-    command_buffer_.resize(command_.getEncodedSize());
+    command_out_.message().num_joints = n;
+    command_out_.message().joint_velocity.assign(n, 0.0);
+    command_out_.resize_buffer();
     zero_ = Eigen::VectorXd::Zero(n);
   }
 
@@ -116,32 +132,28 @@ class DmpfieldArm final : public ArmLink {
     const double start = nodes::monotonic_seconds();
     const PlannerOutput& out = planner.tick(feed.q(), feed.dq());
     const double compute = nodes::monotonic_seconds() - start;
-    to_velocity_command(out.joint_velocity, utime, feed.utime(), command_);
-    wiring_.bus.publish(wiring_.command_channel.c_str(), command_, command_buffer_);
+    to_velocity_command(out.joint_velocity, utime, feed.utime(), command_out_.message());
+    publish_command();
     return compute;
   }
 
   void send_zero(const StatusFeed& feed, std::int64_t utime) override {
-    to_velocity_command(zero_, utime, feed.utime(), command_);
-    wiring_.bus.publish(wiring_.command_channel.c_str(), command_, command_buffer_);
+    to_velocity_command(zero_, utime, feed.utime(), command_out_.message());
+    publish_command();
   }
 
-  const iiwa_command_t& command() const override { return command_; }
+  const iiwa_command_t& command() const override { return command_out_.message(); }
 
  private:
   bool second_source(double now, const StatusFeed& feed) const {
     return second_source_time_ >= 0.0 && now - second_source_time_ <= feed.timeout();
   }
 
-  const NodeWiring wiring_;
-  nodes::Receiver<iiwa_status_t> status_in_;
   // The simulator followed (released after status_timeout without its status), and the last
   // status from a second source: HOLDING for status_timeout after it.
   nodes::SourceLock source_{0.0};
   double second_source_time_ = -1.0;
   char second_source_reason_[96] = "";
-  iiwa_command_t command_{};
-  std::vector<std::uint8_t> command_buffer_;
   Eigen::VectorXd zero_;
 };
 
@@ -156,13 +168,11 @@ int drake_ticks_per_status(const Planner& planner) {
   return static_cast<int>(std::lround(ticks));
 }
 
-class DrakeArm final : public ArmLink {
+class DrakeArm final : public ArmLinkBase<::drake::lcmt_iiwa_status, ::drake::lcmt_iiwa_command> {
  public:
   DrakeArm(const Planner& planner, const NodeWiring& wiring)
-      : wiring_(wiring),
+      : ArmLinkBase(wiring, nullptr, planner.chain().num_joints()),
         ticks_per_status_(drake_ticks_per_status(planner)),
-        status_in_(wiring.rejections, wiring.status_channel, wiring.refusals.rejected,
-                   kStatusInvalid, nullptr, false, planner.chain().num_joints()),
         commander_(planner.chain().lower_limits(), planner.chain().upper_limits(),
                    planner.chain().velocity_limits(), nodes::kDrakeStatusPeriod),
         q_tick_(Eigen::VectorXd::Zero(planner.chain().num_joints())),
@@ -172,10 +182,11 @@ class DrakeArm final : public ArmLink {
     for (std::vector<double>* array : nodes::drake_status_arrays(status_in_.message())) {
       array->reserve(n);
     }
-    command_.num_joints = n;
-    command_.joint_position.assign(n, 0.0);
-    command_.num_torques = 0;
-    command_buffer_.resize(command_.getEncodedSize());
+    ::drake::lcmt_iiwa_command& command = command_out_.message();
+    command.num_joints = n;
+    command.joint_position.assign(n, 0.0);
+    command.num_torques = 0;
+    command_out_.resize_buffer();
   }
 
   RobotProtocol protocol() const override { return RobotProtocol::kDrake; }
@@ -220,7 +231,8 @@ class DrakeArm final : public ArmLink {
       dq_tick_ = out.joint_velocity;
     }
     const double compute = nodes::monotonic_seconds() - start;
-    const int limited = commander_.finish(command_.joint_position.data());
+    ::drake::lcmt_iiwa_command& command = command_out_.message();
+    const int limited = commander_.finish(command.joint_position.data());
     if (limited > 0 && nodes::should_log(++limited_)) {
       wiring_.log.print(stderr,
                         "dmp-planner: limited %d joint positions of a command to one status "
@@ -228,27 +240,24 @@ class DrakeArm final : public ArmLink {
                         "(%lld commands so far)\n",
                         limited, limited_);
     }
-    command_.utime = feed.utime();  // as Drake's plan runners: the answered status's utime
-    wiring_.bus.publish(wiring_.command_channel.c_str(), command_, command_buffer_);
+    command.utime = feed.utime();  // as Drake's plan runners: the answered status's utime
+    publish_command();
     return compute;
   }
 
   void send_zero(const StatusFeed& feed, std::int64_t /*utime*/) override {
     if (!commander_.started()) return;  // nothing was commanded: the arm holds anyway
-    for (int j = 0; j < command_.num_joints; ++j) {
-      command_.joint_position[j] = commander_.last_command()[j];
+    ::drake::lcmt_iiwa_command& command = command_out_.message();
+    for (int j = 0; j < command.num_joints; ++j) {
+      command.joint_position[j] = commander_.last_command()[j];
     }
-    command_.utime = feed.utime();
-    wiring_.bus.publish(wiring_.command_channel.c_str(), command_, command_buffer_);
+    command.utime = feed.utime();
+    publish_command();
   }
 
  private:
-  const NodeWiring wiring_;
   const int ticks_per_status_;
-  nodes::Receiver<::drake::lcmt_iiwa_status> status_in_;
   DrakeCommander commander_;
-  ::drake::lcmt_iiwa_command command_{};
-  std::vector<std::uint8_t> command_buffer_;
   Eigen::VectorXd q_tick_;   // rad, the pose a planner tick within a status period sees
   Eigen::VectorXd dq_tick_;  // rad/s
   long long limited_ = 0;    // commands with a joint limited by DrakeCommander::finish

@@ -3,7 +3,8 @@
 # dmpfield_arm_sim: ODE and the kinematics, no LCM) and two libraries of this folder:
 # - dmpfield_sim_config, the simulator's configuration file (sim_config): YAML through
 #   dmpfield_config, no ODE and no LCM.
-# - dmpfield_iiwa_sim, the LCM process (sim_node, sim_messages, drake_driver) on both.
+# - dmpfield_iiwa_sim, the LCM process (sim_node, sim_messages, sim_link, sim_translators,
+#   drake_driver) on both.
 add_library(dmpfield_sim_config STATIC sim_config.cpp)
 add_library(dmpfield::sim_config ALIAS dmpfield_sim_config)
 # sim/sim_parameters.hpp (header only) from the core, without linking ODE.
@@ -14,8 +15,10 @@ target_link_libraries(dmpfield_sim_config
 
 add_library(dmpfield_iiwa_sim STATIC
   drake_driver.cpp
+  sim_link.cpp
   sim_messages.cpp
   sim_node.cpp
+  sim_translators.cpp
 )
 add_library(dmpfield::iiwa_sim ALIAS dmpfield_iiwa_sim)
 target_link_libraries(dmpfield_iiwa_sim

@@ -40,25 +40,6 @@ std::unique_ptr<ArmSimulator> make_simulator(const SimConfig& config, const ArmM
   }
 }
 
-// Physics steps between status messages: status_every_n_steps, or one Drake status period.
-int status_every(const SimConfig& config, const SimNodeOptions& options) {
-  if (options.protocol != RobotProtocol::kDrake) return config.status_every_n_steps;
-  const double steps = nodes::kDrakeStatusPeriod * config.physics_rate;
-  if (std::fabs(steps - std::round(steps)) > 1e-9 || steps < 1.0) {
-    throw ConfigError(config.source + ": physics_rate = " + std::to_string(config.physics_rate) +
-                      ": expected a multiple of 200 Hz with --protocol drake (a status every " +
-                      "5 ms)");
-  }
-  return static_cast<int>(std::lround(steps));
-}
-
-std::unique_ptr<DrakeDriver> make_drake_driver(const SimNodeOptions& options, const ArmModel& model,
-                                               const ArmSimulator& sim) {
-  if (options.protocol != RobotProtocol::kDrake) return nullptr;
-  return std::make_unique<DrakeDriver>(model.chain.lower_limits(), model.chain.upper_limits(),
-                                       sim.state().q, sim.dt(), nodes::kDrakeStatusPeriod);
-}
-
 }  // namespace
 
 SimNode::SimNode(const SimConfig& config, const SimNodeOptions& options,
@@ -69,30 +50,30 @@ SimNode::SimNode(const SimConfig& config, const SimNodeOptions& options,
       sim_(make_simulator(config, model_)),
       lcm_(options.lcm_url),
       loop_(lcm_, signals),
-      status_every_(status_every(config, options)),
-      drake_(make_drake_driver(options, model_, *sim_)),
-      command_in_(rejections_, options.command_channel, commands_rejected_, kCommandInvalid,
-                  options.key, false, sim_->num_joints()),
-      drake_command_in_(rejections_, options.command_channel, commands_rejected_, kCommandInvalid,
-                        nullptr, false, sim_->num_joints()),
-      obstacles_in_(rejections_, nodes::kObstaclesChannel, obstacles_rejected_,
-                    obstacle_kind(nodes::ObstacleRefusal::kInvalid), options.key, true) {
-  if (options.key && drake_) throw std::invalid_argument(nodes::kDrakeKeyRefusal);
-  const int n = sim_->num_joints();
-  status_.num_joints = n;
-  status_.joint_position_measured.resize(n);
-  status_.joint_velocity_estimated.resize(n);
-  status_.joint_velocity_commanded.resize(n);
-  status_.joint_torque_measured.resize(n);
-  status_buffer_.resize(status_.getEncodedSize() + ArmSimulator::kMaxFaultLength);  // + fault
-  command_in_.message().joint_velocity.reserve(n);
-  obstacles_in_.message().obstacles.reserve(ObstacleSet::kCapacity);
-  if (drake_) {
-    subscribe_drake(n);
-  } else {
-    lcm_.subscribe(options.command_channel, &SimNode::on_command, this);
-  }
-  lcm_.subscribe(nodes::kObstaclesChannel, &SimNode::on_obstacles, this);
+      bus_(lcm_, log_, "iiwa-sim", options.key),
+      rejections_(log_, "iiwa-sim", kSimRejectionNames, kSimRejectionKinds, kAuthFirst),
+      arm_(make_sim_link(options.protocol, config, model_, *sim_,
+                         SimWiring{bus_, log_, rejections_, refusals_, options.status_channel,
+                                   options.command_channel})),
+      obstacles_(rejections_, refusals_.obstacles, options.key, config.obstacle_bounds),
+      dropper_(options.drop_status),
+      lockstep_(options.lockstep) {
+  using Buffer = const lcm::ReceiveBuffer*;
+  lcm_.subscribeFunction(
+      options.command_channel,
+      +[](Buffer buffer, const std::string&, SimNode* node) {
+        node->arm_->receive(buffer->data, static_cast<int>(buffer->data_size),
+                            nodes::arrival_utime(buffer), *node->sim_, node->now(),
+                            node->lockstep_);
+      },
+      this);
+  lcm_.subscribeFunction(
+      nodes::kObstaclesChannel,
+      +[](Buffer buffer, const std::string&, SimNode* node) {
+        node->obstacles_.receive(buffer->data, static_cast<int>(buffer->data_size),
+                                 nodes::arrival_utime(buffer), *node->sim_, node->now());
+      },
+      this);
 }
 
 void SimNode::run() {
@@ -100,13 +81,14 @@ void SimNode::run() {
              "iiwa-sim: %s, %d joints from %s, %g Hz physics, %s mode, %s protocol (status on "
              "%s every %d steps, commands on %s)\n",
              config_.source.c_str(), sim_->num_joints(), config_.urdf.c_str(), config_.physics_rate,
-             options_.lockstep ? "lockstep" : "realtime", to_string(options_.protocol),
-             status_channel_.c_str(), status_every_, options_.command_channel.c_str());
+             options_.lockstep ? "lockstep" : "realtime", to_string(arm_->protocol()),
+             options_.status_channel.c_str(), arm_->status_every(),
+             options_.command_channel.c_str());
   for (const Obstacle& obstacle : options_.obstacles) sim_->add_permanent_obstacle(obstacle);
   if (!options_.obstacles.empty()) {
     log_.print(stdout, "iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
   }
-  start_wall_ = nodes::monotonic_seconds();
+  clock_.start();
   if (options_.lockstep) {
     run_lockstep();
   } else {
@@ -117,32 +99,33 @@ void SimNode::run() {
   char lockstep[96] = "";
   if (options_.lockstep) {
     std::snprintf(lockstep, sizeof(lockstep),
-                  "; lockstep: %lld statuses unanswered, %lld commands ignored", lockstep_timeouts_,
-                  stale_commands_);
+                  "; lockstep: %lld statuses unanswered, %lld commands ignored",
+                  lockstep_.timeouts(), lockstep_.ignored());
   }
   log_.print(stdout,
              "iiwa-sim: stopped at t = %.3f s after %lld steps (%lld statuses dropped), commands "
              "rejected %lld%s\n",
-             sim_->state().sim_time, static_cast<long long>(sim_->state().steps), statuses_dropped_,
-             commands_rejected_.value, lockstep);
+             sim_->state().sim_time, static_cast<long long>(sim_->state().steps),
+             dropper_.dropped(), refusals_.commands.value, lockstep);
 }
 
 void SimNode::run_realtime() {
   publish_status();
-  double deadline = start_wall_ + sim_->dt();
+  double deadline = clock_.start_wall() + sim_->dt();
   while (!nodes::StopSignals::requested()) {
     loop_.handle_until(deadline);
     if (nodes::StopSignals::requested()) break;
     step();
-    if (sim_->state().steps % status_every_ == 0) publish_status();
+    if (sim_->state().steps % arm_->status_every() == 0) publish_status();
     deadline += sim_->dt();
     const double wall = nodes::monotonic_seconds();
     if (wall - deadline > kMaxLag) {
-      if (nodes::should_log(++lag_restarts_)) {
+      const long long restarts = clock_.lag_restart();
+      if (nodes::should_log(restarts)) {
         log_.print(stderr,
                    "iiwa-sim: %.3f s behind real time at t = %.3f s, restarting the "
                    "schedule (%lld times)\n",
-                   wall - deadline, sim_->state().sim_time, lag_restarts_);
+                   wall - deadline, sim_->state().sim_time, restarts);
       }
       deadline = wall;
     }
@@ -151,18 +134,17 @@ void SimNode::run_realtime() {
 
 void SimNode::run_lockstep() {
   while (!nodes::StopSignals::requested()) {
-    if (sim_->state().steps % status_every_ == 0) {
-      answered_ = !publish_status();  // a dropped status gets no answer
-      awaited_utime_ = status_.utime;
+    if (sim_->state().steps % arm_->status_every() == 0) {
+      publish_status();  // a dropped status gets no answer
       loop_.handle_until(nodes::monotonic_seconds() + config_.lockstep_timeout,
-                         [this] { return answered_; });
+                         [this] { return lockstep_.answered(); });
       if (nodes::StopSignals::requested()) break;
-      if (!answered_ && nodes::should_log(++lockstep_timeouts_)) {
+      if (!lockstep_.answered() && lockstep_.timed_out()) {
         log_.print(stderr,
                    "iiwa-sim: lockstep: no command for status utime %lld within %g s, "
                    "stepping without one (%lld times)\n",
-                   static_cast<long long>(awaited_utime_), config_.lockstep_timeout,
-                   lockstep_timeouts_);
+                   static_cast<long long>(lockstep_.awaited()), config_.lockstep_timeout,
+                   lockstep_.timeouts());
       }
     }
     step();
@@ -170,7 +152,7 @@ void SimNode::run_lockstep() {
 }
 
 void SimNode::step() {
-  if (drake_) drive_drake();
+  arm_->before_step(*sim_, now());
   const StepEvents events = sim_->step(now());
   const SimState& state = sim_->state();
   if (events.watchdog_engaged) {
@@ -184,16 +166,14 @@ void SimNode::step() {
     log_.print(stderr, "iiwa-sim: %d obstacle(s) expired at t = %.3f s\n", events.obstacles_expired,
                state.sim_time);
   }
-  const auto second = static_cast<long long>(std::floor(state.sim_time + 1e-9));
-  if (second > last_progress_second_) {
-    last_progress_second_ = second;
+  if (clock_.new_second(state.sim_time)) {
     log_.print(
         stdout,
         "iiwa-sim: t = %.3f s, %lld steps, contacts %d (total %lld), commands rejected %lld, "
         "obstacles %d (rejected %lld), watchdog %s, log lines dropped %lld\n",
         state.sim_time, static_cast<long long>(state.steps), state.num_contacts,
-        static_cast<long long>(state.contacts_total), commands_rejected_.value, state.num_obstacles,
-        obstacles_rejected_.value, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
+        static_cast<long long>(state.contacts_total), refusals_.commands.value, state.num_obstacles,
+        refusals_.obstacles.value, state.watchdog_engaged ? "engaged" : "off", log_.dropped());
     if (rejections_.kinds().summary_due(now())) {
       char counts[512];
       log_.print(stderr, "iiwa-sim: t = %.3f s: rejected so far: %s\n", state.sim_time,

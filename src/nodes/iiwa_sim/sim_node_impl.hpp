@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The node behind run_sim_node (sim_node.hpp): ArmSimulator, the LCM handlers and the loops, as one
-// class over two files: sim_node.cpp (construction, the realtime and lockstep loops, the step)
-// and sim_messages.cpp (the status it publishes, the commands and obstacles it receives).
-// Private to iiwa-sim.
+// The node behind run_sim_node (sim_node.hpp). SimNode only wires: the bus (common/receiver.hpp
+// in, common/publisher.hpp out), the protocol's link (sim_link.hpp: commands in, status out,
+// chosen at construction), the obstacles' gate and the simulator (src/sim/), with the loops:
+// sim_node.cpp (construction, the realtime and lockstep loops, the step) and sim_messages.cpp
+// (the status it publishes, the obstacles it receives, the small classes below). Private to
+// iiwa-sim.
 #pragma once
 
 #include <cstdint>
@@ -21,19 +23,63 @@
 #include "common/publisher.hpp"
 #include "common/receiver.hpp"
 #include "common/sender.hpp"
-#include "dmpfield/iiwa_command_t.hpp"
-#include "dmpfield/iiwa_status_t.hpp"
 #include "dmpfield/obstacles_t.hpp"
-#include "drake/lcmt_iiwa_command.hpp"
-#include "drake/lcmt_iiwa_status.hpp"
-#include "iiwa_sim/drake_driver.hpp"
 #include "iiwa_sim/sim_config.hpp"
+#include "iiwa_sim/sim_link.hpp"
 #include "iiwa_sim/sim_node.hpp"
 #include "iiwa_sim/sim_rejections.hpp"
 #include "sim/arm_model.hpp"
 #include "sim/arm_simulator.hpp"
 
 namespace dmpfield::sim {
+
+// --drop-status: drops a share of the statuses at random (a fixed seed: a lockstep run is
+// repeatable), counted.
+class StatusDropper {
+ public:
+  explicit StatusDropper(double share) : share_(share) {}
+  bool drop();  // true when this status is to be dropped
+  long long dropped() const { return dropped_; }
+
+ private:
+  const double share_;
+  std::mt19937_64 random_{20261215};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  long long dropped_ = 0;
+};
+
+// The realtime loop's clock: wall time since start, the progress line's second, and the
+// schedule's restarts when it falls behind.
+class RunClock {
+ public:
+  void start() { start_wall_ = nodes::monotonic_seconds(); }
+  double start_wall() const { return start_wall_; }
+  double since_start() const { return nodes::monotonic_seconds() - start_wall_; }
+  // True once per second of `sim_time` (the progress line).
+  bool new_second(double sim_time);
+  long long lag_restart() { return ++lag_restarts_; }
+
+ private:
+  double start_wall_ = 0.0;
+  long long last_second_ = 0;
+  long long lag_restarts_ = 0;
+};
+
+// OBSTACLES: received, and each entry applied to the simulator's obstacles or rejected.
+class SimObstacleGate {
+ public:
+  SimObstacleGate(nodes::Rejections& rejections, nodes::RefusalCount& count,
+                  std::shared_ptr<const nodes::MessageKey> key, const ObstacleBounds& bounds);
+  void receive(const void* data, int size, std::int64_t receipt_utime, ArmSimulator& sim,
+               double now);
+
+ private:
+  nodes::Rejections& rejections_;
+  nodes::RefusalCount& count_;
+  nodes::Receiver<obstacles_t> in_;
+  nodes::ObstacleOwners owners_;        // which sender added each live obstacle id
+  const nodes::ObstacleBounds bounds_;  // what an obstacle must lie in
+};
 
 class SimNode {
  public:
@@ -50,27 +96,14 @@ class SimNode {
 
  private:
   // The clock of the watchdog and of obstacle lifetimes (s).
-  double now() const {
-    return options_.lockstep ? sim_->state().sim_time : nodes::monotonic_seconds() - start_wall_;
-  }
+  double now() const { return lockstep_.on() ? sim_->state().sim_time : clock_.since_start(); }
 
   // sim_node.cpp: the loops and one physics step with its log lines.
   void run_realtime();
   void run_lockstep();
   void step();
-
-  // sim_messages.cpp.
-  // --drop-status: true when this status is to be dropped (counted).
-  bool drop_this_status();
-  // Publishes the status; false when --drop-status dropped it.
+  // sim_messages.cpp: publishes the status; false when --drop-status dropped it.
   bool publish_status();
-  void on_command(const lcm::ReceiveBuffer* buffer, const std::string& channel);
-  // Drake's iiwa protocol (drake_driver.hpp).
-  void subscribe_drake(int n);
-  void drive_drake();
-  bool publish_drake_status();
-  void on_drake_command(const lcm::ReceiveBuffer* buffer, const std::string& channel);
-  void on_obstacles(const lcm::ReceiveBuffer* buffer, const std::string& channel);
 
   // Every line logged while the node runs goes through log_: the step loop never blocks on a slow
   // reader of its output (lines that do not fit are dropped and counted).
@@ -81,41 +114,14 @@ class SimNode {
   const std::unique_ptr<ArmSimulator> sim_;
   lcm::LCM lcm_;
   nodes::LcmLoop loop_;
-  const std::string status_channel_ = options_.status_channel;
-  const int status_every_;
-  const std::unique_ptr<DrakeDriver> drake_;  // null with the dmpfield protocol
-
-  iiwa_status_t status_{};
-  nodes::Publisher bus_{lcm_, log_, "iiwa-sim", options_.key};
-  // The planner followed: released when no valid command came for the watchdog timeout.
-  nodes::SourceLock commander_{config_.physics.watchdog_timeout};
-  // Refusals (sim_rejections.hpp), counted in IIWA_STATUS.commands_rejected and
-  // obstacles_rejected.
-  nodes::RefusalCount commands_rejected_;
-  nodes::RefusalCount obstacles_rejected_;
-  nodes::Rejections rejections_{log_, "iiwa-sim", kSimRejectionNames, kSimRejectionKinds,
-                                kAuthFirst};
-  nodes::Receiver<iiwa_command_t> command_in_;
-  nodes::Receiver<::drake::lcmt_iiwa_command> drake_command_in_;
-  nodes::Receiver<obstacles_t> obstacles_in_;
-  const nodes::ObstacleBounds bounds_ = config_.obstacle_bounds;  // what an obstacle must lie in
-  std::vector<std::uint8_t> status_buffer_;
-  nodes::ObstacleOwners owners_;  // which sender added each live obstacle id
-  ::drake::lcmt_iiwa_status drake_status_{};
-  std::vector<std::uint8_t> drake_status_buffer_;
-  std::int64_t drake_command_utime_ = 0;
-
-  double start_wall_ = 0.0;
-  std::int64_t awaited_utime_ = 0;
-  bool answered_ = false;
-  long long last_progress_second_ = 0;
-  long long commands_clamped_ = 0;
-  long long stale_commands_ = 0;
-  long long lockstep_timeouts_ = 0;
-  long long lag_restarts_ = 0;
-  long long statuses_dropped_ = 0;
-  std::mt19937_64 random_{20261215};  // --drop-status draws: a fixed seed
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  nodes::Publisher bus_;
+  SimRefusals refusals_;
+  nodes::Rejections rejections_;  // sim_rejections.hpp
+  const std::unique_ptr<SimArmLink> arm_;
+  SimObstacleGate obstacles_;
+  StatusDropper dropper_;
+  Lockstep lockstep_;
+  RunClock clock_;
 };
 
 }  // namespace dmpfield::sim
