@@ -60,6 +60,12 @@ if(TARGET dmpfield_planner_node)
                     LIBS dmpfield::planner_node)
 endif()
 
+# The nodes' translators and their receiving path, without a bus (both nodes' libraries).
+if(TARGET dmpfield_planner_node AND TARGET dmpfield_iiwa_sim)
+  dmpfield_add_test(node_translators tests/nodes/node_translators_test.cpp
+                    LIBS dmpfield::planner_node dmpfield::iiwa_sim)
+endif()
+
 # AsyncLog (the loops' log and its writer thread), also under ThreadSanitizer. TSan cannot be
 # combined with the ASan build, so the TSan binary exists only in the ordinary build.
 dmpfield_add_test(async_log tests/nodes/async_log_test.cpp LIBS dmpfield::nodes_common)
