@@ -84,6 +84,7 @@ foreach(area
     rollout
     kinematics
     planner
+    sim
     nodes
     bench
     plot

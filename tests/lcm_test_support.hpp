@@ -27,7 +27,7 @@
 #include "dmpfield/obstacles_t.hpp"
 #include "dmpfield/planner_goal_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield::test {

@@ -16,7 +16,7 @@
 
 #include "integration/integration_support.hpp"
 #include "lcm_test_support.hpp"
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -11,7 +11,7 @@
 
 #include "integration/drake_recorder.hpp"
 #include "integration/integration_support.hpp"
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace {

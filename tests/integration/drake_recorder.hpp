@@ -23,7 +23,7 @@
 #include "drake/lcmt_iiwa_command.hpp"
 #include "drake/lcmt_iiwa_status.hpp"
 #include "integration/integration_support.hpp"
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield::test {

@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "integration/json.hpp"
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield::test {

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# The LCM nodes: message checks, command lines and the simulator's configuration (no processes),
-# the ODE simulator core in-process, obstacle-send, and iiwa-sim as a real process over UDP
-# multicast LCM (label integration).
+# The LCM nodes, one folder per node: common/ (message checks, the receiving path, the
+# translators, the async log; no processes), planner/ (dmp-planner's node in process over
+# memq://), sim/ (iiwa-sim's node: its allocation, Drake driver, command line, and the real process
+# over UDP multicast LCM, label integration), obstacle_send/. The simulator core: tests/sim/.
 #
 # Integration tests: each ctest case runs its test binary inside a private network namespace
 # through tools/netns-run (set as the target's CROSSCOMPILING_EMULATOR, which CMake puts in front
@@ -12,31 +13,28 @@ if(NOT TARGET dmpfield_nodes_common)
   return()
 endif()
 
-dmpfield_add_test(nodes_checks tests/nodes/message_checks_test.cpp LIBS dmpfield::nodes_common)
-dmpfield_add_test(nodes_common tests/nodes/common_test.cpp
+dmpfield_add_test(nodes_checks tests/nodes/common/message_checks_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(nodes_common tests/nodes/common/common_test.cpp
                   LIBS dmpfield::nodes_common dmpfield::sim_config dmpfield_command_line)
-dmpfield_add_test(message_auth tests/nodes/message_auth_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(message_auth tests/nodes/common/message_auth_test.cpp LIBS dmpfield::nodes_common)
 
 if(TARGET dmpfield_iiwa_sim)
-  # The simulator core alone (dmpfield_arm_sim: ODE, no LCM).
-  dmpfield_add_test(sim_core tests/nodes/arm_simulator_test.cpp
-                    SOURCES tests/nodes/arm_simulator_contacts_test.cpp LIBS dmpfield::arm_sim)
-  dmpfield_add_test(sim_alloc tests/nodes/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
-  dmpfield_add_test(drake_protocol tests/nodes/drake_protocol_test.cpp LIBS dmpfield::iiwa_sim)
+  dmpfield_add_test(sim_alloc tests/nodes/sim/sim_allocation_test.cpp LIBS dmpfield::iiwa_sim)
+  dmpfield_add_test(drake_protocol tests/nodes/sim/drake_protocol_test.cpp LIBS dmpfield::iiwa_sim)
 endif()
 
 if(TARGET dmpfield_obstacle_send)
-  dmpfield_add_test(obstacle_send tests/nodes/obstacle_send_test.cpp
+  dmpfield_add_test(obstacle_send tests/nodes/obstacle_send/obstacle_send_test.cpp
                     LIBS dmpfield_obstacle_send)
   add_dependencies(test_obstacle_send obstacle-send)
 endif()
 
 if(TARGET iiwa-sim)
-  dmpfield_add_test(sim_cli tests/nodes/sim_cli_test.cpp)
+  dmpfield_add_test(sim_cli tests/nodes/sim/sim_cli_test.cpp)
   add_dependencies(test_sim_cli iiwa-sim)
 
-  dmpfield_add_test(sim_lcm tests/nodes/sim_lcm_test.cpp
-                    SOURCES tests/nodes/sim_lcm_obstacles_test.cpp
+  dmpfield_add_test(sim_lcm tests/nodes/sim/sim_lcm_test.cpp
+                    SOURCES tests/nodes/sim/sim_lcm_obstacles_test.cpp
                     LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
   add_dependencies(test_sim_lcm iiwa-sim)
   set_target_properties(test_sim_lcm PROPERTIES
@@ -50,27 +48,27 @@ endif()
 
 # dmp-planner's node logic in process over memq:// (no network).
 if(TARGET dmpfield_planner_node)
-  dmpfield_add_test(planner_node tests/nodes/planner_node_test.cpp
-                    SOURCES tests/nodes/planner_node_refusals_test.cpp LIBS dmpfield::planner_node)
-  dmpfield_add_test(planner_drake tests/nodes/planner_drake_test.cpp
+  dmpfield_add_test(planner_node tests/nodes/planner/planner_node_test.cpp
+                    SOURCES tests/nodes/planner/planner_node_refusals_test.cpp LIBS dmpfield::planner_node)
+  dmpfield_add_test(planner_drake tests/nodes/planner/planner_drake_test.cpp
                     LIBS dmpfield::planner_node)
-  dmpfield_add_test(planner_node_faults tests/nodes/planner_node_faults_test.cpp
+  dmpfield_add_test(planner_node_faults tests/nodes/planner/planner_node_faults_test.cpp
                     LIBS dmpfield::planner_node)
-  dmpfield_add_test(planner_node_auth tests/nodes/planner_node_auth_test.cpp
+  dmpfield_add_test(planner_node_auth tests/nodes/planner/planner_node_auth_test.cpp
                     LIBS dmpfield::planner_node)
 endif()
 
 # The nodes' translators and their receiving path, without a bus (both nodes' libraries).
 if(TARGET dmpfield_planner_node AND TARGET dmpfield_iiwa_sim)
-  dmpfield_add_test(node_translators tests/nodes/node_translators_test.cpp
+  dmpfield_add_test(node_translators tests/nodes/common/node_translators_test.cpp
                     LIBS dmpfield::planner_node dmpfield::iiwa_sim)
 endif()
 
 # AsyncLog (the loops' log and its writer thread), also under ThreadSanitizer. TSan cannot be
 # combined with the ASan build, so the TSan binary exists only in the ordinary build.
-dmpfield_add_test(async_log tests/nodes/async_log_test.cpp LIBS dmpfield::nodes_common)
+dmpfield_add_test(async_log tests/nodes/common/async_log_test.cpp LIBS dmpfield::nodes_common)
 if(NOT DMPFIELD_SANITIZE AND NOT DMPFIELD_FUZZ)
-  add_executable(test_async_log_tsan ${PROJECT_SOURCE_DIR}/tests/nodes/async_log_test.cpp
+  add_executable(test_async_log_tsan ${PROJECT_SOURCE_DIR}/tests/nodes/common/async_log_test.cpp
                                      ${PROJECT_SOURCE_DIR}/src/nodes/common/async_log.cpp)
   target_include_directories(test_async_log_tsan PRIVATE ${PROJECT_SOURCE_DIR}/tests
                              ${PROJECT_SOURCE_DIR}/src/nodes ${CMOCKA_INCLUDE_DIR})

@@ -12,7 +12,7 @@
 #include "common/drake_iiwa.hpp"
 #include "common/message_checks.hpp"
 #include "iiwa_sim/drake_driver.hpp"
-#include "nodes/sim_fixtures.hpp"
+#include "sim/sim_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace {

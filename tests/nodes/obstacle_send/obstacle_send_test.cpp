@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "obstacle_send/obstacle_sender.hpp"
 #include "test_support.hpp"
 

@@ -14,7 +14,7 @@
 #include "common/message_auth.hpp"
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
-#include "nodes/resting_status.hpp"
+#include "nodes/planner/resting_status.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace {

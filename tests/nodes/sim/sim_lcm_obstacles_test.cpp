@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "nodes/sim_lcm_support.hpp"
+#include "nodes/sim/sim_lcm_support.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include "allocation_counter.hpp"
 #include "common/drake_iiwa.hpp"
 #include "iiwa_sim/drake_driver.hpp"
-#include "nodes/sim_fixtures.hpp"
+#include "sim/sim_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace {

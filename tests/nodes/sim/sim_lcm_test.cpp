@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "dmpfield/coupling/obstacle_field.hpp"
-#include "nodes/sim_lcm_support.hpp"
+#include "nodes/sim/sim_lcm_support.hpp"
 
 namespace {
 

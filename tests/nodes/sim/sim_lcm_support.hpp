@@ -10,7 +10,7 @@
 
 #include "iiwa_start.hpp"
 #include "lcm_test_support.hpp"
-#include "nodes/process.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace dmpfield::test {

@@ -10,7 +10,7 @@
 
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
-#include "nodes/sim_fixtures.hpp"
+#include "sim/sim_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -14,7 +14,7 @@
 #include "dmp_planner/planner_node.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
-#include "nodes/planner_node_support.hpp"
+#include "nodes/planner/planner_node_support.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 

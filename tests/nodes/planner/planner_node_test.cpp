@@ -13,7 +13,7 @@
 
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
-#include "nodes/planner_node_support.hpp"
+#include "nodes/planner/planner_node_support.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 

@@ -11,7 +11,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "dmp_planner/planner_node.hpp"
-#include "nodes/resting_status.hpp"
+#include "nodes/planner/resting_status.hpp"
 #include "planner/planner_support.hpp"
 #include "test_support.hpp"
 
