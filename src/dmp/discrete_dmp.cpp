@@ -187,14 +187,18 @@ void DiscreteDmpRollout::integrate_state(double h, const double* coupling, doubl
   const double* goal = goal_.data();
   const double* amplitude = amplitude_.data();
   const double* f = f_.data();
+  // One division a step: the four of each dimension by tau are products with 1 / tau (within an
+  // ulp of the quotients).
+  const double inverse_tau = 1.0 / tau;
+  const double h_over_tau = h * inverse_tau;
   for (int d = 0; d < dims; ++d) {
     double force = alpha_z_ * (beta_z_ * (goal[d] - y[d]) - z[d]) + amplitude[d] * f[d];
     if (kCoupled) force += coupling[d];
-    const double dz = force / tau;
+    const double dz = force * inverse_tau;
     z[d] += h * dz;
-    y[d] += h * z[d] / tau;
-    dy[d] = z[d] / tau;
-    ddy[d] = dz / tau;
+    y[d] += h_over_tau * z[d];
+    dy[d] = z[d] * inverse_tau;
+    ddy[d] = dz * inverse_tau;
   }
 }
 

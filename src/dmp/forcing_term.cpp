@@ -8,7 +8,37 @@
 #include <algorithm>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace dmpfield {
+
+namespace {
+
+// sum_k w[k] phi[k] for k < count: with SSE2 two pairs of partial sums (four products in flight),
+// so the additions do not wait on each other; then the tail. No allocation.
+double window_dot(const double* w, const double* phi, int count) {
+  int k = 0;
+  double sum = 0.0;
+#if defined(__SSE2__)
+  __m128d a0 = _mm_setzero_pd(), a1 = _mm_setzero_pd();
+  for (; k + 4 <= count; k += 4) {
+    a0 = _mm_add_pd(a0, _mm_mul_pd(_mm_loadu_pd(w + k), _mm_loadu_pd(phi + k)));
+    a1 = _mm_add_pd(a1, _mm_mul_pd(_mm_loadu_pd(w + k + 2), _mm_loadu_pd(phi + k + 2)));
+  }
+  if (k + 2 <= count) {
+    a0 = _mm_add_pd(a0, _mm_mul_pd(_mm_loadu_pd(w + k), _mm_loadu_pd(phi + k)));
+    k += 2;
+  }
+  a0 = _mm_add_pd(a0, a1);
+  sum = _mm_cvtsd_f64(_mm_add_sd(a0, _mm_unpackhi_pd(a0, a0)));
+#endif
+  for (; k < count; ++k) sum += w[k] * phi[k];
+  return sum;
+}
+
+}  // namespace
 
 ForcingTerm::ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& weights,
                          ForcingGate gate, double gate_window)
@@ -57,9 +87,7 @@ void ForcingTerm::evaluate(double x, double g, const BasisFunctions::Active& act
   const double* phi = active.phi.data();
   for (int d = 0; d < weights_.cols(); ++d) {
     const double* w = weights_.data() + static_cast<Eigen::Index>(d) * n + active.first;
-    double sum = 0.0;
-    for (int k = 0; k < active.count; ++k) sum += w[k] * phi[k];
-    f[d] = scale * sum;
+    f[d] = scale * window_dot(w, phi, active.count);
   }
 }
 

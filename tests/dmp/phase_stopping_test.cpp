@@ -68,9 +68,11 @@ struct DiscreteReference {
       for (int d = 0; d < dmp.dimensions(); ++d) {
         double force = p.alpha_z * (p.beta() * (dmp.demo_goal()[d] - y[d]) - z[d]) + 1.0 * f[d];
         force += C[d];
-        const double dz = force / tau;
+        // The rollout's arithmetic: products with 1 / tau in place of the quotients.
+        const double inverse_tau = 1.0 / tau;
+        const double dz = force * inverse_tau;
         z[d] += h * dz;
-        y[d] += h * z[d] / tau;
+        y[d] += (h * inverse_tau) * z[d];
       }
       x *= decay;
     }
