@@ -19,7 +19,8 @@ constexpr double kMinAmplitude = 1e-10;
 
 struct DiscreteDmp::Prepared {
   DmpParameters parameters;
-  Trajectory demo;
+  double duration;
+  Eigen::VectorXd start, goal, start_velocity;
   ForcingTerm forcing;
 };
 
@@ -32,9 +33,10 @@ Eigen::MatrixXd DiscreteDmp::forcing_targets(const DmpParameters& parameters,
   const Eigen::RowVectorXd goal = demo.y.row(n - 1);
   const Eigen::RowVectorXd amplitude = goal - demo.y.row(0);
   Eigen::MatrixXd F(n, demo.dimensions());
-  for (int j = 0; j < n; ++j) {
-    F.row(j) =
-        T * T * demo.ddy.row(j) - alpha_z * (beta_z * (goal - demo.y.row(j)) - T * demo.dy.row(j));
+  // Column by column (contiguous in the column-major trajectory), the same operations per entry.
+  for (int d = 0; d < demo.dimensions(); ++d) {
+    F.col(d) = T * T * demo.ddy.col(d).array() -
+               alpha_z * (beta_z * (goal[d] - demo.y.col(d).array()) - T * demo.dy.col(d).array());
   }
   if (parameters.forcing_scaling == ForcingScaling::kGoalMinusStart) {
     for (int d = 0; d < demo.dimensions(); ++d) {
@@ -46,10 +48,23 @@ Eigen::MatrixXd DiscreteDmp::forcing_targets(const DmpParameters& parameters,
 
 DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, const Trajectory& raw) {
   parameters.validate();
-  Trajectory demo = with_derivatives(raw);
-  const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
-  ForcingTerm forcing = learn_forcing_term(parameters, x, forcing_targets(parameters, demo));
-  return Prepared{parameters, std::move(demo), std::move(forcing)};
+  const auto learn = [&](const Trajectory& demo) {
+    const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
+    ForcingTerm forcing = learn_forcing_term(parameters, x, forcing_targets(parameters, demo));
+    return Prepared{parameters,
+                    demo.duration(),
+                    demo.y.row(0).transpose(),
+                    demo.y.row(demo.size() - 1).transpose(),
+                    demo.dy.row(0).transpose(),
+                    std::move(forcing)};
+  };
+  // A demonstration with both derivatives is used in place: with_derivatives would validate it
+  // and copy it unchanged (four T x D matrices, their pages faulted in and freed each fit).
+  if (raw.dy.size() != 0 && raw.ddy.size() != 0) {
+    raw.validate();
+    return learn(raw);
+  }
+  return learn(with_derivatives(raw));
 }
 
 DiscreteDmp::DiscreteDmp(const DmpParameters& parameters, const Trajectory& demo)
@@ -95,10 +110,10 @@ DiscreteDmp::DiscreteDmp(const DmpParameters& parameters, const Eigen::MatrixXd&
 
 DiscreteDmp::DiscreteDmp(Prepared prepared)
     : parameters_(prepared.parameters),
-      demo_duration_(prepared.demo.duration()),
-      demo_start_(prepared.demo.y.row(0).transpose()),
-      demo_goal_(prepared.demo.y.row(prepared.demo.size() - 1).transpose()),
-      demo_start_velocity_(prepared.demo.dy.row(0).transpose()),
+      demo_duration_(prepared.duration),
+      demo_start_(std::move(prepared.start)),
+      demo_goal_(std::move(prepared.goal)),
+      demo_start_velocity_(std::move(prepared.start_velocity)),
       forcing_(std::move(prepared.forcing)) {}
 
 DiscreteDmpRollout::DiscreteDmpRollout(const DiscreteDmp& dmp, double time_scale)

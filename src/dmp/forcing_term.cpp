@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/dmp/forcing_term.hpp"
 
+#include "dmpfield/dmp/window_exp.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -132,14 +134,14 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   constexpr int S = BasisFunctions::kMaxActive;
   std::vector<double> band(static_cast<std::size_t>(n) * S, 0.0);
   int p = 0;
-  // Consecutive samples with the same window are gathered (U: x_j phi_j rows, G: their targets)
-  // and added as one block product U^T U (upper triangle) and U^T G.
+  // Consecutive samples with the same window are gathered (U: x_j phi_j rows; their targets are
+  // the consecutive rows G of F from block_sample) and added as one block product U^T U (upper
+  // triangle) and U^T G.
   constexpr int kBlock = 256;
   Eigen::MatrixXd U(kBlock, BasisFunctions::kMaxActive);
-  Eigen::MatrixXd G(kBlock, dims);
   Eigen::MatrixXd gram(BasisFunctions::kMaxActive, BasisFunctions::kMaxActive);
   Eigen::MatrixXd projected(BasisFunctions::kMaxActive, dims);
-  int rows = 0, block_first = -1, block_count = 0;
+  int rows = 0, block_first = -1, block_count = 0, block_sample = 0;
   const auto flush = [&] {
     if (rows == 0) return;
     const int w = block_count;
@@ -148,7 +150,7 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     g.setZero();
     g.selfadjointView<Eigen::Upper>().rankUpdate(u.transpose());
     auto r = projected.topRows(w);
-    r.noalias() = u.transpose() * G.topRows(rows);
+    r.noalias() = u.transpose() * F.middleRows(block_sample, rows);
     for (int a = 0; a < w; ++a) {
       double* row = band.data() + static_cast<std::size_t>(block_first + a) * S;
       for (int b = a; b < w; ++b) row[b - a] += g(a, b);
@@ -158,10 +160,10 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     rows = 0;
   };
   // Samples inside the centres, a chunk at a time: the exponents of every sample's fixed window
-  // as the columns of one W x C matrix, exponentiated (std::exp), each column normalised
+  // as the columns of one W x C matrix, exponentiated (window_exp), each column normalised
   // and scaled by x_j (the rows of Phi); samples outside take the growing window one by one.
   const int W = basis.window_size();
-  constexpr int kChunk = 2048;
+  constexpr int kChunk = 256;  // W x 256 exponents: 35 KB at W = 17, in the cache
   Eigen::MatrixXd E(std::max(W, 1), kChunk);
   std::vector<int> starts(kChunk);
   const double* centers = basis.centers().data();
@@ -172,7 +174,10 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
       const double xj = x[j0 + c];
       const int start = basis.window_start(xj);
       starts[c] = start;
-      if (start < 0) continue;
+      if (start < 0) {
+        E.col(c).setZero();  // exponentiated with the others, then ignored
+        continue;
+      }
       double* e = E.col(c).data();
       for (int a = 0; a < W; ++a) {
         const double d = xj - centers[start + a];
@@ -181,11 +186,9 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
       const double largest = E.col(c).maxCoeff();
       for (int a = 0; a < W; ++a) e[a] -= largest;
     }
-    for (int c = 0; c < chunk; ++c) {
-      if (starts[c] < 0) continue;
-      double* e = E.col(c).data();
-      for (int a = 0; a < W; ++a) e[a] = std::exp(e[a]);
-    }
+    // Every column's window through one window_exp call (the columns are contiguous; those of
+    // samples outside the centres are exponentiated too and ignored).
+    window_exp(E.data(), W * chunk);
     for (int c = 0; c < chunk; ++c) {
       const int j = j0 + c;
       if (starts[c] >= 0) {
@@ -207,7 +210,7 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
         }
         for (int a = 0; a < active.count; ++a) U(rows, a) = x[j] * active.phi[a];
       }
-      G.row(rows) = F.row(j);
+      if (rows == 0) block_sample = j;  // the block's targets are F's rows from here
       ++rows;
     }
   }
