@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Basis functions, forcing term and parameter validation (report eq. 1.3-1.6).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "dmpfield/dmp/basis_functions.hpp"
 #include "dmpfield/dmp/forcing_term.hpp"
 #include "dmpfield/dmp/parameters.hpp"
+#include "dmpfield/dmp/window_exp.hpp"
 #include "test_support.hpp"
 
 using namespace dmpfield;
@@ -147,9 +151,40 @@ static void least_squares_fits_a_smooth_target(void**) {
   }
 }
 
+// window_exp (EQUATIONS.md, "Window exponential") against std::exp over the window exponents'
+// range, on the dispatched path (AVX2 + FMA where the CPU has both) and on the scalar one, in
+// ulps of std::exp's result; an odd count exercises the padded tail. Below the floor, the
+// result is exp(floor): zero next to the window's largest term.
+static void window_exp_is_within_two_ulp_of_std_exp(void**) {
+  constexpr int kCount = 20001;
+  std::vector<double> y(kCount), v(kCount);
+  for (int i = 0; i < kCount; ++i) {
+    // Dense near 0 (the large terms), spread down to the floor.
+    const double s = static_cast<double>(i) / (kCount - 1);
+    y[i] = -708.0 * s * s * s;
+  }
+  v = y;
+  window_exp(v.data(), kCount);
+  double worst = 0.0, worst_scalar = 0.0;
+  for (int i = 0; i < kCount; ++i) {
+    const double e = std::exp(y[i]);
+    const double ulp = std::nextafter(e, INFINITY) - e;
+    worst = std::max(worst, std::fabs(v[i] - e) / ulp);
+    worst_scalar = std::max(worst_scalar, std::fabs(detail::window_exp_one(y[i]) - e) / ulp);
+  }
+  std::printf("window_exp: %.3g ulp (dispatched), %.3g ulp (scalar)\n", worst, worst_scalar);
+  // At most 2 ulp (measured: 2 on the AVX2 path, 1 on the scalar one).
+  ASSERT_BELOW(worst, 2.01);
+  ASSERT_BELOW(worst_scalar, 2.01);
+  double below[3] = {-800.0, -1e6, -INFINITY};
+  window_exp(below, 3);
+  for (double b : below) assert_true(b >= 0.0 && b <= std::exp(kWindowExpFloor) * 1.000001);
+}
+
 DMPFIELD_TEST_MAIN(cmocka_unit_test(centers_and_widths_follow_eq_1_5_and_1_6),
                    cmocka_unit_test(windowed_activations_match_dense),
                    cmocka_unit_test(no_nan_past_the_last_center),
                    cmocka_unit_test(forcing_gate_leaves_t_below_tau_untouched),
                    cmocka_unit_test(invalid_parameters_are_named),
-                   cmocka_unit_test(least_squares_fits_a_smooth_target))
+                   cmocka_unit_test(least_squares_fits_a_smooth_target),
+                   cmocka_unit_test(window_exp_is_within_two_ulp_of_std_exp))
