@@ -17,10 +17,17 @@ target_link_libraries(dmpfield_config PUBLIC dmpfield PRIVATE yaml-cpp dmpfield_
 if(DMPFIELD_PYTHON_ONLY)  # no planner in the Python package's build
   return()
 endif()
+# Learned DMPs as JSON model files (model_file.hpp): nlohmann-json (Debian nlohmann-json3-dev,
+# header only) stays private, as yaml-cpp does.
+find_package(nlohmann_json 3.11.2 REQUIRED)
+add_library(dmpfield_model model_file.cpp)
+add_library(dmpfield::model ALIAS dmpfield_model)
+target_link_libraries(dmpfield_model PUBLIC dmpfield_config PRIVATE nlohmann_json::nlohmann_json dmpfield_warnings)
+
 # The planner's configuration: the `planner` section and the experiment's other sections read
 # into dmpfield_planner's plain types, the URDF read once into the chain, make_planner().
 add_library(dmpfield_planner_config planner_config.cpp)
 add_library(dmpfield::planner_config ALIAS dmpfield_planner_config)
 target_link_libraries(dmpfield_planner_config
-  PUBLIC dmpfield_config dmpfield_planner dmpfield_kinematics
+  PUBLIC dmpfield_config dmpfield_model dmpfield_planner dmpfield_kinematics
   PRIVATE dmpfield_warnings)

@@ -91,7 +91,21 @@ Schema<DmpConfig> make_dmp_schema() {
            "alpha_g of the critically damped filters that move the anchor and the amplitude to new "
            "values; 2: 95 % within 0.37 period")
       .when("type", "rhythmic");
+  s.path("model", &DmpConfig::model,
+         "a learned DMP (JSON model file of dmp-learn, docs/model_file.md) used instead of "
+         "learning from `demo` (which must then be absent); the file fixes type, gains, basis and "
+         "weights, so only `time_scale` and the stall keys may be given with it")
+      .absent("none (learn from demo)", "models/reach.json");
   s.validate([](const ConfigNode& section, DmpConfig& c) {
+    if (!c.model.empty()) {
+      for (const std::string& key : dmp_learning_keys()) {
+        if (section.has(key)) {
+          section[key].fail_with("given by the model file " + c.model +
+                                 ", expected only time_scale and the stall keys with `model`");
+        }
+      }
+      return;
+    }
     if (c.type == DmpType::kRhythmic) {
       section.checked([&] { rhythmic_parameters(c).validate(); });
     } else {
@@ -106,6 +120,16 @@ Schema<DmpConfig> make_dmp_schema() {
 const Schema<DmpConfig>& dmp_schema() {
   static const Schema<DmpConfig> schema = make_dmp_schema();
   return schema;
+}
+
+const std::vector<std::string>& dmp_learning_keys() {
+  static const std::vector<std::string> keys = {"type",           "alpha_z",      "beta_z",
+                                                "alpha_x",        "n_basis",      "forcing_scaling",
+                                                "forcing_gate",   "gate_window",  "regression",
+                                                "regularization", "substeps",     "period",
+                                                "basis_width",    "amplitude",    "anchor",
+                                                "cycles",         "retarget_gain"};
+  return keys;
 }
 
 RhythmicParameters rhythmic_parameters(const DmpConfig& config) {

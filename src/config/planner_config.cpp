@@ -1,4 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// GCC 12 at -O3 warns that the std::string DmpConfig::model of the value-initialised
+// PlannerConfig in Schema<PlannerConfig>::doc() "may be used uninitialized": a false positive
+// (GCC bug 105562 family); the TU is clean under clang and ASan.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include "dmpfield/config/planner_config.hpp"
 
 #include <stdexcept>
@@ -233,15 +239,93 @@ void check_demo_fits_mode(const ConfigNode& root, const PlannerConfig& config) {
   }
 }
 
+const char* mode_name(ControlMode mode) {
+  switch (mode) {
+    case ControlMode::kPose:
+      return "pose";
+    case ControlMode::kPosition:
+      return "position";
+    case ControlMode::kJoint:
+      return "joint";
+  }
+  return "";
+}
+
+ModelMode model_mode(ControlMode mode) {
+  switch (mode) {
+    case ControlMode::kPose:
+      return ModelMode::kPose;
+    case ControlMode::kPosition:
+      return ModelMode::kPosition;
+    case ControlMode::kJoint:
+      break;
+  }
+  return ModelMode::kJoint;
+}
+
+// `dmp.model` instead of `demo`: exactly one of them; the model's mode, joints and DMP must fit
+// planner.mode and the chain. The model's demonstration becomes config.demo (the re-entry path),
+// its parameters config.dmp.parameters, its time_scale the default of dmp.time_scale.
+void read_model(const ConfigNode& root, PlannerConfig& config) {
+  const ConfigNode dmp = root["dmp"];
+  if (config.dmp.model.empty()) {
+    if (!root.has("demo")) root["demo"].fail("a map describing the demonstration, or dmp.model");
+    return;
+  }
+  if (root.has("demo")) {
+    root["demo"].fail_with("not allowed with dmp.model (the model file holds its demonstration)");
+  }
+  auto model = std::make_shared<DmpModel>(load_model_key(dmp));
+  const ConfigNode key = dmp["model"];
+  const std::string planner_mode = mode_name(config.planner.mode);
+  if (model->mode != model_mode(config.planner.mode)) {
+    key.fail_with(config.dmp.model + " was learned for mode " + model_mode_name(model->mode) +
+                  ", expected planner.mode " + planner_mode);
+  }
+  const std::vector<std::string>& joints = config.chain->joint_names();
+  if (!model->joints.empty() && model->joints != joints) {
+    std::string differs = std::to_string(model->joints.size()) + " joints, the chain has " +
+                          std::to_string(joints.size());
+    for (std::size_t i = 0; i < model->joints.size() && i < joints.size(); ++i) {
+      if (model->joints[i] != joints[i]) {
+        differs = "joint " + std::to_string(i + 1) + " is " + model->joints[i] +
+                  ", the chain's is " + joints[i];
+        break;
+      }
+    }
+    key.fail_with(config.dmp.model + " is for another robot: " + differs + " (planner.urdf " +
+                  config.planner.urdf + ")");
+  }
+  if (model->joints.empty() && config.planner.mode == ControlMode::kJoint) {
+    key.fail_with(config.dmp.model +
+                  " names no joints, expected the chain's for planner.mode joint");
+  }
+  const std::string mismatch =
+      model_mode_mismatch(*model, model_mode(config.planner.mode), config.chain->num_joints());
+  if (!mismatch.empty()) key.fail_with(config.dmp.model + ": " + mismatch);
+  config.dmp.parameters = model->parameters;
+  if (!dmp.has("time_scale")) config.dmp.time_scale = model->time_scale;
+  config.demo = Demonstration{};
+  config.demo.type = DemoType::kCsv;
+  config.demo.position = model->demo_position;
+  config.demo.orientation = model->demo_orientation;
+  config.model = std::move(model);
+}
+
 Schema<PlannerConfig> make_top_schema() {
   Schema<PlannerConfig> s("top");
   s.section("dmp", &PlannerConfig::dmp, dmp_schema(), "DMP parameters");
   s.custom(
        "demo", "map",
-       [](const ConfigNode& v, PlannerConfig& c) { c.demo = parse_demonstration(v); },
+       [](const ConfigNode& v, PlannerConfig& c) {
+         if (v.defined() && !c.dmp.model.empty()) {
+           v.fail_with("not allowed with dmp.model (the model file holds its demonstration)");
+         }
+         if (v.defined()) c.demo = parse_demonstration(v);
+       },
        "the demonstration, 3-D (m, world frame; with an orientation in `pose` mode) or one "
        "dimension per joint (rad, `joint` mode)")
-      .required();
+      .absent("required unless dmp.model is given (then not allowed)", "");
   s.custom(
        "planner", "map",
        [](const ConfigNode& v, PlannerConfig& c) {
@@ -254,6 +338,7 @@ Schema<PlannerConfig> make_top_schema() {
            "permanent obstacles (3-D, world frame, m, within `planner.obstacle_bounds`; none in "
            "`joint` mode)")
       .absent("none", "");
+  s.validate(read_model);
   s.validate(check_demo_fits_mode);
   return s;
 }
@@ -299,6 +384,23 @@ PlannerConfig load_planner_config(const std::string& path) {
 
 PlannerDmp learn_planner_dmp(const PlannerConfig& config) {
   if (!config.chain) throw std::invalid_argument("PlannerConfig: no chain (not loaded)");
+  if (config.model) {
+    // Loaded without learning: the model's DMP, its demonstration as the re-entry path.
+    const DmpModel& model = *config.model;
+    const std::string mismatch =
+        model_mode_mismatch(model, model_mode(config.planner.mode), config.chain->num_joints());
+    if (!mismatch.empty() || !model.demo_position) {
+      throw std::invalid_argument("dmp.model: " +
+                                  (mismatch.empty() ? "no position part" : mismatch));
+    }
+    PlannerDmp learned;
+    learned.pose = model.pose;
+    learned.dmp = model.position;
+    learned.time_scale = config.dmp.time_scale;
+    learned.path = model.demo_position->y;
+    learned.times = model.demo_position->t;
+    return learned;
+  }
   return learn_planner_dmp(config.planner.mode, config.dmp.parameters, config.demo.position,
                            config.demo.orientation, config.dmp.time_scale,
                            config.chain->num_joints());

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "dmpfield/dmp/canonical_system.hpp"
 
@@ -34,6 +36,38 @@ PoseDmp::PoseDmp(const DmpParameters& parameters, const Trajectory& position_dem
                  const OrientationTrajectory& orientation_demo)
     : position_(parameters, checked(position_demo, orientation_demo)),
       orientation_(parameters, orientation_demo) {}
+
+namespace {
+
+DiscreteDmp checked_parts(DiscreteDmp position, const QuaternionDmp& orientation) {
+  const DmpParameters& a = position.parameters();
+  const DmpParameters& b = orientation.parameters();
+  if (position.dimensions() != 3) {
+    throw std::invalid_argument("6-DOF DMP: the position part has " +
+                                std::to_string(position.dimensions()) + " dimensions, expected 3");
+  }
+  if (std::fabs(position.demo_duration() - orientation.demo_duration()) > 1e-9) {
+    std::ostringstream message;
+    message << "6-DOF DMP: the position part lasts " << position.demo_duration()
+            << " s, the orientation part " << orientation.demo_duration()
+            << " s, expected equal durations";
+    throw std::invalid_argument(message.str());
+  }
+  if (a.alpha_z != b.alpha_z || a.beta() != b.beta() || a.alpha_x != b.alpha_x ||
+      a.n_basis != b.n_basis || a.substeps != b.substeps || a.forcing_gate != b.forcing_gate ||
+      a.gate_window != b.gate_window) {
+    throw std::invalid_argument(
+        "6-DOF DMP: the parts' parameters differ, expected the same alpha_z, beta_z, alpha_x, "
+        "n_basis, substeps and gate");
+  }
+  return position;
+}
+
+}  // namespace
+
+PoseDmp::PoseDmp(DiscreteDmp position, QuaternionDmp orientation)
+    : position_(checked_parts(std::move(position), orientation)),
+      orientation_(std::move(orientation)) {}
 
 PoseDmpRollout::PoseDmpRollout(const PoseDmp& dmp, double time_scale)
     : dmp_(dmp),

@@ -45,6 +45,48 @@ QuaternionDmp::Prepared QuaternionDmp::prepare(const DmpParameters& parameters,
 QuaternionDmp::QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo)
     : QuaternionDmp(prepare(parameters, demo)) {}
 
+namespace {
+
+const DmpParameters& validated(const DmpParameters& parameters) {
+  parameters.validate();
+  return parameters;
+}
+
+Eigen::Quaterniond unit(const Eigen::Quaterniond& q, const char* name) {
+  if (!q.coeffs().allFinite() || std::fabs(q.norm() - 1.0) > 1e-5) {
+    std::ostringstream message;
+    message << "quaternion DMP " << name << ": |q| = " << q.norm()
+            << ", expected a finite unit quaternion (to 1e-5)";
+    throw std::invalid_argument(message.str());
+  }
+  return q.normalized();
+}
+
+}  // namespace
+
+QuaternionDmp::QuaternionDmp(const DmpParameters& parameters, const Eigen::MatrixXd& weights,
+                             const Eigen::Quaterniond& start, const Eigen::Quaterniond& goal,
+                             const Eigen::Vector3d& start_velocity, double duration)
+    : parameters_(validated(parameters)),
+      demo_duration_(duration),
+      demo_start_(unit(start, "start")),
+      demo_goal_(unit(goal, "goal")),
+      demo_start_velocity_(start_velocity),
+      forcing_(BasisFunctions(parameters.n_basis, parameters.alpha_x), weights,
+               parameters.forcing_gate, parameters.gate_window) {
+  if (weights.cols() != 3 || !start_velocity.allFinite()) {
+    std::ostringstream message;
+    message << "quaternion DMP: " << weights.cols()
+            << " weight columns, expected 3, and a finite start angular velocity";
+    throw std::invalid_argument(message.str());
+  }
+  if (!(std::isfinite(duration) && duration > 0.0)) {
+    std::ostringstream message;
+    message << "quaternion DMP duration = " << duration << ": expected a finite value > 0 (s)";
+    throw std::invalid_argument(message.str());
+  }
+}
+
 QuaternionDmp::QuaternionDmp(Prepared prepared)
     : parameters_(prepared.parameters),
       demo_duration_(prepared.demo.duration()),

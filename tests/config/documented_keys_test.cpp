@@ -19,8 +19,6 @@
 namespace {
 
 using dmpfield::ConfigNode;
-using dmpfield::test::documented_file;
-using dmpfield::test::documented_variants;
 using dmpfield::test::ReadmeTable;
 
 // Parsed as a file of config/, so that relative paths (demos/line.csv) are the README's.
@@ -45,6 +43,30 @@ auto accepted(const std::string& yaml, Read&& read) {
   }
 }
 
+// dmp.model (a learned DMP instead of the demo and the learning keys) excludes every other
+// documented dmp key and the demo section: the files of every key leave it out, and
+// documented_model_is_accepted loads it on its own.
+std::string without_model(std::string yaml) {
+  const std::string entry = ", model: models/reach.json";
+  for (std::size_t at = yaml.find(entry); at != std::string::npos; at = yaml.find(entry)) {
+    yaml.erase(at, entry.size());
+  }
+  return yaml;
+}
+
+std::string file_without_model(const std::vector<ReadmeTable>& tables, const std::string& program,
+                               const std::vector<std::pair<std::string, std::string>>& overrides) {
+  return without_model(dmpfield::test::documented_file(tables, program, overrides));
+}
+
+std::vector<std::string> variants_without_model(const std::vector<ReadmeTable>& tables,
+                                                const std::string& program,
+                                                const std::string& table) {
+  std::vector<std::string> variants = dmpfield::test::documented_variants(tables, program, table);
+  for (std::string& variant : variants) variant = without_model(variant);
+  return variants;
+}
+
 dmpfield::rollout::Experiment experiment(const std::string& yaml) {
   return accepted(yaml,
                   [](const ConfigNode& root) { return dmpfield::rollout::parse_experiment(root); });
@@ -60,7 +82,8 @@ void expect_top_keys(const std::string& program, const std::vector<std::string>&
 // type), every key at its documented value.
 void rollout_file_with_every_documented_key(void**) {
   expect_top_keys("dmp-rollout", {"dmp", "demo", "rollout", "obstacles"});
-  const dmpfield::rollout::Experiment e = experiment(documented_file(tables(), "dmp-rollout", {}));
+  const dmpfield::rollout::Experiment e =
+      experiment(file_without_model(tables(), "dmp-rollout", {}));
   assert_int_equal(e.demo.dimensions(), 3);
   assert_true(e.demo.orientation.has_value());
   assert_true(e.rollout.start && e.rollout.goal && e.rollout.start_velocity);
@@ -75,7 +98,7 @@ void rollout_file_with_every_documented_key(void**) {
 
 // Each demonstration type on its own, with every key of its table.
 void every_demo_type_is_accepted(void**) {
-  const std::vector<std::string> demos = documented_variants(tables(), "dmp-rollout", "demo");
+  const std::vector<std::string> demos = variants_without_model(tables(), "dmp-rollout", "demo");
   assert_int_equal(demos.size(), 4);
   std::set<dmpfield::DemoType> types;
   for (const std::string& demo : demos) types.insert(experiment("demo: " + demo + "\n").demo.type);
@@ -85,7 +108,7 @@ void every_demo_type_is_accepted(void**) {
 // Each dmp type with every key of its rows (type: rhythmic on a 3-D sine of period 2 s, which the
 // documented period and anchor fit).
 void every_dmp_type_is_accepted(void**) {
-  const std::vector<std::string> dmps = documented_variants(tables(), "dmp-rollout", "dmp");
+  const std::vector<std::string> dmps = variants_without_model(tables(), "dmp-rollout", "dmp");
   std::set<dmpfield::DmpType> types;
   for (const std::string& dmp : dmps) {
     const dmpfield::rollout::Experiment e =
@@ -102,11 +125,12 @@ void every_dmp_type_is_accepted(void**) {
 // and planner.goal_workspace.
 void planner_file_with_every_documented_key(void**) {
   expect_top_keys("dmp-planner", {"dmp", "demo", "planner", "obstacles"});
-  const std::vector<std::string> planners = documented_variants(tables(), "dmp-planner", "planner");
+  const std::vector<std::string> planners =
+      variants_without_model(tables(), "dmp-planner", "planner");
   assert_int_equal(planners.size(), 5);  // one per field type of the defaults
   std::set<dmpfield::FieldType> fields;
   for (const std::string& planner : planners) {
-    const std::string yaml = documented_file(tables(), "dmp-planner", {{"planner", planner}});
+    const std::string yaml = file_without_model(tables(), "dmp-planner", {{"planner", planner}});
     const dmpfield::PlannerConfig config =
         accepted(yaml, [](const ConfigNode& root) { return dmpfield::parse_planner_config(root); });
     assert_non_null(config.chain.get());
@@ -118,7 +142,7 @@ void planner_file_with_every_documented_key(void**) {
 }
 
 void sim_file_with_every_documented_key(void**) {
-  const std::vector<std::string> files = documented_variants(tables(), "iiwa-sim", "top");
+  const std::vector<std::string> files = variants_without_model(tables(), "iiwa-sim", "top");
   assert_int_equal(files.size(), 1);
   const dmpfield::sim::SimConfig config = accepted(files[0], [](const ConfigNode& root) {
     return dmpfield::sim::parse_sim_config(root, dmpfield::test::repo_root());

@@ -32,3 +32,9 @@ if(TARGET dmp-rollout AND TARGET dmp-planner AND TARGET iiwa-sim)
     set_tests_properties(config_docs.check PROPERTIES LABELS unit TIMEOUT 60)
   endif()
 endif()
+# Model files (model_file.hpp): saved and loaded through dmp.model, refused when they do not fit.
+if(TARGET dmpfield_planner AND TARGET dmpfield_rollout)
+  find_package(nlohmann_json 3.11.2 REQUIRED)
+  dmpfield_add_test(config_model_file tests/config/model_file_test.cpp
+                    LIBS dmpfield_rollout dmpfield::planner_config nlohmann_json::nlohmann_json)
+endif()

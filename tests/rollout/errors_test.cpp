@@ -48,7 +48,7 @@ void unknown_key_in_a_section(void**) {
                       "dmp.n_basi: unknown key (expected one of: type, alpha_z, beta_z, alpha_x, "
                       "n_basis, time_scale, forcing_scaling, forcing_gate, gate_window, "
                       "regression, regularization, substeps, stall_speed, stall_time, "
-                      "goal_tolerance)");
+                      "goal_tolerance, model)");
 }
 
 void unknown_key_in_an_obstacle(void**) {
@@ -293,12 +293,12 @@ void rhythmic_keys(void**) {
   expect_config_error(demo + "dmp: {type: rhythmic, alpha_x: 1}\n",
                       "dmp.alpha_x: unknown key (expected one of: type, alpha_z, beta_z, n_basis, "
                       "time_scale, regression, regularization, substeps, period, basis_width, "
-                      "amplitude, anchor, cycles, retarget_gain)");
+                      "amplitude, anchor, cycles, retarget_gain, model)");
   expect_config_error(demo + "dmp: {period: 2}\n",
                       "dmp.period: unknown key (expected one of: type, alpha_z, beta_z, alpha_x, "
                       "n_basis, time_scale, forcing_scaling, forcing_gate, gate_window, "
                       "regression, regularization, substeps, stall_speed, stall_time, "
-                      "goal_tolerance)");
+                      "goal_tolerance, model)");
   expect_config_error(demo + "dmp: {type: rhythmic, period: -1}\n",
                       "dmp.period = -1: expected a number > 0");
   expect_config_error(demo + "dmp: {type: rhythmic, period: 10}\n",

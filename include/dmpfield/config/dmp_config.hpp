@@ -5,6 +5,8 @@
 #pragma once
 
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/schema.hpp"
@@ -39,7 +41,13 @@ struct DmpConfig {
   double stall_speed = std::numeric_limits<double>::quiet_NaN();     ///< position/s, > 0
   double stall_time = std::numeric_limits<double>::quiet_NaN();      ///< s, > 0
   double goal_tolerance = std::numeric_limits<double>::quiet_NaN();  ///< position, > 0
+  /// A learned DMP file (model_file.hpp, docs/model_file.md), resolved; empty: learn from `demo`.
+  /// With it, the learning keys (gains, basis, regression) come from the file and may not be given.
+  std::string model;
 };
+
+/// The keys of `dmp` that a model file fixes (they may not be given with `model`).
+const std::vector<std::string>& dmp_learning_keys();
 
 /// The keys of the `dmp` map (each optional, defaults as in DmpParameters), validated with
 /// DmpParameters::validate after reading.

@@ -14,6 +14,7 @@
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/config/model_file.hpp"
 #include "dmpfield/config/robot_protocol.hpp"
 #include "dmpfield/config/schema.hpp"
 #include "dmpfield/coupling/obstacle_bounds.hpp"
@@ -51,6 +52,9 @@ struct PlannerConfig {
   /// The chain planner.base_link -> planner.frame of planner.urdf, parsed once by the loader;
   /// null in a default-constructed PlannerConfig.
   std::shared_ptr<const SerialChain> chain;
+  /// The learned DMP of `dmp.model`, null when the DMP is learned from `demo` (then `demo` holds
+  /// the model's demonstration and `dmp.parameters` its parameters).
+  std::shared_ptr<const DmpModel> model;
 };
 
 /// Reads a planner configuration file: top-level keys dmp, demo, planner and obstacles. Reads the
@@ -71,7 +75,8 @@ const Schema<PlannerNodeSettings>& planner_schema();
 /// planner.arm_avoidance.
 std::vector<TableDoc> planner_schema_tables();
 
-/// Learns config's DMP (learn_planner_dmp, for config.chain's joints). Throws
+/// Learns config's DMP (learn_planner_dmp, for config.chain's joints), or takes config.model's
+/// without learning. Throws
 /// std::invalid_argument when the demonstration does not fit the mode or the chain, or when
 /// config has no chain.
 PlannerDmp learn_planner_dmp(const PlannerConfig& config);

@@ -19,6 +19,9 @@ class PoseDmp {
   /// and equal durations (to 1e-9 s); otherwise std::invalid_argument.
   PoseDmp(const DmpParameters& parameters, const Trajectory& position_demo,
           const OrientationTrajectory& orientation_demo);
+  /// A model from its two learned parts (e.g. built from known weights): 3 position dimensions,
+  /// equal durations (1e-9 s) and equal parameters; otherwise std::invalid_argument.
+  PoseDmp(DiscreteDmp position, QuaternionDmp orientation);
 
   const DiscreteDmp& position() const { return position_; }           ///< the position part
   const QuaternionDmp& orientation() const { return orientation_; }   ///< the orientation part

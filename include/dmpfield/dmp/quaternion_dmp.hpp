@@ -27,6 +27,12 @@ class QuaternionDmp {
   ///   f_q,target = T^2 domega_j - alpha_z (beta_z 2 log(g * conj(q_j)) - T omega_j).
   /// Throws std::invalid_argument on bad parameters or demonstration.
   QuaternionDmp(const DmpParameters& parameters, const OrientationTrajectory& demo);
+  /// A model from known weights (N x 3, e.g. from a model file) and the demonstration's start and
+  /// goal orientations, start angular velocity (rad/s, world) and duration T (s), as
+  /// DiscreteDmp's. Throws std::invalid_argument (non-unit quaternion to 1e-5, sizes, values).
+  QuaternionDmp(const DmpParameters& parameters, const Eigen::MatrixXd& weights,
+                const Eigen::Quaterniond& start, const Eigen::Quaterniond& goal,
+                const Eigen::Vector3d& start_velocity, double duration);
 
   /// The fit's targets f_q,target(t_j) (T x 3) of a demonstration with derivatives
   /// (with_derivatives), as the learning constructor computes them (see

@@ -4,7 +4,7 @@
 # configuration (rollout_config) is dmp-rollout's alone, so it lives here.
 add_library(dmpfield_rollout STATIC rollout_config.cpp experiment.cpp rollout.cpp cli.cpp)
 target_include_directories(dmpfield_rollout PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(dmpfield_rollout PUBLIC dmpfield::config PRIVATE dmpfield_command_line dmpfield_warnings)
+target_link_libraries(dmpfield_rollout PUBLIC dmpfield::config dmpfield::model PRIVATE dmpfield_command_line dmpfield_warnings)
 
 add_executable(dmp-rollout main.cpp)
 target_link_libraries(dmp-rollout PRIVATE dmpfield_rollout dmpfield_warnings)

@@ -2,8 +2,10 @@
 #include "dmp_rollout/experiment.hpp"
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 
+#include "dmpfield/config/model_file.hpp"
 #include "dmpfield/config/obstacle_config.hpp"
 #include "dmpfield/config/schema.hpp"
 
@@ -22,7 +24,23 @@ struct Sections {
   RolloutConfig rollout;
   std::vector<Obstacle> obstacles;
   double period = std::numeric_limits<double>::quiet_NaN();
+  std::shared_ptr<const DmpModel> model;
 };
+
+// The dmp section; with `model` the file's DMP, its demonstration (as demo) and parameters, its
+// time_scale unless the section gives one.
+void read_dmp(const ConfigNode& v, Sections& f) {
+  dmp_schema().read(v, f.dmp);
+  if (f.dmp.model.empty()) return;
+  auto model = std::make_shared<const DmpModel>(load_model_key(v));
+  f.dmp.parameters = model->parameters;
+  if (!v.has("time_scale")) f.dmp.time_scale = model->time_scale;
+  f.demo = Demonstration{};
+  f.demo.type = DemoType::kCsv;
+  f.demo.position = model->demo_position;
+  f.demo.orientation = model->demo_orientation;
+  f.model = std::move(model);
+}
 
 // dmp.type rhythmic: a position demonstration only, an anchor of its D, no rollout.goal, the period
 // (given: within the demonstration; absent: estimated) and the default duration dmp.cycles periods.
@@ -67,11 +85,21 @@ void check_rhythmic(const ConfigNode& root, Sections& f) {
 
 Schema<Sections> make_top_schema() {
   Schema<Sections> s("top");
-  s.section("dmp", &Sections::dmp, dmp_schema(), "DMP parameters");
+  s.custom("dmp", "map", read_dmp, "DMP parameters, or the learned DMP of `dmp.model`")
+      .absent("every key at its default", "");
   s.custom(
-       "demo", "map", [](const ConfigNode& v, Sections& f) { f.demo = parse_demonstration(v); },
+       "demo", "map",
+       [](const ConfigNode& v, Sections& f) {
+         if (!f.dmp.model.empty()) {
+           if (v.defined()) {
+             v.fail_with("not allowed with dmp.model (the model file holds its demonstration)");
+           }
+           return;
+         }
+         f.demo = parse_demonstration(v);
+       },
        "the demonstration the DMP learns from")
-      .required();
+      .absent("required unless dmp.model is given (then not allowed)", "");
   s.custom(
        "rollout", "map",
        [](const ConfigNode& v, Sections& f) {
@@ -105,7 +133,8 @@ Experiment parse_experiment(const ConfigNode& root) {
                     std::move(sections.demo),
                     sections.rollout,
                     std::move(sections.obstacles),
-                    sections.period};
+                    sections.period,
+                    std::move(sections.model)};
 }
 
 std::vector<TableDoc> schema_tables() {
@@ -120,6 +149,13 @@ LearnedDmp learn(const Experiment& experiment) {
   const DmpParameters& parameters = experiment.dmp.parameters;
   const Demonstration& demo = experiment.demo;
   LearnedDmp learned;
+  if (experiment.model) {  // loaded without learning
+    const DmpModel& model = *experiment.model;
+    if (model.pose) learned.pose.emplace(*model.pose);
+    if (model.position) learned.position.emplace(*model.position);
+    if (model.orientation) learned.orientation.emplace(*model.orientation);
+    return learned;
+  }
   experiment.root["demo"].checked([&] {
     if (experiment.dmp.type == DmpType::kRhythmic) {
       learned.rhythmic.emplace(rhythmic_parameters(experiment.dmp), *demo.position,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/config/dmp_config.hpp"
+#include "dmpfield/config/model_file.hpp"
 #include "dmpfield/config/schema_doc.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
@@ -29,6 +31,8 @@ struct Experiment {
   std::vector<Obstacle> obstacles;  // act on the position part, D entries each
   // dmp.type rhythmic: the demonstration's period (s), dmp.period or estimated; NaN otherwise.
   double period = std::numeric_limits<double>::quiet_NaN();
+  // dmp.model: the learned DMP read from the file (then demo is its demonstration), else null.
+  std::shared_ptr<const DmpModel> model;
 };
 
 // Reads and checks a configuration file. The top level holds the sections dmp, demo (required),

@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Model files (include/dmpfield/config/model_file.hpp): a DMP learned from a configuration's
+// demonstration, saved and loaded through `dmp: {model: FILE}`, rolls out as the learned one (to
+// 1e-12) in dmp-planner's and dmp-rollout's configuration; a model of another mode, another
+// robot's joints or a newer version is refused naming what differs; a missing, extra or
+// out-of-range key is refused naming the file, the key, the value and the expectation.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "dmp_rollout/experiment.hpp"
+#include "dmpfield/config/data_dir.hpp"
+#include "dmpfield/config/model_file.hpp"
+#include "dmpfield/config/planner_config.hpp"
+#include "rollout/rollout_support.hpp"
+
+namespace {
+
+using dmpfield::ConfigError;
+using dmpfield::ConfigNode;
+using dmpfield::DmpModel;
+using dmpfield::PlannerConfig;
+using dmpfield::PlannerDmp;
+using dmpfield::test::ScratchDir;
+
+constexpr double kSame = 1e-12;
+
+// The largest difference of the two DMPs' rollouts from their own starts over 1.5 tau at 2 ms
+// (positions; quaternion coefficients in pose mode).
+double rollout_difference(const PlannerDmp& a, const PlannerDmp& b) {
+  const double dt = 0.002;
+  double worst = 0.0;
+  if (a.pose) {
+    assert_non_null(b.pose.get());
+    dmpfield::PoseDmpRollout ra(*a.pose, a.time_scale);
+    dmpfield::PoseDmpRollout rb(*b.pose, b.time_scale);
+    const int steps = static_cast<int>(1.5 * ra.tau() / dt);
+    for (int k = 0; k < steps; ++k) {
+      assert_int_equal(static_cast<int>(ra.step(dt)), static_cast<int>(rb.step(dt)));
+      worst = std::max(worst,
+                       (ra.position().position() - rb.position().position()).cwiseAbs().maxCoeff());
+      worst = std::max(
+          worst, (ra.orientation().orientation().coeffs() - rb.orientation().orientation().coeffs())
+                     .cwiseAbs()
+                     .maxCoeff());
+    }
+    return worst;
+  }
+  assert_non_null(a.dmp.get());
+  assert_non_null(b.dmp.get());
+  dmpfield::DiscreteDmpRollout ra(*a.dmp, a.time_scale);
+  dmpfield::DiscreteDmpRollout rb(*b.dmp, b.time_scale);
+  const int steps = static_cast<int>(1.5 * ra.tau() / dt);
+  for (int k = 0; k < steps; ++k) {
+    ra.step(dt);
+    rb.step(dt);
+    worst = std::max(worst, (ra.position() - rb.position()).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+dmpfield::ModelMode mode_of(const PlannerConfig& c) {
+  switch (c.planner.mode) {
+    case dmpfield::ControlMode::kPose:
+      return dmpfield::ModelMode::kPose;
+    case dmpfield::ControlMode::kPosition:
+      return dmpfield::ModelMode::kPosition;
+    case dmpfield::ControlMode::kJoint:
+      break;
+  }
+  return dmpfield::ModelMode::kJoint;
+}
+
+// The model of a planner configuration's demonstration, as dmp-learn writes one.
+DmpModel model_of(const PlannerConfig& c) {
+  DmpModel m =
+      dmpfield::make_model(c.dmp.parameters, c.dmp.time_scale, c.demo.position, c.demo.orientation);
+  m.mode = mode_of(c);
+  m.urdf = "iiwa14.urdf";
+  m.joints = c.chain->joint_names();
+  m.provenance.tool = "model_file_test";
+  m.provenance.input = "config";
+  return m;
+}
+
+const char* mode_text(dmpfield::ControlMode mode) {
+  return mode == dmpfield::ControlMode::kPose       ? "pose"
+         : mode == dmpfield::ControlMode::kPosition ? "position"
+                                                    : "joint";
+}
+
+// Each of the three modes: learned from the file's demo, then saved, loaded without learning.
+void planner_model_rolls_out_as_learned(void**) {
+  for (const char* file :
+       {"config/iiwa_6dof.yaml", "config/iiwa_cartesian.yaml", "config/iiwa_joint_space.yaml"}) {
+    const ScratchDir scratch;
+    const PlannerConfig learned = dmpfield::load_planner_config(dmpfield::test::repo_path(file));
+    const std::string path = scratch.file("model.json");
+    dmpfield::save_model(model_of(learned), path);
+    const std::string yaml =
+        "dmp: {model: model.json, time_scale: " + std::to_string(learned.dmp.time_scale) +
+        "}\nplanner: {mode: " + mode_text(learned.planner.mode) + "}\n";
+    const PlannerConfig loaded = dmpfield::load_planner_config(scratch.write("m.yaml", yaml));
+    assert_non_null(loaded.model.get());
+    const PlannerDmp a = dmpfield::learn_planner_dmp(learned);
+    const PlannerDmp b = dmpfield::learn_planner_dmp(loaded);
+    const double difference = rollout_difference(a, b);
+    std::printf("%s: learned vs loaded model, largest rollout difference %.3g\n", file, difference);
+    assert_true(difference <= kSame);
+    assert_true(a.path.isApprox(b.path, 0.0) || (a.path - b.path).cwiseAbs().maxCoeff() == 0.0);
+    // Saved again, the file is the same (every number round-trips).
+    assert_string_equal(dmpfield::model_to_json(*loaded.model).c_str(),
+                        dmpfield::model_to_json(model_of(learned)).c_str());
+  }
+}
+
+// dmp-rollout's configuration with `dmp: {model}`: the same DMP as learning from its demo.
+void rollout_model_rolls_out_as_learned(void**) {
+  const ScratchDir scratch;
+  const auto learned_experiment =
+      dmpfield::rollout::load_experiment(dmpfield::test::repo_path("config/seed_6dof.yaml"));
+  const auto learned = dmpfield::rollout::learn(learned_experiment);
+  assert_true(learned.pose.has_value());
+  DmpModel m =
+      dmpfield::make_model(learned_experiment.dmp.parameters, learned_experiment.dmp.time_scale,
+                           learned_experiment.demo.position, learned_experiment.demo.orientation);
+  m.provenance.tool = "model_file_test";
+  m.provenance.input = "config";
+  dmpfield::save_model(m, scratch.file("model.json"));
+  const auto experiment = dmpfield::rollout::load_experiment(
+      scratch.write("r.yaml", "dmp: {model: model.json}\nrollout: {dt: 0.002}\n"));
+  const auto loaded = dmpfield::rollout::learn(experiment);
+  assert_true(loaded.pose.has_value());
+  PlannerDmp a, b;
+  a.pose = std::make_shared<const dmpfield::PoseDmp>(*learned.pose);
+  b.pose = std::make_shared<const dmpfield::PoseDmp>(*loaded.pose);
+  a.time_scale = learned_experiment.dmp.time_scale;
+  b.time_scale = experiment.dmp.time_scale;
+  const double difference = rollout_difference(a, b);
+  std::printf("seed_6dof.yaml in dmp-rollout: largest rollout difference %.3g\n", difference);
+  assert_true(difference <= kSame);
+}
+
+// A saved model of config/iiwa_6dof.yaml's demonstration as JSON text, for editing.
+std::string pose_model_text() {
+  const PlannerConfig c =
+      dmpfield::load_planner_config(dmpfield::test::repo_path("config/iiwa_6dof.yaml"));
+  return dmpfield::model_to_json(model_of(c));
+}
+
+void expect_refused(const std::string& text, const std::string& message) {
+  try {
+    dmpfield::parse_model(text, "m.json");
+  } catch (const ConfigError& e) {
+    if (std::string(e.what()).find(message) == std::string::npos) {
+      std::fprintf(stderr, "message: %s\nexpected to contain: %s\n", e.what(), message.c_str());
+      fail();
+    }
+    return;
+  }
+  std::fprintf(stderr, "expected ConfigError containing: %s\n", message.c_str());
+  fail();
+}
+
+// The saved model of iiwa_6dof.yaml edited by edit, as text.
+template <class Edit>
+std::string edited(Edit&& edit) {
+  nlohmann::json doc = nlohmann::json::parse(pose_model_text());
+  edit(doc);
+  return doc.dump(1);
+}
+
+void bad_model_files_are_refused(void**) {
+  const std::string good = pose_model_text();
+  dmpfield::parse_model(good, "m.json");  // the unedited file loads
+  expect_refused("{", "m.json: not a JSON document");
+  expect_refused(edited([](nlohmann::json& d) { d["schema"] = "other"; }),
+                 "m.json: schema = \"other\": expected \"dmpfield.model\"");
+  expect_refused(edited([](nlohmann::json& d) { d["version"] = 2; }),
+                 "m.json: version: version 2 is newer than this program reads (1)");
+  // Missing, extra, out-of-range keys and a wrong unit.
+  expect_refused(edited([](nlohmann::json& d) { d.erase("mode"); }),
+                 "m.json: mode: missing key (expected mode in (top level))");
+  expect_refused(edited([](nlohmann::json& d) { d["position"].erase("goal"); }),
+                 "m.json: position.goal: missing key (expected goal in position)");
+  expect_refused(edited([](nlohmann::json& d) { d["colour"] = 1; }),
+                 "m.json: colour: unknown key (expected one of: schema, version, type, mode");
+  expect_refused(edited([](nlohmann::json& d) { d["parameters"]["alpha_z"]["value"] = -25.0; }),
+                 "m.json: parameters.alpha_z.value = -25.0: expected a number > 0");
+  expect_refused(edited([](nlohmann::json& d) { d["parameters"]["n_basis"]["value"] = 1; }),
+                 "m.json: parameters.n_basis.value = 1: expected an integer in [2, 1000]");
+  expect_refused(edited([](nlohmann::json& d) { d["parameters"]["n_basis"]["unit"] = "s"; }),
+                 "m.json: parameters.n_basis.unit = \"s\": expected \"basis functions\"");
+  expect_refused(edited([](nlohmann::json& d) { d["type"] = "rhythmic"; }),
+                 "m.json: type = \"rhythmic\": expected one of: discrete, quaternion, pose");
+  expect_refused(edited([](nlohmann::json& d) { d["provenance"]["filter"] = "kalman"; }),
+                 "m.json: provenance.filter = \"kalman\": expected one of: none, savitzky_golay");
+  expect_refused(edited([](nlohmann::json& d) { d["position"]["weights"]["value"][0][1] = "x"; }),
+                 "m.json: position.weights.value[0][1] = \"x\": expected a number");
+  expect_refused(edited([](nlohmann::json& d) { d["orientation"]["goal"]["value"][0] = 2.0; }),
+                 "m.json: orientation.goal.value = [2.0,");
+}
+
+// The planner refuses a model of another mode or another robot's joints, naming what differs.
+void planner_refuses_a_model_that_does_not_fit(void**) {
+  const ScratchDir scratch;
+  scratch.write("pose.json", pose_model_text());
+  dmpfield::test::expect_error(
+      [&] {
+        dmpfield::load_planner_config(
+            scratch.write("a.yaml", "dmp: {model: pose.json}\nplanner: {mode: position}\n"));
+      },
+      scratch.file("a.yaml") + ": dmp.model: " + scratch.file("pose.json") +
+          " was learned for mode pose, expected planner.mode position");
+  scratch.write("other.json",
+                edited([](nlohmann::json& d) { d["robot"]["joints"][2] = "lbr_joint_3"; }));
+  dmpfield::test::expect_error(
+      [&] { dmpfield::load_planner_config(scratch.write("b.yaml", "dmp: {model: other.json}\n")); },
+      scratch.file("b.yaml") + ": dmp.model: " + scratch.file("other.json") +
+          " is for another robot: joint 3 is lbr_joint_3, the chain's is iiwa_joint_3 "
+          "(planner.urdf " +
+          dmpfield::data_dir() + "/robots/iiwa14.urdf)");
+  dmpfield::test::expect_error(
+      [&] {
+        dmpfield::load_planner_config(
+            scratch.write("c.yaml", "dmp: {model: pose.json, alpha_z: 20}\n"));
+      },
+      scratch.file("c.yaml") + ": dmp.alpha_z: given by the model file " +
+          scratch.file("pose.json") + ", expected only time_scale and the stall keys with `model`");
+  dmpfield::test::expect_error(
+      [&] {
+        dmpfield::load_planner_config(
+            scratch.write("d.yaml", "dmp: {model: pose.json}\ndemo: {type: csv, path: x.csv}\n"));
+      },
+      scratch.file("d.yaml") +
+          ": demo: not allowed with dmp.model (the model file holds its demonstration)");
+  // A broken model file: the configuration's key, then the model file's key.
+  scratch.write("v2.json", edited([](nlohmann::json& d) { d["version"] = 2; }));
+  dmpfield::test::expect_error(
+      [&] { dmpfield::load_planner_config(scratch.write("e.yaml", "dmp: {model: v2.json}\n")); },
+      scratch.file("e.yaml") + ": dmp.model: " + scratch.file("v2.json") +
+          ": version: version 2 is newer than this program reads (1): upgrade dmpfield or learn "
+          "the model again");
+}
+
+}  // namespace
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(planner_model_rolls_out_as_learned),
+                   cmocka_unit_test(rollout_model_rolls_out_as_learned),
+                   cmocka_unit_test(bad_model_files_are_refused),
+                   cmocka_unit_test(planner_refuses_a_model_that_does_not_fit))
