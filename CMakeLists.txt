@@ -86,7 +86,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/dmpfieldConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dmpfield)
 foreach(program iiwa-sim dmp-planner dmp-monitor dmp-rollout dmp-scenarios obstacle-send goal-send iiwa-kin
-        dmp-logger)
+        dmp-logger dmp-learn)
   if(TARGET ${program})
     if(TARGET lcm)  # installed programs find LCM's shared library where it was linked (.venv)
       set_target_properties(${program} PROPERTIES INSTALL_RPATH "$<TARGET_FILE_DIR:lcm>")
