@@ -99,7 +99,7 @@ endforeach()
 
 # Every program: --help, a bogus argument, and the installed programs (cmake --install).
 set(programs dmp-planner iiwa-sim dmp-monitor dmp-rollout obstacle-send goal-send iiwa-kin
-    dmp-logger dmp-replay)
+    dmp-logger dmp-replay dmp-learn)
 if(NOT DMPFIELD_SANITIZE)
   list(APPEND programs dmp-bench dmp-scenarios)  # the benchmarks: not built with the sanitizers
 endif()

@@ -27,7 +27,7 @@ const std::vector<std::string> kPrograms = {
     "dmp-bench",   "dmp-scenarios",
 #endif
     "dmp-planner", "iiwa-sim",      "dmp-monitor", "dmp-rollout", "obstacle-send",
-    "goal-send",   "iiwa-kin",      "dmp-logger",  "dmp-replay"};
+    "goal-send",   "iiwa-kin",      "dmp-logger",  "dmp-replay",  "dmp-learn"};
 
 std::string bin(const std::string& program) {
   return dmpfield::test::environment("DMPFIELD_BIN") + "/" + program;

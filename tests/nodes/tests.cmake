@@ -82,3 +82,10 @@ if(NOT DMPFIELD_SANITIZE AND NOT DMPFIELD_FUZZ)
                          ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:exitcode=66")
   endforeach()
 endif()
+
+# dmp-learn: logs written with lcm_eventlog in the test, learned, loaded by the planner's
+# configuration; the noise case and the bad inputs.
+if(TARGET dmpfield_learn)
+  dmpfield_add_test(dmp_learn tests/nodes/dmp_learn_test.cpp RELEASE_ONLY
+                    LIBS dmpfield_learn dmpfield::nodes_common lcm dmpfield::kinematics)
+endif()

@@ -7,7 +7,7 @@ add_library(dmpfield_learn STATIC learn.cpp)
 target_include_directories(dmpfield_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(dmpfield_learn
   PUBLIC dmpfield_planner_config dmpfield_model
-  PRIVATE dmpfield_nodes_common PkgConfig::SODIUM dmpfield_warnings)
+  PRIVATE dmpfield_nodes_common dmpfield_command_line PkgConfig::SODIUM dmpfield_warnings)
 
 add_executable(dmp-learn main.cpp)
 target_link_libraries(dmp-learn PRIVATE dmpfield_learn dmpfield_command_line dmpfield_warnings)

@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include "common/bounded_decode.hpp"
+#include "common/command_line.hpp"
 #include "common/json_writer.hpp"
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/data_dir.hpp"
@@ -35,6 +36,12 @@
 
 namespace dmpfield::learn {
 namespace {
+
+// A bad command line (printed with the usage line).
+class UsageError : public InputError {
+ public:
+  using InputError::InputError;
+};
 
 constexpr int kMinSamples = 10;     // messages a segment must hold
 constexpr double kGapFactor = 2.5;  // an interval above this times the median is a gap
@@ -80,7 +87,7 @@ double parse_double(const std::string& flag, const std::string& text, double min
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0' || !std::isfinite(value) || value < min || value > max) {
-    throw InputError(flag + " " + text + ": expected a number in [" + number_text(min) + ", " +
+    throw UsageError(flag + " " + text + ": expected a number in [" + number_text(min) + ", " +
                      number_text(max) + "]");
   }
   return value;
@@ -90,7 +97,7 @@ int parse_int(const std::string& flag, const std::string& text, int min, int max
   char* end = nullptr;
   const long value = std::strtol(text.c_str(), &end, 10);
   if (text.empty() || *end != '\0' || value < min || value > max) {
-    throw InputError(flag + " " + text + ": expected an integer in [" + std::to_string(min) + ", " +
+    throw UsageError(flag + " " + text + ": expected an integer in [" + std::to_string(min) + ", " +
                      std::to_string(max) + "]");
   }
   return static_cast<int>(value);
@@ -261,6 +268,7 @@ Recording resample(const Raw& raw, const std::string& path, const Options& o) {
                      " Hz, expected at least the Savitzky-Golay window of " +
                      std::to_string(o.window));
   }
+  r.q_resampled = r.q;
   r.q = savitzky_golay(r.q, o.window, o.order);
   return r;
 }
@@ -277,6 +285,20 @@ Eigen::VectorXd speed(const Eigen::MatrixXd& q, double dt) {
   return v;
 }
 
+}  // namespace
+
+// The joint speed |dq/dt| (2-norm) the segmenting thresholds: the first derivative of a
+// quadratic Savitzky-Golay fit over min_time (at least 5 samples; central differences when the
+// recording is shorter).
+Eigen::VectorXd segment_speed(const Eigen::MatrixXd& q, double dt, double min_time) {
+  int window = std::max(5, static_cast<int>(std::lround(min_time / dt)) | 1);
+  if (window > q.rows()) return speed(q, dt);
+  const Eigen::MatrixXd dq = savitzky_golay(q, window, 2, 1, dt);
+  return dq.rowwise().norm();
+}
+
+namespace {
+
 Eigen::Index index_at(const Eigen::VectorXd& t, double time) {
   const double* begin = t.data();
   const double* at = std::lower_bound(begin, begin + t.size(), time - 1e-9);
@@ -290,31 +312,74 @@ struct Demo {
   std::optional<OrientationTrajectory> orientation;
 };
 
-Demo to_mode(const Eigen::VectorXd& t, const Eigen::MatrixXd& q, const std::string& mode,
-             const SerialChain& chain, bool flange_positions) {
-  Demo demo;
+// The part of each matrix of a trajectory with rows [a, b], times from 0.
+Trajectory rows(const Trajectory& p, Eigen::Index a, Eigen::Index b) {
+  Trajectory out;
+  out.t = p.t.segment(a, b - a + 1).array() - p.t[a];
+  out.y = p.y.middleRows(a, b - a + 1);
+  out.dy = p.dy.middleRows(a, b - a + 1);
+  out.ddy = p.ddy.middleRows(a, b - a + 1);
+  return out;
+}
+
+OrientationTrajectory rows(const OrientationTrajectory& o, Eigen::Index a, Eigen::Index b) {
+  OrientationTrajectory out;
+  out.t = o.t.segment(a, b - a + 1).array() - o.t[a];
+  out.q.assign(o.q.begin() + a, o.q.begin() + b + 1);
+  out.omega = o.omega.middleRows(a, b - a + 1);
+  out.domega = o.domega.middleRows(a, b - a + 1);
+  return out;
+}
+
+// The positions y and their first and second derivatives from one Savitzky-Golay fit each.
+Trajectory smoothed(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const Options& o) {
+  const double dt = 1.0 / o.rate;
   Trajectory p;
   p.t = t;
+  p.y = savitzky_golay(y, o.window, o.order, 0, dt);
+  p.dy = savitzky_golay(y, o.window, o.order, 1, dt);
+  p.ddy = savitzky_golay(y, o.window, o.order, 2, dt);
+  return p;
+}
+
+// The whole recording in the mode, smoothed (Savitzky-Golay on the resampled joints, or on the
+// flange positions and quaternion components after forward kinematics, then on the angular
+// velocity), rows [a, b] of it, times from 0.
+Demo to_mode(const Recording& r, Eigen::Index a, Eigen::Index b, const std::string& mode,
+             const SerialChain& chain, bool flange_positions, const Options& o) {
+  Demo demo;
   if (mode == "joint" || flange_positions) {
-    p.y = q;
-    demo.position = std::move(p);
+    demo.position = rows(smoothed(r.t, r.q_resampled, o), a, b);
     return demo;
   }
   ChainData data(chain);
-  p.y.resize(q.rows(), 3);
-  OrientationTrajectory o;
-  o.t = t;
-  for (Eigen::Index k = 0; k < q.rows(); ++k) {
-    forward_kinematics(chain, data, q.row(k).transpose());
+  const Eigen::Index n = r.q_resampled.rows();
+  Eigen::MatrixXd positions(n, 3), quaternions(n, 4);
+  Eigen::Vector4d last = Eigen::Vector4d::Zero();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    forward_kinematics(chain, data, r.q_resampled.row(k).transpose());
     const Eigen::Isometry3d& X = frame_pose(data, chain.tip_frame());
-    p.y.row(k) = X.translation().transpose();
-    Eigen::Quaterniond quat(X.rotation());
-    quat.normalize();
-    if (!o.q.empty() && quat.coeffs().dot(o.q.back().coeffs()) < 0.0) quat.coeffs() *= -1.0;
-    o.q.push_back(quat);
+    positions.row(k) = X.translation().transpose();
+    Eigen::Vector4d c = Eigen::Quaterniond(X.rotation()).normalized().coeffs();
+    if (k > 0 && c.dot(last) < 0.0) c = -c;
+    quaternions.row(k) = c.transpose();
+    last = c;
   }
-  demo.position = std::move(p);
-  if (mode == "pose") demo.orientation = std::move(o);
+  demo.position = rows(smoothed(r.t, positions, o), a, b);
+  if (mode != "pose") return demo;
+  const Eigen::MatrixXd qs = savitzky_golay(quaternions, o.window, o.order, 0, 1.0 / o.rate);
+  OrientationTrajectory orientation;
+  orientation.t = r.t;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Quaterniond q;
+    q.coeffs() = qs.row(k).transpose().normalized();
+    orientation.q.push_back(q);
+  }
+  orientation = with_derivatives(std::move(orientation));
+  const Eigen::MatrixXd omega = orientation.omega;
+  orientation.omega = savitzky_golay(omega, o.window, o.order, 0, 1.0 / o.rate);
+  orientation.domega = savitzky_golay(omega, o.window, o.order, 1, 1.0 / o.rate);
+  demo.orientation = rows(orientation, a, b);
   return demo;
 }
 
@@ -334,6 +399,17 @@ Demo normalised(const Demo& demo, double T, Eigen::Index M) {
     while (j + 2 < t.size() && t[j + 1] < time) ++j;
     const double s = std::clamp((time - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0);
     p.y.row(k) = (1.0 - s) * demo.position->y.row(j) + s * demo.position->y.row(j + 1);
+    if (demo.position->dy.rows() == t.size()) {
+      // d/dt' with t' = t T / T_i: velocities times T_i / T, accelerations times (T_i / T)^2.
+      if (k == 0) {
+        p.dy.resize(M, demo.position->dimensions());
+        p.ddy.resize(M, demo.position->dimensions());
+      }
+      p.dy.row(k) =
+          ((1.0 - s) * demo.position->dy.row(j) + s * demo.position->dy.row(j + 1)) * (Ti / T);
+      p.ddy.row(k) = ((1.0 - s) * demo.position->ddy.row(j) + s * demo.position->ddy.row(j + 1)) *
+                     (Ti / T) * (Ti / T);
+    }
     if (demo.orientation) {
       o.q.push_back(demo.orientation->q[static_cast<std::size_t>(j)].slerp(
           s, demo.orientation->q[static_cast<std::size_t>(j + 1)]));
@@ -517,6 +593,12 @@ int learn(const Options& options, std::ostream& out) {
     if (o.mode.empty()) o.mode = control_mode_name(settings.mode);
   }
   if (o.mode.empty()) o.mode = "pose";
+  // A recording's last samples fit the last basis functions to its noise, and f(x) keeps acting
+  // after tau with them: learned models close the forcing term after tau (the `after_tau` gate)
+  // unless --config's dmp section chooses.
+  const bool gate_chosen =
+      !o.config.empty() && ConfigNode::load(o.config)["dmp"].has("forcing_gate");
+  if (!gate_chosen) dmp.parameters.forcing_gate = ForcingGate::kAfterTau;
   std::shared_ptr<const SerialChain> chain;
   try {
     chain = std::make_shared<const SerialChain>(
@@ -562,7 +644,7 @@ int learn(const Options& options, std::ostream& out) {
       }
     } else {
       if (found.empty()) {
-        const Eigen::VectorXd v = speed(r.q, dt);
+        const Eigen::VectorXd v = segment_speed(r.q, dt, o.min_time);
         throw InputError(path + ": stationary: the joint speed never stays above " +
                          number_text(o.speed_threshold) + " rad/s for " + number_text(o.min_time) +
                          " s (largest " + number_text(v.maxCoeff()) +
@@ -599,8 +681,7 @@ int learn(const Options& options, std::ostream& out) {
       throw InputError(path + ": the segment " + number_text(segment.from) + "-" +
                        number_text(segment.to) + " s holds fewer than 3 resampled samples");
     }
-    const Eigen::VectorXd t = r.t.segment(a, b - a + 1).array() - r.t[a];
-    demos.push_back(to_mode(t, r.q.middleRows(a, b - a + 1), o.mode, *chain, flange_positions));
+    demos.push_back(to_mode(r, a, b, o.mode, *chain, flange_positions, o));
     found_all.push_back(found);
     used.push_back(segment);
     recordings.push_back(std::move(r));
@@ -681,26 +762,35 @@ int learn(const Options& options, std::ostream& out) {
 
 }  // namespace
 
-Eigen::MatrixXd savitzky_golay(const Eigen::MatrixXd& y, int window, int order) {
+Eigen::MatrixXd savitzky_golay(const Eigen::MatrixXd& y, int window, int order, int derivative,
+                               double dt) {
   const Eigen::Index n = y.rows();
-  if (window % 2 == 0 || window <= order || order < 0 || window > n) {
+  if (window % 2 == 0 || window <= order || order < 0 || window > n || derivative < 0 ||
+      derivative > order || !(dt > 0.0)) {
     throw std::invalid_argument("Savitzky-Golay: window " + std::to_string(window) + ", order " +
-                                std::to_string(order) + ", " + std::to_string(n) +
-                                " samples: expected an odd window > order and <= the samples");
+                                std::to_string(order) + ", derivative " +
+                                std::to_string(derivative) + ", " + std::to_string(n) +
+                                " samples: expected an odd window > order and <= the samples, "
+                                "a derivative <= order and dt > 0");
   }
   const int h = window / 2;
-  // rows[o]: the weights giving the fitted value at offset o (0..window-1) in the window.
-  Eigen::MatrixXd A(window, order + 1);
+  const double scale = static_cast<double>(std::max(h, 1));  // u = (i - h) / scale
+  // The polynomial sum_p c_p u^p fitted to the window (c = pinv(A) y); its derivative-th
+  // derivative at offset i: sum_p c_p p!/(p-d)! u_i^(p-d), divided by (scale dt)^d.
+  Eigen::MatrixXd A(window, order + 1), D = Eigen::MatrixXd::Zero(window, order + 1);
   for (int i = 0; i < window; ++i) {
-    const double u = static_cast<double>(i - h) / static_cast<double>(std::max(h, 1));
-    double power = 1.0;
+    const double u = static_cast<double>(i - h) / scale;
     for (int p = 0; p <= order; ++p) {
-      A(i, p) = power;
-      power *= u;
+      A(i, p) = std::pow(u, p);
+      if (p >= derivative) {
+        double factor = 1.0;
+        for (int f = p - derivative + 1; f <= p; ++f) factor *= f;
+        D(i, p) = factor * std::pow(u, p - derivative);
+      }
     }
   }
   const Eigen::MatrixXd pinv = A.completeOrthogonalDecomposition().pseudoInverse();  // p x W
-  const Eigen::MatrixXd weights = A * pinv;  // W x W: row o = value at offset o
+  const Eigen::MatrixXd weights = D * pinv / std::pow(scale * dt, derivative);       // W x W
   Eigen::MatrixXd out(n, y.cols());
   for (Eigen::Index k = 0; k < n; ++k) {
     const Eigen::Index start = std::clamp<Eigen::Index>(k - h, 0, n - window);
@@ -714,7 +804,7 @@ std::vector<Segment> find_segments(const Eigen::VectorXd& t, const Eigen::Matrix
   std::vector<Segment> segments;
   if (t.size() < 3) return segments;
   const double dt = t[1] - t[0];
-  const Eigen::VectorXd v = speed(q, dt);
+  const Eigen::VectorXd v = segment_speed(q, dt, min_time);
   const Eigen::Index hold =
       std::max<Eigen::Index>(1, static_cast<Eigen::Index>(std::ceil(min_time / dt)));
   // Runs of moving samples at least `hold` long; runs separated by less than `hold` of rest merge.
@@ -736,7 +826,19 @@ std::vector<Segment> find_segments(const Eigen::VectorXd& t, const Eigen::Matrix
   // Each kept run is widened to where the speed falls below kRestFraction of the threshold (the
   // slow start and end of the motion), then by hold / 2 samples of rest.
   const Eigen::Index pad = hold / 2;
-  const double rest = kRestFraction * threshold;
+  // The rest level: 5 % of the threshold, or twice the median speed of the samples below the
+  // threshold when noise keeps the resting arm above that.
+  std::vector<double> still;
+  for (Eigen::Index k = 0; k < v.size(); ++k) {
+    if (v[k] <= threshold) still.push_back(v[k]);
+  }
+  double noise = 0.0;
+  if (!still.empty()) {
+    std::nth_element(still.begin(), still.begin() + static_cast<long>(still.size() / 2),
+                     still.end());
+    noise = still[still.size() / 2];
+  }
+  const double rest = std::min(std::max(kRestFraction * threshold, 2.0 * noise), threshold);
   for (const auto& run : runs) {
     if (run.second - run.first + 1 < hold) continue;
     Eigen::Index a = run.first;
@@ -763,9 +865,17 @@ Options parse_options(const std::vector<std::string>& args) {
       o.inputs.push_back(a);
       continue;
     }
-    if (std::find(seen.begin(), seen.end(), a) != seen.end()) throw InputError(a + ": given twice");
+    static const char* const kFlags[] = {
+        "--out",     "--channel", "--protocol", "--from",   "--to",    "--segment",
+        "--mode",    "--config",  "--rate",     "--window", "--order", "--speed-threshold",
+        "--min-time"};
+    if (std::find_if(std::begin(kFlags), std::end(kFlags), [&](const char* f) { return a == f; }) ==
+        std::end(kFlags)) {
+      throw UsageError(a + ": unknown option");
+    }
+    if (std::find(seen.begin(), seen.end(), a) != seen.end()) throw UsageError(a + ": given twice");
     seen.push_back(a);
-    if (i + 1 >= args.size()) throw InputError(a + ": expected a value");
+    if (i + 1 >= args.size()) throw UsageError(a + ": expected a value");
     const std::string& v = args[++i];
     if (a == "--out") {
       o.out = v;
@@ -773,7 +883,7 @@ Options parse_options(const std::vector<std::string>& args) {
       o.channel = v;
     } else if (a == "--protocol") {
       if (v != "dmpfield" && v != "drake")
-        throw InputError("--protocol " + v + ": expected dmpfield or drake");
+        throw UsageError("--protocol " + v + ": expected dmpfield or drake");
       o.protocol = v;
     } else if (a == "--from") {
       o.from = parse_double(a, v, 0.0, 1e7);
@@ -783,7 +893,7 @@ Options parse_options(const std::vector<std::string>& args) {
       o.segment = parse_int(a, v, 1, 1000000);
     } else if (a == "--mode") {
       if (v != "pose" && v != "position" && v != "joint") {
-        throw InputError("--mode " + v + ": expected pose, position or joint");
+        throw UsageError("--mode " + v + ": expected pose, position or joint");
       }
       o.mode = v;
     } else if (a == "--config") {
@@ -792,7 +902,7 @@ Options parse_options(const std::vector<std::string>& args) {
       o.rate = parse_double(a, v, 1.0, kMaxRate);
     } else if (a == "--window") {
       o.window = parse_int(a, v, 3, 10001);
-      if (o.window % 2 == 0) throw InputError("--window " + v + ": expected an odd number");
+      if (o.window % 2 == 0) throw UsageError("--window " + v + ": expected an odd number");
     } else if (a == "--order") {
       o.order = parse_int(a, v, 0, 10);
     } else if (a == "--speed-threshold") {
@@ -800,20 +910,20 @@ Options parse_options(const std::vector<std::string>& args) {
     } else if (a == "--min-time") {
       o.min_time = parse_double(a, v, 0.0, 100.0);
     } else {
-      throw InputError(a + ": unknown option");
+      throw UsageError(a + ": unknown option");
     }
   }
-  if (o.inputs.empty()) throw InputError("expected at least one INPUT (an LCM log or a csv)");
-  if (o.out.empty()) throw InputError("--out: missing, expected the model file to write");
+  if (o.inputs.empty()) throw UsageError("expected at least one INPUT (an LCM log or a csv)");
+  if (o.out.empty()) throw UsageError("--out: missing, expected the model file to write");
   if (std::isnan(o.from) != std::isnan(o.to))
-    throw InputError("--from and --to: expected both or neither");
+    throw UsageError("--from and --to: expected both or neither");
   if (!std::isnan(o.from) && !(o.to > o.from)) {
-    throw InputError("--to " + number_text(o.to) + ": expected a time after --from " +
+    throw UsageError("--to " + number_text(o.to) + ": expected a time after --from " +
                      number_text(o.from));
   }
-  if (!std::isnan(o.from) && o.segment != 0) throw InputError("--segment: not with --from/--to");
+  if (!std::isnan(o.from) && o.segment != 0) throw UsageError("--segment: not with --from/--to");
   if (o.order >= o.window) {
-    throw InputError("--order " + std::to_string(o.order) + ": expected less than --window " +
+    throw UsageError("--order " + std::to_string(o.order) + ": expected less than --window " +
                      std::to_string(o.window));
   }
   return o;
@@ -826,6 +936,8 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   }
   try {
     return learn(parse_options(args), out);
+  } catch (const UsageError& e) {
+    err << nodes::usage_error_line("dmp-learn", e.what(), kUsage) << "\n";
   } catch (const InputError& e) {
     err << "dmp-learn: " << e.what() << "\n";
   } catch (const ConfigError& e) {

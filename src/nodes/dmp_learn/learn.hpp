@@ -45,12 +45,13 @@ struct Options {
 struct Recording {
   std::string path;
   std::string sha256;
-  Eigen::VectorXd t;         // s, from 0 at the first message, uniform at 1 / rate
-  Eigen::MatrixXd q;         // samples x joints, rad, smoothed
-  long long messages = 0;    // on the channel (or csv rows)
-  long long dropped = 0;     // messages not decoded, of another joint count, or out of order
-  long long gaps = 0;        // message intervals above 2.5 times the median interval
-  double largest_gap = 0.0;  // s, the largest message interval
+  Eigen::VectorXd t;            // s, from 0 at the first message, uniform at 1 / rate
+  Eigen::MatrixXd q;            // samples x joints, rad, smoothed
+  Eigen::MatrixXd q_resampled;  // the same before smoothing
+  long long messages = 0;       // on the channel (or csv rows)
+  long long dropped = 0;        // messages not decoded, of another joint count, or out of order
+  long long gaps = 0;           // message intervals above 2.5 times the median interval
+  double largest_gap = 0.0;     // s, the largest message interval
   // The raw message times (s from the first), for counting the samples of a segment.
   Eigen::VectorXd raw_t;
 };
@@ -61,17 +62,23 @@ struct Segment {
   double to = 0.0;
 };
 
-// The automatic segments: the joint speed |dq/dt| (2-norm, of the smoothed positions) above
+// The automatic segments: the joint speed (segment_speed) above
 // threshold for at least min_time starts a motion, below it for at least min_time ends it; each
 // segment is widened to where the speed falls below 5 % of the threshold (the slow start and end
 // of the motion), then by min_time / 2 of rest on both sides (within the recording).
 std::vector<Segment> find_segments(const Eigen::VectorXd& t, const Eigen::MatrixXd& q,
                                    double threshold, double min_time);
 
-// Savitzky-Golay smoothing of each column of y (uniform samples): the value at each sample of the
-// least-squares polynomial of degree order through the window samples around it (at the ends,
-// the first or last window). window odd, > order, <= rows (else std::invalid_argument).
-Eigen::MatrixXd savitzky_golay(const Eigen::MatrixXd& y, int window, int order);
+// Savitzky-Golay filter of each column of y (uniform samples dt apart): the value (derivative 0)
+// or the first or second time derivative, at each sample, of the least-squares polynomial of
+// degree order through the window samples around it (at the ends, the first or last window).
+// window odd, > order, <= rows, derivative <= order (else std::invalid_argument).
+Eigen::MatrixXd savitzky_golay(const Eigen::MatrixXd& y, int window, int order, int derivative = 0,
+                               double dt = 1.0);
+
+// The joint speed the segmenting thresholds (rad/s, 2-norm over the joints, per sample): the
+// derivative of a quadratic Savitzky-Golay fit over min_time of the positions q (dt apart).
+Eigen::VectorXd segment_speed(const Eigen::MatrixXd& q, double dt, double min_time);
 
 // Parses the command line (argv without the program name); throws InputError.
 Options parse_options(const std::vector<std::string>& args);
