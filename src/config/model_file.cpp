@@ -143,7 +143,7 @@ class Node {
       : value_(&value), source_(std::move(source)), path_(std::move(path)) {}
 
   [[noreturn]] void fail(const std::string& expected) const {
-    std::string text = value_->dump();
+    std::string text = value_text();
     if (text.size() > 60) text = text.substr(0, 57) + "...";
     throw ConfigError(source_ + ": " + where() + " = " + text + ": expected " + expected);
   }
@@ -257,6 +257,18 @@ class Node {
     const Node u = q["unit"];
     if (!u.value_->is_string() || u.value_->get<std::string>() != unit) fail_unit(u, unit);
     return q["value"];
+  }
+
+  // The value as JSON when it is short and flat; a nested list or map is summarised instead (no
+  // recursion into a deep document).
+  std::string value_text() const {
+    if (value_->is_object()) return "{...} (a map of " + std::to_string(value_->size()) + " keys)";
+    if (value_->is_array()) {
+      bool flat = value_->size() <= 8;
+      for (const json& item : *value_) flat = flat && item.is_primitive();
+      if (!flat) return "[...] (a list of " + std::to_string(value_->size()) + " entries)";
+    }
+    return value_->dump();
   }
 
   const std::string& source() const { return source_; }

@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Fuzz targets: the nodes' message receive-and-check paths, configuration loading (YAML, CSV) and
-# the URDF path. With DMPFIELD_FUZZ (tools/fuzz, clang) each is a libFuzzer binary fuzz_NAME.
+# Fuzz targets: the nodes' message receive-and-check paths, configuration loading (YAML, CSV),
+# the model file loader (JSON) and the URDF path. With DMPFIELD_FUZZ (tools/fuzz, clang) each is a libFuzzer binary fuzz_NAME.
 # In every other build each is linked with a replay driver, and ctest replays the committed
 # corpus tests/fuzz/corpus/NAME/ (seeds and the regression inputs of past findings) through it.
 set(fuzz_corpus ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
 set(fuzz_libs_config dmpfield_planner_config)
 set(fuzz_libs_urdf dmpfield_kinematics)
-set(fuzz_names config urdf)
+set(fuzz_libs_model dmpfield_model)
+set(fuzz_names config urdf model)
 if(TARGET dmpfield_planner_node)
   set(fuzz_libs_messages dmpfield::planner_node)
   list(APPEND fuzz_names messages)
