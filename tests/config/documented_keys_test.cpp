@@ -120,6 +120,19 @@ void every_dmp_type_is_accepted(void**) {
   assert_int_equal(types.size(), 2);
 }
 
+// dmp.model at its documented value (config/models/reach.json, a pose model of the iiwa) with the
+// keys allowed beside it, in dmp-planner's and dmp-rollout's files.
+void documented_model_is_accepted(void**) {
+  const dmpfield::PlannerConfig planner = accepted(
+      "dmp: {model: models/reach.json, time_scale: 2, stall_time: 0.5}\nplanner: {mode: pose}\n",
+      [](const ConfigNode& root) { return dmpfield::parse_planner_config(root); });
+  assert_non_null(planner.model.get());
+  ASSERT_NEAR(planner.dmp.time_scale, 2.0, 0.0);
+  const dmpfield::rollout::Experiment e = experiment("dmp: {model: models/reach.json}\n");
+  assert_non_null(e.model.get());
+  assert_true(e.demo.orientation.has_value());
+}
+
 // A planner file with every key of planner, planner.arm_avoidance, planner.phase_stopping,
 // planner.obstacle_defaults (once for each field type of the defaults), planner.obstacle_bounds
 // and planner.goal_workspace.
@@ -241,6 +254,7 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(rollout_file_with_every_documented_key),
                    cmocka_unit_test(every_demo_type_is_accepted),
                    cmocka_unit_test(every_dmp_type_is_accepted),
                    cmocka_unit_test(planner_file_with_every_documented_key),
+                   cmocka_unit_test(documented_model_is_accepted),
                    cmocka_unit_test(sim_file_with_every_documented_key),
                    cmocka_unit_test(every_committed_config_loads),
                    cmocka_unit_test(every_generated_table_is_loaded))

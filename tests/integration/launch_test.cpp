@@ -49,6 +49,8 @@ const Experiment kExperiments[] = {
     {"iiwa_elbow_obstacle.yaml", true, true, 10.0},
     {"iiwa_link_in_the_way.yaml", true, true, 10.0},
     {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
+    // dmp: {model: models/reach.json}: T = 3.12 s learned by dmp-learn, time_scale 1.5.
+    {"iiwa_taught_reach.yaml", true, false, 1.5 * 3.12},
 };
 
 // {"--key", FILE} when the case runs keyed (DMPFIELD_TEST_KEYED=1), else nothing. FILE: 32 random
@@ -158,6 +160,9 @@ void lockstep_iiwa_elbow_obstacle(void**) { expect_lockstep_run("iiwa_elbow_obst
 
 void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_the_way.yaml"); }
 
+// A model file (dmp-learn's) loaded without learning runs to done like a learned demonstration.
+void lockstep_iiwa_taught_reach(void**) { expect_lockstep_run("iiwa_taught_reach.yaml"); }
+
 void realtime_iiwa_6dof_obstacle(void**) {
   const LaunchResult run = launch_run(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
   expect_goal_reached(run, experiment("iiwa_6dof_obstacle.yaml"));
@@ -227,6 +232,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(lockstep_iiwa_obstacle_3d),
     cmocka_unit_test(lockstep_iiwa_elbow_obstacle),
     cmocka_unit_test(lockstep_iiwa_link_in_the_way),
+    cmocka_unit_test(lockstep_iiwa_taught_reach),
     cmocka_unit_test(realtime_iiwa_6dof_obstacle),
     cmocka_unit_test(every_iiwa_config_has_a_case),
     cmocka_unit_test(launch_bad_command_line_exits_2),
