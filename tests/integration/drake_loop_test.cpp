@@ -149,6 +149,38 @@ void launch_runs_both_drake_pairings(void**) {
   assert_int_equal(refused.wait(30.0), 2);
 }
 
+// From Drake's protocol (docs/teaching.md): a log of drake.lcmt_iiwa_status recorded from
+// tools/drake-sim (tools/launch --log) learns with `dmp-learn --protocol drake` into a model file
+// that dmp-planner --protocol drake runs to done, against both simulations.
+void a_drake_sim_log_learns_into_a_model_that_runs(void**) {
+  const std::string log = dmpfield::test::temp_dir() + "/taught.lcm";
+  const dmpfield::test::LaunchResult taught =
+      dmpfield::test::launch(repo_path("config/iiwa_6dof.yaml"),
+                             {"--lockstep", "--protocol", "drake", "--sim", "drake", "--log", log});
+  assert_int_equal(taught.exit_code, 0);
+  const std::string model = dmpfield::test::temp_dir() + "/taught.json";
+  Script learn(dmpfield::test::bin_path("dmp-learn"), {log, "--protocol", "drake", "--out", model});
+  assert_int_equal(learn.wait(kRunTimeout), 0);
+  std::fprintf(stderr, "dmp-learn: %s", learn.output().c_str());
+  // iiwa_6dof.yaml's start configuration: the approach moves there, the model starts near it.
+  const std::string config = dmpfield::test::write_temp(
+      "taught.yaml", "dmp: {model: " + model +
+                         "}\nplanner:\n  mode: pose\n  start_configuration: [-1.379052, "
+                         "-0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875]\n");
+  for (const char* sim : {"drake", "ode"}) {
+    const dmpfield::test::LaunchResult run =
+        dmpfield::test::launch(config, {"--lockstep", "--protocol", "drake", "--sim", sim});
+    const dmpfield::test::FlatJson& s = run.summary;
+    std::fprintf(stderr, "taught model, --protocol drake --sim %s: %s, goal %.2e m %.2e rad\n", sim,
+                 s.text("state").c_str(), s.number("goal_position_error_m"),
+                 s.number("goal_orientation_error_rad"));
+    assert_int_equal(run.exit_code, 0);
+    assert_string_equal(s.text("state").c_str(), "done");
+    ASSERT_BELOW(s.number("goal_position_error_m"), 2e-3);
+    assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  }
+}
+
 }  // namespace
 
 // clang-format off
@@ -157,5 +189,6 @@ DMPFIELD_TEST_MAIN_WITH(
     cmocka_unit_test(drake_sim_runs_6dof),
     cmocka_unit_test(drake_sim_runs_6dof_obstacle),
     cmocka_unit_test(ode_sim_drake_protocol_and_its_tracking_cost),
-    cmocka_unit_test(launch_runs_both_drake_pairings))
+    cmocka_unit_test(launch_runs_both_drake_pairings),
+    cmocka_unit_test(a_drake_sim_log_learns_into_a_model_that_runs))
 // clang-format on
