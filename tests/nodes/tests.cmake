@@ -86,6 +86,6 @@ endif()
 # dmp-learn: logs written with lcm_eventlog in the test, learned, loaded by the planner's
 # configuration; the noise case and the bad inputs.
 if(TARGET dmpfield_learn)
-  dmpfield_add_test(dmp_learn tests/nodes/dmp_learn_test.cpp RELEASE_ONLY
+  dmpfield_add_test(dmp_learn tests/nodes/dmp_learn_test.cpp
                     LIBS dmpfield_learn dmpfield::nodes_common lcm dmpfield::kinematics)
 endif()
