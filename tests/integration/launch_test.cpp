@@ -51,6 +51,8 @@ const Experiment kExperiments[] = {
     {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
     // Rhythmic: 10 cycles of 2.5 s (the DMP time of the cycles), then the stop to done.
     {"iiwa_wiping.yaml", true, true, 25.0},
+    // dmp: {model: models/reach.json}: T = 3.12 s learned by dmp-learn, time_scale 1.5.
+    {"iiwa_taught_reach.yaml", true, false, 1.5 * 3.12},
 };
 
 // {"--key", FILE} when the case runs keyed (DMPFIELD_TEST_KEYED=1), else nothing. FILE: 32 random
@@ -171,6 +173,8 @@ void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_t
 // done at the anchor (issue 19). 34 s of simulated time: 29 s of wall time on an idle machine,
 // more than the 60 s lockstep default of tools/launch on a loaded one, so 150 s.
 void lockstep_iiwa_wiping(void**) { expect_lockstep_run("iiwa_wiping.yaml", {}, 150.0); }
+// A model file (dmp-learn's) loaded without learning runs to done like a learned demonstration.
+void lockstep_iiwa_taught_reach(void**) { expect_lockstep_run("iiwa_taught_reach.yaml"); }
 
 void realtime_iiwa_6dof_obstacle(void**) {
   const LaunchResult run = launch_run(repo_path("config/iiwa_6dof_obstacle.yaml"), {});
@@ -242,6 +246,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(lockstep_iiwa_elbow_obstacle),
     cmocka_unit_test(lockstep_iiwa_link_in_the_way),
     cmocka_unit_test(lockstep_iiwa_wiping),
+    cmocka_unit_test(lockstep_iiwa_taught_reach),
     cmocka_unit_test(realtime_iiwa_6dof_obstacle),
     cmocka_unit_test(every_iiwa_config_has_a_case),
     cmocka_unit_test(launch_bad_command_line_exits_2),
