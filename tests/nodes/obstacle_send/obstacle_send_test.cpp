@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "process.hpp"
 #include "obstacle_send/obstacle_sender.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace {
