@@ -516,6 +516,26 @@ const char* model_type_name(ModelType type) {
   return "";
 }
 
+Demonstration model_demonstration(const DmpModel& model) {
+  Demonstration demo;
+  demo.type = DemoType::kCsv;
+  demo.position = model.demo_position;
+  demo.orientation = model.demo_orientation;
+  return demo;
+}
+
+ModelMode model_mode(ControlMode mode) {
+  switch (mode) {
+    case ControlMode::kPose:
+      return ModelMode::kPose;
+    case ControlMode::kPosition:
+      return ModelMode::kPosition;
+    case ControlMode::kJoint:
+      break;
+  }
+  return ModelMode::kJoint;
+}
+
 const char* model_mode_name(ModelMode mode) {
   switch (mode) {
     case ModelMode::kNone:

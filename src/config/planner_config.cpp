@@ -247,30 +247,6 @@ void check_demo_fits_mode(const ConfigNode& root, const PlannerConfig& config) {
   }
 }
 
-const char* mode_name(ControlMode mode) {
-  switch (mode) {
-    case ControlMode::kPose:
-      return "pose";
-    case ControlMode::kPosition:
-      return "position";
-    case ControlMode::kJoint:
-      return "joint";
-  }
-  return "";
-}
-
-ModelMode model_mode(ControlMode mode) {
-  switch (mode) {
-    case ControlMode::kPose:
-      return ModelMode::kPose;
-    case ControlMode::kPosition:
-      return ModelMode::kPosition;
-    case ControlMode::kJoint:
-      break;
-  }
-  return ModelMode::kJoint;
-}
-
 // `dmp.model` instead of `demo`: exactly one of them; the model's mode, joints and DMP must fit
 // planner.mode and the chain. The model's demonstration becomes config.demo (the re-entry path),
 // its parameters config.dmp.parameters, its time_scale the default of dmp.time_scale.
@@ -285,7 +261,7 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
   }
   auto model = std::make_shared<DmpModel>(load_model_key(dmp));
   const ConfigNode key = dmp["model"];
-  const std::string planner_mode = mode_name(config.planner.mode);
+  const std::string planner_mode = model_mode_name(model_mode(config.planner.mode));
   if (model->mode != model_mode(config.planner.mode)) {
     key.fail_with(config.dmp.model + " was learned for mode " + model_mode_name(model->mode) +
                   ", expected planner.mode " + planner_mode);
@@ -313,10 +289,7 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
   if (!mismatch.empty()) key.fail_with(config.dmp.model + ": " + mismatch);
   config.dmp.parameters = model->parameters;
   if (!dmp.has("time_scale")) config.dmp.time_scale = model->time_scale;
-  config.demo = Demonstration{};
-  config.demo.type = DemoType::kCsv;
-  config.demo.position = model->demo_position;
-  config.demo.orientation = model->demo_orientation;
+  config.demo = model_demonstration(*model);
   config.model = std::move(model);
 }
 

@@ -16,11 +16,13 @@
 #include <vector>
 
 #include "dmpfield/config/config_node.hpp"
+#include "dmpfield/config/demo_config.hpp"
 #include "dmpfield/demo/trajectory.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/parameters.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
 #include "dmpfield/dmp/quaternion_dmp.hpp"
+#include "dmpfield/planner/planner_settings.hpp"
 
 namespace dmpfield {
 
@@ -43,6 +45,8 @@ enum class ModelMode { kNone, kPose, kPosition, kJoint };
 
 const char* model_type_name(ModelType type);  ///< "discrete", "quaternion", "pose"
 const char* model_mode_name(ModelMode mode);  ///< "none", "pose", "position", "joint"
+/// The model mode of a planner mode: kPose, kPosition, kJoint.
+ModelMode model_mode(ControlMode mode);
 
 /// One input the demonstration was read from.
 struct ModelSource {
@@ -82,6 +86,10 @@ struct DmpModel {
   std::vector<std::string> joints;  ///< the chain's joint names, empty for none
   ModelProvenance provenance;
 };
+
+/// The model's demonstration as a config's `demo` (type csv: the samples it stores), which the
+/// planner uses as its re-entry path and dmp-rollout as its reference.
+Demonstration model_demonstration(const DmpModel& model);
 
 /// The model of a learned DMP and its demonstration: the type follows from the parts present (a
 /// position and an orientation: pose). Throws std::invalid_argument when the parts do not match.

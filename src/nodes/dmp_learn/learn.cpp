@@ -561,18 +561,6 @@ ModelMode model_mode_of(const std::string& mode) {
   return ModelMode::kJoint;
 }
 
-const char* control_mode_name(ControlMode mode) {
-  switch (mode) {
-    case ControlMode::kPose:
-      return "pose";
-    case ControlMode::kPosition:
-      return "position";
-    case ControlMode::kJoint:
-      break;
-  }
-  return "joint";
-}
-
 int learn(const Options& options, std::ostream& out) {
   Options o = options;
   // The dmp section and the chain: --config's, or the defaults with the project's iiwa.
@@ -590,7 +578,7 @@ int learn(const Options& options, std::ostream& out) {
     if (!dmp.model.empty())
       root["dmp"]["model"].fail_with("dmp-learn learns a model, it reads none");
     planner_schema().read(root["planner"], settings);
-    if (o.mode.empty()) o.mode = control_mode_name(settings.mode);
+    if (o.mode.empty()) o.mode = model_mode_name(model_mode(settings.mode));
   }
   if (o.mode.empty()) o.mode = "pose";
   // A recording's last samples fit the last basis functions to its noise, and f(x) keeps acting

@@ -35,10 +35,7 @@ void read_dmp(const ConfigNode& v, Sections& f) {
   auto model = std::make_shared<const DmpModel>(load_model_key(v));
   f.dmp.parameters = model->parameters;
   if (!v.has("time_scale")) f.dmp.time_scale = model->time_scale;
-  f.demo = Demonstration{};
-  f.demo.type = DemoType::kCsv;
-  f.demo.position = model->demo_position;
-  f.demo.orientation = model->demo_orientation;
+  f.demo = model_demonstration(*model);
   f.model = std::move(model);
 }
 
