@@ -410,6 +410,13 @@ inline std::string planner_variant(const std::string& name, const std::string& f
     std::fprintf(stderr, "config/%s: 'planner:' is not its last (block) section\n", name.c_str());
     fail();
   }
+  // A relative `model:` file is found from the config's folder: written elsewhere, by absolute
+  // path.
+  for (std::size_t at = text.find("model: "); at != std::string::npos;
+       at = text.find("model: ", at + 1)) {
+    const std::size_t value = at + 7;
+    if (value < text.size() && text[value] != '/') text.insert(value, repo_path("config/"));
+  }
   if (text.back() != '\n') text += '\n';
   text += "  urdf: " + repo_path("config/robots/iiwa14.urdf") + "\n" + planner_lines;
   return write_temp(file, text);
