@@ -62,7 +62,7 @@ static void the_command_never_steps(void**) {
   // Not iiwa_cartesian.yaml: its demonstration starts in motion, at 0.22 m/s, so its DMP does.
   // Not iiwa_obstacle_3d.yaml: a joint reaches its limit margin there and the limit guard takes
   // it out of the task at once (CartesianTask::command), a step of 2.1 rad/s in the others.
-  // Not iiwa_joint_space.yaml: a step of 1.0 rad/s in the joint task, not yet traced.
+  // Not iiwa_joint_space.yaml: its demonstration, sin(t) on every joint, starts at 1 rad/s.
   for (const char* name : {"config/iiwa_6dof.yaml", "config/iiwa_6dof_obstacle.yaml",
                            "config/iiwa_elbow_obstacle.yaml", "config/iiwa_link_in_the_way.yaml"}) {
     for (const bool measured : {false, true}) {
