@@ -95,6 +95,7 @@ foreach(area
     scenarios
     python
     launch
+    teach
     docs)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/tests.cmake)
 endforeach()

@@ -52,10 +52,10 @@ void every_program_answers_help(void**) {
 }
 
 // The tools/ programs (scripts); tools/version is where they read the version from.
-const char* const kTools[] = {"config-docs",    "demo",   "docs",    "drake-sim", "fuzz",
-                              "keygen",         "launch", "lock",    "netns-run", "plot",
-                              "plot-scenarios", "replay", "setup",   "soak",      "spy",
-                              "test",           "view",   "version", "spdx"};
+const char* const kTools[] = {"config-docs",    "demo",   "docs",  "drake-sim", "fuzz",
+                              "keygen",         "launch", "lock",  "netns-run", "plot",
+                              "plot-scenarios", "replay", "setup", "soak",      "spy",
+                              "teach",          "test",   "view",  "version",   "spdx"};
 
 void every_program_answers_version(void**) {
   const std::string version = dmpfield::kVersion;

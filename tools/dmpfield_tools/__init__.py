@@ -6,6 +6,7 @@
 - dmpfield_tools.view: tools/view, the arm, its obstacles and paths in 3-D with meshcat;
 - dmpfield_tools.drakesim: tools/drake-sim, Drake's simulation of the iiwa on LCM;
 - dmpfield_tools.launch: tools/launch, the loop's processes started, supervised and stopped;
+- dmpfield_tools.teach: tools/teach, a waypoint demonstration in the simulator, recorded;
 - what they share: the arm read from its URDF (arm.py), the LCM message types generated at
   build time with the planner's state names and the "no obstacle" clearance (messages.py), and
   the tools' input error (errors.py).

@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Teaching, the whole path with the real processes (tests/teach/test_teach.py, pytest from .venv;
+# label integration: tools/teach in a private network namespace, tools/launch --isolated):
+# tools/teach -> dmp-learn -> the planner with an unseen obstacle -> tools/replay --check. The
+# Release build only: its C++ programs run under the sanitizers in the other integration tests.
+if(DMPFIELD_SANITIZE OR NOT TARGET dmp-learn OR NOT TARGET dmpfield_lcmtypes_python)
+  return()
+endif()
+add_test(NAME teach.whole_path
+         COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                 ${CMAKE_CURRENT_LIST_DIR}/test_teach.py::test_whole_path)
+set(teach_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
+                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
+set_tests_properties(teach.whole_path PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                     TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${teach_environment}")
