@@ -39,6 +39,7 @@ from dmpfield_tools.messages import lcm_types
 KP = 5.0  # 1/s, position feedback on the profile
 MIN_SEGMENT = 0.5  # s
 CLIP = 0.9  # of each joint's velocity limit
+START_TIMEOUT = 120.0  # s of wall time for iiwa-sim's first status (a loaded machine is slow)
 
 
 def read_waypoints(path: Path, joints: int) -> np.ndarray:
@@ -138,7 +139,7 @@ def teach(args: argparse.Namespace) -> int:
     t0 = 0
     code = 0
     try:
-        deadline = time.monotonic() + 20.0
+        deadline = time.monotonic() + START_TIMEOUT
         while True:
             if sim.poll() is not None or logger.poll() is not None:
                 print("teach: iiwa-sim or dmp-logger ended early", file=sys.stderr)
@@ -146,7 +147,7 @@ def teach(args: argparse.Namespace) -> int:
                 break
             if bus.handle_timeout(200) <= 0 or not latest:
                 if profile is None and time.monotonic() > deadline:
-                    print("teach: no IIWA_STATUS in 20 s", file=sys.stderr)
+                    print(f"teach: no IIWA_STATUS in {START_TIMEOUT:g} s", file=sys.stderr)
                     code = 1
                     break
                 continue
