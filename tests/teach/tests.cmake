@@ -1,9 +1,9 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Teaching, the whole path with the real processes (tests/teach/test_teach.py, pytest from .venv;
 # label integration: tools/teach in a private network namespace, tools/launch --isolated):
-# tools/teach -> dmp-learn -> the planner with an unseen obstacle -> tools/replay --check. The
-# Release build only: its C++ programs run under the sanitizers in the other integration tests.
-if(DMPFIELD_SANITIZE OR NOT TARGET dmp-learn OR NOT TARGET dmpfield_lcmtypes_python)
+# tools/teach -> dmp-learn -> the planner with an unseen obstacle -> tools/replay --check. In
+# both builds (tools/test runs the integration label in the sanitizer build's stage 4).
+if(NOT TARGET dmp-learn OR NOT TARGET dmpfield_lcmtypes_python)
   return()
 endif()
 add_test(NAME teach.whole_path
