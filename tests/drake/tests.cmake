@@ -33,6 +33,10 @@ foreach(case ${drake_integration_cases})
                    ${drake_test_script}::test_${case})
   set_tests_properties(drake.${case} PROPERTIES LABELS integration TIMEOUT ${dmpfield_timeout_180})
 endforeach()
+# Registered in the Release build only: tools/test's stage 2 runs it (label release_integration).
+if(TEST drake.drake_sim_client)
+  set_property(TEST drake.drake_sim_client APPEND PROPERTY LABELS release_integration)
+endif()
 foreach(case ${drake_python_cases} ${drake_integration_cases})
   set_tests_properties(drake.${case} PROPERTIES
     SKIP_RETURN_CODE 77

@@ -89,6 +89,14 @@ endforeach()
 if(NOT DMPFIELD_SANITIZE)
   set_property(TEST integration_launch_keyed.realtime_iiwa_6dof_obstacle APPEND PROPERTY LABELS
                realtime)
+  # The lockstep keyed runs only the Release build registers: tools/test's stage 2 runs them
+  # (label release_integration).
+  foreach(case ${keyed_cases})
+    if(case MATCHES "^lockstep_" AND NOT case STREQUAL "lockstep_iiwa_6dof_obstacle")
+      set_property(TEST integration_launch_keyed.${case} APPEND PROPERTY LABELS
+                   release_integration)
+    endif()
+  endforeach()
 else()
   # Real-time runs that repeat what a lockstep run checks under the sanitizers (the simulator
   # killed and restarted, the moving obstacle), each the length of its motion on the wall clock:

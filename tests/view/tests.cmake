@@ -23,6 +23,13 @@ foreach(case ${view_cases})
   set_tests_properties(view.${case} PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${view_environment}")
 endforeach()
+# The cases only the Release build registers: tools/test's stage 2 runs them (label
+# release_integration).
+foreach(case replay html contacts)
+  if(TEST view.${case})
+    set_property(TEST view.${case} APPEND PROPERTY LABELS release_integration)
+  endif()
+endforeach()
 # lcm-logplayer plays the log at its recorded speed (label realtime: tests/integration/tests.cmake).
 if(TEST view.logplayer)
   set_property(TEST view.logplayer APPEND PROPERTY LABELS realtime)
