@@ -294,6 +294,54 @@ constexpr int kTaken = 64;
 constexpr int kHeld = 32;
 constexpr int kEnclosingSteps = 16;
 
+// The sphere enclosing cluster r (the obstacles index[j] with cluster[j] == r, of `taken`): from
+// the middle of their bounding box, Badoiu and Clarkson's iteration (each step moves the centre
+// 1/(k+1) of the way to the farthest surface point), the smallest radius seen kept. Its gains
+// are those of obstacle index[r].
+Body enclosing_sphere(const Obstacle* obstacles, const int* index, const int* cluster, int taken,
+                      int r) {
+  const Obstacle& first = obstacles[index[r]];
+  const Eigen::Index d = first.position.size();
+  FieldVector lo = FieldVector::Constant(d, std::numeric_limits<double>::infinity());
+  FieldVector hi = -lo;
+  for (int j = 0; j < taken; ++j) {
+    if (cluster[j] != r) continue;
+    const Body m = body_of(obstacles[index[j]]);
+    lo = lo.cwiseMin(m.centre - FieldVector::Constant(d, m.radius));
+    hi = hi.cwiseMax(m.centre + FieldVector::Constant(d, m.radius));
+  }
+  // The farthest member's reach from c (its centre distance plus its radius), and which it is.
+  const auto farthest = [&](const FieldVector& c, int* which) {
+    double reach = -1.0;
+    for (int j = 0; j < taken; ++j) {
+      if (cluster[j] != r) continue;
+      const Obstacle& m = obstacles[index[j]];
+      const double here = (m.position - c).norm() + std::max(m.radius, m.min_distance);
+      if (here > reach) {
+        reach = here;
+        *which = j;
+      }
+    }
+    return reach;
+  };
+  int far = r;
+  Body hull{0.5 * (lo + hi), FieldVector::Zero(d), 0.0, &first};
+  hull.radius = farthest(hull.centre, &far);
+  FieldVector c = hull.centre;
+  for (int step = 1; step <= kEnclosingSteps; ++step) {  // far: the farthest member from c
+    const Obstacle& m = obstacles[index[far]];
+    const Polar to = polar(m.position - c);
+    const FieldVector point = m.position + std::max(m.radius, m.min_distance) * to.direction;
+    c += (point - c) / (step + 1.0);
+    const double radius = farthest(c, &far);
+    if (radius < hull.radius) {
+      hull.radius = radius;
+      hull.centre = c;
+    }
+  }
+  return hull;
+}
+
 // The bodies the modulation turns around (at most kTaken): each taken obstacle, except that a
 // cluster of >= 2 still spheres that touch (a chain of pairs with |o_i - o_j| <= r_i + r_j) is
 // one body, its enclosing sphere (centre the middle of the spheres' bounding box, radius the
@@ -329,72 +377,27 @@ int gather_bodies(const Obstacle* obstacles, int count, const Eigen::Ref<const E
       }
     }
   }
+  // Each taken obstacle's cluster (its root) and the clusters' sizes, once.
+  std::array<int, kTaken> cluster;
+  std::array<int, kTaken> members{};
+  for (int k = 0; k < taken; ++k) ++members[cluster[k] = root(k)];
   int out = 0;
   for (int k = 0; k < taken; ++k) {
-    const int r = root(k);
     const Obstacle& o = obstacles[index[k]];
-    bool alone = true;
-    for (int j = 0; j < taken && alone; ++j) alone = j == k || root(j) != r;
-    if (alone) {
+    if (members[cluster[k]] == 1) {
       bodies[out++] = body_of(o);
       continue;
     }
-    if (r != k) continue;  // a cluster is gathered once, at its root's turn
-    const Eigen::Index d = o.position.size();
-    FieldVector lo = FieldVector::Constant(d, std::numeric_limits<double>::infinity());
-    FieldVector hi = -lo;
-    for (int j = 0; j < taken; ++j) {
-      if (root(j) != r) continue;
-      const Obstacle& m = obstacles[index[j]];
-      const double radius = std::max(m.radius, m.min_distance);
-      lo = lo.cwiseMin(m.position - FieldVector::Constant(d, radius));
-      hi = hi.cwiseMax(m.position + FieldVector::Constant(d, radius));
-    }
-    // The enclosing sphere: from the box's middle, Badoiu and Clarkson's iteration (each step
-    // moves the centre 1/(k+1) of the way to the farthest surface point), the smallest radius
-    // seen kept.
-    const auto enclosing_radius = [&](const FieldVector& c) {
-      double radius = 0.0;
-      for (int j = 0; j < taken; ++j) {
-        if (root(j) != r) continue;
-        const Obstacle& m = obstacles[index[j]];
-        radius = std::max(radius, (m.position - c).norm() + std::max(m.radius, m.min_distance));
-      }
-      return radius;
-    };
-    Body hull{0.5 * (lo + hi), FieldVector::Zero(d), 0.0, &o};
-    hull.radius = enclosing_radius(hull.centre);
-    FieldVector c = hull.centre;
-    for (int step = 1; step <= kEnclosingSteps; ++step) {
-      int far = -1;
-      double far_reach = -1.0;
-      for (int j = 0; j < taken; ++j) {
-        if (root(j) != r) continue;
-        const Obstacle& m = obstacles[index[j]];
-        const double reach = (m.position - c).norm() + std::max(m.radius, m.min_distance);
-        if (reach > far_reach) {
-          far_reach = reach;
-          far = j;
-        }
-      }
-      const Obstacle& m = obstacles[index[far]];
-      const Polar to = polar(m.position - c);
-      const FieldVector point = m.position + std::max(m.radius, m.min_distance) * to.direction;
-      c += (point - c) / (step + 1.0);
-      const double radius = enclosing_radius(c);
-      if (radius < hull.radius) {
-        hull.radius = radius;
-        hull.centre = c;
-      }
-    }
+    if (cluster[k] != k) continue;  // a cluster is gathered once, at its root's turn
+    const Body hull = enclosing_sphere(obstacles, index.data(), cluster.data(), taken, k);
     const double outside = (1.0 + kModulationMargin) * hull.radius;
-    const Eigen::Map<const Eigen::VectorXd> g(goal, d);
+    const Eigen::Map<const Eigen::VectorXd> g(goal, o.position.size());
     if ((x - hull.centre).norm() > outside && (g - hull.centre).norm() > outside) {
       bodies[out++] = hull;
       continue;
     }
     for (int j = 0; j < taken; ++j) {
-      if (root(j) == r) bodies[out++] = body_of(obstacles[index[j]]);
+      if (cluster[j] == k) bodies[out++] = body_of(obstacles[index[j]]);
     }
   }
   return out;
