@@ -67,6 +67,28 @@ bool check_obstacle(const Obstacle& o, Fail&& fail) {
       });
     }
   }
+  if (o.shape != ShapeKind::kSphere) {
+    if (dimension != 3) {
+      return fail([&o, dimension] {
+        return std::string("Obstacle.shape = ") + to_string(o.shape) + " with " +
+               std::to_string(dimension) + " position entries, expected 3 (shapes are 3-D)";
+      });
+    }
+    if (o.semi_axes.size() != 0) {
+      return fail([&o] {
+        return std::string("Obstacle.semi_axes set with shape ") + to_string(o.shape) +
+               ", expected none (semi-axes make an ellipsoid of a sphere)";
+      });
+    }
+    if (!obstacle_shape(o).is_valid()) {
+      return fail([&o] {
+        return std::string("Obstacle of shape ") + to_string(o.shape) +
+               ": invalid parameters, expected finite values, a rotation orthonormal with det 1, "
+               "half_extents > 0 (box), radius > 0 (capsule), radius >= 0, half_length >= 0 and "
+               "a unit normal (plane)";
+      });
+    }
+  }
   const bool known_field = o.field == FieldType::kStatic || o.field == FieldType::kDynamic ||
                            o.field == FieldType::kSteering || o.field == FieldType::kVolumetric ||
                            o.field == FieldType::kModulation;
@@ -541,6 +563,19 @@ void move_centre(Eigen::Ref<Eigen::VectorXd> position,
 }
 
 void Obstacle::advance(double dt) { move_centre(position, velocity, dt); }
+
+Shape obstacle_shape(const Obstacle& obstacle) {
+  assert(obstacle.position.size() == 3);
+  Shape shape;
+  shape.kind = obstacle.shape;
+  shape.centre = obstacle.position.head<3>();
+  shape.rotation = obstacle.rotation;
+  shape.half_extents = obstacle.half_extents;
+  shape.radius = obstacle.radius;
+  shape.half_length = obstacle.half_length;
+  shape.normal = obstacle.normal;
+  return shape;
+}
 
 double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x) {
   assert(x.size() == obstacle.position.size());

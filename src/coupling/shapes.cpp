@@ -34,6 +34,7 @@ SurfaceDistance ball(const Eigen::Vector3d& centre, double radius, const Eigen::
   const double norm = v.norm();
   s.normal = norm > 0.0 ? Eigen::Vector3d(v / norm) : fallback;
   s.distance = norm - radius;
+  s.curvature = norm > 0.0 ? 1.0 / norm : 0.0;
   s.point = x - s.distance * s.normal;
   return s;
 }
@@ -43,18 +44,27 @@ SurfaceDistance box(const Shape& shape, const Eigen::Vector3d& x) {
   const Eigen::Vector3d d = q.cwiseAbs() - shape.half_extents;
   SurfaceDistance s;
   Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
-  if ((d.array() > 0.0).any()) {
+  const int outside_axes = static_cast<int>((d.array() > 0.0).count());
+  if (outside_axes > 0) {
     const Eigen::Vector3d outside = d.cwiseMax(0.0);
     const double norm = outside.norm();
     for (int i = 0; i < 3; ++i) n_local[i] = q[i] < 0.0 ? -outside[i] : outside[i];
     n_local /= norm;
     s.distance = norm;
+    // Nearest to an edge (two axes out: n turns about the edge's direction) or a vertex (three).
+    if (outside_axes >= 2) s.curvature = 1.0 / norm;
+    if (outside_axes == 2) {
+      int k = 0;
+      d.minCoeff(&k);
+      s.axis = shape.rotation.col(k);
+    }
   } else {
     int k = 0;
     s.distance = d.maxCoeff(&k);
     n_local[k] = q[k] < 0.0 ? -1.0 : 1.0;
   }
   s.normal = shape.rotation * n_local;
+  s.distance -= shape.radius;  // the rounded box: the core's distance less the rounding
   s.point = x - s.distance * s.normal;
   return s;
 }
@@ -64,7 +74,9 @@ SurfaceDistance capsule(const Shape& shape, const Eigen::Vector3d& x) {
   const Eigen::Vector3d a = shape.centre - shape.half_length * axis;
   const Eigen::Vector3d b = shape.centre + shape.half_length * axis;
   const double t = nearest_on_segment(a, b, x);
-  return ball(a + t * (b - a), shape.radius, x, shape.rotation.col(0));
+  SurfaceDistance s = ball(a + t * (b - a), shape.radius, x, shape.rotation.col(0));
+  if (t > 0.0 && t < 1.0) s.axis = axis;  // on the cylinder: n does not turn along the axis
+  return s;
 }
 
 // The segment [a, b] in a box (local coordinates, half-extents h): the parameter interval
@@ -179,11 +191,11 @@ bool Shape::is_valid() const {
     case ShapeKind::kSphere:
       return radius >= 0.0;
     case ShapeKind::kBox:
-      return rotation_ok && (half_extents.array() > 0.0).all();
+      return rotation_ok && (half_extents.array() > 0.0).all() && radius >= 0.0;
     case ShapeKind::kCapsule:
       return rotation_ok && radius > 0.0 && half_length >= 0.0;
     case ShapeKind::kPlane:
-      return std::abs(normal.norm() - 1.0) <= kTolerance;
+      return std::abs(normal.norm() - 1.0) <= kTolerance && radius >= 0.0;
   }
   return false;
 }
@@ -199,7 +211,7 @@ SurfaceDistance surface_distance(const Shape& shape, const Eigen::Vector3d& x) {
     case ShapeKind::kPlane: {
       SurfaceDistance s;
       s.normal = shape.normal;
-      s.distance = shape.normal.dot(x - shape.centre);
+      s.distance = shape.normal.dot(x - shape.centre) - shape.radius;
       s.point = x - s.distance * s.normal;
       return s;
     }

@@ -20,6 +20,6 @@ target_include_directories(dmpfield_kinematics
     $<INSTALL_INTERFACE:include>
   PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(dmpfield_kinematics
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen dmpfield
   PRIVATE ${urdfdom_LIBRARIES} dmpfield_warnings)
 target_compile_features(dmpfield_kinematics PUBLIC cxx_std_17)

@@ -11,14 +11,25 @@ namespace dmpfield {
 
 ArmOverlap arm_overlap(const SerialChain& chain, const ChainData& data,
                        const Eigen::Vector3d& centre, double radius) {
+  Shape sphere;
+  sphere.centre = centre;
+  sphere.radius = radius;
+  return arm_overlap(chain, data, sphere);
+}
+
+ArmOverlap arm_overlap(const SerialChain& chain, const ChainData& data, const Shape& shape) {
   ArmOverlap overlap;
-  if (!centre.allFinite() || !std::isfinite(radius)) return overlap;
+  if (!shape.is_valid()) return overlap;
   double deepest = 0.0;
+  // The links no joint moves (the base) stand on the table or against the wall they are mounted
+  // on: a shape other than a sphere may touch them.
+  const int first_frame =
+      shape.kind == ShapeKind::kSphere || chain.num_joints() == 0 ? 0 : chain.joint_frame(0);
   for (const LinkCapsule& capsule : chain.capsules()) {
+    if (capsule.frame < first_frame) continue;
     const Eigen::Isometry3d& X_WL = frame_pose(data, capsule.frame);
     const double distance =
-        capsule_sphere_contact(X_WL * capsule.a, X_WL * capsule.b, capsule.radius, centre, radius)
-            .distance;
+        capsule_shape_contact(X_WL * capsule.a, X_WL * capsule.b, capsule.radius, shape).distance;
     if (distance < deepest) {
       deepest = distance;
       overlap.frame = capsule.frame;

@@ -37,4 +37,17 @@ CapsuleSphereContact capsule_sphere_contact(const Eigen::Vector3d& a, const Eige
   return contact;
 }
 
+CapsuleSphereContact capsule_shape_contact(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           double capsule_radius, const Shape& shape) {
+  if (shape.kind == ShapeKind::kSphere) {
+    return capsule_sphere_contact(a, b, capsule_radius, shape.centre, shape.radius);
+  }
+  const SegmentDistance s = segment_distance(shape, a, b);
+  CapsuleSphereContact contact;
+  contact.distance = s.distance - capsule_radius;
+  contact.point = s.on_segment;
+  contact.normal = s.normal;
+  return contact;
+}
+
 }  // namespace dmpfield

@@ -42,6 +42,8 @@ Shape random_shape(ShapeKind kind) {
   s.radius = uniform(0.03, 0.2);
   s.half_length = uniform(0.0, 0.3);
   s.normal = uniform_vector(-1, 1).normalized();
+  // A box's or plane's radius rounds or moves it (shapes.hpp): these are the plain solids.
+  if (kind == ShapeKind::kBox || kind == ShapeKind::kPlane) s.radius = 0.0;
   return s;
 }
 

@@ -29,6 +29,8 @@
 
 #include <Eigen/Core>
 
+#include "dmpfield/coupling/shapes.hpp"
+
 namespace dmpfield {
 
 /// Largest state dimension a field handles (3-D position up to a 6-D pose-like state).
@@ -56,11 +58,21 @@ enum class FieldType { kStatic, kDynamic, kSteering, kVolumetric, kModulation };
 /// The configuration and message name of a field: "static", "dynamic", "steering", "volumetric".
 const char* to_string(FieldType field);
 
-/// One spherical (or point) obstacle and the parameters of its field.
+/// One obstacle and the parameters of its field: a sphere (or point) in any dimension, or in 3-D
+/// a box, capsule or plane (shapes.hpp; every shape is a core dilated by `radius`).
 struct Obstacle {
   FieldVector position;  ///< o, centre, same space and units as the DMP state (e.g. m)
   FieldVector velocity;  ///< v_o, units per second; zero for a static obstacle
-  double radius = 0.0;   ///< r >= 0, sphere radius; 0 = point obstacle
+  /// r >= 0: the sphere's radius (0 = point obstacle), the capsule's (> 0), the rounding of a
+  /// box's edges or the plane's offset along its normal (0: the box or plane itself).
+  double radius = 0.0;
+  /// The solid (shapes.hpp). Any other than kSphere needs a 3-entry position; the whole solid
+  /// moves with velocity, its rotation stays.
+  ShapeKind shape = ShapeKind::kSphere;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< box, capsule: local to world
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< box, each > 0
+  double half_length = 0.0;                                ///< capsule, >= 0 (axis: local z)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();       ///< plane, outward unit normal
   /// Which field acts: kStatic (eq. 3.1) or kDynamic (eq. 3.3).
   FieldType field = FieldType::kDynamic;
   double lambda = 10.0;        ///< dynamic field strength, >= 0 (eq. 3.3)
@@ -97,8 +109,10 @@ struct Obstacle {
   /// min_distance > 0, influence > min_distance, gamma, steering_beta, steering_decay >= 0,
   /// volumetric_lambda >= 0, volumetric_beta >= 1, volumetric_eta > 0, volumetric_gain >= 0,
   /// volumetric_decay >= 0 (all finite); semi_axes empty or as many entries as position, each
-  /// finite and > 0, and only with kVolumetric (a volumetric point, radius 0 without semi_axes,
-  /// is the sphere of min_distance).
+  /// finite and > 0, and only with kVolumetric and a sphere (a volumetric point, radius 0 without
+  /// semi_axes, is the sphere of min_distance); a shape other than kSphere only with 3 position
+  /// entries and obstacle_shape(*this).is_valid() (a rotation orthonormal with det 1, a box's
+  /// half-extents > 0, a capsule's radius > 0, a unit normal).
   /// Every parameter is checked whatever the field type. beta < 1 is rejected because (-cos
   /// theta)^(beta-1) in eq. 3.6 is unbounded as theta -> 90 degrees.
   void validate() const;
@@ -109,6 +123,10 @@ struct Obstacle {
   /// Moves a constant-velocity obstacle: position += velocity * dt (dt in s), by move_centre.
   void advance(double dt);
 };
+
+/// The solid of a 3-D obstacle (kind, centre = position, rotation, half_extents, radius,
+/// half_length, normal), for the geometry of shapes.hpp. Precondition: position.size() == 3.
+Shape obstacle_shape(const Obstacle& obstacle);
 
 /// One scalar gain of Obstacle: its configuration key (config/README.md, `obstacles`) and member.
 struct ObstacleGain {

@@ -25,15 +25,19 @@ enum class ShapeKind {
 /// "sphere", "box", "capsule", "plane".
 const char* to_string(ShapeKind kind);
 
-/// One convex solid. Units m; rotation maps the shape's local frame to the world.
+/// One convex solid: a core (a point, a segment, a box or a half-space) dilated by `radius`, so
+/// that one margin (a clearance, a link's radius) is added the same way to every shape. Units m;
+/// rotation maps the shape's local frame to the world.
 struct Shape {
   ShapeKind kind = ShapeKind::kSphere;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< box, capsule; orthonormal, det 1
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  ///< box, each > 0
-  double radius = 0.0;                                     ///< sphere (>= 0), capsule (> 0)
-  double half_length = 0.0;                                ///< capsule, >= 0
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();       ///< plane, unit
+  /// sphere (>= 0), capsule (> 0); box and plane (>= 0): the rounding of the box's edges, the
+  /// plane's offset along its normal (0: the box, the plane)
+  double radius = 0.0;
+  double half_length = 0.0;                           ///< capsule, >= 0
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< plane, unit
 
   /// True when every entry is finite and the kind's parameters are in range (above), the
   /// rotation orthonormal with det 1 and the plane's normal unit, each to 1e-9.
@@ -44,10 +48,18 @@ struct Shape {
 /// there (the gradient of the signed distance at x, where it has one; at a point where it has
 /// none, such as a box's centre, one of the directions of steepest ascent) and the surface point
 /// nearest to x (x - distance * normal).
+/// The normal's derivative, what a field needs for its gradient, is
+///   dn/dx = curvature (I - n n^T - axis axis^T):
+/// curvature is 1 / the distance from x to the core's nearest point when that is a point (the
+/// sphere's centre, a capsule's end, a box's vertex: axis zero) or on a line (a capsule's axis, a
+/// box's edge: axis that line's unit direction), 0 where n is constant (a box's face regions, the
+/// inside of a box's core, a plane).
 struct SurfaceDistance {
   double distance = 0.0;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double curvature = 0.0;                          ///< 1/m, >= 0
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  ///< unit or zero
 };
 
 /// The signed distance of x to shape (EQUATIONS.md, "Shapes").

@@ -30,6 +30,11 @@ struct ArmOverlap {
 ArmOverlap arm_overlap(const SerialChain& chain, const ChainData& data,
                        const Eigen::Vector3d& centre, double radius);
 
+/// The same rule for a solid of any shape (capsule_shape_contact per capsule); a shape other than
+/// a sphere may overlap the links no joint moves (the base stands on its table). An invalid shape
+/// gives no overlap (the caller's checks refuse it). No allocation.
+ArmOverlap arm_overlap(const SerialChain& chain, const ChainData& data, const Shape& shape);
+
 /// "overlaps iiwa_link_7 by 0.109 m at the arm's current pose (...)": the reason logged for a
 /// refused obstacle. Precondition: overlap.overlaps(). Allocates (log lines only).
 std::string describe(const SerialChain& chain, const ArmOverlap& overlap);

@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "dmpfield/coupling/shapes.hpp"
+
 namespace dmpfield {
 
 /// A capsule fixed in a chain frame: the points within `radius` of the segment a-b (a, b in the
@@ -41,5 +43,12 @@ Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& a, const Eigen::
 CapsuleSphereContact capsule_sphere_contact(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                             double capsule_radius, const Eigen::Vector3d& c,
                                             double r);
+
+/// Distance and closest points of the capsule (a, b, capsule_radius) and a shape, all in one frame
+/// (m): shapes.hpp's segment_distance less capsule_radius; `point` the segment's point where it is
+/// reached, `normal` the shape's outward normal there. For a sphere, capsule_sphere_contact's
+/// numbers exactly. Precondition: shape.is_valid(). No allocation.
+CapsuleSphereContact capsule_shape_contact(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           double capsule_radius, const Shape& shape);
 
 }  // namespace dmpfield

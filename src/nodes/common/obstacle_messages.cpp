@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 namespace dmpfield::nodes {
 namespace {
 
@@ -107,11 +109,61 @@ Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, 
         Eigen::Vector3d(entry.semi_axes[0], entry.semi_axes[1], entry.semi_axes[2]);
     obstacle.radius = std::max(entry.radius, obstacle.semi_axes.maxCoeff());
   }
+  obstacle.shape = shape_of_code(entry.shape).value_or(ShapeKind::kSphere);
+  obstacle.rotation = Eigen::Matrix3d::Identity();
+  obstacle.half_extents = Eigen::Vector3d::Zero();
+  obstacle.half_length = 0.0;
+  obstacle.normal = Eigen::Vector3d::UnitZ();
+  if (obstacle.shape == ShapeKind::kBox || obstacle.shape == ShapeKind::kCapsule) {
+    const double* q = entry.orientation;
+    if (q[0] != 0.0 || q[1] != 0.0 || q[2] != 0.0 || q[3] != 0.0) {
+      obstacle.rotation =
+          Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+    }
+  }
+  if (obstacle.shape == ShapeKind::kBox) {
+    obstacle.half_extents =
+        Eigen::Vector3d(entry.half_extents[0], entry.half_extents[1], entry.half_extents[2]);
+  } else if (obstacle.shape == ShapeKind::kCapsule) {
+    obstacle.half_length = entry.half_length;
+  } else if (obstacle.shape == ShapeKind::kPlane) {
+    obstacle.normal =
+        Eigen::Vector3d(entry.normal[0], entry.normal[1], entry.normal[2]).normalized();
+  }
   obstacle.lambda = gain_or(entry.lambda_, obstacle.lambda);
   obstacle.beta = gain_or(entry.beta, obstacle.beta);
   obstacle.eta = gain_or(entry.eta, obstacle.eta);
   obstacle.influence = gain_or(entry.influence, obstacle.influence);
   return obstacle;
+}
+
+std::optional<ShapeKind> shape_of_code(int code) {
+  switch (code) {
+    case obstacle_t::SHAPE_SPHERE:
+      return ShapeKind::kSphere;
+    case obstacle_t::SHAPE_BOX:
+      return ShapeKind::kBox;
+    case obstacle_t::SHAPE_CAPSULE:
+      return ShapeKind::kCapsule;
+    case obstacle_t::SHAPE_PLANE:
+      return ShapeKind::kPlane;
+    default:
+      return std::nullopt;
+  }
+}
+
+std::int8_t code_of_shape(ShapeKind shape) {
+  switch (shape) {
+    case ShapeKind::kBox:
+      return obstacle_t::SHAPE_BOX;
+    case ShapeKind::kCapsule:
+      return obstacle_t::SHAPE_CAPSULE;
+    case ShapeKind::kPlane:
+      return obstacle_t::SHAPE_PLANE;
+    case ShapeKind::kSphere:
+      break;
+  }
+  return obstacle_t::SHAPE_SPHERE;
 }
 
 std::optional<FieldType> field_of_code(int code) {

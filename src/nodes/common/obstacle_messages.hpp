@@ -44,12 +44,17 @@ MessageCheck obstacles_age(const obstacles_t& msg, std::int64_t receipt_utime, d
 // FIELD_DEFAULT and unknown codes; and the code of a FieldType (what PLANNER_OBSTACLES reports).
 std::optional<FieldType> field_of_code(int code);
 std::int8_t code_of_field(FieldType field);
+// The ShapeKind of an obstacle_t shape code (SHAPE_SPHERE ... SHAPE_PLANE), nullopt for unknown
+// codes; and the code of a ShapeKind.
+std::optional<ShapeKind> shape_of_code(int code);
+std::int8_t code_of_shape(ShapeKind shape);
 
 // The obstacle an ADD_OR_UPDATE entry describes, `age` s after its stamp: `defaults` for the field
 // type and the gains the entry leaves at their default (NaN or <= 0), the entry's radius, velocity
 // and its position moved by velocity * age. semi_axes all > 0: the ellipsoid with them, radius
 // max(radius, largest semi-axis) (its enclosing sphere, for the sphere-only consumers); all 0:
-// the sphere of radius (defaults' semi_axes dropped). Precondition: check_obstacle(entry).ok().
+// the sphere of radius (defaults' semi_axes dropped). The shape: the entry's (orientation all 0:
+// the identity; a nonzero one normalised). Precondition: check_obstacle(entry).ok().
 Obstacle obstacle_from_entry(const obstacle_t& entry, const Obstacle& defaults, double age);
 
 // "entry 2 (id 7): " for log lines about one entry.
