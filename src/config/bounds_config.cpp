@@ -85,6 +85,18 @@ void check_configured_obstacles(const ConfigNode& list, const std::vector<Obstac
       entry["radius"].fail("a radius of at most " + number(bounds.max_radius) + " m (" +
                            bounds_key + ".max_radius)");
     }
+    // A box's or capsule's extent: the radius of the sphere about its centre that holds it.
+    const double extent = o.shape == ShapeKind::kBox       ? o.half_extents.norm() + o.radius
+                          : o.shape == ShapeKind::kCapsule ? o.half_length + o.radius
+                                                           : 0.0;
+    if (extent > bounds.max_radius) {
+      const char* key = o.shape == ShapeKind::kBox ? "half_extents" : "half_length";
+      entry[key].fail(
+          std::string("a ") + to_string(o.shape) + " within " + number(bounds.max_radius) +
+          " m of its centre (" +
+          (o.shape == ShapeKind::kBox ? "|half_extents| + radius = " : "half_length + radius = ") +
+          number(extent) + " m; " + bounds_key + ".max_radius)");
+    }
     if (o.position.size() == 3 && !bounds.workspace.contains(o.position)) {
       entry["position"].fail("a centre inside the workspace box " + box_text(bounds.workspace) +
                              " m (" + bounds_key + ".workspace_min, workspace_max)");

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "dmpfield/config/obstacle_config.hpp"
 
+#include <algorithm>
+
+#include <Eigen/Geometry>
+
 namespace dmpfield {
 namespace {
 
@@ -69,6 +73,63 @@ Schema<Obstacle> make_field_schema() {
   return s;
 }
 
+// rpy = [roll, pitch, yaw] (rad) into the rotation R = Rz(yaw) Ry(pitch) Rx(roll). Absent: the
+// identity the obstacle already holds.
+void read_rpy(const ConfigNode& value, Obstacle& o) {
+  if (!value.defined()) return;
+  const Eigen::VectorXd rpy = value.as_vector(3);
+  o.rotation = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+}
+
+// The keys of obstacle_schema() allowed only with some shapes, and those shapes: "box or capsule".
+std::string shapes_of_key(const Schema<Obstacle>& schema, const std::string& key) {
+  std::string shapes;
+  for (const auto& declared : schema.keys()) {
+    const KeyDoc& doc = declared.doc();
+    if (doc.name != key || doc.condition_key != "shape") continue;
+    shapes += (shapes.empty() ? "" : " or ") + doc.condition_value;
+  }
+  return shapes;
+}
+
+// A key of another shape (half_extents on a sphere), before the schema's unknown-key check: its
+// value and the shapes that take it.
+void reject_other_shapes_keys(const ConfigNode& entry, const Obstacle& o) {
+  const Schema<Obstacle>& schema = obstacle_schema();
+  const std::vector<std::string> allowed = schema.allowed(o);
+  for (const std::string& key : entry.keys()) {
+    const std::string shapes = shapes_of_key(schema, key);
+    if (shapes.empty() || std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    entry[key].fail("no " + key + " with shape: " + to_string(o.shape) +
+                    " (a key of shape: " + shapes + ")");
+  }
+}
+
+// What the schema's generic checks do not say with the key's value: a key of another shape, a
+// shape without a 3-D position, a capsule without a radius, semi-axes on a shape, a zero normal.
+void check_shape(const ConfigNode& entry, Obstacle& o) {
+  const std::string shape = to_string(o.shape);
+  if (o.shape != ShapeKind::kSphere && o.position.size() != 3) {
+    entry["shape"].fail("sphere: a " + shape + " needs a 3-D position (m, world frame), here " +
+                        std::to_string(o.position.size()) + " entries (obstacles[].position)");
+  }
+  if (o.shape != ShapeKind::kSphere && entry.has("semi_axes")) {
+    entry["semi_axes"].fail("no semi_axes with shape: " + shape +
+                            " (semi-axes make an ellipsoid of a sphere)");
+  }
+  if (o.shape == ShapeKind::kCapsule && !(o.radius > 0.0)) {
+    entry["radius"].fail("a number > 0 (a capsule's radius)");
+  }
+  if (o.shape == ShapeKind::kPlane) {
+    const double length = o.normal.norm();
+    if (!(length > 1e-9)) entry["normal"].fail("a nonzero vector (the plane's outward normal)");
+    o.normal /= length;
+  }
+}
+
 Schema<Obstacle> make_obstacle_schema() {
   Schema<Obstacle> s("obstacles");
   s.list("position", &Obstacle::position, ListSize::named("D"), "position", Range::any(),
@@ -78,12 +139,46 @@ Schema<Obstacle> make_obstacle_schema() {
          "constant velocity: o(t) = o + velocity t")
       .absent("zeros", "[0, 0, 0.1]");
   s.number("radius", &Obstacle::radius, "position", Range::non_negative(),
-           "sphere radius r; 0 is a point");
+           "the margin every shape is dilated by: a sphere's radius r (0: a point), a capsule's "
+           "(> 0), the rounding of a box's edges, a plane's offset along its normal")
+      .absent("0 (a point, a sharp box, the plane itself); a capsule needs one > 0", "0.05");
   s.include(obstacle_field_schema());
   s.list("semi_axes", &Obstacle::semi_axes, ListSize::named("D"), "position", Range::positive(),
-         "the ellipsoid's semi-axes along the coordinate axes")
+         "the ellipsoid's semi-axes along the coordinate axes (a sphere's only)")
       .absent("the sphere of the radius", "[0.3, 0.2, 0.1]")
       .when("field", "volumetric");
+  s.choice("shape", &Obstacle::shape,
+           {{"sphere", ShapeKind::kSphere},
+            {"box", ShapeKind::kBox},
+            {"capsule", ShapeKind::kCapsule},
+            {"plane", ShapeKind::kPlane}},
+           "the solid, a core dilated by `radius` (EQUATIONS.md, \"Shapes\"): `sphere` (a point, "
+           "any D); `box`, `capsule` and `plane` need a 3-D position (m, world frame)");
+  s.list("half_extents", &Obstacle::half_extents, ListSize::of(3), "position", Range::positive(),
+         "the box's half sizes along its local x, y, z")
+      .required("[0.2, 0.1, 0.01]")
+      .when("shape", "box");
+  s.custom("rpy", "list of 3 numbers", read_rpy,
+           "roll, pitch, yaw (rad) of the box's frame in the world: R = Rz(yaw) Ry(pitch) Rx(roll)")
+      .absent("zeros (the world's axes)", "[0, 0, 0.5]")
+      .when("shape", "box");
+  s.number("half_length", &Obstacle::half_length, "position", Range::non_negative(),
+           "half the length of the capsule's segment, along its local z (0: a sphere)")
+      .when("shape", "capsule");
+  s.custom("rpy", "list of 3 numbers", read_rpy,
+           "roll, pitch, yaw (rad) of the capsule's frame (its axis the local z): R = Rz(yaw) "
+           "Ry(pitch) "
+           "Rx(roll)")
+      .absent("zeros (the axis along the world's z)", "[1.5708, 0, 0]")
+      .when("shape", "capsule");
+  s.list("normal", &Obstacle::normal, ListSize::of(3), "", Range::any(),
+         "the plane's outward normal (normalised on reading; the solid is the half-space behind "
+         "the plane through `position`)")
+      .required("[0, 0, 1]")
+      .range_text("length > 1e-9")
+      .when("shape", "plane");
+  s.before_unknown_keys(reject_other_shapes_keys);
+  s.validate(check_shape);
   s.validate([](const ConfigNode& entry, Obstacle& o) { entry.checked([&] { o.validate(); }); });
   return s;
 }

@@ -79,7 +79,7 @@ void expect_top_keys(const std::string& program, const std::vector<std::string>&
 }
 
 // dmp, demo (its first type, min_accel: a 6-DOF pose), rollout and obstacles (one entry per field
-// type), every key at its documented value.
+// type and one per shape other than sphere), every key at its documented value.
 void rollout_file_with_every_documented_key(void**) {
   expect_top_keys("dmp-rollout", {"dmp", "demo", "rollout", "obstacles"});
   const dmpfield::rollout::Experiment e =
@@ -89,11 +89,17 @@ void rollout_file_with_every_documented_key(void**) {
   assert_true(e.rollout.start && e.rollout.goal && e.rollout.start_velocity);
   assert_true(e.rollout.start_orientation && e.rollout.goal_orientation);
   assert_true(e.rollout.start_angular_velocity.has_value());
-  // dynamic, static, steering, volumetric, modulation: five different fields.
-  assert_int_equal(e.obstacles.size(), 5);
+  // dynamic, static, steering, volumetric, modulation: five different fields; then a box, a
+  // capsule and a plane: four shapes.
+  assert_int_equal(e.obstacles.size(), 8);
   std::set<dmpfield::FieldType> fields;
-  for (const dmpfield::Obstacle& o : e.obstacles) fields.insert(o.field);
+  std::set<dmpfield::ShapeKind> shapes;
+  for (const dmpfield::Obstacle& o : e.obstacles) {
+    fields.insert(o.field);
+    shapes.insert(o.shape);
+  }
   assert_int_equal(fields.size(), 5);
+  assert_int_equal(shapes.size(), 4);
 }
 
 // Each demonstration type on its own, with every key of its table.
@@ -148,7 +154,7 @@ void planner_file_with_every_documented_key(void**) {
         accepted(yaml, [](const ConfigNode& root) { return dmpfield::parse_planner_config(root); });
     assert_non_null(config.chain.get());
     assert_int_equal(config.planner.start_configuration.size(), 7);
-    assert_int_equal(config.obstacles.size(), 5);
+    assert_int_equal(config.obstacles.size(), 8);  // one per field type and per shape but sphere
     fields.insert(config.planner.obstacle_defaults.field);
   }
   assert_int_equal(fields.size(), 5);

@@ -100,7 +100,7 @@ void obstacle_defaults_reject_the_other_fields_keys(void**) {
             "x.yaml"));
       },
       "x.yaml: obstacles[0].lambda: unknown key (expected one of: position, velocity, radius, "
-      "min_distance, field, eta, influence)");
+      "min_distance, field, eta, influence, shape)");
 }
 
 // Configured obstacles go through the live ones' bounds (planner.obstacle_bounds): out of them,

@@ -38,3 +38,15 @@ if(TARGET dmpfield_planner AND TARGET dmpfield_rollout)
   dmpfield_add_test(config_model_file tests/config/model_file_test.cpp
                     LIBS dmpfield_rollout dmpfield::planner_config nlohmann_json::nlohmann_json)
 endif()
+# The shapes of obstacles[] entries (box, capsule, plane; issue 18): read, refused with file, key,
+# value and expectation, and held to the bounds; dmp-planner and iiwa-sim exit 2 for a bad key.
+if(TARGET dmpfield_planner)
+  dmpfield_add_test(config_obstacle_shapes tests/config/obstacle_shapes_test.cpp
+                    LIBS dmpfield::planner_config)
+  if(TARGET dmp-planner AND TARGET iiwa-sim)
+    add_dependencies(test_config_obstacle_shapes dmp-planner iiwa-sim)
+  else()
+    set_tests_properties(config_obstacle_shapes.programs_exit_2_for_a_key_of_another_shape
+                         PROPERTIES DISABLED TRUE)
+  endif()
+endif()

@@ -56,7 +56,7 @@ void unknown_key_in_an_obstacle(void**) {
       std::string(kDemo) +
           "obstacles:\n  - {position: [0, 0]}\n  - {position: [1, 1], colour: red}\n",
       "obstacles[1].colour: unknown key (expected one of: position, velocity, "
-      "radius, min_distance, field, lambda, beta)");
+      "radius, min_distance, field, lambda, beta, shape)");
 }
 
 // Keys of the other field type are rejected too: lambda means nothing to a static field.
@@ -64,7 +64,7 @@ void key_of_the_other_field(void**) {
   expect_config_error(
       std::string(kDemo) + "obstacles: [{position: [1, 1], field: static, lambda: 10}]\n",
       "obstacles[0].lambda: unknown key (expected one of: position, velocity, "
-      "radius, min_distance, field, eta, influence)");
+      "radius, min_distance, field, eta, influence, shape)");
 }
 
 // The coupling methods of issue 17: an unknown field names the four, bad values their range.
@@ -85,7 +85,7 @@ void bad_steering_and_volumetric_values(void**) {
   expect_config_error(
       std::string(kDemo) + "obstacles: [{position: [1, 1], field: dynamic, semi_axes: [1, 1]}]\n",
       "obstacles[0].semi_axes: unknown key (expected one of: position, velocity, radius, "
-      "min_distance, field, lambda, beta)");
+      "min_distance, field, lambda, beta, shape)");
   expect_config_error(std::string(kDemo) + "dmp: {stall_time: 0}\n",
                       "dmp.stall_time = 0: expected a number > 0");
 }

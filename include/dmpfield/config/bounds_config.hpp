@@ -27,7 +27,9 @@ const Schema<ObstacleBounds>& obstacle_bounds_schema();
 const Schema<WorkspaceBox>& workspace_box_schema();
 
 /// Checks configured obstacles (parsed from the `obstacles` list `list`, in its order, 3-D)
-/// against bounds: a radius above max_radius, a centre outside the box or a speed above
+/// against bounds: a radius above max_radius, a box or capsule reaching farther than max_radius
+/// from its centre (|half_extents| + radius, half_length + radius; a plane's extent is its
+/// offset, the radius), a centre (a plane's point) outside the box or a speed above
 /// max_speed throws ConfigError naming the file, the entry's key (obstacles[1].radius), its value
 /// and the bound, and `bounds_key` (where the bounds are configured). An undefined list passes.
 void check_configured_obstacles(const ConfigNode& list, const std::vector<Obstacle>& obstacles,

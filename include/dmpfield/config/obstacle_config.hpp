@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /// @file
-/// The `obstacles` section of a configuration: a list of spherical obstacles and their potential
-/// fields (report 3.1-3.9; config/README.md's table is generated from obstacle_schema()).
+/// The `obstacles` section of a configuration: a list of obstacles (spheres, boxes, capsules,
+/// planes) and their potential fields (report 3.1-3.9; config/README.md's table is generated from
+/// obstacle_schema()).
 #pragma once
 
 #include <string>
@@ -20,7 +21,13 @@ namespace dmpfield {
 const Schema<Obstacle>& obstacle_field_schema();
 
 /// The keys of one obstacles[] entry: position (required) and velocity, lists of D numbers (D
-/// given by the reader), radius, and the field keys; validated with Obstacle::validate.
+/// given by the reader), radius, the field keys, and shape (sphere, the default, box, capsule or
+/// plane) with the keys of that shape only: half_extents (required) and rpy for a box,
+/// half_length and rpy for a capsule (radius > 0 required), normal (required, normalised) for a
+/// plane; rpy [roll, pitch, yaw] (rad) is the rotation Rz(yaw) Ry(pitch) Rx(roll), the capsule's
+/// axis its local z. A shape other than sphere needs D = 3. A key of another shape is an error
+/// with its value ("obstacles[0].normal = [0, 0, 1]: expected no normal with shape: box (a key of
+/// shape: plane)"). Validated with Obstacle::validate.
 const Schema<Obstacle>& obstacle_schema();
 
 /// Reads one obstacle map with obstacle_schema(); position and velocity (zeros when absent) must

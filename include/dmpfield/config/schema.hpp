@@ -266,15 +266,25 @@ class Schema {
     checks_.push_back(std::move(check));
   }
 
-  /// Reads section into settings: first the choices other keys depend on, then rejects a key not
-  /// allowed (and a key given twice), reads the present and the required keys in declaration
-  /// order, and runs the validate steps. An undefined (absent) section reads nothing; a null one
-  /// reads as an empty map. sizes: the named list sizes the caller fixes ("D").
+  /// A check after the choices other keys depend on are read and before the keys they do not
+  /// allow are rejected: to say more than "unknown key" about a key another choice allows (its
+  /// value, which choice takes it).
+  void before_unknown_keys(
+      std::function<void(const ConfigNode& section, const S& settings)> check) {
+    prechecks_.push_back(std::move(check));
+  }
+
+  /// Reads section into settings: first the choices other keys depend on, then the
+  /// before_unknown_keys checks, rejects a key not allowed (and a key given twice), reads the
+  /// present and the required keys in declaration order, and runs the validate steps. An undefined
+  /// (absent) section reads nothing; a null one reads as an empty map. sizes: the named list sizes
+  /// the caller fixes ("D").
   void read(const ConfigNode& section, S& settings, ListSizes sizes = {}) const {
     if (!section.defined()) return;
     for (const Key& key : keys_) {
       if (is_selector(key) && active(key, settings)) read_key(key, section, settings, sizes);
     }
+    for (const auto& check : prechecks_) check(section, settings);
     section.reject_unknown_keys(allowed(settings));
     for (const Key& key : keys_) {
       if (!is_selector(key) && active(key, settings)) read_key(key, section, settings, sizes);
@@ -373,6 +383,7 @@ class Schema {
 
   std::string name_;
   std::deque<Key> keys_;  // a deque: the Key& handed out stay valid as keys are added
+  std::vector<std::function<void(const ConfigNode&, const S&)>> prechecks_;
   std::vector<std::function<void(const ConfigNode&, S&)>> checks_;
 };
 
