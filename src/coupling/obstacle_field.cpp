@@ -154,14 +154,28 @@ Polar polar(const FieldVector& a) {
 
 struct Geometry {
   FieldVector n;           // outward unit normal, zero at the centre
-  double centre_distance;  // |d|
+  double centre_distance;  // |d| (a sphere's)
   double p;                // saturated surface distance
+  // A box, capsule or plane: n and p from its surface, and dn/dx = curvature (I - n n^T - axis
+  // axis^T) with the curvature capped at 1 / min_distance (shapes.hpp, SurfaceDistance).
+  bool shaped = false;
+  double curvature = 0.0;
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
 };
 
 Geometry geometry(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x) {
   assert(x.size() == obstacle.position.size());
-  const Polar d = polar(x - obstacle.position);
-  return {d.direction, d.norm, std::max(d.norm - obstacle.radius, obstacle.min_distance)};
+  if (obstacle.shape == ShapeKind::kSphere) {
+    const Polar d = polar(x - obstacle.position);
+    return {d.direction, d.norm, std::max(d.norm - obstacle.radius, obstacle.min_distance)};
+  }
+  const Eigen::Vector3d at = x;
+  const SurfaceDistance s = surface_distance(obstacle_shape(obstacle), at);
+  Geometry g{FieldVector(s.normal), 0.0, std::max(s.distance, obstacle.min_distance)};
+  g.shaped = true;
+  g.curvature = std::min(s.curvature, 1.0 / obstacle.min_distance);
+  g.axis = s.axis;
+  return g;
 }
 
 // The dynamic field's view of the relative motion: speed |v_rel|, direction w and
@@ -194,8 +208,12 @@ double smallest_axis(const Obstacle& o) {
 // Ginesi's volumetric potentials on the isopotential K = |A^-1 d|^2 - 1, g = grad K = 2 A^-2 d,
 // H = 2 A^-2; Kc = max(K, k_min), k_min = 2 min_distance / a_min (K of a sphere at the surface
 // distance min_distance, to first order). Returns U and adds -grad U to C when C is given.
+double volumetric_solid(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd>* C);
+
 double volumetric(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd>* C) {
+  if (o.shape != ShapeKind::kSphere) return volumetric_solid(o, x, v, C);
   const FieldVector inv = inverse_axes(o);
   const FieldVector d = x - o.position;
   const FieldVector scaled = d.cwiseProduct(inv);
@@ -233,15 +251,116 @@ double volumetric(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
   return U;
 }
 
+// The isopotential of a box, capsule or plane (EQUATIONS.md, "Volumetric potentials"): K and its
+// gradient g at x (world frame), the saturation k_min (K at min_distance outside the
+// isopotential, to first order, along its smallest axis), and the solid's surface geometry at x,
+// against whose normal n the dynamic part measures its angle (for a capsule and a plane g/|g| is
+// n; for a box n keeps the angle's gradient tangent to the surface, EQUATIONS.md).
+struct SolidIsopotential {
+  double K = 0.0;
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  double k_min = 0.0;
+  SurfaceDistance surface;
+};
+
+SolidIsopotential solid_isopotential(const Obstacle& o, const Eigen::Vector3d& x) {
+  SolidIsopotential iso;
+  iso.surface = surface_distance(obstacle_shape(o), x);
+  const SurfaceDistance& s = iso.surface;
+  switch (o.shape) {
+    case ShapeKind::kBox: {
+      // K = sum_i s_i^(2m) - 1, s_i = |q_i| / a_i, dK/dq_i = 2m sign(q_i) s_i^(2m-1) / a_i.
+      constexpr int two_m = 2 * kBoxSuperquadricM;
+      const Eigen::Vector3d a =
+          kBoxEnclosure * (o.half_extents + Eigen::Vector3d::Constant(o.radius));
+      const Eigen::Vector3d q = o.rotation.transpose() * (x - o.position.head<3>());
+      Eigen::Vector3d g_local;
+      double sum = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        const double si = std::abs(q[i]) / a[i];
+        double power = 1.0;  // s_i^(2m-1)
+        for (int k = 0; k < two_m - 1; ++k) power *= si;
+        sum += power * si;
+        g_local[i] = std::copysign(two_m * power / a[i], q[i]);
+      }
+      iso.K = sum - 1.0;
+      iso.g = o.rotation * g_local;
+      iso.k_min = two_m * o.min_distance / a.minCoeff();
+      break;
+    }
+    case ShapeKind::kCapsule: {
+      // The sphere's K about the nearest point of the axis segment: K = rho^2 / r^2 - 1,
+      // g = 2 rho n / r^2.
+      const double rho = std::max(s.distance + o.radius, 0.0);
+      const double inv2 = 1.0 / (o.radius * o.radius);
+      iso.K = rho * rho * inv2 - 1.0;
+      iso.g = (2.0 * rho * inv2) * s.normal;
+      iso.k_min = 2.0 * o.min_distance / o.radius;
+      break;
+    }
+    case ShapeKind::kPlane:
+      // K = 2 distance / L: linear, g = 2 n / L.
+      iso.K = 2.0 * s.distance / kPlaneReference;
+      iso.g = (2.0 / kPlaneReference) * s.normal;
+      iso.k_min = 2.0 * o.min_distance / kPlaneReference;
+      break;
+    case ShapeKind::kSphere:
+      break;  // the ellipsoid's, in volumetric()
+  }
+  return iso;
+}
+
+// volumetric() for a box, capsule or plane: the same potentials on its isopotential K, the angle
+// theta between v_rel and the surface normal n, grad(c) = kappa (w - c n - (axis . w) axis) with
+// the normal's curvature kappa capped at 1 / min_distance (for a capsule this is Ginesi's
+// H (w - c g/|g|) / |g| with |g| floored as a sphere's).
+double volumetric_solid(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& v,
+                        Eigen::Ref<Eigen::VectorXd>* C) {
+  const Eigen::Vector3d at = x;
+  const SolidIsopotential iso = solid_isopotential(o, at);
+  if (!std::isfinite(iso.K) || !iso.g.allFinite()) return 0.0;  // so far away that U underflows
+  if (!(iso.g.squaredNorm() > 0.0)) return 0.0;  // a box's centre, a capsule's axis: no direction
+  const double Kc = std::max(iso.K, iso.k_min);
+  const FieldVector g = iso.g;
+  const FieldVector n = iso.surface.normal;
+  double U = 0.0;
+  if (o.volumetric_gain > 0.0) {
+    const double e = std::exp(-o.volumetric_decay * Kc);
+    U += o.volumetric_gain * e / Kc;
+    if (C != nullptr) {
+      *C += (o.volumetric_gain * e * (o.volumetric_decay / Kc + 1.0 / (Kc * Kc))) * g;
+    }
+  }
+  const Polar rel = polar(v - o.velocity);
+  const double minus_cos = std::clamp(-rel.direction.dot(n), 0.0, 1.0);
+  if (o.volumetric_lambda > 0.0 && minus_cos > 0.0) {
+    const double power = std::pow(Kc, o.volumetric_eta);
+    const double gain = o.volumetric_lambda * rel.norm;
+    U += gain * std::pow(minus_cos, o.volumetric_beta) / power;
+    if (C != nullptr) {
+      const Eigen::Vector3d& axis = iso.surface.axis;
+      FieldVector grad_cos = rel.direction + minus_cos * n;
+      grad_cos -= FieldVector(axis.dot(rel.direction.head<3>()) * axis);
+      grad_cos *= std::min(iso.surface.curvature, 1.0 / o.min_distance);
+      *C += (gain * o.volumetric_beta * std::pow(minus_cos, o.volumetric_beta - 1.0) / power) *
+                grad_cos +
+            (gain * o.volumetric_eta * std::pow(minus_cos, o.volumetric_beta) / (power * Kc)) * g;
+    }
+  }
+  return U;
+}
+
 // Hoffmann et al. 2009: C += gamma |v_rel| phi exp(-beta phi) exp(-k p) s (see add_coupling).
 void steering(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& v, const Geometry& g,
               Eigen::Ref<Eigen::VectorXd> C) {
   if (o.position.size() < 2) return;
   const Polar rel = polar(v - o.velocity);
-  if (!(rel.norm > 0.0) || !(g.centre_distance > 0.0)) return;
+  if (!(rel.norm > 0.0) || !(g.shaped || g.centre_distance > 0.0)) return;
   const double along = -g.n.dot(rel.direction);  // cos phi, phi the angle to o - x
   if (!(along > 0.0)) return;                    // moving away or sideways: no steering
-  // s = the part of n = (x - o)/|x - o| normal to v_rel: Hoffmann's R v / |v|.
+  // s = the part of n = (x - o)/|x - o| normal to v_rel: Hoffmann's R v / |v|. For a shape n is
+  // its surface normal: the direction to the obstacle is the nearest surface point minus x, -n.
   const FieldVector normal = g.n + along * rel.direction;
   const Polar side = polar(normal);
   const double phi = std::atan2(side.norm, along);
@@ -272,32 +391,67 @@ double modulation_reach_weight(double gamma, double reach) {
 struct Body {
   FieldVector centre;
   FieldVector velocity;
-  double radius = 0.0;  // > 0: the obstacle's radius floored at its min_distance
+  double radius = 0.0;  // > 0: the obstacle's radius floored at its min_distance (modulation_size)
   const Obstacle* gains = nullptr;
+  const Obstacle* solid = nullptr;  // a box, capsule or plane: Gamma from its surface
 };
+
+// Where x is for body b: Gamma, the outward normal n and the surface distance (a sphere's
+// |x - o| - r). False at a sphere's centre, where there is no normal.
+struct BodyPoint {
+  double gamma = 1.0;
+  FieldVector n;
+  double distance = 0.0;
+};
+
+bool body_point(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x, BodyPoint& at) {
+  if (b.solid != nullptr) {
+    const Eigen::Vector3d point = x;
+    const SurfaceDistance s = surface_distance(obstacle_shape(*b.solid), point);
+    at.gamma = std::max(1.0 + s.distance / b.radius, 1.0);
+    at.n = s.normal;
+    at.distance = s.distance;
+    return true;
+  }
+  const Polar d = polar(x - b.centre);
+  if (!(d.norm > 0.0)) return false;  // at the centre: no normal
+  at.gamma = std::max(d.norm / b.radius, 1.0);
+  at.n = d.direction;
+  at.distance = d.norm - b.radius;
+  return true;
+}
+
+double body_gamma(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (b.solid != nullptr) {
+    const Eigen::Vector3d point = x;
+    return std::max(1.0 + surface_distance(obstacle_shape(*b.solid), point).distance / b.radius,
+                    1.0);
+  }
+  return std::max(polar(x - b.centre).norm / b.radius, 1.0);
+}
 
 // Turns v (in place) out of body b's cone and, within its margin, pushes it out.
 void modulate_one(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x, FieldVector& v) {
-  const Polar d = polar(x - b.centre);
-  if (!(d.norm > 0.0)) return;  // at the centre: no normal
-  const double gamma = std::max(d.norm / b.radius, 1.0);
-  const double h = modulation_reach_weight(gamma, b.gains->modulation_reach);
+  BodyPoint at;
+  if (!body_point(b, x, at)) return;
+  const FieldVector& n = at.n;
+  const double h = modulation_reach_weight(at.gamma, b.gains->modulation_reach);
   if (!(h > 0.0)) return;
   const Polar rel = polar(v - b.velocity);
-  const double along = -d.direction.dot(rel.direction);  // cos psi, psi the angle to -n
+  const double along = -n.dot(rel.direction);            // cos psi, psi the angle to -n
   const double cone = 0.5 * 3.14159265358979323846 * h;  // theta, the cone's half-angle
   if (rel.norm > 0.0 && along > std::cos(cone)) {  // psi < theta: inside the cone, turned onto it
-    const Polar side = polar(rel.direction + along * d.direction);  // the part normal to n
+    const Polar side = polar(rel.direction + along * n);  // the part normal to n
     FieldVector t = side.direction;
-    if (!(side.norm > 1e-12)) t = head_on_escape(d.direction);
-    v = b.velocity + rel.norm * (-std::cos(cone) * d.direction + std::sin(cone) * t);
+    if (!(side.norm > 1e-12)) t = head_on_escape(n);
+    v = b.velocity + rel.norm * (-std::cos(cone) * n + std::sin(cone) * t);
   }
   // Within the margin the outward normal speed is held at >= the push speed (EQUATIONS.md).
-  const double depth = kModulationMargin * b.radius - (d.norm - b.radius);
+  const double depth = kModulationMargin * b.radius - at.distance;
   if (depth > 0.0) {
     const double push = kModulationPush / b.gains->modulation_tau * depth;
-    const double outward = (v - b.velocity).dot(d.direction);
-    if (outward < push) v += (push - outward) * d.direction;
+    const double outward = (v - b.velocity).dot(n);
+    if (outward < push) v += (push - outward) * n;
   }
 }
 
@@ -308,6 +462,7 @@ bool takes(const Obstacle& o, ObstacleMotion which) {
 }
 
 Body body_of(const Obstacle& o) {
+  if (o.shape != ShapeKind::kSphere) return {o.position, o.velocity, modulation_size(o), &o, &o};
   return {o.position, o.velocity, std::max(o.radius, o.min_distance), &o};
 }
 
@@ -385,7 +540,11 @@ int gather_bodies(const Obstacle* obstacles, int count, const Eigen::Ref<const E
     while (parent[k] != k) k = parent[k] = parent[parent[k]];
     return k;
   };
-  const auto still = [&](int k) { return !(obstacles[index[k]].velocity.squaredNorm() > 0.0); };
+  // Clusters are of still spheres only: a box, capsule or plane acts alone.
+  const auto still = [&](int k) {
+    const Obstacle& o = obstacles[index[k]];
+    return o.shape == ShapeKind::kSphere && !(o.velocity.squaredNorm() > 0.0);
+  };
   if (goal != nullptr) {
     for (int a = 0; a < taken; ++a) {
       if (!still(a)) continue;
@@ -439,7 +598,7 @@ void modulation_union(const Obstacle* obstacles, int count,
   std::array<std::pair<double, Body>, kHeld> near;
   int held = 0;
   const auto consider = [&](const Body& b) {
-    const double gamma = std::max(polar(x - b.centre).norm / b.radius, 1.0);
+    const double gamma = body_gamma(b, x);
     if (!(gamma < b.gains->modulation_reach)) return;
     int at = std::min(held, kHeld - 1);
     if (held == kHeld && !(gamma < near[at].first)) return;
@@ -528,8 +687,29 @@ FieldVector head_on_escape(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return e / e.norm();
 }
 
+double modulation_size(const Obstacle& obstacle) {
+  switch (obstacle.shape) {
+    case ShapeKind::kBox:
+      return std::max(obstacle.half_extents.minCoeff() + obstacle.radius, obstacle.min_distance);
+    case ShapeKind::kPlane:
+      return kPlaneReference;
+    case ShapeKind::kSphere:
+    case ShapeKind::kCapsule:
+      break;
+  }
+  return std::max(obstacle.radius, obstacle.min_distance);
+}
+
+double modulation_gamma(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return body_gamma(body_of(obstacle), x);
+}
+
 double volumetric_isopotential(const Obstacle& obstacle,
                                const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (obstacle.shape != ShapeKind::kSphere) {
+    const Eigen::Vector3d at = x;
+    return solid_isopotential(obstacle, at).K;
+  }
   return (x - obstacle.position).cwiseProduct(inverse_axes(obstacle)).squaredNorm() - 1.0;
 }
 
@@ -579,6 +759,10 @@ Shape obstacle_shape(const Obstacle& obstacle) {
 
 double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x) {
   assert(x.size() == obstacle.position.size());
+  if (obstacle.shape != ShapeKind::kSphere) {
+    const Eigen::Vector3d at = x;
+    return surface_distance(obstacle_shape(obstacle), at).distance;
+  }
   if (obstacle.semi_axes.size() == 0) return polar(x - obstacle.position).norm - obstacle.radius;
   const Polar d = polar(x - obstacle.position);
   if (!(d.norm > 0.0)) return -obstacle.semi_axes.minCoeff();
@@ -627,6 +811,17 @@ void add_coupling(const Obstacle& obstacle, const Eigen::Ref<const Eigen::Vector
   }
   const Approach a = approach(obstacle, v, g);
   if (!(a.minus_cos > 0.0)) return;
+  if (g.shaped) {
+    // grad c = (dn/dx)^T w = curvature (w - c n - (axis . w) axis), c = -minus_cos.
+    FieldVector t = a.w + a.minus_cos * g.n;
+    t -= FieldVector(g.axis.dot(a.w.head<3>()) * g.axis);
+    const double tangential_gain =
+        obstacle.beta * std::pow(a.minus_cos, obstacle.beta - 1.0) * g.curvature / g.p;
+    const double radial_gain = std::pow(a.minus_cos, obstacle.beta) / (g.p * g.p);
+    const double gain = obstacle.lambda * a.speed;
+    C += (gain * tangential_gain) * t + (gain * radial_gain) * g.n;
+    return;
+  }
   const double grad_cos_scale = 1.0 / std::max(g.centre_distance, obstacle.min_distance);
   const double tangential_gain =
       obstacle.beta * std::pow(a.minus_cos, obstacle.beta - 1.0) * grad_cos_scale / g.p;

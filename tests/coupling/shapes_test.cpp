@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Obstacles of real shape (issue 18; coupling/shapes.hpp): the signed distances and normals of
 // spheres, boxes, capsules and planes against a brute-force sampler of their surfaces and finite
-// differences, and the segment distances (a link's axis against a shape) against a dense
-// sampling of the segment, outside and inside; no allocation.
+// differences, the normal's derivative (curvature and axis) against finite differences of the
+// normal, and the segment distances (a link's axis against a shape) against a dense sampling of
+// the segment, outside and inside; no allocation.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -196,6 +198,63 @@ static void normals_are_gradients(void**) {
   assert_true(checked > 800);
 }
 
+// The normal's derivative: dn/dx = curvature (I - n n^T - axis axis^T) against central
+// differences of the normal (1e-6 m), for every shape, boxes also rounded (radius > 0), at points
+// 2 mm from any boundary between the regions of the distance (a box's face, edge and vertex
+// regions and its inner diagonal planes, a capsule's cylinder and caps) and off a capsule's axis.
+static void normal_derivatives_match_finite_differences(void**) {
+  constexpr double h = 1e-6;
+  constexpr double kMargin = 2e-3;
+  int checked = 0;
+  int curved = 0;
+  int along_axis = 0;
+  for (const ShapeKind kind : kKinds) {
+    for (int shape_case = 0; shape_case < 8; ++shape_case) {
+      Shape s = random_shape(kind);
+      if (kind == ShapeKind::kBox && shape_case % 2 == 1) s.radius = uniform(0.02, 0.1);
+      for (int k = 0; k < 80; ++k) {
+        const Eigen::Vector3d x = s.centre + uniform_vector(-0.5, 0.5);
+        if (kind == ShapeKind::kBox) {
+          const Eigen::Vector3d d =
+              (s.rotation.transpose() * (x - s.centre)).cwiseAbs() - s.half_extents;
+          if ((d.cwiseAbs().array() < kMargin).any()) continue;
+          Eigen::Vector3d sorted = d;
+          std::sort(sorted.data(), sorted.data() + 3);
+          if ((d.array() < 0.0).all() && sorted[2] - sorted[1] < kMargin) continue;
+        }
+        if (kind == ShapeKind::kCapsule) {
+          const double z = s.rotation.col(2).dot(x - s.centre);
+          if (std::abs(std::abs(z) - s.half_length) < kMargin) continue;
+        }
+        const SurfaceDistance at = surface_distance(s, x);
+        if (kind != ShapeKind::kPlane && kind != ShapeKind::kBox &&
+            at.distance + s.radius < 10 * kMargin) {
+          continue;  // near a sphere's centre or a capsule's axis
+        }
+        Eigen::Matrix3d numeric;
+        for (int j = 0; j < 3; ++j) {
+          Eigen::Vector3d e = Eigen::Vector3d::Zero();
+          e[j] = h;
+          numeric.col(j) =
+              (surface_distance(s, x + e).normal - surface_distance(s, x - e).normal) / (2 * h);
+        }
+        const Eigen::Matrix3d analytic =
+            at.curvature * (Eigen::Matrix3d::Identity() - at.normal * at.normal.transpose() -
+                            at.axis * at.axis.transpose());
+        ASSERT_BELOW((numeric - analytic).norm(), 1e-5 * (1.0 + analytic.norm()));
+        ASSERT_BELOW(std::abs(at.axis.dot(at.normal)), 1e-12);
+        assert_true(at.axis.norm() == 0.0 || std::abs(at.axis.norm() - 1.0) < 1e-12);
+        ++checked;
+        if (at.curvature > 0.0) ++curved;
+        if (at.axis.norm() > 0.0) ++along_axis;
+      }
+    }
+  }
+  std::printf("normal derivatives checked: %d (%d curved, %d with an axis)\n", checked, curved,
+              along_axis);
+  assert_true(checked > 1500 && curved > 400 && along_axis > 150);
+}
+
 // A segment's distance is the smallest signed distance of its points: against 20 001 samples of
 // the segment, never above their minimum (by more than 1e-9 m) and never below it by more than
 // half a sample's step (the signed distance is 1-Lipschitz). Random segments near and through
@@ -312,6 +371,7 @@ static void distances_allocate_nothing(void**) {
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(distances_match_a_surface_sampler),
     cmocka_unit_test(normals_are_gradients),
+    cmocka_unit_test(normal_derivatives_match_finite_differences),
     cmocka_unit_test(segment_distances_match_dense_sampling),
     cmocka_unit_test(segment_pairs_match_a_grid),
     cmocka_unit_test(invalid_shapes_are_refused),

@@ -10,3 +10,5 @@ dmpfield_add_test(coupling_methods tests/coupling/coupling_methods_test.cpp RELE
                   SOURCES tests/coupling/field_support.cpp LIBS dmpfield)
 # Obstacles of real shape: distances and normals of spheres, boxes, capsules, planes (issue 18).
 dmpfield_add_test(shapes tests/coupling/shapes_test.cpp RELEASE_ONLY LIBS dmpfield)
+# Every coupling method on the surface of a box, capsule or plane (issue 18).
+dmpfield_add_test(coupling_shapes tests/coupling/coupling_shapes_test.cpp RELEASE_ONLY LIBS dmpfield)

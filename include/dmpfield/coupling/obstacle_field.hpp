@@ -11,6 +11,11 @@
 ///   p = max(|d| - r, min_distance)   the saturated surface distance,
 ///   v_rel = v - v_o                  the velocity of x relative to the obstacle,
 /// where v is the physical velocity of x, dy/dt = z / tau (units per second), not z.
+/// For a box, capsule or plane (Obstacle::shape) every method takes the same from the solid's
+/// surface instead (shapes.hpp, surface_distance): p = max(distance, min_distance), n the outward
+/// normal there, and the normal's derivative dn/dx = kappa (I - n n^T - a a^T) where the dynamic
+/// field needs grad n (kappa capped at 1 / min_distance); a sphere's numbers are unchanged
+/// (EQUATIONS.md, "Shapes in the fields").
 /// Saturation: where |d| - r < min_distance (near, on or inside the sphere) p stays at
 /// min_distance, so nothing divides by zero or changes sign, and C keeps pushing along +n.
 /// Outside that region C == -grad_x U exactly; inside it C is the continuous extension of the
@@ -99,8 +104,9 @@ struct Obstacle {
   /// (tau_m = modulation_tau, s, > 0: the DMP's tau, as C acts on tau dz/dt).
   double modulation_gain = 200.0;
   double modulation_tau = 1.0;
-  /// Modulation: Gamma = centre distance / radius at which its influence ends (> 1; the turn
-  /// fades smoothly from the whole lacking angle at the surface, Gamma 1, to none here).
+  /// Modulation: Gamma = centre distance / radius (1 + surface distance / modulation_size for
+  /// a box, capsule or plane) at which its influence ends (> 1; the turn fades smoothly from the
+  /// whole lacking angle at the surface, Gamma 1, to none here).
   double modulation_reach = 5.0;
 
   /// Throws std::invalid_argument naming the member, its value and the expected range unless:
@@ -149,10 +155,11 @@ void move_centre(Eigen::Ref<Eigen::VectorXd> position,
                  const Eigen::Ref<const Eigen::VectorXd>& velocity, double elapsed);
 
 /// |x - o| - r: distance from x to the obstacle's surface, negative inside the sphere (not
-/// saturated). For an ellipsoid (semi_axes set) the distance along the ray from the centre,
-/// |d| (1 - 1/|A^-1 d|) with A = diag(semi_axes): zero on the surface, negative inside, and
-/// never less than the Euclidean distance outside (equal for a sphere); -min(semi_axes) at the
-/// centre. Precondition: x.size() == obstacle.position.size().
+/// saturated); for a box, capsule or plane its signed distance (shapes.hpp, surface_distance). For
+/// an ellipsoid (semi_axes set) the distance along the ray from the centre, |d| (1 - 1/|A^-1 d|)
+/// with A = diag(semi_axes): zero on the surface, negative inside, and never less than the
+/// Euclidean distance outside (equal for a sphere); -min(semi_axes) at the centre. Precondition:
+/// x.size() == obstacle.position.size().
 double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// The potential U at x (eq. 3.1 for kStatic, eq. 3.3 for kDynamic), with the saturated p:
@@ -250,8 +257,32 @@ FieldVector head_on_escape(const Eigen::Ref<const Eigen::VectorXd>& v);
 
 /// The ellipsoid's isopotential K(x) = |A^-1 (x - o)|^2 - 1 of Ginesi et al. (superquadric with
 /// exponents 1), A = diag(semi_axes) or r I: 0 on the surface, > 0 outside, -1 at the centre.
+/// For the other shapes (EQUATIONS.md, "Volumetric potentials"): a box's superquadric
+/// K = sum_i (|q_i| / a_i)^(2 kBoxSuperquadricM) - 1, q = R^T (x - o), a_i = kBoxEnclosure
+/// (h_i + r), which encloses the (rounded) box; a capsule's K = rho^2 / r^2 - 1, rho the distance
+/// to its axis segment; a plane's K = 2 distance / kPlaneReference.
 double volumetric_isopotential(const Obstacle& obstacle,
                                const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// The box's superquadric exponent is 2 m with m = kBoxSuperquadricM = 4 (Ginesi et al. 2021's
+/// generalised superquadric; m = 1 is the ellipsoid), and its semi-axes a_i = kBoxEnclosure
+/// (h_i + r), kBoxEnclosure = 3^(1 / (2 m)), so that the isopotential K = 0 passes through the
+/// box's corners and holds the whole box (its faces 14.7 % of a half-extent further out).
+inline constexpr int kBoxSuperquadricM = 4;
+inline constexpr double kBoxEnclosure = 1.1472026904398771;  // 3^(1/8)
+
+/// The reference size (m) of a plane, which has none of its own: the modulation's Gamma =
+/// 1 + distance / kPlaneReference and the volumetric K = 2 distance / kPlaneReference.
+inline constexpr double kPlaneReference = 0.1;
+
+/// The modulation's reference size R of an obstacle (Gamma = 1 + surface distance / R, margin
+/// kModulationMargin R): a sphere's radius (at least min_distance), a box's smallest half-extent
+/// plus its radius, a capsule's radius, kPlaneReference for a plane.
+double modulation_size(const Obstacle& obstacle);
+
+/// The modulation's Gamma of the obstacle at x: |x - o| / R for a sphere, 1 + surface distance /
+/// R for another shape (R = modulation_size), held at >= 1. Precondition as surface_distance.
+double modulation_gamma(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// Index of the obstacle with the smallest surface_distance to x (-1 when count == 0).
 int nearest_obstacle(const Obstacle* obstacles, int count,
