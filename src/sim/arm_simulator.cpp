@@ -56,6 +56,24 @@ void validate(const ArmModel& model, const SimParameters& p) {
                                   number(limits.upper) + "] of " + chain.joint_names()[j]);
     }
   }
+  if (p.fixtures.size() > static_cast<std::size_t>(ArmSimulator::kMaxFixtures)) {
+    throw std::invalid_argument("fixtures: " + std::to_string(p.fixtures.size()) +
+                                " entries, expected at most " +
+                                std::to_string(ArmSimulator::kMaxFixtures));
+  }
+  for (std::size_t i = 0; i < p.fixtures.size(); ++i) {
+    const Shape& fixture = p.fixtures[i];
+    const std::string name =
+        "fixtures[" + std::to_string(i) + "] (" + to_string(fixture.kind) + "): ";
+    if (!fixture.is_valid()) {
+      throw std::invalid_argument(name +
+                                  "invalid parameters, expected finite values, a rotation "
+                                  "orthonormal with det 1, half_extents > 0 (box), radius > 0 "
+                                  "(capsule), radius >= 0, half_length >= 0 and a unit normal");
+    }
+    const std::string outside = ArmSimulator::outside_bounds(fixture);
+    if (!outside.empty()) throw std::invalid_argument(name + outside);
+  }
 }
 
 // ODE's error reporting. Its error and debug handlers must not return (ODE aborts after them).
@@ -120,6 +138,8 @@ ArmSimulator::ArmSimulator(const ArmModel& model, const SimParameters& parameter
   feedback_.resize(n);
   q_bounded_ = Eigen::VectorXd::Zero(n);
   qd_bounded_ = Eigen::VectorXd::Zero(n);
+  fixture_geoms_.resize(parameters.fixtures.size());
+  fixture_boxes_.resize(parameters.fixtures.size());
 
   dInitODE2(0);
   dAllocateODEDataForThread(dAllocateMaskAll);

@@ -1,21 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// ArmSimulator (arm_simulator.hpp): the ODE world (bodies, hinges, collision shapes, obstacle
-// spheres) and the bodies' placement at a joint configuration.
+// ArmSimulator (arm_simulator.hpp): the ODE world (bodies, hinges, collision shapes, the
+// obstacles' geoms of every shape and the fixtures) and the bodies' placement at a joint
+// configuration.
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "sim/arm_simulator.hpp"
+#include "sim/ode_support.hpp"
 
 namespace dmpfield::sim {
 namespace {
 
 constexpr double kSurfaceLayer = 1e-3;  // m, ODE's allowed contact penetration
 constexpr int kQuickStepIterations = 50;
-
-void to_ode(const Eigen::Matrix3d& R, dMatrix3 out) {
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) out[i * 4 + j] = R(i, j);
-    out[i * 4 + 3] = 0.0;
-  }
-}
 
 dGeomID create_geom(dSpaceID space, const CollisionShape& shape) {
   switch (shape.type) {
@@ -30,6 +25,72 @@ dGeomID create_geom(dSpaceID space, const CollisionShape& shape) {
 }
 
 }  // namespace
+
+void ConvexBox::set(const Eigen::Vector3d& half_extents) {
+  for (int i = 0; i < 8; ++i) {
+    for (int k = 0; k < 3; ++k) points[3 * i + k] = ((i >> k) & 1 ? 1.0 : -1.0) * half_extents[k];
+  }
+  for (int face = 0; face < 6; ++face) {  // +x, -x, +y, -y, +z, -z
+    const int k = face / 2;
+    for (int j = 0; j < 3; ++j) planes[4 * face + j] = j == k ? (face % 2 ? -1.0 : 1.0) : 0.0;
+    planes[4 * face + 3] = half_extents[k];
+  }
+  // Each face: its 4 points counter-clockwise seen from outside, in the order of the planes.
+  static constexpr unsigned kFaces[6 * 5] = {4, 1, 3, 7, 5, 4, 0, 4, 6, 2, 4, 2, 6, 7, 3,
+                                             4, 0, 1, 5, 4, 4, 4, 5, 7, 6, 4, 0, 2, 3, 1};
+  for (int i = 0; i < 6 * 5; ++i) polygons[i] = kFaces[i];
+}
+
+dGeomID create_shape_geom(dSpaceID space, ShapeKind kind, ConvexBox* box) {
+  dGeomID geom = nullptr;
+  switch (kind) {
+    case ShapeKind::kSphere:
+      geom = dCreateSphere(space, 1.0);
+      break;
+    case ShapeKind::kBox:
+      box->set(Eigen::Vector3d::Constant(0.5));
+      geom = dCreateConvex(space, box->planes, 6, box->points, 8, box->polygons);
+      break;
+    case ShapeKind::kCapsule:
+      geom = dCreateCapsule(space, 1.0, 1.0);
+      break;
+    case ShapeKind::kPlane:
+      geom = dCreatePlane(space, 0.0, 0.0, 1.0, 0.0);
+      break;
+  }
+  dGeomDisable(geom);
+  return geom;
+}
+
+void place_shape_geom(dGeomID geom, const Shape& shape, ConvexBox* box) {
+  const Eigen::Vector3d& c = shape.centre;
+  switch (shape.kind) {
+    case ShapeKind::kSphere:
+      dGeomSphereSetRadius(geom, shape.radius);
+      break;
+    case ShapeKind::kBox:
+      // A rounded box (radius > 0) as the box around it, half-extents + radius: conservative, by
+      // up to (sqrt(3) - 1) radius at its corners and (sqrt(2) - 1) radius along its edges.
+      box->set((shape.half_extents.array() + shape.radius).matrix());
+      break;
+    case ShapeKind::kCapsule:
+      dGeomCapsuleSetParams(geom, shape.radius, 2.0 * shape.half_length);
+      break;
+    case ShapeKind::kPlane: {
+      // ODE's plane n . x = d bounds the half-space n . x <= d; planes are not placeable, so a
+      // moving plane moves by its d.
+      const Eigen::Vector3d& n = shape.normal;
+      dGeomPlaneSetParams(geom, n.x(), n.y(), n.z(), n.dot(c) + shape.radius);
+      return;
+    }
+  }
+  dGeomSetPosition(geom, c.x(), c.y(), c.z());
+  if (shape.kind != ShapeKind::kSphere) {
+    dMatrix3 R;
+    to_ode(shape.rotation, R);
+    dGeomSetRotation(geom, R);
+  }
+}
 
 void ArmSimulator::build_world(const Eigen::VectorXd& q) {
   const SerialChain& chain = model_.chain;
@@ -90,9 +151,22 @@ void ArmSimulator::build_world(const Eigen::VectorXd& q) {
   }
   place_bodies(q);
 
-  for (dGeomID& geom : obstacle_geoms_) {
-    geom = dCreateSphere(obstacle_space_, 1.0);
-    dGeomDisable(geom);
+  // Every slot holds a disabled geom of each shape; place_obstacles enables the one of the
+  // slot's obstacle, so that an update to another shape replaces the slot's geom without
+  // allocating.
+  for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
+    for (int k = 0; k < kShapeKinds; ++k) {
+      obstacle_geoms_[slot][k] =
+          create_shape_geom(obstacle_space_, static_cast<ShapeKind>(k), &obstacle_boxes_[slot]);
+    }
+  }
+  slot_kinds_.fill(-1);
+  for (std::size_t i = 0; i < parameters_.fixtures.size(); ++i) {
+    const Shape& fixture = parameters_.fixtures[i];
+    const dGeomID geom = create_shape_geom(obstacle_space_, fixture.kind, &fixture_boxes_[i]);
+    place_shape_geom(geom, fixture, &fixture_boxes_[i]);
+    dGeomEnable(geom);
+    fixture_geoms_[i] = geom;
   }
 }
 

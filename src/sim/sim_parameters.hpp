@@ -3,7 +3,11 @@
 // simulator's configuration (sim_config.hpp) holds them without ODE's headers.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
+
+#include "dmpfield/coupling/shapes.hpp"
 
 namespace dmpfield::sim {
 
@@ -18,6 +22,11 @@ struct SimParameters {
   double contact_stiffness = 1e5;  // N/m, contact spring (ODE soft ERP and CFM)
   double contact_damping = 1e3;    // N s/m, contact damper
   Stepper stepper = Stepper::kStep;
+  // Fixed obstacles of the physics (the table the arm stands on, sim.yaml's `table` and
+  // `fixtures`): m, world frame, each Shape::is_valid() and within the bounds of obstacles
+  // (arm_simulator.hpp), at most ArmSimulator::kMaxFixtures. Their contacts are counted like an
+  // obstacle's; they are not in the obstacle count or the clearances.
+  std::vector<Shape> fixtures;
 };
 
 }  // namespace dmpfield::sim
