@@ -67,8 +67,7 @@ ObstacleUpdate ArmSimulator::add_or_update_obstacle(int id, const Obstacle& obst
     // measured pose (chain_data_ holds that pose's kinematics only after update_clearances with
     // obstacles: compute it here).
     forward_kinematics(model_.chain, chain_data_, state_.q);
-    const ArmOverlap overlap =
-        arm_overlap(model_.chain, chain_data_, obstacle.position, obstacle.radius);
+    const ArmOverlap overlap = arm_overlap(model_.chain, chain_data_, obstacle_shape(obstacle));
     if (overlap.overlaps()) {
       overlap_ = overlap;
       return ObstacleUpdate::kOverlaps;

@@ -25,7 +25,7 @@ endif()
 
 if(TARGET dmpfield_obstacle_send)
   dmpfield_add_test(obstacle_send tests/nodes/obstacle_send/obstacle_send_test.cpp
-                    LIBS dmpfield_obstacle_send)
+                    LIBS dmpfield_obstacle_send lcm)
   add_dependencies(test_obstacle_send obstacle-send)
 endif()
 

@@ -76,7 +76,108 @@ MessageCheck check_semi_axes(const obstacle_t& obstacle) {
   return {};
 }
 
+bool all_zero(const double* values, int count) {
+  for (int i = 0; i < count; ++i) {
+    if (values[i] != 0.0) return false;
+  }
+  return true;
+}
+
+double norm(const double* values, int count) {
+  double sum = 0.0;
+  for (int i = 0; i < count; ++i) sum += values[i] * values[i];
+  return std::sqrt(sum);
+}
+
+// The fields `shape` does not use must be 0: the first nonzero entry of `values`, named `field`.
+MessageCheck check_unused(const char* field, const double* values, int count, int shape) {
+  for (int i = 0; i < count; ++i) {
+    if (values[i] != 0.0) {
+      return fault(MessageFault::kNotOfShape, field, count > 1 ? i : -1, values[i], shape);
+    }
+  }
+  return {};
+}
+
+MessageCheck check_unit(const char* field, const double* values, int count) {
+  const double n = norm(values, count);
+  if (!(std::fabs(n - 1.0) <= kShapeUnitTolerance)) {
+    return fault(MessageFault::kNotUnit, field, -1, n, kShapeUnitTolerance);
+  }
+  return {};
+}
+
+// The shape fields of an ADD_OR_UPDATE entry with a known shape code and a finite radius >= 0
+// (check_obstacle's order): see check_obstacle in the header.
+MessageCheck check_shape(const obstacle_t& o) {
+  MessageCheck check = check_finite("orientation", o.orientation, 4);
+  if (check.ok()) check = check_finite("half_extents", o.half_extents, 3);
+  if (check.ok() && !std::isfinite(o.half_length)) {
+    check = fault(MessageFault::kNonFinite, "half_length", -1, o.half_length);
+  }
+  if (check.ok()) check = check_finite("normal", o.normal, 3);
+  if (check.ok()) check = check_finite("semi_axes", o.semi_axes, 3);
+  if (check.ok() && o.shape != obstacle_t::SHAPE_SPHERE) {
+    check = check_unused("semi_axes", o.semi_axes, 3, o.shape);
+  }
+  if (!check.ok()) return check;
+  switch (o.shape) {
+    case obstacle_t::SHAPE_SPHERE:
+      check = check_unused("orientation", o.orientation, 4, o.shape);
+      if (check.ok()) check = check_unused("half_extents", o.half_extents, 3, o.shape);
+      if (check.ok()) check = check_unused("half_length", &o.half_length, 1, o.shape);
+      if (check.ok()) check = check_unused("normal", o.normal, 3, o.shape);
+      break;
+    case obstacle_t::SHAPE_BOX:
+      for (int i = 0; i < 3 && check.ok(); ++i) {
+        if (!(o.half_extents[i] > 0.0)) {
+          check = fault(MessageFault::kNotPositive, "half_extents", i, o.half_extents[i], o.shape);
+        }
+      }
+      if (check.ok() && !all_zero(o.orientation, 4))
+        check = check_unit("orientation", o.orientation, 4);
+      if (check.ok()) check = check_unused("half_length", &o.half_length, 1, o.shape);
+      if (check.ok()) check = check_unused("normal", o.normal, 3, o.shape);
+      break;
+    case obstacle_t::SHAPE_CAPSULE:
+      if (!(o.radius > 0.0))
+        check = fault(MessageFault::kNotPositive, "radius", -1, o.radius, o.shape);
+      if (check.ok() && o.half_length < 0.0) {
+        check = fault(MessageFault::kNegative, "half_length", -1, o.half_length);
+      }
+      if (check.ok() && !all_zero(o.orientation, 4))
+        check = check_unit("orientation", o.orientation, 4);
+      if (check.ok()) check = check_unused("half_extents", o.half_extents, 3, o.shape);
+      if (check.ok()) check = check_unused("normal", o.normal, 3, o.shape);
+      break;
+    case obstacle_t::SHAPE_PLANE:
+      check = check_unit("normal", o.normal, 3);
+      if (check.ok()) check = check_unused("orientation", o.orientation, 4, o.shape);
+      if (check.ok()) check = check_unused("half_extents", o.half_extents, 3, o.shape);
+      if (check.ok()) check = check_unused("half_length", &o.half_length, 1, o.shape);
+      break;
+    default:
+      break;  // check_enum refused it before
+  }
+  return check;
+}
+
 }  // namespace
+
+const char* shape_code_name(int code) {
+  switch (code) {
+    case obstacle_t::SHAPE_SPHERE:
+      return "sphere";
+    case obstacle_t::SHAPE_BOX:
+      return "box";
+    case obstacle_t::SHAPE_CAPSULE:
+      return "capsule";
+    case obstacle_t::SHAPE_PLANE:
+      return "plane";
+    default:
+      return "unknown";
+  }
+}
 
 std::string describe(const MessageCheck& check) {
   char name[96];
@@ -137,6 +238,21 @@ std::string describe(const MessageCheck& check) {
                     "FIELD_VOLUMETRIC (4), or all three 0 (the sphere of radius)",
                     name, check.value, check.bound);
       break;
+    case MessageFault::kNotPositive:
+      std::snprintf(text, sizeof(text), "%s = %g, expected > 0 for shape %s (%g)", name,
+                    check.value, shape_code_name(static_cast<int>(check.bound)), check.bound);
+      break;
+    case MessageFault::kNotUnit:
+      std::snprintf(text, sizeof(text), "%s has norm %.9g, expected %s", name, check.value,
+                    std::string(check.field) == "orientation"
+                        ? "a unit quaternion (w, x, y, z; norm within 1e-6 of 1) or all 0 "
+                          "(the identity)"
+                        : "a unit vector (norm within 1e-6 of 1)");
+      break;
+    case MessageFault::kNotOfShape:
+      std::snprintf(text, sizeof(text), "%s = %g, expected 0: shape %s (%g) does not use it", name,
+                    check.value, shape_code_name(static_cast<int>(check.bound)), check.bound);
+      break;
     case MessageFault::kZeroNorm:
       std::snprintf(text, sizeof(text), "%s has norm %g, expected a quaternion of norm >= %g", name,
                     check.value, check.bound);
@@ -179,9 +295,11 @@ MessageCheck check_obstacle(const obstacle_t& obstacle) {
   }
   if (!check.ok() || obstacle.action != obstacle_t::ADD_OR_UPDATE) return check;
   check = check_enum("field", obstacle.field, obstacle_t::FIELD_MODULATION);
+  if (check.ok()) check = check_enum("shape", obstacle.shape, obstacle_t::SHAPE_PLANE);
   if (check.ok()) check = check_finite("position", obstacle.position, 3);
   if (check.ok()) check = check_finite("velocity", obstacle.velocity, 3);
   if (check.ok()) check = check_non_negative("radius", obstacle.radius);
+  if (check.ok()) check = check_shape(obstacle);
   if (check.ok()) check = check_semi_axes(obstacle);
   if (check.ok()) check = check_non_negative("lifetime", obstacle.lifetime);
   if (check.ok()) check = check_gain("lambda_", obstacle.lambda_);

@@ -32,6 +32,12 @@ enum class MessageFault {
   kOutsideBox,     // a coordinate (value) beyond the workspace box's face at bound
   kBadSemiAxes,    // obstacle semi_axes (value at index) neither all 0 nor all > 0 with
                    // FIELD_VOLUMETRIC (bound: the entry's field code)
+  kNotPositive,    // a shape parameter (value) not > 0 where the shape needs it (bound: the
+                   // obstacle's shape code): a box's half_extents, a capsule's radius
+  kNotUnit,        // a vector or quaternion whose norm (value) is not within bound of 1: a
+                   // plane's normal, a box's or capsule's orientation (which may also be all 0)
+  kNotOfShape,     // a field (value) that the obstacle's shape (bound: its code) does not use,
+                   // nonzero: the sender meant another shape, so the entry is not guessed at
 };
 
 // field: name of the offending field as in the .lcm file; index: array index, -1 for a scalar.
@@ -62,11 +68,28 @@ MessageCheck check_obstacles(const obstacles_t& msg);
 
 // One obstacle entry: action and field are known constants, id >= 0 unless REMOVE_ALL (negative
 // ids belong to the obstacles a process read from its configuration). For ADD_OR_UPDATE also:
-// position and velocity finite, radius finite and >= 0, semi_axes finite and either all 0 (the
-// sphere of radius) or all > 0 with field FIELD_VOLUMETRIC (an ellipsoid), lifetime finite and
-// >= 0, gains (lambda_, beta, eta, influence) not +inf. REMOVE and REMOVE_ALL entries need only a
-// valid action.
+// shape a known constant (SHAPE_SPHERE .. SHAPE_PLANE), position and velocity finite, radius
+// finite and >= 0, every shape field (orientation, half_extents, half_length, normal) finite, and
+// per shape (kShapeUnitTolerance for "unit"):
+//   sphere:  semi_axes all 0 (the sphere of radius) or all > 0 with FIELD_VOLUMETRIC (an
+//            ellipsoid); orientation, half_extents, half_length, normal all 0;
+//   box:     half_extents all > 0; orientation unit or all 0 (the identity); radius >= 0 (the
+//            rounding); half_length, normal, semi_axes all 0;
+//   capsule: radius > 0, half_length >= 0; orientation unit or all 0; half_extents, normal,
+//            semi_axes all 0;
+//   plane:   normal unit; radius >= 0 (the offset); orientation, half_extents, half_length,
+//            semi_axes all 0;
+// lifetime finite and >= 0, gains (lambda_, beta, eta, influence) not +inf. A field the shape does
+// not use must be 0 (kNotOfShape), not ignored: a nonzero one means the sender meant another
+// shape (a box sent without its shape code), and guessing would put the wrong solid near the arm.
+// REMOVE and REMOVE_ALL entries need only a valid action.
 MessageCheck check_obstacle(const obstacle_t& obstacle);
+
+// How far from 1 the norm of a plane's normal or of an orientation quaternion may be.
+inline constexpr double kShapeUnitTolerance = 1e-6;
+
+// "sphere", "box", "capsule", "plane" for an obstacle_t shape code, "unknown" for another.
+const char* shape_code_name(int code);
 
 // A received message: decoded with decode_message (bounded_decode.hpp: no exception, overread or
 // unbounded allocation for a corrupt count or string length)

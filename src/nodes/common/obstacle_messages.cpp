@@ -73,6 +73,22 @@ MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds
       return check;
     }
   }
+  // A box's or capsule's farthest point from its centre (obstacle_bounds.hpp); a plane is a
+  // half-space, unbounded by nature: its point and its offset radius are bounded instead.
+  if (entry.shape == obstacle_t::SHAPE_BOX || entry.shape == obstacle_t::SHAPE_CAPSULE) {
+    const double extent = largest_extent(
+        shape_of_code(entry.shape).value_or(ShapeKind::kSphere),
+        Eigen::Vector3d(entry.half_extents[0], entry.half_extents[1], entry.half_extents[2]),
+        entry.half_length, entry.radius);
+    if (!(extent <= bounds.max_radius)) {
+      check.fault = MessageFault::kAboveBound;
+      check.field =
+          entry.shape == obstacle_t::SHAPE_BOX ? "|half_extents| + radius" : "half_length + radius";
+      check.value = extent;
+      check.bound = bounds.max_radius;
+      return check;
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     const double p = entry.position[i];
     if (p < bounds.workspace.min[i] || p > bounds.workspace.max[i]) {

@@ -28,8 +28,10 @@ inline constexpr double kMaxObstacleClockSkew = 0.05;  // s a message may be sta
 // bounds is refused with the reason.
 using ObstacleBounds = dmpfield::ObstacleBounds;
 
-// An ADD_OR_UPDATE entry against the bounds (check_obstacle first): radius and each semi-axis
-// (max_radius), each centre coordinate, speed.
+// An ADD_OR_UPDATE entry against the bounds (check_obstacle first; obstacle_bounds.hpp): radius
+// and each semi-axis (max_radius), a box's |half_extents| + radius and a capsule's half_length +
+// radius (max_radius), each centre (a plane's point) coordinate, speed. A plane's extent is
+// unbounded by nature.
 MessageCheck check_obstacle_bounds(const obstacle_t& entry, const ObstacleBounds& bounds);
 
 // CLOCK_REALTIME in microseconds since the Unix epoch.
@@ -113,7 +115,7 @@ enum class ObstacleRefusal {
   kTime,      // the message's utime is too old or too far ahead
   kFull,      // no free slot in the table
   kOwner,     // the id belongs to another sender
-  kOverlaps,  // the sphere overlaps the arm at its current pose (the overlap rule)
+  kOverlaps,  // the solid overlaps the arm at its current pose (the overlap rule)
   kCount
 };
 // The kinds' names for the log's summary, in ObstacleRefusal's order (for the nodes' tables of

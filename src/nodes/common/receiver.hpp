@@ -71,6 +71,7 @@ class Rejections {
   }
 
   RejectionLog& kinds() { return kinds_; }
+  const RejectionLog& kinds() const { return kinds_; }
   AsyncLog& log() { return log_; }
   const char* program() const { return program_; }
 

@@ -183,6 +183,8 @@ class PlannerNode {
   long long commands_sent() const { return counts_.commands_sent; }
   long long overruns() const { return counts_.overruns; }
   long long rejected() const { return refusals_.rejected.value; }
+  // The refusals of one kind (planner_rejections.hpp, e.g. obstacle_kind(kOverlaps)).
+  long long rejected(int kind) const { return rejections_.kinds().total(kind); }
   long long statuses_ignored() const { return refusals_.ignored.value; }
 
  private:

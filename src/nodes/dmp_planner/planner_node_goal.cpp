@@ -99,8 +99,10 @@ void GoalGate::log_goals(const char* what, bool with_orientation, double clock) 
 }
 
 // The planner's obstacles as the table apply_obstacles updates, with the overlap rule of the
-// simulator (arm_overlap.hpp) at the latest measured pose: a sphere overlapping a link is
-// refused (kOverlaps). Before the first status the pose is unknown and nothing is refused.
+// simulator (arm_overlap.hpp) at the latest measured pose: a solid of any shape overlapping a
+// link is refused (kOverlaps; a plane through the arm's links too, while one under the base, the
+// table it stands on, is not). Before the first status the pose is unknown and nothing is
+// refused.
 struct ObstacleGate::Table {
   ObstacleGate& gate;
   Planner& planner;
@@ -108,8 +110,7 @@ struct ObstacleGate::Table {
   ObstacleUpdate update(int id, const Obstacle& obstacle, double lifetime, double now) {
     if (feed.has() && obstacle.position.size() == 3) {
       forward_kinematics(planner.chain(), gate.overlap_data_, feed.q());
-      gate.overlap_ =
-          arm_overlap(planner.chain(), gate.overlap_data_, obstacle.position, obstacle.radius);
+      gate.overlap_ = arm_overlap(planner.chain(), gate.overlap_data_, obstacle_shape(obstacle));
       if (gate.overlap_.overlaps()) return ObstacleUpdate::kOverlaps;
     }
     return planner.obstacles().update(id, obstacle, lifetime, now);

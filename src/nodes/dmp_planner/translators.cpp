@@ -73,6 +73,18 @@ void to_planner_obstacles(const ObstacleSet& set, double clock, std::int64_t uni
     entry.radius = o.radius;
     entry.field = nodes::code_of_field(o.field);
     for (int i = 0; i < 3; ++i) entry.semi_axes[i] = o.semi_axes.size() == 3 ? o.semi_axes[i] : 0.0;
+    // The solid (obstacle_t's shape fields): those the shape does not use stay 0, as
+    // check_obstacle requires of a message, so PLANNER_OBSTACLES passes the receivers' checks.
+    entry.shape = nodes::code_of_shape(o.shape);
+    for (double& q : entry.orientation) q = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      entry.half_extents[i] = o.shape == ShapeKind::kBox ? o.half_extents[i] : 0.0;
+      entry.normal[i] = o.shape == ShapeKind::kPlane ? o.normal[i] : 0.0;
+    }
+    entry.half_length = o.shape == ShapeKind::kCapsule ? o.half_length : 0.0;
+    if (o.shape == ShapeKind::kBox || o.shape == ShapeKind::kCapsule) {
+      copy_quaternion(Eigen::Quaterniond(o.rotation), entry.orientation);
+    }
     entry.lambda_ = o.lambda;
     entry.beta = o.beta;
     entry.eta = o.eta;

@@ -51,7 +51,10 @@ void to_planner_state(const PlannerOutput& out, std::int64_t status_utime, doubl
                       double period_error, const StateCounts& counts, planner_state_t& state);
 
 // PLANNER_OBSTACLES: every obstacle of `set` at `clock` as ADD_OR_UPDATE entries with the true
-// radius (message.obstacles holds ObstacleSet::kCapacity entries), stamped unix_utime (us).
+// radius and the solid (shape code, a box's or capsule's orientation as a unit quaternion,
+// half_extents, half_length, a plane's normal; the fields a shape does not use 0, orientation 0
+// for spheres and planes), so that each entry passes check_obstacle (message.obstacles holds
+// ObstacleSet::kCapacity entries), stamped unix_utime (us).
 void to_planner_obstacles(const ObstacleSet& set, double clock, std::int64_t unix_utime,
                           obstacles_t& message);
 

@@ -4,9 +4,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "common/obstacle_messages.hpp"
 #include "dmpfield/coupling/obstacle_field.hpp"
@@ -14,17 +17,112 @@
 namespace dmpfield::nodes {
 namespace {
 
-constexpr double kDefaultRadius = 0.05;  // m
+constexpr double kDefaultRadius = 0.05;  // m, a sphere's and a capsule's
 constexpr double kMaxRate = 10000.0;     // Hz
 constexpr double kMaxDuration = 1e6;     // s
+constexpr double kMinNormal = 1e-9;      // the smallest --normal that is normalised
+
+// "--half-extents 0.1,0.2 is only for --shape box" when flag is given with another shape.
+void only_with(const CommandLine& command_line, const char* flag, bool allowed, const char* shapes,
+               int shape) {
+  if (command_line.has(flag) && !allowed) {
+    throw std::invalid_argument(std::string(flag) + " '" + command_line.text(flag, "") +
+                                "' with --shape " + shape_code_name(shape) + ", expected it with " +
+                                shapes + " only");
+  }
+}
+
+// --shape and its parameters (--radius, --half-extents, --rpy, --half-length, --normal) into o.
+void parse_shape(const CommandLine& command_line, obstacle_t& o) {
+  const std::string shape = command_line.text("--shape", "sphere");
+  const std::optional<int> code = shape_code(shape);
+  if (!code) {
+    throw std::invalid_argument("--shape '" + shape + "': expected sphere, box, capsule or plane");
+  }
+  o.shape = static_cast<std::int8_t>(*code);
+  const bool box = o.shape == obstacle_t::SHAPE_BOX;
+  const bool capsule = o.shape == obstacle_t::SHAPE_CAPSULE;
+  const bool plane = o.shape == obstacle_t::SHAPE_PLANE;
+  only_with(command_line, "--half-extents", box, "--shape box", o.shape);
+  only_with(command_line, "--rpy", box || capsule, "--shape box or capsule", o.shape);
+  only_with(command_line, "--half-length", capsule, "--shape capsule", o.shape);
+  only_with(command_line, "--normal", plane, "--shape plane", o.shape);
+  const double inf = std::numeric_limits<double>::infinity();
+  // A sphere's and a capsule's radius; a box's rounding and a plane's offset default to 0.
+  o.radius = command_line.number("--radius", box || plane ? 0.0 : kDefaultRadius, 0.0, inf);
+  if (capsule && !(o.radius > 0.0)) {
+    throw std::invalid_argument("--radius " + command_line.text("--radius", "") +
+                                " with --shape capsule, expected r > 0 in m");
+  }
+  if (box) {
+    if (!command_line.has("--half-extents")) {
+      throw std::invalid_argument("--shape box needs --half-extents a,b,c (m, each > 0)");
+    }
+    const std::array<double, 3> h = command_line.vector3("--half-extents", {0.0, 0.0, 0.0});
+    for (int i = 0; i < 3; ++i) {
+      if (!(h[i] > 0.0)) {
+        throw std::invalid_argument("--half-extents '" + command_line.text("--half-extents", "") +
+                                    "': entry " + std::to_string(i) +
+                                    " is not > 0, expected a,b,c in m, each > 0");
+      }
+      o.half_extents[i] = h[i];
+    }
+  }
+  if (capsule) {
+    if (!command_line.has("--half-length")) {
+      throw std::invalid_argument(
+          "--shape capsule needs --half-length h (m, >= 0: half the distance between the centres "
+          "of its end caps)");
+    }
+    o.half_length = command_line.number("--half-length", 0.0, 0.0, inf);
+  }
+  if ((box || capsule) && command_line.has("--rpy")) {
+    const std::array<double, 3> rpy = command_line.vector3("--rpy", {0.0, 0.0, 0.0});
+    const Eigen::Quaterniond q = quaternion_of_rpy(rpy[0], rpy[1], rpy[2]);
+    o.orientation[0] = q.w();
+    o.orientation[1] = q.x();
+    o.orientation[2] = q.y();
+    o.orientation[3] = q.z();
+  }
+  if (plane) {
+    if (!command_line.has("--normal")) {
+      throw std::invalid_argument(
+          "--shape plane needs --normal nx,ny,nz (the outward normal; --position a point on the "
+          "plane)");
+    }
+    const std::array<double, 3> n = command_line.vector3("--normal", {0.0, 0.0, 0.0});
+    const Eigen::Vector3d normal(n[0], n[1], n[2]);
+    if (!(normal.norm() >= kMinNormal)) {
+      throw std::invalid_argument("--normal '" + command_line.text("--normal", "") +
+                                  "': expected a nonzero vector nx,ny,nz (it is normalised)");
+    }
+    const Eigen::Vector3d unit = normal.normalized();
+    for (int i = 0; i < 3; ++i) o.normal[i] = unit[i];
+  }
+}
 
 }  // namespace
 
+std::optional<int> shape_code(const std::string& name) {
+  for (const ShapeKind kind :
+       {ShapeKind::kSphere, ShapeKind::kBox, ShapeKind::kCapsule, ShapeKind::kPlane}) {
+    if (name == to_string(kind)) return code_of_shape(kind);
+  }
+  return std::nullopt;
+}
+
+Eigen::Quaterniond quaternion_of_rpy(double roll, double pitch, double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+}
+
 const std::vector<std::string>& obstacle_send_options() {
   static const std::vector<std::string> options = {
-      "--id",       "--position", "--velocity", "--radius",  "--semi-axes",
-      "--field",    "--lambda",   "--beta",     "--eta",     "--influence",
-      "--lifetime", "--rate",     "--duration", "--lcm-url", "--key"};
+      "--id",       "--position",     "--velocity", "--radius",      "--semi-axes",
+      "--field",    "--lambda",       "--beta",     "--eta",         "--influence",
+      "--lifetime", "--rate",         "--duration", "--lcm-url",     "--key",
+      "--shape",    "--half-extents", "--rpy",      "--half-length", "--normal"};
   return options;
 }
 
@@ -60,7 +158,7 @@ ObstacleSendOptions parse_obstacle_send(const CommandLine& command_line) {
     o.velocity[i] = velocity[i];
   }
   const double inf = std::numeric_limits<double>::infinity();
-  o.radius = command_line.number("--radius", kDefaultRadius, 0.0, inf);
+  parse_shape(command_line, o);
   const std::string field = command_line.text("--field", "");
   o.field = obstacle_t::FIELD_DEFAULT;
   if (!field.empty()) {
@@ -89,6 +187,11 @@ ObstacleSendOptions parse_obstacle_send(const CommandLine& command_line) {
     if (o.field != obstacle_t::FIELD_VOLUMETRIC) {
       throw std::invalid_argument("--semi-axes needs --field volumetric (an ellipsoid)");
     }
+    if (o.shape != obstacle_t::SHAPE_SPHERE) {
+      throw std::invalid_argument(std::string("--semi-axes with --shape ") +
+                                  shape_code_name(o.shape) +
+                                  ", expected --shape sphere (an ellipsoid is a sphere's field)");
+    }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   o.lambda_ = command_line.number("--lambda", nan, 0.0, inf);
@@ -103,6 +206,10 @@ ObstacleSendOptions parse_obstacle_send(const CommandLine& command_line) {
     throw std::invalid_argument(
         "--rate and --duration go together, expected both > 0 (or neither to publish once)");
   }
+  // The receivers' own checks (message_checks.hpp), so that what is sent is not refused as
+  // invalid; the options above name most faults first.
+  const MessageCheck check = check_obstacle(o);
+  if (!check.ok()) throw std::invalid_argument("the obstacle_t entry: " + describe(check));
   return options;
 }
 

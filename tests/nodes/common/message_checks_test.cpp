@@ -264,6 +264,249 @@ void obstacle_fields_and_semi_axes(void**) {
   assert_true(reasons[1].find("(id 6): field = 9") != std::string::npos);
 }
 
+// Valid entries of each shape (issue 18): a box, a capsule, a plane, each with its own fields.
+obstacle_t valid_box() {
+  obstacle_t o = valid_obstacle();
+  o.shape = obstacle_t::SHAPE_BOX;
+  o.radius = 0.0;
+  o.half_extents[0] = 0.1;
+  o.half_extents[1] = 0.2;
+  o.half_extents[2] = 0.3;
+  o.orientation[0] = std::cos(0.25);  // 0.5 rad about z
+  o.orientation[3] = std::sin(0.25);
+  return o;
+}
+
+obstacle_t valid_capsule() {
+  obstacle_t o = valid_obstacle();
+  o.shape = obstacle_t::SHAPE_CAPSULE;
+  o.radius = 0.05;
+  o.half_length = 0.2;
+  return o;  // orientation all 0: the identity
+}
+
+obstacle_t valid_plane() {
+  obstacle_t o = valid_obstacle();
+  o.shape = obstacle_t::SHAPE_PLANE;
+  o.radius = 0.0;
+  o.normal[0] = 0.6;
+  o.normal[2] = 0.8;
+  return o;
+}
+
+// Every shape code is accepted with its fields and becomes its solid; an unknown code and each
+// bad shape field are refused naming the field, and through the one handler they are counted
+// with their reason and never applied.
+void obstacle_shapes_and_their_fields(void**) {
+  using dmpfield::ShapeKind;
+  const dmpfield::Obstacle defaults;
+  const obstacle_t sphere = valid_obstacle();
+  const obstacle_t box = valid_box();
+  const obstacle_t capsule = valid_capsule();
+  const obstacle_t plane = valid_plane();
+  const struct {
+    const obstacle_t& entry;
+    ShapeKind kind;
+  } shapes[] = {{sphere, ShapeKind::kSphere},
+                {box, ShapeKind::kBox},
+                {capsule, ShapeKind::kCapsule},
+                {plane, ShapeKind::kPlane}};
+  for (const auto& s : shapes) {
+    assert_true(dmpfield::nodes::check_obstacle(s.entry).ok());
+    const dmpfield::Obstacle obstacle =
+        dmpfield::nodes::obstacle_from_entry(s.entry, defaults, 0.0);
+    assert_true(obstacle.shape == s.kind);
+    assert_true(obstacle.is_valid());
+    assert_true(dmpfield::obstacle_shape(obstacle).is_valid());
+    assert_int_equal(dmpfield::nodes::code_of_shape(s.kind), s.entry.shape);
+    assert_true(dmpfield::nodes::shape_of_code(s.entry.shape) == s.kind);
+  }
+  // The box's quaternion is its rotation: its local x axis turned 0.5 rad about z.
+  const dmpfield::Obstacle turned = dmpfield::nodes::obstacle_from_entry(box, defaults, 0.0);
+  ASSERT_NEAR(turned.rotation(0, 0), std::cos(0.5), 1e-12);
+  ASSERT_NEAR(turned.rotation(1, 0), std::sin(0.5), 1e-12);
+  // A box may be rounded (radius > 0); a capsule of half_length 0 is a sphere.
+  obstacle_t o = box;
+  o.radius = 0.02;
+  assert_true(dmpfield::nodes::check_obstacle(o).ok());
+  o = capsule;
+  o.half_length = 0.0;
+  assert_true(dmpfield::nodes::check_obstacle(o).ok());
+
+  o = sphere;
+  o.shape = 4;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "shape", -1);
+  o.shape = -1;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kBadEnum, "shape", -1);
+
+  // The box: each half-extent finite and > 0, the orientation unit or all 0.
+  for (int i = 0; i < 3; ++i) {
+    for (const double bad : {0.0, -0.1}) {
+      o = box;
+      o.half_extents[i] = bad;
+      expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNotPositive, "half_extents",
+                   i);
+    }
+    o = box;
+    o.half_extents[i] = kNaN;
+    expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "half_extents", i);
+  }
+  o = box;
+  o.orientation[0] *= 1.0 + 1e-5;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNotUnit, "orientation", -1);
+  assert_true(
+      dmpfield::nodes::describe(dmpfield::nodes::check_obstacle(o)).find("unit quaternion") !=
+      std::string::npos);
+  o = box;
+  o.orientation[0] *= 1.0 + 1e-7;  // within the tolerance
+  assert_true(dmpfield::nodes::check_obstacle(o).ok());
+  o = box;
+  o.orientation[1] = kInf;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "orientation", 1);
+
+  // The capsule: radius > 0, half_length >= 0 and finite, the orientation unit or all 0.
+  o = capsule;
+  o.radius = 0.0;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNotPositive, "radius", -1);
+  assert_true(dmpfield::nodes::describe(dmpfield::nodes::check_obstacle(o)).find("capsule") !=
+              std::string::npos);
+  o = capsule;
+  o.half_length = -0.1;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNegative, "half_length", -1);
+  o = capsule;
+  o.half_length = kNaN;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "half_length", -1);
+  o = capsule;
+  o.orientation[2] = 0.5;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNotUnit, "orientation", -1);
+
+  // The plane: a unit normal (a zero one too is refused).
+  for (const double scale : {0.0, 0.5, 1.0 + 1e-5}) {
+    o = plane;
+    for (double& n : o.normal) n *= scale;
+    expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNotUnit, "normal", -1);
+  }
+  o = plane;
+  o.normal[1] = kNaN;
+  expect_fault(dmpfield::nodes::check_obstacle(o), MessageFault::kNonFinite, "normal", 1);
+
+  // The fields a shape does not use must be 0, semi_axes only with a sphere.
+  const struct {
+    const obstacle_t& base;
+    const char* field;
+    int index;
+    void (*edit)(obstacle_t&);
+  } unused[] = {
+      {sphere, "orientation", 0, [](obstacle_t& e) { e.orientation[0] = 1.0; }},
+      {sphere, "half_extents", 1, [](obstacle_t& e) { e.half_extents[1] = 0.1; }},
+      {sphere, "half_length", -1, [](obstacle_t& e) { e.half_length = 0.1; }},
+      {sphere, "normal", 2, [](obstacle_t& e) { e.normal[2] = 1.0; }},
+      {box, "half_length", -1, [](obstacle_t& e) { e.half_length = 0.1; }},
+      {box, "normal", 0, [](obstacle_t& e) { e.normal[0] = 1.0; }},
+      {box, "semi_axes", 0, [](obstacle_t& e) { e.semi_axes[0] = 0.1; }},
+      {capsule, "half_extents", 2, [](obstacle_t& e) { e.half_extents[2] = 0.1; }},
+      {capsule, "normal", 1, [](obstacle_t& e) { e.normal[1] = 1.0; }},
+      {capsule, "semi_axes", 1, [](obstacle_t& e) { e.semi_axes[1] = 0.1; }},
+      {plane, "orientation", 0, [](obstacle_t& e) { e.orientation[0] = 1.0; }},
+      {plane, "half_extents", 0, [](obstacle_t& e) { e.half_extents[0] = 0.1; }},
+      {plane, "half_length", -1, [](obstacle_t& e) { e.half_length = 0.1; }},
+      {plane, "semi_axes", 2, [](obstacle_t& e) { e.semi_axes[2] = 0.1; }},
+  };
+  for (const auto& u : unused) {
+    o = u.base;
+    if (std::string(u.field) == "semi_axes") o.field = obstacle_t::FIELD_VOLUMETRIC;
+    u.edit(o);
+    const MessageCheck check = dmpfield::nodes::check_obstacle(o);
+    expect_fault(check, MessageFault::kNotOfShape, u.field, u.index);
+    const std::string text = dmpfield::nodes::describe(check);
+    assert_true(text.find(dmpfield::nodes::shape_code_name(u.base.shape)) != std::string::npos);
+    assert_true(text.find("expected 0") != std::string::npos);
+  }
+
+  // Through the one handler: counted with the reason (the field), never applied.
+  obstacles_t msg{};
+  msg.sender_id = 1;
+  obstacle_t flat = box;
+  flat.id = 5;
+  flat.half_extents[2] = 0.0;
+  obstacle_t unknown = plane;
+  unknown.id = 6;
+  unknown.shape = 9;
+  obstacle_t tilted = plane;
+  tilted.id = 7;
+  tilted.normal[0] = 1.0;
+  msg.obstacles = {box, flat, unknown, tilted, capsule};
+  msg.obstacles.back().id = 8;
+  msg.num_obstacles = 5;
+  dmpfield::ObstacleSet table(3);  // 3-D
+  dmpfield::nodes::ObstacleOwners owners;
+  std::vector<std::string> reasons;
+  const int applied = dmpfield::nodes::apply_obstacles(
+      msg, 0, 0.0, dmpfield::Obstacle{}, dmpfield::ObstacleBounds{}, table, owners,
+      [&reasons](dmpfield::nodes::ObstacleRefusal refusal, auto reason) {
+        assert_true(refusal == dmpfield::nodes::ObstacleRefusal::kInvalid);
+        reasons.push_back(reason());
+      });
+  assert_int_equal(applied, 2);
+  assert_int_equal(table.size(), 2);
+  assert_int_equal(reasons.size(), 3);
+  assert_true(reasons[0].find("(id 5): half_extents[2] = 0, expected > 0") != std::string::npos);
+  assert_true(reasons[1].find("(id 6): shape = 9") != std::string::npos);
+  assert_true(reasons[2].find("(id 7): normal has norm") != std::string::npos);
+}
+
+// Each shape's bounds (obstacle_bounds.hpp): a box's |half_extents| + radius and a capsule's
+// half_length + radius at most max_radius; the centre (a plane's point) in the workspace box; a
+// plane's extent is unbounded.
+void obstacle_shape_bounds(void**) {
+  dmpfield::ObstacleBounds bounds;
+  bounds.max_radius = 0.5;
+  obstacle_t box = valid_box();  // |(0.1, 0.2, 0.3)| = 0.374 m
+  assert_true(dmpfield::nodes::check_obstacle_bounds(box, bounds).ok());
+  box.radius = 0.13;  // 0.504 m
+  MessageCheck check = dmpfield::nodes::check_obstacle_bounds(box, bounds);
+  expect_fault(check, MessageFault::kAboveBound, "|half_extents| + radius", -1);
+  ASSERT_NEAR(check.value, std::sqrt(0.14) + 0.13, 1e-12);
+  ASSERT_NEAR(check.bound, 0.5, 0.0);
+  box = valid_box();
+  box.half_extents[0] = 0.45;  // each half-extent within 0.5, the corner not
+  expect_fault(dmpfield::nodes::check_obstacle_bounds(box, bounds), MessageFault::kAboveBound,
+               "|half_extents| + radius", -1);
+  obstacle_t capsule = valid_capsule();  // 0.2 + 0.05
+  assert_true(dmpfield::nodes::check_obstacle_bounds(capsule, bounds).ok());
+  capsule.half_length = 0.46;
+  check = dmpfield::nodes::check_obstacle_bounds(capsule, bounds);
+  expect_fault(check, MessageFault::kAboveBound, "half_length + radius", -1);
+  assert_true(dmpfield::nodes::describe(check).find("expected at most 0.5") != std::string::npos);
+  capsule = valid_capsule();
+  capsule.radius = 0.6;
+  expect_fault(dmpfield::nodes::check_obstacle_bounds(capsule, bounds), MessageFault::kAboveBound,
+               "radius", -1);
+  // A plane's point in the box, its offset within max_radius; nothing bounds its extent.
+  obstacle_t plane = valid_plane();
+  assert_true(dmpfield::nodes::check_obstacle_bounds(plane, bounds).ok());
+  plane.position[2] = bounds.workspace.min.z() - 0.1;
+  expect_fault(dmpfield::nodes::check_obstacle_bounds(plane, bounds), MessageFault::kOutsideBox,
+               "position", 2);
+  plane = valid_plane();
+  plane.radius = 0.6;
+  expect_fault(dmpfield::nodes::check_obstacle_bounds(plane, bounds), MessageFault::kAboveBound,
+               "radius", -1);
+  for (const obstacle_t& shape : {valid_box(), valid_capsule(), valid_plane()}) {
+    obstacle_t o = shape;
+    o.position[0] = bounds.workspace.max.x() + 1.0;
+    expect_fault(dmpfield::nodes::check_obstacle_bounds(o, bounds), MessageFault::kOutsideBox,
+                 "position", 0);
+    o = shape;
+    o.velocity[1] = bounds.max_speed + 1.0;
+    expect_fault(dmpfield::nodes::check_obstacle_bounds(o, bounds), MessageFault::kAboveBound,
+                 "|velocity|", -1);
+  }
+  ASSERT_NEAR(
+      dmpfield::largest_extent(dmpfield::ShapeKind::kCapsule, Eigen::Vector3d::Zero(), 0.2, 0.05),
+      0.25, 1e-15);
+}
+
 void obstacle_removal_ignores_payload(void**) {
   obstacle_t o = valid_obstacle();
   o.position[0] = kNaN;
@@ -448,6 +691,8 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacle_valid_with_default_gains),
     cmocka_unit_test(obstacle_bad_fields),
     cmocka_unit_test(obstacle_fields_and_semi_axes),
+    cmocka_unit_test(obstacle_shapes_and_their_fields),
+    cmocka_unit_test(obstacle_shape_bounds),
     cmocka_unit_test(obstacle_removal_ignores_payload),
     cmocka_unit_test(goal_checks),
     cmocka_unit_test(bounded_decode_accepts_valid),

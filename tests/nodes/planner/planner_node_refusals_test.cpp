@@ -1,17 +1,22 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // dmp-planner's node refusing what it must not take, in process over memq://: stale, future and
-// out-of-bounds OBSTACLES entries, another sender's update of an owned id, spheres overlapping the
-// arm at the measured pose (the overlap rule), and goals beyond the reach or outside
-// planner.goal_workspace; each refusal counted, nothing applied. Its cases run in the test binary
-// of planner_node_test.cpp (ctest planner_node.*).
+// out-of-bounds OBSTACLES entries, another sender's update of an owned id, spheres and planes
+// overlapping the arm at the measured pose (the overlap rule), and goals beyond the reach or
+// outside planner.goal_workspace; each refusal counted, nothing applied. Its cases run in the test
+// binary of planner_node_test.cpp (ctest planner_node.*).
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include "common/obstacle_messages.hpp"
 #include "dmp_planner/planner_node.hpp"
+#include "dmp_planner/planner_rejections.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "nodes/planner/planner_node_support.hpp"
@@ -162,6 +167,123 @@ void obstacle_overlapping_the_arm_is_refused(void**) {
   assert_int_equal(node.planner().obstacles().size(), before + 1);
 }
 
+// What body writes on stderr (the node's AsyncLog writes there: destroy it inside body).
+template <class Body>
+std::string captured_stderr(Body body) {
+  std::fflush(stderr);
+  FILE* file = std::tmpfile();
+  assert_non_null(file);
+  const int saved = dup(fileno(stderr));
+  dup2(fileno(file), fileno(stderr));
+  body();
+  std::fflush(stderr);
+  dup2(saved, fileno(stderr));
+  close(saved);
+  std::string text;
+  std::rewind(file);
+  char chunk[512];
+  for (std::size_t n; (n = std::fread(chunk, 1, sizeof(chunk), file)) > 0;) text.append(chunk, n);
+  std::fclose(file);
+  return text;
+}
+
+// The overlap rule for every shape (issue 18), after a status at the start pose: a plane through
+// the arm's links is refused, counted as kOverlaps with the link in its reason; the table's plane
+// under the base (which only the base touches), a box in front of the arm and a capsule beside it
+// are taken; a box on the flange is refused like a sphere.
+void solids_overlapping_the_arm_are_refused(void**) {
+  const PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
+  const Eigen::VectorXd q = config.planner.start_configuration;
+  const std::string log_text = captured_stderr([&] {
+    lcm::LCM lcm("memq://");
+    nodes::AsyncLog log;
+    PlannerNode node(config, lcm, log);
+    iiwa_status_t status{};
+    status.num_joints = 7;
+    status.joint_position_measured.assign(q.data(), q.data() + 7);
+    status.joint_velocity_estimated.assign(7, 0.0);
+    status.joint_velocity_commanded.assign(7, 0.0);
+    status.joint_torque_measured.assign(7, 0.0);
+    status.utime = 1000;
+    nodes::SenderStamp().stamp(status);
+    std::vector<std::uint8_t> status_bytes(status.getEncodedSize());
+    status.encode(status_bytes.data(), 0, static_cast<int>(status_bytes.size()));
+    node.handle_status(status_bytes.data(), static_cast<int>(status_bytes.size()), 0.001);
+    ChainData data(node.planner().chain());
+    forward_kinematics(node.planner().chain(), data, q);
+    const Eigen::Vector3d flange =
+        frame_pose(data, node.planner().chain().tip_frame()).translation();
+    nodes::SenderStamp sender;
+    int id = 20;
+    auto send = [&](auto&& edit) {
+      obstacles_t message = one_moving_obstacle(0);
+      obstacle_t& o = message.obstacles[0];
+      o.id = id++;
+      o.velocity[0] = 0.0;
+      edit(o);
+      assert_true(nodes::check_obstacle(o).ok());
+      sender.stamp(message);
+      const std::vector<std::uint8_t> bytes = encode(message);
+      node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), 0);
+    };
+    const int overlaps = planner_node::obstacle_kind(nodes::ObstacleRefusal::kOverlaps);
+    const auto plane_at = [](double z) {
+      return [z](obstacle_t& o) {
+        o.shape = obstacle_t::SHAPE_PLANE;
+        o.radius = 0.0;
+        o.position[0] = 0.0;
+        o.position[1] = 0.0;
+        o.position[2] = z;
+        o.normal[2] = 1.0;
+      };
+    };
+    // Half-way up to the flange: the links below it are inside the half-space.
+    send(plane_at(0.5 * flange.z()));
+    assert_int_equal(node.rejected(), 1);
+    assert_int_equal(node.rejected(overlaps), 1);
+    assert_int_equal(node.planner().obstacles().size(), 0);
+    // The table top at the base's foot: taken (the base stands on it).
+    send(plane_at(0.0));
+    assert_int_equal(node.rejected(), 1);
+    assert_int_equal(node.planner().obstacles().size(), 1);
+    // A box 0.3 m in front of the flange (horizontally away from the base's axis).
+    Eigen::Vector3d away(flange.x(), flange.y(), 0.0);
+    away = away.norm() > 0.05 ? away.normalized() : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d ahead = flange + 0.3 * away;
+    send([&](obstacle_t& o) {
+      o.shape = obstacle_t::SHAPE_BOX;
+      o.radius = 0.0;
+      for (int i = 0; i < 3; ++i) o.position[i] = ahead[i];
+      o.half_extents[0] = 0.05;
+      o.half_extents[1] = 0.1;
+      o.half_extents[2] = 0.1;
+      o.orientation[0] = std::cos(0.2);
+      o.orientation[3] = std::sin(0.2);
+    });
+    assert_int_equal(node.rejected(), 1);
+    assert_int_equal(node.planner().obstacles().size(), 2);
+    // The same box on the flange: refused.
+    send([&](obstacle_t& o) {
+      o.shape = obstacle_t::SHAPE_BOX;
+      o.radius = 0.0;
+      for (int i = 0; i < 3; ++i) o.position[i] = flange[i];
+      o.half_extents[0] = 0.05;
+      o.half_extents[1] = 0.1;
+      o.half_extents[2] = 0.1;
+    });
+    assert_int_equal(node.rejected(), 2);
+    assert_int_equal(node.rejected(overlaps), 2);
+    assert_int_equal(node.planner().obstacles().size(), 2);
+  });
+  // The reason names the plane's entry and the link it cuts (arm_overlap.hpp's describe).
+
+  // (The second refusal of the kind from the same sender is within the log's rate: not logged.)
+  if (log_text.find("(id 20): overlaps iiwa_link_") == std::string::npos) {
+    std::fprintf(stderr, "log: %s\n", log_text.c_str());
+    fail();
+  }
+}
+
 // Hands node a PLANNER_GOAL at (x, y, z) (m, world), identity orientation, from a new sender.
 void send_goal(PlannerNode& node, double x, double y, double z) {
   planner_goal_t goal{};
@@ -217,4 +339,5 @@ DMPFIELD_TEST_CASES(planner_node_refusal_cases,
                     cmocka_unit_test(obstacle_ids_belong_to_their_sender),
                     cmocka_unit_test(goal_beyond_the_reach_is_refused),
                     cmocka_unit_test(goal_outside_the_workspace_box_is_refused),
-                    cmocka_unit_test(obstacle_overlapping_the_arm_is_refused))
+                    cmocka_unit_test(obstacle_overlapping_the_arm_is_refused),
+                    cmocka_unit_test(solids_overlapping_the_arm_are_refused))

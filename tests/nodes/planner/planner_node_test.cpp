@@ -225,6 +225,74 @@ void planner_obstacles_lists_configured_and_live_obstacles(void**) {
   ASSERT_NEAR(all.obstacles[3].semi_axes[0], 0.0, 0.0);
 }
 
+// PLANNER_OBSTACLES carries each obstacle's solid back out (issue 18): a box's half-extents and
+// orientation, a capsule's half-length, a plane's normal, the shape code; every entry passes the
+// receivers' check_obstacle (the fields a shape does not use are 0).
+void planner_obstacles_carry_each_shape(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  ObstaclesListener listener;
+  lcm.subscribe("PLANNER_OBSTACLES", &ObstaclesListener::on_message, &listener);
+  PlannerNode node(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
+  const std::int64_t now = 1700000000000000;
+  obstacles_t shapes = one_moving_obstacle(now);
+  shapes.num_obstacles = 3;
+  shapes.obstacles.resize(3);
+  obstacle_t& box = shapes.obstacles[0];
+  box.id = 10;
+  box.shape = obstacle_t::SHAPE_BOX;
+  box.radius = 0.01;
+  box.half_extents[0] = 0.1;
+  box.half_extents[1] = 0.2;
+  box.half_extents[2] = 0.05;
+  box.orientation[0] = std::cos(0.3);  // 0.6 rad about x
+  box.orientation[1] = std::sin(0.3);
+  obstacle_t& capsule = shapes.obstacles[1];
+  capsule = box;
+  capsule.id = 11;
+  capsule.shape = obstacle_t::SHAPE_CAPSULE;
+  capsule.radius = 0.04;
+  capsule.half_length = 0.25;
+  for (double& h : capsule.half_extents) h = 0.0;
+  obstacle_t& plane = shapes.obstacles[2];
+  plane = one_moving_obstacle(now).obstacles[0];
+  plane.id = 12;
+  plane.shape = obstacle_t::SHAPE_PLANE;
+  plane.radius = 0.0;
+  plane.position[2] = -0.2;
+  plane.normal[1] = -0.6;
+  plane.normal[2] = 0.8;
+  const std::vector<std::uint8_t> bytes = encode(shapes);
+  node.handle_obstacles(bytes.data(), static_cast<int>(bytes.size()), now);
+  assert_int_equal(node.rejected(), 0);
+  node.publish_obstacles(now);
+  assert_int_equal(lcm.handleTimeout(0), 1);
+  const obstacles_t& out = listener.received.back();
+  assert_int_equal(out.num_obstacles, 3);
+  for (int i = 0; i < 3; ++i) {
+    const obstacle_t& sent = shapes.obstacles[i];
+    const obstacle_t& back = out.obstacles[i];
+    assert_int_equal(back.id, sent.id);
+    assert_int_equal(back.shape, sent.shape);
+    assert_true(nodes::check_obstacle(back).ok());
+    ASSERT_NEAR(back.radius, sent.radius, 1e-15);
+    ASSERT_NEAR(back.half_length, sent.half_length, 1e-15);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_NEAR(back.half_extents[k], sent.half_extents[k], 1e-15);
+      ASSERT_NEAR(back.normal[k], sent.normal[k], 1e-15);
+    }
+    // The same rotation (q and -q are one): |<q_sent, q_back>| = 1.
+    if (sent.shape != obstacle_t::SHAPE_PLANE) {
+      double dot = 0.0;
+      for (int k = 0; k < 4; ++k) dot += sent.orientation[k] * back.orientation[k];
+      ASSERT_NEAR(std::fabs(dot), 1.0, 1e-12);
+    } else {
+      for (const double q : back.orientation) ASSERT_NEAR(q, 0.0, 0.0);
+    }
+  }
+  ASSERT_NEAR(out.obstacles[0].velocity[0], 0.2, 0.0);  // the whole solid moves
+}
+
 // PLANNER_STATE carries the whole-arm avoidance every tick: in iiwa_link_in_the_way.yaml link 3
 // is the closest link, its clearance is the smallest of the per-link ones and stays above the
 // safety distance minus 5 mm, and the safety override with the flange's deviation is reported.
@@ -288,4 +356,5 @@ DMPFIELD_TEST_MAIN_WITH(
     cmocka_unit_test(planner_state_reports_the_arm_clearance_and_the_safety_override),
     cmocka_unit_test(invalid_status_is_rejected_counted_and_not_applied),
     cmocka_unit_test(late_obstacle_message_places_the_obstacle_where_it_is_now),
-    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles))
+    cmocka_unit_test(planner_obstacles_lists_configured_and_live_obstacles),
+    cmocka_unit_test(planner_obstacles_carry_each_shape))

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// iiwa-sim as a real process over UDP multicast LCM, its obstacles: the overlap rule, contacts
-// of a sphere sweeping into the arm, the obstacle bounds of configured obstacles and a physics
-// fault, invalid OBSTACLES messages. Run in the test binary of sim_lcm_test.cpp (ctest
-// sim_lcm.*), inside a private network namespace (tools/netns-run), in --lockstep.
+// iiwa-sim as a real process over UDP multicast LCM, its obstacles: the overlap rule (a sphere, a
+// plane through the links), contacts of a sphere sweeping into the arm, the obstacle bounds of
+// configured obstacles and a physics fault, invalid OBSTACLES messages. Run in the test binary of
+// sim_lcm_test.cpp (ctest sim_lcm.*), inside a private network namespace (tools/netns-run), in
+// --lockstep.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,6 +42,36 @@ void obstacle_inside_the_arm_is_refused(void**) {
   assert_int_equal(log.back().contacts_total, 0);
   assert_string_equal(log.back().fault.c_str(), "");
   assert_int_equal(sim.stop(), 0);
+}
+
+// The overlap rule for every shape (issue 18): a plane cutting through the arm's links (below
+// iiwa_link_4's origin, above the base) is refused, counted and logged with the link it cuts; a
+// box away from the arm is taken.
+void plane_through_the_arm_is_refused(void**) {
+  SimClient client;
+  ChildProcess sim("iiwa-sim", {"--config", sim_config(""), "--lockstep"}, true);
+  assert_true(client.next_status());
+  obstacle_t plane = sphere_obstacle(6, {0.0, 0.0, 0.5 * kOnTheArm[2]}, 0.0);
+  plane.shape = obstacle_t::SHAPE_PLANE;
+  plane.normal[2] = 1.0;
+  obstacle_t box = sphere_obstacle(7, {1.5, 1.5, 1.5}, 0.0);
+  box.shape = obstacle_t::SHAPE_BOX;
+  box.half_extents[0] = 0.1;
+  box.half_extents[1] = 0.2;
+  box.half_extents[2] = 0.05;
+  client.obstacles({plane, box});
+  std::vector<iiwa_status_t> log;
+  client.drive(zeros(), 20, &log);
+  assert_int_equal(log.back().obstacles_rejected, 1);
+  assert_int_equal(log.back().num_obstacles, 1);
+  assert_int_equal(log.back().contacts_total, 0);
+  assert_string_equal(log.back().fault.c_str(), "");
+  assert_int_equal(sim.stop(), 0);
+  const std::string text = sim.read_stderr();
+  if (text.find("(id 6): overlaps iiwa_link_") == std::string::npos) {
+    std::fprintf(stderr, "iiwa-sim's log: %s\n", text.c_str());
+    fail();
+  }
 }
 
 // A sphere sent 0.3 m from the arm moving at 2 m/s sweeps into it: contacts, reported per link.
@@ -136,6 +167,7 @@ void invalid_obstacles_are_rejected(void**) {
 DMPFIELD_TEST_CASES(
     sim_lcm_obstacle_cases,
     cmocka_unit_test(obstacle_inside_the_arm_is_refused),
+    cmocka_unit_test(plane_through_the_arm_is_refused),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
     cmocka_unit_test(physics_fault_inputs_are_refused_at_start),
     cmocka_unit_test(invalid_obstacles_are_rejected))
