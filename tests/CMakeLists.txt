@@ -90,6 +90,7 @@ foreach(area
     plot
     integration
     drake
+    messages
     view
     fuzz
     scenarios

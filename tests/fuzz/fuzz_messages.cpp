@@ -7,7 +7,8 @@
 // PlannerNode's handler (a planner on memq://, so a message that passes the checks is also
 // applied and ticked on). Properties: no crash, no sanitizer report, no exception; a message that
 // passes its check holds only finite numbers where required; the tick after any accepted input
-// commands only finite velocities within the limits. The bytes of the four signed types go
+// commands only finite velocities within the limits; every obstacle applied is valid, its solid
+// too (a box, capsule or plane with its parameters in range). The bytes of the four signed types go
 // through a keyed receiver's authentication (message_auth.hpp): none may pass (a forgery).
 #include <cmath>
 #include <cstdint>
@@ -66,6 +67,19 @@ void check_command(const Harness& h) {
   }
 }
 
+// Every obstacle the planner holds is valid, and so is its solid (every shape, issue 18).
+void check_obstacles(const Harness& h) {
+  const ObstacleSet& set = h.node.planner().obstacles();
+  for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
+    if (!set.active(slot)) continue;
+    const Obstacle o = set.at(slot, h.node.planner().clock());
+    if (!o.is_valid()) property_failed("an invalid obstacle was applied");
+    if (o.position.size() == 3 && !obstacle_shape(o).is_valid()) {
+      property_failed("an obstacle with an invalid solid was applied");
+    }
+  }
+}
+
 nodes::MessageVerifier& keyed_receiver() {
   static const unsigned char key[32] = {7, 1, 7};
   static nodes::MessageVerifier* verifier =
@@ -110,6 +124,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     case 2: {
       h.node.handle_obstacles(bytes, n, nodes::unix_utime_now());
+      check_obstacles(h);
       break;
     }
     case 3: {
