@@ -7,6 +7,9 @@
 //   every status, the run reaches the goal, no contact;
 // - spheres of radius 1e308 and 100 m: refused by both nodes (counted), no contact, the goal is
 //   reached;
+// - a plane cutting through the arm's links (half-way up to the flange, its half-space below):
+//   refused by both nodes by the overlap rule, logged with the link, no contact, the goal is
+//   reached (issue 18);
 // - 10 000 obstacles in one message of about 1 MB: the tables fill, the rest is refused and
 //   counted to the entry by both nodes (no datagram lost: the 4 MiB receive buffer), a later
 //   legitimate obstacle-send --id 1 is refused by both and that refusal is logged (the first of
@@ -67,6 +70,35 @@ void obstacle_on_the_flange_is_refused_by_both(void**) {
   assert_int_equal(bus.status().num_contacts, 0);
   assert_string_equal(bus.status().fault.c_str(), "");
   const std::string overlaps = "(id 9): overlaps iiwa_link_";
+  const std::string run_dir = dmpfield::test::last_run_dir();
+  assert_true(
+      bus.wait_until(dmpfield::test::file_contains(run_dir + "/dmp-planner.log", overlaps), 10.0));
+  assert_true(
+      bus.wait_until(dmpfield::test::file_contains(run_dir + "/iiwa-sim.log", overlaps), 10.0));
+
+  const LaunchResult result = dmpfield::test::finish_launch(run);
+  expect_goal_without_contact(result);
+  assert_int_equal(static_cast<long long>(result.summary.number("obstacles_rejected")), 1);
+  assert_int_equal(static_cast<long long>(result.summary.number("messages_rejected")), 1);
+}
+
+void plane_through_the_arm_is_refused_by_both(void**) {
+  LcmTestBus bus;
+  dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
+  bus.wait_running(kAttackAt);
+  const int configured = bus.status().num_obstacles;
+  obstacle_t plane = sphere_obstacle(8, {0.0, 0.0, 0.5 * flange_position(bus)[2]}, 0.0);
+  plane.shape = obstacle_t::SHAPE_PLANE;
+  plane.normal[2] = 1.0;
+  plane.lifetime = 0.3;
+  bus.obstacles({plane});
+  assert_true(bus.wait_until(
+      [&bus] { return bus.status().obstacles_rejected == 1 && bus.state().messages_rejected == 1; },
+      10.0));
+  assert_int_equal(bus.status().num_obstacles, configured);
+  assert_int_equal(bus.state().num_obstacles, configured);
+  assert_int_equal(bus.status().num_contacts, 0);
+  const std::string overlaps = "(id 8): overlaps iiwa_link_";
   const std::string run_dir = dmpfield::test::last_run_dir();
   assert_true(
       bus.wait_until(dmpfield::test::file_contains(run_dir + "/dmp-planner.log", overlaps), 10.0));
@@ -218,6 +250,7 @@ using namespace dmpfield::test::stall;
 // clang-format off
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacle_on_the_flange_is_refused_by_both),
+    cmocka_unit_test(plane_through_the_arm_is_refused_by_both),
     cmocka_unit_test(absurd_radii_are_refused_by_both),
     cmocka_unit_test(obstacle_flood_fills_the_tables_and_later_refusals_are_logged),
     cmocka_unit_test(head_on_static_sphere_stalls_then_expires_and_the_goal_is_reached),
