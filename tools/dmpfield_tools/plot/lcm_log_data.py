@@ -2,8 +2,10 @@
 """Reading an LCM log of the running system (lcm-logger, tools/launch --log) for `tools/plot log`
 (plotted by dmpfield_tools.plot.lcm_log) and its text summary. Reads the channels PLANNER_STATE
 (dmpfield.planner_state_t) and IIWA_STATUS (dmpfield.iiwa_status_t) with the Python types
-generated into <build>/python, <build> being $DMPFIELD_BUILD or <repo>/build; the other channels
-are counted only. Also opens a log for tools/view's playback (open_lcm_log).
+generated into <build>/python, <build> being $DMPFIELD_BUILD or <repo>/build, and the obstacles:
+those the planner reports on PLANNER_OBSTACLES, or, in a log without that channel, the entries
+added on OBSTACLES (obstacles_t both); the other channels are counted only. Also opens a log for
+tools/view's playback (open_lcm_log).
 """
 
 import struct
@@ -17,6 +19,7 @@ import numpy as np
 from dmpfield_tools.arm import UrdfError, load_arm
 from dmpfield_tools.messages import clearances, lcm_types, state_codes, state_name
 from dmpfield_tools.plot.common import PlotError, require_file
+from dmpfield_tools.plot.shapes import Solid, solid_of_message
 
 
 @dataclass
@@ -55,6 +58,17 @@ class StatusSeries:
 
 
 @dataclass
+class LogObstacle:
+    """One obstacle (by id) of the log's obstacle messages: its solid in the last message that
+    holds it and its centre in each of them."""
+
+    id: int
+    solid: Solid
+    centres: np.ndarray  # (m, 3) m, world, in log order
+    channel: str  # PLANNER_OBSTACLES or OBSTACLES
+
+
+@dataclass
 class LcmLog:
     """What tools/plot reads from one log."""
 
@@ -63,6 +77,25 @@ class LcmLog:
     skipped: Counter  # channel -> messages that did not decode (or changed joint count)
     planner: PlannerSeries | None
     status: StatusSeries | None
+    obstacles: list = field(default_factory=list)  # LogObstacle, by id
+
+
+def _log_obstacles(reported: list, sent: list) -> list[LogObstacle]:
+    """The obstacles of the PLANNER_OBSTACLES messages `reported`, else of the OBSTACLES
+    messages `sent` (their ADD_OR_UPDATE entries), by id."""
+    messages, channel = (reported, "PLANNER_OBSTACLES") if reported else (sent, "OBSTACLES")
+    solids: dict[int, Solid] = {}
+    centres: dict[int, list] = {}
+    for message in messages:
+        for entry in message.obstacles[: message.num_obstacles]:
+            if channel == "OBSTACLES" and entry.action != 0:  # REMOVE, REMOVE_ALL
+                continue
+            solids[entry.id] = solid_of_message(entry)
+            centres.setdefault(entry.id, []).append(list(entry.position))
+    return [
+        LogObstacle(i, solids[i], np.array(centres[i], dtype=float), channel)
+        for i in sorted(solids)
+    ]
 
 
 def open_lcm_log(path: Path) -> lcm.EventLog:
@@ -83,6 +116,7 @@ def read_lcm_log(path: Path, urdf: Path) -> LcmLog:
         raise PlotError(str(error)) from error
     types = lcm_types()
     planner_state_t, iiwa_status_t = types.planner_state_t, types.iiwa_status_t
+    obstacle_messages = {"PLANNER_OBSTACLES": [], "OBSTACLES": []}
     counts: Counter = Counter()
     skipped: Counter = Counter()
     planner_messages = []
@@ -94,6 +128,8 @@ def read_lcm_log(path: Path, urdf: Path) -> LcmLog:
             kind, messages = planner_state_t, planner_messages
         elif event.channel == "IIWA_STATUS":
             kind, messages = iiwa_status_t, status_messages
+        elif event.channel in obstacle_messages:
+            kind, messages = types.obstacles_t, obstacle_messages[event.channel]
         else:
             continue
         try:
@@ -120,6 +156,9 @@ def read_lcm_log(path: Path, urdf: Path) -> LcmLog:
             _status_series(status_messages, t0, skipped, velocity_limits)
             if status_messages
             else None
+        ),
+        obstacles=_log_obstacles(
+            obstacle_messages["PLANNER_OBSTACLES"], obstacle_messages["OBSTACLES"]
         ),
     )
 
@@ -252,6 +291,12 @@ def summarize(data: LcmLog) -> list[str]:
         clearance.append(f"sim flange {_minimum(status.t, status.flange_clearance, 'm')}")
         clearance.append(f"sim arm {_minimum(status.t, status.arm_clearance, 'm')}")
     lines.append("min clearance: " + "; ".join(clearance))
+    if data.obstacles:
+        kinds = Counter(o.solid.kind for o in data.obstacles)
+        shapes = ", ".join(f"{n} {kind}" for kind, n in sorted(kinds.items()))
+        lines.append(
+            f"obstacles: {len(data.obstacles)} ({shapes}) from {data.obstacles[0].channel}"
+        )
     if status is not None:
         ratio = velocity_ratio(status)
         if ratio is not None:

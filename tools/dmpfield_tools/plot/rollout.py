@@ -15,6 +15,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.gridspec import GridSpec
 from matplotlib.lines import Line2D
@@ -23,8 +24,9 @@ from matplotlib.patches import Circle, Rectangle
 from dmpfield_tools.plot.common import PlotError, save_png
 from dmpfield_tools.plot.config_obstacles import ConfigObstacle
 from dmpfield_tools.plot.rollout_csv import QUATERNION, RolloutCsv, read_rollout_csv
+from dmpfield_tools.plot.shapes import Solid, signed_distance, wireframe_3d
 
-__all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv"]
+__all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv", "rollout_figure"]
 
 _ROLLOUT = "tab:blue"
 _DEMO = "0.35"
@@ -33,12 +35,21 @@ _OBSTACLE = "tab:red"
 
 @dataclass
 class _Track:
-    """An obstacle's centre over the rollout's times and its radius (None: unknown)."""
+    """An obstacle's centre over the rollout's times and its radius (None: unknown), with its
+    solid (None: only its centre is known, from the CSV)."""
 
     number: int
     centre: np.ndarray  # (n, D)
     radius: float | None
     moving: bool
+    solid: Solid | None = None
+
+    def distance(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((n,) signed distance to the surface, (n, D) its nearest point) of the rows of
+        `points` at the matching times (to the centre when the radius is unknown)."""
+        if self.solid is None:
+            return np.linalg.norm(points - self.centre, axis=1), self.centre
+        return signed_distance(self.solid, points, self.centre)
 
 
 def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, out: Path) -> str:
@@ -47,6 +58,16 @@ def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, ou
     `obstacles` is the config's list (None without --config): static obstacles are only known
     from it; moving ones come from the CSV's o<i> columns, with the config's radius when given.
     """
+    fig, summary = rollout_figure(rollout, obstacles)
+    save_png(fig, out)
+    return summary
+
+
+def rollout_figure(
+    rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None
+) -> tuple[plt.Figure, str]:
+    """The figure plot_rollout writes and its summary line. An obstacle's drawn artists carry
+    the gid "obstacle <number>" (its 1-based place in the config's list)."""
     tracks = _obstacle_tracks(rollout, obstacles)
     summary = _summary(rollout, tracks)
     zoom = _zoom_window(rollout, tracks)
@@ -73,8 +94,7 @@ def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, ou
         units.append("angles in rad")
     units = ", ".join(units)
     fig.suptitle(f"dmp-rollout: {rollout.path.name}\n{summary}\n{units}", fontsize=11)
-    save_png(fig, out)
-    return summary
+    return fig, summary
 
 
 def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None) -> list[_Track]:
@@ -92,7 +112,8 @@ def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None
         centre = rollout.moving.get(number)
         if centre is None:
             centre = np.asarray(obstacle.position) + np.outer(rollout.t, obstacle.velocity)
-        tracks.append(_Track(number, centre, obstacle.radius, any(obstacle.velocity)))
+        moving = any(obstacle.velocity)
+        tracks.append(_Track(number, centre, obstacle.radius, moving, obstacle.solid))
     known = len(tracks)
     for number, centre in sorted(rollout.moving.items()):
         if number > known:
@@ -102,10 +123,7 @@ def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None
 
 def _clearance(points: np.ndarray, tracks: list[_Track]) -> np.ndarray:
     """(n,) distance of each point to the nearest obstacle surface (centre when radius unknown)."""
-    return np.min(
-        [np.linalg.norm(points - track.centre, axis=1) - (track.radius or 0.0) for track in tracks],
-        axis=0,
-    )
+    return np.min([track.distance(points)[0] for track in tracks], axis=0)
 
 
 def _closest_approach(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[int, _Track] | None:
@@ -118,10 +136,15 @@ def _closest_approach(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[int, _
 
 def _nearest_track(points: np.ndarray, tracks: list[_Track], row: int) -> _Track:
     """The obstacle whose surface is nearest to points[row]."""
-    return min(
-        tracks,
-        key=lambda tr: np.linalg.norm(points[row] - tr.centre[row]) - (tr.radius or 0.0),
-    )
+    return min(tracks, key=lambda tr: tr.distance(points)[0][row])
+
+
+def _nearest_point(points: np.ndarray, track: _Track, row: int) -> np.ndarray:
+    """Where the closest-approach segment from points[row] ends: a sphere's centre (as before
+    shapes), another solid's nearest surface point."""
+    if track.solid is None or track.solid.kind == "sphere":
+        return track.centre[row]
+    return np.atleast_2d(track.distance(points)[1])[row]
 
 
 def _zoom_window(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[np.ndarray, float] | None:
@@ -235,7 +258,7 @@ def _draw_path(
         _draw_obstacle(ax, track, closest[0] if closest else None, three_d)
     if closest is not None:
         row, track = closest
-        segment = np.stack([y[row], track.centre[row]])
+        segment = np.stack([y[row], _nearest_point(y, track, row)])
         clearance = _clearance(y, tracks)[row]
         ax.plot(
             *segment.T,
@@ -249,7 +272,7 @@ def _draw_path(
             demo_clearance = _clearance(rollout.demo_y, tracks)
             row = int(np.argmin(demo_clearance))
             nearest = _nearest_track(rollout.demo_y, tracks, row)
-            segment = np.stack([rollout.demo_y[row], nearest.centre[row]])
+            segment = np.stack([rollout.demo_y[row], _nearest_point(rollout.demo_y, nearest, row)])
             ax.plot(
                 *segment.T,
                 ":",
@@ -286,11 +309,13 @@ def _frame_3d(ax: Axes, point_sets: list[np.ndarray]) -> None:
 
 
 def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) -> None:
-    """A static obstacle as a circle/sphere (a cross for a point); a moving one as its centre's
-    path, drawn at its position at the closest approach."""
+    """A static obstacle as a circle/sphere (a cross for a point) or its solid's wireframe (3-D);
+    a moving one as its centre's path, drawn at its position at the closest approach."""
     radius = track.radius or 0.0
     if track.radius is None:
         size = "radius unknown"
+    elif track.solid is not None:
+        size = track.solid.describe()
     else:
         size = "point" if radius == 0.0 else f"r = {radius:g}"
     if track.moving:
@@ -328,17 +353,21 @@ def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) 
             mew=2,
             label=f"obstacle {track.number} ({size})",
         )
-    if radius > 0.0:
-        _draw_ball(ax, at, radius, three_d)
+    if track.solid is not None and track.solid.kind != "sphere":
+        for line in wireframe_3d(track.solid.moved(at)):
+            ax.plot(*line.T, color=_OBSTACLE, lw=0.8, alpha=0.8, gid=f"obstacle {track.number}")
+    elif radius > 0.0:
+        _draw_ball(ax, at, radius, three_d).set_gid(f"obstacle {track.number}")
 
 
-def _draw_ball(ax: Axes, centre: np.ndarray, radius: float, three_d: bool) -> None:
+def _draw_ball(ax: Axes, centre: np.ndarray, radius: float, three_d: bool) -> Artist:
     """A filled circle (2-D) or a wireframe sphere (3-D) of `radius` around `centre`."""
     if not three_d:
-        ax.add_patch(Circle(centre, radius, facecolor=_OBSTACLE, alpha=0.25, edgecolor=_OBSTACLE))
-        return
+        return ax.add_patch(
+            Circle(centre, radius, facecolor=_OBSTACLE, alpha=0.25, edgecolor=_OBSTACLE)
+        )
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    ax.plot_wireframe(
+    return ax.plot_wireframe(
         centre[0] + radius * np.cos(u) * np.sin(v),
         centre[1] + radius * np.sin(u) * np.sin(v),
         centre[2] + radius * np.cos(v),

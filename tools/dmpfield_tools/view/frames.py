@@ -10,7 +10,6 @@ planner's state and obstacles received before it in the log; the last status end
 """
 
 import struct
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,20 +19,10 @@ from dmpfield_tools.arm import pose
 from dmpfield_tools.messages import lcm_types
 from dmpfield_tools.plot.common import PlotError
 from dmpfield_tools.plot.lcm_log_data import open_lcm_log
+from dmpfield_tools.plot.shapes import quaternion_matrix, solid_of_message
 from dmpfield_tools.view.scene import Frame, ObstacleView
 
 CHANNELS = ("IIWA_STATUS", "PLANNER_STATE", "PLANNER_OBSTACLES", "PLANNER_GOAL")
-
-
-def quaternion_matrix(wxyz: Sequence[float] | np.ndarray) -> np.ndarray:
-    w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
 
 
 class Tracker:
@@ -71,7 +60,9 @@ class Tracker:
             self.state = message
         elif channel == "PLANNER_OBSTACLES":
             self.obstacles = [
-                ObstacleView(o.id, np.array(o.position, dtype=float), float(o.radius))
+                ObstacleView(
+                    o.id, np.array(o.position, dtype=float), float(o.radius), solid_of_message(o)
+                )
                 for o in message.obstacles[: message.num_obstacles]
             ]
         else:

@@ -1,14 +1,20 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """What tools/view draws, as meshcat commands: the arm (its collision shapes, orange, a link red
-while it touches an obstacle), the obstacles the planner acts on (translucent spheres), the
-demonstrated path (white), the DMP's desired path so far (cyan), the measured flange path
-(yellow), the goal frame and one text line (state, phase, goal errors, clearance, contacts).
+while it touches an obstacle), the obstacles the planner acts on (translucent: spheres, a
+volumetric field's ellipsoids, boxes, capsules and planes), the demonstrated path (white), the
+DMP's desired path so far (cyan), the measured flange path (yellow), the goal frame and one text
+line (state, phase, goal errors, clearance, contacts).
 
 Scene paths, under /meshcat: arm/<link>/ok/<k> and arm/<link>/touch/<k> (the k-th collision shape
-in the arm's and in the contact colour; one of the two groups is visible), obstacles/<id> (a unit
-sphere scaled to the radius), paths/{demo,desired,measured}, goal, status_text. Every frame also
-sets arm.userData = {"utime": status utime}, so that a page (or a test) knows which IIWA_STATUS the
-drawn pose is.
+in the arm's and in the contact colour; one of the two groups is visible), obstacles/<id> (the
+obstacle's frame: its centre and rotation, a plane's point moved out by its radius with z along
+the normal) holding its geometry at true size in obstacles/<id>/<k>: "sphere" (a sphere or an
+ellipsoid), "box" (the box of half_extents + radius), "cylinder", "end0" and "end1" (a capsule:
+its cylinder along the local z and the spheres at -/+ half_length), "plane" (a 2 m x 2 m square,
+1 mm thick, in the local x-y); k is "shape" live, the index of the obstacle's geometry among those
+it had in an exported animation (the others are hidden). paths/{demo,desired,measured}, goal,
+status_text. Every frame also sets arm.userData = {"utime": status utime}, so that a page (or a
+test) knows which IIWA_STATUS the drawn pose is.
 """
 
 import io
@@ -24,6 +30,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from dmpfield_tools.arm import Arm, Shape, pose
 from dmpfield_tools.messages import NO_OBSTACLE, clearance_text, state_name
+from dmpfield_tools.plot.shapes import PLANE_SIZE, Solid, plane_rotation
 
 Command = Delete | SetAnimation | SetObject | SetProperty | SetTransform  # what a Scene sends
 
@@ -37,6 +44,9 @@ class Sender(Protocol):
 ARM_COLOUR = 0xFF7000  # orange
 CONTACT_COLOUR = 0xFF0000  # red
 OBSTACLE_COLOUR = 0x3070FF
+OBSTACLE_OPACITY = 0.35
+PLANE_OPACITY = 0.2
+PLANE_THICKNESS = 0.001  # m
 DEMO_COLOUR = 0xFFFFFF
 DESIRED_COLOUR = 0x00FFFF
 MEASURED_COLOUR = 0xFFD000
@@ -55,6 +65,63 @@ class ObstacleView:
     id: int
     position: np.ndarray  # m, world
     radius: float  # m
+    solid: Solid | None = None  # None: the sphere of position and radius
+
+    def shape(self) -> Solid:
+        if self.solid is None:
+            return Solid("sphere", np.asarray(self.position, dtype=float), self.radius)
+        return self.solid
+
+
+_Y_TO_Z = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])  # meshcat's cylinders lie along y
+
+
+def obstacle_pose(solid: Solid) -> np.ndarray:
+    """The 4x4 pose of obstacles/<id>: the solid's frame in the world (module comment)."""
+    if solid.kind == "plane":
+        return pose(plane_rotation(solid.normal), solid.plane_point())
+    if solid.kind in ("box", "capsule"):
+        return pose(np.asarray(solid.rotation, dtype=float), solid.centre)
+    return pose(np.eye(3), solid.centre)
+
+
+def geometry_key(solid: Solid) -> tuple:
+    """What decides the drawn geometry (not the pose), to 0.1 um."""
+    if solid.kind == "box":
+        sizes = tuple(np.asarray(solid.half_extents) + solid.radius)
+    elif solid.kind == "capsule":
+        sizes = (solid.radius, solid.half_length)
+    elif solid.kind == "plane":
+        sizes = ()
+    elif solid.semi_axes is not None:
+        sizes = ("ellipsoid", *solid.semi_axes)
+    else:
+        sizes = (solid.radius,)
+    return (solid.kind, *(round(float(v), 7) if not isinstance(v, str) else v for v in sizes))
+
+
+def obstacle_parts(solid: Solid) -> list[tuple[str, g.Mesh, np.ndarray | None]]:
+    """(name, mesh, transform in the obstacle's frame or None) of the drawn geometry."""
+    opacity = PLANE_OPACITY if solid.kind == "plane" else OBSTACLE_OPACITY
+    material = g.MeshLambertMaterial(color=OBSTACLE_COLOUR, opacity=opacity, transparent=True)
+    if solid.kind == "box":
+        size = 2 * (np.asarray(solid.half_extents, dtype=float) + solid.radius)
+        return [("box", g.Mesh(g.Box(list(size)), material), None)]
+    if solid.kind == "plane":
+        plate = g.Box([PLANE_SIZE, PLANE_SIZE, PLANE_THICKNESS])
+        return [("plane", g.Mesh(plate, material), None)]
+    if solid.kind == "capsule":
+        r, h = max(solid.radius, 1e-4), solid.half_length
+        parts = [("end0", g.Mesh(g.Sphere(r), material), pose(np.eye(3), [0, 0, -h]))]
+        parts.append(("end1", g.Mesh(g.Sphere(r), material), pose(np.eye(3), [0, 0, h])))
+        if h > 0:
+            cylinder = g.Mesh(g.Cylinder(2 * h, r), material)
+            parts.append(("cylinder", cylinder, pose(_Y_TO_Z, np.zeros(3))))
+        return parts
+    if solid.semi_axes is not None:
+        semi = [max(float(a), 1e-4) for a in solid.semi_axes]
+        return [("sphere", g.Mesh(g.Ellipsoid(semi), material), None)]
+    return [("sphere", g.Mesh(g.Sphere(max(solid.radius, 1e-4)), material), None)]
 
 
 @dataclass
@@ -126,8 +193,7 @@ def _shape_transform(shape: Shape) -> np.ndarray:
     """meshcat's cylinders lie along y, the URDF's along z: rotate y onto z."""
     if shape.kind != "cylinder":
         return shape.X_LS
-    y_to_z = pose(np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]), np.zeros(3))
-    return shape.X_LS @ y_to_z
+    return shape.X_LS @ pose(_Y_TO_Z, np.zeros(3))
 
 
 def _line(points: np.ndarray, colour: int) -> g.Line:
@@ -149,7 +215,7 @@ class Scene:
         self.demo_path = demo_path  # (n, 3) m, or None
         self.goal = goal  # 4x4 goal frame, or None
         self._touching = {}  # link -> drawn as touching
-        self._obstacles = set()  # ids drawn
+        self._obstacles = {}  # id -> geometry_key drawn
         self._desired = []
         self._measured = []
         self._last_path_utime = None
@@ -245,20 +311,23 @@ class Scene:
                     SetObject(_line(np.array(points), colour), path=scene_path("paths", name))
                 )
 
+    def _send_parts(self, solid: Solid, *path: object) -> None:
+        for name, mesh, X in obstacle_parts(solid):
+            self.send(SetObject(mesh, path=scene_path(*path, name)))
+            if X is not None:
+                self.send(SetTransform(X, scene_path(*path, name)))
+
     def _draw_obstacles(self, obstacles: list) -> None:
-        seen = set()
+        seen = {}
         for obstacle in obstacles:
-            seen.add(obstacle.id)
-            path = scene_path("obstacles", obstacle.id)
-            if obstacle.id not in self._obstacles:
-                self._obstacles.add(obstacle.id)
-                material = g.MeshLambertMaterial(
-                    color=OBSTACLE_COLOUR, opacity=0.35, transparent=True
-                )
-                self.send(SetObject(g.Mesh(g.Sphere(1.0), material), path=path))
-            X = pose(np.eye(3) * max(obstacle.radius, 1e-4), obstacle.position)
-            self.send(SetTransform(X, path))
-        for gone in self._obstacles - seen:
+            solid = obstacle.shape()
+            key = geometry_key(solid)
+            seen[obstacle.id] = key
+            if self._obstacles.get(obstacle.id) != key:
+                self.send(Delete(scene_path("obstacles", obstacle.id, "shape")))
+                self._send_parts(solid, "obstacles", obstacle.id, "shape")
+            self.send(SetTransform(obstacle_pose(solid), scene_path("obstacles", obstacle.id)))
+        for gone in self._obstacles.keys() - seen.keys():
             self.send(Delete(scene_path("obstacles", gone)))
         self._obstacles = seen
 
@@ -279,10 +348,19 @@ class Scene:
         """The whole run as one meshcat animation (time in s of status time from t0_utime):
         link poses, contact colours and obstacles per frame; the full paths and the final text."""
         animation = Animation(default_framerate=1)  # frame numbers are seconds
-        obstacle_ids = sorted({o.id for f in frames for o in f.obstacles})
-        for i in obstacle_ids:
-            material = g.MeshLambertMaterial(color=OBSTACLE_COLOUR, opacity=0.35, transparent=True)
-            self.send(SetObject(g.Mesh(g.Sphere(1.0), material), path=scene_path("obstacles", i)))
+        # Each obstacle's geometries over the run, each drawn once (obstacles/<id>/<k>), shown
+        # while it is the obstacle's; the live drawing's (a frame drawn before) is replaced.
+        self.send(Delete(scene_path("obstacles")))
+        self._obstacles = {}
+        keys: dict[int, list] = {}
+        for frame in frames:
+            for o in frame.obstacles:
+                solid = o.shape()
+                known = keys.setdefault(o.id, [])
+                if geometry_key(solid) not in known:
+                    self._send_parts(solid, "obstacles", o.id, len(known))
+                    known.append(geometry_key(solid))
+        obstacle_ids = sorted(keys)
         for frame in frames:
             t = (frame.utime - t0_utime) / 1e6
             with animation.at_frame(_Root(), t) as at:
@@ -292,16 +370,17 @@ class Scene:
                     touching = bool(frame.contact_links >> link.body & 1)
                     at["arm"][link.name]["ok"].set_property("visible", "boolean", not touching)
                     at["arm"][link.name]["touch"].set_property("visible", "boolean", touching)
-                present = {o.id: o for o in frame.obstacles}
+                present = {o.id: o.shape() for o in frame.obstacles}
                 for i in obstacle_ids:
                     node = at["obstacles"][str(i)]
+                    shown = None
                     if i in present:
-                        o = present[i]
-                        node.set_transform(pose(np.eye(3), o.position))
-                        # meshcat's animated transforms carry no scale: a track of its own.
-                        r = max(o.radius, 1e-4)
-                        node.set_property("scale", "vector3", [r, r, r])
+                        node.set_transform(obstacle_pose(present[i]))
+                        shown = keys[i].index(geometry_key(present[i]))
                     node.set_property("visible", "boolean", i in present)
+                    if len(keys[i]) > 1:
+                        for k in range(len(keys[i])):
+                            node[str(k)].set_property("visible", "boolean", k == shown)
             if frame.desired_position is not None:
                 self._desired.append(frame.desired_position)
             if frame.measured_position is not None:
