@@ -117,10 +117,15 @@ def config_text() -> str:
     )
 
 
+def box_rotation() -> np.ndarray:
+    """The box's frame in the world: the yaw about z."""
+    c, s = np.cos(BOX["yaw"]), np.sin(BOX["yaw"])
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def box_corners() -> np.ndarray:
     """(8, 3) the box's corners in the world."""
-    c, s = np.cos(BOX["yaw"]), np.sin(BOX["yaw"])
-    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    R = box_rotation()
     signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
     return np.asarray(BOX["position"]) + (signs * BOX["half_extents"]) @ R.T
 

@@ -7,7 +7,13 @@
                 obstacles list gives the same plot summary as the flow-style file;
   test_log:     a synthetic LCM log (PLANNER_STATE + IIWA_STATUS written with lcm.EventLog) into a
                 PNG, with the summary's duration, clearance, velocity ratio, contacts and timing;
-  test_errors:  a missing or malformed CSV, a missing or non-LCM log, a bad mode: exit 2, one line.
+  test_errors:  a missing or malformed CSV, a missing or non-LCM log, a bad mode: exit 2, one line;
+  test_shapes:  one obstacle of each shape (tests/plot/shape_obstacles.py) in a config and in a
+                synthetic log: the rollout's 3-D wireframes and the log's top, side and 3-D
+                outlines lie on each solid (the box's rotated rectangle and edges are its corners,
+                the capsule's points at its radius from its axis, the plane's trace and square in
+                the plane), the rollout's clearance to the box equals a brute-force sampling of
+                its surface; bad shape keys exit 2 naming the file, key, value and expectation.
 
 Environment (tests/plot/tests.cmake): DMPFIELD_ROOT the repository, DMPFIELD_BIN the build's bin/
 (dmp-rollout), DMPFIELD_BUILD the build (python/ holds the LCM types). Skipped when the
@@ -19,6 +25,7 @@ import os
 import re
 import struct
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -222,3 +229,190 @@ def test_errors(tmp_path: Path) -> None:
     assert "tools/plot rollout CSV [--config YAML] [--out PNG]" in run.stdout
     assert "tools/plot log LCMLOG [--out PNG]" in run.stdout
     assert not (tmp_path / "bad.png").exists(), "a PNG was written for a bad CSV"
+
+
+def segment_distance(points: object, a: object, b: object) -> object:
+    """(n,) distance of each point to the segment [a, b] (any dimension)."""
+    import numpy as np
+
+    points, a, b = np.atleast_2d(points), np.asarray(a), np.asarray(b)
+    s = np.clip((points - a) @ (b - a) / max(float((b - a) @ (b - a)), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(points - (a + s[:, None] * (b - a)), axis=1)
+
+
+def same_points(a: object, b: object, tolerance: float = 1e-9) -> bool:
+    """The two point sets are equal (each point of one within tolerance of one of the other)."""
+    import numpy as np
+
+    a, b = np.unique(np.round(a, 9), axis=0), np.unique(np.round(b, 9), axis=0)
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    return bool(d.min(axis=1).max() < tolerance and d.min(axis=0).max() < tolerance)
+
+
+def artists(ax: object, gid: str) -> list:
+    return [
+        a for a in list(ax.lines) + list(ax.patches) + list(ax.collections) if a.get_gid() == gid
+    ]
+
+
+def check_wireframes(ax: object, sphere_centre: list) -> None:
+    """The 3-D artists of the four obstacles of shape_obstacles on `ax` lie on their solids."""
+    import numpy as np
+    import shape_obstacles as shapes
+
+    def points(gid: str) -> object:
+        found = artists(ax, gid)
+        assert found, f"no artist {gid!r}"
+        chunks = []
+        for artist in found:
+            if hasattr(artist, "get_data_3d"):
+                chunks.append(np.column_stack(artist.get_data_3d()))
+            else:  # plot_wireframe's Line3DCollection
+                chunks += [np.asarray(segment) for segment in artist._segments3d]
+        return np.vstack(chunks)
+
+    ball = points("obstacle 1")
+    distance = np.linalg.norm(ball - sphere_centre, axis=1)
+    assert distance == pytest.approx(shapes.SPHERE["radius"], abs=1e-9), "the sphere's wireframe"
+    box = points("obstacle 2")
+    assert same_points(box, shapes.box_corners()), "the box's edges do not join its corners"
+    capsule = points("obstacle 3")
+    centre, axis = np.array(shapes.CAPSULE["position"]), shapes.capsule_axis()
+    h = shapes.CAPSULE["half_length"]
+    distance = segment_distance(capsule, centre - h * axis, centre + h * axis)
+    assert distance == pytest.approx(shapes.CAPSULE["radius"], abs=1e-9), "the capsule's points"
+    plane = points("obstacle 4")
+    heights = plane @ np.array(shapes.PLANE["normal"]) - shapes.PLANE["radius"]
+    # The square (and the normal's tick, up to 0.1 m above it) in the plane moved by its radius.
+    assert np.sum(np.abs(heights) < 1e-12) >= 4 and heights.min() > -1e-12, "the plane's square"
+
+
+def test_shapes(tmp_path: Path) -> None:
+    import numpy as np
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import shape_obstacles as shapes
+
+    from dmpfield_tools.plot.config_obstacles import read_config_obstacles
+    from dmpfield_tools.plot.lcm_log import lcm_log_figure, read_lcm_log
+    from dmpfield_tools.plot.rollout import read_rollout_csv, rollout_figure
+
+    config = tmp_path / "shapes.yaml"
+    config.write_text(shapes.config_text(), encoding="utf-8")
+    # A straight path along x at y = 0, z = 0.35: the box (y from 0.157 m) is the nearest.
+    csv = tmp_path / "line.csv"
+    xs = np.linspace(0.3, 0.8, 201)
+    rows = [f"{0.01 * k:.2f},{float(x)!r},0,0.35" for k, x in enumerate(xs)]
+    csv.write_text("t,y1,y2,y3\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    run = plot("rollout", csv, "--config", config, "--out", tmp_path / "line.png")
+    assert run.returncode == 0, run.stderr
+    print(run.stdout)
+    check_png(tmp_path / "line.png")
+    # The box's surface sampled every 1 mm: the nearest sample to the path.
+    half = np.array(shapes.BOX["half_extents"])
+    grids = [np.linspace(-h, h, int(round(2 * h / 0.001)) + 1) for h in half]
+    faces = []
+    for axis in range(3):
+        others = [grids[k] for k in range(3) if k != axis]
+        a, b = np.meshgrid(*others, indexing="ij")
+        for sign in (-1, 1):
+            face = np.zeros((a.size, 3))
+            face[:, axis] = sign * half[axis]
+            face[:, [k for k in range(3) if k != axis]] = np.column_stack([a.ravel(), b.ravel()])
+            faces.append(face)
+    surface = np.vstack(faces) @ shapes.box_rotation().T + np.array(shapes.BOX["position"])
+    path = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, 0.35)])
+    sampled = min(np.linalg.norm(surface - p, axis=1).min() for p in path)
+    printed = summary_number(r"min clearance ([-0-9.e]+) at", run.stdout)
+    print(f"clearance to the box: tools/plot {printed:.5f} m, sampled surface {sampled:.5f} m")
+    assert sampled - 0.001 <= printed <= sampled + 1e-9, "the clearance is not the box's"
+
+    obstacles = read_config_obstacles(config)
+    assert [o.solid.kind for o in obstacles] == ["sphere", "box", "capsule", "plane"]
+    fig, _ = rollout_figure(read_rollout_csv(csv), obstacles)
+    three_d = [ax for ax in fig.axes if ax.name == "3d"]
+    assert len(three_d) == 1, "no 3-D path panel"
+    check_wireframes(three_d[0], shapes.SPHERE["position"])
+
+    # The log: its top, side and 3-D views.
+    log = tmp_path / "shapes.lcmlog"
+    shapes.write_shapes_log(log)
+    run = plot("log", log, "--out", tmp_path / "shapes.png")
+    assert run.returncode == 0, run.stderr
+    assert "obstacles: 4 (1 box, 1 capsule, 1 plane, 1 sphere) from PLANNER_OBSTACLES" in run.stdout
+    check_png(tmp_path / "shapes.png")
+    fig = lcm_log_figure(read_lcm_log(log, ROOT / "config" / "robots" / "iiwa14.urdf"))
+    panels = {ax.get_title(): ax for ax in fig.axes}
+    top, side = panels["Top view (x-y)"], panels["Side view (x-z)"]
+    sphere_end = [0.5, -0.3 + shapes.SPHERE_TRAVEL, 0.4]  # the last message's
+    check_wireframes(panels["Workspace in 3-D"], sphere_end)
+    for ax, axes in ((top, [0, 1]), (side, [0, 2])):
+        (ball,) = artists(ax, "obstacle 1")
+        distance = np.linalg.norm(ball.get_xy() - np.array(sphere_end)[axes], axis=1)
+        assert distance == pytest.approx(shapes.SPHERE["radius"], abs=1e-9), "the sphere"
+        (capsule,) = artists(ax, "obstacle 3")
+        centre, axis = np.array(shapes.CAPSULE["position"]), shapes.capsule_axis()
+        ends = [(centre + s * shapes.CAPSULE["half_length"] * axis)[axes] for s in (-1, 1)]
+        distance = segment_distance(capsule.get_xy(), *ends)
+        assert distance == pytest.approx(shapes.CAPSULE["radius"], abs=1e-9), "the capsule"
+    (box,) = artists(top, "obstacle 2")
+    rectangle = box.get_xy()[:-1]  # closed: the first vertex repeated
+    assert len(rectangle) == 4, f"the box's outline in x-y has {len(rectangle)} corners"
+    assert same_points(rectangle, shapes.box_corners()[:, :2]), "not the rotated rectangle"
+    print(f"the box's rectangle in x-y: {np.round(rectangle, 4).tolist()}")
+    (box,) = artists(side, "obstacle 2")
+    assert same_points(box.get_xy()[:-1], _hull_x_z(shapes.box_corners())), "the box in x-z"
+    (trace,) = artists(side, "obstacle 4")
+    z = shapes.PLANE["position"][2] + shapes.PLANE["radius"]
+    assert trace.get_ydata() == pytest.approx([z, z]), "the table's trace in x-z is not z = 0.01"
+    (mark,) = artists(top, "obstacle 4")
+    assert "parallel" in mark.get_label(), "the table is parallel to the top view"
+
+    # Bad shape keys: exit 2 naming the file, the key, the value and the expectation.
+    good = tmp_path / "good.csv"
+    good.write_text("t,y1,y2,y3\n0,0,0,0\n0.1,1,1,1\n", encoding="utf-8")
+    box = "shape: box, position: [1, 2, 3], half_extents: [0.1, 0.1, 0.1]"
+    for entry, expected in [
+        ("{shape: cube, position: [1, 2, 3]}", "obstacles[0].shape = cube: expected one of"),
+        ("{shape: box, position: [1, 2, 3]}", "obstacles[0].half_extents: missing (expected"),
+        (
+            "{shape: box, position: [1, 2, 3], half_extents: [0.1, -0.2, 0.1]}",
+            "obstacles[0].half_extents = [0.1, -0.2, 0.1]: expected 3 numbers [a, b, c], each > 0",
+        ),
+        ("{" + box + ", rpy: [0, 1]}", "obstacles[0].rpy = [0.0, 1.0]: expected 3 numbers"),
+        ("{" + box + ", normal: [0, 0, 1]}", "obstacles[0].normal = [0, 0, 1]: expected only"),
+        (
+            "{shape: box, position: [1, 2], half_extents: [0.1, 0.1, 0.1]}",
+            "obstacles[0].position = [1.0, 2.0]: expected 3 numbers (x, y, z) with shape: box",
+        ),
+        (
+            "{shape: capsule, position: [1, 2, 3], half_length: 0.2}",
+            "obstacles[0].radius = 0.0: expected a number > 0 with shape: capsule",
+        ),
+        (
+            "{shape: capsule, position: [1, 2, 3], radius: 0.1, half_length: -1}",
+            "obstacles[0].half_length = -1: expected a number >= 0",
+        ),
+        (
+            "{shape: plane, position: [0, 0, 0], normal: [0, 0, 0]}",
+            "obstacles[0].normal = [0.0, 0.0, 0.0]: expected 3 numbers [nx, ny, nz], not all 0",
+        ),
+        ("{shape: plane, position: [0, 0, 0]}", "obstacles[0].normal: missing"),
+        (
+            "{position: [0, 0, 0], half_length: 0.1}",
+            "obstacles[0].half_length = 0.1: expected only with shape: capsule",
+        ),
+    ]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(f"obstacles:\n  - {entry}\n", encoding="utf-8")
+        line = expect_error("rollout", good, "--config", bad)
+        assert f"{bad}: {expected}" in line, f"{entry}: {line}"
+
+
+def _hull_x_z(corners: object) -> object:
+    """The corners of the box's outline in x-z: its projected corners that are extreme."""
+    import numpy as np
+
+    from dmpfield_tools.plot.shapes import convex_hull
+
+    return convex_hull(np.asarray(corners)[:, [0, 2]])

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # tools/plot, the Python plotting tool (dmpfield_tools.plot, run with the .venv's Python): a
-# dmp-rollout CSV and a synthetic LCM log into PNGs, and exit code 2 with one line on bad input.
+# dmp-rollout CSV and a synthetic LCM log into PNGs, every obstacle shape's outlines (shapes), and
+# exit code 2 with one line on bad input.
 # Each test function of tests/plot/test_plot.py is one ctest test, run by pytest from .venv; it
 # exits 77 (skipped, tests/conftest.py) when the .venv is missing.
 set(plot_cases "")
@@ -12,6 +13,9 @@ if(TARGET dmp-rollout)
 endif()
 if(TARGET dmpfield_lcmtypes_python)
   list(APPEND plot_cases log)
+  if(NOT DMPFIELD_SANITIZE)
+    list(APPEND plot_cases shapes)  # pure Python (a synthetic log and CSV)
+  endif()
 endif()
 set(plot_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})

@@ -12,7 +12,11 @@ own network namespace (tools/netns-run runs pytest in one):
                    and it makes no network request;
     test_playback  tools/view --log: every arm pose the viewer sends (the scene data on
                    its websocket, not pixels) equals the forward kinematics (iiwa-kin,
-                   the C++ kinematics) of the recorded IIWA_STATUS it names.
+                   the C++ kinematics) of the recorded IIWA_STATUS it names;
+    test_shapes    the --html page of a synthetic log with one obstacle of each shape
+                   (tests/plot/shape_obstacles.py): the four render, the pixels where
+                   each one's centre projects (three.js's own camera projection) change
+                   when it alone is shown (the arm hidden, it stands in front of some).
 
 Skipped with the reason (the run exits 77, tests/conftest.py) when chromium or Playwright is
 missing. With $DMPFIELD_SCREENSHOT_DIR set, test_html saves its frame of the arm beside the
@@ -211,6 +215,84 @@ def case_html(playwright: Playwright, work: Path) -> None:
     print("ok: the exported HTML plays offline")
 
 
+# Each obstacle's centre in canvas pixels (three.js projects with the page's camera).
+PROJECT_OBSTACLES = """() => {
+  const canvas = viewer.renderer.domElement.getBoundingClientRect();
+  const out = {};
+  for (const id of ["1", "2", "3", "4"]) {
+    const node = viewer.scene_tree.find(["meshcat", "obstacles", id]).object;
+    const p = node.position.clone();  // a Vector3 (THREE is not a global of the page)
+    node.getWorldPosition(p);
+    p.project(viewer.camera);
+    out[id] = [canvas.left + (p.x + 1) / 2 * canvas.width,
+               canvas.top + (1 - p.y) / 2 * canvas.height];
+  }
+  return out;
+}"""
+
+
+def case_shapes(playwright: Playwright, work: Path) -> None:
+    import sys
+    from io import BytesIO
+
+    import numpy as np
+    from PIL import Image
+
+    sys.path.insert(0, str(ROOT / "tests" / "plot"))
+    import shape_obstacles
+
+    log = work / "shapes.lcmlog"
+    shape_obstacles.write_shapes_log(log)
+    html = work / "shapes.html"
+    subprocess.run([str(ROOT / "tools/view"), "--log", str(log), "--html", str(html)], check=True)
+    b = browser(playwright)
+    page = b.new_page(viewport=VIEWPORT)
+    page.goto(html.as_uri())
+    page.wait_for_timeout(1500)
+    page.evaluate("viewer.animator.pause(); viewer.animator.seek(0.5); viewer.set_dirty()")
+    page.wait_for_timeout(500)
+    centres = page.evaluate(PROJECT_OBSTACLES)
+    # Each obstacle alone (the arm and the others hidden by scaling their nodes to nothing;
+    # the animation drives only the poses and visibility) against none of them.
+    scale = "viewer.scene_tree.find({}).object.scale.setScalar({}); viewer.set_dirty()"
+    page.evaluate(scale.format('["meshcat", "arm"]', 1e-9))
+    page.wait_for_timeout(500)
+    if os.environ.get("DMPFIELD_SCREENSHOT_DIR"):
+        out = Path(os.environ["DMPFIELD_SCREENSHOT_DIR"]) / "view_shapes.png"
+        out.write_bytes(page.screenshot())
+        print(f"saved {out}")
+    for i in centres:
+        page.evaluate(scale.format(f'["meshcat", "obstacles", "{i}"]', 1e-9))
+    page.wait_for_timeout(500)
+    empty = page.screenshot()
+    alone = {}
+    for i in centres:
+        page.evaluate(scale.format(f'["meshcat", "obstacles", "{i}"]', 1))
+        page.wait_for_timeout(500)
+        alone[i] = page.screenshot()
+        page.evaluate(scale.format(f'["meshcat", "obstacles", "{i}"]', 1e-9))
+    b.close()
+
+    def rgb(png: bytes) -> np.ndarray:
+        return np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+
+    x = rgb(empty)
+    names = {"1": "sphere", "2": "box", "3": "capsule", "4": "plane"}
+    for i, (u, v) in sorted(centres.items()):
+        changed = np.abs(x - rgb(alone[i])).sum(axis=2) > 30
+        u, v = int(round(u)), int(round(v))
+        if not (3 <= u < x.shape[1] - 3 and 3 <= v < x.shape[0] - 3):
+            fail(f"the {names[i]}'s centre projects outside the page: ({u}, {v})")
+        share = float(changed[v - 3 : v + 4, u - 3 : u + 4].mean())
+        print(
+            f"{names[i]}: {int(changed.sum())} pixels change when it alone is shown; its centre at "
+            f"pixel ({u}, {v}), {share:.2f} of the 7 x 7 around it change"
+        )
+        if share < 0.5:
+            fail(f"the {names[i]} is not drawn where its centre projects ({share:.2f} changed)")
+    print("ok: the four shapes render where they are")
+
+
 def fk(q: list[float] | np.ndarray, link: str) -> tuple[np.ndarray, np.ndarray]:
     import numpy as np
 
@@ -339,3 +421,7 @@ def test_html(playwright: Playwright, tmp_path: Path) -> None:
 
 def test_playback(playwright: Playwright, tmp_path: Path) -> None:
     case_playback(playwright, tmp_path)
+
+
+def test_shapes(playwright: Playwright, tmp_path: Path) -> None:
+    case_shapes(playwright, tmp_path)

@@ -19,7 +19,13 @@
   test_keyed:     a run with a key (tools/launch --key): every status and command in the log is
                   signed (nonzero mac), tools/replay --check replays it with no difference (it
                   does not check macs), and lcm-logplayer playing it to a monitor with the key is
-                  refused as a replay (stale auth_utime: every status rejected, none used).
+                  refused as a replay (stale auth_utime: every status rejected, none used);
+  test_shapes:    a synthetic log with one obstacle of each shape (tests/plot/shape_obstacles.py,
+                  no processes; label unit): the scene drawn from it holds one object per shape
+                  with its geometry's type and size, and its transforms put them where the log
+                  says (the box's corners, the capsule's axis and ends, the plane's normal and
+                  offset, the moving sphere's centre in the last frame); tools/view --html of
+                  that log holds the four objects and animates the sphere's motion.
 
 Skipped when network namespaces are unavailable (tools/netns-run says why; the run exits 77).
 """
@@ -384,3 +390,167 @@ def test_logger(tmp_path: Path) -> None:
     assert indices and rising, "the logged messages are not each once and in order"
     assert len(events) == int(counted.group(1)), "the log is not what dmp-logger received"
     assert all(0 <= i < 10000 for i in indices)
+
+
+class SceneRecorder:
+    """A Scene's sender that keeps the scene tree's objects and transforms by path."""
+
+    def __init__(self) -> None:
+        self.objects: dict[str, dict] = {}
+        self.transforms: dict[str, object] = {}
+
+    def send(self, command: object) -> None:
+        import numpy as np
+
+        data = command.lower()
+        path = data["path"]
+        if data["type"] == "set_object":
+            self.objects[path] = data["object"]
+        elif data["type"] == "set_transform":
+            self.transforms[path] = np.array(data["matrix"]).reshape(4, 4).T
+        elif data["type"] == "delete":
+            for tree in (self.objects, self.transforms):
+                for key in [k for k in tree if k == path or k.startswith(path + "/")]:
+                    del tree[key]
+
+    def world(self, path: str) -> object:
+        """The 4x4 pose of `path` in the world: its transforms from /meshcat/obstacles down
+        (the /meshcat root's drop, SCENE_DROP, is the view's, not the world's)."""
+        import numpy as np
+
+        X = np.eye(4)
+        parts = path.split("/")
+        for k in range(4, len(parts) + 1):  # "", "meshcat", "obstacles", "<id>", ...
+            X = X @ self.transforms.get("/".join(parts[:k]), np.eye(4))
+        return X
+
+    def geometry(self, path: str) -> dict:
+        assert path in self.objects, f"no object at {path}: {sorted(self.objects)}"
+        return self.objects[path]["geometries"][0]
+
+
+def apply(X: object, points: object) -> object:
+    import numpy as np
+
+    points = np.atleast_2d(points)
+    return points @ X[:3, :3].T + X[:3, 3]
+
+
+def check_shapes_scene(scene: SceneRecorder, prefix: str, sphere_y: float) -> None:
+    """The four obstacles of tests/plot/shape_obstacles.py under /meshcat/obstacles/<id>/PREFIX."""
+    import numpy as np
+    import shape_obstacles as shapes
+
+    ball = f"/meshcat/obstacles/1/{prefix}/sphere"
+    assert scene.geometry(ball)["type"] == "SphereGeometry"
+    assert scene.geometry(ball)["radius"] == pytest.approx(shapes.SPHERE["radius"])
+    centre = [0.5, sphere_y, 0.4]
+    assert apply(scene.world(ball), [0, 0, 0])[0] == pytest.approx(centre, abs=1e-12)
+
+    box = f"/meshcat/obstacles/2/{prefix}/box"
+    geometry = scene.geometry(box)
+    assert geometry["type"] == "BoxGeometry"
+    size = [geometry["width"], geometry["height"], geometry["depth"]]
+    assert size == pytest.approx(2 * np.array(shapes.BOX["half_extents"]))
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    corners = apply(scene.world(box), 0.5 * signs * size)
+    worst = np.abs(corners - shapes.box_corners()).max()
+    print(f"{prefix}: the box's corners within {worst:.2g} m")
+    assert worst < 1e-12, "the box's transform does not map its corners to the log's box"
+
+    capsule = f"/meshcat/obstacles/3/{prefix}"
+    cylinder = scene.geometry(f"{capsule}/cylinder")
+    assert cylinder["type"] == "CylinderGeometry"
+    h, r = shapes.CAPSULE["half_length"], shapes.CAPSULE["radius"]
+    assert cylinder["height"] == pytest.approx(2 * h)
+    assert cylinder["radiusTop"] == pytest.approx(r) == cylinder["radiusBottom"]
+    X = scene.world(f"{capsule}/cylinder")
+    axis = shapes.capsule_axis()
+    assert X[:3, 1] == pytest.approx(axis, abs=1e-12), "the cylinder's axis (its y) is not z's"
+    assert X[:3, 3] == pytest.approx(shapes.CAPSULE["position"], abs=1e-12)
+    for end, sign in (("end0", -1), ("end1", 1)):
+        assert scene.geometry(f"{capsule}/{end}")["radius"] == pytest.approx(r)
+        at = apply(scene.world(f"{capsule}/{end}"), [0, 0, 0])[0]
+        expected = np.array(shapes.CAPSULE["position"]) + sign * h * axis
+        assert at == pytest.approx(expected, abs=1e-12), f"the capsule's {end}"
+
+    plane = f"/meshcat/obstacles/4/{prefix}/plane"
+    geometry = scene.geometry(plane)
+    assert geometry["type"] == "BoxGeometry"
+    assert [geometry["width"], geometry["height"]] == pytest.approx([2.0, 2.0])
+    assert geometry["depth"] <= 0.002, "a plane is a thin square"
+    X = scene.world(plane)
+    assert X[:3, 2] == pytest.approx(shapes.PLANE["normal"], abs=1e-12), "the square's normal"
+    square = apply(X, [[x, y, 0.0] for x in (-1, 1) for y in (-1, 1)])
+    offset = np.array(shapes.PLANE["position"]) + shapes.PLANE["radius"] * np.array([0, 0, 1.0])
+    heights = (square - offset) @ np.array(shapes.PLANE["normal"])
+    assert np.abs(heights).max() < 1e-12, "the square is not in the plane moved by its radius"
+    assert np.linalg.norm(square.mean(axis=0) - offset) < 1e-12, "not centred at the point"
+
+
+def test_shapes(tmp_path: Path) -> None:
+    import base64
+
+    import numpy as np
+    import umsgpack
+
+    sys.path.insert(0, str(ROOT / "tests" / "plot"))
+    import shape_obstacles as shapes
+
+    from dmpfield_tools.arm import load_arm
+    from dmpfield_tools.view.frames import read_recording
+    from dmpfield_tools.view.scene import Scene
+
+    log = tmp_path / "shapes.lcmlog"
+    shapes.write_shapes_log(log)
+    recording = read_recording(log, 30.0)
+    kinds = [o.shape().kind for o in recording.frames[-1].obstacles]
+    assert kinds == ["sphere", "box", "capsule", "plane"], kinds
+
+    # Live: every frame drawn, the scene as it stands after the last.
+    arm = load_arm(ROOT / "config" / "robots" / "iiwa14.urdf")
+    scene = SceneRecorder()
+    view = Scene(scene, arm, None, None)
+    view.draw_static()
+    for frame in recording.frames:
+        view.draw(frame, paths=False)
+    obstacles = sorted({p.split("/")[3] for p in scene.objects if "/obstacles/" in p})
+    assert obstacles == ["1", "2", "3", "4"], obstacles
+    check_shapes_scene(scene, "shape", -0.3 + shapes.SPHERE_TRAVEL)
+
+    # --html: the page's commands (meshcat's export: base64 msgpack blobs).
+    html = tmp_path / "shapes.html"
+    result = run(ROOT / "tools" / "view", "--log", log, "--html", html)
+    print(result.stdout)
+    assert result.returncode == 0, result.stderr
+    page = html.read_text(encoding="utf-8")
+    commands = [
+        umsgpack.unpackb(base64.b64decode(blob))
+        for blob in re.findall(r"base64,([A-Za-z0-9+/=]+)\"", page)
+    ]
+    exported = SceneRecorder()
+    tracks = {}
+    for command in commands:
+        if command["type"] == "set_object":
+            exported.objects[command["path"]] = command["object"]
+        elif command["type"] == "set_transform":
+            exported.transforms[command["path"]] = np.array(command["matrix"]).reshape(4, 4).T
+        elif command["type"] == "set_animation":
+            for animation in command["animations"]:
+                for track in animation["clip"]["tracks"]:
+                    tracks[(animation["path"], track["name"])] = track["keys"]
+    # The animated poses at the start: the obstacles' frames of the first frame.
+    for i in ("1", "2", "3", "4"):
+        path = f"/meshcat/obstacles/{i}"
+        x, y, z, w = tracks[(path, ".quaternion")][0]["value"]  # three.js order
+        from dmpfield_tools.plot.shapes import quaternion_matrix
+
+        X = np.eye(4)
+        X[:3, :3] = quaternion_matrix([w, x, y, z])
+        X[:3, 3] = tracks[(path, ".position")][0]["value"]
+        exported.transforms[path] = X
+    check_shapes_scene(exported, "0", -0.3)
+    sphere = [key["value"][1] for key in tracks[("/meshcat/obstacles/1", ".position")]]
+    print(f"the sphere's y in the animation: {sphere[0]:.3f} .. {sphere[-1]:.3f} m")
+    assert sphere[0] == pytest.approx(-0.3) and sphere[-1] == pytest.approx(-0.2), "no motion"
+    assert all(a <= b for a, b in zip(sphere, sphere[1:], strict=False)), "the sphere goes back"

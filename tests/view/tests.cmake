@@ -30,13 +30,21 @@ foreach(case replay html contacts)
     set_property(TEST view.${case} APPEND PROPERTY LABELS release_integration)
   endif()
 endforeach()
+# The shapes case reads a synthetic log (no processes): pure Python, in the Release build only.
+if(NOT DMPFIELD_SANITIZE)
+  add_test(NAME view.shapes
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_shapes)
+  set_tests_properties(view.shapes PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120
+                       ENVIRONMENT "${view_environment}")
+endif()
 # lcm-logplayer plays the log at its recorded speed (label realtime: tests/integration/tests.cmake).
 if(TEST view.logplayer)
   set_property(TEST view.logplayer APPEND PROPERTY LABELS realtime)
 endif()
 # The browser cases check the viewer's JavaScript in chromium; the C++ processes they start run
 # under the sanitizers in the other cases: in the Release build only (tests/CMakeLists.txt).
-set(browser_cases live html playback)
+set(browser_cases live html playback shapes)
 if(DMPFIELD_SANITIZE)
   set(browser_cases "")
 endif()
