@@ -21,7 +21,9 @@ Plots the project's outputs into a PNG.
       quaternion components and the angle to the demonstration over time. Moving obstacles
       (o<i>_x columns) are drawn as their centres' paths. Static obstacles are not in the CSV:
       --config reads the experiment file's `obstacles:` list and draws them as circles (2-D) or
-      spheres (3-D) of their radius, points as crosses.
+      spheres (3-D) of their radius, points as crosses, boxes, capsules and planes (3-D: `shape`,
+      `half_extents`, `half_length`, `rpy` = [roll, pitch, yaw] rad with R = Rz(yaw) Ry(pitch)
+      Rx(roll), `normal`) as wireframes; clearances are to the solid's surface.
 
   tools/plot log LCMLOG [--out PNG]
       An LCM log of the running system (lcm-logger, tools/launch --log). Panels over message
@@ -29,8 +31,10 @@ Plots the project's outputs into a PNG.
       errors, clearance (PLANNER_STATE.min_clearance, IIWA_STATUS.flange_clearance and
       arm_clearance; "no obstacle" is left out) with contacts, joint speeds |qd_i| / limit_i
       against the URDF's limits (IIWA_STATUS.joint_velocity_estimated; --urdf), the planner's tick
-      compute time and period error; the planner's state shades them. Prints a summary:
-      duration, states, goal errors, minimum clearances, largest velocity ratio, contacts,
+      compute time and period error; the planner's state shades them. Below, the flange's path
+      and the log's obstacles (PLANNER_OBSTACLES, else OBSTACLES: spheres, boxes, capsules,
+      planes) in a top view (x-y), a side view (x-z) and in 3-D. Prints a summary: duration,
+      states, goal errors, minimum clearances, obstacles, largest velocity ratio, contacts,
       timing. The message types come from $DMPFIELD_BUILD/python (default <repo>/build/python).
 
 Exit codes: 0 done, 2 bad command line or input (one line on stderr)."""
