@@ -40,6 +40,7 @@ struct Experiment {
 
 // Every config/iiwa_*.yaml (every_iiwa_config_has_a_case checks that none is missing).
 // iiwa_crossing_obstacle.yaml's sphere is sent live: its case is in arm_avoidance_test.cpp.
+// The shaped obstacles' files have theirs in shapes_test.cpp.
 const Experiment kExperiments[] = {
     {"iiwa_6dof.yaml", true, false, 10.0},
     {"iiwa_6dof_obstacle.yaml", true, true, 10.0},
@@ -53,6 +54,11 @@ const Experiment kExperiments[] = {
     {"iiwa_wiping.yaml", true, true, 25.0},
     // dmp: {model: models/reach.json}: T = 3.12 s learned by dmp-learn, time_scale 1.5.
     {"iiwa_taught_reach.yaml", true, false, 1.5 * 3.12},
+    // Obstacles of real shape (issue 18): their cases, with the avoidance on and off, are in
+    // shapes_test.cpp (integration_shapes).
+    {"iiwa_elbow_box.yaml", true, true, 10.0},
+    {"iiwa_crossing_capsule.yaml", true, true, 10.0},
+    {"iiwa_workcell.yaml", true, true, 10.0},
 };
 
 // {"--key", FILE} when the case runs keyed (DMPFIELD_TEST_KEYED=1), else nothing. FILE: 32 random

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Obstacles of real shape with the real processes (issue 18): dmp-planner, iiwa-sim and
+// dmp-monitor through tools/launch --lockstep over LCM multicast in a private network namespace
+// (ctest runs the binary under tools/netns-run). Lockstep: every run is the same, tick for tick,
+// whatever the machine's load.
+// - iiwa_elbow_box.yaml: a 10 cm cube moving at 0.1 m/s straight at the elbow. Off (the whole-arm
+//   avoidance disabled): contacts; on: none, every link at least the safety distance minus 5 mm
+//   from the cube, the goal reached;
+// - iiwa_crossing_capsule.yaml: a capsule (a forearm, 40 cm long) crossing the arm's workspace at
+//   0.2 m/s; off: contacts; on: none and the goal reached after it has passed;
+// - iiwa_workcell.yaml: the iiwa on its table, a shelf of four boxes and a box on the table in the
+//   straight line's way; the gripper goes from above the table into the shelf, between its
+//   boards. On (arm avoidance and the flange's field): the goal with no contact; off (both
+//   disabled: arm_avoidance.enabled false, every obstacle's lambda 0): contacts.
+// The plane through the arm's links refused by both nodes is integration_hostile's
+// plane_through_the_arm_is_refused_by_both.
+#include <string>
+#include <vector>
+
+#include "integration/integration_support.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::test::FlatJson;
+using dmpfield::test::LaunchResult;
+using dmpfield::test::repo_path;
+
+constexpr double kSafetyDistance = 0.03;  // m, planner.arm_avoidance's default
+constexpr double kTau = 10.0;             // s, the DMP's duration in every file here
+
+// config/<name> with the whole-arm avoidance switched off (the flange's field unchanged).
+std::string avoidance_off(const std::string& name) {
+  return dmpfield::test::planner_variant(name, "off_" + name,
+                                         "  arm_avoidance: {enabled: false}\n");
+}
+
+// config/<name> with the whole-arm avoidance and the flange's field off: every `lambda: 20` of its
+// obstacles (the dynamic field's strength) 0.
+std::string avoidance_and_field_off(const std::string& name) {
+  const std::string off = avoidance_off(name);
+  std::string text = dmpfield::test::read_text(off);
+  int replaced = 0;
+  for (std::size_t at = text.find("lambda: 20"); at != std::string::npos;
+       at = text.find("lambda: 20", at)) {
+    text.replace(at, 10, "lambda: 0");
+    ++replaced;
+  }
+  assert_true(replaced > 0);
+  return dmpfield::test::write_temp("field_off_" + name, text);
+}
+
+LaunchResult lockstep(const std::string& config) {
+  return dmpfield::test::launch(config, {"--lockstep"});
+}
+
+void expect_avoided(const LaunchResult& run, double min_clearance) {
+  const FlatJson& s = run.summary;
+  assert_int_equal(run.exit_code, 0);
+  assert_string_equal(s.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  ASSERT_BELOW(min_clearance, s.number("min_arm_clearance_m"));
+  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);
+  ASSERT_BELOW(s.number("goal_orientation_error_rad"), 0.02);
+  ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
+  ASSERT_BELOW(s.number("dmp_time_s"), 1.7 * kTau);
+  assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+}
+
+// Contacts counted by iiwa-sim, and the monitor's clearance below zero: the arm went into it.
+void expect_hit(const LaunchResult& run) {
+  const FlatJson& s = run.summary;
+  assert_int_equal(run.exit_code, 1);
+  assert_true(s.number("contacts") > 0.0);
+  ASSERT_BELOW(s.number("min_arm_clearance_m"), 0.0);
+}
+
+void elbow_box_is_avoided(void**) {
+  expect_avoided(lockstep(repo_path("config/iiwa_elbow_box.yaml")), kSafetyDistance - 5e-3);
+}
+
+void elbow_box_hits_without_arm_avoidance(void**) {
+  expect_hit(lockstep(avoidance_off("iiwa_elbow_box.yaml")));
+}
+
+void crossing_capsule_is_avoided(void**) {
+  expect_avoided(lockstep(repo_path("config/iiwa_crossing_capsule.yaml")), 0.0);
+}
+
+void crossing_capsule_hits_without_arm_avoidance(void**) {
+  expect_hit(lockstep(avoidance_off("iiwa_crossing_capsule.yaml")));
+}
+
+void workcell_reaches_its_goal_without_contact(void**) {
+  expect_avoided(lockstep(repo_path("config/iiwa_workcell.yaml")), 0.0);
+}
+
+void workcell_hits_without_avoidance(void**) {
+  expect_hit(lockstep(avoidance_and_field_off("iiwa_workcell.yaml")));
+}
+
+}  // namespace
+
+// clang-format off
+DMPFIELD_TEST_MAIN(
+    cmocka_unit_test(elbow_box_is_avoided),
+    cmocka_unit_test(elbow_box_hits_without_arm_avoidance),
+    cmocka_unit_test(crossing_capsule_is_avoided),
+    cmocka_unit_test(crossing_capsule_hits_without_arm_avoidance),
+    cmocka_unit_test(workcell_reaches_its_goal_without_contact),
+    cmocka_unit_test(workcell_hits_without_avoidance))
+// clang-format on
