@@ -40,6 +40,55 @@ double Obstacle::*scalar_parameter(const std::string& name) {
   return obstacle_gain(name == "lambda_" ? "lambda" : name.c_str());
 }
 
+// A 3-vector argument, finite.
+Eigen::Vector3d vector3(nb::handle value, const char* name) {
+  const Input v(value, name, "(3,)", {3});
+  return {v(0), v(1), v(2)};
+}
+
+// The shape keyword: a ShapeKind or its name ("sphere", "box", "capsule", "plane").
+ShapeKind shape_kind(nb::handle value) {
+  if (nb::isinstance<ShapeKind>(value)) return nb::cast<ShapeKind>(value);
+  if (nb::isinstance<nb::str>(value)) {
+    const std::string name = nb::cast<std::string>(value);
+    for (const ShapeKind kind :
+         {ShapeKind::kSphere, ShapeKind::kBox, ShapeKind::kCapsule, ShapeKind::kPlane}) {
+      if (name == to_string(kind)) return kind;
+    }
+    fail("shape = '" + name + "': expected 'sphere', 'box', 'capsule' or 'plane'");
+  }
+  fail("shape: expected a ShapeKind or one of 'sphere', 'box', 'capsule', 'plane'");
+}
+
+// The rotation keyword, a (3, 3) matrix (local to world; Obstacle::validate checks it).
+Eigen::Matrix3d rotation_matrix(nb::handle value) {
+  const Input m(value, "rotation", "(3, 3)", {3, 3});
+  Eigen::Matrix3d r;
+  for (long i = 0; i < 3; ++i) {
+    for (long j = 0; j < 3; ++j) r(i, j) = m(i, j);
+  }
+  return r;
+}
+
+// URDF roll-pitch-yaw (rad), as the configuration's rpy: R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rpy_matrix(nb::handle value) {
+  const Eigen::Vector3d rpy = vector3(value, "rpy");
+  if (!rpy.allFinite()) fail("rpy: expected 3 finite angles (rad)");
+  return (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+Array matrix3_array(const Eigen::Matrix3d& m) {
+  double* data = nullptr;
+  Array out = new_array({3, 3}, &data);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) data[3 * i + j] = m(i, j);
+  }
+  return out;
+}
+
 void check_one(const Obstacle& o) {
   if (!o.is_valid()) o.validate();  // std::invalid_argument -> ValueError, the member named
 }
@@ -76,16 +125,40 @@ void bind_coupling(nb::module_& m) {
              "rotational modulation of the velocity (Khansari-Zadeh and Billard 2012; Huber, "
              "Billard and Slotine 2019)");
 
+  nb::enum_<ShapeKind>(m, "ShapeKind",
+                       "The solid of an obstacle (coupling/shapes.hpp): a core dilated by its "
+                       "radius.")
+      .value("sphere", ShapeKind::kSphere, "a point dilated by radius (any dimension)")
+      .value("box", ShapeKind::kBox, "half_extents and rotation; radius rounds its edges (3-D)")
+      .value("capsule", ShapeKind::kCapsule,
+             "a segment along the local z of half_length, dilated by radius > 0 (3-D)")
+      .value("plane", ShapeKind::kPlane,
+             "the half-space below the plane through position with outward normal; radius moves "
+             "it along the normal (3-D)");
+
   nb::class_<Obstacle>(m, "Obstacle",
-                       "A spherical (or ellipsoidal, or point) obstacle and the parameters of its "
-                       "field.\n\n"
+                       "An obstacle (a sphere, ellipsoid or point in any dimension; a box, capsule "
+                       "or plane in 3-D) and the parameters of its field.\n\n"
                        "Parameters\n----------\n"
                        "position : array_like, shape (n,)\n    Centre o, 1 <= n <= 6, in the units "
-                       "of the DMP state (e.g. m).\n"
+                       "of the DMP state (e.g. m); a plane's point.\n"
                        "velocity : array_like, shape (n,), optional\n    v_o, units/s; zeros "
                        "(a static obstacle) by default.\n"
-                       "radius : float\n    r >= 0 (0: a point obstacle).\n"
+                       "radius : float\n    r >= 0 (0: a point obstacle; a capsule's radius; a "
+                       "box's rounding; a plane's offset along its normal).\n"
                        "field : FieldType\n    The field (default dynamic).\n"
+                       "shape : ShapeKind or str, optional\n    'sphere' (default), 'box', "
+                       "'capsule' or 'plane' (the last three need n = 3).\n"
+                       "rotation : array_like, shape (3, 3), optional\n    Local to world "
+                       "(box, capsule); or\n"
+                       "rpy : array_like, shape (3,), optional\n    Roll, pitch, yaw (rad): "
+                       "R = Rz(yaw) Ry(pitch) Rx(roll).\n"
+                       "half_extents : array_like, shape (3,), optional\n    A box's, each > 0 "
+                       "(m).\n"
+                       "half_length : float, optional\n    A capsule's, >= 0 (m; its axis the "
+                       "local z).\n"
+                       "normal : array_like, shape (3,), optional\n    A plane's outward unit "
+                       "normal.\n"
                        "**parameters\n    Any of the field parameters below by name (``lambda`` "
                        "or ``lambda_``).\n\n"
                        "Raises\n------\nValueError\n    A parameter out of its range, named with "
@@ -101,10 +174,33 @@ void bind_coupling(nb::module_& m) {
                                  : field_vector(velocity, "velocity");
             self->radius = radius;
             self->field = field;
+            bool rotated = false;
             for (auto [key, value] : parameters) {
               const std::string name = nb::cast<std::string>(key);
               if (name == "semi_axes") {
                 if (!value.is_none()) self->semi_axes = field_vector(value, "semi_axes");
+                continue;
+              }
+              if (name == "shape") {
+                self->shape = shape_kind(value);
+                continue;
+              }
+              if (name == "rotation" || name == "rpy") {
+                if (rotated) fail("Obstacle: rotation and rpy given, expected one of them");
+                rotated = true;
+                self->rotation = name == "rpy" ? rpy_matrix(value) : rotation_matrix(value);
+                continue;
+              }
+              if (name == "half_extents") {
+                self->half_extents = vector3(value, "half_extents");
+                continue;
+              }
+              if (name == "normal") {
+                self->normal = vector3(value, "normal");
+                continue;
+              }
+              if (name == "half_length") {
+                self->half_length = nb::cast<double>(value);
                 continue;
               }
               double Obstacle::*member = scalar_parameter(name);
@@ -139,7 +235,24 @@ void bind_coupling(nb::module_& m) {
           nb::arg("value").none(), nb::rv_policy::automatic,
           "Ellipsoid semi-axes, shape (n,), each > 0 (volumetric only); None: the sphere of "
           "radius.")
-      .def_rw("radius", &Obstacle::radius, "r >= 0, sphere radius (state units; 0: a point).")
+      .def_rw("radius", &Obstacle::radius,
+              "r >= 0, sphere radius (state units; 0: a point); a capsule's radius, a box's "
+              "rounding, a plane's offset along its normal.")
+      .def_rw("shape", &Obstacle::shape, "The ShapeKind (sphere by default).")
+      .def_prop_rw(
+          "rotation", [](const Obstacle& o) { return matrix3_array(o.rotation); },
+          [](Obstacle& o, ArrayLike v) { o.rotation = rotation_matrix(v); },
+          nb::rv_policy::automatic, "Box, capsule: local to world, shape (3, 3).")
+      .def_prop_rw(
+          "half_extents", [](const Obstacle& o) { return to_array(o.half_extents); },
+          [](Obstacle& o, ArrayLike v) { o.half_extents = vector3(v, "half_extents"); },
+          nb::rv_policy::automatic, "Box: half-extents, shape (3,), each > 0 (m).")
+      .def_rw("half_length", &Obstacle::half_length,
+              "Capsule: half length >= 0 (m) along its local z.")
+      .def_prop_rw(
+          "normal", [](const Obstacle& o) { return to_array(o.normal); },
+          [](Obstacle& o, ArrayLike v) { o.normal = vector3(v, "normal"); },
+          nb::rv_policy::automatic, "Plane: outward unit normal, shape (3,).")
       .def_rw("field", &Obstacle::field, "The FieldType.")
       .def_rw("lambda_", &Obstacle::lambda, "Dynamic field strength lambda >= 0 (eq. 3.3).")
       .def_rw("beta", &Obstacle::beta, "Dynamic field exponent beta >= 1 (eq. 3.3).")
@@ -185,7 +298,8 @@ void bind_coupling(nb::module_& m) {
             return surface_distance(o, point(x, "x", o));
           },
           nb::arg("x"),
-          "|x - o| - r (state units), negative inside.\n\nParameters\n----------\nx : "
+          "|x - o| - r (state units), negative inside; a box's, capsule's or plane's signed "
+          "distance.\n\nParameters\n----------\nx : "
           "array_like, shape (n,)\n    The point.")
       .def(
           "potential",
@@ -212,8 +326,9 @@ void bind_coupling(nb::module_& m) {
         for (Eigen::Index i = 0; i < o.position.size(); ++i) {
           text += (i ? ", " : "") + std::to_string(o.position[i]);
         }
-        return text + "], radius=" + std::to_string(o.radius) + ", field=" + to_string(o.field) +
-               ")";
+        text += "], radius=" + std::to_string(o.radius);
+        if (o.shape != ShapeKind::kSphere) text += std::string(", shape=") + to_string(o.shape);
+        return text + ", field=" + to_string(o.field) + ")";
       });
 
   m.def(
@@ -261,7 +376,16 @@ void bind_coupling(nb::module_& m) {
       },
       nb::arg("obstacle"), nb::arg("x"),
       "The ellipsoid's isopotential K(x) = |A^-1 (x - o)|^2 - 1: 0 on the surface, -1 at the "
-      "centre.");
+      "centre; a box's superquadric, a capsule's or a plane's (include/dmpfield/EQUATIONS.md).");
+  m.def(
+      "modulation_gamma",
+      [](const Obstacle& o, ArrayLike x) {
+        check_one(o);
+        return modulation_gamma(o, point(x, "x", o));
+      },
+      nb::arg("obstacle"), nb::arg("x"),
+      "The modulation's Gamma >= 1 at x: |x - o| / r for a sphere, 1 + distance / R for a "
+      "shape (R its reference size).");
   m.def(
       "head_on_escape",
       [](ArrayLike v) {

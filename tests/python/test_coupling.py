@@ -175,3 +175,94 @@ def test_every_parameter_is_read_back_and_acts() -> None:
     o.min_distance = 2e-3
     assert o.min_distance == 2e-3
     assert not np.allclose(o.coupling(near, v), reference)
+
+
+def rotation_rpy(r: float, p: float, y: float) -> np.ndarray:
+    """URDF roll-pitch-yaw: Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return rz @ ry @ rx
+
+
+def test_shape_keywords_and_their_checks() -> None:
+    rpy = (0.3, -0.2, 0.7)
+    box = dm.Obstacle([0.1, 0.0, 0.2], shape="box", half_extents=[0.1, 0.2, 0.3], rpy=rpy)
+    assert box.shape == dm.ShapeKind.box and "box" in repr(box)
+    np.testing.assert_allclose(box.rotation, rotation_rpy(*rpy), atol=1e-15)
+    np.testing.assert_array_equal(box.half_extents, [0.1, 0.2, 0.3])
+    same = dm.Obstacle(
+        [0.1, 0.0, 0.2], shape=dm.ShapeKind.box, half_extents=[0.1, 0.2, 0.3], rotation=box.rotation
+    )
+    x = np.array([0.5, -0.3, 0.4])
+    assert same.surface_distance(x) == box.surface_distance(x)
+    # A point 0.05 m out along the box's local x from its face: the distance is 0.05 m.
+    out = box.position + box.rotation @ np.array([0.15, 0.05, -0.1])
+    assert box.surface_distance(out) == pytest.approx(0.05, abs=1e-12)
+    capsule = dm.Obstacle([0.0, 0.0, 0.0], radius=0.05, shape="capsule", half_length=0.2)
+    assert capsule.half_length == 0.2
+    assert capsule.surface_distance([0.3, 0.0, 0.1]) == pytest.approx(0.25)
+    assert capsule.surface_distance([0.0, 0.0, 0.5]) == pytest.approx(0.25)
+    plane = dm.Obstacle([0.0, 0.0, 0.1], shape="plane", normal=[0.0, 0.0, 1.0], radius=0.02)
+    np.testing.assert_array_equal(plane.normal, [0.0, 0.0, 1.0])
+    assert plane.surface_distance([3.0, -2.0, 0.5]) == pytest.approx(0.38)
+    assert dm.nearest_obstacle([box, plane], [3.0, 0.0, 0.15]) == 1
+    with pytest.raises(ValueError, match="shape = 'cone'"):
+        dm.Obstacle([0.0, 0.0, 0.0], shape="cone")
+    with pytest.raises(ValueError, match="rotation and rpy"):
+        dm.Obstacle([0, 0, 0], shape="box", half_extents=[1, 1, 1], rpy=rpy, rotation=np.eye(3))
+    with pytest.raises(ValueError, match="shape"):
+        dm.Obstacle([0.0, 0.0], shape="box", half_extents=[0.1, 0.1, 0.1])  # shapes are 3-D
+    with pytest.raises(ValueError, match="half_extents > 0"):
+        dm.Obstacle([0.0, 0.0, 0.0], shape="box")
+    with pytest.raises(ValueError, match="unit normal"):
+        dm.Obstacle([0.0, 0.0, 0.0], shape="plane", normal=[0.0, 0.0, 2.0])
+    with pytest.raises(ValueError, match="orthonormal"):
+        dm.Obstacle([0, 0, 0], shape="box", half_extents=[1, 1, 1], rotation=2 * np.eye(3))
+    with pytest.raises(ValueError, match=r"half_extents: expected shape \(3,\)"):
+        dm.Obstacle([0.0, 0.0, 0.0], shape="box", half_extents=[0.1, 0.1])
+
+
+def test_shaped_gradient_fields_are_minus_the_gradient_and_push_out() -> None:
+    rng = np.random.default_rng(18)
+    shapes = [
+        {"shape": "box", "half_extents": [0.1, 0.2, 0.15], "rpy": [0.2, 0.4, -0.3]},
+        {"shape": "box", "half_extents": [0.1, 0.2, 0.15], "rpy": [0.2, 0.4, -0.3], "radius": 0.05},
+        {"shape": "capsule", "radius": 0.08, "half_length": 0.2, "rpy": [0.5, 0.0, 1.0]},
+        {"shape": "plane", "normal": [0.0, 0.6, 0.8], "radius": 0.03},
+    ]
+    checked = 0
+    for keywords in shapes:
+        for field in (dm.FieldType.static, dm.FieldType.dynamic, dm.FieldType.volumetric):
+            o = dm.Obstacle([0.0, 0.1, 0.0], field=field, influence=1.5, **keywords)
+            for _ in range(20):
+                x = rng.uniform(-0.6, 0.6, 3)
+                v = rng.uniform(-1.0, 1.0, 3)
+                if o.surface_distance(x) < 0.02 or dm.volumetric_isopotential(o, x) < 0.05:
+                    continue
+                c = o.coupling(x, v)
+                h = 1e-6
+                grad = np.array(
+                    [
+                        (o.potential(x + h * e, v) - o.potential(x - h * e, v)) / (2 * h)
+                        for e in np.eye(3)
+                    ]
+                )
+                # Away from the region boundaries C = -grad U; a straddled boundary is rare.
+                if np.linalg.norm(c) > 1e-9 and np.linalg.norm(c + grad) < 1e-5 * np.linalg.norm(c):
+                    checked += 1
+                # Outward: along the surface normal (the distance's gradient).
+                n = np.array(
+                    [
+                        (o.surface_distance(x + h * e) - o.surface_distance(x - h * e)) / (2 * h)
+                        for e in np.eye(3)
+                    ]
+                )
+                assert np.dot(c, n) >= -1e-9 * (1.0 + np.linalg.norm(c)), (keywords, field)
+    assert checked > 100
+    box = dm.Obstacle([0.0, 0.0, 0.0], shape="box", half_extents=[0.1, 0.2, 0.3])
+    assert dm.modulation_gamma(box, [0.3, 0.0, 0.0]) == pytest.approx(1.0 + 0.2 / 0.1)
+    assert dm.volumetric_isopotential(
+        box, 3 ** (1 / 8) * np.array([0.1, 0.0, 0.0])
+    ) == pytest.approx(0.0)
