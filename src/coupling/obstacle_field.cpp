@@ -430,6 +430,17 @@ double body_gamma(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x) {
   return std::max(polar(x - b.centre).norm / b.radius, 1.0);
 }
 
+// Within the margin of a box, capsule or plane the outward normal speed is held at >= the push
+// speed (EQUATIONS.md), as a sphere's in modulate_one.
+void margin_push(const Body& b, const BodyPoint& at, FieldVector& v) {
+  const double depth = kModulationMargin * b.radius - at.distance;
+  if (depth > 0.0) {
+    const double push = kModulationPush / b.gains->modulation_tau * depth;
+    const double outward = (v - b.velocity).dot(at.n);
+    if (outward < push) v += (push - outward) * at.n;
+  }
+}
+
 // Turns v (in place) out of body b's cone and, within its margin, pushes it out.
 void modulate_one(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x, FieldVector& v) {
   BodyPoint at;
@@ -440,6 +451,25 @@ void modulate_one(const Body& b, const Eigen::Ref<const Eigen::VectorXd>& x, Fie
   const Polar rel = polar(v - b.velocity);
   const double along = -n.dot(rel.direction);            // cos psi, psi the angle to -n
   const double cone = 0.5 * 3.14159265358979323846 * h;  // theta, the cone's half-angle
+  if (b.solid != nullptr) {
+    // A box, capsule or plane (EQUATIONS.md, "Rotational modulation", shapes): an approaching w
+    // keeps its angle max(psi, theta) to -n and turns, in the tangent plane, toward
+    // w_t + h (cos psi / (r . n)) r_t, r = (x - o)/|x - o| from the solid's centre (Huber et al.'s
+    // reference direction; a plane has none), which leads off a flat face away from the centre.
+    if (!(rel.norm > 0.0 && along > 0.0)) return margin_push(b, at, v);
+    FieldVector tangential = rel.direction + along * n;  // w's part normal to n, / |w|
+    if (b.solid->shape != ShapeKind::kPlane) {
+      const Polar r = polar(x - b.centre);
+      const double rn = r.direction.dot(n);
+      if (rn > 0.0) tangential += (h * along / rn) * (r.direction - rn * n);
+    }
+    const Polar side = polar(tangential);
+    FieldVector t = side.direction;
+    if (!(side.norm > 1e-12)) t = head_on_escape(n);
+    const double c = std::min(along, std::cos(cone));  // cos max(psi, theta)
+    v = b.velocity + rel.norm * (-c * n + std::sqrt(std::max(0.0, 1.0 - c * c)) * t);
+    return margin_push(b, at, v);
+  }
   if (rel.norm > 0.0 && along > std::cos(cone)) {  // psi < theta: inside the cone, turned onto it
     const Polar side = polar(rel.direction + along * n);  // the part normal to n
     FieldVector t = side.direction;

@@ -357,10 +357,11 @@ static void head_on_at_a_box_face_never_enters(void**) {
     // -0.0998 m; EQUATIONS.md). Stronger and wider: gamma 8000, beta 5/pi.
     o.gamma = 8000.0;
     o.steering_beta = 5.0 / 3.14159265358979323846;
-    // Modulation: on a flat face the turn's tangent is the tangential part of the DMP's velocity,
-    // which its goal's spring points back to the goal's projection on the face; at k = 200 the
-    // point is held there, 1.1 mm inside the box (EQUATIONS.md). At k = 1000 it gets round.
-    o.modulation_gain = 1000.0;
+    // Modulation: the turn leads off the face away from the box's centre, but once the DMP's
+    // velocity is tangent its goal's spring pulls it back along the face to the goal's
+    // projection; at k = 200 the point is held there, 1.1 mm inside the box (EQUATIONS.md). At
+    // k = 500 it gets round.
+    o.modulation_gain = 500.0;
     o.validate();
     DiscreteDmpRollout rollout(dmp);
     VectorXd C = VectorXd::Zero(3);
@@ -380,6 +381,74 @@ static void head_on_at_a_box_face_never_enters(void**) {
     if (field == FieldType::kModulation) assert_true(rollout.position()[0] > 0.5);  // past it
     if (field == FieldType::kModulation || field == FieldType::kSteering) {
       assert_true(lateral > 0.1);  // turned away, not only braked
+    }
+  }
+}
+
+// The modulation of a box, capsule or plane along straight lines from beyond its reach to near
+// its surface: C = 0 beyond the reach (Gamma >= modulation_reach), and between close points C
+// changes by no more than a Lipschitz bound (no jump), away from the head-on axis (w parallel to
+// n with no reference direction in the tangent plane, where the side of the turn flips).
+static void shaped_modulation_is_continuous_and_ends_at_its_reach(void**) {
+  int checked = 0;
+  for (int trial = 0; trial < 3000 && checked < 100; ++trial) {
+    const Obstacle o = random_solid(kSolids[trial % 3], FieldType::kModulation);
+    const Vector3d v = o.velocity + uniform_vector(-2.0, 2.0);
+    const double R = modulation_size(o);
+    const Vector3d far =
+        o.position + uniform_vector(-1.0, 1.0).normalized() * (1.5 * o.modulation_reach * R + 0.6);
+    const SurfaceDistance s = surface_distance(obstacle_shape(o), far);
+    if (!(modulation_gamma(o, far) >= o.modulation_reach)) continue;
+    // Near the surface: the far point's nearest surface point, moved out by 0.2 of the margin.
+    const Vector3d near =
+        s.point + 0.02 * R * s.normal + 0.05 * R * uniform_vector(-1.0, 1.0).normalized();
+    if (!(surface_distance(o, near) > 0.0)) continue;
+    const int steps = 10000;
+    bool away_from_axis = true;
+    const Vector3d w = (v - o.velocity).normalized();
+    for (int i = 0; i <= steps && away_from_axis; ++i) {
+      const Vector3d x = far + (near - far) * (static_cast<double>(i) / steps);
+      const SurfaceDistance at = surface_distance(obstacle_shape(o), x);
+      away_from_axis = (w + w.dot(-at.normal) * at.normal).norm() > 0.1 && at.distance > 0.0;
+    }
+    if (!away_from_axis) continue;
+    VectorXd previous = coupling(o, far, v);
+    ASSERT_NEAR(previous.norm(), 0.0, 0.0);
+    const double k = o.modulation_gain * o.modulation_tau;
+    const double push = kModulationPush / o.modulation_tau;
+    const double step = (near - far).norm() / steps;
+    const double speed = (v - o.velocity).norm();
+    const double bound = 4.0 * k * (10.0 * speed / std::min(R, 0.05) + push) * step;
+    for (int i = 1; i <= steps; ++i) {
+      const Vector3d x = far + (near - far) * (static_cast<double>(i) / steps);
+      const VectorXd C = coupling(o, x, v);
+      assert_true(C.allFinite());
+      if (modulation_gamma(o, x) >= o.modulation_reach) ASSERT_NEAR(C.norm(), 0.0, 0.0);
+      if (!((C - previous).norm() <= bound)) {
+        fail_msg("%s: jump %g, bound %g, at Gamma %g (reach %g)", to_string(o.shape),
+                 (C - previous).norm(), bound, modulation_gamma(o, x), o.modulation_reach);
+      }
+      previous = C;
+    }
+    ++checked;
+  }
+  ASSERT_NEAR(checked, 100, 0);
+}
+
+// Finite everywhere: every method and shape at points from the centre (0 m) to 1e150 m away and
+// velocities from 0 to 1e150 m/s relative to the obstacle, 1e-300 included.
+static void shaped_fields_are_finite_everywhere(void**) {
+  const double scales[] = {0.0, 1e-300, 1e-8, 1.0, 1e150};
+  for (const ShapeKind kind : kSolids) {
+    for (const FieldType field : kFields) {
+      for (int trial = 0; trial < 100; ++trial) {
+        const Obstacle o = random_solid(kind, field);
+        const Vector3d x = o.position + scales[trial % 5] * uniform_vector(-1.0, 1.0);
+        const Vector3d v = o.velocity + scales[(trial / 5) % 5] * uniform_vector(-1.0, 1.0);
+        assert_true(coupling(o, x, v).allFinite());
+        assert_true(std::isfinite(potential(o, x, v)));
+        assert_true(!std::isnan(surface_distance(o, x)));
+      }
     }
   }
 }
@@ -464,6 +533,8 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(fields_see_the_sampled_surface),
     cmocka_unit_test(every_method_pushes_outward),
     cmocka_unit_test(head_on_at_a_box_face_never_enters),
+    cmocka_unit_test(shaped_modulation_is_continuous_and_ends_at_its_reach),
+    cmocka_unit_test(shaped_fields_are_finite_everywhere),
     cmocka_unit_test(a_capsule_of_no_length_is_the_sphere),
     cmocka_unit_test(clearance_is_the_minkowski_sum),
     cmocka_unit_test(shaped_fields_allocate_nothing))

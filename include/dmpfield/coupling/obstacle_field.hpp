@@ -193,7 +193,9 @@ double potential(const Obstacle& obstacle, const Eigen::Ref<const Eigen::VectorX
 ///   region, zero at the centre.
 /// modulation: this obstacle's modulation alone, C += k tau (v_m - v) (EQUATIONS.md): v - v_o
 ///   turned out of the cone of half-angle (pi/2) h(Gamma) around -n, and within the margin its
-///   outward normal speed raised to the push speed; zero beyond modulation_reach.
+///   outward normal speed raised to the push speed; zero beyond modulation_reach. For a box,
+///   capsule or plane n is its surface normal and the turn leans away from its centre
+///   (EQUATIONS.md, "Rotational modulation", shapes).
 /// steering: C += gamma |v_rel| phi exp(-steering_beta phi) exp(-steering_decay p) s, phi the
 ///   angle between v_rel and o - x, s the unit vector normal to v_rel away from the obstacle
 ///   (Hoffmann's R v / |v|), for phi < 90 degrees, else 0; phi is held at >= kSteeringHeadOn
