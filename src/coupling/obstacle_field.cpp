@@ -205,12 +205,13 @@ double smallest_axis(const Obstacle& o) {
   return o.semi_axes.size() != 0 ? o.semi_axes.minCoeff() : std::max(o.radius, o.min_distance);
 }
 
-// Ginesi's volumetric potentials on the isopotential K = |A^-1 d|^2 - 1, g = grad K = 2 A^-2 d,
-// H = 2 A^-2; Kc = max(K, k_min), k_min = 2 min_distance / a_min (K of a sphere at the surface
-// distance min_distance, to first order). Returns U and adds -grad U to C when C is given.
+// The volumetric field of a box, capsule or plane (below).
 double volumetric_solid(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd>* C);
 
+// Ginesi's volumetric potentials on the isopotential K = |A^-1 d|^2 - 1, g = grad K = 2 A^-2 d,
+// H = 2 A^-2; Kc = max(K, k_min), k_min = 2 min_distance / a_min (K of a sphere at the surface
+// distance min_distance, to first order). Returns U and adds -grad U to C when C is given.
 double volumetric(const Obstacle& o, const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd>* C) {
   if (o.shape != ShapeKind::kSphere) return volumetric_solid(o, x, v, C);

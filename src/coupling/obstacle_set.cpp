@@ -118,6 +118,7 @@ void ObstacleSet::gather(double now) {
     if (!entries_[slot].active) continue;
     current_[gathered_] = at(slot, now);
     field_[gathered_] = current_[gathered_];
+    // Every shape is a core dilated by radius: this is the exact Minkowski sum with the ball.
     field_[gathered_].radius += clearance_radius_;
     // An ellipsoid (volumetric field) grows by the same margin along each of its axes.
     field_[gathered_].semi_axes.array() += clearance_radius_;

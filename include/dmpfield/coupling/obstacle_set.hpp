@@ -42,7 +42,9 @@ class ObstacleSet {
 
   /// Obstacles of `dimension` entries (1..kMaxFieldDimension, the position DMP's D);
   /// `clearance_radius` (m, finite, >= 0) is added to every radius (and semi-axis) in
-  /// field_obstacles() so that the field keeps a point that much further away. Throws
+  /// field_obstacles() so that the field keeps a point that much further away: for every shape
+  /// the exact Minkowski sum of the solid and a ball of that radius (a box rounded by it, a
+  /// plane moved along its normal, a capsule thickened). Throws
   /// std::invalid_argument naming the parameter and its value.
   explicit ObstacleSet(int dimension, double clearance_radius = 0.0);
 
@@ -82,7 +84,7 @@ class ObstacleSet {
   void gather(double now);
   /// True radii, for clearances (min_surface_distance).
   const Obstacle* obstacles() const { return current_.data(); }
-  /// Radii + clearance_radius, for obstacle_coupling.
+  /// Radii + clearance_radius (every shape's), for obstacle_coupling.
   const Obstacle* field_obstacles() const { return field_.data(); }
   int gathered() const { return gathered_; }  ///< how many the last gather copied
 
