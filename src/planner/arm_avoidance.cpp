@@ -58,6 +58,8 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
     bounds_.push_back(
         {0.5 * (capsule.a + capsule.b), 0.5 * (capsule.b - capsule.a).norm() + capsule.radius});
   }
+  shapes_.resize(max_obstacles);
+  solid_radius_.resize(max_obstacles);
   // + 8: a column stride off the multiples of 4 KiB (a row's stores would alias).
   A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles) + 8, n_);
   b_ = Eigen::VectorXd::Zero(A_.rows());
@@ -78,6 +80,25 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     origins_.col(j) = X_WJ.translation();
   }
   exact_ = 0;
+  // Each obstacle's solid and bounding radius, once per measure (not once per capsule).
+  for (int k = 0; k < count; ++k) {
+    const Obstacle& obstacle = obstacles[k];
+    switch (obstacle.shape) {
+      case ShapeKind::kSphere:
+        solid_radius_[k] = obstacle.radius;
+        continue;  // the sphere's own path below: capsule_sphere_contact, as before shapes
+      case ShapeKind::kBox:
+        solid_radius_[k] = obstacle.half_extents.norm() + obstacle.radius;
+        break;
+      case ShapeKind::kCapsule:
+        solid_radius_[k] = obstacle.half_length + obstacle.radius;
+        break;
+      case ShapeKind::kPlane:
+        solid_radius_[k] = INFINITY;  // not used: the plane's bound is its signed distance
+        break;
+    }
+    shapes_[k] = obstacle_shape(obstacle);
+  }
   const int capsules = static_cast<int>(chain.capsules().size());
   for (int i = 0; i < capsules; ++i) {
     const LinkCapsule& capsule = chain.capsules()[i];
@@ -88,23 +109,37 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     const bool moving = capsule.frame >= first_moving_frame_;
     // The exact distance d matters only below the influence distance (an inequality, moving
     // links only) or below the frame's clearance so far (clearance() and frame_clearance() keep
-    // the smallest d, strictly smaller replacing). d >= |c - centre| - bound - r (the triangle
-    // inequality), so a pair whose lower bound reaches both is skipped: same rows in the same
-    // order, same clearances. kBroadMargin (m) covers the rounding of the bound.
+    // the smallest d, strictly smaller replacing). d >= |c - centre| - bound - R (the triangle
+    // inequality; R the solid's bounding radius about its centre c, also for a negative d: the
+    // depth inside a convex solid is at most R - |x - c|), and for a plane (point c, normal n,
+    // offset r) d >= n . (centre - c) - r - bound; a pair whose lower bound reaches both is
+    // skipped: same rows in the same order, same clearances. kBroadMargin (m) covers the
+    // rounding of the bound.
     constexpr double kBroadMargin = 1e-9;
     for (int k = 0; k < count; ++k) {
       const Obstacle& obstacle = obstacles[k];
+      const bool sphere = obstacle.shape == ShapeKind::kSphere;
+      if (!sphere && !moving) continue;  // the base on its table (arm_overlap's rule)
       const Eigen::Vector3d c = obstacle.position.head<3>();
       if (!reference_) {
         const double needed =
             moving ? std::max(settings_.influence_distance, frame_clearance_[capsule.frame])
                    : frame_clearance_[capsule.frame];
-        const double reach = needed + bounds_[i].radius + obstacle.radius + kBroadMargin;
-        if (!(reach > 0.0) || (c - centre).squaredNorm() >= reach * reach) continue;
+        if (obstacle.shape == ShapeKind::kPlane) {
+          const Shape& plane = shapes_[k];
+          const double lower =
+              plane.normal.dot(centre - plane.centre) - plane.radius - bounds_[i].radius;
+          if (lower - kBroadMargin >= needed) continue;
+        } else {
+          const double reach = needed + bounds_[i].radius + solid_radius_[k] + kBroadMargin;
+          if (!(reach > 0.0) || (c - centre).squaredNorm() >= reach * reach) continue;
+        }
       }
       ++exact_;
+      // A sphere: capsule_sphere_contact as before shapes (capsule_shape_contact's numbers).
       const CapsuleSphereContact contact =
-          capsule_sphere_contact(a, b, capsule.radius, c, obstacle.radius);
+          sphere ? capsule_sphere_contact(a, b, capsule.radius, c, obstacle.radius)
+                 : capsule_shape_contact(a, b, capsule.radius, shapes_[k]);
       const double d = contact.distance;
       if (d < frame_clearance_[capsule.frame]) frame_clearance_[capsule.frame] = d;
       if (d < clearance_) {

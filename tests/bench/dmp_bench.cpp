@@ -32,6 +32,7 @@
 #include "dmpfield/planner/arm_avoidance.hpp"
 #include "dmpfield/planner/planner.hpp"
 #include "dmpfield/planner_goal_t.hpp"
+#include "planner/arm_shapes.hpp"
 #include "planner/planner_support.hpp"
 #include "sim/arm_model.hpp"
 #include "sim/arm_simulator.hpp"
@@ -178,14 +179,17 @@ void cart6() {
 // The planner's tick in config/iiwa_6dof.yaml with `count` live obstacles 5 cm from the links
 // at the start configuration (test::obstacles_near_the_arm; the live-obstacle field acts on the
 // flange too), from the end of the approach on. field: every obstacle's coupling method (null:
-// as obstacles_near_the_arm makes them).
-double planner_tick_ns(int count, bool avoidance, const FieldType* field = nullptr) {
+// as obstacles_near_the_arm makes them). boxes: boxes instead (test::boxes_near_the_arm: random
+// rotations, edges of 3 to 10 cm, placed as the spheres are, their surfaces 5 cm from the links).
+double planner_tick_ns(int count, bool avoidance, const FieldType* field = nullptr,
+                       bool boxes = false) {
   PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
   config.planner.arm_avoidance.enabled = avoidance;
   Planner planner = make_planner(config);
   Eigen::VectorXd q = planner.start_configuration();
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
-  const std::vector<Obstacle> near = test::obstacles_near_the_arm(planner, q, count);
+  const std::vector<Obstacle> near = boxes ? test::boxes_near_the_arm(planner, q, count)
+                                           : test::obstacles_near_the_arm(planner, q, count);
   for (int i = 0; i < count; ++i) {
     Obstacle obstacle = near[i];
     if (field != nullptr) {
@@ -202,13 +206,16 @@ double planner_tick_ns(int count, bool avoidance, const FieldType* field = nullp
   });
 }
 
-// The whole-arm tick's keys: planner_tick_whole_arm_obstacles{1,16,64}_us.
+// The whole-arm tick's keys: planner_tick_whole_arm_obstacles{1,16,64}_us, and
+// planner_tick_whole_arm_boxes16_us (issue 18: the same tick with 16 boxes).
 void planner_tick_whole_arm() {
   for (int count : {16, 1, 64}) {
     const std::string key = "planner_tick_whole_arm_obstacles" + std::to_string(count) + "_us";
     const std::string what = "planner tick, arm avoidance, " + std::to_string(count) + " obstacles";
     keep(key.c_str(), what.c_str(), planner_tick_ns(count, true));
   }
+  keep("planner_tick_whole_arm_boxes16_us", "planner tick, arm avoidance, 16 boxes",
+       planner_tick_ns(16, true, nullptr, true));
   // The same 16 with each coupling method (issue 17) acting on the flange:
   // planner_tick_whole_arm_obstacles16_<method>_us.
   for (const FieldType field : {FieldType::kStatic, FieldType::kDynamic, FieldType::kSteering,
@@ -231,15 +238,17 @@ void planner_tick_sweep() {
 }
 
 // The whole-arm avoidance alone (measure and enforce) for `count` obstacles near the links at
-// the start configuration, some inside the safety distance so that the active set works.
-double arm_avoidance_ns(int count) {
+// the start configuration, some inside the safety distance so that the active set works; with
+// boxes, test::boxes_near_the_arm's boxes instead of spheres.
+double arm_avoidance_ns(int count, bool boxes = false) {
   const PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
   const Planner planner = make_planner(config);
   const SerialChain& chain = planner.chain();
   ChainData data(chain);
   const Eigen::VectorXd q = planner.start_configuration();
   forward_kinematics(chain, data, q);
-  std::vector<Obstacle> obstacles = test::obstacles_near_the_arm(planner, q, count);
+  std::vector<Obstacle> obstacles = boxes ? test::boxes_near_the_arm(planner, q, count)
+                                          : test::obstacles_near_the_arm(planner, q, count);
   for (int i = 0; i < count; i += 5) obstacles[i].velocity = Eigen::Vector3d(0.0, 0.0, 0.3);
   ArmAvoidance avoidance(chain, config.planner.arm_avoidance, count);
   const std::vector<bool> frozen(7, false);
@@ -250,8 +259,8 @@ double arm_avoidance_ns(int count) {
     avoidance.measure(chain, data, obstacles.data(), count);
     v.setConstant(0.3);
     const int active = avoidance.enforce(&J, frozen, v);
-    std::printf("  (%d obstacles: %d inequalities, %d exact distances of %d pairs, %d active)\n",
-                count, avoidance.num_constraints(), avoidance.num_exact(),
+    std::printf("  (%d %s: %d inequalities, %d exact distances of %d pairs, %d active)\n", count,
+                boxes ? "boxes" : "obstacles", avoidance.num_constraints(), avoidance.num_exact(),
                 count * static_cast<int>(chain.capsules().size()), active);
   }
   return per_call_ns(2000, 7, [&] {
@@ -261,7 +270,7 @@ double arm_avoidance_ns(int count) {
   });
 }
 
-// Keys arm_avoidance_obstacles{1,16,64,256}_us.
+// Keys arm_avoidance_obstacles{1,16,64,256}_us and arm_avoidance_boxes16_us.
 void arm_avoidance_alone() {
   for (int count : {1, 16, 64, 256}) {
     const std::string key = "arm_avoidance_obstacles" + std::to_string(count) + "_us";
@@ -269,6 +278,8 @@ void arm_avoidance_alone() {
         "arm avoidance alone (measure + enforce), " + std::to_string(count) + " obstacles";
     keep(key.c_str(), what.c_str(), arm_avoidance_ns(count));
   }
+  keep("arm_avoidance_boxes16_us", "arm avoidance alone (measure + enforce), 16 boxes",
+       arm_avoidance_ns(16, true));
 }
 
 // The JSON line of g_json when `json`.

@@ -3,7 +3,8 @@
 // iteration to the next) changes nothing but the cost: kinematic closed loops on the committed
 // whole-arm configs, on random obstacle sets and on the benchmark's obstacles around the links,
 // once on the fast path and once on the reference path (ArmAvoidance::set_reference: the code
-// before both), give every tick the same command to 1e-12 and the same clearances.
+// before both), give every tick the same command to 1e-12 and the same clearances; also with
+// boxes, capsules and a plane (issue 18).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "arm_shapes.hpp"
 #include "dmpfield/config/planner_config.hpp"
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/kinematics/link_capsule.hpp"
@@ -162,6 +164,76 @@ static void obstacles_around_the_links_give_the_same_commands(void**) {
   }
 }
 
+// Issue 18: every shape. dmp-bench's 16 boxes around the links (every fifth moving), and random
+// sets of 16 and 64 boxes, capsules and spheres mixed with the table plane under the arm (z = 0;
+// the plane's broad phase is its signed distance), the flange field off.
+static void shapes_give_the_same_commands(void**) {
+  const PlannerConfig base = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
+  {
+    Planner probe = make_planner(base);
+    PlannerConfig config = base;
+    config.obstacles = dmpfield::test::boxes_near_the_arm(probe, probe.start_configuration(), 16);
+    for (int i = 0; i < 16; i += 5) config.obstacles[i].velocity = Eigen::Vector3d(0, 0, 0.02);
+    const Comparison run = compare("16 boxes around the links", config, 8.0);
+    ASSERT_BELOW(1000.0, run.constrained);
+  }
+  std::mt19937 random(23);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int constrained = 0;
+  long long exact = 0, pairs = 0;
+  for (int set = 0; set < 4; ++set) {
+    const int count = set % 2 == 0 ? 16 : 64;
+    Planner probe = make_planner(base);
+    PlannerConfig config = base;
+    config.obstacles.clear();
+    const SerialChain& chain = probe.chain();
+    ChainData data(chain);
+    forward_kinematics(chain, data, probe.start_configuration());
+    Obstacle table = probe.obstacle_defaults();
+    table.shape = ShapeKind::kPlane;
+    table.position = Eigen::Vector3d::Zero();
+    table.velocity = Eigen::Vector3d::Zero();
+    table.radius = 0.0;
+    table.lambda = 0.0;
+    config.obstacles.push_back(table);
+    while (static_cast<int>(config.obstacles.size()) < count) {
+      Obstacle obstacle = probe.obstacle_defaults();
+      obstacle.position = Eigen::Vector3d(-0.8 + 1.6 * unit(random), -0.8 + 1.6 * unit(random),
+                                          0.1 + 1.3 * unit(random));
+      obstacle.velocity = Eigen::Vector3d::Zero();
+      obstacle.lambda = 0.0;
+      const double kind = unit(random);
+      if (kind < 0.4) {
+        obstacle.shape = ShapeKind::kBox;
+        obstacle.radius = unit(random) < 0.25 ? 0.01 : 0.0;
+        obstacle.half_extents = Eigen::Vector3d(
+            0.015 + 0.06 * unit(random), 0.015 + 0.06 * unit(random), 0.015 + 0.06 * unit(random));
+        obstacle.rotation = dmpfield::test::random_rotation(random);
+      } else if (kind < 0.8) {
+        obstacle.shape = ShapeKind::kCapsule;
+        obstacle.radius = 0.02 + 0.04 * unit(random);
+        obstacle.half_length = 0.12 * unit(random);
+        obstacle.rotation = dmpfield::test::random_rotation(random);
+      } else {
+        obstacle.radius = 0.02 + 0.06 * unit(random);
+      }
+      // 10 cm from every link at the start.
+      if (dmpfield::test::shape_clearance(chain, data, obstacle) > 0.1) {
+        config.obstacles.push_back(obstacle);
+      }
+    }
+    const std::string what = "random shapes " + std::to_string(set) + " (table + " +
+                             std::to_string(count - 1) + " solids)";
+    const Comparison run = compare(what.c_str(), config, 14.0);
+    constrained += run.constrained;
+    exact += run.exact;
+    pairs += run.pairs;
+  }
+  ASSERT_BELOW(100.0, constrained);                       // the avoidance acted
+  ASSERT_BELOW(static_cast<double>(exact), 0.5 * pairs);  // the broad phase skipped most
+}
+
 DMPFIELD_TEST_MAIN(cmocka_unit_test(obstacles_around_the_links_give_the_same_commands),
+                   cmocka_unit_test(shapes_give_the_same_commands),
                    cmocka_unit_test(the_committed_whole_arm_configs_give_the_same_commands),
                    cmocka_unit_test(random_obstacle_sets_give_the_same_commands))

@@ -10,6 +10,8 @@ if(TARGET dmpfield_planner)
                     LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_faults tests/planner/planner_faults_test.cpp RELEASE_ONLY
                     LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_arm_shapes tests/planner/arm_shapes_test.cpp RELEASE_ONLY
+                    LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_broad tests/planner/broad_phase_test.cpp RELEASE_ONLY
                     LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_stall tests/planner/planner_stall_test.cpp RELEASE_ONLY

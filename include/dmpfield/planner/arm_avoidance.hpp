@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "dmpfield/coupling/obstacle_field.hpp"
+#include "dmpfield/coupling/shapes.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 
@@ -47,14 +48,17 @@ class ArmAvoidance {
   /// only). Throws std::invalid_argument for invalid settings or max_obstacles < 1.
   ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings& settings, int max_obstacles);
 
-  /// Distances of every capsule to every obstacle (true radii, at most max_obstacles are read)
-  /// for the chain's pose in data (after forward_kinematics at the measured q), and one
+  /// Distances of every capsule to every obstacle (true radii and shapes, at most max_obstacles
+  /// are read) for the chain's pose in data (after forward_kinematics at the measured q), and one
   /// inequality n^T J_p(x) q_dot >= b per moving capsule and obstacle within influence_distance:
   ///   b = n^T v_o - gain (d - d_s)           for d >= d_s
   ///   b = n^T v_o + escalation_gain (d_s - d) for d < d_s
-  /// with x the capsule axis's point closest to the obstacle's centre and n the unit normal from
-  /// the centre toward x. obstacles: `count` 3-D obstacles (world frame, m, m/s); chain the one
-  /// given to the constructor. No allocation.
+  /// with x the capsule axis's point closest to the obstacle's solid (capsule_shape_contact: a
+  /// sphere's centre, a capsule's axis, a box, a plane) and n the solid's unit outward normal
+  /// there, toward x. The links no joint moves are measured against spheres only (a box or plane
+  /// may be the table or wall the base stands on, as in arm_overlap). obstacles: `count` 3-D
+  /// obstacles (world frame, m, m/s; each shape valid, Obstacle::validate); chain the one given
+  /// to the constructor. No allocation.
   void measure(const SerialChain& chain, const ChainData& data, const Obstacle* obstacles,
                int count);
 
@@ -104,6 +108,11 @@ class ArmAvoidance {
     Eigen::Vector3d centre;
     double radius;
   };
+  // Per obstacle of the last measure: its solid (for shapes other than a sphere) and the radius
+  // about its centre that holds the whole solid (a sphere's radius, a box's |h| + rounding, a
+  // capsule's half length + radius; a plane has none and is bounded by its signed distance).
+  std::vector<Shape> shapes_;
+  std::vector<double> solid_radius_;
 
   ArmAvoidanceSettings settings_;
   bool reference_ = false;

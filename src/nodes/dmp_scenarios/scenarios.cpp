@@ -582,15 +582,17 @@ bool iiwa_excluded(const Iiwa& iiwa, const Scenario& s) {
   for (const LinkCapsule& c : chain.capsules()) {
     const Eigen::Isometry3d& X = frame_pose(data, c.frame);
     for (const Obstacle& o : s.obstacles) {
-      if (capsule_sphere_contact(X * c.a, X * c.b, c.radius, o.position, o.radius).distance < 0.0)
+      // A solid other than a sphere may hold the links no joint moves (arm_overlap's rule).
+      if (o.shape != ShapeKind::kSphere && c.frame < chain.joint_frame(0)) continue;
+      if (capsule_shape_contact(X * c.a, X * c.b, c.radius, obstacle_shape(o)).distance < 0.0)
         return true;
     }
   }
   return goal_self_motion_clearance(iiwa, s.obstacles) < 0.0;
 }
 
-// --diagnose: the smallest surface distance of the moving links to the spheres at q (m), and the
-// frame of that link.
+// --diagnose: the smallest surface distance of the moving links to the obstacles (any shape,
+// capsule_shape_contact) at q (m), and the frame of that link.
 double link_clearance_at(const SerialChain& chain, ChainData& data, const Eigen::VectorXd& q,
                          const std::vector<Obstacle>& spheres, int* frame = nullptr) {
   forward_kinematics(chain, data, q);
@@ -600,7 +602,7 @@ double link_clearance_at(const SerialChain& chain, ChainData& data, const Eigen:
     const Eigen::Isometry3d& X = frame_pose(data, c.frame);
     for (const Obstacle& o : spheres) {
       const double d =
-          capsule_sphere_contact(X * c.a, X * c.b, c.radius, o.position, o.radius).distance;
+          capsule_shape_contact(X * c.a, X * c.b, c.radius, obstacle_shape(o)).distance;
       if (d < best) {
         best = d;
         if (frame != nullptr) *frame = c.frame;
@@ -708,7 +710,7 @@ std::string diagnose(const Iiwa& iiwa, long long index, FieldType method, const 
   for (const Obstacle& sphere_k : spheres) {
     double flange = kNoObstacle;
     for (const Eigen::Vector3d& p : iiwa.flange_path) {
-      flange = std::min(flange, (p - sphere_k.position.head<3>()).norm() - sphere_k.radius);
+      flange = std::min(flange, surface_distance(obstacle_shape(sphere_k), p).distance);
     }
     double link = kNoObstacle;
     int frame = -1;
