@@ -53,3 +53,14 @@ obstacle_bounds:
   workspace_min: [-3, -3, -1]
   workspace_max: [3, 3, 3]
   max_speed: 5.0
+
+# The table the arm stands on: a fixed obstacle of the physics (config/README.md, `table`). The
+# iiwa's base frame stands on the plane z = 0; contacts of links 1-7 with it are counted in
+# IIWA_STATUS like an obstacle's (the base's are not: it stands on it). It is not an obstacle of the
+# planner (not in num_obstacles or the clearances). Shapes: plane (position, normal, radius = offset),
+# box (position, half_extents, rpy, radius = rounding), capsule (position, half_length along the
+# local z, rpy, radius) or sphere (position, radius).
+table: {shape: plane, position: [0, 0, 0], normal: [0, 0, 1]}
+# More fixed obstacles, each a map with the keys of table (none here), e.g. a shelf board:
+# fixtures:
+#   - {shape: box, position: [0.6, 0, 0.3], half_extents: [0.2, 0.3, 0.01]}

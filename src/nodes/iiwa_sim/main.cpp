@@ -38,7 +38,7 @@ constexpr char kUsage[] =
     "                  only commands and obstacles signed with it (not with drake); overrides\n"
     "                  key_file of the configuration\n"
     "  --print-schema  prints the keys of the configuration file as Markdown tables\n"
-    "                  (config/README.md; TABLE: top or obstacle_bounds) and exits\n"
+    "                  (config/README.md; TABLE: top, obstacle_bounds or table) and exits\n"
     "Subscribes IIWA_COMMAND and OBSTACLES, publishes IIWA_STATUS. Exit codes: 0 after SIGINT or\n"
     "SIGTERM, 2 for a bad command line, configuration or key file, 1 for other errors.\n";
 

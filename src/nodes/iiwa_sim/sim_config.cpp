@@ -2,6 +2,7 @@
 #include "iiwa_sim/sim_config.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -33,7 +34,93 @@ std::string find_urdf(const ConfigNode& root, const std::string& repo_root) {
   urdf.fail("an existing file (tried " + tried + ")");
 }
 
+std::string text(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", v);
+  return buffer;
+}
+
+Eigen::Matrix3d rotation_of_rpy(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// The keys of one fixture map; its checks name the key, the value and the simulator's bound.
+Schema<FixtureConfig> make_fixture_schema() {
+  using F = FixtureConfig;
+  const double size = ArmSimulator::kMaxObstacleRadius;
+  Schema<F> s("table");
+  s.choice("shape", &F::shape,
+           {{"plane", ShapeKind::kPlane},
+            {"box", ShapeKind::kBox},
+            {"capsule", ShapeKind::kCapsule},
+            {"sphere", ShapeKind::kSphere}},
+           "the solid (EQUATIONS.md, \"Shapes\"): `plane` (the half-space behind `normal` "
+           "through `position`), `box`, `capsule` or `sphere`");
+  s.list("position", &F::position, ListSize::of(3), "m, world frame", Range::any(),
+         "the centre (box, capsule, sphere) or a point of the plane");
+  s.list("normal", &F::normal, ListSize::of(3), "", Range::any(),
+         "the plane's outward normal (normalised; not all zero)")
+      .when("shape", "plane");
+  s.list("half_extents", &F::half_extents, ListSize::of(3), "m", Range::positive(),
+         "the box's half-extents along its axes")
+      .required("[0.6, 0.4, 0.02]")
+      .when("shape", "box");
+  s.list("rpy", &F::rpy, ListSize::of(3), "rad", Range::any(),
+         "box, capsule: its frame's roll, pitch, yaw in the world (R = Rz(yaw) Ry(pitch) "
+         "Rx(roll), as a URDF origin); the capsule's axis is its local z");
+  s.number("radius", &F::radius, "m", Range::between(0.0, size),
+           "the core's dilation: a sphere's or capsule's (> 0) radius, a box's rounding, a "
+           "plane's offset along its normal");
+  s.number("half_length", &F::half_length, "m", Range::between(0.0, size),
+           "the capsule's half-length: its segment is position ± half_length along the local z")
+      .when("shape", "capsule");
+  s.validate([size](const ConfigNode& section, F& f) {
+    f.given = true;
+    if (f.position.norm() > ArmSimulator::kMaxObstacleDistance) {
+      section["position"].fail("a point within " + text(ArmSimulator::kMaxObstacleDistance) +
+                               " m of the base (the simulator's bound)");
+    }
+    if (section.has("rpy") && (f.shape == ShapeKind::kPlane || f.shape == ShapeKind::kSphere)) {
+      section["rpy"].fail("no rpy for a " + std::string(to_string(f.shape)) +
+                          " (only a box or capsule is turned)");
+    }
+    if (f.shape == ShapeKind::kPlane) {
+      const double norm = f.normal.norm();
+      if (!(norm > 1e-9)) section["normal"].fail("a non-zero vector (it is normalised)");
+      f.normal /= norm;
+    }
+    if (f.shape == ShapeKind::kBox && (f.half_extents.array() > size).any()) {
+      section["half_extents"].fail("each at most " + text(size) + " m (the simulator's bound)");
+    }
+    if (f.shape == ShapeKind::kCapsule && !(f.radius > 0.0)) {
+      section[section.has("radius") ? "radius" : "shape"].fail_with(
+          "a capsule needs radius > 0 (the segment dilated by it), radius = " + text(f.radius));
+    }
+  });
+  return s;
+}
+
+const Schema<FixtureConfig>& fixture_schema() {
+  static const Schema<FixtureConfig> schema = make_fixture_schema();
+  return schema;
+}
+
 }  // namespace
+
+Shape fixture_shape(const FixtureConfig& fixture) {
+  Shape shape;
+  shape.kind = fixture.shape;
+  shape.centre = fixture.position;
+  shape.rotation = rotation_of_rpy(fixture.rpy);
+  if (fixture.shape == ShapeKind::kBox) shape.half_extents = fixture.half_extents;
+  shape.radius = fixture.radius;
+  if (fixture.shape == ShapeKind::kCapsule) shape.half_length = fixture.half_length;
+  shape.normal = fixture.normal;
+  return shape;
+}
 
 SimParameters default_sim_parameters() {
   SimParameters parameters;
@@ -94,8 +181,39 @@ const Schema<SimConfig>& sim_schema() {
               "`--obstacles` (else a configuration error, exit code 2) and the live `OBSTACLES` "
               "entries (else refused, counted in `IIWA_STATUS.obstacles_rejected` and logged); "
               "table `obstacle_bounds`, the keys of `planner.obstacle_bounds`: keep the two equal");
+    s.section("table", &C::table, fixture_schema(),
+              "the table the arm stands on, a fixed obstacle of the physics: its contacts with "
+              "links 1-7 are counted in `IIWA_STATUS` like an obstacle's, the base's are not (it "
+              "stands on it); not an obstacle of the planner, not in `num_obstacles` or the "
+              "clearances. config/sim.yaml: the plane z = 0 under the base")
+        .absent("none", "{shape: plane, position: [0, 0, 0], normal: [0, 0, 1]}");
+    s.custom(
+         "fixtures", "list",
+         [](const ConfigNode& list, C& c) {
+           if (!list.defined() || list.is_null()) return;
+           if (!list.is_sequence()) list.fail("a list of maps with the keys of `table`");
+           const std::vector<ConfigNode> entries = list.elements();
+           if (entries.size() + 1 > static_cast<std::size_t>(ArmSimulator::kMaxFixtures)) {
+             list.fail("at most " + std::to_string(ArmSimulator::kMaxFixtures - 1) +
+                       " entries (the simulator's bound, with the table)");
+           }
+           for (const ConfigNode& entry : entries) {
+             if (!entry.is_map() || entry.is_null()) entry.fail("a map with the keys of `table`");
+             FixtureConfig fixture;
+             fixture_schema().read(entry, fixture);
+             c.fixtures.push_back(fixture);
+           }
+         },
+         "more fixed obstacles of the physics (walls, shelves, a fence), each a map with the "
+         "keys of `table`; counted in the contacts as the table")
+        .absent("none", "[{shape: box, position: [0.6, 0, 0.3], half_extents: [0.2, 0.3, 0.01]}]");
     s.validate([](const ConfigNode& root, C& c) {
       c.physics.dt = 1.0 / c.physics_rate;
+      c.physics.fixtures.clear();
+      if (c.table.given) c.physics.fixtures.push_back(fixture_shape(c.table));
+      for (const FixtureConfig& fixture : c.fixtures) {
+        c.physics.fixtures.push_back(fixture_shape(fixture));
+      }
       // The bounds may not pass the simulator core's own (ArmSimulator::kMaxObstacle*), which
       // keep every input to ODE in the range it handles.
       if (!root.has("obstacle_bounds")) return;

@@ -38,6 +38,48 @@ void step_allocates_nothing(void**) {
   assert_int_equal(during, 0);
 }
 
+// Obstacles of every shape (issue 18): a table fixture, a box in contact with link 4 (ODE's convex
+// test), a capsule and a plane, and a live id changing its shape every tick (the slot's geom
+// replaced) allocate nothing either.
+void shapes_allocate_nothing(void**) {
+  dmpfield::sim::SimParameters parameters = dmpfield::test::default_parameters();
+  dmpfield::Shape table;
+  table.kind = dmpfield::ShapeKind::kPlane;
+  parameters.fixtures = {table};
+  dmpfield::sim::ArmSimulator sim(dmpfield::test::iiwa_model(), parameters);
+  dmpfield::Obstacle box = dmpfield::test::sphere(dmpfield::test::link4_origin(), 0.0);
+  box.shape = dmpfield::ShapeKind::kBox;
+  box.half_extents = Eigen::Vector3d(0.05, 0.05, 0.05);
+  box.velocity = Eigen::Vector3d(0.0, 0.0, 0.05);
+  sim.add_permanent_obstacle(box);  // in contact
+  dmpfield::Obstacle rod = dmpfield::test::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.05);
+  rod.shape = dmpfield::ShapeKind::kCapsule;
+  rod.half_length = 0.2;
+  dmpfield::Obstacle wall = dmpfield::test::sphere(Eigen::Vector3d(-2.0, 0.0, 0.0), 0.0);
+  wall.shape = dmpfield::ShapeKind::kPlane;
+  wall.normal = Eigen::Vector3d(1.0, 0.0, 0.0);
+  wall.velocity = Eigen::Vector3d(0.01, 0.0, 0.0);
+  dmpfield::Obstacle ball = dmpfield::test::sphere(Eigen::Vector3d(1.0, -1.0, 1.0), 0.1);
+  dmpfield::Obstacle far_box = box;
+  far_box.position = Eigen::Vector3d(1.0, -1.0, 1.0);
+  const dmpfield::Obstacle* shapes[] = {&ball, &far_box, &rod, &wall};
+  int i = 0;
+  const auto tick = [&] {
+    const double now = sim.state().sim_time;
+    sim.add_or_update_obstacle(3, *shapes[i++ % 4], 0.0, now);
+    sim.add_or_update_obstacle(4, rod, 0.0, now);
+    sim.add_or_update_obstacle(5, wall, 0.0, now);
+    sim.step(now);
+  };
+  for (int k = 0; k < 200; ++k) tick();
+  const std::size_t before = dmpfield::test::allocations();
+  for (int k = 0; k < 1000; ++k) tick();
+  const std::size_t during = dmpfield::test::allocations() - before;
+  assert_true(sim.state().contacts_total > 0);
+  assert_true((sim.state().contact_links & (1 << 4)) != 0);
+  assert_int_equal(during, 0);
+}
+
 // iiwa-sim --protocol drake's per-step work: a command, the servo's targets, the status.
 void drake_driver_allocates_nothing(void**) {
   const dmpfield::sim::ArmModel& model = dmpfield::test::iiwa_model();
@@ -75,5 +117,6 @@ void drake_driver_allocates_nothing(void**) {
 // clang-format off
 DMPFIELD_TEST_MAIN(
     cmocka_unit_test(step_allocates_nothing),
+    cmocka_unit_test(shapes_allocate_nothing),
     cmocka_unit_test(drake_driver_allocates_nothing))
 // clang-format on

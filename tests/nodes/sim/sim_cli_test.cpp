@@ -104,6 +104,55 @@ void initial_q_outside_limits_exit_2(void**) {
   expect_exit_2({"--config", short_q}, {short_q, "initial_q has 3 entries"});
 }
 
+// table and fixtures (issue 18): a bad key exits 2 naming the file, the key, the value and the
+// expectation; the default sim.yaml's table and a valid one run (memq://, SIGTERM: exit 0).
+void bad_table_exits_2(void**) {
+  const std::string shape = sim_config("table: {shape: cube}\n");
+  expect_exit_2({"--config", shape, "--lcm-url", "memq://"},
+                {shape + ": table.shape = cube: expected one of"});
+  const std::string normal = sim_config("table: {shape: plane, normal: [0, 0, 0]}\n");
+  expect_exit_2({"--config", normal, "--lcm-url", "memq://"},
+                {normal + ": table.normal = [0, 0, 0]: expected a non-zero vector"});
+  const std::string unknown = sim_config("table: {shape: plane, half_extents: [1, 1, 1]}\n");
+  expect_exit_2({"--config", unknown, "--lcm-url", "memq://"},
+                {unknown + ": table.half_extents: unknown key (expected one of:"});
+  const std::string missing = sim_config("table: {shape: box, position: [0, 0, -0.1]}\n");
+  expect_exit_2({"--config", missing, "--lcm-url", "memq://"},
+                {missing + ": table.half_extents", "expected a list of 3 numbers"});
+  const std::string huge =
+      sim_config("table: {shape: box, half_extents: [1000, 1, 0.1], position: [0, 0, -0.1]}\n");
+  expect_exit_2({"--config", huge, "--lcm-url", "memq://"},
+                {huge + ": table.half_extents = [1000, 1, 0.1]: expected each at most 100 m"});
+  const std::string far = sim_config("table: {position: [0, 0, -2e4]}\n");
+  expect_exit_2({"--config", far, "--lcm-url", "memq://"},
+                {far + ": table.position = [0, 0, -2e4]: expected a point within 10000 m"});
+  const std::string turned = sim_config("table: {shape: plane, rpy: [0, 0.1, 0]}\n");
+  expect_exit_2({"--config", turned, "--lcm-url", "memq://"},
+                {turned + ": table.rpy = [0, 0.1, 0]: expected no rpy for a plane"});
+  const std::string thin = sim_config("fixtures:\n  - {shape: capsule, half_length: 0.2}\n");
+  expect_exit_2({"--config", thin, "--lcm-url", "memq://"},
+                {thin + ": fixtures[0]", "a capsule needs radius > 0"});
+  const std::string negative =
+      sim_config("fixtures:\n  - {shape: sphere, radius: 0.1}\n  - {shape: sphere, radius: -1}\n");
+  expect_exit_2({"--config", negative, "--lcm-url", "memq://"},
+                {negative + ": fixtures[1].radius = -1: expected a number in [0, 100]"});
+}
+
+void tables_run(void**) {
+  const std::string shelf = sim_config(
+      "table: {shape: box, position: [0, 0, -0.05], half_extents: [0.6, 0.6, 0.05]}\n"
+      "fixtures:\n"
+      "  - {shape: box, position: [0.6, 0, 0.3], rpy: [0, 0, 0.5], half_extents: [0.1, 0.2, "
+      "0.01]}\n"
+      "  - {shape: capsule, position: [-0.6, 0, 0.5], half_length: 0.5, radius: 0.03}\n");
+  for (const std::string& config : {dmpfield::test::repo_path("config/sim.yaml"), shelf}) {
+    dmpfield::test::ChildProcess sim("iiwa-sim", {"--config", config, "--lcm-url", "memq://"},
+                                     false);
+    assert_true(sim.catches(SIGTERM, 20.0));
+    assert_int_equal(sim.stop(), 0);
+  }
+}
+
 void help_exits_0(void**) {
   const dmpfield::test::Run run = run_to_exit("iiwa-sim", {"--help"});
   assert_int_equal(run.exit_code, 0);
@@ -126,6 +175,8 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(bad_key_file_exits_2),
     cmocka_unit_test(bad_obstacle_bounds_exit_2),
     cmocka_unit_test(initial_q_outside_limits_exit_2),
+    cmocka_unit_test(bad_table_exits_2),
+    cmocka_unit_test(tables_run),
     cmocka_unit_test(help_exits_0),
     cmocka_unit_test(sigterm_exits_0))
 // clang-format on
