@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // iiwa-sim as a real process over UDP multicast LCM, its obstacles: the overlap rule, contacts
 // of a sphere sweeping into the arm, the obstacle bounds of configured obstacles and a physics
-// fault, invalid OBSTACLES messages. Run in the test binary of sim_lcm_test.cpp (ctest
-// sim_lcm.*), inside a private network namespace (tools/netns-run), in --lockstep.
+// fault, invalid OBSTACLES messages, shapes and the table. Run in the test binary of
+// sim_lcm_test.cpp (ctest sim_lcm.*), inside a private network namespace (tools/netns-run), in
+// --lockstep.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "dmpfield/coupling/obstacle_field.hpp"
 #include "nodes/sim/sim_lcm_support.hpp"
 
 namespace {
@@ -130,6 +132,67 @@ void invalid_obstacles_are_rejected(void**) {
   assert_int_equal(sim.stop(), 0);
 }
 
+// Shapes (issue 18), as a process: a box sent 0.3 m from link 4 moving at 2 m/s and a thin
+// capsule sweeping in the same way touch the arm (contacts per link), a plane below the base is
+// held without contacts; a table of sim.yaml that is a box through link 4 counts contacts from
+// the first steps without being an obstacle, and the plane under the base none.
+void shapes_over_lcm_touch_the_arm(void**) {
+  {
+    SimClient client;
+    ChildProcess sim = start_sim("");
+    assert_true(client.next_status());
+    std::array<double, 3> start = kOnTheArm;
+    start[0] += 0.3;
+    obstacle_t box = sphere_obstacle(5, start, 0.0);
+    box.shape = obstacle_t::SHAPE_BOX;
+    box.half_extents[0] = 0.05;
+    box.half_extents[1] = 0.05;
+    box.half_extents[2] = 0.05;
+    box.orientation[0] = std::cos(0.3);  // turned 0.6 rad about z
+    box.orientation[3] = std::sin(0.3);
+    box.velocity[0] = -2.0;
+    obstacle_t floor = sphere_obstacle(6, {0.0, 0.0, -0.5}, 0.0);
+    floor.shape = obstacle_t::SHAPE_PLANE;
+    floor.normal[2] = 1.0;
+    client.obstacles({box, floor});
+    std::vector<iiwa_status_t> log;
+    client.drive(zeros(), 300, &log);
+    const auto touching = std::find_if(log.begin(), log.end(),
+                                       [](const iiwa_status_t& s) { return s.num_contacts > 0; });
+    assert_true(touching != log.end());
+    assert_true(touching->contact_links != 0);
+    assert_int_equal(touching->contact_links & 1, 0);  // not the base
+    assert_int_equal(log.back().num_obstacles, 2);
+    assert_int_equal(log.back().obstacles_rejected, 0);
+    assert_string_equal(log.back().fault.c_str(), "");
+    assert_int_equal(sim.stop(), 0);
+  }
+  for (const bool through_the_arm : {true, false}) {
+    // Link 4's origin lies on the joint of links 3 and 4: the box there may touch both.
+    const std::string table =
+        through_the_arm ? "table: {shape: box, position: [-0.014669, 0.075563, 0.772886], "
+                          "half_extents: [0.05, 0.05, 0.05]}\n"
+                        : "table: {shape: plane, position: [0, 0, 0], normal: [0, 0, 1]}\n";
+    SimClient client;
+    ChildProcess sim = start_sim("collision_response: false\n" + table);
+    assert_true(client.next_status());
+    client.drive(zeros(), 50);
+    const iiwa_status_t& status = client.status();
+    std::printf("table %s: contacts %d (total %d), links 0x%x\n",
+                through_the_arm ? "box through link 4" : "plane z = 0", status.num_contacts,
+                status.contacts_total, status.contact_links);
+    assert_int_equal(status.num_obstacles, 0);
+    assert_true(status.arm_clearance == dmpfield::kNoObstacle);
+    if (through_the_arm) {
+      assert_true((status.contact_links & (1 << 4)) != 0);
+      assert_true(status.contacts_total >= 50);
+    } else {
+      assert_int_equal(status.contacts_total, 0);
+    }
+    assert_int_equal(sim.stop(), 0);
+  }
+}
+
 }  // namespace
 
 // clang-format off
@@ -138,5 +201,6 @@ DMPFIELD_TEST_CASES(
     cmocka_unit_test(obstacle_inside_the_arm_is_refused),
     cmocka_unit_test(obstacle_on_the_arm_produces_contacts),
     cmocka_unit_test(physics_fault_inputs_are_refused_at_start),
-    cmocka_unit_test(invalid_obstacles_are_rejected))
+    cmocka_unit_test(invalid_obstacles_are_rejected),
+    cmocka_unit_test(shapes_over_lcm_touch_the_arm))
 // clang-format on
