@@ -84,6 +84,12 @@ void SimNode::run() {
              options_.lockstep ? "lockstep" : "realtime", to_string(arm_->protocol()),
              options_.status_channel.c_str(), arm_->status_every(),
              options_.command_channel.c_str());
+  if (!config_.physics.fixtures.empty()) {
+    const Shape& first = config_.physics.fixtures.front();
+    log_.print(stdout, "iiwa-sim: %zu fixed obstacle(s) of the physics (%s: %s)\n",
+               config_.physics.fixtures.size(), config_.table.given ? "the table" : "fixtures[0]",
+               to_string(first.kind));
+  }
   for (const Obstacle& obstacle : options_.obstacles) sim_->add_permanent_obstacle(obstacle);
   if (!options_.obstacles.empty()) {
     log_.print(stdout, "iiwa-sim: %zu configured obstacle(s)\n", options_.obstacles.size());
