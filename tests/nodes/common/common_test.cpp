@@ -212,6 +212,7 @@ void sim_config_defaults(void**) {
   ASSERT_NEAR(config.physics.watchdog_timeout, 0.05, 0.0);
   assert_true(config.physics.collision_response);
   assert_true(config.physics.stepper == dmpfield::sim::Stepper::kStep);
+  assert_true(config.physics.fixtures.empty());  // no table without `table`
 }
 
 void sim_config_every_key(void**) {
@@ -224,7 +225,13 @@ void sim_config_every_key(void**) {
       "contact_stiffness: 2e4\ncontact_damping: 50\nstepper: quickstep\n"
       "key_file: keys/sim.key\n"
       "obstacle_bounds: {max_radius: 0.5, workspace_min: [-1, -2, 0], workspace_max: [1, 2, 2], "
-      "max_speed: 1.5}\n");
+      "max_speed: 1.5}\n"
+      "table: {shape: plane, position: [0, 0, -0.1], normal: [0, 0, 2], radius: 0.01}\n"
+      "fixtures:\n"
+      "  - {shape: box, position: [0.6, 0, 0.3], rpy: [0, 0, 1.5707963267948966], "
+      "half_extents: [0.2, 0.3, 0.01], radius: 0.005}\n"
+      "  - {shape: capsule, position: [-0.6, 0, 0.5], rpy: [1.5707963267948966, 0, 0], "
+      "half_length: 0.4, radius: 0.03}\n");
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_string_equal(config.tip_link.c_str(), "iiwa_link_7");
   ASSERT_NEAR(config.physics.initial_q[5], 0.3, 0.0);
@@ -242,6 +249,24 @@ void sim_config_every_key(void**) {
   ASSERT_NEAR(config.obstacle_bounds.workspace.min.y(), -2.0, 0.0);
   ASSERT_NEAR(config.obstacle_bounds.workspace.max.z(), 2.0, 0.0);
   ASSERT_NEAR(config.obstacle_bounds.max_speed, 1.5, 0.0);
+  // The table first, then the fixtures, as shapes: the normal normalised, R = Rz Ry Rx of rpy.
+  using dmpfield::ShapeKind;
+  const std::vector<dmpfield::Shape>& fixtures = config.physics.fixtures;
+  assert_int_equal(fixtures.size(), 3);
+  assert_true(fixtures[0].kind == ShapeKind::kPlane);
+  ASSERT_NEAR((fixtures[0].normal - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
+  ASSERT_NEAR(fixtures[0].centre.z(), -0.1, 0.0);
+  ASSERT_NEAR(fixtures[0].radius, 0.01, 0.0);
+  assert_true(fixtures[1].kind == ShapeKind::kBox);
+  ASSERT_NEAR((fixtures[1].rotation * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
+              0.0, 1e-12);  // yaw 90 degrees
+  ASSERT_NEAR(fixtures[1].half_extents.y(), 0.3, 0.0);
+  ASSERT_NEAR(fixtures[1].radius, 0.005, 0.0);
+  assert_true(fixtures[2].kind == ShapeKind::kCapsule);
+  ASSERT_NEAR((fixtures[2].rotation * Eigen::Vector3d::UnitZ() + Eigen::Vector3d::UnitY()).norm(),
+              0.0, 1e-12);  // roll 90 degrees: the axis along -y
+  ASSERT_NEAR(fixtures[2].half_length, 0.4, 0.0);
+  for (const dmpfield::Shape& shape : fixtures) assert_true(shape.is_valid());
   // A path (read by iiwa-sim at start), relative to the configuration's folder.
   const std::string suffix = "/keys/sim.key";
   assert_true(config.key_file.size() > suffix.size());
@@ -275,9 +300,10 @@ void sim_config_errors_name_key_and_value(void**) {
        "below the workspace_max one (axis 2: -1 is not below -2)"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "obstacle_bounds: {radius: 1}\n"); },
                             {"test.yaml: obstacle_bounds.radius: unknown key"});
-  expect_throw<ConfigError>([&] { parse_config(urdf + "physics_rat: 1000\n"); },
-                            {"test.yaml: physics_rat: unknown key (expected one of: urdf,",
-                             "physics_rate", "stepper, key_file, obstacle_bounds)"});
+  expect_throw<ConfigError>(
+      [&] { parse_config(urdf + "physics_rat: 1000\n"); },
+      {"test.yaml: physics_rat: unknown key (expected one of: urdf,", "physics_rate",
+       "stepper, key_file, obstacle_bounds, table, fixtures)"});
   expect_throw<ConfigError>([&] { parse_config(urdf + "stepper: step\nstepper: quickstep\n"); },
                             {"test.yaml: stepper: key given twice"});
   expect_throw<ConfigError>(
@@ -299,6 +325,11 @@ void sim_config_file_of_the_repository(void**) {
   assert_string_equal(config.urdf.c_str(), (repo_root() + "/config/robots/iiwa14.urdf").c_str());
   assert_int_equal(config.physics.initial_q.size(), 7);
   ASSERT_NEAR(config.physics.initial_q[3], -1.653402, 0.0);
+  // The table the arm stands on: the plane z = 0.
+  assert_int_equal(config.physics.fixtures.size(), 1);
+  assert_true(config.physics.fixtures[0].kind == dmpfield::ShapeKind::kPlane);
+  ASSERT_NEAR(config.physics.fixtures[0].centre.norm(), 0.0, 0.0);
+  ASSERT_NEAR(config.physics.fixtures[0].normal.z(), 1.0, 0.0);
   expect_throw<ConfigError>([] { dmpfield::sim::load_sim_config("/nonexistent/sim.yaml", ""); },
                             {"/nonexistent/sim.yaml: cannot open the configuration file"});
 }
