@@ -10,10 +10,10 @@
 // - a plane cutting through the arm's links (half-way up to the flange, its half-space below):
 //   refused by both nodes by the overlap rule, logged with the link, no contact, the goal is
 //   reached (issue 18);
-// - 10 000 obstacles in one message of about 1 MB: the tables fill, the rest is refused and
-//   counted to the entry by both nodes (no datagram lost: the 4 MiB receive buffer), a later
-//   legitimate obstacle-send --id 1 is refused by both and that refusal is logged (the first of
-//   its kind from its sender), and accepted once the flood is removed.
+// - 10 000 obstacles in one message of about 2.15 MB (215 bytes an entry): the tables fill, the
+//   rest is refused and counted to the entry by both nodes (no datagram lost: the 4 MiB receive
+//   buffer), a later legitimate obstacle-send --id 1 is refused by both and that refusal is
+//   logged (the first of its kind from its sender), and accepted once the flood is removed.
 // finish_launch checks the arm's position and velocity limits over every status of each run.
 #include <array>
 #include <cstdio>
