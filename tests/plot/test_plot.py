@@ -9,8 +9,8 @@
                 PNG, with the summary's duration, clearance, velocity ratio, contacts and timing;
   test_errors:  a missing or malformed CSV, a missing or non-LCM log, a bad mode: exit 2, one line;
   test_shapes:  one obstacle of each shape (tests/plot/shape_obstacles.py) in a config and in a
-                synthetic log: the rollout's 3-D wireframes and the log's top, side and 3-D
-                outlines lie on each solid (the box's rotated rectangle and edges are its corners,
+                synthetic log: the rollout's and the log's top, side and 3-D outlines lie on
+                each solid (the box's rotated rectangle and edges are its corners,
                 the capsule's points at its radius from its axis, the plane's trace and square in
                 the plane), the rollout's clearance to the box equals a brute-force sampling of
                 its surface; bad shape keys exit 2 naming the file, key, value and expectation.
@@ -287,6 +287,34 @@ def check_wireframes(ax: object, sphere_centre: list) -> None:
     assert np.sum(np.abs(heights) < 1e-12) >= 4 and heights.min() > -1e-12, "the plane's square"
 
 
+def check_views(top: object, side: object, sphere_centre: list) -> None:
+    """The top (x-y) and side (x-z) views' outlines of the four obstacles of shape_obstacles."""
+    import numpy as np
+    import shape_obstacles as shapes
+
+    for ax, axes in ((top, [0, 1]), (side, [0, 2])):
+        (ball,) = artists(ax, "obstacle 1")
+        distance = np.linalg.norm(ball.get_xy() - np.array(sphere_centre)[axes], axis=1)
+        assert distance == pytest.approx(shapes.SPHERE["radius"], abs=1e-9), "the sphere"
+        (capsule,) = artists(ax, "obstacle 3")
+        centre, axis = np.array(shapes.CAPSULE["position"]), shapes.capsule_axis()
+        ends = [(centre + s * shapes.CAPSULE["half_length"] * axis)[axes] for s in (-1, 1)]
+        distance = segment_distance(capsule.get_xy(), *ends)
+        assert distance == pytest.approx(shapes.CAPSULE["radius"], abs=1e-9), "the capsule"
+    (box,) = artists(top, "obstacle 2")
+    rectangle = box.get_xy()[:-1]  # closed: the first vertex repeated
+    assert len(rectangle) == 4, f"the box's outline in x-y has {len(rectangle)} corners"
+    assert same_points(rectangle, shapes.box_corners()[:, :2]), "not the rotated rectangle"
+    print(f"the box's rectangle in x-y: {np.round(rectangle, 4).tolist()}")
+    (box,) = artists(side, "obstacle 2")
+    assert same_points(box.get_xy()[:-1], _hull_x_z(shapes.box_corners())), "the box in x-z"
+    (trace,) = artists(side, "obstacle 4")
+    z = shapes.PLANE["position"][2] + shapes.PLANE["radius"]
+    assert trace.get_ydata() == pytest.approx([z, z]), "the table's trace in x-z is not z = 0.01"
+    (mark,) = artists(top, "obstacle 4")
+    assert "parallel" in mark.get_label(), "the table is parallel to the top view"
+
+
 def test_shapes(tmp_path: Path) -> None:
     import numpy as np
 
@@ -333,6 +361,8 @@ def test_shapes(tmp_path: Path) -> None:
     three_d = [ax for ax in fig.axes if ax.name == "3d"]
     assert len(three_d) == 1, "no 3-D path panel"
     check_wireframes(three_d[0], shapes.SPHERE["position"])
+    panels = {ax.get_title(): ax for ax in fig.axes}
+    check_views(panels["Top view (x-y)"], panels["Side view (x-z)"], shapes.SPHERE["position"])
 
     # The log: its top, side and 3-D views.
     log = tmp_path / "shapes.lcmlog"
@@ -346,27 +376,7 @@ def test_shapes(tmp_path: Path) -> None:
     top, side = panels["Top view (x-y)"], panels["Side view (x-z)"]
     sphere_end = [0.5, -0.3 + shapes.SPHERE_TRAVEL, 0.4]  # the last message's
     check_wireframes(panels["Workspace in 3-D"], sphere_end)
-    for ax, axes in ((top, [0, 1]), (side, [0, 2])):
-        (ball,) = artists(ax, "obstacle 1")
-        distance = np.linalg.norm(ball.get_xy() - np.array(sphere_end)[axes], axis=1)
-        assert distance == pytest.approx(shapes.SPHERE["radius"], abs=1e-9), "the sphere"
-        (capsule,) = artists(ax, "obstacle 3")
-        centre, axis = np.array(shapes.CAPSULE["position"]), shapes.capsule_axis()
-        ends = [(centre + s * shapes.CAPSULE["half_length"] * axis)[axes] for s in (-1, 1)]
-        distance = segment_distance(capsule.get_xy(), *ends)
-        assert distance == pytest.approx(shapes.CAPSULE["radius"], abs=1e-9), "the capsule"
-    (box,) = artists(top, "obstacle 2")
-    rectangle = box.get_xy()[:-1]  # closed: the first vertex repeated
-    assert len(rectangle) == 4, f"the box's outline in x-y has {len(rectangle)} corners"
-    assert same_points(rectangle, shapes.box_corners()[:, :2]), "not the rotated rectangle"
-    print(f"the box's rectangle in x-y: {np.round(rectangle, 4).tolist()}")
-    (box,) = artists(side, "obstacle 2")
-    assert same_points(box.get_xy()[:-1], _hull_x_z(shapes.box_corners())), "the box in x-z"
-    (trace,) = artists(side, "obstacle 4")
-    z = shapes.PLANE["position"][2] + shapes.PLANE["radius"]
-    assert trace.get_ydata() == pytest.approx([z, z]), "the table's trace in x-z is not z = 0.01"
-    (mark,) = artists(top, "obstacle 4")
-    assert "parallel" in mark.get_label(), "the table is parallel to the top view"
+    check_views(top, side, sphere_end)
 
     # Bad shape keys: exit 2 naming the file, the key, the value and the expectation.
     good = tmp_path / "good.csv"

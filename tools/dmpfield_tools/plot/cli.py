@@ -16,7 +16,8 @@ Plots the project's outputs into a PNG.
   tools/plot rollout CSV [--config YAML] [--out PNG]
       A CSV written by dmp-rollout (config/README.md "What dmp-rollout writes"). D = 2: the x-y
       path of the rollout and the demonstration with start and end markers, the deviation
-      |y - y_demo| and the clearance over time (report figures 3.1-3.4); D = 3: the path in 3-D;
+      |y - y_demo| and the clearance over time (report figures 3.1-3.4); D = 3: the path in 3-D
+      and its top (x-y) and side (x-z) views;
       other D: each dimension over time vs the demonstration; an orientation part: the
       quaternion components and the angle to the demonstration over time. Moving obstacles
       (o<i>_x columns) are drawn as their centres' paths. Static obstacles are not in the CSV:

@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Polygon
+from matplotlib.patches import Patch
 
 from dmpfield_tools.messages import state_name
 from dmpfield_tools.plot.common import save_png
@@ -34,8 +34,16 @@ from dmpfield_tools.plot.lcm_log_data import (
     tracking_error,
     velocity_ratio,
 )
+from dmpfield_tools.plot.outlines import (
+    COLOUR,
+    draw_outline,
+    draw_wireframe,
+    frame_points,
+    near,
+    plane_size,
+    set_view_limits,
+)
 from dmpfield_tools.plot.rollout import _frame_3d
-from dmpfield_tools.plot.shapes import Solid, outline_2d, wireframe_3d
 
 __all__ = ["LcmLog", "lcm_log_figure", "plot_lcm_log", "read_lcm_log", "summarize"]
 
@@ -113,9 +121,6 @@ def _has_path(planner: PlannerSeries) -> bool:
     return not np.all(np.isnan(planner.measured_position))
 
 
-_OBSTACLE = "tab:red"
-
-
 def _plot_workspace(fig: plt.Figure, grid: object, data: LcmLog) -> None:
     """The flange's path and the obstacles in the top and side views and in 3-D."""
     planner = data.planner
@@ -127,22 +132,12 @@ def _plot_workspace(fig: plt.Figure, grid: object, data: LcmLog) -> None:
         ]
         paths = [(p[~np.isnan(p).any(axis=1)], s, n) for p, s, n in paths]
         paths = [(p, s, n) for p, s, n in paths if len(p)]
-    # The views frame the path and the obstacles' cores (a plane's point only: its square and
-    # trace are drawn larger than the arm's workspace).
-    points = [p for p, _, _ in paths]
-    for o in data.obstacles:
-        if o.solid.kind == "plane":
-            points.append(o.solid.plane_point()[None, :])
-        else:
-            points.append(o.solid.core_points() + o.solid.radius)
-            points.append(o.solid.core_points() - o.solid.radius)
-        points.append(o.centres)
-    points = np.vstack(points)
-    # A plane is drawn as large as the views (its square, its trace), around its point nearest
-    # to their middle.
-    plane_size = 1.2 * max(float(np.max(np.ptp(points, axis=0))), 0.2)
-    middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    solids = {o.id: _near(o.solid, middle) for o in data.obstacles}
+    points = frame_points(
+        [p for p, _, _ in paths] + [o.centres for o in data.obstacles],
+        [o.solid for o in data.obstacles],
+    )
+    size = plane_size(points)
+    solids = {o.id: near(o.solid, points) for o in data.obstacles}
     for column, (axes_pair, title) in enumerate(
         (((0, 1), "Top view (x-y)"), ((0, 2), "Side view (x-z)"))
     ):
@@ -154,17 +149,10 @@ def _plot_workspace(fig: plt.Figure, grid: object, data: LcmLog) -> None:
             start = paths[-1][0][0]
             ax.plot(start[i], start[j], "o", color="tab:green", label="start")
         for o in data.obstacles:
-            _draw_outline(ax, o, solids[o.id], axes_pair, plane_size)
-        # A square window around the points: equal scales in a square panel.
-        low, high = points[:, [i, j]].min(axis=0), points[:, [i, j]].max(axis=0)
-        middle, half = 0.5 * (low + high), 0.55 * max(float(np.max(high - low)), 0.1)
-        ax.set_xlim(middle[0] - half, middle[0] + half)
-        ax.set_ylim(middle[1] - half, middle[1] + half)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel(f"{_AXES[i]} (m)")
-        ax.set_ylabel(f"{_AXES[j]} (m)")
+            label = f"obstacle {o.id}: {o.solid.describe()}"
+            draw_outline(ax, solids[o.id], axes_pair, size, f"obstacle {o.id}", label, o.centres)
+        set_view_limits(ax, points, axes_pair)
         ax.set_title(title)
-        ax.grid(alpha=0.3)
         if column == 0:
             fig.legend(
                 *ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=9
@@ -173,53 +161,14 @@ def _plot_workspace(fig: plt.Figure, grid: object, data: LcmLog) -> None:
     for path, style, name in paths:
         ax.plot(*path.T, style, color="tab:blue", lw=1.5, label=name)
     for o in data.obstacles:
-        for line in wireframe_3d(solids[o.id], plane_size):
-            ax.plot(*line.T, color=_OBSTACLE, lw=0.7, alpha=0.8, gid=f"obstacle {o.id}")
+        draw_wireframe(ax, solids[o.id], size, f"obstacle {o.id}")
         if len(o.centres) > 1 and np.ptp(o.centres, axis=0).max() > 0:
-            ax.plot(*o.centres.T, ":", color=_OBSTACLE, lw=1.2)
+            ax.plot(*o.centres.T, ":", color=COLOUR, lw=1.2)
     _frame_3d(ax, [points])
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.set_title("Workspace in 3-D")
-
-
-def _near(solid: Solid, point: np.ndarray) -> Solid:
-    """A plane with its point moved to the plane's point nearest to `point`; other solids."""
-    if solid.kind != "plane":
-        return solid
-    n = np.asarray(solid.normal, dtype=float)
-    return solid.moved(point - np.dot(point - solid.centre, n) * n)
-
-
-def _draw_outline(
-    ax: Axes, o: object, solid: Solid, axes_pair: tuple[int, int], plane_size: float
-) -> None:
-    """One obstacle's outline (of `solid`, o's as drawn) in a 2-D view, its centre's path when
-    it moved."""
-    outline = outline_2d(solid, axes_pair, plane_size)
-    label = f"obstacle {o.id}: {o.solid.describe()}"
-    gid = f"obstacle {o.id}"
-    if outline is None:  # a plane parallel to the view
-        point = solid.plane_point()[list(axes_pair)]
-        ax.plot(*point, "+", color=_OBSTACLE, ms=9, gid=gid, label=label + " (parallel to view)")
-    elif o.solid.kind == "plane":
-        ax.plot(*outline.T, "-", color=_OBSTACLE, lw=2, gid=gid, label=label)
-    else:
-        ax.add_patch(
-            Polygon(
-                outline,
-                closed=True,
-                facecolor=_OBSTACLE,
-                alpha=0.25,
-                edgecolor=_OBSTACLE,
-                gid=gid,
-                label=label,
-            )
-        )
-    if len(o.centres) > 1 and np.ptp(o.centres, axis=0).max() > 0:
-        i, j = axes_pair
-        ax.plot(o.centres[:, i], o.centres[:, j], ":", color=_OBSTACLE, lw=1.2)
 
 
 def _no_data(ax: Axes, channel: str, title: str) -> None:

@@ -4,7 +4,9 @@ writes") as one PNG. Columns: t; y1..yD (v1..vD are not plotted); qw qx qy qz (w
 plotted); demo_y1..demo_yD, demo_qw..demo_qz; o<i>_x1..o<i>_xD for each moving obstacle i.
 
 Panels: for D = 2 the x-y path of the rollout and the demonstration with start and end markers
-and the obstacles, for D = 3 the same in 3-D, for other D each dimension over time; the deviation
+and the obstacles, for D = 3 the same in 3-D and in a top (x-y) and a side (x-z) view (the
+obstacles' outlines and wireframes: dmpfield_tools.plot.outlines), for other D each dimension
+over time; the deviation
 |y - y_demo| over time; the clearance to the nearest obstacle surface over time (when obstacles
 are known); the quaternion components and the angle to the demonstration over time.
 """
@@ -23,8 +25,16 @@ from matplotlib.patches import Circle, Rectangle
 
 from dmpfield_tools.plot.common import PlotError, save_png
 from dmpfield_tools.plot.config_obstacles import ConfigObstacle
+from dmpfield_tools.plot.outlines import (
+    draw_outline,
+    draw_wireframe,
+    frame_points,
+    near,
+    plane_size,
+    set_view_limits,
+)
 from dmpfield_tools.plot.rollout_csv import QUATERNION, RolloutCsv, read_rollout_csv
-from dmpfield_tools.plot.shapes import Solid, signed_distance, wireframe_3d
+from dmpfield_tools.plot.shapes import Solid, signed_distance
 
 __all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv", "rollout_figure"]
 
@@ -76,7 +86,8 @@ def rollout_figure(
     if rollout.y is not None:
         dimensions = rollout.y.shape[1]
         panels = dimensions + (rollout.demo_y is not None)
-        position_rows = 2 if dimensions in (2, 3) else math.ceil(panels / 2)
+        # D = 3: the 3-D path (two rows), then its top and side views (one row).
+        position_rows = {2: 2, 3: 3}.get(dimensions, math.ceil(panels / 2))
     rows = position_rows + (rollout.q is not None)
     fig = plt.figure(figsize=(6.5 * columns, 3.7 * rows + 1.1), layout="constrained")
     grid = fig.add_gridspec(rows, columns)
@@ -200,7 +211,7 @@ def _plot_path_panels(
     zoom: tuple[np.ndarray, float] | None,
 ) -> None:
     """The 2-D or 3-D path (two rows), its close-up (2-D, optional), then deviation and clearance
-    over time in the last column."""
+    over time in the last column; for D = 3 the top and side views in the third row."""
     t = rollout.t
     right = [
         kind
@@ -216,6 +227,7 @@ def _plot_path_panels(
     ax.legend(fontsize=8, loc="best")
     if three_d:
         ax.set_title("Path in 3-D: rollout vs demonstration")
+        _plot_views(fig, grid, rollout, tracks, closest)
     else:
         ax.set_title("Path: rollout vs demonstration")
     if zoom is not None:
@@ -254,8 +266,9 @@ def _draw_path(
     ax.plot(*y.T, color=_ROLLOUT, lw=2, label="rollout")
     ax.plot(*y[:1].T, "o", color="tab:green", ms=9, label="start y(0)", zorder=5)
     ax.plot(*y[-1:].T, "*", color="black", ms=13, label=f"end y({t[-1]:g} s)", zorder=5)
+    frame = _track_frame(rollout, tracks) if three_d else None
     for track in tracks:
-        _draw_obstacle(ax, track, closest[0] if closest else None, three_d)
+        _draw_obstacle(ax, track, closest[0] if closest else None, three_d, frame)
     if closest is not None:
         row, track = closest
         segment = np.stack([y[row], _nearest_point(y, track, row)])
@@ -295,6 +308,59 @@ def _draw_path(
         ax.grid(alpha=0.3)
 
 
+def _track_frame(rollout: RolloutCsv, tracks: list[_Track]) -> np.ndarray:
+    """(m, 3) what the 3-D panel and the views frame: the paths, the centres' paths and the
+    solids' cores (outlines.frame_points)."""
+    paths = [rollout.y] + ([rollout.demo_y] if rollout.demo_y is not None else [])
+    paths += [track.centre for track in tracks]
+    return frame_points(paths, [track.solid for track in tracks if track.solid is not None])
+
+
+def _drawn_solid(track: _Track, closest: int | None) -> tuple[Solid, np.ndarray]:
+    """A track's solid where it is drawn (at the closest approach when moving, else at t = 0)
+    and that centre."""
+    if track.moving:
+        at = track.centre[closest if closest is not None else -1]
+    else:
+        at = track.centre[0]
+    return track.solid.moved(at), at
+
+
+def _plot_views(
+    fig: plt.Figure,
+    grid: GridSpec,
+    rollout: RolloutCsv,
+    tracks: list[_Track],
+    closest: tuple[int, _Track] | None,
+) -> None:
+    """The 3-D rollout's top view (x-y) and side view (x-z) with the obstacles' outlines."""
+    frame = _track_frame(rollout, tracks)
+    size = plane_size(frame)
+    row = closest[0] if closest is not None else None
+    for column, (axes_pair, title) in enumerate(
+        (((0, 1), "Top view (x-y)"), ((0, 2), "Side view (x-z)"))
+    ):
+        ax = fig.add_subplot(grid[2, column])
+        i, j = axes_pair
+        if rollout.demo_y is not None:
+            ax.plot(rollout.demo_y[:, i], rollout.demo_y[:, j], "--", color=_DEMO, lw=1.5)
+        ax.plot(rollout.y[:, i], rollout.y[:, j], color=_ROLLOUT, lw=2)
+        ax.plot(rollout.y[0, i], rollout.y[0, j], "o", color="tab:green", ms=8)
+        ax.plot(rollout.y[-1, i], rollout.y[-1, j], "*", color="black", ms=11)
+        for track in tracks:
+            gid = f"obstacle {track.number}"
+            if track.solid is None:
+                ax.plot(track.centre[:, i], track.centre[:, j], ":", color=_OBSTACLE, gid=gid)
+                continue
+            solid, _ = _drawn_solid(track, row)
+            centres = track.centre if track.moving else None
+            draw_outline(ax, near(solid, frame), axes_pair, size, gid, gid, centres)
+        set_view_limits(ax, frame, axes_pair)
+        ax.set_xlabel(f"y{i + 1}")
+        ax.set_ylabel(f"y{j + 1}")
+        ax.set_title(title)
+
+
 def _frame_3d(ax: Axes, point_sets: list[np.ndarray]) -> None:
     """Limits around the points with equal scales on the axes (an axis thinner than a quarter of
     the widest is widened to it), zoomed out so the tick labels fit the panel."""
@@ -308,7 +374,9 @@ def _frame_3d(ax: Axes, point_sets: list[np.ndarray]) -> None:
     ax.set_box_aspect(span, zoom=0.85)
 
 
-def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) -> None:
+def _draw_obstacle(
+    ax: Axes, track: _Track, closest: int | None, three_d: bool, frame: np.ndarray | None = None
+) -> None:
     """A static obstacle as a circle/sphere (a cross for a point) or its solid's wireframe (3-D);
     a moving one as its centre's path, drawn at its position at the closest approach."""
     radius = track.radius or 0.0
@@ -354,8 +422,10 @@ def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) 
             label=f"obstacle {track.number} ({size})",
         )
     if track.solid is not None and track.solid.kind != "sphere":
-        for line in wireframe_3d(track.solid.moved(at)):
-            ax.plot(*line.T, color=_OBSTACLE, lw=0.8, alpha=0.8, gid=f"obstacle {track.number}")
+        # A plane's square as wide as the panel's frame, around its point nearest to its middle.
+        frame = frame if frame is not None else np.vstack([at[None, :]])
+        solid = near(track.solid.moved(at), frame)
+        draw_wireframe(ax, solid, plane_size(frame), f"obstacle {track.number}")
     elif radius > 0.0:
         _draw_ball(ax, at, radius, three_d).set_gid(f"obstacle {track.number}")
 
