@@ -13,7 +13,8 @@
                 each solid (the box's rotated rectangle and edges are its corners,
                 the capsule's points at its radius from its axis, the plane's trace and square in
                 the plane), the rollout's clearance to the box equals a brute-force sampling of
-                its surface; bad shape keys exit 2 naming the file, key, value and expectation.
+                its surface; a log with OBSTACLES only draws those (not a refused entry); bad
+                shape keys exit 2 naming the file, key, value and expectation.
 
 Environment (tests/plot/tests.cmake): DMPFIELD_ROOT the repository, DMPFIELD_BIN the build's bin/
 (dmp-rollout), DMPFIELD_BUILD the build (python/ holds the LCM types). Skipped when the
@@ -377,6 +378,37 @@ def test_shapes(tmp_path: Path) -> None:
     sphere_end = [0.5, -0.3 + shapes.SPHERE_TRAVEL, 0.4]  # the last message's
     check_wireframes(panels["Workspace in 3-D"], sphere_end)
     check_views(top, side, sphere_end)
+
+    # A log without PLANNER_OBSTACLES: the obstacles sent on OBSTACLES, without an entry the
+    # nodes would refuse (a flat box, NaN in a capsule) and a removed one.
+    import lcm
+
+    from dmpfield_tools.messages import lcm_types
+
+    types = lcm_types()
+    sent = tmp_path / "sent.lcmlog"
+    source, target = lcm.EventLog(str(log), "r"), lcm.EventLog(str(sent), "w", overwrite=True)
+    for event in source:
+        channel = "OBSTACLES" if event.channel == "PLANNER_OBSTACLES" else event.channel
+        target.write_event(event.timestamp, channel, event.data)
+    message = types.obstacles_t()
+    message.obstacles = shapes.entries(types, 9)[1:3]
+    message.obstacles[0].id, message.obstacles[0].half_extents = 7, [0.1, 0.0, 0.1]
+    message.obstacles[1].id, message.obstacles[1].half_length = 8, float("nan")
+    gone = types.obstacle_t()
+    gone.id, gone.action = 9, types.obstacle_t.REMOVE
+    message.obstacles.append(gone)
+    message.num_obstacles = len(message.obstacles)
+    target.write_event(2_000_000, "OBSTACLES", message.encode())
+    source.close()
+    target.close()
+    run = plot("log", sent, "--out", tmp_path / "sent.png")
+    assert run.returncode == 0, run.stderr
+    assert "obstacles: 4 (1 box, 1 capsule, 1 plane, 1 sphere) from OBSTACLES" in run.stdout
+    data = read_lcm_log(sent, ROOT / "config" / "robots" / "iiwa14.urdf")
+    assert [o.id for o in data.obstacles] == [1, 2, 3, 4], "the refused entries are drawn"
+    panels = {ax.get_title(): ax for ax in lcm_log_figure(data).axes}
+    check_views(panels["Top view (x-y)"], panels["Side view (x-z)"], sphere_end)
 
     # Bad shape keys: exit 2 naming the file, the key, the value and the expectation.
     good = tmp_path / "good.csv"

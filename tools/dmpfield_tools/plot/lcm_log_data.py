@@ -82,7 +82,8 @@ class LcmLog:
 
 def _log_obstacles(reported: list, sent: list) -> list[LogObstacle]:
     """The obstacles of the PLANNER_OBSTACLES messages `reported`, else of the OBSTACLES
-    messages `sent` (their ADD_OR_UPDATE entries), by id."""
+    messages `sent` (their ADD_OR_UPDATE entries, without those that are no valid solid), by
+    id."""
     messages, channel = (reported, "PLANNER_OBSTACLES") if reported else (sent, "OBSTACLES")
     solids: dict[int, Solid] = {}
     centres: dict[int, list] = {}
@@ -90,7 +91,10 @@ def _log_obstacles(reported: list, sent: list) -> list[LogObstacle]:
         for entry in message.obstacles[: message.num_obstacles]:
             if channel == "OBSTACLES" and entry.action != 0:  # REMOVE, REMOVE_ALL
                 continue
-            solids[entry.id] = solid_of_message(entry)
+            solid = solid_of_message(entry)
+            if not solid.drawable():  # an entry the nodes refuse (OBSTACLES is not checked)
+                continue
+            solids[entry.id] = solid
             centres.setdefault(entry.id, []).append(list(entry.position))
     return [
         LogObstacle(i, solids[i], np.array(centres[i], dtype=float), channel)

@@ -117,6 +117,24 @@ class Solid:
             return np.stack([c - axis, c + axis])
         return c[None, :]
 
+    def drawable(self) -> bool:
+        """Every number finite and the kind's parameters in range (a box's half-extents > 0, a
+        capsule's radius > 0, a plane's normal not zero; radius >= 0): what a log's unchecked
+        OBSTACLES entry may not be."""
+        numbers = [self.centre, self.rotation, self.half_extents, self.normal, [self.radius]]
+        numbers.append([self.half_length] if self.semi_axes is None else self.semi_axes)
+        if not all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numbers):
+            return False
+        if self.radius < 0 or self.half_length < 0 or self.kind not in KINDS:
+            return False
+        if self.kind == "box":
+            return bool(np.all(np.asarray(self.half_extents) > 0))
+        if self.kind == "capsule":
+            return self.radius > 0
+        if self.kind == "plane":
+            return bool(np.linalg.norm(self.normal) > 0)
+        return self.semi_axes is None or bool(np.all(np.asarray(self.semi_axes) > 0))
+
     def plane_point(self) -> np.ndarray:
         """A plane's point moved out by radius along its normal: a point of its surface."""
         return np.asarray(self.centre, dtype=float) + self.radius * np.asarray(self.normal)
@@ -135,7 +153,7 @@ def solid_of_message(entry: object) -> Solid:
         solid.half_length = float(entry.half_length)
     elif kind == "plane":
         n = np.array(entry.normal, dtype=float)
-        solid.normal = n / np.linalg.norm(n) if np.linalg.norm(n) > 0 else np.array([0, 0, 1.0])
+        solid.normal = n / np.linalg.norm(n) if np.linalg.norm(n) > 0 else n  # zero: undrawable
     elif any(entry.semi_axes):
         solid.semi_axes = np.array(entry.semi_axes, dtype=float)
     return solid

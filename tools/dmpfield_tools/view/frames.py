@@ -59,12 +59,14 @@ class Tracker:
         if channel == "PLANNER_STATE":
             self.state = message
         elif channel == "PLANNER_OBSTACLES":
-            self.obstacles = [
+            views = [
                 ObstacleView(
                     o.id, np.array(o.position, dtype=float), float(o.radius), solid_of_message(o)
                 )
                 for o in message.obstacles[: message.num_obstacles]
             ]
+            # The planner never reports an invalid solid; a damaged log could hold one.
+            self.obstacles = [v for v in views if v.solid.drawable()]
         else:
             rotation = np.eye(3) if self.goal is None else self.goal[:3, :3]
             if message.has_orientation:
