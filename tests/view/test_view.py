@@ -25,7 +25,9 @@
                   with its geometry's type and size, and its transforms put them where the log
                   says (the box's corners, the capsule's axis and ends, the plane's normal and
                   offset, the moving sphere's centre in the last frame); tools/view --html of
-                  that log holds the four objects and animates the sphere's motion.
+                  that log holds the four objects and animates the sphere's motion; an obstacle
+                  that changes size and then shape in an exported run has one geometry per
+                  shape, each visible exactly while it holds.
 
 Skipped when network namespaces are unavailable (tools/netns-run says why; the run exits 77).
 """
@@ -554,3 +556,49 @@ def test_shapes(tmp_path: Path) -> None:
     print(f"the sphere's y in the animation: {sphere[0]:.3f} .. {sphere[-1]:.3f} m")
     assert sphere[0] == pytest.approx(-0.3) and sphere[-1] == pytest.approx(-0.2), "no motion"
     assert all(a <= b for a, b in zip(sphere, sphere[1:], strict=False)), "the sphere goes back"
+
+
+def test_shapes_change() -> None:
+    """Part of view.shapes: an obstacle growing (sphere 0.05 -> 0.1 m) and then turning into a
+    box in an exported run."""
+    import numpy as np
+
+    from dmpfield_tools.arm import load_arm
+    from dmpfield_tools.plot.shapes import Solid
+    from dmpfield_tools.view.scene import Frame, ObstacleView, Scene
+
+    def solid(k: int) -> Solid:
+        if k >= 7:
+            return Solid("box", np.array([0.5, 0, 0.5]), 0.0, half_extents=np.full(3, 0.1))
+        return Solid("sphere", np.array([0.5, 0, 0.5]), 0.05 if k < 5 else 0.1)
+
+    frames = [Frame(1_000_000 + 100_000 * k, np.zeros(7), 0, 0, 0, float("inf")) for k in range(10)]
+    for k, frame in enumerate(frames):
+        frame.obstacles = [ObstacleView(1, solid(k).centre, solid(k).radius, solid(k))]
+
+    class Tracks(SceneRecorder):
+        def __init__(self) -> None:
+            super().__init__()
+            self.visible: dict[str, list] = {}
+
+        def send(self, command: object) -> None:
+            super().send(command)
+            data = command.lower()
+            if data["type"] == "set_animation":
+                for animation in data["animations"]:
+                    for track in animation["clip"]["tracks"]:
+                        if track["name"] == ".visible":
+                            self.visible[animation["path"]] = [k["value"] for k in track["keys"]]
+
+    scene = Tracks()
+    view = Scene(scene, load_arm(ROOT / "config" / "robots" / "iiwa14.urdf"), None, None)
+    view.draw_static()
+    view.draw(frames[0], paths=False)
+    view.animate(frames, frames[0].utime)
+    assert scene.geometry("/meshcat/obstacles/1/0/sphere")["radius"] == pytest.approx(0.05)
+    assert scene.geometry("/meshcat/obstacles/1/1/sphere")["radius"] == pytest.approx(0.1)
+    assert scene.geometry("/meshcat/obstacles/1/2/box")["width"] == pytest.approx(0.2)
+    assert not any("/shape" in p for p in scene.objects), "the live drawing's geometry stayed"
+    for k, held in ((0, range(0, 5)), (1, range(5, 7)), (2, range(7, 10))):
+        expected = [i in held for i in range(10)]
+        assert scene.visible[f"/meshcat/obstacles/1/{k}"] == expected, f"geometry {k}"

@@ -34,7 +34,8 @@ endforeach()
 if(NOT DMPFIELD_SANITIZE)
   add_test(NAME view.shapes
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
-                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_shapes)
+                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_shapes
+                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_shapes_change)
   set_tests_properties(view.shapes PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120
                        ENVIRONMENT "${view_environment}")
 endif()
