@@ -25,9 +25,9 @@
                   with its geometry's type and size, and its transforms put them where the log
                   says (the box's corners, the capsule's axis and ends, the plane's normal and
                   offset, the moving sphere's centre in the last frame); tools/view --html of
-                  that log holds the four objects and animates the sphere's motion; an obstacle
-                  that changes size and then shape in an exported run has one geometry per
-                  shape, each visible exactly while it holds.
+                  that log holds the four objects and animates the sphere's motion;
+  test_shapes_change: an obstacle that changes size and then shape in an exported run has one
+                  geometry per shape, each visible exactly while it holds (no processes).
 
 Skipped when network namespaces are unavailable (tools/netns-run says why; the run exits 77).
 """
@@ -559,8 +559,8 @@ def test_shapes(tmp_path: Path) -> None:
 
 
 def test_shapes_change() -> None:
-    """Part of view.shapes: an obstacle growing (sphere 0.05 -> 0.1 m) and then turning into a
-    box in an exported run."""
+    """An obstacle growing (sphere 0.05 -> 0.1 m) and then turning into a box in an exported
+    run."""
     import numpy as np
 
     from dmpfield_tools.arm import load_arm

@@ -30,14 +30,16 @@ foreach(case replay html contacts)
     set_property(TEST view.${case} APPEND PROPERTY LABELS release_integration)
   endif()
 endforeach()
-# The shapes case reads a synthetic log (no processes): pure Python, in the Release build only.
+# The shapes cases read a synthetic log or frames (no processes): pure Python, in the Release
+# build only.
 if(NOT DMPFIELD_SANITIZE)
-  add_test(NAME view.shapes
-           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
-                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_shapes
-                   ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_shapes_change)
-  set_tests_properties(view.shapes PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120
-                       ENVIRONMENT "${view_environment}")
+  foreach(case shapes shapes_change)
+    add_test(NAME view.${case}
+             COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                     ${CMAKE_CURRENT_LIST_DIR}/test_view.py::test_${case})
+    set_tests_properties(view.${case} PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120
+                         ENVIRONMENT "${view_environment}")
+  endforeach()
 endif()
 # lcm-logplayer plays the log at its recorded speed (label realtime: tests/integration/tests.cmake).
 if(TEST view.logplayer)
