@@ -27,7 +27,8 @@
                   offset, the moving sphere's centre in the last frame); tools/view --html of
                   that log holds the four objects and animates the sphere's motion;
   test_shapes_change: an obstacle that changes size and then shape in an exported run has one
-                  geometry per shape, each visible exactly while it holds (no processes).
+                  geometry per shape, each visible exactly while it holds; a volumetric
+                  ellipsoid has its semi-axes (no processes).
 
 Skipped when network namespaces are unavailable (tools/netns-run says why; the run exits 77).
 """
@@ -573,8 +574,12 @@ def test_shapes_change() -> None:
         return Solid("sphere", np.array([0.5, 0, 0.5]), 0.05 if k < 5 else 0.1)
 
     frames = [Frame(1_000_000 + 100_000 * k, np.zeros(7), 0, 0, 0, float("inf")) for k in range(10)]
+    # And a volumetric field's ellipsoid that stays.
+    semi = np.array([0.05, 0.1, 0.2])
+    ellipsoid = Solid("sphere", np.array([0.0, 0.5, 0.5]), 0.2, semi_axes=semi)
     for k, frame in enumerate(frames):
         frame.obstacles = [ObstacleView(1, solid(k).centre, solid(k).radius, solid(k))]
+        frame.obstacles.append(ObstacleView(2, ellipsoid.centre, 0.2, ellipsoid))
 
     class Tracks(SceneRecorder):
         def __init__(self) -> None:
@@ -602,3 +607,9 @@ def test_shapes_change() -> None:
     for k, held in ((0, range(0, 5)), (1, range(5, 7)), (2, range(7, 10))):
         expected = [i in held for i in range(10)]
         assert scene.visible[f"/meshcat/obstacles/1/{k}"] == expected, f"geometry {k}"
+    # meshcat's ellipsoid: a unit sphere scaled by the semi-axes in its own matrix.
+    ball = scene.objects["/meshcat/obstacles/2/0/sphere"]
+    scale = np.array(ball["object"]["matrix"]).reshape(4, 4).T
+    assert ball["geometries"][0]["radius"] == pytest.approx(1.0)
+    assert np.diag(scale)[:3] == pytest.approx(semi), "the ellipsoid's semi-axes"
+    assert "/meshcat/obstacles/2/1/sphere" not in scene.objects, "one geometry for one shape"

@@ -104,6 +104,8 @@ class Solid:
         if self.kind == "plane":
             n = ", ".join(f"{v:.3g}" for v in self.normal)
             return f"plane, normal ({n})" + (f", offset {self.radius:g}" if self.radius else "")
+        if self.semi_axes is not None:
+            return "ellipsoid " + " x ".join(f"{a:g}" for a in self.semi_axes) + " (semi-axes)"
         return "point" if self.radius == 0.0 else f"r = {self.radius:g}"
 
     def core_points(self) -> np.ndarray:
