@@ -104,6 +104,8 @@ class Solid:
         if self.kind == "plane":
             n = ", ".join(f"{v:.3g}" for v in self.normal)
             return f"plane, normal ({n})" + (f", offset {self.radius:g}" if self.radius else "")
+        if self.semi_axes is not None:
+            return "ellipsoid " + " x ".join(f"{a:g}" for a in self.semi_axes) + " (semi-axes)"
         return "point" if self.radius == 0.0 else f"r = {self.radius:g}"
 
     def core_points(self) -> np.ndarray:
@@ -116,6 +118,24 @@ class Solid:
             axis = np.asarray(self.rotation)[:, 2] * self.half_length
             return np.stack([c - axis, c + axis])
         return c[None, :]
+
+    def drawable(self) -> bool:
+        """Every number finite and the kind's parameters in range (a box's half-extents > 0, a
+        capsule's radius > 0, a plane's normal not zero; radius >= 0): what a log's unchecked
+        OBSTACLES entry may not be."""
+        numbers = [self.centre, self.rotation, self.half_extents, self.normal, [self.radius]]
+        numbers.append([self.half_length] if self.semi_axes is None else self.semi_axes)
+        if not all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numbers):
+            return False
+        if self.radius < 0 or self.half_length < 0 or self.kind not in KINDS:
+            return False
+        if self.kind == "box":
+            return bool(np.all(np.asarray(self.half_extents) > 0))
+        if self.kind == "capsule":
+            return self.radius > 0
+        if self.kind == "plane":
+            return bool(np.linalg.norm(self.normal) > 0)
+        return self.semi_axes is None or bool(np.all(np.asarray(self.semi_axes) > 0))
 
     def plane_point(self) -> np.ndarray:
         """A plane's point moved out by radius along its normal: a point of its surface."""
@@ -135,7 +155,7 @@ def solid_of_message(entry: object) -> Solid:
         solid.half_length = float(entry.half_length)
     elif kind == "plane":
         n = np.array(entry.normal, dtype=float)
-        solid.normal = n / np.linalg.norm(n) if np.linalg.norm(n) > 0 else np.array([0, 0, 1.0])
+        solid.normal = n / np.linalg.norm(n) if np.linalg.norm(n) > 0 else n  # zero: undrawable
     elif any(entry.semi_axes):
         solid.semi_axes = np.array(entry.semi_axes, dtype=float)
     return solid
