@@ -6,14 +6,17 @@
 // - iiwa_elbow_box.yaml: a 10 cm cube moving at 0.1 m/s straight at the elbow. Off (the whole-arm
 //   avoidance disabled): contacts; on: none, every link at least the safety distance minus 5 mm
 //   from the cube, the goal reached;
-// - iiwa_crossing_capsule.yaml: a capsule (a forearm, 40 cm long) crossing the arm's workspace at
-//   0.2 m/s; off: contacts; on: none and the goal reached after it has passed;
+// - iiwa_crossing_capsule.yaml: a capsule (a forearm, 40 cm long, reaching along its axis) crossing
+//   the arm's workspace at 0.2 m/s; off: contacts; on: none, every link at least the safety
+//   distance minus 5 mm from it, and the goal reached after it has passed;
 // - iiwa_workcell.yaml: the iiwa on its table, a shelf of four boxes and a box on the table in the
 //   straight line's way; the gripper goes from above the table into the shelf, between its
-//   boards. On (arm avoidance and the flange's field): the goal with no contact; off (both
-//   disabled: arm_avoidance.enabled false, every obstacle's lambda 0): contacts.
+//   boards. On (arm avoidance and the flange's fields): the goal with no contact; off (both
+//   disabled: arm_avoidance.enabled false, every obstacle's field a static one of gain 0):
+//   contacts.
 // The plane through the arm's links refused by both nodes is integration_hostile's
 // plane_through_the_arm_is_refused_by_both.
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -35,19 +38,15 @@ std::string avoidance_off(const std::string& name) {
                                          "  arm_avoidance: {enabled: false}\n");
 }
 
-// config/<name> with the whole-arm avoidance and the flange's field off: every `lambda: 20` of its
-// obstacles (the dynamic field's strength) 0.
+// config/<name> with the whole-arm avoidance and the flange's fields off: every obstacle's field
+// (the entry's text from `field:` to its closing brace) a static potential of gain 0.
 std::string avoidance_and_field_off(const std::string& name) {
-  const std::string off = avoidance_off(name);
-  std::string text = dmpfield::test::read_text(off);
-  int replaced = 0;
-  for (std::size_t at = text.find("lambda: 20"); at != std::string::npos;
-       at = text.find("lambda: 20", at)) {
-    text.replace(at, 10, "lambda: 0");
-    ++replaced;
-  }
-  assert_true(replaced > 0);
-  return dmpfield::test::write_temp("field_off_" + name, text);
+  const std::string text = dmpfield::test::read_text(avoidance_off(name));
+  const std::regex field("field: [a-z]+(, [a-z_]+: [0-9.e-]+)*\\}");
+  const std::string off =
+      std::regex_replace(text, field, "field: static, eta: 0, influence: 0.05}");
+  assert_true(off != text);
+  return dmpfield::test::write_temp("field_off_" + name, off);
 }
 
 LaunchResult lockstep(const std::string& config) {
@@ -84,7 +83,7 @@ void elbow_box_hits_without_arm_avoidance(void**) {
 }
 
 void crossing_capsule_is_avoided(void**) {
-  expect_avoided(lockstep(repo_path("config/iiwa_crossing_capsule.yaml")), 0.0);
+  expect_avoided(lockstep(repo_path("config/iiwa_crossing_capsule.yaml")), kSafetyDistance - 5e-3);
 }
 
 void crossing_capsule_hits_without_arm_avoidance(void**) {

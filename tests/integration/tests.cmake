@@ -43,9 +43,12 @@ dmpfield_add_test(integration_messages tests/integration/hostile_messages_test.c
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_auth tests/integration/auth_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
+# Obstacles of real shape (issue 18): a box at the elbow, a capsule crossing, the workcell.
+dmpfield_add_test(integration_shapes tests/integration/shapes_test.cpp
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 foreach(name integration_launch integration_loop integration_faults integration_drake
              integration_arm integration_hostile integration_commander integration_messages
-             integration_auth)
+             integration_auth integration_shapes)
   add_dependencies(test_${name} ${integration_processes})
   target_link_libraries(test_${name} PRIVATE nlohmann_json::nlohmann_json)
   set_target_properties(test_${name} PROPERTIES
@@ -56,7 +59,7 @@ foreach(name integration_launch integration_loop integration_faults integration_
   target_compile_options(test_${name} PRIVATE -O1)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
-list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth|shapes)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180})
 # 34 s of simulated time in lockstep (its own tools/launch --timeout of 150 s, scaled).
 set_tests_properties(integration_launch.lockstep_iiwa_wiping PROPERTIES
