@@ -387,10 +387,13 @@ static void head_on_at_a_box_face_never_enters(void**) {
 
 // The modulation of a box, capsule or plane along straight lines from beyond its reach to near
 // its surface: C = 0 beyond the reach (Gamma >= modulation_reach), and between close points C
-// changes by no more than a Lipschitz bound (no jump), away from the head-on axis (w parallel to
-// n with no reference direction in the tangent plane, where the side of the turn flips).
+// changes by no more than a Lipschitz bound (the normal turning at the rate of its curvature) or,
+// where it changes more, spreads that change over 1000 sub-steps (no jump), away from the head-on
+// points (where the tangent the turn leans to, EQUATIONS.md, is
+// zero and its side flips, as a sphere's does across its head-on axis).
 static void shaped_modulation_is_continuous_and_ends_at_its_reach(void**) {
   int checked = 0;
+  int steep = 0;
   for (int trial = 0; trial < 3000 && checked < 100; ++trial) {
     const Obstacle o = random_solid(kSolids[trial % 3], FieldType::kModulation);
     const Vector3d v = o.velocity + uniform_vector(-2.0, 2.0);
@@ -409,7 +412,18 @@ static void shaped_modulation_is_continuous_and_ends_at_its_reach(void**) {
     for (int i = 0; i <= steps && away_from_axis; ++i) {
       const Vector3d x = far + (near - far) * (static_cast<double>(i) / steps);
       const SurfaceDistance at = surface_distance(obstacle_shape(o), x);
-      away_from_axis = (w + w.dot(-at.normal) * at.normal).norm() > 0.1 && at.distance > 0.0;
+      const Vector3d& n = at.normal;
+      // The tangent of the turn: w_t + h (cos psi / (r . n)) r_t (a plane: w_t).
+      const double inner = 1.0 + kModulationMargin;
+      const double u =
+          std::clamp((modulation_gamma(o, x) - inner) / (o.modulation_reach - inner), 0.0, 1.0);
+      const double h = (1.0 - u) * (1.0 - u) * (1.0 + 2.0 * u);
+      Vector3d tangent = w - w.dot(n) * n;
+      const Vector3d r = (x - o.position).normalized();
+      if (o.shape != ShapeKind::kPlane && -w.dot(n) > 0.0 && r.dot(n) > 0.0) {
+        tangent += h * (-w.dot(n) / r.dot(n)) * (r - r.dot(n) * n);
+      }
+      away_from_axis = tangent.norm() > 0.1 && at.distance > 0.0;
     }
     if (!away_from_axis) continue;
     VectorXd previous = coupling(o, far, v);
@@ -418,20 +432,38 @@ static void shaped_modulation_is_continuous_and_ends_at_its_reach(void**) {
     const double push = kModulationPush / o.modulation_tau;
     const double step = (near - far).norm() / steps;
     const double speed = (v - o.velocity).norm();
-    const double bound = 4.0 * k * (10.0 * speed / std::min(R, 0.05) + push) * step;
     for (int i = 1; i <= steps; ++i) {
       const Vector3d x = far + (near - far) * (static_cast<double>(i) / steps);
+      const double curvature = surface_distance(obstacle_shape(o), x).curvature;
+      const double bound =
+          4.0 * k * ((10.0 / std::min(R, 0.05) + 10.0 * curvature) * speed + push) * step;
       const VectorXd C = coupling(o, x, v);
       assert_true(C.allFinite());
       if (modulation_gamma(o, x) >= o.modulation_reach) ASSERT_NEAR(C.norm(), 0.0, 0.0);
       if (!((C - previous).norm() <= bound)) {
-        fail_msg("%s: jump %g, bound %g, at Gamma %g (reach %g)", to_string(o.shape),
-                 (C - previous).norm(), bound, modulation_gamma(o, x), o.modulation_reach);
+        // Steep or a jump? Over 1000 sub-steps a jump stays in one of them; a steep continuous C
+        // spreads its change over them.
+        const Vector3d x0 = far + (near - far) * (static_cast<double>(i - 1) / steps);
+        double largest = 0.0;
+        VectorXd before = previous;
+        for (int j = 1; j <= 1000; ++j) {
+          const VectorXd Cj = coupling(o, x0 + (x - x0) * (j / 1000.0), v);
+          largest = std::max(largest, (Cj - before).norm());
+          before = Cj;
+        }
+        if (!(largest < 0.05 * (C - previous).norm())) {
+          fail_msg("%s: jump %g (%g in one of 1000 sub-steps), bound %g, at Gamma %g (reach %g)",
+                   to_string(o.shape), (C - previous).norm(), largest, bound,
+                   modulation_gamma(o, x), o.modulation_reach);
+        }
+        ++steep;
       }
       previous = C;
     }
     ++checked;
   }
+  std::printf("lines: %d, steps above the Lipschitz bound (refined, continuous): %d\n", checked,
+              steep);
   ASSERT_NEAR(checked, 100, 0);
 }
 
