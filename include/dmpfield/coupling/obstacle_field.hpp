@@ -169,6 +169,8 @@ double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::
 ///   volumetric (K = the isopotential, Kc = max(K, 2 min_distance / min semi-axis), g = grad K,
 ///            cos theta = v_rel . g / (|v_rel| |g|)):
 ///            U = A exp(-eta_s Kc) / Kc + lambda (-cos theta)^beta |v_rel| / Kc^eta
+///            (a box, capsule or plane: its own K and K_min, theta against the surface normal;
+///            volumetric_isopotential, EQUATIONS.md)
 ///   steering: 0 (the steering term is not a gradient field).
 /// v is the velocity of x (ignored by the static field). U = 0 for the dynamic field when
 /// v_rel = 0 or x is exactly at the centre (n = 0).
