@@ -301,8 +301,8 @@ static void fields_see_the_sampled_surface(void**) {
 }
 
 // Every method pushes outward when approaching: C . n >= 0 (n the solid's outward normal at x)
-// for each shape, at random points outside it and relative velocities toward it; and some C is
-// not zero, for each pair.
+// for each shape, at random points outside it and up to 5 cm inside, and relative velocities toward
+// it; and some C is not zero, for each pair.
 static void every_method_pushes_outward(void**) {
   for (const ShapeKind kind : kSolids) {
     for (const FieldType field : kFields) {
@@ -311,7 +311,7 @@ static void every_method_pushes_outward(void**) {
         const Obstacle o = random_solid(kind, field);
         const Vector3d x = o.position + uniform_vector(-0.6, 0.6);
         const SurfaceDistance s = surface_distance(obstacle_shape(o), x);
-        if (!(s.distance > 0.0)) continue;
+        if (!(s.distance > -0.05)) continue;  // outside, and inside to 5 cm
         Vector3d v = o.velocity + uniform_vector(-1.5, 1.5);
         if ((v - o.velocity).dot(s.normal) > 0.0) v = 2.0 * o.velocity - v;  // approaching
         const VectorXd C = coupling(o, x, v);
