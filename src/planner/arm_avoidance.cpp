@@ -109,12 +109,12 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     const bool moving = capsule.frame >= first_moving_frame_;
     // The exact distance d matters only below the influence distance (an inequality, moving
     // links only) or below the frame's clearance so far (clearance() and frame_clearance() keep
-    // the smallest d, strictly smaller replacing). d >= |c - centre| - bound - R (the triangle
-    // inequality; R the solid's bounding radius about its centre c, also for a negative d: the
-    // depth inside a convex solid is at most R - |x - c|), and for a plane (point c, normal n,
-    // offset r) d >= n . (centre - c) - r - bound; a pair whose lower bound reaches both is
-    // skipped: same rows in the same order, same clearances. kBroadMargin (m) covers the
-    // rounding of the bound.
+    // the smallest d, strictly smaller replacing). With `centre` and `bound` the link's bounding
+    // sphere: d >= |c - centre| - bound - R (the triangle inequality; R the solid's bounding
+    // radius about its centre c; also for a negative d: the depth inside a convex solid is at
+    // most R - |x - c|), and for a plane (point c, normal n, offset r) d >= n . (centre - c) - r
+    // - bound. A pair whose lower bound reaches both is skipped: same rows in the same order,
+    // same clearances. kBroadMargin (m) covers the rounding of the bound.
     constexpr double kBroadMargin = 1e-9;
     for (int k = 0; k < count; ++k) {
       const Obstacle& obstacle = obstacles[k];
@@ -133,6 +133,24 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
         } else {
           const double reach = needed + bounds_[i].radius + solid_radius_[k] + kBroadMargin;
           if (!(reach > 0.0) || (c - centre).squaredNorm() >= reach * reach) continue;
+          // A box or capsule (a board's or a long capsule's bounding sphere is loose): at the
+          // link's bounding centre, for a box max_i (|q_i| - h_i) - r (q the centre in the box's
+          // frame: its slabs' signed distances), for a capsule the distance to its axis less r;
+          // both are 1-Lipschitz lower bounds of the signed distance, so d >= that - bound.
+          if (obstacle.shape == ShapeKind::kBox) {
+            const Shape& box = shapes_[k];
+            const Eigen::Vector3d q = box.rotation.transpose() * (centre - box.centre);
+            const double slab = (q.cwiseAbs() - box.half_extents).maxCoeff() - box.radius;
+            if (slab - bounds_[i].radius - kBroadMargin >= needed) continue;
+          } else if (obstacle.shape == ShapeKind::kCapsule) {
+            const Shape& solid = shapes_[k];
+            const Eigen::Vector3d half = solid.half_length * solid.rotation.col(2);
+            const double core =
+                (closest_point_on_segment(solid.centre - half, solid.centre + half, centre) -
+                 centre)
+                    .norm();
+            if (core - solid.radius - bounds_[i].radius - kBroadMargin >= needed) continue;
+          }
         }
       }
       ++exact_;

@@ -41,9 +41,12 @@ using namespace dmpfield;
 
 namespace {
 
+// --cpu-time: the calling thread's CPU time instead of the wall clock.
+clockid_t g_clock = CLOCK_MONOTONIC;
+
 double now() {
   timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
+  clock_gettime(g_clock, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
@@ -390,7 +393,7 @@ void flop_report(double n100_us, double n1000_us) {
 }  // namespace
 
 constexpr char kUsage[] =
-    "usage: dmp-bench [--json] [--tick] [--sweep] [--only-dmp] [--help]\n"
+    "usage: dmp-bench [--json] [--tick] [--sweep] [--only-dmp] [--cpu-time] [--help]\n"
     "Prints how long the library's real-time calls, the learning, the planner's tick, the\n"
     "simulator's step and signing and verifying a message take on this machine (median of 7\n"
     "batches, per call); the planner runs config/iiwa_6dof.yaml and iiwa_6dof_obstacle.yaml of\n"
@@ -399,6 +402,8 @@ constexpr char kUsage[] =
     "the number of obstacles (0 to 64). --sweep: instead, step and fit cost against N (10-2000),\n"
     "dimensions (1-30) and samples (1k-100k), the last line one JSON object of the curves\n"
     "(tests/bench/plot_sweep.py draws it). --only-dmp: only the DMP keys (step, fit, flops).\n"
+    "--cpu-time: time the calling thread's CPU time instead of the wall clock (on a loaded\n"
+    "machine, the time the bench ran, not the time other processes held the core).\n"
     "Exit codes: 0 done, 2 bad command\n"
     "line or configuration.\n";
 
@@ -408,8 +413,8 @@ int main(int argc, char** argv) {
   bool tick_only = false;
   bool only_dmp = false;
   try {
-    const nodes::CommandLine command_line(argc, argv, {},
-                                          {"--help", "--json", "--tick", "--sweep", "--only-dmp"});
+    const nodes::CommandLine command_line(
+        argc, argv, {}, {"--help", "--json", "--tick", "--sweep", "--only-dmp", "--cpu-time"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -417,6 +422,7 @@ int main(int argc, char** argv) {
     json = command_line.has("--json");
     tick_only = command_line.has("--tick");
     only_dmp = command_line.has("--only-dmp");
+    if (command_line.has("--cpu-time")) g_clock = CLOCK_THREAD_CPUTIME_ID;
     if (command_line.has("--sweep")) {
       bench::sweep();
       return 0;

@@ -165,8 +165,9 @@ static void obstacles_around_the_links_give_the_same_commands(void**) {
 }
 
 // Issue 18: every shape. dmp-bench's 16 boxes around the links (every fifth moving), and random
-// sets of 16 and 64 boxes, capsules and spheres mixed with the table plane under the arm (z = 0;
-// the plane's broad phase is its signed distance), the flange field off.
+// sets of 16 and 64 boxes (a tenth of them shelf boards), capsules and spheres mixed with the
+// table plane under the arm (z = 0; the plane's broad phase is its signed distance), the flange
+// field off.
 static void shapes_give_the_same_commands(void**) {
   const PlannerConfig base = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
   {
@@ -203,7 +204,13 @@ static void shapes_give_the_same_commands(void**) {
       obstacle.velocity = Eigen::Vector3d::Zero();
       obstacle.lambda = 0.0;
       const double kind = unit(random);
-      if (kind < 0.4) {
+      if (kind < 0.1) {
+        // A shelf board: 60 x 40 cm, 2 cm thick (its bounding sphere is loose: the slab bound).
+        obstacle.shape = ShapeKind::kBox;
+        obstacle.radius = 0.0;
+        obstacle.half_extents = Eigen::Vector3d(0.3, 0.2, 0.01);
+        obstacle.rotation = dmpfield::test::random_rotation(random);
+      } else if (kind < 0.4) {
         obstacle.shape = ShapeKind::kBox;
         obstacle.radius = unit(random) < 0.25 ? 0.01 : 0.0;
         obstacle.half_extents = Eigen::Vector3d(
