@@ -175,9 +175,10 @@ void track(const ArmSimulator& sim, Excursion& e) {
 }
 
 // Obstacles the overlap rule would refuse (permanent ones are not subject to it) deep inside every
-// link and on the flange, and spheres sweeping through the arm at the bounds' 5 m/s, with the arm
-// holding and with it driven at full speed: whatever touches the arm, no joint passes a position
-// limit (1e-3 rad) or its speed limit (0.1 %), and the state stays finite.
+// link and on the flange, spheres sweeping through the arm at the bounds' 5 m/s, and a box, a
+// capsule and a plane (below), with the arm holding and with it driven at full speed: whatever
+// touches the arm, no joint passes a position limit (1e-3 rad) or its speed limit (0.1 %), and
+// the state stays finite.
 void contacts_never_break_the_joint_limits(void**) {
   const dmpfield::sim::ArmModel& model = iiwa_model();
   dmpfield::ChainData data(model.chain);
@@ -200,6 +201,22 @@ void contacts_never_break_the_joint_limits(void**) {
       cases.push_back(moving);
     }
   }
+  // Shapes (issue 18): a box deep in link 4, a capsule sweeping across the flange at 5 m/s, a
+  // plane rising through the arm from below the base at 1 m/s (the base may touch it).
+  Obstacle deep_box = sphere(dmpfield::test::link4_origin(), 0.0);
+  deep_box.shape = dmpfield::ShapeKind::kBox;
+  deep_box.half_extents = Eigen::Vector3d(0.1, 0.05, 0.15);
+  cases.push_back(deep_box);
+  Obstacle sweeping = sphere(flange - Eigen::Vector3d(0.0, 0.5, 0.0), 0.03);
+  sweeping.shape = dmpfield::ShapeKind::kCapsule;
+  sweeping.half_length = 0.3;
+  sweeping.velocity = Eigen::Vector3d(0.0, 5.0, 0.0);
+  cases.push_back(sweeping);
+  Obstacle rising = sphere(Eigen::Vector3d(0.0, 0.0, 0.1), 0.0);
+  rising.shape = dmpfield::ShapeKind::kPlane;
+  rising.normal = Eigen::Vector3d(0.0, 0.0, 1.0);
+  rising.velocity = Eigen::Vector3d(0.0, 0.0, 1.0);
+  cases.push_back(rising);
   Excursion all;
   for (const Obstacle& obstacle : cases) {
     for (const bool commanded : {false, true}) {
