@@ -131,8 +131,12 @@ void ArmSimulator::place_obstacles(double now) {
       continue;
     }
     const Obstacle obstacle = obstacles_.at(slot, now);
-    const int kind = static_cast<int>(obstacle.shape);
+    const int kind = static_cast<int>(obstacle.shape);  // valid: ObstacleSet checked it
     if (previous >= 0 && previous != kind) dGeomDisable(geoms[previous]);
+    if (kind < 0 || kind >= kShapeKinds) {
+      slot_kinds_[slot] = -1;
+      continue;
+    }
     place_shape_geom(geoms[kind], obstacle_shape(obstacle), &obstacle_boxes_[slot]);
     dGeomEnable(geoms[kind]);
     slot_kinds_[slot] = kind;
