@@ -607,6 +607,9 @@ void moving_shapes_move_and_change(void**) {
   dGeomCapsuleGetParams(rod_geom, &radius, &length);
   ASSERT_NEAR(radius, 0.05, 1e-12);
   ASSERT_NEAR(length, 0.5, 1e-12);
+  // Its axis is the obstacle's local z: the bounding box of the segment +- 0.25 R z, dilated.
+  expect_bounds(rod_geom, rod.position.head<3>(),
+                (0.25 * R.col(2).cwiseAbs().array() + 0.05).matrix());
   assert_int_equal(dGeomIsEnabled(ball_geom), 0);
   assert_true(sim.remove_obstacle(5));
   idle(sim, 1);
