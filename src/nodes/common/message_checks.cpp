@@ -134,19 +134,22 @@ MessageCheck check_shape(const obstacle_t& o) {
           check = fault(MessageFault::kNotPositive, "half_extents", i, o.half_extents[i], o.shape);
         }
       }
-      if (check.ok() && !all_zero(o.orientation, 4))
+      if (check.ok() && !all_zero(o.orientation, 4)) {
         check = check_unit("orientation", o.orientation, 4);
+      }
       if (check.ok()) check = check_unused("half_length", &o.half_length, 1, o.shape);
       if (check.ok()) check = check_unused("normal", o.normal, 3, o.shape);
       break;
     case obstacle_t::SHAPE_CAPSULE:
-      if (!(o.radius > 0.0))
+      if (!(o.radius > 0.0)) {
         check = fault(MessageFault::kNotPositive, "radius", -1, o.radius, o.shape);
+      }
       if (check.ok() && o.half_length < 0.0) {
         check = fault(MessageFault::kNegative, "half_length", -1, o.half_length);
       }
-      if (check.ok() && !all_zero(o.orientation, 4))
+      if (check.ok() && !all_zero(o.orientation, 4)) {
         check = check_unit("orientation", o.orientation, 4);
+      }
       if (check.ok()) check = check_unused("half_extents", o.half_extents, 3, o.shape);
       if (check.ok()) check = check_unused("normal", o.normal, 3, o.shape);
       break;
@@ -243,11 +246,16 @@ std::string describe(const MessageCheck& check) {
                     check.value, shape_code_name(static_cast<int>(check.bound)), check.bound);
       break;
     case MessageFault::kNotUnit:
-      std::snprintf(text, sizeof(text), "%s has norm %.9g, expected %s", name, check.value,
-                    std::string(check.field) == "orientation"
-                        ? "a unit quaternion (w, x, y, z; norm within 1e-6 of 1) or all 0 "
-                          "(the identity)"
-                        : "a unit vector (norm within 1e-6 of 1)");
+      if (std::string(check.field) == "orientation") {
+        std::snprintf(text, sizeof(text),
+                      "%s has norm %.9g, expected a unit quaternion (w, x, y, z; norm within %g "
+                      "of 1) or all 0 (the identity)",
+                      name, check.value, check.bound);
+      } else {
+        std::snprintf(text, sizeof(text),
+                      "%s has norm %.9g, expected a unit vector (norm within %g of 1)", name,
+                      check.value, check.bound);
+      }
       break;
     case MessageFault::kNotOfShape:
       std::snprintf(text, sizeof(text), "%s = %g, expected 0: shape %s (%g) does not use it", name,

@@ -22,7 +22,8 @@ constexpr double kMaxRate = 10000.0;     // Hz
 constexpr double kMaxDuration = 1e6;     // s
 constexpr double kMinNormal = 1e-9;      // the smallest --normal that is normalised
 
-// "--half-extents 0.1,0.2 is only for --shape box" when flag is given with another shape.
+// Throws "--normal '0,0,1' with --shape box, expected it with --shape plane only" when flag is
+// given and the shape does not use it (allowed false).
 void only_with(const CommandLine& command_line, const char* flag, bool allowed, const char* shapes,
                int shape) {
   if (command_line.has(flag) && !allowed) {
