@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -507,6 +508,76 @@ void obstacle_shape_bounds(void**) {
       0.25, 1e-15);
 }
 
+// The checks and the conversion agree (a property, over 50 000 entries of random shape fields
+// drawn from the values that sit on the checks' edges): every entry check_obstacle accepts becomes
+// a valid Obstacle with a valid solid, and the entries it refuses are refused for a field of the
+// entry (never "ok" with a solid the geometry cannot use).
+void accepted_entries_become_valid_solids(void**) {
+  std::mt19937 random(18);
+  const double edges[] = {0.0,  1.0, -1.0, 0.5,  1.0 + 1e-7, 1.0 - 1e-7, 1.0 + 1e-5, 1e-300, 0.1,
+                          -0.1, 2.0, kNaN, kInf, -kInf,      0.7071068,  0.7071067,  1e308,  3.0};
+  const auto draw = [&]() {
+    if (random() % 3 == 0) return std::uniform_real_distribution<double>(-1.5, 1.5)(random);
+    return edges[random() % (sizeof(edges) / sizeof(edges[0]))];
+  };
+  const dmpfield::Obstacle defaults;
+  int accepted[4] = {0, 0, 0, 0};
+  for (int n = 0; n < 50000; ++n) {
+    obstacle_t o = valid_obstacle();
+    o.shape = static_cast<std::int8_t>(random() % 5);  // 4: unknown
+    o.field = static_cast<std::int8_t>(random() % 6);
+    // The fields the shape uses: a valid value or random edges; the others mostly 0, else random
+    // edges (which must be refused).
+    const bool box = o.shape == obstacle_t::SHAPE_BOX;
+    const bool capsule = o.shape == obstacle_t::SHAPE_CAPSULE;
+    const bool plane = o.shape == obstacle_t::SHAPE_PLANE;
+    const auto pick = [&](bool used) { return used ? random() % 2 : random() % 4 == 0; };
+    if (random() % 2) o.radius = std::fabs(draw());
+    if (pick(box || capsule)) {
+      if (random() % 2) {
+        for (double& q : o.orientation) q = draw();
+      } else {
+        o.orientation[0] = std::cos(0.4 * n);
+        o.orientation[1 + n % 3] = std::sin(0.4 * n);
+      }
+    }
+    if (pick(box)) {
+      for (double& h : o.half_extents) h = random() % 2 ? 0.1 : draw();
+    }
+    if (pick(capsule)) o.half_length = random() % 2 ? 0.2 : draw();
+    if (pick(plane)) {
+      if (random() % 2) {
+        for (double& v : o.normal) v = draw();
+      } else {
+        o.normal[n % 3] = 1.0;
+      }
+    }
+    if (random() % 8 == 0) {
+      for (double& a : o.semi_axes) a = random() % 2 ? 0.1 : draw();
+    }
+    const MessageCheck check = dmpfield::nodes::check_obstacle(o);
+    if (!check.ok()) {
+      assert_true(std::string(check.field).size() > 0);
+      continue;
+    }
+    ++accepted[o.shape];
+    const dmpfield::Obstacle obstacle = dmpfield::nodes::obstacle_from_entry(o, defaults, 0.0);
+    if (!obstacle.is_valid() || !dmpfield::obstacle_shape(obstacle).is_valid()) {
+      std::fprintf(stderr,
+                   "accepted but invalid: shape %d radius %g q %g %g %g %g h %g %g %g hl %g "
+                   "n %g %g %g\n",
+                   o.shape, o.radius, o.orientation[0], o.orientation[1], o.orientation[2],
+                   o.orientation[3], o.half_extents[0], o.half_extents[1], o.half_extents[2],
+                   o.half_length, o.normal[0], o.normal[1], o.normal[2]);
+      fail();
+    }
+  }
+  // Every shape was accepted often enough for the property to mean something.
+  std::fprintf(stderr, "accepted per shape (sphere, box, capsule, plane): %d %d %d %d\n",
+               accepted[0], accepted[1], accepted[2], accepted[3]);
+  for (const int count : accepted) assert_true(count >= 200);
+}
+
 void obstacle_removal_ignores_payload(void**) {
   obstacle_t o = valid_obstacle();
   o.position[0] = kNaN;
@@ -693,6 +764,7 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(obstacle_fields_and_semi_axes),
     cmocka_unit_test(obstacle_shapes_and_their_fields),
     cmocka_unit_test(obstacle_shape_bounds),
+    cmocka_unit_test(accepted_entries_become_valid_solids),
     cmocka_unit_test(obstacle_removal_ignores_payload),
     cmocka_unit_test(goal_checks),
     cmocka_unit_test(bounded_decode_accepts_valid),
