@@ -7,9 +7,9 @@
 //   every status, the run reaches the goal, no contact;
 // - spheres of radius 1e308 and 100 m: refused by both nodes (counted), no contact, the goal is
 //   reached;
-// - a plane cutting through the arm's links (half-way up to the flange, its half-space below):
-//   refused by both nodes by the overlap rule, logged with the link, no contact, the goal is
-//   reached (issue 18);
+// - a plane cutting through the arm's links (half-way up to the flange, its half-space below),
+//   sent with obstacle-send --shape plane: refused by both nodes by the overlap rule, logged with
+//   the link, no contact, the goal is reached (issue 18);
 // - 10 000 obstacles in one message of about 2.15 MB (215 bytes an entry): the tables fill, the
 //   rest is refused and counted to the entry by both nodes (no datagram lost: the 4 MiB receive
 //   buffer), a later legitimate obstacle-send --id 1 is refused by both and that refusal is
@@ -87,11 +87,12 @@ void plane_through_the_arm_is_refused_by_both(void**) {
   dmpfield::test::Script run = dmpfield::test::start_launch(attack_config(), {"--lockstep"});
   bus.wait_running(kAttackAt);
   const int configured = bus.status().num_obstacles;
-  obstacle_t plane = sphere_obstacle(8, {0.0, 0.0, 0.5 * flange_position(bus)[2]}, 0.0);
-  plane.shape = obstacle_t::SHAPE_PLANE;
-  plane.normal[2] = 1.0;
-  plane.lifetime = 0.3;
-  bus.obstacles({plane});
+  // Sent by obstacle-send, as a user would: the table top raised half-way up to the flange.
+  char position[64];
+  std::snprintf(position, sizeof(position), "0,0,%.4f", 0.5 * flange_position(bus)[2]);
+  Script send(dmpfield::test::bin_path("obstacle-send"),
+              {"--id", "8", "--shape", "plane", "--position", position, "--normal", "0,0,1"});
+  assert_int_equal(send.wait(30.0), 0);
   assert_true(bus.wait_until(
       [&bus] { return bus.status().obstacles_rejected == 1 && bus.state().messages_rejected == 1; },
       10.0));
