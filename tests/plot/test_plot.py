@@ -12,9 +12,10 @@
                 synthetic log: the rollout's and the log's top, side and 3-D outlines lie on
                 each solid (the box's rotated rectangle and edges are its corners,
                 the capsule's points at its radius from its axis, the plane's trace and square in
-                the plane), the rollout's clearance to the box equals a brute-force sampling of
-                its surface; a log with OBSTACLES only draws those (not a refused entry); bad
-                shape keys exit 2 naming the file, key, value and expectation.
+                the plane), the rollout's clearance to the box, standing and moving at
+                0.05 m/s, equals a brute-force sampling of its surface; a log with OBSTACLES
+                only draws those (not a refused entry); bad shape keys exit 2 naming the file,
+                key, value and expectation.
 
 Environment (tests/plot/tests.cmake): DMPFIELD_ROOT the repository, DMPFIELD_BIN the build's bin/
 (dmp-rollout), DMPFIELD_BUILD the build (python/ holds the LCM types). Skipped when the
@@ -355,6 +356,25 @@ def test_shapes(tmp_path: Path) -> None:
     printed = summary_number(r"min clearance ([-0-9.e]+) at", run.stdout)
     print(f"clearance to the box: tools/plot {printed:.5f} m, sampled surface {sampled:.5f} m")
     assert sampled - 0.001 <= printed <= sampled + 1e-9, "the clearance is not the box's"
+    # The same box moving at 0.05 m/s along -y toward the path, whole: the clearance is to where
+    # it is at each row's time.
+    moving = tmp_path / "moving.yaml"
+    b = shapes.BOX
+    moving.write_text(
+        f"obstacles:\n  - {{shape: box, position: {b['position']}, velocity: [0, -0.05, 0],"
+        f" half_extents: {b['half_extents']}, rpy: [0, 0, {float(b['yaw'])!r}]}}\n",
+        encoding="utf-8",
+    )
+    run = plot("rollout", csv, "--config", moving, "--out", tmp_path / "moving.png")
+    assert run.returncode == 0, run.stderr
+    times = 0.01 * np.arange(len(xs))
+    sampled = min(
+        np.linalg.norm(surface + [0.0, -0.05 * t, 0.0] - p, axis=1).min()
+        for t, p in zip(times, path, strict=True)
+    )
+    printed = summary_number(r"min clearance ([-0-9.e]+) at", run.stdout)
+    print(f"clearance to the moving box: tools/plot {printed:.5f} m, sampled {sampled:.5f} m")
+    assert sampled - 0.001 <= printed <= sampled + 1e-9, "the clearance is not the moving box's"
 
     obstacles = read_config_obstacles(config)
     assert [o.solid.kind for o in obstacles] == ["sphere", "box", "capsule", "plane"]
