@@ -160,13 +160,21 @@ void planner_file_with_every_documented_key(void**) {
   assert_int_equal(fields.size(), 5);
 }
 
+// One file per variant of `table` (plane, box, capsule: the shapes with keys of their own), each
+// with every key; fixtures holds one entry per variant too.
 void sim_file_with_every_documented_key(void**) {
   const std::vector<std::string> files = variants_without_model(tables(), "iiwa-sim", "top");
-  assert_int_equal(files.size(), 1);
-  const dmpfield::sim::SimConfig config = accepted(files[0], [](const ConfigNode& root) {
-    return dmpfield::sim::parse_sim_config(root, dmpfield::test::repo_root());
-  });
-  assert_int_equal(config.physics.initial_q.size(), 7);
+  assert_int_equal(files.size(), 3);
+  std::set<dmpfield::ShapeKind> tables_read;
+  for (const std::string& file : files) {
+    const dmpfield::sim::SimConfig config = accepted(file, [](const ConfigNode& root) {
+      return dmpfield::sim::parse_sim_config(root, dmpfield::test::repo_root());
+    });
+    assert_int_equal(config.physics.initial_q.size(), 7);
+    assert_true(config.table.given);
+    tables_read.insert(config.table.shape);
+  }
+  assert_int_equal(tables_read.size(), 3);
 }
 
 bool same_bounds(const dmpfield::ObstacleBounds& a, const dmpfield::ObstacleBounds& b) {
@@ -240,6 +248,7 @@ void every_generated_table_is_loaded(void**) {
       "dmp-planner planner.goal_workspace",
       "iiwa-sim top",
       "iiwa-sim obstacle_bounds",
+      "iiwa-sim table",
   };
   std::set<std::string> generated;
   for (const ReadmeTable& table : tables()) {

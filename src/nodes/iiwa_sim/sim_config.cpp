@@ -73,7 +73,8 @@ Schema<FixtureConfig> make_fixture_schema() {
          "Rx(roll), as a URDF origin); the capsule's axis is its local z");
   s.number("radius", &F::radius, "m", Range::between(0.0, size),
            "the core's dilation: a sphere's or capsule's (> 0) radius, a box's rounding, a "
-           "plane's offset along its normal");
+           "plane's offset along its normal")
+      .absent("0 (a point, a sharp box, the plane itself); a capsule needs one > 0", "0.05");
   s.number("half_length", &F::half_length, "m", Range::between(0.0, size),
            "the capsule's half-length: its segment is position ± half_length along the local z")
       .when("shape", "capsule");
@@ -83,7 +84,10 @@ Schema<FixtureConfig> make_fixture_schema() {
       section["position"].fail("a point within " + text(ArmSimulator::kMaxObstacleDistance) +
                                " m of the base (the simulator's bound)");
     }
-    if (section.has("rpy") && (f.shape == ShapeKind::kPlane || f.shape == ShapeKind::kSphere)) {
+    // A zero rpy (the documented default, what config/README.md's table lists for every shape)
+    // turns nothing: allowed for every shape.
+    if (section.has("rpy") && f.rpy != Eigen::Vector3d::Zero() &&
+        (f.shape == ShapeKind::kPlane || f.shape == ShapeKind::kSphere)) {
       section["rpy"].fail("no rpy for a " + std::string(to_string(f.shape)) +
                           " (only a box or capsule is turned)");
     }
