@@ -14,19 +14,25 @@
 //   boards. On (arm avoidance and the flange's fields): the goal with no contact; off (both
 //   disabled: arm_avoidance.enabled false, every obstacle's field a static one of gain 0):
 //   contacts.
-// The plane through the arm's links refused by both nodes is integration_hostile's
-// plane_through_the_arm_is_refused_by_both.
+// - a plane sent with `obstacle-send --shape plane` whose half-space holds the arm's lower links
+//   (z < 0.6 m): refused by both nodes by the overlap rule (counted once each, the link named in
+//   both logs), no contact, the goal reached (integration_hostile's
+//   plane_through_the_arm_is_refused_by_both sends its plane over LCM from the test itself).
 #include <regex>
 #include <string>
 #include <vector>
 
 #include "integration/integration_support.hpp"
+#include "lcm_test_support.hpp"
+#include "process.hpp"
 #include "test_support.hpp"
 
 namespace {
 
+using dmpfield::test::ChildProcess;
 using dmpfield::test::FlatJson;
 using dmpfield::test::LaunchResult;
+using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
 
 constexpr double kSafetyDistance = 0.03;  // m, planner.arm_avoidance's default
@@ -98,6 +104,36 @@ void workcell_hits_without_avoidance(void**) {
   expect_hit(lockstep(avoidance_and_field_off("iiwa_workcell.yaml")));
 }
 
+// The plane z = 0.6 m, its half-space below (links 1-3 are in it at every pose of the motion),
+// sent once by obstacle-send 2 s into iiwa_6dof_obstacle.yaml's DMP.
+void plane_sent_through_the_arm_is_refused_by_both(void**) {
+  LcmTestBus bus;
+  dmpfield::test::Script run =
+      dmpfield::test::start_launch(dmpfield::test::attack_config(), {"--lockstep"});
+  bus.wait_running(dmpfield::test::kAttackAt);
+  const int configured = bus.status().num_obstacles;
+  ChildProcess send("obstacle-send",
+                    {"--id", "8", "--shape", "plane", "--position", "0,0,0.6", "--normal", "0,0,1",
+                     "--lifetime", "0.3"},
+                    false);
+  assert_int_equal(send.wait(20.0), 0);
+  assert_true(bus.wait_until(
+      [&bus] { return bus.status().obstacles_rejected == 1 && bus.state().messages_rejected == 1; },
+      10.0));
+  assert_int_equal(bus.status().num_obstacles, configured);
+  assert_int_equal(bus.state().num_obstacles, configured);
+  const std::string overlaps = "(id 8): overlaps iiwa_link_";
+  const std::string run_dir = dmpfield::test::last_run_dir();
+  assert_true(
+      bus.wait_until(dmpfield::test::file_contains(run_dir + "/dmp-planner.log", overlaps), 10.0));
+  assert_true(
+      bus.wait_until(dmpfield::test::file_contains(run_dir + "/iiwa-sim.log", overlaps), 10.0));
+  const LaunchResult result = dmpfield::test::finish_launch(run);
+  dmpfield::test::expect_goal_without_contact(result);
+  assert_int_equal(static_cast<long long>(result.summary.number("obstacles_rejected")), 1);
+  assert_int_equal(static_cast<long long>(result.summary.number("messages_rejected")), 1);
+}
+
 }  // namespace
 
 // clang-format off
@@ -107,5 +143,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(crossing_capsule_is_avoided),
     cmocka_unit_test(crossing_capsule_hits_without_arm_avoidance),
     cmocka_unit_test(workcell_reaches_its_goal_without_contact),
-    cmocka_unit_test(workcell_hits_without_avoidance))
+    cmocka_unit_test(workcell_hits_without_avoidance),
+    cmocka_unit_test(plane_sent_through_the_arm_is_refused_by_both))
 // clang-format on
