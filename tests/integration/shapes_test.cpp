@@ -11,9 +11,9 @@
 //   distance minus 5 mm from it, and the goal reached after it has passed;
 // - iiwa_workcell.yaml: the iiwa on its table, a shelf of four boxes and a box on the table in the
 //   straight line's way; the gripper goes from above the table into the shelf, between its
-//   boards. On (arm avoidance and the flange's fields): the goal with no contact; off (both
-//   disabled: arm_avoidance.enabled false, every obstacle's field a static one of gain 0):
-//   contacts.
+//   boards. On (arm avoidance and the flange's fields): the goal with no contact, every link at
+//   least the safety distance minus 5 mm from every shape; off (both disabled:
+//   arm_avoidance.enabled false, every obstacle's field a static one of gain 0): contacts.
 // - a plane sent with `obstacle-send --shape plane` whose half-space holds the arm's lower links
 //   (z < 0.6 m): refused by both nodes by the overlap rule (counted once each, the link named in
 //   both logs), no contact, the goal reached (integration_hostile's
@@ -70,6 +70,9 @@ void expect_avoided(const LaunchResult& run, double min_clearance) {
   ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
   ASSERT_BELOW(s.number("dmp_time_s"), 1.7 * kTau);
   assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+  // The links' safety overrode the flange task (PLANNER_STATE.safety_override): the arm avoidance
+  // acted on the shape.
+  assert_true(s.number("safety_overrides") > 100.0);
 }
 
 // Contacts counted by iiwa-sim, and the monitor's clearance below zero: the arm went into it.
@@ -97,7 +100,7 @@ void crossing_capsule_hits_without_arm_avoidance(void**) {
 }
 
 void workcell_reaches_its_goal_without_contact(void**) {
-  expect_avoided(lockstep(repo_path("config/iiwa_workcell.yaml")), 0.0);
+  expect_avoided(lockstep(repo_path("config/iiwa_workcell.yaml")), kSafetyDistance - 5e-3);
 }
 
 void workcell_hits_without_avoidance(void**) {
