@@ -266,3 +266,18 @@ def test_shaped_gradient_fields_are_minus_the_gradient_and_push_out() -> None:
     assert dm.volumetric_isopotential(
         box, 3 ** (1 / 8) * np.array([0.1, 0.0, 0.0])
     ) == pytest.approx(0.0)
+
+
+def test_a_rollout_at_a_box_face_never_enters_it() -> None:
+    t = np.linspace(0.0, 1.5, 1501)
+    s = (10 * (t / 1.5) ** 3 - 15 * (t / 1.5) ** 4 + 6 * (t / 1.5) ** 5)[:, None]
+    y = np.array([-0.6, 0.03, 0.02]) + s * np.array([1.2, 0.0, 0.0])  # through the box
+    dmp = dm.DiscreteDmp(dm.DmpParameters(alpha_z=50.0, n_basis=50), t, y)
+    box = {"shape": "box", "half_extents": [0.1, 0.2, 0.15], "rpy": [0.3, 0.0, 0.0]}
+    free = dm.DiscreteDmpRollout(dmp).run(0.001, 2000)["y"]
+    o = dm.Obstacle([0.0, 0.0, 0.0], **box)
+    assert min(o.surface_distance(p) for p in free) < -0.05  # the free run goes through
+    for field in (dm.FieldType.static, dm.FieldType.dynamic, dm.FieldType.volumetric):
+        o = dm.Obstacle([0.0, 0.0, 0.0], field=field, **box)
+        out = dm.DiscreteDmpRollout(dmp).run(0.001, 2000, [o])["y"]
+        assert np.all(np.isfinite(out)) and min(o.surface_distance(p) for p in out) > 0.0, field
