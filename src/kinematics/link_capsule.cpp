@@ -103,8 +103,8 @@ CapsuleSphereContact capsule_shape_contact(const Eigen::Vector3d& a, const Eigen
   }
   if (shape.kind == ShapeKind::kBox) {
     // The axis outside the box's core: the piecewise quadratic above (the same distance as
-    // segment_distance's endpoints and 12 edges, about a tenth of the cost); through it, the
-    // deepest point by segment_distance's golden section.
+    // segment_distance's endpoints and 12 edges, with one signed distance instead of 14);
+    // through it, the deepest point by segment_distance's golden section.
     const Eigen::Vector3d la = shape.rotation.transpose() * (a - shape.centre);
     const Eigen::Vector3d lb = shape.rotation.transpose() * (b - shape.centre);
     double g = 0.0;

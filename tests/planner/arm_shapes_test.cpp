@@ -173,6 +173,8 @@ void compare_with_sampler(ShapeKind kind, unsigned seed) {
       fail();
     }
     through += contact.distance + p.radius < 0.0 ? 1 : 0;
+    // The box's closed form (outside it) and segment_distance's endpoints and edges agree.
+    ASSERT_NEAR(contact.distance, segment_distance(p.shape, p.a, p.b).distance - p.radius, 1e-12);
     // The point is the segment's (on the line a-b, between a and b) and the distance is reached
     // there; the normal is the shape's at that point.
     const Eigen::Vector3d d = p.b - p.a;
@@ -279,8 +281,9 @@ static void capsule_box_matches_the_capsule_surface(void**) {
 
 // The table (the plane z = 0 the arm stands on, a permanent obstacle with its flange field off)
 // under random goals that pull the flange to it: in 10 s no capsule of links 1-7 crosses it and
-// none comes closer than the safety distance less 1 mm; every command finite; both paths (broad
-// phase, reference) the same.
+// none comes closer than the safety distance less 1 mm (nor does the planner's arm_clearance,
+// which leaves out the base on its table); every command finite; both paths (broad phase,
+// reference) the same.
 static void the_table_is_never_crossed(void**) {
   PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
   const double d_s = config.planner.arm_avoidance.safety_distance;
@@ -302,7 +305,7 @@ static void the_table_is_never_crossed(void**) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Eigen::VectorXd q = fast.start_configuration(), q_reference = q;
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7), dq_reference = dq;
-  double lowest = INFINITY;
+  double lowest = INFINITY, reported = INFINITY;
   int lowest_frame = -1, constrained = 0, goals = 0;
   const int ticks = static_cast<int>(10.0 / fast.period());
   for (int k = 0; k < ticks; ++k) {
@@ -327,6 +330,8 @@ static void the_table_is_never_crossed(void**) {
     ASSERT_NEAR((out.joint_velocity - ref.joint_velocity).cwiseAbs().maxCoeff(), 0.0, 1e-12);
     assert_true(out.arm_constraints == ref.arm_constraints);
     constrained += out.arm_constraints > 0 ? 1 : 0;
+    // The reported clearance leaves out the base, which stands on the table.
+    reported = std::min(reported, out.arm_clearance);
     dq = out.joint_velocity;
     dq_reference = ref.joint_velocity;
     q += dq * fast.period();
@@ -345,6 +350,7 @@ static void the_table_is_never_crossed(void**) {
                goals, constrained, lowest, lowest_frame, d_s);
   ASSERT_BELOW(0.0, lowest);
   ASSERT_BELOW(d_s - 1e-3, lowest);
+  ASSERT_BELOW(d_s - 1e-3, reported);
   ASSERT_BELOW(100.0, constrained);  // the goals pulled the arm down to the table
 }
 
