@@ -354,6 +354,87 @@ static void the_table_is_never_crossed(void**) {
   ASSERT_BELOW(100.0, constrained);  // the goals pulled the arm down to the table
 }
 
+// A solid moving into the arm at rest (the motion done): a box, a capsule and a wall (plane)
+// approach the elbow's link at 10 cm/s from 12 cm for 1.2 s (to touching it, did it not move);
+// the velocity term n^T v_o makes the links give way, never closer than the safety distance
+// less 1 mm (the planner's arm_clearance at every tick, and the joints after each step against
+// the solid where it is then). Without n^T v_o the escalation alone would let the links in by
+// speed / escalation_gain = 2 mm.
+static void a_moving_solid_pushes_the_arm_away(void**) {
+  const PlannerConfig config = load_planner_config(repo_path("config/iiwa_6dof.yaml"));
+  const double d_s = config.planner.arm_avoidance.safety_distance;
+  for (const ShapeKind kind : {ShapeKind::kBox, ShapeKind::kCapsule, ShapeKind::kPlane}) {
+    Planner planner = make_planner(config);
+    const SerialChain& chain = planner.chain();
+    ChainData data(chain);
+    Eigen::VectorXd q = planner.start_configuration();
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+    for (int k = 0; k < 20000 && planner.output().state != PlannerState::kDone; ++k) {
+      dq = planner.tick(q, dq).joint_velocity;
+      q += dq * planner.period();
+    }
+    assert_true(planner.output().state == PlannerState::kDone);
+    // The elbow's link (moved by joint 4): a point of its axis and a direction away from it.
+    forward_kinematics(chain, data, q);
+    const LinkCapsule* elbow = nullptr;
+    for (const LinkCapsule& capsule : chain.capsules()) {
+      if (capsule.frame == chain.joint_frame(3)) elbow = &capsule;
+    }
+    assert_true(elbow != nullptr);
+    const Eigen::Isometry3d& X = frame_pose(data, elbow->frame);
+    const Eigen::Vector3d a = X * elbow->a;
+    const Eigen::Vector3d b = X * elbow->b;
+    const Eigen::Vector3d axis = (b - a).normalized();
+    Eigen::Vector3d direction = axis.cross(Eigen::Vector3d::UnitZ());
+    if (direction.norm() < 0.1) direction = axis.unitOrthogonal();
+    direction.normalize();
+    Obstacle solid = planner.obstacle_defaults();
+    solid.shape = kind;
+    solid.lambda = 0.0;  // the flange field off: the arm at rest, the avoidance alone
+    solid.velocity = -0.1 * direction;
+    solid.radius = 0.0;
+    if (kind == ShapeKind::kBox) {
+      solid.half_extents = Eigen::Vector3d(0.04, 0.05, 0.06);
+      solid.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+    } else if (kind == ShapeKind::kCapsule) {
+      solid.radius = 0.03;
+      solid.half_length = 0.1;
+      solid.rotation = Eigen::AngleAxisd(0.9, Eigen::Vector3d(3, 1, 2).normalized()).matrix();
+    } else {
+      solid.normal = -direction;  // the solid behind the plane, away from the arm
+    }
+    const Eigen::Vector3d middle = 0.5 * (a + b);
+    solid.position = middle + (elbow->radius + 0.2) * direction;
+    test::place_at_gap(solid, a, b, elbow->radius, direction, 0.12);
+    assert_true(planner.obstacles().update(1, solid, 0.0, planner.clock()) ==
+                ObstacleUpdate::kAdded);
+    double lowest = INFINITY;
+    double moved = 0.0;
+    const Eigen::VectorXd rest = q;
+    for (int k = 0; k < 1200; ++k) {
+      const PlannerOutput& out = planner.tick(q, dq);
+      if (out.state == PlannerState::kFault) {
+        std::fprintf(stderr, "%s: fault %s\n", to_string(kind), out.fault);
+        fail();
+      }
+      assert_true(out.joint_velocity.allFinite());
+      lowest = std::min(lowest, out.arm_clearance);
+      dq = out.joint_velocity;
+      q += dq * planner.period();
+      moved = std::max(moved, (q - rest).cwiseAbs().maxCoeff());
+      // And the joints after the step against the solid where it is then (slot 0: the only one).
+      lowest = std::min(lowest, test::shape_clearance_at(
+                                    chain, data, q, planner.obstacles().at(0, planner.clock())));
+    }
+    std::fprintf(stderr,
+                 "moving %s: 12 cm toward the elbow, lowest link clearance %.4f m (safety "
+                 "distance %.3f m), joints moved up to %.3f rad\n",
+                 to_string(kind), lowest, d_s, moved);
+    ASSERT_BELOW(d_s - 1e-3, lowest);
+    ASSERT_BELOW(0.01, moved);  // the arm gave way
+  }
+}
+
 // The tick with 16 boxes around the links, some moving into the arm, live ones refreshed and
 // expiring, and the table plane under the arm: no allocation.
 static void tick_with_16_boxes_allocates_nothing(void**) {
@@ -396,4 +477,5 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(capsule_capsule_matches_the_sampler),
                    cmocka_unit_test(capsule_box_matches_the_sampler),
                    cmocka_unit_test(capsule_box_matches_the_capsule_surface),
                    cmocka_unit_test(the_table_is_never_crossed),
+                   cmocka_unit_test(a_moving_solid_pushes_the_arm_away),
                    cmocka_unit_test(tick_with_16_boxes_allocates_nothing))
