@@ -18,7 +18,7 @@
 //   (z < 0.6 m): refused by both nodes by the overlap rule (counted once each, the link named in
 //   both logs), no contact, the goal reached (integration_hostile's
 //   plane_through_the_arm_is_refused_by_both sends its plane over LCM from the test itself).
-#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -44,14 +44,25 @@ std::string avoidance_off(const std::string& name) {
                                          "  arm_avoidance: {enabled: false}\n");
 }
 
-// config/<name> with the whole-arm avoidance and the flange's fields off: every obstacle's field
-// (the entry's text from `field:` to its closing brace) a static potential of gain 0.
+// config/<name> with the whole-arm avoidance and the flange's fields off: in every obstacle entry
+// ("  - {...}" lines) the text from `field:` to the entry's closing brace replaced by a static
+// potential of gain 0 (tools/demo's sed does the same). No std::regex: GCC 12 warns inside it
+// under the sanitizers' -O1 (-Werror).
 std::string avoidance_and_field_off(const std::string& name) {
-  const std::string text = dmpfield::test::read_text(avoidance_off(name));
-  const std::regex field("field: [a-z]+(, [a-z_]+: [0-9.e-]+)*\\}");
-  const std::string off =
-      std::regex_replace(text, field, "field: static, eta: 0, influence: 0.05}");
-  assert_true(off != text);
+  std::istringstream lines(dmpfield::test::read_text(avoidance_off(name)));
+  std::string off;
+  int replaced = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t field = line.find("field: ");
+    const std::size_t brace = line.rfind('}');
+    if (line.rfind("  - {", 0) == 0 && field != std::string::npos && brace != std::string::npos &&
+        field < brace) {
+      line.replace(field, brace - field, "field: static, eta: 0, influence: 0.05");
+      ++replaced;
+    }
+    off += line + "\n";
+  }
+  assert_true(replaced > 0);
   return dmpfield::test::write_temp("field_off_" + name, off);
 }
 
