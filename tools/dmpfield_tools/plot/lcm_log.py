@@ -6,7 +6,11 @@ Panels over message time (utime, from the first message): flange desired vs meas
 goal position and orientation errors and the tracking error; clearance (planner and simulator,
 "no obstacle" is left out) with contacts; joint speeds |qd_i| / limit_i, the limits from the
 arm's URDF; tick compute time and period error. The planner's state (from planner_state_t's
-constants) shades every panel.
+constants) shades every panel. Below them, the workspace: the flange's path (desired and measured)
+and the obstacles of the log (PLANNER_OBSTACLES, else OBSTACLES; dmpfield_tools.plot.shapes) in a
+top view (x-y), a side view (x-z) and in 3-D: each obstacle's outline (its projection's, a
+plane's trace as a line) in the two views and its wireframe in 3-D, where it was in the last
+message that holds it, and its centre's path when it moved.
 """
 
 from pathlib import Path
@@ -30,8 +34,18 @@ from dmpfield_tools.plot.lcm_log_data import (
     tracking_error,
     velocity_ratio,
 )
+from dmpfield_tools.plot.outlines import (
+    COLOUR,
+    draw_outline,
+    draw_wireframe,
+    frame_points,
+    near,
+    plane_size,
+    set_view_limits,
+)
+from dmpfield_tools.plot.rollout import _frame_3d
 
-__all__ = ["LcmLog", "plot_lcm_log", "read_lcm_log", "summarize"]
+__all__ = ["LcmLog", "lcm_log_figure", "plot_lcm_log", "read_lcm_log", "summarize"]
 
 # The shading of each planner state, by name (planner_state_t's constants give the codes).
 _STATE_COLOURS = {
@@ -54,9 +68,22 @@ def _state_colour(state: int) -> str:
 
 
 def plot_lcm_log(data: LcmLog, out: Path) -> None:
-    """Writes the five panels (module comment) into the PNG `out`."""
-    fig, axes = plt.subplots(5, 1, figsize=(13, 18), sharex=True, layout="constrained")
+    """Writes the panels (module comment) into the PNG `out`."""
+    save_png(lcm_log_figure(data), out)
+
+
+def lcm_log_figure(data: LcmLog) -> plt.Figure:
+    """The figure plot_lcm_log writes. The workspace panels are titled "Top view (x-y)", "Side
+    view (x-z)" and "Workspace in 3-D"; an obstacle's artists there have the gid "obstacle <id>".
+    """
     planner, status = data.planner, data.status
+    workspace = bool(data.obstacles) or (planner is not None and _has_path(planner))
+    fig = plt.figure(figsize=(13, 18 + 5 * workspace), layout="constrained")
+    grid = fig.add_gridspec(5 + workspace, 3, height_ratios=[1] * 5 + [1.5] * workspace)
+    axes = [fig.add_subplot(grid[0, :])]
+    axes += [fig.add_subplot(grid[k, :], sharex=axes[0]) for k in range(1, 5)]
+    for ax in axes[:-1]:
+        ax.tick_params(labelbottom=False)
     _plot_positions(axes[0], planner)
     _plot_errors(axes[1], planner)
     _plot_clearance(axes[2], planner, status)
@@ -85,7 +112,63 @@ def plot_lcm_log(data: LcmLog, out: Path) -> None:
         t, code, reason = planner.stalls[0]
         title += f"  (planner {state_name(code)} at {t:.1f} s: {reason})"
     fig.suptitle(title, fontsize=12, x=0.02, ha="left")
-    save_png(fig, out)
+    if workspace:
+        _plot_workspace(fig, grid, data)
+    return fig
+
+
+def _has_path(planner: PlannerSeries) -> bool:
+    return not np.all(np.isnan(planner.measured_position))
+
+
+def _plot_workspace(fig: plt.Figure, grid: object, data: LcmLog) -> None:
+    """The flange's path and the obstacles in the top and side views and in 3-D."""
+    planner = data.planner
+    paths = []
+    if planner is not None:
+        paths = [
+            (planner.desired_position, "--", "flange desired"),
+            (planner.measured_position, "-", "flange measured"),
+        ]
+        paths = [(p[~np.isnan(p).any(axis=1)], s, n) for p, s, n in paths]
+        paths = [(p, s, n) for p, s, n in paths if len(p)]
+    points = frame_points(
+        [p for p, _, _ in paths] + [o.centres for o in data.obstacles],
+        [o.solid for o in data.obstacles],
+    )
+    size = plane_size(points)
+    solids = {o.id: near(o.solid, points) for o in data.obstacles}
+    for column, (axes_pair, title) in enumerate(
+        (((0, 1), "Top view (x-y)"), ((0, 2), "Side view (x-z)"))
+    ):
+        ax = fig.add_subplot(grid[5, column])
+        i, j = axes_pair
+        for path, style, name in paths:
+            ax.plot(path[:, i], path[:, j], style, color="tab:blue", lw=1.5, label=name)
+        if paths:
+            start = paths[-1][0][0]
+            ax.plot(start[i], start[j], "o", color="tab:green", label="start")
+        for o in data.obstacles:
+            label = f"obstacle {o.id}: {o.solid.describe()}"
+            draw_outline(ax, solids[o.id], axes_pair, size, f"obstacle {o.id}", label, o.centres)
+        set_view_limits(ax, points, axes_pair)
+        ax.set_title(title)
+        if column == 0:
+            fig.legend(
+                *ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=9
+            )
+    ax = fig.add_subplot(grid[5, 2], projection="3d")
+    for path, style, name in paths:
+        ax.plot(*path.T, style, color="tab:blue", lw=1.5, label=name)
+    for o in data.obstacles:
+        draw_wireframe(ax, solids[o.id], size, f"obstacle {o.id}")
+        if len(o.centres) > 1 and np.ptp(o.centres, axis=0).max() > 0:
+            ax.plot(*o.centres.T, ":", color=COLOUR, lw=1.2)
+    _frame_3d(ax, [points])
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title("Workspace in 3-D")
 
 
 def _no_data(ax: Axes, channel: str, title: str) -> None:

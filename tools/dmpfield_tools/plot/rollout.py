@@ -4,7 +4,9 @@ writes") as one PNG. Columns: t; y1..yD (v1..vD are not plotted); qw qx qy qz (w
 plotted); demo_y1..demo_yD, demo_qw..demo_qz; o<i>_x1..o<i>_xD for each moving obstacle i.
 
 Panels: for D = 2 the x-y path of the rollout and the demonstration with start and end markers
-and the obstacles, for D = 3 the same in 3-D, for other D each dimension over time; the deviation
+and the obstacles, for D = 3 the same in 3-D and in a top (x-y) and a side (x-z) view (the
+obstacles' outlines and wireframes: dmpfield_tools.plot.outlines), for other D each dimension
+over time; the deviation
 |y - y_demo| over time; the clearance to the nearest obstacle surface over time (when obstacles
 are known); the quaternion components and the angle to the demonstration over time.
 """
@@ -15,6 +17,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.gridspec import GridSpec
 from matplotlib.lines import Line2D
@@ -22,9 +25,18 @@ from matplotlib.patches import Circle, Rectangle
 
 from dmpfield_tools.plot.common import PlotError, save_png
 from dmpfield_tools.plot.config_obstacles import ConfigObstacle
+from dmpfield_tools.plot.outlines import (
+    draw_outline,
+    draw_wireframe,
+    frame_points,
+    near,
+    plane_size,
+    set_view_limits,
+)
 from dmpfield_tools.plot.rollout_csv import QUATERNION, RolloutCsv, read_rollout_csv
+from dmpfield_tools.plot.shapes import Solid, signed_distance
 
-__all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv"]
+__all__ = ["RolloutCsv", "plot_rollout", "read_rollout_csv", "rollout_figure"]
 
 _ROLLOUT = "tab:blue"
 _DEMO = "0.35"
@@ -33,12 +45,21 @@ _OBSTACLE = "tab:red"
 
 @dataclass
 class _Track:
-    """An obstacle's centre over the rollout's times and its radius (None: unknown)."""
+    """An obstacle's centre over the rollout's times and its radius (None: unknown), with its
+    solid (None: only its centre is known, from the CSV)."""
 
     number: int
     centre: np.ndarray  # (n, D)
     radius: float | None
     moving: bool
+    solid: Solid | None = None
+
+    def distance(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((n,) signed distance to the surface, (n, D) its nearest point) of the rows of
+        `points` at the matching times (to the centre when the radius is unknown)."""
+        if self.solid is None:
+            return np.linalg.norm(points - self.centre, axis=1), self.centre
+        return signed_distance(self.solid, points, self.centre)
 
 
 def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, out: Path) -> str:
@@ -47,6 +68,16 @@ def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, ou
     `obstacles` is the config's list (None without --config): static obstacles are only known
     from it; moving ones come from the CSV's o<i> columns, with the config's radius when given.
     """
+    fig, summary = rollout_figure(rollout, obstacles)
+    save_png(fig, out)
+    return summary
+
+
+def rollout_figure(
+    rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None
+) -> tuple[plt.Figure, str]:
+    """The figure plot_rollout writes and its summary line. An obstacle's drawn artists carry
+    the gid "obstacle <number>" (its 1-based place in the config's list)."""
     tracks = _obstacle_tracks(rollout, obstacles)
     summary = _summary(rollout, tracks)
     zoom = _zoom_window(rollout, tracks)
@@ -55,7 +86,8 @@ def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, ou
     if rollout.y is not None:
         dimensions = rollout.y.shape[1]
         panels = dimensions + (rollout.demo_y is not None)
-        position_rows = 2 if dimensions in (2, 3) else math.ceil(panels / 2)
+        # D = 3: the 3-D path (two rows), then its top and side views (one row).
+        position_rows = {2: 2, 3: 3}.get(dimensions, math.ceil(panels / 2))
     rows = position_rows + (rollout.q is not None)
     fig = plt.figure(figsize=(6.5 * columns, 3.7 * rows + 1.1), layout="constrained")
     grid = fig.add_gridspec(rows, columns)
@@ -73,8 +105,7 @@ def plot_rollout(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None, ou
         units.append("angles in rad")
     units = ", ".join(units)
     fig.suptitle(f"dmp-rollout: {rollout.path.name}\n{summary}\n{units}", fontsize=11)
-    save_png(fig, out)
-    return summary
+    return fig, summary
 
 
 def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None) -> list[_Track]:
@@ -92,7 +123,8 @@ def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None
         centre = rollout.moving.get(number)
         if centre is None:
             centre = np.asarray(obstacle.position) + np.outer(rollout.t, obstacle.velocity)
-        tracks.append(_Track(number, centre, obstacle.radius, any(obstacle.velocity)))
+        moving = any(obstacle.velocity)
+        tracks.append(_Track(number, centre, obstacle.radius, moving, obstacle.solid))
     known = len(tracks)
     for number, centre in sorted(rollout.moving.items()):
         if number > known:
@@ -102,10 +134,7 @@ def _obstacle_tracks(rollout: RolloutCsv, obstacles: list[ConfigObstacle] | None
 
 def _clearance(points: np.ndarray, tracks: list[_Track]) -> np.ndarray:
     """(n,) distance of each point to the nearest obstacle surface (centre when radius unknown)."""
-    return np.min(
-        [np.linalg.norm(points - track.centre, axis=1) - (track.radius or 0.0) for track in tracks],
-        axis=0,
-    )
+    return np.min([track.distance(points)[0] for track in tracks], axis=0)
 
 
 def _closest_approach(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[int, _Track] | None:
@@ -118,10 +147,15 @@ def _closest_approach(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[int, _
 
 def _nearest_track(points: np.ndarray, tracks: list[_Track], row: int) -> _Track:
     """The obstacle whose surface is nearest to points[row]."""
-    return min(
-        tracks,
-        key=lambda tr: np.linalg.norm(points[row] - tr.centre[row]) - (tr.radius or 0.0),
-    )
+    return min(tracks, key=lambda tr: tr.distance(points)[0][row])
+
+
+def _nearest_point(points: np.ndarray, track: _Track, row: int) -> np.ndarray:
+    """Where the closest-approach segment from points[row] ends: a sphere's centre (as before
+    shapes), another solid's nearest surface point."""
+    if track.solid is None or track.solid.kind == "sphere":
+        return track.centre[row]
+    return np.atleast_2d(track.distance(points)[1])[row]
 
 
 def _zoom_window(rollout: RolloutCsv, tracks: list[_Track]) -> tuple[np.ndarray, float] | None:
@@ -177,7 +211,7 @@ def _plot_path_panels(
     zoom: tuple[np.ndarray, float] | None,
 ) -> None:
     """The 2-D or 3-D path (two rows), its close-up (2-D, optional), then deviation and clearance
-    over time in the last column."""
+    over time in the last column; for D = 3 the top and side views in the third row."""
     t = rollout.t
     right = [
         kind
@@ -193,6 +227,7 @@ def _plot_path_panels(
     ax.legend(fontsize=8, loc="best")
     if three_d:
         ax.set_title("Path in 3-D: rollout vs demonstration")
+        _plot_views(fig, grid, rollout, tracks, closest)
     else:
         ax.set_title("Path: rollout vs demonstration")
     if zoom is not None:
@@ -231,11 +266,12 @@ def _draw_path(
     ax.plot(*y.T, color=_ROLLOUT, lw=2, label="rollout")
     ax.plot(*y[:1].T, "o", color="tab:green", ms=9, label="start y(0)", zorder=5)
     ax.plot(*y[-1:].T, "*", color="black", ms=13, label=f"end y({t[-1]:g} s)", zorder=5)
+    frame = _track_frame(rollout, tracks) if three_d else None
     for track in tracks:
-        _draw_obstacle(ax, track, closest[0] if closest else None, three_d)
+        _draw_obstacle(ax, track, closest[0] if closest else None, three_d, frame)
     if closest is not None:
         row, track = closest
-        segment = np.stack([y[row], track.centre[row]])
+        segment = np.stack([y[row], _nearest_point(y, track, row)])
         clearance = _clearance(y, tracks)[row]
         ax.plot(
             *segment.T,
@@ -249,7 +285,7 @@ def _draw_path(
             demo_clearance = _clearance(rollout.demo_y, tracks)
             row = int(np.argmin(demo_clearance))
             nearest = _nearest_track(rollout.demo_y, tracks, row)
-            segment = np.stack([rollout.demo_y[row], nearest.centre[row]])
+            segment = np.stack([rollout.demo_y[row], _nearest_point(rollout.demo_y, nearest, row)])
             ax.plot(
                 *segment.T,
                 ":",
@@ -272,6 +308,59 @@ def _draw_path(
         ax.grid(alpha=0.3)
 
 
+def _track_frame(rollout: RolloutCsv, tracks: list[_Track]) -> np.ndarray:
+    """(m, 3) what the 3-D panel and the views frame: the paths, the centres' paths and the
+    solids' cores (outlines.frame_points)."""
+    paths = [rollout.y] + ([rollout.demo_y] if rollout.demo_y is not None else [])
+    paths += [track.centre for track in tracks]
+    return frame_points(paths, [track.solid for track in tracks if track.solid is not None])
+
+
+def _drawn_solid(track: _Track, closest: int | None) -> tuple[Solid, np.ndarray]:
+    """A track's solid where it is drawn (at the closest approach when moving, else at t = 0)
+    and that centre."""
+    if track.moving:
+        at = track.centre[closest if closest is not None else -1]
+    else:
+        at = track.centre[0]
+    return track.solid.moved(at), at
+
+
+def _plot_views(
+    fig: plt.Figure,
+    grid: GridSpec,
+    rollout: RolloutCsv,
+    tracks: list[_Track],
+    closest: tuple[int, _Track] | None,
+) -> None:
+    """The 3-D rollout's top view (x-y) and side view (x-z) with the obstacles' outlines."""
+    frame = _track_frame(rollout, tracks)
+    size = plane_size(frame)
+    row = closest[0] if closest is not None else None
+    for column, (axes_pair, title) in enumerate(
+        (((0, 1), "Top view (x-y)"), ((0, 2), "Side view (x-z)"))
+    ):
+        ax = fig.add_subplot(grid[2, column])
+        i, j = axes_pair
+        if rollout.demo_y is not None:
+            ax.plot(rollout.demo_y[:, i], rollout.demo_y[:, j], "--", color=_DEMO, lw=1.5)
+        ax.plot(rollout.y[:, i], rollout.y[:, j], color=_ROLLOUT, lw=2)
+        ax.plot(rollout.y[0, i], rollout.y[0, j], "o", color="tab:green", ms=8)
+        ax.plot(rollout.y[-1, i], rollout.y[-1, j], "*", color="black", ms=11)
+        for track in tracks:
+            gid = f"obstacle {track.number}"
+            if track.solid is None:
+                ax.plot(track.centre[:, i], track.centre[:, j], ":", color=_OBSTACLE, gid=gid)
+                continue
+            solid, _ = _drawn_solid(track, row)
+            centres = track.centre if track.moving else None
+            draw_outline(ax, near(solid, frame), axes_pair, size, gid, gid, centres)
+        set_view_limits(ax, frame, axes_pair)
+        ax.set_xlabel(f"y{i + 1}")
+        ax.set_ylabel(f"y{j + 1}")
+        ax.set_title(title)
+
+
 def _frame_3d(ax: Axes, point_sets: list[np.ndarray]) -> None:
     """Limits around the points with equal scales on the axes (an axis thinner than a quarter of
     the widest is widened to it), zoomed out so the tick labels fit the panel."""
@@ -285,12 +374,16 @@ def _frame_3d(ax: Axes, point_sets: list[np.ndarray]) -> None:
     ax.set_box_aspect(span, zoom=0.85)
 
 
-def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) -> None:
-    """A static obstacle as a circle/sphere (a cross for a point); a moving one as its centre's
-    path, drawn at its position at the closest approach."""
+def _draw_obstacle(
+    ax: Axes, track: _Track, closest: int | None, three_d: bool, frame: np.ndarray | None = None
+) -> None:
+    """A static obstacle as a circle/sphere (a cross for a point) or its solid's wireframe (3-D);
+    a moving one as its centre's path, drawn at its position at the closest approach."""
     radius = track.radius or 0.0
     if track.radius is None:
         size = "radius unknown"
+    elif track.solid is not None:
+        size = track.solid.describe()
     else:
         size = "point" if radius == 0.0 else f"r = {radius:g}"
     if track.moving:
@@ -328,17 +421,23 @@ def _draw_obstacle(ax: Axes, track: _Track, closest: int | None, three_d: bool) 
             mew=2,
             label=f"obstacle {track.number} ({size})",
         )
-    if radius > 0.0:
-        _draw_ball(ax, at, radius, three_d)
+    if track.solid is not None and track.solid.kind != "sphere":
+        # A plane's square as wide as the panel's frame, around its point nearest to its middle.
+        frame = frame if frame is not None else np.vstack([at[None, :]])
+        solid = near(track.solid.moved(at), frame)
+        draw_wireframe(ax, solid, plane_size(frame), f"obstacle {track.number}")
+    elif radius > 0.0:
+        _draw_ball(ax, at, radius, three_d).set_gid(f"obstacle {track.number}")
 
 
-def _draw_ball(ax: Axes, centre: np.ndarray, radius: float, three_d: bool) -> None:
+def _draw_ball(ax: Axes, centre: np.ndarray, radius: float, three_d: bool) -> Artist:
     """A filled circle (2-D) or a wireframe sphere (3-D) of `radius` around `centre`."""
     if not three_d:
-        ax.add_patch(Circle(centre, radius, facecolor=_OBSTACLE, alpha=0.25, edgecolor=_OBSTACLE))
-        return
+        return ax.add_patch(
+            Circle(centre, radius, facecolor=_OBSTACLE, alpha=0.25, edgecolor=_OBSTACLE)
+        )
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    ax.plot_wireframe(
+    return ax.plot_wireframe(
         centre[0] + radius * np.cos(u) * np.sin(v),
         centre[1] + radius * np.sin(u) * np.sin(v),
         centre[2] + radius * np.cos(v),
