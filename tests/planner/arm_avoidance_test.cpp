@@ -173,7 +173,7 @@ static void random_obstacles_near_the_links_keep_the_safety_distance(void**) {
   random_solids_keep_the_safety_distance(ShapeKind::kSphere, 5e-3, 9, 100);
 }
 
-// Boxes and capsules at the same gaps are in fewer links' way than spheres (93 and 102 of 200
+// Boxes and capsules at the same gaps are in fewer links' way than spheres (92 and 101 of 200
 // runs constrained with these seeds, against 110 for the spheres): at least 80 of them.
 
 static void random_boxes_near_the_links_keep_the_safety_distance(void**) {
