@@ -4,8 +4,9 @@ test per test function (tests/messages/tests.cmake):
 
   test_obstacle_solids: obstacle-send publishes a box, a capsule, a plane and a sphere into an LCM
                         log (LCM's file:// provider); each OBSTACLES message decodes with the
-                        generated Python types and obstacle_solid() gives the solid asked for: the
-                        rotation of --rpy (computed here from its definition), the capsule's
+                        generated Python types and solid_of_message() (the tools' one reader of
+                        the shape fields, dmpfield_tools.plot.shapes) gives the solid asked for:
+                        the rotation of --rpy (computed here from its definition), the capsule's
                         ends, the plane's normalised normal, the fields a shape does not use zero.
 
 Environment (tests/messages/tests.cmake): DMPFIELD_ROOT the repository, DMPFIELD_BIN the build's
@@ -71,9 +72,10 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 
 def test_obstacle_solids(tmp_path: Path) -> None:
-    from dmpfield_tools.messages import obstacle_solid, shape_name
+    from dmpfield_tools.messages import shape_name
+    from dmpfield_tools.plot.shapes import solid_of_message
 
-    box = obstacle_solid(
+    box = solid_of_message(
         sent(
             tmp_path,
             "--id",
@@ -88,18 +90,17 @@ def test_obstacle_solids(tmp_path: Path) -> None:
             "0.3,-0.2,1.1",
         )
     )
-    assert box.shape == "box"
+    assert box.kind == "box"
     np.testing.assert_allclose(box.rotation, rpy_matrix(0.3, -0.2, 1.1), atol=1e-12)
     np.testing.assert_allclose(box.half_extents, [0.1, 0.2, 0.05])
     assert box.radius == 0.0 and box.half_length == 0.0
-    np.testing.assert_array_equal(box.normal, np.zeros(3))
-    # Each corner is |half_extents| from the centre; opposite corners 2 |half_extents| apart.
-    corners = box.corners()
+    # Each corner is |half_extents| from the centre.
+    corners = box.core_points()
     np.testing.assert_allclose(
         np.linalg.norm(corners - box.centre, axis=1), np.linalg.norm([0.1, 0.2, 0.05]), atol=1e-12
     )
 
-    capsule = obstacle_solid(
+    capsule = solid_of_message(
         sent(
             tmp_path,
             "--id",
@@ -116,13 +117,15 @@ def test_obstacle_solids(tmp_path: Path) -> None:
             "0.5,0,0",
         )
     )
-    assert capsule.shape == "capsule" and capsule.radius == 0.04
-    a, b = capsule.segment()
+    assert capsule.kind == "capsule" and capsule.radius == 0.04
+    a, b = capsule.core_points()
     np.testing.assert_allclose(np.linalg.norm(b - a), 0.3, atol=1e-12)
-    np.testing.assert_allclose(capsule.axis, [0.0, -math.sin(0.5), math.cos(0.5)], atol=1e-12)
+    np.testing.assert_allclose(
+        capsule.rotation[:, 2], [0.0, -math.sin(0.5), math.cos(0.5)], atol=1e-12
+    )
     np.testing.assert_array_equal(capsule.half_extents, np.zeros(3))
 
-    plane = obstacle_solid(
+    plane = solid_of_message(
         sent(
             tmp_path,
             "--id",
@@ -135,13 +138,13 @@ def test_obstacle_solids(tmp_path: Path) -> None:
             "0,-3,4",
         )
     )
-    assert plane.shape == "plane"
+    assert plane.kind == "plane"
     np.testing.assert_allclose(plane.normal, [0.0, -0.6, 0.8], atol=1e-15)
     np.testing.assert_array_equal(plane.rotation, np.eye(3))
 
     sphere_entry = sent(tmp_path, "--id", "4", "--position", "0.5,0,0.4", "--radius", "0.1")
-    sphere = obstacle_solid(sphere_entry)
-    assert sphere.shape == "sphere" and sphere.radius == 0.1
+    sphere = solid_of_message(sphere_entry)
+    assert sphere.kind == "sphere" and sphere.radius == 0.1
     assert list(sphere_entry.orientation) == [0.0] * 4
     assert shape_name(sphere_entry.shape) == "sphere"
     assert shape_name(9) == "9"

@@ -10,9 +10,9 @@ lower case ("holding"). A clearance with no obstacle is +infinity on every chann
 messages' comments say so).
 
 An obstacle_t entry (OBSTACLES, PLANNER_OBSTACLES) is a solid of one of four shapes
-(lcmtypes/obstacle_t.lcm, include/dmpfield/coupling/shapes.hpp); obstacle_solid() reads one into
-an ObstacleSolid (the shape's name, centre, rotation matrix and parameters), the one place the
-tools turn the message's shape fields into geometry.
+(lcmtypes/obstacle_t.lcm, include/dmpfield/coupling/shapes.hpp); shape_name() names its code, and
+dmpfield_tools.plot.shapes.solid_of_message() reads it into a Solid, the one place the tools turn
+the message's shape fields into geometry (the viewer and the plots draw from it).
 """
 
 import importlib
@@ -21,8 +21,7 @@ import importlib.util
 import math
 import os
 import sys
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable
 from pathlib import Path
 from types import ModuleType
 
@@ -81,79 +80,6 @@ SHAPE_NAMES = ("sphere", "box", "capsule", "plane")  # obstacle_t.shape codes 0.
 def shape_name(code: int) -> str:
     """ "box" for obstacle_t.SHAPE_BOX; the number as text for a code that is no shape."""
     return SHAPE_NAMES[code] if 0 <= code < len(SHAPE_NAMES) else str(code)
-
-
-def rotation_of_quaternion(wxyz: Sequence[float] | np.ndarray) -> np.ndarray:
-    """The 3x3 rotation of a quaternion (w, x, y, z), normalised; all 0 is the identity (the
-    convention of obstacle_t.orientation)."""
-    q = np.asarray(wxyz, dtype=float)
-    norm = float(np.linalg.norm(q))
-    if norm == 0.0:
-        return np.eye(3)
-    w, x, y, z = q / norm
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-@dataclass(frozen=True)
-class ObstacleSolid:
-    """The solid of one obstacle_t entry, m, world frame: a core dilated by `radius`.
-
-    sphere: the point `centre`; box: `half_extents` about `centre` along the columns of
-    `rotation` (radius rounds its edges); capsule: the segment centre -/+ half_length * the third
-    column of `rotation` (its local z); plane: the half-space behind the plane through `centre`
-    with the outward unit `normal` (radius moves it out). Fields a shape does not use are zero
-    (`rotation` the identity, `normal` zero but for a plane)."""
-
-    shape: str
-    centre: np.ndarray
-    rotation: np.ndarray
-    radius: float
-    half_extents: np.ndarray
-    half_length: float
-    normal: np.ndarray
-
-    @property
-    def axis(self) -> np.ndarray:
-        """A capsule's unit axis (the local z in the world)."""
-        return self.rotation[:, 2]
-
-    def segment(self) -> tuple[np.ndarray, np.ndarray]:
-        """A capsule's end points (a sphere's centre twice)."""
-        half = self.half_length * self.axis
-        return self.centre - half, self.centre + half
-
-    def corners(self) -> np.ndarray:
-        """A box's 8 corners (8 x 3), of its core (without the rounding radius)."""
-        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-        return self.centre + (signs * self.half_extents) @ self.rotation.T
-
-
-def obstacle_solid(entry: object) -> ObstacleSolid:
-    """The ObstacleSolid of an obstacle_t entry (decoded by lcm_types().obstacle_t or one of
-    obstacles_t.obstacles). An unknown shape code reads as a sphere of the entry's radius (the
-    nodes refuse such an entry; PLANNER_OBSTACLES never carries one)."""
-    code = int(entry.shape)
-    shape = SHAPE_NAMES[code] if 0 <= code < len(SHAPE_NAMES) else "sphere"
-    zero = np.zeros(3)
-    turned = shape in ("box", "capsule")
-    normal = np.asarray(entry.normal, dtype=float)
-    if shape == "plane" and np.linalg.norm(normal) > 0.0:
-        normal = normal / np.linalg.norm(normal)
-    return ObstacleSolid(
-        shape=shape,
-        centre=np.asarray(entry.position, dtype=float),
-        rotation=rotation_of_quaternion(entry.orientation) if turned else np.eye(3),
-        radius=float(entry.radius),
-        half_extents=np.asarray(entry.half_extents, dtype=float) if shape == "box" else zero,
-        half_length=float(entry.half_length) if shape == "capsule" else 0.0,
-        normal=normal if shape == "plane" else zero,
-    )
 
 
 def clearances(values: Iterable[float] | np.ndarray) -> np.ndarray:

@@ -26,7 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-KINDS = ("sphere", "box", "capsule", "plane")  # obstacle_t.SHAPE_SPHERE .. SHAPE_PLANE
+from dmpfield_tools.messages import SHAPE_NAMES
+
+KINDS = SHAPE_NAMES  # obstacle_t.SHAPE_SPHERE .. SHAPE_PLANE
 PLANE_SIZE = 2.0  # m, the side of the square that stands for a plane
 _CIRCLE = 48  # points of a drawn circle
 
