@@ -37,6 +37,87 @@ const char* position_unit(ModelMode mode) {
 
 std::string velocity_unit(ModelMode mode) { return std::string(position_unit(mode)) + "/s"; }
 
+// The schema: every key, in the order written. `M` is the position unit of the mode: m (pose,
+// position) or rad (joint); `D` the position part's dimensions, `N` parameters.n_basis, `S` the
+// demonstration's samples.
+const std::vector<ModelSchemaKey> kSchema = {
+    {"schema", "string", "", "\"dmpfield.model\""},
+    {"version", "integer", "", "1 (a newer version is refused, naming it)"},
+    {"type", "string", "", "discrete, quaternion or pose"},
+    {"mode", "string", "", "none, pose, position or joint (the planner's planner.mode)"},
+    {"parameters", "map", "", "the DMP's parameters (dmp section of the configuration)"},
+    {"parameters.alpha_z", "quantity of a number", "1", "> 0"},
+    {"parameters.beta_z", "quantity of a number", "1", "> 0 (written resolved)"},
+    {"parameters.alpha_x", "quantity of a number", "1", "> 0"},
+    {"parameters.n_basis", "quantity of an integer", "basis functions", "[2, 1000]"},
+    {"parameters.forcing_scaling", "string", "", "none or goal_minus_start"},
+    {"parameters.forcing_gate", "string", "", "none or after_tau"},
+    {"parameters.gate_window", "quantity of a number", "fraction of tau", "> 0"},
+    {"parameters.regression", "string", "", "least_squares or locally_weighted"},
+    {"parameters.regularization", "quantity of a number", "1", ">= 0"},
+    {"parameters.substeps", "quantity of an integer", "per step", "[1, 1000]"},
+    {"parameters.time_scale", "quantity of a number", "1", "> 0 (tau = time_scale T)"},
+    {"position", "map or null", "", "null exactly for type quaternion"},
+    {"position.dimensions", "integer", "", "D in [1, 64] (3 in modes pose and position)"},
+    {"position.weights", "quantity of N lists of D numbers", "M", "finite"},
+    {"position.start", "quantity of D numbers", "M", "finite"},
+    {"position.goal", "quantity of D numbers", "M", "finite"},
+    {"position.start_velocity", "quantity of D numbers", "M/s", "finite"},
+    {"position.duration", "quantity of a number", "s", "> 0 (the demonstration's T)"},
+    {"orientation", "map or null", "", "null exactly for type discrete"},
+    {"orientation.weights", "quantity of N lists of 3 numbers", "rad", "finite"},
+    {"orientation.start", "quantity of 4 numbers", "quaternion [w, x, y, z]",
+     "|q| within 1e-5 of 1"},
+    {"orientation.goal", "quantity of 4 numbers", "quaternion [w, x, y, z]",
+     "|q| within 1e-5 of 1"},
+    {"orientation.start_velocity", "quantity of 3 numbers", "rad/s", "finite"},
+    {"orientation.duration", "quantity of a number", "s", "> 0"},
+    {"demonstration", "map", "", "the samples learned from"},
+    {"demonstration.t", "quantity of S numbers", "s", "3 to 1000001 increasing times"},
+    {"demonstration.position", "quantity of S lists of D numbers, or null", "M",
+     "null exactly for type quaternion"},
+    {"demonstration.orientation", "quantity of S lists of 4 numbers, or null",
+     "quaternion [w, x, y, z]", "null exactly for type discrete; |q| within 1e-5 of 1"},
+    {"robot", "map", "", "the robot learned on"},
+    {"robot.urdf", "string", "", "the URDF's file name, \"\" for none"},
+    {"robot.joints", "list of strings", "", "at most 64 non-empty joint names (mode joint: D)"},
+    {"provenance", "map", "", "where the demonstration came from"},
+    {"provenance.tool", "string", "", "non-empty: the program and version"},
+    {"provenance.input", "string", "", "dmpfield, drake, csv or config"},
+    {"provenance.channel", "string", "", "the LCM channel, \"\" for csv and config"},
+    {"provenance.sources", "list of maps", "", "at most 1000 inputs"},
+    {"provenance.sources[].path", "string", "", "non-empty"},
+    {"provenance.sources[].sha256", "string", "", "64 lowercase hexadecimal digits"},
+    {"provenance.segment", "integer", "", "[0, 1000000], 0: no automatic segment"},
+    {"provenance.from", "quantity of a number", "s", "finite"},
+    {"provenance.to", "quantity of a number", "s", ">= from"},
+    {"provenance.filter", "string", "", "none or savitzky_golay"},
+    {"provenance.filter_window", "quantity of an integer", "samples",
+     "odd in [3, 10001]; 0 with filter none"},
+    {"provenance.filter_order", "integer", "", "[0, filter_window - 1]; 0 with filter none"},
+    {"provenance.rate", "quantity of a number", "Hz", ">= 0 (0: as recorded)"},
+};
+
+// The keys of the map at schema path `section` ("" the top level).
+std::vector<const char*> schema_keys(const std::string& section) {
+  std::vector<const char*> keys;
+  const std::string prefix = section.empty() ? "" : section + ".";
+  for (const ModelSchemaKey& k : kSchema) {
+    const std::string key = k.key;
+    if (key.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = key.substr(prefix.size());
+    if (!rest.empty() && rest.find('.') == std::string::npos) keys.push_back(k.key);
+  }
+  return keys;
+}
+
+const ModelSchemaKey& schema_key(const std::string& path) {
+  for (const ModelSchemaKey& k : kSchema) {
+    if (path == k.key) return k;
+  }
+  throw std::logic_error("model schema: no key " + path);
+}
+
 // ---- writing -------------------------------------------------------------------------------
 
 json quantity(json value, const std::string& unit) {
@@ -139,8 +220,11 @@ json provenance_json(const ModelProvenance& p) {
 // "file: key.path = value: expected ...".
 class Node {
  public:
-  Node(const json& value, std::string source, std::string path)
-      : value_(&value), source_(std::move(source)), path_(std::move(path)) {}
+  Node(const json& value, std::string source, std::string path, std::string section = "")
+      : value_(&value),
+        source_(std::move(source)),
+        path_(std::move(path)),
+        section_(std::move(section)) {}
 
   [[noreturn]] void fail(const std::string& expected) const {
     std::string text = value_text();
@@ -151,30 +235,43 @@ class Node {
     throw ConfigError(source_ + ": " + where() + ": " + message);
   }
 
-  // The map's keys must be exactly `keys`: a missing one and an extra one are errors.
+  // The map's keys must be exactly those of the schema's map at this node's section.
+  void schema_keys_only() const {
+    std::vector<std::string> keys;
+    const std::size_t skip = section_.empty() ? 0 : section_.size() + 1;
+    for (const char* key : schema_keys(section_)) keys.emplace_back(key + skip);
+    exact_keys(keys);
+  }
   void exact_keys(std::initializer_list<const char*> keys) const {
+    exact_keys(std::vector<std::string>(keys.begin(), keys.end()));
+  }
+  // The map's keys must be exactly `keys`: a missing one and an extra one are errors.
+  void exact_keys(const std::vector<std::string>& keys) const {
     if (!value_->is_object()) fail("a map");
     std::string list;
-    for (const char* key : keys) list += (list.empty() ? "" : ", ") + std::string(key);
+    for (const std::string& key : keys) list += (list.empty() ? "" : ", ") + key;
     for (const auto& item : value_->items()) {
       bool known = false;
-      for (const char* key : keys) known = known || item.key() == key;
+      for (const std::string& key : keys) known = known || item.key() == key;
       if (!known) {
         throw ConfigError(source_ + ": " + child_path(item.key()) +
                           ": unknown key (expected one of: " + list + ")");
       }
     }
-    for (const char* key : keys) {
+    for (const std::string& key : keys) {
       if (!value_->contains(key)) {
-        throw ConfigError(source_ + ": " + child_path(key) + ": missing key (expected " +
-                          std::string(key) + " in " + where() + ")");
+        throw ConfigError(source_ + ": " + child_path(key) + ": missing key (expected " + key +
+                          " in " + where() + ")");
       }
     }
   }
 
-  Node operator[](const char* key) const { return Node(value_->at(key), source_, child_path(key)); }
+  Node operator[](const char* key) const {
+    return Node(value_->at(key), source_, child_path(key),
+                section_.empty() ? std::string(key) : section_ + "." + key);
+  }
   Node operator[](std::size_t i) const {
-    return Node((*value_)[i], source_, path_ + "[" + std::to_string(i) + "]");
+    return Node((*value_)[i], source_, path_ + "[" + std::to_string(i) + "]", section_ + "[]");
   }
 
   bool is_null() const { return value_->is_null(); }
@@ -250,6 +347,11 @@ class Node {
     return Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
   }
 
+  // A {"value": ..., "unit": the schema's unit} map: its value.
+  Node quantity(const char* key) const {
+    const Node q = (*this)[key];
+    return quantity(key, schema_key(q.section_).unit);
+  }
   // A {"value": ..., "unit": unit} map: its value.
   Node quantity(const char* key, const std::string& unit) const {
     const Node q = (*this)[key];
@@ -283,27 +385,27 @@ class Node {
   const json* value_;
   std::string source_;
   std::string path_;
+  std::string section_;  // the schema path (list indices as [])
 };
 
 DmpParameters read_parameters(const Node& n, double& time_scale) {
-  n.exact_keys({"alpha_z", "beta_z", "alpha_x", "n_basis", "forcing_scaling", "forcing_gate",
-                "gate_window", "regression", "regularization", "substeps", "time_scale"});
+  n.schema_keys_only();
   DmpParameters p;
-  p.alpha_z = n.quantity("alpha_z", "1").number(Range::positive());
-  p.beta_z = n.quantity("beta_z", "1").number(Range::positive());
-  p.alpha_x = n.quantity("alpha_x", "1").number(Range::positive());
-  p.n_basis = n.quantity("n_basis", "basis functions").integer(2, kMaxBasisFunctions);
+  p.alpha_z = n.quantity("alpha_z").number(Range::positive());
+  p.beta_z = n.quantity("beta_z").number(Range::positive());
+  p.alpha_x = n.quantity("alpha_x").number(Range::positive());
+  p.n_basis = n.quantity("n_basis").integer(2, kMaxBasisFunctions);
   p.forcing_scaling = n["forcing_scaling"].choice<ForcingScaling>(
       {{"none", ForcingScaling::kNone}, {"goal_minus_start", ForcingScaling::kGoalMinusStart}});
   p.forcing_gate = n["forcing_gate"].choice<ForcingGate>(
       {{"none", ForcingGate::kNone}, {"after_tau", ForcingGate::kAfterTau}});
-  p.gate_window = n.quantity("gate_window", "fraction of tau").number(Range::positive());
+  p.gate_window = n.quantity("gate_window").number(Range::positive());
   p.regression =
       n["regression"].choice<Regression>({{"least_squares", Regression::kLeastSquares},
                                           {"locally_weighted", Regression::kLocallyWeighted}});
-  p.regularization = n.quantity("regularization", "1").number(Range::non_negative());
-  p.substeps = n.quantity("substeps", "per step").integer(1, 1000);
-  time_scale = n.quantity("time_scale", "1").number(Range::positive());
+  p.regularization = n.quantity("regularization").number(Range::non_negative());
+  p.substeps = n.quantity("substeps").integer(1, 1000);
+  time_scale = n.quantity("time_scale").number(Range::positive());
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {
@@ -322,7 +424,7 @@ auto checked(const Node& n, Make&& make) {
 }
 
 DiscreteDmp read_discrete(const Node& n, const DmpParameters& p, ModelMode mode, int& dimensions) {
-  n.exact_keys({"dimensions", "weights", "start", "goal", "start_velocity", "duration"});
+  n.schema_keys_only();
   dimensions = n["dimensions"].integer(1, kMaxModelDimensions);
   const std::string unit = position_unit(mode);
   const Eigen::MatrixXd w = n.quantity("weights", unit).matrix(p.n_basis, p.n_basis, dimensions);
@@ -332,23 +434,23 @@ DiscreteDmp read_discrete(const Node& n, const DmpParameters& p, ModelMode mode,
       n.quantity("goal", unit).vector(dimensions, dimensions, Range::any());
   const Eigen::VectorXd v0 = n.quantity("start_velocity", velocity_unit(mode))
                                  .vector(dimensions, dimensions, Range::any());
-  const double duration = n.quantity("duration", "s").number(Range::positive());
+  const double duration = n.quantity("duration").number(Range::positive());
   return checked(n, [&] { return DiscreteDmp(p, w, start, goal, v0, duration); });
 }
 
 QuaternionDmp read_quaternion(const Node& n, const DmpParameters& p) {
-  n.exact_keys({"weights", "start", "goal", "start_velocity", "duration"});
-  const Eigen::MatrixXd w = n.quantity("weights", "rad").matrix(p.n_basis, p.n_basis, 3);
-  const Eigen::Quaterniond start = n.quantity("start", kQuaternionUnit).quaternion();
-  const Eigen::Quaterniond goal = n.quantity("goal", kQuaternionUnit).quaternion();
-  const Eigen::Vector3d v0 = n.quantity("start_velocity", "rad/s").vector(3, 3, Range::any());
-  const double duration = n.quantity("duration", "s").number(Range::positive());
+  n.schema_keys_only();
+  const Eigen::MatrixXd w = n.quantity("weights").matrix(p.n_basis, p.n_basis, 3);
+  const Eigen::Quaterniond start = n.quantity("start").quaternion();
+  const Eigen::Quaterniond goal = n.quantity("goal").quaternion();
+  const Eigen::Vector3d v0 = n.quantity("start_velocity").vector(3, 3, Range::any());
+  const double duration = n.quantity("duration").number(Range::positive());
   return checked(n, [&] { return QuaternionDmp(p, w, start, goal, v0, duration); });
 }
 
 void read_demonstration(const Node& n, DmpModel& m, int dimensions) {
-  n.exact_keys({"t", "position", "orientation"});
-  const Node t_node = n.quantity("t", "s");
+  n.schema_keys_only();
+  const Node t_node = n.quantity("t");
   const Eigen::VectorXd t = t_node.vector(-1, kMaxModelSamples, Range::any());
   if (t.size() < 3) t_node.fail("at least 3 sample times");
   for (Eigen::Index i = 1; i < t.size(); ++i) {
@@ -366,7 +468,7 @@ void read_demonstration(const Node& n, DmpModel& m, int dimensions) {
     n["position"].fail("null (a quaternion DMP has no position part)");
   }
   if (with_orientation) {
-    const Node rows = n.quantity("orientation", kQuaternionUnit);
+    const Node rows = n.quantity("orientation");
     if (!rows.is_null() && rows.size() != static_cast<std::size_t>(samples)) {
       rows.fail("a list of " + std::to_string(samples) + " quaternions (one per time in t)");
     }
@@ -387,7 +489,7 @@ void read_demonstration(const Node& n, DmpModel& m, int dimensions) {
 }
 
 void read_robot(const Node& n, DmpModel& m) {
-  n.exact_keys({"urdf", "joints"});
+  n.schema_keys_only();
   m.urdf = n["urdf"].string();
   const Node joints = n["joints"];
   if (!joints.is_array() || joints.size() > static_cast<std::size_t>(kMaxModelDimensions)) {
@@ -405,8 +507,7 @@ bool is_hex_digest(const std::string& s) {
 }
 
 void read_provenance(const Node& n, ModelProvenance& p) {
-  n.exact_keys({"tool", "input", "channel", "sources", "segment", "from", "to", "filter",
-                "filter_window", "filter_order", "rate"});
+  n.schema_keys_only();
   p.tool = n["tool"].string(false);
   p.input = n["input"].string(false);
   if (p.input != "dmpfield" && p.input != "drake" && p.input != "csv" && p.input != "config") {
@@ -417,7 +518,7 @@ void read_provenance(const Node& n, ModelProvenance& p) {
   if (!sources.is_array() || sources.size() > 1000) sources.fail("a list of at most 1000 sources");
   for (std::size_t i = 0; i < sources.size(); ++i) {
     const Node s = sources[i];
-    s.exact_keys({"path", "sha256"});
+    s.schema_keys_only();
     ModelSource source;
     source.path = s["path"].string(false);
     source.sha256 = s["sha256"].string(false);
@@ -425,18 +526,17 @@ void read_provenance(const Node& n, ModelProvenance& p) {
     p.sources.push_back(std::move(source));
   }
   p.segment = n["segment"].integer(0, 1000000);
-  p.from = n.quantity("from", "s").number(Range::any());
-  p.to = n.quantity("to", "s").number(Range::at_least(p.from));
+  p.from = n.quantity("from").number(Range::any());
+  p.to = n.quantity("to").number(Range::at_least(p.from));
   p.filter = n["filter"].string(false);
   if (p.filter != "none" && p.filter != "savitzky_golay") {
     n["filter"].fail("one of: none, savitzky_golay");
   }
   const bool filtered = p.filter != "none";
-  p.filter_window =
-      n.quantity("filter_window", "samples").integer(filtered ? 3 : 0, filtered ? 10001 : 0);
+  p.filter_window = n.quantity("filter_window").integer(filtered ? 3 : 0, filtered ? 10001 : 0);
   if (filtered && p.filter_window % 2 == 0) n["filter_window"].fail("an odd number of samples");
   p.filter_order = n["filter_order"].integer(0, filtered ? p.filter_window - 1 : 0);
-  p.rate = n.quantity("rate", "Hz").number(Range::non_negative());
+  p.rate = n.quantity("rate").number(Range::non_negative());
 }
 
 DmpModel read_model(const Node& root) {
@@ -456,8 +556,7 @@ DmpModel read_model(const Node& root) {
       }
     }
   }
-  top.exact_keys({"schema", "version", "type", "mode", "parameters", "position", "orientation",
-                  "demonstration", "robot", "provenance"});
+  top.schema_keys_only();
   top["version"].integer(1, kModelVersion);
   DmpModel m;
   m.type = top["type"].choice<ModelType>({{"discrete", ModelType::kDiscrete},
@@ -503,6 +602,24 @@ DmpModel read_model(const Node& root) {
 }
 
 }  // namespace
+
+const std::vector<ModelSchemaKey>& model_schema() { return kSchema; }
+
+std::string model_schema_markdown() {
+  std::string text =
+      "A model file is one JSON map (schema dmpfield.model, version " +
+      std::to_string(kModelVersion) +
+      "). A *quantity* is a map {\"value\": ..., \"unit\": UNIT} whose unit must be the one "
+      "below. M is the mode's position unit (m in modes pose and position, rad in mode joint), "
+      "D the position dimensions, N parameters.n_basis, S the demonstration's samples. Every key "
+      "is required; any other key is refused.\n\n"
+      "| key | type | unit | range |\n|---|---|---|---|\n";
+  for (const ModelSchemaKey& k : kSchema) {
+    text += std::string("| `") + k.key + "` | " + k.type + " | " + (*k.unit ? k.unit : "-") +
+            " | " + k.range + " |\n";
+  }
+  return text;
+}
 
 const char* model_type_name(ModelType type) {
   switch (type) {

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -206,6 +208,86 @@ void bad_model_files_are_refused(void**) {
 }
 
 // The planner refuses a model of another mode or another robot's joints, naming what differs.
+// The keys of a saved pose model (with one source) as schema paths ("a.b", list entries "a[]"),
+// quantities ({value, unit}) as leaves with their unit.
+void walk_keys(const nlohmann::json& map, const std::string& prefix,
+               std::vector<std::pair<std::string, std::string>>& out) {
+  for (const auto& item : map.items()) {
+    const std::string path = prefix.empty() ? item.key() : prefix + "." + item.key();
+    const nlohmann::json& v = item.value();
+    if (v.is_object() && v.size() == 2 && v.contains("value") && v.contains("unit")) {
+      out.emplace_back(path, v["unit"].get<std::string>());
+    } else if (v.is_object()) {
+      out.emplace_back(path, "");
+      walk_keys(v, path, out);
+    } else if (v.is_array() && !v.empty() && v[0].is_object()) {
+      out.emplace_back(path, "");
+      walk_keys(v[0], path + "[]", out);
+    } else {
+      out.emplace_back(path, "");
+    }
+  }
+}
+
+// The json node at a schema path (list entries: the first), and its parent map.
+nlohmann::json& at_path(nlohmann::json& doc, const std::string& path) {
+  nlohmann::json* node = &doc;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    std::string key =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const bool entry = key.size() > 2 && key.compare(key.size() - 2, 2, "[]") == 0;
+    if (entry) key.resize(key.size() - 2);
+    node = &(*node)[key];
+    if (entry) node = &(*node)[0];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return *node;
+}
+
+void the_schema_lists_every_key_the_loader_checks(void**) {
+  nlohmann::json doc = nlohmann::json::parse(pose_model_text());
+  doc["provenance"]["sources"] =
+      nlohmann::json::array({{{"path", "demo.lcm"}, {"sha256", std::string(64, 'a')}}});
+  dmpfield::parse_model(doc.dump(), "m.json");  // loads with a source
+  std::vector<std::pair<std::string, std::string>> keys;
+  walk_keys(doc, "", keys);
+  const std::vector<dmpfield::ModelSchemaKey>& schema = dmpfield::model_schema();
+  const std::string printed = dmpfield::model_schema_markdown();
+  assert_int_equal(keys.size(), schema.size());  // no schema key the file lacks
+  for (const auto& [path, unit] : keys) {
+    const auto it = std::find_if(schema.begin(), schema.end(),
+                                 [&](const dmpfield::ModelSchemaKey& k) { return path == k.key; });
+    if (it == schema.end()) std::fprintf(stderr, "%s: not in the schema\n", path.c_str());
+    assert_true(it != schema.end());
+    assert_true(printed.find("| `" + path + "` |") != std::string::npos);
+    // A quantity's unit is the schema's (M: m in pose mode).
+    const std::string expected = std::string(it->unit) == "M"     ? "m"
+                                 : std::string(it->unit) == "M/s" ? "m/s"
+                                                                  : it->unit;
+    if (!unit.empty()) assert_string_equal(unit.c_str(), expected.c_str());
+    // The loader needs the key: without it the file is refused, naming it.
+    nlohmann::json without = doc;
+    const std::size_t dot = path.rfind('.');
+    const std::string parent = dot == std::string::npos ? "" : path.substr(0, dot);
+    const std::string leaf = dot == std::string::npos ? path : path.substr(dot + 1);
+    (parent.empty() ? without : at_path(without, parent)).erase(leaf);
+    std::string shown = path;
+    for (std::size_t at; (at = shown.find("[]")) != std::string::npos;) shown.replace(at, 2, "[0]");
+    // schema and version are checked first, with their own messages.
+    expect_refused(without.dump(), "m.json: " + shown + ": missing key");
+    // A map of the schema takes no other key.
+    nlohmann::json& node = at_path(doc, path);
+    if (node.is_object() && !(node.size() == 2 && node.contains("unit"))) {
+      nlohmann::json extra = doc;
+      at_path(extra, path)["zz_extra"] = 1;
+      expect_refused(extra.dump(), "m.json: " + shown + ".zz_extra: unknown key");
+    }
+  }
+}
+
 void planner_refuses_a_model_that_does_not_fit(void**) {
   const ScratchDir scratch;
   scratch.write("pose.json", pose_model_text());
@@ -252,4 +334,5 @@ void planner_refuses_a_model_that_does_not_fit(void**) {
 DMPFIELD_TEST_MAIN(cmocka_unit_test(planner_model_rolls_out_as_learned),
                    cmocka_unit_test(rollout_model_rolls_out_as_learned),
                    cmocka_unit_test(bad_model_files_are_refused),
+                   cmocka_unit_test(the_schema_lists_every_key_the_loader_checks),
                    cmocka_unit_test(planner_refuses_a_model_that_does_not_fit))

@@ -7,6 +7,7 @@ code 77 (skipped) without network namespaces."""
 
 import json
 import os
+import struct
 import subprocess
 from pathlib import Path
 
@@ -91,3 +92,140 @@ def test_whole_path(tmp_path: Path) -> None:
     replayed = run(ROOT / "tools" / "replay", log, "--config", config, "--check")
     print("replay:", replayed.stdout[-500:])
     assert replayed.returncode == 0, replayed.stdout[-2000:] + replayed.stderr[-2000:]
+
+
+def joint_demo_csv(path: Path) -> None:
+    """A 7-joint min-jerk reach (0.5 s rest, 3 s move, 0.5 s rest) at 100 Hz, `type: csv` rows."""
+    start = np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])
+    end = np.array([0.6, 0.7, 0.2, -0.9, 0.1, 1.0, 0.3])
+    lines = ["t,q1,q2,q3,q4,q5,q6,q7"]
+    for k in range(401):
+        t = k / 100.0
+        u = min(max((t - 0.5) / 3.0, 0.0), 1.0)
+        s = u**3 * (10 - 15 * u + 6 * u * u)
+        q = start + s * (end - start)
+        lines.append(",".join(f"{v:.9f}" for v in [t, *q]))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def colour_pixels(png: Path, rgb: tuple[float, float, float]) -> int:
+    """How many pixels of the PNG are within 0.03 of the colour in every channel."""
+    import matplotlib.image
+
+    image = matplotlib.image.imread(str(png))[:, :, :3]
+    return int(np.sum(np.all(np.abs(image - np.array(rgb)) < 0.03, axis=2)))
+
+
+@pytest.mark.parametrize("mode", ["pose", "joint"])
+def test_learn_plot(tmp_path: Path, mode: str) -> None:
+    """dmp-learn --plot: a PNG (signature, IHDR, nonzero size) drawn by tools/plot with the
+    rollout's (tab:blue) and the demonstration's (grey 0.35) curves, from the csv beside it whose
+    rollout follows the demonstration (the fit's RMSE)."""
+    demo = tmp_path / "demo.csv"
+    joint_demo_csv(demo)
+    figure = tmp_path / "fit.png"
+    learned = run(
+        BIN / "dmp-learn", demo, "--out", tmp_path / "m.json", "--mode", mode, "--plot", figure
+    )
+    assert learned.returncode == 0, learned.stderr
+    report = json.loads(learned.stdout.strip().splitlines()[-1])
+    assert report["plot"] == str(figure)
+    data = figure.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", "not a PNG"
+    width, height = struct.unpack(">II", data[16:24])
+    assert width > 0 and height > 0 and len(data) > 20000, (width, height, len(data))
+    # The demonstration's dashed grey curves: the same csv without its demo_ columns, drawn by
+    # tools/plot, has fewer grey pixels (legend, axes and text are grey in both).
+    with (tmp_path / "fit.csv").open() as csv:
+        rows = [line.rstrip("\n").split(",") for line in csv]
+    keep = [i for i, name in enumerate(rows[0]) if not name.startswith("demo_")]
+    bare = tmp_path / "bare.csv"
+    bare.write_text("\n".join(",".join(row[i] for i in keep) for row in rows) + "\n")
+    drawn = run(ROOT / "tools" / "plot", "rollout", bare, "--out", tmp_path / "bare.png")
+    assert drawn.returncode == 0, drawn.stderr
+    rollout_pixels = colour_pixels(figure, (0.122, 0.467, 0.706))
+    demo_pixels = colour_pixels(figure, (0.35, 0.35, 0.35))
+    bare_demo_pixels = colour_pixels(tmp_path / "bare.png", (0.35, 0.35, 0.35))
+    print(
+        f"{mode}: {width} x {height}, rollout {rollout_pixels} px, grey {demo_pixels} px "
+        f"({bare_demo_pixels} px without the demonstration)"
+    )
+    assert rollout_pixels > 1000
+    assert demo_pixels > bare_demo_pixels + 200
+    # The csv it plotted: dmp-rollout's columns, the rollout within the fit of the demonstration.
+    with (tmp_path / "fit.csv").open() as csv:
+        header = csv.readline().strip().split(",")
+    table = np.loadtxt(tmp_path / "fit.csv", delimiter=",", skiprows=1)
+    dims = 3 if mode == "pose" else 7
+    y = table[:, [header.index(f"y{i}") for i in range(1, dims + 1)]]
+    demo_y = table[:, [header.index(f"demo_y{i}") for i in range(1, dims + 1)]]
+    samples = report["samples"]
+    rmse = np.sqrt(np.mean(np.sum((y[:samples] - demo_y[:samples]) ** 2, axis=1)))
+    key = "rmse_m" if mode == "pose" else "rmse_rad"
+    assert abs(rmse - report[key]) < 1e-6, (rmse, report[key])
+    if mode == "pose":
+        assert "qw" in header and "demo_qw" in header
+
+
+def flange_pose(q: np.ndarray) -> np.ndarray:
+    """[x, y, z, qw, qx, qy, qz] of the flange at q, by iiwa-kin fk."""
+    done = run(BIN / "iiwa-kin", "fk", "--q", ",".join(f"{v:.12g}" for v in q), "--json")
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    return np.array(result["position"] + result["orientation_wxyz"])
+
+
+def test_pose_waypoints(tmp_path: Path) -> None:
+    """tools/teach --waypoints with `pose` lines: each pose goes through IK from the previous
+    waypoint's joints (--print-joints shows them) and the flange reaches it; an unreachable pose is
+    refused, exit 2, naming the line and the IK's errors."""
+    q1 = np.array([0.3, 0.6, 0.0, -1.0, 0.0, 0.9, 0.2])
+    q2 = np.array([0.5, 0.7, 0.1, -0.9, 0.1, 1.0, 0.3])
+    q3 = np.array([0.6, 0.5, 0.2, -1.1, 0.0, 1.1, 0.1])
+    p2, p3 = flange_pose(q2), flange_pose(q3)
+    waypoints = tmp_path / "waypoints.txt"
+    waypoints.write_text(
+        "# a joint waypoint, then two flange poses (m, quaternion w x y z)\n"
+        + ", ".join(f"{v}" for v in q1)
+        + "\n"
+        + "pose "
+        + " ".join(f"{v:.12g}" for v in p2)
+        + "\npose "
+        + " ".join(f"{v:.12g}" for v in p3)
+        + "  # the last\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "tools"))
+    done = subprocess.run(
+        [str(ROOT / "tools" / "teach"), "--waypoints", str(waypoints), "--print-joints"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+        env=env,
+    )
+    assert done.returncode == 0, done.stderr
+    joints = np.array([[float(v) for v in line.split()] for line in done.stdout.splitlines()])
+    assert joints.shape == (3, 7)
+    assert np.allclose(joints[0], q1)
+    for row, target in zip(joints[1:], (p2, p3), strict=True):
+        reached = flange_pose(row)
+        position_error = np.linalg.norm(reached[:3] - target[:3])
+        angle = 2 * np.arccos(min(1.0, abs(float(reached[3:] @ target[3:]))))
+        print(f"pose waypoint: {position_error:.2e} m, {angle:.2e} rad")
+        assert position_error < 1e-4 and angle < 1e-3
+    # Seeded from the previous waypoint: the IK stays near the joints the poses came from.
+    assert np.abs(joints[1] - q2).max() < 0.5 and np.abs(joints[2] - q3).max() < 0.5
+
+    far = tmp_path / "far.txt"
+    far.write_text(", ".join(f"{v}" for v in q1) + "\npose 2.5 0 0.4 1 0 0 0\n")
+    refused = subprocess.run(
+        [str(ROOT / "tools" / "teach"), "--waypoints", str(far), "--print-joints"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+        env=env,
+    )
+    assert refused.returncode == 2, refused.stdout + refused.stderr
+    assert f"{far}:2: unreachable pose" in refused.stderr, refused.stderr
+    assert "position error" in refused.stderr

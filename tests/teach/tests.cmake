@@ -13,3 +13,19 @@ set(teach_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_B
                       DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
 set_tests_properties(teach.whole_path PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                      TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${teach_environment}")
+# dmp-learn --plot: the PNG of demonstration against rollout drawn by tools/plot (unit, both modes).
+foreach(mode pose joint)
+  add_test(NAME teach.learn_plot_${mode}
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                   "${CMAKE_CURRENT_LIST_DIR}/test_teach.py::test_learn_plot[${mode}]")
+  set_tests_properties(teach.learn_plot_${mode} PROPERTIES LABELS unit SKIP_RETURN_CODE 77
+                       TIMEOUT 120 ENVIRONMENT "${teach_environment}")
+endforeach()
+# tools/teach's flange-pose waypoints through iiwa-kin ik (--print-joints: no processes started).
+if(TARGET iiwa-kin)
+  add_test(NAME teach.pose_waypoints
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                   ${CMAKE_CURRENT_LIST_DIR}/test_teach.py::test_pose_waypoints)
+  set_tests_properties(teach.pose_waypoints PROPERTIES LABELS unit SKIP_RETURN_CODE 77
+                       TIMEOUT 120 ENVIRONMENT "${teach_environment}")
+endif()

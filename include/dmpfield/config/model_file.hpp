@@ -87,6 +87,21 @@ struct DmpModel {
   ModelProvenance provenance;
 };
 
+/// One key of a model file (`dmp-learn --print-schema`, config/README.md): the loader takes the
+/// keys of each map from this table (a missing or extra key is refused against it) and the unit
+/// of each quantity whose unit is fixed; `range` says what the loader checks.
+struct ModelSchemaKey {
+  const char* key;    ///< path: "parameters.alpha_z"; a list's entries: "provenance.sources[].path"
+  const char* type;   ///< "string", "integer", "number", "quantity of ...", "map", "list of ..."
+  const char* unit;   ///< a quantity's `unit` value ("" when the key is not a quantity)
+  const char* range;  ///< the values accepted
+};
+
+/// Every key of a model file of version kModelVersion, maps before their keys.
+const std::vector<ModelSchemaKey>& model_schema();
+/// model_schema() as a Markdown table (key, type, unit, range) with a line on quantities.
+std::string model_schema_markdown();
+
 /// The model's demonstration as a config's `demo` (type csv: the samples it stores), which the
 /// planner uses as its re-entry path and dmp-rollout as its reference.
 Demonstration model_demonstration(const DmpModel& model);

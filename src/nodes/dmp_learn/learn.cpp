@@ -3,10 +3,14 @@
 
 #include <lcm/eventlog.h>
 #include <sodium.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -52,7 +56,8 @@ const char kUsage[] =
     "usage: dmp-learn INPUT... --out MODEL.json [--channel C] [--protocol dmpfield|drake]\n"
     "                 [--from T --to T | --segment N] [--mode pose|position|joint]\n"
     "                 [--config FILE] [--rate HZ] [--window N] [--order K]\n"
-    "                 [--speed-threshold RAD_S] [--min-time S]\n"
+    "                 [--speed-threshold RAD_S] [--min-time S] [--plot FIG.png]\n"
+    "       dmp-learn --print-schema [model]\n"
     "Learns a DMP from recorded arm motion and writes it as a model file (docs/model_file.md).\n"
     "  INPUT        an LCM log of the arm's status (IIWA_STATUS of dmpfield, or\n"
     "               drake.lcmt_iiwa_status with --protocol drake), or a csv (`type: csv` rows\n"
@@ -71,6 +76,11 @@ const char kUsage[] =
     "  --rate HZ    resampling rate by the message times (default 100)\n"
     "  --window N   Savitzky-Golay window in samples at --rate (odd, default 15)\n"
     "  --order K    Savitzky-Golay polynomial degree (default 3)\n"
+    "  --plot P     also draws the demonstration against the model's rollout into the PNG P:\n"
+    "               writes P's name with .csv (dmp-rollout's columns t, y.., demo_y.., and\n"
+    "               qw.., demo_qw.. in pose mode) and runs tools/plot rollout on it\n"
+    "               ($DMPFIELD_ROOT/tools/plot, else next to the data folder)\n"
+    "  --print-schema  prints the model file's keys (type, unit, range) and exits\n"
     "Prints one JSON object: what was read (messages, dropped, gaps, largest gap), the segments\n"
     "found, and the fit (RMSE to the demonstration in m and rad, the rollout's goal error).\n"
     "Exit codes: 0 written, 2 bad command line, bad input or bad configuration.\n";
@@ -516,7 +526,11 @@ double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return 2.0 * std::acos(std::min(1.0, std::fabs(a.coeffs().dot(b.coeffs()))));
 }
 
-Fit fit_of(const DmpModel& m) {
+// The rollout of the model (1.5 tau at the demonstration's sample spacing) against the
+// demonstration; with csv, each sample as a row of dmp-rollout's columns (config/README.md "What
+// dmp-rollout writes": t, y1..yD, qw..qz, demo_y1..demo_yD, demo_qw..demo_qz; the demonstration
+// holds its last sample after tau).
+Fit fit_of(const DmpModel& m, std::ostream* csv = nullptr) {
   Fit fit;
   const Trajectory& demo = *m.demo_position;
   const double dt = demo.t[1] - demo.t[0];
@@ -526,7 +540,21 @@ Fit fit_of(const DmpModel& m) {
   int compared = 0;
   if (m.pose) {
     PoseDmpRollout r(*m.pose, 1.0);
+    if (csv) {
+      *csv << "t,y1,y2,y3,qw,qx,qy,qz,demo_y1,demo_y2,demo_y3,demo_qw,demo_qx,demo_qy,demo_qz\n";
+    }
     for (long long k = 0; k <= steps; ++k) {
+      if (csv) {
+        const Eigen::Index d = std::min<Eigen::Index>(k, demo.size() - 1);
+        const Eigen::Quaterniond q = r.orientation().orientation();
+        const Eigen::Quaterniond dq = m.demo_orientation->q[static_cast<std::size_t>(d)];
+        const Eigen::Vector3d y = r.position().position();
+        *csv << static_cast<double>(k) * dt;
+        for (int i = 0; i < 3; ++i) *csv << "," << y[i];
+        *csv << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z();
+        for (int i = 0; i < 3; ++i) *csv << "," << demo.y(d, i);
+        *csv << "," << dq.w() << "," << dq.x() << "," << dq.y() << "," << dq.z() << "\n";
+      }
       if (k < demo.size()) {
         sum += (r.position().position() - demo.y.row(k).transpose()).squaredNorm();
         const double a = angle_between(r.orientation().orientation(),
@@ -542,7 +570,22 @@ Fit fit_of(const DmpModel& m) {
     fit.rmse_angle = std::sqrt(sum_angle / compared);
   } else {
     DiscreteDmpRollout r(*m.position, 1.0);
+    const int D = demo.dimensions();
+    if (csv) {
+      *csv << "t";
+      for (int i = 1; i <= D; ++i) *csv << ",y" << i;
+      for (int i = 1; i <= D; ++i) *csv << ",demo_y" << i;
+      *csv << "\n";
+    }
     for (long long k = 0; k <= steps; ++k) {
+      if (csv) {
+        const Eigen::Index d = std::min<Eigen::Index>(k, demo.size() - 1);
+        const Eigen::VectorXd y = r.position();
+        *csv << static_cast<double>(k) * dt;
+        for (int i = 0; i < D; ++i) *csv << "," << y[i];
+        for (int i = 0; i < D; ++i) *csv << "," << demo.y(d, i);
+        *csv << "\n";
+      }
       if (k < demo.size()) {
         sum += (r.position() - demo.y.row(k).transpose()).squaredNorm();
         ++compared;
@@ -553,6 +596,55 @@ Fit fit_of(const DmpModel& m) {
   }
   fit.rmse = std::sqrt(sum / compared);
   return fit;
+}
+
+// tools/plot: $DMPFIELD_ROOT/tools/plot, else the checkout's (data_dir() is <repo>/config).
+std::string plot_tool() {
+  const char* root = std::getenv("DMPFIELD_ROOT");
+  if (root != nullptr && *root != '\0') return std::string(root) + "/tools/plot";
+  return (std::filesystem::path(data_dir()) / ".." / "tools" / "plot").lexically_normal().string();
+}
+
+// Writes the fit's csv next to png and runs `tools/plot rollout CSV --out PNG` (its output on
+// stderr, so that stdout stays the one JSON report). Throws InputError when it fails.
+void plot_fit(const DmpModel& model, const std::string& png) {
+  std::filesystem::path csv_path(png);
+  csv_path.replace_extension(".csv");
+  if (csv_path.string() == png) csv_path += ".csv";
+  {
+    std::ofstream csv(csv_path);
+    if (!csv) throw InputError("--plot " + png + ": cannot write " + csv_path.string());
+    csv.precision(12);
+    fit_of(model, &csv);
+    if (!csv) throw InputError("--plot " + png + ": cannot write " + csv_path.string());
+  }
+  const std::string tool = plot_tool();
+  if (access(tool.c_str(), X_OK) != 0) {
+    throw InputError("--plot " + png + ": " + tool +
+                     " is missing (set DMPFIELD_ROOT to the project's checkout)");
+  }
+  std::vector<std::string> args = {tool, "rollout", csv_path.string(), "--out", png};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(nullptr);
+  const pid_t child = fork();
+  if (child < 0) throw InputError("--plot " + png + ": cannot start " + tool);
+  if (child == 0) {
+    dup2(STDERR_FILENO, STDOUT_FILENO);
+    execv(tool.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR) throw InputError("--plot " + png + ": cannot wait for " + tool);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw InputError("--plot " + png + ": " + tool + " rollout " + csv_path.string() +
+                     " failed (exit status " +
+                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                     "); the model " + "is written");
+  }
 }
 
 ModelMode model_mode_of(const std::string& mode) {
@@ -705,8 +797,10 @@ int learn(const Options& options, std::ostream& out) {
   save_model(model, o.out);
 
   const Fit fit = fit_of(model);
+  if (!o.plot.empty()) plot_fit(model, o.plot);
   nodes::JsonWriter json;
   json.field("out", o.out);
+  if (!o.plot.empty()) json.field("plot", o.plot);
   json.field("mode", std::string(model_mode_name(model.mode)));
   json.field("type", std::string(model_type_name(model.type)));
   json.field("inputs", static_cast<long long>(recordings.size()));
@@ -854,9 +948,9 @@ Options parse_options(const std::vector<std::string>& args) {
       continue;
     }
     static const char* const kFlags[] = {
-        "--out",     "--channel", "--protocol", "--from",   "--to",    "--segment",
-        "--mode",    "--config",  "--rate",     "--window", "--order", "--speed-threshold",
-        "--min-time"};
+        "--out",      "--channel", "--protocol", "--from",   "--to",    "--segment",
+        "--mode",     "--config",  "--rate",     "--window", "--order", "--speed-threshold",
+        "--min-time", "--plot"};
     if (std::find_if(std::begin(kFlags), std::end(kFlags), [&](const char* f) { return a == f; }) ==
         std::end(kFlags)) {
       throw UsageError(a + ": unknown option");
@@ -886,6 +980,9 @@ Options parse_options(const std::vector<std::string>& args) {
       o.mode = v;
     } else if (a == "--config") {
       o.config = v;
+    } else if (a == "--plot") {
+      if (v.empty()) throw UsageError("--plot: expected a PNG file name");
+      o.plot = v;
     } else if (a == "--rate") {
       o.rate = parse_double(a, v, 1.0, kMaxRate);
     } else if (a == "--window") {
@@ -920,6 +1017,11 @@ Options parse_options(const std::vector<std::string>& args) {
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   if (args.size() == 1 && args[0] == "--help") {
     out << kUsage;
+    return 0;
+  }
+  if ((args.size() == 1 && args[0] == "--print-schema") ||
+      (args.size() == 2 && args[0] == "--print-schema" && args[1] == "model")) {
+    out << model_schema_markdown();
     return 0;
   }
   try {

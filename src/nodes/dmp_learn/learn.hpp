@@ -39,6 +39,7 @@ struct Options {
   int order = 3;                  // Savitzky-Golay polynomial degree
   double speed_threshold = 0.05;  // rad/s, joint speed (2-norm) above which the arm moves
   double min_time = 0.2;          // s, how long the speed stays above (below) it to start (end)
+  std::string plot;               // a PNG of demonstration against rollout ("": none)
 };
 
 // A recorded input after resampling: joint positions at uniform times.
