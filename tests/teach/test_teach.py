@@ -229,3 +229,69 @@ def test_pose_waypoints(tmp_path: Path) -> None:
     assert refused.returncode == 2, refused.stdout + refused.stderr
     assert f"{far}:2: unreachable pose" in refused.stderr, refused.stderr
     assert "position error" in refused.stderr
+
+
+def test_jog(tmp_path: Path) -> None:
+    """tools/teach --jog driven by a script on stdin (a pipe): joint 4 one step up, the flange one
+    step along +x, then joint 2 down until its limit refuses; `r` prints the joints. The joint step
+    moves only joint 4 by speed * limit * step / 1.875; the flange step moves the flange 13.3 mm
+    along x (to 5 %) and less than 1 mm across; the refused steps leave joint 2 within its limit
+    less the margin; the log holds the motion, every joint below its velocity limit."""
+    from dmpfield_tools.arm import load_arm
+
+    log = tmp_path / "jog.lcm"
+    script = "# joint 4 up, record\n4 + r\nx + r  # the flange along +x\n2 - - - - - - - r\nq\n"
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "tools"))
+    done = subprocess.run(
+        [str(ROOT / "tools" / "netns-run"), str(ROOT / "tools" / "teach"), "--jog"]
+        + ["--log", str(log), "--speed", "1.0", "--jog-step", "0.5", "--hold", "1.0"],
+        input=script,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=600,
+        env=env,
+    )
+    if done.returncode == SKIPPED:
+        pytest.skip(done.stderr.strip())
+    assert done.returncode == 0, done.stderr[-2000:]
+    print(done.stderr[-1500:])
+    recorded = np.array(
+        [[float(v) for v in line.split(",")] for line in done.stdout.splitlines() if "," in line]
+    )
+    assert recorded.shape == (3, 7), done.stdout
+    arm = load_arm(ROOT / "config" / "robots" / "iiwa14.urdf")
+    limits = arm.velocity_limits()
+    lower = np.array([j.lower for j in arm.moving_joints()])
+    initial = np.array(
+        [-1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875]
+    )  # config/sim.yaml's initial_q
+    step = limits[3] * 0.5 / 1.875
+    moved = recorded[0] - initial
+    print(f"joint step: {moved[3]:.6f} rad (expected {step:.6f})")
+    assert abs(moved[3] - step) < 1e-6 and np.abs(np.delete(moved, 3)).max() < 1e-9
+    before = arm.link_poses(recorded[0])["iiwa_link_ee"][:3, 3]
+    after = arm.link_poses(recorded[1])["iiwa_link_ee"][:3, 3]
+    shift = after - before
+    print(f"flange step: {shift} m (expected [0.01333, 0, 0])")
+    assert abs(shift[0] - 0.05 * 0.5 / 1.875) < 0.05 * 0.0133
+    assert np.abs(shift[1:]).max() < 1e-3
+    assert "jog - refused: joint 2" in done.stderr
+    assert recorded[2][1] >= lower[1] + 0.05 - 1e-9
+    assert recorded[2][1] < lower[1] + 0.05 + 0.4  # it went down to the limit's margin
+
+    import lcm
+
+    from dmpfield_tools.messages import lcm_types
+
+    types = lcm_types()
+    speeds, last = [], None
+    for event in lcm.EventLog(str(log), "r"):
+        if event.channel == "IIWA_STATUS":
+            status = types.iiwa_status_t.decode(event.data)
+            speeds.append(np.abs(status.joint_velocity_estimated) / limits)
+            last = np.array(status.joint_position_measured)
+    assert len(speeds) > 1000
+    print(f"largest |qd| / limit: {np.max(speeds):.3f}; end {np.abs(last - recorded[2]).max():.2e}")
+    assert np.max(speeds) < 1.0
+    assert np.abs(last - recorded[2]).max() < 1e-3

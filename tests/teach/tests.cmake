@@ -29,3 +29,12 @@ if(TARGET iiwa-kin)
   set_tests_properties(teach.pose_waypoints PROPERTIES LABELS unit SKIP_RETURN_CODE 77
                        TIMEOUT 120 ENVIRONMENT "${teach_environment}")
 endif()
+# tools/teach --jog driven by a script through a pipe (iiwa-sim and dmp-logger in a private
+# network namespace): joint and flange steps, the limit refusal, the recorded log.
+if(TARGET iiwa-sim AND TARGET dmp-logger)
+  add_test(NAME teach.jog
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                   ${CMAKE_CURRENT_LIST_DIR}/test_teach.py::test_jog)
+  set_tests_properties(teach.jog PROPERTIES LABELS integration SKIP_RETURN_CODE 77
+                       TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${teach_environment}")
+endif()

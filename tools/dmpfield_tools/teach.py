@@ -6,6 +6,12 @@ dmp-logger, so that dmp-learn can learn it (docs/teaching.md).
     tools/teach --waypoints FILE --log OUT.lcm [--speed FRACTION] [--hold S] [--sim-config FILE]
                 [--lcm-url URL]
     tools/teach --waypoints FILE --print-joints [--sim-config FILE]
+    tools/teach --jog --log OUT.lcm [--speed F] [--jog-step S] [--jog-linear M_S] [--hold S]
+
+--jog: keys from the terminal, or a script on stdin (every character a key, `#` comments): 1-7
+select a joint, x y z the flange's motion along a world axis, + and - move the selection by one
+step (the Jogger class), r prints the joints as a waypoint line on stdout, q ends
+(docs/teaching.md).
 
 FILE: one waypoint a line, numbers separated by commas or spaces, `#` starts a comment; either 7
 joint positions (rad), or `pose x y z qw qx qy qz`: the flange (iiwa_link_ee) position in m in the
@@ -33,13 +39,14 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import lcm
 import numpy as np
 
 from dmpfield_tools import REPO_ROOT
-from dmpfield_tools.arm import load_arm
+from dmpfield_tools.arm import Arm, load_arm
 from dmpfield_tools.errors import ToolError
 from dmpfield_tools.messages import lcm_types
 
@@ -197,9 +204,156 @@ class Profile:
         return self.points[k] + s * delta, ds * delta
 
 
+JOG_KEYS = "1-7 joint, x y z flange axis, + - jog, r record, q quit"
+LIMIT_MARGIN = 0.05  # rad a jog keeps from each joint limit
+
+
+class Jogger:
+    """Keyboard jogging: keys select a joint (1-7) or a flange axis (x, y, z: the world axes, the
+    orientation held to first order), `+` / `-` move it by one rest-to-rest quintic step of
+    `step` s whose peak speed is `speed` of the joint's limit (a joint) or `linear` m/s (the
+    flange, through the position Jacobian's pseudo-inverse), `r` prints the joints as a waypoint
+    line on stdout, `q` ends. A step that would leave a joint within LIMIT_MARGIN of its limit is
+    refused with a line on stderr."""
+
+    def __init__(
+        self,
+        arm: Arm,
+        q0: np.ndarray,
+        speed: float,
+        linear: float,
+        step: float,
+        keys: Callable[[], str],
+    ) -> None:
+        self.arm = arm
+        self.limits = arm.velocity_limits()
+        joints = arm.moving_joints()
+        self.lower = np.array([j.lower for j in joints]) + LIMIT_MARGIN
+        self.upper = np.array([j.upper for j in joints]) - LIMIT_MARGIN
+        self.speed, self.linear, self.step = speed, linear, step
+        self.keys = keys  # a callable returning the keys typed since the last call ("" none)
+        self.pending = ""
+        self.q_ref = np.array(q0, dtype=float)
+        self.selected: tuple[str, int] = ("joint", 0)
+        self.start = self.q_ref.copy()
+        self.delta = np.zeros_like(self.q_ref)
+        self.t_start = 0.0
+        self.moving = False
+        self.quit = False
+        self.jogs = 0
+
+    def flange_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """(3, joints) d position / d q of iiwa_link_ee by central differences (1e-6 rad)."""
+        J = np.zeros((3, len(q)))
+        for j in range(len(q)):
+            e = np.zeros(len(q))
+            e[j] = 1e-6
+            plus = self.arm.link_poses(q + e)["iiwa_link_ee"][:3, 3]
+            minus = self.arm.link_poses(q - e)["iiwa_link_ee"][:3, 3]
+            J[:, j] = (plus - minus) / 2e-6
+        return J
+
+    def press(self, key: str, t: float) -> None:
+        if key in "1234567" and int(key) <= len(self.q_ref):
+            self.selected = ("joint", int(key) - 1)
+            print(f"teach: jog joint {key}", file=sys.stderr)
+        elif key in "xyz":
+            self.selected = ("axis", "xyz".index(key))
+            print(f"teach: jog the flange along {key}", file=sys.stderr)
+        elif key in "+-":
+            sign = 1.0 if key == "+" else -1.0
+            kind, index = self.selected
+            delta = np.zeros_like(self.q_ref)
+            if kind == "joint":
+                delta[index] = sign * self.speed * self.limits[index] * self.step / 1.875
+            else:
+                move = np.zeros(3)
+                move[index] = sign * self.linear * self.step / 1.875
+                delta = np.linalg.pinv(self.flange_jacobian(self.q_ref)) @ move
+                peak = np.abs(delta) * 1.875 / self.step / self.limits
+                if peak.max() > self.speed:  # within the joints' set speed
+                    delta *= self.speed / peak.max()
+            target = self.q_ref + delta
+            if np.any(target < self.lower) or np.any(target > self.upper):
+                j = int(np.argmax(np.maximum(self.lower - target, target - self.upper)))
+                print(
+                    f"teach: jog {key} refused: joint {j + 1} would reach {target[j]:.3f} rad, "
+                    f"beyond [{self.lower[j]:.3f}, {self.upper[j]:.3f}] (its limits less "
+                    f"{LIMIT_MARGIN:g} rad)",
+                    file=sys.stderr,
+                )
+                return
+            self.start, self.delta, self.t_start, self.moving = self.q_ref.copy(), delta, t, True
+            self.jogs += 1
+        elif key == "r":
+            print(", ".join(f"{v:.6f}" for v in self.q_ref), flush=True)
+            print("teach: recorded a waypoint (stdout)", file=sys.stderr)
+        elif key == "q":
+            self.quit = True
+        elif not key.isspace():
+            print(f"teach: key {key!r} ignored ({JOG_KEYS})", file=sys.stderr)
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q, qd) desired at t s; takes the next keys whenever no step is under way."""
+        if self.moving:
+            u = min(1.0, (t - self.t_start) / self.step)
+            s = u**3 * (10 - 15 * u + 6 * u**2)
+            ds = 30 * u**2 * (1 - u) ** 2 / self.step
+            self.q_ref = self.start + s * self.delta
+            if u < 1.0:
+                return self.q_ref.copy(), ds * self.delta
+            self.moving = False
+        self.pending += self.keys()
+        while self.pending and not self.moving and not self.quit:
+            key, self.pending = self.pending[0], self.pending[1:]
+            self.press(key, t)
+        return self.q_ref.copy(), np.zeros_like(self.q_ref)
+
+
+def script_keys(text: str) -> Callable[[], str]:
+    """The keys of a script (stdin that is not a terminal): `#` comments dropped; all at once."""
+    keys = "".join(line.split("#", 1)[0] for line in text.splitlines())
+    sent = [False]
+
+    def read() -> str:
+        if sent[0]:
+            return ""
+        sent[0] = True
+        return keys
+
+    return read
+
+
+def terminal_keys() -> Callable[[], str]:
+    """The keys typed on the terminal since the last call (stdin in cbreak mode)."""
+    import select
+
+    def read() -> str:
+        typed = ""
+        while select.select([sys.stdin], [], [], 0)[0]:
+            char = sys.stdin.read(1)
+            if not char:
+                break
+            typed += char
+        return typed
+
+    return read
+
+
 def parse(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="tools/teach", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--waypoints", required=True, type=Path, help="joint-space waypoints")
+    parser.add_argument("--waypoints", type=Path, help="waypoints: joints or flange poses")
+    parser.add_argument(
+        "--jog",
+        action="store_true",
+        help=f"jog from the keyboard or a script on stdin ({JOG_KEYS})",
+    )
+    parser.add_argument(
+        "--jog-step", type=float, default=0.25, help="s of one jog step (default 0.25)"
+    )
+    parser.add_argument(
+        "--jog-linear", type=float, default=0.05, help="m/s, a flange jog's peak (default 0.05)"
+    )
     parser.add_argument("--log", type=Path, help="the LCM log to write")
     parser.add_argument(
         "--print-joints", action="store_true", help="print the joint waypoints and exit"
@@ -209,6 +363,14 @@ def parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--sim-config", type=Path, help="iiwa-sim's configuration")
     parser.add_argument("--lcm-url", default="", help="LCM URL (default: LCM's)")
     args = parser.parse_args(argv)
+    if (args.waypoints is None) == (not args.jog):
+        parser.error("expected one of --waypoints FILE and --jog")
+    if args.print_joints and args.jog:
+        parser.error("--print-joints: only with --waypoints")
+    if not 0.05 <= args.jog_step <= 5.0:
+        parser.error(f"--jog-step {args.jog_step}: expected 0.05 to 5 s")
+    if not 0.0 < args.jog_linear <= 0.5:
+        parser.error(f"--jog-linear {args.jog_linear}: expected (0, 0.5] m/s")
     if args.log is None and not args.print_joints:
         parser.error("--log: expected the LCM log to write (or --print-joints)")
     if not 0.0 < args.speed <= 1.0:
@@ -222,10 +384,13 @@ def teach(args: argparse.Namespace) -> int:
     arm = load_arm(REPO_ROOT / "config" / "robots" / "iiwa14.urdf")
     limits = arm.velocity_limits()
     bin_dir = Path(os.environ.get("DMPFIELD_BIN") or REPO_ROOT / "build" / "bin")
-    entries = read_waypoints(args.waypoints, arm.num_joints)
-    seed = initial_joints(args.sim_config, arm.num_joints)
-    waypoints = joint_waypoints(args.waypoints, entries, seed, bin_dir)
-    for j, joint in enumerate(arm.moving_joints()):
+    if args.jog:
+        waypoints = np.zeros((0, arm.num_joints))
+    else:
+        entries = read_waypoints(args.waypoints, arm.num_joints)
+        seed = initial_joints(args.sim_config, arm.num_joints)
+        waypoints = joint_waypoints(args.waypoints, entries, seed, bin_dir)
+    for j, joint in enumerate(arm.moving_joints() if len(waypoints) else []):
         low, high = waypoints[:, j].min(), waypoints[:, j].max()
         if low < joint.lower or high > joint.upper:
             raise ToolError(
@@ -237,17 +402,33 @@ def teach(args: argparse.Namespace) -> int:
             print(" ".join(f"{v:.9f}" for v in row))
         return 0
     types = lcm_types()
+    terminal = None
+    if args.jog:
+        if sys.stdin.isatty():
+            import termios
+            import tty
+
+            terminal = termios.tcgetattr(sys.stdin)
+            tty.setcbreak(sys.stdin)
+            keys = terminal_keys()
+            print(f"teach: jogging ({JOG_KEYS})", file=sys.stderr)
+        else:
+            keys = script_keys(sys.stdin.read())
     url = ["--lcm-url", args.lcm_url] if args.lcm_url else []
     sim_args = ["--lockstep"] + (["--config", str(args.sim_config)] if args.sim_config else [])
     bus = lcm.LCM(args.lcm_url) if args.lcm_url else lcm.LCM()
     latest: list = []
     bus.subscribe("IIWA_STATUS", lambda _c, data: latest.append(types.iiwa_status_t.decode(data)))
-    logger = subprocess.Popen([str(bin_dir / "dmp-logger"), "--log", str(args.log), *url])
+    # The processes' lines go to stderr: stdout holds only the jog's recorded waypoints.
+    logger = subprocess.Popen(
+        [str(bin_dir / "dmp-logger"), "--log", str(args.log), *url], stdout=sys.stderr
+    )
     time.sleep(0.3)  # the logger subscribes before the simulator's first status
-    sim = subprocess.Popen([str(bin_dir / "iiwa-sim"), *sim_args, *url])
+    sim = subprocess.Popen([str(bin_dir / "iiwa-sim"), *sim_args, *url], stdout=sys.stderr)
     sender = random.getrandbits(62) + 1
     sequence = 0
     profile = None
+    ended = None  # jog: t at which the keys ended (then --hold s at rest)
     t0 = 0
     code = 0
     try:
@@ -267,15 +448,26 @@ def teach(args: argparse.Namespace) -> int:
             latest.clear()
             q = np.array(status.joint_position_measured)
             if profile is None:
-                profile = Profile(q, waypoints, limits, args.speed)
                 t0 = status.utime
-                print(
-                    f"teach: {len(waypoints)} waypoints in {profile.duration:.2f} s, then "
-                    f"{args.hold:g} s at rest",
-                    file=sys.stderr,
-                )
+                if args.jog:
+                    profile = Jogger(arm, q, args.speed, args.jog_linear, args.jog_step, keys)
+                else:
+                    profile = Profile(q, waypoints, limits, args.speed)
+                    print(
+                        f"teach: {len(waypoints)} waypoints in {profile.duration:.2f} s, then "
+                        f"{args.hold:g} s at rest",
+                        file=sys.stderr,
+                    )
             t = (status.utime - t0) * 1e-6
             q_d, qd_d = profile.at(t)
+            if args.jog:
+                idle = not profile.moving and not profile.pending
+                if ended is None and idle and (profile.quit or terminal is None):
+                    ended = t
+                    print(
+                        f"teach: {profile.jogs} jog steps, then {args.hold:g} s at rest",
+                        file=sys.stderr,
+                    )
             command = np.clip(qd_d + KP * (q_d - q), -CLIP * limits, CLIP * limits)
             message = types.iiwa_command_t()
             message.utime = int(time.time() * 1e6)
@@ -287,7 +479,15 @@ def teach(args: argparse.Namespace) -> int:
             message.sequence = sequence
             message.mac = bytes(32)  # unsigned (auth_utime 0): a simulator without a key
             bus.publish("IIWA_COMMAND", message.encode())
-            if t >= profile.duration + args.hold:
+            if args.jog:
+                if ended is not None and t >= ended + args.hold:
+                    error = float(np.abs(q - profile.q_ref).max())
+                    print(
+                        f"teach: done at t = {t:.3f} s, {error:.2e} rad from the jogged pose",
+                        file=sys.stderr,
+                    )
+                    break
+            elif t >= profile.duration + args.hold:
                 error = float(np.abs(q - waypoints[-1]).max())
                 print(
                     f"teach: done at t = {t:.3f} s, {error:.2e} rad from the last waypoint",
@@ -295,6 +495,10 @@ def teach(args: argparse.Namespace) -> int:
                 )
                 break
     finally:
+        if terminal is not None:
+            import termios
+
+            termios.tcsetattr(sys.stdin, termios.TCSADRAIN, terminal)
         for process in (sim, logger):
             if process.poll() is None:
                 process.send_signal(signal.SIGINT)
