@@ -43,9 +43,12 @@ dmpfield_add_test(integration_messages tests/integration/hostile_messages_test.c
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_auth tests/integration/auth_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
+# The rhythmic task's amplitude and stop over PLANNER_GOAL (goal-send --amplitude, --stop).
+dmpfield_add_test(integration_rhythmic tests/integration/rhythmic_bus_test.cpp
+                  LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 foreach(name integration_launch integration_loop integration_faults integration_drake
              integration_arm integration_hostile integration_commander integration_messages
-             integration_auth)
+             integration_auth integration_rhythmic)
   add_dependencies(test_${name} ${integration_processes})
   target_link_libraries(test_${name} PRIVATE nlohmann_json::nlohmann_json)
   set_target_properties(test_${name} PROPERTIES
@@ -56,11 +59,13 @@ foreach(name integration_launch integration_loop integration_faults integration_
   target_compile_options(test_${name} PRIVATE -O1)
 endforeach()
 get_property(integration_tests DIRECTORY PROPERTY TESTS)
-list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth)\\.")
+list(FILTER integration_tests INCLUDE REGEX "^integration_(launch|loop|faults|drake|arm|hostile|commander|messages|auth|rhythmic)\\.")
 set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${dmpfield_timeout_180})
 # 34 s of simulated time in lockstep (its own tools/launch --timeout of 150 s, scaled).
 set_tests_properties(integration_launch.lockstep_iiwa_wiping PROPERTIES
                      TIMEOUT ${dmpfield_timeout_300})
+set_tests_properties(integration_rhythmic.the_bus_changes_the_amplitude_and_stops_at_the_anchor
+                     PROPERTIES TIMEOUT ${dmpfield_timeout_300})
 # Label realtime: the processes run on the wall clock (no --lockstep), so what the test sees depends
 # on the build's speed. tools/test runs these in the Release build as well as in the sanitizer
 # build (every other integration test runs once, in the sanitizer build).

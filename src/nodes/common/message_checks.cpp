@@ -192,7 +192,18 @@ MessageCheck check_obstacle(const obstacle_t& obstacle) {
 }
 
 MessageCheck check_planner_goal(const planner_goal_t& msg) {
-  MessageCheck check = check_finite("position", msg.position, 3);
+  MessageCheck check = check_enum("command", msg.command, planner_goal_t::AMPLITUDE);
+  if (!check.ok()) return check;
+  if (msg.command == planner_goal_t::AMPLITUDE) {
+    if (!std::isfinite(msg.amplitude))
+      return fault(MessageFault::kNonFinite, "amplitude", -1, msg.amplitude);
+    if (msg.amplitude < 0.0) return fault(MessageFault::kNegative, "amplitude", -1, msg.amplitude);
+    if (msg.amplitude > kMaxGoalAmplitude) {
+      return fault(MessageFault::kAboveBound, "amplitude", -1, msg.amplitude, kMaxGoalAmplitude);
+    }
+  }
+  if (msg.command != planner_goal_t::GOAL) return {};
+  check = check_finite("position", msg.position, 3);
   if (!check.ok() || !msg.has_orientation) return check;
   check = check_finite("orientation", msg.orientation, 4);
   if (!check.ok()) return check;

@@ -78,7 +78,10 @@ MessageCheck receive_iiwa_command(const void* data, int size, int num_joints, ii
 MessageCheck receive_obstacles(const void* data, int size, obstacles_t& msg);
 MessageCheck receive_planner_goal(const void* data, int size, planner_goal_t& msg);
 
-// PLANNER_GOAL: position finite; when has_orientation, orientation finite with norm >= 1e-6.
+// The largest amplitude factor PLANNER_GOAL's AMPLITUDE command carries.
+inline constexpr double kMaxGoalAmplitude = 10.0;
+// PLANNER_GOAL: command GOAL, STOP or AMPLITUDE; GOAL: position finite and, when has_orientation,
+// orientation finite with norm >= 1e-6; AMPLITUDE: amplitude finite in [0, kMaxGoalAmplitude].
 MessageCheck check_planner_goal(const planner_goal_t& msg);
 
 // Drake's iiwa messages (planner and simulator with --protocol drake).

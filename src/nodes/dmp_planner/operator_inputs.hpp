@@ -2,7 +2,8 @@
 // dmp-planner's operator inputs, each received through common/receiver.hpp and checked before
 // the Planner takes it (planner_node_goal.cpp):
 // - GoalGate: PLANNER_GOAL, a new goal inside the arm's reach and planner.goal_workspace, and the
-//   goal lines of the log (rapid goal changes are all taken; a line after a quiet second);
+//   goal lines of the log (rapid goal changes are all taken; a line after a quiet second); its
+//   STOP and AMPLITUDE commands to the rhythmic task (Planner::stop, set_amplitude);
 // - ObstacleGate: OBSTACLES, live obstacles (common/obstacle_messages.hpp) inside
 //   planner.obstacle_bounds, with the simulator's overlap rule at the measured pose.
 #pragma once
@@ -42,6 +43,8 @@ class GoalGate {
   void log_latest(const Planner& planner);
 
  private:
+  // PLANNER_GOAL's STOP or AMPLITUDE: to the planner's rhythmic task, or rejected (kGoalMode).
+  void rhythmic_command(const planner_goal_t& goal, Planner& planner);
   // "new goal [x, y, z] (goals taken: N, K since the last line)" for the latest goal taken.
   void log_goals(const char* what, bool with_orientation, double clock);
 

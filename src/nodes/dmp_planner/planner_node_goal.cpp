@@ -38,6 +38,10 @@ GoalGate::GoalGate(const NodeWiring& wiring, const Planner& planner, const Works
 void GoalGate::receive(const void* data, int size, std::int64_t receipt_utime, Planner& planner) {
   const planner_goal_t* goal = in_.receive(data, size, receipt_utime);
   if (goal == nullptr) return;
+  if (goal->command != planner_goal_t::GOAL) {
+    rhythmic_command(*goal, planner);
+    return;
+  }
   const Eigen::Vector3d position(goal->position[0], goal->position[1], goal->position[2]);
   const double from_shoulder = (position - reach_.shoulder).norm();
   if (from_shoulder > reach_.radius) {
@@ -81,6 +85,27 @@ void GoalGate::receive(const void* data, int size, std::int64_t receipt_utime, P
   latest_ = position;
   if (last_line_ < 0.0 || planner.clock() - last_line_ >= kLinePeriod) {
     log_goals("new goal", orientation.has_value(), planner.clock());
+  }
+}
+
+// STOP and AMPLITUDE (checked by check_planner_goal): the planner's rhythmic task takes them, or
+// the message is refused (a discrete DMP, joint mode, an amplitude after the stop).
+void GoalGate::rhythmic_command(const planner_goal_t& goal, Planner& planner) {
+  const bool stop = goal.command == planner_goal_t::STOP;
+  const Status status = stop ? planner.stop() : planner.set_amplitude(goal.amplitude);
+  if (status != Status::kOk) {
+    in_.reject(kGoalMode, goal.sender_id, [&] {
+      return std::string(stop ? "STOP" : "AMPLITUDE") +
+             ": the planner's DMP is not a running rhythmic task (a discrete DMP, or stopped)";
+    });
+    return;
+  }
+  if (stop) {
+    log_.print(stdout, "dmp-planner: t = %.3f s: stop (PLANNER_GOAL): ending at the anchor\n",
+               planner.clock());
+  } else {
+    log_.print(stdout, "dmp-planner: t = %.3f s: amplitude %.4g (PLANNER_GOAL)\n", planner.clock(),
+               goal.amplitude);
   }
 }
 

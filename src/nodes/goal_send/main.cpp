@@ -24,9 +24,13 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: goal-send --position x,y,z [--orientation w,x,y,z] [--key FILE] [--lcm-url URL]\n"
+    "       goal-send --stop | --amplitude R [--key FILE] [--lcm-url URL]\n"
     "Publishes one planner_goal_t on PLANNER_GOAL: the flange's new goal position (m, world)\n"
     "and, optionally, orientation (unit quaternion, scalar first); without it the planner keeps\n"
-    "its orientation goal. --key FILE: sign it with the shared key (the planner's --key or\n"
+    "its orientation goal (a rhythmic task takes the position as its new anchor). --stop: the\n"
+    "rhythmic task ends its cycle at the anchor, at rest (command STOP). --amplitude R: its\n"
+    "amplitude factor becomes R in [0, 10] (1: as demonstrated), without a step (AMPLITUDE). --key "
+    "FILE: sign it with the shared key (the planner's --key or\n"
     "planner.key_file; docs/security.md, \"Who may command the arm\"). Exit codes: 0 sent,\n"
     "2 bad command line or key file, 1 LCM failure.\n";
 
@@ -40,13 +44,26 @@ int main(int argc, char** argv) {
   std::shared_ptr<const nodes::MessageKey> key;
   try {
     const nodes::CommandLine command_line(
-        argc, argv, {"--position", "--orientation", "--key", "--lcm-url"}, {"--help"});
+        argc, argv, {"--position", "--orientation", "--amplitude", "--key", "--lcm-url"},
+        {"--help", "--stop"});
     if (command_line.has("--help")) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    if (!command_line.has("--position")) {
-      throw std::invalid_argument("--position: missing, expected x,y,z (m)");
+    const int commands = static_cast<int>(command_line.has("--position")) +
+                         static_cast<int>(command_line.has("--stop")) +
+                         static_cast<int>(command_line.has("--amplitude"));
+    if (commands != 1) {
+      throw std::invalid_argument(
+          "expected exactly one of --position x,y,z (m), --stop and --amplitude R");
+    }
+    if (command_line.has("--orientation") && !command_line.has("--position")) {
+      throw std::invalid_argument("--orientation: only with --position");
+    }
+    if (command_line.has("--stop")) goal.command = planner_goal_t::STOP;
+    if (command_line.has("--amplitude")) {
+      goal.command = planner_goal_t::AMPLITUDE;
+      goal.amplitude = command_line.number("--amplitude", 1.0, 0.0, nodes::kMaxGoalAmplitude);
     }
     const std::array<double, 3> position = command_line.vector3("--position", {0, 0, 0});
     for (int i = 0; i < 3; ++i) goal.position[i] = position[i];

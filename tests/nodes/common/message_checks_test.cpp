@@ -290,6 +290,26 @@ void goal_checks(void**) {
                3);
   goal.position[2] = kInf;
   expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kNonFinite, "position", 2);
+  // The rhythmic commands read neither position nor orientation; AMPLITUDE its bounded factor.
+  goal.command = planner_goal_t::STOP;
+  assert_true(dmpfield::nodes::check_planner_goal(goal).ok());
+  goal.command = planner_goal_t::AMPLITUDE;
+  for (const double amplitude : {0.0, 0.6, dmpfield::nodes::kMaxGoalAmplitude}) {
+    goal.amplitude = amplitude;
+    assert_true(dmpfield::nodes::check_planner_goal(goal).ok());
+  }
+  goal.amplitude = kNaN;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kNonFinite, "amplitude",
+               -1);
+  goal.amplitude = -0.1;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kNegative, "amplitude", -1);
+  goal.amplitude = dmpfield::nodes::kMaxGoalAmplitude + 0.1;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kAboveBound, "amplitude",
+               -1);
+  goal.command = 3;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kBadEnum, "command", -1);
+  goal.command = -1;
+  expect_fault(dmpfield::nodes::check_planner_goal(goal), MessageFault::kBadEnum, "command", -1);
 }
 
 template <class Message>

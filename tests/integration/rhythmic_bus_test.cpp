@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The rhythmic task driven over the bus with the real processes (tools/launch --lockstep:
+// dmp-planner, iiwa-sim, dmp-monitor, dmp-logger; goal-send) in a private network namespace:
+// config/iiwa_wiping.yaml with planner.cycles 0 (until stopped) gets `goal-send --amplitude 0.6`
+// 5 s into the DMP and `goal-send --stop` 10 s in (PLANNER_GOAL's AMPLITUDE and STOP commands).
+// The run ends done, at rest at the anchor, without contact; and the amplitude change makes no
+// step in the command: in the 2.5 s (one period) after it, the largest change of the commanded
+// joint velocities from one tick to the next stays below twice the largest of the period before
+// it (the undisturbed wiping).
+#include <lcm/eventlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "dmpfield/iiwa_command_t.hpp"
+#include "dmpfield/planner_state_t.hpp"
+#include "integration/integration_support.hpp"
+#include "lcm_test_support.hpp"
+#include "process.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using dmpfield::test::ChildProcess;
+using dmpfield::test::FlatJson;
+using dmpfield::test::LaunchResult;
+using dmpfield::test::LcmTestBus;
+using dmpfield::test::repo_path;
+
+constexpr double kPeriod = 2.5;       // s, iiwa_wiping.yaml's dmp.period
+constexpr double kAmplitudeAt = 5.0;  // s of DMP time
+constexpr double kStopAt = 10.0;
+
+// config/iiwa_wiping.yaml running until stopped (planner.cycles 0), the URDF by absolute path.
+std::string wiping_until_stopped() {
+  std::string text = dmpfield::test::read_text(repo_path("config/iiwa_wiping.yaml"));
+  const std::string cycles = "  cycles: 10\n";
+  const std::size_t at = text.find(cycles);
+  assert_true(at != std::string::npos);
+  text.replace(at, cycles.size(), "  cycles: 0\n");
+  if (text.back() != '\n') text += '\n';
+  text += "  urdf: " + repo_path("config/robots/iiwa14.urdf") + "\n";
+  return dmpfield::test::write_temp("wiping_until_stopped.yaml", text);
+}
+
+struct Tick {
+  double time;    // s, the DMP time of the latest PLANNER_STATE
+  double change;  // rad/s, the largest joint's command change from the command before
+};
+
+// The log's commands with the DMP time, and the DMP times of the PLANNER_GOAL messages.
+void read_log(const std::string& path, std::vector<Tick>& ticks, std::vector<double>& goals) {
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
+  assert_non_null(log);
+  double time = 0.0;
+  std::vector<double> last;
+  while (lcm_eventlog_event_t* event = lcm_eventlog_read_next_event(log)) {
+    const std::string channel(event->channel, static_cast<std::size_t>(event->channellen));
+    const int size = static_cast<int>(event->datalen);
+    if (channel == "PLANNER_STATE") {
+      dmpfield::planner_state_t state;
+      if (state.decode(event->data, 0, size) == size) time = state.time;
+    } else if (channel == "PLANNER_GOAL") {
+      goals.push_back(time);
+    } else if (channel == "IIWA_COMMAND") {
+      dmpfield::iiwa_command_t command;
+      if (command.decode(event->data, 0, size) == size) {
+        if (last.size() == command.joint_velocity.size()) {
+          double change = 0.0;
+          for (std::size_t j = 0; j < last.size(); ++j) {
+            change = std::max(change, std::fabs(command.joint_velocity[j] - last[j]));
+          }
+          ticks.push_back({time, change});
+        }
+        last = command.joint_velocity;
+      }
+    }
+    lcm_eventlog_free_event(event);
+  }
+  lcm_eventlog_destroy(log);
+}
+
+double largest_change(const std::vector<Tick>& ticks, double from, double to) {
+  double largest = 0.0;
+  for (const Tick& t : ticks) {
+    if (t.time >= from && t.time < to) largest = std::max(largest, t.change);
+  }
+  return largest;
+}
+
+void the_bus_changes_the_amplitude_and_stops_at_the_anchor(void**) {
+  const std::string log = dmpfield::test::temp_dir() + "/wiping_stopped.lcm";
+  LcmTestBus bus;
+  dmpfield::test::Script run = dmpfield::test::start_launch(
+      wiping_until_stopped(),
+      {"--lockstep", "--log", log, "--timeout", std::to_string(dmpfield::test::scaled(150.0))});
+  bus.wait_running(kAmplitudeAt, 120.0);
+  ChildProcess amplitude("goal-send", {"--amplitude", "0.6"}, false);
+  assert_int_equal(amplitude.wait(20.0), 0);
+  bus.wait_running(kStopAt, 120.0);
+  ChildProcess stop("goal-send", {"--stop"}, false);
+  assert_int_equal(stop.wait(20.0), 0);
+  const LaunchResult result = dmpfield::test::finish_launch(run, dmpfield::test::scaled(170.0));
+  const FlatJson& s = result.summary;
+  assert_int_equal(result.exit_code, 0);
+  assert_string_equal(s.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);          // at the anchor
+  ASSERT_BELOW(s.number("dmp_time_s"), kStopAt + 4.0 * kPeriod);  // the stop ended it
+  assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+
+  std::vector<Tick> ticks;
+  std::vector<double> goals;
+  read_log(log, ticks, goals);
+  assert_int_equal(goals.size(), 2);  // the amplitude, then the stop
+  const double at = goals[0];
+  const double before = largest_change(ticks, at - kPeriod, at);
+  const double after = largest_change(ticks, at, at + kPeriod);
+  std::fprintf(stderr,
+               "amplitude at DMP time %.3f s, stop at %.3f s; largest command change per tick: "
+               "%.4g rad/s in the period before, %.4g rad/s in the period after; done at %.3f s, "
+               "%.3g m from the anchor\n",
+               at, goals[1], before, after, s.number("dmp_time_s"),
+               s.number("goal_position_error_m"));
+  assert_true(at >= kAmplitudeAt && at < kStopAt);
+  assert_true(before > 0.0);
+  ASSERT_BELOW(after, 2.0 * before);
+}
+
+}  // namespace
+
+DMPFIELD_TEST_MAIN(cmocka_unit_test(the_bus_changes_the_amplitude_and_stops_at_the_anchor))
