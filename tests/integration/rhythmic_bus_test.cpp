@@ -7,6 +7,9 @@
 // step in the command: in the 2.5 s (one period) after it, the largest change of the commanded
 // joint velocities from one tick to the next stays below twice the largest of the period before
 // it (the undisturbed wiping).
+// And config/iiwa_wiping.yaml as it is (10 cycles while a sphere crosses the wiping area): once
+// the sphere no longer acts (no coupling, no safety override) for a whole period, every further
+// cycle repeats the one before within 1 mm at the measured flange (max |y(t) - y(t - period)|).
 #include <lcm/eventlog.h>
 
 #include <algorithm>
@@ -14,6 +17,8 @@
 #include <cstdio>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "dmpfield/iiwa_command_t.hpp"
 #include "dmpfield/planner_state_t.hpp"
@@ -91,6 +96,91 @@ double largest_change(const std::vector<Tick>& ticks, double from, double to) {
   return largest;
 }
 
+// The running ticks of a log's PLANNER_STATE: DMP time, measured flange position, and whether the
+// obstacle acted in the tick (coupling or the links' safety override).
+struct Sample {
+  double time;
+  Eigen::Vector3d y;
+  bool acted;
+};
+
+std::vector<Sample> running_samples(const std::string& path) {
+  std::vector<Sample> samples;
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
+  assert_non_null(log);
+  while (lcm_eventlog_event_t* event = lcm_eventlog_read_next_event(log)) {
+    const std::string channel(event->channel, static_cast<std::size_t>(event->channellen));
+    dmpfield::planner_state_t state;
+    if (channel == "PLANNER_STATE" &&
+        state.decode(event->data, 0, static_cast<int>(event->datalen)) ==
+            static_cast<int>(event->datalen) &&
+        state.state == dmpfield::planner_state_t::RUNNING) {
+      const bool coupled =
+          state.coupling[0] != 0.0 || state.coupling[1] != 0.0 || state.coupling[2] != 0.0;
+      samples.push_back({state.time,
+                         Eigen::Vector3d(state.measured_position[0], state.measured_position[1],
+                                         state.measured_position[2]),
+                         coupled || state.safety_override != 0});
+    }
+    lcm_eventlog_free_event(event);
+  }
+  lcm_eventlog_destroy(log);
+  return samples;
+}
+
+// y at time t, linear between the samples around it (t within the samples).
+Eigen::Vector3d position_at(const std::vector<Sample>& samples, double t) {
+  const auto after = std::lower_bound(samples.begin(), samples.end(), t,
+                                      [](const Sample& s, double time) { return s.time < time; });
+  if (after == samples.begin()) return after->y;
+  if (after == samples.end()) return samples.back().y;
+  const Sample& a = *(after - 1);
+  const double u = (t - a.time) / (after->time - a.time);
+  return (1.0 - u) * a.y + u * after->y;
+}
+
+void after_the_crossing_the_cycles_repeat_within_1_mm(void**) {
+  constexpr int kCycles = 10;  // iiwa_wiping.yaml's planner.cycles
+  const std::string log = dmpfield::test::temp_dir() + "/wiping.lcm";
+  const LaunchResult result = dmpfield::test::launch(
+      repo_path("config/iiwa_wiping.yaml"),
+      {"--lockstep", "--log", log, "--timeout", std::to_string(dmpfield::test::scaled(150.0))});
+  assert_int_equal(result.exit_code, 0);
+  assert_string_equal(result.summary.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(result.summary.number("contacts")), 0);
+  const std::vector<Sample> samples = running_samples(log);
+  assert_true(samples.size() > 1000);
+  double last_acted = -1.0;
+  for (const Sample& s : samples) {
+    if (s.acted) last_acted = s.time;
+  }
+  // The sphere crosses: it acts on the motion after the second cycle.
+  assert_true(last_acted > 2.0 * kPeriod);
+  int checked = 0;
+  double crossing = 0.0;
+  for (int k = 1; k < kCycles; ++k) {  // cycle k + 1 against cycle k
+    double deviation = 0.0;
+    for (const Sample& s : samples) {
+      if (s.time >= k * kPeriod && s.time < (k + 1) * kPeriod) {
+        deviation = std::max(deviation, (s.y - position_at(samples, s.time - kPeriod)).norm());
+      }
+    }
+    const bool after = k * kPeriod >= last_acted + kPeriod;  // both cycles free of the sphere
+    std::fprintf(stderr, "cycle %2d: max |y(t) - y(t - period)| = %.3g m%s\n", k + 1, deviation,
+                 after ? " (after the crossing)" : "");
+    if (after) {
+      ASSERT_BELOW(deviation, 1e-3);
+      ++checked;
+    } else if (k >= 2) {
+      crossing = std::max(crossing, deviation);
+    }
+  }
+  std::fprintf(stderr, "the sphere last acted at DMP time %.3f s; %d cycles after it checked\n",
+               last_acted, checked);
+  assert_true(checked >= 2);
+  assert_true(crossing > 0.01);  // the crossing does change the cycles
+}
+
 void the_bus_changes_the_amplitude_and_stops_at_the_anchor(void**) {
   const std::string log = dmpfield::test::temp_dir() + "/wiping_stopped.lcm";
   LcmTestBus bus;
@@ -132,4 +222,5 @@ void the_bus_changes_the_amplitude_and_stops_at_the_anchor(void**) {
 
 }  // namespace
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(the_bus_changes_the_amplitude_and_stops_at_the_anchor))
+DMPFIELD_TEST_MAIN(cmocka_unit_test(the_bus_changes_the_amplitude_and_stops_at_the_anchor),
+                   cmocka_unit_test(after_the_crossing_the_cycles_repeat_within_1_mm))

@@ -65,6 +65,7 @@ set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT
 set_tests_properties(integration_launch.lockstep_iiwa_wiping PROPERTIES
                      TIMEOUT ${dmpfield_timeout_300})
 set_tests_properties(integration_rhythmic.the_bus_changes_the_amplitude_and_stops_at_the_anchor
+                     integration_rhythmic.after_the_crossing_the_cycles_repeat_within_1_mm
                      PROPERTIES TIMEOUT ${dmpfield_timeout_300})
 # Label realtime: the processes run on the wall clock (no --lockstep), so what the test sees depends
 # on the build's speed. tools/test runs these in the Release build as well as in the sanitizer
