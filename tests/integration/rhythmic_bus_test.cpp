@@ -183,9 +183,10 @@ void after_the_crossing_the_cycles_repeat_within_1_mm(void**) {
 
 void the_bus_changes_the_amplitude_and_stops_at_the_anchor(void**) {
   const std::string log = dmpfield::test::temp_dir() + "/wiping_stopped.lcm";
+  const std::string config = wiping_until_stopped();
   LcmTestBus bus;
   dmpfield::test::Script run = dmpfield::test::start_launch(
-      wiping_until_stopped(),
+      config,
       {"--lockstep", "--log", log, "--timeout", std::to_string(dmpfield::test::scaled(150.0))});
   bus.wait_running(kAmplitudeAt, 120.0);
   ChildProcess amplitude("goal-send", {"--amplitude", "0.6"}, false);

@@ -43,9 +43,11 @@ dmpfield_add_test(integration_messages tests/integration/hostile_messages_test.c
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 dmpfield_add_test(integration_auth tests/integration/auth_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
-# The rhythmic task's amplitude and stop over PLANNER_GOAL (goal-send --amplitude, --stop).
+# The rhythmic task's amplitude and stop over PLANNER_GOAL (goal-send --amplitude, --stop), and
+# the wiping's cycles after the crossing.
 dmpfield_add_test(integration_rhythmic tests/integration/rhythmic_bus_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
+add_dependencies(test_integration_rhythmic dmp-logger)
 foreach(name integration_launch integration_loop integration_faults integration_drake
              integration_arm integration_hostile integration_commander integration_messages
              integration_auth integration_rhythmic)
