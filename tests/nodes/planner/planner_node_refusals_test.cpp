@@ -207,6 +207,40 @@ void goal_outside_the_workspace_box_is_refused(void**) {
   assert_int_equal(node.rejected(), 2);
 }
 
+// Hands node a PLANNER_GOAL with a rhythmic command (STOP, AMPLITUDE) from a new sender.
+void send_command(PlannerNode& node, std::int8_t command, double amplitude) {
+  planner_goal_t goal{};
+  goal.command = command;
+  goal.amplitude = amplitude;
+  nodes::SenderStamp().stamp(goal);
+  std::vector<std::uint8_t> bytes(goal.getEncodedSize());
+  goal.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  node.handle_goal(bytes.data(), static_cast<int>(bytes.size()));
+}
+
+// STOP and AMPLITUDE: refused (counted) for a discrete DMP and for an amplitude out of [0, 10];
+// a rhythmic task takes them, and refuses an amplitude after its stop.
+void rhythmic_commands_need_a_rhythmic_task(void**) {
+  lcm::LCM lcm("memq://");
+  nodes::AsyncLog log;
+  PlannerNode discrete(load_planner_config(repo_path("config/iiwa_6dof.yaml")), lcm, log);
+  send_command(discrete, planner_goal_t::STOP, 0.0);
+  assert_int_equal(discrete.rejected(), 1);
+  send_command(discrete, planner_goal_t::AMPLITUDE, 0.5);
+  assert_int_equal(discrete.rejected(), 2);
+  PlannerNode wiping(load_planner_config(repo_path("config/iiwa_wiping.yaml")), lcm, log);
+  send_command(wiping, planner_goal_t::AMPLITUDE, 10.5);
+  send_command(wiping, planner_goal_t::AMPLITUDE, std::nan(""));
+  send_command(wiping, 3, 1.0);
+  assert_int_equal(wiping.rejected(), 3);
+  send_command(wiping, planner_goal_t::AMPLITUDE, 0.5);
+  assert_int_equal(wiping.rejected(), 3);
+  send_command(wiping, planner_goal_t::STOP, 0.0);
+  assert_int_equal(wiping.rejected(), 3);
+  send_command(wiping, planner_goal_t::AMPLITUDE, 1.0);  // after the stop
+  assert_int_equal(wiping.rejected(), 4);
+}
+
 }  // namespace
 }  // namespace dmpfield::test
 
@@ -217,4 +251,5 @@ DMPFIELD_TEST_CASES(planner_node_refusal_cases,
                     cmocka_unit_test(obstacle_ids_belong_to_their_sender),
                     cmocka_unit_test(goal_beyond_the_reach_is_refused),
                     cmocka_unit_test(goal_outside_the_workspace_box_is_refused),
+                    cmocka_unit_test(rhythmic_commands_need_a_rhythmic_task),
                     cmocka_unit_test(obstacle_overlapping_the_arm_is_refused))
