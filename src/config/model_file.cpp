@@ -43,9 +43,10 @@ std::string velocity_unit(ModelMode mode) { return std::string(position_unit(mod
 const std::vector<ModelSchemaKey> kSchema = {
     {"schema", "string", "", "\"dmpfield.model\""},
     {"version", "integer", "", "1 (a newer version is refused, naming it)"},
-    {"type", "string", "", "discrete, quaternion or pose"},
+    {"type", "string", "", "discrete, quaternion, pose or rhythmic (version 2)"},
     {"mode", "string", "", "none, pose, position or joint (the planner's planner.mode)"},
-    {"parameters", "map", "", "the DMP's parameters (dmp section of the configuration)"},
+    {"parameters", "map or null", "",
+     "the DMP's parameters (dmp section of the configuration); null exactly for type rhythmic"},
     {"parameters.alpha_z", "quantity of a number", "1", "> 0"},
     {"parameters.beta_z", "quantity of a number", "1", "> 0 (written resolved)"},
     {"parameters.alpha_x", "quantity of a number", "1", "> 0"},
@@ -57,14 +58,14 @@ const std::vector<ModelSchemaKey> kSchema = {
     {"parameters.regularization", "quantity of a number", "1", ">= 0"},
     {"parameters.substeps", "quantity of an integer", "per step", "[1, 1000]"},
     {"parameters.time_scale", "quantity of a number", "1", "> 0 (tau = time_scale T)"},
-    {"position", "map or null", "", "null exactly for type quaternion"},
+    {"position", "map or null", "", "null exactly for types quaternion and rhythmic"},
     {"position.dimensions", "integer", "", "D in [1, 64] (3 in modes pose and position)"},
     {"position.weights", "quantity of N lists of D numbers", "M", "finite"},
     {"position.start", "quantity of D numbers", "M", "finite"},
     {"position.goal", "quantity of D numbers", "M", "finite"},
     {"position.start_velocity", "quantity of D numbers", "M/s", "finite"},
     {"position.duration", "quantity of a number", "s", "> 0 (the demonstration's T)"},
-    {"orientation", "map or null", "", "null exactly for type discrete"},
+    {"orientation", "map or null", "", "null exactly for types discrete and rhythmic"},
     {"orientation.weights", "quantity of N lists of 3 numbers", "rad", "finite"},
     {"orientation.start", "quantity of 4 numbers", "quaternion [w, x, y, z]",
      "|q| within 1e-5 of 1"},
@@ -72,12 +73,32 @@ const std::vector<ModelSchemaKey> kSchema = {
      "|q| within 1e-5 of 1"},
     {"orientation.start_velocity", "quantity of 3 numbers", "rad/s", "finite"},
     {"orientation.duration", "quantity of a number", "s", "> 0"},
+    {"rhythmic", "map or null", "", "type rhythmic: the rhythmic DMP; else null", 2},
+    {"rhythmic.parameters", "map", "", "the rhythmic DMP's parameters", 2},
+    {"rhythmic.parameters.alpha_z", "quantity of a number", "1", "> 0", 2},
+    {"rhythmic.parameters.beta_z", "quantity of a number", "1", "> 0 (written resolved)", 2},
+    {"rhythmic.parameters.n_basis", "quantity of an integer", "basis functions", "[2, 1000]", 2},
+    {"rhythmic.parameters.basis_width", "quantity of a number", "1/rad^2", "> 0 (written resolved)",
+     2},
+    {"rhythmic.parameters.regression", "string", "", "least_squares or locally_weighted", 2},
+    {"rhythmic.parameters.regularization", "quantity of a number", "1", ">= 0", 2},
+    {"rhythmic.parameters.substeps", "quantity of an integer", "per step", "[1, 1000]", 2},
+    {"rhythmic.parameters.retarget_gain", "quantity of a number", "1", "> 0", 2},
+    {"rhythmic.parameters.time_scale", "quantity of a number", "1", "> 0 (tau = time_scale T)", 2},
+    {"rhythmic.dimensions", "integer", "", "D = 3 (the control point's position)", 2},
+    {"rhythmic.weights", "quantity of N lists of D numbers", "M", "finite", 2},
+    {"rhythmic.period", "quantity of a number", "s", "> 0 (the demonstration's)", 2},
+    {"rhythmic.anchor", "quantity of D numbers", "M", "finite (g of the demonstration)", 2},
+    {"rhythmic.start", "quantity of D numbers", "M", "finite", 2},
+    {"rhythmic.start_velocity", "quantity of D numbers", "M/s", "finite", 2},
     {"demonstration", "map", "", "the samples learned from"},
     {"demonstration.t", "quantity of S numbers", "s", "3 to 1000001 increasing times"},
     {"demonstration.position", "quantity of S lists of D numbers, or null", "M",
      "null exactly for type quaternion"},
     {"demonstration.orientation", "quantity of S lists of 4 numbers, or null",
-     "quaternion [w, x, y, z]", "null exactly for type discrete; |q| within 1e-5 of 1"},
+     "quaternion [w, x, y, z]",
+     "null for type discrete, required for quaternion and pose, either for rhythmic (its first "
+     "sample is held in pose mode); |q| within 1e-5 of 1"},
     {"robot", "map", "", "the robot learned on"},
     {"robot.urdf", "string", "", "the URDF's file name, \"\" for none"},
     {"robot.joints", "list of strings", "", "at most 64 non-empty joint names (mode joint: D)"},
@@ -98,11 +119,12 @@ const std::vector<ModelSchemaKey> kSchema = {
     {"provenance.rate", "quantity of a number", "Hz", ">= 0 (0: as recorded)"},
 };
 
-// The keys of the map at schema path `section` ("" the top level).
-std::vector<const char*> schema_keys(const std::string& section) {
+// The keys of the map at schema path `section` ("" the top level) in a file of `version`.
+std::vector<const char*> schema_keys(const std::string& section, int version) {
   std::vector<const char*> keys;
   const std::string prefix = section.empty() ? "" : section + ".";
   for (const ModelSchemaKey& k : kSchema) {
+    if (k.since > version) continue;
     const std::string key = k.key;
     if (key.compare(0, prefix.size(), prefix) != 0) continue;
     const std::string rest = key.substr(prefix.size());
@@ -176,6 +198,28 @@ json quaternion_dmp_json(const QuaternionDmp& dmp) {
   };
 }
 
+json rhythmic_json(const RhythmicDmp& dmp, ModelMode mode, double time_scale) {
+  const RhythmicParameters& p = dmp.parameters();
+  const std::string unit = position_unit(mode);
+  return json{
+      {"parameters", json{{"alpha_z", quantity(p.alpha_z, "1")},
+                          {"beta_z", quantity(p.beta(), "1")},
+                          {"n_basis", quantity(p.n_basis, "basis functions")},
+                          {"basis_width", quantity(p.width(), "1/rad^2")},
+                          {"regression", to_string(p.regression)},
+                          {"regularization", quantity(p.regularization, "1")},
+                          {"substeps", quantity(p.substeps, "per step")},
+                          {"retarget_gain", quantity(p.retarget_gain, "1")},
+                          {"time_scale", quantity(time_scale, "1")}}},
+      {"dimensions", dmp.dimensions()},
+      {"weights", quantity(matrix_json(dmp.weights()), unit)},
+      {"period", quantity(dmp.period(), "s")},
+      {"anchor", quantity(vector_json(dmp.demo_anchor()), unit)},
+      {"start", quantity(vector_json(dmp.demo_start()), unit)},
+      {"start_velocity", quantity(vector_json(dmp.demo_start_velocity()), velocity_unit(mode))},
+  };
+}
+
 json demonstration_json(const DmpModel& model) {
   json out;
   const Eigen::VectorXd& t =
@@ -220,11 +264,16 @@ json provenance_json(const ModelProvenance& p) {
 // "file: key.path = value: expected ...".
 class Node {
  public:
-  Node(const json& value, std::string source, std::string path, std::string section = "")
+  Node(const json& value, std::string source, std::string path, std::string section = "",
+       int version = kModelVersion)
       : value_(&value),
         source_(std::move(source)),
         path_(std::move(path)),
-        section_(std::move(section)) {}
+        section_(std::move(section)),
+        version_(version) {}
+
+  // The same node read as a file of `version` (the keys of schema_keys_only).
+  Node with_version(int version) const { return Node(*value_, source_, path_, section_, version); }
 
   [[noreturn]] void fail(const std::string& expected) const {
     std::string text = value_text();
@@ -239,7 +288,7 @@ class Node {
   void schema_keys_only() const {
     std::vector<std::string> keys;
     const std::size_t skip = section_.empty() ? 0 : section_.size() + 1;
-    for (const char* key : schema_keys(section_)) keys.emplace_back(key + skip);
+    for (const char* key : schema_keys(section_, version_)) keys.emplace_back(key + skip);
     exact_keys(keys);
   }
   void exact_keys(std::initializer_list<const char*> keys) const {
@@ -268,10 +317,11 @@ class Node {
 
   Node operator[](const char* key) const {
     return Node(value_->at(key), source_, child_path(key),
-                section_.empty() ? std::string(key) : section_ + "." + key);
+                section_.empty() ? std::string(key) : section_ + "." + key, version_);
   }
   Node operator[](std::size_t i) const {
-    return Node((*value_)[i], source_, path_ + "[" + std::to_string(i) + "]", section_ + "[]");
+    return Node((*value_)[i], source_, path_ + "[" + std::to_string(i) + "]", section_ + "[]",
+                version_);
   }
 
   bool is_null() const { return value_->is_null(); }
@@ -386,6 +436,7 @@ class Node {
   std::string source_;
   std::string path_;
   std::string section_;  // the schema path (list indices as [])
+  int version_;          // the file's version
 };
 
 DmpParameters read_parameters(const Node& n, double& time_scale) {
@@ -448,6 +499,37 @@ QuaternionDmp read_quaternion(const Node& n, const DmpParameters& p) {
   return checked(n, [&] { return QuaternionDmp(p, w, start, goal, v0, duration); });
 }
 
+std::shared_ptr<const RhythmicDmp> read_rhythmic(const Node& n, ModelMode mode, double& time_scale,
+                                                 int& dimensions) {
+  n.schema_keys_only();
+  const Node pn = n["parameters"];
+  pn.schema_keys_only();
+  RhythmicParameters p;
+  p.alpha_z = pn.quantity("alpha_z").number(Range::positive());
+  p.beta_z = pn.quantity("beta_z").number(Range::positive());
+  p.n_basis = pn.quantity("n_basis").integer(2, kMaxBasisFunctions);
+  p.basis_width = pn.quantity("basis_width").number(Range::positive());
+  p.regression =
+      pn["regression"].choice<Regression>({{"least_squares", Regression::kLeastSquares},
+                                           {"locally_weighted", Regression::kLocallyWeighted}});
+  p.regularization = pn.quantity("regularization").number(Range::non_negative());
+  p.substeps = pn.quantity("substeps").integer(1, 1000);
+  p.retarget_gain = pn.quantity("retarget_gain").number(Range::positive());
+  time_scale = pn.quantity("time_scale").number(Range::positive());
+  dimensions = n["dimensions"].integer(1, kMaxModelDimensions);
+  const std::string unit = position_unit(mode);
+  const Eigen::MatrixXd w = n.quantity("weights", unit).matrix(p.n_basis, p.n_basis, dimensions);
+  const double period = n.quantity("period").number(Range::positive());
+  const Eigen::VectorXd anchor =
+      n.quantity("anchor", unit).vector(dimensions, dimensions, Range::any());
+  const Eigen::VectorXd start =
+      n.quantity("start", unit).vector(dimensions, dimensions, Range::any());
+  const Eigen::VectorXd v0 = n.quantity("start_velocity", velocity_unit(mode))
+                                 .vector(dimensions, dimensions, Range::any());
+  return checked(
+      n, [&] { return std::make_shared<const RhythmicDmp>(p, w, period, anchor, start, v0); });
+}
+
 void read_demonstration(const Node& n, DmpModel& m, int dimensions) {
   n.schema_keys_only();
   const Node t_node = n.quantity("t");
@@ -458,7 +540,9 @@ void read_demonstration(const Node& n, DmpModel& m, int dimensions) {
   }
   const long long samples = t.size();
   const bool with_position = m.type != ModelType::kQuaternion;
-  const bool with_orientation = m.type != ModelType::kDiscrete;
+  // A rhythmic model may store the demonstration's orientation (held in pose mode) or not.
+  const bool with_orientation =
+      m.type == ModelType::kRhythmic ? !n["orientation"].is_null() : m.type != ModelType::kDiscrete;
   if (with_position) {
     Trajectory demo;
     demo.t = t;
@@ -542,7 +626,6 @@ void read_provenance(const Node& n, ModelProvenance& p) {
 DmpModel read_model(const Node& root) {
   // schema and version first, so that a newer file is refused for its version and not for the
   // keys it adds.
-  Node top = root;
   {
     const Node schema = root["schema"];
     if (schema.string() != kModelSchema) schema.fail("\"" + std::string(kModelSchema) + "\"");
@@ -556,30 +639,49 @@ DmpModel read_model(const Node& root) {
       }
     }
   }
+  const int file_version = root["version"].integer(1, kModelVersion);
+  const Node top = root.with_version(file_version);
   top.schema_keys_only();
-  top["version"].integer(1, kModelVersion);
   DmpModel m;
-  m.type = top["type"].choice<ModelType>({{"discrete", ModelType::kDiscrete},
-                                          {"quaternion", ModelType::kQuaternion},
-                                          {"pose", ModelType::kPose}});
+  m.type = file_version >= 2
+               ? top["type"].choice<ModelType>({{"discrete", ModelType::kDiscrete},
+                                                {"quaternion", ModelType::kQuaternion},
+                                                {"pose", ModelType::kPose},
+                                                {"rhythmic", ModelType::kRhythmic}})
+               : top["type"].choice<ModelType>({{"discrete", ModelType::kDiscrete},
+                                                {"quaternion", ModelType::kQuaternion},
+                                                {"pose", ModelType::kPose}});
   m.mode = top["mode"].choice<ModelMode>({{"none", ModelMode::kNone},
                                           {"pose", ModelMode::kPose},
                                           {"position", ModelMode::kPosition},
                                           {"joint", ModelMode::kJoint}});
-  m.parameters = read_parameters(top["parameters"], m.time_scale);
+  const bool rhythmic = m.type == ModelType::kRhythmic;
+  if (rhythmic) {
+    if (!top["parameters"].is_null()) top["parameters"].fail("null (type rhythmic)");
+  } else {
+    m.parameters = read_parameters(top["parameters"], m.time_scale);
+  }
+  if (file_version >= 2 && !rhythmic && !top["rhythmic"].is_null()) {
+    top["rhythmic"].fail("null (type " + std::string(model_type_name(m.type)) + ")");
+  }
   int dimensions = 0;
   std::optional<DiscreteDmp> position;
   std::optional<QuaternionDmp> orientation;
-  if (m.type == ModelType::kQuaternion) {
-    if (!top["position"].is_null()) top["position"].fail("null (type quaternion)");
+  if (m.type == ModelType::kQuaternion || rhythmic) {
+    if (!top["position"].is_null()) {
+      top["position"].fail("null (type " + std::string(model_type_name(m.type)) + ")");
+    }
   } else {
     position.emplace(read_discrete(top["position"], m.parameters, m.mode, dimensions));
   }
-  if (m.type == ModelType::kDiscrete) {
-    if (!top["orientation"].is_null()) top["orientation"].fail("null (type discrete)");
+  if (m.type == ModelType::kDiscrete || rhythmic) {
+    if (!top["orientation"].is_null()) {
+      top["orientation"].fail("null (type " + std::string(model_type_name(m.type)) + ")");
+    }
   } else {
     orientation.emplace(read_quaternion(top["orientation"], m.parameters));
   }
+  if (rhythmic) m.rhythmic = read_rhythmic(top["rhythmic"], m.mode, m.time_scale, dimensions);
   read_demonstration(top["demonstration"], m, dimensions);
   read_robot(top["robot"], m);
   read_provenance(top["provenance"], m.provenance);
@@ -594,6 +696,8 @@ DmpModel read_model(const Node& root) {
       m.pose = checked(top["position"], [&] {
         return std::make_shared<const PoseDmp>(std::move(*position), std::move(*orientation));
       });
+      break;
+    case ModelType::kRhythmic:
       break;
   }
   const std::string mismatch = model_mode_mismatch(m, m.mode, static_cast<int>(m.joints.size()));
@@ -611,12 +715,15 @@ std::string model_schema_markdown() {
       std::to_string(kModelVersion) +
       "). A *quantity* is a map {\"value\": ..., \"unit\": UNIT} whose unit must be the one "
       "below. M is the mode's position unit (m in modes pose and position, rad in mode joint), "
-      "D the position dimensions, N parameters.n_basis, S the demonstration's samples. Every key "
-      "is required; any other key is refused.\n\n"
+      "D the position dimensions, N parameters.n_basis (rhythmic.parameters.n_basis), S the "
+      "demonstration's samples. Every key is required (a key since version 2 only in version 2 "
+      "files: version 1 files, without them, still load); any other key is refused.\n\n"
       "| key | type | unit | range |\n|---|---|---|---|\n";
   for (const ModelSchemaKey& k : kSchema) {
     text += std::string("| `") + k.key + "` | " + k.type + " | " + (*k.unit ? k.unit : "-") +
-            " | " + k.range + " |\n";
+            " | " + k.range +
+            (k.since > 1 ? " (since version " + std::to_string(k.since) + ")" : std::string()) +
+            " |\n";
   }
   return text;
 }
@@ -629,6 +736,8 @@ const char* model_type_name(ModelType type) {
       return "quaternion";
     case ModelType::kPose:
       return "pose";
+    case ModelType::kRhythmic:
+      return "rhythmic";
   }
   return "";
 }
@@ -690,15 +799,41 @@ DmpModel make_model(const DmpParameters& parameters, double time_scale,
   return m;
 }
 
+DmpModel make_rhythmic_model(const RhythmicParameters& parameters, double period, double time_scale,
+                             const Trajectory& position,
+                             const std::optional<OrientationTrajectory>& orientation) {
+  DmpModel m;
+  m.type = ModelType::kRhythmic;
+  m.time_scale = time_scale;
+  m.rhythmic = std::make_shared<const RhythmicDmp>(parameters, position, period);
+  Trajectory samples;
+  samples.t = position.t;
+  samples.y = position.y;
+  m.demo_position = std::move(samples);
+  if (orientation) {
+    OrientationTrajectory held;
+    held.t = position.t;
+    for (Eigen::Index k = 0; k < position.t.size(); ++k) {
+      held.q.push_back(orientation->q[std::min<std::size_t>(static_cast<std::size_t>(k),
+                                                            orientation->q.size() - 1)]);
+    }
+    m.demo_orientation = std::move(held);
+  }
+  return m;
+}
+
 std::string model_to_json(const DmpModel& m) {
   json doc;
   doc["schema"] = kModelSchema;
   doc["version"] = kModelVersion;
   doc["type"] = model_type_name(m.type);
   doc["mode"] = model_mode_name(m.mode);
-  doc["parameters"] = parameters_json(m.parameters, m.time_scale);
+  doc["parameters"] = nullptr;
+  if (m.type != ModelType::kRhythmic)
+    doc["parameters"] = parameters_json(m.parameters, m.time_scale);
   doc["position"] = nullptr;
   doc["orientation"] = nullptr;
+  doc["rhythmic"] = nullptr;
   switch (m.type) {
     case ModelType::kDiscrete:
       doc["position"] = discrete_json(*m.position, m.mode);
@@ -709,6 +844,9 @@ std::string model_to_json(const DmpModel& m) {
     case ModelType::kPose:
       doc["position"] = discrete_json(m.pose->position(), m.mode);
       doc["orientation"] = quaternion_dmp_json(m.pose->orientation());
+      break;
+    case ModelType::kRhythmic:
+      doc["rhythmic"] = rhythmic_json(*m.rhythmic, m.mode, m.time_scale);
       break;
   }
   doc["demonstration"] = demonstration_json(m);
@@ -776,7 +914,19 @@ DmpModel load_model_key(const ConfigNode& dmp_section) {
 
 std::string model_mode_mismatch(const DmpModel& model, ModelMode expected, int joints) {
   const std::string type = model_type_name(model.type);
-  const int dims = model.position ? model.position->dimensions() : model.pose ? 3 : 0;
+  const int dims = model.position   ? model.position->dimensions()
+                   : model.pose     ? 3
+                   : model.rhythmic ? model.rhythmic->dimensions()
+                                    : 0;
+  if (model.type == ModelType::kRhythmic && expected != ModelMode::kNone) {
+    if (expected == ModelMode::kJoint)
+      return "mode joint takes no rhythmic model (pose or position)";
+    if (dims != 3) {
+      return "a rhythmic model needs 3 dimensions (the control point's position), the file holds " +
+             std::to_string(dims);
+    }
+    return "";
+  }
   switch (expected) {
     case ModelMode::kNone:
       return "";

@@ -288,6 +288,7 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
       model_mode_mismatch(*model, model_mode(config.planner.mode), config.chain->num_joints());
   if (!mismatch.empty()) key.fail_with(config.dmp.model + ": " + mismatch);
   config.dmp.parameters = model->parameters;
+  if (model->type == ModelType::kRhythmic) config.dmp.type = DmpType::kRhythmic;
   if (!dmp.has("time_scale")) config.dmp.time_scale = model->time_scale;
   config.demo = model_demonstration(*model);
   config.model = std::move(model);
@@ -382,6 +383,11 @@ PlannerDmp learn_planner_dmp(const PlannerConfig& config) {
     PlannerDmp learned;
     learned.pose = model.pose;
     learned.dmp = model.position;
+    learned.rhythmic = model.rhythmic;  // a rhythmic model: amplitude 1, its anchor
+    if (model.rhythmic && config.planner.mode == ControlMode::kPose && model.demo_orientation &&
+        !model.demo_orientation->q.empty()) {
+      learned.held_orientation = model.demo_orientation->q.front().normalized();
+    }
     learned.time_scale = config.dmp.time_scale;
     learned.path = model.demo_position->y;
     learned.times = model.demo_position->t;

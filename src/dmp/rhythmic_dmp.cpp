@@ -295,6 +295,34 @@ RhythmicDmp::RhythmicDmp(const RhythmicParameters& parameters, const Trajectory&
   }
 }
 
+RhythmicDmp::RhythmicDmp(const RhythmicParameters& parameters, const Eigen::MatrixXd& weights,
+                         double period, const Eigen::VectorXd& anchor, const Eigen::VectorXd& start,
+                         const Eigen::VectorXd& start_velocity)
+    : parameters_(parameters), period_(period) {
+  parameters.validate();
+  if (!(std::isfinite(period) && period > 0.0)) reject("period", period, "a finite value > 0 (s)");
+  const int N = parameters.n_basis;
+  if (weights.rows() != N || weights.cols() < 1 || !weights.allFinite()) {
+    reject("weights rows", static_cast<double>(weights.rows()),
+           "n_basis rows of finite weights, one column per dimension");
+  }
+  const Eigen::Index dims = weights.cols();
+  for (const Eigen::VectorXd* v : {&anchor, &start, &start_velocity}) {
+    if (v->size() != dims || !v->allFinite()) {
+      reject("anchor, start or start velocity size", static_cast<double>(v->size()),
+             "one finite value per dimension of the weights");
+    }
+  }
+  centers_.resize(N);
+  for (int i = 0; i < N; ++i) centers_[i] = kTwoPi * i / N;
+  cos_centers_ = centers_.array().cos();
+  sin_centers_ = centers_.array().sin();
+  weights_ = weights;
+  demo_anchor_ = anchor;
+  demo_start_ = start;
+  demo_start_velocity_ = start_velocity;
+}
+
 void RhythmicDmp::evaluate(double phi, Eigen::Ref<Eigen::VectorXd> psi,
                            Eigen::Ref<Eigen::VectorXd> f) const {
   const int N = static_cast<int>(centers_.size());

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <utility>
@@ -36,6 +37,18 @@ constexpr double kSame = 1e-12;
 double rollout_difference(const PlannerDmp& a, const PlannerDmp& b) {
   const double dt = 0.002;
   double worst = 0.0;
+  if (a.rhythmic) {
+    assert_non_null(b.rhythmic.get());
+    dmpfield::RhythmicDmpRollout ra(*a.rhythmic, a.time_scale);
+    dmpfield::RhythmicDmpRollout rb(*b.rhythmic, b.time_scale);
+    const int steps = static_cast<int>(3.0 * ra.period() / dt);  // three periods
+    for (int k = 0; k < steps; ++k) {
+      ra.step(dt);
+      rb.step(dt);
+      worst = std::max(worst, (ra.position() - rb.position()).cwiseAbs().maxCoeff());
+    }
+    return worst;
+  }
   if (a.pose) {
     assert_non_null(b.pose.get());
     dmpfield::PoseDmpRollout ra(*a.pose, a.time_scale);
@@ -120,6 +133,53 @@ void planner_model_rolls_out_as_learned(void**) {
   }
 }
 
+// The rhythmic model of a planner configuration's periodic demonstration (dmp.type rhythmic).
+DmpModel rhythmic_model_of(const PlannerConfig& c) {
+  DmpModel m =
+      dmpfield::make_rhythmic_model(dmpfield::rhythmic_parameters(c.dmp), c.dmp.rhythmic.period,
+                                    c.dmp.time_scale, *c.demo.position, c.demo.orientation);
+  m.mode = mode_of(c);
+  m.urdf = "iiwa14.urdf";
+  m.joints = c.chain->joint_names();
+  m.provenance.tool = "model_file_test";
+  m.provenance.input = "config";
+  return m;
+}
+
+// config/iiwa_wiping.yaml's rhythmic DMP: learned, saved as a version 2 model of type rhythmic,
+// loaded without learning: the same rollout over three periods, and the same file saved again.
+void rhythmic_model_rolls_out_as_learned(void**) {
+  const ScratchDir scratch;
+  const PlannerConfig learned =
+      dmpfield::load_planner_config(dmpfield::test::repo_path("config/iiwa_wiping.yaml"));
+  const std::string path = scratch.file("wiping.json");
+  dmpfield::save_model(rhythmic_model_of(learned), path);
+  const PlannerConfig loaded = dmpfield::load_planner_config(
+      scratch.write("m.yaml", "dmp: {model: wiping.json}\nplanner: {mode: pose}\n"));
+  assert_non_null(loaded.model.get());
+  assert_true(loaded.dmp.type == dmpfield::DmpType::kRhythmic);
+  const PlannerDmp a = dmpfield::learn_planner_dmp(learned);
+  const PlannerDmp b = dmpfield::learn_planner_dmp(loaded);
+  assert_non_null(b.rhythmic.get());
+  assert_true(a.held_orientation.has_value() == b.held_orientation.has_value());
+  const double difference = rollout_difference(a, b);
+  std::printf(
+      "iiwa_wiping.yaml: learned vs loaded rhythmic model, largest rollout difference "
+      "%.3g\n",
+      difference);
+  assert_true(difference <= kSame);
+  assert_string_equal(dmpfield::model_to_json(*loaded.model).c_str(),
+                      dmpfield::model_to_json(rhythmic_model_of(learned)).c_str());
+  // A rhythmic model is refused in joint mode, naming why.
+  try {
+    dmpfield::load_planner_config(
+        scratch.write("j.yaml", "dmp: {model: wiping.json}\nplanner: {mode: joint}\n"));
+    fail();
+  } catch (const ConfigError& e) {
+    assert_non_null(std::strstr(e.what(), "was learned for mode pose"));
+  }
+}
+
 // dmp-rollout's configuration with `dmp: {model}`: the same DMP as learning from its demo.
 void rollout_model_rolls_out_as_learned(void**) {
   const ScratchDir scratch;
@@ -182,8 +242,8 @@ void bad_model_files_are_refused(void**) {
   expect_refused("{", "m.json: not a JSON document");
   expect_refused(edited([](nlohmann::json& d) { d["schema"] = "other"; }),
                  "m.json: schema = \"other\": expected \"dmpfield.model\"");
-  expect_refused(edited([](nlohmann::json& d) { d["version"] = 2; }),
-                 "m.json: version: version 2 is newer than this program reads (1)");
+  expect_refused(edited([](nlohmann::json& d) { d["version"] = 3; }),
+                 "m.json: version: version 3 is newer than this program reads (2)");
   // Missing, extra, out-of-range keys and a wrong unit.
   expect_refused(edited([](nlohmann::json& d) { d.erase("mode"); }),
                  "m.json: mode: missing key (expected mode in (top level))");
@@ -197,8 +257,9 @@ void bad_model_files_are_refused(void**) {
                  "m.json: parameters.n_basis.value = 1: expected an integer in [2, 1000]");
   expect_refused(edited([](nlohmann::json& d) { d["parameters"]["n_basis"]["unit"] = "s"; }),
                  "m.json: parameters.n_basis.unit = \"s\": expected \"basis functions\"");
-  expect_refused(edited([](nlohmann::json& d) { d["type"] = "rhythmic"; }),
-                 "m.json: type = \"rhythmic\": expected one of: discrete, quaternion, pose");
+  expect_refused(
+      edited([](nlohmann::json& d) { d["type"] = "spline"; }),
+      "m.json: type = \"spline\": expected one of: discrete, quaternion, pose, rhythmic");
   expect_refused(edited([](nlohmann::json& d) { d["provenance"]["filter"] = "kalman"; }),
                  "m.json: provenance.filter = \"kalman\": expected one of: none, savitzky_golay");
   expect_refused(edited([](nlohmann::json& d) { d["position"]["weights"]["value"][0][1] = "x"; }),
@@ -247,45 +308,69 @@ nlohmann::json& at_path(nlohmann::json& doc, const std::string& path) {
   return *node;
 }
 
+// Every key of the schema is in a saved pose model (with a source) or a rhythmic one; each is
+// printed; a quantity's unit is the schema's; without any key the file is refused naming it; a map
+// of the schema takes no other key.
 void the_schema_lists_every_key_the_loader_checks(void**) {
-  nlohmann::json doc = nlohmann::json::parse(pose_model_text());
-  doc["provenance"]["sources"] =
+  nlohmann::json pose = nlohmann::json::parse(pose_model_text());
+  pose["provenance"]["sources"] =
       nlohmann::json::array({{{"path", "demo.lcm"}, {"sha256", std::string(64, 'a')}}});
-  dmpfield::parse_model(doc.dump(), "m.json");  // loads with a source
-  std::vector<std::pair<std::string, std::string>> keys;
-  walk_keys(doc, "", keys);
+  const PlannerConfig wiping =
+      dmpfield::load_planner_config(dmpfield::test::repo_path("config/iiwa_wiping.yaml"));
+  const nlohmann::json rhythmic =
+      nlohmann::json::parse(dmpfield::model_to_json(rhythmic_model_of(wiping)));
   const std::vector<dmpfield::ModelSchemaKey>& schema = dmpfield::model_schema();
   const std::string printed = dmpfield::model_schema_markdown();
-  assert_int_equal(keys.size(), schema.size());  // no schema key the file lacks
-  for (const auto& [path, unit] : keys) {
-    const auto it = std::find_if(schema.begin(), schema.end(),
-                                 [&](const dmpfield::ModelSchemaKey& k) { return path == k.key; });
-    if (it == schema.end()) std::fprintf(stderr, "%s: not in the schema\n", path.c_str());
-    assert_true(it != schema.end());
-    assert_true(printed.find("| `" + path + "` |") != std::string::npos);
-    // A quantity's unit is the schema's (M: m in pose mode).
-    const std::string expected = std::string(it->unit) == "M"     ? "m"
-                                 : std::string(it->unit) == "M/s" ? "m/s"
-                                                                  : it->unit;
-    if (!unit.empty()) assert_string_equal(unit.c_str(), expected.c_str());
-    // The loader needs the key: without it the file is refused, naming it.
-    nlohmann::json without = doc;
-    const std::size_t dot = path.rfind('.');
-    const std::string parent = dot == std::string::npos ? "" : path.substr(0, dot);
-    const std::string leaf = dot == std::string::npos ? path : path.substr(dot + 1);
-    (parent.empty() ? without : at_path(without, parent)).erase(leaf);
-    std::string shown = path;
-    for (std::size_t at; (at = shown.find("[]")) != std::string::npos;) shown.replace(at, 2, "[0]");
-    // schema and version are checked first, with their own messages.
-    expect_refused(without.dump(), "m.json: " + shown + ": missing key");
-    // A map of the schema takes no other key.
-    nlohmann::json& node = at_path(doc, path);
-    if (node.is_object() && !(node.size() == 2 && node.contains("unit"))) {
-      nlohmann::json extra = doc;
-      at_path(extra, path)["zz_extra"] = 1;
-      expect_refused(extra.dump(), "m.json: " + shown + ".zz_extra: unknown key");
+  std::vector<std::string> seen;
+  for (const nlohmann::json& doc : {pose, rhythmic}) {
+    dmpfield::parse_model(doc.dump(), "m.json");  // each loads as it is
+    std::vector<std::pair<std::string, std::string>> keys;
+    walk_keys(doc, "", keys);
+    for (const auto& [path, unit] : keys) {
+      const auto it =
+          std::find_if(schema.begin(), schema.end(),
+                       [&](const dmpfield::ModelSchemaKey& k) { return path == k.key; });
+      if (it == schema.end()) std::fprintf(stderr, "%s: not in the schema\n", path.c_str());
+      assert_true(it != schema.end());
+      if (std::find(seen.begin(), seen.end(), path) == seen.end()) seen.push_back(path);
+      assert_true(printed.find("| `" + path + "` |") != std::string::npos);
+      const std::string expected = std::string(it->unit) == "M"     ? "m"
+                                   : std::string(it->unit) == "M/s" ? "m/s"
+                                                                    : it->unit;
+      if (!unit.empty()) assert_string_equal(unit.c_str(), expected.c_str());
+      nlohmann::json without = doc;
+      const std::size_t dot = path.rfind('.');
+      const std::string parent = dot == std::string::npos ? "" : path.substr(0, dot);
+      const std::string leaf = dot == std::string::npos ? path : path.substr(dot + 1);
+      (parent.empty() ? without : at_path(without, parent)).erase(leaf);
+      std::string shown = path;
+      for (std::size_t at; (at = shown.find("[]")) != std::string::npos;) {
+        shown.replace(at, 2, "[0]");
+      }
+      expect_refused(without.dump(), "m.json: " + shown + ": missing key");
+      nlohmann::json copy = doc;
+      nlohmann::json& node = at_path(copy, path);
+      if (node.is_object() && !(node.size() == 2 && node.contains("unit"))) {
+        nlohmann::json extra = doc;
+        at_path(extra, path)["zz_extra"] = 1;
+        expect_refused(extra.dump(), "m.json: " + shown + ".zz_extra: unknown key");
+      }
     }
   }
+  assert_int_equal(seen.size(), schema.size());  // no schema key that neither file has
+}
+
+// A version 1 file (no `rhythmic` key) still loads; with the key it is refused.
+void version_1_files_still_load(void**) {
+  nlohmann::json doc = nlohmann::json::parse(pose_model_text());
+  doc["version"] = 1;
+  doc.erase("rhythmic");
+  dmpfield::parse_model(doc.dump(), "m.json");
+  doc["rhythmic"] = nullptr;
+  expect_refused(doc.dump(), "m.json: rhythmic: unknown key");
+  assert_non_null(std::strstr(
+      dmpfield::model_to_json(dmpfield::parse_model(pose_model_text(), "m.json")).c_str(),
+      "\"version\": 2"));
 }
 
 void planner_refuses_a_model_that_does_not_fit(void**) {
@@ -321,11 +406,11 @@ void planner_refuses_a_model_that_does_not_fit(void**) {
       scratch.file("d.yaml") +
           ": demo: not allowed with dmp.model (the model file holds its demonstration)");
   // A broken model file: the configuration's key, then the model file's key.
-  scratch.write("v2.json", edited([](nlohmann::json& d) { d["version"] = 2; }));
+  scratch.write("v2.json", edited([](nlohmann::json& d) { d["version"] = 3; }));
   dmpfield::test::expect_error(
       [&] { dmpfield::load_planner_config(scratch.write("e.yaml", "dmp: {model: v2.json}\n")); },
       scratch.file("e.yaml") + ": dmp.model: " + scratch.file("v2.json") +
-          ": version: version 2 is newer than this program reads (1): upgrade dmpfield or learn "
+          ": version: version 3 is newer than this program reads (2): upgrade dmpfield or learn "
           "the model again");
 }
 
@@ -335,4 +420,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(planner_model_rolls_out_as_learned),
                    cmocka_unit_test(rollout_model_rolls_out_as_learned),
                    cmocka_unit_test(bad_model_files_are_refused),
                    cmocka_unit_test(the_schema_lists_every_key_the_loader_checks),
+                   cmocka_unit_test(rhythmic_model_rolls_out_as_learned),
+                   cmocka_unit_test(version_1_files_still_load),
                    cmocka_unit_test(planner_refuses_a_model_that_does_not_fit))

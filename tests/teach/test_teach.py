@@ -295,3 +295,39 @@ def test_jog(tmp_path: Path) -> None:
     print(f"largest |qd| / limit: {np.max(speeds):.3f}; end {np.abs(last - recorded[2]).max():.2e}")
     assert np.max(speeds) < 1.0
     assert np.abs(last - recorded[2]).max() < 1e-3
+
+
+def test_learn_rhythmic(tmp_path: Path) -> None:
+    """dmp-learn with a `dmp: {type: rhythmic, period}` configuration: three periods of a circle
+    of flange positions (a csv, position mode) learn into a version 2 model of type rhythmic whose
+    rollout follows the demonstration (RMSE below 1 mm; the loading and the same rollout as
+    learning are tests/config/model_file_test.cpp's)."""
+    rows = ["t,x,y,z"]
+    for k in range(751):
+        t = k / 100
+        angle = 2 * np.pi * 0.4 * t
+        rows.append(f"{t},{0.56 + 0.12 * np.sin(angle)},{0.12 * np.cos(angle)},0.3")
+    demo = tmp_path / "circle.csv"
+    demo.write_text("\n".join(rows) + "\n")
+    config = tmp_path / "rhythmic.yaml"
+    config.write_text("dmp: {type: rhythmic, period: 2.5}\nplanner: {mode: position}\n")
+    model = tmp_path / "circle.json"
+    learned = run(
+        BIN / "dmp-learn", demo, "--out", model, "--mode", "position", "--config", config,
+        "--from", "0", "--to", "7.5",
+    )  # fmt: skip
+    assert learned.returncode == 0, learned.stderr
+    report = json.loads(learned.stdout.strip().splitlines()[-1])
+    print("dmp-learn:", report)
+    assert report["type"] == "rhythmic" and report["period_s"] == 2.5
+    assert report["rmse_m"] < 1e-3
+    document = json.loads(model.read_text())
+    assert document["version"] == 2 and document["type"] == "rhythmic"
+    assert document["parameters"] is None and document["position"] is None
+    assert np.allclose(document["rhythmic"]["anchor"]["value"], [0.56, 0.0, 0.3], atol=1e-3)
+    # Joint mode takes no rhythmic model.
+    refused = run(
+        BIN / "dmp-learn", demo, "--out", model, "--mode", "joint", "--config", config,
+        "--from", "0", "--to", "7.5",
+    )  # fmt: skip
+    assert refused.returncode == 2 and "rhythmic" in refused.stderr, refused.stderr

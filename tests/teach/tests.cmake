@@ -9,8 +9,10 @@ endif()
 add_test(NAME teach.whole_path
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
                  ${CMAKE_CURRENT_LIST_DIR}/test_teach.py::test_whole_path)
+# PYTHONPATH: this checkout's tools/ (dmpfield_tools: tools/teach, tools/plot, tools/launch), not
+# whichever one the .venv's .pth file names.
 set(teach_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BINARY_DIR}/bin
-                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR})
+                      DMPFIELD_BUILD=${CMAKE_BINARY_DIR} PYTHONPATH=${PROJECT_SOURCE_DIR}/tools)
 set_tests_properties(teach.whole_path PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                      TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${teach_environment}")
 # dmp-learn --plot: the PNG of demonstration against rollout drawn by tools/plot (unit, both modes).
@@ -38,3 +40,9 @@ if(TARGET iiwa-sim AND TARGET dmp-logger)
   set_tests_properties(teach.jog PROPERTIES LABELS integration SKIP_RETURN_CODE 77
                        TIMEOUT ${dmpfield_timeout_300} ENVIRONMENT "${teach_environment}")
 endif()
+# dmp-learn with `dmp: {type: rhythmic}`: a periodic csv into a version 2 rhythmic model (unit).
+add_test(NAME teach.learn_rhythmic
+         COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -s -p no:cacheprovider
+                 ${CMAKE_CURRENT_LIST_DIR}/test_teach.py::test_learn_rhythmic)
+set_tests_properties(teach.learn_rhythmic PROPERTIES LABELS unit SKIP_RETURN_CODE 77
+                     TIMEOUT 120 ENVIRONMENT "${teach_environment}")

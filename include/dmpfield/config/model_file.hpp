@@ -22,14 +22,16 @@
 #include "dmpfield/dmp/parameters.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
 #include "dmpfield/dmp/quaternion_dmp.hpp"
+#include "dmpfield/dmp/rhythmic_dmp.hpp"
 #include "dmpfield/planner/planner_settings.hpp"
 
 namespace dmpfield {
 
 /// The `schema` value of a model file.
 inline constexpr const char* kModelSchema = "dmpfield.model";
-/// The newest `version` this library reads and the one it writes.
-inline constexpr int kModelVersion = 1;
+/// The newest `version` this library reads and the one it writes. Version 2 adds the `rhythmic`
+/// key (type rhythmic); version 1 files (without it) still load.
+inline constexpr int kModelVersion = 2;
 /// The largest model file read (bytes).
 inline constexpr std::uintmax_t kMaxModelFileBytes = std::uintmax_t{64} << 20;
 
@@ -38,12 +40,13 @@ enum class ModelType {
   kDiscrete,    ///< a D-dimensional DiscreteDmp (positions in m, or joints in rad)
   kQuaternion,  ///< a QuaternionDmp (orientation only)
   kPose,        ///< a PoseDmp: 3-D position (m) and orientation on one phase
+  kRhythmic,    ///< a RhythmicDmp of the control point's position (m; version 2)
 };
 
 /// `mode`: the control mode the DMP was learned for (dmp-planner's `planner.mode`), or none.
 enum class ModelMode { kNone, kPose, kPosition, kJoint };
 
-const char* model_type_name(ModelType type);  ///< "discrete", "quaternion", "pose"
+const char* model_type_name(ModelType type);  ///< "discrete", "quaternion", "pose", "rhythmic"
 const char* model_mode_name(ModelMode mode);  ///< "none", "pose", "position", "joint"
 /// The model mode of a planner mode: kPose, kPosition, kJoint.
 ModelMode model_mode(ControlMode mode);
@@ -78,6 +81,7 @@ struct DmpModel {
   std::shared_ptr<const DiscreteDmp> position;       ///< kDiscrete
   std::shared_ptr<const QuaternionDmp> orientation;  ///< kQuaternion
   std::shared_ptr<const PoseDmp> pose;               ///< kPose
+  std::shared_ptr<const RhythmicDmp> rhythmic;       ///< kRhythmic (parameters unused)
   /// The demonstration the weights were fitted to (its positions and orientations; velocities are
   /// not stored): the planner's re-entry path and dmp-rollout's comparison.
   std::optional<Trajectory> demo_position;
@@ -95,9 +99,10 @@ struct ModelSchemaKey {
   const char* type;   ///< "string", "integer", "number", "quantity of ...", "map", "list of ..."
   const char* unit;   ///< a quantity's `unit` value ("" when the key is not a quantity)
   const char* range;  ///< the values accepted
+  int since = 1;      ///< the first version with the key
 };
 
-/// Every key of a model file of version kModelVersion, maps before their keys.
+/// Every key of a model file of version kModelVersion (`since` <= it), maps before their keys.
 const std::vector<ModelSchemaKey>& model_schema();
 /// model_schema() as a Markdown table (key, type, unit, range) with a line on quantities.
 std::string model_schema_markdown();
@@ -111,6 +116,13 @@ Demonstration model_demonstration(const DmpModel& model);
 DmpModel make_model(const DmpParameters& parameters, double time_scale,
                     const std::optional<Trajectory>& position,
                     const std::optional<OrientationTrajectory>& orientation);
+
+/// The model of a rhythmic DMP learned from a periodic 3-D position demonstration (period in s,
+/// NaN: estimated); an orientation, if given, is stored with the demonstration (the planner holds
+/// its first sample in pose mode). Throws std::invalid_argument when the learning rejects it.
+DmpModel make_rhythmic_model(const RhythmicParameters& parameters, double period, double time_scale,
+                             const Trajectory& position,
+                             const std::optional<OrientationTrajectory>& orientation);
 
 /// The model as a JSON document (numbers written to round-trip exactly).
 std::string model_to_json(const DmpModel& model);

@@ -75,6 +75,13 @@ class RhythmicDmp {
   /// parameters, a bad demonstration or a bad period (message names the value and the range).
   RhythmicDmp(const RhythmicParameters& parameters, const Trajectory& demo,
               double period = std::numeric_limits<double>::quiet_NaN());
+  /// A learned DMP from its stored parts (a model file): weights N x D, the period (s, finite
+  /// > 0), the anchor g_demo, start and start velocity (D values each, finite). The basis is the
+  /// learning constructor's, so the rollout is the learned one's. Throws std::invalid_argument on
+  /// bad parameters or sizes (message names the value and the range).
+  RhythmicDmp(const RhythmicParameters& parameters, const Eigen::MatrixXd& weights, double period,
+              const Eigen::VectorXd& anchor, const Eigen::VectorXd& start,
+              const Eigen::VectorXd& start_velocity);
 
   int dimensions() const { return static_cast<int>(weights_.cols()); }     ///< D
   const RhythmicParameters& parameters() const { return parameters_; }     ///< as given

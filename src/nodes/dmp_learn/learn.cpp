@@ -538,6 +538,31 @@ Fit fit_of(const DmpModel& m, std::ostream* csv = nullptr) {
   const long long steps = static_cast<long long>(std::ceil(1.5 * T / dt));
   double sum = 0.0, sum_angle = 0.0;
   int compared = 0;
+  if (m.rhythmic) {
+    // A rhythmic model: its rollout over the demonstration's samples (no goal).
+    RhythmicDmpRollout r(*m.rhythmic, 1.0);
+    const int D = demo.dimensions();
+    if (csv) {
+      *csv << "t";
+      for (int i = 1; i <= D; ++i) *csv << ",y" << i;
+      for (int i = 1; i <= D; ++i) *csv << ",demo_y" << i;
+      *csv << "\n";
+    }
+    for (Eigen::Index k = 0; k < demo.size(); ++k) {
+      if (csv) {
+        *csv << static_cast<double>(k) * dt;
+        for (int i = 0; i < D; ++i) *csv << "," << r.position()[i];
+        for (int i = 0; i < D; ++i) *csv << "," << demo.y(k, i);
+        *csv << "\n";
+      }
+      sum += (r.position() - demo.y.row(k).transpose()).squaredNorm();
+      ++compared;
+      if (k + 1 < demo.size()) r.step(dt);
+    }
+    fit.rmse = std::sqrt(sum / compared);
+    fit.goal_error = NAN;
+    return fit;
+  }
   if (m.pose) {
     PoseDmpRollout r(*m.pose, 1.0);
     if (csv) {
@@ -664,8 +689,8 @@ int learn(const Options& options, std::ostream& out) {
   if (!o.config.empty()) {
     const ConfigNode root = ConfigNode::load(o.config);
     dmp = parse_dmp(root["dmp"]);
-    if (dmp.type != DmpType::kDiscrete) {
-      root["dmp"]["type"].fail("discrete (dmp-learn learns discrete DMPs)");
+    if (dmp.type == DmpType::kRhythmic && o.mode == "joint") {
+      root["dmp"]["type"].fail("discrete with --mode joint (a rhythmic model is of the flange)");
     }
     if (!dmp.model.empty())
       root["dmp"]["model"].fail_with("dmp-learn learns a model, it reads none");
@@ -768,8 +793,17 @@ int learn(const Options& options, std::ostream& out) {
   }
 
   DmpModel model;
+  const bool rhythmic = dmp.type == DmpType::kRhythmic;
+  if (rhythmic && (o.mode == "joint" || demos.size() != 1)) {
+    throw InputError(std::string("dmp.type rhythmic: expected ") +
+                     (o.mode == "joint" ? "--mode pose or position (the flange's position)"
+                                        : "one input (one periodic demonstration)"));
+  }
   try {
-    if (demos.size() == 1) {
+    if (rhythmic) {
+      model = make_rhythmic_model(rhythmic_parameters(dmp), dmp.rhythmic.period, dmp.time_scale,
+                                  *demos[0].position, demos[0].orientation);
+    } else if (demos.size() == 1) {
       model = make_model(dmp.parameters, dmp.time_scale, demos[0].position, demos[0].orientation);
     } else {
       model = learn_together(dmp.parameters, dmp.time_scale, demos, o.rate);
@@ -833,7 +867,11 @@ int learn(const Options& options, std::ostream& out) {
   json.field("duration_s", model.demo_position->duration());
   const bool joint = model.mode == ModelMode::kJoint;
   json.field(joint ? "rmse_rad" : "rmse_m", fit.rmse);
-  json.field(joint ? "goal_error_rad" : "goal_error_m", fit.goal_error);
+  if (model.rhythmic) {
+    json.field("period_s", model.rhythmic->period());
+  } else {
+    json.field(joint ? "goal_error_rad" : "goal_error_m", fit.goal_error);
+  }
   if (model.pose) {
     json.field("rmse_angle_rad", fit.rmse_angle);
     json.field("goal_angle_error_rad", fit.goal_angle);
