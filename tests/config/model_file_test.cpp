@@ -170,6 +170,13 @@ void rhythmic_model_rolls_out_as_learned(void**) {
   assert_true(difference <= kSame);
   assert_string_equal(dmpfield::model_to_json(*loaded.model).c_str(),
                       dmpfield::model_to_json(rhythmic_model_of(learned)).c_str());
+  // dmp-rollout refuses a rhythmic model, naming it.
+  try {
+    dmpfield::rollout::load_experiment(scratch.write("r.yaml", "dmp: {model: wiping.json}\n"));
+    fail();
+  } catch (const ConfigError& e) {
+    assert_non_null(std::strstr(e.what(), "holds a rhythmic DMP: dmp-rollout runs discrete"));
+  }
   // A rhythmic model is refused in joint mode, naming why.
   try {
     dmpfield::load_planner_config(

@@ -33,6 +33,11 @@ void read_dmp(const ConfigNode& v, Sections& f) {
   dmp_schema().read(v, f.dmp);
   if (f.dmp.model.empty()) return;
   auto model = std::make_shared<const DmpModel>(load_model_key(v));
+  if (model->type == ModelType::kRhythmic) {
+    v["model"].fail_with(f.dmp.model +
+                         " holds a rhythmic DMP: dmp-rollout runs discrete, quaternion and pose "
+                         "models (dmp-planner runs rhythmic ones)");
+  }
   f.dmp.parameters = model->parameters;
   if (!v.has("time_scale")) f.dmp.time_scale = model->time_scale;
   f.demo = model_demonstration(*model);
