@@ -78,10 +78,7 @@ Schema<Obstacle> make_field_schema() {
 void read_rpy(const ConfigNode& value, Obstacle& o) {
   if (!value.defined()) return;
   const Eigen::VectorXd rpy = value.as_vector(3);
-  o.rotation = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
+  o.rotation = rotation_of_rpy(rpy[0], rpy[1], rpy[2]);
 }
 
 // The keys of obstacle_schema() allowed only with some shapes, and those shapes: "box or capsule".

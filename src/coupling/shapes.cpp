@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 namespace dmpfield {
@@ -163,6 +164,13 @@ SegmentDistance box_segment(const Shape& shape, const Eigen::Vector3d& a,
 }
 
 }  // namespace
+
+Eigen::Matrix3d rotation_of_rpy(double roll, double pitch, double yaw) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
 
 const char* to_string(ShapeKind kind) {
   switch (kind) {

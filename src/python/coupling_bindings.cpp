@@ -74,10 +74,7 @@ Eigen::Matrix3d rotation_matrix(nb::handle value) {
 Eigen::Matrix3d rpy_matrix(nb::handle value) {
   const Eigen::Vector3d rpy = vector3(value, "rpy");
   if (!rpy.allFinite()) fail("rpy: expected 3 finite angles (rad)");
-  return (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  return rotation_of_rpy(rpy[0], rpy[1], rpy[2]);
 }
 
 Array matrix3_array(const Eigen::Matrix3d& m) {

@@ -51,7 +51,8 @@ inline std::string code_span(const std::string& text, std::size_t from = 0) {
   return close == std::string::npos ? "" : text.substr(open + 1, close - open - 1);
 }
 
-// Every generated region of config/README.md, in file order. Fails the test on a malformed row.
+// Every generated region of config/README.md of a configuration's keys, in file order. Fails the
+// test on a malformed row.
 // (Plain string searches: std::regex trips GCC 12's -Wmaybe-uninitialized in the ASan build.)
 inline std::vector<ReadmeTable> readme_tables() {
   std::istringstream readme(read_text(repo_path("config/README.md")));
@@ -68,8 +69,10 @@ inline std::vector<ReadmeTable> readme_tables() {
         std::fprintf(stderr, "config/README.md: malformed region: %s\n", line.c_str());
         fail();
       }
-      tables.push_back({command.substr(0, flag), command.substr(flag + 16), {}});
-      inside = true;
+      // dmp-learn's region is the model file's schema, not a configuration's keys (its own test:
+      // config_model_file.the_schema_lists_every_key_the_loader_checks).
+      inside = command.substr(0, flag) != "dmp-learn";
+      if (inside) tables.push_back({command.substr(0, flag), command.substr(flag + 16), {}});
     } else if (line == "<!-- end of generated table -->") {
       inside = false;
     } else if (inside && line.rfind("| `", 0) == 0) {

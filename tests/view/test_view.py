@@ -6,6 +6,9 @@
   test_replay:    tools/replay --check replays the log with no difference (up to a loss of the
                   logger, if it had one); the same log with one recorded command changed fails,
                   naming that command; a log of another configuration fails with a clear message;
+  test_replay_moving: the same for config/iiwa_elbow_obstacle.yaml, whose configured sphere
+                  moves: --check takes it as the configured one moved on, and refuses the same
+                  file with another velocity as another configuration;
   test_logplayer: lcm-logplayer plays the log into a private namespace with dmp-monitor
                   listening: the same goal errors, clearances, contacts and final state as the
                   live run;
@@ -179,6 +182,27 @@ def test_replay(tmp_path: Path) -> None:
     # The same log against another configuration (no obstacle): a clear failure.
     result = replay(log, ROOT / "config" / "iiwa_6dof.yaml")
     assert result.returncode == 1, f"replay with another configuration: {result.returncode}"
+    assert "recorded with another configuration" in result.stdout, "no clear message"
+
+
+def test_replay_moving(tmp_path: Path) -> None:
+    """A configured obstacle that moves (config/iiwa_elbow_obstacle.yaml's sphere at 0.1 m/s):
+    PLANNER_OBSTACLES holds it where it is on the planner's clock, which --check accepts as the
+    configured one moved on; the same file with another velocity is another configuration."""
+    config = ROOT / "config" / "iiwa_elbow_obstacle.yaml"
+    log = tmp_path / "run.lcmlog"
+    record(log, config)
+    result = replay(log, config)
+    assert "another configuration" not in result.stdout, "the moving obstacle read as another"
+    if result.returncode != 0:
+        assert "the log lost" in result.stdout, f"replay --check exited {result.returncode}"
+    assert "largest difference 0 rad/s" in result.stdout, "expected no difference"
+    faster = tmp_path / "faster.yaml"
+    text = config.read_text()
+    assert "velocity: [0, -0.1, 0]" in text, "the config's obstacle changed: update this test"
+    faster.write_text(text.replace("velocity: [0, -0.1, 0]", "velocity: [0, -0.12, 0]"))
+    result = replay(log, faster)
+    assert result.returncode == 1, f"replay with another velocity: {result.returncode}"
     assert "recorded with another configuration" in result.stdout, "no clear message"
 
 

@@ -14,7 +14,7 @@ set(view_environment DMPFIELD_ROOT=${PROJECT_SOURCE_DIR} DMPFIELD_BIN=${CMAKE_BI
 # tests already make under the sanitizers.
 set(view_cases keyed logger)
 if(NOT DMPFIELD_SANITIZE)
-  list(APPEND view_cases replay logplayer html contacts)
+  list(APPEND view_cases replay replay_moving logplayer html contacts)
 endif()
 foreach(case ${view_cases})
   add_test(NAME view.${case}
@@ -25,7 +25,7 @@ foreach(case ${view_cases})
 endforeach()
 # The cases only the Release build registers: tools/test's stage 2 runs them (label
 # release_integration).
-foreach(case replay html contacts)
+foreach(case replay replay_moving html contacts)
   if(TEST view.${case})
     set_property(TEST view.${case} APPEND PROPERTY LABELS release_integration)
   endif()

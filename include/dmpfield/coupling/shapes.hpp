@@ -25,6 +25,11 @@ enum class ShapeKind {
 /// "sphere", "box", "capsule", "plane".
 const char* to_string(ShapeKind kind);
 
+/// The rotation of roll, pitch, yaw (rad) about the fixed axes x, y, z, R = Rz(yaw) Ry(pitch)
+/// Rx(roll) (URDF's rpy): the one convention of the configs' `rpy`, obstacle-send's --rpy, sim.yaml
+/// and the Python bindings (EQUATIONS.md, "Shapes").
+Eigen::Matrix3d rotation_of_rpy(double roll, double pitch, double yaw);
+
 /// One convex solid: a core (a point, a segment, a box or a half-space) dilated by `radius`, so
 /// that one margin (a clearance, a link's radius) is added the same way to every shape. Units m;
 /// rotation maps the shape's local frame to the world.

@@ -50,7 +50,10 @@ bool decode(const lcm::LogEvent& event, Message& message) {
 }
 
 // "" when the configured obstacles (negative ids) of a PLANNER_OBSTACLES message are those of
-// `config` (centres and radii within 1e-9 m), otherwise what differs.
+// `config`, otherwise what differs: the same velocity, radius and shape code, and a centre that
+// is the configured one moved on by velocity * t (within 1e-9 m), with one t >= 0 for every moving
+// obstacle (the message holds the positions at the planner's clock, and the configured ones are
+// at its t = 0; a still obstacle's centre is the configured one).
 std::string compare_configured(const PlannerConfig& config, const obstacles_t& message) {
   std::vector<const obstacle_t*> configured;
   for (int i = 0; i < message.num_obstacles; ++i) {
@@ -62,12 +65,30 @@ std::string compare_configured(const PlannerConfig& config, const obstacles_t& m
            std::to_string(config.obstacles.size()) + " (or at other places)";
   };
   if (configured.size() != config.obstacles.size()) return mismatch();
+  double clock = -1.0;  // s, the planner's clock of the message, from the first moving obstacle
   for (std::size_t k = 0; k < configured.size(); ++k) {
     const Obstacle& o = config.obstacles[k];
-    double d = std::fabs(configured[k]->radius - o.radius);
+    const obstacle_t& logged = *configured[k];
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
     for (int i = 0; i < 3 && i < o.position.size(); ++i) {
-      d = std::max(d, std::fabs(configured[k]->position[i] - o.position[i]));
+      centre[i] = o.position[i];
+      velocity[i] = o.velocity[i];
     }
+    const Eigen::Vector3d position(logged.position[0], logged.position[1], logged.position[2]);
+    const Eigen::Vector3d logged_velocity(logged.velocity[0], logged.velocity[1],
+                                          logged.velocity[2]);
+    double d = std::max(std::fabs(logged.radius - o.radius),
+                        (logged_velocity - velocity).cwiseAbs().maxCoeff());
+    if (logged.shape != nodes::code_of_shape(o.shape)) return mismatch();
+    const double speed2 = velocity.squaredNorm();
+    if (speed2 > 0.0) {
+      const double t = (position - centre).dot(velocity) / speed2;
+      if (clock < 0.0) clock = t;
+      if (!(t >= -1e-9) || !(std::fabs(t - clock) * std::sqrt(speed2) <= 1e-9)) return mismatch();
+      centre += clock * velocity;
+    }
+    d = std::max(d, (position - centre).cwiseAbs().maxCoeff());
     if (!(d <= 1e-9)) return mismatch();
   }
   return "";

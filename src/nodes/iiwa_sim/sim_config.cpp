@@ -40,13 +40,6 @@ std::string text(double v) {
   return buffer;
 }
 
-Eigen::Matrix3d rotation_of_rpy(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 // The keys of one fixture map; its checks name the key, the value and the simulator's bound.
 Schema<FixtureConfig> make_fixture_schema() {
   using F = FixtureConfig;
@@ -118,7 +111,7 @@ Shape fixture_shape(const FixtureConfig& fixture) {
   Shape shape;
   shape.kind = fixture.shape;
   shape.centre = fixture.position;
-  shape.rotation = rotation_of_rpy(fixture.rpy);
+  shape.rotation = rotation_of_rpy(fixture.rpy.x(), fixture.rpy.y(), fixture.rpy.z());
   if (fixture.shape == ShapeKind::kBox) shape.half_extents = fixture.half_extents;
   shape.radius = fixture.radius;
   if (fixture.shape == ShapeKind::kCapsule) shape.half_length = fixture.half_length;

@@ -113,9 +113,7 @@ std::optional<int> shape_code(const std::string& name) {
 }
 
 Eigen::Quaterniond quaternion_of_rpy(double roll, double pitch, double yaw) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+  return Eigen::Quaterniond(rotation_of_rpy(roll, pitch, yaw));
 }
 
 const std::vector<std::string>& obstacle_send_options() {
