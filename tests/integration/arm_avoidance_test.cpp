@@ -22,7 +22,6 @@
 namespace {
 
 using dmpfield::test::ChildProcess;
-using dmpfield::test::FlatJson;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
@@ -30,34 +29,20 @@ using dmpfield::test::repo_path;
 constexpr double kSafetyDistance = 0.03;  // m, planner.arm_avoidance's default
 constexpr double kTau = 10.0;             // s, iiwa_6dof.yaml's motion
 
-// config/<name> with the whole-arm avoidance switched off (the flange coupling unchanged).
-std::string avoidance_off(const std::string& name) {
-  return dmpfield::test::planner_variant(name, "off_" + name,
-                                         "  arm_avoidance: {enabled: false}\n");
-}
+using dmpfield::test::avoidance_off;
+using dmpfield::test::expect_arm_hit;
 
+// The shared judgement, and the flange's deviation from its DMP reported
+// (PLANNER_STATE.flange_deviation).
 void expect_avoided(const LaunchResult& run, double min_clearance) {
-  const FlatJson& s = run.summary;
-  assert_int_equal(run.exit_code, 0);
-  assert_string_equal(s.text("state").c_str(), "done");
-  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
-  ASSERT_BELOW(min_clearance, s.number("min_arm_clearance_m"));
-  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);
-  ASSERT_BELOW(s.number("goal_orientation_error_rad"), 0.02);
-  ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
-  ASSERT_BELOW(s.number("dmp_time_s"), 1.7 * kTau);
-  // The links' safety overrode the flange task (PLANNER_STATE.safety_override) and said by how
-  // much the flange left the DMP (PLANNER_STATE.flange_deviation).
-  assert_true(s.number("safety_overrides") > 100.0);
-  assert_true(s.number("max_flange_deviation_m") > 0.0);
+  dmpfield::test::expect_arm_avoided(run, min_clearance, kTau);
+  assert_true(run.summary.number("max_flange_deviation_m") > 0.0);
 }
 
+// The shared judgement, and the links' safety never overrode the flange task.
 void expect_hit(const LaunchResult& run) {
-  const FlatJson& s = run.summary;
-  assert_int_equal(run.exit_code, 1);
-  assert_true(s.number("contacts") > 0.0);
-  ASSERT_BELOW(s.number("min_arm_clearance_m"), 0.0);
-  ASSERT_NEAR(s.number("safety_overrides"), 0.0, 0.0);
+  expect_arm_hit(run);
+  ASSERT_NEAR(run.summary.number("safety_overrides"), 0.0, 0.0);
 }
 
 void elbow_obstacle_is_avoided(void**) {

@@ -5,7 +5,9 @@
 // - Script: tools/launch (or any program) in the background with its stdout in a file;
 // - launch(): one tools/launch run to its end, its last line read as JSON, the arm's limits
 //   checked (expect_within_limits);
-// - planner_variant(): a config/ file with extra planner lines.
+// - planner_variant(): a config/ file with extra planner lines; avoidance_off() one without the
+//   whole-arm avoidance;
+// - expect_arm_avoided() and expect_arm_hit(): the whole-arm avoidance tests' judgement of a run.
 // The test's own LCM endpoint is LcmTestBus (lcm_test_support.hpp). The node binaries come from
 // $DMPFIELD_BIN (bin_path, ChildProcess of nodes/process.hpp), the repository from $DMPFIELD_ROOT
 // (repo_path; both set by ctest).
@@ -420,6 +422,39 @@ inline std::string planner_variant(const std::string& name, const std::string& f
   if (text.back() != '\n') text += '\n';
   text += "  urdf: " + repo_path("config/robots/iiwa14.urdf") + "\n" + planner_lines;
   return write_temp(file, text);
+}
+
+// The whole-arm avoidance tests' (integration_arm, integration_shapes) judgement of one lockstep
+// run of a 6-DOF motion of duration tau_s past an obstacle. Avoided: done with no contact, every
+// link at least min_clearance from every obstacle, the flange within 5 mm and 0.02 rad of its
+// goal by 1.7 tau, no message rejected, and the links' safety overrode the flange task in more
+// than 100 ticks (PLANNER_STATE.safety_override), so the arm avoidance did act.
+inline void expect_arm_avoided(const LaunchResult& run, double min_clearance, double tau_s) {
+  const FlatJson& s = run.summary;
+  assert_int_equal(run.exit_code, 0);
+  assert_string_equal(s.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  ASSERT_BELOW(min_clearance, s.number("min_arm_clearance_m"));
+  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);
+  ASSERT_BELOW(s.number("goal_orientation_error_rad"), 0.02);
+  ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
+  ASSERT_BELOW(s.number("dmp_time_s"), 1.7 * tau_s);
+  assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+  assert_true(s.number("safety_overrides") > 100.0);
+}
+
+// Hit: the launch failed with contacts counted by iiwa-sim, and the monitor's arm clearance below
+// zero: the arm went into the obstacle.
+inline void expect_arm_hit(const LaunchResult& run) {
+  const FlatJson& s = run.summary;
+  assert_int_equal(run.exit_code, 1);
+  assert_true(s.number("contacts") > 0.0);
+  ASSERT_BELOW(s.number("min_arm_clearance_m"), 0.0);
+}
+
+// config/<name> with the whole-arm avoidance switched off (the flange's fields unchanged).
+inline std::string avoidance_off(const std::string& name) {
+  return planner_variant(name, "off_" + name, "  arm_avoidance: {enabled: false}\n");
 }
 
 }  // namespace dmpfield::test

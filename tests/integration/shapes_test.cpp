@@ -30,7 +30,6 @@
 namespace {
 
 using dmpfield::test::ChildProcess;
-using dmpfield::test::FlatJson;
 using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
@@ -38,11 +37,7 @@ using dmpfield::test::repo_path;
 constexpr double kSafetyDistance = 0.03;  // m, planner.arm_avoidance's default
 constexpr double kTau = 10.0;             // s, the DMP's duration in every file here
 
-// config/<name> with the whole-arm avoidance switched off (the flange's field unchanged).
-std::string avoidance_off(const std::string& name) {
-  return dmpfield::test::planner_variant(name, "off_" + name,
-                                         "  arm_avoidance: {enabled: false}\n");
-}
+using dmpfield::test::avoidance_off;
 
 // config/<name> with the whole-arm avoidance and the flange's fields off: in every obstacle entry
 // ("  - {...}" lines) the text from `field:` to the entry's closing brace replaced by a static
@@ -71,28 +66,10 @@ LaunchResult lockstep(const std::string& config) {
 }
 
 void expect_avoided(const LaunchResult& run, double min_clearance) {
-  const FlatJson& s = run.summary;
-  assert_int_equal(run.exit_code, 0);
-  assert_string_equal(s.text("state").c_str(), "done");
-  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
-  ASSERT_BELOW(min_clearance, s.number("min_arm_clearance_m"));
-  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);
-  ASSERT_BELOW(s.number("goal_orientation_error_rad"), 0.02);
-  ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
-  ASSERT_BELOW(s.number("dmp_time_s"), 1.7 * kTau);
-  assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
-  // The links' safety overrode the flange task (PLANNER_STATE.safety_override): the arm avoidance
-  // acted on the shape.
-  assert_true(s.number("safety_overrides") > 100.0);
+  dmpfield::test::expect_arm_avoided(run, min_clearance, kTau);
 }
 
-// Contacts counted by iiwa-sim, and the monitor's clearance below zero: the arm went into it.
-void expect_hit(const LaunchResult& run) {
-  const FlatJson& s = run.summary;
-  assert_int_equal(run.exit_code, 1);
-  assert_true(s.number("contacts") > 0.0);
-  ASSERT_BELOW(s.number("min_arm_clearance_m"), 0.0);
-}
+void expect_hit(const LaunchResult& run) { dmpfield::test::expect_arm_hit(run); }
 
 void elbow_box_is_avoided(void**) {
   expect_avoided(lockstep(repo_path("config/iiwa_elbow_box.yaml")), kSafetyDistance - 5e-3);
