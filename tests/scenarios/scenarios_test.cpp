@@ -43,6 +43,15 @@ void check_structure(const sc::Report& report, const sc::Options& o) {
       assert_true(fr.family == o.families[f]);
       assert_int_equal(fr.generated, o.count);
       assert_true(fr.excluded >= 0 && fr.excluded <= fr.generated);
+      // Every scenario left out is counted under one reason; only the iiwa family has the
+      // reasons of the arm.
+      long long by_reason = 0;
+      for (int e = 0; e < sc::kExclusions; ++e) {
+        assert_true(fr.excluded_by[e] >= 0);
+        by_reason += fr.excluded_by[e];
+        if (fr.family != sc::Family::kIiwa && e != 0) assert_int_equal(fr.excluded_by[e], 0);
+      }
+      assert_int_equal(by_reason, fr.excluded);
       assert_int_equal(fr.cells.size(), o.methods.size());
       for (std::size_t k = 0; k < o.methods.size(); ++k) {
         const sc::Cell& c = fr.cells[k];

@@ -190,9 +190,15 @@ def markdown(report: Report) -> str:
                     f"{cell(c.get('time_per_rollout_us'), 0)} |"
                 )
     for family in report["runs"][0]["families"]:
+        reasons = family.get("excluded_by")
+        why = (
+            ", ".join(f"{n} {reason}" for reason, n in reasons.items() if n)
+            if reasons
+            else "start or goal inside an obstacle"
+        )
         lines.append(
             f"\n{family['family']}: {family['generated']} generated, "
-            f"{family['excluded']} left out (start or goal inside an obstacle)"
+            f"{family['excluded']} left out ({why or 'none'})"
         )
     return "\n".join(lines)
 

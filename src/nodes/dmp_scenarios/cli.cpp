@@ -25,7 +25,10 @@ constexpr const char* kHelp =
     "  and error rates, median and 5th-percentile minimum clearance (m), median path length\n"
     "  over the demonstration's, largest acceleration (m/s^2) and wall-clock time per rollout.\n"
     "  --count N     scenarios generated per family (default 1000); a scenario whose start or\n"
-    "                goal lies inside an obstacle is left out and counted\n"
+    "                goal lies inside an obstacle is left out and counted, per reason (iiwa: also\n"
+    "                a link inside one at the start configuration, and a goal pose that every\n"
+    "                configuration of its self-motion holds only with a link inside a sphere or\n"
+    "                within the arm avoidance's safety distance of one)\n"
     "  --seed S      the generator's seed (default 1); the same seed gives the same scenarios\n"
     "  --family F    one, multi, 3d, moving, trap, iiwa (default: all)\n"
     "  --method M    static, dynamic, steering, volumetric, modulation (default: all)\n"
@@ -35,11 +38,8 @@ constexpr const char* kHelp =
     "  --json        the whole report as one line of JSON after the table (tools/plot-scenarios)\n"
     "  --diagnose    iiwa: one line per run that did not reach the goal (the planner's state over\n"
     "                its last 0.1 tau, the binding links, the spheres' distances to the free\n"
-    "                run) and its class: goal_pose_blocked (no configuration of the goal pose's\n"
-    "                self-motion keeps the links at the safety distance), dmp_held (the DMP\n"
-    "                itself short of the goal), link_held (a link constraint active), "
-    "joint_limit,\n"
-    "                other\n";
+    "                run) and its class: dmp_held (the DMP itself short of the goal),\n"
+    "                link_held (a link constraint active), joint_limit, other\n";
 
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> parts;

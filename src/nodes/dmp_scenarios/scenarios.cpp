@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -351,6 +352,7 @@ FamilyResult run_offline(Family family, const Options& options, double sweep_val
     if (worst_distance(s.obstacles, m.start, 0.0) < 0.0 ||
         worst_distance(s.obstacles, m.goal, 2.0 * tau) < 0.0) {
       ++result.excluded;
+      ++result.excluded_by[static_cast<int>(Exclusion::kEndpointInside)];
       continue;
     }
     result.fingerprint = fingerprint(result.fingerprint, s.obstacles);
@@ -568,13 +570,16 @@ Scenario generate_iiwa(const Iiwa& iiwa, Random& r) {
 
 double goal_self_motion_clearance(const Iiwa& iiwa, const std::vector<Obstacle>& spheres);
 
-// Start or goal inside: the flange's start or goal, a link at the start configuration, or a link
-// at every configuration of the goal pose along the arm's self-motion (the goal pose held only
-// with a link inside a sphere: the goal is inside an obstacle for the arm).
-bool iiwa_excluded(const Iiwa& iiwa, const Scenario& s) {
+// Start or goal inside (the first reason that holds, or nothing for a kept scenario): the
+// flange's start or goal, a link at the start configuration, a link at every configuration of the
+// goal pose along the arm's self-motion (the goal pose held only with a link inside a sphere: the
+// goal is inside an obstacle for the arm), or, for every configuration, a link within the arm
+// avoidance's safety distance d_s (the goal inside an obstacle's surface plus the safety margin,
+// issue 17's definition of a blocked goal: the velocity damper never lets a link cross d_s).
+std::optional<Exclusion> iiwa_excluded(const Iiwa& iiwa, const Scenario& s) {
   if (worst_distance(s.obstacles, iiwa.start, 0.0) < 0.0 ||
       worst_distance(s.obstacles, iiwa.goal, 0.0) < 0.0) {
-    return true;
+    return Exclusion::kEndpointInside;
   }
   const SerialChain& chain = *iiwa.config.chain;
   ChainData data(chain);
@@ -585,10 +590,15 @@ bool iiwa_excluded(const Iiwa& iiwa, const Scenario& s) {
       // A solid other than a sphere may hold the links no joint moves (arm_overlap's rule).
       if (o.shape != ShapeKind::kSphere && c.frame < chain.joint_frame(0)) continue;
       if (capsule_shape_contact(X * c.a, X * c.b, c.radius, obstacle_shape(o)).distance < 0.0)
-        return true;
+        return Exclusion::kStartCollides;
     }
   }
-  return goal_self_motion_clearance(iiwa, s.obstacles) < 0.0;
+  const double clearance = goal_self_motion_clearance(iiwa, s.obstacles);
+  if (clearance < 0.0) return Exclusion::kGoalPoseCollides;
+  if (clearance < iiwa.config.planner.arm_avoidance.safety_distance) {
+    return Exclusion::kGoalPoseInMargin;
+  }
+  return std::nullopt;
 }
 
 // --diagnose: the smallest surface distance of the moving links to the obstacles (any shape,
@@ -755,8 +765,9 @@ FamilyResult run_iiwa(const Iiwa& iiwa, const Options& options, double sweep_val
   for (long long i = 0; i < options.count; ++i) {
     const Scenario s = generate_iiwa(iiwa, r);
     ++result.generated;
-    if (iiwa_excluded(iiwa, s)) {
+    if (const std::optional<Exclusion> reason = iiwa_excluded(iiwa, s)) {
       ++result.excluded;
+      ++result.excluded_by[static_cast<int>(*reason)];
       continue;
     }
     result.fingerprint = fingerprint(result.fingerprint, s.obstacles);
@@ -862,6 +873,20 @@ const char* to_string(Family family) {
   return "?";
 }
 
+const char* to_string(Exclusion reason) {
+  switch (reason) {
+    case Exclusion::kEndpointInside:
+      return "start_or_goal_inside";
+    case Exclusion::kStartCollides:
+      return "start_configuration_collides";
+    case Exclusion::kGoalPoseCollides:
+      return "goal_pose_collides";
+    case Exclusion::kGoalPoseInMargin:
+      return "goal_pose_in_margin";
+  }
+  return "?";
+}
+
 const std::vector<Family>& all_families() {
   static const std::vector<Family> list = {Family::kOne,    Family::kMulti, Family::k3d,
                                            Family::kMoving, Family::kTrap,  Family::kIiwa};
@@ -958,6 +983,12 @@ std::string to_json(const Report& report, bool timing) {
       out += "\"family\": \"" + std::string(to_string(fr.family)) + "\"";
       out += ", \"generated\": " + std::to_string(fr.generated);
       out += ", \"excluded\": " + std::to_string(fr.excluded);
+      out += ", \"excluded_by\": {";
+      for (int e = 0; e < kExclusions; ++e) {
+        out += (e ? ", \"" : "\"") + std::string(to_string(static_cast<Exclusion>(e))) +
+               "\": " + std::to_string(fr.excluded_by[e]);
+      }
+      out += "}";
       char hex[32];
       std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(fr.fingerprint));
       out += ", \"scenarios_hash\": \"" + std::string(hex) + "\", \"methods\": [";
@@ -1068,7 +1099,11 @@ std::string to_table(const Report& report) {
         s << line;
       }
       s << "        (" << to_string(f.family) << ": " << f.generated << " generated, " << f.excluded
-        << " left out: start or goal inside an obstacle)\n";
+        << " left out:";
+      for (int e = 0; e < kExclusions; ++e) {
+        s << (e ? ", " : " ") << f.excluded_by[e] << " " << to_string(static_cast<Exclusion>(e));
+      }
+      s << ")\n";
       if (o.diagnose && f.family == Family::kIiwa) {
         s << f.diagnosis;
         for (const Cell& c : f.cells) {

@@ -52,13 +52,23 @@ struct Cell {
   long long diagnosis[6] = {0, 0, 0, 0, 0, 0};
 };
 
+// Why a scenario was left out, in the order the checks run (the first that holds counts): the
+// control point's start or goal inside an obstacle; a link inside one at the start configuration
+// (iiwa); the goal pose held only with a link inside one (iiwa, every configuration of its
+// self-motion); or only with a link inside the arm avoidance's safety distance d_s of one (iiwa:
+// the goal inside an obstacle's surface plus the safety margin, issue 17's blocked goal).
+enum class Exclusion { kEndpointInside, kStartCollides, kGoalPoseCollides, kGoalPoseInMargin };
+inline constexpr int kExclusions = 4;
+const char* to_string(Exclusion reason);  // "start_or_goal_inside", ..., "goal_pose_in_margin"
+
 struct FamilyResult {
   Family family = Family::kOne;
   long long generated = 0;
-  long long excluded = 0;         // start or goal inside an obstacle
-  std::vector<Cell> cells;        // one per method, in Options::methods order
-  std::uint64_t fingerprint = 0;  // hash of the kept scenarios' obstacles
-  std::string diagnosis;          // --diagnose: the lines of the runs not reached
+  long long excluded = 0;                             // left out, all reasons
+  long long excluded_by[kExclusions] = {0, 0, 0, 0};  // per Exclusion
+  std::vector<Cell> cells;                            // one per method, in Options::methods order
+  std::uint64_t fingerprint = 0;                      // hash of the kept scenarios' obstacles
+  std::string diagnosis;  // --diagnose: the lines of the runs not reached
 };
 
 // The exact head-on case of family "one" (its scenario 0): the demonstration's path, the
