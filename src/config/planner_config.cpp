@@ -140,12 +140,6 @@ Schema<PlannerNodeSettings> make_planner_schema() {
       .note("0 means 3 tau + 10");
   s.number("clearance_radius", &P::clearance_radius, "m", Range::non_negative(),
            "added to every obstacle's radius");
-  s.boolean("wrist_field", &P::wrist_field,
-            "the DMP's field keeps the wrist off the spheres, not only the control point: each "
-            "sphere acts through its configuration-space obstacle for the links rigid with the "
-            "control frame (the iiwa's links 6 and 7), a capsule along the wrist's axis "
-            "(docs/results.md, \"Why the iiwa runs stop short\"); `pose` and `position` modes, "
-            "discrete DMPs");
   s.section("obstacle_defaults", &P::obstacle_defaults, obstacle_defaults_schema(),
             "field and gains of obstacles received live: the keys of `obstacles` but for "
             "`position`, `velocity` and `radius` (table `planner.obstacle_defaults`)");

@@ -2,7 +2,6 @@
 #include "dmpfield/planner/cartesian_task.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <stdexcept>
 
 #include "dmpfield/dmp/canonical_system.hpp"
@@ -15,150 +14,11 @@
 
 namespace dmpfield {
 
-namespace {
-
-// The distance of p from the line through `origin` along the unit `direction` (m).
-double distance_from_line(const Eigen::Vector3d& p, const Eigen::Vector3d& origin,
-                          const Eigen::Vector3d& direction) {
-  const Eigen::Vector3d d = p - origin;
-  return (d - d.dot(direction) * direction).norm();
-}
-
-constexpr double kOnLine = 1e-6;  // m: a capsule's end this near a line lies on it
-
-}  // namespace
-
-std::optional<LinkCapsule> wrist_capsule(const SerialChain& chain) {
-  std::vector<LinkCapsule> parts;  // in the tip frame
-  // X: frame f's pose in the tip frame; fixed joints keep it, the first revolute one ends the walk.
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  for (int f = chain.tip_frame(); f >= 0; --f) {
-    for (const LinkCapsule& c : chain.capsules()) {
-      if (c.frame != f) continue;
-      LinkCapsule part = c;
-      part.a = X * c.a;
-      part.b = X * c.b;
-      parts.push_back(part);
-    }
-    if (f == 0) break;
-    const Eigen::Isometry3d X_child_parent = chain.parent_transform(f).inverse();  // at q_j = 0
-    const int joint = chain.frame_joint(f);
-    if (joint < 0) {
-      X = X * X_child_parent;
-      continue;
-    }
-    // The parent's capsules on the joint's axis (through frame f's origin, joint_axis in frame
-    // f): the rotation about it leaves them where they are, a function of the tip's pose.
-    const Eigen::Vector3d& axis = chain.joint_axis(joint);
-    for (const LinkCapsule& c : chain.capsules()) {
-      if (c.frame != f - 1) continue;
-      const Eigen::Vector3d a = X_child_parent * c.a, b = X_child_parent * c.b;
-      if (distance_from_line(a, Eigen::Vector3d::Zero(), axis) > kOnLine ||
-          distance_from_line(b, Eigen::Vector3d::Zero(), axis) > kOnLine) {
-        continue;
-      }
-      LinkCapsule part = c;
-      part.a = X * a;
-      part.b = X * b;
-      parts.push_back(part);
-    }
-    break;
-  }
-  if (parts.empty()) return std::nullopt;
-  // One line through every part: the direction of the longest part (any, when all are points).
-  const LinkCapsule* longest = &parts.front();
-  for (const LinkCapsule& part : parts) {
-    if ((part.b - part.a).norm() > (longest->b - longest->a).norm()) longest = &part;
-  }
-  const Eigen::Vector3d origin = longest->a;
-  Eigen::Vector3d direction = longest->b - longest->a;
-  if (direction.norm() < kOnLine) {
-    direction = Eigen::Vector3d::UnitZ();
-    for (const LinkCapsule& part : parts) {
-      if ((part.a - origin).norm() > kOnLine) direction = part.a - origin;
-    }
-  }
-  direction.normalize();
-  double lo = INFINITY, hi = -INFINITY;
-  LinkCapsule wrist;
-  wrist.frame = chain.tip_frame();
-  for (const LinkCapsule& part : parts) {
-    for (const Eigen::Vector3d& p : {part.a, part.b}) {
-      if (distance_from_line(p, origin, direction) > kOnLine) return std::nullopt;
-      lo = std::min(lo, (p - origin).dot(direction));
-      hi = std::max(hi, (p - origin).dot(direction));
-    }
-    wrist.radius = std::max(wrist.radius, part.radius);
-  }
-  wrist.a = origin + lo * direction;
-  wrist.b = origin + hi * direction;
-  return wrist;
-}
-
-void wrist_obstacle(const Obstacle& sphere, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                    double radius, const Eigen::Matrix3d& R, Obstacle& out) {
-  // A point x of the wrist is p + R s, s on the segment a-b: x lies within rho of the centre o
-  // exactly when the control point p lies within rho of o - R s, the segment from o - R a to
-  // o - R b.
-  const Eigen::Vector3d ra = R * a, rb = R * b;
-  const double length = (rb - ra).norm();
-  out = sphere;
-  out.radius = sphere.radius + radius;
-  // The modulation's influence ends as far from the surface as the sphere's own does: its reach
-  // in metres, (Gamma - 1) times the size, kept (Gamma is relative to the obstacle's size).
-  out.modulation_reach = 1.0 + (sphere.modulation_reach - 1.0) *
-                                   std::max(sphere.radius, sphere.min_distance) / out.radius;
-  out.position = sphere.position - 0.5 * (ra + rb);
-  if (length > kOnLine) {
-    // A capsule along the segment (its local z): rotation columns x, y, z = the axis.
-    const Eigen::Vector3d z = (rb - ra) / length;
-    const Eigen::Vector3d x = z.unitOrthogonal();
-    out.shape = ShapeKind::kCapsule;
-    out.rotation.col(0) = x;
-    out.rotation.col(1) = z.cross(x);
-    out.rotation.col(2) = z;
-    out.half_length = 0.5 * length;
-  }
-}
-
 CartesianTask::CartesianTask(const PlannerSettings& settings, const SerialChain& chain,
                              ChainData& data, const PlannerDmp& dmp, bool controls_orientation)
     : PlannerTask(settings, chain, data, dmp, controls_orientation),
       null_motion_(chain.num_joints()),
-      joint_error_(chain.num_joints()) {
-  if (!settings.wrist_field) return;
-  const std::optional<LinkCapsule> wrist = wrist_capsule(chain);
-  if (!wrist) return;
-  wrist_ = true;
-  wrist_a_ = wrist->a - settings.tool_offset;
-  wrist_b_ = wrist->b - settings.tool_offset;
-  wrist_radius_ = wrist->radius;
-  point_in_wrist_ =
-      (closest_point_on_segment(wrist_a_, wrist_b_, Eigen::Vector3d::Zero())).norm() <=
-      wrist_radius_;
-  wrist_obstacles_.resize(2 * ObstacleSet::kCapacity);
-}
-
-const Obstacle* CartesianTask::field_obstacles(const ObstacleSet& set,
-                                               const Eigen::Quaterniond& orientation, int* count) {
-  const Obstacle* obstacles = set.field_obstacles();
-  *count = set.gathered();
-  if (!wrist_) return obstacles;
-  const Eigen::Matrix3d R = orientation.normalized().toRotationMatrix();
-  int n = 0;
-  for (int k = 0; k < *count; ++k) {
-    const Obstacle& o = obstacles[k];
-    // Another solid, or an ellipsoid (volumetric semi_axes), acts on the control point only.
-    if (o.shape != ShapeKind::kSphere || o.position.size() != 3 || o.semi_axes.size() != 0) {
-      wrist_obstacles_[n++] = o;
-      continue;
-    }
-    if (!point_in_wrist_) wrist_obstacles_[n++] = o;
-    wrist_obstacle(o, wrist_a_, wrist_b_, wrist_radius_, R, wrist_obstacles_[n++]);
-  }
-  *count = n;
-  return wrist_obstacles_.data();
-}
+      joint_error_(chain.num_joints()) {}
 
 bool CartesianTask::solve_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed) {
   const Eigen::Isometry3d X_target = start_pose(seed);
@@ -172,16 +32,14 @@ bool CartesianTask::solve_start_configuration(const Eigen::Ref<const Eigen::Vect
 }
 
 void CartesianTask::couple(const DiscreteDmp& dmp, double phase, const DiscreteDmpRollout& position,
-                           const ObstacleSet& set, const Eigen::Quaterniond& orientation,
-                           PlannerOutput& out) {
+                           const ObstacleSet& set, PlannerOutput& out) {
   // After a stall or a blocked goal the field holds the DMP off the obstacle whatever the gate:
   // the gate's closing would let it pass through (PlannerOutput::field_held).
   const double gate = out.field_held ? 1.0 : dmp.forcing().gate(phase);
-  int count = 0;
-  const Obstacle* obstacles = field_obstacles(set, orientation, &count);
+  const Obstacle* obstacles = set.field_obstacles();
   if (gate >= 1.0) {
-    obstacle_coupling(obstacles, count, position.position(), position.velocity(), out.coupling,
-                      position.goal());
+    obstacle_coupling(obstacles, set.gathered(), position.position(), position.velocity(),
+                      out.coupling, position.goal());
     return;
   }
   // After tau the static obstacles' field closes with the forcing gate: the DMP only converges to
@@ -189,7 +47,7 @@ void CartesianTask::couple(const DiscreteDmp& dmp, double phase, const DiscreteD
   // "Motion that settles"). Moving obstacles keep their field.
   out.coupling.setZero();
   static_coupling_.setZero();
-  for (int k = 0; k < count; ++k) {
+  for (int k = 0; k < set.gathered(); ++k) {
     const bool moving = obstacles[k].velocity.squaredNorm() > 0.0;
     // The modulation obstacles act as one modulation per group, below.
     if (obstacles[k].field == FieldType::kModulation) continue;
@@ -198,11 +56,11 @@ void CartesianTask::couple(const DiscreteDmp& dmp, double phase, const DiscreteD
                    moving ? out.coupling : static_coupling_);
     }
   }
-  add_modulation(obstacles, count, position.position(), position.velocity(), out.coupling,
+  add_modulation(obstacles, set.gathered(), position.position(), position.velocity(), out.coupling,
                  ObstacleMotion::kMoving, position.goal());
   if (gate > 0.0) {
-    add_modulation(obstacles, count, position.position(), position.velocity(), static_coupling_,
-                   ObstacleMotion::kStill, position.goal());
+    add_modulation(obstacles, set.gathered(), position.position(), position.velocity(),
+                   static_coupling_, ObstacleMotion::kStill, position.goal());
   }
   out.coupling += gate * static_coupling_;
 }
@@ -318,8 +176,7 @@ void PoseTask::resume(double t, const Eigen::Ref<const Eigen::VectorXd>&,
 const char* PoseTask::step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q,
                            const ObstacleSet& obstacles, PlannerOutput& out) {
   const DiscreteDmpRollout& position = rollout_->position();
-  couple(dmp_->position(), rollout_->phase(), position, obstacles,
-         rollout_->orientation().orientation(), out);
+  couple(dmp_->position(), rollout_->phase(), position, obstacles, out);
   // Phase stopping: the error of the measured pose (this tick's) to the DMP's (before its step).
   const PhaseStoppingSettings& stop = settings_.phase_stopping;
   const double angle =
@@ -394,7 +251,7 @@ void PositionTask::resume(double t, const Eigen::Ref<const Eigen::VectorXd>&,
 
 const char* PositionTask::step(double dt, const Eigen::Ref<const Eigen::VectorXd>& q,
                                const ObstacleSet& obstacles, PlannerOutput& out) {
-  couple(*dmp_, rollout_->phase(), *rollout_, obstacles, out.measured_orientation, out);
+  couple(*dmp_, rollout_->phase(), *rollout_, obstacles, out);
   out.phase_slowdown = phase_slowdown(settings_.phase_stopping.position_gain,
                                       (out.measured_position - rollout_->position()).squaredNorm());
   rollout_->step(dt, out.coupling, out.phase_slowdown);

@@ -20,6 +20,4 @@ if(TARGET dmpfield_planner)
                     LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_phase tests/planner/phase_stopping_test.cpp RELEASE_ONLY
                     LIBS dmpfield_planner_config)
-  dmpfield_add_test(planner_wrist tests/planner/wrist_field_test.cpp RELEASE_ONLY
-                    LIBS dmpfield_planner_config)
 endif()

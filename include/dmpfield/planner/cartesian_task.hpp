@@ -11,40 +11,15 @@
 
 #include <memory>
 #include <optional>
-#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
-#include "dmpfield/kinematics/link_capsule.hpp"
-#include "dmpfield/kinematics/serial_chain.hpp"
 #include "dmpfield/planner/planner_task.hpp"
 
 namespace dmpfield {
-
-/// The body that moves rigidly with the control frame's pose, the wrist (docs/results.md,
-/// "Why the iiwa runs stop short"): the capsules of the frames joined to the tip frame by fixed
-/// joints, and those of the frame before the last revolute joint whose segment lies on that
-/// joint's axis (within 1e-6 m; the joint's rotation leaves them in place). When their segments
-/// lie on one line they are merged into one capsule: the segment spanning them all, the largest
-/// radius. In the tip frame (LinkCapsule::frame = chain.tip_frame()), m. Empty when the chain has
-/// no such capsule or their segments do not lie on one line. For the iiwa 14 of
-/// robots/iiwa14.urdf: links 7 and 6, the flange's axis from the flange 0.126 m back, radius
-/// 0.065 m. Allocates (configuration time).
-std::optional<LinkCapsule> wrist_capsule(const SerialChain& chain);
-
-/// The configuration-space obstacle (Lozano-Perez 1983) of a 3-D sphere for a capsule carried by
-/// the control point, for the control point: the capsule (a sphere when a == b) of radius
-/// sphere.radius + radius around the segment from o - R a to o - R b (o the sphere's centre).
-/// a, b: the carried capsule's segment relative to the control point, in the control frame (m);
-/// R: the control frame's orientation (world). The carried capsule at the control point p lies
-/// within d of the sphere's surface exactly when p lies within d of this obstacle's
-/// (surface_distance). Every other member (field, gains, velocity) is the sphere's. Precondition:
-/// sphere is a valid 3-D sphere. No allocation.
-void wrist_obstacle(const Obstacle& sphere, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                    double radius, const Eigen::Matrix3d& R, Obstacle& out);
 
 /// What the pose and position tasks share: the coupling and the Cartesian command.
 class CartesianTask : public PlannerTask {
@@ -69,20 +44,9 @@ class CartesianTask : public PlannerTask {
 
   /// out.coupling for the position DMP's state: every obstacle's field while the forcing gate
   /// of `dmp` at `phase` is open; after that the moving obstacles' and the static ones' times
-  /// the gate (EQUATIONS.md, "Motion that settles"). With settings.wrist_field, the obstacles
-  /// are those of field_obstacles() at `orientation` (the control frame's, world).
+  /// the gate (EQUATIONS.md, "Motion that settles").
   void couple(const DiscreteDmp& dmp, double phase, const DiscreteDmpRollout& position,
-              const ObstacleSet& obstacles, const Eigen::Quaterniond& orientation,
-              PlannerOutput& out);
-  /// The obstacles the control point's field acts on: the set's field_obstacles(), or with
-  /// settings.wrist_field and a wrist (wrist_capsule) every 3-D sphere replaced by its
-  /// configuration-space obstacle for the wrist at the control frame's `orientation` (unit,
-  /// world): the capsule of the sphere's field radius plus the wrist's, along the wrist's axis
-  /// mirrored through the sphere's centre (docs/results.md, "Why the iiwa runs stop short"); the
-  /// sphere itself stays too when the control point lies outside the wrist. *count receives
-  /// their number. No allocation.
-  const Obstacle* field_obstacles(const ObstacleSet& set, const Eigen::Quaterniond& orientation,
-                                  int* count);
+              const ObstacleSet& obstacles, PlannerOutput& out);
   /// out.joint_velocity tracking out's desired pose and twist from the measured one at q, the
   /// null space centring the joints (faded out after tau), joints at their limit margin taken
   /// out of the task. Returns a fault text when the pseudo-inverse fails, else nullptr.
@@ -93,14 +57,6 @@ class CartesianTask : public PlannerTask {
   Eigen::VectorXd null_motion_;
   Eigen::VectorXd joint_error_;
   Eigen::Vector3d static_coupling_ = Eigen::Vector3d::Zero();
-  // settings.wrist_field: the wrist relative to the control point (tip frame, m: its segment's
-  // ends minus tool_offset), whether the control point lies inside it, and the buffer of the
-  // obstacles it turns the set's into (two per slot: sized at construction).
-  bool wrist_ = false;
-  Eigen::Vector3d wrist_a_ = Eigen::Vector3d::Zero(), wrist_b_ = Eigen::Vector3d::Zero();
-  double wrist_radius_ = 0.0;
-  bool point_in_wrist_ = false;
-  std::vector<Obstacle> wrist_obstacles_;
 };
 
 /// ControlMode::kPose: the PoseDmp of the flange's position and orientation.

@@ -79,11 +79,6 @@ struct PlannerSettings {
   double stall_time = NAN;
   double stall_goal_tolerance = NAN;
   double clearance_radius = 0.0;  ///< m added to every obstacle's radius in the field
-  /// The field keeps the wrist (wrist_capsule: the links rigid with the control frame's pose),
-  /// not only the control point, off every sphere: each sphere acts through its
-  /// configuration-space obstacle for the wrist (docs/results.md, "Why the iiwa runs
-  /// stop short"). Cartesian modes, discrete DMPs.
-  bool wrist_field = false;
   /// Field and gains for live obstacles (position, velocity and radius come with each one).
   Obstacle obstacle_defaults;
   ArmAvoidanceSettings arm_avoidance;    ///< whole-arm avoidance
