@@ -70,6 +70,28 @@ Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain ch
   }
   out_.joint_velocity = Eigen::VectorXd::Zero(n_);
   out_.link_clearance = Eigen::VectorXd::Constant(chain_.num_frames(), INFINITY);
+  if (settings_.mode == ControlMode::kPose && settings_.arm_avoidance.enabled) {
+    // A frame is rigid with the tip when no revolute joint lies between them; its capsules move
+    // to the tip frame through the transform at any configuration (here q = 0).
+    forward_kinematics(chain_, data_, Eigen::VectorXd::Zero(n_));
+    const Eigen::Isometry3d X_TW = frame_pose(data_, frame_).inverse();
+    for (const LinkCapsule& capsule : chain_.capsules()) {
+      bool rigid = true;
+      for (int f = capsule.frame + 1; f <= frame_; ++f) rigid = rigid && chain_.frame_joint(f) < 0;
+      // A frame that no joint moves at all (the base) cannot be rigid with a moving tip.
+      bool moved = false;
+      for (int f = 1; f <= capsule.frame; ++f) moved = moved || chain_.frame_joint(f) >= 0;
+      if (!rigid || !moved) continue;
+      const Eigen::Isometry3d X_TF = X_TW * frame_pose(data_, capsule.frame);
+      LinkCapsule in_tip = capsule;
+      in_tip.a = X_TF * capsule.a;
+      in_tip.b = X_TF * capsule.b;
+      tip_body_.push_back(in_tip);
+      tip_body_reach_ =
+          std::max({tip_body_reach_, (in_tip.a - settings_.tool_offset).norm() + capsule.radius,
+                    (in_tip.b - settings_.tool_offset).norm() + capsule.radius});
+    }
+  }
 }
 
 Planner::~Planner() = default;
@@ -290,10 +312,12 @@ void Planner::check_progress() {
   // The goal inside an obstacle (its radius plus clearance_radius): at once, at every tick.
   const int blocking = nearest_obstacle(obstacles, count, goal);
   const double depth = blocking >= 0 ? -surface_distance(obstacles[blocking], goal) : 0.0;
-  if (depth > 0.0) {
+  if (depth > 0.0 || goal_pose_blocked(out_.state != PlannerState::kGoalBlocked)) {
     if (out_.state != PlannerState::kGoalBlocked) {
-      std::snprintf(reason_, sizeof(reason_), "goal inside obstacle %d, %.3f m deep",
-                    gathered_id(blocking), depth);
+      if (depth > 0.0) {
+        std::snprintf(reason_, sizeof(reason_), "goal inside obstacle %d, %.3f m deep",
+                      gathered_id(blocking), depth);
+      }
       out_.state = PlannerState::kGoalBlocked;
       out_.fault = reason_;
       out_.field_held = true;
@@ -358,6 +382,42 @@ void Planner::check_progress() {
   out_.fault = reason_;
   out_.field_held = true;
   stall_goal_distance_ = r.goal_distance;
+}
+
+bool Planner::goal_pose_blocked(bool describe) {
+  if (tip_body_.empty()) return false;
+  // The body may end up to the goal tolerances away from the goal pose: a translation by e_p and a
+  // rotation by e_r move none of its points further than e_p + reach e_r, nor change its
+  // distances by more. Blocked only when no pose within them keeps safety_distance.
+  const double margin = settings_.arm_avoidance.safety_distance -
+                        settings_.goal_tolerance_position -
+                        tip_body_reach_ * settings_.goal_tolerance_orientation;
+  const Eigen::Matrix3d R = task_->goal_orientation().toRotationMatrix();
+  const Eigen::Vector3d p = task_->goal_position() - R * settings_.tool_offset;
+  const Obstacle* obstacles = obstacles_.obstacles();  // true sizes, as the arm avoidance's
+  double nearest = INFINITY;
+  int link = -1;
+  int obstacle = -1;
+  for (int k = 0; k < obstacles_.gathered(); ++k) {
+    const Shape shape = obstacle_shape(obstacles[k]);
+    for (const LinkCapsule& capsule : tip_body_) {
+      const double d =
+          capsule_shape_contact(R * capsule.a + p, R * capsule.b + p, capsule.radius, shape)
+              .distance;
+      if (d < nearest) {
+        nearest = d;
+        link = capsule.frame;
+        obstacle = k;
+      }
+    }
+  }
+  if (!(nearest < margin)) return false;
+  if (!describe) return true;
+  std::snprintf(reason_, sizeof(reason_),
+                "goal pose puts %s at %.3f m from obstacle %d (the arm keeps %.3f m)",
+                chain_.frame_name(link).c_str(), nearest, gathered_id(obstacle),
+                settings_.arm_avoidance.safety_distance);
+  return true;
 }
 
 bool Planner::pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,

@@ -7,6 +7,9 @@
 //   stall (then the same) or the goal; with the modulation field the goal, never stalled;
 // - a goal set inside a sphere, and a sphere arriving on the goal: kGoalBlocked at the next tick;
 //   the goal free again: back to running, and done;
+// - a sphere clear of the goal point but not of link 7 at the goal pose (the body rigid with the
+//   flange): kGoalBlocked at the next tick, naming the link; a sphere just far enough from it is
+//   not; removed, done;
 // - the ticks of all this allocate nothing.
 #include <cmath>
 #include <cstring>
@@ -167,13 +170,14 @@ void goal_inside_a_sphere_is_reported_at_once(void**) {
   Loop loop{planner};
   loop.run(30.0, [](const PlannerOutput& out) { return out.time >= 3.0; });
   assert_true(planner.output().state == PlannerState::kRunning);
-  // A goal set inside a sphere: the next tick.
-  const Eigen::Vector3d blocked_goal(-0.1, 0.4, 1.0);
+  // A goal set inside a sphere: the next tick. The sphere 22 cm from the demonstration's goal,
+  // clear of the flange and of link 7 there.
+  const Eigen::Vector3d blocked_goal(0.0, 0.4, 1.0);
   planner.obstacles().update(
       3, sphere(planner, blocked_goal + Eigen::Vector3d(0.02, 0, 0), FieldType::kDynamic), 0.0,
       planner.clock());
   loop.run(0.01, [](const PlannerOutput&) { return true; });
-  assert_true(planner.output().state == PlannerState::kRunning);  // the sphere is not on the goal
+  assert_true(planner.output().state == PlannerState::kRunning);  // nor on the goal pose
   assert_true(planner.set_goal(blocked_goal, std::nullopt) == Status::kOk);
   const PlannerOutput& blocked = loop.run(0.01, [](const PlannerOutput&) { return true; });
   std::fprintf(stderr, "goal set inside: %s: %s\n", to_string(blocked.state), blocked.fault);
@@ -193,6 +197,54 @@ void goal_inside_a_sphere_is_reported_at_once(void**) {
   loop.run(45.0, [](const PlannerOutput& out) { return !is(out, PlannerState::kGoalBlocked); });
   assert_true(planner.output().state == PlannerState::kGoalBlocked);
   planner.obstacles().remove(4);
+  const PlannerOutput& done =
+      loop.run(60.0, [](const PlannerOutput& out) { return is(out, PlannerState::kDone); });
+  assert_true(done.state == PlannerState::kDone);
+  ASSERT_BELOW(done.goal_position_error, config.planner.goal_tolerance_position);
+  ASSERT_BELOW(loop.max_desired_step, 2e-3);
+}
+
+// Link 7 of the iiwa's URDF is a cylinder of radius 6 cm and length 4.5 cm on the flange's axis,
+// ending at the flange: a capsule of radius 6 cm whose segment ends at the flange point. A sphere
+// of radius kRadius whose centre lies `lateral` from the goal point along the goal frame's x axis
+// is lateral - kRadius from the goal point and lateral - kRadius - 0.06 from link 7.
+// The demonstration's goal orientation (config/iiwa_6dof.yaml, w x y z).
+const Eigen::Quaterniond kGoalOrientation(0.9593662, 0.24496563, -0.09901602, 0.09901602);
+
+Eigen::Vector3d beside_the_goal(double lateral) {
+  return kGoal + lateral * (kGoalOrientation.normalized() * Eigen::Vector3d::UnitX());
+}
+
+void goal_pose_blocked_for_the_wrist_is_reported_at_once(void**) {
+  const PlannerConfig config = head_on_config();
+  const double safety = config.planner.arm_avoidance.safety_distance;
+  Planner planner = make_planner(config);
+  Loop loop{planner};
+  loop.run(30.0, [](const PlannerOutput& out) { return out.time >= 3.0; });
+  assert_true(planner.output().state == PlannerState::kRunning);
+  // 1 cm from link 7 at the goal pose (7 cm from the goal point): blocked at the next tick.
+  planner.obstacles().update(
+      5, sphere(planner, beside_the_goal(kRadius + 0.06 + 0.01), FieldType::kDynamic), 0.0,
+      planner.clock());
+  const PlannerOutput& blocked = loop.run(0.01, [](const PlannerOutput&) { return true; });
+  std::fprintf(stderr, "sphere beside the goal pose: %s: %s\n", to_string(blocked.state),
+               blocked.fault);
+  assert_true(blocked.state == PlannerState::kGoalBlocked);
+  assert_non_null(
+      std::strstr(blocked.fault, "goal pose puts iiwa_link_7 at 0.010 m from obstacle 5"));
+  // At the safety distance from link 7 (plus 1 mm): reachable, so not blocked.
+  planner.obstacles().update(
+      5, sphere(planner, beside_the_goal(kRadius + 0.06 + safety + 1e-3), FieldType::kDynamic), 0.0,
+      planner.clock());
+  assert_true(loop.run(0.01, [](const PlannerOutput&) { return true; }).state ==
+              PlannerState::kRunning);
+  // Blocked again, then removed: the motion goes on and arrives.
+  planner.obstacles().update(
+      5, sphere(planner, beside_the_goal(kRadius + 0.06 + 0.01), FieldType::kDynamic), 0.0,
+      planner.clock());
+  loop.run(5.0, [](const PlannerOutput& out) { return !is(out, PlannerState::kGoalBlocked); });
+  assert_true(planner.output().state == PlannerState::kGoalBlocked);
+  planner.obstacles().remove(5);
   const PlannerOutput& done =
       loop.run(60.0, [](const PlannerOutput& out) { return is(out, PlannerState::kDone); });
   assert_true(done.state == PlannerState::kDone);
@@ -224,4 +276,5 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(head_on_static_sphere_stalls_and_goes_on_whe
                    cmocka_unit_test(head_on_dynamic_sphere_stalls_or_is_passed),
                    cmocka_unit_test(head_on_modulation_sphere_is_passed),
                    cmocka_unit_test(goal_inside_a_sphere_is_reported_at_once),
+                   cmocka_unit_test(goal_pose_blocked_for_the_wrist_is_reported_at_once),
                    cmocka_unit_test(stalled_and_blocked_ticks_allocate_nothing))

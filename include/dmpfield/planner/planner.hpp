@@ -188,6 +188,11 @@ class Planner {
   // obstacle) with the reason, and leaves them for kRunning once the DMP moves again or the goal
   // is free. Position and pose modes; no allocation.
   void check_progress();
+  // The goal blocked for the body rigid with the control frame (pose mode, arm avoidance on):
+  // some capsule of tip_body_ at the goal pose closer to an obstacle than the arm avoidance lets a
+  // link come, by more than the goal tolerances allow for. Then true, and with describe the reason
+  // in reason_. No allocation.
+  bool goal_pose_blocked(bool describe);
   void restart_progress();  // both stall checks from now on
   // The id (ObstacleSet::id) of the k-th gathered obstacle.
   int gathered_id(int k) const;
@@ -222,8 +227,14 @@ class Planner {
                                        // stall_time, goal tolerance)
   double stall_goal_tolerance_ = 0.0;  // m, the stall check's goal tolerance
   char reason_[160] = "";              // the reason of kStalled and kGoalBlocked
-  std::vector<bool> frozen_;           // joints the arm avoidance may not move (this tick)
-  Eigen::VectorXd task_velocity_;      // the command before the arm avoidance
+  // The links no joint moves relative to the control frame (the iiwa's link 7 and the flange):
+  // their capsules in the tip frame, fixed by the goal pose; none in position and joint modes and
+  // with the arm avoidance off. tip_body_reach_: m, the furthest point of them from the control
+  // point (the lever of the goal's orientation tolerance).
+  std::vector<LinkCapsule> tip_body_;
+  double tip_body_reach_ = 0.0;
+  std::vector<bool> frozen_;       // joints the arm avoidance may not move (this tick)
+  Eigen::VectorXd task_velocity_;  // the command before the arm avoidance
   PlannerOutput out_;
 };
 
