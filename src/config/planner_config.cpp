@@ -288,7 +288,16 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
       model_mode_mismatch(*model, model_mode(config.planner.mode), config.chain->num_joints());
   if (!mismatch.empty()) key.fail_with(config.dmp.model + ": " + mismatch);
   config.dmp.parameters = model->parameters;
-  if (model->type == ModelType::kRhythmic) config.dmp.type = DmpType::kRhythmic;
+  if (model->type == ModelType::kRhythmic) {
+    config.dmp.type = DmpType::kRhythmic;
+  } else {
+    for (const char* name : {"amplitude", "anchor", "cycles"}) {
+      if (dmp.has(name)) {
+        dmp[name].fail_with(config.dmp.model + " holds a " + model_type_name(model->type) +
+                            " DMP, expected " + name + " only with a rhythmic model");
+      }
+    }
+  }
   if (!dmp.has("time_scale")) config.dmp.time_scale = model->time_scale;
   config.demo = model_demonstration(*model);
   config.model = std::move(model);
@@ -383,7 +392,11 @@ PlannerDmp learn_planner_dmp(const PlannerConfig& config) {
     PlannerDmp learned;
     learned.pose = model.pose;
     learned.dmp = model.position;
-    learned.rhythmic = model.rhythmic;  // a rhythmic model: amplitude 1, its anchor
+    learned.rhythmic = model.rhythmic;
+    if (model.rhythmic) {  // dmp.amplitude and dmp.anchor as with a demonstration
+      learned.amplitude = config.dmp.rhythmic.amplitude;
+      learned.anchor = config.dmp.rhythmic.anchor;
+    }
     if (model.rhythmic && config.planner.mode == ControlMode::kPose && model.demo_orientation &&
         !model.demo_orientation->q.empty()) {
       learned.held_orientation = model.demo_orientation->q.front().normalized();

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,9 +18,12 @@
 #include <nlohmann/json.hpp>
 
 #include "dmp_rollout/experiment.hpp"
+#include "dmp_rollout/rollout.hpp"
 #include "dmpfield/config/data_dir.hpp"
 #include "dmpfield/config/model_file.hpp"
 #include "dmpfield/config/planner_config.hpp"
+#include "dmpfield/planner/planner.hpp"
+#include "iiwa_start.hpp"
 #include "rollout/rollout_support.hpp"
 
 namespace {
@@ -170,13 +175,6 @@ void rhythmic_model_rolls_out_as_learned(void**) {
   assert_true(difference <= kSame);
   assert_string_equal(dmpfield::model_to_json(*loaded.model).c_str(),
                       dmpfield::model_to_json(rhythmic_model_of(learned)).c_str());
-  // dmp-rollout refuses a rhythmic model, naming it.
-  try {
-    dmpfield::rollout::load_experiment(scratch.write("r.yaml", "dmp: {model: wiping.json}\n"));
-    fail();
-  } catch (const ConfigError& e) {
-    assert_non_null(std::strstr(e.what(), "holds a rhythmic DMP: dmp-rollout runs discrete"));
-  }
   // A rhythmic model is refused in joint mode, naming why.
   try {
     dmpfield::load_planner_config(
@@ -212,6 +210,219 @@ void rollout_model_rolls_out_as_learned(void**) {
   const double difference = rollout_difference(a, b);
   std::printf("seed_6dof.yaml in dmp-rollout: largest rollout difference %.3g\n", difference);
   assert_true(difference <= kSame);
+}
+
+std::string pose_model_text();
+
+// The rollout CSV of an experiment (17 digits: the doubles as computed) and its summary.
+struct Rolled {
+  dmpfield::test::Csv csv;
+  dmpfield::rollout::Summary summary;
+};
+
+Rolled roll(const dmpfield::rollout::Experiment& experiment, const ScratchDir& scratch,
+            const std::string& name) {
+  const dmpfield::rollout::LearnedDmp dmp = dmpfield::rollout::learn(experiment);
+  Rolled rolled;
+  {
+    std::ofstream csv(scratch.file(name));
+    rolled.summary = dmpfield::rollout::simulate(experiment, dmp, csv, 17);
+  }
+  rolled.csv = dmpfield::test::read_csv(scratch.file(name));
+  return rolled;
+}
+
+// dmp-rollout with a rhythmic model (config/seed_rhythmic.yaml's DMP learned, saved, loaded through
+// `dmp: {model}` with the file's amplitude 1.2, anchor and 10 cycles, and its sphere): the same
+// rollout as learning from the demonstration, to 1e-12 at every step; the amplitude and the anchor
+// are the configured ones (the rollout circles the anchor 1.2 times as wide as the demonstration).
+void rollout_rhythmic_model_rolls_out_as_learned(void**) {
+  const ScratchDir scratch;
+  const auto learned_experiment =
+      dmpfield::rollout::load_experiment(dmpfield::test::repo_path("config/seed_rhythmic.yaml"));
+  assert_true(learned_experiment.dmp.type == dmpfield::DmpType::kRhythmic);
+  DmpModel m = dmpfield::make_rhythmic_model(
+      dmpfield::rhythmic_parameters(learned_experiment.dmp), learned_experiment.period,
+      learned_experiment.dmp.time_scale, *learned_experiment.demo.position, std::nullopt);
+  m.provenance.tool = "model_file_test";
+  m.provenance.input = "config";
+  dmpfield::save_model(m, scratch.file("rhythmic.json"));
+  const auto experiment = dmpfield::rollout::load_experiment(scratch.write(
+      "r.yaml",
+      "dmp: {model: rhythmic.json, amplitude: 1.2, anchor: [0.5, 0.02, 0.3], cycles: 10}\n"
+      "rollout: {dt: 0.001}\n"
+      "obstacles:\n"
+      "  - {position: [0.585, 0.08, 0.3], radius: 0.015, field: dynamic, lambda: 0.2, beta: 2}\n"));
+  assert_non_null(experiment.model.get());
+  assert_true(experiment.dmp.type == dmpfield::DmpType::kRhythmic);
+  ASSERT_NEAR(experiment.period, learned_experiment.period, 0.0);
+  const Rolled a = roll(learned_experiment, scratch, "learned.csv");
+  const Rolled b = roll(experiment, scratch, "loaded.csv");
+  assert_true(b.summary.rhythmic);
+  assert_int_equal(a.csv.rows.size(), b.csv.rows.size());
+  assert_true(a.csv.rows.size() > 10000);  // 10 cycles of 2 s at 1 ms
+  // t, y1..y3, v1..v3: every step the same.
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.csv.rows.size(); ++k) {
+    for (std::size_t c = 0; c < 7; ++c) {
+      worst = std::max(worst, std::fabs(a.csv.rows[k][c] - b.csv.rows[k][c]));
+    }
+  }
+  assert_string_equal(b.csv.header[1].c_str(), "y1");
+  assert_string_equal(b.csv.header[6].c_str(), "v3");
+  std::printf(
+      "seed_rhythmic.yaml in dmp-rollout: learned vs loaded rhythmic model, largest difference of "
+      "t, y, v over %zu steps %.3g; cycle deviation %.3g / %.3g, min clearance %.4g / %.4g\n",
+      a.csv.rows.size(), worst, a.summary.cycle_deviation, b.summary.cycle_deviation,
+      a.summary.min_clearance, b.summary.min_clearance);
+  assert_true(worst <= kSame);
+  ASSERT_NEAR(b.summary.min_clearance, a.summary.min_clearance, kSame);
+  // The configured anchor and amplitude (without the sphere, which bends the stroke): over the
+  // last cycle, y1 spans 1.2 times the demonstration's 0.2 m about x = 0.5 and y2 is centred on
+  // 0.02 (the demonstration's on 0).
+  const auto free = dmpfield::rollout::load_experiment(scratch.write(
+      "f.yaml",
+      "dmp: {model: rhythmic.json, amplitude: 1.2, anchor: [0.5, 0.02, 0.3], cycles: 10}\n"
+      "rollout: {dt: 0.001}\n"));
+  const Rolled c = roll(free, scratch, "free.csv");
+  const std::size_t period = static_cast<std::size_t>(std::lround(free.period / 0.001));
+  double x_min = INFINITY, x_max = -INFINITY, y_sum = 0.0;
+  for (std::size_t k = c.csv.rows.size() - period; k < c.csv.rows.size(); ++k) {
+    x_min = std::min(x_min, c.csv.rows[k][1]);
+    x_max = std::max(x_max, c.csv.rows[k][1]);
+    y_sum += c.csv.rows[k][2];
+  }
+  std::printf("without the sphere, last cycle: x in [%.5f, %.5f], mean y %.5f\n", x_min, x_max,
+              y_sum / period);
+  ASSERT_NEAR(x_max - x_min, 1.2 * 0.2, 2e-3);
+  ASSERT_NEAR(0.5 * (x_max + x_min), 0.5, 1e-3);
+  ASSERT_NEAR(y_sum / period, 0.02, 1e-3);
+}
+
+// The amplitude and the anchor of a rhythmic model: refused out of range, naming the file, the key,
+// the value and the expectation, in dmp-rollout's and dmp-planner's configurations (exit code 2
+// from the programs), and refused with a model of another type.
+void rhythmic_model_keys_out_of_range_are_refused(void**) {
+  const ScratchDir scratch;
+  const PlannerConfig wiping =
+      dmpfield::load_planner_config(dmpfield::test::repo_path("config/iiwa_wiping.yaml"));
+  dmpfield::save_model(rhythmic_model_of(wiping), scratch.file("wiping.json"));
+  const std::string negative =
+      scratch.write("n.yaml", "dmp: {model: wiping.json, amplitude: -1}\n");
+  const std::string two = scratch.write("a.yaml", "dmp: {model: wiping.json, anchor: [0.5, 0]}\n");
+  dmpfield::test::expect_error([&] { dmpfield::rollout::load_experiment(negative); },
+                               negative + ": dmp.amplitude = -1: expected a number >= 0");
+  dmpfield::test::expect_error([&] { dmpfield::load_planner_config(negative); },
+                               negative + ": dmp.amplitude = -1: expected a number >= 0");
+  dmpfield::test::expect_error(
+      [&] { dmpfield::rollout::load_experiment(two); },
+      two +
+          ": dmp.anchor = [0.5, 0]: expected a list of 3 numbers (as many as the position part "
+          "of the demonstration)");
+  dmpfield::test::expect_error(
+      [&] { dmpfield::load_planner_config(two); },
+      two +
+          ": dmp.anchor = [0.5, 0]: expected 3 numbers (m, world frame: the control point's "
+          "anchor)");
+  for (const std::string& program : {std::string("dmp-rollout"), std::string("dmp-planner")}) {
+    const std::vector<std::string> args =
+        program == "dmp-planner"
+            ? std::vector<std::string>{"--config", negative, "--lcm-url", "memq://"}
+            : std::vector<std::string>{negative};
+    const dmpfield::test::Run run = dmpfield::test::run_program(
+        scratch, dmpfield::test::environment("DMPFIELD_BIN") + "/" + program, args);
+    if (run.code != 2) std::fprintf(stderr, "%s stderr: %s", program.c_str(), run.err.c_str());
+    assert_int_equal(run.code, 2);
+    ASSERT_CONTAINS(dmpfield::test::last_line(run.err),
+                    negative + ": dmp.amplitude = -1: expected a number >= 0");
+  }
+  // With a discrete model, and in a discrete configuration, the rhythmic keys are refused.
+  scratch.write("pose.json", pose_model_text());
+  const std::string discrete = scratch.write("d.yaml", "dmp: {model: pose.json, amplitude: 0.5}\n");
+  dmpfield::test::expect_error(
+      [&] { dmpfield::load_planner_config(discrete); },
+      discrete + ": dmp.amplitude: " + scratch.file("pose.json") +
+          " holds a pose DMP, expected amplitude only with a rhythmic model");
+  const std::string demo = scratch.write(
+      "e.yaml",
+      "dmp: {anchor: [0, 0, 0]}\ndemo: {type: min_accel, start: [0, 0, 0], goal: [1, 1, "
+      "1], duration: 1}\n");
+  dmpfield::test::expect_error(
+      [&] { dmpfield::rollout::load_experiment(demo); },
+      demo +
+          ": dmp.anchor: only with type: rhythmic or a rhythmic dmp.model (a discrete DMP has a "
+          "goal, no anchor, amplitude or cycles)");
+}
+
+// dmp-planner with a rhythmic model and dmp.amplitude, dmp.anchor: the same commands, tick by tick
+// in a kinematic closed loop (q += q_dot dt), as iiwa_wiping.yaml learned from its demonstration
+// with the same keys; the approach goes to the configured anchor and the cycles circle it at half
+// the demonstration's radius. (The still bottle is left out: at half the radius it is out of
+// reach.)
+void planner_rhythmic_model_takes_amplitude_and_anchor(void**) {
+  const ScratchDir scratch;
+  std::string text =
+      dmpfield::test::read_text(dmpfield::test::repo_path("config/iiwa_wiping.yaml"));
+  const std::size_t dmp_at = text.find("dmp: {");
+  const std::size_t obstacles_at = text.find("obstacles:");
+  const std::size_t planner_at = text.find("planner:");
+  assert_true(dmp_at != std::string::npos && obstacles_at != std::string::npos &&
+              planner_at != std::string::npos && dmp_at < obstacles_at &&
+              obstacles_at < planner_at);
+  const std::string keys = "amplitude: 0.5, anchor: [0.58, 0.03, 0.31]";
+  const std::string planner = text.substr(planner_at) +
+                              "  urdf: " + dmpfield::test::repo_path("config/robots/iiwa14.urdf") +
+                              "\n";
+  std::string demo = text.substr(dmp_at, obstacles_at - dmp_at);
+  const std::size_t close = demo.find('}');
+  demo.insert(close, ", " + keys);
+  PlannerConfig learned = dmpfield::load_planner_config(scratch.write("l.yaml", demo + planner));
+  learned.planner.cycles = 3;
+  dmpfield::save_model(rhythmic_model_of(learned), scratch.file("wiping.json"));
+  PlannerConfig loaded = dmpfield::load_planner_config(
+      scratch.write("m.yaml", "dmp: {model: wiping.json, " + keys + "}\n" + planner));
+  loaded.planner.cycles = 3;
+  const PlannerDmp dmp = dmpfield::learn_planner_dmp(loaded);
+  ASSERT_NEAR(dmp.amplitude, 0.5, 0.0);
+  assert_int_equal(dmp.anchor.size(), 3);
+  const Eigen::Vector3d anchor(0.58, 0.03, 0.31);
+  dmpfield::Planner a = dmpfield::make_planner(learned);
+  dmpfield::Planner b = dmpfield::make_planner(loaded);
+  Eigen::VectorXd qa = dmpfield::test::start_q(), qb = qa;
+  Eigen::VectorXd dqa = Eigen::VectorXd::Zero(7), dqb = dqa;
+  double worst = 0.0, radius = 0.0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int in_third = 0;
+  bool done = false;
+  for (int k = 0; k < 40000 && !done; ++k) {
+    const dmpfield::PlannerOutput& oa = a.tick(qa, dqa);
+    const dmpfield::PlannerOutput& ob = b.tick(qb, dqb);
+    worst = std::max(worst, (oa.joint_velocity - ob.joint_velocity).cwiseAbs().maxCoeff());
+    assert_true(ob.joint_velocity.allFinite());
+    if (ob.state == dmpfield::PlannerState::kRunning && b.cycles() >= 2.0 && b.cycles() < 3.0) {
+      sum += ob.measured_position;
+      ++in_third;
+      radius = std::max(radius, (ob.measured_position - anchor).norm());
+    }
+    done = ob.state == dmpfield::PlannerState::kDone;
+    dqa = oa.joint_velocity;
+    dqb = ob.joint_velocity;
+    qa += dqa * a.period();
+    qb += dqb * b.period();
+  }
+  const Eigen::Vector3d centre = sum / std::max(in_third, 1);
+  std::printf(
+      "iiwa_wiping.yaml, amplitude 0.5 and anchor [0.58, 0.03, 0.31]: learned vs model, largest "
+      "command difference %.3g rad/s; cycle 3 centred %.2e m from the anchor, radius %.4f m; "
+      "done %d, %.2e m from the anchor\n",
+      worst, (centre - anchor).norm(), radius, done ? 1 : 0,
+      (b.output().measured_position - anchor).norm());
+  assert_true(done);
+  assert_true(worst <= kSame);
+  assert_true(in_third > 1000);
+  ASSERT_BELOW((centre - anchor).norm(), 2e-3);
+  ASSERT_NEAR(radius, 0.5 * 0.12, 3e-3);
+  ASSERT_BELOW((b.output().measured_position - anchor).norm(), 1e-3);
 }
 
 // A saved model of config/iiwa_6dof.yaml's demonstration as JSON text, for editing.
@@ -404,7 +615,9 @@ void planner_refuses_a_model_that_does_not_fit(void**) {
             scratch.write("c.yaml", "dmp: {model: pose.json, alpha_z: 20}\n"));
       },
       scratch.file("c.yaml") + ": dmp.alpha_z: given by the model file " +
-          scratch.file("pose.json") + ", expected only time_scale and the stall keys with `model`");
+          scratch.file("pose.json") +
+          ", expected only time_scale, the stall keys and (a rhythmic model) amplitude, anchor and "
+          "cycles with `model`");
   dmpfield::test::expect_error(
       [&] {
         dmpfield::load_planner_config(
@@ -428,5 +641,8 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(planner_model_rolls_out_as_learned),
                    cmocka_unit_test(bad_model_files_are_refused),
                    cmocka_unit_test(the_schema_lists_every_key_the_loader_checks),
                    cmocka_unit_test(rhythmic_model_rolls_out_as_learned),
+                   cmocka_unit_test(rollout_rhythmic_model_rolls_out_as_learned),
+                   cmocka_unit_test(rhythmic_model_keys_out_of_range_are_refused),
+                   cmocka_unit_test(planner_rhythmic_model_takes_amplitude_and_anchor),
                    cmocka_unit_test(version_1_files_still_load),
                    cmocka_unit_test(planner_refuses_a_model_that_does_not_fit))

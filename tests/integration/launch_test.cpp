@@ -52,6 +52,8 @@ const Experiment kExperiments[] = {
     {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
     // Rhythmic: 10 cycles of 2.5 s (the DMP time of the cycles), then the stop to done.
     {"iiwa_wiping.yaml", true, true, 25.0},
+    // The wiping with a sphere crossing it: its case is in rhythmic_bus_test.cpp.
+    {"iiwa_wiping_crossing.yaml", true, true, 25.0},
     // dmp: {model: models/reach.json}: T = 3.12 s learned by dmp-learn, time_scale 1.5.
     {"iiwa_taught_reach.yaml", true, false, 1.5 * 3.12},
     // Obstacles of real shape (issue 18): their cases, with the avoidance on and off, are in
@@ -175,7 +177,7 @@ void lockstep_iiwa_elbow_obstacle(void**) { expect_lockstep_run("iiwa_elbow_obst
 
 void lockstep_iiwa_link_in_the_way(void**) { expect_lockstep_run("iiwa_link_in_the_way.yaml"); }
 
-// The rhythmic task with the real processes: 10 cycles around the crossing sphere, 0 contacts,
+// The rhythmic task with the real processes: 10 cycles round the still bottle, 0 contacts,
 // done at the anchor (issue 19). 34 s of simulated time: 29 s of wall time on an idle machine,
 // more than the 60 s lockstep default of tools/launch on a loaded one, so 150 s.
 void lockstep_iiwa_wiping(void**) { expect_lockstep_run("iiwa_wiping.yaml", {}, 150.0); }

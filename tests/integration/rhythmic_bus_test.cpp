@@ -7,9 +7,13 @@
 // step in the command: in the 2.5 s (one period) after it, the largest change of the commanded
 // joint velocities from one tick to the next stays below twice the largest of the period before
 // it (the undisturbed wiping).
-// And config/iiwa_wiping.yaml as it is (10 cycles while a sphere crosses the wiping area): once
-// the sphere no longer acts (no coupling, no safety override) for a whole period, every further
-// cycle repeats the one before within 1 mm at the measured flange (max |y(t) - y(t - period)|).
+// config/iiwa_wiping.yaml as it is (10 cycles round a still bottle that bends every cycle's
+// path): done at rest at the anchor without contact, and every cycle from the second on repeats
+// the one before within 1 mm at the measured flange (max |y(t) - y(t - period)| over t >= 2
+// periods; the first cycle is the amplitude's rise from rest).
+// And config/iiwa_wiping_crossing.yaml (10 cycles while a sphere crosses the wiping area): once
+// the sphere no longer acts (no coupling, no safety override, no active link distance) for a
+// whole period, every further cycle repeats the one before within 1 mm.
 #include <lcm/eventlog.h>
 
 #include <algorithm>
@@ -35,7 +39,7 @@ using dmpfield::test::LaunchResult;
 using dmpfield::test::LcmTestBus;
 using dmpfield::test::repo_path;
 
-constexpr double kPeriod = 2.5;       // s, iiwa_wiping.yaml's dmp.period
+constexpr double kPeriod = 2.5;       // s, dmp.period of iiwa_wiping.yaml and _crossing.yaml
 constexpr double kAmplitudeAt = 5.0;  // s of DMP time
 constexpr double kStopAt = 10.0;
 
@@ -97,7 +101,7 @@ double largest_change(const std::vector<Tick>& ticks, double from, double to) {
 }
 
 // The running ticks of a log's PLANNER_STATE: DMP time, measured flange position, and whether the
-// obstacle acted in the tick (coupling or the links' safety override).
+// obstacle acted in the tick (coupling, the links' safety override or an active link distance).
 struct Sample {
   double time;
   Eigen::Vector3d y;
@@ -120,7 +124,7 @@ std::vector<Sample> running_samples(const std::string& path) {
       samples.push_back({state.time,
                          Eigen::Vector3d(state.measured_position[0], state.measured_position[1],
                                          state.measured_position[2]),
-                         coupled || state.safety_override != 0});
+                         coupled || state.safety_override != 0 || state.arm_constraints > 0});
     }
     lcm_eventlog_free_event(event);
   }
@@ -139,11 +143,88 @@ Eigen::Vector3d position_at(const std::vector<Sample>& samples, double t) {
   return (1.0 - u) * a.y + u * after->y;
 }
 
-void after_the_crossing_the_cycles_repeat_within_1_mm(void**) {
+// m, max |y(t) - y(t - period)| over the samples of cycle k + 1 (DMP time in [k P, (k + 1) P)).
+double cycle_deviation(const std::vector<Sample>& samples, int k) {
+  double deviation = 0.0;
+  for (const Sample& s : samples) {
+    if (s.time >= k * kPeriod && s.time < (k + 1) * kPeriod) {
+      deviation = std::max(deviation, (s.y - position_at(samples, s.time - kPeriod)).norm());
+    }
+  }
+  return deviation;
+}
+
+// Whether the obstacle acted in cycle k + 1.
+bool acted_in(const std::vector<Sample>& samples, int k) {
+  for (const Sample& s : samples) {
+    if (s.acted && s.time >= k * kPeriod && s.time < (k + 1) * kPeriod) return true;
+  }
+  return false;
+}
+
+// The measured flange positions of the log's PLANNER_STATE messages in state DONE.
+std::vector<Eigen::Vector3d> done_positions(const std::string& path) {
+  std::vector<Eigen::Vector3d> positions;
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
+  assert_non_null(log);
+  while (lcm_eventlog_event_t* event = lcm_eventlog_read_next_event(log)) {
+    const std::string channel(event->channel, static_cast<std::size_t>(event->channellen));
+    dmpfield::planner_state_t state;
+    if (channel == "PLANNER_STATE" &&
+        state.decode(event->data, 0, static_cast<int>(event->datalen)) ==
+            static_cast<int>(event->datalen) &&
+        state.state == dmpfield::planner_state_t::DONE) {
+      positions.emplace_back(state.measured_position[0], state.measured_position[1],
+                             state.measured_position[2]);
+    }
+    lcm_eventlog_free_event(event);
+  }
+  lcm_eventlog_destroy(log);
+  return positions;
+}
+
+void round_the_bottle_every_cycle_repeats_within_1_mm(void**) {
   constexpr int kCycles = 10;  // iiwa_wiping.yaml's planner.cycles
-  const std::string log = dmpfield::test::temp_dir() + "/wiping.lcm";
+  const std::string log = dmpfield::test::temp_dir() + "/wiping_bottle.lcm";
   const LaunchResult result = dmpfield::test::launch(
       repo_path("config/iiwa_wiping.yaml"),
+      {"--lockstep", "--log", log, "--timeout", std::to_string(dmpfield::test::scaled(150.0))});
+  const FlatJson& s = result.summary;
+  assert_int_equal(result.exit_code, 0);
+  assert_string_equal(s.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  assert_true(s.number("min_clearance_m") > 0.0);
+  assert_true(s.number("min_arm_clearance_m") > 0.0);
+  ASSERT_BELOW(s.number("goal_position_error_m"), 1e-3);  // at the anchor
+  const std::vector<Sample> samples = running_samples(log);
+  assert_true(samples.size() > 1000);
+  assert_true(samples.back().time >= kCycles * kPeriod);  // the 10 cycles ran before the stop
+  std::fprintf(stderr, "cycle  2 vs 1 (the rise): max |y(t) - y(t - period)| = %.3g m\n",
+               cycle_deviation(samples, 1));
+  for (int k = 2; k < kCycles; ++k) {  // cycle k + 1 against cycle k
+    const double deviation = cycle_deviation(samples, k);
+    std::fprintf(stderr, "cycle %2d vs %d: max |y(t) - y(t - period)| = %.3g m%s\n", k + 1, k,
+                 deviation, acted_in(samples, k) ? " (the bottle acted)" : "");
+    assert_true(acted_in(samples, k));  // the bottle bends every cycle
+    ASSERT_BELOW(deviation, 1e-3);
+  }
+  // At rest once done: the flange moves less than 0.1 mm over the DONE states the log holds.
+  const std::vector<Eigen::Vector3d> done = done_positions(log);
+  assert_true(done.size() >= 2);
+  double spread = 0.0;
+  for (const Eigen::Vector3d& p : done) spread = std::max(spread, (p - done.front()).norm());
+  std::fprintf(stderr,
+               "done at DMP time %.3f s, %.3g m from the anchor; %zu done states within "
+               "%.3g m\n",
+               s.number("dmp_time_s"), s.number("goal_position_error_m"), done.size(), spread);
+  ASSERT_BELOW(spread, 1e-4);
+}
+
+void after_the_crossing_the_cycles_repeat_within_1_mm(void**) {
+  constexpr int kCycles = 10;  // iiwa_wiping_crossing.yaml's planner.cycles
+  const std::string log = dmpfield::test::temp_dir() + "/wiping.lcm";
+  const LaunchResult result = dmpfield::test::launch(
+      repo_path("config/iiwa_wiping_crossing.yaml"),
       {"--lockstep", "--log", log, "--timeout", std::to_string(dmpfield::test::scaled(150.0))});
   assert_int_equal(result.exit_code, 0);
   assert_string_equal(result.summary.text("state").c_str(), "done");
@@ -159,12 +240,7 @@ void after_the_crossing_the_cycles_repeat_within_1_mm(void**) {
   int checked = 0;
   double crossing = 0.0;
   for (int k = 1; k < kCycles; ++k) {  // cycle k + 1 against cycle k
-    double deviation = 0.0;
-    for (const Sample& s : samples) {
-      if (s.time >= k * kPeriod && s.time < (k + 1) * kPeriod) {
-        deviation = std::max(deviation, (s.y - position_at(samples, s.time - kPeriod)).norm());
-      }
-    }
+    const double deviation = cycle_deviation(samples, k);
     const bool after = k * kPeriod >= last_acted + kPeriod;  // both cycles free of the sphere
     std::fprintf(stderr, "cycle %2d: max |y(t) - y(t - period)| = %.3g m%s\n", k + 1, deviation,
                  after ? " (after the crossing)" : "");
@@ -223,5 +299,6 @@ void the_bus_changes_the_amplitude_and_stops_at_the_anchor(void**) {
 
 }  // namespace
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(the_bus_changes_the_amplitude_and_stops_at_the_anchor),
+DMPFIELD_TEST_MAIN(cmocka_unit_test(round_the_bottle_every_cycle_repeats_within_1_mm),
+                   cmocka_unit_test(the_bus_changes_the_amplitude_and_stops_at_the_anchor),
                    cmocka_unit_test(after_the_crossing_the_cycles_repeat_within_1_mm))

@@ -47,7 +47,8 @@ dmpfield_add_test(integration_auth tests/integration/auth_test.cpp
 dmpfield_add_test(integration_shapes tests/integration/shapes_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 # The rhythmic task's amplitude and stop over PLANNER_GOAL (goal-send --amplitude, --stop), and
-# the wiping's cycles after the crossing.
+# the wiping's cycles round the bottle (iiwa_wiping.yaml) and after the crossing
+# (iiwa_wiping_crossing.yaml).
 dmpfield_add_test(integration_rhythmic tests/integration/rhythmic_bus_test.cpp
                   LIBS dmpfield::nodes_common lcm dmpfield::kinematics LABELS integration)
 add_dependencies(test_integration_rhythmic dmp-logger)
@@ -70,7 +71,8 @@ set_tests_properties(${integration_tests} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT
 # 34 s of simulated time in lockstep (its own tools/launch --timeout of 150 s, scaled).
 set_tests_properties(integration_launch.lockstep_iiwa_wiping PROPERTIES
                      TIMEOUT ${dmpfield_timeout_300})
-set_tests_properties(integration_rhythmic.the_bus_changes_the_amplitude_and_stops_at_the_anchor
+set_tests_properties(integration_rhythmic.round_the_bottle_every_cycle_repeats_within_1_mm
+                     integration_rhythmic.the_bus_changes_the_amplitude_and_stops_at_the_anchor
                      integration_rhythmic.after_the_crossing_the_cycles_repeat_within_1_mm
                      PROPERTIES TIMEOUT ${dmpfield_timeout_300})
 # Label realtime: the processes run on the wall clock (no --lockstep), so what the test sees depends

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The planner's rhythmic task (issue 19) in kinematic closed loops (q += q_dot dt) of
-// config/iiwa_wiping.yaml: 10 cycles around a sphere that crosses the wiping area, the flange and
-// the links never inside it, the cycles repeating once the first is over, the stop ending at the
-// anchor at rest, and no step in the command when the amplitude, the anchor or a stop change the
-// motion.
+// config/iiwa_wiping.yaml: 10 cycles round a still bottle that bends every cycle's path, the
+// flange and the links never inside it, every cycle from the second on repeating the one before
+// within 1 mm, the stop ending at the anchor at rest, and no step in the command when the
+// amplitude, the anchor or a stop change the motion; and config/iiwa_wiping_crossing.yaml: a
+// sphere crossing the wiping area, the cycles after it passed repeating.
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -20,6 +21,9 @@ using dmpfield::test::repo_path;
 namespace {
 
 PlannerConfig wiping() { return load_planner_config(repo_path("config/iiwa_wiping.yaml")); }
+PlannerConfig crossing() {
+  return load_planner_config(repo_path("config/iiwa_wiping_crossing.yaml"));
+}
 
 // What a closed loop of the planner measured.
 struct Loop {
@@ -118,10 +122,61 @@ int period_ticks(const Planner& planner) {
 
 }  // namespace
 
-// The wiping config: 10 cycles, the flange and the links outside the crossing sphere, then the
+// The wiping config: 10 cycles round the still bottle, the flange and the links outside it, then
+// the stop at the anchor at rest. The bottle bends the path of every cycle (the field acts in
+// each), the same way each time: every cycle from the second on repeats the one before within
+// 1 mm (t >= 2 periods; the first cycle is the amplitude's rise from rest).
+static void wiping_round_the_bottle_repeats_every_cycle(void**) {
+  const PlannerConfig config = wiping();
+  assert_int_equal(config.planner.cycles, 10);
+  assert_true(config.planner.arm_avoidance.enabled);
+  assert_int_equal(config.obstacles.size(), 1);
+  assert_true(config.obstacles[0].velocity.isZero(0.0));
+  Planner planner = make_planner(config);
+  const Loop loop = run(planner, 60.0, 1.0);
+  if (loop.time_done < 0.0) {
+    std::fprintf(stderr, "not done: %s %s\n", to_string(loop.last.state), loop.last.fault);
+    fail();
+  }
+  assert_true(loop.finite);
+  ASSERT_BELOW(10.0, loop.cycles_at_done);
+  ASSERT_BELOW(0.0, loop.min_clearance);
+  ASSERT_BELOW(0.0, loop.min_arm_clearance);
+  ASSERT_BELOW(loop.last.goal_position_error, 1e-3);
+  ASSERT_BELOW(loop.end_speed, 1e-3);
+  ASSERT_BELOW(loop.max_orientation_error, 0.05);
+  std::fprintf(stderr,
+               "bottle: min clearance flange %.4f m, arm %.4f m; done at %.2f s, %.2f cycles; 1 s "
+               "later %.2e m from the anchor at %.2e m/s\n",
+               loop.min_clearance, loop.min_arm_clearance, loop.time_done, loop.cycles_at_done,
+               loop.last.goal_position_error, loop.end_speed);
+  const int T = period_ticks(planner);
+  for (int c = 2; c <= 10; ++c) {
+    const double d = cycle_deviation(loop, c, T);
+    std::fprintf(stderr, "bottle: cycle %d vs %d: %.3g mm%s\n", c, c - 1, 1e3 * d,
+                 disturbed(loop, c) ? " (the bottle acted)" : "");
+    assert_true(disturbed(loop, c));  // the bottle bends every cycle
+    if (c >= 3) ASSERT_BELOW(d, 1e-3);
+  }
+  // The path is bent: the flange passes the bottle farther from it than the undisturbed circle.
+  PlannerConfig free = config;
+  free.obstacles.clear();
+  Planner undisturbed = make_planner(free);
+  const Loop straight = run(undisturbed, 60.0);
+  double bent = 0.0;
+  for (std::size_t k = 0; k < std::min(loop.running.size(), straight.running.size()); ++k) {
+    if (loop.cycles[k] >= 2.0 && loop.cycles[k] < 10.0) {
+      bent = std::max(bent, (loop.running[k] - straight.running[k]).norm());
+    }
+  }
+  std::fprintf(stderr, "bottle: largest bend from the free circle in cycles 3-10: %.4f m\n", bent);
+  ASSERT_BELOW(0.01, bent);
+}
+
+// The crossing config: 10 cycles, the flange and the links outside the crossing sphere, then the
 // stop at the anchor at rest; the cycles after the sphere passed repeat to 1 mm.
 static void wiping_runs_ten_cycles_around_the_crossing_sphere(void**) {
-  const PlannerConfig config = wiping();
+  const PlannerConfig config = crossing();
   assert_int_equal(config.planner.cycles, 10);
   assert_true(config.planner.arm_avoidance.enabled);
   Planner planner = make_planner(config);
@@ -287,7 +342,8 @@ static void discrete_dmps_refuse_the_rhythmic_calls(void**) {
   ASSERT_NEAR(planner.cycles(), 0.0, 0.0);
 }
 
-DMPFIELD_TEST_MAIN(cmocka_unit_test(wiping_runs_ten_cycles_around_the_crossing_sphere),
+DMPFIELD_TEST_MAIN(cmocka_unit_test(wiping_round_the_bottle_repeats_every_cycle),
+                   cmocka_unit_test(wiping_runs_ten_cycles_around_the_crossing_sphere),
                    cmocka_unit_test(the_cycles_repeat_after_the_first),
                    cmocka_unit_test(changes_and_a_stop_are_smooth),
                    cmocka_unit_test(position_mode_and_a_measured_start),

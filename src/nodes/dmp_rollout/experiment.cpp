@@ -28,19 +28,37 @@ struct Sections {
 };
 
 // The dmp section; with `model` the file's DMP, its demonstration (as demo) and parameters, its
-// time_scale unless the section gives one.
+// time_scale unless the section gives one. A rhythmic model sets dmp.type rhythmic, its parameters
+// and its period (as if the section had given them) and keeps the section's amplitude, anchor and
+// cycles; its demonstration is its position part (an orientation it stores is the planner's).
 void read_dmp(const ConfigNode& v, Sections& f) {
   dmp_schema().read(v, f.dmp);
   if (f.dmp.model.empty()) return;
   auto model = std::make_shared<const DmpModel>(load_model_key(v));
-  if (model->type == ModelType::kRhythmic) {
-    v["model"].fail_with(f.dmp.model +
-                         " holds a rhythmic DMP: dmp-rollout runs discrete, quaternion and pose "
-                         "models (dmp-planner runs rhythmic ones)");
-  }
-  f.dmp.parameters = model->parameters;
-  if (!v.has("time_scale")) f.dmp.time_scale = model->time_scale;
   f.demo = model_demonstration(*model);
+  if (model->type == ModelType::kRhythmic) {
+    const RhythmicParameters& p = model->rhythmic->parameters();
+    f.dmp.type = DmpType::kRhythmic;
+    f.dmp.parameters.alpha_z = p.alpha_z;
+    f.dmp.parameters.beta_z = p.beta_z;
+    f.dmp.parameters.n_basis = p.n_basis;
+    f.dmp.parameters.regression = p.regression;
+    f.dmp.parameters.regularization = p.regularization;
+    f.dmp.parameters.substeps = p.substeps;
+    f.dmp.rhythmic.basis_width = p.basis_width;
+    f.dmp.rhythmic.retarget_gain = p.retarget_gain;
+    f.dmp.rhythmic.period = model->rhythmic->period();
+    f.demo.orientation.reset();
+  } else {
+    for (const char* name : {"amplitude", "anchor", "cycles"}) {
+      if (v.has(name)) {
+        v[name].fail_with(f.dmp.model + " holds a " + model_type_name(model->type) +
+                          " DMP, expected " + name + " only with a rhythmic model");
+      }
+    }
+    f.dmp.parameters = model->parameters;
+  }
+  if (!v.has("time_scale")) f.dmp.time_scale = model->time_scale;
   f.model = std::move(model);
 }
 
@@ -156,6 +174,7 @@ LearnedDmp learn(const Experiment& experiment) {
     if (model.pose) learned.pose.emplace(*model.pose);
     if (model.position) learned.position.emplace(*model.position);
     if (model.orientation) learned.orientation.emplace(*model.orientation);
+    if (model.rhythmic) learned.rhythmic.emplace(*model.rhythmic);
     return learned;
   }
   experiment.root["demo"].checked([&] {
