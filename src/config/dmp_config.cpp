@@ -68,13 +68,6 @@ Schema<DmpConfig> make_dmp_schema() {
            "goal distance at the end within which the outcome is `reached`")
       .absent("1 % of the start–goal distance", "0.01")
       .when("type", "discrete");
-  // Before the keys that depend on it (a rhythmic model takes amplitude, anchor and cycles).
-  s.path("model", &DmpConfig::model,
-         "a learned DMP (JSON model file of dmp-learn, docs/model_file.md) used instead of "
-         "learning from `demo` (which must then be absent); the file fixes type, gains, basis and "
-         "weights, so only `time_scale`, the stall keys and (a rhythmic model) `amplitude`, "
-         "`anchor` and `cycles` may be given with it")
-      .absent("none (learn from demo)", "models/reach.json");
   // type: rhythmic (include/dmpfield/dmp/rhythmic_dmp.hpp, EQUATIONS.md "Rhythmic DMPs").
   s.number("period", r(&RhythmicKeys::period), "s", Range::positive(),
            "the demonstration's period; learning uses its whole periods")
@@ -84,40 +77,46 @@ Schema<DmpConfig> make_dmp_schema() {
            "h of the von Mises basis functions exp(h (cos(phi − c_i) − 1))")
       .absent("2.5 n_basis", "125")
       .when("type", "rhythmic");
-  // The keys of a rhythmic DMP's run, not of its learning: also with a rhythmic `model` (whose
-  // type the model file gives; dmp-rollout and dmp-planner refuse them with another model's).
-  const auto rhythmic_run = [](const DmpConfig& c) {
-    return c.type == DmpType::kRhythmic || !c.model.empty();
-  };
-  const char* rhythmic_only =
-      "only with type: rhythmic or a rhythmic dmp.model (a discrete DMP has a goal, no anchor, "
-      "amplitude or cycles)";
   s.number("amplitude", r(&RhythmicKeys::amplitude), "", Range::non_negative(),
-           "r: the oscillation is r times the demonstration's around the anchor (only with "
-           "`type: rhythmic` or a rhythmic `model`)")
-      .needs(rhythmic_run, rhythmic_only);
+           "r: the oscillation is r times the demonstration's around the anchor")
+      .when("type", "rhythmic");
   s.list("anchor", r(&RhythmicKeys::anchor), ListSize::any(kMaxDemoDimensions), "position",
-         Range::any(),
-         "g: the centre of the oscillation, as many numbers as the demonstration's D (only with "
-         "`type: rhythmic` or a rhythmic `model`)")
+         Range::any(), "g: the centre of the oscillation, as many numbers as the demonstration's D")
       .absent("the demonstration's mean over its whole periods", "[0.5, 0, 0.5]")
-      .needs(rhythmic_run, rhythmic_only);
+      .when("type", "rhythmic");
   s.number("cycles", r(&RhythmicKeys::cycles), "", Range::positive(),
-           "how many periods dmp-rollout rolls out (when `rollout.duration` is absent; only with "
-           "`type: rhythmic` or a rhythmic `model`)")
-      .needs(rhythmic_run, rhythmic_only);
+           "how many periods dmp-rollout rolls out (when `rollout.duration` is absent)")
+      .when("type", "rhythmic");
   s.number("retarget_gain", r(&RhythmicKeys::retarget_gain), "", Range::positive(),
            "alpha_g of the critically damped filters that move the anchor and the amplitude to new "
            "values; 2: 95 % within 0.37 period")
       .when("type", "rhythmic");
+  s.path("model", &DmpConfig::model,
+         "a learned DMP (JSON model file of dmp-learn, docs/model_file.md) used instead of "
+         "learning from `demo` (which must then be absent); the file fixes type, gains, basis and "
+         "weights, so only `time_scale`, the stall keys (a discrete model) and `amplitude`, "
+         "`anchor` and `cycles` (a "
+         "rhythmic model, whose type the file gives) may be given with it")
+      .absent("none (learn from demo)", "models/reach.json");
+  // With `model` the type is the model file's (read_dmp_section, model_file.hpp): a rhythmic run's
+  // keys with a model of another type are named as such rather than as unknown.
+  s.before_unknown_keys([](const ConfigNode& section, const DmpConfig& c) {
+    if (c.type == DmpType::kRhythmic || !section.has("model") || section.has("type")) return;
+    for (const char* key : {"amplitude", "anchor", "cycles"}) {
+      if (section.has(key)) {
+        section[key].fail_with("only with a rhythmic model, expected no " + std::string(key) +
+                               " with dmp.model of another type (the model file gives the type)");
+      }
+    }
+  });
   s.validate([](const ConfigNode& section, DmpConfig& c) {
     if (!c.model.empty()) {
       for (const std::string& key : dmp_learning_keys()) {
         if (section.has(key)) {
           section[key].fail_with(
               "given by the model file " + c.model +
-              ", expected only time_scale, the stall keys and (a rhythmic model) amplitude, "
-              "anchor and cycles with `model`");
+              ", expected only time_scale, the stall keys (a discrete model) and amplitude, "
+              "anchor and cycles (a rhythmic model) with `model`");
         }
       }
       return;

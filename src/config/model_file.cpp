@@ -912,6 +912,16 @@ DmpModel load_model_key(const ConfigNode& dmp_section) {
   }
 }
 
+std::shared_ptr<const DmpModel> read_dmp_section(const ConfigNode& dmp_section, DmpConfig& config) {
+  std::shared_ptr<const DmpModel> model;
+  if (dmp_section.defined() && dmp_section.is_map() && dmp_section.has("model")) {
+    model = std::make_shared<const DmpModel>(load_model_key(dmp_section));
+    if (model->type == ModelType::kRhythmic) config.type = DmpType::kRhythmic;
+  }
+  dmp_schema().read(dmp_section, config);
+  return model;
+}
+
 std::string model_mode_mismatch(const DmpModel& model, ModelMode expected, int joints) {
   const std::string type = model_type_name(model.type);
   const int dims = model.position   ? model.position->dimensions()

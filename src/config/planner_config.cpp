@@ -288,16 +288,7 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
       model_mode_mismatch(*model, model_mode(config.planner.mode), config.chain->num_joints());
   if (!mismatch.empty()) key.fail_with(config.dmp.model + ": " + mismatch);
   config.dmp.parameters = model->parameters;
-  if (model->type == ModelType::kRhythmic) {
-    config.dmp.type = DmpType::kRhythmic;
-  } else {
-    for (const char* name : {"amplitude", "anchor", "cycles"}) {
-      if (dmp.has(name)) {
-        dmp[name].fail_with(config.dmp.model + " holds a " + model_type_name(model->type) +
-                            " DMP, expected " + name + " only with a rhythmic model");
-      }
-    }
-  }
+  if (model->type == ModelType::kRhythmic) config.dmp.type = DmpType::kRhythmic;
   if (!dmp.has("time_scale")) config.dmp.time_scale = model->time_scale;
   config.demo = model_demonstration(*model);
   config.model = std::move(model);
@@ -305,7 +296,11 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
 
 Schema<PlannerConfig> make_top_schema() {
   Schema<PlannerConfig> s("top");
-  s.section("dmp", &PlannerConfig::dmp, dmp_schema(), "DMP parameters");
+  // Read as a section, the model file first: a rhythmic model's type allows its run's keys.
+  s.custom(
+       "dmp", "map", [](const ConfigNode& v, PlannerConfig& c) { read_dmp_section(v, c.dmp); },
+       "DMP parameters")
+      .absent("every key at its default", "");
   s.custom(
        "demo", "map",
        [](const ConfigNode& v, PlannerConfig& c) {

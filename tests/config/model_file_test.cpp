@@ -339,19 +339,21 @@ void rhythmic_model_keys_out_of_range_are_refused(void**) {
   // With a discrete model, and in a discrete configuration, the rhythmic keys are refused.
   scratch.write("pose.json", pose_model_text());
   const std::string discrete = scratch.write("d.yaml", "dmp: {model: pose.json, amplitude: 0.5}\n");
-  dmpfield::test::expect_error(
-      [&] { dmpfield::load_planner_config(discrete); },
-      discrete + ": dmp.amplitude: " + scratch.file("pose.json") +
-          " holds a pose DMP, expected amplitude only with a rhythmic model");
+  dmpfield::test::expect_error([&] { dmpfield::load_planner_config(discrete); },
+                               discrete +
+                                   ": dmp.amplitude: only with a rhythmic model, expected no "
+                                   "amplitude with dmp.model of another type (the model file "
+                                   "gives the type)");
   const std::string demo = scratch.write(
       "e.yaml",
       "dmp: {anchor: [0, 0, 0]}\ndemo: {type: min_accel, start: [0, 0, 0], goal: [1, 1, "
       "1], duration: 1}\n");
-  dmpfield::test::expect_error(
-      [&] { dmpfield::rollout::load_experiment(demo); },
-      demo +
-          ": dmp.anchor: only with type: rhythmic or a rhythmic dmp.model (a discrete DMP has a "
-          "goal, no anchor, amplitude or cycles)");
+  try {
+    dmpfield::rollout::load_experiment(demo);
+    fail();
+  } catch (const ConfigError& e) {
+    ASSERT_CONTAINS(std::string(e.what()), demo + ": dmp.anchor: unknown key (expected one of:");
+  }
 }
 
 // dmp-planner with a rhythmic model and dmp.amplitude, dmp.anchor: the same commands, tick by tick
@@ -616,8 +618,8 @@ void planner_refuses_a_model_that_does_not_fit(void**) {
       },
       scratch.file("c.yaml") + ": dmp.alpha_z: given by the model file " +
           scratch.file("pose.json") +
-          ", expected only time_scale, the stall keys and (a rhythmic model) amplitude, anchor and "
-          "cycles with `model`");
+          ", expected only time_scale, the stall keys (a discrete model) and amplitude, anchor and "
+          "cycles (a rhythmic model) with `model`");
   dmpfield::test::expect_error(
       [&] {
         dmpfield::load_planner_config(

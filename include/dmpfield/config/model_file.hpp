@@ -17,6 +17,7 @@
 
 #include "dmpfield/config/config_node.hpp"
 #include "dmpfield/config/demo_config.hpp"
+#include "dmpfield/config/dmp_config.hpp"
 #include "dmpfield/demo/trajectory.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/parameters.hpp"
@@ -140,6 +141,13 @@ DmpModel parse_model(const std::string& text, const std::string& source);
 /// load_model; its errors are ConfigError naming the configuration file and key, then the model
 /// file's key.
 DmpModel load_model_key(const ConfigNode& dmp_section);
+
+/// Reads a configuration's `dmp` map (dmp_schema()) into config; with `model` the model file is
+/// loaded first (load_model_key) and returned, and a rhythmic model reads the map as `type:
+/// rhythmic` (the file gives the type), so that the keys of a rhythmic run (`amplitude`, `anchor`,
+/// `cycles`) are taken with it. Null without `model`. ConfigError as dmp_schema() and
+/// load_model_key.
+std::shared_ptr<const DmpModel> read_dmp_section(const ConfigNode& dmp_section, DmpConfig& config);
 
 /// The model's DMP type against an expected mode: "" when it fits, else why not.
 std::string model_mode_mismatch(const DmpModel& model, ModelMode expected, int joints);

@@ -32,9 +32,8 @@ struct Sections {
 // and its period (as if the section had given them) and keeps the section's amplitude, anchor and
 // cycles; its demonstration is its position part (an orientation it stores is the planner's).
 void read_dmp(const ConfigNode& v, Sections& f) {
-  dmp_schema().read(v, f.dmp);
-  if (f.dmp.model.empty()) return;
-  auto model = std::make_shared<const DmpModel>(load_model_key(v));
+  std::shared_ptr<const DmpModel> model = read_dmp_section(v, f.dmp);
+  if (!model) return;
   f.demo = model_demonstration(*model);
   if (model->type == ModelType::kRhythmic) {
     const RhythmicParameters& p = model->rhythmic->parameters();
@@ -50,12 +49,6 @@ void read_dmp(const ConfigNode& v, Sections& f) {
     f.dmp.rhythmic.period = model->rhythmic->period();
     f.demo.orientation.reset();
   } else {
-    for (const char* name : {"amplitude", "anchor", "cycles"}) {
-      if (v.has(name)) {
-        v[name].fail_with(f.dmp.model + " holds a " + model_type_name(model->type) +
-                          " DMP, expected " + name + " only with a rhythmic model");
-      }
-    }
     f.dmp.parameters = model->parameters;
   }
   if (!v.has("time_scale")) f.dmp.time_scale = model->time_scale;
