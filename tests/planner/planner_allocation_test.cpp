@@ -77,29 +77,33 @@ static void tick_with_arm_avoidance_allocates_nothing(void**) {
   }
 }
 
-// The rhythmic task (config/iiwa_wiping.yaml): the approach, the cycles around the moving
-// sphere, amplitude and anchor changes, a hold and the resume after it, and the stop to done.
+// The rhythmic task (config/iiwa_wiping.yaml round its still bottle, a capsule, and
+// config/iiwa_wiping_crossing.yaml round its moving sphere): the approach, the cycles, amplitude
+// and anchor changes, a hold and the resume after it, and the stop to done.
 static void rhythmic_tick_allocates_nothing(void**) {
-  PlannerConfig config = load_planner_config(dmpfield::test::repo_path("config/iiwa_wiping.yaml"));
-  config.planner.cycles = 0;  // stopped below
-  Planner planner = make_planner(config);
-  Eigen::VectorXd q = dmpfield::test::start_q();
-  Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
-  const std::size_t before = allocations();
-  for (int k = 0; k < 30000; ++k) {
-    const PlannerOutput& out = planner.tick(q, dq);
-    dq = out.joint_velocity;
-    q += dq * planner.period();
-    if (k == 12000) assert_true(planner.set_amplitude(0.7) == Status::kOk);
-    if (k == 14000) {
-      assert_true(planner.set_goal(Eigen::Vector3d(0.57, 0.02, 0.3), std::nullopt) == Status::kOk);
+  for (const char* file : {"config/iiwa_wiping.yaml", "config/iiwa_wiping_crossing.yaml"}) {
+    PlannerConfig config = load_planner_config(dmpfield::test::repo_path(file));
+    config.planner.cycles = 0;  // stopped below
+    Planner planner = make_planner(config);
+    Eigen::VectorXd q = dmpfield::test::start_q();
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
+    const std::size_t before = allocations();
+    for (int k = 0; k < 30000; ++k) {
+      const PlannerOutput& out = planner.tick(q, dq);
+      dq = out.joint_velocity;
+      q += dq * planner.period();
+      if (k == 12000) assert_true(planner.set_amplitude(0.7) == Status::kOk);
+      if (k == 14000) {
+        assert_true(planner.set_goal(Eigen::Vector3d(0.57, 0.02, 0.3), std::nullopt) ==
+                    Status::kOk);
+      }
+      while (k == 16000 && planner.clock() < 16.2) planner.hold("no status");
+      if (k == 20000) assert_true(planner.stop() == Status::kOk);
     }
-    while (k == 16000 && planner.clock() < 16.2) planner.hold("no status");
-    if (k == 20000) assert_true(planner.stop() == Status::kOk);
+    ASSERT_NEAR(static_cast<double>(allocations() - before), 0.0, 0.0);
+    assert_true(planner.output().state == PlannerState::kDone);
+    ASSERT_BELOW(4.0, planner.cycles());
   }
-  ASSERT_NEAR(static_cast<double>(allocations() - before), 0.0, 0.0);
-  assert_true(planner.output().state == PlannerState::kDone);
-  ASSERT_BELOW(4.0, planner.cycles());
 }
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(tick_allocates_nothing),
