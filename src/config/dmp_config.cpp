@@ -94,14 +94,29 @@ Schema<DmpConfig> make_dmp_schema() {
   s.path("model", &DmpConfig::model,
          "a learned DMP (JSON model file of dmp-learn, docs/model_file.md) used instead of "
          "learning from `demo` (which must then be absent); the file fixes type, gains, basis and "
-         "weights, so only `time_scale` and the stall keys may be given with it")
+         "weights, so only `time_scale`, the stall keys (a discrete model) and `amplitude`, "
+         "`anchor` and `cycles` (a "
+         "rhythmic model, whose type the file gives) may be given with it")
       .absent("none (learn from demo)", "models/reach.json");
+  // With `model` the type is the model file's (read_dmp_section, model_file.hpp): a rhythmic run's
+  // keys with a model of another type are named as such rather than as unknown.
+  s.before_unknown_keys([](const ConfigNode& section, const DmpConfig& c) {
+    if (c.type == DmpType::kRhythmic || !section.has("model") || section.has("type")) return;
+    for (const char* key : {"amplitude", "anchor", "cycles"}) {
+      if (section.has(key)) {
+        section[key].fail_with("only with a rhythmic model, expected no " + std::string(key) +
+                               " with dmp.model of another type (the model file gives the type)");
+      }
+    }
+  });
   s.validate([](const ConfigNode& section, DmpConfig& c) {
     if (!c.model.empty()) {
       for (const std::string& key : dmp_learning_keys()) {
         if (section.has(key)) {
-          section[key].fail_with("given by the model file " + c.model +
-                                 ", expected only time_scale and the stall keys with `model`");
+          section[key].fail_with(
+              "given by the model file " + c.model +
+              ", expected only time_scale, the stall keys (a discrete model) and amplitude, "
+              "anchor and cycles (a rhythmic model) with `model`");
         }
       }
       return;
@@ -123,12 +138,10 @@ const Schema<DmpConfig>& dmp_schema() {
 }
 
 const std::vector<std::string>& dmp_learning_keys() {
-  static const std::vector<std::string> keys = {"type",           "alpha_z",      "beta_z",
-                                                "alpha_x",        "n_basis",      "forcing_scaling",
-                                                "forcing_gate",   "gate_window",  "regression",
-                                                "regularization", "substeps",     "period",
-                                                "basis_width",    "amplitude",    "anchor",
-                                                "cycles",         "retarget_gain"};
+  static const std::vector<std::string> keys = {
+      "type",         "alpha_z",      "beta_z",     "alpha_x",        "n_basis",  "forcing_scaling",
+      "forcing_gate", "gate_window",  "regression", "regularization", "substeps", "period",
+      "basis_width",  "retarget_gain"};
   return keys;
 }
 

@@ -296,7 +296,11 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
 
 Schema<PlannerConfig> make_top_schema() {
   Schema<PlannerConfig> s("top");
-  s.section("dmp", &PlannerConfig::dmp, dmp_schema(), "DMP parameters");
+  // Read as a section, the model file first: a rhythmic model's type allows its run's keys.
+  s.custom(
+       "dmp", "map", [](const ConfigNode& v, PlannerConfig& c) { read_dmp_section(v, c.dmp); },
+       "DMP parameters")
+      .absent("every key at its default", "");
   s.custom(
        "demo", "map",
        [](const ConfigNode& v, PlannerConfig& c) {
@@ -383,7 +387,11 @@ PlannerDmp learn_planner_dmp(const PlannerConfig& config) {
     PlannerDmp learned;
     learned.pose = model.pose;
     learned.dmp = model.position;
-    learned.rhythmic = model.rhythmic;  // a rhythmic model: amplitude 1, its anchor
+    learned.rhythmic = model.rhythmic;
+    if (model.rhythmic) {  // dmp.amplitude and dmp.anchor as with a demonstration
+      learned.amplitude = config.dmp.rhythmic.amplitude;
+      learned.anchor = config.dmp.rhythmic.anchor;
+    }
     if (model.rhythmic && config.planner.mode == ControlMode::kPose && model.demo_orientation &&
         !model.demo_orientation->q.empty()) {
       learned.held_orientation = model.demo_orientation->q.front().normalized();
