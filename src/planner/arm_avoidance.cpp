@@ -16,6 +16,81 @@ constexpr double kFrozenWeight = 1e6;
 constexpr double kViolationTolerance = 1e-9;  // m/s
 constexpr double kRegularization = 1e-9;      // added to A M^-1 A^T, (m/s)^2 scale
 
+// The kernels of enforce_small: the arithmetic of the Eigen 3.4 kernels the reference path calls
+// (SSE2 packets of two doubles, no fused multiply-add: this build's flags), operation for operation
+// and in the same order, so that the results agree bit for bit; for at most 8 unknowns (Eigen's
+// triangular panel width: no matrix-vector product inside the solves). Matrices column-major.
+//
+// The sum of a[i] b[i], i < k (k >= 1), as Eigen's vectorised sum of a contiguous product: two
+// packet accumulators of two lanes each, then the lanes, then the odd tail.
+inline double packet_sum_of_products(const double* a, const double* b, int k) {
+  if (k < 2) return a[0] * b[0];
+  const int aligned2 = (k / 4) * 4;
+  const int aligned = (k / 2) * 2;
+  double p0 = a[0] * b[0], p1 = a[1] * b[1];
+  if (aligned > 2) {
+    double q0 = a[2] * b[2], q1 = a[3] * b[3];
+    for (int i = 4; i < aligned2; i += 4) {
+      p0 = p0 + a[i] * b[i];
+      p1 = p1 + a[i + 1] * b[i + 1];
+      q0 = q0 + a[i + 2] * b[i + 2];
+      q1 = q1 + a[i + 3] * b[i + 3];
+    }
+    p0 = p0 + q0;
+    p1 = p1 + q1;
+    if (aligned > aligned2) {
+      p0 = p0 + a[aligned2] * b[aligned2];
+      p1 = p1 + a[aligned2 + 1] * b[aligned2 + 1];
+    }
+  }
+  double sum = p0 + p1;
+  for (int i = aligned; i < k; ++i) sum = sum + a[i] * b[i];
+  return sum;
+}
+// L x = b in place (LLT::matrixL().solveInPlace: the column-major lower triangular kernel).
+inline void lower_solve(const double* L, Eigen::Index stride, double* x, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (x[i] != 0.0) {
+      x[i] /= L[i + i * stride];
+      const double xi = x[i];
+      for (int j = i + 1; j < n; ++j) x[j] -= xi * L[j + i * stride];
+    }
+  }
+}
+// L^T x = y in place (LLT::matrixU().solveInPlace: the row-major upper kernel on L's storage).
+inline void upper_solve(const double* L, Eigen::Index stride, double* x, int n) {
+  for (int k = 0; k < n; ++k) {
+    const int i = n - k - 1;
+    if (k > 0) x[i] -= packet_sum_of_products(L + (i + 1) + i * stride, x + i + 1, k);
+    if (x[i] != 0.0) x[i] /= L[i + i * stride];
+  }
+}
+// Row k of S's Cholesky factor L (lower triangle of S read), as Eigen's unblocked LLT computes
+// its entries column by column: L(k, j) = (S(k, j) - sum_m<j L(k, m) L(j, m)) / L(j, j), the sum
+// from 0 (the matrix-vector product), and L(k, k) = sqrt(S(k, k) - sum_m<k L(k, m)^2). Rows
+// before k final. false when S is not positive definite there (LLT's NumericalIssue).
+inline bool factor_row(const double* S, Eigen::Index s_stride, double* L, Eigen::Index stride,
+                       int k) {
+  for (int j = 0; j < k; ++j) {
+    double v = S[k + j * s_stride];
+    if (j > 0) {
+      double c = 0.0;
+      for (int m = 0; m < j; ++m) c = c + L[k + m * stride] * L[j + m * stride];
+      v = v + c * -1.0;
+    }
+    L[k + j * stride] = v / L[j + j * stride];
+  }
+  double x = S[k + k * s_stride];
+  if (k > 0) {
+    double sq = L[k] * L[k];
+    for (int m = 1; m < k; ++m) sq = sq + L[k + m * stride] * L[k + m * stride];
+    x -= sq;
+  }
+  if (x <= 0.0) return false;
+  L[k + k * stride] = std::sqrt(x);
+  return true;
+}
+
 void check(bool ok, const char* member, double value, const char* expected) {
   if (ok && std::isfinite(value)) return;
   std::ostringstream message;
@@ -197,14 +272,24 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
 }
 
 void ArmAvoidance::add_to_system(int slot) {
-  const auto row = A_.row(active_[slot]);
+  // a . x as Eigen's dot of a row (strided: no packets) and a column: a_0 x_0 + a_1 x_1 + ...
+  const Eigen::Index stride = A_.rows();
+  const auto dot = [this, stride](int row, const double* x) {
+    if (n_ == 0) return 0.0;
+    const double* a = A_.data() + row;
+    double sum = a[0] * x[0];
+    for (int j = 1; j < n_; ++j) sum = sum + a[j * stride] * x[j];
+    return sum;
+  };
+  const int row = active_[slot];
+  const double* x_slot = X_.col(slot).data();
   for (int i = 0; i < slot; ++i) {
-    S_full_(i, slot) = A_.row(active_[i]).dot(X_.col(slot));
-    S_full_(slot, i) = row.dot(X_.col(i));
+    S_full_(i, slot) = dot(active_[i], x_slot);
+    S_full_(slot, i) = dot(row, X_.col(i).data());
   }
-  S_full_(slot, slot) = row.dot(X_.col(slot));
+  S_full_(slot, slot) = dot(row, x_slot);
   S_full_(slot, slot) += kRegularization;
-  r_full_[slot] = b_[active_[slot]] - row.dot(q0_);
+  r_full_[slot] = b_[row] - dot(row, q0_.data());
 }
 
 void ArmAvoidance::move_in_system(int from, int to, int active) {
@@ -261,7 +346,8 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
   };
   q0_ = q_dot;
   if (rows_ == 0) return 0;
-  const int first = most_violated(q0_, 0);
+  const bool small = !reference_ && n_ <= kMaxActive;
+  const int first = small ? most_violated_small(q0_.data(), 0) : most_violated(q0_, 0);
   if (first < 0) return 0;
   if (J != nullptr) {
     M_.noalias() = J->transpose() * *J;
@@ -274,6 +360,12 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
   }
   M_llt_.compute(M_);
   if (M_llt_.info() != Eigen::Success) return 0;
+  if (small) {
+    const int active = enforce_small(first);
+    if (active == 0) return 0;
+    q_dot = q_dot_;
+    return active;
+  }
   const int capacity = std::min(kMaxActive, n_);
   int active = 0;
   int dropped = 0;
@@ -311,6 +403,117 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
   }
   if (active == 0) return 0;
   q_dot = q_dot_;
+  return active;
+}
+
+int ArmAvoidance::most_violated_small(const double* v, int active) {
+  // violation = b - A v (the column-major product: per row 0 + A(r, 0) v_0 + A(r, 1) v_1 + ...).
+  const Eigen::Index stride = A_.rows();
+  double* __restrict violation = violation_.data();
+  const double* __restrict A = A_.data();
+  const double* __restrict b = b_.data();
+  double w[kMaxActive];
+  for (int j = 0; j < n_; ++j) w[j] = v[j];
+  int r = 0;
+  for (; r + 4 <= rows_; r += 4) {
+    double c0 = 0.0, c1 = 0.0, c2 = 0.0, c3 = 0.0;
+    for (int j = 0; j < n_; ++j) {
+      const double* column = A + j * stride + r;
+      c0 = c0 + column[0] * w[j];
+      c1 = c1 + column[1] * w[j];
+      c2 = c2 + column[2] * w[j];
+      c3 = c3 + column[3] * w[j];
+    }
+    violation[r] = b[r] - c0;
+    violation[r + 1] = b[r + 1] - c1;
+    violation[r + 2] = b[r + 2] - c2;
+    violation[r + 3] = b[r + 3] - c3;
+  }
+  for (; r < rows_; ++r) {
+    double c = 0.0;
+    for (int j = 0; j < n_; ++j) c = c + A[j * stride + r] * w[j];
+    violation[r] = b[r] - c;
+  }
+  for (int i = 0; i < active; ++i) violation[active_[i]] = 0.0;
+  int worst = -1;
+  double worst_violation = kViolationTolerance;
+  for (int r = 0; r < rows_; ++r) {
+    if (violation[r] > worst_violation) {
+      worst_violation = violation[r];
+      worst = r;
+    }
+  }
+  return worst;
+}
+
+void ArmAvoidance::factor_rows(int from, int active) {
+  ok_rows_ = std::min(ok_rows_, from);
+  for (int k = from; k < active; ++k) {
+    // Eigen's LLT stops at the first column that fails: the rows after it are never used.
+    if (ok_rows_ < k || !factor_row(S_full_.data(), kMaxActive, L_.data(), kMaxActive, k)) return;
+    ok_rows_ = k + 1;
+  }
+}
+
+void ArmAvoidance::solve_small(int active) {
+  double* lambda = lambda_small_;
+  if (ok_rows_ < active) {
+    for (int i = 0; i < active; ++i) lambda[i] = 0.0;
+  } else {
+    for (int i = 0; i < active; ++i) lambda[i] = r_full_[i];
+    lower_solve(L_.data(), kMaxActive, lambda, active);
+    upper_solve(L_.data(), kMaxActive, lambda, active);
+  }
+  // q_dot = q0 + X lambda (the column-major product: 0 + X(i, 0) lambda_0 + ..., then q0 + that).
+  for (int i = 0; i < n_; ++i) {
+    double c = 0.0;
+    for (int k = 0; k < active; ++k) c = c + X_(i, k) * lambda[k];
+    q_dot_[i] = q0_[i] + c;
+  }
+}
+
+int ArmAvoidance::enforce_small(int first) {
+  const int capacity = std::min(kMaxActive, n_);
+  const double* M_factor = M_llt_.matrixLLT().data();
+  const Eigen::Index M_stride = M_llt_.matrixLLT().outerStride();
+  int active = 0;
+  int dropped = 0;
+  ok_rows_ = 0;
+  q_dot_ = q0_;
+  for (int iteration = 0; iteration < 4 * kMaxActive; ++iteration) {
+    const int worst = iteration == 0 ? first : most_violated_small(q_dot_.data(), active);
+    if (worst < 0 || active == capacity) break;
+    // X's columns follow active_: M^-1 a^T of each active inequality.
+    active_[active] = worst;
+    double* x = X_.col(active).data();
+    for (int j = 0; j < n_; ++j) x[j] = A_(worst, j);
+    lower_solve(M_factor, M_stride, x, n_);
+    upper_solve(M_factor, M_stride, x, n_);
+    add_to_system(active);
+    factor_rows(active, active + 1);
+    solve_small(++active);
+    // An inequality whose multiplier turned negative pulls the solution toward its bound: drop it.
+    int most_negative = -1;
+    for (int i = 0; i < active; ++i) {
+      if (lambda_small_[i] < 0.0 &&
+          (most_negative < 0 || lambda_small_[i] < lambda_small_[most_negative])) {
+        most_negative = i;
+      }
+    }
+    if (most_negative >= 0 && dropped < kMaxActive) {
+      --active;
+      active_[most_negative] = active_[active];
+      X_.col(most_negative) = X_.col(active);
+      move_in_system(active, most_negative, active);
+      ++dropped;
+      if (active > 0) {
+        factor_rows(most_negative, active);
+        solve_small(active);
+      } else {
+        q_dot_ = q0_;
+      }
+    }
+  }
   return active;
 }
 

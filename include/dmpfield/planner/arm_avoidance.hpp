@@ -98,6 +98,21 @@ class ArmAvoidance {
   // `active` slots are kept).
   void add_to_system(int slot);
   void move_in_system(int from, int to, int active);
+  // The fast path of enforce for chains of at most kMaxActive joints (after M_llt_ is computed,
+  // with `first` the most violated inequality at q0): the same active set iterations on plain
+  // arrays, each kernel the arithmetic of the Eigen 3.4 kernel the reference path calls, in the
+  // same order (the commands agree bit for bit, also where S is near singular), and S's Cholesky
+  // factor kept from one iteration to the next (a row appended per added inequality, the rows
+  // from a dropped one's slot on refactored). Returns the number of active inequalities.
+  int enforce_small(int first);
+  // The rows of S's Cholesky factor from `from` to active - 1 (L_); ok_rows_ counts the leading
+  // rows that factored (the rest: not positive definite, as LLT's NumericalIssue).
+  void factor_rows(int from, int active);
+  // lambda_small_ and q_dot_ for the first `active` of active_ (solve's numbers).
+  void solve_small(int active);
+  // The most violated inequality at v that is not among the first `active`, -1 when none is
+  // (most_violated's numbers: b - A v as Eigen's column-major matrix-vector product).
+  int most_violated_small(const double* v, int active);
 
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
@@ -135,6 +150,10 @@ class ArmAvoidance {
   Eigen::Matrix<double, kMaxActive, kMaxActive> S_full_;
   Eigen::Matrix<double, kMaxActive, 1> r_full_;
   SmallVector lambda_;
+  // enforce_small's: S's Cholesky factor (lower triangle), the multipliers, A v per row.
+  Eigen::Matrix<double, kMaxActive, kMaxActive> L_;
+  int ok_rows_ = 0;
+  double lambda_small_[kMaxActive] = {};
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
   Eigen::VectorXd q_dot_;
