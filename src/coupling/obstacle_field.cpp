@@ -620,6 +620,11 @@ void modulation_union(const Obstacle* obstacles, int count,
                       const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> C,
                       ObstacleMotion which = ObstacleMotion::kAll, const double* goal = nullptr) {
   if (x.size() < 2) return;
+  // No obstacle of this field (the usual case): nothing to turn, and the body arrays below are
+  // not built.
+  bool any = false;
+  for (int i = 0; i < count && !any; ++i) any = takes(obstacles[i], which);
+  if (!any) return;
   // The bodies of the first kTaken modulation obstacles (clusters among them), then every
   // further obstacle alone; of them those within reach, nearest (smallest Gamma) first; beyond
   // kHeld of them the farthest are left out.

@@ -49,6 +49,7 @@ void ObstacleSet::add_permanent(const Obstacle& obstacle) {
   }
   entries_[slot] = Entry{obstacle, 0.0, 0.0, 0, true, true};
   ++size_;
+  changed_ = true;
 }
 
 ObstacleUpdate ObstacleSet::update(int id, const Obstacle& obstacle, double lifetime, double now) {
@@ -62,6 +63,7 @@ ObstacleUpdate ObstacleSet::update(int id, const Obstacle& obstacle, double life
   if (slot < 0) return ObstacleUpdate::kFull;
   entries_[slot] = Entry{obstacle, now, lifetime, id, false, true};
   if (result == ObstacleUpdate::kAdded) ++size_;
+  changed_ = true;
   return result;
 }
 
@@ -70,6 +72,7 @@ ObstacleUpdate ObstacleSet::remove(int id) {
   if (slot < 0) return ObstacleUpdate::kUnknownId;
   entries_[slot].active = false;
   --size_;
+  changed_ = true;
   return ObstacleUpdate::kRemoved;
 }
 
@@ -78,6 +81,7 @@ void ObstacleSet::remove_all_live() {
     if (entry.active && !entry.permanent) {
       entry.active = false;
       --size_;
+      changed_ = true;
     }
   }
 }
@@ -90,6 +94,7 @@ int ObstacleSet::expire(double now) {
       entry.active = false;
       --size_;
       ++expired;
+      changed_ = true;
     }
   }
   return expired;
@@ -110,12 +115,26 @@ void ObstacleSet::set_modulation_tau(double tau) {
     throw std::invalid_argument(message.str());
   }
   modulation_tau_ = tau;
+  changed_ = true;
 }
 
 void ObstacleSet::gather(double now) {
+  if (!changed_) {
+    // The same obstacles as at the last gather: only the centres move (at()'s arithmetic,
+    // o + v (now - stamp)); every other member is already in both arrays.
+    for (int k = 0; k < gathered_; ++k) {
+      const Entry& entry = entries_[slot_of_[k]];
+      FieldVector& position = current_[k].position;
+      position = entry.obstacle.position;
+      move_centre(position, entry.obstacle.velocity, now - entry.stamp);
+      field_[k].position = position;
+    }
+    return;
+  }
   gathered_ = 0;
   for (int slot = 0; slot < kCapacity; ++slot) {
     if (!entries_[slot].active) continue;
+    slot_of_[gathered_] = slot;
     current_[gathered_] = at(slot, now);
     field_[gathered_] = current_[gathered_];
     // Every shape is a core dilated by radius: this is the exact Minkowski sum with the ball.
@@ -125,6 +144,7 @@ void ObstacleSet::gather(double now) {
     if (modulation_tau_ > 0.0) field_[gathered_].modulation_tau = modulation_tau_;
     ++gathered_;
   }
+  changed_ = false;
 }
 
 int ObstacleSet::find_live(int id) const {

@@ -65,6 +65,31 @@ inline void upper_solve(const double* L, Eigen::Index stride, double* x, int n) 
     if (x[i] != 0.0) x[i] /= L[i + i * stride];
   }
 }
+// lower_solve and upper_solve of `count` right-hand sides (columns of x, n apart) side by side:
+// each column's arithmetic exactly as alone, the columns' chains interleaved.
+inline void lower_solve_many(const double* L, Eigen::Index stride, double* x, int n, int count) {
+  for (int i = 0; i < n; ++i) {
+    const double diagonal = L[i + i * stride];
+    for (int c = 0; c < count; ++c) {
+      double* column = x + c * n;
+      if (column[i] != 0.0) {
+        column[i] /= diagonal;
+        const double xi = column[i];
+        for (int j = i + 1; j < n; ++j) column[j] -= xi * L[j + i * stride];
+      }
+    }
+  }
+}
+inline void upper_solve_many(const double* L, Eigen::Index stride, double* x, int n, int count) {
+  for (int k = 0; k < n; ++k) {
+    const int i = n - k - 1;
+    for (int c = 0; c < count; ++c) {
+      double* column = x + c * n;
+      if (k > 0) column[i] -= packet_sum_of_products(L + (i + 1) + i * stride, column + i + 1, k);
+      if (column[i] != 0.0) column[i] /= L[i + i * stride];
+    }
+  }
+}
 // Row k of S's Cholesky factor L (lower triangle of S read), as Eigen's unblocked LLT computes
 // its entries column by column: L(k, j) = (S(k, j) - sum_m<j L(k, m) L(j, m)) / L(j, j), the sum
 // from 0 (the matrix-vector product), and L(k, k) = sqrt(S(k, k) - sum_m<k L(k, m)^2). Rows
@@ -139,11 +164,16 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
   A_ = Eigen::MatrixXd::Zero(std::max(1, capsules * max_obstacles) + 8, n_);
   b_ = Eigen::VectorXd::Zero(A_.rows());
   violation_ = Eigen::VectorXd::Zero(A_.rows());
+  row_key_.assign(A_.rows(), -1);
+  row_of_key_.assign(std::max(1, capsules * max_obstacles), -1);
+  early_of_row_.assign(A_.rows(), -1);
+  early_X_ = Eigen::MatrixXd::Zero(n_, kMaxAdded);
 }
 
 void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
                            const Obstacle* obstacles, int count) {
   count = std::min(count, max_obstacles_);
+  for (int r = 0; r < rows_; ++r) row_of_key_[row_key_[r]] = -1;
   rows_ = 0;
   clearance_ = INFINITY;
   closest_frame_ = -1;
@@ -266,6 +296,8 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       const double approach = contact.normal.dot(obstacle.velocity.head<3>());
       b_[rows_] = approach +
                   (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
+      row_key_[rows_] = i * max_obstacles_ + k;
+      row_of_key_[row_key_[rows_]] = rows_;
       ++rows_;
     }
   }
@@ -476,6 +508,23 @@ int ArmAvoidance::enforce_small(int first) {
   const int capacity = std::min(kMaxActive, n_);
   const double* M_factor = M_llt_.matrixLLT().data();
   const Eigen::Index M_stride = M_llt_.matrixLLT().outerStride();
+  // The active set is one serial chain of divisions. The columns M^-1 a^T of the inequalities
+  // that the last tick added (the same pairs of capsule and obstacle, where they are rows again)
+  // are solved first, side by side (independent chains that overlap); an iteration that adds
+  // one of them copies its column. Each column is the same arithmetic either way.
+  int early = 0;
+  for (int e = 0; e < added_; ++e) {
+    const int row = row_of_key_[added_keys_[e]];
+    if (row < 0 || early_of_row_[row] >= 0) continue;
+    early_rows_[early] = row;
+    early_of_row_[row] = early;
+    double* x = early_X_.col(early).data();
+    for (int j = 0; j < n_; ++j) x[j] = A_(row, j);
+    ++early;
+  }
+  lower_solve_many(M_factor, M_stride, early_X_.data(), n_, early);
+  upper_solve_many(M_factor, M_stride, early_X_.data(), n_, early);
+  added_ = 0;
   int active = 0;
   int dropped = 0;
   ok_rows_ = 0;
@@ -485,10 +534,16 @@ int ArmAvoidance::enforce_small(int first) {
     if (worst < 0 || active == capacity) break;
     // X's columns follow active_: M^-1 a^T of each active inequality.
     active_[active] = worst;
+    if (added_ < kMaxAdded) added_keys_[added_++] = row_key_[worst];
     double* x = X_.col(active).data();
-    for (int j = 0; j < n_; ++j) x[j] = A_(worst, j);
-    lower_solve(M_factor, M_stride, x, n_);
-    upper_solve(M_factor, M_stride, x, n_);
+    if (early_of_row_[worst] >= 0) {
+      const double* solved = early_X_.col(early_of_row_[worst]).data();
+      for (int j = 0; j < n_; ++j) x[j] = solved[j];
+    } else {
+      for (int j = 0; j < n_; ++j) x[j] = A_(worst, j);
+      lower_solve(M_factor, M_stride, x, n_);
+      upper_solve(M_factor, M_stride, x, n_);
+    }
     add_to_system(active);
     factor_rows(active, active + 1);
     solve_small(++active);
@@ -514,6 +569,7 @@ int ArmAvoidance::enforce_small(int first) {
       }
     }
   }
+  for (int e = 0; e < early; ++e) early_of_row_[early_rows_[e]] = -1;
   return active;
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The obstacle set: keyed updates, permanent obstacles, removal, stable slots, expiry and refresh,
-// positions o + v (t - stamp), the inflated radius the field sees, validation, capacity, and no
-// allocation once constructed.
+// positions o + v (t - stamp), the inflated radius the field sees, gathers kept between ticks
+// equal to fresh copies, validation, capacity, and no allocation once constructed.
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -110,6 +110,57 @@ static void positions_are_extrapolated_and_field_radii_inflated(void**) {
   ASSERT_NEAR(set.field_obstacles()[1].radius, 0.2, 1e-12);
 }
 
+// gather keeps its arrays between ticks while the set does not change (only the centres move on):
+// after every kind of change and at every time, each gathered obstacle is at(slot, now) to the
+// last bit, with the field's radius, semi-axes and modulation_tau, and a change in between (an
+// update of a gain, a removal, an expiry, a new tau) shows at the next gather.
+static void repeated_gathers_equal_fresh_copies(void**) {
+  ObstacleSet set(3, 0.05);
+  Obstacle permanent = sphere(0, 0.2);
+  permanent.velocity = Eigen::Vector3d(0.3, -0.7, 0.1);
+  set.add_permanent(permanent);
+  set.update(7, sphere(2, 0.1), 0.5, 0.1);
+  set.update(8, sphere(4, 0.1), 0.0, 0.2);
+  const auto check = [&](double now) {
+    set.gather(now);
+    int k = 0;
+    for (int slot = 0; slot < ObstacleSet::kCapacity; ++slot) {
+      if (!set.active(slot)) continue;
+      const Obstacle fresh = set.at(slot, now);
+      const Obstacle& held = set.obstacles()[k];
+      const Obstacle& field = set.field_obstacles()[k];
+      for (int i = 0; i < 3; ++i) {
+        assert_true(held.position[i] == fresh.position[i]);
+        assert_true(field.position[i] == fresh.position[i]);
+      }
+      assert_true(held.lambda == fresh.lambda && field.lambda == fresh.lambda);
+      assert_true(held.radius == fresh.radius);
+      assert_true(field.radius == fresh.radius + 0.05);
+      ++k;
+    }
+    assert_int_equal(set.gathered(), k);
+    assert_int_equal(k, set.size());
+  };
+  for (int tick = 0; tick < 5; ++tick) check(0.3 + 0.001 * tick);
+  Obstacle stronger = sphere(2, 0.1);
+  stronger.lambda = 42.0;
+  set.update(7, stronger, 0.5, 0.31);  // the same id, another gain
+  check(0.32);
+  assert_true(set.obstacles()[1].lambda == 42.0);
+  check(0.33);
+  assert_int_equal(set.expire(0.9), 1);  // id 7 not refreshed for 0.59 s
+  check(0.9);
+  set.set_modulation_tau(3.0);
+  check(0.91);
+  assert_true(set.field_obstacles()[0].modulation_tau == 3.0);
+  assert_true(set.remove(8) == ObstacleUpdate::kRemoved);
+  check(0.92);
+  set.remove_all_live();
+  set.update(9, sphere(6, 0.1), 0.0, 1.0);
+  check(1.5);
+  check(1.501);
+}
+
 static void invalid_and_excess_obstacles_change_nothing(void**) {
   ObstacleSet set(3);
   Obstacle bad = sphere(0, 0.1);
@@ -195,5 +246,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(updates_are_keyed_by_id_and_permanent_ones_s
                    cmocka_unit_test(slots_are_stable),
                    cmocka_unit_test(live_obstacles_expire_after_their_lifetime),
                    cmocka_unit_test(positions_are_extrapolated_and_field_radii_inflated),
+                   cmocka_unit_test(repeated_gathers_equal_fresh_copies),
                    cmocka_unit_test(invalid_and_excess_obstacles_change_nothing),
                    cmocka_unit_test(set_allocates_nothing))

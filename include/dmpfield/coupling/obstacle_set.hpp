@@ -80,7 +80,9 @@ class ObstacleSet {
   Obstacle at(int slot, double now) const;
 
   /// Copies every obstacle at(slot, now), in slot order, into the contiguous arrays below, which
-  /// then hold gathered() obstacles until the next gather.
+  /// then hold gathered() obstacles until the next gather. While no obstacle was added, updated,
+  /// removed or expired (and modulation_tau kept) since the last gather, only their centres are
+  /// moved on: the same numbers without copying every obstacle twice a tick.
   void gather(double now);
   /// True radii, for clearances (min_surface_distance).
   const Obstacle* obstacles() const { return current_.data(); }
@@ -107,6 +109,8 @@ class ObstacleSet {
   double modulation_tau_ = 0.0;  // s; 0: the obstacles' own
   int size_ = 0;
   int gathered_ = 0;
+  bool changed_ = true;  // the set changed since the last gather: copy every obstacle again
+  std::array<int, kCapacity> slot_of_{};  // the slot of each gathered obstacle
   std::array<Entry, kCapacity> entries_;
   std::array<Obstacle, kCapacity> current_;
   std::array<Obstacle, kCapacity> field_;

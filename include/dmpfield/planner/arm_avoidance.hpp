@@ -154,6 +154,17 @@ class ArmAvoidance {
   Eigen::Matrix<double, kMaxActive, kMaxActive> L_;
   int ok_rows_ = 0;
   double lambda_small_[kMaxActive] = {};
+  // Per row of the last measure its pair's key (capsule i * max_obstacles + obstacle k), and the
+  // row of each key (-1: none); the keys the last enforce added, and this enforce's early
+  // columns M^-1 a^T of their rows (early_of_row_: the column of a row, -1 when none).
+  static constexpr int kMaxAdded = 4 * kMaxActive;
+  std::vector<int> row_key_;
+  std::vector<int> row_of_key_;
+  int added_keys_[kMaxAdded] = {};
+  int added_ = 0;
+  std::vector<int> early_of_row_;
+  int early_rows_[kMaxAdded] = {};
+  Eigen::MatrixXd early_X_;
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
   Eigen::VectorXd q_dot_;
