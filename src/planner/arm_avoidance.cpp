@@ -12,6 +12,17 @@
 namespace dmpfield {
 namespace {
 
+// enforce_small's kernels model Eigen 3.4.0's on x86-64 with SSE2 packets and no FMA (the
+// project's flags). Built otherwise (-march with AVX or FMA, another Eigen, no vectorisation,
+// another architecture) Eigen's arithmetic differs, and enforce keeps Eigen's calls throughout.
+#if defined(__x86_64__) && defined(__SSE2__) && !defined(__AVX__) && !defined(__FMA__) &&     \
+    !defined(EIGEN_DONT_VECTORIZE) && EIGEN_WORLD_VERSION == 3 && EIGEN_MAJOR_VERSION == 4 && \
+    EIGEN_MINOR_VERSION == 0
+constexpr bool kEigenKernelsModelled = true;
+#else
+constexpr bool kEigenKernelsModelled = false;
+#endif
+
 constexpr double kFrozenWeight = 1e6;
 constexpr double kViolationTolerance = 1e-9;  // m/s
 constexpr double kRegularization = 1e-9;      // added to A M^-1 A^T, (m/s)^2 scale
@@ -378,7 +389,7 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
   };
   q0_ = q_dot;
   if (rows_ == 0) return 0;
-  const bool small = !reference_ && n_ <= kMaxActive;
+  const bool small = kEigenKernelsModelled && !reference_ && n_ <= kMaxActive;
   const int first = small ? most_violated_small(q0_.data(), 0) : most_violated(q0_, 0);
   if (first < 0) return 0;
   if (J != nullptr) {

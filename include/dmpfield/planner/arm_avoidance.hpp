@@ -98,7 +98,8 @@ class ArmAvoidance {
   // `active` slots are kept).
   void add_to_system(int slot);
   void move_in_system(int from, int to, int active);
-  // The fast path of enforce for chains of at most kMaxActive joints (after M_llt_ is computed,
+  // The fast path of enforce for chains of at most kMaxActive joints, in builds whose Eigen
+  // kernels it models (x86-64, SSE2 without AVX or FMA, Eigen 3.4.0; after M_llt_ is computed,
   // with `first` the most violated inequality at q0): the same active set iterations on plain
   // arrays, each kernel the arithmetic of the Eigen 3.4 kernel the reference path calls, in the
   // same order (the commands agree bit for bit, also where S is near singular), and S's Cholesky
