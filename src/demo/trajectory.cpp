@@ -35,6 +35,21 @@ void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index c
             << rows << " x " << cols;
     throw std::invalid_argument(message.str());
   }
+  // One branch-free pass over the storage first: v * 0 is 0 for a finite v and NaN otherwise,
+  // so the sum is NaN exactly when an entry is not finite (four sums: the loop vectorises without
+  // reassociating). Only then the row-major search for the first offending entry's message.
+  const double* v = m.data();
+  const Eigen::Index count = m.size();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index k = 0;
+  for (; k + 4 <= count; k += 4) {
+    s0 += v[k] * 0.0;
+    s1 += v[k + 1] * 0.0;
+    s2 += v[k + 2] * 0.0;
+    s3 += v[k + 3] * 0.0;
+  }
+  for (; k < count; ++k) s0 += v[k] * 0.0;
+  if (s0 + s1 + s2 + s3 == 0.0) return;
   for (Eigen::Index j = 0; j < m.rows(); ++j) {
     for (Eigen::Index d = 0; d < m.cols(); ++d) {
       if (!std::isfinite(m(j, d))) {

@@ -8,52 +8,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define DMPFIELD_WINDOW_EXP_AVX2 1
-#endif
+#include "window_exp_avx2.hpp"
 
 namespace dmpfield {
 
 #if defined(DMPFIELD_WINDOW_EXP_AVX2)
 namespace {
 
-// window_exp_one four at a time, with the multiply-adds fused: compiled for AVX2 + FMA whatever
-// the build's flags, called only where the CPU has both.
-__attribute__((target("avx2,fma"))) inline __m256d window_exp_four(__m256d y) {
-  const __m256d floor = _mm256_set1_pd(kWindowExpFloor);
-  const __m256d log2e = _mm256_set1_pd(1.4426950408889634);
-  const __m256d minus_ln2_hi = _mm256_set1_pd(-6.93147180369123816490e-01);
-  const __m256d minus_ln2_lo = _mm256_set1_pd(-1.90821492927058770002e-10);
-  const __m256d shift = _mm256_set1_pd(6755399441055744.0);
-  y = _mm256_max_pd(y, floor);
-  const __m256d shifted = _mm256_fmadd_pd(y, log2e, shift);
-  const __m256d n = _mm256_sub_pd(shifted, shift);
-  const __m256d r = _mm256_fmadd_pd(n, minus_ln2_lo, _mm256_fmadd_pd(n, minus_ln2_hi, y));
-  // sum_{i <= 13} r^i / i! by Estrin's scheme (pairs, then pairs of pairs): 5 multiply-adds deep
-  // instead of Horner's 13, so the four lanes' chains finish sooner.
-  const __m256d r2 = _mm256_mul_pd(r, r);
-  const __m256d r4 = _mm256_mul_pd(r2, r2);
-  const __m256d r8 = _mm256_mul_pd(r4, r4);
-  const __m256d p01 = _mm256_add_pd(r, _mm256_set1_pd(1.0));
-  const __m256d p23 = _mm256_fmadd_pd(r, _mm256_set1_pd(1.0 / 6.0), _mm256_set1_pd(0.5));
-  const __m256d p45 = _mm256_fmadd_pd(r, _mm256_set1_pd(1.0 / 120.0), _mm256_set1_pd(1.0 / 24.0));
-  const __m256d p67 = _mm256_fmadd_pd(r, _mm256_set1_pd(1.0 / 5040.0), _mm256_set1_pd(1.0 / 720.0));
-  const __m256d p89 =
-      _mm256_fmadd_pd(r, _mm256_set1_pd(1.0 / 362880.0), _mm256_set1_pd(1.0 / 40320.0));
-  const __m256d p1011 =
-      _mm256_fmadd_pd(r, _mm256_set1_pd(1.0 / 39916800.0), _mm256_set1_pd(1.0 / 3628800.0));
-  const __m256d p1213 =
-      _mm256_fmadd_pd(r, _mm256_set1_pd(1.0 / 6227020800.0), _mm256_set1_pd(1.0 / 479001600.0));
-  const __m256d p03 = _mm256_fmadd_pd(r2, p23, p01);
-  const __m256d p47 = _mm256_fmadd_pd(r2, p67, p45);
-  const __m256d p811 = _mm256_fmadd_pd(r2, p1011, p89);
-  const __m256d p07 = _mm256_fmadd_pd(r4, p47, p03);
-  const __m256d p813 = _mm256_fmadd_pd(r4, p1213, p811);
-  const __m256d p = _mm256_fmadd_pd(r8, p813, p07);
-  return _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(p),
-                                              _mm256_slli_epi64(_mm256_castpd_si256(shifted), 52)));
-}
+using detail::window_exp_four;
 
 __attribute__((target("avx2,fma"))) void window_exp_avx2(double* v, int count) {
   int k = 0;
@@ -67,19 +29,12 @@ __attribute__((target("avx2,fma"))) void window_exp_avx2(double* v, int count) {
   }
 }
 
-bool cpu_has_avx2_fma() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-}
-
-const bool kAvx2Fma = cpu_has_avx2_fma();
-
 }  // namespace
 #endif
 
 void window_exp(double* v, int count) {
 #if defined(DMPFIELD_WINDOW_EXP_AVX2)
-  if (kAvx2Fma) {
+  if (detail::window_exp_avx2_fma()) {
     window_exp_avx2(v, count);
     return;
   }
@@ -109,22 +64,38 @@ BasisFunctions::BasisFunctions(int n_basis, double alpha_x) : alpha_x_(alpha_x) 
   }
   widths_[n_basis - 1] = widths_[n_basis - 2];
 
-  // The fixed window's radius R: the farthest reach of the growing window (the rule outside the
-  // centres) over 33 phases per cell, from the cell's lower to its upper bound, plus one.
+  // The cells' boundaries: boundaries_[k] is the phase between c_k and c_{k+1} where their
+  // exponents are equal, so that k is the nearest centre of x for boundaries_[k] <= x <=
+  // boundaries_[k - 1].
   const auto boundary = [&](int a, int b) {
     const double sa = std::sqrt(widths_[a]), sb = std::sqrt(widths_[b]);
     return (sa * centers_[a] + sb * centers_[b]) / (sa + sb);
   };
+  boundaries_.resize(n_basis - 1);
+  for (int k = 0; k + 1 < n_basis; ++k) boundaries_[k] = boundary(k, k + 1);
+  // The fixed window's radius R: the farthest reach of the growing window (the rule outside the
+  // centres) over 33 phases per cell, from the cell's lower to its upper bound, plus one. The
+  // exponents fall monotonically away from the nearest centre, so the growing window at x reaches
+  // beyond the radius found so far exactly when a function at that radius + 1 on either side is
+  // within the cutoff of the largest exponent: one or two exponents a phase instead of the walk.
   int reach = 0;
   for (int k = 0; k < n_basis; ++k) {
-    const double upper = k == 0 ? centers_[0] : boundary(k - 1, k);
-    const double lower = k == n_basis - 1 ? centers_[k] : boundary(k, k + 1);
+    const double upper = k == 0 ? centers_[0] : boundaries_[k - 1];
+    const double lower = k == n_basis - 1 ? centers_[k] : boundaries_[k];
     for (int s = 0; s <= 32; ++s) {
       const double x = lower + (upper - lower) * s / 32.0;
-      int first = 0, last = 0;
-      double largest = 0.0;
-      grow_window(x, k, first, last, largest);
-      reach = std::max({reach, k - first, last - k});
+      double largest = exponent(k, x);
+      if (k > 0) largest = std::max(largest, exponent(k - 1, x));
+      if (k + 1 < n_basis) largest = std::max(largest, exponent(k + 1, x));
+      const double threshold = largest - kExponentCutoff;
+      while (2 * (reach + 1) + 1 <= kMaxActive) {
+        const int left = k - (reach + 1), right = k + reach + 1;
+        if (!(left >= 0 && exponent(left, x) >= threshold) &&
+            !(right < n_basis && exponent(right, x) >= threshold)) {
+          break;
+        }
+        ++reach;
+      }
     }
   }
   const int window = std::min(n_basis, 2 * (reach + 1) + 1);
@@ -144,15 +115,32 @@ double BasisFunctions::exponent(int i, double x) const {
 
 double BasisFunctions::psi(int i, double x) const { return std::exp(exponent(i, x)); }
 
-int BasisFunctions::nearest_center(double x) const {
+int BasisFunctions::nearest_center(double x, int hint) const {
+  // k is the number of boundaries above x: boundaries_[k] <= x < boundaries_[k - 1]. The same k
+  // from the hint (a few cells' walk, for a phase that moves little between calls) and from the
+  // binary search, so that the window is a function of x alone.
   const int n = size();
-  // Centres decrease: the first index whose centre is below x bounds x from below.
-  const double* begin = centers_.data();
-  const int below =
-      static_cast<int>(std::upper_bound(begin, begin + n, x, std::greater<double>()) - begin);
-  if (below == 0) return 0;
-  if (below == n) return n - 1;
-  return exponent(below, x) > exponent(below - 1, x) ? below : below - 1;
+  if (hint >= 0 && hint < n) {
+    int k = hint;
+    for (int moves = 0; moves < 4; ++moves) {
+      if (k + 1 < n && x < boundaries_[k]) {
+        ++k;
+      } else if (k > 0 && x >= boundaries_[k - 1]) {
+        --k;
+      } else {
+        return k;
+      }
+    }
+  }
+  return nearest_center(x);
+}
+
+int BasisFunctions::nearest_center(double x) const {
+  // The exponents of c_k and c_{k+1} are equal at boundaries_[k]: x above it is nearer c_k.
+  const double* begin = boundaries_.data();
+  const double* end = begin + boundaries_.size();
+  return static_cast<int>(std::partition_point(begin, end, [x](double b) { return b > x; }) -
+                          begin);
 }
 
 void BasisFunctions::grow_window(double x, int k, int& first, int& last, double& largest) const {

@@ -244,7 +244,7 @@ Status DiscreteDmpRollout::step(double dt, const Eigen::Ref<const Eigen::VectorX
   x_ = advance_phase(
       parameters, x_, dt, decay_(parameters, dt, tau),
       [&](double x, double h) {
-        dmp_.forcing().evaluate(x, f_);
+        dmp_.forcing().evaluate(x, f_, cell_);
         integrate_state<true>(h, coupling.data(), tau);
       },
       0);
@@ -258,7 +258,7 @@ Status DiscreteDmpRollout::step(double dt) {
   x_ = advance_phase(
       parameters, x_, dt, decay_(parameters, dt, tau_),
       [&](double x, double h) {
-        dmp_.forcing().evaluate(x, f_);
+        dmp_.forcing().evaluate(x, f_, cell_);
         integrate_state<false>(h, nullptr, tau_);
       },
       0);

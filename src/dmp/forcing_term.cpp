@@ -2,6 +2,7 @@
 #include "dmpfield/dmp/forcing_term.hpp"
 
 #include "dmpfield/dmp/window_exp.hpp"
+#include "window_exp_avx2.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -40,6 +41,127 @@ double window_dot(const double* w, const double* phi, int count) {
   return sum;
 }
 
+// A padded function's centre and width: its exponent -(x - 1e6)^2 is far below kWindowExpFloor
+// for every phase in [0, 1], so its exponential is exp(kWindowExpFloor) = 3e-308: 0 next to the
+// window's largest term (above e^-1), and its weights are 0.
+constexpr double kPaddingCenter = 1e6;
+constexpr double kPaddingWidth = 1.0;
+
+// The step's window (ForcingTerm::evaluate with a cell), in two parts: window_psi writes
+// psi_j = exp(-h_j (x - c_j)^2) for the P functions from c, h (P a multiple of 4) and returns
+// their sum; window_rows writes f_d = factor sum_j psi_j w_{j d} for count (a multiple of 4)
+// columns of the rows w (stride values apart) into f.
+double window_psi_scalar(double x, const double* c, const double* h, int P, double* psi) {
+  double sum = 0.0;
+  for (int j = 0; j < P; ++j) {
+    const double d = x - c[j];
+    psi[j] = detail::window_exp_one(-(h[j] * d) * d);
+    sum += psi[j];
+  }
+  return sum;
+}
+
+void window_rows_scalar(const double* psi, const double* w, int P, int stride, int count,
+                        double factor, double* f) {
+  for (int d = 0; d < count; ++d) {
+    double acc = 0.0;
+    for (int j = 0; j < P; ++j) acc += psi[j] * w[static_cast<std::ptrdiff_t>(j) * stride + d];
+    f[d] = factor * acc;
+  }
+}
+
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+__attribute__((target("avx2,fma"))) double window_psi_avx2(double x, const double* c,
+                                                           const double* h, int P, double* psi) {
+  const __m256d xv = _mm256_set1_pd(x);
+  __m256d sum = _mm256_setzero_pd();
+  for (int j = 0; j < P; j += 4) {
+    const __m256d d = _mm256_sub_pd(xv, _mm256_loadu_pd(c + j));
+    const __m256d hd = _mm256_mul_pd(_mm256_loadu_pd(h + j), d);
+    const __m256d p =
+        detail::window_exp_four(_mm256_sub_pd(_mm256_setzero_pd(), _mm256_mul_pd(hd, d)));
+    _mm256_store_pd(psi + j, p);
+    sum = _mm256_add_pd(sum, p);
+  }
+  const __m128d pair = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
+}
+
+// Four dimensions at a time, four partial sums (consecutive functions) so that the multiply-adds
+// do not wait on each other.
+__attribute__((target("avx2,fma"))) void window_rows_avx2(const double* psi, const double* w, int P,
+                                                          int stride, int count, double factor,
+                                                          double* f) {
+  const __m256d scale = _mm256_set1_pd(factor);
+  const std::ptrdiff_t s = stride;
+  for (int d = 0; d < count; d += 4) {
+    __m256d a0 = _mm256_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
+    const double* row = w + d;
+    for (int j = 0; j < P; j += 4, row += 4 * s) {
+      a0 = _mm256_fmadd_pd(_mm256_broadcast_sd(psi + j), _mm256_loadu_pd(row), a0);
+      a1 = _mm256_fmadd_pd(_mm256_broadcast_sd(psi + j + 1), _mm256_loadu_pd(row + s), a1);
+      a2 = _mm256_fmadd_pd(_mm256_broadcast_sd(psi + j + 2), _mm256_loadu_pd(row + 2 * s), a2);
+      a3 = _mm256_fmadd_pd(_mm256_broadcast_sd(psi + j + 3), _mm256_loadu_pd(row + 3 * s), a3);
+    }
+    const __m256d acc = _mm256_add_pd(_mm256_add_pd(a0, a1), _mm256_add_pd(a2, a3));
+    _mm256_storeu_pd(f + d, _mm256_mul_pd(scale, acc));
+  }
+}
+#endif
+
+// C = U^T V for the rows of V = [U | G] (rows x Q, row-major; U its first P columns, P and Q
+// multiples of 4): the 4 x 4 tiles of C (P x Q) on and above the diagonal blocks of U^T U, and
+// every tile of U^T G. Tiles below are not written.
+void gram_rows_scalar(const double* V, int rows, int P, int Q, double* C) {
+  for (int a = 0; a < P; ++a) {
+    double* c = C + static_cast<std::ptrdiff_t>(a) * Q;
+    for (int b = a & ~3; b < Q; ++b) c[b] = 0.0;
+  }
+  for (int r = 0; r < rows; ++r) {
+    const double* v = V + static_cast<std::ptrdiff_t>(r) * Q;
+    for (int a = 0; a < P; ++a) {
+      const double va = v[a];
+      double* c = C + static_cast<std::ptrdiff_t>(a) * Q;
+      for (int b = a & ~3; b < Q; ++b) c[b] += va * v[b];
+    }
+  }
+}
+
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+// Rows a0..a0+3 of C, columns c0..c0+4 NJ-1, over every row of V: 4 NJ accumulators.
+template <int NJ>
+__attribute__((target("avx2,fma"))) inline void gram_tile_avx2(const double* V, int rows, int Q,
+                                                               int a0, int c0, double* C) {
+  __m256d acc[4][NJ];
+  for (int i = 0; i < 4; ++i) {
+    for (int jj = 0; jj < NJ; ++jj) acc[i][jj] = _mm256_setzero_pd();
+  }
+  const double* v = V;
+  for (int r = 0; r < rows; ++r, v += Q) {
+    __m256d col[NJ];
+    for (int jj = 0; jj < NJ; ++jj) col[jj] = _mm256_loadu_pd(v + c0 + 4 * jj);
+    for (int i = 0; i < 4; ++i) {
+      const __m256d b = _mm256_broadcast_sd(v + a0 + i);
+      for (int jj = 0; jj < NJ; ++jj) acc[i][jj] = _mm256_fmadd_pd(b, col[jj], acc[i][jj]);
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (int jj = 0; jj < NJ; ++jj) {
+      _mm256_storeu_pd(C + static_cast<std::ptrdiff_t>(a0 + i) * Q + c0 + 4 * jj, acc[i][jj]);
+    }
+  }
+}
+
+__attribute__((target("avx2,fma"))) void gram_rows_avx2(const double* V, int rows, int P, int Q,
+                                                        double* C) {
+  for (int a0 = 0; a0 < P; a0 += 4) {
+    int c0 = a0;
+    for (; c0 + 8 <= Q; c0 += 8) gram_tile_avx2<2>(V, rows, Q, a0, c0, C);
+    if (c0 < Q) gram_tile_avx2<1>(V, rows, Q, a0, c0, C);
+  }
+}
+#endif
+
 }  // namespace
 
 ForcingTerm::ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& weights,
@@ -62,6 +184,75 @@ ForcingTerm::ForcingTerm(const BasisFunctions& basis, const Eigen::MatrixXd& wei
     message << "DMP parameter gate_window = " << gate_window << ": expected a finite value > 0";
     throw std::invalid_argument(message.str());
   }
+  const int n = basis.size();
+  const int dims = static_cast<int>(weights.cols());
+  const int window = basis.window_size();
+  padded_window_ = window > 0 ? (window + 3) / 4 * 4 : 0;
+  padded_dimensions_ = (dims + 3) / 4 * 4;
+  padded_centers_.assign(n + 3, kPaddingCenter);
+  padded_widths_.assign(n + 3, kPaddingWidth);
+  padded_weights_.assign(static_cast<std::size_t>(n + 3) * padded_dimensions_, 0.0);
+  for (int i = 0; i < n; ++i) {
+    padded_centers_[i] = basis.centers()[i];
+    padded_widths_[i] = basis.widths()[i];
+    for (int d = 0; d < dims; ++d) {
+      padded_weights_[static_cast<std::size_t>(i) * padded_dimensions_ + d] = weights(i, d);
+    }
+  }
+}
+
+void ForcingTerm::evaluate(double x, Eigen::Ref<Eigen::VectorXd> f, int& cell) const {
+  const int start = basis_.window_start(x, cell);
+  const double g = gate(x);
+  if (g == 0.0) {
+    f.setZero();
+    return;
+  }
+  if (start < 0) {
+    BasisFunctions::Active active;
+    basis_.activations(x, active);
+    evaluate(x, g, active, f);
+    return;
+  }
+  const int n = basis_.size();
+  const int P = padded_window_;
+  const int first = std::max(0, std::min(start, n - P));
+  const int D = padded_dimensions_;
+  alignas(32) double psi[BasisFunctions::kMaxActive + 4];
+  alignas(32) double out[64];
+  double* fd = f.data();
+  const int dims = dimensions();
+  const double* c = padded_centers_.data() + first;
+  const double* h = padded_widths_.data() + first;
+  const double* w = padded_weights_.data() + static_cast<std::size_t>(first) * D;
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+  [[maybe_unused]] const bool avx2 = detail::window_exp_avx2_fma();
+#else
+  [[maybe_unused]] constexpr bool avx2 = false;
+#endif
+  double sum;
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+  if (avx2) {
+    sum = window_psi_avx2(x, c, h, P, psi);
+  } else
+#endif
+  {
+    sum = window_psi_scalar(x, c, h, P, psi);
+  }
+  const double factor = g * x / sum;
+  // f_d = g x sum_j w_{j d} psi_j / sum_j psi_j, 64 dimensions at a time through out.
+  for (int d0 = 0; d0 < D; d0 += 64) {
+    const int count = std::min(64, D - d0);
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+    if (avx2) {
+      window_rows_avx2(psi, w + d0, P, D, count, factor, out);
+    } else
+#endif
+    {
+      window_rows_scalar(psi, w + d0, P, D, count, factor, out);
+    }
+    for (int d = 0; d < count && d0 + d < dims; ++d) fd[d0 + d] = out[d];
+  }
 }
 
 double ForcingTerm::gate(double x) const {
@@ -72,14 +263,8 @@ double ForcingTerm::gate(double x) const {
 }
 
 void ForcingTerm::evaluate(double x, Eigen::Ref<Eigen::VectorXd> f) const {
-  const double g = gate(x);
-  if (g == 0.0) {
-    f.setZero();
-    return;
-  }
-  BasisFunctions::Active active;
-  basis_.activations(x, active);
-  evaluate(x, g, active, f);
+  int cell = -1;  // no hint: the binary search
+  evaluate(x, f, cell);
 }
 
 void ForcingTerm::evaluate(double x, double g, const BasisFunctions::Active& active,
@@ -134,84 +319,111 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   constexpr int S = BasisFunctions::kMaxActive;
   std::vector<double> band(static_cast<std::size_t>(n) * S, 0.0);
   int p = 0;
-  // Consecutive samples with the same window are gathered (U: x_j phi_j rows; their targets are
-  // the consecutive rows G of F from block_sample) and added as one block product U^T U (upper
-  // triangle) and U^T G.
-  constexpr int kBlock = 256;
-  Eigen::MatrixXd U(kBlock, BasisFunctions::kMaxActive);
-  Eigen::MatrixXd gram(BasisFunctions::kMaxActive, BasisFunctions::kMaxActive);
-  Eigen::MatrixXd projected(BasisFunctions::kMaxActive, dims);
-  int rows = 0, block_first = -1, block_count = 0, block_sample = 0;
+  // Consecutive samples with the same window (its first function and count W) are gathered as
+  // the rows of V = [U | G]: row j holds x_j phi(x_j) (W values, zeros to P = W rounded up to 4)
+  // and F's row j (D values, zeros to D' = D rounded up to 4). One product C = U^T V a block
+  // (gram_rows: 4 x 4 tiles, the upper triangle's and U^T G's) adds U^T U to the band and U^T G to
+  // the right-hand sides. Phi is never formed.
+  const int Dp = (dims + 3) / 4 * 4;
+  constexpr int kBlock = 128;
+  constexpr int kMaxPadded = BasisFunctions::kMaxActive;  // a multiple of 4
+  std::vector<double> V(static_cast<std::size_t>(kBlock) * (kMaxPadded + Dp));
+  std::vector<double> C(static_cast<std::size_t>(kMaxPadded) * (kMaxPadded + Dp));
+  [[maybe_unused]] const bool avx2 = detail::window_exp_avx2_fma();
+  int rows = 0, block_first = -1, block_count = 0, block_padded = 0;
   const auto flush = [&] {
     if (rows == 0) return;
     const int w = block_count;
-    const auto u = U.topLeftCorner(rows, w);
-    auto g = gram.topLeftCorner(w, w);
-    g.setZero();
-    g.selfadjointView<Eigen::Upper>().rankUpdate(u.transpose());
-    auto r = projected.topRows(w);
-    r.noalias() = u.transpose() * F.middleRows(block_sample, rows);
-    for (int a = 0; a < w; ++a) {
-      double* row = band.data() + static_cast<std::size_t>(block_first + a) * S;
-      for (int b = a; b < w; ++b) row[b - a] += g(a, b);
-      double* target = rhs.data() + static_cast<Eigen::Index>(block_first + a) * dims;
-      for (int d = 0; d < dims; ++d) target[d] += r(a, d);
+    const int Q = block_padded + Dp;
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+    if (avx2) {
+      gram_rows_avx2(V.data(), rows, block_padded, Q, C.data());
+    } else
+#endif
+    {
+      gram_rows_scalar(V.data(), rows, block_padded, Q, C.data());
     }
+    for (int a = 0; a < w; ++a) {
+      const double* c = C.data() + static_cast<std::size_t>(a) * Q;
+      double* row = band.data() + static_cast<std::size_t>(block_first + a) * S;
+      for (int b = a; b < w; ++b) row[b - a] += c[b];
+      double* target = rhs.data() + static_cast<Eigen::Index>(block_first + a) * dims;
+      for (int d = 0; d < dims; ++d) target[d] += c[block_padded + d];
+    }
+    p = std::max(p, w - 1);
     rows = 0;
   };
+  // A new block when the window changes or the block is full; returns V's next row.
+  const auto next_row = [&](int first, int count) {
+    if (first != block_first || count != block_count || rows == kBlock) {
+      flush();
+      block_first = first;
+      block_count = count;
+      block_padded = (count + 3) / 4 * 4;
+    }
+    return V.data() + static_cast<std::size_t>(rows) * (block_padded + Dp);
+  };
+  // The targets of sample j after its P window values, zeros to D'.
+  const auto put_targets = [&](int j, double* v) {
+    for (int d = 0; d < dims; ++d) v[block_padded + d] = F(j, d);
+    for (int d = dims; d < Dp; ++d) v[block_padded + d] = 0.0;
+    ++rows;
+  };
   // Samples inside the centres, a chunk at a time: the exponents of every sample's fixed window
-  // as the columns of one W x C matrix, exponentiated (window_exp), each column normalised
-  // and scaled by x_j (the rows of Phi); samples outside take the growing window one by one.
+  // as the columns of one W x C matrix, exponentiated (window_exp), each column normalised and
+  // scaled by x_j (the rows of Phi); samples outside take the growing window one by one. Inside
+  // the centres the nearest function's exponent is above -1 (EQUATIONS.md, "Windowed basis"),
+  // so the exponentials need no shift by the largest.
   const int W = basis.window_size();
-  constexpr int kChunk = 256;  // W x 256 exponents: 35 KB at W = 17, in the cache
-  Eigen::MatrixXd E(std::max(W, 1), kChunk);
+  const int P0 = (W + 3) / 4 * 4;
+  constexpr int kChunk = 256;  // P x 256 exponents: 40 KB at W = 17, in the cache
+  // Column c: sample j0 + c's W exponents, then P - W at kWindowExpFloor (exponentials of 3e-308:
+  // nothing in the sum, and V's columns from W on are not read back).
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(std::max(P0, 4), kChunk);
   std::vector<int> starts(kChunk);
   const double* centers = basis.centers().data();
   const double* widths = basis.widths().data();
+  int cell = 0;  // the nearest centre of the last sample: consecutive samples are near
   for (int j0 = 0; j0 < samples; j0 += kChunk) {
     const int chunk = std::min(kChunk, samples - j0);
     for (int c = 0; c < chunk; ++c) {
       const double xj = x[j0 + c];
-      const int start = basis.window_start(xj);
+      const int start = basis.window_start(xj, cell);
       starts[c] = start;
-      if (start < 0) {
-        E.col(c).setZero();  // exponentiated with the others, then ignored
-        continue;
-      }
+      if (start < 0) continue;  // exponentiated with the others, then ignored
       double* e = E.col(c).data();
       for (int a = 0; a < W; ++a) {
         const double d = xj - centers[start + a];
-        e[a] = -widths[start + a] * d * d;
+        e[a] = -(widths[start + a] * d) * d;
       }
-      const double largest = E.col(c).maxCoeff();
-      for (int a = 0; a < W; ++a) e[a] -= largest;
+      for (int a = W; a < P0; ++a) e[a] = kWindowExpFloor;  // exponentiated in place each chunk
     }
     // Every column's window through one window_exp call (the columns are contiguous; those of
     // samples outside the centres are exponentiated too and ignored).
-    window_exp(E.data(), W * chunk);
+    window_exp(E.data(), P0 * chunk);
     for (int c = 0; c < chunk; ++c) {
       const int j = j0 + c;
       if (starts[c] >= 0) {
-        const double scale = x[j] / E.col(c).sum();
-        if (starts[c] != block_first || W != block_count || rows == kBlock) {
-          flush();
-          block_first = starts[c];
-          block_count = W;
-          p = std::max(p, W - 1);
+        double* v = next_row(starts[c], W);
+        const double* e = E.col(c).data();
+        // Four partial sums (the padding adds nothing), then V's row: P values.
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+        for (int a = 0; a < P0; a += 4) {
+          s0 += e[a];
+          s1 += e[a + 1];
+          s2 += e[a + 2];
+          s3 += e[a + 3];
         }
-        U.row(rows).head(W) = scale * E.col(c).transpose();
+        const double scale = x[j] / ((s0 + s1) + (s2 + s3));
+        for (int a = 0; a < P0; ++a) v[a] = scale * e[a];
+        put_targets(j, v);
       } else {
         basis.activations(x[j], active);
-        if (active.first != block_first || active.count != block_count || rows == kBlock) {
-          flush();
-          block_first = active.first;
-          block_count = active.count;
-          p = std::max(p, active.count - 1);
-        }
-        for (int a = 0; a < active.count; ++a) U(rows, a) = x[j] * active.phi[a];
+        double* v = next_row(active.first, active.count);
+        for (int a = 0; a < active.count; ++a) v[a] = x[j] * active.phi[a];
+        for (int a = active.count; a < block_padded; ++a) v[a] = 0.0;
+        put_targets(j, v);
       }
-      if (rows == 0) block_sample = j;  // the block's targets are F's rows from here
-      ++rows;
     }
   }
   flush();
@@ -262,7 +474,15 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
 
 Eigen::VectorXd demonstration_phases(const Eigen::VectorXd& t, double alpha_x) {
   const double T = t[t.size() - 1] - t[0];
-  return (-alpha_x / T * (t.array() - t[0])).exp().matrix();
+  Eigen::VectorXd x = -alpha_x / T * (t.array() - t[0]);
+  // The exponents lie in [-alpha_x, 0]: window_exp's range (within 2 ulp of std::exp) down to
+  // kWindowExpFloor; beyond it the library's exp.
+  if (-alpha_x >= kWindowExpFloor) {
+    window_exp(x.data(), static_cast<int>(x.size()));
+  } else {
+    x = x.array().exp().matrix();
+  }
+  return x;
 }
 
 ForcingTerm learn_forcing_term(const DmpParameters& parameters, const Eigen::VectorXd& x,

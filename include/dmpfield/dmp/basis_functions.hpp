@@ -67,6 +67,20 @@ class BasisFunctions {
     return window_first_[nearest_center(x)];
   }
 
+  /// window_start(x) for a phase near that of the last call: cell holds the nearest centre found
+  /// then (any value at first) and is updated; a few cells from it are walked before a binary
+  /// search. Same window as window_start(x) (up to a tie at a cell's boundary). No allocation.
+  int window_start(double x, int& cell) const {
+    if (window_size_ == 0 || !(x >= centers_[size() - 1] && x <= centers_[0])) return -1;
+    cell = nearest_center(x, cell);
+    return window_first_[cell];
+  }
+
+  /// The nearest centre's index k at x (the largest exponent; 0 above c_1, N - 1 below c_N),
+  /// walked from hint (a few cells, then a binary search; none for a hint outside 0..N-1), the
+  /// same k whatever the hint. No allocation.
+  int nearest_center(double x, int hint) const;
+
   /// All N normalised activations at x into phi (size N). No allocation.
   void activations(double x, Eigen::Ref<Eigen::VectorXd> phi) const;
 
@@ -82,8 +96,9 @@ class BasisFunctions {
   double alpha_x_;
   Eigen::VectorXd centers_;
   Eigen::VectorXd widths_;
-  int window_size_ = 0;            ///< W = min(N, 2 R + 1)
-  std::vector<int> window_first_;  ///< per nearest centre k: clamp(k - R, 0, N - W)
+  int window_size_ = 0;             ///< W = min(N, 2 R + 1)
+  std::vector<int> window_first_;   ///< per nearest centre k: clamp(k - R, 0, N - W)
+  std::vector<double> boundaries_;  ///< N - 1 phases between neighbouring centres' cells
 };
 
 }  // namespace dmpfield

@@ -138,6 +138,7 @@ class DiscreteDmpRollout {
   Eigen::VectorXd amplitude_;  ///< a: per-dimension factor on f
   Eigen::VectorXd f_;          ///< scratch: f(x)
   PhaseDecay decay_;           ///< exp(-alpha_x h / tau) of the last step's dt and tau
+  int cell_ = 0;               ///< the nearest centre at the last step's phase (a search hint)
 };
 
 }  // namespace dmpfield
