@@ -26,8 +26,8 @@ void validate_times(const Eigen::VectorXd& t, const char* what) {
   }
 }
 
-void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
-                     const char* what, const char* name, bool may_be_empty) {
+void validate_matrix_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
+                           const char* what, const char* name, bool may_be_empty) {
   if (may_be_empty && m.size() == 0) return;
   if (m.rows() != rows || m.cols() != cols) {
     std::ostringstream message;
@@ -35,6 +35,12 @@ void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index c
             << rows << " x " << cols;
     throw std::invalid_argument(message.str());
   }
+}
+
+void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
+                     const char* what, const char* name, bool may_be_empty) {
+  if (may_be_empty && m.size() == 0) return;
+  validate_matrix_shape(m, rows, cols, what, name, may_be_empty);
   // One branch-free pass over the storage first: v * 0 is 0 for a finite v and NaN otherwise,
   // so the sum is NaN exactly when an entry is not finite (four sums: the loop vectorises without
   // reassociating). Only then the row-major search for the first offending entry's message.
@@ -70,6 +76,14 @@ void Trajectory::validate() const {
   validate_matrix(y, t.size(), y.cols(), "demonstration", "y", false);
   validate_matrix(dy, t.size(), y.cols(), "demonstration", "dy", true);
   validate_matrix(ddy, t.size(), y.cols(), "demonstration", "ddy", true);
+}
+
+void Trajectory::validate_shape() const {
+  validate_times(t, "demonstration");
+  if (y.cols() < 1) throw std::invalid_argument("demonstration: no dimensions (y has 0 columns)");
+  validate_matrix_shape(y, t.size(), y.cols(), "demonstration", "y", false);
+  validate_matrix_shape(dy, t.size(), y.cols(), "demonstration", "dy", true);
+  validate_matrix_shape(ddy, t.size(), y.cols(), "demonstration", "ddy", true);
 }
 
 void OrientationTrajectory::validate() const {

@@ -15,6 +15,23 @@ namespace {
 // (g - y0) of the demonstration; 1 where the demonstration does not move.
 constexpr double kMinAmplitude = 1e-10;
 
+// True when every entry is finite: v * 0 is 0 for a finite v and NaN otherwise, summed in one
+// branch-free pass (four sums, so that it vectorises without reassociating).
+bool all_finite(const Eigen::MatrixXd& m) {
+  const double* v = m.data();
+  const Eigen::Index count = m.size();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index k = 0;
+  for (; k + 4 <= count; k += 4) {
+    s0 += v[k] * 0.0;
+    s1 += v[k + 1] * 0.0;
+    s2 += v[k + 2] * 0.0;
+    s3 += v[k + 3] * 0.0;
+  }
+  for (; k < count; ++k) s0 += v[k] * 0.0;
+  return (s0 + s1) + (s2 + s3) == 0.0;
+}
+
 }  // namespace
 
 struct DiscreteDmp::Prepared {
@@ -48,9 +65,9 @@ Eigen::MatrixXd DiscreteDmp::forcing_targets(const DmpParameters& parameters,
 
 DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, const Trajectory& raw) {
   parameters.validate();
-  const auto learn = [&](const Trajectory& demo) {
+  const auto learn = [&](const Trajectory& demo, const Eigen::MatrixXd& F) {
     const Eigen::VectorXd x = demonstration_phases(demo.t, parameters.alpha_x);
-    ForcingTerm forcing = learn_forcing_term(parameters, x, forcing_targets(parameters, demo));
+    ForcingTerm forcing = learn_forcing_term(parameters, x, F);
     return Prepared{parameters,
                     demo.duration(),
                     demo.y.row(0).transpose(),
@@ -59,12 +76,17 @@ DiscreteDmp::Prepared DiscreteDmp::prepare(const DmpParameters& parameters, cons
                     std::move(forcing)};
   };
   // A demonstration with both derivatives is used in place: with_derivatives would validate it
-  // and copy it unchanged (four T x D matrices, their pages faulted in and freed each fit).
+  // and copy it unchanged (four T x D matrices, their pages faulted in and freed each fit). Its
+  // values are checked through the targets, which read each of them: a non-finite value makes a
+  // target non-finite, and only then validate() runs, to name it.
   if (raw.dy.size() != 0 && raw.ddy.size() != 0) {
-    raw.validate();
-    return learn(raw);
+    raw.validate_shape();
+    const Eigen::MatrixXd F = forcing_targets(parameters, raw);
+    if (!all_finite(F)) raw.validate();
+    return learn(raw, F);
   }
-  return learn(with_derivatives(raw));
+  const Trajectory demo = with_derivatives(raw);
+  return learn(demo, forcing_targets(parameters, demo));
 }
 
 DiscreteDmp::DiscreteDmp(const DmpParameters& parameters, const Trajectory& demo)

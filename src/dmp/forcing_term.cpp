@@ -152,11 +152,95 @@ __attribute__((target("avx2,fma"))) inline void gram_tile_avx2(const double* V, 
   }
 }
 
+// One row of V for the fit before its normalisation: v_a = psi_a for the P functions from c, h
+// (P a multiple of 4, all of them basis functions); returns sum_a psi_a. The scaling by x / sum
+// waits for the block (flush), off the exponentials' chain.
+__attribute__((target("avx2,fma"))) double window_row_avx2(double x, const double* c,
+                                                           const double* h, int P, double* v) {
+  const __m256d xv = _mm256_set1_pd(x);
+  __m256d sum = _mm256_setzero_pd();
+  for (int a = 0; a < P; a += 4) {
+    const __m256d d = _mm256_sub_pd(xv, _mm256_loadu_pd(c + a));
+    const __m256d hd = _mm256_mul_pd(_mm256_loadu_pd(h + a), d);
+    const __m256d e =
+        detail::window_exp_four(_mm256_sub_pd(_mm256_setzero_pd(), _mm256_mul_pd(hd, d)));
+    _mm256_storeu_pd(v + a, e);
+    sum = _mm256_add_pd(sum, e);
+  }
+  const __m128d pair = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
+}
+
 __attribute__((target("avx2,fma"))) void gram_rows_avx2(const double* V, int rows, int P, int Q,
                                                         double* C) {
   for (int a0 = 0; a0 < P; a0 += 4) {
     int c0 = a0;
     for (; c0 + 8 <= Q; c0 += 8) gram_tile_avx2<2>(V, rows, Q, a0, c0, C);
+    if (c0 < Q) gram_tile_avx2<1>(V, rows, Q, a0, c0, C);
+  }
+}
+
+// window_row_avx2 and gram_rows_avx2 eight values at a time (AVX-512F), where the CPU has it:
+// the same products and sums, grouped in wider vectors.
+__attribute__((target("avx512f,avx2,fma"))) double window_row_avx512(double x, const double* c,
+                                                                     const double* h, int P,
+                                                                     double* v) {
+  const __m512d xv = _mm512_set1_pd(x);
+  __m512d sum = _mm512_setzero_pd();
+  int a = 0;
+  for (; a + 8 <= P; a += 8) {
+    const __m512d d = _mm512_sub_pd(xv, _mm512_loadu_pd(c + a));
+    const __m512d hd = _mm512_mul_pd(_mm512_loadu_pd(h + a), d);
+    const __m512d e =
+        detail::window_exp_eight(_mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(hd, d)));
+    _mm512_storeu_pd(v + a, e);
+    sum = _mm512_add_pd(sum, e);
+  }
+  if (a < P) {  // the last 4 (P is a multiple of 4): the low half of a vector
+    const __mmask8 low = 0x0F;
+    const __m512d d = _mm512_sub_pd(xv, _mm512_maskz_loadu_pd(low, c + a));
+    const __m512d hd = _mm512_mul_pd(_mm512_maskz_loadu_pd(low, h + a), d);
+    const __m512d e =
+        detail::window_exp_eight(_mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(hd, d)));
+    _mm512_mask_storeu_pd(v + a, low, e);
+    sum = _mm512_mask_add_pd(sum, low, sum, e);
+  }
+  return _mm512_reduce_add_pd(sum);
+}
+
+template <int NJ>
+__attribute__((target("avx512f,avx2,fma"))) inline void gram_tile_avx512(const double* V, int rows,
+                                                                         int Q, int a0, int c0,
+                                                                         double* C) {
+  __m512d acc[4][NJ];
+  for (int i = 0; i < 4; ++i) {
+    for (int jj = 0; jj < NJ; ++jj) acc[i][jj] = _mm512_setzero_pd();
+  }
+  const double* v = V;
+  for (int r = 0; r < rows; ++r, v += Q) {
+    __m512d col[NJ];
+    for (int jj = 0; jj < NJ; ++jj) col[jj] = _mm512_loadu_pd(v + c0 + 8 * jj);
+    for (int i = 0; i < 4; ++i) {
+      const __m512d b = _mm512_set1_pd(v[a0 + i]);
+      for (int jj = 0; jj < NJ; ++jj) acc[i][jj] = _mm512_fmadd_pd(b, col[jj], acc[i][jj]);
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (int jj = 0; jj < NJ; ++jj) {
+      _mm512_storeu_pd(C + static_cast<std::ptrdiff_t>(a0 + i) * Q + c0 + 8 * jj, acc[i][jj]);
+    }
+  }
+}
+
+__attribute__((target("avx512f,avx2,fma"))) void gram_rows_avx512(const double* V, int rows, int P,
+                                                                  int Q, double* C) {
+  for (int a0 = 0; a0 < P; a0 += 4) {
+    int c0 = a0;
+    for (; c0 + 16 <= Q; c0 += 16) gram_tile_avx512<2>(V, rows, Q, a0, c0, C);
+    if (c0 + 8 <= Q) {
+      gram_tile_avx512<1>(V, rows, Q, a0, c0, C);
+      c0 += 8;
+    }
     if (c0 < Q) gram_tile_avx2<1>(V, rows, Q, a0, c0, C);
   }
 }
@@ -330,13 +414,25 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   std::vector<double> V(static_cast<std::size_t>(kBlock) * (kMaxPadded + Dp));
   std::vector<double> C(static_cast<std::size_t>(kMaxPadded) * (kMaxPadded + Dp));
   [[maybe_unused]] const bool avx2 = detail::window_exp_avx2_fma();
+  [[maybe_unused]] const bool avx512 = detail::window_exp_avx512();
   int rows = 0, block_first = -1, block_count = 0, block_padded = 0;
+  // Rows of the fused path wait for their normalisation v *= x_j / sum (pending_x, pending_sum;
+  // 1 and 1 for the rows that are normalised already).
+  std::vector<double> pending_x(kBlock), pending_sum(kBlock);
   const auto flush = [&] {
     if (rows == 0) return;
     const int w = block_count;
     const int Q = block_padded + Dp;
+    for (int r = 0; r < rows; ++r) pending_x[r] /= pending_sum[r];
+    for (int r = 0; r < rows; ++r) {
+      double* v = V.data() + static_cast<std::size_t>(r) * Q;
+      const double scale = pending_x[r];
+      for (int a = 0; a < block_padded; ++a) v[a] *= scale;
+    }
 #if defined(DMPFIELD_WINDOW_EXP_AVX2)
-    if (avx2) {
+    if (avx512) {
+      gram_rows_avx512(V.data(), rows, block_padded, Q, C.data());
+    } else if (avx2) {
       gram_rows_avx2(V.data(), rows, block_padded, Q, C.data());
     } else
 #endif
@@ -363,22 +459,35 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     }
     return V.data() + static_cast<std::size_t>(rows) * (block_padded + Dp);
   };
-  // The targets of sample j after its P window values, zeros to D'.
-  const auto put_targets = [&](int j, double* v) {
-    for (int d = 0; d < dims; ++d) v[block_padded + d] = F(j, d);
-    for (int d = dims; d < Dp; ++d) v[block_padded + d] = 0.0;
+  constexpr int kChunk = 256;
+  // The targets of a chunk's samples as rows of D' values (zeros after D), read from F column by
+  // column; each sample's row is copied after its P window values in V.
+  std::vector<double> G(static_cast<std::size_t>(kChunk) * Dp, 0.0);
+  const auto put_targets = [&](int c, double* v, double x_j = 1.0, double sum = 1.0) {
+    const double* g = G.data() + static_cast<std::size_t>(c) * Dp;
+    for (int d = 0; d < Dp; ++d) v[block_padded + d] = g[d];
+    pending_x[rows] = x_j;
+    pending_sum[rows] = sum;
     ++rows;
   };
-  // Samples inside the centres, a chunk at a time: the exponents of every sample's fixed window
-  // as the columns of one W x C matrix, exponentiated (window_exp), each column normalised and
-  // scaled by x_j (the rows of Phi); samples outside take the growing window one by one. Inside
-  // the centres the nearest function's exponent is above -1 (EQUATIONS.md, "Windowed basis"),
-  // so the exponentials need no shift by the largest.
+  // A sample outside the centres: the growing window (normalised activations) one by one.
+  const auto growing = [&](int j, int c) {
+    basis.activations(x[j], active);
+    double* v = next_row(active.first, active.count);
+    for (int a = 0; a < active.count; ++a) v[a] = x[j] * active.phi[a];
+    for (int a = active.count; a < block_padded; ++a) v[a] = 0.0;
+    put_targets(c, v);
+  };
+  // Samples inside the centres. Their nearest function's exponent is above -1 (EQUATIONS.md,
+  // "Windowed basis"), so the exponentials need no shift by the largest. With AVX2 and N >= P
+  // (P = W rounded up to 4): the P functions from min(start, N - P), which hold the fixed window,
+  // in one pass a sample (window_row_avx2). Otherwise the exponents of a chunk's windows as the
+  // columns of one P x C matrix (P - W padding rows at kWindowExpFloor: exponentials of 3e-308,
+  // nothing in the sum, zeros in V), one window_exp call, then each column normalised and scaled
+  // by x_j.
   const int W = basis.window_size();
   const int P0 = (W + 3) / 4 * 4;
-  constexpr int kChunk = 256;  // P x 256 exponents: 40 KB at W = 17, in the cache
-  // Column c: sample j0 + c's W exponents, then P - W at kWindowExpFloor (exponentials of 3e-308:
-  // nothing in the sum, and V's columns from W on are not read back).
+  [[maybe_unused]] const bool fused = avx2 && W > 0 && n >= P0;
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(std::max(P0, 4), kChunk);
   std::vector<int> starts(kChunk);
   const double* centers = basis.centers().data();
@@ -386,6 +495,28 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   int cell = 0;  // the nearest centre of the last sample: consecutive samples are near
   for (int j0 = 0; j0 < samples; j0 += kChunk) {
     const int chunk = std::min(kChunk, samples - j0);
+    for (int d = 0; d < dims; ++d) {
+      const double* column = F.col(d).data() + j0;
+      for (int c = 0; c < chunk; ++c) G[static_cast<std::size_t>(c) * Dp + d] = column[c];
+    }
+#if defined(DMPFIELD_WINDOW_EXP_AVX2)
+    if (fused) {
+      for (int c = 0; c < chunk; ++c) {
+        const int j = j0 + c;
+        const int start = basis.window_start(x[j], cell);
+        if (start < 0) {
+          growing(j, c);
+          continue;
+        }
+        const int first = std::min(start, n - P0);
+        double* v = next_row(first, P0);
+        const double sum = avx512 ? window_row_avx512(x[j], centers + first, widths + first, P0, v)
+                                  : window_row_avx2(x[j], centers + first, widths + first, P0, v);
+        put_targets(c, v, x[j], sum);
+      }
+      continue;
+    }
+#endif
     for (int c = 0; c < chunk; ++c) {
       const double xj = x[j0 + c];
       const int start = basis.window_start(xj, cell);
@@ -403,27 +534,25 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
     window_exp(E.data(), P0 * chunk);
     for (int c = 0; c < chunk; ++c) {
       const int j = j0 + c;
-      if (starts[c] >= 0) {
-        double* v = next_row(starts[c], W);
-        const double* e = E.col(c).data();
-        // Four partial sums (the padding adds nothing), then V's row: P values.
-        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-        for (int a = 0; a < P0; a += 4) {
-          s0 += e[a];
-          s1 += e[a + 1];
-          s2 += e[a + 2];
-          s3 += e[a + 3];
-        }
-        const double scale = x[j] / ((s0 + s1) + (s2 + s3));
-        for (int a = 0; a < P0; ++a) v[a] = scale * e[a];
-        put_targets(j, v);
-      } else {
-        basis.activations(x[j], active);
-        double* v = next_row(active.first, active.count);
-        for (int a = 0; a < active.count; ++a) v[a] = x[j] * active.phi[a];
-        for (int a = active.count; a < block_padded; ++a) v[a] = 0.0;
-        put_targets(j, v);
+      if (starts[c] < 0) {
+        growing(j, c);
+        continue;
       }
+      double* v = next_row(starts[c], W);
+      const double* e = E.col(c).data();
+      // Four partial sums (the padding adds nothing), then V's row: P values.
+      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+      for (int a = 0; a < P0; a += 4) {
+        s0 += e[a];
+        s1 += e[a + 1];
+        s2 += e[a + 2];
+        s3 += e[a + 3];
+      }
+      const double scale = x[j] / ((s0 + s1) + (s2 + s3));
+      // The padding as zeros: scale * 3e-308 would be subnormal, and slow in the products.
+      for (int a = 0; a < W; ++a) v[a] = scale * e[a];
+      for (int a = W; a < P0; ++a) v[a] = 0.0;
+      put_targets(c, v);
     }
   }
   flush();

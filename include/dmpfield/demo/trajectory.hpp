@@ -27,6 +27,9 @@ struct Trajectory {
   /// Throws std::invalid_argument unless there are >= 3 samples, t strictly increases, every
   /// matrix has T rows and D >= 1 columns (dy, ddy may be empty) and every value is finite.
   void validate() const;
+  /// validate() without the finiteness of y, dy and ddy (the times' is checked): for a caller
+  /// that reads every value anyway and calls validate() where a result is not finite.
+  void validate_shape() const;
 };
 
 /// An orientation demonstration: unit quaternions q at times t, with world-frame angular velocity
