@@ -180,6 +180,13 @@ __attribute__((target("avx2,fma"))) void gram_rows_avx2(const double* V, int row
   }
 }
 
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(), which -W(maybe-)uninitialized
+// reports once inlined (a false positive: those lanes are overwritten).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // window_row_avx2 and gram_rows_avx2 eight values at a time (AVX-512F), where the CPU has it:
 // the same products and sums, grouped in wider vectors.
 __attribute__((target("avx512f,avx2,fma"))) double window_row_avx512(double x, const double* c,
@@ -244,6 +251,9 @@ __attribute__((target("avx512f,avx2,fma"))) void gram_rows_avx512(const double* 
     if (c0 < Q) gram_tile_avx2<1>(V, rows, Q, a0, c0, C);
   }
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #endif
 
 }  // namespace

@@ -52,6 +52,11 @@ __attribute__((target("avx2,fma"))) inline __m256d window_exp_four(__m256d y) {
                                               _mm256_slli_epi64(_mm256_castpd_si256(shifted), 52)));
 }
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12: _mm512_undefined_pd()
+#endif
 // window_exp_four eight at a time (AVX-512F), the same operations lane by lane.
 __attribute__((target("avx512f"))) inline __m512d window_exp_eight(__m512d y) {
   const __m512d floor = _mm512_set1_pd(kWindowExpFloor);
@@ -87,6 +92,10 @@ __attribute__((target("avx512f"))) inline __m512d window_exp_eight(__m512d y) {
   return _mm512_castsi512_pd(_mm512_add_epi64(_mm512_castpd_si512(p),
                                               _mm512_slli_epi64(_mm512_castpd_si512(shifted), 52)));
 }
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 /// True where the CPU has AVX2 and FMA (the cpuid bits, read once). DMPFIELD_NO_AVX2 at compile
 /// time: false.

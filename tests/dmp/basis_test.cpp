@@ -57,6 +57,59 @@ static void windowed_activations_match_dense(void**) {
   }
 }
 
+// The nearest centre (EQUATIONS.md, "Windowed basis") has the largest exponent, and the walk
+// from any hint finds the same one as the binary search.
+static void nearest_center_from_any_hint_has_the_largest_exponent(void**) {
+  for (int n : {2, 3, 17, 100, 1000}) {
+    for (double alpha_x : {1.0, 4.0}) {
+      const BasisFunctions basis(n, alpha_x);
+      const double lowest = basis.centers()[n - 1];
+      for (int s = 0; s <= 4000; ++s) {
+        const double x = std::max(0.0, lowest - 0.05 + (1.1 - lowest) * s / 4000.0);
+        const int k = basis.nearest_center(x, -1);
+        double best = -INFINITY;
+        for (int i = 0; i < n; ++i) {
+          const double d = x - basis.centers()[i];
+          best = std::max(best, -basis.widths()[i] * d * d);
+        }
+        const double d = x - basis.centers()[k];
+        ASSERT_NEAR(-basis.widths()[k] * d * d, best, 1e-12 * std::max(1.0, std::fabs(best)));
+        for (int hint : {0, k - 3, k - 1, k, k + 1, k + 5, n - 1, n + 2}) {
+          assert_int_equal(basis.nearest_center(x, hint), k);
+          int cell = hint;
+          assert_int_equal(basis.window_start(x, cell), basis.window_start(x));
+        }
+      }
+    }
+  }
+}
+
+// evaluate(x, f, cell), the step's padded window, against the sum over all N normalised
+// activations, along a rollout's phases (the hint carried from step to step) and past tau.
+static void forcing_with_a_cell_matches_the_dense_sum(void**) {
+  for (int n : {2, 5, 18, 100, 1000}) {
+    for (int dims : {1, 7, 9}) {
+      const BasisFunctions basis(n, 1.0);
+      Eigen::MatrixXd weights(n, dims);
+      for (int i = 0; i < n; ++i) {
+        for (int d = 0; d < dims; ++d) weights(i, d) = std::sin(0.37 * i + 1.3 * d) * (1 + d);
+      }
+      const ForcingTerm forcing(basis, weights, ForcingGate::kNone, 0.005);
+      Eigen::VectorXd phi(n), f(dims), g(dims);
+      int cell = 0;
+      for (int s = 0; s <= 3000; ++s) {
+        const double x = std::exp(-1.5 * s / 3000.0);
+        forcing.evaluate(x, f, cell);
+        forcing.evaluate(x, g);
+        assert_true((f.array() == g.array()).all());
+        basis.activations(x, phi);
+        const Eigen::VectorXd dense = x * (weights.transpose() * phi);
+        ASSERT_BELOW((f - dense).cwiseAbs().maxCoeff(), 1e-14 * weights.cwiseAbs().maxCoeff());
+      }
+    }
+  }
+}
+
 static void no_nan_past_the_last_center(void**) {
   // N = 100, alpha_x = 1: h ~ 2.4e4, so every psi_i underflows for x well below c_N = e^-1.
   const BasisFunctions basis(100, 1.0);
@@ -183,6 +236,8 @@ static void window_exp_is_within_two_ulp_of_std_exp(void**) {
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(centers_and_widths_follow_eq_1_5_and_1_6),
                    cmocka_unit_test(windowed_activations_match_dense),
+                   cmocka_unit_test(nearest_center_from_any_hint_has_the_largest_exponent),
+                   cmocka_unit_test(forcing_with_a_cell_matches_the_dense_sum),
                    cmocka_unit_test(no_nan_past_the_last_center),
                    cmocka_unit_test(forcing_gate_leaves_t_below_tau_untouched),
                    cmocka_unit_test(invalid_parameters_are_named),
