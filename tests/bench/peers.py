@@ -13,8 +13,10 @@ The same workloads on each side (issue #22): a 7-D DMP learned from 10 s at 1 kH
 orientation, one step. dmpfield's side is tests/bench/step_workloads.cpp compiled the same way
 (-O3 -DNDEBUG) against this tree's sources and against a git worktree of 790ad77 in a temp dir.
 The three run in alternating rounds (the order rotates each round); the table gives medians over
-the rounds and the ratios. Timing depends on the machine and its load: report the ratios, not
-the absolute times, and say what else ran.
+the rounds and the ratios. Every side measures CPU time of its process (one thread), so that the
+time it spends preempted by other load does not count; caches and memory are still shared.
+Timing depends on the machine and its load: report the ratios, not the absolute times, and say
+what else ran.
 
 Exit codes: 0 done, 1 a step failed (install, build, a run), 2 bad command line.
 """
@@ -62,12 +64,13 @@ import numpy as np
 from movement_primitives.dmp import DMP, CartesianDMP
 
 def per_call(f, calls, repeats=7):
+    # CPU time of the process (one thread: no BLAS threads), as step_workloads.cpp measures.
     batches = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         for _ in range(calls):
             f()
-        batches.append((time.perf_counter() - start) / calls)
+        batches.append((time.process_time() - start) / calls)
     return sorted(batches)[len(batches) // 2]
 
 out = {}

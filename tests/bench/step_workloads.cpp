@@ -4,7 +4,8 @@
 // the tree's src/dmp and src/demo) times both: a 7-D DMP learned from 10 s at 1 kHz of sin(t)
 // with N 100 and N 1000, one 1 ms step; a 6-DOF DMP (position + quaternion, N 100) learned from
 // a straight line at constant orientation, one step. Prints one JSON object (us per step, ms per
-// fit; median of 7 batches). Not a test: timing depends on the machine and its load.
+// fit; median of 7 batches, in CPU time of the process, so that time spent preempted by other
+// load on the machine is not counted). Not a test: timing depends on the machine and its load.
 #include <time.h>
 
 #include <algorithm>
@@ -23,7 +24,7 @@ namespace {
 
 double now() {
   timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
