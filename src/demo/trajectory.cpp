@@ -26,8 +26,8 @@ void validate_times(const Eigen::VectorXd& t, const char* what) {
   }
 }
 
-void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
-                     const char* what, const char* name, bool may_be_empty) {
+void validate_matrix_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
+                           const char* what, const char* name, bool may_be_empty) {
   if (may_be_empty && m.size() == 0) return;
   if (m.rows() != rows || m.cols() != cols) {
     std::ostringstream message;
@@ -35,6 +35,27 @@ void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index c
             << rows << " x " << cols;
     throw std::invalid_argument(message.str());
   }
+}
+
+void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
+                     const char* what, const char* name, bool may_be_empty) {
+  if (may_be_empty && m.size() == 0) return;
+  validate_matrix_shape(m, rows, cols, what, name, may_be_empty);
+  // One branch-free pass over the storage first: v * 0 is 0 for a finite v and NaN otherwise,
+  // so the sum is NaN exactly when an entry is not finite (four sums: the loop vectorises without
+  // reassociating). Only then the row-major search for the first offending entry's message.
+  const double* v = m.data();
+  const Eigen::Index count = m.size();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index k = 0;
+  for (; k + 4 <= count; k += 4) {
+    s0 += v[k] * 0.0;
+    s1 += v[k + 1] * 0.0;
+    s2 += v[k + 2] * 0.0;
+    s3 += v[k + 3] * 0.0;
+  }
+  for (; k < count; ++k) s0 += v[k] * 0.0;
+  if (s0 + s1 + s2 + s3 == 0.0) return;
   for (Eigen::Index j = 0; j < m.rows(); ++j) {
     for (Eigen::Index d = 0; d < m.cols(); ++d) {
       if (!std::isfinite(m(j, d))) {
@@ -55,6 +76,14 @@ void Trajectory::validate() const {
   validate_matrix(y, t.size(), y.cols(), "demonstration", "y", false);
   validate_matrix(dy, t.size(), y.cols(), "demonstration", "dy", true);
   validate_matrix(ddy, t.size(), y.cols(), "demonstration", "ddy", true);
+}
+
+void Trajectory::validate_shape() const {
+  validate_times(t, "demonstration");
+  if (y.cols() < 1) throw std::invalid_argument("demonstration: no dimensions (y has 0 columns)");
+  validate_matrix_shape(y, t.size(), y.cols(), "demonstration", "y", false);
+  validate_matrix_shape(dy, t.size(), y.cols(), "demonstration", "dy", true);
+  validate_matrix_shape(ddy, t.size(), y.cols(), "demonstration", "ddy", true);
 }
 
 void OrientationTrajectory::validate() const {
