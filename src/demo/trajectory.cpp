@@ -41,21 +41,9 @@ void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index c
                      const char* what, const char* name, bool may_be_empty) {
   if (may_be_empty && m.size() == 0) return;
   validate_matrix_shape(m, rows, cols, what, name, may_be_empty);
-  // One branch-free pass over the storage first: v * 0 is 0 for a finite v and NaN otherwise,
-  // so the sum is NaN exactly when an entry is not finite (four sums: the loop vectorises without
-  // reassociating). Only then the row-major search for the first offending entry's message.
-  const double* v = m.data();
-  const Eigen::Index count = m.size();
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  Eigen::Index k = 0;
-  for (; k + 4 <= count; k += 4) {
-    s0 += v[k] * 0.0;
-    s1 += v[k + 1] * 0.0;
-    s2 += v[k + 2] * 0.0;
-    s3 += v[k + 3] * 0.0;
-  }
-  for (; k < count; ++k) s0 += v[k] * 0.0;
-  if (s0 + s1 + s2 + s3 == 0.0) return;
+  // The one pass first (all_finite); only then the row-major search for the first offending
+  // entry's message.
+  if (all_finite(m)) return;
   for (Eigen::Index j = 0; j < m.rows(); ++j) {
     for (Eigen::Index d = 0; d < m.cols(); ++d) {
       if (!std::isfinite(m(j, d))) {
@@ -69,6 +57,21 @@ void validate_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index c
 }
 
 }  // namespace
+
+bool all_finite(const Eigen::MatrixXd& m) {
+  const double* v = m.data();
+  const Eigen::Index count = m.size();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index k = 0;
+  for (; k + 4 <= count; k += 4) {
+    s0 += v[k] * 0.0;
+    s1 += v[k + 1] * 0.0;
+    s2 += v[k + 2] * 0.0;
+    s3 += v[k + 3] * 0.0;
+  }
+  for (; k < count; ++k) s0 += v[k] * 0.0;
+  return (s0 + s1) + (s2 + s3) == 0.0;
+}
 
 void Trajectory::validate() const {
   validate_times(t, "demonstration");

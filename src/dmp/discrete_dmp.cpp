@@ -15,23 +15,6 @@ namespace {
 // (g - y0) of the demonstration; 1 where the demonstration does not move.
 constexpr double kMinAmplitude = 1e-10;
 
-// True when every entry is finite: v * 0 is 0 for a finite v and NaN otherwise, summed in one
-// branch-free pass (four sums, so that it vectorises without reassociating).
-bool all_finite(const Eigen::MatrixXd& m) {
-  const double* v = m.data();
-  const Eigen::Index count = m.size();
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  Eigen::Index k = 0;
-  for (; k + 4 <= count; k += 4) {
-    s0 += v[k] * 0.0;
-    s1 += v[k + 1] * 0.0;
-    s2 += v[k + 2] * 0.0;
-    s3 += v[k + 3] * 0.0;
-  }
-  for (; k < count; ++k) s0 += v[k] * 0.0;
-  return (s0 + s1) + (s2 + s3) == 0.0;
-}
-
 }  // namespace
 
 struct DiscreteDmp::Prepared {

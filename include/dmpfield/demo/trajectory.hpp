@@ -48,6 +48,11 @@ struct OrientationTrajectory {
   void validate() const;
 };
 
+/// True when every entry of m is finite, in one branch-free pass over its storage (v * 0 is 0 for
+/// a finite v and NaN otherwise; four partial sums, so that the loop vectorises without
+/// reassociating). No allocation.
+bool all_finite(const Eigen::MatrixXd& m);
+
 /// Second-order finite differences on a possibly non-uniform grid (one-sided at the ends):
 /// the derivative of each column of values (T x D) with respect to t.
 Eigen::MatrixXd differentiate(const Eigen::VectorXd& t, const Eigen::MatrixXd& values);
