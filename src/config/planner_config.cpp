@@ -259,7 +259,9 @@ void read_model(const ConfigNode& root, PlannerConfig& config) {
   if (root.has("demo")) {
     root["demo"].fail_with("not allowed with dmp.model (the model file holds its demonstration)");
   }
-  auto model = std::make_shared<DmpModel>(load_model_key(dmp));
+  // Loaded once, by the dmp section's reader (read_dmp_section).
+  std::shared_ptr<const DmpModel> model =
+      config.model ? config.model : std::make_shared<const DmpModel>(load_model_key(dmp));
   const ConfigNode key = dmp["model"];
   const std::string planner_mode = model_mode_name(model_mode(config.planner.mode));
   if (model->mode != model_mode(config.planner.mode)) {
@@ -298,7 +300,8 @@ Schema<PlannerConfig> make_top_schema() {
   Schema<PlannerConfig> s("top");
   // Read as a section, the model file first: a rhythmic model's type allows its run's keys.
   s.custom(
-       "dmp", "map", [](const ConfigNode& v, PlannerConfig& c) { read_dmp_section(v, c.dmp); },
+       "dmp", "map",
+       [](const ConfigNode& v, PlannerConfig& c) { c.model = read_dmp_section(v, c.dmp); },
        "DMP parameters")
       .absent("every key at its default", "");
   s.custom(
