@@ -60,6 +60,36 @@ const Schema<ArmAvoidanceSettings>& arm_avoidance_schema() {
   return schema;
 }
 
+Schema<ArmDetourSettings> make_arm_detour_schema() {
+  using D = ArmDetourSettings;
+  Schema<D> s("planner.arm_detour");
+  s.boolean("enabled", &D::enabled,
+            "when the arm is held by its avoidance while the DMP waits at its goal (`pose` mode, "
+            "arm avoidance on), plan a joint path round the obstacles to the goal pose and follow "
+            "it (EQUATIONS.md, \"The arm's detour\"); planned off the control tick");
+  s.number("clearance", &D::clearance, "m", Range::between(0.0, 0.5),
+           "beyond `arm_avoidance.safety_distance`: every configuration and every edge of the "
+           "path keeps it (certified by a clearance bound)");
+  s.integer("max_samples", &D::max_samples, "", Range::between(1, 10000000),
+            "RRT-Connect iterations before the planner reports that no detour was found");
+  s.number("step", &D::step, "rad", Range::between(0.01, 3.0),
+           "the longest edge the trees grow by (Euclidean norm of the joint change)");
+  s.integer("shortcuts", &D::shortcuts, "", Range::between(0, 100000),
+            "random shortcut attempts on the path found");
+  s.number("speed_fraction", &D::speed_fraction, "", Range::between(0.01, 1.0),
+           "peak joint speed along the path, share of the velocity limits (each edge a quintic "
+           "blend, at rest at its ends)");
+  s.integer("attempts", &D::attempts, "", Range::between(1, 1000),
+            "detours planned after one start of the DMP (a detour the arm cannot follow is "
+            "given up and planned again from where the arm is)");
+  return s;
+}
+
+const Schema<ArmDetourSettings>& arm_detour_schema() {
+  static const Schema<ArmDetourSettings> schema = make_arm_detour_schema();
+  return schema;
+}
+
 Schema<PhaseStoppingSettings> make_phase_stopping_schema() {
   using S = PhaseStoppingSettings;
   Schema<S> s("planner.phase_stopping");
@@ -163,6 +193,9 @@ Schema<PlannerNodeSettings> make_planner_schema() {
             "whole-arm avoidance (every link's capsule against every obstacle; EQUATIONS.md, "
             "\"Whole-arm avoidance\"), table `planner.arm_avoidance`; independent of the "
             "flange's DMP coupling");
+  s.section("arm_detour", &P::arm_detour, arm_detour_schema(),
+            "the arm's detour when its avoidance holds it short of the goal pose (a sampling "
+            "planner in joint space), table `planner.arm_detour`; off by default");
   s.section("phase_stopping", &P::phase_stopping, phase_stopping_schema(),
             "phase stopping (Ijspeert et al. 2013): the DMP slows down while the measured arm "
             "lags it, e.g. while the arm avoidance overrides the flange task; table "

@@ -13,6 +13,7 @@ add_library(dmpfield_planner
   rhythmic_task.cpp
   approach_profile.cpp
   arm_avoidance.cpp
+  arm_detour.cpp
 )
 add_library(dmpfield::planner ALIAS dmpfield_planner)
 target_link_libraries(dmpfield_planner

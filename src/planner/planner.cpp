@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +27,7 @@ Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain ch
       arm_(chain_, settings.arm_avoidance, ObstacleSet::kCapacity),
       task_(make_planner_task(settings_, chain_, data_, dmp)),
       approach_(chain_.num_joints()),
+      detour_edge_profile_(chain_.num_joints()),
       frozen_(chain_.num_joints(), false),
       task_velocity_(chain_.num_joints()) {
   if (settings_.mode == ControlMode::kJoint && !obstacles.empty()) {
@@ -66,7 +68,19 @@ Planner::Planner(const PlannerSettings& settings, PlannerDmp dmp, SerialChain ch
     progress_.emplace(p, 3);
     arm_progress_.emplace(p, 3);
     stall_goal_tolerance_ = p.goal_tolerance;
+    stall_radius_ = p.stall_speed * p.stall_time;
+    stall_time_ = p.stall_time;
     stall_exit_ = std::max(10.0 * p.stall_speed * p.stall_time, p.goal_tolerance);
+  }
+  // The detour needs the 6-D task's goal pose, the links' capsules and the stall check.
+  if (settings_.arm_detour.enabled && settings_.mode == ControlMode::kPose &&
+      settings_.arm_avoidance.enabled && progress_) {
+    detour_planner_ = std::make_unique<ArmDetour>(
+        chain_, settings_.arm_detour, settings_.arm_avoidance.safety_distance,
+        settings_.tool_offset, settings_.joint_limit_margin);
+    detour_request_.q = Eigen::VectorXd::Zero(n_);
+    detour_request_.obstacles.reserve(ObstacleSet::kCapacity);
+    detour_path_ = Eigen::MatrixXd::Zero(n_, kMaxDetourPoints);
   }
   out_.joint_velocity = Eigen::VectorXd::Zero(n_);
   out_.link_clearance = Eigen::VectorXd::Constant(chain_.num_frames(), INFINITY);
@@ -109,7 +123,14 @@ void Planner::solve_start_configuration(const Eigen::Ref<const Eigen::VectorXd>&
 Status Planner::set_goal(const Eigen::Vector3d& position,
                          const std::optional<Eigen::Quaterniond>& orientation) {
   if (!position.allFinite()) return Status::kInvalidArgument;
-  return task_->set_goal(position, orientation);
+  const Status status = task_->set_goal(position, orientation);
+  if (status == Status::kOk) {
+    // The detour went to the old goal pose.
+    clear_detour();
+    detour_attempts_ = 0;
+    detour_refused_ = false;
+  }
+  return status;
 }
 
 Status Planner::stop() { return task_->stop(); }
@@ -200,6 +221,7 @@ const PlannerOutput& Planner::hold(const char* reason) {
     out_.state = PlannerState::kHolding;
     out_.fault = reason;
   }
+  clear_detour();  // the motion resumes from the measured pose, never along an old path
   out_.joint_velocity.setZero();
   out_.velocity_scaled = false;
   out_.limit_guarded = false;
@@ -235,6 +257,9 @@ void Planner::resume_from_measured(const Eigen::Ref<const Eigen::VectorXd>& q, i
   settled_ticks_ = 0;
   out_.field_held = false;
   restart_progress();
+  clear_detour();
+  detour_attempts_ = 0;
+  detour_refused_ = false;
   dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
@@ -262,6 +287,9 @@ void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
   run_time_ = 0.0;
   out_.field_held = false;
   restart_progress();
+  clear_detour();
+  detour_attempts_ = 0;
+  detour_refused_ = false;
   dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
@@ -273,6 +301,14 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
     return;
   }
   run_time_ += dt_;  // the DMP time without phase stopping, to the last bit
+  if (detour_points_ > 0) {
+    // The detour commands the joints; the DMP waits at its goal. Its time does not count toward
+    // the timeout, like a stall's.
+    follow_detour(q);
+    paused_time_ += dt_;
+    settled_ticks_ = 0;
+    return;
+  }
   const bool at_goal = out_.goal_position_error < settings_.goal_tolerance_position &&
                        (!task_->controls_orientation() ||
                         out_.goal_orientation_error < settings_.goal_tolerance_orientation);
@@ -280,7 +316,7 @@ void Planner::run(const Eigen::Ref<const Eigen::VectorXd>& q,
   const bool at_rest = dq.size() == n_ && dq.cwiseAbs().maxCoeff() < settings_.rest_tolerance &&
                        out_.desired_velocity.cwiseAbs().maxCoeff() < settings_.rest_tolerance;
   settled_ticks_ = task_->settling(out_.time) && at_goal && at_rest ? settled_ticks_ + 1 : 0;
-  check_progress();
+  check_progress(q);
   if (out_.state == PlannerState::kStalled || out_.state == PlannerState::kGoalBlocked) {
     paused_time_ += dt_;
   } else if (out_.state == PlannerState::kRunning &&
@@ -295,6 +331,20 @@ void Planner::restart_progress() {
   if (progress_) progress_->restart();
   if (arm_progress_) arm_progress_->restart();
   arm_stall_ = false;
+  arm_best_distance_ = INFINITY;
+  arm_progress_time_ = run_time_;
+}
+
+bool Planner::arm_without_progress(const Eigen::Vector3d& goal) {
+  const double distance = (out_.measured_position - goal).norm();
+  const bool waiting = (out_.desired_position - goal).norm() <= stall_goal_tolerance_;
+  if (!waiting || distance <= stall_goal_tolerance_ ||
+      distance < arm_best_distance_ - stall_radius_) {
+    arm_best_distance_ = distance;
+    arm_progress_time_ = run_time_;
+    return false;
+  }
+  return run_time_ - arm_progress_time_ >= stall_time_;
 }
 
 int Planner::gathered_id(int k) const {
@@ -304,7 +354,7 @@ int Planner::gathered_id(int k) const {
   return 0;
 }
 
-void Planner::check_progress() {
+void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
   if (!progress_ || out_.state == PlannerState::kDone) return;
   const Obstacle* obstacles = obstacles_.field_obstacles();
   const int count = obstacles_.gathered();
@@ -330,6 +380,8 @@ void Planner::check_progress() {
     restart_progress();
   }
   if (out_.state == PlannerState::kStalled) {
+    // The arm's stall asks for its detour as soon as the DMP waits at its goal.
+    if (arm_stall_ && !detour_pending_) request_detour(q);
     // Goes on by itself once the DMP (the arm, for the arm's stall) makes progress again (the
     // obstacle moved or was removed): its goal distance below the stall's by stall_exit_ (the
     // wobble of a DMP held by a field is no progress), or within the goal tolerance.
@@ -347,11 +399,17 @@ void Planner::check_progress() {
   progress_->update(run_time_, out_.desired_position, goal, obstacles, count);
   arm_progress_->update(run_time_, out_.measured_position, goal, obstacles, count);
   if (!progress_->stalled()) {
-    if (!arm_progress_->stalled()) return;
     // The DMP moves on or has arrived, the arm does not follow: held by its avoidance (a link at
     // the safety distance of a sphere) or by a joint limit. Reported as the DMP's stall is, and
-    // it goes on by itself in the same way, on the arm's goal distance.
-    const OutcomeReport& r = arm_progress_->stall();
+    // it goes on by itself in the same way, on the arm's goal distance. Held: the arm's control
+    // point slow (arm_progress_), or, while the DMP waits at its goal, no nearer to it by
+    // stall_speed stall_time in stall_time (an arm that slides along an obstacle without
+    // getting closer).
+    const bool slow = arm_progress_->stalled();
+    if (!slow && !arm_without_progress(goal)) return;
+    OutcomeReport r;
+    r.goal_distance =
+        slow ? arm_progress_->stall().goal_distance : (out_.measured_position - goal).norm();
     if (out_.closest_link >= 0 && std::isfinite(out_.arm_clearance)) {
       std::snprintf(reason_, sizeof(reason_),
                     "stalled %.2f m from the goal, the arm held: link %d at %.3f m from an "
@@ -365,6 +423,7 @@ void Planner::check_progress() {
     out_.fault = reason_;
     arm_stall_ = true;
     stall_goal_distance_ = r.goal_distance;
+    request_detour(q);
     return;
   }
   arm_stall_ = false;
@@ -420,6 +479,110 @@ bool Planner::goal_pose_blocked(bool describe) {
   return true;
 }
 
+const DetourRequest* Planner::detour_request() const {
+  return detour_pending_ ? &detour_request_ : nullptr;
+}
+
+void Planner::clear_detour() {
+  detour_pending_ = false;
+  detour_points_ = 0;
+  detour_edge_ = 0;
+  out_.detour = false;
+}
+
+void Planner::request_detour(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  if (!detour_planner_ || detour_refused_ || detour_attempts_ >= settings_.arm_detour.attempts) {
+    return;
+  }
+  // Only once the DMP waits at its goal: a detour to the goal pose would leave a DMP still on its
+  // way behind, and the task would pull the arm back to it afterwards.
+  if ((out_.desired_position - task_->goal_position()).norm() > stall_goal_tolerance_) return;
+  ++detour_attempts_;
+  ++detour_request_.id;
+  detour_request_.q = q;
+  const Eigen::Matrix3d R = task_->goal_orientation().toRotationMatrix();
+  detour_request_.goal.linear() = R;
+  detour_request_.goal.translation() = task_->goal_position() - R * settings_.tool_offset;
+  detour_request_.obstacles.clear();  // within the reserved capacity: no allocation
+  for (int k = 0; k < obstacles_.gathered(); ++k) {
+    detour_request_.obstacles.push_back(obstacles_.obstacles()[k]);
+  }
+  detour_pending_ = true;
+  const std::size_t length = std::strlen(reason_);
+  std::snprintf(reason_ + length, sizeof(reason_) - length, "; planning a detour");
+}
+
+Status Planner::deliver_detour(const DetourResult& result) {
+  if (!detour_pending_ || result.id != detour_request_.id) return Status::kOk;  // a stale one
+  if (result.found) {
+    const int points = static_cast<int>(result.path.size());
+    if (points < 2 || points > kMaxDetourPoints) return Status::kInvalidArgument;
+    for (const Eigen::VectorXd& p : result.path) {
+      if (p.size() != n_ || !p.allFinite()) return Status::kInvalidArgument;
+    }
+    if ((result.path.front() - detour_request_.q).cwiseAbs().maxCoeff() > 1e-9) {
+      return Status::kInvalidArgument;
+    }
+  }
+  detour_pending_ = false;
+  if (out_.state != PlannerState::kStalled || !arm_stall_) return Status::kOk;
+  if (!result.found) {
+    detour_refused_ = true;
+    const std::size_t length = std::strlen(reason_);
+    std::snprintf(reason_ + length, sizeof(reason_) - length, ": none found, %s",
+                  result.reason.c_str());
+    return Status::kOk;
+  }
+  detour_points_ = static_cast<int>(result.path.size());
+  for (int k = 0; k < detour_points_; ++k) detour_path_.col(k) = result.path[k];
+  detour_edge_ = 0;
+  detour_edge_profile_.plan(detour_path_.col(0), detour_path_.col(1), chain_.velocity_limits(),
+                            settings_.arm_detour.speed_fraction);
+  out_.state = PlannerState::kRunning;
+  out_.fault = "";
+  out_.detour = true;
+  return Status::kOk;
+}
+
+void Planner::plan_detour_now() {
+  if (detour_pending_ && detour_planner_) deliver_detour(detour_planner_->plan(detour_request_));
+}
+
+void Planner::follow_detour(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  const ApproachProfile::Progress progress = detour_edge_profile_.step(
+      dt_, q, settings_.kp_joint, settings_.approach_tolerance, out_.joint_velocity);
+  // The arm does not follow (a link held by an obstacle that moved or came since the plan): the
+  // detour is given up, reported as the arm's stall, and another one asked for from here.
+  const double lag = detour_edge_profile_.error().cwiseAbs().maxCoeff();
+  if (progress == ApproachProfile::Progress::kTimedOut || lag > kDetourLag) {
+    clear_detour();
+    const double distance = (out_.measured_position - task_->goal_position()).norm();
+    std::snprintf(reason_, sizeof(reason_),
+                  "stalled %.2f m from the goal, the arm held on its detour: link %d at %.3f m "
+                  "from an obstacle",
+                  distance, out_.closest_link, out_.arm_clearance);
+    out_.state = PlannerState::kStalled;
+    out_.fault = reason_;
+    arm_stall_ = true;
+    stall_goal_distance_ = distance;
+    restart_progress();
+    arm_stall_ = true;
+    out_.joint_velocity.setZero();
+    request_detour(q);
+    return;
+  }
+  if (progress != ApproachProfile::Progress::kArrived) return;
+  ++detour_edge_;
+  if (detour_edge_ + 1 < detour_points_) {
+    detour_edge_profile_.plan(q, detour_path_.col(detour_edge_ + 1), chain_.velocity_limits(),
+                              settings_.arm_detour.speed_fraction);
+    return;
+  }
+  // At the goal pose: the task tracks the DMP (at its goal) again, and the stall checks restart.
+  clear_detour();
+  restart_progress();
+}
+
 bool Planner::pushes_into_limit(const Eigen::Ref<const Eigen::VectorXd>& q, int joint,
                                 double velocity) const {
   return dmpfield::pushes_into_limit(chain_, settings_.joint_limit_margin, q, joint, velocity);
@@ -430,9 +593,10 @@ void Planner::avoid(const Eigen::Ref<const Eigen::VectorXd>& q) {
   // The metric weighs the change of the flange's twist (Cartesian modes while the DMP runs, also
   // while it is reported stalled or its goal blocked: the same task goes on); in the approach and
   // in joint mode, the change of the joint velocities.
-  const bool dmp_task = out_.state == PlannerState::kRunning || out_.state == PlannerState::kDone ||
-                        out_.state == PlannerState::kStalled ||
-                        out_.state == PlannerState::kGoalBlocked;
+  const bool dmp_task =
+      detour_points_ == 0 &&
+      (out_.state == PlannerState::kRunning || out_.state == PlannerState::kDone ||
+       out_.state == PlannerState::kStalled || out_.state == PlannerState::kGoalBlocked);
   const Eigen::Matrix<double, 6, Eigen::Dynamic>* J = dmp_task ? task_->task_jacobian() : nullptr;
   const std::vector<bool>& blocked = task_->blocked();
   for (int i = 0; i < n_; ++i) frozen_[i] = J != nullptr && blocked[i];

@@ -139,7 +139,8 @@ void documented_model_is_accepted(void**) {
   assert_true(e.demo.orientation.has_value());
 }
 
-// A planner file with every key of planner, planner.arm_avoidance, planner.phase_stopping,
+// A planner file with every key of planner, planner.arm_avoidance, planner.arm_detour,
+// planner.phase_stopping,
 // planner.obstacle_defaults (once for each field type of the defaults), planner.obstacle_bounds
 // and planner.goal_workspace.
 void planner_file_with_every_documented_key(void**) {
@@ -244,6 +245,7 @@ void every_generated_table_is_loaded(void**) {
       "dmp-planner planner.obstacle_defaults",
       "dmp-planner planner.arm_avoidance",
       "dmp-planner planner.phase_stopping",
+      "dmp-planner planner.arm_detour",
       "dmp-planner planner.obstacle_bounds",
       "dmp-planner planner.goal_workspace",
       "iiwa-sim top",

@@ -54,6 +54,30 @@ void phase_stopping_is_read_and_validated(void**) {
                "orientation_gain, joint_gain)");
 }
 
+// planner.arm_detour: off by default, every key read, a value out of range refused by name.
+void arm_detour_is_read_and_validated(void**) {
+  const dmpfield::ArmDetourSettings off = parse("{}").planner.arm_detour;
+  assert_false(off.enabled);
+  const dmpfield::ArmDetourSettings on =
+      parse("{arm_detour: {enabled: true, clearance: 0.004, max_samples: 500, step: 0.2, "
+            "shortcuts: 10, speed_fraction: 0.5, attempts: 2}}")
+          .planner.arm_detour;
+  assert_true(on.enabled);
+  ASSERT_NEAR(on.clearance, 0.004, 0.0);
+  assert_int_equal(on.max_samples, 500);
+  ASSERT_NEAR(on.step, 0.2, 0.0);
+  assert_int_equal(on.shortcuts, 10);
+  ASSERT_NEAR(on.speed_fraction, 0.5, 0.0);
+  assert_int_equal(on.attempts, 2);
+  on.validate();
+  expect_error([] { parse("{arm_detour: {clearance: -0.01}}"); },
+               "x.yaml: planner.arm_detour.clearance = -0.01: expected a number in [0, 0.5]");
+  expect_error([] { parse("{arm_detour: {max_samples: 0}}"); },
+               "x.yaml: planner.arm_detour.max_samples = 0: expected an integer in [1, 10000000]");
+  expect_error([] { parse("{arm_detour: {speed_fraction: 1.5}}"); },
+               "x.yaml: planner.arm_detour.speed_fraction = 1.5: expected a number in [0.01, 1]");
+}
+
 // key_file is a path, resolved like urdf against the configuration's folder (dmp-planner reads
 // the key, not the configuration).
 void key_file_is_a_path(void**) {
@@ -256,6 +280,7 @@ void planner_exits_2_for_a_bad_key_file(void**) {
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read),
                    cmocka_unit_test(phase_stopping_is_read_and_validated),
+    cmocka_unit_test(arm_detour_is_read_and_validated),
                    cmocka_unit_test(key_file_is_a_path), cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),

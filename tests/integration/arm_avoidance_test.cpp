@@ -10,7 +10,11 @@
 // - iiwa_crossing_obstacle.yaml: a sphere sent with obstacle-send --rate 50 crosses the
 //   workspace through the arm at 0.2 m/s (real time: obstacle-send moves it on the wall clock);
 //   no contact, and the goal is reached after it has passed.
-// Every run that reaches its goal is done by 1.7 tau of DMP time.
+// - iiwa_detour.yaml: two spheres that hold link 5 short of the goal pose while the DMP waits
+//   at its goal (stalled without planner.arm_detour); with it the planner's worker thread plans a
+//   joint path round them and the arm follows it: done, no contact, the planner's log names the
+//   detour.
+// Every run that reaches its goal without a detour is done by 1.7 tau of DMP time.
 #include <string>
 #include <vector>
 
@@ -60,6 +64,23 @@ void link_in_the_way_is_avoided(void**) {
       dmpfield::test::launch(repo_path("config/iiwa_link_in_the_way.yaml"), {"--lockstep"}), 0.0);
 }
 
+void held_arm_takes_its_detour(void**) {
+  const LaunchResult run =
+      dmpfield::test::launch(repo_path("config/iiwa_detour.yaml"), {"--lockstep"});
+  const auto& s = run.summary;
+  assert_int_equal(run.exit_code, 0);
+  assert_string_equal(s.text("state").c_str(), "done");
+  assert_int_equal(static_cast<long long>(s.number("contacts")), 0);
+  assert_true(s.number("min_arm_clearance_m") > 0.0);
+  ASSERT_BELOW(s.number("goal_position_error_m"), 5e-3);
+  ASSERT_BELOW(s.number("goal_orientation_error_rad"), 0.02);
+  ASSERT_BELOW(s.number("max_velocity_ratio"), 1.0 + 1e-9);
+  assert_int_equal(static_cast<long long>(s.number("messages_rejected")), 0);
+  const std::string log =
+      dmpfield::test::read_text(dmpfield::test::last_run_dir() + "/dmp-planner.log");
+  assert_true(log.find("dmp-planner: detour 1 planned") != std::string::npos);
+}
+
 void link_in_the_way_hits_without_arm_avoidance(void**) {
   expect_hit(dmpfield::test::launch(avoidance_off("iiwa_link_in_the_way.yaml"), {"--lockstep"}));
 }
@@ -91,5 +112,6 @@ DMPFIELD_TEST_MAIN(
     cmocka_unit_test(elbow_obstacle_hits_without_arm_avoidance),
     cmocka_unit_test(link_in_the_way_is_avoided),
     cmocka_unit_test(link_in_the_way_hits_without_arm_avoidance),
+    cmocka_unit_test(held_arm_takes_its_detour),
     cmocka_unit_test(crossing_obstacle_passes_without_contact))
 // clang-format on

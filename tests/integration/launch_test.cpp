@@ -49,6 +49,8 @@ const Experiment kExperiments[] = {
     {"iiwa_obstacle_3d.yaml", false, true, 5.0},
     {"iiwa_elbow_obstacle.yaml", true, true, 10.0},
     {"iiwa_link_in_the_way.yaml", true, true, 10.0},
+    // The arm's detour ends after 1.7 tau: its case is in arm_avoidance_test.cpp.
+    {"iiwa_detour.yaml", true, true, 10.0},
     {"iiwa_crossing_obstacle.yaml", true, false, 10.0},
     // Rhythmic: 10 cycles of 2.5 s (the DMP time of the cycles), then the stop to done.
     {"iiwa_wiping.yaml", true, true, 25.0},

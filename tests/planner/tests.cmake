@@ -20,4 +20,6 @@ if(TARGET dmpfield_planner)
                     LIBS dmpfield_planner_config)
   dmpfield_add_test(planner_phase tests/planner/phase_stopping_test.cpp RELEASE_ONLY
                     LIBS dmpfield_planner_config)
+  dmpfield_add_test(planner_detour tests/planner/arm_detour_test.cpp RELEASE_ONLY
+                    LIBS dmpfield_planner_config)
 endif()

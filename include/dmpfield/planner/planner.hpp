@@ -89,6 +89,9 @@ struct PlannerOutput {
   /// field acts in full after tau too (the forcing gate no longer closes the field of obstacles
   /// at rest; EQUATIONS.md, "Motion that settles"), so that the DMP is not let through them.
   bool field_held = false;
+  /// The arm follows a detour (planner.arm_detour; EQUATIONS.md, "The arm's detour"): a joint
+  /// path round the obstacles to the goal pose, after a stall with the DMP at its goal.
+  bool detour = false;
 };
 
 class PlannerTask;
@@ -145,6 +148,24 @@ class Planner {
   /// Rhythmic DMPs: the cycles run (whole and partial) since the DMP started; 0 otherwise.
   double cycles() const;
 
+  /// planner.arm_detour: the detour the planner waits for (kStalled, the arm held while the DMP
+  /// waits at its goal), or nullptr when it waits for none. Whoever plans it (ArmDetour::plan:
+  /// the dmp-planner process's worker thread, a kinematic loop between ticks) hands the result to
+  /// deliver_detour(). Valid until the next tick.
+  const DetourRequest* detour_request() const;
+  /// Takes a detour planned for detour_request() (between ticks; the path is copied into
+  /// preallocated storage, no allocation): the arm follows it from the next tick on, in joint
+  /// space, each edge a quintic blend, with the arm avoidance still on. A result whose id is not
+  /// the pending request's (the goal changed, the planner held or resumed since) is ignored, and
+  /// so is one for a planner no longer stalled. A result without a path is reported in the stall's
+  /// reason, and no other detour is asked for until the DMP restarts. kInvalidArgument for a path
+  /// that does not start at the request's q or has more than kMaxDetourPoints entries.
+  Status deliver_detour(const DetourResult& result);
+  /// Plans the pending detour here, with the Planner's own ArmDetour, and delivers it. Allocates
+  /// and takes milliseconds: for kinematic loops and tests between ticks, never a control loop.
+  void plan_detour_now();
+  static constexpr int kMaxDetourPoints = 256;  ///< configurations of a detour, at most
+
   /// The permanent and live obstacles (3-D, world frame, m) the next tick uses; the caller adds,
   /// updates and removes live ones between ticks, with times on clock().
   ObstacleSet& obstacles() { return obstacles_; }
@@ -187,13 +208,22 @@ class Planner {
   // below stall_speed for stall_time away from the goal) or kGoalBlocked (the goal inside a field
   // obstacle) with the reason, and leaves them for kRunning once the DMP moves again or the goal
   // is free. Position and pose modes; no allocation.
-  void check_progress();
+  void check_progress(const Eigen::Ref<const Eigen::VectorXd>& q);
   // The goal blocked for the body rigid with the control frame (pose mode, arm avoidance on):
   // some capsule of tip_body_ at the goal pose closer to an obstacle than the arm avoidance lets a
   // link come, by more than the goal tolerances allow for. Then true, and with describe the reason
   // in reason_. No allocation.
   bool goal_pose_blocked(bool describe);
   void restart_progress();  // both stall checks from now on
+  // While the DMP waits at its goal: true once the arm has come no nearer to the goal by
+  // stall_radius_ for stall_time_ (and is outside the goal tolerance). No allocation.
+  bool arm_without_progress(const Eigen::Vector3d& goal);
+  // planner.arm_detour: asks for a detour (fills detour_request_) when the arm stalls with the
+  // DMP at its goal; follow_detour commands the path, one blend per edge.
+  void request_detour(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void follow_detour(const Eigen::Ref<const Eigen::VectorXd>& q);
+  void clear_detour();
+  static constexpr double kDetourLag = 0.1;  // rad: the arm this far behind its detour is held
   // The id (ObstacleSet::id) of the k-th gathered obstacle.
   int gathered_id(int k) const;
   void solve_start_configuration(const Eigen::Ref<const Eigen::VectorXd>& seed);
@@ -222,19 +252,35 @@ class Planner {
   // s: the DMP time the run started at plus the real time since (equal to the DMP's time
   // without phase stopping); the stall check and the timeout run on it.
   double run_time_ = 0.0;
-  double stall_goal_distance_ = 0.0;   // m, the DMP's goal distance when the stall was detected
-  double stall_exit_ = 0.0;            // m, progress that ends a stall: max(10 stall_speed
-                                       // stall_time, goal tolerance)
-  double stall_goal_tolerance_ = 0.0;  // m, the stall check's goal tolerance
-  char reason_[160] = "";              // the reason of kStalled and kGoalBlocked
+  double stall_goal_distance_ = 0.0;     // m, the DMP's goal distance when the stall was detected
+  double stall_exit_ = 0.0;              // m, progress that ends a stall: max(10 stall_speed
+                                         // stall_time, goal tolerance)
+  double stall_goal_tolerance_ = 0.0;    // m, the stall check's goal tolerance
+  double stall_radius_ = 0.0;            // m, stall_speed stall_time
+  double stall_time_ = 0.0;              // s
+  double arm_best_distance_ = INFINITY;  // m, the arm's nearest to the goal since its progress
+  double arm_progress_time_ = 0.0;       // s of run time when it last made progress
+  char reason_[256] = "";                // the reason of kStalled and kGoalBlocked
   // The links no joint moves relative to the control frame (the iiwa's link 7 and the flange):
   // their capsules in the tip frame, fixed by the goal pose; none in position and joint modes and
   // with the arm avoidance off. tip_body_reach_: m, the furthest point of them from the control
   // point (the lever of the goal's orientation tolerance).
   std::vector<LinkCapsule> tip_body_;
   double tip_body_reach_ = 0.0;
-  std::vector<bool> frozen_;       // joints the arm avoidance may not move (this tick)
-  Eigen::VectorXd task_velocity_;  // the command before the arm avoidance
+  // planner.arm_detour: the request (preallocated), whether the planner waits for it, the
+  // detours asked for since the DMP (re)started, and the path being followed (its configurations
+  // as columns, the edge whose blend detour_edge_profile_ runs).
+  DetourRequest detour_request_;
+  bool detour_pending_ = false;
+  int detour_attempts_ = 0;
+  bool detour_refused_ = false;  // a detour was not found: none is asked for until a restart
+  Eigen::MatrixXd detour_path_;
+  int detour_points_ = 0;
+  int detour_edge_ = 0;
+  ApproachProfile detour_edge_profile_;
+  std::unique_ptr<ArmDetour> detour_planner_;  // plan_detour_now's
+  std::vector<bool> frozen_;                   // joints the arm avoidance may not move (this tick)
+  Eigen::VectorXd task_velocity_;              // the command before the arm avoidance
   PlannerOutput out_;
 };
 

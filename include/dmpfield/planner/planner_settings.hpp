@@ -14,6 +14,7 @@
 
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/planner/arm_avoidance.hpp"
+#include "dmpfield/planner/arm_detour.hpp"
 
 namespace dmpfield {
 
@@ -82,6 +83,8 @@ struct PlannerSettings {
   /// Field and gains for live obstacles (position, velocity and radius come with each one).
   Obstacle obstacle_defaults;
   ArmAvoidanceSettings arm_avoidance;    ///< whole-arm avoidance
+  /// The detour of an arm held while its DMP waits at the goal (pose mode, arm avoidance on).
+  ArmDetourSettings arm_detour;
   PhaseStoppingSettings phase_stopping;  ///< the DMP waits for an arm that lags it; off by default
   /// s without a valid status before holding (the KUKA's expiry); the node's clock decides.
   double status_timeout = 0.05;

@@ -4,6 +4,7 @@
 # executable adds the process loops and the command line.
 add_library(dmpfield_planner_node STATIC
   arm_link.cpp
+  detour_worker.cpp
   drake_commander.cpp
   planner_node.cpp
   planner_node_goal.cpp

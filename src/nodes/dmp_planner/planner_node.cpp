@@ -34,7 +34,8 @@ PlannerNode::PlannerNode(const PlannerConfig& config, lcm::LCM& lcm, nodes::Asyn
              config.planner.goal_workspace),
       obstacles_(wiring(bus_, log, rejections_, refusals_, link_), planner_,
                  config.planner.obstacle_bounds),
-      outbox_(planner_) {
+      outbox_(planner_),
+      detour_(planner_.chain(), config.planner, log) {
   set_status_timeout(planner_.status_timeout());
 }
 
@@ -123,6 +124,7 @@ void PlannerNode::tick(double now, double period_error) {
   ++counts_.commands_sent;
   publish_state(compute, period_error);
   report(planner_.output(), compute, period_error);
+  detour_.exchange(planner_);  // after the command went out; never blocks
 }
 
 void PlannerNode::send_zero_command(double now) { arm_->send_zero(feed_, command_utime(now)); }

@@ -50,6 +50,7 @@
 #include "common/publisher.hpp"
 #include "common/receiver.hpp"
 #include "dmp_planner/arm_link.hpp"
+#include "dmp_planner/detour_worker.hpp"
 #include "dmp_planner/operator_inputs.hpp"
 #include "dmp_planner/translators.hpp"
 #include "dmpfield/config/planner_config.hpp"
@@ -211,6 +212,7 @@ class PlannerNode {
   Progress progress_;
   TickCounts counts_;
   double clock_origin_ = 0.0;
+  DetourWorker detour_;  // planner.arm_detour's thread (none when off); last: stopped first
 };
 
 // The process: builds the node on options.lcm_url and runs it until a stop signal; returns the

@@ -17,7 +17,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: dmp-scenarios [--count N] [--seed S] [--family F[,F...]] [--method M[,M...]]\n"
-    "   [--sweep KEY=V1,V2,...] [--config IIWA.yaml] [--json] [--diagnose]\n";
+    "   [--sweep KEY=V1,V2,...] [--config IIWA.yaml] [--detour on|off] [--json] [--diagnose]\n";
 
 constexpr const char* kHelp =
     "  Seeded random obstacle scenarios, every coupling method on every scenario, in process\n"
@@ -35,6 +35,9 @@ constexpr const char* kHelp =
     "  --sweep K=V,..  every run once per value of the obstacle parameter K (lambda, beta,\n"
     "                eta, influence, gamma, steering_beta, modulation_gain, ...)\n"
     "  --config FILE the iiwa family's planner file (default: the data folder's iiwa_6dof.yaml)\n"
+    "  --detour on|off  iiwa: planner.arm_detour.enabled for every run (default: the file's):\n"
+    "                an arm held while its DMP waits at the goal follows a joint path round the\n"
+    "                obstacles to the goal pose, planned between ticks\n"
     "  --json        the whole report as one line of JSON after the table (tools/plot-scenarios)\n"
     "  --diagnose    iiwa: one line per run that did not reach the goal (the planner's state over\n"
     "                its last 0.1 tau, the binding links, the spheres' distances to the free\n"
@@ -52,13 +55,20 @@ std::vector<std::string> split(const std::string& text) {
 
 Options parse(int argc, const char* const* argv) {
   const nodes::CommandLine line(
-      argc, argv, {"--count", "--seed", "--family", "--method", "--sweep", "--config"},
+      argc, argv, {"--count", "--seed", "--family", "--method", "--sweep", "--config", "--detour"},
       {"--json", "--diagnose"});
   Options o;
   o.count = line.integer("--count", 1000, 1, 100000000);
   o.seed = static_cast<std::uint64_t>(line.integer("--seed", 1, 0, 1LL << 62));
   o.json = line.has("--json");
   o.diagnose = line.has("--diagnose");
+  if (line.has("--detour")) {
+    const std::string detour = line.text("--detour", "");
+    if (detour != "on" && detour != "off") {
+      throw std::invalid_argument("--detour: '" + detour + "'; expected on or off");
+    }
+    o.detour = detour == "on" ? 1 : 0;
+  }
   if (line.has("--family")) {
     o.families.clear();
     for (const std::string& name : split(line.text("--family", ""))) {

@@ -420,6 +420,7 @@ struct IiwaTrace {
   int arm_constraints = 0;            // active at the last tick
   long long window = 0, constrained = 0, limited = 0, scaled = 0;  // ticks in the window
   unsigned binding = 0;  // frames (bits) whose clearance was within 2 mm of d_s at the end
+  std::string reason;    // the planner's reason (PlannerOutput::fault) at the end
 };
 
 IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bool record,
@@ -443,6 +444,7 @@ IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bo
   const Eigen::Vector3d goal = iiwa.goal;
   for (long long k = 0; k < max_ticks; ++k) {
     const PlannerOutput& out = planner.tick(q, dq);
+    planner.plan_detour_now();  // planner.arm_detour: between ticks, here and now
     if (out.state == PlannerState::kFault) {
       result.error = true;
       break;
@@ -480,6 +482,7 @@ IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bo
           if (out.velocity_scaled) ++trace->scaled;
         }
         trace->state = out.state;
+        if (trace->reason != out.fault) trace->reason = out.fault;
         trace->dmp_goal_distance = (goal - out.desired_position).norm();
         trace->flange_goal_distance = (goal - p).norm();
         trace->flange_deviation = out.flange_deviation;
@@ -515,6 +518,7 @@ Iiwa load_iiwa(const Options& options) {
   // (planner.start measured), so that the approach, which the arm avoidance can hold off near a
   // link obstacle, is not part of the scenario.
   iiwa.config.planner.start = StartMode::kMeasured;
+  if (options.detour >= 0) iiwa.config.planner.arm_detour.enabled = options.detour == 1;
   iiwa.dmp = learn_planner_dmp(iiwa.config);
   const Trajectory& demo = *iiwa.config.demo.position;
   iiwa.start = demo.y.row(0).transpose();
@@ -716,6 +720,7 @@ std::string diagnose(const Iiwa& iiwa, long long index, FieldType method, const 
   }
   std::snprintf(text, sizeof(text), "; goal self-motion best link clearance %.3f m; spheres",
                 goal_clearance);
+  if (!t.reason.empty()) s << "; reason: " << t.reason;
   s << text;
   for (const Obstacle& sphere_k : spheres) {
     double flange = kNoObstacle;
@@ -732,8 +737,10 @@ std::string diagnose(const Iiwa& iiwa, long long index, FieldType method, const 
         frame = f;
       }
     }
-    std::snprintf(text, sizeof(text), " [r %.3f, free path: flange %.3f, link %.3f frame %d]",
-                  sphere_k.radius, flange, link, frame);
+    std::snprintf(text, sizeof(text),
+                  " [r %.3f at [%.4f, %.4f, %.4f], free path: flange %.3f, link %.3f frame %d]",
+                  sphere_k.radius, sphere_k.position[0], sphere_k.position[1], sphere_k.position[2],
+                  flange, link, frame);
     s << text;
   }
   Diagnosis d = Diagnosis::kOther;
@@ -1075,7 +1082,11 @@ std::string to_table(const Report& report) {
   s << "offline families: 2-D/3-D min_accel demo [-3, 0(, 0)] -> [3, 0(, 0)], T = tau = 1 s, "
        "DMP defaults (alpha_z 25, alpha_x 1, 50 basis functions) with forcing_gate after_tau, "
        "dt 1 ms; iiwa: "
-    << o.iiwa_config << " in the planner's kinematic closed loop, arm avoidance on\n";
+    << o.iiwa_config << " in the planner's kinematic closed loop, arm avoidance on"
+    << (o.detour == 1   ? ", arm detour on"
+        : o.detour == 0 ? ", arm detour off"
+                        : "")
+    << "\n";
   s << "method parameters (library defaults):\n";
   for (FieldType m : o.methods) s << "  " << to_string(m) << ": " << parameters(m) << "\n";
   for (const Run& run : report.runs) {

@@ -30,6 +30,7 @@ struct Options {
   std::vector<double> sweep_values;  // with sweep_key
   std::string iiwa_config;           // the iiwa family's planner file (iiwa_6dof.yaml)
   bool diagnose = false;  // iiwa: a line per run not reached, its class, and counts per class
+  int detour = -1;        // iiwa: planner.arm_detour.enabled 1 or 0; -1: the file's
 };
 
 // The Obstacle members --sweep can set ("lambda", "beta", ...); false for an unknown key.
