@@ -23,3 +23,7 @@ planner:
   # which the whole motion stays inside the joint limits. The approach phase moves there.
   start_configuration: [-1.379052, -0.184313, 0.617667, -1.653402, -1.535101, -0.764581, 1.168875]
   kp: [55, 55, 55, 44, 44, 44]
+  # An arm that the whole-arm avoidance holds short of the goal pose while the DMP waits at its
+  # goal plans a joint path round the obstacles and follows it (EQUATIONS.md, "The arm's detour");
+  # dmp-scenarios' iiwa family runs with this file's planner ("--detour off": without it).
+  arm_detour: {enabled: true}

@@ -42,6 +42,7 @@ constexpr const char* kHelp =
     "  --diagnose    iiwa: one line per run that did not reach the goal (the planner's state over\n"
     "                its last 0.1 tau, the binding links, the spheres' distances to the free\n"
     "                run) and its class: dmp_held (the DMP itself short of the goal),\n"
+    "                on_detour (still on the arm's detour at 2 tau), no_detour (none found),\n"
     "                link_held (a link constraint active), joint_limit, other\n";
 
 std::vector<std::string> split(const std::string& text) {

@@ -421,6 +421,7 @@ struct IiwaTrace {
   long long window = 0, constrained = 0, limited = 0, scaled = 0;  // ticks in the window
   unsigned binding = 0;  // frames (bits) whose clearance was within 2 mm of d_s at the end
   std::string reason;    // the planner's reason (PlannerOutput::fault) at the end
+  bool detour = false;   // following the arm's detour at the end
 };
 
 IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bool record,
@@ -483,6 +484,7 @@ IiwaRun run_planner(const Iiwa& iiwa, const std::vector<Obstacle>& obstacles, bo
         }
         trace->state = out.state;
         if (trace->reason != out.fault) trace->reason = out.fault;
+        trace->detour = out.detour;
         trace->dmp_goal_distance = (goal - out.desired_position).norm();
         trace->flange_goal_distance = (goal - p).norm();
         trace->flange_deviation = out.flange_deviation;
@@ -672,8 +674,17 @@ double goal_self_motion_clearance(const Iiwa& iiwa, const std::vector<Obstacle>&
 }
 
 // --diagnose: one line per run that did not reach the goal, and its class (see to_table).
-enum class Diagnosis { kGoalCollides, kGoalInMargin, kDmpHeld, kLinkHeld, kJointLimit, kOther };
-constexpr int kDiagnoses = 6;
+enum class Diagnosis {
+  kGoalCollides,
+  kGoalInMargin,
+  kDmpHeld,
+  kOnDetour,
+  kNoDetour,
+  kLinkHeld,
+  kJointLimit,
+  kOther
+};
+constexpr int kDiagnoses = 8;
 const char* to_string(Diagnosis d) {
   switch (d) {
     case Diagnosis::kGoalCollides:
@@ -682,6 +693,10 @@ const char* to_string(Diagnosis d) {
       return "goal_pose_in_margin";
     case Diagnosis::kDmpHeld:
       return "dmp_held";
+    case Diagnosis::kOnDetour:
+      return "on_detour";
+    case Diagnosis::kNoDetour:
+      return "no_detour";
     case Diagnosis::kLinkHeld:
       return "link_held";
     case Diagnosis::kJointLimit:
@@ -750,6 +765,10 @@ std::string diagnose(const Iiwa& iiwa, long long index, FieldType method, const 
     d = Diagnosis::kGoalInMargin;
   } else if (t.dmp_goal_distance > tolerance) {
     d = Diagnosis::kDmpHeld;
+  } else if (t.detour) {
+    d = Diagnosis::kOnDetour;
+  } else if (t.reason.find("none found") != std::string::npos) {
+    d = Diagnosis::kNoDetour;
   } else if (t.constrained * 2 > t.window) {
     d = Diagnosis::kLinkHeld;
   } else if (t.limited * 2 > t.window) {

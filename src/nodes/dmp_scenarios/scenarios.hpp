@@ -49,8 +49,9 @@ struct Cell {
   double seconds = 0.0;                  // wall clock of all runs
   // --diagnose (iiwa): runs not reached per class: the goal pose collides for every
   // configuration of its self-motion, or keeps a link inside the safety distance; the DMP held
-  // short by its field; a link held by its constraint; a joint limit; other.
-  long long diagnosis[6] = {0, 0, 0, 0, 0, 0};
+  // short by its field; on the arm's detour at 2 tau; no detour found; a link held by its
+  // constraint; a joint limit; other (scenarios.cpp's Diagnosis, in that order).
+  long long diagnosis[8] = {0, 0, 0, 0, 0, 0, 0, 0};
 };
 
 // Why a scenario was left out, in the order the checks run (the first that holds counts): the
