@@ -76,12 +76,12 @@ void PlannerNode::report(const PlannerOutput& out, double compute, double period
   if (!progress_.line_due(planner_.clock())) return;
   log_.print(stdout,
              "dmp-planner: t = %.1f s %s phase %.3f, goal %.4f m %.4f rad, clearance %.3f m, "
-             "arm %.3f m (link %d)%s, tick %.1f us (max %.1f), |period error| max %.1f us, "
+             "arm %.3f m (link %d)%s%s, tick %.1f us (max %.1f), |period error| max %.1f us, "
              "overruns %lld\n",
              planner_.clock(), to_string(out.state), out.phase, out.goal_position_error,
              out.goal_orientation_error, out.min_clearance, out.arm_clearance, out.closest_link,
-             out.safety_override ? ", safety override" : "", compute * 1e6,
-             progress_.worst_compute() * 1e6, progress_.worst_period_error() * 1e6,
+             out.safety_override ? ", safety override" : "", out.detour ? ", on its detour" : "",
+             compute * 1e6, progress_.worst_compute() * 1e6, progress_.worst_period_error() * 1e6,
              counts_.overruns);
   progress_.reset_worst();
   goals_.log_latest(planner_);
