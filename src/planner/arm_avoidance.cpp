@@ -6,6 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#if defined(__x86_64__) && defined(__SSE2__)
+#include <immintrin.h>
+#define DMPFIELD_ARM_AVOIDANCE_X86 1
+#endif
+
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/kinematics/link_capsule.hpp"
 
@@ -127,6 +132,80 @@ inline bool factor_row(const double* S, Eigen::Index s_stride, double* L, Eigen:
   return true;
 }
 
+// violation = b - A v for rows 0..rows-1 as Eigen's column-major matrix-vector product computes
+// it: per row 0 + A(r, 0) v_0 + A(r, 1) v_1 + ..., then b - that. Blocks of rows side by side in
+// vector registers (each lane one row, its sum in the same order: the same bits as the scalar
+// loop, and no chain of additions waits on the one before); SSE2, or AVX (no FMA) where the CPU
+// has it.
+inline void violations_scalar(const double* A, Eigen::Index stride, const double* b,
+                              const double* v, int n, int from, int rows, double* violation) {
+  for (int r = from; r < rows; ++r) {
+    double c = 0.0;
+    for (int j = 0; j < n; ++j) c = c + A[j * stride + r] * v[j];
+    violation[r] = b[r] - c;
+  }
+}
+#if defined(DMPFIELD_ARM_AVOIDANCE_X86)
+void violations_sse2(const double* A, Eigen::Index stride, const double* b, const double* v, int n,
+                     int rows, double* violation) {
+  int r = 0;
+  for (; r + 8 <= rows; r += 8) {
+    __m128d c0 = _mm_setzero_pd(), c1 = c0, c2 = c0, c3 = c0;
+    for (int j = 0; j < n; ++j) {
+      const double* column = A + j * stride + r;
+      const __m128d w = _mm_set1_pd(v[j]);
+      c0 = _mm_add_pd(c0, _mm_mul_pd(_mm_loadu_pd(column), w));
+      c1 = _mm_add_pd(c1, _mm_mul_pd(_mm_loadu_pd(column + 2), w));
+      c2 = _mm_add_pd(c2, _mm_mul_pd(_mm_loadu_pd(column + 4), w));
+      c3 = _mm_add_pd(c3, _mm_mul_pd(_mm_loadu_pd(column + 6), w));
+    }
+    _mm_storeu_pd(violation + r, _mm_sub_pd(_mm_loadu_pd(b + r), c0));
+    _mm_storeu_pd(violation + r + 2, _mm_sub_pd(_mm_loadu_pd(b + r + 2), c1));
+    _mm_storeu_pd(violation + r + 4, _mm_sub_pd(_mm_loadu_pd(b + r + 4), c2));
+    _mm_storeu_pd(violation + r + 6, _mm_sub_pd(_mm_loadu_pd(b + r + 6), c3));
+  }
+  violations_scalar(A, stride, b, v, n, r, rows, violation);
+}
+__attribute__((target("avx"))) void violations_avx(const double* A, Eigen::Index stride,
+                                                   const double* b, const double* v, int n,
+                                                   int rows, double* violation) {
+  int r = 0;
+  for (; r + 16 <= rows; r += 16) {
+    __m256d c0 = _mm256_setzero_pd(), c1 = c0, c2 = c0, c3 = c0;
+    for (int j = 0; j < n; ++j) {
+      const double* column = A + j * stride + r;
+      const __m256d w = _mm256_set1_pd(v[j]);
+      c0 = _mm256_add_pd(c0, _mm256_mul_pd(_mm256_loadu_pd(column), w));
+      c1 = _mm256_add_pd(c1, _mm256_mul_pd(_mm256_loadu_pd(column + 4), w));
+      c2 = _mm256_add_pd(c2, _mm256_mul_pd(_mm256_loadu_pd(column + 8), w));
+      c3 = _mm256_add_pd(c3, _mm256_mul_pd(_mm256_loadu_pd(column + 12), w));
+    }
+    _mm256_storeu_pd(violation + r, _mm256_sub_pd(_mm256_loadu_pd(b + r), c0));
+    _mm256_storeu_pd(violation + r + 4, _mm256_sub_pd(_mm256_loadu_pd(b + r + 4), c1));
+    _mm256_storeu_pd(violation + r + 8, _mm256_sub_pd(_mm256_loadu_pd(b + r + 8), c2));
+    _mm256_storeu_pd(violation + r + 12, _mm256_sub_pd(_mm256_loadu_pd(b + r + 12), c3));
+  }
+  for (; r + 4 <= rows; r += 4) {
+    __m256d c = _mm256_setzero_pd();
+    for (int j = 0; j < n; ++j) {
+      c = _mm256_add_pd(c,
+                        _mm256_mul_pd(_mm256_loadu_pd(A + j * stride + r), _mm256_set1_pd(v[j])));
+    }
+    _mm256_storeu_pd(violation + r, _mm256_sub_pd(_mm256_loadu_pd(b + r), c));
+  }
+  violations_scalar(A, stride, b, v, n, r, rows, violation);
+}
+#else
+void violations_sse2(const double* A, Eigen::Index stride, const double* b, const double* v, int n,
+                     int rows, double* violation) {
+  violations_scalar(A, stride, b, v, n, 0, rows, violation);
+}
+void violations_avx(const double* A, Eigen::Index stride, const double* b, const double* v, int n,
+                    int rows, double* violation) {
+  violations_scalar(A, stride, b, v, n, 0, rows, violation);
+}
+#endif
+
 void check(bool ok, const char* member, double value, const char* expected) {
   if (ok && std::isfinite(value)) return;
   std::ostringstream message;
@@ -179,6 +258,9 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
   row_of_key_.assign(std::max(1, capsules * max_obstacles), -1);
   early_of_row_.assign(A_.rows(), -1);
   early_X_ = Eigen::MatrixXd::Zero(n_, kMaxAdded);
+#if defined(DMPFIELD_ARM_AVOIDANCE_X86)
+  avx_ = __builtin_cpu_supports("avx");
+#endif
 }
 
 void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
@@ -450,40 +532,48 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
 }
 
 int ArmAvoidance::most_violated_small(const double* v, int active) {
-  // violation = b - A v (the column-major product: per row 0 + A(r, 0) v_0 + A(r, 1) v_1 + ...).
   const Eigen::Index stride = A_.rows();
   double* __restrict violation = violation_.data();
   const double* __restrict A = A_.data();
   const double* __restrict b = b_.data();
-  double w[kMaxActive];
-  for (int j = 0; j < n_; ++j) w[j] = v[j];
-  int r = 0;
-  for (; r + 4 <= rows_; r += 4) {
-    double c0 = 0.0, c1 = 0.0, c2 = 0.0, c3 = 0.0;
-    for (int j = 0; j < n_; ++j) {
-      const double* column = A + j * stride + r;
-      c0 = c0 + column[0] * w[j];
-      c1 = c1 + column[1] * w[j];
-      c2 = c2 + column[2] * w[j];
-      c3 = c3 + column[3] * w[j];
-    }
-    violation[r] = b[r] - c0;
-    violation[r + 1] = b[r + 1] - c1;
-    violation[r + 2] = b[r + 2] - c2;
-    violation[r + 3] = b[r + 3] - c3;
-  }
-  for (; r < rows_; ++r) {
-    double c = 0.0;
-    for (int j = 0; j < n_; ++j) c = c + A[j * stride + r] * w[j];
-    violation[r] = b[r] - c;
+  const int rows = rows_;
+  if (avx_) {
+    violations_avx(A, stride, b, v, n_, rows, violation);
+  } else {
+    violations_sse2(A, stride, b, v, n_, rows, violation);
   }
   for (int i = 0; i < active; ++i) violation[active_[i]] = 0.0;
+  // The first row of the largest violation above the tolerance: four interleaved scans (each the
+  // first of its rows' largest), then the largest of them, the first row among equals.
+  constexpr int kLanes = 4;
+  double best[kLanes];
+  int where[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    best[l] = kViolationTolerance;
+    where[l] = -1;
+  }
+  int r = 0;
+  for (; r + kLanes <= rows; r += kLanes) {
+    for (int l = 0; l < kLanes; ++l) {
+      const double x = violation[r + l];
+      const bool larger = x > best[l];
+      best[l] = larger ? x : best[l];
+      where[l] = larger ? r + l : where[l];
+    }
+  }
+  for (int l = 0; r < rows; ++r, ++l) {
+    const double x = violation[r];
+    const bool larger = x > best[l];
+    best[l] = larger ? x : best[l];
+    where[l] = larger ? r : where[l];
+  }
   int worst = -1;
   double worst_violation = kViolationTolerance;
-  for (int r = 0; r < rows_; ++r) {
-    if (violation[r] > worst_violation) {
-      worst_violation = violation[r];
-      worst = r;
+  for (int l = 0; l < kLanes; ++l) {
+    if (where[l] < 0) continue;
+    if (best[l] > worst_violation || (best[l] == worst_violation && where[l] < worst)) {
+      worst_violation = best[l];
+      worst = where[l];
     }
   }
   return worst;
@@ -495,6 +585,16 @@ void ArmAvoidance::factor_rows(int from, int active) {
     // Eigen's LLT stops at the first column that fails: the rows after it are never used.
     if (ok_rows_ < k || !factor_row(S_full_.data(), kMaxActive, L_.data(), kMaxActive, k)) return;
     ok_rows_ = k + 1;
+    // Entry k of L^-1 r, as lower_solve computes it: r_k less y_i L(k, i) for each earlier i
+    // whose entry was nonzero before its division (lower_solve skips the others), in order, then
+    // divided by L(k, k) unless zero. It depends only on rows 0..k of L and r: kept from one
+    // iteration to the next with them (an appended row adds one entry).
+    double x = r_full_[k];
+    for (int i = 0; i < k; ++i) {
+      if (forward_nonzero_[i]) x -= forward_[i] * L_(k, i);
+    }
+    forward_nonzero_[k] = x != 0.0;
+    forward_[k] = forward_nonzero_[k] ? x / L_(k, k) : x;
   }
 }
 
@@ -503,8 +603,7 @@ void ArmAvoidance::solve_small(int active) {
   if (ok_rows_ < active) {
     for (int i = 0; i < active; ++i) lambda[i] = 0.0;
   } else {
-    for (int i = 0; i < active; ++i) lambda[i] = r_full_[i];
-    lower_solve(L_.data(), kMaxActive, lambda, active);
+    for (int i = 0; i < active; ++i) lambda[i] = forward_[i];  // lower_solve's, kept
     upper_solve(L_.data(), kMaxActive, lambda, active);
   }
   // q_dot = q0 + X lambda (the column-major product: 0 + X(i, 0) lambda_0 + ..., then q0 + that).

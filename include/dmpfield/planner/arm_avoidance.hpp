@@ -132,6 +132,7 @@ class ArmAvoidance {
 
   ArmAvoidanceSettings settings_;
   bool reference_ = false;
+  bool avx_ = false;  // most_violated_small's AVX kernel (no FMA: the same bits as SSE2)
   int exact_ = 0;
   std::vector<Bound> bounds_;  // per capsule of the chain
   int n_;
@@ -155,6 +156,10 @@ class ArmAvoidance {
   Eigen::Matrix<double, kMaxActive, kMaxActive> L_;
   int ok_rows_ = 0;
   double lambda_small_[kMaxActive] = {};
+  // L^-1 r of the first ok_rows_ slots (lower_solve's numbers), and whether each entry was
+  // nonzero before its division (lower_solve's test).
+  double forward_[kMaxActive] = {};
+  bool forward_nonzero_[kMaxActive] = {};
   // Per row of the last measure its pair's key (capsule i * max_obstacles + obstacle k), and the
   // row of each key (-1: none); the keys the last enforce added, and this enforce's early
   // columns M^-1 a^T of their rows (early_of_row_: the column of a row, -1 when none).
