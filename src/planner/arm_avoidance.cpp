@@ -258,6 +258,8 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
   row_of_key_.assign(std::max(1, capsules * max_obstacles), -1);
   early_of_row_.assign(A_.rows(), -1);
   early_X_ = Eigen::MatrixXd::Zero(n_, kMaxAdded);
+  candidates_.assign(max_obstacles, 0);
+  contacts_.resize(max_obstacles);
 #if defined(DMPFIELD_ARM_AVOIDANCE_X86)
   avx_ = __builtin_cpu_supports("avx");
 #endif
@@ -276,6 +278,12 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     const Eigen::Isometry3d& X_WJ = frame_pose(data, chain.joint_frame(j));
     axes_.col(j) = X_WJ.linear() * chain.joint_axis(j);
     origins_.col(j) = X_WJ.translation();
+    if (j < kJointLanes) {
+      for (int e = 0; e < 3; ++e) {
+        joint_soa_[e][j] = origins_(e, j);
+        joint_soa_[3 + e][j] = axes_(e, j);
+      }
+    }
   }
   exact_ = 0;
   // Each obstacle's solid and bounding radius, once per measure (not once per capsule).
@@ -314,15 +322,24 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     // - bound. A pair whose lower bound reaches both is skipped: same rows in the same order,
     // same clearances. kBroadMargin (m) covers the rounding of the bound.
     constexpr double kBroadMargin = 1e-9;
+    // The fast path computes the kept pairs' distances after this loop (measure_candidates), so
+    // the frame's clearance so far is not known here: `running` stands for it, the smallest upper
+    // bound of the kept pairs' distances (plus the margin) and the frame's clearance before this
+    // capsule. The point `centre` is on the segment, so d <= the signed distance of `centre` to the
+    // solid - capsule radius <= |c - centre| - r - capsule radius for a sphere, box or capsule
+    // (c inside the solid's core, r its rounding), n . (centre - c) - r - capsule radius for a
+    // plane. A pair skipped against `running` has d above the frame's smallest distance (and
+    // above the influence distance when moving): the same rows in the same order, the same
+    // clearances, as the loop that knows the clearance so far; a few more exact distances.
+    double running = frame_clearance_[capsule.frame];
+    int candidate_count = 0;
     for (int k = 0; k < count; ++k) {
       const Obstacle& obstacle = obstacles[k];
       const bool sphere = obstacle.shape == ShapeKind::kSphere;
       if (!sphere && !moving) continue;  // the base on its table (arm_overlap's rule)
       const Eigen::Vector3d c = obstacle.position.head<3>();
       if (!reference_) {
-        const double needed =
-            moving ? std::max(settings_.influence_distance, frame_clearance_[capsule.frame])
-                   : frame_clearance_[capsule.frame];
+        const double needed = moving ? std::max(settings_.influence_distance, running) : running;
         if (obstacle.shape == ShapeKind::kPlane) {
           const Shape& plane = shapes_[k];
           const double lower =
@@ -351,6 +368,15 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
           }
         }
       }
+      if (!reference_) {
+        candidates_[candidate_count++] = k;  // its distance and row below, with the others'
+        const double upper =
+            obstacle.shape == ShapeKind::kPlane
+                ? shapes_[k].normal.dot(centre - shapes_[k].centre) - shapes_[k].radius
+                : (c - centre).norm() - (sphere ? obstacle.radius : shapes_[k].radius);
+        running = std::min(running, upper - capsule.radius + kBroadMargin);
+        continue;
+      }
       ++exact_;
       // A sphere: capsule_sphere_contact as before shapes (capsule_shape_contact's numbers).
       const CapsuleSphereContact contact =
@@ -364,27 +390,10 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       }
       if (d >= settings_.influence_distance || !moving) continue;
       // n^T J_p(x): column j = n . (a_j x (x - o_j)) = a_j . ((x - o_j) x n).
-      if (reference_) {
-        auto row = A_.row(rows_);
-        row.setZero();
-        for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
-          row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
-        }
-      } else {
-        // The same arithmetic in the same order, on scalars (no round trip through memory).
-        const double px = contact.point.x(), py = contact.point.y(), pz = contact.point.z();
-        const double nx = contact.normal.x(), ny = contact.normal.y(), nz = contact.normal.z();
-        const Eigen::Index stride = A_.rows();
-        double* out = A_.data() + rows_;
-        int j = 0;
-        for (; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
-          const double* o = origins_.data() + 3 * j;
-          const double* axis = axes_.data() + 3 * j;
-          const double rx = px - o[0], ry = py - o[1], rz = pz - o[2];
-          const double cx = ry * nz - rz * ny, cy = rz * nx - rx * nz, cz = rx * ny - ry * nx;
-          out[j * stride] = axis[0] * cx + axis[1] * cy + axis[2] * cz;
-        }
-        for (; j < n_; ++j) out[j * stride] = 0.0;
+      auto row = A_.row(rows_);
+      row.setZero();
+      for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
+        row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
       }
       const double approach = contact.normal.dot(obstacle.velocity.head<3>());
       b_[rows_] = approach +
@@ -393,7 +402,90 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       row_of_key_[row_key_[rows_]] = rows_;
       ++rows_;
     }
+    if (candidate_count > 0) measure_candidates(chain, i, a, b, obstacles, candidate_count);
   }
+}
+
+void ArmAvoidance::measure_candidates(const SerialChain& chain, int i, const Eigen::Vector3d& a,
+                                      const Eigen::Vector3d& b, const Obstacle* obstacles,
+                                      int candidate_count) {
+  // The pairs of capsule i that the broad phase kept, in the reference's order: their contacts
+  // first (independent chains of divisions and square roots, side by side), then the clearances
+  // and the rows as the reference path makes them, the same arithmetic on each value.
+  const LinkCapsule& capsule = chain.capsules()[i];
+  const bool moving = capsule.frame >= first_moving_frame_;
+  const double d_s = settings_.safety_distance;
+  exact_ += candidate_count;
+  for (int c = 0; c < candidate_count; ++c) {
+    const Obstacle& obstacle = obstacles[candidates_[c]];
+    contacts_[c] = obstacle.shape == ShapeKind::kSphere
+                       ? capsule_sphere_contact(a, b, capsule.radius, obstacle.position.head<3>(),
+                                                obstacle.radius)
+                       : capsule_shape_contact(a, b, capsule.radius, shapes_[candidates_[c]]);
+  }
+  // Joints that move the capsule: the leading ones whose frame is at most the capsule's.
+  int joints = 0;
+  while (joints < n_ && chain.joint_frame(joints) <= capsule.frame) ++joints;
+  const Eigen::Index stride = A_.rows();
+  for (int c = 0; c < candidate_count; ++c) {
+    const int k = candidates_[c];
+    const CapsuleSphereContact& contact = contacts_[c];
+    const double d = contact.distance;
+    if (d < frame_clearance_[capsule.frame]) frame_clearance_[capsule.frame] = d;
+    if (d < clearance_) {
+      clearance_ = d;
+      closest_frame_ = capsule.frame;
+    }
+    if (d >= settings_.influence_distance || !moving) continue;
+    // n^T J_p(x): column j = a_j . ((x - o_j) x n), Eigen's cross and dot on scalars, the joints
+    // side by side (joint_rows_: each lane one joint, the same operations in the same order).
+    double* out = A_.data() + rows_;
+    joint_row(contact.point.data(), contact.normal.data(), joints, out, stride);
+    const double approach = contact.normal.dot(obstacles[k].velocity.head<3>());
+    b_[rows_] =
+        approach + (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
+    row_key_[rows_] = i * max_obstacles_ + k;
+    row_of_key_[row_key_[rows_]] = rows_;
+    ++rows_;
+  }
+}
+
+void ArmAvoidance::joint_row(const double* p, const double* n, int joints, double* out,
+                             Eigen::Index stride) const {
+#if defined(DMPFIELD_ARM_AVOIDANCE_X86)
+  if (n_ <= kJointLanes) {
+    alignas(16) double row[kJointLanes];
+    const __m128d px = _mm_set1_pd(p[0]), py = _mm_set1_pd(p[1]), pz = _mm_set1_pd(p[2]);
+    const __m128d nx = _mm_set1_pd(n[0]), ny = _mm_set1_pd(n[1]), nz = _mm_set1_pd(n[2]);
+    for (int j = 0; j < joints; j += 2) {
+      const __m128d rx = _mm_sub_pd(px, _mm_load_pd(joint_soa_[0] + j));
+      const __m128d ry = _mm_sub_pd(py, _mm_load_pd(joint_soa_[1] + j));
+      const __m128d rz = _mm_sub_pd(pz, _mm_load_pd(joint_soa_[2] + j));
+      const __m128d cx = _mm_sub_pd(_mm_mul_pd(ry, nz), _mm_mul_pd(rz, ny));
+      const __m128d cy = _mm_sub_pd(_mm_mul_pd(rz, nx), _mm_mul_pd(rx, nz));
+      const __m128d cz = _mm_sub_pd(_mm_mul_pd(rx, ny), _mm_mul_pd(ry, nx));
+      const __m128d dot = _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(joint_soa_[3] + j), cx),
+                                                _mm_mul_pd(_mm_load_pd(joint_soa_[4] + j), cy)),
+                                     _mm_mul_pd(_mm_load_pd(joint_soa_[5] + j), cz));
+      _mm_store_pd(row + j, dot);
+    }
+    int j = 0;
+    for (; j < joints; ++j) out[j * stride] = row[j];
+    for (; j < n_; ++j) out[j * stride] = 0.0;
+    return;
+  }
+#endif
+  const double px = p[0], py = p[1], pz = p[2];
+  const double nx = n[0], ny = n[1], nz = n[2];
+  int j = 0;
+  for (; j < joints; ++j) {
+    const double* o = origins_.data() + 3 * j;
+    const double* axis = axes_.data() + 3 * j;
+    const double rx = px - o[0], ry = py - o[1], rz = pz - o[2];
+    const double cx = ry * nz - rz * ny, cy = rz * nx - rx * nz, cz = rx * ny - ry * nx;
+    out[j * stride] = axis[0] * cx + axis[1] * cy + axis[2] * cz;
+  }
+  for (; j < n_; ++j) out[j * stride] = 0.0;
 }
 
 void ArmAvoidance::add_to_system(int slot) {

@@ -9,6 +9,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <cmath>
+
 #include "dmpfield/coupling/shapes.hpp"
 
 namespace dmpfield {
@@ -34,15 +37,41 @@ struct CapsuleSphereContact {
   Eigen::Vector3d normal;
 };
 
-/// The point of segment a-b closest to p (a when a == b). No allocation.
-Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                         const Eigen::Vector3d& p);
+/// The point of segment a-b closest to p (a when a == b). No allocation. Inline (the whole-arm
+/// avoidance calls it once per close pair).
+inline Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                                const Eigen::Vector3d& p) {
+  const Eigen::Vector3d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  if (!(length2 > 0.0)) return a;
+  return a + std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) * ab;
+}
 
 /// Distance and closest points of the capsule (a, b, capsule_radius) and the sphere (c, r), all in
-/// one frame (m). No allocation; finite for finite inputs.
-CapsuleSphereContact capsule_sphere_contact(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                            double capsule_radius, const Eigen::Vector3d& c,
-                                            double r);
+/// one frame (m). No allocation; finite for finite inputs. Inline, as
+/// closest_point_on_segment.
+inline CapsuleSphereContact capsule_sphere_contact(const Eigen::Vector3d& a,
+                                                   const Eigen::Vector3d& b, double capsule_radius,
+                                                   const Eigen::Vector3d& c, double r) {
+  CapsuleSphereContact contact;
+  contact.point = closest_point_on_segment(a, b, c);
+  const Eigen::Vector3d d = contact.point - c;
+  const double length = d.norm();
+  if (length > 1e-12) {
+    contact.normal = d / length;
+  } else {
+    // c on the axis: any direction normal to the segment separates them as fast as any other.
+    const Eigen::Vector3d axis = b - a;
+    const Eigen::Vector3d trial = std::fabs(axis.x()) < std::fabs(axis.z())
+                                      ? Eigen::Vector3d::UnitX()
+                                      : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d normal = axis.cross(trial);
+    contact.normal =
+        normal.norm() > 1e-12 ? Eigen::Vector3d(normal.normalized()) : Eigen::Vector3d::UnitZ();
+  }
+  contact.distance = length - capsule_radius - r;
+  return contact;
+}
 
 /// Distance and closest points of the capsule (a, b, capsule_radius) and a shape, all in one frame
 /// (m): shapes.hpp's segment_distance less capsule_radius; `point` the segment's point where it is

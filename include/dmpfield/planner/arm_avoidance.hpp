@@ -17,6 +17,7 @@
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/coupling/shapes.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/link_capsule.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 
 namespace dmpfield {
@@ -115,6 +116,14 @@ class ArmAvoidance {
   // (most_violated's numbers: b - A v as Eigen's column-major matrix-vector product).
   int most_violated_small(const double* v, int active);
 
+  // measure's fast path for capsule i (segment a-b in W): the contacts of the pairs the broad
+  // phase kept (candidates_), then the clearances and rows in the reference's order.
+  void measure_candidates(const SerialChain& chain, int i, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b, const Obstacle* obstacles, int candidate_count);
+  // The row n^T J_p(p) of the first `joints` joints (0 for the others), written with stride.
+  void joint_row(const double* p, const double* n, int joints, double* out,
+                 Eigen::Index stride) const;
+
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
 
@@ -174,9 +183,14 @@ class ArmAvoidance {
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
   Eigen::VectorXd q_dot_;
-  Eigen::Matrix3Xd axes_;      // joint axes in W, after measure
-  Eigen::Matrix3Xd origins_;   // joint origins in W
-  Eigen::VectorXd violation_;  // b - A q_dot of every inequality
+  // The first kJointLanes joints' origins (x, y, z) and axes (x, y, z) in W, one array each.
+  static constexpr int kJointLanes = 8;
+  alignas(16) double joint_soa_[6][kJointLanes] = {};
+  std::vector<int> candidates_;                 // measure: the broad phase's pairs of a capsule
+  std::vector<CapsuleSphereContact> contacts_;  // and their contacts
+  Eigen::Matrix3Xd axes_;                       // joint axes in W, after measure
+  Eigen::Matrix3Xd origins_;                    // joint origins in W
+  Eigen::VectorXd violation_;                   // b - A q_dot of every inequality
 };
 
 }  // namespace dmpfield
