@@ -142,6 +142,25 @@ struct Polar {
 
 Polar polar(const FieldVector& a) {
   Polar out;
+  if (a.size() == 3 && std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2])) {
+    // The 3-D case (every position field) on scalars, the same operations as Eigen's below: the
+    // largest magnitude, three divisions, the squared norm as Eigen's SSE2 reduction sums it
+    // ((x0^2 + x1^2) + x2^2), one square root, three divisions. The planner's whole-arm tick calls
+    // this twice per obstacle.
+    const double scale = std::max(std::max(std::fabs(a[0]), std::fabs(a[1])), std::fabs(a[2]));
+    out.direction.resize(3);
+    if (!(scale > 0.0)) {
+      out.direction.setZero();
+      return out;
+    }
+    const double s0 = a[0] / scale, s1 = a[1] / scale, s2 = a[2] / scale;
+    const double scaled_norm = std::sqrt((s0 * s0 + s1 * s1) + s2 * s2);
+    out.norm = scale * scaled_norm;
+    out.direction[0] = s0 / scaled_norm;
+    out.direction[1] = s1 / scaled_norm;
+    out.direction[2] = s2 / scaled_norm;
+    return out;
+  }
   out.direction = FieldVector::Zero(a.size());
   const double scale = a.cwiseAbs().maxCoeff();
   if (!(scale > 0.0)) return out;
@@ -150,6 +169,17 @@ Polar polar(const FieldVector& a) {
   out.norm = scale * scaled_norm;
   out.direction = scaled / scaled_norm;
   return out;
+}
+
+// polar(a).norm alone (the same arithmetic, without the direction's divisions).
+double polar_norm(const FieldVector& a) {
+  if (a.size() == 3 && std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2])) {
+    const double scale = std::max(std::max(std::fabs(a[0]), std::fabs(a[1])), std::fabs(a[2]));
+    if (!(scale > 0.0)) return 0.0;
+    const double s0 = a[0] / scale, s1 = a[1] / scale, s2 = a[2] / scale;
+    return scale * std::sqrt((s0 * s0 + s1 * s1) + s2 * s2);
+  }
+  return polar(a).norm;
 }
 
 struct Geometry {
@@ -799,7 +829,7 @@ double surface_distance(const Obstacle& obstacle, const Eigen::Ref<const Eigen::
     const Eigen::Vector3d at = x;
     return surface_distance(obstacle_shape(obstacle), at).distance;
   }
-  if (obstacle.semi_axes.size() == 0) return polar(x - obstacle.position).norm - obstacle.radius;
+  if (obstacle.semi_axes.size() == 0) return polar_norm(x - obstacle.position) - obstacle.radius;
   const Polar d = polar(x - obstacle.position);
   if (!(d.norm > 0.0)) return -obstacle.semi_axes.minCoeff();
   // The ellipsoid's radius along the ray from the centre through x.
