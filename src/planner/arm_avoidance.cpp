@@ -370,6 +370,9 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       }
       if (!reference_) {
         candidates_[candidate_count++] = k;  // its distance and row below, with the others'
+        // A moving link compares with max(d_i, running): once running is below d_i it no longer
+        // matters, and its square roots (one chain with the decisions) are skipped.
+        if (moving && !(running > settings_.influence_distance)) continue;
         const double upper =
             obstacle.shape == ShapeKind::kPlane
                 ? shapes_[k].normal.dot(centre - shapes_[k].centre) - shapes_[k].radius
