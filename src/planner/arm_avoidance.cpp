@@ -6,6 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#if defined(__x86_64__) && defined(__SSE2__)
+#include <immintrin.h>
+#define DMPFIELD_ARM_AVOIDANCE_X86 1
+#endif
+
 #include "dmpfield/kinematics/forward_kinematics.hpp"
 #include "dmpfield/kinematics/link_capsule.hpp"
 
@@ -127,6 +132,80 @@ inline bool factor_row(const double* S, Eigen::Index s_stride, double* L, Eigen:
   return true;
 }
 
+// violation = b - A v for rows 0..rows-1 as Eigen's column-major matrix-vector product computes
+// it: per row 0 + A(r, 0) v_0 + A(r, 1) v_1 + ..., then b - that. Blocks of rows side by side in
+// vector registers (each lane one row, its sum in the same order: the same bits as the scalar
+// loop, and no chain of additions waits on the one before); SSE2, or AVX (no FMA) where the CPU
+// has it.
+inline void violations_scalar(const double* A, Eigen::Index stride, const double* b,
+                              const double* v, int n, int from, int rows, double* violation) {
+  for (int r = from; r < rows; ++r) {
+    double c = 0.0;
+    for (int j = 0; j < n; ++j) c = c + A[j * stride + r] * v[j];
+    violation[r] = b[r] - c;
+  }
+}
+#if defined(DMPFIELD_ARM_AVOIDANCE_X86)
+void violations_sse2(const double* A, Eigen::Index stride, const double* b, const double* v, int n,
+                     int rows, double* violation) {
+  int r = 0;
+  for (; r + 8 <= rows; r += 8) {
+    __m128d c0 = _mm_setzero_pd(), c1 = c0, c2 = c0, c3 = c0;
+    for (int j = 0; j < n; ++j) {
+      const double* column = A + j * stride + r;
+      const __m128d w = _mm_set1_pd(v[j]);
+      c0 = _mm_add_pd(c0, _mm_mul_pd(_mm_loadu_pd(column), w));
+      c1 = _mm_add_pd(c1, _mm_mul_pd(_mm_loadu_pd(column + 2), w));
+      c2 = _mm_add_pd(c2, _mm_mul_pd(_mm_loadu_pd(column + 4), w));
+      c3 = _mm_add_pd(c3, _mm_mul_pd(_mm_loadu_pd(column + 6), w));
+    }
+    _mm_storeu_pd(violation + r, _mm_sub_pd(_mm_loadu_pd(b + r), c0));
+    _mm_storeu_pd(violation + r + 2, _mm_sub_pd(_mm_loadu_pd(b + r + 2), c1));
+    _mm_storeu_pd(violation + r + 4, _mm_sub_pd(_mm_loadu_pd(b + r + 4), c2));
+    _mm_storeu_pd(violation + r + 6, _mm_sub_pd(_mm_loadu_pd(b + r + 6), c3));
+  }
+  violations_scalar(A, stride, b, v, n, r, rows, violation);
+}
+__attribute__((target("avx"))) void violations_avx(const double* A, Eigen::Index stride,
+                                                   const double* b, const double* v, int n,
+                                                   int rows, double* violation) {
+  int r = 0;
+  for (; r + 16 <= rows; r += 16) {
+    __m256d c0 = _mm256_setzero_pd(), c1 = c0, c2 = c0, c3 = c0;
+    for (int j = 0; j < n; ++j) {
+      const double* column = A + j * stride + r;
+      const __m256d w = _mm256_set1_pd(v[j]);
+      c0 = _mm256_add_pd(c0, _mm256_mul_pd(_mm256_loadu_pd(column), w));
+      c1 = _mm256_add_pd(c1, _mm256_mul_pd(_mm256_loadu_pd(column + 4), w));
+      c2 = _mm256_add_pd(c2, _mm256_mul_pd(_mm256_loadu_pd(column + 8), w));
+      c3 = _mm256_add_pd(c3, _mm256_mul_pd(_mm256_loadu_pd(column + 12), w));
+    }
+    _mm256_storeu_pd(violation + r, _mm256_sub_pd(_mm256_loadu_pd(b + r), c0));
+    _mm256_storeu_pd(violation + r + 4, _mm256_sub_pd(_mm256_loadu_pd(b + r + 4), c1));
+    _mm256_storeu_pd(violation + r + 8, _mm256_sub_pd(_mm256_loadu_pd(b + r + 8), c2));
+    _mm256_storeu_pd(violation + r + 12, _mm256_sub_pd(_mm256_loadu_pd(b + r + 12), c3));
+  }
+  for (; r + 4 <= rows; r += 4) {
+    __m256d c = _mm256_setzero_pd();
+    for (int j = 0; j < n; ++j) {
+      c = _mm256_add_pd(c,
+                        _mm256_mul_pd(_mm256_loadu_pd(A + j * stride + r), _mm256_set1_pd(v[j])));
+    }
+    _mm256_storeu_pd(violation + r, _mm256_sub_pd(_mm256_loadu_pd(b + r), c));
+  }
+  violations_scalar(A, stride, b, v, n, r, rows, violation);
+}
+#else
+void violations_sse2(const double* A, Eigen::Index stride, const double* b, const double* v, int n,
+                     int rows, double* violation) {
+  violations_scalar(A, stride, b, v, n, 0, rows, violation);
+}
+void violations_avx(const double* A, Eigen::Index stride, const double* b, const double* v, int n,
+                    int rows, double* violation) {
+  violations_scalar(A, stride, b, v, n, 0, rows, violation);
+}
+#endif
+
 void check(bool ok, const char* member, double value, const char* expected) {
   if (ok && std::isfinite(value)) return;
   std::ostringstream message;
@@ -179,6 +258,11 @@ ArmAvoidance::ArmAvoidance(const SerialChain& chain, const ArmAvoidanceSettings&
   row_of_key_.assign(std::max(1, capsules * max_obstacles), -1);
   early_of_row_.assign(A_.rows(), -1);
   early_X_ = Eigen::MatrixXd::Zero(n_, kMaxAdded);
+  candidates_.assign(max_obstacles, 0);
+  contacts_.resize(max_obstacles);
+#if defined(DMPFIELD_ARM_AVOIDANCE_X86)
+  avx_ = __builtin_cpu_supports("avx");
+#endif
 }
 
 void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
@@ -194,6 +278,12 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     const Eigen::Isometry3d& X_WJ = frame_pose(data, chain.joint_frame(j));
     axes_.col(j) = X_WJ.linear() * chain.joint_axis(j);
     origins_.col(j) = X_WJ.translation();
+    if (j < kJointLanes) {
+      for (int e = 0; e < 3; ++e) {
+        joint_soa_[e][j] = origins_(e, j);
+        joint_soa_[3 + e][j] = axes_(e, j);
+      }
+    }
   }
   exact_ = 0;
   // Each obstacle's solid and bounding radius, once per measure (not once per capsule).
@@ -232,15 +322,24 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
     // - bound. A pair whose lower bound reaches both is skipped: same rows in the same order,
     // same clearances. kBroadMargin (m) covers the rounding of the bound.
     constexpr double kBroadMargin = 1e-9;
+    // The fast path computes the kept pairs' distances after this loop (measure_candidates), so
+    // the frame's clearance so far is not known here: `running` stands for it, the smallest upper
+    // bound of the kept pairs' distances (plus the margin) and the frame's clearance before this
+    // capsule. The point `centre` is on the segment, so d <= the signed distance of `centre` to the
+    // solid - capsule radius <= |c - centre| - r - capsule radius for a sphere, box or capsule
+    // (c inside the solid's core, r its rounding), n . (centre - c) - r - capsule radius for a
+    // plane. A pair skipped against `running` has d above the frame's smallest distance (and
+    // above the influence distance when moving): the same rows in the same order, the same
+    // clearances, as the loop that knows the clearance so far; a few more exact distances.
+    double running = frame_clearance_[capsule.frame];
+    int candidate_count = 0;
     for (int k = 0; k < count; ++k) {
       const Obstacle& obstacle = obstacles[k];
       const bool sphere = obstacle.shape == ShapeKind::kSphere;
       if (!sphere && !moving) continue;  // the base on its table (arm_overlap's rule)
       const Eigen::Vector3d c = obstacle.position.head<3>();
       if (!reference_) {
-        const double needed =
-            moving ? std::max(settings_.influence_distance, frame_clearance_[capsule.frame])
-                   : frame_clearance_[capsule.frame];
+        const double needed = moving ? std::max(settings_.influence_distance, running) : running;
         if (obstacle.shape == ShapeKind::kPlane) {
           const Shape& plane = shapes_[k];
           const double lower =
@@ -269,6 +368,18 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
           }
         }
       }
+      if (!reference_) {
+        candidates_[candidate_count++] = k;  // its distance and row below, with the others'
+        // A moving link compares with max(d_i, running): once running is below d_i it no longer
+        // matters, and its square roots (one chain with the decisions) are skipped.
+        if (moving && !(running > settings_.influence_distance)) continue;
+        const double upper =
+            obstacle.shape == ShapeKind::kPlane
+                ? shapes_[k].normal.dot(centre - shapes_[k].centre) - shapes_[k].radius
+                : (c - centre).norm() - (sphere ? obstacle.radius : shapes_[k].radius);
+        running = std::min(running, upper - capsule.radius + kBroadMargin);
+        continue;
+      }
       ++exact_;
       // A sphere: capsule_sphere_contact as before shapes (capsule_shape_contact's numbers).
       const CapsuleSphereContact contact =
@@ -282,27 +393,10 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       }
       if (d >= settings_.influence_distance || !moving) continue;
       // n^T J_p(x): column j = n . (a_j x (x - o_j)) = a_j . ((x - o_j) x n).
-      if (reference_) {
-        auto row = A_.row(rows_);
-        row.setZero();
-        for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
-          row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
-        }
-      } else {
-        // The same arithmetic in the same order, on scalars (no round trip through memory).
-        const double px = contact.point.x(), py = contact.point.y(), pz = contact.point.z();
-        const double nx = contact.normal.x(), ny = contact.normal.y(), nz = contact.normal.z();
-        const Eigen::Index stride = A_.rows();
-        double* out = A_.data() + rows_;
-        int j = 0;
-        for (; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
-          const double* o = origins_.data() + 3 * j;
-          const double* axis = axes_.data() + 3 * j;
-          const double rx = px - o[0], ry = py - o[1], rz = pz - o[2];
-          const double cx = ry * nz - rz * ny, cy = rz * nx - rx * nz, cz = rx * ny - ry * nx;
-          out[j * stride] = axis[0] * cx + axis[1] * cy + axis[2] * cz;
-        }
-        for (; j < n_; ++j) out[j * stride] = 0.0;
+      auto row = A_.row(rows_);
+      row.setZero();
+      for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
+        row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
       }
       const double approach = contact.normal.dot(obstacle.velocity.head<3>());
       b_[rows_] = approach +
@@ -311,7 +405,90 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       row_of_key_[row_key_[rows_]] = rows_;
       ++rows_;
     }
+    if (candidate_count > 0) measure_candidates(chain, i, a, b, obstacles, candidate_count);
   }
+}
+
+void ArmAvoidance::measure_candidates(const SerialChain& chain, int i, const Eigen::Vector3d& a,
+                                      const Eigen::Vector3d& b, const Obstacle* obstacles,
+                                      int candidate_count) {
+  // The pairs of capsule i that the broad phase kept, in the reference's order: their contacts
+  // first (independent chains of divisions and square roots, side by side), then the clearances
+  // and the rows as the reference path makes them, the same arithmetic on each value.
+  const LinkCapsule& capsule = chain.capsules()[i];
+  const bool moving = capsule.frame >= first_moving_frame_;
+  const double d_s = settings_.safety_distance;
+  exact_ += candidate_count;
+  for (int c = 0; c < candidate_count; ++c) {
+    const Obstacle& obstacle = obstacles[candidates_[c]];
+    contacts_[c] = obstacle.shape == ShapeKind::kSphere
+                       ? capsule_sphere_contact(a, b, capsule.radius, obstacle.position.head<3>(),
+                                                obstacle.radius)
+                       : capsule_shape_contact(a, b, capsule.radius, shapes_[candidates_[c]]);
+  }
+  // Joints that move the capsule: the leading ones whose frame is at most the capsule's.
+  int joints = 0;
+  while (joints < n_ && chain.joint_frame(joints) <= capsule.frame) ++joints;
+  const Eigen::Index stride = A_.rows();
+  for (int c = 0; c < candidate_count; ++c) {
+    const int k = candidates_[c];
+    const CapsuleSphereContact& contact = contacts_[c];
+    const double d = contact.distance;
+    if (d < frame_clearance_[capsule.frame]) frame_clearance_[capsule.frame] = d;
+    if (d < clearance_) {
+      clearance_ = d;
+      closest_frame_ = capsule.frame;
+    }
+    if (d >= settings_.influence_distance || !moving) continue;
+    // n^T J_p(x): column j = a_j . ((x - o_j) x n), Eigen's cross and dot on scalars, the joints
+    // side by side (joint_rows_: each lane one joint, the same operations in the same order).
+    double* out = A_.data() + rows_;
+    joint_row(contact.point.data(), contact.normal.data(), joints, out, stride);
+    const double approach = contact.normal.dot(obstacles[k].velocity.head<3>());
+    b_[rows_] =
+        approach + (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
+    row_key_[rows_] = i * max_obstacles_ + k;
+    row_of_key_[row_key_[rows_]] = rows_;
+    ++rows_;
+  }
+}
+
+void ArmAvoidance::joint_row(const double* p, const double* n, int joints, double* out,
+                             Eigen::Index stride) const {
+#if defined(DMPFIELD_ARM_AVOIDANCE_X86)
+  if (n_ <= kJointLanes) {
+    alignas(16) double row[kJointLanes];
+    const __m128d px = _mm_set1_pd(p[0]), py = _mm_set1_pd(p[1]), pz = _mm_set1_pd(p[2]);
+    const __m128d nx = _mm_set1_pd(n[0]), ny = _mm_set1_pd(n[1]), nz = _mm_set1_pd(n[2]);
+    for (int j = 0; j < joints; j += 2) {
+      const __m128d rx = _mm_sub_pd(px, _mm_load_pd(joint_soa_[0] + j));
+      const __m128d ry = _mm_sub_pd(py, _mm_load_pd(joint_soa_[1] + j));
+      const __m128d rz = _mm_sub_pd(pz, _mm_load_pd(joint_soa_[2] + j));
+      const __m128d cx = _mm_sub_pd(_mm_mul_pd(ry, nz), _mm_mul_pd(rz, ny));
+      const __m128d cy = _mm_sub_pd(_mm_mul_pd(rz, nx), _mm_mul_pd(rx, nz));
+      const __m128d cz = _mm_sub_pd(_mm_mul_pd(rx, ny), _mm_mul_pd(ry, nx));
+      const __m128d dot = _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_load_pd(joint_soa_[3] + j), cx),
+                                                _mm_mul_pd(_mm_load_pd(joint_soa_[4] + j), cy)),
+                                     _mm_mul_pd(_mm_load_pd(joint_soa_[5] + j), cz));
+      _mm_store_pd(row + j, dot);
+    }
+    int j = 0;
+    for (; j < joints; ++j) out[j * stride] = row[j];
+    for (; j < n_; ++j) out[j * stride] = 0.0;
+    return;
+  }
+#endif
+  const double px = p[0], py = p[1], pz = p[2];
+  const double nx = n[0], ny = n[1], nz = n[2];
+  int j = 0;
+  for (; j < joints; ++j) {
+    const double* o = origins_.data() + 3 * j;
+    const double* axis = axes_.data() + 3 * j;
+    const double rx = px - o[0], ry = py - o[1], rz = pz - o[2];
+    const double cx = ry * nz - rz * ny, cy = rz * nx - rx * nz, cz = rx * ny - ry * nx;
+    out[j * stride] = axis[0] * cx + axis[1] * cy + axis[2] * cz;
+  }
+  for (; j < n_; ++j) out[j * stride] = 0.0;
 }
 
 void ArmAvoidance::add_to_system(int slot) {
@@ -450,40 +627,48 @@ int ArmAvoidance::enforce(const Eigen::Matrix<double, 6, Eigen::Dynamic>* J,
 }
 
 int ArmAvoidance::most_violated_small(const double* v, int active) {
-  // violation = b - A v (the column-major product: per row 0 + A(r, 0) v_0 + A(r, 1) v_1 + ...).
   const Eigen::Index stride = A_.rows();
   double* __restrict violation = violation_.data();
   const double* __restrict A = A_.data();
   const double* __restrict b = b_.data();
-  double w[kMaxActive];
-  for (int j = 0; j < n_; ++j) w[j] = v[j];
-  int r = 0;
-  for (; r + 4 <= rows_; r += 4) {
-    double c0 = 0.0, c1 = 0.0, c2 = 0.0, c3 = 0.0;
-    for (int j = 0; j < n_; ++j) {
-      const double* column = A + j * stride + r;
-      c0 = c0 + column[0] * w[j];
-      c1 = c1 + column[1] * w[j];
-      c2 = c2 + column[2] * w[j];
-      c3 = c3 + column[3] * w[j];
-    }
-    violation[r] = b[r] - c0;
-    violation[r + 1] = b[r + 1] - c1;
-    violation[r + 2] = b[r + 2] - c2;
-    violation[r + 3] = b[r + 3] - c3;
-  }
-  for (; r < rows_; ++r) {
-    double c = 0.0;
-    for (int j = 0; j < n_; ++j) c = c + A[j * stride + r] * w[j];
-    violation[r] = b[r] - c;
+  const int rows = rows_;
+  if (avx_) {
+    violations_avx(A, stride, b, v, n_, rows, violation);
+  } else {
+    violations_sse2(A, stride, b, v, n_, rows, violation);
   }
   for (int i = 0; i < active; ++i) violation[active_[i]] = 0.0;
+  // The first row of the largest violation above the tolerance: four interleaved scans (each the
+  // first of its rows' largest), then the largest of them, the first row among equals.
+  constexpr int kLanes = 4;
+  double best[kLanes];
+  int where[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    best[l] = kViolationTolerance;
+    where[l] = -1;
+  }
+  int r = 0;
+  for (; r + kLanes <= rows; r += kLanes) {
+    for (int l = 0; l < kLanes; ++l) {
+      const double x = violation[r + l];
+      const bool larger = x > best[l];
+      best[l] = larger ? x : best[l];
+      where[l] = larger ? r + l : where[l];
+    }
+  }
+  for (int l = 0; r < rows; ++r, ++l) {
+    const double x = violation[r];
+    const bool larger = x > best[l];
+    best[l] = larger ? x : best[l];
+    where[l] = larger ? r : where[l];
+  }
   int worst = -1;
   double worst_violation = kViolationTolerance;
-  for (int r = 0; r < rows_; ++r) {
-    if (violation[r] > worst_violation) {
-      worst_violation = violation[r];
-      worst = r;
+  for (int l = 0; l < kLanes; ++l) {
+    if (where[l] < 0) continue;
+    if (best[l] > worst_violation || (best[l] == worst_violation && where[l] < worst)) {
+      worst_violation = best[l];
+      worst = where[l];
     }
   }
   return worst;
@@ -495,6 +680,16 @@ void ArmAvoidance::factor_rows(int from, int active) {
     // Eigen's LLT stops at the first column that fails: the rows after it are never used.
     if (ok_rows_ < k || !factor_row(S_full_.data(), kMaxActive, L_.data(), kMaxActive, k)) return;
     ok_rows_ = k + 1;
+    // Entry k of L^-1 r, as lower_solve computes it: r_k less y_i L(k, i) for each earlier i
+    // whose entry was nonzero before its division (lower_solve skips the others), in order, then
+    // divided by L(k, k) unless zero. It depends only on rows 0..k of L and r: kept from one
+    // iteration to the next with them (an appended row adds one entry).
+    double x = r_full_[k];
+    for (int i = 0; i < k; ++i) {
+      if (forward_nonzero_[i]) x -= forward_[i] * L_(k, i);
+    }
+    forward_nonzero_[k] = x != 0.0;
+    forward_[k] = forward_nonzero_[k] ? x / L_(k, k) : x;
   }
 }
 
@@ -503,8 +698,7 @@ void ArmAvoidance::solve_small(int active) {
   if (ok_rows_ < active) {
     for (int i = 0; i < active; ++i) lambda[i] = 0.0;
   } else {
-    for (int i = 0; i < active; ++i) lambda[i] = r_full_[i];
-    lower_solve(L_.data(), kMaxActive, lambda, active);
+    for (int i = 0; i < active; ++i) lambda[i] = forward_[i];  // lower_solve's, kept
     upper_solve(L_.data(), kMaxActive, lambda, active);
   }
   // q_dot = q0 + X lambda (the column-major product: 0 + X(i, 0) lambda_0 + ..., then q0 + that).

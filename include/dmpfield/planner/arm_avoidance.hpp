@@ -17,6 +17,7 @@
 #include "dmpfield/coupling/obstacle_field.hpp"
 #include "dmpfield/coupling/shapes.hpp"
 #include "dmpfield/kinematics/chain_data.hpp"
+#include "dmpfield/kinematics/link_capsule.hpp"
 #include "dmpfield/kinematics/serial_chain.hpp"
 
 namespace dmpfield {
@@ -115,6 +116,14 @@ class ArmAvoidance {
   // (most_violated's numbers: b - A v as Eigen's column-major matrix-vector product).
   int most_violated_small(const double* v, int active);
 
+  // measure's fast path for capsule i (segment a-b in W): the contacts of the pairs the broad
+  // phase kept (candidates_), then the clearances and rows in the reference's order.
+  void measure_candidates(const SerialChain& chain, int i, const Eigen::Vector3d& a,
+                          const Eigen::Vector3d& b, const Obstacle* obstacles, int candidate_count);
+  // The row n^T J_p(p) of the first `joints` joints (0 for the others), written with stride.
+  void joint_row(const double* p, const double* n, int joints, double* out,
+                 Eigen::Index stride) const;
+
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxActive, kMaxActive>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxActive, 1>;
 
@@ -132,6 +141,7 @@ class ArmAvoidance {
 
   ArmAvoidanceSettings settings_;
   bool reference_ = false;
+  bool avx_ = false;  // most_violated_small's AVX kernel (no FMA: the same bits as SSE2)
   int exact_ = 0;
   std::vector<Bound> bounds_;  // per capsule of the chain
   int n_;
@@ -155,6 +165,10 @@ class ArmAvoidance {
   Eigen::Matrix<double, kMaxActive, kMaxActive> L_;
   int ok_rows_ = 0;
   double lambda_small_[kMaxActive] = {};
+  // L^-1 r of the first ok_rows_ slots (lower_solve's numbers), and whether each entry was
+  // nonzero before its division (lower_solve's test).
+  double forward_[kMaxActive] = {};
+  bool forward_nonzero_[kMaxActive] = {};
   // Per row of the last measure its pair's key (capsule i * max_obstacles + obstacle k), and the
   // row of each key (-1: none); the keys the last enforce added, and this enforce's early
   // columns M^-1 a^T of their rows (early_of_row_: the column of a row, -1 when none).
@@ -169,9 +183,14 @@ class ArmAvoidance {
   int active_[kMaxActive] = {};
   Eigen::VectorXd q0_;
   Eigen::VectorXd q_dot_;
-  Eigen::Matrix3Xd axes_;      // joint axes in W, after measure
-  Eigen::Matrix3Xd origins_;   // joint origins in W
-  Eigen::VectorXd violation_;  // b - A q_dot of every inequality
+  // The first kJointLanes joints' origins (x, y, z) and axes (x, y, z) in W, one array each.
+  static constexpr int kJointLanes = 8;
+  alignas(16) double joint_soa_[6][kJointLanes] = {};
+  std::vector<int> candidates_;                 // measure: the broad phase's pairs of a capsule
+  std::vector<CapsuleSphereContact> contacts_;  // and their contacts
+  Eigen::Matrix3Xd axes_;                       // joint axes in W, after measure
+  Eigen::Matrix3Xd origins_;                    // joint origins in W
+  Eigen::VectorXd violation_;                   // b - A q_dot of every inequality
 };
 
 }  // namespace dmpfield
