@@ -59,8 +59,9 @@ void arm_detour_is_read_and_validated(void**) {
   const dmpfield::ArmDetourSettings off = parse("{}").planner.arm_detour;
   assert_false(off.enabled);
   const dmpfield::ArmDetourSettings on =
-      parse("{arm_detour: {enabled: true, clearance: 0.004, max_samples: 500, step: 0.2, "
-            "shortcuts: 10, speed_fraction: 0.5, attempts: 2}}")
+      parse(
+          "{arm_detour: {enabled: true, clearance: 0.004, max_samples: 500, step: 0.2, "
+          "shortcuts: 10, speed_fraction: 0.5, attempts: 2}}")
           .planner.arm_detour;
   assert_true(on.enabled);
   ASSERT_NEAR(on.clearance, 0.004, 0.0);
@@ -280,7 +281,7 @@ void planner_exits_2_for_a_bad_key_file(void**) {
 
 DMPFIELD_TEST_MAIN(cmocka_unit_test(settle_time_is_read),
                    cmocka_unit_test(phase_stopping_is_read_and_validated),
-    cmocka_unit_test(arm_detour_is_read_and_validated),
+                   cmocka_unit_test(arm_detour_is_read_and_validated),
                    cmocka_unit_test(key_file_is_a_path), cmocka_unit_test(protocol_is_read),
                    cmocka_unit_test(ranges_after_other_keys_and_top_level),
                    cmocka_unit_test(obstacle_defaults_reject_the_other_fields_keys),

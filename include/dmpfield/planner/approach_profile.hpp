@@ -41,8 +41,8 @@ class ApproachProfile {
   const Eigen::VectorXd& target() const { return to_; }  ///< rad, q_1
   /// rad, q_r - q of the last step (the tracking error).
   const Eigen::VectorXd& error() const { return error_; }
-  double duration() const { return duration_; }          ///< s, T
-  double time() const { return time_; }                  ///< s since plan()
+  double duration() const { return duration_; }  ///< s, T
+  double time() const { return time_; }          ///< s since plan()
 
  private:
   Eigen::VectorXd from_;

@@ -82,7 +82,7 @@ struct PlannerSettings {
   double clearance_radius = 0.0;  ///< m added to every obstacle's radius in the field
   /// Field and gains for live obstacles (position, velocity and radius come with each one).
   Obstacle obstacle_defaults;
-  ArmAvoidanceSettings arm_avoidance;    ///< whole-arm avoidance
+  ArmAvoidanceSettings arm_avoidance;  ///< whole-arm avoidance
   /// The detour of an arm held while its DMP waits at the goal (pose mode, arm avoidance on).
   ArmDetourSettings arm_detour;
   PhaseStoppingSettings phase_stopping;  ///< the DMP waits for an arm that lags it; off by default
