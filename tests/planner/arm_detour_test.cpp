@@ -83,6 +83,14 @@ DetourRun run_loop(Planner& planner, double seconds, bool plan) {
   return run;
 }
 
+// The planner's pending request once the loop (no detour planned) has held the arm for 2.5 tau.
+DetourRequest held_request(Planner& planner) {
+  run_loop(planner, 2.5 * planner.tau(), false);
+  const DetourRequest* pending = planner.detour_request();
+  assert_non_null(pending);
+  return *pending;
+}
+
 void clearance_bound_holds(void**) {
   const PlannerConfig config = detour_config(true);
   const SerialChain& chain = *config.chain;
@@ -227,10 +235,7 @@ void planned_path_is_certified(void**) {
 void detour_from_the_simulated_arm(void**) {
   const PlannerConfig config = detour_config(true);
   Planner planner(config.planner, learn_planner_dmp(config), *config.chain, config.obstacles);
-  run_loop(planner, 2.5 * planner.tau(), false);
-  const DetourRequest* pending = planner.detour_request();
-  assert_non_null(pending);
-  DetourRequest request = *pending;
+  DetourRequest request = held_request(planner);
   request.q = (Eigen::VectorXd(7) << -1.0465233337474795, -0.99366982279119964, 0.24349901406894681,
                -1.9808294346671345, 0.86891384724886045, -0.85546758062567885, 0.59121657136169325)
                   .finished();
@@ -244,10 +249,8 @@ void detour_from_the_simulated_arm(void**) {
 void goal_pose_inside_a_sphere_has_no_detour(void**) {
   const PlannerConfig config = detour_config(true);
   Planner planner(config.planner, learn_planner_dmp(config), *config.chain, config.obstacles);
-  run_loop(planner, 2.5 * planner.tau(), false);
+  DetourRequest request = held_request(planner);
   const DetourRequest* pending = planner.detour_request();
-  assert_non_null(pending);
-  DetourRequest request = *pending;
   // A sphere round link 6 at the goal pose: the wrist is rigid with the flange, so every
   // configuration of the goal pose has it inside.
   Obstacle wrist = request.obstacles.front();
