@@ -183,8 +183,9 @@ void planned_path_is_certified(void**) {
   const Eigen::Isometry3d& X = frame_pose(data, chain.tip_frame());
   ASSERT_BELOW((X.translation() - request->goal.translation()).norm(), 1e-6);
   ASSERT_BELOW(Eigen::AngleAxisd(X.linear().transpose() * request->goal.linear()).angle(), 1e-5);
-  // Dense samples of every edge keep the floor: d_s + clearance; the first edges from the held
-  // arm, its own clearance less 2 mm.
+  // Dense samples of every edge keep the floor, d_s + clearance, every edge that starts from a
+  // configuration keeping it; the held arm's way out keeps the held arm's clearance less 2 mm
+  // (the clearance grows on the way out).
   const double d_s = s.arm_avoidance.safety_distance;
   const double floor = d_s + s.arm_detour.clearance;
   const double start = detour.clearance(request->q, request->obstacles);

@@ -71,10 +71,10 @@ class ArmDetour {
             const Eigen::Vector3d& tool_offset, double joint_limit_margin);
 
   /// The path for the request: its first entry the request's q, its last a configuration whose
-  /// tip frame is at request.goal (inverse kinematics to 1e-7 m, 1e-6 rad). Every configuration
-  /// but the first (the held arm) keeps safety_distance + clearance from every obstacle, and so
-  /// does every edge, certified by edge_clear (the held arm's first edges: its own clearance less
-  /// 2 mm, when that is less). Allocates.
+  /// tip frame is at request.goal (inverse kinematics to 1e-7 m, 1e-6 rad). Every edge is
+  /// certified by edge_clear: it keeps safety_distance + clearance from every obstacle, except on
+  /// the held arm's way out (its retreat, and a first edge from the held q), where an edge keeps
+  /// the clearance of the configuration it starts from less 2 mm when that is less. Allocates.
   DetourResult plan(const DetourRequest& request);
 
   /// m: the smallest surface distance of the moving links' capsules to the obstacles at q.
