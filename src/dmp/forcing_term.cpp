@@ -71,6 +71,9 @@ void window_rows_scalar(const double* psi, const double* w, int P, int stride, i
 }
 
 #if defined(DMPFIELD_WINDOW_EXP_AVX2)
+// psi_j = exp(-h_j (x - c_j)^2) for the P functions from c, h (P a multiple of 4), four at a time;
+// returns sum_j psi_j. The step's window and, unnormalised, one row of the fit's V (whose scaling
+// by x / sum waits for the block's flush, off the exponentials' chain). psi need not be aligned.
 __attribute__((target("avx2,fma"))) double window_psi_avx2(double x, const double* c,
                                                            const double* h, int P, double* psi) {
   const __m256d xv = _mm256_set1_pd(x);
@@ -80,7 +83,7 @@ __attribute__((target("avx2,fma"))) double window_psi_avx2(double x, const doubl
     const __m256d hd = _mm256_mul_pd(_mm256_loadu_pd(h + j), d);
     const __m256d p =
         detail::window_exp_four(_mm256_sub_pd(_mm256_setzero_pd(), _mm256_mul_pd(hd, d)));
-    _mm256_store_pd(psi + j, p);
+    _mm256_storeu_pd(psi + j, p);
     sum = _mm256_add_pd(sum, p);
   }
   const __m128d pair = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
@@ -152,25 +155,6 @@ __attribute__((target("avx2,fma"))) inline void gram_tile_avx2(const double* V, 
   }
 }
 
-// One row of V for the fit before its normalisation: v_a = psi_a for the P functions from c, h
-// (P a multiple of 4, all of them basis functions); returns sum_a psi_a. The scaling by x / sum
-// waits for the block (flush), off the exponentials' chain.
-__attribute__((target("avx2,fma"))) double window_row_avx2(double x, const double* c,
-                                                           const double* h, int P, double* v) {
-  const __m256d xv = _mm256_set1_pd(x);
-  __m256d sum = _mm256_setzero_pd();
-  for (int a = 0; a < P; a += 4) {
-    const __m256d d = _mm256_sub_pd(xv, _mm256_loadu_pd(c + a));
-    const __m256d hd = _mm256_mul_pd(_mm256_loadu_pd(h + a), d);
-    const __m256d e =
-        detail::window_exp_four(_mm256_sub_pd(_mm256_setzero_pd(), _mm256_mul_pd(hd, d)));
-    _mm256_storeu_pd(v + a, e);
-    sum = _mm256_add_pd(sum, e);
-  }
-  const __m128d pair = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
-  return _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)));
-}
-
 __attribute__((target("avx2,fma"))) void gram_rows_avx2(const double* V, int rows, int P, int Q,
                                                         double* C) {
   for (int a0 = 0; a0 < P; a0 += 4) {
@@ -187,7 +171,7 @@ __attribute__((target("avx2,fma"))) void gram_rows_avx2(const double* V, int row
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-// window_row_avx2 and gram_rows_avx2 eight values at a time (AVX-512F), where the CPU has it:
+// window_psi_avx2 and gram_rows_avx2 eight values at a time (AVX-512F), where the CPU has it:
 // the same products and sums, grouped in wider vectors.
 __attribute__((target("avx512f,avx2,fma"))) double window_row_avx512(double x, const double* c,
                                                                      const double* h, int P,
@@ -491,7 +475,7 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
   // Samples inside the centres. Their nearest function's exponent is above -1 (EQUATIONS.md,
   // "Windowed basis"), so the exponentials need no shift by the largest. With AVX2 and N >= P
   // (P = W rounded up to 4): the P functions from min(start, N - P), which hold the fixed window,
-  // in one pass a sample (window_row_avx2). Otherwise the exponents of a chunk's windows as the
+  // in one pass a sample (window_psi_avx2). Otherwise the exponents of a chunk's windows as the
   // columns of one P x C matrix (P - W padding rows at kWindowExpFloor: exponentials of 3e-308,
   // nothing in the sum, zeros in V), one window_exp call, then each column normalised and scaled
   // by x_j.
@@ -521,7 +505,7 @@ Eigen::MatrixXd fit_forcing_weights(const BasisFunctions& basis, const Eigen::Ve
         const int first = std::min(start, n - P0);
         double* v = next_row(first, P0);
         const double sum = avx512 ? window_row_avx512(x[j], centers + first, widths + first, P0, v)
-                                  : window_row_avx2(x[j], centers + first, widths + first, P0, v);
+                                  : window_psi_avx2(x[j], centers + first, widths + first, P0, v);
         put_targets(c, v, x[j], sum);
       }
       continue;

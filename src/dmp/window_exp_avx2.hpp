@@ -69,7 +69,7 @@ __attribute__((target("avx512f"))) inline __m512d window_exp_eight(__m512d y) {
   const __m512d n = _mm512_sub_pd(shifted, shift);
   const __m512d r = _mm512_fmadd_pd(n, minus_ln2_lo, _mm512_fmadd_pd(n, minus_ln2_hi, y));
   // sum_{i <= 13} r^i / i! by Estrin's scheme (pairs, then pairs of pairs): 5 multiply-adds deep
-  // instead of Horner's 13, so the four lanes' chains finish sooner.
+  // instead of Horner's 13, so the eight lanes' chains finish sooner.
   const __m512d r2 = _mm512_mul_pd(r, r);
   const __m512d r4 = _mm512_mul_pd(r2, r2);
   const __m512d r8 = _mm512_mul_pd(r4, r4);

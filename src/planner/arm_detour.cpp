@@ -98,9 +98,23 @@ ArmDetour::ArmDetour(const SerialChain& chain, const ArmDetourSettings& settings
   }
 }
 
-double ArmDetour::clearance(const Eigen::VectorXd& q, const std::vector<Obstacle>& obstacles) {
+void ArmDetour::use_obstacles(const std::vector<Obstacle>& obstacles) {
   shapes_.clear();
   for (const Obstacle& o : obstacles) shapes_.push_back(obstacle_shape(o));
+}
+
+double ArmDetour::clearance(const Eigen::VectorXd& q, const std::vector<Obstacle>& obstacles) {
+  use_obstacles(obstacles);
+  return clearance_at(q);
+}
+
+bool ArmDetour::edge_clear(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double floor,
+                           const std::vector<Obstacle>& obstacles) {
+  use_obstacles(obstacles);
+  return edge_clear_at(a, b, floor);
+}
+
+double ArmDetour::clearance_at(const Eigen::VectorXd& q) {
   forward_kinematics(chain_, data_, q);
   double best = INFINITY;
   for (const LinkCapsule& c : moving_) {
@@ -129,12 +143,11 @@ double ArmDetour::crowding(const Eigen::VectorXd& q, double reach) {
   return sum;
 }
 
-bool ArmDetour::edge_clear(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double floor,
-                           const std::vector<Obstacle>& obstacles) {
+bool ArmDetour::edge_clear_at(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double floor) {
   const double lipschitz = reach_.dot((b - a).cwiseAbs());
   double t = 0.0;
   for (;;) {
-    const double c = clearance(a + t * (b - a), obstacles);
+    const double c = clearance_at(a + t * (b - a));
     if (!(c >= floor)) return false;
     if (t >= 1.0 || lipschitz <= 0.0) return true;
     // No link comes nearer than `floor` for a further (c - floor) / lipschitz of the edge.
@@ -195,7 +208,7 @@ std::vector<Eigen::VectorXd> ArmDetour::goal_configurations(const DetourRequest&
       q = solution;
       Eigen::VectorXd previous = Eigen::VectorXd::Zero(n);
       for (int step = 0; step * kSelfMotionStep < kTwoPi; ++step) {
-        if (clearance(q, request.obstacles) >= floor) found.push_back(q);
+        if (clearance_at(q) >= floor) found.push_back(q);
         forward_kinematics(chain_, data_, q);
         frame_jacobian(chain_, data_, frame, tool_offset_, J);
         Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
@@ -222,12 +235,13 @@ std::vector<Eigen::VectorXd> ArmDetour::goal_configurations(const DetourRequest&
 DetourResult ArmDetour::plan(const DetourRequest& request) {
   DetourResult result;
   result.id = request.id;
-  random_ = 0x5DEECE66Dull;  // the same request gives the same path
+  random_ = 0x5DEECE66Dull;          // the same request gives the same path
+  use_obstacles(request.obstacles);  // the shapes once, for every distance below
   const int n = chain_.num_joints();
   // Every configuration and every edge keeps `floor`.
   const double floor = safety_distance_ + settings_.clearance;
   // The held arm sits at about the safety distance: its edges may start from what it has.
-  const double start_clearance = clearance(request.q, request.obstacles);
+  const double start_clearance = clearance_at(request.q);
   const double start_floor = std::min(floor, start_clearance - kStartSlack);
   const std::vector<Eigen::VectorXd> goals = goal_configurations(request, floor);
   // The held arm's way out: steps of kRetreatStep down the gradient (central differences) of
@@ -254,8 +268,8 @@ DetourResult ArmDetour::plan(const DetourRequest& request) {
         next[i] = std::clamp(next[i], chain_.lower_limits()[i] + margin_,
                              chain_.upper_limits()[i] - margin_);
       }
-      if (!edge_clear(q, next, from_floor, request.obstacles)) break;
-      from_floor = std::min(floor, clearance(next, request.obstacles) - kStartSlack);
+      if (!edge_clear_at(q, next, from_floor)) break;
+      from_floor = std::min(floor, clearance_at(next) - kStartSlack);
       q = next;
       retreat.push_back(q);
     }
@@ -274,13 +288,13 @@ DetourResult ArmDetour::plan(const DetourRequest& request) {
       int j = static_cast<int>(uniform(i + 2.0, size));
       i = std::clamp(i, 0, size - 3);
       j = std::clamp(j, i + 2, size - 1);
-      if (edge_clear(path[i], path[j], i == 0 ? start_floor : floor, request.obstacles)) {
+      if (edge_clear_at(path[i], path[j], i == 0 ? start_floor : floor)) {
         path.erase(path.begin() + i + 1, path.begin() + j);
       }
     }
     result.clearance = INFINITY;
     for (std::size_t i = 1; i < path.size(); ++i) {
-      result.clearance = std::min(result.clearance, clearance(path[i], request.obstacles));
+      result.clearance = std::min(result.clearance, clearance_at(path[i]));
     }
     result.path = std::move(path);
     result.found = true;
@@ -288,7 +302,7 @@ DetourResult ArmDetour::plan(const DetourRequest& request) {
   };
   // A straight edge to one of the nearest goal configurations first.
   for (int k = 0; k < std::min<int>(kDirectTries, goals.size()); ++k) {
-    if (edge_clear(request.q, goals[k], start_floor, request.obstacles)) {
+    if (edge_clear_at(request.q, goals[k], start_floor)) {
       return finish({request.q, goals[k]});
     }
   }
@@ -315,8 +329,8 @@ DetourResult ArmDetour::plan(const DetourRequest& request) {
     *reached = distance <= settings_.step;
     const Eigen::VectorXd to =
         *reached ? target : Eigen::VectorXd(from + (settings_.step / distance) * (target - from));
-    if (clearance(to, request.obstacles) < floor) return -1;
-    if (!edge_clear(from, to, from_start && near == 0 ? start_floor : floor, request.obstacles)) {
+    if (clearance_at(to) < floor) return -1;
+    if (!edge_clear_at(from, to, from_start && near == 0 ? start_floor : floor)) {
       return -1;
     }
     tree.nodes.push_back(to);

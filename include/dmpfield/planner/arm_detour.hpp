@@ -89,6 +89,10 @@ class ArmDetour {
 
  private:
   bool within_margin(const Eigen::VectorXd& q) const;
+  // The request's obstacles as shapes (shapes_), for clearance_at and edge_clear_at.
+  void use_obstacles(const std::vector<Obstacle>& obstacles);
+  double clearance_at(const Eigen::VectorXd& q);
+  bool edge_clear_at(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double floor);
   // sum over link-obstacle pairs of max(0, reach - d)^2 at q (the request's shapes_).
   double crowding(const Eigen::VectorXd& q, double reach);
   double uniform(double lo, double hi);  // the next random number in [lo, hi)
