@@ -120,6 +120,8 @@ void ObstacleSet::set_modulation_tau(double tau) {
 
 void ObstacleSet::gather(double now) {
   if (!changed_) {
+    if (!moving_) return;  // nothing moves: the arrays hold these numbers already
+    ++revision_;
     // The same obstacles as at the last gather: only the centres move (at()'s arithmetic,
     // o + v (now - stamp)); every other member is already in both arrays.
     for (int k = 0; k < gathered_; ++k) {
@@ -131,9 +133,12 @@ void ObstacleSet::gather(double now) {
     }
     return;
   }
+  ++revision_;
   gathered_ = 0;
+  moving_ = false;
   for (int slot = 0; slot < kCapacity; ++slot) {
     if (!entries_[slot].active) continue;
+    if (!entries_[slot].obstacle.velocity.isZero(0.0)) moving_ = true;
     slot_of_[gathered_] = slot;
     current_[gathered_] = at(slot, now);
     field_[gathered_] = current_[gathered_];

@@ -359,20 +359,31 @@ void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
   const Obstacle* obstacles = obstacles_.field_obstacles();
   const int count = obstacles_.gathered();
   const Eigen::Vector3d& goal = task_->goal_position();
-  // The goal inside an obstacle (its radius plus clearance_radius): at once, at every tick.
-  const int blocking = nearest_obstacle(obstacles, count, goal);
-  const double depth = blocking >= 0 ? -surface_distance(obstacles[blocking], goal) : 0.0;
-  if (depth > 0.0 || goal_pose_blocked(out_.state != PlannerState::kGoalBlocked)) {
-    if (out_.state != PlannerState::kGoalBlocked) {
-      if (depth > 0.0) {
-        std::snprintf(reason_, sizeof(reason_), "goal inside obstacle %d, %.3f m deep",
-                      gathered_id(blocking), depth);
+  // The goal inside an obstacle (its radius plus clearance_radius), or the goal pose too near one:
+  // at once. Checked at every tick while the goal is blocked; found free, again only once the goal
+  // or the obstacles moved (the two monitors below then skip their own goal check).
+  const Eigen::Vector4d& orientation = task_->goal_orientation().coeffs();
+  if (!goal_free_ || goal_free_revision_ != obstacles_.revision() || goal_free_position_ != goal ||
+      goal_free_orientation_ != orientation) {
+    goal_free_ = false;
+    const int blocking = nearest_obstacle(obstacles, count, goal);
+    const double depth = blocking >= 0 ? -surface_distance(obstacles[blocking], goal) : 0.0;
+    if (depth > 0.0 || goal_pose_blocked(out_.state != PlannerState::kGoalBlocked)) {
+      if (out_.state != PlannerState::kGoalBlocked) {
+        if (depth > 0.0) {
+          std::snprintf(reason_, sizeof(reason_), "goal inside obstacle %d, %.3f m deep",
+                        gathered_id(blocking), depth);
+        }
+        out_.state = PlannerState::kGoalBlocked;
+        out_.fault = reason_;
+        out_.field_held = true;
       }
-      out_.state = PlannerState::kGoalBlocked;
-      out_.fault = reason_;
-      out_.field_held = true;
+      return;
     }
-    return;
+    goal_free_ = true;
+    goal_free_revision_ = obstacles_.revision();
+    goal_free_position_ = goal;
+    goal_free_orientation_ = orientation;
   }
   if (out_.state == PlannerState::kGoalBlocked) {
     out_.state = PlannerState::kRunning;
@@ -396,8 +407,9 @@ void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
   }
   // On the real time of the run: a DMP that phase stopping holds (an arm that cannot follow)
   // stalls like one an obstacle holds, and is reported.
-  progress_->update(run_time_, out_.desired_position, goal, obstacles, count);
-  arm_progress_->update(run_time_, out_.measured_position, goal, obstacles, count);
+  constexpr auto kGoalFree = ProgressMonitor::GoalCheck::kGoalFree;
+  progress_->update(run_time_, out_.desired_position, goal, obstacles, count, kGoalFree);
+  arm_progress_->update(run_time_, out_.measured_position, goal, obstacles, count, kGoalFree);
   if (!progress_->stalled()) {
     // The DMP moves on or has arrived, the arm does not follow: held by its avoidance (a link at
     // the safety distance of a sphere) or by a joint limit. Reported as the DMP's stall is, and

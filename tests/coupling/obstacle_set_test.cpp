@@ -161,6 +161,46 @@ static void repeated_gathers_equal_fresh_copies(void**) {
   check(1.501);
 }
 
+// revision() moves at every gather after a change and at every gather while some obstacle has a
+// velocity, and only then: equal revisions mean the same obstacles at the same places.
+static void revision_moves_with_the_obstacles(void**) {
+  const auto at_rest = [](double x) {
+    Obstacle o = sphere(x, 0.1);
+    o.velocity.setZero();
+    return o;
+  };
+  ObstacleSet set(3, 0.05);
+  set.update(1, at_rest(0), 0.0, 0.0);
+  set.update(2, at_rest(2), 0.0, 0.0);
+  set.gather(0.0);
+  const auto resting = set.revision();
+  for (int tick = 1; tick <= 3; ++tick) {
+    set.gather(0.001 * tick);
+    assert_true(set.revision() == resting);
+    assert_true(set.obstacles()[1].position == set.at(1, 0.001 * tick).position);
+  }
+  set.update(2, at_rest(3), 0.0, 0.004);  // moved by an update
+  set.gather(0.004);
+  assert_true(set.revision() != resting);
+  const auto updated = set.revision();
+  set.gather(0.005);
+  assert_true(set.revision() == updated);
+  set.update(3, sphere(4, 0.1), 0.0, 0.005);  // at 1 m/s
+  auto before = set.revision();
+  for (int tick = 6; tick <= 8; ++tick) {
+    set.gather(0.001 * tick);
+    assert_true(set.revision() != before);
+    before = set.revision();
+    assert_true(set.obstacles()[2].position == set.at(2, 0.001 * tick).position);
+  }
+  assert_true(set.remove(3) == ObstacleUpdate::kRemoved);  // at rest again
+  set.gather(0.009);
+  const auto rest_again = set.revision();
+  assert_true(rest_again != before);
+  set.gather(0.010);
+  assert_true(set.revision() == rest_again);
+}
+
 static void invalid_and_excess_obstacles_change_nothing(void**) {
   ObstacleSet set(3);
   Obstacle bad = sphere(0, 0.1);
@@ -247,5 +287,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(updates_are_keyed_by_id_and_permanent_ones_s
                    cmocka_unit_test(live_obstacles_expire_after_their_lifetime),
                    cmocka_unit_test(positions_are_extrapolated_and_field_radii_inflated),
                    cmocka_unit_test(repeated_gathers_equal_fresh_copies),
+                   cmocka_unit_test(revision_moves_with_the_obstacles),
                    cmocka_unit_test(invalid_and_excess_obstacles_change_nothing),
                    cmocka_unit_test(set_allocates_nothing))

@@ -204,6 +204,28 @@ void goal_inside_a_sphere_is_reported_at_once(void**) {
   ASSERT_BELOW(loop.max_desired_step, 2e-3);
 }
 
+// A sphere that moves onto the goal blocks it at the tick it arrives: the planner keeps its
+// goal check from one tick to the next only while no obstacle moves (ObstacleSet::revision).
+void sphere_moving_onto_the_goal_blocks_it_when_it_arrives(void**) {
+  const PlannerConfig config = head_on_config();
+  Planner planner = make_planner(config);
+  Loop loop{planner};
+  loop.run(30.0, [](const PlannerOutput& out) { return out.time >= 3.0; });
+  assert_true(planner.output().state == PlannerState::kRunning);
+  // From 0.4 m above the goal, coming down at 0.1 m/s: the goal is inside once the centre is
+  // within kRadius, (0.4 - kRadius) / 0.1 = 3.5 s after it was sent.
+  const double sent = planner.clock();
+  Obstacle falling = sphere(planner, kGoal + Eigen::Vector3d(0.0, 0.0, 0.4), FieldType::kDynamic);
+  falling.velocity = Eigen::Vector3d(0.0, 0.0, -0.1);
+  planner.obstacles().update(6, falling, 0.0, sent);
+  const PlannerOutput& blocked =
+      loop.run(10.0, [](const PlannerOutput& out) { return is(out, PlannerState::kGoalBlocked); });
+  std::fprintf(stderr, "sphere moving onto the goal: %s after %.3f s: %s\n",
+               to_string(blocked.state), planner.clock() - sent, blocked.fault);
+  assert_true(blocked.state == PlannerState::kGoalBlocked);
+  ASSERT_BELOW(planner.clock() - sent, (0.4 - kRadius) / 0.1 + 2.0 * planner.period());
+}
+
 // Link 7 of the iiwa's URDF is a cylinder of radius 6 cm and length 4.5 cm on the flange's axis,
 // ending at the flange: a capsule of radius 6 cm whose segment ends at the flange point. A sphere
 // of radius kRadius whose centre lies `lateral` from the goal point along the goal frame's x axis
@@ -276,5 +298,6 @@ DMPFIELD_TEST_MAIN(cmocka_unit_test(head_on_static_sphere_stalls_and_goes_on_whe
                    cmocka_unit_test(head_on_dynamic_sphere_stalls_or_is_passed),
                    cmocka_unit_test(head_on_modulation_sphere_is_passed),
                    cmocka_unit_test(goal_inside_a_sphere_is_reported_at_once),
+                   cmocka_unit_test(sphere_moving_onto_the_goal_blocks_it_when_it_arrives),
                    cmocka_unit_test(goal_pose_blocked_for_the_wrist_is_reported_at_once),
                    cmocka_unit_test(stalled_and_blocked_ticks_allocate_nothing))

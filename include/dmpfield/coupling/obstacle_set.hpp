@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "dmpfield/coupling/obstacle_field.hpp"
 
@@ -89,6 +90,10 @@ class ObstacleSet {
   /// Radii + clearance_radius (every shape's), for obstacle_coupling.
   const Obstacle* field_obstacles() const { return field_.data(); }
   int gathered() const { return gathered_; }  ///< how many the last gather copied
+  /// Counts the gathers whose obstacles differ from the gather before: the set changed, or some
+  /// obstacle moves (a velocity other than zero). Equal revisions: the same obstacles at the same
+  /// places, so a result computed from them (the planner's goal check) still holds.
+  std::uint64_t revision() const { return revision_; }
 
   int size() const { return size_; }  ///< permanent and live obstacles held now
 
@@ -110,6 +115,8 @@ class ObstacleSet {
   int size_ = 0;
   int gathered_ = 0;
   bool changed_ = true;  // the set changed since the last gather: copy every obstacle again
+  bool moving_ = false;  // some gathered obstacle has a velocity other than zero
+  std::uint64_t revision_ = 0;
   std::array<int, kCapacity> slot_of_{};  // the slot of each gathered obstacle
   std::array<Entry, kCapacity> entries_;
   std::array<Obstacle, kCapacity> current_;

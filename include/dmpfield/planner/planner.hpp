@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -261,6 +262,12 @@ class Planner {
   double arm_best_distance_ = INFINITY;  // m, the arm's nearest to the goal since its progress
   double arm_progress_time_ = 0.0;       // s of run time when it last made progress
   char reason_[256] = "";                // the reason of kStalled and kGoalBlocked
+  // The goal last found free (outside every obstacle, its pose clear of them; check_progress):
+  // for this obstacle revision and goal pose. Found blocked, it is checked again at every tick.
+  bool goal_free_ = false;
+  std::uint64_t goal_free_revision_ = 0;
+  Eigen::Vector3d goal_free_position_ = Eigen::Vector3d::Zero();
+  Eigen::Vector4d goal_free_orientation_ = Eigen::Vector4d::Zero();
   // The links no joint moves relative to the control frame (the iiwa's link 7 and the flange):
   // their capsules in the tip frame, fixed by the goal pose; none in position and joint modes and
   // with the arm avoidance off. tip_body_reach_: m, the furthest point of them from the control
