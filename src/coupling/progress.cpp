@@ -54,7 +54,7 @@ ProgressMonitor::ProgressMonitor(const ProgressSettings& settings, int dimension
 
 void ProgressMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
                              const Eigen::Ref<const Eigen::VectorXd>& goal,
-                             const Obstacle* obstacles, int count, GoalCheck goal_check) {
+                             const Obstacle* obstacles, int count) {
   updated_ = true;
   last_.outcome = Outcome::kTimeout;
   last_.goal_blocked = false;
@@ -70,8 +70,7 @@ void ProgressMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& 
     collision_.outcome = Outcome::kCollided;
   }
   if (stalled_) return;
-  const int blocking =
-      goal_check == GoalCheck::kCheck ? nearest_obstacle(obstacles, count, goal) : -1;
+  const int blocking = nearest_obstacle(obstacles, count, goal);
   if (blocking >= 0 && surface_distance(obstacles[blocking], goal) < 0.0) {
     stalled_ = true;
     stall_ = last_;

@@ -361,7 +361,7 @@ void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
   const Eigen::Vector3d& goal = task_->goal_position();
   // The goal inside an obstacle (its radius plus clearance_radius), or the goal pose too near one:
   // at once. Checked at every tick while the goal is blocked; found free, again only once the goal
-  // or the obstacles moved (the two monitors below then skip their own goal check).
+  // or the obstacles moved.
   const Eigen::Vector4d& orientation = task_->goal_orientation().coeffs();
   if (!goal_free_ || goal_free_revision_ != obstacles_.revision() || goal_free_position_ != goal ||
       goal_free_orientation_ != orientation) {
@@ -407,9 +407,10 @@ void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
   }
   // On the real time of the run: a DMP that phase stopping holds (an arm that cannot follow)
   // stalls like one an obstacle holds, and is reported.
-  constexpr auto kGoalFree = ProgressMonitor::GoalCheck::kGoalFree;
-  progress_->update(run_time_, out_.desired_position, goal, obstacles, count, kGoalFree);
-  arm_progress_->update(run_time_, out_.measured_position, goal, obstacles, count, kGoalFree);
+  // The monitors only track progress: the goal check is above, and the nearest obstacle is looked
+  // up below when the DMP stalls (no obstacles passed: no distances per tick).
+  progress_->update(run_time_, out_.desired_position, goal, nullptr, 0);
+  arm_progress_->update(run_time_, out_.measured_position, goal, nullptr, 0);
   if (!progress_->stalled()) {
     // The DMP moves on or has arrived, the arm does not follow: held by its avoidance (a link at
     // the safety distance of a sphere) or by a joint limit. Reported as the DMP's stall is, and
@@ -440,11 +441,12 @@ void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
   }
   arm_stall_ = false;
   const OutcomeReport& r = progress_->stall();
-  if (r.obstacle >= 0) {
+  const int nearest = nearest_obstacle(obstacles, count, out_.desired_position);
+  if (nearest >= 0) {
     // The clearance to the true surface (the field's obstacles carry clearance_radius).
     std::snprintf(reason_, sizeof(reason_), "stalled %.2f m from the goal, obstacle %d at %.2f m",
-                  r.goal_distance, gathered_id(r.obstacle),
-                  surface_distance(obstacles_.obstacles()[r.obstacle], out_.desired_position));
+                  r.goal_distance, gathered_id(nearest),
+                  surface_distance(obstacles_.obstacles()[nearest], out_.desired_position));
   } else {
     std::snprintf(reason_, sizeof(reason_), "stalled %.2f m from the goal, no obstacle",
                   r.goal_distance);

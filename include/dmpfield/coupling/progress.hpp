@@ -53,16 +53,10 @@ class ProgressMonitor {
   /// obstacles, when any, have the same). Throws std::invalid_argument for invalid settings or
   /// dimension < 1.
   ProgressMonitor(const ProgressSettings& settings, int dimension);
-  /// Whether update() looks for the goal inside an obstacle (kCheck), or its caller has found the
-  /// goal outside every one of these obstacles at t (kGoalFree: the planner, which checks the goal
-  /// once for its two monitors and keeps the answer while neither the goal nor the obstacles
-  /// move).
-  enum class GoalCheck { kCheck, kGoalFree };
   /// One step at time t (s, increasing): the DMP's position y, its goal and the obstacles as
   /// they are at t (count >= 0; y, goal and obstacles of one dimension).
   void update(double t, const Eigen::Ref<const Eigen::VectorXd>& y,
-              const Eigen::Ref<const Eigen::VectorXd>& goal, const Obstacle* obstacles, int count,
-              GoalCheck goal_check = GoalCheck::kCheck);
+              const Eigen::Ref<const Eigen::VectorXd>& goal, const Obstacle* obstacles, int count);
   /// The outcome after the last update (kTimeout with no update).
   OutcomeReport report() const;
   /// A stall has been detected (at once for a blocked goal).
