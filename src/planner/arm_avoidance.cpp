@@ -693,7 +693,7 @@ void ArmAvoidance::factor_rows(int from, int active) {
   }
 }
 
-void ArmAvoidance::solve_small(int active) {
+void ArmAvoidance::solve_multipliers(int active) {
   double* lambda = lambda_small_;
   if (ok_rows_ < active) {
     for (int i = 0; i < active; ++i) lambda[i] = 0.0;
@@ -701,6 +701,10 @@ void ArmAvoidance::solve_small(int active) {
     for (int i = 0; i < active; ++i) lambda[i] = forward_[i];  // lower_solve's, kept
     upper_solve(L_.data(), kMaxActive, lambda, active);
   }
+}
+
+void ArmAvoidance::velocity_from_multipliers(int active) {
+  const double* lambda = lambda_small_;
   // q_dot = q0 + X lambda (the column-major product: 0 + X(i, 0) lambda_0 + ..., then q0 + that).
   for (int i = 0; i < n_; ++i) {
     double c = 0.0;
@@ -735,8 +739,9 @@ int ArmAvoidance::enforce_small(int first) {
   ok_rows_ = 0;
   q_dot_ = q0_;
   for (int iteration = 0; iteration < 4 * kMaxActive; ++iteration) {
+    if (active == capacity) break;  // (enforce's loop scans first, and stops whatever it finds)
     const int worst = iteration == 0 ? first : most_violated_small(q_dot_.data(), active);
-    if (worst < 0 || active == capacity) break;
+    if (worst < 0) break;
     // X's columns follow active_: M^-1 a^T of each active inequality.
     active_[active] = worst;
     if (added_ < kMaxAdded) added_keys_[added_++] = row_key_[worst];
@@ -751,7 +756,7 @@ int ArmAvoidance::enforce_small(int first) {
     }
     add_to_system(active);
     factor_rows(active, active + 1);
-    solve_small(++active);
+    solve_multipliers(++active);
     // An inequality whose multiplier turned negative pulls the solution toward its bound: drop it.
     int most_negative = -1;
     for (int i = 0; i < active; ++i) {
@@ -768,10 +773,13 @@ int ArmAvoidance::enforce_small(int first) {
       ++dropped;
       if (active > 0) {
         factor_rows(most_negative, active);
-        solve_small(active);
+        solve_multipliers(active);
+        velocity_from_multipliers(active);
       } else {
         q_dot_ = q0_;
       }
+    } else {
+      velocity_from_multipliers(active);  // (the velocity of a set that loses one is never used)
     }
   }
   for (int e = 0; e < early; ++e) early_of_row_[early_rows_[e]] = -1;

@@ -110,8 +110,9 @@ class ArmAvoidance {
   // The rows of S's Cholesky factor from `from` to active - 1 (L_); ok_rows_ counts the leading
   // rows that factored (the rest: not positive definite, as LLT's NumericalIssue).
   void factor_rows(int from, int active);
-  // lambda_small_ and q_dot_ for the first `active` of active_ (solve's numbers).
-  void solve_small(int active);
+  // lambda_small_, then q_dot_ from it, for the first `active` of active_ (solve's numbers).
+  void solve_multipliers(int active);
+  void velocity_from_multipliers(int active);
   // The most violated inequality at v that is not among the first `active`, -1 when none is
   // (most_violated's numbers: b - A v as Eigen's column-major matrix-vector product).
   int most_violated_small(const double* v, int active);
