@@ -12,9 +12,12 @@ The same workloads on each side (issue #22): a 7-D DMP learned from 10 s at 1 kH
 (position + quaternion, N 100) learned from 10 001 samples of a straight line at constant
 orientation, one step. dmpfield's side is tests/bench/step_workloads.cpp compiled the same way
 (-O3 -DNDEBUG) against this tree's sources and against a git worktree of 790ad77 in a temp dir.
-The three run in alternating rounds (the order rotates each round); the table gives medians over
-the rounds and the ratios. Every side measures CPU time of its process (one thread), so that the
-time it spends preempted by other load does not count; caches and memory are still shared.
+The planner's whole-arm tick with 16 and 64 obstacles near the links (issue #22's tick targets) is
+this tree's `dmp-bench --tick --cpu-time --json` (the build in build/, or --dmp-bench), a fourth
+side of the rounds. The four run in alternating rounds (the order rotates each round); the table
+gives medians over the rounds and the ratios. Every side measures CPU time of its process (one
+thread), so that the time it spends preempted by other load does not count; caches and memory are
+still shared.
 Timing depends on the machine and its load: report the ratios, not the absolute times, and say
 what else ran.
 
@@ -54,6 +57,19 @@ KEYS = [
 # The issue's targets: ratio movement_primitives / dmpfield, and dmpfield / 790ad77.
 TARGET_PEER = {"step": 150.0, "fit": 100.0}
 TARGET_OLD = 0.6
+# The whole-arm tick (dmp-bench --tick's keys), us, and its targets.
+TICK_KEYS = [
+    (
+        "planner_tick_whole_arm_obstacles16_us",
+        "planner tick, whole-arm avoidance, 16 obstacles",
+        10.0,
+    ),
+    (
+        "planner_tick_whole_arm_obstacles64_us",
+        "planner tick, whole-arm avoidance, 64 obstacles",
+        25.0,
+    ),
+]
 
 # The movement_primitives side, run with the bench venv's python (its own process): its default
 # step function (rk4-cython when its Cython extension built, as here), 7 batches of 2000 steps;
@@ -189,6 +205,11 @@ def main() -> int:
     )
     parser.add_argument("--json", metavar="FILE", help="also write every round's numbers here")
     parser.add_argument(
+        "--dmp-bench",
+        default=os.path.join(ROOT, "build", "bin", "dmp-bench"),
+        help="this tree's dmp-bench, for the tick (default build/bin/dmp-bench: tools/setup)",
+    )
+    parser.add_argument(
         "--work",
         metavar="DIR",
         help="keep the two builds here and reuse them (default: a temp dir, removed at the end)",
@@ -197,6 +218,8 @@ def main() -> int:
     if args.rounds < 1:
         parser.error("--rounds must be >= 1")
 
+    if not os.access(args.dmp_bench, os.X_OK):
+        parser.error(f"--dmp-bench {args.dmp_bench}: no such program (build the tree: tools/setup)")
     python = ensure_venv(args.venv)
     work = args.work or tempfile.mkdtemp(prefix="dmpfield-peers-")
     os.makedirs(work, exist_ok=True)
@@ -210,11 +233,17 @@ def main() -> int:
         worker = os.path.join(work, "peer_worker.py")
         with open(worker, "w") as f:
             f.write(PEER_WORKER)
-        sides = {"dmpfield": [new], OLD_COMMIT: [old], "movement_primitives": [python, worker]}
+        sides = {
+            "dmpfield": [new],
+            OLD_COMMIT: [old],
+            "movement_primitives": [python, worker],
+            "tick": [args.dmp_bench, "--tick", "--cpu-time", "--json"],
+        }
         order = list(sides)
         rounds = {name: [] for name in sides}
         for r in range(args.rounds):
-            for name in order[r % 3 :] + order[: r % 3]:
+            shift = r % len(order)
+            for name in order[shift:] + order[:shift]:
                 started = time.time()
                 rounds[name].append(measure(sides[name]))
                 print(
@@ -229,6 +258,10 @@ def main() -> int:
     medians = {
         name: {key: statistics.median(run[key] for run in runs) for key, _, _ in KEYS}
         for name, runs in rounds.items()
+        if name != "tick"
+    }
+    medians["tick"] = {
+        key: statistics.median(run[key] for run in rounds["tick"]) for key, _, _ in TICK_KEYS
     }
     ours, peer, older = (medians["dmpfield"], medians["movement_primitives"], medians[OLD_COMMIT])
     print(
@@ -266,6 +299,18 @@ def main() -> int:
                 unit,
                 against_old,
                 old_target,
+            )
+        )
+    print()
+    print("| workload | dmpfield (median) | every round | target |")
+    print("|---|---|---|---|")
+    for key, what, target in TICK_KEYS:
+        ok = medians["tick"][key] <= target
+        met = met and ok
+        each = " / ".join(f"{run[key]:.3g}" for run in rounds["tick"])
+        print(
+            "| {} | {:.3g} us | {} | <= {:.0f} us{} |".format(
+                what, medians["tick"][key], each, target, "" if ok else " (missed)"
             )
         )
     print("targets %s" % ("met" if met else "not all met"))
