@@ -577,9 +577,8 @@ void Planner::follow_detour(const Eigen::Ref<const Eigen::VectorXd>& q) {
                   distance, out_.closest_link, out_.arm_clearance);
     out_.state = PlannerState::kStalled;
     out_.fault = reason_;
-    arm_stall_ = true;
     stall_goal_distance_ = distance;
-    restart_progress();
+    restart_progress();  // (clears arm_stall_: the stall is the arm's, set after it)
     arm_stall_ = true;
     out_.joint_velocity.setZero();
     request_detour(q);

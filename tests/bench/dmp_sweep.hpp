@@ -48,7 +48,8 @@ inline double median_ns(int calls, int repeats, const std::function<void()>& f) 
 // the factor g x and 14 for the transformation system's sub-step; 2 for the gate factor and the
 // phase. kExpFlops = 20 counts the exponential as the ~20 arithmetic operations of a vectorised
 // polynomial exp (range reduction and a degree-11 polynomial); a table or the binary search are
-// not counted.
+// not counted. The useful flops: the lanes that pad the window to a multiple of four (the
+// forcing term's vectors) are computed but not counted.
 inline constexpr double kExpFlops = 20.0;
 inline double step_flops(int window, int dims) {
   return window * (3.0 + 1.0 + kExpFlops + 1.0 + 1.0) + dims * (2.0 * window + 1.0 + 14.0) + 2.0;

@@ -108,8 +108,9 @@ struct Sample {
   bool acted;
 };
 
-std::vector<Sample> running_samples(const std::string& path) {
-  std::vector<Sample> samples;
+// Calls visit(state) for every PLANNER_STATE message of the log at `path` that decodes.
+template <class Visit>
+void for_each_planner_state(const std::string& path, Visit visit) {
   lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
   assert_non_null(log);
   while (lcm_eventlog_event_t* event = lcm_eventlog_read_next_event(log)) {
@@ -117,18 +118,25 @@ std::vector<Sample> running_samples(const std::string& path) {
     dmpfield::planner_state_t state;
     if (channel == "PLANNER_STATE" &&
         state.decode(event->data, 0, static_cast<int>(event->datalen)) ==
-            static_cast<int>(event->datalen) &&
-        state.state == dmpfield::planner_state_t::RUNNING) {
-      const bool coupled =
-          state.coupling[0] != 0.0 || state.coupling[1] != 0.0 || state.coupling[2] != 0.0;
-      samples.push_back({state.time,
-                         Eigen::Vector3d(state.measured_position[0], state.measured_position[1],
-                                         state.measured_position[2]),
-                         coupled || state.safety_override != 0 || state.arm_constraints > 0});
+            static_cast<int>(event->datalen)) {
+      visit(state);
     }
     lcm_eventlog_free_event(event);
   }
   lcm_eventlog_destroy(log);
+}
+
+std::vector<Sample> running_samples(const std::string& path) {
+  std::vector<Sample> samples;
+  for_each_planner_state(path, [&](const dmpfield::planner_state_t& state) {
+    if (state.state != dmpfield::planner_state_t::RUNNING) return;
+    const bool coupled =
+        state.coupling[0] != 0.0 || state.coupling[1] != 0.0 || state.coupling[2] != 0.0;
+    samples.push_back({state.time,
+                       Eigen::Vector3d(state.measured_position[0], state.measured_position[1],
+                                       state.measured_position[2]),
+                       coupled || state.safety_override != 0 || state.arm_constraints > 0});
+  });
   return samples;
 }
 
@@ -165,21 +173,11 @@ bool acted_in(const std::vector<Sample>& samples, int k) {
 // The measured flange positions of the log's PLANNER_STATE messages in state DONE.
 std::vector<Eigen::Vector3d> done_positions(const std::string& path) {
   std::vector<Eigen::Vector3d> positions;
-  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
-  assert_non_null(log);
-  while (lcm_eventlog_event_t* event = lcm_eventlog_read_next_event(log)) {
-    const std::string channel(event->channel, static_cast<std::size_t>(event->channellen));
-    dmpfield::planner_state_t state;
-    if (channel == "PLANNER_STATE" &&
-        state.decode(event->data, 0, static_cast<int>(event->datalen)) ==
-            static_cast<int>(event->datalen) &&
-        state.state == dmpfield::planner_state_t::DONE) {
-      positions.emplace_back(state.measured_position[0], state.measured_position[1],
-                             state.measured_position[2]);
-    }
-    lcm_eventlog_free_event(event);
-  }
-  lcm_eventlog_destroy(log);
+  for_each_planner_state(path, [&](const dmpfield::planner_state_t& state) {
+    if (state.state != dmpfield::planner_state_t::DONE) return;
+    positions.emplace_back(state.measured_position[0], state.measured_position[1],
+                           state.measured_position[2]);
+  });
   return positions;
 }
 
