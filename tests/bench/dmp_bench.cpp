@@ -184,11 +184,14 @@ void cart6() {
 // flange too), from the end of the approach on. field: every obstacle's coupling method (null:
 // as obstacles_near_the_arm makes them). boxes: boxes instead (test::boxes_near_the_arm: random
 // rotations, edges of 3 to 10 cm, placed as the spheres are, their surfaces 5 cm from the links).
+// reference: the arm avoidance's reference path (ArmAvoidance::set_reference: the code before the
+// broad phase and the fast path), for --sweep's line of before.
 double planner_tick_ns(int count, bool avoidance, const FieldType* field = nullptr,
-                       bool boxes = false) {
+                       bool boxes = false, bool reference = false) {
   PlannerConfig config = load_planner_config(data_dir() + "/iiwa_6dof.yaml");
   config.planner.arm_avoidance.enabled = avoidance;
   Planner planner = make_planner(config);
+  planner.arm_avoidance().set_reference(reference);
   Eigen::VectorXd q = planner.start_configuration();
   Eigen::VectorXd dq = Eigen::VectorXd::Zero(7);
   const std::vector<Obstacle> near = boxes ? test::boxes_near_the_arm(planner, q, count)
@@ -232,7 +235,7 @@ void planner_tick_whole_arm() {
 }
 
 // The tick against the number of obstacles near the arm (0 to 64, ObstacleSet::kCapacity): one
-// line "tick_vs_obstacles <count> <us>" each, for a --sweep curve.
+// line "tick_vs_obstacles <count> <us>" each (--sweep draws the same beside the reference path).
 void planner_tick_sweep() {
   std::printf("# planner tick, whole-arm avoidance, against obstacles near the links (us)\n");
   for (int count : {0, 1, 2, 4, 8, 16, 24, 32, 48, 64}) {
@@ -400,8 +403,9 @@ constexpr char kUsage[] =
     "the data folder. --json: the last line is one JSON object of the medians (us, *_fit_ms in\n"
     "ms). --tick: only the whole-arm planner tick and the arm avoidance, then the tick against\n"
     "the number of obstacles (0 to 64). --sweep: instead, step and fit cost against N (10-2000),\n"
-    "dimensions (1-30) and samples (1k-100k), the last line one JSON object of the curves\n"
-    "(tests/bench/plot_sweep.py draws it). --only-dmp: only the DMP keys (step, fit, flops).\n"
+    "dimensions (1-30) and samples (1k-100k), and the whole-arm tick against the obstacles\n"
+    "(0-64), each beside the code it replaced; the last line one JSON object of the curves\n"
+    "(tools/plot sweep draws it). --only-dmp: only the DMP keys (step, fit, flops).\n"
     "--cpu-time: time the calling thread's CPU time instead of the wall clock (on a loaded\n"
     "machine, the time the bench ran, not the time other processes held the core).\n"
     "Exit codes: 0 done, 2 bad command\n"
@@ -424,7 +428,11 @@ int main(int argc, char** argv) {
     only_dmp = command_line.has("--only-dmp");
     if (command_line.has("--cpu-time")) g_clock = CLOCK_THREAD_CPUTIME_ID;
     if (command_line.has("--sweep")) {
-      bench::sweep();
+      // The tick's "before": ArmAvoidance's reference path (every distance, Eigen's active set).
+      bench::sweep([](int count) {
+        return std::make_pair(planner_tick_ns(count, true) * 1e-3,
+                              planner_tick_ns(count, true, nullptr, false, true) * 1e-3);
+      });
       return 0;
     }
   } catch (const std::invalid_argument& e) {

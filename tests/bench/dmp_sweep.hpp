@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Issue #22's measurements of the DMP alone (Eigen and the core library only): the step's flop
 // count against one core's peak, and dmp-bench --sweep (step and fit cost against N, dimensions
-// and samples). Included by dmp_bench.cpp; the whole-arm tick's curve joins the sweep through
-// sweep_tick_vs_obstacles. Not a test: timing depends on the machine and its load.
+// and samples, each beside the code it replaced). Included by dmp_bench.cpp, which adds the
+// whole-arm tick's curve. Not a test: timing depends on the machine and its load.
 #pragma once
 
 #include <time.h>
@@ -18,6 +18,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "dmp/dense_reference.hpp"
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 
@@ -118,10 +119,11 @@ inline Eigen::MatrixXd dense_fit(const BasisFunctions& basis, const Eigen::Vecto
 
 // One point of a sweep: a D-dimensional sin(t) demonstration of `samples` samples over 10 s, N
 // basis functions: the step (us; N <= kMaxBasisFunctions, a DiscreteDmpRollout), the fit alone
-// (fit_forcing_weights on the targets, ms), the whole learning (DiscreteDmp, ms), and the dense
-// fit of before (ms, N <= 1000).
+// (fit_forcing_weights on the targets, ms), the whole learning (DiscreteDmp, ms), the dense fit
+// of before (ms, N <= 1000) and the step of before (us, test::DenseReferenceRollout: all N
+// activations).
 struct SweepPoint {
-  double step_us = NAN, fit_ms = NAN, learn_ms = NAN, dense_fit_ms = NAN;
+  double step_us = NAN, fit_ms = NAN, learn_ms = NAN, dense_fit_ms = NAN, dense_step_us = NAN;
 };
 
 inline SweepPoint sweep_point(int n_basis, int dims, int samples) {
@@ -153,33 +155,40 @@ inline SweepPoint sweep_point(int n_basis, int dims, int samples) {
                       }
                       rollout.step(0.001);
                     });
+    test::DenseReferenceRollout before(dmp);
+    point.dense_step_us = 1e-3 * median_ns(n_basis >= 500 ? 2000 : 10000, 5, [&] {
+                            if (before.time() > 10.0) before.reset();
+                            before.step(0.001);
+                          });
   }
   return point;
 }
 
-// Placeholder for the tick-vs-obstacles curve (issue #22: 0-64 obstacles): the whole-arm tick's
-// sweep is added with the planner_tick_* keys; it prints rows as print_sweep_row does.
-inline void sweep_tick_vs_obstacles(std::vector<std::string>& /*json_curves*/) {}
-
 inline void print_sweep_row(const char* curve, int value, const SweepPoint& point,
                             std::string& json) {
-  std::printf("%-10s %7d  step %9.3f us  fit %9.3f ms  learn %9.3f ms  dense fit %9.3f ms\n", curve,
-              value, point.step_us, point.fit_ms, point.learn_ms, point.dense_fit_ms);
+  std::printf(
+      "%-10s %7d  step %9.3f us  fit %9.3f ms  learn %9.3f ms  dense fit %9.3f ms  dense step "
+      "%9.3f us\n",
+      curve, value, point.step_us, point.fit_ms, point.learn_ms, point.dense_fit_ms,
+      point.dense_step_us);
   std::fflush(stdout);
   char row[256];
   const auto number = [](double v) {
     return std::isnan(v) ? std::string("null") : std::to_string(v);
   };
-  std::snprintf(row, sizeof(row), "%s[%d, %s, %s, %s, %s]", json.back() == '[' ? "" : ", ", value,
-                number(point.step_us).c_str(), number(point.fit_ms).c_str(),
-                number(point.learn_ms).c_str(), number(point.dense_fit_ms).c_str());
+  std::snprintf(row, sizeof(row), "%s[%d, %s, %s, %s, %s, %s]", json.back() == '[' ? "" : ", ",
+                value, number(point.step_us).c_str(), number(point.fit_ms).c_str(),
+                number(point.learn_ms).c_str(), number(point.dense_fit_ms).c_str(),
+                number(point.dense_step_us).c_str());
   json += row;
 }
 
 // dmp-bench --sweep: step and fit against N (D 7, 10 001 samples), against D (N 100, 10 001
-// samples), against the samples (N 100, D 7). The last line is one JSON object: per curve a
-// list of [x, step_us, fit_ms, learn_ms, dense_fit_ms] (null where not measured).
-inline void sweep() {
+// samples), against the samples (N 100, D 7), then `tick(count)` (the whole-arm tick, us, and the
+// same on the reference path of before) against the obstacles near the arm, 0 to 64. The last
+// line is one JSON object: per DMP curve a list of [x, step_us, fit_ms, learn_ms, dense_fit_ms,
+// dense_step_us] (null where not measured), and "obstacles": [count, tick_us, reference_tick_us].
+inline void sweep(const std::function<std::pair<double, double>(int)>& tick) {
   std::vector<std::string> curves;
   std::string json = "\"N\": [";
   for (int n : {10, 20, 50, 100, 200, 500, 1000, 2000}) {
@@ -196,8 +205,21 @@ inline void sweep() {
     print_sweep_row("samples", t, sweep_point(100, 7, t), json);
   }
   curves.push_back(json + "]");
-  sweep_tick_vs_obstacles(curves);
-  std::printf("{\"columns\": [\"x\", \"step_us\", \"fit_ms\", \"learn_ms\", \"dense_fit_ms\"]");
+  json = "\"obstacles\": [";
+  for (int count : {0, 1, 2, 4, 8, 16, 24, 32, 48, 64}) {
+    const auto [fast, reference] = tick(count);
+    std::printf("%-10s %7d  tick %9.3f us  reference path (before) %9.3f us\n", "obstacles", count,
+                fast, reference);
+    std::fflush(stdout);
+    char row[96];
+    std::snprintf(row, sizeof(row), "%s[%d, %.6f, %.6f]", count == 0 ? "" : ", ", count, fast,
+                  reference);
+    json += row;
+  }
+  curves.push_back(json + "]");
+  std::printf(
+      "{\"columns\": [\"x\", \"step_us\", \"fit_ms\", \"learn_ms\", \"dense_fit_ms\", "
+      "\"dense_step_us\"], \"obstacles_columns\": [\"count\", \"tick_us\", \"reference_tick_us\"]");
   for (const std::string& curve : curves) std::printf(", %s", curve.c_str());
   std::printf("}\n");
 }

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <string>
 
+#include "dmp/dense_reference.hpp"
 #include "dmpfield/demo/generators.hpp"
 #include "dmpfield/dmp/discrete_dmp.hpp"
 #include "dmpfield/dmp/pose_dmp.hpp"
@@ -20,50 +21,26 @@ using namespace dmpfield;
 
 namespace {
 
-// f(x) from all N activations.
-void dense_forcing(const ForcingTerm& forcing, double x, Eigen::VectorXd& phi, Eigen::VectorXd& f) {
-  const double g = forcing.gate(x);
-  if (g == 0.0) {
-    f.setZero();
-    return;
-  }
-  forcing.basis().activations(x, phi);
-  f = g * x * (forcing.weights().transpose() * phi);
-}
-
 // Steps the reference and the library side by side for `steps` steps of dt (coupling C from
 // `coupling(k)`), returns the largest |y - y_ref| over the amplitude |g - y0|.
 template <class Coupling>
 double discrete_difference(const DiscreteDmp& dmp, int steps, double dt, Coupling&& coupling) {
-  const DmpParameters& p = dmp.parameters();
   const int dims = dmp.dimensions();
   DiscreteDmpRollout rollout(dmp);
-  const double tau = dmp.demo_duration();
-  Eigen::VectorXd y = dmp.demo_start(), z = tau * dmp.demo_start_velocity();
-  const Eigen::VectorXd goal = dmp.demo_goal();
-  Eigen::VectorXd phi(p.n_basis), f(dims);
-  double x = 1.0;
+  dmpfield::test::DenseReferenceRollout reference(dmp);
   double worst = 0.0;
-  const double amplitude = std::max((goal - y).cwiseAbs().maxCoeff(), 1e-9);
+  const double amplitude =
+      std::max((dmp.demo_goal() - dmp.demo_start()).cwiseAbs().maxCoeff(), 1e-9);
   for (int k = 0; k < steps; ++k) {
     const Eigen::VectorXd C = coupling(k, dims);
-    const double h = dt / p.substeps;
-    const double decay = std::exp(-p.alpha_x * h / tau);
-    for (int s = 0; s < p.substeps; ++s) {
-      dense_forcing(dmp.forcing(), x, phi, f);
-      for (int d = 0; d < dims; ++d) {
-        const double dz = (p.alpha_z * (p.beta() * (goal[d] - y[d]) - z[d]) + f[d] + C[d]) / tau;
-        z[d] += h * dz;
-        y[d] += h * z[d] / tau;
-      }
-      x *= decay;
-    }
+    reference.step(dt, C);
     if (C.isZero(0.0)) {
       rollout.step(dt);
     } else {
       rollout.step(dt, C);
     }
-    worst = std::max(worst, (rollout.position() - y).cwiseAbs().maxCoeff() / amplitude);
+    worst = std::max(worst,
+                     (rollout.position() - reference.position()).cwiseAbs().maxCoeff() / amplitude);
   }
   return worst;
 }

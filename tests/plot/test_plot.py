@@ -230,7 +230,62 @@ def test_errors(tmp_path: Path) -> None:
     assert run.returncode == 0
     assert "tools/plot rollout CSV [--config YAML] [--out PNG]" in run.stdout
     assert "tools/plot log LCMLOG [--out PNG]" in run.stdout
+    assert "tools/plot sweep JSON [--out PNG]" in run.stdout
     assert not (tmp_path / "bad.png").exists(), "a PNG was written for a bad CSV"
+
+
+def test_sweep(tmp_path: Path) -> None:
+    """dmp-bench --sweep's JSON line into a PNG: every curve drawn beside the code it replaced,
+    the rows' values on the lines; a malformed sweep exits 2 with one line."""
+    from dmpfield_tools.plot.sweep import read_sweep, sweep_figure
+
+    def dmp_rows(xs: list[int]) -> list[list]:
+        return [[x, 0.1 + 1e-3 * x, 0.5 * x, 0.6 * x, None if x > 1000 else x, 0.2 * x] for x in xs]
+
+    data = {
+        "columns": ["x", "step_us", "fit_ms", "learn_ms", "dense_fit_ms", "dense_step_us"],
+        "N": dmp_rows([10, 100, 1000, 2000]),
+        "dimensions": dmp_rows([1, 7, 30]),
+        "samples": dmp_rows([1001, 10001]),
+        "obstacles": [[0, 1.2, 1.5], [16, 8.1, 20.5], [64, 14.7, 41.0]],
+    }
+    sweep = tmp_path / "sweep.json"
+    sweep.write_text("dmp-bench: a table line\n" + json.dumps(data) + "\n", encoding="utf-8")
+    out = tmp_path / "sweep.png"
+    run = plot("sweep", sweep, "--out", out)
+    assert run.returncode == 0, run.stderr
+    assert "curves: N 4, dimensions 3, samples 2, obstacles 3 points" in run.stdout
+    check_png(out)
+    figure = sweep_figure(read_sweep(sweep))
+    axes = figure.axes
+    assert len(axes) == 8  # 4 columns, the tick's lower panel empty
+    top_n, top_tick = axes[0], axes[3]
+    labels = [line.get_label() for line in top_n.get_lines()]
+    assert labels == ["step", "step, all N activations (before)"]
+    assert list(top_n.get_lines()[1].get_ydata()) == [2.0, 20.0, 200.0, 400.0]
+    bottom_n = axes[4]
+    assert [line.get_label() for line in bottom_n.get_lines()] == [
+        "fit, banded",
+        "learning (fit + targets)",
+        "fit, dense LDL^T (before)",
+    ]
+    assert list(bottom_n.get_lines()[2].get_xdata()) == [10, 100, 1000]  # null left out
+    assert [line.get_label() for line in top_tick.get_lines()] == [
+        "tick",
+        "reference path (before)",
+    ]
+    assert list(top_tick.get_lines()[1].get_ydata()) == [1.5, 20.5, 41.0]
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"N": [[10, 0.1, 0.5]]}\n', encoding="utf-8")
+    assert "N[0]" in expect_error("sweep", broken)
+    empty = tmp_path / "empty.json"
+    empty.write_text('{"columns": []}\n', encoding="utf-8")
+    assert "no curve" in expect_error("sweep", empty)
+    text = tmp_path / "text.json"
+    text.write_text("not json\n", encoding="utf-8")
+    expect_error("sweep", text)
+    expect_error("sweep", tmp_path / "missing.json")
+    assert not (tmp_path / "broken.png").exists(), "a PNG was written for a bad sweep"
 
 
 def segment_distance(points: object, a: object, b: object) -> object:

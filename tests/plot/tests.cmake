@@ -1,12 +1,12 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # tools/plot, the Python plotting tool (dmpfield_tools.plot, run with the .venv's Python): a
-# dmp-rollout CSV and a synthetic LCM log into PNGs, every obstacle shape's outlines (shapes), and
-# exit code 2 with one line on bad input.
+# dmp-rollout CSV, a synthetic LCM log and a dmp-bench --sweep line into PNGs, every obstacle
+# shape's outlines (shapes), and exit code 2 with one line on bad input.
 # Each test function of tests/plot/test_plot.py is one ctest test, run by pytest from .venv; it
 # exits 77 (skipped, tests/conftest.py) when the .venv is missing.
 set(plot_cases "")
 if(NOT DMPFIELD_SANITIZE)  # pure Python: in the Release build only (tests/CMakeLists.txt)
-  list(APPEND plot_cases errors)
+  list(APPEND plot_cases errors sweep)
 endif()
 if(TARGET dmp-rollout)
   list(APPEND plot_cases rollout)

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""The command line of tools/plot: `rollout` and `log` modes; bad input exits 2 with one line."""
+"""The command line of tools/plot: `rollout`, `log` and `sweep` modes; bad input exits 2 with
+one line."""
 
 import argparse
 import sys
@@ -38,6 +39,11 @@ Plots the project's outputs into a PNG.
       states, goal errors, minimum clearances, obstacles, largest velocity ratio, contacts,
       timing. The message types come from $DMPFIELD_BUILD/python (default <repo>/build/python).
 
+  tools/plot sweep JSON [--out PNG]
+      The scaling curves of `dmp-bench --sweep` (its last line, saved to a file): the DMP step
+      and fit against N, dimensions and samples, and the whole-arm tick against the obstacles,
+      each beside the code it replaced (tools/dmpfield_tools/plot/sweep.py).
+
 Exit codes: 0 done, 2 bad command line or input (one line on stderr)."""
 
 
@@ -55,7 +61,7 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     modes = parser.add_subparsers(
-        dest="mode", required=True, metavar="{rollout,log}", parser_class=_Parser
+        dest="mode", required=True, metavar="{rollout,log,sweep}", parser_class=_Parser
     )
     rollout = modes.add_parser(
         "rollout",
@@ -88,7 +94,22 @@ def _parser() -> argparse.ArgumentParser:
         default=DEFAULT_URDF,
         help="the arm's URDF, for the joint speed limits (default: config/robots/iiwa14.urdf)",
     )
+    sweep = modes.add_parser(
+        "sweep",
+        help="plot dmp-bench --sweep's curves",
+        description="Plots dmp-bench --sweep's last line (see tools/plot --help).",
+    )
+    sweep.add_argument("json", type=Path, metavar="JSON", help="dmp-bench --sweep's output")
+    sweep.add_argument("--out", type=Path, metavar="PNG", help="output PNG (default: JSON.png)")
     return parser
+
+
+def _run_sweep(args: argparse.Namespace) -> None:
+    from dmpfield_tools.plot.sweep import plot_sweep
+
+    out = args.out or args.json.with_suffix(".png")
+    print(f"{args.json}: {plot_sweep(args.json, out)}")
+    print(f"wrote {out}")
 
 
 def _run_rollout(args: argparse.Namespace) -> None:
@@ -117,7 +138,7 @@ def main(argv: list[str]) -> int:
     """Runs tools/plot with the arguments `argv`; returns the exit code."""
     args = _parser().parse_args(argv)
     try:
-        (_run_rollout if args.mode == "rollout" else _run_log)(args)
+        {"rollout": _run_rollout, "log": _run_log, "sweep": _run_sweep}[args.mode](args)
     except PlotError as error:
         print(f"plot: {error}", file=sys.stderr)
         return 2
