@@ -273,7 +273,6 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
   clearance_ = INFINITY;
   closest_frame_ = -1;
   frame_clearance_.setConstant(INFINITY);
-  const double d_s = settings_.safety_distance;
   for (int j = 0; j < n_; ++j) {
     const Eigen::Isometry3d& X_WJ = frame_pose(data, chain.joint_frame(j));
     axes_.col(j) = X_WJ.linear() * chain.joint_axis(j);
@@ -386,11 +385,7 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
           sphere ? capsule_sphere_contact(a, b, capsule.radius, c, obstacle.radius)
                  : capsule_shape_contact(a, b, capsule.radius, shapes_[k]);
       const double d = contact.distance;
-      if (d < frame_clearance_[capsule.frame]) frame_clearance_[capsule.frame] = d;
-      if (d < clearance_) {
-        clearance_ = d;
-        closest_frame_ = capsule.frame;
-      }
+      keep_clearance(capsule.frame, d);
       if (d >= settings_.influence_distance || !moving) continue;
       // n^T J_p(x): column j = n . (a_j x (x - o_j)) = a_j . ((x - o_j) x n).
       auto row = A_.row(rows_);
@@ -398,12 +393,7 @@ void ArmAvoidance::measure(const SerialChain& chain, const ChainData& data,
       for (int j = 0; j < n_ && chain.joint_frame(j) <= capsule.frame; ++j) {
         row[j] = axes_.col(j).dot((contact.point - origins_.col(j)).cross(contact.normal));
       }
-      const double approach = contact.normal.dot(obstacle.velocity.head<3>());
-      b_[rows_] = approach +
-                  (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
-      row_key_[rows_] = i * max_obstacles_ + k;
-      row_of_key_[row_key_[rows_]] = rows_;
-      ++rows_;
+      close_row(d, contact.normal.dot(obstacle.velocity.head<3>()), i * max_obstacles_ + k);
     }
     if (candidate_count > 0) measure_candidates(chain, i, a, b, obstacles, candidate_count);
   }
@@ -417,7 +407,6 @@ void ArmAvoidance::measure_candidates(const SerialChain& chain, int i, const Eig
   // and the rows as the reference path makes them, the same arithmetic on each value.
   const LinkCapsule& capsule = chain.capsules()[i];
   const bool moving = capsule.frame >= first_moving_frame_;
-  const double d_s = settings_.safety_distance;
   exact_ += candidate_count;
   for (int c = 0; c < candidate_count; ++c) {
     const Obstacle& obstacle = obstacles[candidates_[c]];
@@ -434,23 +423,30 @@ void ArmAvoidance::measure_candidates(const SerialChain& chain, int i, const Eig
     const int k = candidates_[c];
     const CapsuleSphereContact& contact = contacts_[c];
     const double d = contact.distance;
-    if (d < frame_clearance_[capsule.frame]) frame_clearance_[capsule.frame] = d;
-    if (d < clearance_) {
-      clearance_ = d;
-      closest_frame_ = capsule.frame;
-    }
+    keep_clearance(capsule.frame, d);
     if (d >= settings_.influence_distance || !moving) continue;
     // n^T J_p(x): column j = a_j . ((x - o_j) x n), Eigen's cross and dot on scalars, the joints
-    // side by side (joint_rows_: each lane one joint, the same operations in the same order).
-    double* out = A_.data() + rows_;
-    joint_row(contact.point.data(), contact.normal.data(), joints, out, stride);
-    const double approach = contact.normal.dot(obstacles[k].velocity.head<3>());
-    b_[rows_] =
-        approach + (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
-    row_key_[rows_] = i * max_obstacles_ + k;
-    row_of_key_[row_key_[rows_]] = rows_;
-    ++rows_;
+    // side by side (joint_row: each lane one joint, the same operations in the same order).
+    joint_row(contact.point.data(), contact.normal.data(), joints, A_.data() + rows_, stride);
+    close_row(d, contact.normal.dot(obstacles[k].velocity.head<3>()), i * max_obstacles_ + k);
   }
+}
+
+void ArmAvoidance::keep_clearance(int frame, double d) {
+  if (d < frame_clearance_[frame]) frame_clearance_[frame] = d;
+  if (d < clearance_) {
+    clearance_ = d;
+    closest_frame_ = frame;
+  }
+}
+
+void ArmAvoidance::close_row(double d, double approach, int key) {
+  const double d_s = settings_.safety_distance;
+  b_[rows_] =
+      approach + (d >= d_s ? -settings_.gain * (d - d_s) : settings_.escalation_gain * (d_s - d));
+  row_key_[rows_] = key;
+  row_of_key_[key] = rows_;
+  ++rows_;
 }
 
 void ArmAvoidance::joint_row(const double* p, const double* n, int joints, double* out,

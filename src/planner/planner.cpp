@@ -124,12 +124,7 @@ Status Planner::set_goal(const Eigen::Vector3d& position,
                          const std::optional<Eigen::Quaterniond>& orientation) {
   if (!position.allFinite()) return Status::kInvalidArgument;
   const Status status = task_->set_goal(position, orientation);
-  if (status == Status::kOk) {
-    // The detour went to the old goal pose.
-    clear_detour();
-    detour_attempts_ = 0;
-    detour_refused_ = false;
-  }
+  if (status == Status::kOk) forget_detours();  // they went to the old goal pose
   return status;
 }
 
@@ -257,9 +252,7 @@ void Planner::resume_from_measured(const Eigen::Ref<const Eigen::VectorXd>& q, i
   settled_ticks_ = 0;
   out_.field_held = false;
   restart_progress();
-  clear_detour();
-  detour_attempts_ = 0;
-  detour_refused_ = false;
+  forget_detours();
   dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
@@ -287,9 +280,7 @@ void Planner::start_dmp(const Eigen::Ref<const Eigen::VectorXd>& q) {
   run_time_ = 0.0;
   out_.field_held = false;
   restart_progress();
-  clear_detour();
-  detour_attempts_ = 0;
-  detour_refused_ = false;
+  forget_detours();
   dmp_started_ = true;
   out_.state = PlannerState::kRunning;
 }
@@ -420,22 +411,21 @@ void Planner::check_progress(const Eigen::Ref<const Eigen::VectorXd>& q) {
     // getting closer).
     const bool slow = arm_progress_->stalled();
     if (!slow && !arm_without_progress(goal)) return;
-    OutcomeReport r;
-    r.goal_distance =
+    const double goal_distance =
         slow ? arm_progress_->stall().goal_distance : (out_.measured_position - goal).norm();
     if (out_.closest_link >= 0 && std::isfinite(out_.arm_clearance)) {
       std::snprintf(reason_, sizeof(reason_),
                     "stalled %.2f m from the goal, the arm held: link %d at %.3f m from an "
                     "obstacle",
-                    r.goal_distance, out_.closest_link, out_.arm_clearance);
+                    goal_distance, out_.closest_link, out_.arm_clearance);
     } else {
       std::snprintf(reason_, sizeof(reason_), "stalled %.2f m from the goal, the arm held",
-                    r.goal_distance);
+                    goal_distance);
     }
     out_.state = PlannerState::kStalled;
     out_.fault = reason_;
     arm_stall_ = true;
-    stall_goal_distance_ = r.goal_distance;
+    stall_goal_distance_ = goal_distance;
     request_detour(q);
     return;
   }
@@ -502,6 +492,12 @@ void Planner::clear_detour() {
   detour_points_ = 0;
   detour_edge_ = 0;
   out_.detour = false;
+}
+
+void Planner::forget_detours() {
+  clear_detour();
+  detour_attempts_ = 0;
+  detour_refused_ = false;
 }
 
 void Planner::request_detour(const Eigen::Ref<const Eigen::VectorXd>& q) {

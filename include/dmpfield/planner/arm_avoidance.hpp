@@ -121,6 +121,12 @@ class ArmAvoidance {
   // phase kept (candidates_), then the clearances and rows in the reference's order.
   void measure_candidates(const SerialChain& chain, int i, const Eigen::Vector3d& a,
                           const Eigen::Vector3d& b, const Obstacle* obstacles, int candidate_count);
+  // A pair's distance d for frame `frame`: the frame's clearance, the arm's and its closest frame
+  // (the smallest, strictly smaller replacing).
+  void keep_clearance(int frame, double d);
+  // Row rows_ (its n^T J_p already in A_) of a pair at distance d whose obstacle comes closer at
+  // `approach` (m/s): its bound in b_, its pair's key, and rows_ moved on.
+  void close_row(double d, double approach, int key);
   // The row n^T J_p(p) of the first `joints` joints (0 for the others), written with stride.
   void joint_row(const double* p, const double* n, int joints, double* out,
                  Eigen::Index stride) const;

@@ -224,6 +224,7 @@ class Planner {
   void request_detour(const Eigen::Ref<const Eigen::VectorXd>& q);
   void follow_detour(const Eigen::Ref<const Eigen::VectorXd>& q);
   void clear_detour();
+  void forget_detours();  // clear_detour, and the attempts and the refusal counted again
   static constexpr double kDetourLag = 0.1;  // rad: the arm this far behind its detour is held
   // The id (ObstacleSet::id) of the k-th gathered obstacle.
   int gathered_id(int k) const;
